@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(dteach VERSION 0.1.0 DESCRIPTION "Direct-teaching toolkit for torque-controlled cobots" LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(DTEACH_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(DTEACH_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+include(GNUInstallDirs)
+include(cmake/dteach.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(HDF5 1.10 REQUIRED COMPONENTS C)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+
+add_subdirectory(libs)
+add_subdirectory(tools)
+
+if(DTEACH_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(DTEACH_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+# Package config so other CMake projects can find_package(dteach).
+include(CMakePackageConfigHelpers)
+install(EXPORT dteachTargets NAMESPACE dteach:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dteach)
+configure_package_config_file(cmake/dteachConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dteachConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dteach)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dteachConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dteachConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/dteachConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dteach)

@@ -1,0 +1,7 @@
+function(dteach_add_bench name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  add_executable(bench_${name} ${name}_bench.cpp)
+  target_link_libraries(bench_${name} PRIVATE ${ARG_DEPS} benchmark::benchmark benchmark::benchmark_main)
+  dteach_warnings(bench_${name})
+endfunction()
+dteach_add_bench(log_read DEPS dteach::log)

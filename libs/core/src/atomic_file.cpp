@@ -1,0 +1,61 @@
+#include "dteach/core/atomic_file.hpp"
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <fstream>
+#include <system_error>
+
+#include "dteach/core/error.hpp"
+
+namespace dteach {
+
+namespace fs = std::filesystem;
+
+void ensure_not_an_input(const fs::path& output, const std::vector<fs::path>& inputs) {
+  std::error_code ec;
+  for (const auto& in : inputs) {
+    if (fs::exists(output, ec) && fs::exists(in, ec) && fs::equivalent(output, in, ec)) {
+      throw IoError("output '" + output.string() + "' is the input file '" + in.string() +
+                    "'; refusing to overwrite an input");
+    }
+  }
+}
+
+AtomicOutput::AtomicOutput(fs::path target) : target_(std::move(target)) {
+  // PID + address make the name unique per process and object; the dot hides it in listings.
+  const auto stem = "." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                    std::to_string(reinterpret_cast<std::uintptr_t>(this));
+  temp_ = target_.parent_path() / stem;
+}
+
+AtomicOutput::~AtomicOutput() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove(temp_, ec);
+  }
+}
+
+void AtomicOutput::commit() {
+  std::error_code ec;
+  fs::rename(temp_, target_, ec);
+  if (ec) {
+    throw IoError("cannot rename '" + temp_.string() + "' to '" + target_.string() +
+                  "': " + ec.message());
+  }
+  committed_ = true;
+}
+
+void write_text_file_atomic(const fs::path& target, const std::string& text) {
+  AtomicOutput out(target);
+  {
+    std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
+    if (!f) throw IoError("cannot open '" + out.temp_path().string() + "' for writing");
+    f << text;
+    f.flush();
+    if (!f) throw IoError("cannot write '" + out.temp_path().string() + "'");
+  }
+  out.commit();
+}
+
+}  // namespace dteach

@@ -1,0 +1,110 @@
+#pragma once
+/// Reading and writing joint logs: HDF5 format v1 and CSV interchange (docs/formats.md).
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "dteach/log/log.hpp"
+
+namespace dteach::log {
+
+enum class Format { hdf5, csv };
+
+/// Detects the format: .h5/.hdf5 -> hdf5, .csv -> csv, otherwise by the HDF5 signature.
+/// Throws InputError for a missing or unreadable file.
+[[nodiscard]] Format detect_format(const std::filesystem::path& file);
+
+/// One log inside a dataset: an HDF5 group of a file, or a CSV file.
+struct LogRef {
+  std::filesystem::path file;
+  std::string log;  ///< HDF5 group name, or the CSV file stem
+  Format format = Format::hdf5;
+};
+
+/// Everything about a log except its samples.
+struct LogHeader {
+  LogRef ref;
+  Metadata meta;
+  Layout layout;
+  Index samples = 0;
+  double t_first = 0.0;  ///< first timestamp [s]
+  double t_last = 0.0;   ///< last timestamp [s]
+  std::vector<Label> labels;
+};
+
+/// Streams one log in blocks, in bounded memory. Every block is validated as it is read
+/// (SampleValidator); errors are InputError naming file, log, row and column.
+class LogReader {
+ public:
+  virtual ~LogReader() = default;
+  [[nodiscard]] virtual const LogHeader& header() const noexcept = 0;
+  /// Reads up to `max_rows` (>= 1) samples following the previous block into `block`
+  /// (reusing its storage). Returns false, with block.rows() == 0, at the end of the log.
+  virtual bool next(SampleBlock& block, Index max_rows) = 0;
+  /// Number of NaN/Inf values seen so far (only non-zero with ReadOptions::allow_nan).
+  [[nodiscard]] virtual long long non_finite_count() const noexcept = 0;
+};
+
+/// Every log in the given files and directories, in a deterministic order: files in the order
+/// given, directories walked (non-recursively) in sorted order taking *.h5, *.hdf5 and *.csv
+/// (but not *.labels.csv sidecars), the logs of an HDF5 file in name order.
+[[nodiscard]] std::vector<LogRef> list_logs(std::span<const std::filesystem::path> paths);
+
+[[nodiscard]] std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options = {});
+
+/// Loads a whole log into memory (for small logs), validated.
+[[nodiscard]] JointLog read_log(const LogRef& ref, const ReadOptions& options = {});
+
+/// Loads every log of the given paths.
+[[nodiscard]] std::vector<JointLog> read_logs(std::span<const std::filesystem::path> paths,
+                                              const ReadOptions& options = {});
+
+// ---------------------------------------------------------------- HDF5
+
+/// Tuning knobs of the HDF5 writer.
+struct Hdf5WriteOptions {
+  Index chunk_rows = 4096;  ///< samples per chunk
+  int deflate_level = 4;    ///< gzip level 0..9 (0 = no compression)
+  bool shuffle = true;      ///< byte-shuffle filter before deflate
+  void validate() const;    ///< ConfigError naming the field
+};
+
+/// Writes logs into one new HDF5 file, streaming. The file appears at `target` only on commit();
+/// an exception or destruction before commit() leaves nothing behind.
+class Hdf5Writer {
+ public:
+  explicit Hdf5Writer(std::filesystem::path target, Hdf5WriteOptions options = {});
+  ~Hdf5Writer();
+  Hdf5Writer(const Hdf5Writer&) = delete;
+  Hdf5Writer& operator=(const Hdf5Writer&) = delete;
+
+  /// Starts a new log (group) named meta.name; the previous log must have been ended.
+  void begin_log(const Metadata& meta, const Layout& layout);
+  /// Appends samples (every channel of the layout present, dof columns).
+  void append(const SampleBlock& block);
+  /// Ends the current log, writing its labels.
+  void end_log(std::span<const Label> labels);
+  /// Closes the file and renames it onto the target.
+  void commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes whole logs into a new HDF5 file (atomically).
+void write_hdf5(const std::filesystem::path& target, std::span<const JointLog> logs,
+                const Hdf5WriteOptions& options = {});
+
+// ---------------------------------------------------------------- CSV
+
+/// Path of the labels sidecar of a CSV log: "dir/run.csv" -> "dir/run.labels.csv".
+[[nodiscard]] std::filesystem::path csv_labels_path(const std::filesystem::path& csv);
+
+/// Writes one log as CSV (plus its labels sidecar when it has labels), atomically. Doubles are
+/// written in shortest round-trip form, so CSV -> HDF5 -> CSV is bit-exact.
+void write_csv(const std::filesystem::path& target, const JointLog& log);
+
+}  // namespace dteach::log

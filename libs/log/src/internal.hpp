@@ -1,0 +1,30 @@
+#pragma once
+/// Private glue between the format back-ends and the format-independent entry points.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dteach/log/io.hpp"
+
+namespace dteach::log::detail {
+
+/// Names of the log groups of an HDF5 dataset file, sorted. InputError for non-HDF5/truncated files.
+[[nodiscard]] std::vector<std::string> list_hdf5_logs(const std::filesystem::path& file);
+
+[[nodiscard]] std::unique_ptr<LogReader> open_hdf5_log(const LogRef& ref, const ReadOptions& options);
+[[nodiscard]] std::unique_ptr<LogReader> open_csv_log(const LogRef& ref, const ReadOptions& options);
+
+/// True when the file starts with the HDF5 signature (at offset 0; user blocks are not produced
+/// by dteach and not searched).
+[[nodiscard]] bool has_hdf5_signature(const std::filesystem::path& file);
+
+/// Where-context for a log.
+[[nodiscard]] inline Where where_of(const LogRef& ref) {
+  Where w;
+  w.file = ref.file.string();
+  w.log = ref.log;
+  return w;
+}
+
+}  // namespace dteach::log::detail

@@ -1,0 +1,107 @@
+// Format-independent entry points: format detection, dataset listing, whole-log loading.
+#include <algorithm>
+#include <fstream>
+
+#include "dteach/log/io.hpp"
+#include "internal.hpp"
+
+namespace dteach::log {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string lower_ext(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e;
+}
+bool is_labels_sidecar(const fs::path& p) {
+  const std::string name = p.filename().string();
+  const std::string suffix = ".labels.csv";
+  return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+}  // namespace
+
+bool detail::has_hdf5_signature(const fs::path& file) {
+  static constexpr unsigned char kSig[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  std::ifstream f(file, std::ios::binary);
+  unsigned char buf[8] = {};
+  f.read(reinterpret_cast<char*>(buf), 8);
+  return f.gcount() == 8 && std::equal(buf, buf + 8, kSig);
+}
+
+Format detect_format(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw InputError("file '" + file.string() + "': does not exist");
+  if (!fs::is_regular_file(file, ec)) throw InputError("file '" + file.string() + "': not a regular file");
+  const std::string e = lower_ext(file);
+  if (e == ".h5" || e == ".hdf5") return Format::hdf5;
+  if (e == ".csv") return Format::csv;
+  if (detail::has_hdf5_signature(file)) return Format::hdf5;
+  throw InputError("file '" + file.string() +
+                   "': unknown format; expected an HDF5 file (.h5, .hdf5) or a CSV log (.csv)");
+}
+
+std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
+  std::vector<LogRef> out;
+  auto add_file = [&out](const fs::path& f) {
+    const Format fmt = detect_format(f);
+    if (fmt == Format::csv) {
+      out.push_back({f, f.stem().string(), Format::csv});
+    } else {
+      for (auto& name : detail::list_hdf5_logs(f)) out.push_back({f, std::move(name), Format::hdf5});
+    }
+  };
+  for (const auto& p : paths) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) {
+      std::vector<fs::path> files;
+      for (const auto& entry : fs::directory_iterator(p)) {
+        if (!entry.is_regular_file()) continue;
+        const std::string e = lower_ext(entry.path());
+        if ((e == ".h5" || e == ".hdf5" || e == ".csv") && !is_labels_sidecar(entry.path())) {
+          files.push_back(entry.path());
+        }
+      }
+      std::sort(files.begin(), files.end());
+      if (files.empty()) {
+        throw InputError("directory '" + p.string() + "': contains no .h5, .hdf5 or .csv logs");
+      }
+      for (const auto& f : files) add_file(f);
+    } else {
+      add_file(p);
+    }
+  }
+  return out;
+}
+
+std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options) {
+  return ref.format == Format::hdf5 ? detail::open_hdf5_log(ref, options)
+                                    : detail::open_csv_log(ref, options);
+}
+
+JointLog read_log(const LogRef& ref, const ReadOptions& options) {
+  auto reader = open_log(ref, options);
+  const LogHeader& h = reader->header();
+  JointLog log;
+  log.meta = h.meta;
+  log.layout = h.layout;
+  log.labels = h.labels;
+  // One block holding the whole log: readers validate as they go.
+  const Index n = std::max<Index>(h.samples, 1);
+  if (!reader->next(log.samples, n)) log.samples.resize(h.layout, 0);
+  SampleBlock rest;
+  if (reader->next(rest, 1)) {
+    throw InputError(context_message(detail::where_of(ref), "more samples than the header announced"));
+  }
+  log.samples.first = 0;
+  return log;
+}
+
+std::vector<JointLog> read_logs(std::span<const fs::path> paths, const ReadOptions& options) {
+  std::vector<JointLog> out;
+  for (const auto& ref : list_logs(paths)) out.push_back(read_log(ref, options));
+  return out;
+}
+
+}  // namespace dteach::log

@@ -1,0 +1,5 @@
+# One binary, one file per subcommand; every file is thin (parse, call libs/, print).
+add_executable(dteach main.cpp inspect.cpp convert.cpp)
+target_link_libraries(dteach PRIVATE dteach::log CLI11::CLI11 nlohmann_json::nlohmann_json)
+dteach_warnings(dteach)
+install(TARGETS dteach RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,17 @@
+#pragma once
+/// Each subcommand file defines one register_* function that adds its CLI11 subcommand.
+/// A callback reports failures by throwing dteach::Error (printed by main as one line, exit 2)
+/// or by calling exit_with(code) for a deliberate non-zero exit (e.g. a failed score threshold).
+#include <CLI/CLI.hpp>
+
+namespace dteach::cli {
+
+/// Thrown by a subcommand to exit with `code` after printing nothing more.
+struct Exit {
+  int code;
+};
+
+void register_inspect(CLI::App& app);
+void register_convert(CLI::App& app);
+
+}  // namespace dteach::cli
