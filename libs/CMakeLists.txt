@@ -1,2 +1,5 @@
 add_subdirectory(core)
 add_subdirectory(log)
+add_subdirectory(recognizer)
+add_subdirectory(scoring)
+add_subdirectory(sim)

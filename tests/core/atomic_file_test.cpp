@@ -1,1 +1,79 @@
-// placeholder: being written
+#include "dteach/core/atomic_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "dteach/core/error.hpp"
+
+namespace dteach {
+namespace {
+
+namespace fs = std::filesystem;
+
+class AtomicFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("dteach_atomic_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  static std::string slurp(const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }
+  static size_t entries(const fs::path& d) {
+    return static_cast<size_t>(std::distance(fs::directory_iterator(d), fs::directory_iterator()));
+  }
+  fs::path dir_;
+};
+
+TEST_F(AtomicFileTest, WritesWholeFileAndLeavesNoTemp) {
+  write_text_file_atomic(dir_ / "out.txt", "hello\n");
+  EXPECT_EQ(slurp(dir_ / "out.txt"), "hello\n");
+  EXPECT_EQ(entries(dir_), 1u);
+}
+
+TEST_F(AtomicFileTest, ReplacesExistingTargetOnlyOnCommit) {
+  write_text_file_atomic(dir_ / "out.txt", "old");
+  {
+    AtomicOutput out(dir_ / "out.txt");
+    std::ofstream(out.temp_path()) << "new";
+    EXPECT_EQ(slurp(dir_ / "out.txt"), "old");  // not visible before commit
+    out.commit();
+  }
+  EXPECT_EQ(slurp(dir_ / "out.txt"), "new");
+  EXPECT_EQ(entries(dir_), 1u);
+}
+
+TEST_F(AtomicFileTest, AbandonedOutputLeavesNothing) {
+  {
+    AtomicOutput out(dir_ / "never.txt");
+    std::ofstream(out.temp_path()) << "partial";
+    EXPECT_TRUE(fs::exists(out.temp_path()));
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "never.txt"));
+  EXPECT_EQ(entries(dir_), 0u);
+}
+
+TEST_F(AtomicFileTest, CommitIntoMissingDirectoryThrowsIoError) {
+  AtomicOutput out(dir_ / "no" / "such" / "dir.txt");
+  EXPECT_THROW(out.commit(), IoError);
+}
+
+TEST_F(AtomicFileTest, RefusesToOverwriteAnInput) {
+  write_text_file_atomic(dir_ / "in.csv", "x");
+  EXPECT_THROW(ensure_not_an_input(dir_ / "in.csv", {dir_ / "other.csv", dir_ / "in.csv"}), IoError);
+  // Same file through a different spelling of the path.
+  EXPECT_THROW(ensure_not_an_input(dir_ / "." / "in.csv", {dir_ / "in.csv"}), IoError);
+  EXPECT_NO_THROW(ensure_not_an_input(dir_ / "out.h5", {dir_ / "in.csv"}));
+}
+
+}  // namespace
+}  // namespace dteach

@@ -10,6 +10,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   dteach::cli::register_inspect(app);
   dteach::cli::register_convert(app);
+  dteach::cli::register_recognize(app);
+  dteach::cli::register_score(app);
+  dteach::cli::register_synth(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -13,5 +13,8 @@ struct Exit {
 
 void register_inspect(CLI::App& app);
 void register_convert(CLI::App& app);
+void register_recognize(CLI::App& app);
+void register_score(CLI::App& app);
+void register_synth(CLI::App& app);
 
 }  // namespace dteach::cli

@@ -80,6 +80,53 @@ std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& option
                                     : detail::open_csv_log(ref, options);
 }
 
+namespace {
+class MemoryLogReader final : public LogReader {
+ public:
+  MemoryLogReader(const JointLog& log, const ReadOptions& options) : log_(log) {
+    Where w;
+    w.log = log.meta.name;
+    validate(log, options, w);
+    header_.ref.log = log.meta.name;
+    header_.meta = log.meta;
+    header_.layout = log.layout;
+    header_.samples = log.size();
+    header_.t_first = log.t()[0];
+    header_.t_last = log.t()[log.size() - 1];
+    header_.labels = log.labels;
+    for (Channel c : kAllChannels) {
+      if (!log.layout.has_channel(c)) continue;
+      non_finite_ += (log.samples[c].array().isFinite() == false).count();
+    }
+  }
+  const LogHeader& header() const noexcept override { return header_; }
+  bool next(SampleBlock& block, Index max_rows) override {
+    const Index n = std::min(std::max<Index>(max_rows, 1), log_.size() - pos_);
+    block.resize(log_.layout, n);
+    block.first = pos_;
+    if (n == 0) return false;
+    block.t = log_.samples.t.segment(pos_, n);
+    for (Channel c : kAllChannels) {
+      if (log_.layout.has_channel(c)) block[c] = log_.samples[c].middleRows(pos_, n);
+    }
+    if (log_.layout.has_state) block.state = log_.samples.state.segment(pos_, n);
+    pos_ += n;
+    return true;
+  }
+  long long non_finite_count() const noexcept override { return non_finite_; }
+
+ private:
+  const JointLog& log_;
+  LogHeader header_;
+  Index pos_ = 0;
+  long long non_finite_ = 0;
+};
+}  // namespace
+
+std::unique_ptr<LogReader> open_memory_log(const JointLog& log, const ReadOptions& options) {
+  return std::make_unique<MemoryLogReader>(log, options);
+}
+
 JointLog read_log(const LogRef& ref, const ReadOptions& options) {
   auto reader = open_log(ref, options);
   const LogHeader& h = reader->header();

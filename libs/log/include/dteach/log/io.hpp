@@ -54,6 +54,11 @@ class LogReader {
 
 [[nodiscard]] std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options = {});
 
+/// Streams a log held in memory (which must outlive the reader), e.g. to run streaming code on
+/// generated data. The log is validated first (InputError).
+[[nodiscard]] std::unique_ptr<LogReader> open_memory_log(const JointLog& log,
+                                                         const ReadOptions& options = {});
+
 /// Loads a whole log into memory (for small logs), validated.
 [[nodiscard]] JointLog read_log(const LogRef& ref, const ReadOptions& options = {});
 

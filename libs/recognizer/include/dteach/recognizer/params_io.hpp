@@ -1,0 +1,19 @@
+#pragma once
+/// Recognizer parameters in YAML calibration files (calibration/*.yaml).
+#include <filesystem>
+#include <string>
+
+#include "dteach/recognizer/recognizer.hpp"
+
+namespace dteach::recognizer {
+
+/// Reads the `recognizer:` map of a calibration YAML file (keys as in Params; e_v in degrees).
+/// Missing keys keep the Table 2 defaults; unknown keys are errors. Validated.
+/// InputError naming the file and key on failure.
+[[nodiscard]] Params load_params(const std::filesystem::path& file);
+/// Same from YAML text (`origin` names it in messages).
+[[nodiscard]] Params parse_params(const std::string& yaml_text, const std::string& origin);
+/// YAML text of a calibration file holding `params` (round-trips bit-exactly through load).
+[[nodiscard]] std::string to_yaml(const Params& params, const std::string& comment = "");
+
+}  // namespace dteach::recognizer

@@ -1,0 +1,187 @@
+#pragma once
+/// The double-tap "pattern force" recognizer: Algorithm 1 (Table 1) of Ren, Dong, Wu, Chen,
+/// "Design of Direct Teaching Behavior of Collaborative Robot Based on Force Interaction",
+/// made exact for sampled data. Every choice the paper leaves open is in docs/recognizer.md.
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dteach/core/types.hpp"
+#include "dteach/log/io.hpp"
+
+namespace dteach::recognizer {
+
+/// Recognizer thresholds (validated, then immutable inside a Recognizer).
+/// Defaults are Table 2 of the paper (the DCRA robot).
+struct Params {
+  /// first-peak threshold per joint [Nm]; its size is the dof
+  std::vector<double> c1 = {8, 8, 4, 4, 2, 2, 1};
+  /// second-peak scale: c2_k = a * p1_k [-]; must exceed the resonance attenuation per period
+  double a = 0.99;
+  /// earliest tap interval t_v [s] (exclusive)
+  double t1 = 0.1;
+  /// latest tap interval t_v [s] (exclusive)
+  double t2 = 0.3;
+  /// length of the zero-speed / zero-force window [s]
+  double s = 0.1;
+  /// zero-speed threshold on the integral of ||dq|| over s [deg]
+  double e_v = 0.5;
+  /// zero-force threshold on the integral of ||tau_ext|| over s [Nm s]
+  double e_f = 0.5;
+  /// between the two taps |f_k| must fall below dip * c1_k [-], in (0, 1]: two peaks, not a plateau
+  double dip = 1.0;
+
+  /// ConfigError naming the field, its value and the violated constraint.
+  void validate() const;
+  /// validate() plus c1.size() == dof.
+  void validate(int dof) const;
+  friend bool operator==(const Params&, const Params&) = default;
+};
+
+/// Sets one parameter from text, as `--set key=value` does: keys c1 (comma list), a, t1, t2,
+/// s, e_v, e_f, dip. ConfigError for an unknown key or a malformed value. Does not validate().
+void set_param(Params& params, std::string_view key, std::string_view value);
+/// Parses "key=value" and calls set_param.
+void set_param(Params& params, std::string_view assignment);
+
+/// Why a candidate was not taken.
+enum class Reason : std::uint8_t {
+  none = 0,               ///< recognized
+  moving,                 ///< zero-speed precondition failed (integral of ||dq|| >= e_v)
+  loaded,                 ///< zero-force precondition failed (integral of ||tau_ext|| >= e_f)
+  too_early,              ///< a second peak >= c2 came with t_v <= t1
+  second_peak_too_small,  ///< second peaks came inside (t1, t2) but all below c2
+  timeout,                ///< no second peak inside (t1, t2)
+};
+inline constexpr int kReasonCount = 6;
+[[nodiscard]] std::string_view to_string(Reason r) noexcept;
+
+/// The outcome of one candidate (a confirmed first peak over threshold). All times use the
+/// log's clock.
+struct Event {
+  bool recognized = false;
+  Reason reason = Reason::none;
+  int joint = -1;               ///< receptor joint k, 0-based
+  double t_start = 0.0;         ///< first sample of the first peak's excursion [s]
+  double t_p1 = 0.0;            ///< time of the first peak [s]
+  double p1 = 0.0;              ///< first peak |f_k| [Nm]
+  double ratio = 0.0;           ///< p1 / c1_k [-]
+  double c2 = 0.0;              ///< a * p1 [Nm]
+  double t_p2 = 0.0;            ///< time of the second peak [s]; NaN when none
+  double p2 = 0.0;              ///< second peak |f_k| [Nm]; NaN when none
+  double t_v = 0.0;             ///< t_p2 - t_p1 [s]; NaN when none
+  double t_decided = 0.0;       ///< time of the sample at which the outcome was decided [s]
+  double int_v = 0.0;           ///< integral of ||dq|| over the s-window before t_start [deg]
+  double int_f = 0.0;           ///< integral of ||tau_ext|| over the s-window before t_start [Nm s]
+};
+
+/// One-line human-readable description with the numbers behind the outcome.
+[[nodiscard]] std::string describe(const Event& e);
+
+/// Internal phase of the recognizer.
+enum class Phase : std::uint8_t {
+  idle,         ///< waiting for any |f_i| > c1_i
+  first_peak,   ///< inside the first excursion, waiting for the leader joint's peak to be confirmed
+  wait_dip,     ///< p1 confirmed; waiting for |f_k| < dip * c1_k
+  wait_second,  ///< dipped; waiting for the next excursion of |f_k| above c1_k
+  second_peak,  ///< inside that excursion, waiting for its peak to be confirmed
+  holdoff,      ///< outcome given; waiting for the signal (and, after recognition, preconditions)
+};
+
+/// Sliding-window entry: one sample's contribution to the s-window integrals.
+struct WindowEntry {
+  double t = 0.0;   ///< sample time [s]
+  double cv = 0.0;  ///< ||dq|| * dt [rad]
+  double cf = 0.0;  ///< ||tau_ext|| * dt [Nm s]
+};
+
+/// Plain state of a Recognizer: everything step() reads and writes besides the Params.
+struct State {
+  Phase phase = Phase::idle;
+  bool have_prev = false;
+  double t_prev = 0.0;              ///< previous sample time [s]
+  // s-window over the samples before the current one (ring buffer, fixed capacity).
+  std::vector<WindowEntry> window;  ///< capacity fixed at construction
+  std::size_t head = 0;             ///< index of the oldest entry
+  std::size_t count = 0;            ///< entries in use
+  double sum_v = 0.0;               ///< [rad]
+  double sum_f = 0.0;               ///< [Nm s]
+  std::uint64_t window_merges = 0;  ///< samples merged because the window was full (rate > hint)
+  // First excursion.
+  std::array<double, kMaxJoints> run_max{};  ///< per-joint max |f_i| during the first excursion
+  std::array<double, kMaxJoints> run_max_t{};
+  double excursion_int_v = 0.0;     ///< window integrals frozen at excursion start
+  double excursion_int_f = 0.0;
+  // Candidate.
+  Event cand;
+  double exc_max = 0.0;             ///< max |f_k| of the current second-peak excursion [Nm]
+  double exc_max_t = 0.0;
+  double best_small_p2 = 0.0;       ///< largest sub-c2 second peak inside (t1, t2) [Nm]; 0 = none
+  double best_small_t = 0.0;
+  bool holdoff_needs_quiet = false; ///< after recognition the preconditions must hold again
+  double t_last_over = -1e300;      ///< last time any |f_i| exceeded c1_i [s]
+  std::uint64_t samples = 0;
+  std::uint64_t skipped = 0;        ///< non-finite or non-increasing samples ignored
+};
+
+/// One sample: time and per-joint values (dof entries each).
+struct Sample {
+  double t = 0.0;                     ///< [s]
+  std::span<const double> dq;         ///< joint velocity [rad/s]
+  std::span<const double> tau_ext;    ///< estimated contact torque [Nm]
+};
+
+/// Streaming recognizer. step() is O(1), noexcept, allocation-free and uses only the samples'
+/// own timestamps, so identical input gives bit-identical events whatever the block size.
+class Recognizer {
+ public:
+  /// Validates `params` for `dof` (ConfigError). `min_dt_hint` [s] sizes the s-window buffer
+  /// (samples closer than that are merged, never lost: see docs/recognizer.md).
+  Recognizer(Params params, int dof, double min_dt_hint = 1e-4);
+
+  /// Processes one sample; returns the outcome of a candidate when one is decided at it.
+  std::optional<Event> step(const Sample& sample) noexcept;
+  /// Back to the initial state (empty window, idle), keeping the allocation.
+  void reset() noexcept;
+
+  [[nodiscard]] const Params& params() const noexcept { return params_; }
+  [[nodiscard]] const State& state() const noexcept { return state_; }
+  [[nodiscard]] int dof() const noexcept { return dof_; }
+
+ private:
+  void push_window(double t, double cv, double cf) noexcept;
+  bool quiet() const noexcept;
+  Event finish(Reason reason, double t) noexcept;
+  /// Outcome when t2 has passed: too small if any sub-c2 second peak was seen, else timeout.
+  Reason late_reason() const noexcept;
+
+  Params params_;
+  int dof_;
+  std::array<double, kMaxJoints> c1_{};
+  double e_v_rad_;
+  State state_;
+};
+
+/// Recognizer run over a log: every candidate's outcome, in order.
+struct Result {
+  std::vector<Event> events;
+  std::uint64_t samples = 0;
+  std::uint64_t skipped = 0;
+};
+
+/// Refuses a log without tau_ext (InputError explaining how to get it), and one whose dof
+/// differs from the params (ConfigError).
+void require_recognizable(const log::LogHeader& header, const Params& params);
+
+/// Streams a log through a Recognizer in blocks of `block_rows` samples.
+[[nodiscard]] Result recognize(log::LogReader& reader, const Params& params,
+                               log::Index block_rows = 65536);
+/// Same on a log in memory.
+[[nodiscard]] Result recognize(const log::JointLog& log, const Params& params);
+
+}  // namespace dteach::recognizer

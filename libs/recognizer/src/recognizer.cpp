@@ -1,0 +1,373 @@
+// Algorithm 1 for sampled data. The numbered choices (R1..R10) are explained in
+// docs/recognizer.md; the comments here name them so code and document stay in step.
+#include "dteach/recognizer/recognizer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "dteach/core/error.hpp"
+#include "dteach/core/units.hpp"
+
+namespace dteach::recognizer {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+/// Timestamps are rounded decimals (0.01 * k); window edges get this slack [s] (R2).
+constexpr double kTimeEps = 1e-9;
+/// Largest s-window buffer we allocate [entries].
+constexpr double kMaxWindowEntries = 1 << 22;
+}  // namespace
+
+Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
+    : params_(std::move(params)), dof_(dof) {
+  params_.validate(dof);
+  if (!std::isfinite(min_dt_hint) || !(min_dt_hint > 0.0)) {
+    throw ConfigError("recognizer min_dt_hint = " + std::to_string(min_dt_hint) + ": must be > 0");
+  }
+  const double entries = std::ceil(params_.s / min_dt_hint) + 2.0;
+  if (entries > kMaxWindowEntries) {
+    throw ConfigError("recognizer window s / min_dt_hint needs " + std::to_string(entries) +
+                      " entries (more than " + std::to_string(kMaxWindowEntries) + ")");
+  }
+  for (int i = 0; i < dof_; ++i) c1_[static_cast<size_t>(i)] = params_.c1[static_cast<size_t>(i)];
+  e_v_rad_ = units::deg_to_rad(params_.e_v);
+  state_.window.resize(static_cast<size_t>(entries));
+  reset();
+}
+
+void Recognizer::reset() noexcept {
+  std::vector<WindowEntry> keep = std::move(state_.window);
+  state_ = State{};
+  state_.window = std::move(keep);
+}
+
+// R2: the window holds the intervals (t_begin, t] of the samples before the current one whose
+// start lies within s of the newest; integrals are rectangle sums |x_j| (t_j - t_{j-1}).
+void Recognizer::push_window(double t_begin, double cv, double cf) noexcept {
+  State& st = state_;
+  const size_t cap = st.window.size();
+  if (st.count == cap) {
+    // Faster than the hint: merge into the newest entry so the integral stays exact; only the
+    // eviction granularity coarsens.
+    WindowEntry& last = st.window[(st.head + st.count - 1) % cap];
+    last.cv += cv;
+    last.cf += cf;
+    ++st.window_merges;
+  } else {
+    st.window[(st.head + st.count) % cap] = WindowEntry{t_begin, cv, cf};
+    ++st.count;
+  }
+  st.sum_v += cv;
+  st.sum_f += cf;
+}
+
+bool Recognizer::quiet() const noexcept {
+  return state_.sum_v < e_v_rad_ && state_.sum_f < params_.e_f;
+}
+
+Reason Recognizer::late_reason() const noexcept {
+  return state_.best_small_p2 > 0.0 ? Reason::second_peak_too_small : Reason::timeout;
+}
+
+Event Recognizer::finish(Reason reason, double t) noexcept {
+  State& st = state_;
+  Event e = st.cand;
+  e.recognized = reason == Reason::none;
+  e.reason = reason;
+  e.t_decided = t;
+  if (reason == Reason::second_peak_too_small) {
+    e.p2 = st.best_small_p2;
+    e.t_p2 = st.best_small_t;
+    e.t_v = st.best_small_t - e.t_p1;
+  }
+  st.phase = Phase::holdoff;
+  st.holdoff_needs_quiet = e.recognized;  // R8
+  st.best_small_p2 = 0.0;
+  return e;
+}
+
+std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
+  State& st = state_;
+  const double t = sample.t;
+  // Inputs are validated by the readers; a caller feeding bad samples gets them skipped (R10).
+  if (!std::isfinite(t) || (st.have_prev && !(t > st.t_prev)) ||
+      sample.dq.size() < static_cast<size_t>(dof_) ||
+      sample.tau_ext.size() < static_cast<size_t>(dof_)) {
+    ++st.skipped;
+    return std::nullopt;
+  }
+  std::array<double, kMaxJoints> af;  // |f_i| [Nm]
+  double v2 = 0.0;
+  double f2 = 0.0;
+  bool over = false;  // any |f_i| > c1_i
+  for (int i = 0; i < dof_; ++i) {
+    const auto u = static_cast<size_t>(i);
+    const double v = sample.dq[u];
+    const double f = sample.tau_ext[u];
+    v2 += v * v;
+    f2 += f * f;
+    af[u] = std::fabs(f);
+    over |= af[u] > c1_[u];
+  }
+  if (!std::isfinite(v2) || !std::isfinite(f2)) {
+    ++st.skipped;
+    return std::nullopt;
+  }
+  ++st.samples;
+  if (over) st.t_last_over = t;
+
+  // Evict intervals that started more than s before the previous sample: the window then
+  // describes the s seconds that end at the previous sample, i.e. before the current one.
+  if (st.have_prev) {
+    const size_t cap = st.window.size();
+    while (st.count > 0 && st.t_prev - st.window[st.head].t > params_.s + kTimeEps) {
+      st.sum_v -= st.window[st.head].cv;
+      st.sum_f -= st.window[st.head].cf;
+      st.head = (st.head + 1) % cap;
+      --st.count;
+    }
+    if (st.count == 0) {
+      st.sum_v = 0.0;  // drop accumulated rounding whenever the window empties
+      st.sum_f = 0.0;
+    }
+  }
+
+  std::optional<Event> out;
+  const Params& p = params_;
+  const auto k = static_cast<size_t>(std::max(st.cand.joint, 0));
+  switch (st.phase) {
+    case Phase::idle: {
+      if (over) {
+        // R2/R3: preconditions are judged on the s-window that ends where this excursion began,
+        // so the tap cannot veto itself.
+        st.cand = Event{};
+        st.cand.t_start = t;
+        st.cand.int_v = units::rad_to_deg(std::max(st.sum_v, 0.0));
+        st.cand.int_f = std::max(st.sum_f, 0.0);
+        st.cand.t_p2 = kNaN;
+        st.cand.p2 = kNaN;
+        st.cand.t_v = kNaN;
+        for (int i = 0; i < dof_; ++i) {
+          st.run_max[static_cast<size_t>(i)] = af[static_cast<size_t>(i)];
+          st.run_max_t[static_cast<size_t>(i)] = t;
+        }
+        st.phase = Phase::first_peak;
+      }
+      break;
+    }
+    case Phase::first_peak: {
+      // R1: a peak is a local maximum confirmed by the first lower sample. The receptor joint is
+      // the one with the largest running p_i / c1_i (ties: lowest joint).
+      for (int i = 0; i < dof_; ++i) {
+        const auto u = static_cast<size_t>(i);
+        if (af[u] > st.run_max[u]) {
+          st.run_max[u] = af[u];
+          st.run_max_t[u] = t;
+        }
+      }
+      size_t lead = 0;
+      double best = st.run_max[0] / c1_[0];
+      for (int i = 1; i < dof_; ++i) {
+        const auto u = static_cast<size_t>(i);
+        const double r = st.run_max[u] / c1_[u];
+        if (r > best) {
+          best = r;
+          lead = u;
+        }
+      }
+      if (af[lead] < st.run_max[lead]) {
+        Event& c = st.cand;
+        c.joint = static_cast<int>(lead);
+        c.p1 = st.run_max[lead];
+        c.t_p1 = st.run_max_t[lead];
+        c.ratio = best;
+        c.c2 = p.a * c.p1;
+        // R3: Algorithm 1 checks the preconditions before peak detection; judging them here,
+        // once p1 is known, lets the rejection carry the peak's numbers.
+        if (c.int_v >= p.e_v) {
+          out = finish(Reason::moving, t);
+        } else if (c.int_f >= p.e_f) {
+          out = finish(Reason::loaded, t);
+        } else {
+          st.best_small_p2 = 0.0;
+          st.phase = af[lead] < p.dip * c1_[lead] ? Phase::wait_second : Phase::wait_dip;
+        }
+      }
+      break;
+    }
+    case Phase::wait_dip:
+      // R5: the two taps must be two peaks: |f_k| has to fall below dip * c1_k in between.
+      if (t - st.cand.t_p1 >= p.t2) {
+        out = finish(late_reason(), t);
+      } else if (af[k] < p.dip * c1_[k]) {
+        st.phase = Phase::wait_second;
+      }
+      break;
+    case Phase::wait_second:
+      // R4: t_v is measured from the first peak's sample; a second peak must lie strictly inside
+      // (t1, t2), so once t - t_p1 >= t2 nothing later can qualify.
+      if (t - st.cand.t_p1 >= p.t2) {
+        out = finish(late_reason(), t);
+      } else if (af[k] > p.dip * c1_[k]) {
+        st.exc_max = af[k];
+        st.exc_max_t = t;
+        st.phase = Phase::second_peak;
+      }
+      break;
+    case Phase::second_peak: {
+      if (af[k] > st.exc_max) {
+        st.exc_max = af[k];
+        st.exc_max_t = t;
+      } else if (af[k] < st.exc_max) {
+        const double p2 = st.exc_max;
+        const double tv = st.exc_max_t - st.cand.t_p1;
+        if (tv >= p.t2) {
+          out = finish(late_reason(), t);
+        } else if (p2 > st.cand.c2) {
+          st.cand.p2 = p2;
+          st.cand.t_p2 = st.exc_max_t;
+          st.cand.t_v = tv;
+          // R7: a second tap as strong as c2 before t1 is a real (too fast) second tap, not
+          // resonance, which decays below a * p1 by the choice of a (paper eq. 1).
+          out = finish(tv > p.t1 ? Reason::none : Reason::too_early, t);
+        } else {
+          // R6: a spike below c2 is resonance (or a weak tap); remembered if inside (t1, t2).
+          if (tv > p.t1 && p2 > st.best_small_p2) {
+            st.best_small_p2 = p2;
+            st.best_small_t = st.exc_max_t;
+          }
+          st.phase = af[k] < p.dip * c1_[k] ? Phase::wait_second : Phase::wait_dip;
+        }
+      }
+      if (!out && st.phase == Phase::second_peak && t - st.cand.t_p1 >= p.t2) {
+        // Still rising at t2: its peak comes too late.
+        out = finish(late_reason(), t);
+      }
+      break;
+    }
+    case Phase::holdoff:
+      // R8: no new first peak until every joint has stayed under its threshold for s (a ringing
+      // tail crosses zero, so one sample under c1 proves nothing) and, after a recognition, the
+      // preconditions hold again: a tap's tail never starts a candidate.
+      if (!over && t - st.t_last_over >= p.s - kTimeEps && (!st.holdoff_needs_quiet || quiet())) {
+        st.phase = Phase::idle;
+      }
+      break;
+  }
+
+  if (st.have_prev) {
+    const double dt = t - st.t_prev;
+    push_window(st.t_prev, std::sqrt(v2) * dt, std::sqrt(f2) * dt);
+  }
+  st.t_prev = t;
+  st.have_prev = true;
+  return out;
+}
+
+std::string describe(const Event& e) {
+  char buf[512];
+  const int joint = e.joint + 1;
+  if (e.recognized) {
+    std::snprintf(buf, sizeof buf,
+                  "t=%.3f s recognized: joint %d, p1=%.3f Nm at %.3f s (%.2f x c1), p2=%.3f Nm > "
+                  "c2=%.3f Nm, t_v=%.3f s",
+                  e.t_decided, joint, e.p1, e.t_p1, e.ratio, e.p2, e.c2, e.t_v);
+    return buf;
+  }
+  const std::string head = "t=" + [&] {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3f", e.t_decided);
+    return std::string(b);
+  }() + " s rejected (" + std::string(to_string(e.reason)) + "): ";
+  switch (e.reason) {
+    case Reason::moving:
+      std::snprintf(buf, sizeof buf, "joint %d, p1=%.3f Nm at %.3f s; integral of |dq| over s = %.3f deg >= e_v",
+                    joint, e.p1, e.t_p1, e.int_v);
+      break;
+    case Reason::loaded:
+      std::snprintf(buf, sizeof buf,
+                    "joint %d, p1=%.3f Nm at %.3f s; integral of |tau_ext| over s = %.3f Nm s >= e_f",
+                    joint, e.p1, e.t_p1, e.int_f);
+      break;
+    case Reason::too_early:
+      std::snprintf(buf, sizeof buf, "joint %d, p1=%.3f Nm at %.3f s, p2=%.3f Nm after t_v=%.3f s <= t1",
+                    joint, e.p1, e.t_p1, e.p2, e.t_v);
+      break;
+    case Reason::second_peak_too_small:
+      std::snprintf(buf, sizeof buf,
+                    "joint %d, p1=%.3f Nm at %.3f s, best p2=%.3f Nm at t_v=%.3f s <= c2=%.3f Nm",
+                    joint, e.p1, e.t_p1, e.p2, e.t_v, e.c2);
+      break;
+    case Reason::timeout:
+    case Reason::none:
+      std::snprintf(buf, sizeof buf, "joint %d, p1=%.3f Nm at %.3f s, no second peak within t2",
+                    joint, e.p1, e.t_p1);
+      break;
+  }
+  return head + buf;
+}
+
+void require_recognizable(const log::LogHeader& h, const Params& params) {
+  const Where w{h.ref.file.string(), h.ref.log, -1, ""};
+  if (!h.layout.has_channel(log::Channel::tau_ext)) {
+    throw InputError(context_message(
+        w, "has no tau_ext (estimated contact torque), only tau_J; the recognizer needs tau_ext: "
+           "export your controller's contact-torque estimate, or compute tau_ext = tau_J - g(q) - "
+           "friction with your robot model (a `dteach estimate` command is planned)"));
+  }
+  if (static_cast<int>(params.c1.size()) != h.layout.dof) {
+    throw ConfigError(context_message(w, "the recognizer parameters have " +
+                                             std::to_string(params.c1.size()) +
+                                             " c1 thresholds but the log has " +
+                                             std::to_string(h.layout.dof) + " joints"));
+  }
+}
+
+namespace {
+double dt_hint(const log::LogHeader& h) {
+  double hint = 1e-4;
+  if (h.meta.nominal_rate_hz > 0.0) hint = std::min(hint, 0.5 / h.meta.nominal_rate_hz);
+  return hint;
+}
+
+void run_block(Recognizer& r, const log::SampleBlock& b, Result& res) {
+  const auto& dq = b[log::Channel::dq];
+  const auto& f = b[log::Channel::tau_ext];
+  const auto dof = static_cast<size_t>(r.dof());
+  for (log::Index i = 0; i < b.rows(); ++i) {
+    const Sample s{b.t[i], std::span<const double>(dq.row(i).data(), dof),
+                   std::span<const double>(f.row(i).data(), dof)};
+    if (auto e = r.step(s)) res.events.push_back(*e);
+  }
+}
+}  // namespace
+
+Result recognize(log::LogReader& reader, const Params& params, log::Index block_rows) {
+  const log::LogHeader& h = reader.header();
+  require_recognizable(h, params);
+  Recognizer r(params, h.layout.dof, dt_hint(h));
+  Result res;
+  log::SampleBlock block;
+  while (reader.next(block, block_rows)) run_block(r, block, res);
+  res.samples = r.state().samples;
+  res.skipped = r.state().skipped;
+  return res;
+}
+
+Result recognize(const log::JointLog& log, const Params& params) {
+  log::LogHeader h;
+  h.ref.log = log.meta.name;
+  h.meta = log.meta;
+  h.layout = log.layout;
+  require_recognizable(h, params);
+  Recognizer r(params, log.dof(), dt_hint(h));
+  Result res;
+  run_block(r, log.samples, res);
+  res.samples = r.state().samples;
+  res.skipped = r.state().skipped;
+  return res;
+}
+
+}  // namespace dteach::recognizer
