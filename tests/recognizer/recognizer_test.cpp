@@ -233,7 +233,8 @@ TEST(Recognizer, NonUniformTimestampsUseTheLogsOwnClock) {
   for (size_t j = start - 1; j >= 1 && t_end - s.t[j - 1] <= 0.1 + 1e-9; --j) {
     expect += 0.05 * (s.t[j] - s.t[j - 1]);
   }
-  EXPECT_NEAR(ev[0].int_v, units::rad_to_deg(expect), 1e-12);
+  // Window sums are fixed point in units of 2^-40 (~1e-12): half a quantum per interval at most.
+  EXPECT_NEAR(ev[0].int_v, units::rad_to_deg(expect), units::rad_to_deg(20 * kWindowQuantum));
   EXPECT_GT(expect, 0.05 * 0.09);  // the window really spans ~0.1 s of the jittered clock
 }
 

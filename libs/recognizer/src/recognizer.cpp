@@ -45,8 +45,15 @@ void Recognizer::reset() noexcept {
 
 // R2: the window holds the intervals (t_begin, t] of the samples before the current one whose
 // start lies within s of the newest; integrals are rectangle sums |x_j| (t_j - t_{j-1}).
-void Recognizer::push_window(double t_begin, double cv, double cf) noexcept {
+void Recognizer::push_window(double t_begin, double cv_real, double cf_real) noexcept {
   State& st = state_;
+  // 1e6 [rad] or [Nm s] in one interval is far past any threshold; the clamp keeps the int64
+  // sums from overflowing on absurd gaps.
+  const auto quantize = [](double x) {
+    return static_cast<std::int64_t>(std::llround(std::min(x, 1e6) / kWindowQuantum));
+  };
+  const std::int64_t cv = quantize(cv_real);
+  const std::int64_t cf = quantize(cf_real);
   const size_t cap = st.window.size();
   if (st.count == cap) {
     // Faster than the hint: merge into the newest entry so the integral stays exact; only the
@@ -64,7 +71,8 @@ void Recognizer::push_window(double t_begin, double cv, double cf) noexcept {
 }
 
 bool Recognizer::quiet() const noexcept {
-  return state_.sum_v < e_v_rad_ && state_.sum_f < params_.e_f;
+  return static_cast<double>(state_.sum_v) * kWindowQuantum < e_v_rad_ &&
+         static_cast<double>(state_.sum_f) * kWindowQuantum < params_.e_f;
 }
 
 Reason Recognizer::late_reason() const noexcept {
@@ -128,10 +136,6 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
       st.head = (st.head + 1) % cap;
       --st.count;
     }
-    if (st.count == 0) {
-      st.sum_v = 0.0;  // drop accumulated rounding whenever the window empties
-      st.sum_f = 0.0;
-    }
   }
 
   std::optional<Event> out;
@@ -144,8 +148,8 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
         // so the tap cannot veto itself.
         st.cand = Event{};
         st.cand.t_start = t;
-        st.cand.int_v = units::rad_to_deg(std::max(st.sum_v, 0.0));
-        st.cand.int_f = std::max(st.sum_f, 0.0);
+        st.cand.int_v = units::rad_to_deg(static_cast<double>(st.sum_v) * kWindowQuantum);
+        st.cand.int_f = static_cast<double>(st.sum_f) * kWindowQuantum;
         st.cand.t_p2 = kNaN;
         st.cand.p2 = kNaN;
         st.cand.t_v = kNaN;

@@ -93,11 +93,15 @@ enum class Phase : std::uint8_t {
   holdoff,      ///< outcome given; waiting for the signal (and, after recognition, preconditions)
 };
 
-/// Sliding-window entry: one sample's contribution to the s-window integrals.
+/// Window integrals are kept in fixed point (units of 2^-40) so that adding and evicting a
+/// sample cancel exactly: no drift over arbitrarily long logs, and a quiet window is exactly 0.
+inline constexpr double kWindowQuantum = 0x1.0p-40;
+
+/// Sliding-window entry: one sample interval's contribution to the s-window integrals.
 struct WindowEntry {
-  double t = 0.0;   ///< sample time [s]
-  double cv = 0.0;  ///< ||dq|| * dt [rad]
-  double cf = 0.0;  ///< ||tau_ext|| * dt [Nm s]
+  double t = 0.0;         ///< start of the interval [s]
+  std::int64_t cv = 0;    ///< ||dq|| * dt [rad / kWindowQuantum]
+  std::int64_t cf = 0;    ///< ||tau_ext|| * dt [Nm s / kWindowQuantum]
 };
 
 /// Plain state of a Recognizer: everything step() reads and writes besides the Params.
@@ -109,8 +113,8 @@ struct State {
   std::vector<WindowEntry> window;  ///< capacity fixed at construction
   std::size_t head = 0;             ///< index of the oldest entry
   std::size_t count = 0;            ///< entries in use
-  double sum_v = 0.0;               ///< [rad]
-  double sum_f = 0.0;               ///< [Nm s]
+  std::int64_t sum_v = 0;           ///< [rad / kWindowQuantum]
+  std::int64_t sum_f = 0;           ///< [Nm s / kWindowQuantum]
   std::uint64_t window_merges = 0;  ///< samples merged because the window was full (rate > hint)
   // First excursion.
   std::array<double, kMaxJoints> run_max{};  ///< per-joint max |f_i| during the first excursion
@@ -154,7 +158,7 @@ class Recognizer {
   [[nodiscard]] int dof() const noexcept { return dof_; }
 
  private:
-  void push_window(double t, double cv, double cf) noexcept;
+  void push_window(double t_begin, double cv, double cf) noexcept;
   bool quiet() const noexcept;
   Event finish(Reason reason, double t) noexcept;
   /// Outcome when t2 has passed: too small if any sub-c2 second peak was seen, else timeout.

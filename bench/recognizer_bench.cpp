@@ -1,0 +1,77 @@
+// Recognizer alone, in memory, 7 joints: samples per second through Recognizer::step().
+// Target (issue 3): >= 30 million samples/s on one core.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "dteach/recognizer/recognizer.hpp"
+
+namespace {
+
+using dteach::recognizer::Params;
+using dteach::recognizer::Recognizer;
+
+constexpr int kDof = 7;
+
+// 1 kHz log, sensor noise everywhere, a double tap every 2 s and a single tap in between, so the
+// benchmark exercises every phase rather than only the idle fast path.
+struct Data {
+  std::vector<double> t, dq, f;
+  size_t n = 0;
+};
+
+const Data& data() {
+  static const Data d = [] {
+    Data x;
+    x.n = 1 << 20;
+    x.t.resize(x.n);
+    x.dq.resize(x.n * kDof);
+    x.f.resize(x.n * kDof);
+    std::mt19937_64 rng(1);
+    auto noise = [&] { return (static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5) * 0.1; };
+    for (size_t i = 0; i < x.n; ++i) {
+      const double t = 0.001 * static_cast<double>(i);
+      x.t[i] = t;
+      const double ph = std::fmod(t, 2.0);
+      double tap = 0.0;
+      for (double c : {0.5, 0.7, 1.5}) {
+        const double u = (ph - c + 0.015) / 0.03;
+        if (u > 0 && u < 1) tap += 10.0 * std::sin(std::numbers::pi * u);
+      }
+      for (int j = 0; j < kDof; ++j) {
+        x.dq[i * kDof + static_cast<size_t>(j)] = 0.01 * noise();
+        x.f[i * kDof + static_cast<size_t>(j)] = noise() + (j == 3 ? tap : 0.2 * tap);
+      }
+    }
+    return x;
+  }();
+  return d;
+}
+
+void BM_RecognizerStep(benchmark::State& state) {
+  const Data& d = data();
+  Recognizer r(Params{}, kDof);
+  size_t events = 0;
+  double t_offset = 0.0;
+  for (auto _ : state) {
+    for (size_t i = 0; i < d.n; ++i) {
+      const dteach::recognizer::Sample s{d.t[i] + t_offset,
+                                         std::span<const double>(&d.dq[i * kDof], kDof),
+                                         std::span<const double>(&d.f[i * kDof], kDof)};
+      if (auto e = r.step(s)) {
+        ++events;
+        benchmark::DoNotOptimize(e);
+      }
+    }
+    t_offset += 0.001 * static_cast<double>(d.n);  // keep time increasing across iterations
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(d.n));
+  state.counters["events_per_pass"] =
+      static_cast<double>(events) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_RecognizerStep)->Unit(benchmark::kMillisecond);
+
+}  // namespace
