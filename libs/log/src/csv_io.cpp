@@ -1,1 +1,912 @@
-// placeholder: being written
+// CSV interchange format: one log per file, `# key: value` metadata, a named header row, one
+// sample per row, and an optional `<stem>.labels.csv` sidecar. The reader parses the whole file
+// at open (CSV is for modest logs; HDF5 is the streaming format) and validates it there, so
+// every InputError surfaces from open_log(), none from next().
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/log/io.hpp"
+#include "internal.hpp"
+
+namespace dteach::log {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::string_view kBom = "\xEF\xBB\xBF";
+constexpr std::string_view kExpectedColumns =
+    "t, q1..qN, dq1..dqN, tau_J1..tau_JN and/or tau_ext1..tau_extN, optionally "
+    "tau_ext_true1..tau_ext_trueN and state";
+constexpr std::array<std::string_view, 4> kLabelColumns = {"kind", "t_start", "t_end", "joint"};
+constexpr std::array<std::string_view, 5> kMetaKeys = {"robot", "dof", "nominal_rate_hz", "source",
+                                                       "schema_version"};
+// Output is handed to the stream in chunks of about this size: one syscall per chunk, and memory
+// stays bounded however long the log is.
+constexpr size_t kWriteChunk = size_t{1} << 20;
+
+// ---------------------------------------------------------------- text helpers
+
+bool is_space(char c) noexcept { return c == ' ' || c == '\t'; }
+
+std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+// Cell text for an error message, shortened and with control bytes replaced, so a garbage cell
+// cannot break the one-line message.
+std::string quote_cell(std::string_view s) {
+  constexpr size_t kMax = 40;
+  const bool cut = s.size() > kMax;
+  std::string out = "'";
+  for (char c : s.substr(0, kMax)) {
+    out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
+  }
+  out += cut ? "...'" : "'";
+  return out;
+}
+
+std::string join(std::span<const std::string_view> names, std::string_view sep = ", ") {
+  std::string out;
+  for (auto n : names) {
+    if (!out.empty()) out += sep;
+    out += n;
+  }
+  return out;
+}
+
+std::string state_names() {
+  std::string out;
+  for (int i = 0; i < kBehaviorStateCount; ++i) {
+    if (i > 0) out += ", ";
+    out += to_string(static_cast<BehaviorState>(i));
+  }
+  return out;
+}
+
+std::string kind_names() {
+  std::string out;
+  for (int i = 0; i < kLabelKindCount; ++i) {
+    if (i > 0) out += ", ";
+    out += to_string(static_cast<LabelKind>(i));
+  }
+  return out;
+}
+
+/// Splits text into lines (LF or CRLF), skipping a leading UTF-8 BOM, counting 1-based lines.
+class LineCursor {
+ public:
+  explicit LineCursor(std::string_view text) : text_(text) {
+    if (text_.substr(0, kBom.size()) == kBom) text_.remove_prefix(kBom.size());
+  }
+  bool next(std::string_view& line) {
+    if (pos_ >= text_.size()) return false;
+    const size_t nl = text_.find('\n', pos_);
+    const size_t end = nl == std::string_view::npos ? text_.size() : nl;
+    line = text_.substr(pos_, end - pos_);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    pos_ = nl == std::string_view::npos ? text_.size() : nl + 1;
+    ++number_;
+    return true;
+  }
+  /// Line number of the line last returned by next().
+  [[nodiscard]] long long number() const noexcept { return number_; }
+  [[nodiscard]] std::string_view rest() const noexcept { return text_.substr(pos_); }
+
+ private:
+  std::string_view text_;
+  size_t pos_ = 0;
+  long long number_ = 0;
+};
+
+Where at_row(const Where& base, long long row, std::string_view column = {}) {
+  Where w = base;
+  w.row = row;
+  w.column = std::string(column);
+  return w;
+}
+
+/// Next non-blank line after the header. Blank lines are accepted only at the end of the file
+/// (editors and spreadsheets leave them); a gap between rows would make data row i no longer
+/// line first+i, which the row numbers of SampleValidator's errors rely on.
+bool next_body_line(LineCursor& cur, std::string_view& line, const Where& where) {
+  long long blank = -1;
+  while (cur.next(line)) {
+    const std::string_view t = trim(line);
+    if (t.empty()) {
+      if (blank < 0) blank = cur.number();
+      continue;
+    }
+    if (blank >= 0) {
+      throw InputError(context_message(
+          at_row(where, blank), "blank line between data rows; blank lines are allowed only before "
+                                "the header and at the end of the file"));
+    }
+    if (t.front() == '#') {
+      throw InputError(context_message(
+          at_row(where, cur.number()),
+          "'#' line after the header; comments and metadata are allowed only before the header"));
+    }
+    return true;
+  }
+  return false;
+}
+
+size_t count_cells(std::string_view line) noexcept {
+  return static_cast<size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+}
+
+/// Cuts the next comma-separated cell off `rest` (trimmed).
+std::string_view next_cell(std::string_view& rest) noexcept {
+  const size_t comma = rest.find(',');
+  const std::string_view cell = rest.substr(0, comma);
+  rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+  return trim(cell);
+}
+
+enum class NumberStatus { ok, invalid, out_of_range };
+
+NumberStatus parse_double(std::string_view cell, double& out) noexcept {
+  // from_chars refuses a leading '+', which some spreadsheets write for positive numbers.
+  if (cell.size() > 1 && cell.front() == '+' && cell[1] != '+' && cell[1] != '-') {
+    cell.remove_prefix(1);
+  }
+  if (cell.empty()) return NumberStatus::invalid;
+  const char* end = cell.data() + cell.size();
+  const auto res = std::from_chars(cell.data(), end, out, std::chars_format::general);
+  if (res.ec == std::errc::result_out_of_range) return NumberStatus::out_of_range;
+  if (res.ec != std::errc() || res.ptr != end) return NumberStatus::invalid;
+  return NumberStatus::ok;
+}
+
+template <class Int>
+bool parse_int(std::string_view text, Int& out) noexcept {
+  if (text.empty()) return false;
+  const char* end = text.data() + text.size();
+  const auto res = std::from_chars(text.data(), end, out);
+  return res.ec == std::errc() && res.ptr == end;
+}
+
+std::string number_error(NumberStatus status, std::string_view cell) {
+  if (status == NumberStatus::out_of_range) {
+    return "value " + quote_cell(cell) + " is outside the range of a double";
+  }
+  return quote_cell(cell) + " is not a number; expected a decimal number such as 0.25, -1e-3, nan or inf";
+}
+
+/// A whole file in memory. The buffer is left uninitialised before the read: zeroing tens of
+/// megabytes only to overwrite them showed up as a sixth of the parse time.
+class FileText {
+ public:
+  FileText(const fs::path& file, const Where& where) {
+    std::error_code ec;
+    if (!fs::exists(file, ec)) throw InputError(context_message(where, "file does not exist"));
+    if (!fs::is_regular_file(file, ec)) throw InputError(context_message(where, "not a regular file"));
+    const auto size = fs::file_size(file, ec);
+    if (ec) throw IoError(context_message(where, "cannot stat: " + ec.message()));
+    std::ifstream f(file, std::ios::binary);
+    if (!f) {
+      throw IoError(context_message(
+          where, "cannot open for reading: " + std::generic_category().message(errno)));
+    }
+    size_ = static_cast<size_t>(size);
+    data_ = std::make_unique_for_overwrite<char[]>(size_);
+    f.read(data_.get(), static_cast<std::streamsize>(size_));
+    if (static_cast<std::uintmax_t>(f.gcount()) != size) {
+      throw IoError(context_message(where, "cannot read the whole file (did it change while being read?)"));
+    }
+  }
+  [[nodiscard]] std::string_view view() const noexcept { return {data_.get(), size_}; }
+
+ private:
+  std::unique_ptr<char[]> data_;
+  size_t size_ = 0;
+};
+
+// ---------------------------------------------------------------- metadata
+
+bool is_meta_key(std::string_view key) noexcept {
+  if (key.empty()) return false;
+  return std::all_of(key.begin(), key.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
+           c == '-' || c == '.';
+  });
+}
+
+bool is_reserved_key(std::string_view key) noexcept {
+  return std::find(kMetaKeys.begin(), kMetaKeys.end(), key) != kMetaKeys.end();
+}
+
+/// Collects `# key: value` lines. A '#' line whose text before the first ':' is not a key
+/// (letters, digits, '_', '-', '.') is a plain comment, so prose comments stay harmless.
+class MetadataParser {
+ public:
+  MetadataParser(Metadata& meta, const Where& where) : meta_(meta), where_(where) {}
+
+  void line(std::string_view comment, long long row) {
+    const std::string_view body = trim(comment.substr(1));
+    const size_t colon = body.find(':');
+    if (colon == std::string_view::npos) return;
+    const std::string_view key = trim(body.substr(0, colon));
+    const std::string_view value = trim(body.substr(colon + 1));
+    if (!is_meta_key(key)) return;
+    const Where w = at_row(where_, row);
+    const auto [it, fresh] = seen_.emplace(std::string(key), row);
+    if (!fresh) {
+      throw InputError(context_message(w, "metadata key '" + std::string(key) +
+                                              "' given twice (first on row " +
+                                              std::to_string(it->second) + ")"));
+    }
+    if (key == "robot") {
+      meta_.robot = std::string(value);
+    } else if (key == "source") {
+      meta_.source = std::string(value);
+    } else if (key == "dof") {
+      int dof = 0;
+      // Metadata's 0 means "not given"; an explicit dof line must state the joint count.
+      if (!parse_int(value, dof) || dof < 1) {
+        throw InputError(context_message(w, "metadata 'dof': " + quote_cell(value) +
+                                                " is not a joint count; expected a positive integer"));
+      }
+      meta_.dof = dof;
+    } else if (key == "nominal_rate_hz") {
+      double hz = 0.0;
+      if (parse_double(value, hz) != NumberStatus::ok || !std::isfinite(hz) || hz < 0.0) {
+        throw InputError(context_message(w, "metadata 'nominal_rate_hz': " + quote_cell(value) +
+                                                " is not a rate; expected a number >= 0 (0 = unknown)"));
+      }
+      meta_.nominal_rate_hz = hz;
+    } else if (key == "schema_version") {
+      int v = 0;
+      if (!parse_int(value, v) || v < 1 || v > kSchemaVersion) {
+        throw InputError(context_message(
+            w, "metadata 'schema_version': " + quote_cell(value) + " is not supported; expected 1.." +
+                   std::to_string(kSchemaVersion)));
+      }
+      meta_.schema_version = v;
+    } else {
+      meta_.extra.emplace(std::string(key), std::string(value));
+    }
+  }
+
+ private:
+  Metadata& meta_;
+  const Where& where_;
+  std::map<std::string, long long, std::less<>> seen_;
+};
+
+// ---------------------------------------------------------------- header row
+
+struct Column {
+  enum class Kind { t, channel, state } kind = Kind::t;
+  Channel channel = Channel::q;
+  int joint = 0;  ///< 0-based
+  std::string name;
+};
+
+/// Recognises t, state and <channel><index>; nullopt for anything else. `index` is 1-based and
+/// unchecked beyond being a positive integer without leading zeros.
+std::optional<Column> classify_column(std::string_view name, long long& index) {
+  Column col;
+  col.name = std::string(name);
+  if (name == "t") return col;
+  if (name == "state") {
+    col.kind = Column::Kind::state;
+    return col;
+  }
+  // Longest prefixes first: "tau_ext_true1" must not be read as tau_ext + "_true1".
+  static constexpr std::array<Channel, kChannelCount> kByPrefixLength = {
+      Channel::tau_ext_true, Channel::tau_ext, Channel::tau_J, Channel::dq, Channel::q};
+  for (Channel c : kByPrefixLength) {
+    const std::string_view prefix = channel_name(c);
+    if (name.substr(0, prefix.size()) != prefix) continue;
+    const std::string_view digits = name.substr(prefix.size());
+    if (digits.empty() || digits.front() == '0' || digits.size() > 9 ||
+        !std::all_of(digits.begin(), digits.end(), [](char d) { return d >= '0' && d <= '9'; })) {
+      continue;
+    }
+    parse_int(digits, index);
+    col.kind = Column::Kind::channel;
+    col.channel = c;
+    col.joint = static_cast<int>(index - 1);
+    return col;
+  }
+  return std::nullopt;
+}
+
+std::string range_name(Channel c, int n) {
+  const std::string p(channel_name(c));
+  return n == 1 ? p + "1" : p + "1.." + p + std::to_string(n);
+}
+
+/// Parses the header row into one Column per cell and the layout they imply.
+std::vector<Column> parse_header(std::string_view line, const Where& where, Layout& layout) {
+  std::vector<Column> cols;
+  std::array<std::vector<int>, kChannelCount> pos_of;  // [channel][joint] -> 1-based column, 0 = none
+  int t_pos = 0;
+  int state_pos = 0;
+  std::string_view rest = line;
+  const size_t n = count_cells(line);
+  for (size_t k = 0; k < n; ++k) {
+    const std::string_view name = next_cell(rest);
+    const int pos = static_cast<int>(k) + 1;
+    if (name.empty()) {
+      throw InputError(context_message(where,
+                                       "header cell " + std::to_string(pos) +
+                                           " is empty; expected a column name (" +
+                                           std::string(kExpectedColumns) + ")"));
+    }
+    const Where w = at_row(where, where.row, name);
+    long long index = 0;
+    auto col = classify_column(name, index);
+    if (!col) {
+      throw InputError(context_message(w, "unknown column; expected " + std::string(kExpectedColumns)));
+    }
+    int* slot = nullptr;
+    if (col->kind == Column::Kind::t) {
+      slot = &t_pos;
+    } else if (col->kind == Column::Kind::state) {
+      slot = &state_pos;
+    } else {
+      if (index > kMaxJoints) {
+        throw InputError(context_message(w, "joint index " + std::to_string(index) +
+                                                " exceeds the maximum of " +
+                                                std::to_string(kMaxJoints) + " joints"));
+      }
+      auto& v = pos_of[static_cast<size_t>(col->channel)];
+      if (v.size() < static_cast<size_t>(index)) v.resize(static_cast<size_t>(index), 0);
+      slot = &v[static_cast<size_t>(index - 1)];
+    }
+    if (*slot != 0) {
+      throw InputError(context_message(w, "duplicate column (header cells " + std::to_string(*slot) +
+                                              " and " + std::to_string(pos) + ")"));
+    }
+    *slot = pos;
+    cols.push_back(std::move(*col));
+  }
+
+  if (t_pos == 0) {
+    throw InputError(context_message(at_row(where, where.row, "t"),
+                                     "missing column 't'; expected " + std::string(kExpectedColumns)));
+  }
+  std::optional<Channel> first;
+  int dof = 0;
+  for (Channel c : kAllChannels) {
+    const auto& v = pos_of[static_cast<size_t>(c)];
+    layout.set_channel(c, !v.empty());  // Layout's defaults claim q and dq: set every channel
+    if (v.empty()) continue;
+    const int count = static_cast<int>(v.size());
+    for (int j = 0; j < count; ++j) {
+      if (v[static_cast<size_t>(j)] == 0) {
+        const std::string missing = std::string(channel_name(c)) + std::to_string(j + 1);
+        throw InputError(context_message(
+            at_row(where, where.row, missing),
+            "missing column; " + std::string(channel_name(c)) + " has columns up to " +
+                std::string(channel_name(c)) + std::to_string(count) + ", expected " +
+                range_name(c, count) + " without gaps"));
+      }
+    }
+    if (!first) {
+      first = c;
+      dof = count;
+    } else if (count != dof) {
+      throw InputError(context_message(
+          where, std::string(channel_name(*first)) + " has " + std::to_string(dof) + " joints (" +
+                  range_name(*first, dof) + ") but " + std::string(channel_name(c)) + " has " +
+                  std::to_string(count) + " (" + range_name(c, count) +
+                  "); every channel needs the same joint count"));
+    }
+  }
+  if (!first) {
+    throw InputError(context_message(where, "no joint columns; expected " + std::string(kExpectedColumns)));
+  }
+  layout.dof = dof;
+  layout.has_state = state_pos != 0;
+  for (Channel c : {Channel::q, Channel::dq}) {
+    if (!layout.has_channel(c)) {
+      throw InputError(context_message(where, "missing columns " + range_name(c, dof) +
+                                               "; q and dq are required"));
+    }
+  }
+  if (!layout.has_channel(Channel::tau_J) && !layout.has_channel(Channel::tau_ext)) {
+    throw InputError(context_message(where, "no torque columns; expected " + range_name(Channel::tau_J, dof) +
+                                             " and/or " + range_name(Channel::tau_ext, dof)));
+  }
+  return cols;
+}
+
+// ---------------------------------------------------------------- labels sidecar
+
+/// validate_labels names the offending label by index but takes one Where for all labels; on
+/// failure, find the culprit so the error also names its line of the sidecar.
+void validate_label_rows(const std::vector<Label>& labels, const std::vector<long long>& rows,
+                         double t_first, double t_last, int dof, const Where& where) {
+  const std::span<const Label> all(labels);
+  try {
+    validate_labels(all, t_first, t_last, dof, where);
+    return;
+  } catch (const InputError&) {
+    // located below
+  }
+  for (size_t i = 0; i < all.size(); ++i) {
+    try {
+      validate_labels(all.subspan(i, 1), t_first, t_last, dof, where);
+    } catch (const InputError&) {
+      // Labels before i are valid, so this throws for label i with its 1-based index.
+      validate_labels(all.first(i + 1), t_first, t_last, dof, at_row(where, rows[i]));
+    }
+  }
+  validate_labels(all, t_first, t_last, dof, where);  // not reached: the loop found the culprit
+}
+
+std::vector<Label> read_labels(const fs::path& sidecar, const LogRef& ref, const LogHeader& h) {
+  Where where = detail::where_of(ref);
+  where.file = sidecar.string();
+  const FileText file(sidecar, where);
+  LineCursor cur(file.view());
+  std::string_view line;
+  bool have_header = false;
+  while (cur.next(line)) {
+    const std::string_view t = trim(line);
+    if (t.empty() || t.front() == '#') continue;
+    have_header = true;
+    break;
+  }
+  const std::string expected = "expected the header " + join(kLabelColumns) + " (any order)";
+  if (!have_header) {
+    throw InputError(context_message(where, "labels sidecar has no header row; " + expected));
+  }
+  const long long header_row = cur.number();
+  std::array<int, kLabelColumns.size()> field_of_cell{};  // cell k -> field index
+  std::array<int, kLabelColumns.size()> cell_of_field{};  // field -> 1-based cell, 0 = none
+  const size_t ncells = count_cells(line);
+  {
+    std::string_view rest = line;
+    for (size_t k = 0; k < ncells; ++k) {
+      const std::string_view name = next_cell(rest);
+      const Where w = at_row(where, header_row, name);
+      const auto it = std::find(kLabelColumns.begin(), kLabelColumns.end(), name);
+      if (it == kLabelColumns.end()) {
+        throw InputError(context_message(w, "unknown column; " + expected));
+      }
+      const auto f = static_cast<size_t>(it - kLabelColumns.begin());
+      if (cell_of_field[f] != 0) {
+        throw InputError(context_message(w, "duplicate column (header cells " +
+                                                std::to_string(cell_of_field[f]) + " and " +
+                                                std::to_string(k + 1) + ")"));
+      }
+      cell_of_field[f] = static_cast<int>(k) + 1;
+      field_of_cell[k] = static_cast<int>(f);
+    }
+  }
+  for (size_t f = 0; f < kLabelColumns.size(); ++f) {
+    if (cell_of_field[f] == 0) {
+      throw InputError(context_message(at_row(where, header_row, kLabelColumns[f]),
+                                       "missing column; " + expected));
+    }
+  }
+
+  std::vector<Label> labels;
+  std::vector<long long> rows;
+  while (next_body_line(cur, line, where)) {
+    const long long row = cur.number();
+    const size_t n = count_cells(line);
+    if (n != kLabelColumns.size()) {
+      throw InputError(context_message(at_row(where, row),
+                                       "row has " + std::to_string(n) + " cells, expected " +
+                                           std::to_string(kLabelColumns.size()) + " (" +
+                                           join(kLabelColumns) + ")"));
+    }
+    Label l;
+    std::string_view rest = line;
+    for (size_t k = 0; k < n; ++k) {
+      const std::string_view cell = next_cell(rest);
+      const auto f = static_cast<size_t>(field_of_cell[k]);
+      const Where w = at_row(where, row, kLabelColumns[f]);
+      switch (f) {
+        case 0: {
+          const auto kind = parse_label_kind(cell);
+          if (!kind) {
+            throw InputError(context_message(w, "unknown label kind " + quote_cell(cell) +
+                                                    "; expected one of " + kind_names()));
+          }
+          l.kind = *kind;
+          break;
+        }
+        case 1:
+        case 2: {
+          double v = 0.0;
+          const auto status = parse_double(cell, v);
+          if (status != NumberStatus::ok) throw InputError(context_message(w, number_error(status, cell)));
+          (f == 1 ? l.t_start : l.t_end) = v;
+          break;
+        }
+        default: {
+          if (cell.empty()) break;  // joint not given
+          if (!parse_int(cell, l.joint) || l.joint < 1) {
+            throw InputError(context_message(w, "joint " + quote_cell(cell) +
+                                                    " is not a 1-based joint number; expected 1.." +
+                                                    std::to_string(h.layout.dof) + " or empty"));
+          }
+          break;
+        }
+      }
+    }
+    labels.push_back(l);
+    rows.push_back(row);
+  }
+  validate_label_rows(labels, rows, h.t_first, h.t_last, h.layout.dof, where);
+  return labels;
+}
+
+// ---------------------------------------------------------------- reader
+
+class CsvReader final : public LogReader {
+ public:
+  CsvReader(const LogRef& ref, const ReadOptions& options) {
+    header_.ref = ref;
+    const Where where = detail::where_of(ref);
+    const FileText file(ref.file, where);
+    const std::string_view text = file.view();
+    LineCursor cur(text);
+    Metadata& meta = header_.meta;
+    meta.name = ref.file.stem().string();
+    MetadataParser metadata(meta, where);
+
+    std::string_view line;
+    bool have_header = false;
+    while (cur.next(line)) {
+      const std::string_view t = trim(line);
+      if (t.empty()) continue;
+      if (t.front() == '#') {
+        metadata.line(t, cur.number());
+        continue;
+      }
+      have_header = true;
+      break;
+    }
+    if (!have_header) {
+      throw InputError(context_message(
+          where, std::string(text.empty() ? "file is empty" : "file has no header row") +
+                     "; expected a header row with " + std::string(kExpectedColumns)));
+    }
+    const long long header_row = cur.number();
+    Layout& layout = header_.layout;
+    const std::vector<Column> cols = parse_header(line, at_row(where, header_row), layout);
+    validate_layout(layout, meta, at_row(where, header_row));
+
+    // Rows are stored straight into their final matrices: one (base, stride) per column saves
+    // the per-cell channel lookup. Capacity is estimated from the first row's length rather than
+    // by counting lines first, a pass over the whole file that cost a fifth of the parse.
+    struct Sink {
+      double* base = nullptr;
+      Index stride = 1;
+    };
+    std::vector<Sink> sinks(cols.size());
+    data_.resize(layout, 0);
+    Index capacity = 0;
+    // Row-major with unchanged column count: conservativeResize is a realloc, rarely a copy.
+    auto set_capacity = [&](Index rows) {
+      data_.t.conservativeResize(rows);
+      for (Channel c : kAllChannels) {
+        if (layout.has_channel(c)) data_[c].conservativeResize(rows, layout.dof);
+      }
+      if (layout.has_state) data_.state.conservativeResize(rows);
+      for (size_t k = 0; k < cols.size(); ++k) {
+        const Column& c = cols[k];
+        if (c.kind == Column::Kind::t) {
+          sinks[k] = {data_.t.data(), 1};
+        } else if (c.kind == Column::Kind::channel) {
+          sinks[k] = {data_[c.channel].data() + c.joint, layout.dof};
+        }
+      }
+      capacity = rows;
+    };
+
+    const long long first_row = header_row + 1;
+    Index r = 0;
+    while (next_body_line(cur, line, where)) {
+      const long long row = cur.number();
+      const size_t n = count_cells(line);
+      if (n != cols.size()) {
+        throw InputError(context_message(at_row(where, row),
+                                         "row has " + std::to_string(n) + " cells, expected " +
+                                             std::to_string(cols.size()) + " (one per header column)"));
+      }
+      if (r == capacity) {
+        // A row of n cells takes at least n bytes (n-1 commas and a newline, if every cell is
+        // empty), which bounds the rows still to come, this one included.
+        const auto remaining = static_cast<Index>(cur.rest().size() + line.size() + 1);
+        const Index at_most = r + remaining / static_cast<Index>(n);
+        const Index guess = r == 0 ? remaining / static_cast<Index>(line.size() + 1) * 11 / 10 + 16
+                                   : capacity + capacity / 2 + 16;
+        set_capacity(std::max(r + 1, std::min(guess, at_most)));
+      }
+      std::string_view rest = line;
+      for (size_t k = 0; k < n; ++k) {
+        const std::string_view cell = next_cell(rest);
+        if (cols[k].kind == Column::Kind::state) {
+          const auto s = parse_behavior_state(cell);
+          if (!s) {
+            throw InputError(context_message(
+                at_row(where, row, "state"), "unknown behaviour state " + quote_cell(cell) +
+                                                 "; expected one of " + state_names() +
+                                                 " or a code 0.." +
+                                                 std::to_string(kBehaviorStateCount - 1)));
+          }
+          data_.state[r] = static_cast<int>(*s);
+          continue;
+        }
+        double v = 0.0;
+        const auto status = parse_double(cell, v);
+        if (status != NumberStatus::ok) {
+          throw InputError(context_message(at_row(where, row, cols[k].name), number_error(status, cell)));
+        }
+        sinks[k].base[r * sinks[k].stride] = v;
+      }
+      ++r;
+    }
+    if (r == 0) {
+      throw InputError(context_message(at_row(where, header_row),
+                                       "header but no data rows; expected at least one sample"));
+    }
+    set_capacity(r);
+
+    SampleValidator validator(layout, options);
+    validator.check(data_, where, first_row);
+    non_finite_ = validator.non_finite_count();
+
+    header_.samples = r;
+    header_.t_first = data_.t[0];
+    header_.t_last = data_.t[r - 1];
+    const fs::path sidecar = csv_labels_path(ref.file);
+    std::error_code ec;
+    if (fs::exists(sidecar, ec)) header_.labels = read_labels(sidecar, ref, header_);
+  }
+
+  [[nodiscard]] const LogHeader& header() const noexcept override { return header_; }
+
+  bool next(SampleBlock& block, Index max_rows) override {
+    if (max_rows < 1) {
+      throw ConfigError("LogReader::next: max_rows is " + std::to_string(max_rows) +
+                        ", must be >= 1");
+    }
+    const Index n = std::min(max_rows, header_.samples - pos_);
+    block.first = pos_;
+    if (n > 0 && n == header_.samples) {
+      // The whole log in one block (read_log): hand over the parsed storage instead of copying;
+      // data_ is not read again once pos_ is at the end.
+      block.t.swap(data_.t);
+      for (Channel c : kAllChannels) block[c].swap(data_[c]);
+      block.state.swap(data_.state);
+      pos_ = n;
+      return true;
+    }
+    block.resize(header_.layout, n);  // same-size resizes keep the caller's storage
+    if (n == 0) return false;
+    block.t = data_.t.segment(pos_, n);
+    for (Channel c : kAllChannels) {
+      if (header_.layout.has_channel(c)) block[c] = data_[c].middleRows(pos_, n);
+    }
+    if (header_.layout.has_state) block.state = data_.state.segment(pos_, n);
+    pos_ += n;
+    return true;
+  }
+
+  /// The whole file is validated at open, so this is the log's total from the start.
+  [[nodiscard]] long long non_finite_count() const noexcept override { return non_finite_; }
+
+ private:
+  LogHeader header_;
+  SampleBlock data_;
+  Index pos_ = 0;
+  long long non_finite_ = 0;
+};
+
+// ---------------------------------------------------------------- writer
+
+void append_double(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out += "nan";  // the sign and payload of a NaN carry no meaning here
+    return;
+  }
+  std::array<char, 32> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);  // shortest round-trip
+  out.append(buf.data(), res.ptr);
+}
+
+/// Refuses metadata that would not read back as written.
+void check_writable_metadata(const Metadata& meta, const Where& where) {
+  auto check_value = [&where](std::string_view key, std::string_view value) {
+    if (value.find_first_of("\r\n") != std::string_view::npos) {
+      throw InputError(context_message(where, "metadata '" + std::string(key) +
+                                                  "' contains a line break; CSV metadata is one line"));
+    }
+    if (value != trim(value)) {
+      throw InputError(context_message(where, "metadata '" + std::string(key) +
+                                                  "' has leading or trailing spaces, which CSV "
+                                                  "metadata cannot preserve"));
+    }
+  };
+  check_value("robot", meta.robot);
+  check_value("source", meta.source);
+  if (!std::isfinite(meta.nominal_rate_hz) || meta.nominal_rate_hz < 0.0) {
+    throw InputError(context_message(where, "metadata 'nominal_rate_hz' must be finite and >= 0"));
+  }
+  for (const auto& [key, value] : meta.extra) {
+    if (!is_meta_key(key) || is_reserved_key(key)) {
+      throw InputError(context_message(
+          where, "metadata key " + quote_cell(key) +
+                     " cannot be written to CSV; keys are letters, digits, '_', '-', '.' and not one "
+                     "of " + join(kMetaKeys)));
+    }
+    check_value(key, value);
+  }
+}
+
+/// Buffers text and hands it to the file in chunks; IoError on any failure.
+class ChunkedFile {
+ public:
+  explicit ChunkedFile(const fs::path& path) : path_(path), f_(path, std::ios::binary | std::ios::trunc) {
+    if (!f_) {
+      throw IoError("cannot open '" + path.string() +
+                    "' for writing: " + std::generic_category().message(errno));
+    }
+    buf_.reserve(kWriteChunk + 4096);
+  }
+  std::string& buf() noexcept { return buf_; }
+  void maybe_flush() {
+    if (buf_.size() >= kWriteChunk) flush();
+  }
+  void close() {
+    flush();
+    f_.close();
+    if (!f_) throw IoError("cannot write '" + path_.string() + "'");
+  }
+
+ private:
+  void flush() {
+    f_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
+    if (!f_) throw IoError("cannot write '" + path_.string() + "'");
+    buf_.clear();
+  }
+  fs::path path_;
+  std::ofstream f_;
+  std::string buf_;
+};
+
+void write_log_file(const fs::path& path, const JointLog& log) {
+  ChunkedFile out(path);
+  std::string& s = out.buf();
+  const Layout& layout = log.layout;
+  const Metadata& meta = log.meta;
+  auto meta_line = [&s](std::string_view key, std::string_view value) {
+    s += "# ";
+    s += key;
+    s += ':';
+    if (!value.empty()) {
+      s += ' ';
+      s += value;
+    }
+    s += '\n';
+  };
+  std::string rate;
+  append_double(rate, meta.nominal_rate_hz);
+  meta_line("robot", meta.robot);
+  meta_line("dof", std::to_string(layout.dof));
+  meta_line("nominal_rate_hz", rate);
+  meta_line("source", meta.source);
+  // The file is written in the current schema whatever the log was read from.
+  meta_line("schema_version", std::to_string(kSchemaVersion));
+  for (const auto& [key, value] : meta.extra) meta_line(key, value);  // std::map: sorted
+
+  s += 't';
+  for (Channel c : kAllChannels) {
+    if (!layout.has_channel(c)) continue;
+    for (int j = 1; j <= layout.dof; ++j) {
+      s += ',';
+      s += channel_name(c);
+      s += std::to_string(j);
+    }
+  }
+  if (layout.has_state) s += ",state";
+  s += '\n';
+
+  const SampleBlock& d = log.samples;
+  for (Index i = 0; i < log.size(); ++i) {
+    append_double(s, d.t[i]);
+    for (Channel c : kAllChannels) {
+      if (!layout.has_channel(c)) continue;
+      const double* row = d[c].data() + i * layout.dof;
+      for (int j = 0; j < layout.dof; ++j) {
+        s += ',';
+        append_double(s, row[j]);
+      }
+    }
+    if (layout.has_state) {
+      s += ',';
+      s += to_string(static_cast<BehaviorState>(d.state[i]));
+    }
+    s += '\n';
+    out.maybe_flush();
+  }
+  out.close();
+}
+
+void write_labels_file(const fs::path& path, std::span<const Label> labels) {
+  ChunkedFile out(path);
+  std::string& s = out.buf();
+  s += join(kLabelColumns, ",");
+  s += '\n';
+  for (const Label& l : labels) {
+    s += to_string(l.kind);
+    s += ',';
+    append_double(s, l.t_start);
+    s += ',';
+    append_double(s, l.t_end);
+    s += ',';
+    if (l.joint != 0) s += std::to_string(l.joint);
+    s += '\n';
+    out.maybe_flush();
+  }
+  out.close();
+}
+
+}  // namespace
+
+std::unique_ptr<LogReader> detail::open_csv_log(const LogRef& ref, const ReadOptions& options) {
+  return std::make_unique<CsvReader>(ref, options);
+}
+
+fs::path csv_labels_path(const fs::path& csv) {
+  return csv.parent_path() / (csv.stem().string() + ".labels.csv");
+}
+
+void write_csv(const fs::path& target, const JointLog& log) {
+  Where where;
+  where.file = target.string();
+  where.log = log.meta.name;
+  validate(log, ReadOptions{.allow_nan = true}, where);
+  check_writable_metadata(log.meta, where);
+
+  const fs::path sidecar = csv_labels_path(target);
+  AtomicOutput main_out(target);
+  write_log_file(main_out.temp_path(), log);
+  std::optional<AtomicOutput> labels_out;
+  if (!log.labels.empty()) {
+    labels_out.emplace(sidecar);
+    write_labels_file(labels_out->temp_path(), log.labels);
+  }
+  // Both files are complete before either is renamed. The sidecar changes first: should the
+  // log's rename then fail, the old log meets labels meant for the new one, which validation at
+  // open usually refuses, rather than the new log silently meeting the old labels. A log without
+  // labels must not pick up a stale sidecar left by an earlier write, so that one is removed.
+  if (labels_out) {
+    labels_out->commit();
+  } else {
+    std::error_code ec;
+    fs::remove(sidecar, ec);  // false without error when there is none
+    if (ec) {
+      throw IoError("cannot remove the stale labels sidecar '" + sidecar.string() +
+                    "': " + ec.message());
+    }
+  }
+  main_out.commit();
+}
+
+}  // namespace dteach::log
