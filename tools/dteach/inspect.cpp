@@ -1,5 +1,71 @@
-// placeholder: being written
+// dteach inspect FILE_OR_DIR... [--json OUT|-] [--allow-nan]
+#include "dteach/log/inspect.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/log/io.hpp"
 #include "subcommands.hpp"
+
 namespace dteach::cli {
-void register_inspect(CLI::App& app) { (void)app; }
+
+namespace {
+
+struct InspectArgs {
+  std::vector<std::string> inputs;
+  std::string json;  ///< empty: text to stdout; "-": JSON to stdout; else JSON file
+  bool allow_nan = false;
+};
+
+void write_stdout(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    throw IoError("cannot write to standard output");
+  }
 }
+
+void run_inspect(const InspectArgs& args) {
+  const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());
+  const bool json_file = !args.json.empty() && args.json != "-";
+  // Checked before the (possibly long) pass, so a typo costs nothing and an input never gets
+  // replaced by its own report.
+  if (json_file) ensure_not_an_input(args.json, paths);
+
+  const log::ReadOptions options{.allow_nan = args.allow_nan};
+  std::vector<log::InspectReport> reports;
+  for (const log::LogRef& ref : log::list_logs(paths)) {
+    auto reader = log::open_log(ref, options);
+    reports.push_back(log::inspect(*reader));
+  }
+
+  if (args.json.empty()) {
+    std::string text;
+    for (const auto& r : reports) text += (text.empty() ? "" : "\n") + log::to_text(r);
+    write_stdout(text);
+  } else if (!json_file) {
+    write_stdout(log::to_json(reports));
+  } else {
+    write_text_file_atomic(args.json, log::to_json(reports));
+  }
+}
+
+}  // namespace
+
+void register_inspect(CLI::App& app) {
+  auto args = std::make_shared<InspectArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "inspect",
+      "Summarise logs: duration, rate and jitter, gaps, NaN/Inf, per-joint ranges, labels");
+  sub->add_option("inputs", args->inputs, "Log files (.h5, .hdf5, .csv) or directories of them")
+      ->required();
+  sub->add_option("--json", args->json, "Write a JSON array of reports to OUT ('-' = stdout)")
+      ->type_name("OUT");
+  sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (they are counted)");
+  sub->callback([args] { run_inspect(*args); });
+}
+
+}  // namespace dteach::cli

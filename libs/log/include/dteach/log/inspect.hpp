@@ -28,11 +28,14 @@ struct InspectReport {
   std::array<long long, kLabelKindCount> label_counts{};
 };
 
-/// Reads the whole log through `reader` in blocks of `block_rows` samples.
+/// Reads the whole log through `reader` in blocks of `block_rows` samples, in bounded memory.
+/// median_dt is exact to 1e-7 s (dts are binned at 100 ns; the bins merge pairwise only if a log
+/// uses more than 65536 distinct bins), and gaps are counted on the same bins. jitter_dt is the
+/// population standard deviation. The result does not depend on `block_rows`.
 [[nodiscard]] InspectReport inspect(LogReader& reader, Index block_rows = 65536);
 
 [[nodiscard]] std::string to_text(const InspectReport& report);
-/// JSON object (nlohmann-json dump) for one report.
+/// JSON array (nlohmann-json dump) with one object per report.
 [[nodiscard]] std::string to_json(const std::vector<InspectReport>& reports);
 
 }  // namespace dteach::log
