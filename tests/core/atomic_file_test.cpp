@@ -69,7 +69,8 @@ TEST_F(AtomicFileTest, CommitIntoMissingDirectoryThrowsIoError) {
 
 TEST_F(AtomicFileTest, RefusesToOverwriteAnInput) {
   write_text_file_atomic(dir_ / "in.csv", "x");
-  EXPECT_THROW(ensure_not_an_input(dir_ / "in.csv", {dir_ / "other.csv", dir_ / "in.csv"}), IoError);
+  EXPECT_THROW(ensure_not_an_input(dir_ / "in.csv", {dir_ / "other.csv", dir_ / "in.csv"}),
+               IoError);
   // Same file through a different spelling of the path.
   EXPECT_THROW(ensure_not_an_input(dir_ / "." / "in.csv", {dir_ / "in.csv"}), IoError);
   EXPECT_NO_THROW(ensure_not_an_input(dir_ / "out.h5", {dir_ / "in.csv"}));

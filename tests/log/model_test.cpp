@@ -64,7 +64,8 @@ TEST(Layout, RequiresQDqAndOneTorque) {
   Layout l = layout7();
   EXPECT_NO_THROW(validate_layout(l, m, w));
   l.set_channel(Channel::tau_ext, false);
-  EXPECT_NE(message_of([&] { validate_layout(l, m, w); }).find("tau_J and tau_ext"), std::string::npos);
+  EXPECT_NE(message_of([&] { validate_layout(l, m, w); }).find("tau_J and tau_ext"),
+            std::string::npos);
   l.set_channel(Channel::tau_J, true);
   EXPECT_NO_THROW(validate_layout(l, m, w));
   l.dof = 0;
@@ -83,11 +84,14 @@ TEST(Labels, RangeOrderKindAndJointChecked) {
   EXPECT_NE(message_of([&] { validate_labels(reversed, 0, 1, 7, w); }).find("t_end < t_start"),
             std::string::npos);
   std::vector<Label> outside = {{LabelKind::push, 0.5, 1.5, 0}};
-  EXPECT_NE(message_of([&] { validate_labels(outside, 0, 1, 7, w); }).find("outside"), std::string::npos);
+  EXPECT_NE(message_of([&] { validate_labels(outside, 0, 1, 7, w); }).find("outside"),
+            std::string::npos);
   std::vector<Label> bad_joint = {{LabelKind::push, 0.1, 0.2, 8}};
-  EXPECT_NE(message_of([&] { validate_labels(bad_joint, 0, 1, 7, w); }).find("joint 8"), std::string::npos);
+  EXPECT_NE(message_of([&] { validate_labels(bad_joint, 0, 1, 7, w); }).find("joint 8"),
+            std::string::npos);
   std::vector<Label> bad_kind = {{static_cast<LabelKind>(42), 0.1, 0.2, 0}};
-  EXPECT_NE(message_of([&] { validate_labels(bad_kind, 0, 1, 7, w); }).find("42"), std::string::npos);
+  EXPECT_NE(message_of([&] { validate_labels(bad_kind, 0, 1, 7, w); }).find("42"),
+            std::string::npos);
 }
 
 TEST(SampleValidator, StrictlyIncreasingAcrossBlocks) {
@@ -132,7 +136,8 @@ TEST(Validate, WholeLogShapes) {
   EXPECT_NE(message_of([&] { validate(log, {}, {}); }).find("dq is 5x6"), std::string::npos);
   JointLog absent_with_data = small_log();
   absent_with_data.samples[Channel::tau_J].resize(5, 7);
-  EXPECT_NE(message_of([&] { validate(absent_with_data, {}, {}); }).find("absent"), std::string::npos);
+  EXPECT_NE(message_of([&] { validate(absent_with_data, {}, {}); }).find("absent"),
+            std::string::npos);
   JointLog empty = small_log(0);
   EXPECT_NE(message_of([&] { validate(empty, {}, {}); }).find("no samples"), std::string::npos);
   JointLog bad_state = small_log();
@@ -140,7 +145,8 @@ TEST(Validate, WholeLogShapes) {
   bad_state.samples.state = Eigen::VectorXi::Constant(5, 1);
   EXPECT_NO_THROW(validate(bad_state, {}, {}));
   bad_state.samples.state[3] = 99;
-  EXPECT_NE(message_of([&] { validate(bad_state, {}, {}); }).find("state code 99"), std::string::npos);
+  EXPECT_NE(message_of([&] { validate(bad_state, {}, {}); }).find("state code 99"),
+            std::string::npos);
 }
 
 }  // namespace

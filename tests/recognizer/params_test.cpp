@@ -12,7 +12,10 @@ namespace {
 
 std::string config_error(const Params& p, int dof = -1) {
   try {
-    if (dof < 0) p.validate(); else p.validate(dof);
+    if (dof < 0)
+      p.validate();
+    else
+      p.validate(dof);
   } catch (const ConfigError& e) {
     return e.what();
   }
@@ -64,7 +67,8 @@ TEST(Params, EachViolationNamesFieldValueAndRule) {
   p.dip = 1.5;
   EXPECT_NE(config_error(p).find("dip = 1.5: must be in (0, 1]"), std::string::npos);
   p = {};
-  EXPECT_EQ(config_error(p, 6), "recognizer parameter c1: has 7 thresholds but the log has 6 joints");
+  EXPECT_EQ(config_error(p, 6),
+            "recognizer parameter c1: has 7 thresholds but the log has 6 joints");
   p.c1.clear();
   EXPECT_NE(config_error(p).find("c1"), std::string::npos);
 }
@@ -119,7 +123,8 @@ TEST(ParamsIo, BadFilesNameTheFileAndKey) {
   };
   EXPECT_NE(msg("recognizer:\n  a: zero\n").find("recognizer.a: 'zero' is not a number"),
             std::string::npos);
-  EXPECT_NE(msg("recognizer:\n  b: 1\n").find("recognizer.b: unknown parameter"), std::string::npos);
+  EXPECT_NE(msg("recognizer:\n  b: 1\n").find("recognizer.b: unknown parameter"),
+            std::string::npos);
   EXPECT_NE(msg("model: {}\n").find("'recognizer:'"), std::string::npos);
   EXPECT_NE(msg("recognizer:\n  t1: 0.5\n").find("t1 = 0.5"), std::string::npos);
   EXPECT_NE(msg("recognizer: [1, 2\n").find("x.yaml"), std::string::npos);

@@ -30,10 +30,18 @@ Signal random_signal(std::uint64_t seed, double duration = 30.0) {
     const double tp = duration * u();
     const double amp = 12.0 * u();
     switch (rng() % 4) {
-      case 0: s.tap(j, tp, amp, 0.015 + 0.045 * u()); break;
-      case 1: s.tap(j, tp, amp); s.tap(j, tp + 0.05 + 0.3 * u(), amp * (0.5 + 0.7 * u())); break;
-      case 2: s.resonance(j, tp, amp, 8 + 17 * u(), 0.05 + 0.15 * u()); break;
-      default: break;
+      case 0:
+        s.tap(j, tp, amp, 0.015 + 0.045 * u());
+        break;
+      case 1:
+        s.tap(j, tp, amp);
+        s.tap(j, tp + 0.05 + 0.3 * u(), amp * (0.5 + 0.7 * u()));
+        break;
+      case 2:
+        s.resonance(j, tp, amp, 8 + 17 * u(), 0.05 + 0.15 * u());
+        break;
+      default:
+        break;
     }
   }
   for (size_t i = 0; i < s.t.size(); ++i) {
@@ -47,10 +55,10 @@ Signal random_signal(std::uint64_t seed, double duration = 30.0) {
 
 bool same(const Event& a, const Event& b) {
   // Bitwise on every double (NaN == NaN here), field by field.
-  const double* da[] = {&a.t_start, &a.t_p1, &a.p1, &a.ratio, &a.c2, &a.t_p2,
-                        &a.p2, &a.t_v, &a.t_decided, &a.int_v, &a.int_f};
-  const double* db[] = {&b.t_start, &b.t_p1, &b.p1, &b.ratio, &b.c2, &b.t_p2,
-                        &b.p2, &b.t_v, &b.t_decided, &b.int_v, &b.int_f};
+  const double* da[] = {&a.t_start, &a.t_p1, &a.p1,        &a.ratio, &a.c2,   &a.t_p2,
+                        &a.p2,      &a.t_v,  &a.t_decided, &a.int_v, &a.int_f};
+  const double* db[] = {&b.t_start, &b.t_p1, &b.p1,        &b.ratio, &b.c2,   &b.t_p2,
+                        &b.p2,      &b.t_v,  &b.t_decided, &b.int_v, &b.int_f};
   for (size_t i = 0; i < std::size(da); ++i) {
     if (std::memcmp(da[i], db[i], sizeof(double)) != 0) return false;
   }
@@ -98,7 +106,8 @@ TEST(Property, AnyBlockSizeGivesIdenticalEvents) {
       auto reader = log::open_memory_log(l);
       const auto ev = recognize(*reader, Params{}, block).events;
       ASSERT_EQ(ev.size(), whole.size()) << "block " << block;
-      for (size_t i = 0; i < ev.size(); ++i) EXPECT_TRUE(same(ev[i], whole[i])) << block << " " << i;
+      for (size_t i = 0; i < ev.size(); ++i)
+        EXPECT_TRUE(same(ev[i], whole[i])) << block << " " << i;
     }
   }
 }
@@ -122,9 +131,11 @@ TEST(Property, ResetGivesTheSameRunAgain) {
   const Signal s = random_signal(9, 10.0);
   Recognizer r(Params{}, 7);
   std::vector<Event> first, second;
-  for (size_t i = 0; i < s.t.size(); ++i) if (auto e = r.step({s.t[i], s.dq[i], s.f[i]})) first.push_back(*e);
+  for (size_t i = 0; i < s.t.size(); ++i)
+    if (auto e = r.step({s.t[i], s.dq[i], s.f[i]})) first.push_back(*e);
   r.reset();
-  for (size_t i = 0; i < s.t.size(); ++i) if (auto e = r.step({s.t[i], s.dq[i], s.f[i]})) second.push_back(*e);
+  for (size_t i = 0; i < s.t.size(); ++i)
+    if (auto e = r.step({s.t[i], s.dq[i], s.f[i]})) second.push_back(*e);
   ASSERT_EQ(first.size(), second.size());
   for (size_t i = 0; i < first.size(); ++i) EXPECT_TRUE(same(first[i], second[i]));
 }

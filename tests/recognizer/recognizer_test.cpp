@@ -1,6 +1,8 @@
 // One test per branch of Algorithm 1, each on a hand-built signal with the expected outcome
 // derived by hand from the Table 2 parameters (c1 = [8,8,4,4,2,2,1] Nm, a = 0.99,
 // t1/t2 = 0.1/0.3 s, s = 0.1 s, e_v = 0.5 deg, e_f = 0.5 Nm s) at 100 Hz unless stated.
+#include "dteach/recognizer/recognizer.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/units.hpp"
-#include "dteach/recognizer/recognizer.hpp"
 #include "signal.hpp"
 
 namespace dteach::recognizer {
@@ -21,7 +22,8 @@ constexpr int kJ4 = 3;  // joint 4, 0-based; c1 = 4 Nm
 
 std::vector<Event> run(const Signal& s, const Params& p = {}) {
   auto ev = recognize(s.to_log(), p).events;
-  if (std::getenv("DTEACH_TEST_VERBOSE")) for (auto& e : ev) std::printf("%s\n", describe(e).c_str());
+  if (std::getenv("DTEACH_TEST_VERBOSE"))
+    for (auto& e : ev) std::printf("%s\n", describe(e).c_str());
   return ev;
 }
 

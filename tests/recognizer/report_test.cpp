@@ -1,6 +1,7 @@
 #include "dteach/recognizer/report.hpp"
 
 #include <gtest/gtest.h>
+
 #include <nlohmann/json.hpp>
 
 #include "signal.hpp"
@@ -18,10 +19,11 @@ std::vector<LogEvents> sample_events() {
 
 TEST(Report, CsvHasOneRowPerEventWithEmptyCellsForAbsentNumbers) {
   const std::string csv = events_csv(sample_events());
-  EXPECT_EQ(csv,
-            "file,log,outcome,reason,joint,t_start,t_p1,p1,ratio,c2,t_p2,p2,t_v,t_decided,int_v,int_f\n"
-            "f.h5,run1,recognized,recognized,4,0.99,1,10,2.5,9.9,1.2,10,0.19999999999999996,1.21,0,0\n"
-            "f.h5,run1,rejected,timeout,4,2.99,3,10,2.5,9.9,,,,3.3000000000000003,0,0\n");
+  EXPECT_EQ(
+      csv,
+      "file,log,outcome,reason,joint,t_start,t_p1,p1,ratio,c2,t_p2,p2,t_v,t_decided,int_v,int_f\n"
+      "f.h5,run1,recognized,recognized,4,0.99,1,10,2.5,9.9,1.2,10,0.19999999999999996,1.21,0,0\n"
+      "f.h5,run1,rejected,timeout,4,2.99,3,10,2.5,9.9,,,,3.3000000000000003,0,0\n");
 }
 
 TEST(Report, JsonCarriesParamsAndEvents) {

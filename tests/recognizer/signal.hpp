@@ -11,8 +11,8 @@ namespace dteach::recognizer::test {
 struct Signal {
   int dof = 7;
   std::vector<double> t;
-  std::vector<std::vector<double>> dq;   // [sample][joint]
-  std::vector<std::vector<double>> f;    // [sample][joint]
+  std::vector<std::vector<double>> dq;  // [sample][joint]
+  std::vector<std::vector<double>> f;   // [sample][joint]
 
   static Signal uniform(double duration, double dt, int dof = 7) {
     Signal s;
@@ -38,7 +38,8 @@ struct Signal {
     const double wd = w * std::sqrt(1 - zeta * zeta);
     for (size_t i = 0; i < t.size(); ++i) {
       const double u = t[i] - t0;
-      if (u > 0) f[i][static_cast<size_t>(joint)] += amp * std::exp(-zeta * w * u) * std::sin(wd * u);
+      if (u > 0)
+        f[i][static_cast<size_t>(joint)] += amp * std::exp(-zeta * w * u) * std::sin(wd * u);
     }
   }
 

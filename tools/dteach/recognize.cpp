@@ -35,13 +35,15 @@ void emit(const std::string& target, const std::string& text,
 void register_recognize(CLI::App& app) {
   auto args = std::make_shared<RecognizeArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "recognize", "Run the double-tap recognizer on logs; list detections and rejections with reasons");
+      "recognize",
+      "Run the double-tap recognizer on logs; list detections and rejections with reasons");
   cmd->add_option("LOG", args->paths, "HDF5 or CSV log files, or directories of them")
       ->required()
       ->check(CLI::ExistingPath);
   cmd->add_option("--params", args->params_file, "calibration YAML (default: paper Table 2)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--set", args->sets, "override a parameter, e.g. --set a=0.8 --set c1=8,8,4,4,2,2,1");
+  cmd->add_option("--set", args->sets,
+                  "override a parameter, e.g. --set a=0.8 --set c1=8,8,4,4,2,2,1");
   cmd->add_option("--log", args->log_name, "only the log with this name");
   cmd->add_option("--json", args->json_out, "write events as JSON to this file ('-' = stdout)");
   cmd->add_option("--csv", args->csv_out, "write events as CSV to this file ('-' = stdout)");
@@ -57,10 +59,12 @@ void register_recognize(CLI::App& app) {
       auto reader = log::open_log(ref, {.allow_nan = args->allow_nan});
       results.push_back({ref.file.string(), ref.log, recognizer::recognize(*reader, params)});
     }
-    if (results.empty()) throw InputError("no log named '" + args->log_name + "' in the given paths");
+    if (results.empty())
+      throw InputError("no log named '" + args->log_name + "' in the given paths");
     const bool quiet_text = args->json_out == "-" || args->csv_out == "-";
     if (!quiet_text) std::fputs(recognizer::events_text(results).c_str(), stdout);
-    if (!args->json_out.empty()) emit(args->json_out, recognizer::events_json(results, params), args->paths);
+    if (!args->json_out.empty())
+      emit(args->json_out, recognizer::events_json(results, params), args->paths);
     if (!args->csv_out.empty()) emit(args->csv_out, recognizer::events_csv(results), args->paths);
   });
 }

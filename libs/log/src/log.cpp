@@ -8,13 +8,13 @@ namespace dteach::log {
 
 namespace {
 constexpr std::array<std::string_view, kBehaviorStateCount> kStateNames = {
-    "closed", "locked",        "force_free",     "compliant", "tracking",
+    "closed",        "locked",    "force_free",     "compliant", "tracking",
     "back_to_start", "via_point", "emergency_stop", "done"};
 constexpr std::array<std::string_view, kLabelKindCount> kKindNames = {
     "double_tap", "single_tap", "pseudo_double_tap", "push",
     "collision",  "teaching",   "release",           "noise"};
-constexpr std::array<std::string_view, kChannelCount> kChannelNames = {"q", "dq", "tau_J", "tau_ext",
-                                                                       "tau_ext_true"};
+constexpr std::array<std::string_view, kChannelCount> kChannelNames = {"q", "dq", "tau_J",
+                                                                       "tau_ext", "tau_ext_true"};
 constexpr std::array<std::string_view, kChannelCount> kChannelUnits = {"rad", "rad/s", "Nm", "Nm",
                                                                        "Nm"};
 
@@ -96,11 +96,12 @@ void validate_labels(std::span<const Label> labels, double t_first, double t_las
     const Label& l = labels[i];
     Where w = where;
     w.column = "labels";
-    const std::string id = "label " + std::to_string(i + 1) + " (" + std::string(to_string(l.kind)) +
-                           ", " + fmt(l.t_start) + ".." + fmt(l.t_end) + ")";
+    const std::string id = "label " + std::to_string(i + 1) + " (" +
+                           std::string(to_string(l.kind)) + ", " + fmt(l.t_start) + ".." +
+                           fmt(l.t_end) + ")";
     if (!is_label_kind_code(static_cast<std::int64_t>(l.kind))) {
-      throw InputError(context_message(w, id + ": unknown label kind code " +
-                                              std::to_string(static_cast<int>(l.kind))));
+      throw InputError(context_message(
+          w, id + ": unknown label kind code " + std::to_string(static_cast<int>(l.kind))));
     }
     if (!std::isfinite(l.t_start) || !std::isfinite(l.t_end)) {
       throw InputError(context_message(w, id + ": t_start and t_end must be finite"));
@@ -109,8 +110,8 @@ void validate_labels(std::span<const Label> labels, double t_first, double t_las
       throw InputError(context_message(w, id + ": t_end < t_start"));
     }
     if (l.t_start < t_first || l.t_end > t_last) {
-      throw InputError(context_message(w, id + ": outside the log's time range [" + fmt(t_first) +
-                                              ", " + fmt(t_last) + "] s"));
+      throw InputError(context_message(
+          w, id + ": outside the log's time range [" + fmt(t_first) + ", " + fmt(t_last) + "] s"));
     }
     if (l.joint < 0 || l.joint > dof) {
       throw InputError(context_message(w, id + ": joint " + std::to_string(l.joint) +
@@ -151,8 +152,9 @@ void SampleValidator::check(const SampleBlock& block, const Where& where, Index 
       }
     }
     if (layout_.has_state && !is_behavior_state_code(block.state[i])) {
-      throw InputError(context_message(at(i, "state"), "state code " + std::to_string(block.state[i]) +
-                                                           " is not a known behaviour state"));
+      throw InputError(context_message(
+          at(i, "state"),
+          "state code " + std::to_string(block.state[i]) + " is not a known behaviour state"));
     }
   }
   rows_ += block.rows();
@@ -166,18 +168,19 @@ void validate(const JointLog& log, const ReadOptions& options, const Where& wher
     const auto& m = log.samples[c];
     const bool present = log.layout.has_channel(c);
     if (present && (m.rows() != n || m.cols() != log.layout.dof)) {
-      throw InputError(context_message(
-          where, std::string(channel_name(c)) + " is " + std::to_string(m.rows()) + "x" +
-                     std::to_string(m.cols()) + ", expected " + std::to_string(n) + "x" +
-                     std::to_string(log.layout.dof)));
+      throw InputError(
+          context_message(where, std::string(channel_name(c)) + " is " + std::to_string(m.rows()) +
+                                     "x" + std::to_string(m.cols()) + ", expected " +
+                                     std::to_string(n) + "x" + std::to_string(log.layout.dof)));
     }
     if (!present && m.rows() != 0) {
-      throw InputError(context_message(where, std::string(channel_name(c)) +
-                                                  " has data but the layout says it is absent"));
+      throw InputError(context_message(
+          where, std::string(channel_name(c)) + " has data but the layout says it is absent"));
     }
   }
   if (log.layout.has_state && log.samples.state.size() != n) {
-    throw InputError(context_message(where, "state has " + std::to_string(log.samples.state.size()) +
+    throw InputError(context_message(where, "state has " +
+                                                std::to_string(log.samples.state.size()) +
                                                 " rows, expected " + std::to_string(n)));
   }
   SampleValidator v(log.layout, options);

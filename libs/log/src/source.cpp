@@ -12,13 +12,15 @@ namespace fs = std::filesystem;
 namespace {
 std::string lower_ext(const fs::path& p) {
   std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(e.begin(), e.end(), e.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return e;
 }
 bool is_labels_sidecar(const fs::path& p) {
   const std::string name = p.filename().string();
   const std::string suffix = ".labels.csv";
-  return name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+  return name.size() > suffix.size() &&
+         name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 }  // namespace
 
@@ -33,7 +35,8 @@ bool detail::has_hdf5_signature(const fs::path& file) {
 Format detect_format(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw InputError("file '" + file.string() + "': does not exist");
-  if (!fs::is_regular_file(file, ec)) throw InputError("file '" + file.string() + "': not a regular file");
+  if (!fs::is_regular_file(file, ec))
+    throw InputError("file '" + file.string() + "': not a regular file");
   const std::string e = lower_ext(file);
   if (e == ".h5" || e == ".hdf5") return Format::hdf5;
   if (e == ".csv") return Format::csv;
@@ -49,7 +52,8 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
     if (fmt == Format::csv) {
       out.push_back({f, f.stem().string(), Format::csv});
     } else {
-      for (auto& name : detail::list_hdf5_logs(f)) out.push_back({f, std::move(name), Format::hdf5});
+      for (auto& name : detail::list_hdf5_logs(f))
+        out.push_back({f, std::move(name), Format::hdf5});
     }
   };
   for (const auto& p : paths) {
@@ -139,7 +143,8 @@ JointLog read_log(const LogRef& ref, const ReadOptions& options) {
   if (!reader->next(log.samples, n)) log.samples.resize(h.layout, 0);
   SampleBlock rest;
   if (reader->next(rest, 1)) {
-    throw InputError(context_message(detail::where_of(ref), "more samples than the header announced"));
+    throw InputError(
+        context_message(detail::where_of(ref), "more samples than the header announced"));
   }
   log.samples.first = 0;
   return log;

@@ -40,7 +40,8 @@ double parse_double(std::string_view key, std::string_view text) {
 }  // namespace
 
 void Params::validate() const {
-  if (c1.empty()) throw ConfigError("recognizer parameter c1: needs one threshold per joint, got none");
+  if (c1.empty())
+    throw ConfigError("recognizer parameter c1: needs one threshold per joint, got none");
   if (c1.size() > static_cast<size_t>(kMaxJoints)) {
     throw ConfigError("recognizer parameter c1: " + std::to_string(c1.size()) +
                       " joints, at most " + std::to_string(kMaxJoints) + " supported");
@@ -78,13 +79,20 @@ void set_param(Params& p, std::string_view key, std::string_view value) {
     return;
   }
   double* field = nullptr;
-  if (key == "a") field = &p.a;
-  else if (key == "t1") field = &p.t1;
-  else if (key == "t2") field = &p.t2;
-  else if (key == "s") field = &p.s;
-  else if (key == "e_v") field = &p.e_v;
-  else if (key == "e_f") field = &p.e_f;
-  else if (key == "dip") field = &p.dip;
+  if (key == "a")
+    field = &p.a;
+  else if (key == "t1")
+    field = &p.t1;
+  else if (key == "t2")
+    field = &p.t2;
+  else if (key == "s")
+    field = &p.s;
+  else if (key == "e_v")
+    field = &p.e_v;
+  else if (key == "e_f")
+    field = &p.e_f;
+  else if (key == "dip")
+    field = &p.dip;
   if (field == nullptr) {
     throw ConfigError("unknown recognizer parameter '" + std::string(key) +
                       "' (expected one of c1, a, t1, t2, s, e_v, e_f, dip)");
@@ -103,12 +111,18 @@ void set_param(Params& p, std::string_view assignment) {
 
 std::string_view to_string(Reason r) noexcept {
   switch (r) {
-    case Reason::none: return "recognized";
-    case Reason::moving: return "moving";
-    case Reason::loaded: return "loaded";
-    case Reason::too_early: return "too_early";
-    case Reason::second_peak_too_small: return "second_peak_too_small";
-    case Reason::timeout: return "timeout";
+    case Reason::none:
+      return "recognized";
+    case Reason::moving:
+      return "moving";
+    case Reason::loaded:
+      return "loaded";
+    case Reason::too_early:
+      return "too_early";
+    case Reason::second_peak_too_small:
+      return "second_peak_too_small";
+    case Reason::timeout:
+      return "timeout";
   }
   return "invalid";
 }

@@ -280,24 +280,29 @@ std::string describe(const Event& e) {
                   e.t_decided, joint, e.p1, e.t_p1, e.ratio, e.p2, e.c2, e.t_v);
     return buf;
   }
-  const std::string head = "t=" + [&] {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3f", e.t_decided);
-    return std::string(b);
-  }() + " s rejected (" + std::string(to_string(e.reason)) + "): ";
+  const std::string head = "t=" +
+                           [&] {
+                             char b[32];
+                             std::snprintf(b, sizeof b, "%.3f", e.t_decided);
+                             return std::string(b);
+                           }() +
+                           " s rejected (" + std::string(to_string(e.reason)) + "): ";
   switch (e.reason) {
     case Reason::moving:
-      std::snprintf(buf, sizeof buf, "joint %d, p1=%.3f Nm at %.3f s; integral of |dq| over s = %.3f deg >= e_v",
+      std::snprintf(buf, sizeof buf,
+                    "joint %d, p1=%.3f Nm at %.3f s; integral of |dq| over s = %.3f deg >= e_v",
                     joint, e.p1, e.t_p1, e.int_v);
       break;
     case Reason::loaded:
-      std::snprintf(buf, sizeof buf,
-                    "joint %d, p1=%.3f Nm at %.3f s; integral of |tau_ext| over s = %.3f Nm s >= e_f",
-                    joint, e.p1, e.t_p1, e.int_f);
+      std::snprintf(
+          buf, sizeof buf,
+          "joint %d, p1=%.3f Nm at %.3f s; integral of |tau_ext| over s = %.3f Nm s >= e_f", joint,
+          e.p1, e.t_p1, e.int_f);
       break;
     case Reason::too_early:
-      std::snprintf(buf, sizeof buf, "joint %d, p1=%.3f Nm at %.3f s, p2=%.3f Nm after t_v=%.3f s <= t1",
-                    joint, e.p1, e.t_p1, e.p2, e.t_v);
+      std::snprintf(buf, sizeof buf,
+                    "joint %d, p1=%.3f Nm at %.3f s, p2=%.3f Nm after t_v=%.3f s <= t1", joint,
+                    e.p1, e.t_p1, e.p2, e.t_v);
       break;
     case Reason::second_peak_too_small:
       std::snprintf(buf, sizeof buf,
@@ -317,15 +322,15 @@ void require_recognizable(const log::LogHeader& h, const Params& params) {
   const Where w{h.ref.file.string(), h.ref.log, -1, ""};
   if (!h.layout.has_channel(log::Channel::tau_ext)) {
     throw InputError(context_message(
-        w, "has no tau_ext (estimated contact torque), only tau_J; the recognizer needs tau_ext: "
-           "export your controller's contact-torque estimate, or compute tau_ext = tau_J - g(q) - "
-           "friction with your robot model (a `dteach estimate` command is planned)"));
+        w,
+        "has no tau_ext (estimated contact torque), only tau_J; the recognizer needs tau_ext: "
+        "export your controller's contact-torque estimate, or compute tau_ext = tau_J - g(q) - "
+        "friction with your robot model (a `dteach estimate` command is planned)"));
   }
   if (static_cast<int>(params.c1.size()) != h.layout.dof) {
-    throw ConfigError(context_message(w, "the recognizer parameters have " +
-                                             std::to_string(params.c1.size()) +
-                                             " c1 thresholds but the log has " +
-                                             std::to_string(h.layout.dof) + " joints"));
+    throw ConfigError(context_message(
+        w, "the recognizer parameters have " + std::to_string(params.c1.size()) +
+               " c1 thresholds but the log has " + std::to_string(h.layout.dof) + " joints"));
   }
 }
 

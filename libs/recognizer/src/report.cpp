@@ -55,7 +55,7 @@ std::string events_csv(const std::vector<LogEvents>& logs) {
 
 std::string events_json(const std::vector<LogEvents>& logs, const Params& p) {
   nlohmann::json root;
-  root["params"] = {{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},  {"t2", p.t2},
+  root["params"] = {{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
                     {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
   root["logs"] = nlohmann::json::array();
   for (const auto& l : logs) {

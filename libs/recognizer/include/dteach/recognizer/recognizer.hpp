@@ -66,18 +66,18 @@ inline constexpr int kReasonCount = 6;
 struct Event {
   bool recognized = false;
   Reason reason = Reason::none;
-  int joint = -1;               ///< receptor joint k, 0-based
-  double t_start = 0.0;         ///< first sample of the first peak's excursion [s]
-  double t_p1 = 0.0;            ///< time of the first peak [s]
-  double p1 = 0.0;              ///< first peak |f_k| [Nm]
-  double ratio = 0.0;           ///< p1 / c1_k [-]
-  double c2 = 0.0;              ///< a * p1 [Nm]
-  double t_p2 = 0.0;            ///< time of the second peak [s]; NaN when none
-  double p2 = 0.0;              ///< second peak |f_k| [Nm]; NaN when none
-  double t_v = 0.0;             ///< t_p2 - t_p1 [s]; NaN when none
-  double t_decided = 0.0;       ///< time of the sample at which the outcome was decided [s]
-  double int_v = 0.0;           ///< integral of ||dq|| over the s-window before t_start [deg]
-  double int_f = 0.0;           ///< integral of ||tau_ext|| over the s-window before t_start [Nm s]
+  int joint = -1;          ///< receptor joint k, 0-based
+  double t_start = 0.0;    ///< first sample of the first peak's excursion [s]
+  double t_p1 = 0.0;       ///< time of the first peak [s]
+  double p1 = 0.0;         ///< first peak |f_k| [Nm]
+  double ratio = 0.0;      ///< p1 / c1_k [-]
+  double c2 = 0.0;         ///< a * p1 [Nm]
+  double t_p2 = 0.0;       ///< time of the second peak [s]; NaN when none
+  double p2 = 0.0;         ///< second peak |f_k| [Nm]; NaN when none
+  double t_v = 0.0;        ///< t_p2 - t_p1 [s]; NaN when none
+  double t_decided = 0.0;  ///< time of the sample at which the outcome was decided [s]
+  double int_v = 0.0;      ///< integral of ||dq|| over the s-window before t_start [deg]
+  double int_f = 0.0;      ///< integral of ||tau_ext|| over the s-window before t_start [Nm s]
 };
 
 /// One-line human-readable description with the numbers behind the outcome.
@@ -99,16 +99,16 @@ inline constexpr double kWindowQuantum = 0x1.0p-40;
 
 /// Sliding-window entry: one sample interval's contribution to the s-window integrals.
 struct WindowEntry {
-  double t = 0.0;         ///< start of the interval [s]
-  std::int64_t cv = 0;    ///< ||dq|| * dt [rad / kWindowQuantum]
-  std::int64_t cf = 0;    ///< ||tau_ext|| * dt [Nm s / kWindowQuantum]
+  double t = 0.0;       ///< start of the interval [s]
+  std::int64_t cv = 0;  ///< ||dq|| * dt [rad / kWindowQuantum]
+  std::int64_t cf = 0;  ///< ||tau_ext|| * dt [Nm s / kWindowQuantum]
 };
 
 /// Plain state of a Recognizer: everything step() reads and writes besides the Params.
 struct State {
   Phase phase = Phase::idle;
   bool have_prev = false;
-  double t_prev = 0.0;              ///< previous sample time [s]
+  double t_prev = 0.0;  ///< previous sample time [s]
   // s-window over the samples before the current one (ring buffer, fixed capacity).
   std::vector<WindowEntry> window;  ///< capacity fixed at construction
   std::size_t head = 0;             ///< index of the oldest entry
@@ -119,25 +119,25 @@ struct State {
   // First excursion.
   std::array<double, kMaxJoints> run_max{};  ///< per-joint max |f_i| during the first excursion
   std::array<double, kMaxJoints> run_max_t{};
-  double excursion_int_v = 0.0;     ///< window integrals frozen at excursion start
+  double excursion_int_v = 0.0;  ///< window integrals frozen at excursion start
   double excursion_int_f = 0.0;
   // Candidate.
   Event cand;
-  double exc_max = 0.0;             ///< max |f_k| of the current second-peak excursion [Nm]
+  double exc_max = 0.0;  ///< max |f_k| of the current second-peak excursion [Nm]
   double exc_max_t = 0.0;
-  double best_small_p2 = 0.0;       ///< largest sub-c2 second peak inside (t1, t2) [Nm]; 0 = none
+  double best_small_p2 = 0.0;  ///< largest sub-c2 second peak inside (t1, t2) [Nm]; 0 = none
   double best_small_t = 0.0;
-  bool holdoff_needs_quiet = false; ///< after recognition the preconditions must hold again
-  double t_last_over = -1e300;      ///< last time any |f_i| exceeded c1_i [s]
+  bool holdoff_needs_quiet = false;  ///< after recognition the preconditions must hold again
+  double t_last_over = -1e300;       ///< last time any |f_i| exceeded c1_i [s]
   std::uint64_t samples = 0;
-  std::uint64_t skipped = 0;        ///< non-finite or non-increasing samples ignored
+  std::uint64_t skipped = 0;  ///< non-finite or non-increasing samples ignored
 };
 
 /// One sample: time and per-joint values (dof entries each).
 struct Sample {
-  double t = 0.0;                     ///< [s]
-  std::span<const double> dq;         ///< joint velocity [rad/s]
-  std::span<const double> tau_ext;    ///< estimated contact torque [Nm]
+  double t = 0.0;                   ///< [s]
+  std::span<const double> dq;       ///< joint velocity [rad/s]
+  std::span<const double> tau_ext;  ///< estimated contact torque [Nm]
 };
 
 /// Streaming recognizer. step() is O(1), noexcept, allocation-free and uses only the samples'
