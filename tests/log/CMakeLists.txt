@@ -1,4 +1,4 @@
 dteach_add_test(log model DEPS dteach::log)
-dteach_add_test(log hdf5 DEPS dteach::log)
+dteach_add_test(log hdf5 DEPS dteach::log hdf5::hdf5)
 dteach_add_test(log csv DEPS dteach::log)
 dteach_add_test(log inspect DEPS dteach::log)

@@ -589,6 +589,9 @@ class CsvReader final : public LogReader {
     Layout& layout = header_.layout;
     const std::vector<Column> cols = parse_header(line, at_row(where, header_row), layout);
     validate_layout(layout, meta, at_row(where, header_row));
+    // Same as the HDF5 reader: a log's metadata always states its dof, from the columns when
+    // the file has no `# dof:` line, so conversions do not change the metadata.
+    meta.dof = layout.dof;
 
     // Rows are stored straight into their final matrices: one (base, stride) per column saves
     // the per-cell channel lookup. Capacity is estimated from the first row's length rather than
