@@ -2,6 +2,11 @@
 // writer atomicity, and a file written the way an outside (h5py) writer would.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <fstream>
+#include <iterator>
+#include <thread>
+
 // The HDF5 C API writes the malformed and foreign files: dteach's writer refuses to produce them.
 #if __has_include(<hdf5.h>)
 #include <hdf5.h>
@@ -355,6 +360,24 @@ TEST_F(Hdf5Test, WholeLogRoundTripIsBitExactWithEveryPart) {
   EXPECT_EQ(reader->header().t_first, log.t()[0]);
   EXPECT_EQ(reader->header().t_last, log.t()[s.n - 1]);
   EXPECT_EQ(reader->non_finite_count(), 0);
+}
+
+TEST_F(Hdf5Test, SameLogsGiveAByteIdenticalFile) {
+  // Reproducible datasets: no object timestamps or other run-dependent bytes in the file.
+  Spec s;
+  s.labels = true;
+  s.state = true;
+  const JointLog log = make_log("run1", s);
+  write_one(file("a.h5"), log);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // HDF5 times have 1 s resolution
+  write_one(file("b.h5"), log);
+  auto slurp = [](const fs::path& p) {
+    std::ifstream f(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  const std::string a = slurp(file("a.h5"));
+  EXPECT_FALSE(a.empty());
+  EXPECT_TRUE(a == slurp(file("b.h5")));
 }
 
 TEST_F(Hdf5Test, OptionalChannelsAbsentStayAbsent) {

@@ -864,8 +864,10 @@ struct Hdf5Writer::Impl {
     Handle space(H5Screate_simple(rank, dims.data(), maxdims.data()), H5Sclose);
     Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
     Handle dapl(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
+    // No object timestamps: the same logs must give a byte-identical file (reproducible datasets).
     if (!space.valid() || !dcpl.valid() || !dapl.valid() ||
-        H5Pset_chunk(dcpl.get(), rank, chunk.data()) < 0) {
+        H5Pset_chunk(dcpl.get(), rank, chunk.data()) < 0 ||
+        H5Pset_obj_track_times(dcpl.get(), 0) < 0) {
       io_fail("cannot prepare dataset " + squote(name));
     }
     // Shuffle only helps the deflate that follows it, so it is skipped without compression.
@@ -1014,8 +1016,11 @@ void Hdf5Writer::begin_log(const Metadata& meta, const Layout& layout) {
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   if (!lcpl.valid() || H5Pset_char_encoding(lcpl.get(), H5T_CSET_UTF8) < 0)
     m.io_fail("cannot prepare the group");
+  Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  if (!gcpl.valid() || H5Pset_obj_track_times(gcpl.get(), 0) < 0)
+    m.io_fail("cannot prepare the group");
   m.group = Handle(
-      H5Gcreate2(m.file.get(), meta.name.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+      H5Gcreate2(m.file.get(), meta.name.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT), H5Gclose);
   if (!m.group.valid()) m.io_fail("cannot create the log group");
 
   const hid_t g = m.group.get();
@@ -1113,8 +1118,11 @@ void Hdf5Writer::end_log(std::span<const Label> labels) {
       raw.push_back({static_cast<std::int32_t>(l.kind), l.t_start, l.t_end, l.joint});
     const hsize_t count = labels.size();
     Handle space(H5Screate_simple(1, &count, nullptr), H5Sclose);
+    Handle lab_dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    if (!lab_dcpl.valid() || H5Pset_obj_track_times(lab_dcpl.get(), 0) < 0)
+      m.io_fail("cannot prepare the labels dataset");
     Handle ds(H5Dcreate2(m.group.get(), "labels", ftype.get(), space.get(), H5P_DEFAULT,
-                         H5P_DEFAULT, H5P_DEFAULT),
+                         lab_dcpl.get(), H5P_DEFAULT),
               H5Dclose);
     if (!space.valid() || !ds.valid() ||
         H5Dwrite(ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()) < 0) {

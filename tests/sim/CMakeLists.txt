@@ -1,0 +1,1 @@
+dteach_add_test(sim signals DEPS dteach::sim)

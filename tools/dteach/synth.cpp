@@ -1,0 +1,169 @@
+// dteach synth signals --seed N [--logs K] [--duration S] [--rate HZ] [--jitter F]
+//                      [--config FILE.yaml] [--force] [--full-report] -o OUT(.h5|.hdf5|.csv|DIR/)
+//
+// `synth` groups the generators; `signals` is the seeded signal-level one (libs/sim), a physical
+// `excitation` generator is meant to sit beside it.
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dteach/core/error.hpp"
+#include "dteach/log/io.hpp"
+#include "dteach/sim/signals.hpp"
+#include "subcommands.hpp"
+
+namespace dteach::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SignalsArgs {
+  std::uint64_t seed = 0;
+  int logs = 1;
+  double duration_s = 0.0;
+  double rate_hz = 0.0;
+  double jitter = 0.0;
+  std::string config;
+  std::string output;
+  bool force = false;
+  bool full_report = false;
+  // Which optional flags were given, so they override the config file only when present.
+  CLI::Option* logs_opt = nullptr;
+  CLI::Option* duration_opt = nullptr;
+  CLI::Option* rate_opt = nullptr;
+  CLI::Option* jitter_opt = nullptr;
+};
+
+std::string lower_ext(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e;
+}
+
+bool path_exists(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p, ec);
+}
+
+void refuse_existing(const fs::path& target, bool force) {
+  std::error_code ec;
+  if (fs::is_directory(target, ec)) {
+    throw IoError("output '" + target.string() + "' is a directory; expected a file path");
+  }
+  if (!force && path_exists(target)) {
+    throw IoError("output '" + target.string() + "' already exists; pass --force to overwrite it");
+  }
+}
+
+void write_stdout(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    throw IoError("cannot write to standard output");
+  }
+}
+
+void run_signals(const SignalsArgs& args) {
+  sim::SignalOptions o;
+  if (!args.config.empty()) o = sim::load_options(args.config);
+  o.seed = args.seed;
+  if (args.logs_opt->count() > 0) o.logs = args.logs;
+  if (args.duration_opt->count() > 0) o.duration_s = args.duration_s;
+  if (args.rate_opt->count() > 0) o.rate_hz = args.rate_hz;
+  if (args.jitter_opt->count() > 0) o.jitter = args.jitter;
+  o.validate();
+
+  // Decide and check the output before generating, so a typo costs nothing.
+  const fs::path out(args.output);
+  const std::string e = lower_ext(out);
+  std::error_code ec;
+  const bool to_dir = args.output.ends_with('/') || fs::is_directory(out, ec);
+  std::vector<fs::path> csv_targets;
+  if (to_dir) {
+    // The file names come from the generated logs; they are checked once those exist.
+    if (path_exists(out) && !fs::is_directory(out, ec)) {
+      throw IoError("output '" + out.string() + "' exists and is not a directory");
+    }
+  } else if (e == ".csv") {
+    if (o.logs != 1) {
+      throw ConfigError("output '" + out.string() + "' is one CSV log but --logs is " +
+                        std::to_string(o.logs) + "; give a directory (ending in '/') instead");
+    }
+    refuse_existing(out, args.force);
+    refuse_existing(log::csv_labels_path(out), args.force);
+  } else if (e == ".h5" || e == ".hdf5") {
+    refuse_existing(out, args.force);
+  } else {
+    throw ConfigError("output '" + out.string() +
+                      "': name an HDF5 file (.h5, .hdf5), a CSV file (.csv) or a directory "
+                      "ending in '/' for one CSV per log");
+  }
+
+  const sim::Summary summary = sim::Run(o);
+  if (!summary.ok()) {
+    throw Error("synth signals: " + std::string(sim::to_string(summary.status)) + ": " +
+                summary.message);
+  }
+
+  if (to_dir) {
+    for (const auto& lg : summary.logs) {
+      const fs::path t = out / (lg.meta.name + ".csv");
+      refuse_existing(t, args.force);
+      // write_csv replaces or removes the sidecar too, so it counts as part of the output.
+      refuse_existing(log::csv_labels_path(t), args.force);
+      csv_targets.push_back(t);
+    }
+    fs::create_directories(out, ec);
+    if (ec) throw IoError("cannot create directory '" + out.string() + "': " + ec.message());
+    for (std::size_t i = 0; i < summary.logs.size(); ++i)
+      log::write_csv(csv_targets[i], summary.logs[i]);
+  } else if (e == ".csv") {
+    log::write_csv(out, summary.logs.front());
+  } else {
+    log::write_hdf5(out, summary.logs);
+  }
+  write_stdout((args.full_report ? summary.full_report() : summary.brief_report()) + "wrote " +
+               out.string() + "\n");
+}
+
+}  // namespace
+
+void register_synth(CLI::App& app) {
+  CLI::App* synth = app.add_subcommand("synth", "Generate synthetic labelled joint logs");
+  synth->require_subcommand(1);
+
+  auto args = std::make_shared<SignalsArgs>();
+  CLI::App* sig = synth->add_subcommand(
+      "signals",
+      "Seeded signal-level logs: double taps, single taps with resonance, pseudo double taps, "
+      "pushes and teaching, in locked and force-free stretches, labelled (libs/sim)");
+  sig->add_option("--seed", args->seed,
+                  "Random seed; the same seed and options give the same bytes")
+      ->required();
+  args->logs_opt = sig->add_option("--logs", args->logs, "Number of logs (default 1)");
+  args->duration_opt =
+      sig->add_option("--duration", args->duration_s, "Length of each log [s] (default 120)");
+  args->rate_opt =
+      sig->add_option("--rate", args->rate_hz, "Nominal sample rate [Hz] (default 100)");
+  args->jitter_opt =
+      sig->add_option("--jitter", args->jitter,
+                      "Timestamp jitter, fraction of the sample period in [0, 0.9] (default 0)");
+  sig->add_option("--config", args->config,
+                  "YAML file of generator options (keys as in SignalOptions); flags override it")
+      ->type_name("FILE.yaml");
+  sig->add_option("-o,--output", args->output,
+                  "Output: OUT.h5 (all logs in one HDF5 file), OUT.csv (one log) or DIR/ (a CSV "
+                  "per log)")
+      ->required()
+      ->type_name("OUT");
+  sig->add_flag("--force", args->force, "Overwrite existing output files");
+  sig->add_flag("--full-report", args->full_report,
+                "Print every generated event with its drawn parameters");
+  sig->callback([args] { run_signals(*args); });
+}
+
+}  // namespace dteach::cli
