@@ -90,6 +90,25 @@ TEST(Recognizer, TapWellAfterATimeoutStartsItsOwnCandidate) {
   EXPECT_NEAR(ev[1].t_p1, 1.45, 1e-12);
 }
 
+TEST(Recognizer, IntervalExactlyT1OrT2IsOutsideTheOpenWindow) {
+  // (t1, t2) is open (Table 1: t_v > t1, t_v < t2). 1.10 - 1.00 and 1.30 - 1.00 are not exactly
+  // 0.1 and 0.3 in doubles; the outcome must not depend on that rounding.
+  for (double base : {1.00, 2.37, 1234.56}) {
+    Signal s = Signal::uniform(base + 2.0, 0.01);
+    s.tap(kJ4, base, 10.0);
+    s.tap(kJ4, base + 0.10, 10.0);
+    auto ev = run(s);
+    ASSERT_FALSE(ev.empty());
+    EXPECT_EQ(ev[0].reason, Reason::too_early) << base;
+    Signal l = Signal::uniform(base + 2.0, 0.01);
+    l.tap(kJ4, base, 10.0);
+    l.tap(kJ4, base + 0.30, 10.0);
+    ev = run(l);
+    ASSERT_FALSE(ev.empty());
+    EXPECT_EQ(ev[0].reason, Reason::timeout) << base;
+  }
+}
+
 TEST(Recognizer, SecondPeakJustAboveAndJustBelowC2) {
   for (double rel : {1.0 + 1e-6, 1.0 - 1e-6}) {
     Signal s = Signal::uniform(3.0, 0.01);

@@ -14,7 +14,8 @@ namespace dteach::recognizer {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-/// Timestamps are rounded decimals (0.01 * k); window edges get this slack [s] (R2).
+/// Timestamps are rounded decimals (0.01 * k): window edges and the open interval (t1, t2) get
+/// this slack [s], so a nominal t_v of exactly t1 or t2 is outside whatever the rounding (R2, R4).
 constexpr double kTimeEps = 1e-9;
 /// Largest s-window buffer we allocate [entries].
 constexpr double kMaxWindowEntries = 1 << 22;
@@ -203,7 +204,7 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
     }
     case Phase::wait_dip:
       // R5: the two taps must be two peaks: |f_k| has to fall below dip * c1_k in between.
-      if (t - st.cand.t_p1 >= p.t2) {
+      if (t - st.cand.t_p1 >= p.t2 - kTimeEps) {
         out = finish(late_reason(), t);
       } else if (af[k] < p.dip * c1_[k]) {
         st.phase = Phase::wait_second;
@@ -212,7 +213,7 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
     case Phase::wait_second:
       // R4: t_v is measured from the first peak's sample; a second peak must lie strictly inside
       // (t1, t2), so once t - t_p1 >= t2 nothing later can qualify.
-      if (t - st.cand.t_p1 >= p.t2) {
+      if (t - st.cand.t_p1 >= p.t2 - kTimeEps) {
         out = finish(late_reason(), t);
       } else if (af[k] > p.dip * c1_[k]) {
         st.exc_max = af[k];
@@ -227,7 +228,7 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
       } else if (af[k] < st.exc_max) {
         const double p2 = st.exc_max;
         const double tv = st.exc_max_t - st.cand.t_p1;
-        if (tv >= p.t2) {
+        if (tv >= p.t2 - kTimeEps) {
           out = finish(late_reason(), t);
         } else if (p2 > st.cand.c2) {
           st.cand.p2 = p2;
@@ -235,17 +236,17 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
           st.cand.t_v = tv;
           // R7: a second tap as strong as c2 before t1 is a real (too fast) second tap, not
           // resonance, which decays below a * p1 by the choice of a (paper eq. 1).
-          out = finish(tv > p.t1 ? Reason::none : Reason::too_early, t);
+          out = finish(tv > p.t1 + kTimeEps ? Reason::none : Reason::too_early, t);
         } else {
           // R6: a spike below c2 is resonance (or a weak tap); remembered if inside (t1, t2).
-          if (tv > p.t1 && p2 > st.best_small_p2) {
+          if (tv > p.t1 + kTimeEps && p2 > st.best_small_p2) {
             st.best_small_p2 = p2;
             st.best_small_t = st.exc_max_t;
           }
           st.phase = af[k] < p.dip * c1_[k] ? Phase::wait_second : Phase::wait_dip;
         }
       }
-      if (!out && st.phase == Phase::second_peak && t - st.cand.t_p1 >= p.t2) {
+      if (!out && st.phase == Phase::second_peak && t - st.cand.t_p1 >= p.t2 - kTimeEps) {
         // Still rising at t2: its peak comes too late.
         out = finish(late_reason(), t);
       }
