@@ -20,6 +20,8 @@ find_package(HDF5 1.10 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+find_package(orocos_kdl 1.5 REQUIRED)
+find_package(urdfdom REQUIRED)
 
 add_subdirectory(libs)
 add_subdirectory(tools)

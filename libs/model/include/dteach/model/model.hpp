@@ -1,0 +1,126 @@
+#pragma once
+/// Robot model: kinematic tree from a URDF (urdfdom, converted to an Orocos KDL chain in our own
+/// code) plus a YAML joint calibration. Dynamics go through KDL with a preallocated Workspace,
+/// in the style of pinocchio's rnea(model, data, q, v, a).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dteach/core/types.hpp"
+
+namespace KDL {
+class Chain;
+}
+
+namespace dteach::model {
+
+/// Per-joint parameters that a URDF does not carry (flexible joint, friction, limits, sensor).
+struct JointCalibration {
+  std::string name;               ///< URDF joint name
+  double motor_inertia = 0.0;     ///< B, motor rotor inertia reflected through the gear [kg m^2]
+  double stiffness = 0.0;         ///< K, transmission stiffness [Nm/rad]
+  double damping = 0.0;           ///< D, transmission damping [Nm s/rad]
+  double coulomb = 0.0;           ///< Coulomb friction [Nm] (motor side)
+  double viscous = 0.0;           ///< viscous friction [Nm s/rad]
+  double offset = 0.0;            ///< constant friction offset [Nm]
+  double stribeck_torque = 0.0;   ///< extra static friction at zero speed [Nm]; 0 = no Stribeck
+  double stribeck_velocity = 0.1; ///< Stribeck velocity [rad/s]
+  /// Smooth sigmoid model of Gaz et al. 2019 (used when phi1 != 0, instead of coulomb/viscous):
+  /// tau_f = phi1 / (1 + exp(-phi2 (v + phi3))) - phi1 / (1 + exp(-phi2 phi3))
+  double phi1 = 0.0;              ///< [Nm]
+  double phi2 = 0.0;              ///< [s/rad]
+  double phi3 = 0.0;              ///< [rad/s]
+  double q_min = 0.0;             ///< [rad]
+  double q_max = 0.0;             ///< [rad]
+  double dq_max = 0.0;            ///< [rad/s]
+  double tau_max = 0.0;           ///< [Nm]
+  double torque_noise = 0.0;      ///< standard deviation of the joint torque sensor noise [Nm]
+};
+
+/// Joint calibration of a robot (`calibration/*.yaml`, section `model:`).
+struct Calibration {
+  std::string robot;   ///< e.g. "panda"
+  std::string source;  ///< where the numbers come from
+  std::vector<JointCalibration> joints;
+  /// ConfigError naming joint, field, value and constraint (B > 0, K > 0, D >= 0, limits ordered,
+  /// dq_max > 0, tau_max > 0, noise >= 0, phi2 > 0 when phi1 != 0).
+  void validate() const;
+};
+
+/// Friction torque of one joint at velocity `v` [rad/s] -> [Nm].
+[[nodiscard]] double friction(const JointCalibration& j, double v) noexcept;
+
+/// Reads the `model:` section of a calibration YAML (InputError naming file and key).
+[[nodiscard]] Calibration load_calibration(const std::filesystem::path& file);
+[[nodiscard]] Calibration parse_calibration(const std::string& yaml_text, const std::string& origin);
+[[nodiscard]] std::string to_yaml(const Calibration& c);
+
+/// A serial chain from a base link to a tip link, with its calibration.
+class RobotModel {
+ public:
+  /// Builds the chain base_link -> tip_link of the URDF (revolute joints become KDL RotAxis
+  /// joints; fixed joints are merged into segments). The calibration must name the chain's
+  /// movable joints in order. InputError / ConfigError with the origin on failure.
+  static RobotModel from_urdf(const std::string& urdf_xml, const std::string& base_link,
+                              const std::string& tip_link, Calibration calibration,
+                              const std::string& origin = "urdf");
+  static RobotModel from_files(const std::filesystem::path& urdf, const std::filesystem::path& calibration,
+                               const std::string& base_link, const std::string& tip_link);
+  /// The embedded default: Franka Emika Panda (calibration/panda.urdf + calibration/panda.yaml,
+  /// Gaz et al. 2019 inertial and friction parameters), compiled into the library.
+  static RobotModel panda();
+
+  RobotModel(RobotModel&&) noexcept;
+  RobotModel& operator=(RobotModel&&) noexcept;
+  ~RobotModel();
+
+  [[nodiscard]] int dof() const noexcept;
+  [[nodiscard]] const Calibration& calibration() const noexcept;
+  /// Names of the chain's links that carry a moving frame, base first; link i moves with joint i.
+  [[nodiscard]] const std::vector<std::string>& link_names() const noexcept;
+  /// Index into link_names(), or ConfigError naming the link and the known ones.
+  [[nodiscard]] int link_index(const std::string& link) const;
+  /// Gravity in the base frame [m/s^2]; default (0, 0, -9.81).
+  [[nodiscard]] const Eigen::Vector3d& gravity() const noexcept;
+  [[nodiscard]] const KDL::Chain& chain() const noexcept;
+
+ private:
+  RobotModel();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  friend class Workspace;
+};
+
+/// Preallocated solver state for one thread. Dynamics calls do not allocate.
+class Workspace {
+ public:
+  explicit Workspace(const RobotModel& model);  // the model must outlive the workspace
+  Workspace(Workspace&&) noexcept;
+  ~Workspace();
+
+  /// g(q) [Nm]
+  void gravity(const JointVector& q, JointVector& g);
+  /// M(q) [kg m^2], symmetric positive definite
+  void mass_matrix(const JointVector& q, Eigen::MatrixXd& m);
+  /// C(q, dq) dq [Nm]
+  void coriolis(const JointVector& q, const JointVector& dq, JointVector& c);
+  /// C(q, dq) dq + g(q) in one RNE pass [Nm]
+  void bias(const JointVector& q, const JointVector& dq, JointVector& h);
+  /// M ddq + C dq + g [Nm]
+  void inverse_dynamics(const JointVector& q, const JointVector& dq, const JointVector& ddq,
+                        JointVector& tau);
+  /// World position [m] of `point` [m] given in the frame of link `link` (index into link_names()).
+  [[nodiscard]] Eigen::Vector3d position(const JointVector& q, int link, const Eigen::Vector3d& point);
+  /// 6 x dof Jacobian of that point (rows: linear velocity [m/s], angular velocity [rad/s], base
+  /// frame), so a force F at the point maps to joint torques J.topRows<3>().transpose() * F.
+  void jacobian(const JointVector& q, int link, const Eigen::Vector3d& point, Eigen::MatrixXd& j);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dteach::model
