@@ -1,0 +1,121 @@
+// dteach score PATH... [--params FILE.yaml] [--set k=v ...] [--tol S] [--json OUT|-]
+//                      [--min-f1 X] [--max-fp-per-hour Y] [--allow-nan]
+//
+// Runs the recognizer over every log and scores its detections against the double_tap labels
+// (rules in dteach/scoring/scoring.hpp). Exit 1 when a threshold fails, 2 on errors.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/recognizer/params_io.hpp"
+#include "dteach/recognizer/recognizer.hpp"
+#include "dteach/scoring/scoring.hpp"
+#include "subcommands.hpp"
+
+namespace dteach::cli {
+
+namespace {
+
+struct ScoreArgs {
+  std::vector<std::string> inputs;
+  std::string params_file;
+  std::vector<std::string> sets;
+  double tol = scoring::ScoreOptions{}.tol;
+  std::string json;  ///< empty: none; "-": stdout (the report then goes to stderr); else a file
+  std::optional<double> min_f1;
+  std::optional<double> max_fp_per_hour;
+  bool allow_nan = false;
+};
+
+void write_stream(std::FILE* stream, const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), stream) != text.size() || std::fflush(stream) != 0) {
+    throw IoError(stream == stdout ? "cannot write to standard output"
+                                   : "cannot write to standard error");
+  }
+}
+
+/// The option spelling of a threshold key ("min_f1" -> "--min-f1"), for messages users can act on.
+std::string flag_of(std::string key) {
+  for (char& c : key) {
+    if (c == '_') c = '-';
+  }
+  return "--" + key;
+}
+
+void run_score(const ScoreArgs& args) {
+  const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());
+  const bool json_stdout = args.json == "-";
+  const bool json_file = !args.json.empty() && !json_stdout;
+
+  // Everything that can be refused is checked before the (possibly long) pass over the logs.
+  recognizer::Params params =
+      args.params_file.empty() ? recognizer::Params{} : recognizer::load_params(args.params_file);
+  for (const std::string& s : args.sets) recognizer::set_param(params, s);
+  params.validate();
+  scoring::ScoreOptions options;
+  options.tol = args.tol;
+  options.allow_nan = args.allow_nan;
+  options.validate();
+  scoring::Thresholds thresholds;
+  thresholds.min_f1 = args.min_f1;
+  thresholds.max_fp_per_hour = args.max_fp_per_hour;
+  thresholds.validate();
+  if (json_file) ensure_not_an_input(args.json, paths);
+
+  const scoring::ScoreSummary summary = scoring::score(paths, params, options);
+
+  // With JSON on stdout the human report moves to stderr, so stdout stays one JSON document.
+  std::FILE* text_stream = json_stdout ? stderr : stdout;
+  write_stream(text_stream, summary.full_report());
+  if (json_stdout) write_stream(stdout, summary.to_json());
+  if (json_file) write_text_file_atomic(args.json, summary.to_json());
+
+  const auto failed = scoring::check(summary.total, thresholds);
+  for (const auto& f : failed) {
+    write_stream(stderr, "score: FAIL: " + f.figure + " " + scoring::format_number(f.measured) +
+                             " " + f.relation + " " + flag_of(f.key) + " " +
+                             scoring::format_number(f.limit) + "\n");
+  }
+  if (!failed.empty()) throw Exit{1};
+  if (thresholds.min_f1 || thresholds.max_fp_per_hour) {
+    write_stream(text_stream, "score: PASS: every threshold holds\n");
+  }
+}
+
+}  // namespace
+
+void register_score(CLI::App& app) {
+  auto args = std::make_shared<ScoreArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "score", "Run the recognizer over labelled logs and score it: precision, recall, F1, "
+               "latency, false activations per hour, errors by kind, reason and state");
+  sub->add_option("inputs", args->inputs, "Log files (.h5, .hdf5, .csv) or directories of them")
+      ->required();
+  sub->add_option("--params", args->params_file,
+                  "Calibration YAML (recognizer: map); default: the paper's Table 2")
+      ->type_name("FILE.yaml");
+  sub->add_option("--set", args->sets,
+                  "Override one parameter, e.g. --set a=0.95 --set c1=8,8,4,4,2,2,1")
+      ->type_name("KEY=VALUE");
+  sub->add_option("--tol", args->tol,
+                  "How late after a label's end a detection still matches it [s]")
+      ->type_name("S")
+      ->capture_default_str();
+  sub->add_option("--json", args->json, "Also write the results as JSON to OUT ('-' = stdout)")
+      ->type_name("OUT|-");
+  sub->add_option("--min-f1", args->min_f1, "Exit 1 when the total F1 is below X")
+      ->type_name("X");
+  sub->add_option("--max-fp-per-hour", args->max_fp_per_hour,
+                  "Exit 1 when false activations per hour exceed Y")
+      ->type_name("Y");
+  sub->add_flag("--allow-nan", args->allow_nan,
+                "Accept NaN/Inf samples (the recognizer skips them)");
+  sub->callback([args] { run_score(*args); });
+}
+
+}  // namespace dteach::cli
