@@ -542,3 +542,51 @@ TEST_F(Cli, WrongOutputKindIsOneLineError) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------- recognize and score
+
+namespace {
+const fs::path kDemo = fs::path(DTEACH_SOURCE_DIR) / "datasets" / "demo" / "demo.csv";
+const fs::path kPaper = fs::path(DTEACH_SOURCE_DIR) / "calibration" / "paper-dcra.yaml";
+}  // namespace
+
+TEST_F(Cli, RecognizeListsEveryCandidateAsCsv) {
+  const Outcome r = dteach("recognize " + quote(kDemo) + " --params " + quote(kPaper) + " --csv -");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto lines = split_lines(r.out);
+  ASSERT_GT(lines.size(), 1u);
+  EXPECT_EQ(lines[0].rfind("file,log,outcome,reason,joint,", 0), 0u);
+  // The demo log is the generator's seed 16 (datasets/README.md): two of its three double taps
+  // pass Table 2, as `dteach score` below confirms against the labels.
+  EXPECT_EQ(std::count_if(lines.begin(), lines.end(),
+                          [](const std::string& l) { return l.find(",recognized,") != std::string::npos; }),
+            2);
+}
+
+TEST_F(Cli, ScoreExitsOneWhenAThresholdFailsAndSaysWhich) {
+  const Outcome pass = dteach("score " + quote(kDemo) + " --min-f1 0.5 --max-fp-per-hour 0");
+  EXPECT_EQ(pass.code, 0) << pass.err;
+  EXPECT_NE(pass.out.find("F1 0.800"), std::string::npos) << pass.out;
+  const Outcome fail = dteach("score " + quote(kDemo) + " --min-f1 0.9");
+  EXPECT_EQ(fail.code, 1);
+  EXPECT_NE((fail.out + fail.err).find("FAIL: F1 0.8"), std::string::npos) << fail.out << fail.err;
+  EXPECT_NE((fail.out + fail.err).find("--min-f1 0.9"), std::string::npos) << fail.out << fail.err;
+}
+
+TEST_F(Cli, RecognizeRefusesALogWithoutTauExtAndSaysHowToGetIt) {
+  JointLog log = make_log("only_tau_J", 50);
+  log.layout.set_channel(Channel::tau_J, true);
+  log.samples[Channel::tau_J] = log.samples[Channel::tau_ext];
+  log.layout.set_channel(Channel::tau_ext, false);
+  log.samples[Channel::tau_ext].resize(0, 0);
+  const fs::path p = csv(log);
+  expect_error("recognize " + quote(p) + " --set c1=1,1", "tau_ext");
+  const Outcome r = dteach("recognize " + quote(p) + " --set c1=1,1");
+  EXPECT_NE(r.err.find("tau_J"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, BadRecognizerOverrideIsOneLineError) {
+  expect_error("recognize " + quote(kDemo) + " --set b=1", "unknown recognizer parameter 'b'");
+  expect_error("recognize " + quote(kDemo) + " --set t1=0.5", "t1 = 0.5");
+  expect_error("score " + quote(kDemo) + " --set c1=1,2", "have 2 c1 thresholds but the log has 7 joints");
+}
