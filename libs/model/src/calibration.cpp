@@ -1,0 +1,349 @@
+// Joint calibration: validation, friction, and the `model:` section of calibration YAML files.
+#include <yaml-cpp/yaml.h>
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "dteach/core/error.hpp"
+#include "dteach/core/types.hpp"
+#include "dteach/model/model.hpp"
+
+namespace dteach::model {
+
+namespace {
+
+// Shortest representation that from_chars reads back to the same double: the YAML round trip is
+// bit-exact.
+std::string num(double v) {
+  std::array<char, 32> buf{};
+  auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return {buf.data(), res.ptr};
+}
+
+std::string joint_label(std::size_t i, const std::string& name) {
+  return "calibration joint " + std::to_string(i + 1) + " '" + name + "'";
+}
+
+[[noreturn]] void bad(const std::string& where, const char* field, double value,
+                      const std::string& rule) {
+  throw ConfigError(where + ": " + field + " = " + num(value) + ": " + rule);
+}
+
+void positive(const std::string& where, const char* field, double v, const char* unit) {
+  if (!std::isfinite(v) || !(v > 0.0)) {
+    bad(where, field, v, std::string("must be a finite number > 0 ") + unit);
+  }
+}
+
+void non_negative(const std::string& where, const char* field, double v, const char* unit) {
+  if (!std::isfinite(v) || !(v >= 0.0)) {
+    bad(where, field, v, std::string("must be a finite number >= 0 ") + unit);
+  }
+}
+
+void finite(const std::string& where, const char* field, double v, const char* unit) {
+  if (!std::isfinite(v)) bad(where, field, v, std::string("must be finite ") + unit);
+}
+
+}  // namespace
+
+void Calibration::validate() const {
+  if (joints.empty()) throw ConfigError("calibration: no joints (model.joints is empty)");
+  if (joints.size() > static_cast<std::size_t>(kMaxJoints)) {
+    // Per-sample state elsewhere has fixed capacity kMaxJoints (dteach/core/types.hpp).
+    throw ConfigError("calibration: " + std::to_string(joints.size()) + " joints, at most " +
+                      std::to_string(kMaxJoints) + " supported");
+  }
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const JointCalibration& j = joints[i];
+    const std::string w = joint_label(i, j.name);
+    if (j.name.empty()) {
+      throw ConfigError("calibration joint " + std::to_string(i + 1) + ": name is empty");
+    }
+    if (!names.insert(j.name).second) {
+      throw ConfigError(w + ": name is used by an earlier joint (names must be unique)");
+    }
+    positive(w, "motor_inertia", j.motor_inertia, "[kg m^2]");
+    positive(w, "stiffness", j.stiffness, "[Nm/rad]");
+    non_negative(w, "damping", j.damping, "[Nm s/rad]");
+    // Friction must dissipate energy: every coefficient that scales with |v| is >= 0.
+    non_negative(w, "friction.coulomb", j.coulomb, "[Nm]");
+    non_negative(w, "friction.viscous", j.viscous, "[Nm s/rad]");
+    finite(w, "friction.offset", j.offset, "[Nm]");
+    non_negative(w, "friction.stribeck_torque", j.stribeck_torque, "[Nm]");
+    if (j.stribeck_torque != 0.0) {
+      positive(w, "friction.stribeck_velocity", j.stribeck_velocity,
+               "[rad/s] (when stribeck_torque != 0)");
+    } else {
+      finite(w, "friction.stribeck_velocity", j.stribeck_velocity, "[rad/s]");
+    }
+    non_negative(w, "friction.phi1", j.phi1, "[Nm]");
+    finite(w, "friction.phi2", j.phi2, "[s/rad]");
+    finite(w, "friction.phi3", j.phi3, "[rad/s]");
+    if (j.phi1 != 0.0) {
+      positive(w, "friction.phi2", j.phi2, "[s/rad] (when phi1 != 0)");
+      // The sigmoid replaces the Coulomb/viscous/Stribeck model; refusing both at once avoids
+      // silently ignoring numbers the user wrote.
+      if (j.coulomb != 0.0) bad(w, "friction.coulomb", j.coulomb, "must be 0 when phi1 != 0");
+      if (j.viscous != 0.0) bad(w, "friction.viscous", j.viscous, "must be 0 when phi1 != 0");
+      if (j.stribeck_torque != 0.0) {
+        bad(w, "friction.stribeck_torque", j.stribeck_torque, "must be 0 when phi1 != 0");
+      }
+    }
+    finite(w, "limits.q_min", j.q_min, "[rad]");
+    finite(w, "limits.q_max", j.q_max, "[rad]");
+    if (!(j.q_min < j.q_max)) bad(w, "limits.q_min", j.q_min, "must be < q_max = " + num(j.q_max));
+    positive(w, "limits.dq_max", j.dq_max, "[rad/s]");
+    positive(w, "limits.tau_max", j.tau_max, "[Nm]");
+    non_negative(w, "torque_noise", j.torque_noise, "[Nm]");
+  }
+}
+
+double friction(const JointCalibration& j, double v) noexcept {
+  if (j.phi1 != 0.0) {
+    // Gaz et al. 2019, eq. of Table IX; the second term makes tau_f(0) = 0.
+    return j.phi1 / (1.0 + std::exp(-j.phi2 * (v + j.phi3))) -
+           j.phi1 / (1.0 + std::exp(-j.phi2 * j.phi3)) + j.offset;
+  }
+  const double sign = v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0);
+  double stribeck = 0.0;
+  if (j.stribeck_torque != 0.0) {
+    const double r = v / j.stribeck_velocity;
+    stribeck = j.stribeck_torque * std::exp(-r * r);
+  }
+  return (j.coulomb + stribeck) * sign + j.viscous * v + j.offset;
+}
+
+// ---------------------------------------------------------------------------------------------
+// YAML
+
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError(origin_ + ": " + key + ": " + what);
+  }
+
+  // yaml-cpp's as<double>() goes through iostreams; from_chars is exact and locale-free.
+  double number(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "expected a number");
+    const std::string& s = n.Scalar();
+    double v = 0.0;
+    auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size()) {
+      fail(key, "'" + s + "' is not a number");
+    }
+    return v;
+  }
+
+  std::string text(const YAML::Node& n, const std::string& key) const {
+    if (!n.IsScalar()) fail(key, "expected a string");
+    return n.Scalar();
+  }
+
+  // Iterates a map, rejecting non-scalar and duplicate keys (yaml-cpp keeps duplicates).
+  template <class F>
+  void each(const YAML::Node& map, const std::string& key, F&& f) const {
+    if (!map.IsMap()) fail(key, "expected a map");
+    std::set<std::string> seen;
+    for (const auto& kv : map) {
+      if (!kv.first.IsScalar()) fail(key, "keys must be plain names");
+      const std::string k = kv.first.Scalar();
+      if (!seen.insert(k).second) fail(key + "." + k, "given twice");
+      f(k, kv.second);
+    }
+  }
+
+ private:
+  std::string origin_;
+};
+
+void require(const Reader& r, const std::set<std::string>& seen, const std::string& key,
+             std::initializer_list<const char*> required) {
+  for (const char* k : required) {
+    if (!seen.count(k)) r.fail(key, std::string("missing '") + k + "'");
+  }
+}
+
+JointCalibration parse_joint(const Reader& r, const YAML::Node& n, const std::string& key) {
+  JointCalibration j;
+  std::set<std::string> seen;
+  r.each(n, key, [&](const std::string& k, const YAML::Node& v) {
+    const std::string kk = key + "." + k;
+    seen.insert(k);
+    if (k == "name") {
+      j.name = r.text(v, kk);
+    } else if (k == "motor_inertia") {
+      j.motor_inertia = r.number(v, kk);
+    } else if (k == "stiffness") {
+      j.stiffness = r.number(v, kk);
+    } else if (k == "damping") {
+      j.damping = r.number(v, kk);
+    } else if (k == "torque_noise") {
+      j.torque_noise = r.number(v, kk);
+    } else if (k == "friction") {
+      // Every friction term is optional: an absent one is 0 (no such friction), and
+      // stribeck_velocity keeps its default.
+      r.each(v, kk, [&](const std::string& f, const YAML::Node& fv) {
+        const std::string fk = kk + "." + f;
+        if (f == "coulomb") {
+          j.coulomb = r.number(fv, fk);
+        } else if (f == "viscous") {
+          j.viscous = r.number(fv, fk);
+        } else if (f == "offset") {
+          j.offset = r.number(fv, fk);
+        } else if (f == "stribeck_torque") {
+          j.stribeck_torque = r.number(fv, fk);
+        } else if (f == "stribeck_velocity") {
+          j.stribeck_velocity = r.number(fv, fk);
+        } else if (f == "phi1") {
+          j.phi1 = r.number(fv, fk);
+        } else if (f == "phi2") {
+          j.phi2 = r.number(fv, fk);
+        } else if (f == "phi3") {
+          j.phi3 = r.number(fv, fk);
+        } else {
+          r.fail(fk,
+                 "unknown key (expected coulomb, viscous, offset, stribeck_torque, "
+                 "stribeck_velocity, phi1, phi2, phi3)");
+        }
+      });
+    } else if (k == "limits") {
+      std::set<std::string> lseen;
+      r.each(v, kk, [&](const std::string& l, const YAML::Node& lv) {
+        const std::string lk = kk + "." + l;
+        lseen.insert(l);
+        if (l == "q_min") {
+          j.q_min = r.number(lv, lk);
+        } else if (l == "q_max") {
+          j.q_max = r.number(lv, lk);
+        } else if (l == "dq_max") {
+          j.dq_max = r.number(lv, lk);
+        } else if (l == "tau_max") {
+          j.tau_max = r.number(lv, lk);
+        } else {
+          r.fail(lk, "unknown key (expected q_min, q_max, dq_max, tau_max)");
+        }
+      });
+      require(r, lseen, kk, {"q_min", "q_max", "dq_max", "tau_max"});
+    } else {
+      r.fail(kk,
+             "unknown key (expected name, motor_inertia, stiffness, damping, friction, limits, "
+             "torque_noise)");
+    }
+  });
+  // No silent defaults for the physical parameters: a forgotten stiffness must not become 0.
+  require(r, seen, key,
+          {"name", "motor_inertia", "stiffness", "damping", "friction", "limits", "torque_noise"});
+  return j;
+}
+
+// YAML double-quoted scalar, so any robot/source/joint name survives the round trip.
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+Calibration parse_calibration(const std::string& yaml_text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(origin + ": not valid YAML (line " + std::to_string(e.mark.line + 1) +
+                     "): " + e.msg);
+  }
+  // Other top-level sections (recognizer:, ...) belong to other components and are ignored.
+  if (!root.IsMap() || !root["model"]) {
+    throw InputError(origin + ": expected a top-level 'model:' map");
+  }
+  const Reader r(origin);
+  Calibration c;
+  std::set<std::string> seen;
+  r.each(root["model"], "model", [&](const std::string& k, const YAML::Node& v) {
+    seen.insert(k);
+    if (k == "robot") {
+      c.robot = r.text(v, "model.robot");
+    } else if (k == "source") {
+      c.source = r.text(v, "model.source");
+    } else if (k == "joints") {
+      if (!v.IsSequence()) r.fail("model.joints", "expected a list of joints");
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        c.joints.push_back(parse_joint(r, v[i], "model.joints[" + std::to_string(i + 1) + "]"));
+      }
+    } else {
+      r.fail("model." + k, "unknown key (expected robot, source, joints)");
+    }
+  });
+  require(r, seen, "model", {"robot", "joints"});
+  try {
+    c.validate();
+  } catch (const ConfigError& e) {
+    throw InputError(origin + ": " + e.what());
+  }
+  return c;
+}
+
+Calibration load_calibration(const std::filesystem::path& file) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw InputError("file '" + file.string() + "': cannot open calibration file");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return parse_calibration(ss.str(), "file '" + file.string() + "'");
+}
+
+std::string to_yaml(const Calibration& c) {
+  std::ostringstream o;
+  o << "model:\n";
+  o << "  robot: " << quoted(c.robot) << "\n";
+  o << "  source: " << quoted(c.source) << "\n";
+  o << "  joints:\n";
+  for (const JointCalibration& j : c.joints) {
+    o << "    - name: " << quoted(j.name) << "\n";
+    o << "      motor_inertia: " << num(j.motor_inertia) << "  # B [kg m^2]\n";
+    o << "      stiffness: " << num(j.stiffness) << "  # K [Nm/rad]\n";
+    o << "      damping: " << num(j.damping) << "  # D [Nm s/rad]\n";
+    o << "      friction:  # [Nm], [Nm s/rad], [rad/s]; phi1 [Nm], phi2 [s/rad], phi3 [rad/s]\n";
+    o << "        coulomb: " << num(j.coulomb) << "\n";
+    o << "        viscous: " << num(j.viscous) << "\n";
+    o << "        offset: " << num(j.offset) << "\n";
+    o << "        stribeck_torque: " << num(j.stribeck_torque) << "\n";
+    o << "        stribeck_velocity: " << num(j.stribeck_velocity) << "\n";
+    o << "        phi1: " << num(j.phi1) << "\n";
+    o << "        phi2: " << num(j.phi2) << "\n";
+    o << "        phi3: " << num(j.phi3) << "\n";
+    o << "      limits:  # [rad], [rad], [rad/s], [Nm]\n";
+    o << "        q_min: " << num(j.q_min) << "\n";
+    o << "        q_max: " << num(j.q_max) << "\n";
+    o << "        dq_max: " << num(j.dq_max) << "\n";
+    o << "        tau_max: " << num(j.tau_max) << "\n";
+    o << "      torque_noise: " << num(j.torque_noise) << "  # [Nm]\n";
+  }
+  return o.str();
+}
+
+}  // namespace dteach::model

@@ -1,0 +1,31 @@
+#pragma once
+// Private to dteach_model: the state behind RobotModel, shared by robot_model.cpp and
+// workspace.cpp.
+#include <kdl/chain.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "dteach/model/model.hpp"
+
+namespace dteach::model {
+
+struct RobotModel::Impl {
+  // One segment per movable joint; fixed joints are merged, so segment i's tip frame is the frame
+  // of link_names[i] and segment i carries joint i.
+  KDL::Chain chain;
+  Calibration calibration;
+  std::vector<std::string> link_names;
+  // Links merged through fixed joints -> the moving link they are rigidly attached to (used to
+  // explain link_index() errors).
+  std::vector<std::pair<std::string, std::string>> merged;
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};
+};
+
+namespace detail {
+// The default Panda files, embedded at build time from calibration/ (generated embedded.cpp).
+const char* panda_urdf() noexcept;
+const char* panda_yaml() noexcept;
+}  // namespace detail
+
+}  // namespace dteach::model

@@ -1,0 +1,331 @@
+// RobotModel: URDF (urdfdom) -> KDL chain in our own code, plus the joint calibration.
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <kdl/chain.hpp>
+#include <kdl/frames.hpp>
+#include <kdl/joint.hpp>
+#include <kdl/rigidbodyinertia.hpp>
+#include <kdl/rotationalinertia.hpp>
+#include <kdl/segment.hpp>
+#include <mutex>
+#include <sstream>
+#include <utility>
+
+#include "dteach/core/error.hpp"
+#include "impl.hpp"
+
+namespace dteach::model {
+
+namespace {
+
+// urdfdom reports why a document is rejected only through console_bridge; capture those
+// messages so the InputError can say it on one line instead of printing to stderr.
+class CaptureErrors : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
+           int /*line*/) override {
+    if (level < console_bridge::CONSOLE_BRIDGE_LOG_ERROR) return;
+    std::string one_line = text;
+    std::replace(one_line.begin(), one_line.end(), '\n', ' ');
+    if (!messages.empty()) messages += "; ";
+    messages += one_line;
+  }
+  std::string messages;
+};
+
+urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& origin) {
+  // console_bridge's handler is process-global: serialise our parses while it is swapped.
+  static std::mutex mutex;
+  CaptureErrors capture;
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    console_bridge::useOutputHandler(&capture);
+    try {
+      model = urdf::parseURDF(xml);
+    } catch (const std::exception& e) {
+      capture.log(e.what(), console_bridge::CONSOLE_BRIDGE_LOG_ERROR, nullptr, 0);
+    }
+    console_bridge::restorePreviousOutputHandler();
+  }
+  if (!model) {
+    throw InputError(origin + ": not a valid URDF" +
+                     (capture.messages.empty() ? std::string() : ": " + capture.messages));
+  }
+  return model;
+}
+
+KDL::Frame to_kdl(const urdf::Pose& p) {
+  return {KDL::Rotation::Quaternion(p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w),
+          KDL::Vector(p.position.x, p.position.y, p.position.z)};
+}
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+// The link's <inertial> as a KDL inertia in the link frame (zero when absent). KDL's
+// RigidBodyInertia(m, c, Ic) takes Ic about the centre of mass; an inertial frame with rpy != 0
+// is handled by building the body in the inertial frame and transforming it into the link frame.
+KDL::RigidBodyInertia link_inertia(const urdf::Link& link, const std::string& origin) {
+  if (!link.inertial) return KDL::RigidBodyInertia::Zero();
+  const urdf::Inertial& in = *link.inertial;
+  const std::string where = origin + ": link '" + link.name + "' <inertial>: ";
+  if (!std::isfinite(in.mass) || in.mass < 0.0) {
+    throw InputError(where + "mass = " + num(in.mass) + ": must be a finite number >= 0 [kg]");
+  }
+  Eigen::Matrix3d ic;
+  ic << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  if (!ic.allFinite()) throw InputError(where + "inertia has a non-finite entry");
+  // Physical consistency: principal moments >= 0 and each <= the sum of the other two, otherwise
+  // M(q) can lose positive definiteness. Tolerance relative to the largest moment for rounding.
+  const Eigen::Vector3d p = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues();
+  const double tol = 1e-9 * std::max(1.0, p.cwiseAbs().maxCoeff());
+  if (p.minCoeff() < -tol || p(2) > p(0) + p(1) + tol) {
+    throw InputError(where + "inertia principal moments (" + num(p(0)) + ", " + num(p(1)) + ", " +
+                     num(p(2)) +
+                     ") [kg m^2] are not physically consistent (need >= 0 and each <= the sum "
+                     "of the other two)");
+  }
+  const KDL::RotationalInertia kic(in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz);
+  return to_kdl(in.origin) * KDL::RigidBodyInertia(in.mass, KDL::Vector::Zero(), kic);
+}
+
+const char* type_name(int type) {
+  switch (type) {
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    default:
+      return "unknown";
+  }
+}
+
+std::string known_links(const urdf::ModelInterface& m) {
+  std::vector<urdf::LinkSharedPtr> links;
+  m.getLinks(links);
+  std::vector<std::string> names;
+  names.reserve(links.size());
+  for (const auto& l : links) names.push_back(l->name);
+  std::sort(names.begin(), names.end());
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < 20; ++i) out += (i ? ", " : "") + names[i];
+  if (names.size() > 20) out += ", ...";
+  return out;
+}
+
+}  // namespace
+
+// Pimpl private constructor/destructor: the Impl type is complete only here.
+RobotModel::RobotModel() : impl_(std::make_unique<Impl>()) {}
+RobotModel::RobotModel(RobotModel&&) noexcept = default;
+RobotModel& RobotModel::operator=(RobotModel&&) noexcept = default;
+RobotModel::~RobotModel() = default;
+
+namespace {
+
+struct Built {
+  KDL::Chain chain;
+  std::vector<std::string> link_names;
+  std::vector<std::string> joint_names;
+  std::vector<std::pair<std::string, std::string>> merged;  // fixed link -> moving link
+};
+
+Built build_chain(const std::string& urdf_xml, const std::string& base_link,
+                  const std::string& tip_link, const std::string& origin) {
+  const urdf::ModelInterfaceSharedPtr model = parse_urdf(urdf_xml, origin);
+  if (!model->getLink(base_link)) {
+    throw InputError(origin + ": base link '" + base_link +
+                     "' not found (links: " + known_links(*model) + ")");
+  }
+  urdf::LinkConstSharedPtr link = model->getLink(tip_link);
+  if (!link) {
+    throw InputError(origin + ": tip link '" + tip_link +
+                     "' not found (links: " + known_links(*model) + ")");
+  }
+  // Walk tip -> base through parent joints, then process base -> tip.
+  std::vector<urdf::JointConstSharedPtr> path;
+  while (link->name != base_link) {
+    if (!link->parent_joint) {
+      throw InputError(origin + ": base link '" + base_link + "' is not an ancestor of tip link '" +
+                       tip_link + "'");
+    }
+    path.push_back(link->parent_joint);
+    link = model->getLink(link->parent_joint->parent_link_name);
+  }
+  std::reverse(path.begin(), path.end());
+
+  Built b;
+  std::vector<KDL::Segment> segments;
+  std::vector<KDL::RigidBodyInertia> inertias;
+  // Pose of the current link frame in the tip frame of the last movable segment (or the base).
+  KDL::Frame pending = KDL::Frame::Identity();
+  for (const auto& joint : path) {
+    const urdf::LinkConstSharedPtr child = model->getLink(joint->child_link_name);
+    const std::string jw = origin + ": joint '" + joint->name + "'";
+    const KDL::Frame o = to_kdl(joint->parent_to_joint_origin_transform);
+    const KDL::RigidBodyInertia inertia = link_inertia(*child, origin);
+    if (joint->type == urdf::Joint::FIXED) {
+      pending = pending * o;
+      // Links fixed to the base do not move and never enter the dynamics.
+      if (!segments.empty()) {
+        inertias.back() = inertias.back() + pending * inertia;
+        b.merged.emplace_back(child->name, b.link_names.back());
+      }
+      continue;
+    }
+    if (joint->type != urdf::Joint::REVOLUTE && joint->type != urdf::Joint::CONTINUOUS) {
+      throw InputError(jw + " is " + type_name(joint->type) +
+                       ": only revolute, continuous and fixed joints are supported");
+    }
+    if (joint->mimic) throw InputError(jw + " is a mimic joint: not supported");
+    KDL::Vector axis(joint->axis.x, joint->axis.y, joint->axis.z);
+    const double norm = axis.Norm();
+    if (!std::isfinite(norm) || norm < 1e-12) throw InputError(jw + ": axis has zero length");
+    axis = axis / norm;
+    // URDF: the joint frame is the child link frame, the axis is given in it. KDL: the segment's
+    // joint rotates about an axis given in the parent (previous tip) frame at `f.p`, and the tip
+    // frame at q = 0 is `f`; so the segment's tip frame is the child link frame.
+    const KDL::Frame f = pending * o;
+    segments.emplace_back(child->name,
+                          KDL::Joint(joint->name, f.p, f.M * axis, KDL::Joint::RotAxis), f);
+    inertias.push_back(inertia);
+    b.link_names.push_back(child->name);
+    b.joint_names.push_back(joint->name);
+    pending = KDL::Frame::Identity();
+  }
+  if (segments.empty()) {
+    throw InputError(origin + ": the chain '" + base_link + "' -> '" + tip_link +
+                     "' has no revolute or continuous joint");
+  }
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    segments[i].setInertia(inertias[i]);
+    b.chain.addSegment(segments[i]);
+  }
+  return b;
+}
+
+// The calibration must describe exactly the chain's movable joints, in chain order.
+void check_calibration(const Built& b, const Calibration& calibration,
+                       const std::string& calibration_origin, const std::string& chain_desc) {
+  try {
+    calibration.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(calibration_origin + ": " + e.what());
+  }
+  if (calibration.joints.size() != b.joint_names.size()) {
+    throw InputError(calibration_origin + ": " + std::to_string(calibration.joints.size()) +
+                     " calibration joints but the chain " + chain_desc + " has " +
+                     std::to_string(b.joint_names.size()) + " movable joints");
+  }
+  for (std::size_t i = 0; i < b.joint_names.size(); ++i) {
+    if (calibration.joints[i].name != b.joint_names[i]) {
+      throw InputError(calibration_origin + ": calibration joint " + std::to_string(i + 1) +
+                       " is '" + calibration.joints[i].name + "' but movable joint " +
+                       std::to_string(i + 1) + " of the chain " + chain_desc + " is '" +
+                       b.joint_names[i] + "'");
+    }
+  }
+}
+
+std::string chain_desc(const std::string& base_link, const std::string& tip_link) {
+  return "'" + base_link + "' -> '" + tip_link + "'";
+}
+
+// Deduced type: RobotModel::Impl is private, members pass *impl_ in.
+template <class ImplT>
+void fill(ImplT& impl, Built&& b, Calibration&& calibration) {
+  impl.chain = std::move(b.chain);
+  impl.link_names = std::move(b.link_names);
+  impl.merged = std::move(b.merged);
+  impl.calibration = std::move(calibration);
+}
+
+std::string read_file(const std::filesystem::path& file, const char* what) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw InputError("file '" + file.string() + "': cannot open " + what);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const std::string& base_link,
+                                 const std::string& tip_link, Calibration calibration,
+                                 const std::string& origin) {
+  Built b = build_chain(urdf_xml, base_link, tip_link, origin);
+  check_calibration(b, calibration, origin, chain_desc(base_link, tip_link));
+  RobotModel m;
+  fill(*m.impl_, std::move(b), std::move(calibration));
+  return m;
+}
+
+RobotModel RobotModel::from_files(const std::filesystem::path& urdf,
+                                  const std::filesystem::path& calibration,
+                                  const std::string& base_link, const std::string& tip_link) {
+  Calibration c = load_calibration(calibration);
+  Built b = build_chain(read_file(urdf, "URDF file"), base_link, tip_link,
+                        "file '" + urdf.string() + "'");
+  check_calibration(b, c, "file '" + calibration.string() + "'", chain_desc(base_link, tip_link));
+  RobotModel m;
+  fill(*m.impl_, std::move(b), std::move(c));
+  return m;
+}
+
+RobotModel RobotModel::panda() {
+  const std::string urdf_origin = "embedded calibration/panda.urdf";
+  const std::string yaml_origin = "embedded calibration/panda.yaml";
+  Calibration c = parse_calibration(detail::panda_yaml(), yaml_origin);
+  Built b = build_chain(detail::panda_urdf(), "panda_link0", "panda_link8", urdf_origin);
+  check_calibration(b, c, yaml_origin, chain_desc("panda_link0", "panda_link8"));
+  RobotModel m;
+  fill(*m.impl_, std::move(b), std::move(c));
+  return m;
+}
+
+int RobotModel::dof() const noexcept { return static_cast<int>(impl_->chain.getNrOfJoints()); }
+
+const Calibration& RobotModel::calibration() const noexcept { return impl_->calibration; }
+
+const std::vector<std::string>& RobotModel::link_names() const noexcept {
+  return impl_->link_names;
+}
+
+int RobotModel::link_index(const std::string& link) const {
+  const auto& names = impl_->link_names;
+  const auto it = std::find(names.begin(), names.end(), link);
+  if (it != names.end()) return static_cast<int>(it - names.begin());
+  for (const auto& [fixed, moving] : impl_->merged) {
+    if (fixed == link) {
+      throw ConfigError("link '" + link + "' is rigidly attached to '" + moving +
+                        "' (fixed joints are merged): use that link, with the point in its frame");
+    }
+  }
+  std::string known;
+  for (std::size_t i = 0; i < names.size(); ++i) known += (i ? ", " : "") + names[i];
+  throw ConfigError("link '" + link + "' is not a moving link of the chain (known: " + known + ")");
+}
+
+const Eigen::Vector3d& RobotModel::gravity() const noexcept { return impl_->gravity; }
+
+const KDL::Chain& RobotModel::chain() const noexcept { return impl_->chain; }
+
+}  // namespace dteach::model
