@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   dteach::cli::register_recognize(app);
   dteach::cli::register_score(app);
   dteach::cli::register_synth(app);
+  dteach::cli::register_estimate(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -16,5 +16,6 @@ void register_convert(CLI::App& app);
 void register_recognize(CLI::App& app);
 void register_score(CLI::App& app);
 void register_synth(CLI::App& app);
+void register_estimate(CLI::App& app);
 
 }  // namespace dteach::cli

@@ -325,8 +325,8 @@ void require_recognizable(const log::LogHeader& h, const Params& params) {
     throw InputError(context_message(
         w,
         "has no tau_ext (estimated contact torque), only tau_J; the recognizer needs tau_ext: "
-        "export your controller's contact-torque estimate, or compute tau_ext = tau_J - g(q) - "
-        "friction with your robot model (a `dteach estimate` command is planned)"));
+           "fill it with `dteach estimate LOG -o OUT` (model-based, default Panda model; "
+           "--urdf/--calibration for another robot) or export your controller's estimate"));
   }
   if (static_cast<int>(params.c1.size()) != h.layout.dof) {
     throw ConfigError(context_message(

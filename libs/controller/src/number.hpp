@@ -1,0 +1,17 @@
+#pragma once
+// Number formatting shared by the controller's messages and YAML writer (internal).
+#include <array>
+#include <charconv>
+#include <string>
+
+namespace dteach::controller::detail {
+
+/// Shortest round-trip decimal form, locale-free (to_chars), so YAML written by to_yaml() reads
+/// back bit-exactly and messages show the value the user typed.
+inline std::string shortest(double v) {
+  std::array<char, 32> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return {buf.data(), res.ptr};
+}
+
+}  // namespace dteach::controller::detail

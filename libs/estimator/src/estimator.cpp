@@ -1,0 +1,259 @@
+// Contact-torque estimation: static model inversion and the generalized-momentum observer
+// (docs/controller.md, "Contact-torque estimation").
+#include "dteach/estimator/estimator.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "dteach/core/error.hpp"
+
+namespace dteach::estimator {
+
+namespace {
+
+std::string shortest(double v) {
+  std::array<char, 32> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return {buf.data(), res.ptr};
+}
+
+// Step of the central difference of M along dq, in rad of joint motion: near the optimum
+// eps^(1/3) ~ 6e-6 for a second-order difference, so truncation (~h^2) and round-off
+// (~1e-16 / h) errors are both ~1e-10 relative.
+constexpr double kDiffStep = 1e-5;
+
+/// Buffers for C^T(q, dq) dq = Mdot dq - C dq (preallocated: no allocation per call).
+struct CoriolisTranspose {
+  explicit CoriolisTranspose(int dof)
+      : m_plus(dof, dof), m_minus(dof, dof), q_shift(dof), c(dof), tmp(dof) {}
+
+  // E5. Mdot = sum_k dM/dq_k dq_k is the derivative of M along the direction dq, so
+  // Mdot dq ~ [M(q + e dq) - M(q - e dq)] dq / (2 e), with e chosen so the largest joint moves
+  // kDiffStep. Using Mdot = C + C^T (skew-symmetry of Mdot - 2C for Christoffel-symbol C) then
+  // gives C^T dq without forming C: C dq comes from KDL's RNE.
+  void compute(model::Workspace& ws, const JointVector& q, const JointVector& dq,
+               JointVector& out) noexcept {
+    ws.coriolis(q, dq, c);
+    const double vmax = dq.cwiseAbs().maxCoeff();
+    if (!(vmax > 0.0)) {  // at rest (or NaN input): no velocity, no Coriolis
+      out = -c;
+      return;
+    }
+    const double e = kDiffStep / vmax;
+    q_shift = q + e * dq;
+    ws.mass_matrix(q_shift, m_plus);
+    q_shift = q - e * dq;
+    ws.mass_matrix(q_shift, m_minus);
+    tmp.noalias() = m_plus * dq;
+    tmp.noalias() -= m_minus * dq;
+    out = tmp / (2.0 * e) - c;
+  }
+
+  Eigen::MatrixXd m_plus, m_minus;
+  JointVector q_shift, c, tmp;
+};
+
+void add_friction(const model::RobotModel& m, const JointVector& dq, JointVector& tau) noexcept {
+  const auto& joints = m.calibration().joints;
+  for (Eigen::Index i = 0; i < tau.size(); ++i) {
+    tau[i] += model::friction(joints[static_cast<size_t>(i)], dq[i]);
+  }
+}
+
+}  // namespace
+
+std::string to_string(Method m) {
+  switch (m) {
+    case Method::static_model:
+      return "static";
+    case Method::momentum:
+      return "momentum";
+  }
+  return "unknown";
+}
+
+void Options::validate(int dof) const {
+  if (dof < 1 || dof > kMaxJoints) {
+    throw ConfigError("estimator: dof = " + std::to_string(dof) + ": must be in 1.." +
+                      std::to_string(kMaxJoints));
+  }
+  if (method != Method::static_model && method != Method::momentum) {
+    throw ConfigError("estimator option method = " + std::to_string(static_cast<int>(method)) +
+                      ": must be static or momentum");
+  }
+  if (gain.size() != 0 && gain.size() != dof) {
+    throw ConfigError("estimator option gain: has " + std::to_string(gain.size()) +
+                      " entries but the robot has " + std::to_string(dof) +
+                      " joints (give one per joint, or none for " + shortest(kDefaultGain) +
+                      " 1/s)");
+  }
+  for (Eigen::Index i = 0; i < gain.size(); ++i) {
+    if (!std::isfinite(gain[i]) || gain[i] <= 0.0) {
+      throw ConfigError("estimator option gain[" + std::to_string(i + 1) +
+                        "] = " + shortest(gain[i]) + ": must be a finite number > 0 [1/s]");
+    }
+  }
+}
+
+JointVector Options::gains(int dof) const {
+  return gain.size() == 0 ? JointVector::Constant(dof, kDefaultGain) : gain;
+}
+
+void static_estimate(model::Workspace& ws, const model::RobotModel& m, const JointVector& q,
+                     const JointVector& dq, const JointVector& tau_J, JointVector& tau_ext,
+                     bool friction) {
+  // E3 (sign convention E1, friction E2).
+  ws.gravity(q, tau_ext);
+  if (friction) add_friction(m, dq, tau_ext);
+  tau_ext -= tau_J;
+}
+
+void coriolis_transpose_times_dq(model::Workspace& ws, const JointVector& q, const JointVector& dq,
+                                 JointVector& out) {
+  CoriolisTranspose ct(static_cast<int>(q.size()));
+  out.resize(q.size());
+  ct.compute(ws, q, dq, out);
+}
+
+// ---------------------------------------------------------------- momentum observer
+
+struct MomentumObserver::Impl {
+  Impl(const model::RobotModel& model, const Options& o)
+      : m(model),
+        ws(model),
+        ct(model.dof()),
+        gain(o.gains(model.dof())),
+        friction(o.friction),
+        mass(model.dof(), model.dof()),
+        p(model.dof()),
+        p_prev(model.dof()),
+        beta(model.dof()),
+        beta_prev(model.dof()),
+        h(model.dof()),
+        ctdq(model.dof()),
+        r(JointVector::Zero(model.dof())) {}
+
+  // beta = tau_J + C^T dq - g - tau_f, so that dp/dt = beta + tau_ext.
+  void momentum_and_beta(const JointVector& q, const JointVector& dq,
+                         const JointVector& tau_J) noexcept {
+    ws.mass_matrix(q, mass);
+    p.noalias() = mass * dq;
+    ct.compute(ws, q, dq, ctdq);
+    ws.gravity(q, h);
+    beta = tau_J + ctdq - h;
+    if (friction) {
+      const auto& joints = m.calibration().joints;
+      for (Eigen::Index i = 0; i < beta.size(); ++i) {
+        beta[i] -= model::friction(joints[static_cast<size_t>(i)], dq[i]);
+      }
+    }
+  }
+
+  const model::RobotModel& m;
+  model::Workspace ws;
+  CoriolisTranspose ct;
+  JointVector gain;
+  bool friction;
+  Eigen::MatrixXd mass;
+  JointVector p, p_prev, beta, beta_prev, h, ctdq, r;
+  double t_prev = 0.0;
+  bool started = false;
+};
+
+MomentumObserver::MomentumObserver(const model::RobotModel& m, Options options) {
+  options.validate(m.dof());
+  impl_ = std::make_unique<Impl>(m, options);
+}
+
+MomentumObserver::MomentumObserver(MomentumObserver&&) noexcept = default;
+MomentumObserver& MomentumObserver::operator=(MomentumObserver&&) noexcept = default;
+MomentumObserver::~MomentumObserver() = default;
+
+void MomentumObserver::reset() noexcept {
+  impl_->started = false;
+  impl_->r.setZero();
+}
+
+const JointVector& MomentumObserver::estimate() const noexcept { return impl_->r; }
+
+const JointVector& MomentumObserver::step(double t, const JointVector& q, const JointVector& dq,
+                                          const JointVector& tau_J) noexcept {
+  Impl& s = *impl_;
+  s.momentum_and_beta(q, dq, tau_J);
+  const double dt = t - s.t_prev;
+  if (s.started && dt > 0.0) {
+    // E6. Over one interval the observer is dr/dt = K (w - r), w = dp/dt - beta = tau_ext. Taking w
+    // constant over the interval at its mean (p difference exactly, beta by the trapezoid rule)
+    // and solving exactly, r <- a r + (1 - a) w with a = exp(-K dt): the same observer as the
+    // integral form, without an ever-growing integral to lose precision in, and stable for any
+    // dt (explicit Euler on r diverges once K dt > 2, e.g. across a gap in a log).
+    for (Eigen::Index i = 0; i < s.r.size(); ++i) {
+      const double w = (s.p[i] - s.p_prev[i]) / dt - 0.5 * (s.beta[i] + s.beta_prev[i]);
+      const double a = std::exp(-s.gain[i] * dt);
+      s.r[i] = a * s.r[i] + (1.0 - a) * w;
+    }
+  }
+  // First sample, or time not advancing: (re)start the integration here, keeping r.
+  s.started = true;
+  s.t_prev = t;
+  s.p_prev.swap(s.p);  // equal-size dynamic vectors swap their storage pointers: no allocation
+  s.beta_prev.swap(s.beta);
+  return s.r;
+}
+
+// ---------------------------------------------------------------- logs
+
+void estimate_log(const model::RobotModel& m, const Options& options, log::JointLog& lg) {
+  const Where where{.file = "", .log = lg.meta.name, .row = -1, .column = ""};
+  if (!lg.layout.has_channel(log::Channel::tau_J)) {
+    throw InputError(context_message(
+        where, "has no tau_J channel; estimating tau_ext needs measured joint torques"));
+  }
+  if (lg.dof() != m.dof()) {
+    throw InputError(context_message(where, "has " + std::to_string(lg.dof()) +
+                                                " joints but the robot model has " +
+                                                std::to_string(m.dof())));
+  }
+  options.validate(m.dof());
+  const int dof = m.dof();
+  const log::Index rows = lg.size();
+  SampleMatrix tau_ext(rows, dof);
+  JointVector q(dof), dq(dof), tau_J(dof), out(dof);
+  const SampleMatrix& Q = lg.q();
+  const SampleMatrix& DQ = lg.dq();
+  const SampleMatrix& TJ = lg.tau_J();
+  std::string how;
+  if (options.method == Method::static_model) {
+    model::Workspace ws(m);
+    for (log::Index k = 0; k < rows; ++k) {
+      q = Q.row(k).transpose();
+      dq = DQ.row(k).transpose();
+      tau_J = TJ.row(k).transpose();
+      static_estimate(ws, m, q, dq, tau_J, out, options.friction);
+      tau_ext.row(k) = out.transpose();
+    }
+    how = "static";
+  } else {
+    MomentumObserver obs(m, options);
+    const JointVector gains = options.gains(dof);
+    for (log::Index k = 0; k < rows; ++k) {
+      q = Q.row(k).transpose();
+      dq = DQ.row(k).transpose();
+      tau_J = TJ.row(k).transpose();
+      tau_ext.row(k) = obs.step(lg.t()[k], q, dq, tau_J).transpose();
+    }
+    how = "momentum K=[";
+    for (Eigen::Index i = 0; i < gains.size(); ++i) how += (i ? "," : "") + shortest(gains[i]);
+    how += "] 1/s";
+  }
+  how += options.friction ? ", friction" : ", no friction";
+  if (!m.calibration().robot.empty()) how += ", model " + m.calibration().robot;
+  lg.samples[log::Channel::tau_ext] = std::move(tau_ext);
+  lg.layout.set_channel(log::Channel::tau_ext, true);
+  lg.meta.extra["tau_ext_estimator"] = how;
+}
+
+}  // namespace dteach::estimator

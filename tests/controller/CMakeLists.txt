@@ -1,0 +1,1 @@
+dteach_add_test(controller controller DEPS dteach::controller dteach::model)

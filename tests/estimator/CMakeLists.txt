@@ -1,0 +1,1 @@
+dteach_add_test(estimator estimator DEPS dteach::estimator)

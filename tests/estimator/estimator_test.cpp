@@ -1,0 +1,428 @@
+// Contact-torque estimation on the built-in Panda model: the static estimate against J^T F, the
+// momentum observer against a known contact-torque step on a synthetic trajectory whose joint
+// torques come from inverse dynamics, non-uniform sampling, logs, options.
+#include "dteach/estimator/estimator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include "dteach/core/error.hpp"
+
+// ---- allocation counter: malloc interposed in this test binary (glibc), counting only while
+// armed, so step() can be shown not to allocate (Eigen and operator new both go through malloc).
+// Off under AddressSanitizer, which owns malloc and free itself.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define DTEACH_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define DTEACH_ASAN 1
+#endif
+#if defined(__GLIBC__) && !defined(DTEACH_ASAN)
+extern "C" void* __libc_malloc(std::size_t n);
+extern "C" void* __libc_realloc(void* p, std::size_t n);
+extern "C" void* __libc_calloc(std::size_t c, std::size_t n);
+namespace {
+bool g_count_allocs = false;
+long g_allocs = 0;
+}  // namespace
+extern "C" void* malloc(std::size_t n) noexcept {
+  if (g_count_allocs) ++g_allocs;
+  return __libc_malloc(n);
+}
+extern "C" void* realloc(void* p, std::size_t n) noexcept {
+  if (g_count_allocs) ++g_allocs;
+  return __libc_realloc(p, n);
+}
+extern "C" void* calloc(std::size_t c, std::size_t n) noexcept {
+  if (g_count_allocs) ++g_allocs;
+  return __libc_calloc(c, n);
+}
+#define DTEACH_COUNTS_ALLOCS 1
+#endif
+
+namespace dteach::estimator {
+namespace {
+
+const model::RobotModel& panda() {
+  static const model::RobotModel m = model::RobotModel::panda();
+  return m;
+}
+
+JointVector vec(std::initializer_list<double> v) {
+  JointVector out(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) out[i++] = x;
+  return out;
+}
+
+// A pose away from singularities and joint limits.
+const JointVector kPose = vec({0.3, -0.5, 0.2, -2.0, 0.4, 1.6, 0.7});
+
+JointVector friction_at(const JointVector& dq) {
+  JointVector f(dq.size());
+  for (Eigen::Index i = 0; i < dq.size(); ++i) {
+    f[i] = model::friction(panda().calibration().joints[static_cast<size_t>(i)], dq[i]);
+  }
+  return f;
+}
+
+// ---------------------------------------------------------------- static estimate
+
+TEST(StaticEstimate, RecoversJacobianTransposeForceAtRest) {
+  const auto& m = panda();
+  model::Workspace ws(m);
+  const int link7 = m.link_index("panda_link7");
+  const Eigen::Vector3d flange(0.0, 0.0, 0.107);  // [m] in link 7's frame
+  const Eigen::Vector3d F(10.0, -5.0, 20.0);      // [N] applied to the arm at the flange
+  Eigen::MatrixXd J;
+  ws.jacobian(kPose, link7, flange, J);
+  const JointVector jtf = J.topRows<3>().transpose() * F;
+  JointVector g;
+  ws.gravity(kPose, g);
+  // At rest the links balance: g(q) = tau_J + J^T F.
+  const JointVector dq = JointVector::Zero(7);
+  const JointVector tau_J = g - jtf;
+  JointVector est;
+  static_estimate(ws, m, kPose, dq, tau_J, est);
+  EXPECT_LT((est - jtf).cwiseAbs().maxCoeff(), 1e-9) << est.transpose() << "\n" << jtf.transpose();
+  // Hand check of joint 1 (axis = base z through the origin): tau_1 = (p x F)_z = px Fy - py Fx.
+  const Eigen::Vector3d p = ws.position(kPose, link7, flange);
+  EXPECT_NEAR(est[0], p.x() * F.y() - p.y() * F.x(), 1e-9);
+  // A vertical force has no moment about the vertical joint-1 axis.
+  const JointVector vertical = J.topRows<3>().transpose() * Eigen::Vector3d(0, 0, 30.0);
+  static_estimate(ws, m, kPose, dq, g - vertical, est);
+  EXPECT_NEAR(est[0], 0.0, 1e-9);
+  EXPECT_GT(std::abs(est[1]), 1.0);  // ... but it does load the shoulder
+}
+
+TEST(StaticEstimate, SubtractsFrictionAtTheLinkVelocity) {
+  const auto& m = panda();
+  model::Workspace ws(m);
+  const JointVector dq = JointVector::Constant(7, 0.05);  // slow: static model still valid
+  const JointVector f = friction_at(dq);
+  // Gaz et al. joint 1 at 0.05 rad/s: 0.54615 (1/(1+exp(-5.1181*0.089533)) - 1/(1+exp(-5.1181*
+  // 0.039533))) = 0.54615 (0.61260 - 0.55041) = 0.03396 Nm: friction is in the model.
+  EXPECT_NEAR(f[0], 0.03396, 1e-5);
+  JointVector g;
+  ws.gravity(kPose, g);
+  const JointVector contact = vec({1, -2, 3, -4, 0.5, -0.5, 0.25});
+  JointVector est;
+  static_estimate(ws, m, kPose, dq, g + f - contact, est);
+  EXPECT_LT((est - contact).cwiseAbs().maxCoeff(), 1e-9);
+  static_estimate(ws, m, kPose, dq, g + f - contact, est, /*friction=*/false);
+  EXPECT_LT((est - (contact - f)).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// ---------------------------------------------------------------- C^T dq
+
+TEST(CoriolisTranspose, MatchesHalfQuadraticFormOfMassMatrixDerivative) {
+  // Independent check of the Mdot dq - C dq construction: (C^T dq)_i = 1/2 dq^T (dM/dq_i) dq
+  // for Christoffel C, with dM/dq_i here by central differences along each joint axis.
+  const auto& m = panda();
+  model::Workspace ws(m);
+  const JointVector dq = vec({0.8, -1.1, 0.6, 1.3, -0.9, 1.5, -2.0});
+  JointVector ct;
+  coriolis_transpose_times_dq(ws, kPose, dq, ct);
+  Eigen::MatrixXd mp, mm;
+  const double h = 1e-5;
+  JointVector expected(7);
+  for (int i = 0; i < 7; ++i) {
+    JointVector q = kPose;
+    q[i] += h;
+    ws.mass_matrix(q, mp);
+    q[i] -= 2 * h;
+    ws.mass_matrix(q, mm);
+    expected[i] = 0.5 * dq.dot((mp - mm) * dq) / (2 * h);
+  }
+  EXPECT_LT((ct - expected).cwiseAbs().maxCoeff(), 1e-6) << ct.transpose() << "\n"
+                                                         << expected.transpose();
+  EXPECT_GT(ct.cwiseAbs().maxCoeff(), 0.5);  // large enough that a wrong term would show
+  // Quadratic in dq.
+  JointVector ct2;
+  coriolis_transpose_times_dq(ws, kPose, 2.0 * dq, ct2);
+  EXPECT_LT((ct2 - 4.0 * ct).cwiseAbs().maxCoeff(), 1e-6);
+  coriolis_transpose_times_dq(ws, kPose, JointVector::Zero(7), ct2);
+  EXPECT_EQ(ct2.cwiseAbs().maxCoeff(), 0.0);
+}
+
+// ---------------------------------------------------------------- momentum observer
+
+// Synthetic motion q(t) = q0 + A sin(w t + phase), joint i with its own frequency, fast enough
+// that Coriolis terms are several Nm; tau_J = M ddq + C dq + g + tau_f - tau_c(t), i.e. the arm
+// moving exactly so under the contact torque tau_c, which steps from 0 to kContact at kStepTime.
+struct Trajectory {
+  const JointVector amp = vec({0.4, 0.3, 0.4, 0.4, 0.5, 0.5, 0.6});    // [rad]
+  const JointVector w = vec({3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0});      // [rad/s]
+  const JointVector phase = vec({0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0});  // [rad]
+  void at(double t, JointVector& q, JointVector& dq, JointVector& ddq) const {
+    q.resize(7);
+    dq.resize(7);
+    ddq.resize(7);
+    for (int i = 0; i < 7; ++i) {
+      const double s = std::sin(w[i] * t + phase[i]);
+      const double c = std::cos(w[i] * t + phase[i]);
+      q[i] = kPose[i] + amp[i] * s;
+      dq[i] = amp[i] * w[i] * c;
+      ddq[i] = -amp[i] * w[i] * w[i] * s;
+    }
+  }
+};
+
+const JointVector kContact = vec({5.0, -4.0, 3.0, -2.0, 1.0, -1.0, 0.5});  // [Nm]
+constexpr double kStepTime = 0.5;                                          // [s]
+
+struct Sample {
+  double t;
+  JointVector q, dq, tau_J, contact;
+};
+
+Sample make_sample(model::Workspace& ws, const Trajectory& traj, double t) {
+  Sample s;
+  s.t = t;
+  JointVector ddq;
+  traj.at(t, s.q, s.dq, ddq);
+  ws.inverse_dynamics(s.q, s.dq, ddq, s.tau_J);
+  s.contact = t >= kStepTime ? kContact : JointVector::Zero(7);
+  s.tau_J += friction_at(s.dq) - s.contact;
+  return s;
+}
+
+// Runs the observer over the given times; returns the estimate at every sample.
+std::vector<JointVector> run(MomentumObserver& obs, const std::vector<double>& times) {
+  model::Workspace ws(panda());
+  const Trajectory traj;
+  std::vector<JointVector> out;
+  for (double t : times) {
+    const Sample s = make_sample(ws, traj, t);
+    out.push_back(obs.step(s.t, s.q, s.dq, s.tau_J));
+  }
+  return out;
+}
+
+size_t index_at(const std::vector<double>& times, double t) {
+  return static_cast<size_t>(std::lower_bound(times.begin(), times.end(), t - 1e-12) -
+                             times.begin());
+}
+
+void expect_first_order_step(const std::vector<double>& times, const std::vector<JointVector>& r,
+                             double gain, double pre_step_tol) {
+  // Before the step: the contact-free motion (up to 3.6 rad/s, Coriolis terms of several Nm)
+  // leaves the estimate at zero, up to the integration error of the sampled model terms.
+  for (size_t k = 0; k < times.size() && times[k] < kStepTime; ++k) {
+    ASSERT_LT(r[k].cwiseAbs().maxCoeff(), pre_step_tol) << "t = " << times[k];
+  }
+  // dr/dt = K (tau_c - r): 1 - e^-1 = 0.632 of the step after 1/K, 1 - e^-5 = 0.99326 after 5/K.
+  const JointVector r1 = r[index_at(times, kStepTime + 1.0 / gain)];
+  const JointVector r5 = r[index_at(times, kStepTime + 5.0 / gain)];
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_NEAR(r1[i], (1.0 - std::exp(-1.0)) * kContact[i], 0.02 * std::abs(kContact[i]))
+        << "joint " << i + 1;
+    EXPECT_NEAR(r5[i], (1.0 - std::exp(-5.0)) * kContact[i], 0.02 * std::abs(kContact[i]))
+        << "joint " << i + 1;
+  }
+  // And it settles on the contact torque.
+  EXPECT_LT((r.back() - kContact).cwiseAbs().maxCoeff(), 0.02);
+}
+
+TEST(MomentumObserver, TracksContactStepAsFirstOrderLagUniform1kHz) {
+  std::vector<double> times;
+  for (int k = 0; k <= 1000; ++k) times.push_back(k * 1e-3);
+  MomentumObserver obs(panda(), {});  // default K = 50 1/s
+  const auto r = run(obs, times);
+  // At 1 kHz the trapezoid rule on beta = tau_J + C^T dq - g - tau_f is good to ~1e-5 Nm here
+  // (measured 3e-5): the model terms are consistent with inverse dynamics to that level.
+  expect_first_order_step(times, r, 50.0, 1e-3);
+}
+
+TEST(MomentumObserver, PerJointGainsAndNonUniformSampling) {
+  // dt uniformly random in [0.2, 3] ms plus a 40 ms gap before the step (K dt = 3.2 there: an
+  // explicit-Euler observer would diverge).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> dt(0.2e-3, 3e-3);
+  std::vector<double> times{0.0};
+  while (times.back() < 1.2) {
+    double next = times.back() + dt(rng);
+    if (times.back() < 0.3 && next >= 0.3) next = times.back() + 0.040;
+    times.push_back(next);
+  }
+  Options o;
+  o.gain = JointVector::Constant(7, 80.0);
+  MomentumObserver obs(panda(), o);
+  const auto r = run(obs, times);
+  // Over the 40 ms gap the trapezoid rule misses ~ gap^2 / 12 * d2(beta)/dt2 ~ 1.3e-4 s^2 *
+  // (6 rad/s)^2 * ~10 Nm ~ 0.05 Nm of mean torque, which the observer passes at (1 - e^-3.2):
+  // a transient of ~0.03 Nm (measured 0.026), decaying with 1/K. Sampling-limited, not a fault.
+  expect_first_order_step(times, r, 80.0, 0.05);
+  size_t after_gap = index_at(times, 0.34 + 5.0 / 80.0);
+  EXPECT_LT(r[after_gap].cwiseAbs().maxCoeff(), 2e-3);
+}
+
+TEST(MomentumObserver, ResetAndNonAdvancingTime) {
+  std::vector<double> times;
+  for (int k = 0; k <= 800; ++k) times.push_back(k * 1e-3);
+  MomentumObserver obs(panda(), {});
+  auto r = run(obs, times);
+  const JointVector settled = r.back();
+  EXPECT_LT((settled - kContact).cwiseAbs().maxCoeff(), 0.05);
+  // A repeated timestamp keeps the estimate (and re-bases the integration there).
+  model::Workspace ws(panda());
+  const Sample s = make_sample(ws, Trajectory{}, 0.8);
+  EXPECT_EQ(obs.step(s.t, s.q, s.dq, s.tau_J), settled);
+  // After reset the next sample is the observer's t = 0: estimate 0, then the lag again.
+  obs.reset();
+  EXPECT_EQ(obs.estimate().cwiseAbs().maxCoeff(), 0.0);
+  const Sample s2 = make_sample(ws, Trajectory{}, 0.801);
+  EXPECT_EQ(obs.step(s2.t, s2.q, s2.dq, s2.tau_J).cwiseAbs().maxCoeff(), 0.0);
+  const Sample s3 = make_sample(ws, Trajectory{}, 0.802);
+  // One 1 ms step of the lag: r = (1 - e^-0.05) tau_c = 0.04877 tau_c.
+  const JointVector r3 = obs.step(s3.t, s3.q, s3.dq, s3.tau_J);
+  EXPECT_NEAR(r3[0], (1.0 - std::exp(-0.05)) * kContact[0], 0.01);
+}
+
+#if defined(DTEACH_COUNTS_ALLOCS)
+TEST(MomentumObserver, StepDoesNotAllocate) {
+  model::Workspace ws(panda());
+  std::vector<Sample> samples;
+  for (int k = 0; k < 50; ++k) samples.push_back(make_sample(ws, Trajectory{}, k * 1e-3));
+  MomentumObserver obs(panda(), {});
+  g_allocs = 0;
+  g_count_allocs = true;
+  JointVector probe = JointVector::Random(64);  // the counter must see Eigen's allocations
+  g_count_allocs = false;
+  ASSERT_GT(g_allocs, 0) << probe.sum();
+  g_allocs = 0;
+  g_count_allocs = true;
+  double sum = 0.0;
+  for (const auto& s : samples) sum += obs.step(s.t, s.q, s.dq, s.tau_J).sum();
+  g_count_allocs = false;
+  EXPECT_EQ(g_allocs, 0);
+  EXPECT_TRUE(std::isfinite(sum));
+}
+#endif
+
+// ---------------------------------------------------------------- logs
+
+log::JointLog synthetic_log(int rows, double dt) {
+  model::Workspace ws(panda());
+  log::JointLog lg;
+  lg.meta.name = "synthetic";
+  lg.meta.dof = 7;
+  lg.layout.dof = 7;
+  lg.layout.set_channel(log::Channel::tau_J, true);
+  lg.samples.resize(lg.layout, rows);
+  for (int k = 0; k < rows; ++k) {
+    const Sample s = make_sample(ws, Trajectory{}, k * dt);
+    lg.samples.t[k] = s.t;
+    lg.samples[log::Channel::q].row(k) = s.q.transpose();
+    lg.samples[log::Channel::dq].row(k) = s.dq.transpose();
+    lg.samples[log::Channel::tau_J].row(k) = s.tau_J.transpose();
+  }
+  return lg;
+}
+
+TEST(EstimateLog, MomentumFillsTauExtLikeTheObserver) {
+  log::JointLog lg = synthetic_log(700, 1e-3);
+  estimate_log(panda(), {}, lg);
+  ASSERT_TRUE(lg.layout.has_channel(log::Channel::tau_ext));
+  ASSERT_EQ(lg.tau_ext().rows(), 700);
+  ASSERT_EQ(lg.tau_ext().cols(), 7);
+  EXPECT_NO_THROW(log::validate(lg, {}, {}));
+  // 0.2 s = 10/K after the step: settled on the contact torque.
+  const JointVector last = lg.tau_ext().row(699).transpose();
+  EXPECT_LT((last - kContact).cwiseAbs().maxCoeff(), 0.02);
+  EXPECT_EQ(lg.meta.extra.at("tau_ext_estimator"),
+            "momentum K=[50,50,50,50,50,50,50] 1/s, friction, model panda");
+}
+
+TEST(EstimateLog, StaticMethodIsExactAtRestButNotInMotion) {
+  log::JointLog lg = synthetic_log(700, 1e-3);
+  Options o;
+  o.method = Method::static_model;
+  estimate_log(panda(), o, lg);
+  // In motion the static model misses M ddq + C dq (here tens of Nm): the estimate is far off.
+  const JointVector last = lg.tau_ext().row(699).transpose();
+  EXPECT_GT((last - kContact).cwiseAbs().maxCoeff(), 1.0);
+  EXPECT_EQ(lg.meta.extra.at("tau_ext_estimator"), "static, friction, model panda");
+  // At rest it is exact: one sample with dq = ddq = 0.
+  model::Workspace ws(panda());
+  JointVector g;
+  ws.gravity(kPose, g);
+  log::JointLog still = synthetic_log(1, 1e-3);
+  still.samples[log::Channel::q].row(0) = kPose.transpose();
+  still.samples[log::Channel::dq].row(0).setZero();
+  still.samples[log::Channel::tau_J].row(0) = (g - kContact).transpose();
+  estimate_log(panda(), o, still);
+  EXPECT_LT((still.tau_ext().row(0).transpose() - kContact).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(EstimateLog, RefusesLogsWithoutTauJOrOfAnotherDof) {
+  log::JointLog lg = synthetic_log(5, 1e-3);
+  lg.layout.set_channel(log::Channel::tau_J, false);
+  lg.layout.set_channel(log::Channel::tau_ext, true);
+  lg.samples[log::Channel::tau_ext] = lg.samples[log::Channel::tau_J];
+  lg.samples[log::Channel::tau_J].resize(0, 7);
+  try {
+    estimate_log(panda(), {}, lg);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "log 'synthetic': has no tau_J channel; estimating tau_ext needs measured joint "
+                 "torques");
+  }
+  log::JointLog six;
+  six.meta.name = "six";
+  six.layout.dof = 6;
+  six.meta.dof = 6;
+  six.layout.set_channel(log::Channel::tau_J, true);
+  six.samples.resize(six.layout, 3);
+  try {
+    estimate_log(panda(), {}, six);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "log 'six': has 6 joints but the robot model has 7");
+  }
+}
+
+// ---------------------------------------------------------------- options
+
+std::string config_error(const Options& o, int dof) {
+  try {
+    o.validate(dof);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "<valid>";
+}
+
+TEST(Options, ValidationNamesFieldJointValueAndRule) {
+  Options o;
+  EXPECT_EQ(config_error(o, 7), "<valid>");
+  EXPECT_EQ(o.gains(7), JointVector::Constant(7, 50.0));
+  o.gain = JointVector::Constant(6, 10.0);
+  EXPECT_EQ(config_error(o, 7),
+            "estimator option gain: has 6 entries but the robot has 7 joints (give one per "
+            "joint, or none for 50 1/s)");
+  o.gain = vec({10, 20, 0, 40, 50, 60, 70});
+  EXPECT_EQ(config_error(o, 7), "estimator option gain[3] = 0: must be a finite number > 0 [1/s]");
+  o.gain[2] = std::nan("");
+  EXPECT_EQ(config_error(o, 7),
+            "estimator option gain[3] = nan: must be a finite number > 0 [1/s]");
+  o.gain[2] = -1.0;
+  EXPECT_THROW(MomentumObserver(panda(), o), ConfigError);
+  o.gain[2] = 30.0;
+  EXPECT_EQ(config_error(o, 7), "<valid>");
+  EXPECT_EQ(o.gains(7), o.gain);
+  EXPECT_EQ(config_error(Options{}, 0), "estimator: dof = 0: must be in 1..16");
+  EXPECT_EQ(to_string(Method::static_model), "static");
+  EXPECT_EQ(to_string(Method::momentum), "momentum");
+}
+
+}  // namespace
+}  // namespace dteach::estimator

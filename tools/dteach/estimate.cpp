@@ -1,0 +1,180 @@
+// dteach estimate LOG [--urdf FILE --calibration FILE [--base-link L --tip-link L]]
+//                     [--method static|momentum] [--gain K[,K...]] [--no-friction]
+//                     -o OUT(.h5|.hdf5|.csv) [--force]
+//
+// Fills every log's tau_ext from its q, dq, tau_J with the robot model (default: the built-in
+// Panda) and writes the logs, otherwise unchanged, to OUT (one HDF5 file, or one CSV log).
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/estimator/estimator.hpp"
+#include "dteach/log/io.hpp"
+#include "dteach/model/model.hpp"
+#include "subcommands.hpp"
+
+namespace dteach::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct EstimateArgs {
+  fs::path input;
+  fs::path output;
+  std::string urdf;
+  std::string calibration;
+  std::string base_link = "panda_link0";
+  std::string tip_link = "panda_link8";
+  std::string method = "momentum";
+  std::vector<double> gain;
+  bool no_friction = false;
+  bool allow_nan = false;
+  bool force = false;
+};
+
+std::string lower_ext(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e;
+}
+
+void refuse_existing(const fs::path& target, bool force) {
+  std::error_code ec;
+  if (fs::is_directory(target, ec)) {
+    throw IoError("output '" + target.string() + "' is a directory; expected a file path");
+  }
+  if (!force && fs::exists(target, ec)) {
+    throw IoError("output '" + target.string() + "' already exists; pass --force to overwrite it");
+  }
+}
+
+void run_estimate(const EstimateArgs& args) {
+  // Output checks first, so a typo costs no computation and --force never replaces an input.
+  const std::string e = lower_ext(args.output);
+  const bool csv = e == ".csv";
+  if (!csv && e != ".h5" && e != ".hdf5") {
+    throw ConfigError("output '" + args.output.string() +
+                      "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
+  }
+  std::vector<fs::path> inputs{args.input};
+  std::error_code ec;
+  if (fs::is_regular_file(args.input, ec) && lower_ext(args.input) == ".csv") {
+    inputs.push_back(log::csv_labels_path(args.input));
+  }
+  const std::vector<fs::path> paths{args.input};
+  const std::vector<log::LogRef> refs = log::list_logs(paths);
+  if (refs.empty()) throw InputError("input '" + args.input.string() + "': contains no logs");
+  for (size_t i = 0; i < refs.size(); ++i) {
+    const auto& r = refs[i];
+    inputs.push_back(r.file);
+    if (r.format == log::Format::csv) inputs.push_back(log::csv_labels_path(r.file));
+    // One HDF5 output holds one group per log name: catch a clash before any computation.
+    for (size_t j = 0; j < i; ++j) {
+      if (refs[j].log == r.log) {
+        throw InputError("input '" + args.input.string() + "': two logs are named '" + r.log +
+                         "' ('" + refs[j].file.string() + "', '" + r.file.string() +
+                         "'); estimate them separately");
+      }
+    }
+  }
+  ensure_not_an_input(args.output, inputs);
+  if (csv) {
+    if (refs.size() != 1) {
+      throw ConfigError("output '" + args.output.string() + "' is one CSV log but the input has " +
+                        std::to_string(refs.size()) + " logs; write an HDF5 file (.h5) instead");
+    }
+    ensure_not_an_input(log::csv_labels_path(args.output), inputs);
+    refuse_existing(log::csv_labels_path(args.output), args.force);
+  }
+  refuse_existing(args.output, args.force);
+
+  estimator::Options options;
+  options.method =
+      args.method == "static" ? estimator::Method::static_model : estimator::Method::momentum;
+  options.friction = !args.no_friction;
+  if (!args.gain.empty() && options.method != estimator::Method::momentum) {
+    throw ConfigError("--gain applies to --method momentum only");
+  }
+
+  const model::RobotModel m = args.urdf.empty()
+                                  ? model::RobotModel::panda()
+                                  : model::RobotModel::from_files(args.urdf, args.calibration,
+                                                                  args.base_link, args.tip_link);
+  if (args.gain.size() == 1) {
+    options.gain = JointVector::Constant(m.dof(), args.gain.front());
+  } else if (!args.gain.empty()) {
+    options.gain = Eigen::Map<const JointVector>(args.gain.data(),
+                                                 static_cast<Eigen::Index>(args.gain.size()));
+  }
+  options.validate(m.dof());
+
+  std::vector<log::JointLog> logs = log::read_logs(paths, {.allow_nan = args.allow_nan});
+  log::Index samples = 0;
+  for (auto& lg : logs) {
+    estimator::estimate_log(m, options, lg);
+    samples += lg.size();
+  }
+  if (csv) {
+    log::write_csv(args.output, logs.front());
+  } else {
+    log::write_hdf5(args.output, logs);
+  }
+  const std::string summary = "estimate: " + std::to_string(logs.size()) + " log(s), " +
+                              std::to_string(samples) + " samples, tau_ext by " +
+                              logs.front().meta.extra.at("tau_ext_estimator") + " -> " +
+                              args.output.string() + "\n";
+  if (std::fwrite(summary.data(), 1, summary.size(), stdout) != summary.size()) {
+    throw IoError("cannot write to standard output");
+  }
+}
+
+}  // namespace
+
+void register_estimate(CLI::App& app) {
+  auto args = std::make_shared<EstimateArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "estimate", "Estimate the contact torques tau_ext of logs from their measured tau_J");
+  sub->add_option("LOG", args->input, "An HDF5 file, a CSV log, or a directory of logs")
+      ->required()
+      ->check(CLI::ExistingPath);
+  sub->add_option("-o,--output", args->output, "Output: *.h5 / *.hdf5, or *.csv for one log")
+      ->required();
+  CLI::Option* urdf =
+      sub->add_option("--urdf", args->urdf, "Robot URDF (default: the built-in Panda model)")
+          ->check(CLI::ExistingFile);
+  CLI::Option* calib =
+      sub->add_option("--calibration", args->calibration, "Joint calibration YAML for --urdf")
+          ->check(CLI::ExistingFile);
+  urdf->needs(calib);
+  calib->needs(urdf);
+  sub->add_option("--base-link", args->base_link, "Chain base link in --urdf")
+      ->capture_default_str()
+      ->needs(urdf);
+  sub->add_option("--tip-link", args->tip_link, "Chain tip link in --urdf")
+      ->capture_default_str()
+      ->needs(urdf);
+  sub->add_option("--method", args->method,
+                  "static: g + friction - tau_J (slow motion only); momentum: "
+                  "generalized-momentum observer")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"static", "momentum"}));
+  sub->add_option("--gain", args->gain,
+                  "Observer gain [1/s]: one for every joint or one per joint, comma-separated "
+                  "(default 50)")
+      ->delimiter(',')
+      ->allow_extra_args(false);  // one token per --gain, so it cannot swallow LOG
+  sub->add_flag("--no-friction", args->no_friction, "Do not subtract the friction model");
+  sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (estimates become NaN)");
+  sub->add_flag("--force", args->force, "Overwrite an existing output file");
+  sub->callback([args] { run_estimate(*args); });
+}
+
+}  // namespace dteach::cli
