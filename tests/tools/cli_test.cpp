@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "dteach/log/io.hpp"
+#include "dteach/model/model.hpp"
 
 namespace {
 
@@ -589,4 +590,40 @@ TEST_F(Cli, BadRecognizerOverrideIsOneLineError) {
   expect_error("recognize " + quote(kDemo) + " --set b=1", "unknown recognizer parameter 'b'");
   expect_error("recognize " + quote(kDemo) + " --set t1=0.5", "t1 = 0.5");
   expect_error("score " + quote(kDemo) + " --set c1=1,2", "have 2 c1 thresholds but the log has 7 joints");
+}
+
+// ---------------------------------------------------------------- estimate
+
+TEST_F(Cli, EstimateFillsTauExtFromTauJWithTheDefaultModel) {
+  // A still Panda at a fixed pose whose joint torque sensors read g(q) - tau_c: the static
+  // estimate g + friction(0) - tau_J must return tau_c (friction(0) = 0 for the Gaz sigmoid).
+  const auto panda = model::RobotModel::panda();
+  model::Workspace ws(panda);
+  JointVector q(7), g(7), tau_c(7);
+  q << 0.1, -0.4, 0.2, -2.0, 0.1, 1.6, 0.7;
+  tau_c << 0.5, -1.0, 2.0, 0.0, 0.3, -0.2, 0.1;
+  ws.gravity(q, g);
+  JointLog log;
+  log.meta.name = "still";
+  log.meta.dof = 7;
+  log.layout.dof = 7;
+  log.layout.set_channel(Channel::tau_J, true);
+  log.samples.resize(log.layout, 20);
+  for (int i = 0; i < 20; ++i) {
+    log.samples.t[i] = 0.01 * i;
+    log.samples[Channel::q].row(i) = q.transpose();
+    log.samples[Channel::dq].row(i).setZero();
+    log.samples[Channel::tau_J].row(i) = (g - tau_c).transpose();
+  }
+  const fs::path in = csv(log);
+  const fs::path out = file("est.csv");
+  const Outcome r = dteach("estimate " + quote(in) + " --method static -o " + quote(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<fs::path> paths{out};
+  const JointLog est = read_logs(paths).at(0);
+  ASSERT_TRUE(est.layout.has_channel(Channel::tau_ext));
+  for (int i = 0; i < 20; ++i) {
+    for (int j = 0; j < 7; ++j) EXPECT_NEAR(est.tau_ext()(i, j), tau_c[j], 1e-9) << i << " " << j;
+  }
+  expect_error("estimate " + quote(in) + " --method static -o " + quote(in), "input");
 }
