@@ -1,1 +1,9 @@
 dteach_add_test(sim signals DEPS dteach::sim)
+dteach_add_test(sim arm DEPS dteach::sim)
+dteach_add_test(sim closed_loop DEPS dteach::sim)
+dteach_add_test(sim scenario DEPS dteach::sim dteach::recognizer)
+# The `dteach synth scenario` subcommand end to end (reproducible bytes, recognizer outcome).
+add_test(NAME sim.scenario_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scenario_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/scenario_cli.cmake)
+set_tests_properties(sim.scenario_cli PROPERTIES LABELS sim)

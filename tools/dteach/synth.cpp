@@ -1,8 +1,9 @@
 // dteach synth signals --seed N [--logs K] [--duration S] [--rate HZ] [--jitter F]
 //                      [--config FILE.yaml] [--force] [--full-report] -o OUT(.h5|.hdf5|.csv|DIR/)
+// dteach synth scenario FILE.yaml --seed N [--force] [--full-report] -o OUT(.h5|.hdf5|.csv)
 //
-// `synth` groups the generators; `signals` is the seeded signal-level one (libs/sim), a physical
-// `excitation` generator is meant to sit beside it.
+// `synth` groups the generators: `signals` is the seeded signal-level one, `scenario` runs a
+// scripted closed-loop physical simulation (both libs/sim; docs/simulator.md).
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -13,6 +14,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
+#include "dteach/sim/scenario.hpp"
 #include "dteach/sim/signals.hpp"
 #include "subcommands.hpp"
 
@@ -130,6 +132,41 @@ void run_signals(const SignalsArgs& args) {
                out.string() + "\n");
 }
 
+struct ScenarioArgs {
+  std::string file;
+  std::uint64_t seed = 0;
+  std::string output;
+  bool force = false;
+  bool full_report = false;
+};
+
+void run_scenario(const ScenarioArgs& args) {
+  sim::Scenario sc = sim::load_scenario(args.file);
+  sc.seed = args.seed;
+  const fs::path out(args.output);
+  const std::string e = lower_ext(out);
+  if (e == ".csv") {
+    refuse_existing(out, args.force);
+    refuse_existing(log::csv_labels_path(out), args.force);
+  } else if (e == ".h5" || e == ".hdf5") {
+    refuse_existing(out, args.force);
+  } else {
+    throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
+  }
+  const sim::ScenarioSummary summary = sim::Run(sc);
+  if (!summary.ok()) {
+    throw Error("synth scenario " + args.file + ": " + std::string(sim::to_string(summary.status)) +
+                ": " + summary.message);
+  }
+  if (e == ".csv") {
+    log::write_csv(out, summary.log);
+  } else {
+    log::write_hdf5(out, std::span(&summary.log, 1));
+  }
+  write_stdout((args.full_report ? summary.full_report() : summary.brief_report()) + "wrote " +
+               out.string() + "\n");
+}
+
 }  // namespace
 
 void register_synth(CLI::App& app) {
@@ -164,6 +201,26 @@ void register_synth(CLI::App& app) {
   sig->add_flag("--full-report", args->full_report,
                 "Print every generated event with its drawn parameters");
   sig->callback([args] { run_signals(*args); });
+
+  auto sargs = std::make_shared<ScenarioArgs>();
+  CLI::App* scn = synth->add_subcommand(
+      "scenario",
+      "Closed-loop physical simulation of a scripted scenario (flexible-joint Panda, cascade "
+      "controller, momentum observer, interactions): one labelled log (libs/sim)");
+  scn->add_option("FILE", sargs->file, "Scenario YAML (docs/simulator.md, datasets/scenarios/)")
+      ->required()
+      ->check(CLI::ExistingFile)
+      ->type_name("FILE.yaml");
+  scn->add_option("--seed", sargs->seed,
+                  "Random seed (replaces the file's); the same seed gives the same bytes")
+      ->required();
+  scn->add_option("-o,--output", sargs->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv")
+      ->required()
+      ->type_name("OUT");
+  scn->add_flag("--force", sargs->force, "Overwrite an existing output file");
+  scn->add_flag("--full-report", sargs->full_report,
+                "Print every timeline entry with its drawn parameters and ground truth");
+  scn->callback([sargs] { run_scenario(*sargs); });
 }
 
 }  // namespace dteach::cli

@@ -1,0 +1,103 @@
+// Closed-loop simulation throughput: steps/s of the 7-dof Panda with the cascade controller and
+// the momentum observer in the loop (target >= 200,000 steps/s on one core), and the parts.
+// Run with --benchmark_repetitions=9 --benchmark_report_aggregates_only=true for the median.
+#include <benchmark/benchmark.h>
+
+#include "dteach/sim/closed_loop.hpp"
+#include "dteach/sim/interactions.hpp"
+
+namespace {
+
+using dteach::JointVector;
+namespace sim = dteach::sim;
+namespace model = dteach::model;
+
+const model::RobotModel& panda() {
+  static const model::RobotModel m = model::RobotModel::panda();
+  return m;
+}
+
+JointVector home() {
+  JointVector q(7);
+  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  return q;
+}
+
+/// One closed-loop control period (1 kHz, one physics step): sense, controller (with g(q)),
+/// observer, recorder, arm step. `contacts`: 0, or 1 (a hand spring-damper on the flange).
+void BM_ClosedLoopStep(benchmark::State& state) {
+  sim::ClosedLoop cl(panda(), sim::ClosedLoopOptions{});
+  cl.reset(home());
+  cl.set_mode(dteach::controller::Mode::force_free);
+  sim::HandPlan plan;
+  plan.waypoints = {Eigen::Vector3d(0.1, 0.0, 0.0), Eigen::Vector3d(0.0, 0.0, 0.0)};
+  plan.segment_s = {2.0, 2.0};
+  plan.hold_s = 1e9;
+  sim::HandLaw hand(plan);
+  cl.step();
+  hand.begin(cl.arm().point_position(6, Eigen::Vector3d(0, 0, 0.1)));
+  const sim::Contact c{6, Eigen::Vector3d(0, 0, 0.1), Eigen::Vector3d::Zero(), &hand};
+  if (state.range(0) > 0) cl.set_contacts({&c, 1});
+  cl.start_log(3600.0);  // recording at 100 Hz, as a scenario does
+  for (auto _ : state) {
+    cl.step();
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ClosedLoopStep)->Arg(0)->Arg(1)->ArgName("contacts");
+
+/// The arm alone: M(q), one RNE pass, 7x7 LDLT per step.
+void BM_ArmStep(benchmark::State& state) {
+  sim::FlexibleJointArm arm(panda());
+  arm.reset(home());
+  for (auto _ : state) {
+    arm.step();
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ArmStep);
+
+/// The controller's share of a period: g(q) (one RNE pass) and the control law.
+void BM_ControllerStep(benchmark::State& state) {
+  sim::FlexibleJointArm arm(panda());
+  arm.reset(home());
+  dteach::controller::Controller ctrl(sim::panda_sim_controller_params(), 7);
+  ctrl.reset(home());
+  dteach::controller::Input in;
+  in.q = home();
+  in.dq = JointVector::Zero(7);
+  in.theta = home();
+  in.dtheta = JointVector::Zero(7);
+  in.tau_J = JointVector::Zero(7);
+  in.g = JointVector::Zero(7);
+  in.tau_f = JointVector::Zero(7);
+  in.q_set = home();
+  in.dq_set = JointVector::Zero(7);
+  dteach::controller::Output out;
+  for (auto _ : state) {
+    arm.gravity(in.g);
+    ctrl.step(in, out);
+    benchmark::DoNotOptimize(out.tau_m.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ControllerStep);
+
+/// The momentum observer alone (libs/estimator): M(q), M(q +- e dq) for C^T dq, C dq, g(q).
+void BM_ObserverStep(benchmark::State& state) {
+  dteach::estimator::MomentumObserver obs(panda(), sim::default_observer_options());
+  JointVector q = home(), dq = JointVector::Constant(7, 0.1), tau = JointVector::Zero(7);
+  double t = 0.0;
+  for (auto _ : state) {
+    t += 1e-3;
+    benchmark::DoNotOptimize(obs.step(t, q, dq, tau).data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ObserverStep);
+
+}  // namespace

@@ -1,0 +1,28 @@
+# Playback with a collision, Section V / Figs. 13-15 / Table 3 of Ren et al., on the simulated
+# Panda. Modes are scripted (the recognizer-driven behaviour comes later):
+#   0.5 s   trajectory tracking (position mode, joint-space minimum-jerk move)          Table 3: 1-2
+#   2.37 s  the flange hits a human's arm (a sphere): spike in the contact torque        2
+#   2.40 s  emergency stop (scripted ~30 ms after the contact, the detection latency);
+#           the velocities reduce to zero and the controller hands over to compliant     2-3
+#   3.5 s   the human moves the arm away (the obstacle disappears)
+#   5.0 s   the human pushes the robot: displacement proportional to the force           3-4
+#   8.4 s   released: back to the equilibrium                                              4
+#   10.0 s  double tap: restart, locked, tracking to the end of the trajectory            5-6
+name: paper-fig14
+seed: 1
+duration_s: 17
+initial_q: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+timeline:
+  - {at: 0.0, mode: position}
+  - {at: 0.5, move: {q: [0.6, -0.485, 0.0, -2.656, 0.0, 1.571, 0.785], duration_s: 4.0}}
+  - at: 0.0
+    obstacle: {shape: sphere, origin: [0.33, 0.12, 0.45], radius: 0.06, stiffness: 20000, damping: 200,
+               until: 3.5, touch: [{link: panda_link7, point: [0, 0, 0.1]}, {link: panda_link6, point: [0, 0, 0]}]}
+  - {at: 2.4, mode: emergency_stop}
+  - {at: 3.0, mode: compliant}   # the behaviour layer acknowledges the hand-over (q_eq kept)
+  - at: 5.0
+    push: {link: panda_link7, point: [0, 0, 0.1], direction: [0, -1, 0], ramp_s: 0.5, plateau_s: 2.5, peak_n: 8, fluctuation: 0.05}
+  - at: 10.0
+    double_tap: {link: panda_link3, point: [0, 0, 0.1], direction: [0, 1, 0], duration_s: 0.05, peak_n: 70, interval_s: 0.2, second_ratio: 1.0}
+  - {at: 10.6, mode: position}
+  - {at: 11.0, move: {q: [0.6, -0.485, 0.0, -2.656, 0.0, 1.571, 0.785], duration_s: 4.0}}

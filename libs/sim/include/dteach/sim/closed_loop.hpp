@@ -1,0 +1,137 @@
+#pragma once
+/// The simulated robot in closed loop: the flexible-joint arm (arm.hpp) commanded by the cascade
+/// controller (controller::Controller) at the control rate, the generalized-momentum observer
+/// (estimator::MomentumObserver) estimating the contact torque from the noisy joint-torque
+/// sensor, and a recorder that samples the simulation at the log rate.
+///
+/// One control period at t_n (= n * period):
+///   1. sense q, dq, theta, dtheta and the noisy tau_J of the state at t_n, g(q_n), friction
+///      estimate at dtheta_n;
+///   2. controller step -> tau_m (held over the period), applied mode;
+///   3. observer step -> tau_ext estimate at t_n;
+///   4. when t_n is a log instant (n divisible by control rate / log rate): record t_n, q, dq,
+///      tau_J (measured), tau_ext (the observer's), tau_ext_true (sum J_c^T F_c of the contacts at
+///      the state and time t_n) and the applied mode as a BehaviorState;
+///   5. `substeps` arm steps.
+/// step() is noexcept and allocation-free (the log is preallocated by start_log()).
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "dteach/controller/controller.hpp"
+#include "dteach/controller/params_io.hpp"
+#include "dteach/estimator/estimator.hpp"
+#include "dteach/log/log.hpp"
+#include "dteach/model/model.hpp"
+#include "dteach/sim/arm.hpp"
+
+namespace dteach::sim {
+
+/// The `controller:` section of calibration/panda-sim.yaml (compiled in): the Panda gains of
+/// calibration/panda-controller.yaml with kd scaled by 0.7, which keeps the 1 kHz sampled closed
+/// loop of the elastic-joint arm stable at every pose (the file says why).
+[[nodiscard]] const controller::Params& panda_sim_controller_params();
+/// The text of calibration/panda-sim.yaml as compiled in.
+[[nodiscard]] const std::string& panda_sim_calibration_yaml();
+
+/// Momentum observer with the default gain and without a link-side friction term.
+[[nodiscard]] inline estimator::Options default_observer_options() {
+  estimator::Options o;
+  o.friction = false;
+  return o;
+}
+
+struct ClosedLoopOptions {
+  ArmOptions arm;                  ///< arm.dt is the physics step [s]
+  int substeps = 1;                ///< physics steps per control period, 1..100
+  double log_rate_hz = 100.0;      ///< must divide the control rate 1 / (arm.dt * substeps) [Hz]
+  bool friction_compensation = true;  ///< controller gets model::friction(dtheta) as tau_f
+  /// Gains (validated for the model's dof); default: panda_sim_controller_params().
+  controller::Params controller = panda_sim_controller_params();
+  /// Momentum observer (method must be momentum). Its friction term is off by default: the
+  /// simulated friction acts on the motor side, behind the torque sensor, so the link dynamics
+  /// the observer inverts have none (docs/simulator.md).
+  estimator::Options observer = default_observer_options();
+  /// ConfigError "closed-loop option <field> = <value>: <constraint>" (also the nested arm,
+  /// controller and observer options).
+  void validate(int dof) const;
+  [[nodiscard]] double control_period() const noexcept { return arm.dt * substeps; }
+  /// Control periods per log sample (control rate / log rate, an integer when valid).
+  [[nodiscard]] long long log_decimation() const noexcept;
+};
+
+/// Maps a controller mode to the BehaviorState written in logs: position -> locked,
+/// force_free -> force_free, compliant -> compliant, emergency_stop -> emergency_stop.
+[[nodiscard]] log::BehaviorState behavior_state(controller::Mode mode) noexcept;
+
+
+class ClosedLoop {
+ public:
+  /// The model must outlive the loop.
+  ClosedLoop(const model::RobotModel& model, ClosedLoopOptions options);
+  ClosedLoop(ClosedLoop&&) noexcept;
+  ~ClosedLoop();
+
+  /// Arm at rest at q0 [rad] with its springs holding gravity, controller and observer reset,
+  /// mode position with set point q0, time 0, no contacts, recording stopped.
+  void reset(const JointVector& q0);
+
+  /// Scripted mode, applied from the next control period. Entering position mode (from another
+  /// mode) sets the set point to the current measured q with zero velocity ("locked here").
+  void set_mode(controller::Mode mode) noexcept;
+  /// Position / compliant set point [rad] and its velocity [rad/s]; sizes dof (else ignored).
+  void set_setpoint(const JointVector& q_set, const JointVector& dq_set) noexcept;
+  /// Contacts acting from now on (see FlexibleJointArm::set_contacts).
+  bool set_contacts(std::span<const Contact> contacts) noexcept { return arm_.set_contacts(contacts); }
+  void clear_contacts() noexcept { arm_.clear_contacts(); }
+
+  /// One control period.
+  void step() noexcept;
+
+  /// Preallocates a log for the samples at the log instants in [time(), time() + duration_s]
+  /// and starts recording them (InputError-free: ConfigError for a bad duration).
+  void start_log(double duration_s);
+  /// The recorded log (rows actually recorded), with `meta` (its dof is set) and `labels`;
+  /// recording stops. Labels are validated against the recorded time range.
+  [[nodiscard]] log::JointLog finish_log(log::Metadata meta, std::vector<log::Label> labels = {});
+  [[nodiscard]] bool recording() const noexcept { return recording_; }
+  /// Samples dropped because the preallocated log was full.
+  [[nodiscard]] long long dropped_samples() const noexcept { return dropped_; }
+
+  [[nodiscard]] double time() const noexcept { return arm_.time(); }
+  [[nodiscard]] long long periods() const noexcept { return periods_; }
+  [[nodiscard]] FlexibleJointArm& arm() noexcept { return arm_; }
+  [[nodiscard]] const FlexibleJointArm& arm() const noexcept { return arm_; }
+  [[nodiscard]] const controller::Controller& controller() const noexcept { return ctrl_; }
+  [[nodiscard]] const controller::Output& command() const noexcept { return out_; }
+  [[nodiscard]] controller::Mode scripted_mode() const noexcept { return in_.mode; }
+  /// Mode the controller applied in the last period.
+  [[nodiscard]] controller::Mode applied_mode() const noexcept { return out_.mode; }
+  /// Observer estimate of the last period (at its start) [Nm].
+  [[nodiscard]] const JointVector& tau_ext() const noexcept { return tau_ext_; }
+  [[nodiscard]] const JointVector& q_set() const noexcept { return in_.q_set; }
+  [[nodiscard]] const ClosedLoopOptions& options() const noexcept { return options_; }
+
+ private:
+  const model::RobotModel* model_;
+  ClosedLoopOptions options_;
+  FlexibleJointArm arm_;
+  controller::Controller ctrl_;
+  estimator::MomentumObserver observer_;
+  controller::Input in_;
+  controller::Output out_;
+  JointVector tau_ext_, tau_true_;
+  long long periods_ = 0;
+  long long decimation_ = 1;
+  bool mode_pending_ = false;
+  controller::Mode pending_mode_ = controller::Mode::position;
+  // Recording.
+  bool recording_ = false;
+  log::Index rows_ = 0;
+  long long dropped_ = 0;
+  long long first_period_ = 0;
+  log::JointLog log_;
+};
+
+}  // namespace dteach::sim

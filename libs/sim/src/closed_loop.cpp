@@ -1,0 +1,221 @@
+// Closed-loop simulation: arm + cascade controller + momentum observer + recorder.
+#include "dteach/sim/closed_loop.hpp"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <string>
+
+#include "dteach/core/error.hpp"
+
+namespace dteach::sim {
+
+namespace {
+
+std::string num(double v) {
+  std::array<char, 32> buf{};
+  auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return {buf.data(), r.ptr};
+}
+
+[[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& rule) {
+  throw ConfigError("closed-loop option " + field + " = " + value + ": " + rule);
+}
+
+/// Largest number of log rows start_log() preallocates (a typo must not eat the machine).
+constexpr double kMaxLogRows = 5e7;
+
+}  // namespace
+
+namespace detail {
+const std::string& panda_sim_yaml();
+}  // namespace detail
+
+const std::string& panda_sim_calibration_yaml() { return detail::panda_sim_yaml(); }
+
+const controller::Params& panda_sim_controller_params() {
+  static const controller::Params p =
+      controller::parse_params(detail::panda_sim_yaml(), "calibration/panda-sim.yaml (built in)");
+  return p;
+}
+
+log::BehaviorState behavior_state(controller::Mode mode) noexcept {
+  switch (mode) {
+    case controller::Mode::position:
+      return log::BehaviorState::locked;
+    case controller::Mode::compliant:
+      return log::BehaviorState::compliant;
+    case controller::Mode::force_free:
+      return log::BehaviorState::force_free;
+    case controller::Mode::emergency_stop:
+      return log::BehaviorState::emergency_stop;
+  }
+  return log::BehaviorState::locked;
+}
+
+long long ClosedLoopOptions::log_decimation() const noexcept {
+  const double ratio = 1.0 / (control_period() * log_rate_hz);
+  if (!std::isfinite(ratio) || ratio < 0.5 || ratio > 1e9) return 0;
+  return std::llround(ratio);
+}
+
+void ClosedLoopOptions::validate(int dof) const {
+  arm.validate();
+  if (substeps < 1 || substeps > 100) fail("substeps", std::to_string(substeps), "must be in 1..100");
+  if (!(std::isfinite(log_rate_hz) && log_rate_hz > 0.0))
+    fail("log_rate_hz", num(log_rate_hz), "must be finite and > 0");
+  const double ratio = 1.0 / (control_period() * log_rate_hz);
+  const long long d = log_decimation();
+  if (d < 1 || std::abs(ratio - static_cast<double>(d)) > 1e-6 * ratio) {
+    fail("log_rate_hz", num(log_rate_hz),
+         "must divide the control rate " + num(1.0 / control_period()) +
+             " Hz (1 / (arm.dt * substeps)) into an integer number of periods");
+  }
+  controller.validate(dof);
+  observer.validate(dof);
+  if (observer.method != estimator::Method::momentum)
+    fail("observer.method", "static_model", "the closed loop runs the momentum observer");
+}
+
+ClosedLoop::ClosedLoop(const model::RobotModel& model, ClosedLoopOptions options)
+    : model_(&model),
+      options_((options.validate(model.dof()), std::move(options))),
+      arm_(model, options_.arm),
+      ctrl_(options_.controller, model.dof()),
+      observer_(model, options_.observer) {
+  const auto n = static_cast<Eigen::Index>(model.dof());
+  for (auto* v : {&in_.q, &in_.dq, &in_.theta, &in_.dtheta, &in_.tau_J, &in_.g, &in_.tau_f,
+                  &in_.q_set, &in_.dq_set, &out_.tau_m, &out_.tau_J_des, &tau_ext_, &tau_true_}) {
+    v->setZero(n);
+  }
+  decimation_ = options_.log_decimation();
+  reset(JointVector::Zero(n));
+}
+
+ClosedLoop::ClosedLoop(ClosedLoop&&) noexcept = default;
+ClosedLoop::~ClosedLoop() = default;
+
+void ClosedLoop::reset(const JointVector& q0) {
+  arm_.reset(q0);
+  ctrl_.reset(q0);
+  observer_.reset();
+  in_.q_set = q0;
+  in_.dq_set.setZero();
+  in_.mode = controller::Mode::position;
+  out_.mode = controller::Mode::position;
+  out_.tau_m = arm_.motor_torque();
+  out_.tau_J_des = arm_.motor_torque();
+  tau_ext_.setZero();
+  periods_ = 0;
+  mode_pending_ = false;
+  recording_ = false;
+  rows_ = 0;
+  dropped_ = 0;
+}
+
+void ClosedLoop::set_mode(controller::Mode mode) noexcept {
+  mode_pending_ = true;
+  pending_mode_ = mode;
+}
+
+void ClosedLoop::set_setpoint(const JointVector& q_set, const JointVector& dq_set) noexcept {
+  if (q_set.size() != in_.q_set.size() || dq_set.size() != in_.dq_set.size()) return;
+  in_.q_set = q_set;
+  in_.dq_set = dq_set;
+}
+
+void ClosedLoop::start_log(double duration_s) {
+  if (!(std::isfinite(duration_s) && duration_s >= 0.0)) {
+    fail("log duration", num(duration_s), "must be finite and >= 0 s");
+  }
+  const double rows = std::floor(duration_s * options_.log_rate_hz + 1e-9) + 1.0;
+  if (rows > kMaxLogRows) fail("log duration", num(duration_s), "gives more than 5e7 log rows");
+  log_ = log::JointLog{};
+  log_.layout.dof = arm_.dof();
+  log_.layout.set_channel(log::Channel::tau_J, true);
+  log_.layout.set_channel(log::Channel::tau_ext, true);
+  log_.layout.set_channel(log::Channel::tau_ext_true, true);
+  log_.layout.has_state = true;
+  log_.samples.resize(log_.layout, static_cast<log::Index>(rows));
+  rows_ = 0;
+  dropped_ = 0;
+  first_period_ = periods_;
+  recording_ = true;
+}
+
+log::JointLog ClosedLoop::finish_log(log::Metadata meta, std::vector<log::Label> labels) {
+  recording_ = false;
+  log::JointLog out = std::move(log_);
+  log_ = log::JointLog{};
+  // Shrink to the recorded rows.
+  log::SampleBlock& s = out.samples;
+  const log::Index n = rows_;
+  s.t.conservativeResize(n);
+  s.state.conservativeResize(n);
+  for (log::Channel c : log::kAllChannels) {
+    if (out.layout.has_channel(c)) s[c].conservativeResize(n, out.layout.dof);
+  }
+  meta.dof = out.layout.dof;
+  out.meta = std::move(meta);
+  out.labels = std::move(labels);
+  if (n > 0) {
+    log::validate_labels(out.labels, s.t[0], s.t[n - 1], out.layout.dof,
+                         Where{.file = "", .log = out.meta.name, .row = -1, .column = "labels"});
+  }
+  rows_ = 0;
+  return out;
+}
+
+void ClosedLoop::step() noexcept {
+  const double t = arm_.time();
+  // 1. Sense.
+  in_.t = t;
+  in_.q = arm_.q();
+  in_.dq = arm_.dq();
+  in_.theta = arm_.theta();
+  in_.dtheta = arm_.dtheta();
+  in_.tau_J = arm_.tau_J_measured();
+  arm_.gravity(in_.g);
+  if (options_.friction_compensation) {
+    const auto& joints = model_->calibration().joints;
+    for (Eigen::Index i = 0; i < in_.tau_f.size(); ++i)
+      in_.tau_f[i] = model::friction(joints[static_cast<std::size_t>(i)], in_.dtheta[i]);
+  } else {
+    in_.tau_f.setZero();
+  }
+  if (mode_pending_) {
+    mode_pending_ = false;
+    if (pending_mode_ == controller::Mode::position && in_.mode != controller::Mode::position) {
+      in_.q_set = in_.q;  // locked where it is
+      in_.dq_set.setZero();
+    }
+    in_.mode = pending_mode_;
+  }
+  // 2. Control.
+  ctrl_.step(in_, out_);
+  // 3. Estimate.
+  tau_ext_ = observer_.step(t, in_.q, in_.dq, in_.tau_J);
+  // 4. Record.
+  if (recording_ && (periods_ - first_period_) % decimation_ == 0) {
+    if (rows_ < log_.samples.rows()) {
+      log::SampleBlock& s = log_.samples;
+      s.t[rows_] = t;
+      s[log::Channel::q].row(rows_) = in_.q.transpose();
+      s[log::Channel::dq].row(rows_) = in_.dq.transpose();
+      s[log::Channel::tau_J].row(rows_) = in_.tau_J.transpose();
+      s[log::Channel::tau_ext].row(rows_) = tau_ext_.transpose();
+      arm_.contact_torque(t, tau_true_);
+      s[log::Channel::tau_ext_true].row(rows_) = tau_true_.transpose();
+      s.state[rows_] = static_cast<int>(behavior_state(out_.mode));
+      ++rows_;
+    } else {
+      ++dropped_;
+    }
+  }
+  // 5. Integrate.
+  arm_.set_motor_torque(out_.tau_m);
+  for (int i = 0; i < options_.substeps; ++i) arm_.step();
+  ++periods_;
+}
+
+}  // namespace dteach::sim
