@@ -78,3 +78,29 @@ TEST_F(AtomicFileTest, RefusesToOverwriteAnInput) {
 
 }  // namespace
 }  // namespace dteach
+
+namespace dteach {
+namespace {
+
+TEST(OutputPaths, LowerExtension) {
+  EXPECT_EQ(lower_extension("a/B.H5"), ".h5");
+  EXPECT_EQ(lower_extension("run.labels.CSV"), ".csv");
+  EXPECT_EQ(lower_extension("noext"), "");
+}
+
+TEST_F(AtomicFileTest, RefuseExistingOutputUnlessForced) {
+  const auto target = dir_ / "out.h5";
+  EXPECT_NO_THROW(refuse_existing_output(target, false));
+  write_text_file_atomic(target, "x");
+  try {
+    refuse_existing_output(target, false);
+    FAIL() << "expected IoError";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(refuse_existing_output(target, true));
+  EXPECT_THROW(refuse_existing_output(dir_, true), IoError);  // a directory is never a file output
+}
+
+}  // namespace
+}  // namespace dteach

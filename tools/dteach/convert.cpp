@@ -32,26 +32,9 @@ struct ConvertArgs {
 // Rows per block when streaming into HDF5: a few MB per block for a 7-joint arm.
 constexpr log::Index kBlockRows = 65536;
 
-std::string lower_ext(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
-}
-
 bool path_exists(const fs::path& p) {
   std::error_code ec;
   return fs::exists(p, ec);
-}
-
-void refuse_existing(const fs::path& target, bool force) {
-  std::error_code ec;
-  if (fs::is_directory(target, ec)) {
-    throw IoError("output '" + target.string() + "' is a directory; expected a file path");
-  }
-  if (!force && path_exists(target)) {
-    throw IoError("output '" + target.string() + "' already exists; pass --force to overwrite it");
-  }
 }
 
 std::vector<log::LogRef> select_logs(const ConvertArgs& args) {
@@ -82,12 +65,12 @@ std::vector<log::LogRef> select_logs(const ConvertArgs& args) {
 
 void csv_to_hdf5(const std::vector<log::LogRef>& refs, const fs::path& out,
                  const log::ReadOptions& options, bool force) {
-  const std::string e = lower_ext(out);
+  const std::string e = lower_extension(out);
   if (e != ".h5" && e != ".hdf5") {
     throw ConfigError("output '" + out.string() +
                       "': converting CSV writes HDF5; name the output *.h5 or *.hdf5");
   }
-  refuse_existing(out, force);
+  refuse_existing_output(out, force);
   // The writer publishes the file only on commit(): a bad log anywhere leaves no output.
   log::Hdf5Writer writer(out);
   log::SampleBlock block;
@@ -111,7 +94,7 @@ void hdf5_to_csv(const std::vector<log::LogRef>& refs, const fs::path& out,
   const bool into_dir = refs.size() > 1 || out_is_dir;
   std::vector<fs::path> targets;
   if (!into_dir) {
-    if (lower_ext(out) != ".csv") {
+    if (lower_extension(out) != ".csv") {
       throw ConfigError("output '" + out.string() +
                         "': converting HDF5 writes CSV; name the output *.csv or a directory");
     }
@@ -119,7 +102,7 @@ void hdf5_to_csv(const std::vector<log::LogRef>& refs, const fs::path& out,
   } else {
     // A missing directory is created, but not one named like a file: "-o all.csv" for a
     // multi-log input is a mistake, not a request for a directory called all.csv.
-    const std::string e = lower_ext(out);
+    const std::string e = lower_extension(out);
     if (!out_is_dir && (path_exists(out) || e == ".csv" || e == ".h5" || e == ".hdf5")) {
       throw ConfigError("output '" + out.string() + "': the input has " +
                         std::to_string(refs.size()) +
@@ -142,9 +125,9 @@ void hdf5_to_csv(const std::vector<log::LogRef>& refs, const fs::path& out,
   for (const auto& t : targets) {
     ensure_not_an_input(t, inputs);
     ensure_not_an_input(log::csv_labels_path(t), inputs);
-    refuse_existing(t, force);
+    refuse_existing_output(t, force);
     // write_csv replaces or removes the sidecar too, so it counts as part of the output.
-    refuse_existing(log::csv_labels_path(t), force);
+    refuse_existing_output(log::csv_labels_path(t), force);
   }
 
   // Each CSV is written atomically, but a set of them is not: a bad log found while writing the
@@ -174,7 +157,7 @@ void run_convert(const ConvertArgs& args) {
   // Before anything else, so even --force never replaces the data being converted.
   ensure_not_an_input(out, {in});
   std::error_code ec;
-  if (fs::is_regular_file(in, ec) && lower_ext(in) == ".csv") {
+  if (fs::is_regular_file(in, ec) && lower_extension(in) == ".csv") {
     ensure_not_an_input(out, {log::csv_labels_path(in)});
   }
 

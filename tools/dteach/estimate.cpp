@@ -39,26 +39,9 @@ struct EstimateArgs {
   bool force = false;
 };
 
-std::string lower_ext(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
-}
-
-void refuse_existing(const fs::path& target, bool force) {
-  std::error_code ec;
-  if (fs::is_directory(target, ec)) {
-    throw IoError("output '" + target.string() + "' is a directory; expected a file path");
-  }
-  if (!force && fs::exists(target, ec)) {
-    throw IoError("output '" + target.string() + "' already exists; pass --force to overwrite it");
-  }
-}
-
 void run_estimate(const EstimateArgs& args) {
   // Output checks first, so a typo costs no computation and --force never replaces an input.
-  const std::string e = lower_ext(args.output);
+  const std::string e = lower_extension(args.output);
   const bool csv = e == ".csv";
   if (!csv && e != ".h5" && e != ".hdf5") {
     throw ConfigError("output '" + args.output.string() +
@@ -66,7 +49,7 @@ void run_estimate(const EstimateArgs& args) {
   }
   std::vector<fs::path> inputs{args.input};
   std::error_code ec;
-  if (fs::is_regular_file(args.input, ec) && lower_ext(args.input) == ".csv") {
+  if (fs::is_regular_file(args.input, ec) && lower_extension(args.input) == ".csv") {
     inputs.push_back(log::csv_labels_path(args.input));
   }
   const std::vector<fs::path> paths{args.input};
@@ -92,9 +75,9 @@ void run_estimate(const EstimateArgs& args) {
                         std::to_string(refs.size()) + " logs; write an HDF5 file (.h5) instead");
     }
     ensure_not_an_input(log::csv_labels_path(args.output), inputs);
-    refuse_existing(log::csv_labels_path(args.output), args.force);
+    refuse_existing_output(log::csv_labels_path(args.output), args.force);
   }
-  refuse_existing(args.output, args.force);
+  refuse_existing_output(args.output, args.force);
 
   estimator::Options options;
   options.method =

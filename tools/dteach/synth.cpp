@@ -16,6 +16,7 @@
 #include "dteach/log/io.hpp"
 #include "dteach/sim/scenario.hpp"
 #include "dteach/sim/signals.hpp"
+#include "dteach/core/atomic_file.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -41,26 +42,9 @@ struct SignalsArgs {
   CLI::Option* jitter_opt = nullptr;
 };
 
-std::string lower_ext(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
-}
-
 bool path_exists(const fs::path& p) {
   std::error_code ec;
   return fs::exists(p, ec);
-}
-
-void refuse_existing(const fs::path& target, bool force) {
-  std::error_code ec;
-  if (fs::is_directory(target, ec)) {
-    throw IoError("output '" + target.string() + "' is a directory; expected a file path");
-  }
-  if (!force && path_exists(target)) {
-    throw IoError("output '" + target.string() + "' already exists; pass --force to overwrite it");
-  }
 }
 
 void write_stdout(const std::string& text) {
@@ -81,7 +65,7 @@ void run_signals(const SignalsArgs& args) {
 
   // Decide and check the output before generating, so a typo costs nothing.
   const fs::path out(args.output);
-  const std::string e = lower_ext(out);
+  const std::string e = lower_extension(out);
   std::error_code ec;
   const bool to_dir = args.output.ends_with('/') || fs::is_directory(out, ec);
   std::vector<fs::path> csv_targets;
@@ -95,10 +79,10 @@ void run_signals(const SignalsArgs& args) {
       throw ConfigError("output '" + out.string() + "' is one CSV log but --logs is " +
                         std::to_string(o.logs) + "; give a directory (ending in '/') instead");
     }
-    refuse_existing(out, args.force);
-    refuse_existing(log::csv_labels_path(out), args.force);
+    refuse_existing_output(out, args.force);
+    refuse_existing_output(log::csv_labels_path(out), args.force);
   } else if (e == ".h5" || e == ".hdf5") {
-    refuse_existing(out, args.force);
+    refuse_existing_output(out, args.force);
   } else {
     throw ConfigError("output '" + out.string() +
                       "': name an HDF5 file (.h5, .hdf5), a CSV file (.csv) or a directory "
@@ -114,9 +98,9 @@ void run_signals(const SignalsArgs& args) {
   if (to_dir) {
     for (const auto& lg : summary.logs) {
       const fs::path t = out / (lg.meta.name + ".csv");
-      refuse_existing(t, args.force);
+      refuse_existing_output(t, args.force);
       // write_csv replaces or removes the sidecar too, so it counts as part of the output.
-      refuse_existing(log::csv_labels_path(t), args.force);
+      refuse_existing_output(log::csv_labels_path(t), args.force);
       csv_targets.push_back(t);
     }
     fs::create_directories(out, ec);
@@ -144,12 +128,12 @@ void run_scenario(const ScenarioArgs& args) {
   sim::Scenario sc = sim::load_scenario(args.file);
   sc.seed = args.seed;
   const fs::path out(args.output);
-  const std::string e = lower_ext(out);
+  const std::string e = lower_extension(out);
   if (e == ".csv") {
-    refuse_existing(out, args.force);
-    refuse_existing(log::csv_labels_path(out), args.force);
+    refuse_existing_output(out, args.force);
+    refuse_existing_output(log::csv_labels_path(out), args.force);
   } else if (e == ".h5" || e == ".hdf5") {
-    refuse_existing(out, args.force);
+    refuse_existing_output(out, args.force);
   } else {
     throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
   }

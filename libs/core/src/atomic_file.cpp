@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <fstream>
 #include <system_error>
@@ -11,6 +13,23 @@
 namespace dteach {
 
 namespace fs = std::filesystem;
+
+std::string lower_extension(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e;
+}
+
+void refuse_existing_output(const fs::path& target, bool force) {
+  std::error_code ec;
+  if (fs::is_directory(target, ec)) {
+    throw IoError("output '" + target.string() + "' is a directory; expected a file path");
+  }
+  if (!force && fs::exists(target, ec)) {
+    throw IoError("output '" + target.string() + "' already exists; pass --force to overwrite it");
+  }
+}
 
 void ensure_not_an_input(const fs::path& output, const std::vector<fs::path>& inputs) {
   std::error_code ec;

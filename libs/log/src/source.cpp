@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <fstream>
 
+#include "dteach/core/atomic_file.hpp"
 #include "dteach/log/io.hpp"
 #include "internal.hpp"
 
@@ -10,12 +11,6 @@ namespace dteach::log {
 namespace fs = std::filesystem;
 
 namespace {
-std::string lower_ext(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
-}
 bool is_labels_sidecar(const fs::path& p) {
   const std::string name = p.filename().string();
   const std::string suffix = ".labels.csv";
@@ -37,7 +32,7 @@ Format detect_format(const fs::path& file) {
   if (!fs::exists(file, ec)) throw InputError("file '" + file.string() + "': does not exist");
   if (!fs::is_regular_file(file, ec))
     throw InputError("file '" + file.string() + "': not a regular file");
-  const std::string e = lower_ext(file);
+  const std::string e = lower_extension(file);
   if (e == ".h5" || e == ".hdf5") return Format::hdf5;
   if (e == ".csv") return Format::csv;
   if (detail::has_hdf5_signature(file)) return Format::hdf5;
@@ -62,7 +57,7 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
       std::vector<fs::path> files;
       for (const auto& entry : fs::directory_iterator(p)) {
         if (!entry.is_regular_file()) continue;
-        const std::string e = lower_ext(entry.path());
+        const std::string e = lower_extension(entry.path());
         if ((e == ".h5" || e == ".hdf5" || e == ".csv") && !is_labels_sidecar(entry.path())) {
           files.push_back(entry.path());
         }

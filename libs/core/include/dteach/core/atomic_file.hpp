@@ -6,6 +6,13 @@
 
 namespace dteach {
 
+/// Extension of `p` in lower case, with its dot (".h5"); empty when there is none.
+[[nodiscard]] std::string lower_extension(const std::filesystem::path& p);
+
+/// Refuses an output path that is a directory, or that exists unless `force` (IoError naming it
+/// and, for an existing file, the --force flag).
+void refuse_existing_output(const std::filesystem::path& target, bool force);
+
 /// Refuses `output` when it names the same file as any of `inputs` (IoError naming both).
 void ensure_not_an_input(const std::filesystem::path& output,
                          const std::vector<std::filesystem::path>& inputs);
