@@ -1,5 +1,6 @@
 #pragma once
 // Number formatting shared by the controller's messages and YAML writer (internal).
+#include "dteach/core/number.hpp"
 #include <array>
 #include <charconv>
 #include <string>
@@ -9,9 +10,7 @@ namespace dteach::controller::detail {
 /// Shortest round-trip decimal form, locale-free (to_chars), so YAML written by to_yaml() reads
 /// back bit-exactly and messages show the value the user typed.
 inline std::string shortest(double v) {
-  std::array<char, 32> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), res.ptr};
+  return format_shortest(v);
 }
 
 }  // namespace dteach::controller::detail

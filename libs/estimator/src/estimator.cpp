@@ -1,5 +1,6 @@
 // Contact-torque estimation: static model inversion and the generalized-momentum observer
 // (docs/controller.md, "Contact-torque estimation").
+#include "dteach/core/number.hpp"
 #include "dteach/estimator/estimator.hpp"
 
 #include <array>
@@ -15,9 +16,7 @@ namespace dteach::estimator {
 namespace {
 
 std::string shortest(double v) {
-  std::array<char, 32> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), res.ptr};
+  return format_shortest(v);
 }
 
 // Step of the central difference of M along dq, in rad of joint motion: near the optimum

@@ -1,3 +1,4 @@
+#include "dteach/core/number.hpp"
 #include "dteach/log/log.hpp"
 
 #include <charconv>
@@ -19,9 +20,7 @@ constexpr std::array<std::string_view, kChannelCount> kChannelUnits = {"rad", "r
                                                                        "Nm"};
 
 std::string fmt(double v) {
-  std::array<char, 32> buf{};
-  auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), res.ptr};
+  return format_shortest(v);
 }
 }  // namespace
 

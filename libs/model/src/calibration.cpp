@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "dteach/core/number.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/core/types.hpp"
 #include "dteach/model/model.hpp"
@@ -20,9 +21,7 @@ namespace {
 // Shortest representation that from_chars reads back to the same double: the YAML round trip is
 // bit-exact.
 std::string num(double v) {
-  std::array<char, 32> buf{};
-  auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), res.ptr};
+  return format_shortest(v);
 }
 
 std::string joint_label(std::size_t i, const std::string& name) {

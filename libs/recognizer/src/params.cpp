@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "dteach/core/number.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
@@ -11,9 +12,7 @@ namespace dteach::recognizer {
 namespace {
 
 std::string num(double v) {
-  std::array<char, 32> buf{};
-  auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), res.ptr};
+  return format_shortest(v);
 }
 
 [[noreturn]] void bad(const std::string& field, double value, const std::string& rule) {

@@ -1,4 +1,5 @@
 // Recognizer parameters <-> the `recognizer:` map of calibration YAML files.
+#include "dteach/core/number.hpp"
 #include "dteach/recognizer/params_io.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -14,9 +15,7 @@ namespace dteach::recognizer {
 namespace {
 
 std::string shortest(double v) {
-  std::array<char, 32> buf{};
-  auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), res.ptr};
+  return format_shortest(v);
 }
 
 // yaml-cpp's as<double>() goes through iostreams; from_chars is exact and locale-free.

@@ -1,4 +1,5 @@
 // Flexible-joint arm: linearly implicit midpoint integrator (see arm.hpp, docs/simulator.md).
+#include "dteach/core/number.hpp"
 #include "dteach/sim/arm.hpp"
 
 #include <algorithm>
@@ -16,9 +17,7 @@ namespace {
 constexpr std::uint64_t kStreamTorqueSensor = 101;
 
 std::string num(double v) {
-  std::array<char, 32> buf{};
-  auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), r.ptr};
+  return format_shortest(v);
 }
 
 [[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& rule) {

@@ -1,4 +1,5 @@
 // Closed-loop simulation: arm + cascade controller + momentum observer + recorder.
+#include "dteach/core/number.hpp"
 #include "dteach/sim/closed_loop.hpp"
 
 #include <array>
@@ -13,9 +14,7 @@ namespace dteach::sim {
 namespace {
 
 std::string num(double v) {
-  std::array<char, 32> buf{};
-  auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), r.ptr};
+  return format_shortest(v);
 }
 
 [[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& rule) {

@@ -1,4 +1,5 @@
 // Scripted closed-loop scenarios (see scenario.hpp and docs/simulator.md).
+#include "dteach/core/number.hpp"
 #include "dteach/sim/scenario.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -27,9 +28,7 @@ constexpr std::uint64_t kDrawShape = 2;
 constexpr double kUnstableSpeed = 100.0;  // [rad/s]: a run faster than this has blown up
 
 std::string num(double v) {
-  std::array<char, 32> buf{};
-  auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), r.ptr};
+  return format_shortest(v);
 }
 
 std::string fmtp(double v, int precision = 3) {

@@ -1,4 +1,5 @@
 // Signal-level generator of labelled joint logs (see signals.hpp for the model).
+#include "dteach/core/number.hpp"
 #include "dteach/sim/signals.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -61,9 +62,7 @@ std::uint64_t mix64(std::uint64_t z) noexcept {
 }
 
 std::string fmt(double v) {
-  std::array<char, 32> buf{};
-  auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), res.ptr};
+  return format_shortest(v);
 }
 
 std::string fmtp(double v, int precision = 3) {
