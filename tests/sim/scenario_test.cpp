@@ -251,10 +251,10 @@ TEST(Scenario, HumanVariationNeedsALowerA) {
 
 // ------------------------------------------------------------------ playback (Figs. 13-15)
 
-TEST(Scenario, PaperFig14PlaybackCollisionAndRestart) {
-  // datasets/scenarios/paper-fig14.yaml, Table 3: tracking -> collision -> e-stop -> compliant ->
+TEST(Scenario, PaperTable3PlaybackCollisionAndRestart) {
+  // datasets/scenarios/paper-table3.yaml, Table 3: tracking -> collision -> e-stop -> compliant ->
   // pushed (yields) -> released (back) -> double tap -> tracking to the end.
-  const Scenario sc = load_scenario(kRoot / "datasets/scenarios/paper-fig14.yaml");
+  const Scenario sc = load_scenario(kRoot / "datasets/scenarios/paper-table3.yaml");
   const ScenarioSummary sum = sim::Run(sc);
   ASSERT_TRUE(sum.ok()) << sum.message;
   const log::JointLog& lg = sum.log;

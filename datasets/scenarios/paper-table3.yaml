@@ -8,7 +8,7 @@
 #   5.0 s   the human pushes the robot: displacement proportional to the force           3-4
 #   8.4 s   released: back to the equilibrium                                              4
 #   10.0 s  double tap: restart, locked, tracking to the end of the trajectory            5-6
-name: paper-fig14
+name: paper-table3
 seed: 1
 duration_s: 17
 initial_q: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
