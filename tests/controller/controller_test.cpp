@@ -23,36 +23,7 @@
 // ---- allocation counter: malloc interposed in this test binary (glibc), counting only while
 // armed, so step() can be shown not to allocate (Eigen and operator new both go through malloc).
 // Off under AddressSanitizer, which owns malloc and free itself.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define DTEACH_ASAN 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define DTEACH_ASAN 1
-#endif
-#if defined(__GLIBC__) && !defined(DTEACH_ASAN)
-extern "C" void* __libc_malloc(std::size_t n);
-extern "C" void* __libc_realloc(void* p, std::size_t n);
-extern "C" void* __libc_calloc(std::size_t c, std::size_t n);
-namespace {
-bool g_count_allocs = false;
-long g_allocs = 0;
-}  // namespace
-extern "C" void* malloc(std::size_t n) noexcept {
-  if (g_count_allocs) ++g_allocs;
-  return __libc_malloc(n);
-}
-extern "C" void* realloc(void* p, std::size_t n) noexcept {
-  if (g_count_allocs) ++g_allocs;
-  return __libc_realloc(p, n);
-}
-extern "C" void* calloc(std::size_t c, std::size_t n) noexcept {
-  if (g_count_allocs) ++g_allocs;
-  return __libc_calloc(c, n);
-}
-#define DTEACH_COUNTS_ALLOCS 1
-#endif
+#include "../common/alloc_counter.hpp"
 
 namespace dteach::controller {
 namespace {
@@ -316,21 +287,17 @@ TEST(Controller, StepDoesNotAllocateOnceSized) {
   Input in = base_input();
   c.step(in, out);  // sizes the outputs
   // The counter sees Eigen's allocations (else the zero below would prove nothing).
-  g_allocs = 0;
-  g_count_allocs = true;
+  long allocs_before = test::allocations();
   JointVector probe = JointVector::Random(64);
-  g_count_allocs = false;
-  ASSERT_GT(g_allocs, 0) << probe.sum();
+  ASSERT_GT(test::allocations() - allocs_before, 0) << probe.sum();
   const Mode modes[] = {Mode::position, Mode::compliant, Mode::force_free, Mode::emergency_stop};
-  g_allocs = 0;
-  g_count_allocs = true;
+  allocs_before = test::allocations();
   for (int k = 0; k < 100; ++k) {
     in.mode = modes[k % 4];
     in.dq[0] = (k % 7 == 0) ? 0.001 : 0.5;
     c.step(in, out);
   }
-  g_count_allocs = false;
-  EXPECT_EQ(g_allocs, 0);
+  EXPECT_EQ(test::allocations() - allocs_before, 0);
 }
 #endif
 

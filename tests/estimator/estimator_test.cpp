@@ -16,36 +16,7 @@
 // ---- allocation counter: malloc interposed in this test binary (glibc), counting only while
 // armed, so step() can be shown not to allocate (Eigen and operator new both go through malloc).
 // Off under AddressSanitizer, which owns malloc and free itself.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define DTEACH_ASAN 1
-#endif
-#endif
-#if defined(__SANITIZE_ADDRESS__)
-#define DTEACH_ASAN 1
-#endif
-#if defined(__GLIBC__) && !defined(DTEACH_ASAN)
-extern "C" void* __libc_malloc(std::size_t n);
-extern "C" void* __libc_realloc(void* p, std::size_t n);
-extern "C" void* __libc_calloc(std::size_t c, std::size_t n);
-namespace {
-bool g_count_allocs = false;
-long g_allocs = 0;
-}  // namespace
-extern "C" void* malloc(std::size_t n) noexcept {
-  if (g_count_allocs) ++g_allocs;
-  return __libc_malloc(n);
-}
-extern "C" void* realloc(void* p, std::size_t n) noexcept {
-  if (g_count_allocs) ++g_allocs;
-  return __libc_realloc(p, n);
-}
-extern "C" void* calloc(std::size_t c, std::size_t n) noexcept {
-  if (g_count_allocs) ++g_allocs;
-  return __libc_calloc(c, n);
-}
-#define DTEACH_COUNTS_ALLOCS 1
-#endif
+#include "../common/alloc_counter.hpp"
 
 namespace dteach::estimator {
 namespace {
@@ -292,17 +263,13 @@ TEST(MomentumObserver, StepDoesNotAllocate) {
   std::vector<Sample> samples;
   for (int k = 0; k < 50; ++k) samples.push_back(make_sample(ws, Trajectory{}, k * 1e-3));
   MomentumObserver obs(panda(), {});
-  g_allocs = 0;
-  g_count_allocs = true;
+  long allocs_before = test::allocations();
   JointVector probe = JointVector::Random(64);  // the counter must see Eigen's allocations
-  g_count_allocs = false;
-  ASSERT_GT(g_allocs, 0) << probe.sum();
-  g_allocs = 0;
-  g_count_allocs = true;
+  ASSERT_GT(test::allocations() - allocs_before, 0) << probe.sum();
+  allocs_before = test::allocations();
   double sum = 0.0;
   for (const auto& s : samples) sum += obs.step(s.t, s.q, s.dq, s.tau_J).sum();
-  g_count_allocs = false;
-  EXPECT_EQ(g_allocs, 0);
+  EXPECT_EQ(test::allocations() - allocs_before, 0);
   EXPECT_TRUE(std::isfinite(sum));
 }
 #endif

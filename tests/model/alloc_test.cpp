@@ -11,48 +11,9 @@
 #include "dteach/model/model.hpp"
 #include "fixtures.hpp"
 
-// glibc's own entry points: their names are reserved identifiers by design.
-// NOLINTBEGIN(bugprone-reserved-identifier, readability-identifier-naming)
-extern "C" {
-void* __libc_malloc(std::size_t size);
-void* __libc_calloc(std::size_t n, std::size_t size);
-void* __libc_realloc(void* p, std::size_t size);
-void* __libc_memalign(std::size_t alignment, std::size_t size);
-}
-// NOLINTEND(bugprone-reserved-identifier, readability-identifier-naming)
+#include "../common/alloc_counter.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-void count() noexcept { g_allocations.fetch_add(1, std::memory_order_relaxed); }
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t size) noexcept {
-  count();
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t n, std::size_t size) noexcept {
-  count();
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t size) noexcept {
-  count();
-  return __libc_realloc(p, size);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
-  count();
-  return __libc_memalign(alignment, size);
-}
-void* memalign(std::size_t alignment, std::size_t size) noexcept {
-  count();
-  return __libc_memalign(alignment, size);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
-  count();
-  *out = __libc_memalign(alignment, size);
-  return *out ? 0 : 12;  // ENOMEM
-}
-}
+#if defined(DTEACH_COUNTS_ALLOCS)  // not under AddressSanitizer
 
 namespace dteach::model {
 namespace {
@@ -61,7 +22,7 @@ namespace {
 int* volatile g_int_sink = nullptr;
 double* volatile g_double_sink = nullptr;
 
-long allocations() { return g_allocations.load(std::memory_order_relaxed); }
+using test::allocations;
 
 // The counter must see both allocation paths, or the zero below would prove nothing.
 TEST(AllocationCounter, SeesOperatorNewAndEigen) {
@@ -108,3 +69,4 @@ TEST(Workspace, DynamicsCallsDoNotAllocate) {
 
 }  // namespace
 }  // namespace dteach::model
+#endif

@@ -1,0 +1,67 @@
+#pragma once
+// Counts heap allocations of a test binary by interposing glibc's malloc family, so a test can show
+// that a step() does not allocate. Replacing operator new alone would miss Eigen, whose dynamic
+// matrices allocate with std::malloc directly; libstdc++'s operator new also ends in malloc, so this
+// counts both. Include it in exactly one translation unit per test binary (each test binary here is
+// one file). Off under AddressSanitizer, which owns malloc itself; tests then check
+// DTEACH_COUNTS_ALLOCS.
+#include <atomic>
+#include <cstddef>
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define DTEACH_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define DTEACH_ASAN 1
+#endif
+
+#if defined(__GLIBC__) && !defined(DTEACH_ASAN)
+#define DTEACH_COUNTS_ALLOCS 1
+
+// glibc's own entry points: their names are reserved identifiers by design.
+// NOLINTBEGIN(bugprone-reserved-identifier, readability-identifier-naming)
+extern "C" {
+void* __libc_malloc(std::size_t size);
+void* __libc_calloc(std::size_t n, std::size_t size);
+void* __libc_realloc(void* p, std::size_t size);
+void* __libc_memalign(std::size_t alignment, std::size_t size);
+}
+// NOLINTEND(bugprone-reserved-identifier, readability-identifier-naming)
+
+namespace dteach::test {
+inline std::atomic<long> g_allocations{0};
+inline void count_allocation() noexcept { g_allocations.fetch_add(1, std::memory_order_relaxed); }
+/// Allocations made by this process so far.
+inline long allocations() noexcept { return g_allocations.load(std::memory_order_relaxed); }
+}  // namespace dteach::test
+
+extern "C" {
+void* malloc(std::size_t size) noexcept {
+  dteach::test::count_allocation();
+  return __libc_malloc(size);
+}
+void* calloc(std::size_t n, std::size_t size) noexcept {
+  dteach::test::count_allocation();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t size) noexcept {
+  dteach::test::count_allocation();
+  return __libc_realloc(p, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
+  dteach::test::count_allocation();
+  return __libc_memalign(alignment, size);
+}
+void* memalign(std::size_t alignment, std::size_t size) noexcept {
+  dteach::test::count_allocation();
+  return __libc_memalign(alignment, size);
+}
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
+  dteach::test::count_allocation();
+  *out = __libc_memalign(alignment, size);
+  return *out != nullptr ? 0 : 12;  // ENOMEM
+}
+}
+#endif
