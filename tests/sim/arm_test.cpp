@@ -23,23 +23,7 @@
 
 #include "dteach/core/error.hpp"
 
-// ------------------------------------------------------------------ allocation counter
-namespace {
-std::atomic<long long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-// GCC 12 pairs the replaced operator new with free() and warns; the pair is consistent here.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "../common/alloc_counter.hpp"
 
 namespace dteach::sim {
 namespace {
@@ -451,6 +435,7 @@ TEST(Arm, SensorNoiseIsSeededGaussianWithTheCalibratedSigma) {
   EXPECT_NEAR(mean, 0.0, 5.0 * sigma / std::sqrt(20000.0));  // 5 standard errors
 }
 
+#if defined(DTEACH_COUNTS_ALLOCS)  // not under AddressSanitizer
 TEST(Arm, StepDoesNotAllocate) {
   FlexibleJointArm arm(panda());
   arm.reset(home());
@@ -461,8 +446,7 @@ TEST(Arm, StepDoesNotAllocate) {
                         {5, Eigen::Vector3d::Zero(), Eigen::Vector3d(1, 2, 3), nullptr}};
   JointVector tau(7), g(7);
   arm.step();  // warm-up
-  g_allocations = 0;
-  g_counting = true;
+  const long allocs_before = test::allocations();
   for (int i = 0; i < 200; ++i) {
     arm.set_contacts(cs);
     arm.step();
@@ -470,9 +454,9 @@ TEST(Arm, StepDoesNotAllocate) {
     arm.gravity(g);
     (void)arm.point_velocity(6, Eigen::Vector3d::Zero());
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(test::allocations() - allocs_before, 0);
 }
+#endif
 
 }  // namespace
 }  // namespace dteach::sim

@@ -24,22 +24,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 
-namespace {
-std::atomic<long long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-// GCC 12 pairs the replaced operator new with free() and warns; the pair is consistent here.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+#include "../common/alloc_counter.hpp"
 
 namespace dteach::sim {
 namespace {
@@ -590,6 +575,7 @@ TEST(ClosedLoop, LogSamplesTheSimulationAndIsByteReproducible) {
   std::filesystem::remove_all(dir);
 }
 
+#if defined(DTEACH_COUNTS_ALLOCS)  // not under AddressSanitizer
 TEST(ClosedLoop, StepDoesNotAllocate) {
   ClosedLoop cl(panda(), ClosedLoopOptions{});
   cl.reset(home());
@@ -598,16 +584,15 @@ TEST(ClosedLoop, StepDoesNotAllocate) {
   cl.set_contacts({&c, 1});
   cl.start_log(1.0);
   cl.step();
-  g_allocations = 0;
-  g_counting = true;
+  const long allocs_before = test::allocations();
   for (int i = 0; i < 300; ++i) {
     if (i == 100) cl.set_mode(Mode::compliant);
     if (i == 200) cl.set_mode(Mode::emergency_stop);
     cl.step();
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(test::allocations() - allocs_before, 0);
 }
+#endif
 
 }  // namespace
 }  // namespace dteach::sim
