@@ -11,6 +11,7 @@
 
 #include "dteach/core/number.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/core/text_file.hpp"
 #include "dteach/core/types.hpp"
 #include "dteach/model/model.hpp"
 
@@ -308,11 +309,7 @@ Calibration parse_calibration(const std::string& yaml_text, const std::string& o
 }
 
 Calibration load_calibration(const std::filesystem::path& file) {
-  std::ifstream f(file, std::ios::binary);
-  if (!f) throw InputError("file '" + file.string() + "': cannot open calibration file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parse_calibration(ss.str(), "file '" + file.string() + "'");
+  return parse_calibration(read_text_file(file, "calibration file"), "file '" + file.string() + "'");
 }
 
 std::string to_yaml(const Calibration& c) {

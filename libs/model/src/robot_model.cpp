@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/text_file.hpp"
 #include "impl.hpp"
 
 namespace dteach::model {
@@ -258,14 +259,6 @@ void fill(ImplT& impl, Built&& b, Calibration&& calibration) {
   impl.calibration = std::move(calibration);
 }
 
-std::string read_file(const std::filesystem::path& file, const char* what) {
-  std::ifstream f(file, std::ios::binary);
-  if (!f) throw InputError("file '" + file.string() + "': cannot open " + what);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
 RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const std::string& base_link,
@@ -282,7 +275,7 @@ RobotModel RobotModel::from_files(const std::filesystem::path& urdf,
                                   const std::filesystem::path& calibration,
                                   const std::string& base_link, const std::string& tip_link) {
   Calibration c = load_calibration(calibration);
-  Built b = build_chain(read_file(urdf, "URDF file"), base_link, tip_link,
+  Built b = build_chain(read_text_file(urdf, "URDF file"), base_link, tip_link,
                         "file '" + urdf.string() + "'");
   check_calibration(b, c, "file '" + calibration.string() + "'", chain_desc(base_link, tip_link));
   RobotModel m;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/text_file.hpp"
 
 namespace dteach::recognizer {
 
@@ -74,11 +75,7 @@ Params parse_params(const std::string& text, const std::string& origin) {
 }
 
 Params load_params(const std::filesystem::path& file) {
-  std::ifstream f(file, std::ios::binary);
-  if (!f) throw InputError("file '" + file.string() + "': cannot open calibration file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parse_params(ss.str(), "file '" + file.string() + "'");
+  return parse_params(read_text_file(file, "calibration file"), "file '" + file.string() + "'");
 }
 
 std::string to_yaml(const Params& p, const std::string& comment) {
