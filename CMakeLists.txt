@@ -22,6 +22,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(orocos_kdl 1.5 REQUIRED)
 find_package(urdfdom REQUIRED)
+find_package(Ceres 2.0 REQUIRED)
 
 add_subdirectory(libs)
 add_subdirectory(tools)

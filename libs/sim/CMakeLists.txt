@@ -15,6 +15,8 @@ configure_file(src/sim_calibration.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/sim_calibr
 
 dteach_add_library(sim
   SOURCES src/signals.cpp src/arm.cpp src/closed_loop.cpp src/interactions.cpp src/scenario.cpp
+          src/dataset.cpp src/session.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/sim_calibration.cpp
-  PUBLIC_DEPS dteach::log dteach::model dteach::controller dteach::estimator
+  PUBLIC_DEPS dteach::log dteach::model dteach::controller dteach::estimator dteach::behavior
+              dteach::recognizer
   PRIVATE_DEPS yaml-cpp)

@@ -14,6 +14,10 @@ int main(int argc, char** argv) {
   dteach::cli::register_score(app);
   dteach::cli::register_synth(app);
   dteach::cli::register_estimate(app);
+  dteach::cli::register_teach(app);
+  dteach::cli::register_replay(app);
+  dteach::cli::register_tune(app);
+  dteach::cli::register_identify(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

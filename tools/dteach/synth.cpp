@@ -205,6 +205,8 @@ void register_synth(CLI::App& app) {
   scn->add_flag("--full-report", sargs->full_report,
                 "Print every timeline entry with its drawn parameters and ground truth");
   scn->callback([sargs] { run_scenario(*sargs); });
+  register_synth_dataset(*synth);
+  register_synth_excitation(*synth);
 }
 
 }  // namespace dteach::cli

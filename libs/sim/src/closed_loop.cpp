@@ -107,6 +107,7 @@ void ClosedLoop::reset(const JointVector& q0) {
   tau_ext_.setZero();
   periods_ = 0;
   mode_pending_ = false;
+  recorded_state_.reset();
   recording_ = false;
   rows_ = 0;
   dropped_ = 0;
@@ -205,7 +206,7 @@ void ClosedLoop::step() noexcept {
       s[log::Channel::tau_ext].row(rows_) = tau_ext_.transpose();
       arm_.contact_torque(t, tau_true_);
       s[log::Channel::tau_ext_true].row(rows_) = tau_true_.transpose();
-      s.state[rows_] = static_cast<int>(behavior_state(out_.mode));
+      s.state[rows_] = static_cast<int>(recorded_state_.value_or(behavior_state(out_.mode)));
       ++rows_;
     } else {
       ++dropped_;

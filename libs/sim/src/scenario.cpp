@@ -533,7 +533,7 @@ std::string mode_name(controller::Mode m) { return std::string(controller::to_st
 
 }  // namespace
 
-ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in) {
+ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in, Supervisor* supervisor) {
   if (model_in == nullptr) {
     static const model::RobotModel panda = model::RobotModel::panda();  // thread-safe init
     model_in = &panda;
@@ -700,6 +700,7 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in)
   }
 
   // Run.
+  if (supervisor != nullptr) supervisor->begin(cl);
   cl.start_log(s.duration_s);
   std::vector<Contact> live;
   live.reserve(total_points);
@@ -774,6 +775,7 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in)
       }
     }
     cl.set_contacts(live);
+    if (supervisor != nullptr) supervisor->period(t, cl);
     cl.step();
     if (k % cl.options().log_decimation() == 0) {
       const JointVector& dq = cl.arm().dq();

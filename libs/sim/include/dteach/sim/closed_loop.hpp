@@ -16,6 +16,7 @@
 /// step() is noexcept and allocation-free (the log is preallocated by start_log()).
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -82,6 +83,10 @@ class ClosedLoop {
   void set_mode(controller::Mode mode) noexcept;
   /// Position / compliant set point [rad] and its velocity [rad/s]; sizes dof (else ignored).
   void set_setpoint(const JointVector& q_set, const JointVector& dq_set) noexcept;
+  /// State code written in the log's `state` column from the next recorded sample on; nullopt
+  /// (the default after reset) writes behavior_state(applied mode). A behaviour supervisor sets
+  /// it to its own state (back_to_start, tracking, ...).
+  void set_recorded_state(std::optional<log::BehaviorState> s) noexcept { recorded_state_ = s; }
   /// Contacts acting from now on (see FlexibleJointArm::set_contacts).
   bool set_contacts(std::span<const Contact> contacts) noexcept { return arm_.set_contacts(contacts); }
   void clear_contacts() noexcept { arm_.clear_contacts(); }
@@ -125,6 +130,7 @@ class ClosedLoop {
   long long periods_ = 0;
   long long decimation_ = 1;
   bool mode_pending_ = false;
+  std::optional<log::BehaviorState> recorded_state_;
   controller::Mode pending_mode_ = controller::Mode::position;
   // Recording.
   bool recording_ = false;

@@ -155,10 +155,30 @@ struct ScenarioSummary {
   [[nodiscard]] std::string full_report() const;
 };
 
+/// Commands the simulated robot in place of (or on top of) the scripted `mode:` / `move:`
+/// entries: the behaviour state machines in closed loop (libs/sim/session.hpp). Run() calls
+/// period() once per control period at t = k * control period, after the scripted entries and
+/// the contacts of that period are applied and before ClosedLoop::step(), so the supervisor's
+/// set_mode / set_setpoint / set_recorded_state win. It reads what a real robot's host would:
+/// cl.arm() measured q, dq, tau_J_measured() and cl.tau_ext() (the observer's estimate of the
+/// previous period); the true contact state is not its business.
+class Supervisor {
+ public:
+  Supervisor() = default;
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+  virtual ~Supervisor() = default;
+  /// Once, after the loop is reset at the initial pose and before the first period.
+  virtual void begin(ClosedLoop& cl) = 0;
+  /// Once per control period; must not throw and should not allocate.
+  virtual void period(double t, ClosedLoop& cl) noexcept = 0;
+};
+
 /// Runs the scenario on `model` (its dof must match; the default Panda if null). Throws
 /// ConfigError (validate()); a numerically exploding run (non-finite or |dq| > 100 rad/s) ends
 /// early with status unstable.
 [[nodiscard]] ScenarioSummary Run(const Scenario& scenario,  // NOLINT(readability-identifier-naming)
-                                  const model::RobotModel* model = nullptr);
+                                  const model::RobotModel* model = nullptr,
+                                  Supervisor* supervisor = nullptr);
 
 }  // namespace dteach::sim

@@ -1,0 +1,2 @@
+// Placeholder: benchmarks land with their issue.
+#include <benchmark/benchmark.h>

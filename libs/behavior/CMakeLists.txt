@@ -1,0 +1,6 @@
+# The teaching and playback state machines (paper Section IV, Figs. 10 and 11), their timeline
+# and the taught-trajectory file. Needs the recognizer and the controller's mode vocabulary,
+# no robot model and no simulator.
+dteach_add_library(behavior
+  SOURCES src/behavior.cpp
+  PUBLIC_DEPS dteach::recognizer dteach::controller dteach::log)

@@ -1,0 +1,2 @@
+// Placeholder until the behaviour state machines land.
+namespace dteach::behavior {}

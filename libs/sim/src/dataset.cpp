@@ -1,0 +1,2 @@
+// Placeholder until randomized datasets land.
+namespace dteach::sim {}

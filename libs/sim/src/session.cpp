@@ -1,0 +1,2 @@
+// Placeholder until the closed-loop behaviour session lands.
+namespace dteach::sim {}

@@ -1,0 +1,2 @@
+// Placeholder until identification lands.
+namespace dteach::tuning {}

@@ -1,0 +1,2 @@
+// Placeholder until recognizer tuning lands.
+namespace dteach::tuning {}

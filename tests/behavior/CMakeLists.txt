@@ -1,0 +1,1 @@
+# Behaviour tests (owned with libs/behavior).

@@ -1,0 +1,1 @@
+# Recognizer tuning tests.
