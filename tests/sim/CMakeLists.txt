@@ -7,3 +7,7 @@ add_test(NAME sim.scenario_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/scenario_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/scenario_cli.cmake)
 set_tests_properties(sim.scenario_cli PROPERTIES LABELS sim)
+# Behaviour in closed loop (libs/sim session.hpp): golden scenarios and safety properties.
+dteach_add_test(sim session DEPS dteach::sim dteach::behavior dteach::recognizer)
+dteach_add_test(sim safety DEPS dteach::sim dteach::behavior dteach::recognizer)
+dteach_add_test(sim dataset DEPS dteach::sim dteach::recognizer)

@@ -1,0 +1,2 @@
+// Placeholder: randomized datasets land with issue 4.
+#pragma once

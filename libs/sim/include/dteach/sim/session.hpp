@@ -1,0 +1,2 @@
+// Placeholder: the closed-loop behaviour session lands with issue 5.
+#pragma once

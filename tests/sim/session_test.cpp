@@ -1,0 +1,2 @@
+// Placeholder: tests land with their issue.
+#include <gtest/gtest.h>
