@@ -503,6 +503,16 @@ TEST_F(Cli, NonexistentInputIsOneLineError) {
                "missing.h5");
 }
 
+TEST_F(Cli, UsageErrorsAreOneLineAndExitTwo) {
+  // CLI11 reports these itself (codes 105-109 by default); main maps them to the common form.
+  expect_error("inspect --no-such-flag x.csv", "--no-such-flag");
+  expect_error("synth signals -o " + quote(file("x.h5")), "--seed");
+  expect_error("no-such-subcommand", "no-such-subcommand");
+  const Outcome help = dteach("score --help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("--params"), std::string::npos) << help.out;
+}
+
 TEST_F(Cli, ConvertNeverOverwritesItsInput) {
   const fs::path a = csv(make_log("arm", 30));
   const std::string csv_before = read_file(a);

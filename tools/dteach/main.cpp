@@ -1,6 +1,7 @@
 // dteach: one binary, subcommands registered from one file each.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "dteach/core/error.hpp"
 #include "subcommands.hpp"
@@ -21,7 +22,18 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help / --version print and exit 0; a usage error is one line and exit 2 like every
+    // other bad input (CLI11's own codes, 101-127, would make scripts special-case them).
+    if (e.get_exit_code() == 0) return app.exit(e);
+    if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
+      std::string known;
+      for (const CLI::App* sub : app.get_subcommands({})) known += (known.empty() ? "" : ", ") + sub->get_name();
+      std::fprintf(stderr, "dteach: error: unknown subcommand '%s' (expected one of: %s)\n", argv[1],
+                   known.c_str());
+      return 2;
+    }
+    std::fprintf(stderr, "dteach: error: %s (run with --help for usage)\n", e.what());
+    return 2;
   } catch (const dteach::cli::Exit& e) {
     return e.code;
   } catch (const dteach::Error& e) {
