@@ -134,5 +134,22 @@ TEST(ParamsIo, BadFilesNameTheFileAndKey) {
   EXPECT_THROW((void)load_params("/nonexistent/p.yaml"), InputError);
 }
 
+// The provenance section `dteach tune` writes (docs/tuning.md) is read past: only the
+// recognizer map decides the parameters, and an unknown key inside it is still an error.
+TEST(ParamsIo, TuningProvenanceSectionIsIgnored) {
+  const std::string tuned =
+      "recognizer:\n  c1: [4, 4, 2, 2, 1, 1, 0.5]\n  a: 0.6\n"
+      "tuning:\n  schema: dteach.tune/1\n  command: \"dteach tune datasets/ci -o x.yaml\"\n"
+      "  data:\n    - {file: \"datasets/ci/signals.h5\", sha256: 6dde37}\n"
+      "  metrics:\n    validation: {before: {f1: 0.4}, after: {f1: 0.9}}\n"
+      "  exact_evaluations: 17\n";
+  Params want;
+  want.c1 = {4, 4, 2, 2, 1, 1, 0.5};
+  want.a = 0.6;
+  EXPECT_EQ(parse_params(tuned, "tuned"), want);
+  EXPECT_THROW((void)parse_params("recognizer:\n  b: 1\ntuning:\n  schema: dteach.tune/1\n", "tuned"),
+               InputError);
+}
+
 }  // namespace
 }  // namespace dteach::recognizer

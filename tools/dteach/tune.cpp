@@ -1,8 +1,150 @@
-// Placeholder: the subcommand lands with its issue.
+// dteach tune PATH... [--prior F.yaml] -o OUT.yaml [--fix t1,t2] [--val 0.3] [--seed N]
+//                     [--json REPORT|-] [--fa-weight W] [--starts N] [--compare-search]
+//                     [--search grid|random] [--search-levels N] [--search-samples N] [--force]
+//
+// Fits the recognizer thresholds to labelled logs (libs/tuning, docs/tuning.md) and writes a
+// calibration that `dteach score --params` reads.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
+#include "dteach/recognizer/params_io.hpp"
+#include "dteach/tuning/tune.hpp"
+#include "dteach/tuning/tune_search.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
 
-void register_tune(CLI::App& /*app*/) {}
+namespace {
+
+struct TuneArgs {
+  std::vector<std::string> inputs;
+  std::string prior;
+  std::string output;
+  std::string fix;
+  double val = tuning::TuneOptions{}.val_fraction;
+  std::uint64_t seed = 0;
+  std::string json;
+  double fa_weight = tuning::TuneOptions{}.fa_weight;
+  int starts = tuning::TuneOptions{}.starts;
+  bool compare_search = false;
+  std::string search_kind = "grid";
+  int search_levels = tuning::SearchOptions{}.levels;
+  int search_samples = tuning::SearchOptions{}.samples;
+  bool force = false;
+};
+
+/// The command as a canonical line (every option spelled out): deterministic provenance.
+std::string command_line(const TuneArgs& a) {
+  std::string c = "dteach tune";
+  for (const auto& p : a.inputs) c += " " + p;
+  if (!a.prior.empty()) c += " --prior " + a.prior;
+  c += " -o " + a.output;
+  if (!a.fix.empty()) c += " --fix " + a.fix;
+  c += " --val " + format_shortest(a.val) + " --seed " + std::to_string(a.seed) + " --fa-weight " +
+       format_shortest(a.fa_weight) + " --starts " + std::to_string(a.starts);
+  return c;
+}
+
+void run_tune(const TuneArgs& args) {
+  const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());
+  tuning::TuneOptions options;
+  if (!args.prior.empty()) options.prior = recognizer::load_params(args.prior);
+  if (!args.fix.empty()) options.fixed = tuning::parse_fixed(args.fix);
+  options.val_fraction = args.val;
+  options.seed = args.seed;
+  options.fa_weight = args.fa_weight;
+  options.starts = args.starts;
+  options.validate();
+  tuning::SearchOptions so;
+  if (args.search_kind == "grid") {
+    so.kind = tuning::SearchKind::grid;
+  } else if (args.search_kind == "random") {
+    so.kind = tuning::SearchKind::random;
+  } else {
+    throw ConfigError("tune --search: '" + args.search_kind + "': expected grid or random");
+  }
+  so.levels = args.search_levels;
+  so.samples = args.search_samples;
+  so.seed = args.seed;
+  so.validate();
+  refuse_existing_output(args.output, args.force);
+  ensure_not_an_input(args.output, paths);
+  if (!args.json.empty() && args.json != "-") {
+    ensure_not_an_input(args.json, paths);
+    if (std::filesystem::absolute(args.json) == std::filesystem::absolute(args.output)) {
+      throw IoError("tune: --json '" + args.json + "' is the calibration output too");
+    }
+  }
+
+  const tuning::TuneData data = tuning::load_data(paths);
+  const tuning::TuneSummary summary = tuning::Run(options, data);
+  std::FILE* text = args.json == "-" ? stderr : stdout;
+  std::fputs(summary.full_report().c_str(), text);
+
+  std::unique_ptr<tuning::SearchResult> search;
+  if (args.compare_search) {
+    so.target_train_f1 = summary.tuned_train.total.f1();
+    so.target_val_f1 = summary.tuned_val.total.f1();
+    const tuning::Split split = tuning::make_split(data.logs.size(), options.val_fraction, options.seed);
+    search = std::make_unique<tuning::SearchResult>(tuning::search(options, so, data, split));
+    std::fputs((search->brief_report() + "\n").c_str(), text);
+  }
+  write_text_file_atomic(args.output, tuning::calibration_yaml(summary, data,
+                                                              {command_line(args), args.prior}));
+  std::fputs(("tune: wrote " + args.output + "\n").c_str(), text);
+  if (!args.json.empty()) {
+    const std::string doc = tuning::report_json(summary, search.get());
+    if (args.json == "-") {
+      std::fputs(doc.c_str(), stdout);
+    } else {
+      write_text_file_atomic(args.json, doc);
+    }
+  }
+}
+
+}  // namespace
+
+void register_tune(CLI::App& app) {
+  auto args = std::make_shared<TuneArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "tune", "Fit the recognizer thresholds (c1, a, t1, t2, e_v, e_f) to labelled logs with Ceres "
+              "and write a calibration; exact before/after figures on a split by log");
+  sub->add_option("inputs", args->inputs, "Labelled logs (.h5, .hdf5, .csv) or directories")
+      ->required();
+  sub->add_option("--prior", args->prior,
+                  "Prior calibration: start, regularisation target and 'before' (default: Table 2)")
+      ->type_name("FILE.yaml");
+  sub->add_option("-o,--output", args->output, "Tuned calibration to write")
+      ->required()
+      ->type_name("OUT.yaml");
+  sub->add_option("--fix", args->fix, "Hold parameters, e.g. t1,t2 or t1=0.1,t2=0.3")
+      ->type_name("LIST");
+  sub->add_option("--val", args->val, "Fraction of the logs held out for validation")
+      ->capture_default_str();
+  sub->add_option("--seed", args->seed, "Seed of the split and the starts")->capture_default_str();
+  sub->add_option("--json", args->json, "Also write the report as JSON ('-' = stdout)")
+      ->type_name("REPORT|-");
+  sub->add_option("--fa-weight", args->fa_weight,
+                  "Cost of a false activation while locked relative to a miss")
+      ->capture_default_str();
+  sub->add_option("--starts", args->starts, "Optimisation starts (the prior, then random)")
+      ->capture_default_str();
+  sub->add_flag("--compare-search", args->compare_search,
+                "Also run a grid/random search on the same split and report its F1 and evaluations");
+  sub->add_option("--search", args->search_kind, "Baseline kind: grid or random")
+      ->capture_default_str();
+  sub->add_option("--search-levels", args->search_levels, "Grid values per free group")
+      ->capture_default_str();
+  sub->add_option("--search-samples", args->search_samples, "Random search draws")
+      ->capture_default_str();
+  sub->add_flag("--force", args->force, "Overwrite an existing output calibration");
+  sub->callback([args] { run_tune(*args); });
+}
 
 }  // namespace dteach::cli

@@ -1,2 +1,467 @@
-// Placeholder until recognizer tuning lands.
-namespace dteach::tuning {}
+// Recognizer tuning: options, the coordinate box, data, split, exact evaluation and Run().
+#include "dteach/tuning/tune.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
+#include "dteach/log/io.hpp"
+#include "dteach/sim/signals.hpp"
+#include "dteach/tuning/tune_episodes.hpp"
+#include "dteach/tuning/tune_hash.hpp"
+#include "tune_surrogate.hpp"
+
+namespace dteach::tuning {
+
+namespace {
+
+const std::set<std::string> kFixable = {"c1", "a", "t1", "t2", "e_v", "e_f"};
+
+[[noreturn]] void bad(const std::string& field, double v, const std::string& rule) {
+  throw ConfigError("tune options: " + field + " = " + format_shortest(v) + ": " + rule);
+}
+
+void check_interval(const std::string& field, const Interval& r, bool positive) {
+  if (!std::isfinite(r.lo) || !std::isfinite(r.hi) || !(r.lo < r.hi) ||
+      (positive && !(r.lo > 0.0)) || r.lo < 0.0) {
+    throw ConfigError("tune options: " + field + " = [" + format_shortest(r.lo) + ", " +
+                      format_shortest(r.hi) + "]: must be finite with " +
+                      (positive ? "0 < lo < hi" : "0 <= lo < hi"));
+  }
+}
+
+/// Value of a scalar parameter by name (not c1).
+double& field(recognizer::Params& p, const std::string& name) {
+  if (name == "a") return p.a;
+  if (name == "t1") return p.t1;
+  if (name == "t2") return p.t2;
+  if (name == "e_v") return p.e_v;
+  return p.e_f;
+}
+
+/// The prior with the fixed values applied.
+recognizer::Params fixed_prior(const TuneOptions& o) {
+  recognizer::Params p = o.prior;
+  for (const FixedParam& f : o.fixed) {
+    if (f.value) field(p, f.name) = *f.value;
+  }
+  return p;
+}
+
+bool is_fixed(const TuneOptions& o, const std::string& name) {
+  return std::any_of(o.fixed.begin(), o.fixed.end(),
+                     [&](const FixedParam& f) { return f.name == name; });
+}
+
+}  // namespace
+
+std::vector<FixedParam> parse_fixed(std::string_view list) {
+  std::vector<FixedParam> out;
+  std::string_view rest = list;
+  while (!rest.empty()) {
+    const auto comma = rest.find(',');
+    std::string item(rest.substr(0, comma));
+    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+    FixedParam f;
+    const auto eq = item.find('=');
+    f.name = item.substr(0, eq);
+    if (kFixable.count(f.name) == 0) {
+      throw ConfigError("tune --fix: '" + item +
+                        "': unknown parameter (expected c1, a, t1, t2, e_v or e_f)");
+    }
+    if (eq != std::string::npos) {
+      if (f.name == "c1") {
+        throw ConfigError("tune --fix: '" + item + "': c1 is held at the prior's values; set them "
+                          "in the prior calibration");
+      }
+      const std::string text = item.substr(eq + 1);
+      double v = 0.0;
+      const auto res = std::from_chars(text.data(), text.data() + text.size(), v);
+      if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size()) {
+        throw ConfigError("tune --fix: '" + item + "': '" + text + "' is not a number");
+      }
+      f.value = v;
+    }
+    out.push_back(std::move(f));
+  }
+  if (out.empty()) throw ConfigError("tune --fix: empty list (expected e.g. t1,t2)");
+  return out;
+}
+
+void TuneOptions::validate() const {
+  prior.validate();
+  if (!(val_fraction > 0.0 && val_fraction < 1.0)) bad("val_fraction", val_fraction, "must be in (0, 1)");
+  if (!std::isfinite(fa_weight) || fa_weight < 1.0) bad("fa_weight", fa_weight, "must be >= 1");
+  if (!std::isfinite(prior_weight) || prior_weight < 0.0) {
+    bad("prior_weight", prior_weight, "must be finite and >= 0");
+  }
+  if (!std::isfinite(shape_weight) || shape_weight < 0.0) {
+    bad("shape_weight", shape_weight, "must be finite and >= 0");
+  }
+  if (starts < 1) bad("starts", starts, "must be >= 1");
+  if (max_iterations < 1) bad("max_iterations", max_iterations, "must be >= 1");
+  if (temperatures.empty()) throw ConfigError("tune options: temperatures: must not be empty");
+  for (std::size_t i = 0; i < temperatures.size(); ++i) {
+    const double t = temperatures[i];
+    if (!std::isfinite(t) || !(t > 0.0)) bad("temperatures[" + std::to_string(i + 1) + "]", t, "must be > 0");
+    if (i > 0 && !(t < temperatures[i - 1])) {
+      bad("temperatures[" + std::to_string(i + 1) + "]", t, "must decrease (anneal)");
+    }
+  }
+  if (!std::isfinite(c1_factor) || !(c1_factor > 1.0)) bad("c1_factor", c1_factor, "must be > 1");
+  check_interval("a_range", a_range, true);
+  check_interval("t1_range", t1_range, false);
+  check_interval("t2_range", t2_range, true);
+  check_interval("e_v_range", e_v_range, true);
+  check_interval("e_f_range", e_f_range, true);
+  if (!(t1_range.hi < t2_range.lo)) {
+    bad("t1_range.hi", t1_range.hi, "must be < t2_range.lo = " + format_shortest(t2_range.lo) +
+                                        " (keeps t1 < t2)");
+  }
+  score.validate();
+  // Fixes: known names, no contradictions, something left to tune, values inside their range.
+  std::map<std::string, std::optional<double>> seen;
+  for (const FixedParam& f : fixed) {
+    if (kFixable.count(f.name) == 0) {
+      throw ConfigError("tune options: fixed parameter '" + f.name + "': unknown (expected c1, a, "
+                        "t1, t2, e_v or e_f)");
+    }
+    if (f.name == "c1" && f.value) {
+      throw ConfigError("tune options: fixed parameter c1: takes no value (held at the prior)");
+    }
+    const auto it = seen.find(f.name);
+    if (it != seen.end() && it->second != f.value) {
+      throw ConfigError("tune options: contradictory fixes of " + f.name + ": " +
+                        (it->second ? format_shortest(*it->second) : "the prior's value") +
+                        " and " + (f.value ? format_shortest(*f.value) : "the prior's value"));
+    }
+    seen[f.name] = f.value;
+  }
+  if (seen.size() == kFixable.size()) {
+    throw ConfigError("tune options: every parameter (c1, a, t1, t2, e_v, e_f) is fixed: nothing "
+                      "to tune");
+  }
+  const recognizer::Params p = fixed_prior(*this);
+  try {
+    p.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("tune options: the fixed values contradict each other or the "
+                                  "prior: ") + e.what());
+  }
+  // A fixed t1 bounds the free t2 from below and vice versa.
+  if (is_fixed(*this, "t1") && !is_fixed(*this, "t2") && !(p.t1 < t2_range.hi)) {
+    bad("t1 (fixed)", p.t1, "must be < t2_range.hi = " + format_shortest(t2_range.hi) +
+                                " so that a t2 > t1 remains");
+  }
+  if (is_fixed(*this, "t2") && !is_fixed(*this, "t1") && !(p.t2 > t1_range.lo)) {
+    bad("t2 (fixed)", p.t2, "must be > t1_range.lo = " + format_shortest(t1_range.lo) +
+                                " so that a t1 < t2 remains");
+  }
+}
+
+int Space::free_count() const noexcept {
+  return static_cast<int>(std::count(fixed.begin(), fixed.end(), false));
+}
+
+std::vector<double> Space::to_x(const recognizer::Params& p) const {
+  std::vector<double> x(static_cast<std::size_t>(size()));
+  for (int i = 0; i < dof; ++i) x[static_cast<std::size_t>(i)] = std::log(p.c1[static_cast<std::size_t>(i)]);
+  const auto d = static_cast<std::size_t>(dof);
+  x[d] = std::log(p.a);
+  x[d + 1] = p.t1;
+  x[d + 2] = p.t2;
+  x[d + 3] = std::log(p.e_v);
+  x[d + 4] = std::log(p.e_f);
+  return x;
+}
+
+recognizer::Params Space::to_params(std::span<const double> x, const recognizer::Params& base) const {
+  recognizer::Params p = base;
+  p.c1.resize(static_cast<std::size_t>(dof));
+  const auto d = static_cast<std::size_t>(dof);
+  // Fixed coordinates come from the origin bit-exactly (exp(log(v)) need not be v).
+  auto get = [&](std::size_t i) { return x[i]; };
+  for (std::size_t i = 0; i < d; ++i) p.c1[i] = fixed[i] ? base.c1[i] : std::exp(get(i));
+  p.a = fixed[d] ? base.a : std::exp(get(d));
+  p.t1 = fixed[d + 1] ? base.t1 : get(d + 1);
+  p.t2 = fixed[d + 2] ? base.t2 : get(d + 2);
+  p.e_v = fixed[d + 3] ? base.e_v : std::exp(get(d + 3));
+  p.e_f = fixed[d + 4] ? base.e_f : std::exp(get(d + 4));
+  return p;
+}
+
+std::string Space::name(int i) const {
+  if (i < dof) return "c1[" + std::to_string(i + 1) + "]";
+  static const char* const kNames[] = {"a", "t1", "t2", "e_v", "e_f"};
+  return kNames[i - dof];
+}
+
+Space make_space(const TuneOptions& o, int dof) {
+  o.validate();
+  if (static_cast<int>(o.prior.c1.size()) != dof) {
+    throw ConfigError("tune options: the prior has " + std::to_string(o.prior.c1.size()) +
+                      " c1 thresholds but the logs have " + std::to_string(dof) + " joints");
+  }
+  const recognizer::Params p = fixed_prior(o);
+  Space s;
+  s.dof = dof;
+  const auto n = static_cast<std::size_t>(dof + 5);
+  s.lower.resize(n);
+  s.upper.resize(n);
+  s.fixed.assign(n, false);
+  const auto d = static_cast<std::size_t>(dof);
+  for (std::size_t i = 0; i < d; ++i) {
+    s.lower[i] = std::log(p.c1[i] / o.c1_factor);
+    s.upper[i] = std::log(p.c1[i] * o.c1_factor);
+    s.fixed[i] = is_fixed(o, "c1");
+  }
+  s.lower[d] = std::log(o.a_range.lo);
+  s.upper[d] = std::log(o.a_range.hi);
+  s.lower[d + 1] = o.t1_range.lo;
+  s.upper[d + 1] = o.t1_range.hi;
+  s.lower[d + 2] = o.t2_range.lo;
+  s.upper[d + 2] = o.t2_range.hi;
+  s.lower[d + 3] = std::log(o.e_v_range.lo);
+  s.upper[d + 3] = std::log(o.e_v_range.hi);
+  s.lower[d + 4] = std::log(o.e_f_range.lo);
+  s.upper[d + 4] = std::log(o.e_f_range.hi);
+  s.fixed[d] = is_fixed(o, "a");
+  s.fixed[d + 1] = is_fixed(o, "t1");
+  s.fixed[d + 2] = is_fixed(o, "t2");
+  s.fixed[d + 3] = is_fixed(o, "e_v");
+  s.fixed[d + 4] = is_fixed(o, "e_f");
+  // A fixed time bounds the other one (validate() made sure something remains).
+  if (s.fixed[d + 1] && !s.fixed[d + 2]) s.lower[d + 2] = std::max(s.lower[d + 2], p.t1 + 0.01);
+  if (s.fixed[d + 2] && !s.fixed[d + 1]) s.upper[d + 1] = std::min(s.upper[d + 1], p.t2 - 0.01);
+  s.origin = s.to_x(p);
+  return s;
+}
+
+// ------------------------------------------------------------------ data
+
+TuneData load_data(std::span<const std::filesystem::path> paths) {
+  TuneData data;
+  std::set<std::string> hashed;
+  for (const log::LogRef& ref : log::list_logs(paths)) {
+    TuneData::Entry e;
+    e.log = log::read_log(ref);
+    e.file = ref.file.string();
+    e.name = ref.log;
+    data.logs.push_back(std::move(e));
+    if (hashed.insert(ref.file.string()).second) {
+      data.files.emplace_back(ref.file.string(), sha256_file(ref.file));
+    }
+  }
+  for (auto& e : data.logs) {
+    const auto& t = e.log.samples.t;
+    e.duration_s = t.size() > 0 ? t[t.size() - 1] - t[0] : 0.0;
+    if (e.log.layout.has_state) {
+      for (log::Index i = 0; i < t.size(); ++i) {
+        e.timeline.add(t[i], static_cast<log::BehaviorState>(e.log.samples.state[i]));
+      }
+    }
+  }
+  return data;
+}
+
+TuneData make_data(std::vector<log::JointLog> logs) {
+  TuneData data;
+  for (auto& l : logs) {
+    TuneData::Entry e;
+    e.name = l.meta.name;
+    e.file = "memory";
+    e.log = std::move(l);
+    const auto& t = e.log.samples.t;
+    e.duration_s = t.size() > 0 ? t[t.size() - 1] - t[0] : 0.0;
+    if (e.log.layout.has_state) {
+      for (log::Index i = 0; i < t.size(); ++i) {
+        e.timeline.add(t[i], static_cast<log::BehaviorState>(e.log.samples.state[i]));
+      }
+    }
+    data.logs.push_back(std::move(e));
+  }
+  return data;
+}
+
+Split make_split(std::size_t logs, double val_fraction, std::uint64_t seed) {
+  if (logs < 2) {
+    throw InputError("tune: " + std::to_string(logs) + (logs == 1 ? " log" : " logs") +
+                     ": need at least two, since training and validation are split by log");
+  }
+  std::vector<std::size_t> perm(logs);
+  for (std::size_t i = 0; i < logs; ++i) perm[i] = i;
+  sim::Rng rng = sim::Rng::stream(seed, 0x7475, 1);  // Fisher-Yates on our own draws
+  for (std::size_t i = logs - 1; i > 0; --i) {
+    std::swap(perm[i], perm[static_cast<std::size_t>(rng.below(i + 1))]);
+  }
+  auto nval = static_cast<std::size_t>(std::llround(val_fraction * static_cast<double>(logs)));
+  nval = std::clamp<std::size_t>(nval, 1, logs - 1);
+  Split s;
+  s.val.assign(perm.begin(), perm.begin() + static_cast<std::ptrdiff_t>(nval));
+  s.train.assign(perm.begin() + static_cast<std::ptrdiff_t>(nval), perm.end());
+  std::sort(s.val.begin(), s.val.end());
+  std::sort(s.train.begin(), s.train.end());
+  return s;
+}
+
+Metrics evaluate(const TuneData& data, std::span<const std::size_t> which,
+                 const recognizer::Params& params, const TuneOptions& options) {
+  Metrics m;
+  for (std::size_t i : which) {
+    const TuneData::Entry& e = data.logs.at(i);
+    const recognizer::Result r = recognizer::recognize(e.log, params);
+    const scoring::LogScore s =
+        scoring::score_events(r.events, e.log.labels, e.duration_s,
+                              e.timeline.empty() ? nullptr : &e.timeline, options.score);
+    m.total += s.total;
+    const auto it = s.by_state.find(std::string(log::to_string(log::BehaviorState::locked)));
+    if (it != s.by_state.end()) m.fa_locked += it->second.fp;
+  }
+  m.cost = static_cast<double>(m.total.fn + m.total.fp) +
+           (options.fa_weight - 1.0) * static_cast<double>(m.fa_locked);
+  return m;
+}
+
+bool better(const Metrics& x, const Metrics& y) noexcept {
+  if (x.cost != y.cost) return x.cost < y.cost;
+  return x.total.f1() > y.total.f1();
+}
+
+std::string_view to_string(Status s) noexcept {
+  switch (s) {
+    case Status::ok:
+      return "ok";
+    case Status::no_improvement:
+      return "no_improvement";
+  }
+  return "unknown";
+}
+
+// ------------------------------------------------------------------ Run
+
+TuneSummary Run(const TuneOptions& options, const TuneData& data) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  options.validate();
+  if (data.logs.empty()) throw InputError("tune: no logs given");
+  const int dof = data.logs.front().log.dof();
+  for (const auto& e : data.logs) {
+    if (e.log.dof() != dof) {
+      throw InputError("tune: file '" + e.file + "', log '" + e.name + "': has " +
+                       std::to_string(e.log.dof()) + " joints, the first log " + std::to_string(dof));
+    }
+    log::LogHeader h;
+    h.ref.file = e.file;
+    h.ref.log = e.name;
+    h.meta = e.log.meta;
+    h.layout = e.log.layout;
+    recognizer::require_recognizable(h, options.prior);
+  }
+  long long taps = 0;
+  for (const auto& e : data.logs) {
+    for (const auto& l : e.log.labels) taps += l.kind == log::LabelKind::double_tap ? 1 : 0;
+  }
+  if (taps == 0) {
+    throw InputError("tune: the " + std::to_string(data.logs.size()) +
+                     " logs have no double_tap label: nothing to tune towards");
+  }
+  const Space space = make_space(options, dof);
+  const Split split = make_split(data.logs.size(), options.val_fraction, options.seed);
+
+  TuneSummary sum;
+  sum.options = options;
+  for (std::size_t i : split.train) sum.train_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
+  for (std::size_t i : split.val) sum.val_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
+
+  std::vector<log::JointLog> train_logs;
+  long long train_taps = 0;
+  for (std::size_t i : split.train) {
+    train_logs.push_back(data.logs[i].log);
+    for (const auto& l : data.logs[i].log.labels) {
+      train_taps += l.kind == log::LabelKind::double_tap ? 1 : 0;
+    }
+  }
+  if (train_taps == 0) {
+    throw InputError("tune: the training split (" + std::to_string(split.train.size()) +
+                     " logs) has no double_tap label; use another --seed or --val");
+  }
+
+  EpisodeOptions eo;
+  eo.c1_floor.resize(static_cast<std::size_t>(dof));
+  for (int i = 0; i < dof; ++i) eo.c1_floor[static_cast<std::size_t>(i)] = std::exp(space.lower[static_cast<std::size_t>(i)]);
+  if (space.fixed[0]) eo.c1_floor = fixed_prior(options).c1;  // c1 held: no need to relax it
+  eo.horizon_s = std::max(space.upper[static_cast<std::size_t>(dof + 2)], fixed_prior(options).t2) + 0.05;
+  eo.s = options.prior.s;
+  eo.tol = options.score.tol;
+  const EpisodeSet episodes = extract_episodes(train_logs, eo);
+  sum.episodes = static_cast<long long>(episodes.episodes.size());
+  sum.positive_episodes = episodes.positives();
+  sum.unreachable_double_taps = episodes.unreachable;
+  if (episodes.episodes.empty() || episodes.positives() == 0) {
+    throw InputError("tune: no candidate episode " +
+                     std::string(episodes.episodes.empty() ? "at all" : "inside a double_tap label") +
+                     " in the training split: every |tau_ext| stays under c1 / c1_factor");
+  }
+
+  const recognizer::Params base = fixed_prior(options);
+  sum.prior_train = evaluate(data, split.train, options.prior, options);
+  sum.exact_evaluations = 1;
+  recognizer::Params best = options.prior;
+  Metrics best_m = sum.prior_train;
+  for (int start = 0; start < options.starts; ++start) {
+    std::vector<double> x = space.origin;
+    if (start > 0) {
+      sim::Rng rng = sim::Rng::stream(options.seed, 0x7475 + static_cast<std::uint64_t>(start), 2);
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const double u = rng.uniform();
+        if (!space.fixed[i]) x[i] = space.lower[i] + u * (space.upper[i] - space.lower[i]);
+      }
+    }
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (!space.fixed[i]) x[i] = std::clamp(x[i], space.lower[i], space.upper[i]);
+    }
+    for (double temp : options.temperatures) {
+      detail::SurrogateOptions so;
+      so.temperature = temp;
+      so.fa_weight = options.fa_weight;
+      so.prior_weight = options.prior_weight;
+      so.shape_weight = options.shape_weight;
+      so.dip = options.prior.dip;
+      so.max_iterations = options.max_iterations;
+      detail::SolveResult r = detail::solve(episodes, space, x, so);
+      x = r.x;
+      Stage st;
+      st.start = start;
+      st.temperature = temp;
+      st.surrogate_initial = r.initial_cost;
+      st.surrogate_final = r.final_cost;
+      st.iterations = r.iterations;
+      st.params = space.to_params(x, base);
+      st.train = evaluate(data, split.train, st.params, options);
+      ++sum.exact_evaluations;
+      if (better(st.train, best_m)) {
+        best_m = st.train;
+        best = st.params;
+      }
+      sum.stages.push_back(std::move(st));
+    }
+  }
+  sum.tuned = best;
+  sum.tuned_train = best_m;
+  sum.status = best == options.prior ? Status::no_improvement : Status::ok;
+  sum.prior_val = evaluate(data, split.val, options.prior, options);
+  sum.tuned_val = evaluate(data, split.val, best, options);
+  sum.message = sum.status == Status::ok
+                    ? "tuned: training cost " + format_shortest(sum.prior_train.cost) + " -> " +
+                          format_shortest(best_m.cost)
+                    : "no parameter set beat the prior on the training split; the prior is kept";
+  sum.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return sum;
+}
+
+}  // namespace dteach::tuning

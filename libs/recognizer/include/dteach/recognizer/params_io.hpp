@@ -8,7 +8,9 @@
 namespace dteach::recognizer {
 
 /// Reads the `recognizer:` map of a calibration YAML file (keys as in Params; e_v in degrees).
-/// Missing keys keep the Table 2 defaults; unknown keys are errors. Validated.
+/// Missing keys keep the Table 2 defaults; unknown keys are errors. Validated. Other top-level
+/// sections are ignored: e.g. the `tuning:` provenance (data hashes, metrics, command) that
+/// `dteach tune` writes after the `recognizer:` map (docs/tuning.md).
 /// InputError naming the file and key on failure.
 [[nodiscard]] Params load_params(const std::filesystem::path& file);
 /// Same from YAML text (`origin` names it in messages).

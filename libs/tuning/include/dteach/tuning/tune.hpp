@@ -1,0 +1,192 @@
+#pragma once
+/// Tuning of the double-tap recognizer's thresholds (c1, a, t1, t2, e_v, e_f) from labelled logs
+/// with Ceres: a smooth surrogate of Algorithm 1 over candidate episodes, annealed from several
+/// starts, every result re-scored with the real recognizer (docs/tuning.md).
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dteach/log/log.hpp"
+#include "dteach/recognizer/recognizer.hpp"
+#include "dteach/scoring/scoring.hpp"
+
+namespace dteach::tuning {
+
+/// Closed interval [lo, hi].
+struct Interval {
+  double lo = 0.0;
+  double hi = 0.0;
+  friend bool operator==(const Interval&, const Interval&) = default;
+};
+
+/// One held parameter: `name` (c1, a, t1, t2, e_v, e_f) at the prior's value, or at `value`.
+struct FixedParam {
+  std::string name;
+  std::optional<double> value;  ///< not for c1
+  friend bool operator==(const FixedParam&, const FixedParam&) = default;
+};
+
+/// Parses "t1,t2" or "t1=0.1,t2=0.3" (ConfigError naming the item for an unknown name or a bad
+/// value). Duplicates are kept: TuneOptions::validate() refuses contradictory ones.
+[[nodiscard]] std::vector<FixedParam> parse_fixed(std::string_view list);
+
+/// Everything the tuner needs besides the data (validated).
+struct TuneOptions {
+  /// starting point, regularisation target and "before" of the report (default: Table 2)
+  recognizer::Params prior;
+  /// parameters held fixed (at the prior's value unless given)
+  std::vector<FixedParam> fixed;
+  /// fraction of the logs held out for validation, in (0, 1); at least one log each side
+  double val_fraction = 0.3;
+  /// the only source of randomness (split and starts)
+  std::uint64_t seed = 0;
+  /// cost of a false activation while locked (an unintended unlock) relative to a miss; >= 1
+  double fa_weight = 3.0;
+  /// weight of the pull towards the prior (per coordinate: log c1, log a, t / 0.1 s, log e_v,
+  /// log e_f); >= 0
+  double prior_weight = 1e-3;
+  /// weight of the pull of c1's shape (log c1_i minus their mean) towards the prior's shape, so
+  /// that joints with few taps in the data follow the common scale; >= 0
+  double shape_weight = 0.1;
+  /// optimisation starts: the prior, then seeded random points of the box; >= 1
+  int starts = 4;
+  /// temperature schedule of the smooth steps (dimensionless, decreasing, > 0)
+  std::vector<double> temperatures = {0.3, 0.1, 0.03, 0.01};
+  /// Ceres iterations per temperature; >= 1
+  int max_iterations = 50;
+  /// c1_i is searched in [prior c1_i / c1_factor, prior c1_i * c1_factor]; > 1
+  double c1_factor = 4.0;
+  Interval a_range{0.1, 1.5};      ///< [-]
+  Interval t1_range{0.02, 0.19};   ///< [s]; t1_range.hi < t2_range.lo keeps t1 < t2
+  Interval t2_range{0.21, 1.0};    ///< [s]
+  Interval e_v_range{0.01, 20.0};  ///< [deg]
+  Interval e_f_range{0.01, 20.0};  ///< [Nm s]
+  /// scoring rules of every exact evaluation
+  scoring::ScoreOptions score;
+
+  /// ConfigError naming the field, its value and the violated constraint (also: unknown or
+  /// contradictory fixes, a fixed value outside its range, nothing left to tune).
+  void validate() const;
+};
+
+/// Labelled logs in memory with their identity (file, log name, file hash).
+struct TuneData {
+  struct Entry {
+    log::JointLog log;
+    std::string file;
+    std::string name;
+    scoring::StateTimeline timeline;
+    double duration_s = 0.0;
+  };
+  std::vector<Entry> logs;
+  /// (file, SHA-256 hex) of every input file, in input order
+  std::vector<std::pair<std::string, std::string>> files;
+};
+
+/// Reads every log of the paths (log::list_logs order) and hashes the files. InputError /
+/// IoError naming the file.
+[[nodiscard]] TuneData load_data(std::span<const std::filesystem::path> paths);
+/// Wraps logs already in memory (e.g. generated): file names "memory", no hashes.
+[[nodiscard]] TuneData make_data(std::vector<log::JointLog> logs);
+
+/// Log indices of each side of the split: by log, never by sample.
+struct Split {
+  std::vector<std::size_t> train;
+  std::vector<std::size_t> val;
+};
+/// Seeded split: a permutation of the logs, the first round(val_fraction * n) (clamped to
+/// [1, n - 1]) for validation, both sides in index order. InputError for fewer than two logs.
+[[nodiscard]] Split make_split(std::size_t logs, double val_fraction, std::uint64_t seed);
+
+/// Exact figures of one parameter set on one side of the split.
+struct Metrics {
+  scoring::Tally total;
+  long long fa_locked = 0;  ///< false activations while locked (unintended unlocks)
+  /// fn + fp + (fa_weight - 1) * fa_locked: what the tuner minimises exactly
+  double cost = 0.0;
+};
+
+/// Runs the real recognizer over the logs `which` of `data` and scores them with libs/scoring.
+[[nodiscard]] Metrics evaluate(const TuneData& data, std::span<const std::size_t> which,
+                               const recognizer::Params& params, const TuneOptions& options);
+/// Strict order of exact results: lower cost, then higher F1. Ties are not better.
+[[nodiscard]] bool better(const Metrics& x, const Metrics& y) noexcept;
+
+/// The tuned coordinates: x = [log c1_1..log c1_n, log a, t1, t2, log e_v, log e_f].
+struct Space {
+  int dof = 0;
+  std::vector<double> lower, upper;  ///< bounds per coordinate
+  std::vector<bool> fixed;           ///< held coordinates
+  std::vector<double> origin;        ///< the prior (with fixed values applied), as coordinates
+  [[nodiscard]] int size() const noexcept { return dof + 5; }
+  [[nodiscard]] int free_count() const noexcept;
+  [[nodiscard]] std::vector<double> to_x(const recognizer::Params& p) const;
+  /// Params of coordinates `x` (other fields, s and dip, from `base`).
+  [[nodiscard]] recognizer::Params to_params(std::span<const double> x,
+                                             const recognizer::Params& base) const;
+  /// Name of coordinate i ("c1[3]", "a", ...).
+  [[nodiscard]] std::string name(int i) const;
+};
+/// The box and fixed mask of `options` for a `dof`-joint arm (ConfigError as validate()).
+[[nodiscard]] Space make_space(const TuneOptions& options, int dof);
+
+enum class Status : std::uint8_t {
+  ok,
+  no_improvement,  ///< nothing beat the prior exactly on the training split: the prior is kept
+};
+[[nodiscard]] std::string_view to_string(Status s) noexcept;
+
+/// One solve at one temperature of one start, and its exact re-score on the training split.
+struct Stage {
+  int start = 0;
+  double temperature = 0.0;
+  double surrogate_initial = 0.0;  ///< surrogate cost (Ceres' 1/2 sum r^2) before
+  double surrogate_final = 0.0;    ///< ... and after
+  int iterations = 0;
+  recognizer::Params params;
+  Metrics train;
+};
+
+/// Result of Run(), shaped like Ceres' Solver::Summary.
+struct TuneSummary {
+  Status status = Status::ok;
+  std::string message;
+  TuneOptions options;
+  recognizer::Params tuned;  ///< the best exact result on the training split (or the prior)
+  std::vector<std::string> train_logs, val_logs;  ///< "file:log"
+  Metrics prior_train, prior_val, tuned_train, tuned_val;
+  long long episodes = 0, positive_episodes = 0, unreachable_double_taps = 0;
+  /// recognizer passes over the training split made by the search (the prior's included)
+  long long exact_evaluations = 0;
+  std::vector<Stage> stages;
+  /// wall time of Run [s]: reports only, never in the calibration file
+  double wall_time_s = 0.0;
+
+  [[nodiscard]] std::string brief_report() const;
+  [[nodiscard]] std::string full_report() const;
+};
+
+/// Tunes on `data` (options.validate(); InputError for fewer than two logs, no double-tap label
+/// in the training split, or no candidate episode at all).
+[[nodiscard]] TuneSummary Run(const TuneOptions& options,  // NOLINT(readability-identifier-naming)
+                              const TuneData& data);
+
+/// Provenance of a tuned calibration file.
+struct Provenance {
+  std::string command;  ///< as typed
+  std::string prior;    ///< prior calibration file ("" = built-in Table 2)
+};
+/// Calibration YAML: the `recognizer:` map of the tuned params, then a `tuning:` section (data
+/// files and hashes, split, fixed parameters, options, metrics before/after, exact evaluations,
+/// command) that params loaders ignore. No time-dependent content: same data + seed, same bytes.
+[[nodiscard]] std::string calibration_yaml(const TuneSummary& summary, const TuneData& data,
+                                           const Provenance& provenance);
+
+/// Figures of one Metrics as JSON-ready numbers (for reports).
+[[nodiscard]] std::string metrics_line(const Metrics& m);
+
+}  // namespace dteach::tuning

@@ -1,0 +1,223 @@
+// Reports of a tuning run and the tuned calibration file.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "dteach/core/number.hpp"
+#include "dteach/recognizer/params_io.hpp"
+#include "dteach/tuning/tune.hpp"
+
+namespace dteach::tuning {
+
+namespace {
+
+std::string fixed3(double v) {
+  if (std::isnan(v)) return "n/a";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+std::string params_text(const recognizer::Params& p) {
+  std::string c1;
+  for (double v : p.c1) c1 += (c1.empty() ? "" : ",") + scoring::format_number(v);
+  return "c1 [" + c1 + "] Nm, a " + scoring::format_number(p.a) + ", t1 " +
+         scoring::format_number(p.t1) + " s, t2 " + scoring::format_number(p.t2) + " s, e_v " +
+         scoring::format_number(p.e_v) + " deg, e_f " + scoring::format_number(p.e_f) + " Nm s";
+}
+
+/// A YAML flow map of the figures of `m` (shortest round-trip numbers: deterministic text).
+std::string metrics_yaml(const Metrics& m) {
+  const scoring::Tally& t = m.total;
+  return "{tp: " + std::to_string(t.tp) + ", fp: " + std::to_string(t.fp) +
+         ", fn: " + std::to_string(t.fn) + ", precision: " + format_shortest(t.precision()) +
+         ", recall: " + format_shortest(t.recall()) + ", f1: " + format_shortest(t.f1()) +
+         ", fp_per_hour: " + format_shortest(t.fp_per_hour()) +
+         ", fa_locked: " + std::to_string(m.fa_locked) +
+         ", duration_s: " + format_shortest(t.duration_s) + "}";
+}
+
+/// Double-quoted YAML scalar.
+std::string quoted(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+}  // namespace
+
+std::string metrics_line(const Metrics& m) {
+  const scoring::Tally& t = m.total;
+  return "TP " + std::to_string(t.tp) + " FP " + std::to_string(t.fp) + " FN " +
+         std::to_string(t.fn) + ", P " + fixed3(t.precision()) + " R " + fixed3(t.recall()) +
+         " F1 " + fixed3(t.f1()) + ", " + fixed3(t.fp_per_hour()) + " FP/h (" +
+         std::to_string(m.fa_locked) + " while locked), cost " + format_shortest(m.cost);
+}
+
+std::string TuneSummary::brief_report() const {
+  return "tune: " + std::string(to_string(status)) + ", validation F1 " +
+         fixed3(prior_val.total.f1()) + " -> " + fixed3(tuned_val.total.f1()) + ", FP/h " +
+         fixed3(prior_val.total.fp_per_hour()) + " -> " + fixed3(tuned_val.total.fp_per_hour()) +
+         ", " + std::to_string(exact_evaluations) + " exact evaluations, " +
+         fixed3(wall_time_s) + " s";
+}
+
+std::string TuneSummary::full_report() const {
+  std::ostringstream o;
+  o << "dteach tune: " << train_logs.size() << " training logs, " << val_logs.size()
+    << " validation logs (split by log, seed " << options.seed << ")\n";
+  o << "  train:";
+  for (const auto& l : train_logs) o << " " << l;
+  o << "\n  validation:";
+  for (const auto& l : val_logs) o << " " << l;
+  o << "\nepisodes (training split): " << episodes << ", of which " << positive_episodes
+    << " double taps; " << unreachable_double_taps
+    << " double taps have no episode (missed at any threshold)\n";
+  o << "prior: " << params_text(options.prior) << "\n";
+  o << "tuned: " << params_text(tuned) << "\n\n";
+  o << "stages (start, temperature, Ceres iterations, surrogate cost, exact training result):\n";
+  for (const Stage& s : stages) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "  start %d  T %-6g  it %3d  surrogate %10.4f -> %10.4f  ",
+                  s.start, s.temperature, s.iterations, s.surrogate_initial, s.surrogate_final);
+    o << buf << metrics_line(s.train) << "\n";
+  }
+  o << "\n                 before (prior)                       after (tuned)\n";
+  o << "  train:      " << metrics_line(prior_train) << "\n";
+  o << "              " << metrics_line(tuned_train) << "\n";
+  o << "  validation: " << metrics_line(prior_val) << "\n";
+  o << "              " << metrics_line(tuned_val) << "\n";
+  o << "exact evaluations (training split): " << exact_evaluations << "; wall time "
+    << fixed3(wall_time_s) << " s\n";
+  o << message << "\n" << brief_report() << "\n";
+  return o.str();
+}
+
+std::string calibration_yaml(const TuneSummary& s, const TuneData& data,
+                             const Provenance& provenance) {
+  std::string comment =
+      "Recognizer thresholds tuned by `dteach tune` (docs/tuning.md) from labelled logs.\n"
+      "The `tuning:` section records the data, split, options and exact metrics; the\n"
+      "recognizer parameter loader ignores it.";
+  std::ostringstream o;
+  o << recognizer::to_yaml(s.tuned, comment);
+  o << "tuning:\n";
+  o << "  schema: dteach.tune/1\n";
+  o << "  command: " << quoted(provenance.command) << "\n";
+  o << "  prior: " << quoted(provenance.prior.empty() ? "built-in (paper Table 2)" : provenance.prior)
+    << "\n";
+  o << "  status: " << to_string(s.status) << "\n";
+  o << "  data:\n";
+  for (const auto& [file, hash] : data.files) {
+    o << "    - {file: " << quoted(file) << ", sha256: " << hash << "}\n";
+  }
+  o << "  split:\n    seed: " << s.options.seed
+    << "\n    val_fraction: " << format_shortest(s.options.val_fraction) << "\n    train: [";
+  for (std::size_t i = 0; i < s.train_logs.size(); ++i) o << (i ? ", " : "") << quoted(s.train_logs[i]);
+  o << "]\n    validation: [";
+  for (std::size_t i = 0; i < s.val_logs.size(); ++i) o << (i ? ", " : "") << quoted(s.val_logs[i]);
+  o << "]\n";
+  o << "  fixed: [";
+  for (std::size_t i = 0; i < s.options.fixed.size(); ++i) {
+    const auto& f = s.options.fixed[i];
+    o << (i ? ", " : "") << f.name << (f.value ? "=" + format_shortest(*f.value) : "");
+  }
+  o << "]\n";
+  o << "  options: {fa_weight: " << format_shortest(s.options.fa_weight)
+    << ", prior_weight: " << format_shortest(s.options.prior_weight)
+    << ", shape_weight: " << format_shortest(s.options.shape_weight)
+    << ", starts: " << s.options.starts << ", max_iterations: " << s.options.max_iterations
+    << ", c1_factor: " << format_shortest(s.options.c1_factor)
+    << ", tol: " << format_shortest(s.options.score.tol) << ", temperatures: [";
+  for (std::size_t i = 0; i < s.options.temperatures.size(); ++i) {
+    o << (i ? ", " : "") << format_shortest(s.options.temperatures[i]);
+  }
+  o << "]}\n";
+  o << "  metrics:\n";
+  o << "    train: {before: " << metrics_yaml(s.prior_train) << ", after: " << metrics_yaml(s.tuned_train)
+    << "}\n";
+  o << "    validation: {before: " << metrics_yaml(s.prior_val)
+    << ", after: " << metrics_yaml(s.tuned_val) << "}\n";
+  o << "  exact_evaluations: " << s.exact_evaluations << "\n";
+  o << "  episodes: {total: " << s.episodes << ", double_taps: " << s.positive_episodes
+    << ", unreachable_double_taps: " << s.unreachable_double_taps << "}\n";
+  return o.str();
+}
+
+}  // namespace dteach::tuning
+
+#include <nlohmann/json.hpp>
+
+#include "dteach/tuning/tune_search.hpp"
+
+namespace dteach::tuning {
+
+namespace {
+using Json = nlohmann::ordered_json;
+Json num(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json metrics_json(const Metrics& m) {
+  const scoring::Tally& t = m.total;
+  return Json{{"tp", t.tp},
+              {"fp", t.fp},
+              {"fn", t.fn},
+              {"precision", num(t.precision())},
+              {"recall", num(t.recall())},
+              {"f1", num(t.f1())},
+              {"fp_per_hour", num(t.fp_per_hour())},
+              {"fa_locked", m.fa_locked},
+              {"duration_s", num(t.duration_s)},
+              {"cost", num(m.cost)}};
+}
+Json params_json(const recognizer::Params& p) {
+  return Json{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
+              {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
+}
+}  // namespace
+
+std::string report_json(const TuneSummary& s, const SearchResult* search) {
+  Json o;
+  o["schema"] = "dteach.tune-report/1";
+  o["status"] = std::string(to_string(s.status));
+  o["message"] = s.message;
+  o["seed"] = s.options.seed;
+  o["val_fraction"] = s.options.val_fraction;
+  o["fa_weight"] = s.options.fa_weight;
+  o["split"] = {{"train", s.train_logs}, {"validation", s.val_logs}};
+  o["prior"] = params_json(s.options.prior);
+  o["tuned"] = params_json(s.tuned);
+  o["train"] = {{"before", metrics_json(s.prior_train)}, {"after", metrics_json(s.tuned_train)}};
+  o["validation"] = {{"before", metrics_json(s.prior_val)}, {"after", metrics_json(s.tuned_val)}};
+  o["exact_evaluations"] = s.exact_evaluations;
+  o["episodes"] = {{"total", s.episodes},
+                   {"double_taps", s.positive_episodes},
+                   {"unreachable_double_taps", s.unreachable_double_taps}};
+  o["wall_time_s"] = s.wall_time_s;
+  Json stages = Json::array();
+  for (const Stage& st : s.stages) {
+    stages.push_back({{"start", st.start},
+                      {"temperature", st.temperature},
+                      {"iterations", st.iterations},
+                      {"surrogate_initial", st.surrogate_initial},
+                      {"surrogate_final", st.surrogate_final},
+                      {"params", params_json(st.params)},
+                      {"train", metrics_json(st.train)}});
+  }
+  o["stages"] = std::move(stages);
+  if (search != nullptr) {
+    o["search"] = {{"kind", search->kind == SearchKind::grid ? "grid" : "random"},
+                   {"evaluations", search->evaluations},
+                   {"val_evaluations", search->val_evaluations},
+                   {"best", params_json(search->best)},
+                   {"train", metrics_json(search->train)},
+                   {"validation", metrics_json(search->val)},
+                   {"evaluations_to_train_target", search->evaluations_to_train_target},
+                   {"evaluations_to_val_target", search->evaluations_to_val_target},
+                   {"wall_time_s", search->wall_time_s}};
+  }
+  return o.dump(2) + "\n";
+}
+
+}  // namespace dteach::tuning

@@ -1,0 +1,35 @@
+#pragma once
+// Smooth surrogate of Algorithm 1 over episodes, and its Ceres solve (docs/tuning.md).
+#include <span>
+#include <vector>
+
+#include "dteach/tuning/tune.hpp"
+#include "dteach/tuning/tune_episodes.hpp"
+
+namespace dteach::tuning::detail {
+
+struct SurrogateOptions {
+  double temperature = 0.1;   ///< dimensionless width of every smooth step
+  double fa_weight = 3.0;     ///< weight of a locked negative's squared residual
+  double prior_weight = 1e-3;
+  double shape_weight = 0.1;  ///< pull of c1's shape (log c1_i - mean) towards the prior's
+  double dip = 1.0;           ///< the recognizer's dip (held fixed)
+  int max_iterations = 50;
+};
+
+struct SolveResult {
+  std::vector<double> x;
+  double initial_cost = 0.0;
+  double final_cost = 0.0;
+  int iterations = 0;
+};
+
+/// Smooth acceptance probability of episode `e` at coordinates `x` (Space layout).
+[[nodiscard]] double accept_probability(const Episode& e, std::span<const double> x, int dof,
+                                        double temperature, double dip);
+
+/// Minimises the surrogate from `x0` (inside the box) with Ceres; single-threaded, deterministic.
+[[nodiscard]] SolveResult solve(const EpisodeSet& episodes, const Space& space,
+                                std::vector<double> x0, const SurrogateOptions& options);
+
+}  // namespace dteach::tuning::detail

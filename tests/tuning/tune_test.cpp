@@ -1,0 +1,191 @@
+// Recognizer tuning end to end on simulated data (the signal-level generator), its determinism,
+// its errors, and the pieces with closed-form answers (SHA-256 vectors, the split).
+#include "dteach/tuning/tune.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <set>
+
+#include "dteach/core/error.hpp"
+#include "dteach/recognizer/params_io.hpp"
+#include "dteach/sim/signals.hpp"
+#include "dteach/tuning/tune_hash.hpp"
+#include "dteach/tuning/tune_search.hpp"
+
+namespace dteach::tuning {
+namespace {
+
+std::string config_error(const TuneOptions& o) {
+  try {
+    o.validate();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "<valid>";
+}
+
+/// Six 60 s logs of the signal-level generator (seed 11): double taps, single taps with
+/// resonance, pseudo double taps, pushes and teaching, as in the CI dataset.
+const TuneData& sim_data() {
+  static const TuneData data = [] {
+    sim::SignalOptions o;
+    o.seed = 11;
+    o.logs = 6;
+    o.duration_s = 60.0;
+    sim::Summary s = sim::Run(o);
+    EXPECT_TRUE(s.ok()) << s.message;
+    return make_data(std::move(s.logs));
+  }();
+  return data;
+}
+
+/// The deliberately bad prior of the issue: Table 2 with c1 tripled (a = 0.99 already).
+TuneOptions bad_prior_options() {
+  TuneOptions o;
+  for (double& c : o.prior.c1) c *= 3.0;
+  o.prior.a = 0.99;
+  o.fixed = parse_fixed("t1,t2");
+  o.val_fraction = 1.0 / 3.0;
+  o.seed = 5;
+  o.starts = 3;
+  return o;
+}
+
+TEST(TuneHash, Sha256MatchesFips180Examples) {
+  // FIPS 180-2 appendix B.1 and the empty message.
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  // B.2: 448-bit message, two blocks after padding.
+  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+}
+
+TEST(TuneOptions, DefaultsAreValid) { EXPECT_EQ(config_error(TuneOptions{}), "<valid>"); }
+
+TEST(TuneOptions, ViolationsNameFieldValueAndRule) {
+  TuneOptions o;
+  o.val_fraction = 1.0;
+  EXPECT_EQ(config_error(o), "tune options: val_fraction = 1: must be in (0, 1)");
+  o = {};
+  o.fa_weight = 0.5;
+  EXPECT_EQ(config_error(o), "tune options: fa_weight = 0.5: must be >= 1");
+  o = {};
+  o.temperatures = {0.1, 0.3};
+  EXPECT_NE(config_error(o).find("temperatures[2] = 0.3: must decrease"), std::string::npos);
+  o = {};
+  o.t1_range = {0.0, 0.25};
+  EXPECT_NE(config_error(o).find("t1_range.hi = 0.25: must be < t2_range.lo = 0.21"),
+            std::string::npos);
+}
+
+TEST(TuneOptions, ContradictoryFixesAreRefused) {
+  TuneOptions o;
+  o.fixed = parse_fixed("t1=0.3,t2=0.2");
+  EXPECT_NE(config_error(o).find("contradict"), std::string::npos) << config_error(o);
+  o.fixed = parse_fixed("a=0.5,a=0.6");
+  EXPECT_EQ(config_error(o), "tune options: contradictory fixes of a: 0.5 and 0.6");
+  o.fixed = parse_fixed("c1,a,t1,t2,e_v,e_f");
+  EXPECT_NE(config_error(o).find("nothing to tune"), std::string::npos);
+  o.fixed = parse_fixed("a,a");  // the same fix twice is not a contradiction
+  EXPECT_EQ(config_error(o), "<valid>");
+  EXPECT_THROW((void)parse_fixed("b"), ConfigError);
+  EXPECT_THROW((void)parse_fixed("a=x"), ConfigError);
+  EXPECT_THROW((void)parse_fixed("c1=3"), ConfigError);
+}
+
+TEST(TuneSplit, ByLogDeterministicAndDisjoint) {
+  const Split a = make_split(10, 0.3, 4);
+  const Split b = make_split(10, 0.3, 4);
+  EXPECT_EQ(a.train, b.train);
+  EXPECT_EQ(a.val, b.val);
+  EXPECT_EQ(a.val.size(), 3U);  // round(0.3 * 10)
+  EXPECT_EQ(a.train.size(), 7U);
+  std::set<std::size_t> all(a.train.begin(), a.train.end());
+  all.insert(a.val.begin(), a.val.end());
+  EXPECT_EQ(all.size(), 10U);
+  EXPECT_EQ(make_split(2, 0.01, 0).val.size(), 1U);  // at least one log each side
+  EXPECT_EQ(make_split(2, 0.99, 0).train.size(), 1U);
+  EXPECT_THROW((void)make_split(1, 0.3, 0), InputError);
+  // Another seed gives another split for some seed (not all splits of 10 logs coincide).
+  bool differs = false;
+  for (std::uint64_t s = 0; s < 8 && !differs; ++s) differs = make_split(10, 0.3, s).val != a.val;
+  EXPECT_TRUE(differs);
+}
+
+TEST(Tune, FromABadPriorMatchesTheBestGridSearchOnValidation) {
+  const TuneOptions o = bad_prior_options();
+  const TuneSummary sum = tuning::Run(o, sim_data());
+  const Split split = make_split(sim_data().logs.size(), o.val_fraction, o.seed);
+  SearchOptions so;
+  so.levels = 4;  // c1 scale, a, e_v, e_f: 256 exact evaluations
+  so.target_train_f1 = sum.tuned_train.total.f1();
+  so.target_val_f1 = sum.tuned_val.total.f1();
+  const SearchResult grid = search(o, so, sim_data(), split);
+  std::cout << sum.full_report() << grid.brief_report() << "\n";
+  EXPECT_EQ(sum.status, Status::ok);
+  EXPECT_GE(sum.tuned_val.total.f1(), grid.val.total.f1() - 0.01);
+  // The bad prior sees few double taps at all (c1 x 3) and takes none of those (a = 0.99).
+  EXPECT_GT(sum.tuned_val.total.f1(), sum.prior_val.total.f1() + 0.3);
+  EXPECT_LE(sum.tuned_val.fa_locked, sum.prior_val.fa_locked + 0);
+  EXPECT_EQ(grid.evaluations, 256);
+  // Fixed parameters stay bit-exactly at the prior.
+  EXPECT_EQ(sum.tuned.t1, o.prior.t1);
+  EXPECT_EQ(sum.tuned.t2, o.prior.t2);
+  // The search's exact evaluations: the prior plus one per start and temperature.
+  EXPECT_EQ(sum.exact_evaluations, 1 + o.starts * static_cast<long long>(o.temperatures.size()));
+  // The reported "after" is what the real recognizer gives for the tuned params.
+  const Metrics again = evaluate(sim_data(), split.val, sum.tuned, o);
+  EXPECT_EQ(again.total.f1(), sum.tuned_val.total.f1());
+}
+
+TEST(Tune, SameSeedSameCalibrationBytesAndTheLoaderReadsThem) {
+  TuneOptions o = bad_prior_options();
+  o.starts = 1;
+  o.temperatures = {0.3, 0.05};
+  const TuneSummary a = tuning::Run(o, sim_data());
+  const TuneSummary b = tuning::Run(o, sim_data());
+  const Provenance prov{"dteach tune test", "bad prior"};
+  const std::string ya = calibration_yaml(a, sim_data(), prov);
+  EXPECT_EQ(ya, calibration_yaml(b, sim_data(), prov));
+  EXPECT_EQ(recognizer::parse_params(ya, "tuned"), a.tuned);
+  EXPECT_NE(ya.find("tuning:\n  schema: dteach.tune/1\n"), std::string::npos);
+}
+
+TEST(Tune, ClearErrors) {
+  auto message = [](const TuneOptions& o, const TuneData& d) {
+    try {
+      (void)tuning::Run(o, d);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("<ok>");
+  };
+  const TuneOptions o = bad_prior_options();
+  // A single log: nothing to validate on.
+  std::vector<log::JointLog> one = {sim_data().logs[0].log};
+  EXPECT_NE(message(o, make_data(one)).find("need at least two"), std::string::npos);
+  // No double-tap labels.
+  std::vector<log::JointLog> no_taps;
+  for (const auto& e : sim_data().logs) {
+    log::JointLog l = e.log;
+    std::erase_if(l.labels, [](const log::Label& x) { return x.kind == log::LabelKind::double_tap; });
+    no_taps.push_back(std::move(l));
+  }
+  EXPECT_NE(message(o, make_data(no_taps)).find("no double_tap label"), std::string::npos);
+  // Silent logs: labels but not one candidate episode.
+  std::vector<log::JointLog> silent;
+  for (const auto& e : sim_data().logs) {
+    log::JointLog l = e.log;
+    l.samples[log::Channel::tau_ext].setZero();
+    silent.push_back(std::move(l));
+  }
+  EXPECT_NE(message(o, make_data(silent)).find("no candidate episode"), std::string::npos);
+  // Contradictory fixes.
+  TuneOptions c = o;
+  c.fixed = parse_fixed("t1=0.25,t2=0.2");
+  EXPECT_NE(message(c, sim_data()).find("contradict"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace dteach::tuning
