@@ -1,13 +1,26 @@
 # Playback with a collision, Section V / Figs. 13-15 / Table 3 of Ren et al., on the simulated
-# Panda. Modes are scripted (the recognizer-driven behaviour comes later):
-#   0.5 s   trajectory tracking (position mode, joint-space minimum-jerk move)          Table 3: 1-2
-#   2.37 s  the flange hits a human's arm (a sphere): spike in the contact torque        2
-#   2.40 s  emergency stop (scripted ~30 ms after the contact, the detection latency);
-#           the velocities reduce to zero and the controller hands over to compliant     2-3
-#   3.5 s   the human moves the arm away (the obstacle disappears)
-#   5.0 s   the human pushes the robot: displacement proportional to the force           3-4
-#   8.4 s   released: back to the equilibrium                                              4
-#   10.0 s  double tap: restart, locked, tracking to the end of the trajectory            5-6
+# Panda. It is used two ways:
+#
+# 1. Behaviour in closed loop (`dteach replay TRAJ.h5 --scenario` this file; the Table 3 golden
+#    test in tests/sim/session_test.cpp): the playback state machine commands the robot and the
+#    scripted `mode:` / `move:` entries below are overridden. The trajectory is the one taught by
+#    datasets/scenarios/teach-example.yaml, whose path crosses the human's arm (the sphere):
+#      0 s      back to the start, then tracking                               Table 3: 0-1-2
+#      ~2.0 s   the flange hits the arm: |tau_ext| over its threshold -> e-stop        2
+#      ~2.1 s   velocities zero -> compliant, request to clear                         2-3
+#      3.5 s    the human withdraws the arm (the obstacle disappears)
+#      5.0 s    the human pushes the robot (8 N): it yields in proportion            3-4
+#      8.5 s    released: back to the equilibrium                                      4
+#      10.0 s   double tap: restart, back to the break point, tracking                 5
+#      ~13 s    end of the trajectory: stop                                            6
+# 2. Scripted (no behaviour; `dteach synth scenario`, tests/sim/scenario_test.cpp): the same
+#    physical events with the modes scripted and the trajectory a joint-space move:
+#      0.5 s    trajectory tracking (position mode, joint-space minimum-jerk move)
+#      2.37 s   the flange hits the human's arm (a sphere): spike in the contact torque
+#      2.40 s   emergency stop (scripted ~30 ms after the contact, the detection latency);
+#               the velocities reduce to zero and the controller hands over to compliant
+#      3.5 s    the human moves the arm away; 5.0 s push; 8.4 s released
+#      10.0 s   double tap: restart, locked, tracking to the end of the trajectory
 name: paper-table3
 seed: 1
 duration_s: 17

@@ -2,5 +2,6 @@
 # and the taught-trajectory file. Needs the recognizer and the controller's mode vocabulary,
 # no robot model and no simulator.
 dteach_add_library(behavior
-  SOURCES src/behavior.cpp
-  PUBLIC_DEPS dteach::recognizer dteach::controller dteach::log)
+  SOURCES src/events.cpp src/trajectory.cpp src/teaching.cpp src/playback.cpp src/audit.cpp
+  PUBLIC_DEPS dteach::recognizer dteach::controller dteach::log
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

@@ -1,1 +1,11 @@
-# Behaviour tests (owned with libs/behavior).
+# Behaviour tests (owned with libs/behavior): the Fig. 10 and Fig. 11 state machines on synthetic
+# host samples, the trajectory file and filter, the timeline writers, the open-loop audit.
+dteach_add_test(behavior teaching DEPS dteach::behavior)
+dteach_add_test(behavior playback DEPS dteach::behavior)
+dteach_add_test(behavior trajectory DEPS dteach::behavior nlohmann_json::nlohmann_json)
+# `dteach teach` then `dteach replay` on its trajectory (the README example), the open-loop
+# audit, and the refusals (existing output, a log that is not a trajectory, no scenario).
+add_test(NAME behavior.teach_replay_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/teach_replay_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/teach_replay_cli.cmake)
+set_tests_properties(behavior.teach_replay_cli PROPERTIES LABELS behavior)

@@ -1,8 +1,235 @@
-// Placeholder: the subcommand lands with its issue.
+// dteach replay TRAJ.h5 --scenario FILE -o DIR [--segment NAME] [--seed N] [--via-point
+// [--via-points N]]
+//               [--start-at-end] [--params REC.yaml] [--set k=v]... [--collision-threshold a,b,...]
+//               [--host-hz HZ] [--timeline OUT.csv|.json] [--force] [--quiet]
+// dteach replay --log REC.h5 [--log-name NAME] [--trajectory TRAJ.h5 [--segment NAME]] -o DIR ...
+//
+// Closed loop (libs/sim session.hpp): plays a taught trajectory back on the simulated robot
+// through the scenario's disturbances (Fig. 11); writes DIR/log.h5, DIR/timeline.csv and
+// DIR/stats.json and prints the Table-3-style timeline and the statistics.
+// Open loop (--log, libs/behavior audit.hpp): runs the recognizer and the teaching machine (or,
+// with --trajectory, the playback machine) over a recorded session and writes what the
+// behaviour would have decided: DIR/decided.h5 (the log with the decided state column),
+// DIR/timeline.csv (and, teaching, DIR/trajectory.h5 with the segments it would have saved).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dteach/behavior/audit.hpp"
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/log/io.hpp"
+#include "dteach/recognizer/params_io.hpp"
+#include "dteach/sim/session.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
 
-void register_replay(CLI::App& /*app*/) {}
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ReplayArgs {
+  std::string trajectory;
+  std::string trajectory_opt;
+  std::string segment;
+  std::string scenario;
+  std::string rec_log;
+  std::string log_name;
+  std::string out_dir;
+  std::uint64_t seed = 0;
+  CLI::Option* seed_opt = nullptr;
+  bool via = false;
+  int via_points = 0;
+  bool start_at_end = false;
+  std::string params_file;
+  std::vector<std::string> sets;
+  std::vector<double> collision;
+  double host_hz = 100.0;
+  std::string timeline;
+  bool force = false;
+  bool quiet = false;
+};
+
+void print(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    throw IoError("cannot write to standard output");
+  }
+}
+
+recognizer::Params recognizer_params(const ReplayArgs& a, recognizer::Params p) {
+  if (!a.params_file.empty()) p = recognizer::load_params(a.params_file);
+  for (const auto& s : a.sets) recognizer::set_param(p, s);
+  return p;
+}
+
+void prepare_dir(const fs::path& dir, const std::vector<fs::path>& outs, const ReplayArgs& a,
+                 const std::vector<fs::path>& inputs) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw IoError("output '" + dir.string() + "' exists and is not a directory");
+  }
+  for (const auto& p : outs) {
+    refuse_existing_output(p, a.force);
+    ensure_not_an_input(p, inputs);
+  }
+  if (!a.timeline.empty()) {
+    refuse_existing_output(a.timeline, a.force);
+    ensure_not_an_input(a.timeline, inputs);
+    const std::string e = lower_extension(a.timeline);
+    if (e != ".csv" && e != ".json")
+      throw ConfigError("--timeline '" + a.timeline + "': name a .csv or a .json file");
+  }
+}
+
+void make_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw IoError("cannot create directory '" + dir.string() + "': " + ec.message());
+}
+
+void run_closed(const ReplayArgs& a) {
+  if (a.scenario.empty())
+    throw ConfigError("replay " + a.trajectory +
+                      ": --scenario FILE is required (or --log REC.h5 for an open-loop audit)");
+  const behavior::Trajectory traj = behavior::read_trajectory(a.trajectory, a.segment);
+  sim::Scenario sc = sim::load_scenario(a.scenario);
+  if (a.seed_opt->count() > 0) sc.seed = a.seed;
+  sim::ReplayOptions o;
+  o.playback.recognizer = recognizer_params(a, o.playback.recognizer);
+  if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
+  if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
+  o.via_points = a.via_points;
+  o.start_at_end = a.start_at_end;
+  o.host_hz = a.host_hz;
+  o.validate(traj.dof(), sc.control_hz);
+
+  const fs::path dir(a.out_dir);
+  const fs::path log_out = dir / "log.h5", tl_out = dir / "timeline.csv",
+                 st_out = dir / "stats.json";
+  const std::vector<fs::path> inputs{a.trajectory, a.scenario};
+  prepare_dir(dir, {log_out, tl_out, st_out}, a, inputs);
+  const sim::ReplaySummary sum = sim::RunReplay(sc, traj, o);
+  if (!sum.ok())
+    throw Error("replay " + sc.name + ": " + std::string(sim::to_string(sum.status)) + ": " +
+                sum.message);
+  make_dir(dir);
+  const std::vector<log::JointLog> logs{sum.run.log};
+  log::write_hdf5(log_out, logs);
+  behavior::write_timeline(tl_out, sum.timeline);
+  if (!a.timeline.empty()) behavior::write_timeline(a.timeline, sum.timeline);
+  write_text_file_atomic(st_out, sum.stats.json());
+  print((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
+        a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
+        sum.brief_report() + "wrote " + log_out.string() + ", " + tl_out.string() + ", " +
+        st_out.string() + "\n");
+}
+
+void run_audit(const ReplayArgs& a) {
+  if (!a.scenario.empty())
+    throw ConfigError("replay --log: --scenario is for the closed loop; drop one of them");
+  const std::vector<fs::path> paths{a.rec_log};
+  const std::vector<log::LogRef> refs = log::list_logs(paths);
+  if (refs.empty()) throw InputError("'" + a.rec_log + "' holds no log");
+  const log::LogRef* ref = &refs.front();
+  if (!a.log_name.empty()) {
+    ref = nullptr;
+    for (const auto& r : refs) {
+      if (r.log == a.log_name) ref = &r;
+    }
+    if (ref == nullptr)
+      throw InputError("file '" + a.rec_log + "': no log named '" + a.log_name + "'");
+  } else if (refs.size() > 1) {
+    throw InputError("file '" + a.rec_log + "' holds " + std::to_string(refs.size()) +
+                     " logs: name one with --log-name");
+  }
+  const log::JointLog lg = log::read_log(*ref);
+  behavior::AuditOptions o;
+  o.teaching = sim::TeachOptions::default_teaching();
+  o.playback = sim::ReplayOptions::default_playback();
+  o.teaching.recognizer = o.playback.recognizer = recognizer_params(a, o.teaching.recognizer);
+  if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
+  if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
+  std::optional<behavior::Trajectory> traj;
+  std::vector<fs::path> inputs{a.rec_log};
+  if (!a.trajectory_opt.empty()) {
+    traj = behavior::read_trajectory(a.trajectory_opt, a.segment);
+    if (a.via && a.via_points >= 2) traj = behavior::select_via_points(*traj, a.via_points);
+    inputs.emplace_back(a.trajectory_opt);
+  }
+  o.validate(lg.dof());
+  const fs::path dir(a.out_dir);
+  const fs::path dec_out = dir / "decided.h5", tl_out = dir / "timeline.csv",
+                 tr_out = dir / "trajectory.h5";
+  prepare_dir(dir, {dec_out, tl_out, tr_out}, a, inputs);
+  const behavior::AuditSummary sum = behavior::Audit(lg, o, traj ? &*traj : nullptr);
+  make_dir(dir);
+  const std::vector<log::JointLog> logs{sum.decided};
+  log::write_hdf5(dec_out, logs);
+  behavior::write_timeline(tl_out, sum.timeline);
+  if (!a.timeline.empty()) behavior::write_timeline(a.timeline, sum.timeline);
+  std::string tail = "wrote " + dec_out.string() + ", " + tl_out.string();
+  if (!sum.trajectories.empty()) {
+    behavior::write_trajectories(tr_out, sum.trajectories);
+    tail += ", " + tr_out.string();
+  }
+  print((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + ref->file.string() +
+        " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
+}
+
+}  // namespace
+
+void register_replay(CLI::App& app) {
+  auto args = std::make_shared<ReplayArgs>();
+  CLI::App* cmd = app.add_subcommand("replay",
+                                     "play a taught trajectory back in the simulator (Fig. 11), or "
+                                     "audit a recorded session (--log)");
+  cmd->add_option("trajectory", args->trajectory,
+                  "trajectory file written by dteach teach (closed loop)");
+  cmd->add_option("--scenario", args->scenario,
+                  "scenario YAML with the disturbances (closed loop)");
+  cmd->add_option("--log", args->rec_log, "recorded log to audit open loop (HDF5 or CSV)");
+  cmd->add_option("--log-name", args->log_name, "which log of the --log file");
+  cmd->add_option("--trajectory", args->trajectory_opt,
+                  "open loop: audit as a playback of this trajectory");
+  cmd->add_option("--segment", args->segment, "trajectory segment (HDF5 group; default: the last)");
+  cmd->add_option("-o,--output", args->out_dir, "output directory")->required();
+  args->seed_opt = cmd->add_option("--seed", args->seed, "replaces the scenario's seed");
+  cmd->add_flag("--via-point", args->via,
+                "via-point mode: spline through the points instead of tracking");
+  cmd->add_option("--via-points", args->via_points,
+                  "via-point mode: use this many points (0: all)");
+  cmd->add_flag("--start-at-end", args->start_at_end,
+                "start at the trajectory's last point (as the paper's replay)");
+  cmd->add_option("--params", args->params_file,
+                  "recognizer calibration YAML (default: calibration/panda-sim.yaml)");
+  cmd->add_option("--set", args->sets, "override a recognizer parameter, e.g. --set a=0.9");
+  cmd->add_option("--collision-threshold", args->collision,
+                  "|tau_ext_i| collision thresholds [Nm] (default 8,8,4,4,2,2,1)")
+      ->delimiter(',');
+  cmd->add_option("--host-hz", args->host_hz, "host (behaviour) rate [Hz] (100)");
+  cmd->add_option("--timeline", args->timeline, "also write the timeline here (.csv or .json)");
+  cmd->add_flag("--force", args->force, "overwrite existing outputs");
+  cmd->add_flag("--quiet", args->quiet, "do not print the timeline table");
+  cmd->callback([args] {
+    if (!args->rec_log.empty()) {
+      if (!args->trajectory.empty()) {
+        throw ConfigError(
+            "replay: give a trajectory (closed loop) or --log (open loop), not both; use "
+            "--trajectory with --log");
+      }
+      run_audit(*args);
+    } else {
+      if (args->trajectory.empty())
+        throw ConfigError(
+            "replay: give a trajectory file (closed loop) or --log REC.h5 (open loop)");
+      if (!args->trajectory_opt.empty())
+        throw ConfigError("replay: --trajectory is for --log; give the trajectory as the argument");
+      run_closed(*args);
+    }
+  });
+}
 
 }  // namespace dteach::cli

@@ -1,8 +1,131 @@
-// Placeholder: the subcommand lands with its issue.
+// dteach teach SCENARIO.yaml -o DIR [--seed N] [--params REC.yaml] [--set k=v]...
+//              [--teach-force NM] [--idle-timeout S] [--median-window N] [--host-hz HZ]
+//              [--timeline OUT.csv|.json] [--force] [--quiet]
+//
+// A simulated teaching session (Fig. 10 in closed loop, libs/sim session.hpp): writes
+// DIR/log.h5 (state column = the machine's state), DIR/timeline.csv and DIR/trajectory.h5 (one
+// group per saved segment) and prints the timeline in the form of the paper's Table 3.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dteach/behavior/events.hpp"
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/log/io.hpp"
+#include "dteach/recognizer/params_io.hpp"
+#include "dteach/sim/session.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
 
-void register_teach(CLI::App& /*app*/) {}
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TeachArgs {
+  std::string scenario;
+  std::string out_dir;
+  std::uint64_t seed = 0;
+  CLI::Option* seed_opt = nullptr;
+  std::string params_file;
+  std::vector<std::string> sets;
+  double teach_force = 0.0;
+  CLI::Option* teach_force_opt = nullptr;
+  double idle_timeout = 0.0;
+  CLI::Option* idle_opt = nullptr;
+  int median_window = 0;
+  CLI::Option* median_opt = nullptr;
+  double host_hz = 100.0;
+  std::string timeline;
+  bool force = false;
+  bool quiet = false;
+};
+
+void print(const std::string& text) {
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    throw IoError("cannot write to standard output");
+  }
+}
+
+void run(const TeachArgs& a) {
+  sim::Scenario sc = sim::load_scenario(a.scenario);
+  if (a.seed_opt->count() > 0) sc.seed = a.seed;
+  sim::TeachOptions o;
+  if (!a.params_file.empty()) o.teaching.recognizer = recognizer::load_params(a.params_file);
+  for (const auto& s : a.sets) recognizer::set_param(o.teaching.recognizer, s);
+  if (a.teach_force_opt->count() > 0) o.teaching.teach_force = a.teach_force;
+  if (a.idle_opt->count() > 0) o.teaching.idle_timeout_s = a.idle_timeout;
+  if (a.median_opt->count() > 0) o.teaching.median_window = a.median_window;
+  o.host_hz = a.host_hz;
+  o.validate(static_cast<int>(sc.initial_q.size()), sc.control_hz);
+
+  const fs::path dir(a.out_dir);
+  const fs::path log_out = dir / "log.h5", tl_out = dir / "timeline.csv",
+                 traj_out = dir / "trajectory.h5";
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw IoError("output '" + dir.string() + "' exists and is not a directory");
+  }
+  for (const auto& p : {log_out, tl_out, traj_out}) refuse_existing_output(p, a.force);
+  if (!a.timeline.empty()) {
+    refuse_existing_output(a.timeline, a.force);
+    const std::string e = lower_extension(a.timeline);
+    if (e != ".csv" && e != ".json")
+      throw ConfigError("--timeline '" + a.timeline + "': name a .csv or a .json file");
+  }
+
+  sim::TeachSummary sum = sim::RunTeach(sc, o);
+  if (!sum.ok())
+    throw Error("teach " + sc.name + ": " + std::string(sim::to_string(sum.status)) + ": " +
+                sum.message);
+  for (auto& t : sum.trajectories) t.source_file = log_out.string();
+
+  fs::create_directories(dir, ec);
+  if (ec) throw IoError("cannot create directory '" + dir.string() + "': " + ec.message());
+  const std::vector<log::JointLog> logs{sum.run.log};
+  log::write_hdf5(log_out, logs);
+  behavior::write_timeline(tl_out, sum.timeline);
+  if (!a.timeline.empty()) behavior::write_timeline(a.timeline, sum.timeline);
+  std::string tail = "wrote " + log_out.string() + ", " + tl_out.string();
+  if (!sum.trajectories.empty()) {
+    behavior::write_trajectories(traj_out, sum.trajectories);
+    tail += ", " + traj_out.string();
+  } else {
+    tail += " (no segment was taught: no trajectory written)";
+  }
+  print((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + sum.brief_report() +
+        tail + "\n");
+}
+
+}  // namespace
+
+void register_teach(CLI::App& app) {
+  auto args = std::make_shared<TeachArgs>();
+  CLI::App* cmd = app.add_subcommand("teach",
+                                     "simulated teaching session: Fig. 10 state machine in closed "
+                                     "loop; writes log, timeline, trajectory");
+  cmd->add_option("scenario", args->scenario, "scenario YAML (docs/simulator.md)")->required();
+  cmd->add_option("-o,--output", args->out_dir,
+                  "output directory (log.h5, timeline.csv, trajectory.h5)")
+      ->required();
+  args->seed_opt = cmd->add_option("--seed", args->seed, "replaces the scenario's seed");
+  cmd->add_option("--params", args->params_file,
+                  "recognizer calibration YAML (default: calibration/panda-sim.yaml)");
+  cmd->add_option("--set", args->sets, "override a recognizer parameter, e.g. --set a=0.9");
+  args->teach_force_opt = cmd->add_option("--teach-force", args->teach_force,
+                                          "effective teaching force, ||tau_ext|| [Nm] (0.1)");
+  args->idle_opt = cmd->add_option("--idle-timeout", args->idle_timeout,
+                                   "lock after this long without teaching force [s] (1; 0 = off)");
+  args->median_opt = cmd->add_option("--median-window", args->median_window,
+                                     "median filter window [samples, odd] (5)");
+  cmd->add_option("--host-hz", args->host_hz, "host (behaviour) rate [Hz] (100, the paper's link)");
+  cmd->add_option("--timeline", args->timeline, "also write the timeline here (.csv or .json)");
+  cmd->add_flag("--force", args->force, "overwrite existing outputs");
+  cmd->add_flag("--quiet", args->quiet, "do not print the timeline table");
+  cmd->callback([args] { run(*args); });
+}
 
 }  // namespace dteach::cli

@@ -1,2 +1,137 @@
-// Placeholder: the closed-loop behaviour session lands with issue 5.
 #pragma once
+/// The behaviour state machines (libs/behavior) in closed loop with the simulated robot: a
+/// sim::Supervisor that runs like the paper's host computer (Fig. 2) at host_hz (100 Hz by
+/// default, the paper's link rate). At each host tick it reads what a real host reads (measured
+/// q, dq and the observer's tau_ext of the last control period, the controller's e-stop flag),
+/// steps the teaching or playback machine, and sends the mode and set point; between ticks the
+/// set point is extrapolated at the commanded velocity (the controller-side interpolator).
+/// Teaching: RunTeach -> log + timeline + taught trajectories. Playback: RunReplay -> log +
+/// timeline + statistics (collisions, stopping, tracking error). docs/behavior.md.
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "dteach/behavior/audit.hpp"
+#include "dteach/behavior/events.hpp"
+#include "dteach/behavior/playback.hpp"
+#include "dteach/behavior/teaching.hpp"
+#include "dteach/behavior/trajectory.hpp"
+#include "dteach/sim/scenario.hpp"
+
+namespace dteach::sim {
+
+/// calibration/panda-sim.yaml's `recognizer:` section (Table 2 with a = 0.8; docs/simulator.md
+/// says why a = 0.99 is too strict for simulated human taps).
+[[nodiscard]] const recognizer::Params& panda_sim_recognizer_params();
+
+/// What the host saw and decided at each tick (for tests and statistics).
+struct SessionTrace {
+  int dof = 0;
+  std::vector<double> t;                  ///< [s]
+  std::vector<log::BehaviorState> state;  ///< after the tick's step
+  std::vector<controller::Mode> mode;     ///< commanded
+  std::vector<long long> point;           ///< playback: newest point passed (-1 none)
+  std::vector<double> q_set;              ///< ticks x dof [rad], commanded at the tick
+  std::vector<double> q;                  ///< ticks x dof [rad], measured at the tick
+  std::vector<double> dq;                 ///< ticks x dof [rad/s], measured at the tick
+  std::vector<double> tau_ext;            ///< ticks x dof [Nm], the observer's, as the host saw it
+  std::vector<double> dq_norm;            ///< ||dq|| [rad/s]
+  std::vector<unsigned char> tap_since_lock;  ///< teaching: a double tap since the last lock
+  [[nodiscard]] std::size_t size() const noexcept { return t.size(); }
+};
+
+struct TeachOptions {
+  /// Fig. 10 machine; the recognizer defaults to panda_sim_recognizer_params().
+  behavior::TeachingParams teaching = default_teaching();
+  double host_hz = 100.0;  ///< must divide the scenario's control rate [Hz]
+  /// ConfigError naming the field (teaching params for dof; host rate against control_hz).
+  void validate(int dof, double control_hz) const;
+  [[nodiscard]] static behavior::TeachingParams default_teaching();
+};
+
+struct TeachSummary {
+  ScenarioStatus status = ScenarioStatus::ok;
+  std::string message;
+  ScenarioSummary run;  ///< the log: state column = the machine's state
+  std::vector<behavior::Event> timeline;
+  std::vector<behavior::Trajectory> trajectories;  ///< one per saved segment, filtered
+  SessionTrace trace;
+  [[nodiscard]] bool ok() const noexcept { return status == ScenarioStatus::ok; }
+  [[nodiscard]] std::string brief_report() const;
+  [[nodiscard]] std::string full_report() const;  ///< + the timeline table
+};
+
+/// Runs `scenario` with the teaching machine commanding the controller (its scripted `mode:`
+/// and `move:` entries are overridden). ConfigError for bad options.
+[[nodiscard]] TeachSummary RunTeach(
+    const Scenario& scenario, const TeachOptions& options,  // NOLINT(readability-identifier-naming)
+    const model::RobotModel* model = nullptr);
+
+struct ReplayOptions {
+  /// Fig. 11 machine; the recognizer defaults to panda_sim_recognizer_params() and the e-stop
+  /// speed to the simulator controller's estop_speed.
+  behavior::PlaybackParams playback = default_playback();
+  double host_hz = 100.0;  ///< must divide the scenario's control rate [Hz]
+  /// via-point mode: this many via points of the trajectory (0: all of them)
+  int via_points = 0;
+  /// point whose Cartesian error / stopping distance is reported, in the last link's frame [m]
+  Eigen::Vector3d tip_point{0.0, 0.0, 0.1};
+  /// Start at the trajectory's last point instead of the scenario's initial_q (the paper's
+  /// replay starts where teaching ended).
+  bool start_at_end = false;
+  void validate(int dof, double control_hz) const;
+  [[nodiscard]] static behavior::PlaybackParams default_playback();
+};
+
+/// One collision reaction, from detection to the hand-over to compliant.
+struct CollisionStats {
+  double t_detected = 0.0;    ///< [s]
+  int joint = -1;             ///< 0-based joint that crossed its threshold
+  double tau_detected = 0.0;  ///< its |tau_ext| [Nm]
+  double threshold = 0.0;     ///< [Nm]
+  std::string cause;          ///< scenario entry in contact (obstacle, push, tap, ...) or "unknown"
+  double t_contact = std::numeric_limits<double>::quiet_NaN();  ///< first true contact [s]
+  /// peak contact force of that entry [N] (obstacle: simulated contact force; push/tap: the
+  /// scripted peak when fixed); NaN when unknown
+  double force_peak_n = std::numeric_limits<double>::quiet_NaN();
+  double tau_peak = 0.0;       ///< max_j |tau_ext_j| from contact to stopped [Nm]
+  double tau_true_peak = 0.0;  ///< max_j |tau_ext_true_j| over the same window [Nm]
+  double stop_time_s = std::numeric_limits<double>::quiet_NaN();  ///< detection -> stopped [s]
+  double stop_distance_rad = 0.0;  ///< max_i |q_i(stopped) - q_i(detected)| [rad]
+  double stop_distance_m = 0.0;    ///< tip displacement over the same interval [m]
+  bool timed_out = false;          ///< the e-stop ended by estop_max_s, not by stopping
+};
+
+struct ReplayStats {
+  std::vector<CollisionStats> collisions;
+  double max_tracking_error_rad = 0.0;  ///< max over tracking ticks of max_i |q_set_i - q_i| [rad]
+  double max_tracking_error_m = 0.0;    ///< same at the tip [m]
+  double t_done = std::numeric_limits<double>::quiet_NaN();  ///< end of the trajectory [s]
+  long long restarts = 0;
+  long long points = 0;                      ///< trajectory points
+  long long points_executed = 0;             ///< distinct points passed in tracking
+  [[nodiscard]] std::string report() const;  ///< human-readable, with ISO/TS 15066 reminders
+  [[nodiscard]] std::string json() const;
+};
+
+struct ReplaySummary {
+  ScenarioStatus status = ScenarioStatus::ok;
+  std::string message;
+  ScenarioSummary run;
+  std::vector<behavior::Event> timeline;
+  ReplayStats stats;
+  SessionTrace trace;
+  [[nodiscard]] bool ok() const noexcept { return status == ScenarioStatus::ok; }
+  [[nodiscard]] std::string brief_report() const;
+  [[nodiscard]] std::string full_report() const;
+};
+
+/// Plays `traj` back on the simulated robot through `scenario`'s interactions (obstacles,
+/// pushes, taps; its `mode:` / `move:` entries are overridden). InputError if the trajectory's
+/// dof differs from the model's.
+[[nodiscard]] ReplaySummary RunReplay(
+    const Scenario& scenario,
+    const behavior::Trajectory& traj,  // NOLINT(readability-identifier-naming)
+    const ReplayOptions& options, const model::RobotModel* model = nullptr);
+
+}  // namespace dteach::sim

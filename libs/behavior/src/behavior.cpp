@@ -1,2 +1,0 @@
-// Placeholder until the behaviour state machines land.
-namespace dteach::behavior {}

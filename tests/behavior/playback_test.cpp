@@ -1,0 +1,357 @@
+// The playback state machine of Fig. 11 on synthetic 100 Hz host samples. The "robot" is ideal
+// unless a test says otherwise: the measured q and dq are the last commanded set point.
+#include "dteach/behavior/playback.hpp"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "../common/alloc_counter.hpp"
+#include "dteach/core/error.hpp"
+#include "signals.hpp"
+
+namespace dteach::behavior {
+namespace {
+
+using test::kDof;
+using test::kDt;
+
+/// A trajectory of `n` points 10 ms apart: joint j follows q0_j + amp * sin(2 pi i / n) * (j + 1)
+/// / 7.
+Trajectory wave(int n, double amp, const JointVector& q0) {
+  Trajectory tr;
+  tr.t.resize(n);
+  tr.q.resize(n, kDof);
+  tr.dq = SampleMatrix::Zero(n, kDof);
+  tr.tau_ext = SampleMatrix::Zero(n, kDof);
+  for (int i = 0; i < n; ++i) {
+    tr.t[i] = 5.0 + i * kDt;  // a source clock that does not start at 0
+    for (int j = 0; j < kDof; ++j)
+      tr.q(i, j) = q0[j] + amp * std::sin(2 * std::numbers::pi * i / n) * (j + 1) / 7.0;
+  }
+  return tr;
+}
+
+struct Sim {
+  PlaybackMachine m;
+  JointVector q, dq;
+  std::vector<Event> events;
+  std::vector<PlaybackOutput> outs;
+  long tick = 0;
+  Sim(PlaybackParams p, const Trajectory& tr, JointVector q0)
+      : m(std::move(p), tr), q(std::move(q0)), dq(JointVector::Zero(kDof)) {}
+  /// One tick with contact torque f; `measured_dq` overrides the ideal dq when given.
+  const PlaybackOutput& step(const JointVector& f, const JointVector* measured_dq = nullptr,
+                             bool stopped = false) {
+    const double t = static_cast<double>(tick++) * kDt;
+    const JointVector v = measured_dq ? *measured_dq : dq;
+    const PlaybackOutput& o = m.step({t, {q.data(), 7}, {v.data(), 7}, {f.data(), 7}, stopped});
+    for (const Event& e : o.events.view()) events.push_back(e);
+    outs.push_back(o);
+    if (o.mode == controller::Mode::position) {  // ideal position control
+      dq = (o.q_set - q) / kDt;
+      q = o.q_set;
+    } else {
+      dq.setZero();
+    }
+    return o;
+  }
+  double t() const { return static_cast<double>(tick - 1) * kDt; }
+  const Event* find(Trigger tr) const {
+    for (const Event& e : events) {
+      if (e.trigger == tr) return &e;
+    }
+    return nullptr;
+  }
+};
+
+JointVector zero() { return JointVector::Zero(kDof); }
+
+TEST(PlaybackParams, DefaultsAreValidAndBadValuesNamed) {
+  EXPECT_NO_THROW(PlaybackParams{}.validate(7));
+  auto expect_bad = [](auto mutate, const char* field) {
+    PlaybackParams p;
+    mutate(p);
+    try {
+      p.validate(7);
+      FAIL() << field << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  expect_bad([](PlaybackParams& p) { p.collision_threshold = {1, 2}; }, "collision_threshold");
+  expect_bad([](PlaybackParams& p) { p.v_max[3] = 0.0; }, "v_max[4]");
+  expect_bad([](PlaybackParams& p) { p.a_max[0] = -1.0; }, "a_max[1]");
+  expect_bad([](PlaybackParams& p) { p.estop_max_s = 0.0; }, "estop_max_s");
+  expect_bad([](PlaybackParams& p) { p.reach_tol = std::nan(""); }, "reach_tol");
+}
+
+TEST(Playback, BackToStartIsATrapezoidWithinTheLimits) {
+  // Start 0.5 rad (joint 1) and 0.1 rad (joint 2) away; v_max 0.5, a_max 1: the normalised
+  // limits are s' <= min(0.5/0.5, 0.5/0.1) = 1 /s and s'' <= min(1/0.5, 1/0.1) = 2 /s^2, a
+  // trapezoid (s'^2/s'' = 0.5 < 1) of duration 1/1 + 1/2 = 1.5 s (hand calculation).
+  const Trajectory tr = wave(100, 0.1, zero());
+  JointVector q0 = zero();
+  q0[0] = -0.5;
+  q0[1] = 0.1;
+  Sim s(PlaybackParams{}, tr, q0);
+  double vmax = 0.0, amax = 0.0;
+  JointVector prev = zero();
+  while (s.find(Trigger::reached_start) == nullptr && s.tick < 500) {
+    const PlaybackOutput& o = s.step(zero());
+    if (o.state != BehaviorState::back_to_start) break;
+    vmax = std::max(vmax, o.dq_set.cwiseAbs().maxCoeff());
+    amax = std::max(amax, ((o.dq_set - prev) / kDt).cwiseAbs().maxCoeff());
+    prev = o.dq_set;
+  }
+  const Event* r = s.find(Trigger::reached_start);
+  ASSERT_NE(r, nullptr);
+  EXPECT_NEAR(r->t, 1.5, 1e-9);
+  EXPECT_EQ(r->to, BehaviorState::tracking);
+  // Measured (the ideal arm: last tick's set point) vs start: the profile's last step,
+  // 0.5 s'' h^2 d = 0.5 * 2 * 1e-4 * 0.5 rad.
+  EXPECT_NEAR(r->value, 5e-5, 1e-12);
+  EXPECT_LE(vmax, 0.5 + 1e-9);
+  EXPECT_GT(vmax, 0.49);  // the cruise is reached
+  EXPECT_LE(amax, 1.0 + 1e-6);
+}
+
+TEST(Playback, ShortBackToStartIsATriangle) {
+  // 0.1 rad on one joint: s' <= 5, s'' <= 10, 25/10 >= 1: a triangle of 2/sqrt(10) = 0.632 s.
+  const Trajectory tr = wave(50, 0.1, zero());
+  JointVector q0 = zero();
+  q0[2] = 0.1;
+  Sim s(PlaybackParams{}, tr, q0);
+  for (int i = 0; i < 100; ++i) s.step(zero());
+  const Event* r = s.find(Trigger::reached_start);
+  ASSERT_NE(r, nullptr);
+  EXPECT_NEAR(r->t, 0.64, 1e-9);  // the first tick at or after 0.632 s
+}
+
+TEST(Playback, TracksTheTaughtPointsAtTheirTaughtTiming) {
+  const Trajectory tr = wave(150, 0.2, zero());
+  Sim s(PlaybackParams{}, tr, zero());
+  for (int i = 0; i < 300; ++i) s.step(zero());
+  const Event* r = s.find(Trigger::reached_start);
+  ASSERT_NE(r, nullptr);
+  EXPECT_NEAR(r->t, 0.0, 1e-12);  // already there
+  // Point i is commanded exactly at t_track0 + i * 10 ms.
+  for (std::size_t k = 0; k < s.outs.size(); ++k) {
+    const PlaybackOutput& o = s.outs[k];
+    if (o.state != BehaviorState::tracking) continue;
+    const long i = static_cast<long>(k);
+    ASSERT_EQ(o.point, i);
+    EXPECT_LT((o.q_set - tr.q.row(i).transpose()).cwiseAbs().maxCoeff(), 1e-12) << i;
+  }
+  const Event* d = s.find(Trigger::end_of_trajectory);
+  ASSERT_NE(d, nullptr);
+  EXPECT_NEAR(d->t, 1.49, 1e-9);
+  EXPECT_EQ(d->point, 149);
+  EXPECT_EQ(s.outs.back().state, BehaviorState::done);
+  EXPECT_LT((s.outs.back().q_set - tr.q.row(149).transpose()).norm(), 1e-15);
+}
+
+TEST(Playback, CollisionStopsYieldsAndRestartsFromTheBreakPoint) {
+  const Trajectory tr = wave(200, 0.2, zero());
+  Sim s(PlaybackParams{}, tr, zero());
+  for (int i = 0; i < 50; ++i) s.step(zero());  // tracking points 0..49
+  ASSERT_EQ(s.outs.back().point, 49);
+  // Collision: |tau_ext_2| = 9 > 8 Nm.
+  JointVector hit = zero();
+  hit[1] = 9.0;
+  const PlaybackOutput& c = s.step(hit);
+  EXPECT_EQ(c.state, BehaviorState::emergency_stop);
+  EXPECT_EQ(c.mode, controller::Mode::emergency_stop);
+  const Event* ce = s.find(Trigger::collision);
+  ASSERT_NE(ce, nullptr);
+  EXPECT_EQ(ce->joint, 1);
+  EXPECT_DOUBLE_EQ(ce->value, 9.0);
+  EXPECT_DOUBLE_EQ(ce->threshold, 8.0);
+  EXPECT_EQ(ce->point, 50);  // points 0..49 executed: the next is the new start
+  const JointVector frozen = c.q_set;
+  // Still moving for 3 ticks, then below eps = 0.01 rad/s: compliant + request to clear.
+  JointVector v = JointVector::Constant(kDof, 0.02);
+  for (int i = 0; i < 3; ++i) {
+    const PlaybackOutput& o = s.step(zero(), &v);
+    EXPECT_EQ(o.state, BehaviorState::emergency_stop);
+    EXPECT_EQ(o.q_set, frozen);
+  }
+  v.setConstant(0.003);
+  const PlaybackOutput& k = s.step(zero(), &v);
+  EXPECT_EQ(k.state, BehaviorState::compliant);
+  EXPECT_EQ(k.mode, controller::Mode::compliant);
+  ASSERT_NE(s.find(Trigger::stopped), nullptr);
+  ASSERT_NE(s.find(Trigger::request_clear), nullptr);
+  const double t_comp = s.t();
+  // A push (3 Nm, 1 s) yields after yield_min_s = 0.3 s; released 0.2 s after it ends.
+  const double t_push = t_comp + 0.5;
+  std::vector<JointVector> fs;
+  while (s.t() < t_push + 2.0) {
+    JointVector f = zero();
+    const double tn = s.t() + kDt;
+    if (tn >= t_push - 1e-9 && tn < t_push + 1.0 - 1e-9) f[0] = 3.0;
+    const PlaybackOutput& o = s.step(f);
+    EXPECT_EQ(o.state, BehaviorState::compliant);
+  }
+  const Event* y = s.find(Trigger::external_force);
+  const Event* rel = s.find(Trigger::force_released);
+  ASSERT_NE(y, nullptr);
+  ASSERT_NE(rel, nullptr);
+  EXPECT_NEAR(y->t, t_push + 0.3, 1e-9);
+  EXPECT_NEAR(rel->t, t_push + 1.0 + 0.2, 1e-9);
+  // A double tap restarts: back to point 50, then tracking from there on.
+  const double t_tap = std::round((s.t() + 0.5) * 100) / 100;
+  const auto taps = test::double_tap(0, t_tap);
+  for (int i = 0; i < 300; ++i) s.step(test::torque_at(s.t() + kDt, taps));
+  const Event* dt = s.find(Trigger::double_tap);
+  ASSERT_NE(dt, nullptr);
+  EXPECT_EQ(dt->from, BehaviorState::compliant);
+  EXPECT_EQ(dt->to, BehaviorState::back_to_start);
+  EXPECT_EQ(dt->point, 50);
+  // Every tracked point after the restart is >= 50, and none before the collision was >= 50.
+  bool after = false;
+  long first_after = -1;
+  for (const PlaybackOutput& o : s.outs) {
+    if (o.state == BehaviorState::emergency_stop) after = true;
+    if (o.state != BehaviorState::tracking) continue;
+    if (!after) {
+      EXPECT_LT(o.point, 50);
+    }
+    if (after && first_after < 0) first_after = o.point;
+    if (after) {
+      EXPECT_GE(o.point, 50);
+    }
+  }
+  EXPECT_EQ(first_after, 50);
+  // No motion set point while stopped and compliant: modes there were never position.
+  for (const PlaybackOutput& o : s.outs) {
+    if (o.state == BehaviorState::emergency_stop || o.state == BehaviorState::compliant) {
+      EXPECT_NE(o.mode, controller::Mode::position);
+      EXPECT_FALSE(o.moving_setpoint);
+    }
+  }
+}
+
+TEST(Playback, EStopEndsWithinItsBoundEvenIfTheArmNeverStops) {
+  const Trajectory tr = wave(200, 0.2, zero());
+  Sim s(PlaybackParams{}, tr, zero());
+  for (int i = 0; i < 20; ++i) s.step(zero());
+  JointVector hit = zero();
+  hit[6] = 1.5;  // > 1 Nm on joint 7
+  s.step(hit);
+  const double t_hit = s.t();
+  const JointVector v = JointVector::Constant(kDof, 0.5);
+  for (int i = 0; i < 200; ++i) s.step(zero(), &v);
+  const Event* e = s.find(Trigger::estop_timeout);
+  ASSERT_NE(e, nullptr);
+  EXPECT_NEAR(e->t - t_hit, 1.0, 1e-9);
+  EXPECT_EQ(e->to, BehaviorState::compliant);
+}
+
+TEST(Playback, TheControllersHandOverEndsTheEStop) {
+  const Trajectory tr = wave(200, 0.2, zero());
+  Sim s(PlaybackParams{}, tr, zero());
+  for (int i = 0; i < 20; ++i) s.step(zero());
+  JointVector hit = zero();
+  hit[0] = 10.0;
+  s.step(hit);
+  const JointVector v = JointVector::Constant(kDof, 0.5);
+  s.step(zero(), &v, false);
+  EXPECT_EQ(s.outs.back().state, BehaviorState::emergency_stop);
+  s.step(zero(), &v, true);
+  EXPECT_EQ(s.outs.back().state, BehaviorState::compliant);
+  EXPECT_EQ(s.find(Trigger::stopped)->value, v.norm());
+}
+
+TEST(Playback, ARestartWaitsForTheContactToClearAndTreatsAPersistentOneAsACollision) {
+  const Trajectory tr = wave(200, 0.2, zero());
+  Sim s(PlaybackParams{}, tr, zero());
+  JointVector hit = zero();
+  hit[0] = 10.0;
+  s.step(zero());
+  s.step(hit);     // collision while tracking
+  s.step(zero());  // stopped (the ideal arm has dq = 0)
+  ASSERT_EQ(s.outs.back().state, BehaviorState::compliant);
+  const double t_tap = std::round((s.t() + 0.5) * 100) / 100;
+  const auto taps = test::double_tap(0, t_tap);
+  // From the second tap on, a 10 Nm squeeze that does not go away (> c = 8 Nm on joint 1).
+  auto f_of = [&](double t) {
+    JointVector f = test::torque_at(t, taps);
+    if (t >= t_tap + 0.22 - 1e-9) f[0] += 10.0;
+    return f;
+  };
+  for (int i = 0; i < 200; ++i) {
+    const PlaybackOutput& o = s.step(f_of(s.t() + kDt));
+    if (o.state == BehaviorState::back_to_start) {
+      EXPECT_FALSE(o.moving_setpoint);
+    }
+  }
+  const Event* d = s.find(Trigger::double_tap);
+  ASSERT_NE(d, nullptr);
+  int collisions = 0;
+  for (const Event& e : s.events) {
+    if (e.trigger != Trigger::collision || e.t < d->t) continue;
+    ++collisions;
+    EXPECT_EQ(e.from, BehaviorState::back_to_start);
+    EXPECT_NEAR(e.t - d->t, 0.5, 1e-9);  // rearm_max_s
+  }
+  EXPECT_EQ(collisions, 1);
+}
+
+TEST(Playback, ViaPointSplinePassesThroughTheViaPointsWithinTheLimits) {
+  // Three via points; segment durations max(1.5 d / v, sqrt(6 d / a)) over the joints (the
+  // rest-to-rest cubic's peak speed and acceleration): d = 0.3 rad on joint 1 -> max(0.9,
+  // sqrt(1.8) = 1.342) = 1.342 s; then d = 0.1 -> max(0.3, 0.775) = 0.775 s.
+  Trajectory tr;
+  tr.t = Eigen::Vector3d(0.0, 1.0, 2.0);
+  tr.q = SampleMatrix::Zero(3, kDof);
+  tr.q(1, 0) = 0.3;
+  tr.q(2, 0) = 0.4;
+  tr.dq = SampleMatrix::Zero(3, kDof);
+  tr.tau_ext = SampleMatrix::Zero(3, kDof);
+  PlaybackParams p;
+  p.mode = PlaybackMode::via_point;
+  Sim s(p, tr, zero());
+  ASSERT_EQ(s.m.points(), 3);
+  EXPECT_NEAR(s.m.plan_times()[1], std::sqrt(1.8), 1e-12);
+  EXPECT_NEAR(s.m.plan_times()[2], std::sqrt(1.8) + std::sqrt(0.6), 1e-12);
+  double vmax = 0.0;
+  for (int i = 0; i < 300; ++i) {
+    const PlaybackOutput& o = s.step(zero());
+    if (o.state == BehaviorState::via_point) {
+      vmax = std::max(vmax, o.dq_set.cwiseAbs().maxCoeff());
+      // Monotone between the via points (the data are monotone, Catmull-Rom keeps it here).
+      EXPECT_GE(o.q_set[0], -1e-12);
+      EXPECT_LE(o.q_set[0], 0.4 + 1e-12);
+    }
+  }
+  const Event* d = s.find(Trigger::end_of_trajectory);
+  ASSERT_NE(d, nullptr);
+  EXPECT_NEAR(d->t, std::ceil((std::sqrt(1.8) + std::sqrt(0.6)) * 100 - 1e-6) / 100, 1e-9);
+  EXPECT_LE(vmax, 0.5 + 1e-9);
+  EXPECT_EQ(d->from, BehaviorState::via_point);
+  EXPECT_DOUBLE_EQ(s.outs.back().q_set[0], 0.4);
+}
+
+TEST(Playback, StepDoesNotAllocate) {
+  const Trajectory tr = wave(300, 0.2, zero());
+  PlaybackMachine m(PlaybackParams{}, tr);
+  JointVector hit = zero();
+  hit[0] = 9.0;
+  const JointVector z = zero();
+  m.step({0.0, {z.data(), 7}, {z.data(), 7}, {z.data(), 7}, false});
+  const long before = test::allocations();
+  for (int i = 1; i < 100; ++i) {
+    const JointVector& f = i == 50 ? hit : z;
+    m.step({i * kDt, {z.data(), 7}, {z.data(), 7}, {f.data(), 7}, false});
+  }
+  const long after = test::allocations();
+#ifdef DTEACH_COUNTS_ALLOCS
+  EXPECT_EQ(after - before, 0);
+#endif
+  EXPECT_EQ(m.state().state, BehaviorState::compliant);  // the collision at 0.5 s, stopped at once
+  EXPECT_EQ(m.state().collisions, 1);
+}
+
+}  // namespace
+}  // namespace dteach::behavior
