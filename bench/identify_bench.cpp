@@ -1,2 +1,66 @@
-// Placeholder: benchmarks land with their issue.
+// Identification cost: inertial + friction parameters from 60 s of 1 kHz 7-dof data (the issue's
+// target: under 30 s on this machine). The logs are simulated once, outside the timing.
 #include <benchmark/benchmark.h>
+
+#include "dteach/model/model.hpp"
+#include "dteach/tuning/excitation.hpp"
+#include "dteach/tuning/identify.hpp"
+#include "dteach/tuning/regressor.hpp"
+
+namespace {
+
+using namespace dteach;
+
+const std::vector<log::JointLog>& logs60() {
+  static const std::vector<log::JointLog> logs = [] {
+    tuning::ExcitationOptions o;
+    o.duration_s = 60.0;
+    o.taps = 0;
+    return tuning::Run(o, model::RobotModel::panda()).logs;
+  }();
+  return logs;
+}
+
+model::Calibration perturbed() {
+  const model::RobotModel m = model::RobotModel::panda();
+  model::Calibration c = m.calibration();
+  for (int i = 0; i < m.dof(); ++i) {
+    model::LinkInertial l = m.link_inertial(i);
+    l.mass *= (i % 2) ? 0.7 : 1.3;
+    l.inertia *= (i % 2) ? 1.3 : 0.7;
+    c.links.push_back(l);
+  }
+  for (auto& j : c.joints) {
+    j.phi1 *= 2.0;
+    j.phi2 *= 2.0;
+    j.phi3 *= 2.0;
+  }
+  return c;
+}
+
+void BM_IdentifyInertialFriction60s(benchmark::State& state) {
+  const auto& logs = logs60();
+  const model::RobotModel panda = model::RobotModel::panda();
+  const model::RobotModel init = panda.with_calibration(perturbed());
+  tuning::IdentifyOptions o;
+  for (auto _ : state) {
+    tuning::IdentifySummary s = tuning::Run(o, init, logs);
+    benchmark::DoNotOptimize(s.samples);
+  }
+}
+BENCHMARK(BM_IdentifyInertialFriction60s)->Unit(benchmark::kSecond)->Iterations(1)->Repetitions(3);
+
+void BM_Regressor(benchmark::State& state) {
+  const model::RobotModel panda = model::RobotModel::panda();
+  tuning::Regressor reg(panda);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> y(7, 70);
+  const double q[7] = {0.1, -0.7, 0.3, -2.0, 0.4, 1.7, 0.2},
+               dq[7] = {0.5, -0.2, 0.3, 0.1, -0.4, 0.6, 0.2}, ddq[7] = {1, 2, -1, 0.5, 3, -2, 1};
+  for (auto _ : state) {
+    reg.compute(q, dq, ddq, y);
+    benchmark::DoNotOptimize(y.data());
+  }
+}
+BENCHMARK(BM_Regressor);
+
+}  // namespace

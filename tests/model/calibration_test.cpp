@@ -256,7 +256,7 @@ TEST(CalibrationYaml, OtherTopLevelSectionsAreIgnored) {
 
 TEST(CalibrationYaml, ErrorsNameFileAndKey) {
   EXPECT_EQ(input_error(replace(kMinimal, "  robot: t\n", "  robot: t\n  colour: red\n")),
-            "file 'c.yaml': model.colour: unknown key (expected robot, source, joints)");
+            "file 'c.yaml': model.colour: unknown key (expected robot, source, joints, links)");
   EXPECT_EQ(input_error(replace(kMinimal, "stiffness:", "stifness:")),
             "file 'c.yaml': model.joints[1].stifness: unknown key (expected name, motor_inertia, "
             "stiffness, damping, friction, limits, torque_noise)");

@@ -1,8 +1,80 @@
-// Placeholder: the subcommand lands with its issue.
+// dteach synth excitation --seed N -o OUT(.h5|.hdf5) [--duration S] [--base-frequency HZ]
+//                         [--harmonics H] [--rate HZ] [--taps K] [--noise-scale X] [--name NAME]
+//                         [--force] [--full-report]
+//
+// A Fourier-series excitation for identification, designed for a low regressor condition number
+// inside the default model's limits, and the simulated closed-loop log of the model following it
+// (the link log and its motor log; libs/tuning excitation.hpp, docs/identification.md).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/log/io.hpp"
+#include "dteach/model/model.hpp"
+#include "dteach/tuning/excitation.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
 
-void register_synth_excitation(CLI::App& /*synth*/) {}
+namespace {
+
+struct ExcitationArgs {
+  tuning::ExcitationOptions options;
+  std::string output;
+  bool force = false;
+  bool full_report = false;
+};
+
+void run_excitation(const ExcitationArgs& args) {
+  args.options.validate();
+  const std::filesystem::path out(args.output);
+  const std::string e = lower_extension(out);
+  if (e != ".h5" && e != ".hdf5") {
+    throw ConfigError("output '" + out.string() +
+                      "': name an HDF5 file (.h5, .hdf5); it holds the link log and its motor log");
+  }
+  refuse_existing_output(out, args.force);
+  const model::RobotModel m = model::RobotModel::panda();
+  const tuning::ExcitationSummary s = tuning::Run(args.options, m);
+  log::write_hdf5(out, s.logs);
+  const std::string text = (args.full_report ? s.full_report() : s.brief_report() + "\n") +
+                           "wrote " + out.string() + " (logs '" + s.logs[0].meta.name + "', '" +
+                           s.logs[1].meta.name + "')\n";
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    throw IoError("cannot write to standard output");
+  }
+}
+
+}  // namespace
+
+void register_synth_excitation(CLI::App& synth) {
+  auto args = std::make_shared<ExcitationArgs>();
+  tuning::ExcitationOptions& o = args->options;
+  CLI::App* sub = synth.add_subcommand(
+      "excitation",
+      "Excitation trajectory for identification (Fourier series, low regressor condition number, "
+      "within the limits) and the simulated log of the default model following it, then taps");
+  sub->add_option("--seed", o.seed, "Random seed of the design and the sensor noise")->required();
+  sub->add_option("-o,--output", args->output, "Output: OUT.h5 / OUT.hdf5")
+      ->required()
+      ->type_name("OUT");
+  sub->add_option("--duration", o.duration_s, "Length of the motion [s]")->capture_default_str();
+  sub->add_option("--base-frequency", o.base_frequency_hz, "Fourier base frequency f0 [Hz]")
+      ->capture_default_str();
+  sub->add_option("--harmonics", o.harmonics, "Harmonics per joint")->capture_default_str();
+  sub->add_option("--rate", o.log_rate_hz, "Log rate [Hz] (divides 1000)")->capture_default_str();
+  sub->add_option("--taps", o.taps, "Taps on the held arm after the motion (elasticity)")
+      ->capture_default_str();
+  sub->add_option("--noise-scale", o.noise_scale, "Torque-sensor noise x the calibration's")
+      ->capture_default_str();
+  sub->add_option("--name", o.name, "Log name (the motor log is NAME_motor)")
+      ->capture_default_str();
+  sub->add_flag("--force", args->force, "Overwrite an existing output file");
+  sub->add_flag("--full-report", args->full_report, "Print the Fourier coefficients");
+  sub->callback([args] { run_excitation(*args); });
+}
 
 }  // namespace dteach::cli

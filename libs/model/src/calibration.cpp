@@ -1,6 +1,8 @@
 // Joint calibration: validation, friction, and the `model:` section of calibration YAML files.
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -9,8 +11,8 @@
 #include <sstream>
 #include <string>
 
-#include "dteach/core/number.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/core/text_file.hpp"
 #include "dteach/core/types.hpp"
 #include "dteach/model/model.hpp"
@@ -21,9 +23,7 @@ namespace {
 
 // Shortest representation that from_chars reads back to the same double: the YAML round trip is
 // bit-exact.
-std::string num(double v) {
-  return format_shortest(v);
-}
+std::string num(double v) { return format_shortest(v); }
 
 std::string joint_label(std::size_t i, const std::string& name) {
   return "calibration joint " + std::to_string(i + 1) + " '" + name + "'";
@@ -102,6 +102,42 @@ void Calibration::validate() const {
     positive(w, "limits.dq_max", j.dq_max, "[rad/s]");
     positive(w, "limits.tau_max", j.tau_max, "[Nm]");
     non_negative(w, "torque_noise", j.torque_noise, "[Nm]");
+  }
+  std::set<std::string> link_names;
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const LinkInertial& l = links[i];
+    const std::string w = "calibration link " + std::to_string(i + 1) + " '" + l.name + "'";
+    if (l.name.empty()) {
+      throw ConfigError("calibration link " + std::to_string(i + 1) + ": name is empty");
+    }
+    if (!link_names.insert(l.name).second) {
+      throw ConfigError(w + ": name is used by an earlier link (each link at most once)");
+    }
+    positive(w, "mass", l.mass, "[kg]");
+    static constexpr const char* kCom[] = {"com[1]", "com[2]", "com[3]"};
+    for (int k = 0; k < 3; ++k) finite(w, kCom[k], l.com(k), "[m]");
+    const Eigen::Matrix3d& ic = l.inertia;
+    static constexpr const char* kI[3][3] = {{"inertia.ixx", "inertia.ixy", "inertia.ixz"},
+                                             {"inertia.ixy", "inertia.iyy", "inertia.iyz"},
+                                             {"inertia.ixz", "inertia.iyz", "inertia.izz"}};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) finite(w, kI[r][c], ic(r, c), "[kg m^2]");
+    }
+    for (int r = 0; r < 3; ++r) {
+      for (int c = r + 1; c < 3; ++c) {
+        if (ic(r, c) != ic(c, r)) bad(w, kI[r][c], ic(r, c), "the inertia must be symmetric");
+      }
+    }
+    // Physical consistency (same rule as the URDF loader): principal moments >= 0 and each <= the
+    // sum of the other two; otherwise M(q) can lose positive definiteness.
+    const Eigen::Vector3d p = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues();
+    const double tol = 1e-9 * std::max(1.0, p.cwiseAbs().maxCoeff());
+    if (p.minCoeff() < -tol || p(2) > p(0) + p(1) + tol) {
+      throw ConfigError(w + ": inertia principal moments (" + num(p(0)) + ", " + num(p(1)) + ", " +
+                        num(p(2)) +
+                        ") [kg m^2] are not physically consistent (need >= 0 and each <= the sum "
+                        "of the other two)");
+    }
   }
 }
 
@@ -247,6 +283,53 @@ JointCalibration parse_joint(const Reader& r, const YAML::Node& n, const std::st
   return j;
 }
 
+LinkInertial parse_link(const Reader& r, const YAML::Node& n, const std::string& key) {
+  LinkInertial l;
+  std::set<std::string> seen;
+  r.each(n, key, [&](const std::string& k, const YAML::Node& v) {
+    const std::string kk = key + "." + k;
+    seen.insert(k);
+    if (k == "name") {
+      l.name = r.text(v, kk);
+    } else if (k == "mass") {
+      l.mass = r.number(v, kk);
+    } else if (k == "com") {
+      if (!v.IsSequence() || v.size() != 3) r.fail(kk, "expected [x, y, z] [m]");
+      for (std::size_t i = 0; i < 3; ++i) {
+        l.com(static_cast<Eigen::Index>(i)) =
+            r.number(v[i], kk + "[" + std::to_string(i + 1) + "]");
+      }
+    } else if (k == "inertia") {
+      std::set<std::string> iseen;
+      r.each(v, kk, [&](const std::string& e, const YAML::Node& ev) {
+        const std::string ek = kk + "." + e;
+        iseen.insert(e);
+        const double x = r.number(ev, ek);
+        if (e == "ixx") {
+          l.inertia(0, 0) = x;
+        } else if (e == "iyy") {
+          l.inertia(1, 1) = x;
+        } else if (e == "izz") {
+          l.inertia(2, 2) = x;
+        } else if (e == "ixy") {
+          l.inertia(0, 1) = l.inertia(1, 0) = x;
+        } else if (e == "ixz") {
+          l.inertia(0, 2) = l.inertia(2, 0) = x;
+        } else if (e == "iyz") {
+          l.inertia(1, 2) = l.inertia(2, 1) = x;
+        } else {
+          r.fail(ek, "unknown key (expected ixx, ixy, ixz, iyy, iyz, izz)");
+        }
+      });
+      require(r, iseen, kk, {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"});
+    } else {
+      r.fail(kk, "unknown key (expected name, mass, com, inertia)");
+    }
+  });
+  require(r, seen, key, {"name", "mass", "com", "inertia"});
+  return l;
+}
+
 // YAML double-quoted scalar, so any robot/source/joint name survives the round trip.
 std::string quoted(const std::string& s) {
   std::string out = "\"";
@@ -295,8 +378,13 @@ Calibration parse_calibration(const std::string& yaml_text, const std::string& o
       for (std::size_t i = 0; i < v.size(); ++i) {
         c.joints.push_back(parse_joint(r, v[i], "model.joints[" + std::to_string(i + 1) + "]"));
       }
+    } else if (k == "links") {
+      if (!v.IsSequence()) r.fail("model.links", "expected a list of links");
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        c.links.push_back(parse_link(r, v[i], "model.links[" + std::to_string(i + 1) + "]"));
+      }
     } else {
-      r.fail("model." + k, "unknown key (expected robot, source, joints)");
+      r.fail("model." + k, "unknown key (expected robot, source, joints, links)");
     }
   });
   require(r, seen, "model", {"robot", "joints"});
@@ -309,7 +397,8 @@ Calibration parse_calibration(const std::string& yaml_text, const std::string& o
 }
 
 Calibration load_calibration(const std::filesystem::path& file) {
-  return parse_calibration(read_text_file(file, "calibration file"), "file '" + file.string() + "'");
+  return parse_calibration(read_text_file(file, "calibration file"),
+                           "file '" + file.string() + "'");
 }
 
 std::string to_yaml(const Calibration& c) {
@@ -338,6 +427,20 @@ std::string to_yaml(const Calibration& c) {
     o << "        dq_max: " << num(j.dq_max) << "\n";
     o << "        tau_max: " << num(j.tau_max) << "\n";
     o << "      torque_noise: " << num(j.torque_noise) << "  # [Nm]\n";
+  }
+  if (!c.links.empty()) {
+    o << "  links:  # inertial overrides: mass [kg], CoM [m] and inertia about it [kg m^2], link "
+         "frame\n";
+    for (const LinkInertial& l : c.links) {
+      o << "    - name: " << quoted(l.name) << "\n";
+      o << "      mass: " << num(l.mass) << "\n";
+      o << "      com: [" << num(l.com(0)) << ", " << num(l.com(1)) << ", " << num(l.com(2))
+        << "]\n";
+      const Eigen::Matrix3d& i = l.inertia;
+      o << "      inertia: {ixx: " << num(i(0, 0)) << ", ixy: " << num(i(0, 1))
+        << ", ixz: " << num(i(0, 2)) << ", iyy: " << num(i(1, 1)) << ", iyz: " << num(i(1, 2))
+        << ", izz: " << num(i(2, 2)) << "}\n";
+    }
   }
   return o.str();
 }

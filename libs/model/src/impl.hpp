@@ -2,6 +2,7 @@
 // Private to dteach_model: the state behind RobotModel, shared by robot_model.cpp and
 // workspace.cpp.
 #include <kdl/chain.hpp>
+#include <kdl/rigidbodyinertia.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -16,6 +17,9 @@ struct RobotModel::Impl {
   KDL::Chain chain;
   Calibration calibration;
   std::vector<std::string> link_names;
+  // The URDF's inertia of each moving link (merged fixed links included), before any
+  // calibration override: with_calibration() starts again from these.
+  std::vector<KDL::RigidBodyInertia> urdf_inertias;
   // Links merged through fixed joints -> the moving link they are rigidly attached to (used to
   // explain link_index() errors).
   std::vector<std::pair<std::string, std::string>> merged;

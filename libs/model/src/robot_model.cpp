@@ -250,10 +250,44 @@ std::string chain_desc(const std::string& base_link, const std::string& tip_link
   return "'" + base_link + "' -> '" + tip_link + "'";
 }
 
+// Rebuilds `chain` from `base` with each segment's inertia = the URDF's, or the calibration's
+// override for that link. Link names must be moving links of the chain.
+KDL::Chain apply_links(const KDL::Chain& base, const std::vector<KDL::RigidBodyInertia>& urdf,
+                       const std::vector<std::string>& link_names, const Calibration& calibration,
+                       const std::string& origin) {
+  std::vector<KDL::RigidBodyInertia> inertias = urdf;
+  for (std::size_t k = 0; k < calibration.links.size(); ++k) {
+    const LinkInertial& l = calibration.links[k];
+    const auto it = std::find(link_names.begin(), link_names.end(), l.name);
+    if (it == link_names.end()) {
+      std::string known;
+      for (std::size_t i = 0; i < link_names.size(); ++i) known += (i ? ", " : "") + link_names[i];
+      throw InputError(origin + ": calibration link " + std::to_string(k + 1) + " '" + l.name +
+                       "' is not a moving link of the chain (known: " + known + ")");
+    }
+    const Eigen::Matrix3d& i = l.inertia;
+    inertias[static_cast<std::size_t>(it - link_names.begin())] = KDL::RigidBodyInertia(
+        l.mass, KDL::Vector(l.com(0), l.com(1), l.com(2)),
+        KDL::RotationalInertia(i(0, 0), i(1, 1), i(2, 2), i(0, 1), i(0, 2), i(1, 2)));
+  }
+  KDL::Chain chain;
+  for (unsigned int s = 0; s < base.getNrOfSegments(); ++s) {
+    KDL::Segment seg = base.getSegment(s);
+    seg.setInertia(inertias[s]);
+    chain.addSegment(seg);
+  }
+  return chain;
+}
+
 // Deduced type: RobotModel::Impl is private, members pass *impl_ in.
 template <class ImplT>
-void fill(ImplT& impl, Built&& b, Calibration&& calibration) {
-  impl.chain = std::move(b.chain);
+void fill(ImplT& impl, Built&& b, Calibration&& calibration, const std::string& origin) {
+  for (unsigned int s = 0; s < b.chain.getNrOfSegments(); ++s) {
+    impl.urdf_inertias.push_back(b.chain.getSegment(s).getInertia());
+  }
+  impl.chain = calibration.links.empty()
+                   ? std::move(b.chain)
+                   : apply_links(b.chain, impl.urdf_inertias, b.link_names, calibration, origin);
   impl.link_names = std::move(b.link_names);
   impl.merged = std::move(b.merged);
   impl.calibration = std::move(calibration);
@@ -267,7 +301,7 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_xml, const std::string&
   Built b = build_chain(urdf_xml, base_link, tip_link, origin);
   check_calibration(b, calibration, origin, chain_desc(base_link, tip_link));
   RobotModel m;
-  fill(*m.impl_, std::move(b), std::move(calibration));
+  fill(*m.impl_, std::move(b), std::move(calibration), origin);
   return m;
 }
 
@@ -279,7 +313,7 @@ RobotModel RobotModel::from_files(const std::filesystem::path& urdf,
                         "file '" + urdf.string() + "'");
   check_calibration(b, c, "file '" + calibration.string() + "'", chain_desc(base_link, tip_link));
   RobotModel m;
-  fill(*m.impl_, std::move(b), std::move(c));
+  fill(*m.impl_, std::move(b), std::move(c), "file '" + calibration.string() + "'");
   return m;
 }
 
@@ -290,8 +324,51 @@ RobotModel RobotModel::panda() {
   Built b = build_chain(detail::panda_urdf(), "panda_link0", "panda_link8", urdf_origin);
   check_calibration(b, c, yaml_origin, chain_desc("panda_link0", "panda_link8"));
   RobotModel m;
-  fill(*m.impl_, std::move(b), std::move(c));
+  fill(*m.impl_, std::move(b), std::move(c), yaml_origin);
   return m;
+}
+
+RobotModel RobotModel::with_calibration(Calibration calibration, const std::string& origin) const {
+  Built b;
+  b.chain = impl_->chain;  // geometry; the inertias are replaced below
+  b.link_names = impl_->link_names;
+  b.merged = impl_->merged;
+  for (unsigned int s = 0; s < impl_->chain.getNrOfSegments(); ++s) {
+    b.joint_names.push_back(impl_->chain.getSegment(s).getJoint().getName());
+  }
+  check_calibration(b, calibration, origin, "of this model");
+  RobotModel m;
+  m.impl_->gravity = impl_->gravity;
+  m.impl_->urdf_inertias = impl_->urdf_inertias;
+  m.impl_->chain = apply_links(b.chain, impl_->urdf_inertias, b.link_names, calibration, origin);
+  m.impl_->link_names = std::move(b.link_names);
+  m.impl_->merged = std::move(b.merged);
+  m.impl_->calibration = std::move(calibration);
+  return m;
+}
+
+LinkInertial RobotModel::link_inertial(int link) const {
+  if (link < 0 || link >= dof()) {
+    throw InputError("RobotModel::link_inertial: link index " + std::to_string(link) +
+                     " is outside 0.." + std::to_string(dof() - 1));
+  }
+  const KDL::RigidBodyInertia& in =
+      impl_->chain.getSegment(static_cast<unsigned int>(link)).getInertia();
+  LinkInertial l;
+  l.name = impl_->link_names[static_cast<std::size_t>(link)];
+  l.mass = in.getMass();
+  const KDL::Vector c = in.getCOG();
+  l.com = Eigen::Vector3d(c.x(), c.y(), c.z());
+  // KDL keeps the rotational inertia about the frame origin; shift it to the CoM (parallel axes).
+  const KDL::RotationalInertia io = in.getRotationalInertia();
+  Eigen::Matrix3d i_o;
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) i_o(r, k) = io.data[3 * r + k];
+  }
+  l.inertia = i_o - l.mass * (l.com.squaredNorm() * Eigen::Matrix3d::Identity() -
+                              l.com * l.com.transpose());
+  l.inertia = 0.5 * (l.inertia + l.inertia.transpose()).eval();
+  return l;
 }
 
 int RobotModel::dof() const noexcept { return static_cast<int>(impl_->chain.getNrOfJoints()); }

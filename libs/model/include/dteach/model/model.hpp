@@ -19,25 +19,36 @@ namespace dteach::model {
 
 /// Per-joint parameters that a URDF does not carry (flexible joint, friction, limits, sensor).
 struct JointCalibration {
-  std::string name;               ///< URDF joint name
-  double motor_inertia = 0.0;     ///< B, motor rotor inertia reflected through the gear [kg m^2]
-  double stiffness = 0.0;         ///< K, transmission stiffness [Nm/rad]
-  double damping = 0.0;           ///< D, transmission damping [Nm s/rad]
-  double coulomb = 0.0;           ///< Coulomb friction [Nm] (motor side)
-  double viscous = 0.0;           ///< viscous friction [Nm s/rad]
-  double offset = 0.0;            ///< constant friction offset [Nm]
-  double stribeck_torque = 0.0;   ///< extra static friction at zero speed [Nm]; 0 = no Stribeck
-  double stribeck_velocity = 0.1; ///< Stribeck velocity [rad/s]
+  std::string name;                ///< URDF joint name
+  double motor_inertia = 0.0;      ///< B, motor rotor inertia reflected through the gear [kg m^2]
+  double stiffness = 0.0;          ///< K, transmission stiffness [Nm/rad]
+  double damping = 0.0;            ///< D, transmission damping [Nm s/rad]
+  double coulomb = 0.0;            ///< Coulomb friction [Nm] (motor side)
+  double viscous = 0.0;            ///< viscous friction [Nm s/rad]
+  double offset = 0.0;             ///< constant friction offset [Nm]
+  double stribeck_torque = 0.0;    ///< extra static friction at zero speed [Nm]; 0 = no Stribeck
+  double stribeck_velocity = 0.1;  ///< Stribeck velocity [rad/s]
   /// Smooth sigmoid model of Gaz et al. 2019 (used when phi1 != 0, instead of coulomb/viscous):
   /// tau_f = phi1 / (1 + exp(-phi2 (v + phi3))) - phi1 / (1 + exp(-phi2 phi3))
-  double phi1 = 0.0;              ///< [Nm]
-  double phi2 = 0.0;              ///< [s/rad]
-  double phi3 = 0.0;              ///< [rad/s]
-  double q_min = 0.0;             ///< [rad]
-  double q_max = 0.0;             ///< [rad]
-  double dq_max = 0.0;            ///< [rad/s]
-  double tau_max = 0.0;           ///< [Nm]
-  double torque_noise = 0.0;      ///< standard deviation of the joint torque sensor noise [Nm]
+  double phi1 = 0.0;          ///< [Nm]
+  double phi2 = 0.0;          ///< [s/rad]
+  double phi3 = 0.0;          ///< [rad/s]
+  double q_min = 0.0;         ///< [rad]
+  double q_max = 0.0;         ///< [rad]
+  double dq_max = 0.0;        ///< [rad/s]
+  double tau_max = 0.0;       ///< [Nm]
+  double torque_noise = 0.0;  ///< standard deviation of the joint torque sensor noise [Nm]
+};
+
+/// Inertial parameters of one moving link (an identified calibration's `model.links`), replacing
+/// the URDF's for that link, including whatever fixed joints merged into it.
+struct LinkInertial {
+  std::string name;                               ///< moving link name (RobotModel::link_names())
+  double mass = 0.0;                              ///< [kg], > 0
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< centre of mass in the link frame [m]
+  /// Inertia about the centre of mass, link-frame axes [kg m^2]: symmetric, principal moments
+  /// >= 0 and each <= the sum of the other two (physically consistent).
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
 };
 
 /// Joint calibration of a robot (`calibration/*.yaml`, section `model:`).
@@ -45,8 +56,12 @@ struct Calibration {
   std::string robot;   ///< e.g. "panda"
   std::string source;  ///< where the numbers come from
   std::vector<JointCalibration> joints;
+  /// Optional link inertial overrides (e.g. from `dteach identify`); empty = the URDF's. Any
+  /// subset of the moving links, each at most once.
+  std::vector<LinkInertial> links;
   /// ConfigError naming joint, field, value and constraint (B > 0, K > 0, D >= 0, limits ordered,
-  /// dq_max > 0, tau_max > 0, noise >= 0, phi2 > 0 when phi1 != 0).
+  /// dq_max > 0, tau_max > 0, noise >= 0, phi2 > 0 when phi1 != 0); for links: name non-empty and
+  /// unique, mass > 0, finite CoM, inertia symmetric and physically consistent.
   void validate() const;
 };
 
@@ -55,7 +70,8 @@ struct Calibration {
 
 /// Reads the `model:` section of a calibration YAML (InputError naming file and key).
 [[nodiscard]] Calibration load_calibration(const std::filesystem::path& file);
-[[nodiscard]] Calibration parse_calibration(const std::string& yaml_text, const std::string& origin);
+[[nodiscard]] Calibration parse_calibration(const std::string& yaml_text,
+                                            const std::string& origin);
 [[nodiscard]] std::string to_yaml(const Calibration& c);
 
 /// A serial chain from a base link to a tip link, with its calibration.
@@ -67,11 +83,21 @@ class RobotModel {
   static RobotModel from_urdf(const std::string& urdf_xml, const std::string& base_link,
                               const std::string& tip_link, Calibration calibration,
                               const std::string& origin = "urdf");
-  static RobotModel from_files(const std::filesystem::path& urdf, const std::filesystem::path& calibration,
+  static RobotModel from_files(const std::filesystem::path& urdf,
+                               const std::filesystem::path& calibration,
                                const std::string& base_link, const std::string& tip_link);
   /// The embedded default: Franka Emika Panda (calibration/panda.urdf + calibration/panda.yaml,
   /// Gaz et al. 2019 inertial and friction parameters), compiled into the library.
   static RobotModel panda();
+
+  /// The same chain with another calibration (joint parameters and link inertial overrides; a
+  /// link not listed in `calibration.links` gets the URDF's inertia back). Checked like
+  /// from_urdf (names, order, link names): ConfigError / InputError with `origin`.
+  [[nodiscard]] RobotModel with_calibration(Calibration calibration,
+                                            const std::string& origin = "calibration") const;
+  /// Inertial parameters of moving link i (0..dof-1) as the dynamics use them: mass [kg], CoM
+  /// [m] and inertia about the CoM [kg m^2] in the link frame (merged fixed links included).
+  [[nodiscard]] LinkInertial link_inertial(int link) const;
 
   RobotModel(RobotModel&&) noexcept;
   RobotModel& operator=(RobotModel&&) noexcept;
@@ -113,7 +139,8 @@ class Workspace {
   void inverse_dynamics(const JointVector& q, const JointVector& dq, const JointVector& ddq,
                         JointVector& tau);
   /// World position [m] of `point` [m] given in the frame of link `link` (index into link_names()).
-  [[nodiscard]] Eigen::Vector3d position(const JointVector& q, int link, const Eigen::Vector3d& point);
+  [[nodiscard]] Eigen::Vector3d position(const JointVector& q, int link,
+                                         const Eigen::Vector3d& point);
   /// 6 x dof Jacobian of that point (rows: linear velocity [m/s], angular velocity [rad/s], base
   /// frame), so a force F at the point maps to joint torques J.topRows<3>().transpose() * F.
   void jacobian(const JointVector& q, int link, const Eigen::Vector3d& point, Eigen::MatrixXd& j);

@@ -1,0 +1,103 @@
+// Excitation design: rest at both ends, limits, derivatives, determinism, the design lowers the
+// condition number.
+#include "dteach/tuning/excitation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dteach/core/error.hpp"
+#include "dteach/model/model.hpp"
+#include "dteach/tuning/identify.hpp"
+
+namespace dteach::tuning {
+namespace {
+
+ExcitationOptions quick(std::uint64_t seed) {
+  ExcitationOptions o;
+  o.seed = seed;
+  o.duration_s = 10.0;
+  o.candidates = 4;
+  o.refinements = 10;
+  o.taps = 1;
+  return o;
+}
+
+TEST(Excitation, DefaultsAreValidAndViolationsAreNamed) {
+  EXPECT_NO_THROW(ExcitationOptions{}.validate());
+  ExcitationOptions o;
+  o.log_rate_hz = 300.0;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "excitation option log_rate_hz = 300: must divide the 1000 Hz control rate");
+  }
+}
+
+TEST(Excitation, StartsAndEndsAtRestInsideTheLimits) {
+  const model::RobotModel m = model::RobotModel::panda();
+  const ExcitationOptions o = quick(3);
+  const ExcitationSummary s = tuning::Run(o, m);
+  const FourierTrajectory& tr = s.trajectory;
+  JointVector q, dq, ddq, qa, dqa, ddqa, tau;
+  tr.evaluate(0.0, q, dq, ddq);
+  EXPECT_LT((q - tr.q0).norm(), 1e-12);
+  EXPECT_LT(dq.norm(), 1e-12);
+  tr.evaluate(tr.duration_s, q, dq, ddq);
+  EXPECT_LT(dq.norm(), 1e-9);
+  // Independent check at 1 kHz (the design checks at 20 Hz): positions, velocities and the
+  // rigid-body torque (KDL) within the limits, and dq, ddq equal to finite differences of q, dq.
+  model::Workspace ws(m);
+  const double h = 1e-6;
+  for (double t = 0.0; t <= tr.duration_s; t += 1e-3) {
+    tr.evaluate(t, q, dq, ddq);
+    tr.evaluate(t + h, qa, dqa, ddqa);
+    ws.inverse_dynamics(q, dq, ddq, tau);
+    for (int j = 0; j < m.dof(); ++j) {
+      const auto& jc = m.calibration().joints[static_cast<std::size_t>(j)];
+      ASSERT_GE(q(j), jc.q_min);
+      ASSERT_LE(q(j), jc.q_max);
+      ASSERT_LE(std::abs(dq(j)), jc.dq_max);
+      ASSERT_LE(std::abs(tau(j)), jc.tau_max);
+      ASSERT_NEAR((qa(j) - q(j)) / h, dq(j), 1e-4);
+      ASSERT_NEAR((dqa(j) - dq(j)) / h, ddq(j), 1e-3);
+    }
+  }
+  // The log and its motor log: same times, the motor log marked.
+  ASSERT_EQ(s.logs.size(), 2u);
+  EXPECT_EQ(s.logs[1].meta.name, "excitation_motor");
+  EXPECT_EQ(s.logs[1].meta.extra.at(kLogKindKey), kLogKindMotor);
+  EXPECT_TRUE((s.logs[0].t().array() == s.logs[1].t().array()).all());
+  EXPECT_EQ(s.logs[0].labels.size(), 1u);
+  EXPECT_EQ(s.base_rank, 43);  // 7 revolute joints, vertical first axis (the regressor's rank)
+}
+
+TEST(Excitation, DesignLowersTheConditionNumber) {
+  const model::RobotModel m = model::RobotModel::panda();
+  ExcitationOptions one = quick(5);
+  one.candidates = 1;
+  one.refinements = 0;
+  one.taps = 0;
+  ExcitationOptions many = one;
+  many.candidates = 12;
+  many.refinements = 40;
+  EXPECT_LT(tuning::Run(many, m).condition_number, tuning::Run(one, m).condition_number);
+}
+
+TEST(Excitation, SameSeedSameLogs) {
+  const model::RobotModel m = model::RobotModel::panda();
+  ExcitationOptions o = quick(9);
+  o.duration_s = 5.0;
+  o.ramp_s = 1.0;
+  const ExcitationSummary a = tuning::Run(o, m), b = tuning::Run(o, m);
+  EXPECT_TRUE((a.logs[0].tau_J().array() == b.logs[0].tau_J().array()).all());
+  EXPECT_TRUE((a.logs[1].tau_J().array() == b.logs[1].tau_J().array()).all());
+  o.seed = 10;
+  const ExcitationSummary c = tuning::Run(o, m);
+  EXPECT_FALSE((a.logs[0].q().array() == c.logs[0].q().array()).all());
+}
+
+}  // namespace
+}  // namespace dteach::tuning
