@@ -24,7 +24,7 @@ JointVector home() {
 }
 
 /// One closed-loop control period (1 kHz, one physics step): sense, controller (with g(q)),
-/// observer, recorder, arm step. `contacts`: 0, or 1 (a hand spring-damper on the flange).
+/// observer (on the arm's shared model terms), recorder, arm step. `contacts`: 0, or 1 (a hand spring-damper on the flange).
 void BM_ClosedLoopStep(benchmark::State& state) {
   sim::ClosedLoop cl(panda(), sim::ClosedLoopOptions{});
   cl.reset(home());
@@ -61,7 +61,7 @@ void BM_ArmStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ArmStep);
 
-/// The controller's share of a period: g(q) (one RNE pass) and the control law.
+/// The controller's share of a period: g(q) (the arm's gravity-only pass) and the control law.
 void BM_ControllerStep(benchmark::State& state) {
   sim::FlexibleJointArm arm(panda());
   arm.reset(home());
@@ -87,7 +87,26 @@ void BM_ControllerStep(benchmark::State& state) {
 }
 BENCHMARK(BM_ControllerStep);
 
-/// The momentum observer alone (libs/estimator): M(q), M(q +- e dq) for C^T dq, C dq, g(q).
+/// The in-loop observer (estimator::MidpointMomentumObserver) on the arm's shared midpoint terms:
+/// no dynamics evaluation of its own, only the 7x7 product and the update.
+void BM_SharedTermsObserverStep(benchmark::State& state) {
+  sim::FlexibleJointArm arm(panda());
+  arm.reset(home());
+  arm.step();
+  dteach::estimator::MidpointMomentumObserver obs(panda(), sim::default_observer_options());
+  JointVector dq = JointVector::Constant(7, 0.1), tau = JointVector::Zero(7), g = JointVector::Zero(7);
+  double t = 0.0;
+  for (auto _ : state) {
+    t += 1e-3;
+    dq[0] += 1e-6;
+    benchmark::DoNotOptimize(obs.step(t, dq, tau, arm.mass_matrix_mid(), arm.bias_mid(), g).data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_SharedTermsObserverStep);
+
+/// The standalone momentum observer (libs/estimator, dteach estimate): M(q), M(q +- e dq) for
+/// C^T dq, C dq, g(q).
 void BM_ObserverStep(benchmark::State& state) {
   dteach::estimator::MomentumObserver obs(panda(), sim::default_observer_options());
   JointVector q = home(), dq = JointVector::Constant(7, 0.1), tau = JointVector::Zero(7);

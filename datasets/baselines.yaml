@@ -4,15 +4,22 @@
 # Improvements pass; after one, re-measure and commit the new figures so they cannot be lost.
 # Paths are relative to the repository root.
 #
-# Measured 2026-12-13 on commit 44bb143 (recognizer of c265e77, datasets/ci/signals.h5 of 48a49aa)
-# with a Release build, by:
+# Measured 2026-12-13 on datasets/ci/sim.h5 (dteach-sim-dataset v1, scenario v2; command in
+# datasets/README.md) with a Release build, by:
 #   build/tools/dteach/dteach score datasets/ci --params calibration/paper-dcra.yaml
-# which printed: TP 6 FP 0 FN 18, P 1.000 R 0.250 F1 0.400, 0.00 FP/h over 8 logs, 480 s.
-# (Table 2 of the paper misses 18 of the 24 double taps, 17 as second_peak_too_small: its a = 0.99
-# asks the second tap to be at least 99 % of the first; datasets/README.md describes the taps.)
+# which printed: TP 34 FP 0 FN 71, P 1.000 R 0.324 F1 0.489, 0.00 FP/h over 22 logs, 440 s.
+# (Table 2's a = 0.99 loses 55 of the 71 misses as second_peak_too_small: the simulated human's
+# second tap is 85-110 % of the first.)
+#   build/tools/dteach/dteach score datasets/ci --params calibration/panda-sim.yaml   (a = 0.8)
+# printed: TP 84 FP 0 FN 21, P 1.000 R 0.800 F1 0.889, 0.00 FP/h.
 baselines:
   - calibration: calibration/paper-dcra.yaml
     dataset: datasets/ci/
-    f1: 0.4          # 2 P R / (P + R) with P = 6/6, R = 6/24
-    fp_per_hour: 0   # 0 FP in 480 s
+    f1: 0.489        # 2 P R / (P + R) with P = 34/34, R = 34/105 (0.48921)
+    fp_per_hour: 0   # 0 FP in 440 s
+    fp: 0
+  - calibration: calibration/panda-sim.yaml
+    dataset: datasets/ci/
+    f1: 0.888        # P = 84/84, R = 84/105 (0.88889)
+    fp_per_hour: 0
     fp: 0

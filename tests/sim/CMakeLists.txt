@@ -11,3 +11,9 @@ set_tests_properties(sim.scenario_cli PROPERTIES LABELS sim)
 dteach_add_test(sim session DEPS dteach::sim dteach::behavior dteach::recognizer)
 dteach_add_test(sim safety DEPS dteach::sim dteach::behavior dteach::recognizer)
 dteach_add_test(sim dataset DEPS dteach::sim dteach::recognizer)
+# The `dteach synth dataset` subcommand end to end (thread-count independence, progress on
+# stderr, refusals, errors).
+add_test(NAME sim.dataset_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/dataset_cli
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/dataset_cli.cmake)
+set_tests_properties(sim.dataset_cli PROPERTIES LABELS sim)

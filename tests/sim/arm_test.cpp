@@ -88,6 +88,7 @@ ArmOptions conservative() {
   o.friction = false;
   o.damping_scale = 0.0;
   o.noise_scale = 0.0;
+  o.joint_limits = false;  // the free motions pass the end stops; they test the integrator
   return o;
 }
 
@@ -269,6 +270,98 @@ TEST(Arm, SecondOrderConvergence) {
   EXPECT_GT(e1 / e2, 3.0) << e1 << " " << e2;
   EXPECT_GT(e2 / e4, 3.0) << e2 << " " << e4;
   EXPECT_LT(e1, 1e-3);
+}
+
+TEST(Arm, GravityPassEqualsTheModelsRne) {
+  // gravity_at (a gravity-only recursion of the arm's own) against model::Workspace::gravity (KDL's
+  // RNE with dq = ddq = 0) at 50 random poses: the same torque up to round-off.
+  FlexibleJointArm arm(panda());
+  model::Workspace ws(panda());
+  Rng r(5);
+  JointVector q(7), g_arm(7), g_kdl(7);
+  double worst = 0.0;
+  for (int k = 0; k < 50; ++k) {
+    for (int j = 0; j < 7; ++j) q[j] = r.uniform(-2.5, 2.5);
+    arm.gravity_at(q, g_arm);
+    ws.gravity(q, g_kdl);
+    worst = std::max(worst, (g_arm - g_kdl).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-11);
+  ArmOptions o;
+  o.gravity = false;
+  FlexibleJointArm flat(panda(), o);
+  flat.gravity_at(q, g_arm);
+  EXPECT_EQ(g_arm.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(Arm, EndStopHoldsAJointDrivenPastItsLimit) {
+  // Joint 4 at 0.05 rad inside its upper limit (-0.0698 rad), no gravity, its motor driving it
+  // up with 20 Nm: it enters the stop and settles where the stop spring balances the torque,
+  // q = q_max + 20 / k (1 mrad for k = 2e4 Nm/rad), without bouncing (damping ratio 1).
+  // Without stops it runs on.
+  auto run = [](bool limits) {
+    ArmOptions o;
+    o.gravity = false;
+    o.friction = false;
+    o.noise_scale = 0.0;
+    o.joint_limits = limits;
+    FlexibleJointArm arm(panda(), o);
+    JointVector q(7);
+    q << 0.0, -0.785, 0.0, -0.1198, 0.0, 1.571, 0.785;
+    arm.reset(q);
+    JointVector tau = JointVector::Zero(7);
+    tau[3] = 20.0;
+    arm.set_motor_torque(tau);
+    double peak = -1e9;
+    for (int i = 0; i < 3000; ++i) {
+      arm.step();
+      peak = std::max(peak, arm.q()[3]);
+    }
+    return std::pair<double, double>(arm.q()[3], peak);
+  };
+  const double q_max = panda().calibration().joints[3].q_max;
+  const auto [q_end, peak] = run(true);
+  std::printf("end stop: settles %.2e rad past the limit (prediction %.2e), peak %.2e\n", q_end - q_max,
+              20.0 / 2e4, peak - q_max);
+  EXPECT_NEAR(q_end - q_max, 20.0 / 2e4, 1e-4);
+  EXPECT_LT(peak - q_max, 0.02);
+  EXPECT_GT(run(false).first - q_max, 0.5);
+}
+
+TEST(Arm, EncodersQuantizeAndAddVelocityNoise) {
+  // Measured q is q rounded to the resolution (so within half of it, and a multiple of it);
+  // measured dq is dq plus white noise of the given standard deviation (sample estimate over
+  // 7 x 2000 draws within 5 %); a separate stream, so the torque-sensor noise is unchanged.
+  ArmOptions o;
+  o.encoder_resolution = 1e-4;
+  o.velocity_noise = 2e-3;
+  o.seed = 9;
+  FlexibleJointArm arm(panda(), o);
+  ArmOptions plain;
+  plain.seed = 9;
+  FlexibleJointArm ref(panda(), plain);
+  JointVector q(7);
+  q << 0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.8;
+  arm.reset(q);
+  ref.reset(q);
+  double sum2 = 0.0;
+  long n = 0;
+  for (int i = 0; i < 2000; ++i) {
+    arm.step();
+    ref.step();
+    for (int j = 0; j < 7; ++j) {
+      const double qm = arm.q_measured()[j];
+      EXPECT_LE(std::abs(qm - arm.q()[j]), 0.5e-4 + 1e-15);
+      EXPECT_NEAR(qm / 1e-4, std::round(qm / 1e-4), 1e-6);
+      const double e = arm.dq_measured()[j] - arm.dq()[j];
+      sum2 += e * e;
+      ++n;
+    }
+    ASSERT_EQ(arm.tau_J_measured() - arm.tau_J(), ref.tau_J_measured() - ref.tau_J());
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(n)), 2e-3, 0.05 * 2e-3);
+  EXPECT_EQ(ref.q_measured(), ref.q());
+  EXPECT_EQ(ref.dq_measured(), ref.dq());
 }
 
 TEST(Arm, ContactTorqueIsJacobianTransposeForce) {

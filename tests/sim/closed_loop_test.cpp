@@ -122,7 +122,9 @@ TEST(ClosedLoopOptions, ValidateNamesFieldValueAndConstraint) {
   o.substeps = 0;
   EXPECT_THROW(o.validate(7), ConfigError);
   o = {};
-  o.observer.method = estimator::Method::static_model;
+  o.observer.method = estimator::Method::static_model;  // the static estimate is an option
+  EXPECT_NO_THROW(o.validate(7));
+  o.observer.inertia_scale = 0.0;
   EXPECT_THROW(o.validate(7), ConfigError);
   o = {};
   o.arm.dt = -1;
@@ -515,6 +517,105 @@ TEST(ClosedLoop, MomentumObserverTracksTheContactTorque) {
     EXPECT_GT(speed, 0.1);
     EXPECT_LT(worst, 0.03 * peak);
   }
+}
+
+TEST(ClosedLoop, SharedTermsObserverMatchesTheStandaloneObserver) {
+  // The in-loop observer reuses the arm's midpoint M and C dq + g (docs/simulator.md, "Shared
+  // dynamics"). The independent reference is libs/estimator's MomentumObserver, which evaluates
+  // M(q_n) and C^T dq exactly (central difference of M along dq) at every sample, run on the same
+  // sensed (t, q, dq, tau_J). Force-free arm guided by the circling hand (0.2 m/s), then a 40 N
+  // tap on the locked arm (ringing at ~50 Hz): both are quadratures of the same integral, so
+  // they differ by the O(h^2) quadrature error only.
+  ClosedLoop cl(panda(), noiseless());
+  cl.reset(home());
+  estimator::MomentumObserver ref(panda(), default_observer_options());
+  cl.set_mode(Mode::force_free);
+  const Eigen::Vector3d point(0.0, 0.0, 0.1);
+  cl.step();
+  const Eigen::Vector3d x0 = cl.arm().point_position(6, point);
+  CircleHand hand(x0 - Eigen::Vector3d(0.05, 0.0, 0.0), 0.05, 0.5);
+  HalfSine tap(2.5, 0.03, Eigen::Vector3d(0.0, 40.0, 0.0));
+  const Contact c{6, point, Eigen::Vector3d::Zero(), &hand};
+  const Contact ct{4, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), &tap};
+  cl.set_contacts({&c, 1});
+  double worst_guided = 0.0, worst_tap = 0.0, peak = 0.0;
+  bool started = false;
+  for (int i = 0; i < 3500; ++i) {
+    if (i == 2000) {
+      cl.set_mode(Mode::position);
+      cl.set_contacts({&ct, 1});
+    }
+    const double t = cl.time();
+    const JointVector q = cl.arm().q_measured(), dq = cl.arm().dq_measured();
+    const JointVector tau = cl.arm().tau_J_measured();
+    cl.step();
+    const JointVector r = ref.step(t, q, dq, tau);
+    if (!started) {
+      started = true;
+      continue;
+    }
+    const double d = (cl.tau_ext() - r).cwiseAbs().maxCoeff();
+    peak = std::max(peak, r.cwiseAbs().maxCoeff());
+    if (i < 2000 && i > 200) worst_guided = std::max(worst_guided, d);
+    if (i >= 2000) worst_tap = std::max(worst_tap, d);
+  }
+  std::printf("shared-terms observer vs standalone: max %.2e Nm guided, %.2e Nm tap (peak %.2f Nm)\n",
+              worst_guided, worst_tap, peak);
+  EXPECT_GT(peak, 2.0);
+  EXPECT_LT(worst_guided, 1e-4);
+  EXPECT_LT(worst_tap, 1e-3);
+}
+
+TEST(ClosedLoop, StaticEstimateAndInertiaMismatchShowTheRinging) {
+  // A 40 N, 20 ms tap on link 4 of the locked arm. After the pulse the contact torque is 0, so
+  // whatever the estimate shows then is the estimator's: the exact observer stays near 0 (first-
+  // order decay of the pulse's own response), the static estimate g - tau_J shows the joints'
+  // ringing in full (the inertial torque M ddq it ignores), and an observer whose M is 0.7 x the
+  // true one shows 30 % of it: r -> tau_ext + (s - 1) M ddq.
+  auto ring = [](const estimator::Options& est) {
+    ClosedLoopOptions o = noiseless();
+    o.observer = est;
+    ClosedLoop cl(panda(), o);
+    cl.reset(home());
+    HalfSine tap(0.2, 0.02, Eigen::Vector3d(0.0, 40.0, 0.0));
+    const Contact c{3, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), &tap};
+    cl.set_contacts({&c, 1});
+    // Oscillation after the pulse, 10..110 ms after it: the largest second difference
+    // |r_k - 2 r_k-1 + r_k-2| of any joint. The exact observer's first-order decay r0 e^(-K t)
+    // has (K h)^2 r0 = 0.0025 r0; a ringing of amplitude A at ~50 Hz has (2 pi 50 h)^2 A = 0.1 A.
+    JointVector r1 = JointVector::Zero(7), r2 = JointVector::Zero(7);
+    double worst = 0.0;
+    int k = 0;
+    while (cl.time() < 0.33) {
+      cl.step();
+      if (cl.time() > 0.23) {
+        if (k++ >= 2) worst = std::max(worst, (cl.tau_ext() - 2.0 * r1 + r2).cwiseAbs().maxCoeff());
+        r2 = r1;
+        r1 = cl.tau_ext();
+      }
+    }
+    return worst;
+  };
+  estimator::Options exact = default_observer_options();
+  estimator::Options scaled = exact;
+  scaled.inertia_scale = 0.7;
+  estimator::Options stat = exact;
+  stat.method = estimator::Method::static_model;
+  estimator::Options fast = scaled;
+  fast.gain = JointVector::Constant(7, 200.0);
+  const double r_exact = ring(exact), r_scaled = ring(scaled), r_fast = ring(fast);
+  const double r_static = ring(stat);
+  std::printf("ringing after a tap (max second difference): exact %.4f, inertia x0.7 %.4f "
+              "(K = 200: %.4f), static %.4f Nm\n", r_exact, r_scaled, r_fast, r_static);
+  EXPECT_GT(r_static, 0.1);
+  // The scaled observer passes (1 - s) = 30 % of the inertial torque through its first-order
+  // lag, |1 / (1 + i w / K)| at w = 2 pi 50 Hz: 0.16 for K = 50, 0.54 for K = 200, i.e. 4.6 % and
+  // 16 % of the static estimate's ringing.
+  EXPECT_GT(r_scaled, 2.0 * r_exact);
+  EXPECT_GT(r_scaled, 0.025 * r_static);
+  EXPECT_LT(r_scaled, 0.08 * r_static);
+  EXPECT_GT(r_fast, 0.1 * r_static);
+  EXPECT_LT(r_fast, 0.25 * r_static);
 }
 
 // ------------------------------------------------------------------ log and determinism

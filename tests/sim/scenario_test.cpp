@@ -121,10 +121,35 @@ TEST(Interactions, ObstaclePushesOnlyWhilePenetrated) {
 
 // ------------------------------------------------------------------ parsing
 
+TEST(Scenario, RealismKeysAreReadAndChecked) {
+  const Scenario s = parse_scenario(
+      "noise: {torque_scale: 2, encoder_resolution: 1.2e-5, velocity_sd: 5e-4}\n"
+      "observer: {gain: 100, method: momentum, inertia_scale: 0.8}\n"
+      "joint_limits: {enabled: false, stop_stiffness: 1e4, stop_damping_ratio: 0.5}\n",
+      "t.yaml");
+  EXPECT_EQ(s.torque_noise_scale, 2.0);
+  EXPECT_EQ(s.encoder_resolution, 1.2e-5);
+  EXPECT_EQ(s.velocity_noise, 5e-4);
+  EXPECT_EQ(s.estimator, estimator::Method::momentum);
+  EXPECT_EQ(s.inertia_scale, 0.8);
+  EXPECT_FALSE(s.joint_limits);
+  EXPECT_EQ(s.stop_stiffness, 1e4);
+  EXPECT_EQ(s.stop_damping_ratio, 0.5);
+  EXPECT_NO_THROW(s.validate(model::RobotModel::panda()));
+  EXPECT_EQ(parse_scenario("observer: {method: static}", "t.yaml").estimator, estimator::Method::static_model);
+  EXPECT_EQ(error_of("observer: {method: kalman}"),
+            "t.yaml: observer.method: 'kalman' is not an estimator (momentum, static)");
+  EXPECT_EQ(error_of("joint_limits: {enabled: maybe}"),
+            "t.yaml: joint_limits.enabled: 'maybe' is not true or false");
+  EXPECT_EQ(error_of("observer: {inertia_scale: 0}"),
+            "scenario t: observer.inertia_scale = 0: must be finite and > 0");
+  EXPECT_EQ(error_of("noise: {velocity_sd: -1}"), "scenario t: noise.velocity_sd = -1: must be finite and >= 0");
+}
+
 TEST(Scenario, ErrorsNameFileFieldAndProblem) {
   EXPECT_EQ(error_of("durations: 3"),
             "t.yaml: top level: unknown key 'durations' (known: name, description, seed, duration_s, "
-            "initial_q, rates, noise, observer, controller, labels, timeline)");
+            "initial_q, rates, noise, observer, joint_limits, controller, labels, timeline)");
   EXPECT_EQ(error_of("timeline:\n  - {at: 1, tap: {link: panda_link4, peak: 3}}"),
             "t.yaml: timeline[0].tap: unknown key 'peak' (known: link, point, direction, duration_s, "
             "peak_n, label)");

@@ -1,8 +1,146 @@
-// Placeholder: the subcommand lands with its issue.
+// dteach synth dataset --count N --seed S [--duration 20] [--threads T] [--interval LO,HI]
+//                      [--second-ratio LO,HI] [--double-tap-weight W] [--name P]
+//                      [--scoring-channels] [--progress]
+//                      [--force] [--full-report]
+//                      -o DS.h5
+//
+// Randomized closed-loop scenarios of the flexible-joint Panda simulator, one labelled log each,
+// streamed into one HDF5 file (libs/sim dataset.hpp; docs/simulator.md, "Datasets").
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/sim/dataset.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
 
-void register_synth_dataset(CLI::App& /*synth*/) {}
+namespace {
+
+namespace fs = std::filesystem;
+
+struct DatasetArgs {
+  int count = 0;
+  std::uint64_t seed = 0;
+  double duration_s = 20.0;
+  int threads = 0;  // 0: the machine's hardware threads
+  std::vector<double> interval;
+  std::vector<double> second_ratio;
+  std::string name = "sim";
+  std::string output;
+  double double_tap_weight = -1.0;  // < 0: the default mix
+  bool scoring_channels = false;
+  bool progress = false;
+  bool force = false;
+  bool full_report = false;
+};
+
+sim::Range range_flag(const std::vector<double>& v, const char* flag) {
+  if (v.size() != 2) throw ConfigError(std::string(flag) + ": expected LO,HI");
+  return {v[0], v[1]};
+}
+
+/// A one-line progress bar on stderr, redrawn in place; never part of any output file.
+class ProgressBar {
+ public:
+  ProgressBar() : t0_(std::chrono::steady_clock::now()) {}
+  void operator()(int done, int count) {
+    constexpr int kWidth = 30;
+    const int filled = count > 0 ? done * kWidth / count : kWidth;
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    std::string bar(static_cast<std::size_t>(filled), '=');
+    bar.resize(kWidth, ' ');
+    std::fprintf(stderr, "\r[%s] %d/%d logs, %.0f s", bar.c_str(), done, count, s);
+    if (done == count) std::fputc('\n', stderr);
+    std::fflush(stderr);
+  }
+
+ private:
+  std::chrono::steady_clock::time_point t0_;
+};
+
+void run_dataset(const DatasetArgs& a) {
+  sim::DatasetOptions o;
+  o.count = a.count;
+  o.seed = a.seed;
+  o.duration_s = a.duration_s;
+  o.threads = a.threads > 0 ? a.threads
+                            : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  o.name = a.name;
+  o.all_channels = !a.scoring_channels;
+  if (a.double_tap_weight >= 0.0)
+    o.locked.double_tap = o.force_free.double_tap = a.double_tap_weight;
+  if (!a.interval.empty()) o.interval.range = range_flag(a.interval, "--interval");
+  if (!a.second_ratio.empty()) o.second_ratio = range_flag(a.second_ratio, "--second-ratio");
+  o.validate();
+
+  const fs::path out(a.output);
+  const std::string e = lower_extension(out);
+  if (e != ".h5" && e != ".hdf5") {
+    throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5)");
+  }
+  refuse_existing_output(out, a.force);
+
+  sim::DatasetProgress progress;
+  if (a.progress || ::isatty(STDERR_FILENO) == 1) progress = ProgressBar();
+  const sim::DatasetSummary s = sim::Run(o, out, progress);
+  if (!s.ok())
+    throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
+  const std::string text =
+      (a.full_report ? s.full_report() : s.brief_report()) + "wrote " + out.string() + "\n";
+  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
+    throw IoError("cannot write to standard output");
+  }
+}
+
+}  // namespace
+
+void register_synth_dataset(CLI::App& synth) {
+  auto a = std::make_shared<DatasetArgs>();
+  CLI::App* cmd = synth.add_subcommand(
+      "dataset",
+      "Randomized closed-loop scenarios (flexible-joint Panda, cascade controller, estimator; "
+      "double taps, single taps, pushes, squeezes, collisions, teaching with quick reversals, "
+      "grip releases, sensor and model realism) into one labelled HDF5 file (libs/sim)");
+  cmd->add_option("--count", a->count, "Number of scenarios (= logs)")->required();
+  cmd->add_option("--seed", a->seed, "Random seed; the same seed gives the same samples and labels")
+      ->required();
+  cmd->add_option("--duration", a->duration_s, "Length of each scenario [s] (default 20)");
+  cmd->add_option(
+      "--threads", a->threads,
+      "Worker threads (default: all hardware threads); the output does not depend on it");
+  cmd->add_option("--interval", a->interval,
+                  "Double-tap interval range LO,HI [s] (default 0.1,0.3)")
+      ->delimiter(',')
+      ->expected(2);
+  cmd->add_option("--second-ratio", a->second_ratio,
+                  "Second tap's peak / first's, range LO,HI (default 0.85,1.1)")
+      ->delimiter(',')
+      ->expected(2);
+  cmd->add_option("--double-tap-weight", a->double_tap_weight,
+                  "Relative weight of double taps in both stretches (default 4; the other events' "
+                  "weights: locked single tap 2, push 1.5, squeeze 0.5, collision 1; force-free "
+                  "single tap 1, teaching 3.5, release 1)");
+  cmd->add_option("--name", a->name, "Log name prefix: <name>_000000, ... (default sim)");
+  cmd->add_option("-o,--output", a->output, "Output HDF5 file (.h5, .hdf5)")
+      ->required()
+      ->type_name("OUT.h5");
+  cmd->add_flag(
+      "--scoring-channels", a->scoring_channels,
+      "Write only t, q, dq, tau_ext, state and labels (no tau_J, tau_ext_true): smaller files");
+  cmd->add_flag("--progress", a->progress, "Progress bar on stderr even when it is not a terminal");
+  cmd->add_flag("--force", a->force, "Overwrite an existing output file");
+  cmd->add_flag("--full-report", a->full_report, "Print one line per log (estimator, events)");
+  cmd->callback([a] { run_dataset(*a); });
+}
 
 }  // namespace dteach::cli

@@ -89,6 +89,10 @@ void Options::validate(int dof) const {
                       " joints (give one per joint, or none for " + shortest(kDefaultGain) +
                       " 1/s)");
   }
+  if (!(std::isfinite(inertia_scale) && inertia_scale > 0.0)) {
+    throw ConfigError("estimator option inertia_scale = " + shortest(inertia_scale) +
+                      ": must be a finite number > 0 [-]");
+  }
   for (Eigen::Index i = 0; i < gain.size(); ++i) {
     if (!std::isfinite(gain[i]) || gain[i] <= 0.0) {
       throw ConfigError("estimator option gain[" + std::to_string(i + 1) +
@@ -126,6 +130,7 @@ struct MomentumObserver::Impl {
         ct(model.dof()),
         gain(o.gains(model.dof())),
         friction(o.friction),
+        scale(o.inertia_scale),
         mass(model.dof(), model.dof()),
         p(model.dof()),
         p_prev(model.dof()),
@@ -142,6 +147,10 @@ struct MomentumObserver::Impl {
     p.noalias() = mass * dq;
     ct.compute(ws, q, dq, ctdq);
     ws.gravity(q, h);
+    if (scale != 1.0) {  // deliberate model mismatch: M and C scaled, gravity exact
+      p *= scale;
+      ctdq *= scale;
+    }
     beta = tau_J + ctdq - h;
     if (friction) {
       const auto& joints = m.calibration().joints;
@@ -156,6 +165,7 @@ struct MomentumObserver::Impl {
   CoriolisTranspose ct;
   JointVector gain;
   bool friction;
+  double scale;
   Eigen::MatrixXd mass;
   JointVector p, p_prev, beta, beta_prev, h, ctdq, r;
   double t_prev = 0.0;
@@ -203,6 +213,56 @@ const JointVector& MomentumObserver::step(double t, const JointVector& q, const 
   return s.r;
 }
 
+// ---------------------------------------------------------------- midpoint form
+
+MidpointMomentumObserver::MidpointMomentumObserver(const model::RobotModel& m, Options options)
+    : m_(&m) {
+  options.validate(m.dof());
+  gain_ = options.gains(m.dof());
+  friction_ = options.friction;
+  scale_ = options.inertia_scale;
+  for (auto* v : {&r_, &dq_prev_, &tau_prev_, &w_, &tmp_}) v->setZero(m.dof());
+}
+
+void MidpointMomentumObserver::reset() noexcept {
+  started_ = false;
+  r_.setZero();
+}
+
+const JointVector& MidpointMomentumObserver::step(double t, const JointVector& dq,
+                                                  const JointVector& tau_J,
+                                                  const Eigen::MatrixXd& m_mid,
+                                                  const JointVector& b_mid,
+                                                  const JointVector& g_mean) noexcept {
+  const double dt = t - t_prev_;
+  if (started_ && dt > 0.0) {
+    // docs/simulator.md, "Shared dynamics": mean(M ddq) over the interval = M_mid Delta dq /
+    // Delta (midpoint rule); the mean of C dq + g likewise; tau_J by the trapezoid rule. With
+    // the scale s the model's M and C are s times the true ones and g is exact:
+    // s (M ddq + C dq) + g = s (M ddq + b) + (1 - s) g.
+    w_ = dq - dq_prev_;
+    tmp_.noalias() = m_mid * w_;
+    w_ = tmp_ / dt + b_mid;
+    if (scale_ != 1.0) w_ = scale_ * w_ + (1.0 - scale_) * g_mean;
+    w_ -= 0.5 * (tau_J + tau_prev_);
+    if (friction_) {
+      const auto& joints = m_->calibration().joints;
+      for (Eigen::Index i = 0; i < w_.size(); ++i) {
+        w_[i] -= model::friction(joints[static_cast<size_t>(i)], 0.5 * (dq[i] + dq_prev_[i]));
+      }
+    }
+    for (Eigen::Index i = 0; i < r_.size(); ++i) {
+      const double a = std::exp(-gain_[i] * dt);
+      r_[i] = a * r_[i] + (1.0 - a) * w_[i];
+    }
+  }
+  started_ = true;
+  t_prev_ = t;
+  dq_prev_ = dq;
+  tau_prev_ = tau_J;
+  return r_;
+}
+
 // ---------------------------------------------------------------- logs
 
 void estimate_log(const model::RobotModel& m, const Options& options, log::JointLog& lg) {
@@ -248,6 +308,8 @@ void estimate_log(const model::RobotModel& m, const Options& options, log::Joint
     for (Eigen::Index i = 0; i < gains.size(); ++i) how += (i ? "," : "") + shortest(gains[i]);
     how += "] 1/s";
   }
+  if (options.method == Method::momentum && options.inertia_scale != 1.0)
+    how += ", inertia x" + shortest(options.inertia_scale);
   how += options.friction ? ", friction" : ", no friction";
   if (!m.calibration().robot.empty()) how += ", model " + m.calibration().robot;
   lg.samples[log::Channel::tau_ext] = std::move(tau_ext);

@@ -7,6 +7,10 @@
 #include <cmath>
 #include <string>
 
+#include <kdl/chain.hpp>
+#include <kdl/frames.hpp>
+#include <kdl/segment.hpp>
+
 #include "dteach/core/error.hpp"
 
 namespace dteach::sim {
@@ -15,6 +19,8 @@ namespace {
 
 /// Stream purpose of the torque-sensor noise (Rng::stream(seed, 0, purpose)).
 constexpr std::uint64_t kStreamTorqueSensor = 101;
+/// Stream purpose of the link encoders' velocity noise.
+constexpr std::uint64_t kStreamEncoder = 102;
 
 std::string num(double v) {
   return format_shortest(v);
@@ -26,6 +32,57 @@ std::string num(double v) {
 
 }  // namespace
 
+/// g(q) = dU/dq by a gravity-only recursion: forward kinematics gives each joint's world axis z_i
+/// and origin p_i and each link's centre of mass c_j; with the subtree mass S_i = sum_{j>=i} m_j
+/// and first moment C_i = sum_{j>=i} m_j c_j, g_i = dU/dq_i = -z_i . ((C_i - S_i p_i) x g0),
+/// g0 the gravity vector. Runs on a private copy of the chain: KDL joints cache their last pose
+/// in mutable members, so the model's chain must not be shared between threads.
+struct FlexibleJointArm::GravityPass {
+  explicit GravityPass(const model::RobotModel& m)
+      : chain(m.chain()),
+        g0(m.gravity().x(), m.gravity().y(), m.gravity().z()),
+        axis(chain.getNrOfSegments()),
+        origin(chain.getNrOfSegments()),
+        com(chain.getNrOfSegments()),
+        mass(chain.getNrOfSegments()),
+        moving(chain.getNrOfSegments()) {
+    for (unsigned s = 0; s < chain.getNrOfSegments(); ++s) {
+      mass[s] = chain.getSegment(s).getInertia().getMass();
+      moving[s] = chain.getSegment(s).getJoint().getType() != KDL::Joint::Fixed;
+    }
+  }
+
+  void compute(const JointVector& q, JointVector& g) noexcept {
+    KDL::Frame t = KDL::Frame::Identity();
+    const unsigned ns = chain.getNrOfSegments();
+    Eigen::Index j = 0;
+    for (unsigned s = 0; s < ns; ++s) {
+      const KDL::Segment& seg = chain.getSegment(s);
+      axis[s] = t.M * seg.getJoint().JointAxis();
+      origin[s] = t * seg.getJoint().JointOrigin();
+      t = t * seg.pose(moving[s] ? q[j] : 0.0);
+      com[s] = t * seg.getInertia().getCOG();
+      if (moving[s]) ++j;
+    }
+    double m_sum = 0.0;
+    KDL::Vector moment = KDL::Vector::Zero();
+    j = q.size();
+    for (unsigned s = ns; s-- > 0;) {
+      m_sum += mass[s];
+      moment += mass[s] * com[s];
+      if (!moving[s]) continue;
+      --j;
+      g[j] = -KDL::dot(axis[s], (moment - m_sum * origin[s]) * g0);
+    }
+  }
+
+  KDL::Chain chain;
+  KDL::Vector g0;
+  std::vector<KDL::Vector> axis, origin, com;
+  std::vector<double> mass;
+  std::vector<bool> moving;
+};
+
 void ArmOptions::validate() const {
   if (!(std::isfinite(dt) && dt > 0.0 && dt <= 0.01)) fail("dt", num(dt), "must be in (0, 0.01] s");
   if (!(std::isfinite(damping_scale) && damping_scale >= 0.0))
@@ -34,14 +91,24 @@ void ArmOptions::validate() const {
     fail("noise_scale", num(noise_scale), "must be finite and >= 0");
   if (max_contacts < 1 || max_contacts > 1024)
     fail("max_contacts", std::to_string(max_contacts), "must be in 1..1024");
+  if (!(std::isfinite(encoder_resolution) && encoder_resolution >= 0.0 && encoder_resolution <= 0.01))
+    fail("encoder_resolution", num(encoder_resolution), "must be in [0, 0.01] rad");
+  if (!(std::isfinite(velocity_noise) && velocity_noise >= 0.0 && velocity_noise <= 1.0))
+    fail("velocity_noise", num(velocity_noise), "must be in [0, 1] rad/s");
+  if (!(std::isfinite(stop_stiffness) && stop_stiffness > 0.0))
+    fail("stop_stiffness", num(stop_stiffness), "must be finite and > 0 Nm/rad");
+  if (!(std::isfinite(stop_damping_ratio) && stop_damping_ratio >= 0.0))
+    fail("stop_damping_ratio", num(stop_damping_ratio), "must be finite and >= 0");
 }
 
 FlexibleJointArm::FlexibleJointArm(const model::RobotModel& model, ArmOptions options)
     : model_(&model),
       options_(options),
       ws_(model),
+      gravity_(std::make_unique<GravityPass>(model)),
       n_(model.dof()),
       noise_(Rng::stream(options.seed, 0, kStreamTorqueSensor)),
+      encoder_noise_(Rng::stream(options.seed, 0, kStreamEncoder)),
       ldlt_(model.dof()) {
   options_.validate();
   const auto& cal = model.calibration();
@@ -54,6 +121,8 @@ FlexibleJointArm::FlexibleJointArm(const model::RobotModel& model, ArmOptions op
   k_.resize(n);
   d_.resize(n);
   noise_sd_.resize(n);
+  q_lo_.resize(n);
+  q_hi_.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto& j = cal.joints[static_cast<std::size_t>(i)];
     if (!(j.motor_inertia > 0.0) || !(j.stiffness > 0.0) || !(j.damping >= 0.0)) {
@@ -64,10 +133,12 @@ FlexibleJointArm::FlexibleJointArm(const model::RobotModel& model, ArmOptions op
     k_[i] = j.stiffness;
     d_[i] = j.damping * options_.damping_scale;
     noise_sd_[i] = j.torque_noise * options_.noise_scale;
+    q_lo_[i] = j.q_min;
+    q_hi_[i] = j.q_max;
   }
   joints_ = cal.joints;
   for (auto* v : {&x_.q, &x_.dq, &x_.theta, &x_.dtheta, &a_prev_, &b_prev_, &tau_m_, &tau_J_,
-                  &tau_J_meas_, &tau_c_, &q_mid_, &v_mid_, &w_mid_, &bias_, &f_l_, &f_m_,
+                  &tau_J_meas_, &tau_c_, &q_meas_, &dq_meas_, &tau_stop_, &stop_d_, &stop_c_, &q_mid_, &v_mid_, &w_mid_, &bias_, &f_l_, &f_m_,
                   &tau_star_, &s_, &p_, &rhs_, &dv_, &dw_}) {
     v->setZero(n);
   }
@@ -135,11 +206,14 @@ bool FlexibleJointArm::set_contacts(std::span<const Contact> contacts) noexcept 
   return keep == contacts.size();
 }
 
-void FlexibleJointArm::gravity(JointVector& g) noexcept {
-  if (options_.gravity) {
-    ws_.gravity(x_.q, g);
+void FlexibleJointArm::gravity(JointVector& g) noexcept { gravity_at(x_.q, g); }
+
+void FlexibleJointArm::gravity_at(const JointVector& q, JointVector& g) noexcept {
+  if (g.size() != n_) g.resize(n_);
+  if (options_.gravity && q.size() == n_) {
+    gravity_->compute(q, g);
   } else {
-    g.setZero(n_);
+    g.setZero();
   }
 }
 
@@ -151,10 +225,12 @@ void FlexibleJointArm::accumulate_contacts(double t, const JointVector& q, const
     if (ct.link < 0 || ct.link >= n_) continue;
     ws_.jacobian(q, ct.link, ct.point, jac_);
     Eigen::Vector3d f = ct.force;
-    if (ct.law != nullptr) {
+    if (ct.law != nullptr && ct.law->state_dependent()) {
       const Eigen::Vector3d x = ws_.position(q, ct.link, ct.point);
       const Eigen::Vector3d v = jac_.topRows<3>() * dq;
       f = ct.law->force(t, x, v);
+    } else if (ct.law != nullptr) {
+      f = ct.law->force(t, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
     }
     tau.noalias() += jac_.topRows<3>().transpose() * f;
   }
@@ -181,6 +257,17 @@ void FlexibleJointArm::update_sensor() noexcept {
   for (Eigen::Index i = 0; i < tau_J_.size(); ++i) {
     const double sd = noise_sd_[i];
     tau_J_meas_[i] = tau_J_[i] + (sd > 0.0 ? sd * noise_.normal() : 0.0);
+  }
+  const double res = options_.encoder_resolution;
+  const double vsd = options_.velocity_noise;
+  if (res > 0.0) {
+    for (Eigen::Index i = 0; i < q_meas_.size(); ++i) q_meas_[i] = res * std::round(x_.q[i] / res);
+  } else {
+    q_meas_ = x_.q;
+  }
+  dq_meas_ = x_.dq;
+  if (vsd > 0.0) {
+    for (Eigen::Index i = 0; i < dq_meas_.size(); ++i) dq_meas_[i] += vsd * encoder_noise_.normal();
   }
 }
 
@@ -220,10 +307,39 @@ void FlexibleJointArm::step() noexcept {
     a_(i, i) += h * s_[i] * b_[i] / den;
     rhs_[i] = h * ((1.0 - p_[i]) * tau_star_[i] + f_l_[i] + p_[i] * f_m_[i]);
   }
+  // End stops: for a joint whose predicted midpoint is beyond a limit, the mean stop torque over
+  // the step with trapezoidal positions, -k (q_n - lim + h/2 dq_n + h/4 Delta v) - d (dq_n +
+  // Delta v / 2), goes into the implicit solve like the joint springs (stable for any k).
+  tau_stop_.setZero();
+  if (options_.joint_limits) {
+    const double ks = options_.stop_stiffness;
+    for (Eigen::Index i = 0; i < s_.size(); ++i) {
+      double lim = 0.0;
+      if (q_mid_[i] > q_hi_[i]) {
+        lim = q_hi_[i];
+      } else if (q_mid_[i] < q_lo_[i]) {
+        lim = q_lo_[i];
+      } else {
+        stop_d_[i] = -1.0;  // inactive
+        continue;
+      }
+      const double ds = 2.0 * options_.stop_damping_ratio * std::sqrt(ks * m_(i, i));
+      stop_d_[i] = ds;
+      stop_c_[i] = -ks * (x_.q[i] - lim + 0.5 * h * x_.dq[i]) - ds * x_.dq[i];
+      a_(i, i) += h * (0.25 * h * ks + 0.5 * ds);
+      rhs_[i] += h * stop_c_[i];
+    }
+  }
   ldlt_.compute(a_);
   dv_ = ldlt_.solve(rhs_);
   for (Eigen::Index i = 0; i < s_.size(); ++i) {
     dw_[i] = h * (f_m_[i] - tau_star_[i] + s_[i] * dv_[i]) / (b_[i] + h * s_[i]);
+  }
+  if (options_.joint_limits) {
+    const double ks = options_.stop_stiffness;
+    for (Eigen::Index i = 0; i < s_.size(); ++i) {
+      if (stop_d_[i] >= 0.0) tau_stop_[i] = stop_c_[i] - (0.25 * h * ks + 0.5 * stop_d_[i]) * dv_[i];
+    }
   }
 
   // 3. Trapezoidal positions, new velocities.

@@ -72,8 +72,6 @@ void ClosedLoopOptions::validate(int dof) const {
   }
   controller.validate(dof);
   observer.validate(dof);
-  if (observer.method != estimator::Method::momentum)
-    fail("observer.method", "static_model", "the closed loop runs the momentum observer");
 }
 
 ClosedLoop::ClosedLoop(const model::RobotModel& model, ClosedLoopOptions options)
@@ -84,9 +82,11 @@ ClosedLoop::ClosedLoop(const model::RobotModel& model, ClosedLoopOptions options
       observer_(model, options_.observer) {
   const auto n = static_cast<Eigen::Index>(model.dof());
   for (auto* v : {&in_.q, &in_.dq, &in_.theta, &in_.dtheta, &in_.tau_J, &in_.g, &in_.tau_f,
-                  &in_.q_set, &in_.dq_set, &out_.tau_m, &out_.tau_J_des, &tau_ext_, &tau_true_}) {
+                  &in_.q_set, &in_.dq_set, &out_.tau_m, &out_.tau_J_des, &tau_ext_, &tau_true_,
+                  &g_prev_, &g_mean_, &b_acc_}) {
     v->setZero(n);
   }
+  m_acc_.setZero(n, n);
   decimation_ = options_.log_decimation();
   reset(JointVector::Zero(n));
 }
@@ -168,16 +168,16 @@ log::JointLog ClosedLoop::finish_log(log::Metadata meta, std::vector<log::Label>
 
 void ClosedLoop::step() noexcept {
   const double t = arm_.time();
-  // 1. Sense.
+  // 1. Sense (the encoders' q and dq: what a real controller and log see).
   in_.t = t;
-  in_.q = arm_.q();
-  in_.dq = arm_.dq();
+  in_.q = arm_.q_measured();
+  in_.dq = arm_.dq_measured();
   in_.theta = arm_.theta();
   in_.dtheta = arm_.dtheta();
   in_.tau_J = arm_.tau_J_measured();
-  arm_.gravity(in_.g);
+  arm_.gravity_at(in_.q, in_.g);
+  const auto& joints = model_->calibration().joints;
   if (options_.friction_compensation) {
-    const auto& joints = model_->calibration().joints;
     for (Eigen::Index i = 0; i < in_.tau_f.size(); ++i)
       in_.tau_f[i] = model::friction(joints[static_cast<std::size_t>(i)], in_.dtheta[i]);
   } else {
@@ -193,8 +193,23 @@ void ClosedLoop::step() noexcept {
   }
   // 2. Control.
   ctrl_.step(in_, out_);
-  // 3. Estimate.
-  tau_ext_ = observer_.step(t, in_.q, in_.dq, in_.tau_J);
+  // 3. Estimate. The momentum observer reuses the model terms the arm evaluated over the last
+  //    period (its steps' midpoints), so it costs no dynamics evaluation of its own.
+  if (options_.observer.method == estimator::Method::static_model) {
+    tau_ext_ = in_.g - in_.tau_J;
+    if (options_.observer.friction) {
+      for (Eigen::Index i = 0; i < tau_ext_.size(); ++i)
+        tau_ext_[i] += model::friction(joints[static_cast<std::size_t>(i)], in_.dq[i]);
+    }
+  } else {
+    g_mean_ = 0.5 * (in_.g + g_prev_);
+    if (options_.substeps == 1) {
+      tau_ext_ = observer_.step(t, in_.dq, in_.tau_J, arm_.mass_matrix_mid(), arm_.bias_mid(), g_mean_);
+    } else {
+      tau_ext_ = observer_.step(t, in_.dq, in_.tau_J, m_acc_, b_acc_, g_mean_);
+    }
+  }
+  g_prev_ = in_.g;
   // 4. Record.
   if (recording_ && (periods_ - first_period_) % decimation_ == 0) {
     if (rows_ < log_.samples.rows()) {
@@ -214,7 +229,19 @@ void ClosedLoop::step() noexcept {
   }
   // 5. Integrate.
   arm_.set_motor_torque(out_.tau_m);
-  for (int i = 0; i < options_.substeps; ++i) arm_.step();
+  if (options_.substeps == 1) {
+    arm_.step();
+  } else {
+    // Means of the steps' midpoint terms over the period, for the next observer step.
+    m_acc_.setZero();
+    b_acc_.setZero();
+    const double w = 1.0 / options_.substeps;
+    for (int i = 0; i < options_.substeps; ++i) {
+      arm_.step();
+      m_acc_ += w * arm_.mass_matrix_mid();
+      b_acc_ += w * arm_.bias_mid();
+    }
+  }
   ++periods_;
 }
 

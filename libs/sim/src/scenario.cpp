@@ -350,7 +350,7 @@ Scenario parse_scenario(std::string_view yaml_text, std::string_view origin_view
   }
   const Node r(root, "", &origin);
   r.only({"name", "description", "seed", "duration_s", "initial_q", "rates", "noise", "observer",
-          "controller", "labels", "timeline"});
+          "joint_limits", "controller", "labels", "timeline"});
   Scenario s;
   s.base_dir = base_dir;
   s.name = std::filesystem::path(origin).stem().string();  // unless the file names it
@@ -367,12 +367,40 @@ Scenario parse_scenario(std::string_view yaml_text, std::string_view origin_view
     if (auto x = n->get("log_hz")) s.log_hz = x->number();
   }
   if (auto n = r.get("noise")) {
-    n->only({"torque_scale"});
+    n->only({"torque_scale", "encoder_resolution", "velocity_sd"});
     if (auto x = n->get("torque_scale")) s.torque_noise_scale = x->number();
+    if (auto x = n->get("encoder_resolution")) s.encoder_resolution = x->number();
+    if (auto x = n->get("velocity_sd")) s.velocity_noise = x->number();
+  }
+  if (auto n = r.get("joint_limits")) {
+    n->only({"enabled", "stop_stiffness", "stop_damping_ratio"});
+    if (auto x = n->get("enabled")) {
+      const std::string v = x->text();
+      if (v == "true") {
+        s.joint_limits = true;
+      } else if (v == "false") {
+        s.joint_limits = false;
+      } else {
+        x->fail("'" + v + "' is not true or false");
+      }
+    }
+    if (auto x = n->get("stop_stiffness")) s.stop_stiffness = x->number();
+    if (auto x = n->get("stop_damping_ratio")) s.stop_damping_ratio = x->number();
   }
   if (auto n = r.get("observer")) {
-    n->only({"gain"});
+    n->only({"gain", "method", "inertia_scale"});
     if (auto x = n->get("gain")) s.observer_gain = x->numbers();
+    if (auto x = n->get("method")) {
+      const std::string v = x->text();
+      if (v == "momentum") {
+        s.estimator = estimator::Method::momentum;
+      } else if (v == "static") {
+        s.estimator = estimator::Method::static_model;
+      } else {
+        x->fail("'" + v + "' is not an estimator (momentum, static)");
+      }
+    }
+    if (auto x = n->get("inertia_scale")) s.inertia_scale = x->number();
   }
   if (auto n = r.get("controller")) s.controller_calibration = n->text();
   if (auto n = r.get("labels")) {
@@ -416,6 +444,13 @@ void Scenario::validate(const model::RobotModel& model) const {
   if (std::abs(dec - std::round(dec)) > 1e-9 * dec || std::round(dec) < 1.0)
     c.fail("rates.log_hz", num(log_hz), "must divide control_hz = " + num(control_hz));
   c.non_negative("noise.torque_scale", torque_noise_scale);
+  c.non_negative("noise.encoder_resolution", encoder_resolution);
+  if (encoder_resolution > 0.01) c.fail("noise.encoder_resolution", num(encoder_resolution), "must be <= 0.01 rad");
+  c.non_negative("noise.velocity_sd", velocity_noise);
+  if (velocity_noise > 1.0) c.fail("noise.velocity_sd", num(velocity_noise), "must be <= 1 rad/s");
+  c.positive("joint_limits.stop_stiffness", stop_stiffness);
+  c.non_negative("joint_limits.stop_damping_ratio", stop_damping_ratio);
+  c.positive("observer.inertia_scale", inertia_scale);
   if (!observer_gain.empty() && static_cast<int>(observer_gain.size()) != dof && observer_gain.size() != 1)
     c.fail("observer.gain", std::to_string(observer_gain.size()) + " entries", "must have dof entries or one");
   for (double g : observer_gain) c.positive("observer.gain", g);
@@ -549,6 +584,13 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in,
   o.arm.dt = 1.0 / s.physics_hz;
   o.arm.seed = s.seed;
   o.arm.noise_scale = s.torque_noise_scale;
+  o.arm.encoder_resolution = s.encoder_resolution;
+  o.arm.velocity_noise = s.velocity_noise;
+  o.arm.joint_limits = s.joint_limits;
+  o.arm.stop_stiffness = s.stop_stiffness;
+  o.arm.stop_damping_ratio = s.stop_damping_ratio;
+  o.observer.method = s.estimator;
+  o.observer.inertia_scale = s.inertia_scale;
   o.log_rate_hz = s.log_hz;
   if (!s.controller_calibration.empty()) {
     std::filesystem::path p(s.controller_calibration);
@@ -863,7 +905,18 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in,
   meta.extra["synth_version"] = std::to_string(kScenarioVersion);
   meta.extra["synth_seed"] = std::to_string(s.seed);
   meta.extra["synth_scenario"] = s.name;
-  meta.extra["tau_ext_estimator"] = "momentum (in the loop, " + num(1.0 / h) + " Hz)";
+  if (s.estimator == estimator::Method::static_model) {
+    meta.extra["tau_ext_estimator"] = "static g - tau_J (in the loop, " + num(1.0 / h) + " Hz)";
+  } else {
+    std::string how = "momentum (in the loop, " + num(1.0 / h) + " Hz";
+    if (!s.observer_gain.empty()) how += ", K " + num(s.observer_gain[0]) + (s.observer_gain.size() > 1 ? ".." : "") + " 1/s";
+    if (s.inertia_scale != 1.0) how += ", inertia x" + num(s.inertia_scale);
+    meta.extra["tau_ext_estimator"] = how + ")";
+  }
+  if (s.encoder_resolution > 0.0 || s.velocity_noise > 0.0) {
+    meta.extra["sim_encoder"] = "resolution " + num(s.encoder_resolution) + " rad, velocity noise " +
+                                num(s.velocity_noise) + " rad/s";
+  }
   out.log = cl.finish_log(meta, labels);
   if (out.status == ScenarioStatus::ok) {
     out.message = "simulated " + fmtp(s.duration_s, 1) + " s (" + std::to_string(out.steps) +

@@ -25,6 +25,12 @@ struct Options {
   Method method = Method::momentum;
   JointVector gain;      ///< observer gain per joint [1/s], > 0; empty = 50 for every joint
   bool friction = true;  ///< subtract the calibration's friction model tau_f(dq)
+  /// Model mismatch on purpose (momentum method): the observer's M(q) and C(q, dq) are this
+  /// multiple of the model's, as if every link's mass and inertia were identified that much off
+  /// while gravity was identified separately (statically) and is exact [-], > 0. 1 = the model.
+  /// With s != 1 the estimate converges to tau_ext + (s - 1) (M ddq + C dq): a fraction of the
+  /// inertial torque, e.g. the joints' ringing after a tap, leaks into it (docs/simulator.md).
+  double inertia_scale = 1.0;
   /// ConfigError "estimator option <field>[<joint>] = <value>: <constraint>".
   void validate(int dof) const;
   /// The gains actually used for `dof` joints (the default when `gain` is empty) [1/s].
@@ -65,6 +71,41 @@ class MomentumObserver {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+/// The same observer for a caller that has already evaluated the dynamics over each interval (the
+/// simulator, which shares one evaluation of M and C dq + g per step among arm, controller and
+/// observer). Discretization (docs/simulator.md, "Shared dynamics"): over the
+/// interval Delta from the previous sample, with M_mid and b_mid = C dq + g at the interval's
+/// midpoint and g_mean the mean gravity torque,
+///   w = s M_mid (dq_n - dq_n-1) / Delta + s b_mid + (1 - s) g_mean - (tau_J,n + tau_J,n-1) / 2
+///       - tau_f((dq_n + dq_n-1) / 2),
+///   r <- exp(-K Delta) r + (1 - exp(-K Delta)) w,
+/// which is MomentumObserver's integral form with Mdot dq taken from the change of M over the
+/// interval (Delta p - Delta M mean(dq) = mean(M) Delta dq) and the integrals by the midpoint rule:
+/// second order, no acceleration. step() is noexcept and allocation-free.
+class MidpointMomentumObserver {
+ public:
+  /// Options are validated for `dof` (ConfigError); the method field is ignored.
+  MidpointMomentumObserver(const model::RobotModel& m, Options options);
+  /// The next step() starts the observer (r = 0).
+  void reset() noexcept;
+  /// One sample at t [s]: dq [rad/s] and tau_J [Nm] at t; m_mid [kg m^2], b_mid [Nm] and g_mean
+  /// [Nm] over the interval since the previous sample (ignored on the first sample after a reset
+  /// or when t does not advance, which restarts the integration and keeps r).
+  const JointVector& step(double t, const JointVector& dq, const JointVector& tau_J,
+                          const Eigen::MatrixXd& m_mid, const JointVector& b_mid,
+                          const JointVector& g_mean) noexcept;
+  [[nodiscard]] const JointVector& estimate() const noexcept { return r_; }
+
+ private:
+  const model::RobotModel* m_;
+  JointVector gain_;
+  bool friction_;
+  double scale_;
+  JointVector r_, dq_prev_, tau_prev_, w_, tmp_;
+  double t_prev_ = 0.0;
+  bool started_ = false;
 };
 
 /// C^T(q, dq) dq [Nm], as the observer computes it: Mdot dq - C dq, Mdot dq from a central

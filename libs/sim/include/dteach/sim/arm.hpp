@@ -21,6 +21,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -39,6 +40,9 @@ class ForceLaw {
   /// Force [N, base frame] at time t [s] on a point at world position x [m] with velocity v [m/s].
   [[nodiscard]] virtual Eigen::Vector3d force(double t, const Eigen::Vector3d& x,
                                               const Eigen::Vector3d& v) const noexcept = 0;
+  /// False for a law of time only (taps, pushes): the arm then skips the point's forward
+  /// kinematics and passes x = v = 0.
+  [[nodiscard]] virtual bool state_dependent() const noexcept { return true; }
 };
 
 /// A force acting on the arm at a point fixed to a link.
@@ -55,8 +59,19 @@ struct ArmOptions {
   bool friction = true;         ///< motor friction from the calibration
   double damping_scale = 1.0;   ///< multiplies the calibration's D [-], >= 0 (0: undamped)
   double noise_scale = 1.0;     ///< multiplies the calibration's torque_noise [-], >= 0
-  std::uint64_t seed = 0;       ///< key of the torque-sensor noise stream
+  std::uint64_t seed = 0;       ///< key of the sensor noise streams
   int max_contacts = 16;        ///< capacity of the contact list, 1..1024
+  /// Link encoder resolution [rad], >= 0: the measured q is q rounded to a multiple of it
+  /// (0: exact). A 19-bit absolute encoder on the link is 2 pi / 2^19 = 1.2e-5 rad.
+  double encoder_resolution = 0.0;
+  /// Standard deviation of the white noise on the measured link velocity dq [rad/s], >= 0.
+  double velocity_noise = 0.0;
+  /// Mechanical end stops at the calibration's q_min / q_max: a link-side spring-damper
+  /// -k (q - q_lim) - d dq while a joint is beyond its limit, integrated implicitly with the
+  /// joint coupling (stable for any k), d = 2 stop_damping_ratio sqrt(k M_ii(q)).
+  bool joint_limits = true;
+  double stop_stiffness = 2e4;     ///< [Nm/rad], > 0
+  double stop_damping_ratio = 1.0;  ///< [-], >= 0
   /// ConfigError "arm option <field> = <value>: <constraint>".
   void validate() const;
 };
@@ -108,6 +123,17 @@ class FlexibleJointArm {
   /// Torque sensor reading at the current state: tau_J + N(0, (noise_scale torque_noise)^2) [Nm],
   /// one draw per joint per step (and at reset).
   [[nodiscard]] const JointVector& tau_J_measured() const noexcept { return tau_J_meas_; }
+  /// Link position / velocity as the encoders report them (resolution, velocity noise; one draw
+  /// per joint per step from Rng::stream(seed, 0, 102)) [rad], [rad/s]. Equal to q(), dq() with
+  /// the default options.
+  [[nodiscard]] const JointVector& q_measured() const noexcept { return q_meas_; }
+  [[nodiscard]] const JointVector& dq_measured() const noexcept { return dq_meas_; }
+  /// M at the last step's predicted midpoint (q_n + h/2 dq_n) [kg m^2] and C dq + g there
+  /// (C dq without gravity) [Nm]: the step's model terms, shared with the observer.
+  [[nodiscard]] const Eigen::MatrixXd& mass_matrix_mid() const noexcept { return m_; }
+  [[nodiscard]] const JointVector& bias_mid() const noexcept { return bias_; }
+  /// End-stop torque of the last step (mean over the step) [Nm]; 0 for joints within limits.
+  [[nodiscard]] const JointVector& tau_stop() const noexcept { return tau_stop_; }
   /// Contact torque sum J_c^T F_c applied during the last step (at its midpoint) [Nm].
   [[nodiscard]] const JointVector& tau_contact_applied() const noexcept { return tau_c_; }
   /// Link acceleration of the last step (Delta dq / h) [rad/s^2].
@@ -126,6 +152,11 @@ class FlexibleJointArm {
   [[nodiscard]] Eigen::Vector3d point_velocity(int link, const Eigen::Vector3d& point) noexcept;
   /// g(q) at the current state [Nm] (zero without gravity); allocation-free.
   void gravity(JointVector& g) noexcept;
+  /// g(q) at any q [Nm] (zero without gravity): the same torque as model::Workspace::gravity (to
+  /// ~1e-13 Nm, tested) from a gravity-only recursion on the chain (forward kinematics of the
+  /// joint axes and the subtree mass moments), ~5x cheaper than KDL's full RNE pass. The
+  /// controller's gravity compensation uses it every period. Allocation-free; q has dof entries.
+  void gravity_at(const JointVector& q, JointVector& g) noexcept;
 
   [[nodiscard]] const model::RobotModel& model() const noexcept { return *model_; }
   [[nodiscard]] model::Workspace& workspace() noexcept { return ws_; }
@@ -136,24 +167,27 @@ class FlexibleJointArm {
                            JointVector& tau) noexcept;
   void update_sensor() noexcept;
 
+  struct GravityPass;
   const model::RobotModel* model_;
   ArmOptions options_;
   model::Workspace ws_;
+  std::unique_ptr<GravityPass> gravity_;
   int n_;
   // Parameters.
-  JointVector b_, k_, d_, noise_sd_;
+  JointVector b_, k_, d_, noise_sd_, q_lo_, q_hi_;
   std::vector<model::JointCalibration> joints_;
   // State.
   ArmState x_;
   double t_ = 0.0;
   long long steps_ = 0;
   JointVector a_prev_, b_prev_;  // last step's link / motor acceleration
-  JointVector tau_m_, tau_J_, tau_J_meas_, tau_c_;
+  JointVector tau_m_, tau_J_, tau_J_meas_, tau_c_, q_meas_, dq_meas_, tau_stop_;
   std::vector<Contact> contacts_;
   int n_contacts_ = 0;
-  Rng noise_;
+  Rng noise_, encoder_noise_;
   // Scratch (preallocated).
-  JointVector q_mid_, v_mid_, w_mid_, bias_, f_l_, f_m_, tau_star_, s_, p_, rhs_, dv_, dw_;
+  JointVector q_mid_, v_mid_, w_mid_, bias_, f_l_, f_m_, tau_star_, s_, p_, rhs_, dv_, dw_,
+      stop_d_, stop_c_;
   Eigen::MatrixXd m_, a_, jac_;
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
 };

@@ -5,10 +5,12 @@
 /// sensor, and a recorder that samples the simulation at the log rate.
 ///
 /// One control period at t_n (= n * period):
-///   1. sense q, dq, theta, dtheta and the noisy tau_J of the state at t_n, g(q_n), friction
-///      estimate at dtheta_n;
+///   1. sense q, dq (as the encoders report them), theta, dtheta and the noisy tau_J of the state
+///      at t_n, g(q_n), friction estimate at dtheta_n;
 ///   2. controller step -> tau_m (held over the period), applied mode;
-///   3. observer step -> tau_ext estimate at t_n;
+///   3. observer step -> tau_ext estimate at t_n, from the model terms the arm evaluated over the
+///      last period (M and C dq + g at each step's midpoint: one dynamics evaluation per step is
+///      shared by arm and observer, docs/simulator.md "Shared dynamics"), or the static estimate;
 ///   4. when t_n is a log instant (n divisible by control rate / log rate): record t_n, q, dq,
 ///      tau_J (measured), tau_ext (the observer's), tau_ext_true (sum J_c^T F_c of the contacts at
 ///      the state and time t_n) and the applied mode as a BehaviorState;
@@ -50,9 +52,11 @@ struct ClosedLoopOptions {
   bool friction_compensation = true;  ///< controller gets model::friction(dtheta) as tau_f
   /// Gains (validated for the model's dof); default: panda_sim_controller_params().
   controller::Params controller = panda_sim_controller_params();
-  /// Momentum observer (method must be momentum). Its friction term is off by default: the
-  /// simulated friction acts on the motor side, behind the torque sensor, so the link dynamics
-  /// the observer inverts have none (docs/simulator.md).
+  /// The logged tau_ext's estimator: momentum (the observer, discretized on the arm's shared model
+  /// terms, estimator::MidpointMomentumObserver; inertia_scale != 1 gives it a model mismatch) or
+  /// static_model (tau_ext = g(q) [+ tau_f(dq)] - tau_J: the joints' ringing shows in full). Its
+  /// friction term is off by default: the simulated friction acts on the motor side, behind the
+  /// torque sensor, so the link dynamics the estimator inverts have none (docs/simulator.md).
   estimator::Options observer = default_observer_options();
   /// ConfigError "closed-loop option <field> = <value>: <constraint>" (also the nested arm,
   /// controller and observer options).
@@ -123,10 +127,12 @@ class ClosedLoop {
   ClosedLoopOptions options_;
   FlexibleJointArm arm_;
   controller::Controller ctrl_;
-  estimator::MomentumObserver observer_;
+  estimator::MidpointMomentumObserver observer_;
   controller::Input in_;
   controller::Output out_;
   JointVector tau_ext_, tau_true_;
+  JointVector g_prev_, g_mean_, b_acc_;  // gravity of the last period, means over the period
+  Eigen::MatrixXd m_acc_;                // mean midpoint M over the period (substeps > 1)
   long long periods_ = 0;
   long long decimation_ = 1;
   bool mode_pending_ = false;

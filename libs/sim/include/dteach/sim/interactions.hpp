@@ -40,6 +40,7 @@ class TapLaw final : public ForceLaw {
   TapLaw(std::vector<TapPulse> pulses, const Eigen::Vector3d& direction);
   [[nodiscard]] Eigen::Vector3d force(double t, const Eigen::Vector3d& x,
                                       const Eigen::Vector3d& v) const noexcept override;
+  [[nodiscard]] bool state_dependent() const noexcept override { return false; }
   [[nodiscard]] const std::vector<TapPulse>& pulses() const noexcept { return pulses_; }
 
  private:
@@ -67,6 +68,7 @@ class PushLaw final : public ForceLaw {
   PushLaw(PushProfile profile, const Eigen::Vector3d& direction);
   [[nodiscard]] Eigen::Vector3d force(double t, const Eigen::Vector3d& x,
                                       const Eigen::Vector3d& v) const noexcept override;
+  [[nodiscard]] bool state_dependent() const noexcept override { return false; }
   [[nodiscard]] const PushProfile& profile() const noexcept { return p_; }
 
  private:

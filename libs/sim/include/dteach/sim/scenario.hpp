@@ -26,7 +26,7 @@
 namespace dteach::sim {
 
 inline constexpr std::string_view kScenarioGenerator = "dteach-sim-scenario";
-inline constexpr int kScenarioVersion = 1;
+inline constexpr int kScenarioVersion = 2;  // 2: shared-terms observer, encoders, end stops
 
 /// A number that is either fixed (lo == hi) or drawn uniformly from [lo, hi] once per run.
 /// YAML: `0.2` or `[0.1, 0.3]`.
@@ -100,7 +100,15 @@ struct Scenario {
   double control_hz = 1000.0;  ///< controller / observer rate [Hz]
   double log_hz = 100.0;       ///< log rate [Hz] (divides control_hz)
   double torque_noise_scale = 1.0;  ///< multiplies the calibration's sensor noise [-]
+  double encoder_resolution = 0.0;  ///< link encoder quantum of the measured q [rad]; 0 = exact
+  double velocity_noise = 0.0;      ///< std. deviation of the measured dq's white noise [rad/s]
+  bool joint_limits = true;         ///< end stops at the calibration's q_min / q_max
+  double stop_stiffness = 2e4;      ///< end-stop stiffness [Nm/rad]
+  double stop_damping_ratio = 1.0;  ///< end-stop damping ratio [-]
   std::vector<double> observer_gain;  ///< [1/s]; empty = estimator default
+  /// Logged tau_ext estimator: momentum (default) or static_model (g - tau_J).
+  estimator::Method estimator = estimator::Method::momentum;
+  double inertia_scale = 1.0;  ///< the momentum observer's M and C are this x the true ones [-]
   /// Controller gains: empty = panda_sim_controller_params(); else a calibration YAML with a
   /// `controller:` section, relative to the scenario file's directory.
   std::string controller_calibration;

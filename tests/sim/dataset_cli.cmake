@@ -1,0 +1,46 @@
+# End-to-end: `dteach synth dataset` with 1 and 3 threads (bit-identical files), the progress bar
+# only on stderr (--progress; the file is the same), refusal to overwrite without --force, bad
+# options as one-line errors with exit code 2, and `dteach score` reading the result.
+# Inputs: -DDTEACH=<dteach binary> -DOUT=<scratch dir>
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT})
+set(common synth dataset --count 3 --seed 4 --duration 6)
+execute_process(COMMAND ${DTEACH} ${common} --threads 1 -o ${OUT}/a.h5
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "ok: simulated 3 scenarios of 6.0 s" OR NOT out MATCHES "wrote ")
+  message(FATAL_ERROR "synth dataset failed (${rc}): ${out}${err}")
+endif()
+execute_process(COMMAND ${DTEACH} ${common} --threads 3 --progress -o ${OUT}/b.h5
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "synth dataset --threads 3 failed (${rc}): ${out}${err}")
+endif()
+if(NOT err MATCHES "3/3 logs" OR out MATCHES "logs, [0-9]+ s")
+  message(FATAL_ERROR "the progress bar belongs on stderr only:\nstdout: ${out}\nstderr: ${err}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT}/a.h5 ${OUT}/b.h5 RESULT_VARIABLE same)
+if(NOT same EQUAL 0)
+  message(FATAL_ERROR "1 and 3 threads gave different files: ${OUT}/a.h5 ${OUT}/b.h5")
+endif()
+execute_process(COMMAND ${DTEACH} ${common} -o ${OUT}/a.h5 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "already exists; pass --force")
+  message(FATAL_ERROR "an existing output must be refused without --force (${rc}): ${err}")
+endif()
+execute_process(COMMAND ${DTEACH} synth dataset --count 0 --seed 1 -o ${OUT}/c.h5
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "dteach: error: dataset option count = 0: must be in 1..1000000")
+  message(FATAL_ERROR "bad --count must be a one-line error, exit 2 (${rc}): ${err}")
+endif()
+execute_process(COMMAND ${DTEACH} synth dataset --count 1 --seed 1 -o ${OUT}/c.csv
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR NOT err MATCHES "name an HDF5 file")
+  message(FATAL_ERROR "a CSV output must be refused (${rc}): ${err}")
+endif()
+if(EXISTS ${OUT}/c.h5 OR EXISTS ${OUT}/c.csv)
+  message(FATAL_ERROR "a refused run left an output behind")
+endif()
+execute_process(COMMAND ${DTEACH} score ${OUT}/a.h5 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT out MATCHES "score: 3 logs")
+  message(FATAL_ERROR "dteach score on the dataset failed (${rc}): ${out}${err}")
+endif()
+file(REMOVE_RECURSE ${OUT})
