@@ -1,14 +1,15 @@
 // Episodes and the surrogate on a hand-built log whose numbers are computed by hand below.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
-#include "../../libs/tuning/src/tune_surrogate.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_episodes.hpp"
+#include "tune_surrogate.hpp"
 
 namespace dteach::tuning {
 namespace {
@@ -58,7 +59,14 @@ TEST(TuneEpisodes, DefaultOptionsAreValid) { EXPECT_NO_THROW(EpisodeOptions{}.va
 TEST(TuneEpisodes, HandBuiltDoubleTapGivesOnePositiveEpisodeWithItsNumbers) {
   const std::vector<log::JointLog> logs = {two_taps(4.2)};
   const EpisodeSet set = extract_episodes(logs, hand_options());
-  ASSERT_EQ(set.episodes.size(), 1U);
+  // The first tap's excursion ends at 1.02 s and the floor is quiet for s = 0.1 s by 1.12 s (R8),
+  // so the second tap (1.20 s) is an episode of its own, negative (its label is claimed): the
+  // candidate of a recognizer that rejected the first tap early (moving, loaded, too early).
+  ASSERT_EQ(set.episodes.size(), 2U);
+  EXPECT_FALSE(set.episodes[1].positive);
+  EXPECT_EQ(set.episodes[1].kind, "double_tap");
+  EXPECT_DOUBLE_EQ(set.episodes[1].t_p1, 1.20);
+  EXPECT_DOUBLE_EQ(set.episodes[1].p1[0], 4.2);
   EXPECT_EQ(set.double_taps, 1);
   EXPECT_EQ(set.unreachable, 0);
   const Episode& e = set.episodes[0];
@@ -77,6 +85,57 @@ TEST(TuneEpisodes, HandBuiltDoubleTapGivesOnePositiveEpisodeWithItsNumbers) {
   EXPECT_DOUBLE_EQ(e.spikes[0][0].peak, 4.2);
   EXPECT_DOUBLE_EQ(e.spikes[0][0].valley, 0.0);
   EXPECT_TRUE(e.spikes[1].empty());
+}
+
+/// A single tap at 1.00 s, then 0.5 s later a double tap (1.50 s and 1.70 s, t_v = 0.2 s):
+/// 6 Nm triangles on joint 1 as in two_taps(), labels single_tap [0.95, 1.1] and double_tap
+/// [1.45, 1.8].
+log::JointLog single_then_double() {
+  log::JointLog l = two_taps(0.0);
+  auto& f = l.samples[log::Channel::tau_ext];
+  f.setZero();
+  for (int at : {100, 150, 170}) {
+    f(at - 1, 0) = 3;
+    f(at, 0) = 6;
+    f(at + 1, 0) = 3;
+  }
+  l.labels.clear();
+  l.labels.push_back({log::LabelKind::single_tap, 0.95, 1.1, 1});
+  l.labels.push_back({log::LabelKind::double_tap, 1.45, 1.8, 1});
+  return l;
+}
+
+/// With t2 fixed at 0.3 s the real recognizer (c1 = 2 Nm, a = 0.6) times the single tap out at
+/// 1.30 s, is quiet for s by then (R8) and recognizes the double tap at 1.50 s. Both candidates
+/// must be episodes, whatever the horizon: the tuner's old scan jumped to t_p1 + horizon
+/// (1.00 + 1.05 s with the full t2 box) and called the double tap unreachable.
+TEST(TuneEpisodes, ASingleTapDoesNotSwallowADoubleTapHalfASecondLater) {
+  const std::vector<log::JointLog> logs = {single_then_double()};
+  recognizer::Params p;
+  p.c1 = {2, 1};
+  p.a = 0.6;
+  const recognizer::Result r = recognizer::recognize(logs[0], p);
+  ASSERT_EQ(r.events.size(), 2U);
+  EXPECT_FALSE(r.events[0].recognized);
+  EXPECT_DOUBLE_EQ(r.events[0].t_p1, 1.00);
+  EXPECT_TRUE(r.events[1].recognized);
+  EXPECT_DOUBLE_EQ(r.events[1].t_p1, 1.50);
+  for (double horizon : {0.35, 1.05}) {
+    EpisodeOptions o = hand_options();
+    o.horizon_s = horizon;
+    const EpisodeSet set = extract_episodes(logs, o);
+    EXPECT_EQ(set.unreachable, 0) << horizon;
+    for (const recognizer::Event& ev : r.events) {
+      const auto it = std::find_if(set.episodes.begin(), set.episodes.end(),
+                                   [&](const Episode& e) { return e.t_p1 == ev.t_p1; });
+      ASSERT_NE(it, set.episodes.end()) << "no episode at the recognizer's candidate " << ev.t_p1;
+      EXPECT_EQ(it->positive, ev.recognized) << ev.t_p1;
+      EXPECT_EQ(it->kind, ev.recognized ? "double_tap" : "single_tap");
+    }
+    // The single tap's episode still sees the double tap's peaks inside its horizon (overlap):
+    // 0.5 s and 0.7 s after it, when the horizon reaches them.
+    EXPECT_EQ(set.episodes[0].spikes[0].size(), horizon > 0.7 ? 2U : 0U) << horizon;
+  }
 }
 
 TEST(TuneEpisodes, SilentLogHasNoEpisodeAndItsDoubleTapIsUnreachable) {
@@ -102,7 +161,7 @@ TEST(TuneEpisodes, RefusesAFloorOfTheWrongSize) {
 TEST(TuneSurrogate, LowTemperatureAgreesWithTheRecognizer) {
   const std::vector<log::JointLog> logs = {two_taps(4.2)};
   const EpisodeSet set = extract_episodes(logs, hand_options());
-  ASSERT_EQ(set.episodes.size(), 1U);
+  ASSERT_EQ(set.episodes.size(), 2U);
   TuneOptions to;
   to.prior.c1 = {2, 1};
   const Space space = make_space(to, 2);

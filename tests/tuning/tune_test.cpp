@@ -94,6 +94,18 @@ TEST(TuneOptions, ContradictoryFixesAreRefused) {
   EXPECT_THROW((void)parse_fixed("c1=3"), ConfigError);
 }
 
+TEST(TuneOptions, FixedValuesOutsideTheirRangeAreRefused) {
+  TuneOptions o;
+  o.fixed = parse_fixed("a=5");
+  EXPECT_EQ(config_error(o), "tune options: a (fixed) = 5: must be in a_range = [0.1, 1.5]");
+  o.fixed = parse_fixed("e_f=0.001");
+  EXPECT_EQ(config_error(o), "tune options: e_f (fixed) = 0.001: must be in e_f_range = [0.01, 20]");
+  o.fixed = parse_fixed("t2=1.2");
+  EXPECT_EQ(config_error(o), "tune options: t2 (fixed) = 1.2: must be in t2_range = [0.21, 1]");
+  o.fixed = parse_fixed("a=1.5,t1=0.12");  // the ends of the range are inside
+  EXPECT_EQ(config_error(o), "<valid>");
+}
+
 TEST(TuneSplit, ByLogDeterministicAndDisjoint) {
   const Split a = make_split(10, 0.3, 4);
   const Split b = make_split(10, 0.3, 4);
@@ -150,6 +162,52 @@ TEST(Tune, SameSeedSameCalibrationBytesAndTheLoaderReadsThem) {
   EXPECT_EQ(ya, calibration_yaml(b, sim_data(), prov));
   EXPECT_EQ(recognizer::parse_params(ya, "tuned"), a.tuned);
   EXPECT_NE(ya.find("tuning:\n  schema: dteach.tune/1\n"), std::string::npos);
+  // The JSON report too: no wall time in it (the two runs took different times).
+  EXPECT_EQ(report_json(a, nullptr), report_json(b, nullptr));
+  EXPECT_EQ(report_json(a, nullptr).find("wall_time"), std::string::npos);
+}
+
+/// A fixed value that differs from the prior (t1 = 0.12, prior 0.1) must be what the baseline
+/// candidate, the status and the written calibration use. Only e_f is free, in a box of +-0.1 %
+/// around the prior's, so no stage can change an exact result: ties never beat the baseline
+/// and the prior-with-fixes is kept (the old code kept the prior itself, t1 = 0.1, while the
+/// file's tuning.fixed said 0.12).
+TEST(Tune, TheBaselineIsThePriorWithTheFixedValues) {
+  TuneOptions o;
+  o.fixed = parse_fixed("c1,a,t1=0.12,t2,e_v");
+  o.e_f_range = {o.prior.e_f * 0.999, o.prior.e_f * 1.001};
+  o.val_fraction = 1.0 / 3.0;
+  o.seed = 5;
+  o.starts = 1;
+  o.temperatures = {0.3};
+  const TuneSummary sum = tuning::Run(o, sim_data());
+  recognizer::Params base = o.prior;
+  base.t1 = 0.12;
+  EXPECT_EQ(sum.status, Status::no_improvement);
+  EXPECT_EQ(sum.tuned, base);
+  const Split split = make_split(sim_data().logs.size(), o.val_fraction, o.seed);
+  const Metrics before = evaluate(sim_data(), split.train, base, o);
+  // Premise: t1 = 0.12 does not beat t1 = 0.1 here, so code that took the unfixed prior as the
+  // baseline would keep it (and this test would catch it).
+  EXPECT_FALSE(better(before, evaluate(sim_data(), split.train, o.prior, o)));
+  EXPECT_EQ(sum.prior_train.cost, before.cost);
+  EXPECT_EQ(sum.prior_train.total.tp, before.total.tp);
+  const std::string y = calibration_yaml(sum, sim_data(), {"dteach tune test", ""});
+  EXPECT_EQ(recognizer::parse_params(y, "tuned").t1, 0.12);
+  EXPECT_NE(y.find("fixed: [c1, a, t1=0.12, t2, e_v]"), std::string::npos);
+}
+
+/// Provenance text is escaped, not folded: YAML turns a raw newline inside double quotes into a
+/// space, so "a\nb" must be written as the escape sequence (and a control byte as \xNN).
+TEST(Tune, CalibrationEscapesControlCharactersInQuotedText) {
+  TuneOptions o = bad_prior_options();
+  o.starts = 1;
+  o.temperatures = {0.3};
+  const TuneSummary sum = tuning::Run(o, sim_data());
+  const std::string y =
+      calibration_yaml(sum, sim_data(), {std::string("dteach tune a\nb\t\"c\"\x01"), "p"});
+  EXPECT_NE(y.find("  command: \"dteach tune a\\nb\\t\\\"c\\\"\\x01\"\n"), std::string::npos) << y;
+  EXPECT_EQ(recognizer::parse_params(y, "tuned"), sum.tuned);
 }
 
 TEST(Tune, ClearErrors) {

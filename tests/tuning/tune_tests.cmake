@@ -1,3 +1,10 @@
-# Recognizer tuning tests.
+# Recognizer tuning tests (docs/tuning.md).
 dteach_add_test(tuning tune DEPS dteach::tuning)
-target_sources(test_tuning_tune PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tune_episodes_test.cpp)
+dteach_add_test(tuning tune_episodes DEPS dteach::tuning)
+# The surrogate's header is private to libs/tuning: visible to this test only.
+target_include_directories(test_tuning_tune_episodes PRIVATE ${PROJECT_SOURCE_DIR}/libs/tuning/src)
+# `dteach synth signals` + `dteach tune` + `dteach score` end to end, and the CLI's refusals.
+add_test(NAME tuning.tune_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_cli.cmake)
+set_tests_properties(tuning.tune_cli PROPERTIES LABELS tuning)

@@ -76,6 +76,7 @@ void run_tune(const TuneArgs& args) {
   refuse_existing_output(args.output, args.force);
   ensure_not_an_input(args.output, paths);
   if (!args.json.empty() && args.json != "-") {
+    refuse_existing_output(args.json, args.force);
     ensure_not_an_input(args.json, paths);
     if (std::filesystem::absolute(args.json) == std::filesystem::absolute(args.output)) {
       throw IoError("tune: --json '" + args.json + "' is the calibration output too");
@@ -143,7 +144,8 @@ void register_tune(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--search-samples", args->search_samples, "Random search draws")
       ->capture_default_str();
-  sub->add_flag("--force", args->force, "Overwrite an existing output calibration");
+  sub->add_flag("--force", args->force,
+                "Overwrite an existing output calibration or --json report");
   sub->callback([args] { run_tune(*args); });
 }
 

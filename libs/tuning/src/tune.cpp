@@ -153,6 +153,20 @@ void TuneOptions::validate() const {
     throw ConfigError(std::string("tune options: the fixed values contradict each other or the "
                                   "prior: ") + e.what());
   }
+  // An explicit value must lie in the box the free parameter would be searched in.
+  for (const FixedParam& f : fixed) {
+    if (!f.value) continue;
+    const Interval& r = f.name == "a"     ? a_range
+                        : f.name == "t1"  ? t1_range
+                        : f.name == "t2"  ? t2_range
+                        : f.name == "e_v" ? e_v_range
+                                          : e_f_range;
+    if (!std::isfinite(*f.value) || *f.value < r.lo || *f.value > r.hi) {
+      bad(f.name + " (fixed)", *f.value,
+          "must be in " + f.name + "_range = [" + format_shortest(r.lo) + ", " +
+              format_shortest(r.hi) + "]");
+    }
+  }
   // A fixed t1 bounds the free t2 from below and vice versa.
   if (is_fixed(*this, "t1") && !is_fixed(*this, "t2") && !(p.t1 < t2_range.hi)) {
     bad("t1 (fixed)", p.t1, "must be < t2_range.hi = " + format_shortest(t2_range.hi) +
@@ -394,7 +408,10 @@ TuneSummary Run(const TuneOptions& options, const TuneData& data) {
   eo.c1_floor.resize(static_cast<std::size_t>(dof));
   for (int i = 0; i < dof; ++i) eo.c1_floor[static_cast<std::size_t>(i)] = std::exp(space.lower[static_cast<std::size_t>(i)]);
   if (space.fixed[0]) eo.c1_floor = fixed_prior(options).c1;  // c1 held: no need to relax it
-  eo.horizon_s = std::max(space.upper[static_cast<std::size_t>(dof + 2)], fixed_prior(options).t2) + 0.05;
+  // Spikes are recorded up to the largest t2 the search can reach (+ 50 ms): the fixed t2 when
+  // it is held, else the top of its box.
+  const auto t2i = static_cast<std::size_t>(dof + 2);
+  eo.horizon_s = (space.fixed[t2i] ? fixed_prior(options).t2 : space.upper[t2i]) + 0.05;
   eo.s = options.prior.s;
   eo.tol = options.score.tol;
   const EpisodeSet episodes = extract_episodes(train_logs, eo);
@@ -407,10 +424,12 @@ TuneSummary Run(const TuneOptions& options, const TuneData& data) {
                      " in the training split: every |tau_ext| stays under c1 / c1_factor");
   }
 
+  // The baseline candidate (and the report's "before") is the prior with the fixed values
+  // applied: the tuned result must honour the fixes whatever wins.
   const recognizer::Params base = fixed_prior(options);
-  sum.prior_train = evaluate(data, split.train, options.prior, options);
+  sum.prior_train = evaluate(data, split.train, base, options);
   sum.exact_evaluations = 1;
-  recognizer::Params best = options.prior;
+  recognizer::Params best = base;
   Metrics best_m = sum.prior_train;
   for (int start = 0; start < options.starts; ++start) {
     std::vector<double> x = space.origin;
@@ -452,8 +471,8 @@ TuneSummary Run(const TuneOptions& options, const TuneData& data) {
   }
   sum.tuned = best;
   sum.tuned_train = best_m;
-  sum.status = best == options.prior ? Status::no_improvement : Status::ok;
-  sum.prior_val = evaluate(data, split.val, options.prior, options);
+  sum.status = best == base ? Status::no_improvement : Status::ok;
+  sum.prior_val = evaluate(data, split.val, base, options);
   sum.tuned_val = evaluate(data, split.val, best, options);
   sum.message = sum.status == Status::ok
                     ? "tuned: training cost " + format_shortest(sum.prior_train.cost) + " -> " +

@@ -152,7 +152,6 @@ EpisodeSet extract_episodes(std::span<const log::JointLog> logs, const EpisodeOp
       e.t_p1 = v.t(run_at[static_cast<std::size_t>(lead)]);
       e.p1 = run;
       e.spikes.resize(static_cast<std::size_t>(dof));
-      log::Index close = m;
       for (int i = 0; i < dof; ++i) {
         const auto u = static_cast<std::size_t>(i);
         const double tp = v.t(run_at[u]);
@@ -183,7 +182,6 @@ EpisodeSet extract_episodes(std::span<const log::JointLog> logs, const EpisodeOp
           }
           prev = x;
         }
-        close = std::max(close, r);
       }
       // Which label holds the first peak (first by t_start), and the state there.
       e.kind = "background";
@@ -203,12 +201,18 @@ EpisodeSet extract_episodes(std::span<const log::JointLog> logs, const EpisodeOp
         e.locked = lg.samples.state[at] == static_cast<int>(log::BehaviorState::locked);
       }
       out.episodes.push_back(std::move(e));
-      // Hold-off (R8, relaxed): quiet under the floor for s, or a fresh upward crossing of some
-      // joint, which a recognizer with the (higher) real c1 would already treat as a new tap.
-      for (log::Index r = n; r < std::min(close, v.rows); ++r) {
+      // Resume where the first excursion ends (every |f_i| back under the floor), not after
+      // the horizon: the real recognizer's candidate can end as early as p1's confirmation
+      // (a moving/loaded rejection) or a too-early second peak, after which a tap inside this
+      // episode's horizon is a candidate of its own. Horizons may therefore overlap.
+      log::Index end = m;
+      while (end < v.rows && over(end)) ++end;
+      for (log::Index r = n; r < end; ++r) {
         if (over(r)) t_last_over = v.t(r);
       }
-      n = close;
+      // Hold-off (R8, relaxed): quiet under the floor for s, or a fresh upward crossing of some
+      // joint, which a recognizer with the (higher) real c1 would already treat as a new tap.
+      n = end;
       while (n < v.rows) {
         const bool o = over(n);
         if (o) {

@@ -37,12 +37,28 @@ std::string metrics_yaml(const Metrics& m) {
          ", duration_s: " + format_shortest(t.duration_s) + "}";
 }
 
-/// Double-quoted YAML scalar.
+/// Double-quoted YAML scalar. Control characters are escaped: a raw newline inside double
+/// quotes is folded into a space by YAML, which would silently change a path or command.
 std::string quoted(const std::string& s) {
   std::string o = "\"";
   for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (c == '\n') {
+      o += "\\n";
+    } else if (c == '\t') {
+      o += "\\t";
+    } else if (c == '\r') {
+      o += "\\r";
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(u));
+      o += buf;
+    } else {
+      o += c;
+    }
   }
   return o + "\"";
 }
@@ -85,7 +101,7 @@ std::string TuneSummary::full_report() const {
                   s.start, s.temperature, s.iterations, s.surrogate_initial, s.surrogate_final);
     o << buf << metrics_line(s.train) << "\n";
   }
-  o << "\n                 before (prior)                       after (tuned)\n";
+  o << "\n                 before (prior, fixes applied)        after (tuned)\n";
   o << "  train:      " << metrics_line(prior_train) << "\n";
   o << "              " << metrics_line(tuned_train) << "\n";
   o << "  validation: " << metrics_line(prior_val) << "\n";
@@ -194,7 +210,6 @@ std::string report_json(const TuneSummary& s, const SearchResult* search) {
   o["episodes"] = {{"total", s.episodes},
                    {"double_taps", s.positive_episodes},
                    {"unreachable_double_taps", s.unreachable_double_taps}};
-  o["wall_time_s"] = s.wall_time_s;
   Json stages = Json::array();
   for (const Stage& st : s.stages) {
     stages.push_back({{"start", st.start},
@@ -214,8 +229,7 @@ std::string report_json(const TuneSummary& s, const SearchResult* search) {
                    {"train", metrics_json(search->train)},
                    {"validation", metrics_json(search->val)},
                    {"evaluations_to_train_target", search->evaluations_to_train_target},
-                   {"evaluations_to_val_target", search->evaluations_to_val_target},
-                   {"wall_time_s", search->wall_time_s}};
+                   {"evaluations_to_val_target", search->evaluations_to_val_target}};
   }
   return o.dump(2) + "\n";
 }

@@ -36,7 +36,8 @@ struct FixedParam {
 
 /// Everything the tuner needs besides the data (validated).
 struct TuneOptions {
-  /// starting point, regularisation target and "before" of the report (default: Table 2)
+  /// starting point and regularisation target (default: Table 2); with the fixed values applied
+  /// it is also the baseline candidate and the "before" of the report
   recognizer::Params prior;
   /// parameters held fixed (at the prior's value unless given)
   std::vector<FixedParam> fixed;
@@ -163,7 +164,7 @@ struct TuneSummary {
   /// recognizer passes over the training split made by the search (the prior's included)
   long long exact_evaluations = 0;
   std::vector<Stage> stages;
-  /// wall time of Run [s]: reports only, never in the calibration file
+  /// wall time of Run [s]: terminal reports only, never in the calibration file or report_json()
   double wall_time_s = 0.0;
 
   [[nodiscard]] std::string brief_report() const;

@@ -19,7 +19,7 @@ struct SearchOptions {
   int samples = 1000;      ///< random draws, >= 1
   std::uint64_t seed = 0;  ///< random only
   /// F1 targets: the search reports after how many evaluations its incumbent first reaches them
-  /// (NaN: not tracked)
+  /// (incumbent F1 >= target; a NaN target is never reached, so its count stays -1, "never")
   double target_train_f1 = 0.0;
   double target_val_f1 = 0.0;
   /// ConfigError naming the field, its value and the violated constraint.
@@ -35,6 +35,7 @@ struct SearchResult {
   long long evaluations_to_train_target = -1;
   long long evaluations_to_val_target = -1;
   long long val_evaluations = 0;  ///< passes over the validation split (incumbent changes)
+  /// wall time of search() [s]: terminal reports only, never in report_json()
   double wall_time_s = 0.0;
   [[nodiscard]] std::string brief_report() const;
 };
@@ -47,6 +48,7 @@ struct SearchResult {
 
 namespace dteach::tuning {
 /// JSON report (schema "dteach.tune-report/1"): options, split, before/after on both splits,
-/// exact evaluations, wall time, stages and the search baseline when given.
+/// exact evaluations, stages and the search baseline when given. No wall time: same data and
+/// seed give the same bytes (wall times are printed on the terminal only).
 [[nodiscard]] std::string report_json(const TuneSummary& summary, const SearchResult* search);
 }  // namespace dteach::tuning
