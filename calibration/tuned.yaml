@@ -2,30 +2,30 @@
 # The `tuning:` section records the data, split, options and exact metrics; the
 # recognizer parameter loader ignores it.
 recognizer:
-  c1: [4.139111852052788, 2, 1.985529792386701, 1.5260511039896962, 0.5, 0.9249780417058834, 0.3195194270598035]  # first-peak threshold per joint [Nm]
-  a: 0.4691008947781136  # second-peak scale, c2 = a * p1 [-]
-  t1: 0.02  # earliest tap interval [s]
-  t2: 0.36903280714120285  # latest tap interval [s]
+  c1: [2.5463946143211875, 2.492198184089126, 1.4869509552239608, 1.093709467040243, 0.5110019278540443, 0.6975010293131874, 0.3113073097550594]  # first-peak threshold per joint [Nm]
+  a: 0.4645775886150788  # second-peak scale, c2 = a * p1 [-]
+  t1: 0.1  # earliest tap interval [s]
+  t2: 0.3  # latest tap interval [s]
   s: 0.1  # zero-speed / zero-force window [s]
-  e_v: 0.11731878705473678  # zero-speed threshold, integral of |dq| over s [deg]
-  e_f: 0.039475230288533746  # zero-force threshold, integral of |tau_ext| over s [Nm s]
+  e_v: 0.5161384831204633  # zero-speed threshold, integral of |dq| over s [deg]
+  e_f: 0.07460467884196724  # zero-force threshold, integral of |tau_ext| over s [Nm s]
   dip: 1  # |f_k| must fall below dip * c1_k between taps [-]
 tuning:
   schema: dteach.tune/1
-  command: "dteach tune datasets/ci --prior calibration/paper-dcra.yaml -o calibration/tuned.yaml --val 0.3 --seed 1 --fa-weight 3 --starts 4"
+  command: "dteach tune datasets/ci --prior calibration/paper-dcra.yaml -o calibration/tuned.yaml --fix t1,t2 --val 0.3 --seed 1 --fa-weight 3 --starts 4"
   prior: "calibration/paper-dcra.yaml"
   status: ok
   data:
-    - {file: "datasets/ci/signals.h5", sha256: 6dde374b3566a2528a7c6f2a209de0c50d1a3d6c3a89e6fba622a7c4df7172ad}
+    - {file: "datasets/ci/sim.h5", sha256: e103f3c87aa8c49386570706e56d457f12c16f8e6077673af00d0d5ad904edd0}
   split:
     seed: 1
     val_fraction: 0.3
-    train: ["datasets/ci/signals.h5:signals_000", "datasets/ci/signals.h5:signals_002", "datasets/ci/signals.h5:signals_003", "datasets/ci/signals.h5:signals_005", "datasets/ci/signals.h5:signals_006", "datasets/ci/signals.h5:signals_007"]
-    validation: ["datasets/ci/signals.h5:signals_001", "datasets/ci/signals.h5:signals_004"]
-  fixed: []
+    train: ["datasets/ci/sim.h5:sim_000001", "datasets/ci/sim.h5:sim_000003", "datasets/ci/sim.h5:sim_000004", "datasets/ci/sim.h5:sim_000006", "datasets/ci/sim.h5:sim_000007", "datasets/ci/sim.h5:sim_000009", "datasets/ci/sim.h5:sim_000010", "datasets/ci/sim.h5:sim_000011", "datasets/ci/sim.h5:sim_000012", "datasets/ci/sim.h5:sim_000013", "datasets/ci/sim.h5:sim_000014", "datasets/ci/sim.h5:sim_000015", "datasets/ci/sim.h5:sim_000016", "datasets/ci/sim.h5:sim_000019", "datasets/ci/sim.h5:sim_000020"]
+    validation: ["datasets/ci/sim.h5:sim_000000", "datasets/ci/sim.h5:sim_000002", "datasets/ci/sim.h5:sim_000005", "datasets/ci/sim.h5:sim_000008", "datasets/ci/sim.h5:sim_000017", "datasets/ci/sim.h5:sim_000018", "datasets/ci/sim.h5:sim_000021"]
+  fixed: [t1, t2]
   options: {fa_weight: 3, prior_weight: 0.001, shape_weight: 0.1, starts: 4, max_iterations: 50, c1_factor: 4, tol: 0.15, temperatures: [0.3, 0.1, 0.03, 0.01]}
   metrics:
-    train: {before: {tp: 5, fp: 0, fn: 13, precision: 1, recall: 0.2777777777777778, f1: 0.4347826086956522, fp_per_hour: 0, fa_locked: 0, duration_s: 360}, after: {tp: 18, fp: 0, fn: 0, precision: 1, recall: 1, f1: 1, fp_per_hour: 0, fa_locked: 0, duration_s: 360}}
-    validation: {before: {tp: 1, fp: 0, fn: 5, precision: 1, recall: 0.16666666666666666, f1: 0.2857142857142857, fp_per_hour: 0, fa_locked: 0, duration_s: 120}, after: {tp: 6, fp: 0, fn: 0, precision: 1, recall: 1, f1: 1, fp_per_hour: 0, fa_locked: 0, duration_s: 120}}
+    train: {before: {tp: 23, fp: 0, fn: 52, precision: 1, recall: 0.30666666666666664, f1: 0.4693877551020408, fp_per_hour: 0, fa_locked: 0, duration_s: 300}, after: {tp: 71, fp: 0, fn: 4, precision: 1, recall: 0.9466666666666667, f1: 0.9726027397260273, fp_per_hour: 0, fa_locked: 0, duration_s: 300}}
+    validation: {before: {tp: 11, fp: 0, fn: 19, precision: 1, recall: 0.36666666666666664, f1: 0.5365853658536585, fp_per_hour: 0, fa_locked: 0, duration_s: 140}, after: {tp: 30, fp: 0, fn: 0, precision: 1, recall: 1, f1: 1, fp_per_hour: 0, fa_locked: 0, duration_s: 140}}
   exact_evaluations: 17
-  episodes: {total: 89, double_taps: 18, unreachable_double_taps: 0}
+  episodes: {total: 245, double_taps: 75, unreachable_double_taps: 0}

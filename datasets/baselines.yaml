@@ -12,6 +12,10 @@
 # second tap is 85-110 % of the first.)
 #   build/tools/dteach/dteach score datasets/ci --params calibration/panda-sim.yaml   (a = 0.8)
 # printed: TP 84 FP 0 FN 21, P 1.000 R 0.800 F1 0.889, 0.00 FP/h.
+#   build/tools/dteach/dteach score datasets/ci --params calibration/tuned.yaml
+# printed: TP 101 FP 0 FN 4, P 1.000 R 0.962 F1 0.981, 0.00 FP/h (tuned.yaml was fitted by
+# `dteach tune` on 15 of these logs with t1/t2 held at 0.1/0.3 s: validation F1 0.537 -> 1.000;
+# its command and data hash are in its `tuning:` section).
 baselines:
   - calibration: calibration/paper-dcra.yaml
     dataset: datasets/ci/
@@ -21,5 +25,10 @@ baselines:
   - calibration: calibration/panda-sim.yaml
     dataset: datasets/ci/
     f1: 0.888        # P = 84/84, R = 84/105 (0.88889)
+    fp_per_hour: 0
+    fp: 0
+  - calibration: calibration/tuned.yaml
+    dataset: datasets/ci/
+    f1: 0.980        # P = 101/101, R = 101/105 (0.98095)
     fp_per_hour: 0
     fp: 0
