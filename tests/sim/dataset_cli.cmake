@@ -4,6 +4,7 @@
 # Inputs: -DDTEACH=<dteach binary> -DOUT=<scratch dir>
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
+include(${CMAKE_CURRENT_LIST_DIR}/../common/cli.cmake)
 set(common synth dataset --count 3 --seed 4 --duration 6)
 execute_process(COMMAND ${DTEACH} ${common} --threads 1 -o ${OUT}/a.h5
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -22,20 +23,9 @@ execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT}/a.h5 ${OUT}/b.h
 if(NOT same EQUAL 0)
   message(FATAL_ERROR "1 and 3 threads gave different files: ${OUT}/a.h5 ${OUT}/b.h5")
 endif()
-execute_process(COMMAND ${DTEACH} ${common} -o ${OUT}/a.h5 RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(NOT rc EQUAL 2 OR NOT err MATCHES "already exists; pass --force")
-  message(FATAL_ERROR "an existing output must be refused without --force (${rc}): ${err}")
-endif()
-execute_process(COMMAND ${DTEACH} synth dataset --count 0 --seed 1 -o ${OUT}/c.h5
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(NOT rc EQUAL 2 OR NOT err MATCHES "dteach: error: dataset option count = 0: must be in 1..1000000")
-  message(FATAL_ERROR "bad --count must be a one-line error, exit 2 (${rc}): ${err}")
-endif()
-execute_process(COMMAND ${DTEACH} synth dataset --count 1 --seed 1 -o ${OUT}/c.csv
-                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(NOT rc EQUAL 2 OR NOT err MATCHES "name an HDF5 file")
-  message(FATAL_ERROR "a CSV output must be refused (${rc}): ${err}")
-endif()
+dteach_refused("already exists; pass --force" ${common} -o ${OUT}/a.h5)
+dteach_refused("dataset option count = 0: must be in 1..1000000" synth dataset --count 0 --seed 1 -o ${OUT}/c.h5)
+dteach_refused("name an HDF5 file" synth dataset --count 1 --seed 1 -o ${OUT}/c.csv)
 if(EXISTS ${OUT}/c.h5 OR EXISTS ${OUT}/c.csv)
   message(FATAL_ERROR "a refused run left an output behind")
 endif()

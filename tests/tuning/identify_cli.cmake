@@ -4,16 +4,10 @@
 # Inputs: -DDTEACH=<dteach binary> -DSRC=<source dir> -DOUT=<scratch dir>
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
-function(run)
-  execute_process(COMMAND ${DTEACH} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "dteach ${ARGN} failed (${rc}): ${out}${err}")
-  endif()
-  set(out "${out}" PARENT_SCOPE)
-endfunction()
-run(synth excitation --seed 1 --duration 20 --taps 3 -o ${OUT}/train.h5)
-run(synth excitation --seed 2 --duration 10 --taps 0 -o ${OUT}/hold.h5)
-run(identify ${OUT}/train.h5 --init ${SRC}/calibration/panda-perturbed.yaml -o ${OUT}/ident.yaml
+include(${CMAKE_CURRENT_LIST_DIR}/../common/cli.cmake)
+dteach_run(synth excitation --seed 1 --duration 20 --taps 3 -o ${OUT}/train.h5)
+dteach_run(synth excitation --seed 2 --duration 10 --taps 0 -o ${OUT}/hold.h5)
+dteach_run(identify ${OUT}/train.h5 --init ${SRC}/calibration/panda-perturbed.yaml -o ${OUT}/ident.yaml
     --what inertial,friction,elasticity --holdout ${OUT}/hold.h5 --json ${OUT}/report.json)
 if(NOT out MATCHES "identify: converged" OR NOT out MATCHES "recognizer a = 0.990: safe")
   message(FATAL_ERROR "unexpected identify output:\n${out}")
@@ -30,15 +24,10 @@ if(NOT status STREQUAL "converged" OR NOT safe STREQUAL "ON")
   message(FATAL_ERROR "unexpected JSON report: ${status} ${safe}")
 endif()
 # The identified calibration (with its model.links) is accepted by the model and the estimator.
-run(estimate ${OUT}/hold.h5 --urdf ${SRC}/calibration/panda.urdf --calibration ${OUT}/ident.yaml
+dteach_run(estimate ${OUT}/hold.h5 --urdf ${SRC}/calibration/panda.urdf --calibration ${OUT}/ident.yaml
     --no-friction -o ${OUT}/est.h5)
-execute_process(COMMAND ${DTEACH} identify ${OUT}/train.h5 --init ${SRC}/calibration/panda-perturbed.yaml
-                -o ${OUT}/ident.yaml RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(NOT rc EQUAL 2 OR NOT err MATCHES "already exists; pass --force")
-  message(FATAL_ERROR "an existing output must be refused (${rc}): ${err}")
-endif()
-execute_process(COMMAND ${DTEACH} identify ${OUT}/train.h5 --init ${SRC}/calibration/panda-perturbed.yaml
-                -o ${OUT}/x.yaml --what mass RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-if(NOT rc EQUAL 2 OR NOT err MATCHES "--what: 'mass' is not one of inertial, friction, elasticity")
-  message(FATAL_ERROR "a bad --what must be refused (${rc}): ${err}")
-endif()
+dteach_refused("already exists; pass --force"
+               identify ${OUT}/train.h5 --init ${SRC}/calibration/panda-perturbed.yaml -o ${OUT}/ident.yaml)
+dteach_refused("--what: 'mass' is not one of inertial, friction, elasticity"
+               identify ${OUT}/train.h5 --init ${SRC}/calibration/panda-perturbed.yaml -o ${OUT}/x.yaml
+               --what mass)

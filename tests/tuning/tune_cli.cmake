@@ -4,35 +4,19 @@
 # Inputs: -DDTEACH=<dteach binary> -DSRC=<source dir> -DOUT=<scratch dir>
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
-function(run)
-  execute_process(COMMAND ${DTEACH} ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "dteach ${ARGN} failed (${rc}): ${out}${err}")
-  endif()
-  set(out "${out}" PARENT_SCOPE)
-endfunction()
-# A refusal: exit 2 and exactly one line `dteach: error: ...` matching `pattern`.
-function(refused pattern)
-  execute_process(COMMAND ${DTEACH} ${ARGN} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE err)
-  string(REGEX MATCHALL "\n" lines "${err}")
-  list(LENGTH lines n)
-  if(NOT rc EQUAL 2 OR NOT n EQUAL 1 OR NOT err MATCHES "^dteach: error: .*${pattern}")
-    message(FATAL_ERROR "dteach ${ARGN}: expected exit 2 and one line matching '${pattern}', got "
-                        "${rc} and ${n} lines: ${err}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/../common/cli.cmake)
 
-run(synth signals --seed 3 --logs 4 --duration 60 -o ${OUT}/X.h5)
+dteach_run(synth signals --seed 3 --logs 4 --duration 60 -o ${OUT}/X.h5)
 # One start keeps this test to a few seconds (four starts take ~5 s per run on 2 vCPU).
 set(tune tune ${OUT}/X.h5 --prior ${SRC}/calibration/paper-dcra.yaml -o ${OUT}/T.yaml --seed 1
     --starts 1 --json ${OUT}/R.json)
-run(${tune})
+dteach_run(${tune})
 if(NOT out MATCHES "tune: wrote ")
   message(FATAL_ERROR "unexpected tune output:\n${out}")
 endif()
 file(READ ${OUT}/T.yaml yaml1)
 file(READ ${OUT}/R.json json1)
-run(${tune} --force)
+dteach_run(${tune} --force)
 file(READ ${OUT}/T.yaml yaml2)
 file(READ ${OUT}/R.json json2)
 if(NOT yaml1 STREQUAL yaml2)
@@ -46,11 +30,11 @@ if(NOT schema STREQUAL "dteach.tune-report/1" OR NOT yaml1 MATCHES "tuning:\n  s
   message(FATAL_ERROR "unexpected schemas: ${schema}")
 endif()
 # The tuned calibration is accepted by the scorer.
-run(score ${OUT}/X.h5 --params ${OUT}/T.yaml)
+dteach_run(score ${OUT}/X.h5 --params ${OUT}/T.yaml)
 
 # Refusals, before any work and without touching the existing files.
-refused("T\\.yaml' already exists; pass --force" ${tune})
-refused("R\\.json' already exists; pass --force"
+dteach_refused("T\\.yaml' already exists; pass --force" ${tune})
+dteach_refused("R\\.json' already exists; pass --force"
         tune ${OUT}/X.h5 --prior ${SRC}/calibration/paper-dcra.yaml -o ${OUT}/new.yaml --seed 1
         --json ${OUT}/R.json)
 if(EXISTS ${OUT}/new.yaml)
@@ -60,6 +44,6 @@ file(READ ${OUT}/R.json json3)
 if(NOT json3 STREQUAL json1)
   message(FATAL_ERROR "a refused run changed the existing JSON report")
 endif()
-run(synth signals --seed 3 --logs 1 --duration 10 -o ${OUT}/one.h5)
-refused("1 log: need at least two" tune ${OUT}/one.h5 -o ${OUT}/one.yaml)
-refused("a \\(fixed\\) = 5: must be in a_range" tune ${OUT}/X.h5 -o ${OUT}/fix.yaml --fix a=5)
+dteach_run(synth signals --seed 3 --logs 1 --duration 10 -o ${OUT}/one.h5)
+dteach_refused("1 log: need at least two" tune ${OUT}/one.h5 -o ${OUT}/one.yaml)
+dteach_refused("a \\(fixed\\) = 5: must be in a_range" tune ${OUT}/X.h5 -o ${OUT}/fix.yaml --fix a=5)
