@@ -16,16 +16,16 @@ namespace {
 using test::kDof;
 using test::kDt;
 
-/// A trajectory of `n` points 10 ms apart: joint j follows q0_j + amp * sin(2 pi i / n) * (j + 1)
+/// A trajectory of `n` points `dt` apart: joint j follows q0_j + amp * sin(2 pi i / n) * (j + 1)
 /// / 7.
-Trajectory wave(int n, double amp, const JointVector& q0) {
+Trajectory wave(int n, double amp, const JointVector& q0, double dt = kDt) {
   Trajectory tr;
   tr.t.resize(n);
   tr.q.resize(n, kDof);
   tr.dq = SampleMatrix::Zero(n, kDof);
   tr.tau_ext = SampleMatrix::Zero(n, kDof);
   for (int i = 0; i < n; ++i) {
-    tr.t[i] = 5.0 + i * kDt;  // a source clock that does not start at 0
+    tr.t[i] = 5.0 + i * dt;  // a source clock that does not start at 0
     for (int j = 0; j < kDof; ++j)
       tr.q(i, j) = q0[j] + amp * std::sin(2 * std::numbers::pi * i / n) * (j + 1) / 7.0;
   }
@@ -331,6 +331,189 @@ TEST(Playback, ViaPointSplinePassesThroughTheViaPointsWithinTheLimits) {
   EXPECT_LE(vmax, 0.5 + 1e-9);
   EXPECT_EQ(d->from, BehaviorState::via_point);
   EXPECT_DOUBLE_EQ(s.outs.back().q_set[0], 0.4);
+}
+
+/// Collision during tracking (joint 1 over 8 Nm), 3 ticks of e-stop at 0.02 rad/s, then
+/// compliant; returns the tick index of the hand-over.
+void collide_and_stop(Sim& s, int track_ticks) {
+  for (int i = 0; i < track_ticks; ++i) s.step(zero());
+  JointVector hit = zero();
+  hit[0] = 10.0;
+  s.step(hit);
+  const JointVector v = JointVector::Constant(kDof, 0.02);
+  for (int i = 0; i < 3; ++i) s.step(zero(), &v);
+  s.step(zero());
+  ASSERT_EQ(s.outs.back().state, BehaviorState::compliant);
+}
+
+TEST(Playback, ADoubleTapThatBeganBeforeCompliantDoesNotRestart) {
+  // P12. A still trajectory (the zero-speed precondition holds while tracking). The first tap
+  // of a double tap (20 Nm on joint 1 at 0.5 s) is the collision (first sample over 8 Nm:
+  // 0.51 s); the e-stop lasts to 0.55 s (measured ||dq|| 0.05 rad/s); the second tap (0.7 s) comes
+  // in compliant. The recognizer recognizes the pair at 0.73 s, but its first excursion began
+  // before compliant: no restart. A double tap that begins in compliant (2.0 s) restarts.
+  const Trajectory tr = wave(300, 0.0, zero());
+  Sim s(PlaybackParams{}, tr, zero());
+  std::vector<test::Pulse> taps = test::double_tap(0, 0.5);
+  const auto later = test::double_tap(0, 2.0);
+  taps.insert(taps.end(), later.begin(), later.end());
+  const JointVector v = JointVector::Constant(kDof, 0.02);
+  while (s.tick < 300) {
+    const double tn = static_cast<double>(s.tick) * kDt;
+    const bool braking = tn > 0.505 && tn < 0.545;  // 0.51 .. 0.54 s
+    s.step(test::torque_at(tn, taps), braking ? &v : nullptr);
+  }
+  const Event* c = s.find(Trigger::collision);
+  ASSERT_NE(c, nullptr);
+  EXPECT_NEAR(c->t, 0.51, 1e-9);
+  const Event* k = s.find(Trigger::stopped);
+  ASSERT_NE(k, nullptr);
+  EXPECT_NEAR(k->t, 0.55, 1e-9);
+  const Event* stale = nullptr;
+  for (const Event& e : s.events) {
+    if (e.trigger == Trigger::tap_rejected && e.tap.recognized) stale = &e;
+  }
+  ASSERT_NE(stale, nullptr);  // the recognizer did see a double tap there
+  EXPECT_NEAR(stale->t, 0.73, 1e-9);
+  EXPECT_NEAR(stale->value, 0.51, 1e-9);  // its t_start: the collision sample
+  EXPECT_NEAR(stale->threshold, 0.55, 1e-9);
+  const Event* d = s.find(Trigger::double_tap);
+  ASSERT_NE(d, nullptr);
+  EXPECT_NEAR(d->t, 2.23, 1e-9);
+  EXPECT_EQ(d->from, BehaviorState::compliant);
+  EXPECT_EQ(s.m.state().restarts, 1);
+}
+
+TEST(Playback, TheRestartTickHoldsTheMeasuredPositionNotTheOldEquilibrium) {
+  // After the collision the compliant arm was pushed 0.05 rad on joint 3 (its equilibrium stays
+  // where compliant began). The restart tick and the ticks until the contact clears (P4) are in
+  // position mode: their set point must be where the arm is, at rest, not the old equilibrium
+  // (a 0.05 rad jump for one host period).
+  const Trajectory tr = wave(300, 0.2, zero());
+  Sim s(PlaybackParams{}, tr, zero());
+  collide_and_stop(s, 30);
+  const JointVector q_eq = s.outs.back().q_set;
+  s.q[2] += 0.05;
+  const JointVector q_pushed = s.q;
+  const double t_tap = std::round((s.t() + 0.5) * 100) / 100;
+  const auto taps = test::double_tap(0, t_tap);
+  bool restarted = false;
+  int unarmed = 0;
+  for (int i = 0; i < 100; ++i) {
+    const PlaybackOutput& o = s.step(test::torque_at(s.t() + kDt, taps));
+    if (o.state == BehaviorState::compliant) {
+      EXPECT_EQ(o.q_set, q_eq);
+      continue;
+    }
+    if (o.state != BehaviorState::back_to_start || s.m.state().profile_started) break;
+    restarted = true;
+    ++unarmed;
+    EXPECT_EQ(o.mode, controller::Mode::position);
+    EXPECT_LT((o.q_set - q_pushed).cwiseAbs().maxCoeff(), 1e-15) << s.t();
+    EXPECT_EQ(o.dq_set, zero());
+  }
+  EXPECT_TRUE(restarted);
+  EXPECT_GE(unarmed, 1);  // the restart tick at least (the tap's tail is over the threshold)
+  ASSERT_NE(s.find(Trigger::double_tap), nullptr);
+}
+
+TEST(Playback, NonFiniteInputIsACollisionAndHoldsTheEStop) {
+  // P11. NaN tau_ext while tracking: every |tau| > c comparison is false, so only the explicit
+  // check stops the arm.
+  const Trajectory tr = wave(300, 0.2, zero());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  {
+    Sim s(PlaybackParams{}, tr, zero());
+    for (int i = 0; i < 20; ++i) s.step(zero());
+    const JointVector last = s.outs.back().q_set;
+    JointVector f = zero();
+    f[2] = nan;
+    const PlaybackOutput& o = s.step(f);
+    EXPECT_EQ(o.state, BehaviorState::emergency_stop);
+    EXPECT_EQ(o.mode, controller::Mode::emergency_stop);
+    const Event* e = s.find(Trigger::non_finite_input);
+    ASSERT_NE(e, nullptr);
+    EXPECT_EQ(e->joint, 2);
+    EXPECT_EQ(e->from, BehaviorState::tracking);
+    EXPECT_EQ(e->point, 20);  // points 0..19 commanded
+    EXPECT_TRUE(o.q_set.allFinite());
+    // NaN dq (and the controller's flag) for 2 s: never compliant on bad input, past the
+    // 1 s bound; finite and still again: compliant at once, equilibrium the measured q.
+    JointVector v = zero();
+    v[4] = nan;
+    for (int i = 0; i < 200; ++i) {
+      const PlaybackOutput& k = s.step(zero(), &v, true);
+      ASSERT_EQ(k.state, BehaviorState::emergency_stop) << s.t();
+      ASSERT_TRUE(k.q_set.allFinite());
+    }
+    const PlaybackOutput& k = s.step(zero());
+    EXPECT_EQ(k.state, BehaviorState::compliant);
+    EXPECT_EQ(k.q_set, s.q);
+    (void)last;
+    // Compliant: a NaN q sends it back to the e-stop, the set point stays the last finite one.
+    const JointVector q_ok = s.q;
+    s.q[0] = nan;
+    const PlaybackOutput& b = s.step(zero());
+    EXPECT_EQ(b.state, BehaviorState::emergency_stop);
+    EXPECT_EQ(b.q_set, q_ok);
+    EXPECT_EQ(s.m.state().collisions, 2);
+  }
+  {
+    // NaN q while tracking: the e-stop holds the last command, not the NaN.
+    Sim s(PlaybackParams{}, tr, zero());
+    for (int i = 0; i < 20; ++i) s.step(zero());
+    const JointVector last = s.outs.back().q_set;
+    s.q[6] = std::numeric_limits<double>::infinity();
+    const PlaybackOutput& o = s.step(zero());
+    EXPECT_EQ(o.state, BehaviorState::emergency_stop);
+    EXPECT_EQ(o.q_set, last);
+    EXPECT_EQ(s.find(Trigger::non_finite_input)->joint, 6);
+  }
+  {
+    // NaN before the restart is armed (P4): no waiting for rearm_max_s.
+    Sim s(PlaybackParams{}, tr, zero());
+    JointVector f = zero();
+    f[1] = nan;
+    const PlaybackOutput& o = s.step(f);  // the first tick: CLOSED -> BACK_TO_START -> e-stop
+    EXPECT_EQ(o.state, BehaviorState::emergency_stop);
+    EXPECT_EQ(s.find(Trigger::non_finite_input)->from, BehaviorState::back_to_start);
+  }
+}
+
+TEST(Playback, ABreakPointBetweenHostTicksIsTheFirstPointNotYetCommanded) {
+  // P5 with a trajectory sampled at 1 kHz and the host at 100 Hz: tracking starts at t = 0 at
+  // point 0 (the arm is there), so at host tick k the plan time is 10 k ms and, between ticks,
+  // the set point ran on to it: points 0 .. 10 k - 1 were commanded. A collision at tick 31
+  // (t = 0.31 s) must break at point 310, not at the newest point seen at a tick + 1
+  // (300 + 1 = 301, which re-executes 9 points and steps backwards at the restart).
+  const Trajectory tr = wave(2000, 0.2, zero(), 0.001);
+  Sim s(PlaybackParams{}, tr, zero());
+  for (int i = 0; i < 31; ++i) s.step(zero());
+  ASSERT_EQ(s.outs.back().point, 300);
+  JointVector hit = zero();
+  hit[0] = 10.0;
+  s.step(hit);
+  const Event* c = s.find(Trigger::collision);
+  ASSERT_NE(c, nullptr);
+  EXPECT_EQ(c->point, 310);
+  EXPECT_EQ(s.m.state().first, 310);
+  s.step(zero());
+  ASSERT_EQ(s.outs.back().state, BehaviorState::compliant);
+  const double t_tap = std::round((s.t() + 0.5) * 100) / 100;
+  const auto taps = test::double_tap(0, t_tap);
+  for (int i = 0; i < 300; ++i) s.step(test::torque_at(s.t() + kDt, taps));
+  const Event* d = s.find(Trigger::double_tap);
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->point, 310);
+  // After the restart the first tracked point is the break point itself.
+  bool after = false;
+  for (const PlaybackOutput& o : s.outs) {
+    if (o.state == BehaviorState::emergency_stop) after = true;
+    if (after && o.state == BehaviorState::tracking) {
+      EXPECT_EQ(o.point, 310);
+      break;
+    }
+  }
 }
 
 TEST(Playback, StepDoesNotAllocate) {

@@ -69,4 +69,18 @@ endif()
 if(EXISTS ${OUT}/bad)
   message(FATAL_ERROR "a failed run left output behind")
 endif()
+# --force into the directory of a run that taught a segment, with a recognizer that accepts no
+# double tap (zero-force precondition e_f = 1e-6 Nm s, under the observer's noise): no segment,
+# and the old trajectory.h5 must go (it belongs to the old log).
+run(0 teach ${SRC}/datasets/scenarios/teach-example.yaml -o ${OUT}/teach --quiet --force --set e_f=0.000001)
+if(NOT out MATCHES "no segment was taught: no trajectory written, the old one removed")
+  message(FATAL_ERROR "teach without a segment:\n${out}")
+endif()
+if(EXISTS ${OUT}/teach/trajectory.h5)
+  message(FATAL_ERROR "a stale trajectory.h5 was left next to the new log")
+endif()
+file(GLOB leftovers ${OUT}/teach/.*tmp*)
+if(leftovers)
+  message(FATAL_ERROR "temporaries left behind: ${leftovers}")
+endif()
 file(REMOVE_RECURSE ${OUT})

@@ -132,6 +132,9 @@ TEST(Teaching, RecordsAndLocksOnADoubleTapSavingTheSegmentBeforeIt) {
   };
   const Drive r = drive(m, 6.0, q_of, tau_of);
   const auto tr = transitions(r.events);
+  for (const Event& e : r.events)
+    std::printf("%.3f %s %s\n", e.t, std::string(to_string(e.trigger)).c_str(),
+                event_text(e).c_str());
   ASSERT_EQ(tr.size(), 3u);
   EXPECT_NEAR(tr[1].t, 1.23, 1e-9);
   EXPECT_EQ(tr[2].trigger, Trigger::double_tap);
@@ -168,6 +171,9 @@ TEST(Teaching, OneSecondWithoutTeachingForceLocks) {
   };
   const Drive r = drive(m, 6.0, q_of, tau_of);
   const auto tr = transitions(r.events);
+  for (const Event& e : r.events)
+    std::printf("%.3f %s %s\n", e.t, std::string(to_string(e.trigger)).c_str(),
+                event_text(e).c_str());
   ASSERT_EQ(tr.size(), 3u);
   EXPECT_EQ(tr[2].trigger, Trigger::no_teaching_force);
   EXPECT_NEAR(tr[2].t, 4.00, 1e-9);
@@ -181,6 +187,9 @@ TEST(Teaching, AForceFreeStateNobodyTouchesLocksAfterOneSecondAndSavesNothing) {
   const auto taps = test::double_tap(3, 1.0);
   const Drive r = drive(m, 4.0, still, [&](double t) { return test::torque_at(t, taps); });
   const auto tr = transitions(r.events);
+  for (const Event& e : r.events)
+    std::printf("%.3f %s %s\n", e.t, std::string(to_string(e.trigger)).c_str(),
+                event_text(e).c_str());
   ASSERT_EQ(tr.size(), 3u);
   EXPECT_EQ(tr[2].trigger, Trigger::no_teaching_force);
   // The tail of the second tap (>0.1 Nm) is the last "force": 20 sin(pi u) > 0.1 until the
@@ -202,6 +211,46 @@ TEST(Teaching, TimeoutZeroKeepsForceFreeUntilADoubleTap) {
   EXPECT_EQ(o.events.items[0].trigger, Trigger::session_end);
   EXPECT_TRUE(o.segment_done);           // 18.8 s of (still) points
   EXPECT_EQ(m.segment().size(), 1878u);  // 1.23 .. 20.00 s
+}
+
+TEST(Teaching, ADoubleTapThatBeganBeforeTheLockDoesNotFreeTheArm) {
+  // T9. Force-free from the double tap at 0.5 s (decided 0.73 s); the buffer of 100 points is
+  // full at the 100th sample, 0.73 + 0.99 = 1.72 s, and locks. The next double tap's first tap
+  // (1.65-1.69 s) is still in force-free, its second (1.85 s) after the lock: recognized at
+  // 1.88 s, but it began before the lock, so the arm stays locked. A fresh double tap at 3.0 s
+  // frees it (decided 3.23 s).
+  TeachingParams p;
+  p.idle_timeout_s = 0.0;
+  p.max_points = 100;
+  TeachingMachine m(p, kDof);
+  std::vector<test::Pulse> taps = test::double_tap(0, 0.5);
+  for (double t0 : {1.65, 3.0}) {
+    const auto more = test::double_tap(0, t0);
+    taps.insert(taps.end(), more.begin(), more.end());
+  }
+  const Drive r = drive(m, 4.0, still, [&](double t) { return test::torque_at(t, taps); });
+  const auto tr = transitions(r.events);
+  ASSERT_EQ(tr.size(), 4u);  // start, free, full, free
+  EXPECT_EQ(tr[1].to, BehaviorState::force_free);
+  EXPECT_NEAR(tr[1].t, 0.73, 1e-9);
+  EXPECT_EQ(tr[2].trigger, Trigger::segment_full);
+  EXPECT_GT(tr[2].t, 1.69);  // the set-up: the lock falls between the two taps
+  EXPECT_LT(tr[2].t, 1.85);
+  EXPECT_EQ(tr[3].from, BehaviorState::locked);
+  EXPECT_EQ(tr[3].to, BehaviorState::force_free);
+  EXPECT_NEAR(tr[3].t, 3.23, 1e-9);
+  // The stale one is a notice with its start and the lock time.
+  int stale = 0;
+  for (const Event& e : r.events) {
+    if (e.trigger != Trigger::tap_rejected || !e.tap.recognized) continue;
+    ++stale;
+    EXPECT_NEAR(e.t, 1.88, 1e-9);
+    EXPECT_LT(e.value, e.threshold);
+    EXPECT_DOUBLE_EQ(e.threshold, tr[2].t);
+    EXPECT_NE(event_text(e).find("began before"), std::string::npos) << event_text(e);
+  }
+  EXPECT_EQ(stale, 1);
+  EXPECT_EQ(m.state().double_taps, 2);
 }
 
 TEST(Teaching, StepDoesNotAllocate) {

@@ -9,6 +9,8 @@
 
 #include "dteach/behavior/audit.hpp"
 #include "dteach/behavior/events.hpp"
+#include "dteach/behavior/outputs.hpp"
+#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "signals.hpp"
@@ -94,6 +96,68 @@ TEST(TrajectoryFile, RoundTripsBitExactlyAndNamesItsSource) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("segment_1, segment_2"), std::string::npos) << e.what();
   }
+}
+
+TEST(TrajectoryFile, TheLastSegmentIsTheHighestNumberNotTheLastName) {
+  // HDF5 lists groups in name order: segment_1, segment_10, segment_11, segment_2, ... The last
+  // taught segment is segment_11.
+  const std::vector<std::string> names{"segment_1", "segment_10", "segment_11", "segment_2",
+                                       "segment_9"};
+  EXPECT_EQ(last_segment(names), 2u);
+  EXPECT_EQ(last_segment(std::vector<std::string>{"b", "a"}), 1u);      // none numbered: the later
+  EXPECT_EQ(last_segment(std::vector<std::string>{"x_3", "zzz"}), 0u);  // numbered beats not
+  EXPECT_EQ(last_segment(std::vector<std::string>{"segment_7"}), 0u);
+  std::vector<Trajectory> segs;
+  for (int k = 1; k <= 11; ++k) {
+    Trajectory s = median_filter(seven_points(), 1);
+    s.name = "segment_" + std::to_string(k);
+    s.t.array() += 10.0 * k;
+    segs.push_back(s);
+  }
+  const fs::path f = tmp("eleven.h5");
+  fs::remove(f);
+  write_trajectories(f, segs);
+  const Trajectory last = read_trajectory(f);
+  EXPECT_EQ(last.name, "segment_11");
+  EXPECT_DOUBLE_EQ(last.t[0], 1.0 + 110.0);
+}
+
+TEST(OutputSet, AllOrNothingAndStaleTargetsRemoved) {
+  const fs::path dir = tmp("set") / "run";
+  fs::remove_all(dir.parent_path());
+  {
+    // Written but not committed (an error on the way): nothing, not even the new directory.
+    behavior::OutputSet outs(dir);
+    write_text_file_atomic(outs.add(dir / "a.txt"), "a");
+    ASSERT_TRUE(fs::is_directory(dir));
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  fs::create_directories(dir);
+  write_text_file_atomic(dir / "old.h5", "stale");
+  {
+    behavior::OutputSet outs(dir);
+    write_text_file_atomic(outs.add(dir / "a.txt"), "a");
+    write_text_file_atomic(outs.add(dir / "b.csv"), "b");
+    outs.remove_stale(dir / "old.h5");
+    EXPECT_FALSE(fs::exists(dir / "a.txt"));  // not before commit
+    outs.commit();
+  }
+  EXPECT_TRUE(fs::exists(dir / "a.txt"));
+  EXPECT_TRUE(fs::exists(dir / "b.csv"));
+  EXPECT_FALSE(fs::exists(dir / "old.h5"));
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 2u);  // no temporaries left
+  {
+    // A member never written: commit refuses and renames none of them.
+    behavior::OutputSet outs(dir);
+    write_text_file_atomic(outs.add(dir / "c.txt"), "c");
+    (void)outs.add(dir / "d.txt");
+    EXPECT_THROW(outs.commit(), IoError);
+  }
+  EXPECT_FALSE(fs::exists(dir / "c.txt"));
+  EXPECT_THROW((void)timeline_text("x.txt", {}), ConfigError);
+  fs::remove_all(dir.parent_path());
 }
 
 TEST(TrajectoryFile, AJointLogThatIsNotATrajectoryIsRefused) {

@@ -101,13 +101,38 @@ std::vector<recognizer::Event> recognized(const SessionTrace& tr, const recogniz
   return out;
 }
 
+/// The scripted taps (the simulator's truth, not a recognizer) that explain a switch at t_switch
+/// out of a state entered at t_entered: two tap pulses (of one double_tap entry, or two single
+/// taps close enough to be one double tap), the first peaking after the entry (less the
+/// observer's lag, 20 ms, and a host period), the switch after the second's peak and shortly
+/// after its end (the decision follows the second peak's confirmation). -1: none, i.e. the
+/// switch came from something that began before the state (a collision spike, a rebound, a tap
+/// started in the previous state) or from no double tap at all; else the second pulse's entry.
+int scripted_double_tap(const ScenarioSummary& run, double t_entered, double t_switch) {
+  constexpr double kLag = 0.03, kDecide = 0.15;
+  std::vector<std::pair<TapPulse, int>> pulses;
+  for (std::size_t i = 0; i < run.truth.size(); ++i) {
+    const EntryTruth& e = run.truth[i];
+    if (e.kind != EntryKind::double_tap && e.kind != EntryKind::tap) continue;
+    for (const TapPulse& p : e.pulses) pulses.emplace_back(p, static_cast<int>(i));
+  }
+  for (const auto& [a, ia] : pulses) {
+    if (a.t_peak() < t_entered - kLag) continue;
+    for (const auto& [b, ib] : pulses) {
+      if (b.t_peak() <= a.t_peak()) continue;
+      if (t_switch >= b.t_peak() - 1e-9 && t_switch <= b.t_end() + kDecide) return ib;
+    }
+  }
+  return -1;
+}
+
 double fnorm(const SessionTrace& tr, std::size_t i) {
   const auto n = static_cast<std::size_t>(tr.dof);
   return Eigen::Map<const JointVector>(tr.tau_ext.data() + i * n, tr.dof).norm();
 }
 
 TEST(Safety, TeachingSessions) {
-  int ff_episodes = 0, timeouts = 0, tap_locks = 0;
+  int ff_episodes = 0, timeouts = 0, tap_locks = 0, matched_unlocks = 0;
   for (int k = 0; k < kSessions; ++k) {
     Rng r = Rng::stream(20260505, static_cast<std::uint64_t>(k), 1);
     Scenario sc;
@@ -148,13 +173,19 @@ TEST(Safety, TeachingSessions) {
     const auto rec = recognized(tr, o.teaching.recognizer);
     std::size_t next = 0;
     bool armed = false;
-    double t_entry = 0.0, t_force = 0.0;
+    double t_entry = 0.0, t_force = 0.0, t_locked = tr.t[0];
     BehaviorState prev = BehaviorState::closed;
     for (std::size_t i = 0; i < tr.size(); ++i) {
       while (next < rec.size() && rec[next].t_decided <= tr.t[i] + 1e-9) armed = true, ++next;
       const BehaviorState st = tr.state[i];
       if (st == BehaviorState::force_free) {
         ASSERT_TRUE(armed || prev == BehaviorState::force_free) << sc.name << " t " << tr.t[i];
+        // ... and by a double tap the scenario scripted after the lock (simulator truth).
+        if (prev != BehaviorState::force_free) {
+          ASSERT_GE(scripted_double_tap(s.run, t_locked, tr.t[i]), 0)
+              << sc.name << " unlock at " << tr.t[i] << ", locked since " << t_locked;
+          ++matched_unlocks;
+        }
         EXPECT_EQ(tr.mode[i], controller::Mode::force_free);
         if (prev != BehaviorState::force_free) t_entry = t_force = tr.t[i], ++ff_episodes;
         if (fnorm(tr, i) > o.teaching.teach_force) t_force = tr.t[i];
@@ -164,7 +195,7 @@ TEST(Safety, TeachingSessions) {
         armed = false;  // consumed by this force-free episode
       } else {
         EXPECT_EQ(tr.mode[i], controller::Mode::position);
-        if (prev == BehaviorState::force_free) armed = false;  // a lock
+        if (prev == BehaviorState::force_free) armed = false, t_locked = tr.t[i];  // a lock
       }
       prev = st;
     }
@@ -180,6 +211,7 @@ TEST(Safety, TeachingSessions) {
       "double tap\n",
       kSessions, ff_episodes, timeouts, tap_locks);
   EXPECT_GT(ff_episodes, kSessions / 2);  // the properties were exercised
+  EXPECT_EQ(matched_unlocks, ff_episodes);
   EXPECT_GT(timeouts, 10);
 }
 
@@ -266,7 +298,7 @@ TEST(Safety, PlaybackSessions) {
     const auto n = static_cast<std::size_t>(tr.dof);
     bool reacting = false;  // from a collision to the restart
     std::size_t next = 0;
-    double t_estop = -1.0;
+    double t_estop = -1.0, t_compliant = 0.0;
     long long hi = -1, hi_at_collision = -1;
     Eigen::VectorXd held;
     for (std::size_t i = 0; i < tr.size(); ++i) {
@@ -283,8 +315,11 @@ TEST(Safety, PlaybackSessions) {
       }
       if (reacting) {
         if (st == BehaviorState::back_to_start) {
-          // S3: the only way out of the reaction is a recognized double tap, at this tick.
+          // S3: the only way out of the reaction is a recognized double tap, at this tick, and
+          // one the scenario scripted after compliant began (simulator truth).
           ASSERT_TRUE(tap_now) << sc.name << " t " << tr.t[i];
+          ASSERT_GE(scripted_double_tap(s.run, t_compliant, tr.t[i]), 0)
+              << sc.name << " restart at " << tr.t[i] << ", compliant since " << t_compliant;
           reacting = false;
           ++restarts;
         } else {
@@ -292,6 +327,7 @@ TEST(Safety, PlaybackSessions) {
               << sc.name;
           ASSERT_NE(tr.mode[i], controller::Mode::position) << sc.name << " t " << tr.t[i];
           if (st == BehaviorState::compliant) {
+            if (i > 0 && tr.state[i - 1] != BehaviorState::compliant) t_compliant = tr.t[i];
             if (i > 0 && tr.state[i - 1] == BehaviorState::compliant) {
               ASSERT_EQ(qs, held) << sc.name << " t " << tr.t[i];
             }

@@ -303,7 +303,9 @@ TEST(Session, PaperTable3SequenceInOrderWithItsTiming) {
   EXPECT_NEAR(st.t_done, end.t, 1e-12);
   EXPECT_GT(st.max_tracking_error_m, 0.0);
   EXPECT_LT(st.max_tracking_error_m, 0.01);  // the paper: 5 mm at its low playback stiffness
-  EXPECT_GE(st.points_executed, st.points - 2);
+  // Every point exactly once: those before the break point in the first pass (erased at the
+  // collision, P5), the rest after the restart, the last one at DONE; the trajectory finished.
+  EXPECT_EQ(st.points_executed, st.points);
   // No point executed twice: tracked points never go back, and after the restart all are new.
   long long hi = -1;
   bool restarted = false;
@@ -322,6 +324,31 @@ TEST(Session, PaperTable3SequenceInOrderWithItsTiming) {
   }
 }
 
+TEST(Session, TheTimelineIsReservedForTheWholeRunAndAnOverflowIsAFailureStatus) {
+  // H4: teach-example runs 8 s at 100 Hz, ceil(8 * 100) + 2 = 802 ticks; the timeline is
+  // reserved for (ticks + 1) x kMaxEventsPerStep = 3212 events before the run, so the per-period
+  // host never reallocates it (the old fixed 1024 would for a long session).
+  const Scenario sc = load_scenario(kRoot / "datasets/scenarios/teach-example.yaml");
+  const TeachSummary& full = table3().teach;
+  ASSERT_TRUE(full.ok()) << full.message;
+  EXPECT_GE(full.timeline.capacity(), 803u * behavior::kMaxEventsPerStep);
+  EXPECT_EQ(full.events_dropped, 0);
+  ASSERT_GT(full.timeline.size(), 2u);
+  // A capacity of 2: the rest is counted, and the session is not ok (the CLI exits 2 on it).
+  TeachOptions o;
+  o.max_events = 2;
+  const TeachSummary s = RunTeach(sc, o);
+  EXPECT_EQ(s.status, SessionStatus::events_dropped);
+  EXPECT_FALSE(s.ok());
+  EXPECT_EQ(s.timeline.size(), 2u);
+  EXPECT_EQ(s.events_dropped, static_cast<long long>(full.timeline.size()) - 2);
+  EXPECT_NE(s.message.find(std::to_string(s.events_dropped) + " timeline event(s) dropped"),
+            std::string::npos)
+      << s.message;
+  EXPECT_EQ(s.message.find('\n'), std::string::npos);
+  EXPECT_EQ(to_string(SessionStatus::segment_dropped), "segment_dropped");
+}
+
 TEST(Session, ViaPointReplayRunsTheSameSafetySequence) {
   const Table3& t3 = table3();
   ASSERT_EQ(t3.teach.trajectories.size(), 1u);
@@ -337,6 +364,39 @@ TEST(Session, ViaPointReplayRunsTheSameSafetySequence) {
   EXPECT_EQ(tr[1].to, BehaviorState::via_point);
   EXPECT_EQ(tr.back().to, BehaviorState::done);
   EXPECT_EQ(s.run.log.meta.extra.at("behavior"), "playback_via_point");
+}
+
+TEST(Session, ViaPointModeDefaultsToStartAndEnd) {
+  // P7: the default plans the trajectory's first point -> its last one (2 via points), one
+  // rest-to-rest cubic, not every taught point as its own >= 10 ms rest-to-rest move.
+  EXPECT_EQ(ReplayOptions{}.via_points, 2);
+  const Table3& t3 = table3();
+  ASSERT_EQ(t3.teach.trajectories.size(), 1u);
+  const behavior::Trajectory& traj = t3.teach.trajectories[0];
+  ReplayOptions o;
+  o.playback.mode = behavior::PlaybackMode::via_point;
+  Scenario sc = load_scenario(kRoot / "datasets/scenarios/paper-table3.yaml");
+  sc.timeline.erase(std::remove_if(sc.timeline.begin(), sc.timeline.end(),
+                                   [](const Entry& e) { return e.kind != EntryKind::mode; }),
+                    sc.timeline.end());  // no disturbances
+  const ReplaySummary s = RunReplay(sc, traj, o);
+  ASSERT_TRUE(s.ok()) << s.message;
+  EXPECT_EQ(s.stats.points, 2);
+  EXPECT_EQ(s.stats.points_executed, 2);
+  ASSERT_TRUE(std::isfinite(s.stats.t_done));
+  // The duration of the one segment: max_i max(1.5 d_i / v_max, sqrt(6 d_i / a_max)) (P7),
+  // after the move back to the start; the end is commanded at the first tick past it.
+  double T = 0.01;
+  for (int j = 0; j < 7; ++j) {
+    const double d = std::abs(traj.q(traj.size() - 1, j) - traj.q(0, j));
+    T = std::max({T, 1.5 * d / 0.5, std::sqrt(6.0 * d / 1.0)});
+  }
+  double t_reach = -1.0;
+  for (const Event& e : s.timeline) {
+    if (e.trigger == Trigger::reached_start) t_reach = e.t;
+  }
+  ASSERT_GE(t_reach, 0.0);
+  EXPECT_NEAR(s.stats.t_done - t_reach, T, 0.0101);
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dteach/behavior/audit.hpp"
+#include "dteach/behavior/outputs.hpp"
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
@@ -42,7 +43,7 @@ struct ReplayArgs {
   std::uint64_t seed = 0;
   CLI::Option* seed_opt = nullptr;
   bool via = false;
-  int via_points = 0;
+  int via_points = 2;
   bool start_at_end = false;
   std::string params_file;
   std::vector<std::string> sets;
@@ -84,12 +85,6 @@ void prepare_dir(const fs::path& dir, const std::vector<fs::path>& outs, const R
   }
 }
 
-void make_dir(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw IoError("cannot create directory '" + dir.string() + "': " + ec.message());
-}
-
 void run_closed(const ReplayArgs& a) {
   if (a.scenario.empty())
     throw ConfigError("replay " + a.trajectory +
@@ -115,12 +110,14 @@ void run_closed(const ReplayArgs& a) {
   if (!sum.ok())
     throw Error("replay " + sc.name + ": " + std::string(sim::to_string(sum.status)) + ": " +
                 sum.message);
-  make_dir(dir);
+  behavior::OutputSet outs(dir);  // one set: all renamed into place at the end
   const std::vector<log::JointLog> logs{sum.run.log};
-  log::write_hdf5(log_out, logs);
-  behavior::write_timeline(tl_out, sum.timeline);
-  if (!a.timeline.empty()) behavior::write_timeline(a.timeline, sum.timeline);
-  write_text_file_atomic(st_out, sum.stats.json());
+  log::write_hdf5(outs.add(log_out), logs);
+  write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));
+  if (!a.timeline.empty())
+    write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
+  write_text_file_atomic(outs.add(st_out), sum.stats.json());
+  outs.commit();
   print((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
         a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
         sum.brief_report() + "wrote " + log_out.string() + ", " + tl_out.string() + ", " +
@@ -165,16 +162,20 @@ void run_audit(const ReplayArgs& a) {
                  tr_out = dir / "trajectory.h5";
   prepare_dir(dir, {dec_out, tl_out, tr_out}, a, inputs);
   const behavior::AuditSummary sum = behavior::Audit(lg, o, traj ? &*traj : nullptr);
-  make_dir(dir);
+  behavior::OutputSet outs(dir);
   const std::vector<log::JointLog> logs{sum.decided};
-  log::write_hdf5(dec_out, logs);
-  behavior::write_timeline(tl_out, sum.timeline);
-  if (!a.timeline.empty()) behavior::write_timeline(a.timeline, sum.timeline);
+  log::write_hdf5(outs.add(dec_out), logs);
+  write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));
+  if (!a.timeline.empty())
+    write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
   std::string tail = "wrote " + dec_out.string() + ", " + tl_out.string();
   if (!sum.trajectories.empty()) {
-    behavior::write_trajectories(tr_out, sum.trajectories);
+    behavior::write_trajectories(outs.add(tr_out), sum.trajectories);
     tail += ", " + tr_out.string();
+  } else {
+    outs.remove_stale(tr_out);  // an old one would not belong to the new decisions
   }
+  outs.commit();
   print((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + ref->file.string() +
         " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
 }
@@ -200,7 +201,8 @@ void register_replay(CLI::App& app) {
   cmd->add_flag("--via-point", args->via,
                 "via-point mode: spline through the points instead of tracking");
   cmd->add_option("--via-points", args->via_points,
-                  "via-point mode: use this many points (0: all)");
+                  "via-point mode: use this many points (2: start and end, the paper's "
+                  "single-point positioning; 0: all)");
   cmd->add_flag("--start-at-end", args->start_at_end,
                 "start at the trajectory's last point (as the paper's replay)");
   cmd->add_option("--params", args->params_file,

@@ -4,7 +4,9 @@
 //
 // A simulated teaching session (Fig. 10 in closed loop, libs/sim session.hpp): writes
 // DIR/log.h5 (state column = the machine's state), DIR/timeline.csv and DIR/trajectory.h5 (one
-// group per saved segment) and prints the timeline in the form of the paper's Table 3.
+// group per saved segment; with --force and no segment taught an old one is removed) and prints
+// the timeline in the form of the paper's Table 3. The outputs are written as one set (all
+// renamed into place at the end), so a failure leaves none of them.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "dteach/behavior/events.hpp"
+#include "dteach/behavior/outputs.hpp"
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
@@ -83,19 +86,24 @@ void run(const TeachArgs& a) {
                 sum.message);
   for (auto& t : sum.trajectories) t.source_file = log_out.string();
 
-  fs::create_directories(dir, ec);
-  if (ec) throw IoError("cannot create directory '" + dir.string() + "': " + ec.message());
+  // All outputs as one set: temporaries renamed at the end; an old trajectory.h5 that this run
+  // does not replace (no segment taught) is removed, it would not belong to the new log.
+  behavior::OutputSet outs(dir);
   const std::vector<log::JointLog> logs{sum.run.log};
-  log::write_hdf5(log_out, logs);
-  behavior::write_timeline(tl_out, sum.timeline);
-  if (!a.timeline.empty()) behavior::write_timeline(a.timeline, sum.timeline);
+  log::write_hdf5(outs.add(log_out), logs);
+  write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));
+  if (!a.timeline.empty())
+    write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
   std::string tail = "wrote " + log_out.string() + ", " + tl_out.string();
   if (!sum.trajectories.empty()) {
-    behavior::write_trajectories(traj_out, sum.trajectories);
+    behavior::write_trajectories(outs.add(traj_out), sum.trajectories);
     tail += ", " + traj_out.string();
   } else {
-    tail += " (no segment was taught: no trajectory written)";
+    outs.remove_stale(traj_out);
+    tail += " (no segment was taught: no trajectory written";
+    tail += fs::exists(traj_out, ec) ? ", the old one removed)" : ")";
   }
+  outs.commit();
   print((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + sum.brief_report() +
         tail + "\n");
 }

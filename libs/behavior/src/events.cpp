@@ -39,6 +39,8 @@ std::string_view to_string(Trigger t) noexcept {
       return "end_of_trajectory";
     case Trigger::session_end:
       return "session_end";
+    case Trigger::non_finite_input:
+      return "non_finite_input";
   }
   return "?";
 }
@@ -92,6 +94,10 @@ std::string event_text(const Event& e) {
     case Trigger::double_tap:
       return "double tap (" + tap_numbers(e.tap) + ")";
     case Trigger::tap_rejected:
+      if (e.tap.recognized)
+        return "double tap ignored: it began before this state was entered (t_start " +
+               fixed(e.value, 3) + " s < " + fixed(e.threshold, 3) + " s; " + tap_numbers(e.tap) +
+               ")";
       return "double-tap candidate rejected: " + std::string(recognizer::to_string(e.tap.reason)) +
              " (" + tap_numbers(e.tap) + ", int_v " + fixed(e.tap.int_v, 2) + " deg, int_f " +
              fixed(e.tap.int_f, 2) + " Nm s)";
@@ -120,6 +126,8 @@ std::string event_text(const Event& e) {
       return "end of the trajectory (point " + std::to_string(e.point) + ")";
     case Trigger::session_end:
       return "end of input";
+    case Trigger::non_finite_input:
+      return "non-finite input (q, dq or tau_ext of joint " + jn + ")";
   }
   return "?";
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
@@ -122,8 +123,25 @@ void PlaybackMachine::start_profile(double t, std::span<const double> q) noexcep
   }
 }
 
-// P3: any joint over its threshold; the worst ratio names the joint.
+// P11: the first joint with a non-finite q, dq or tau_ext (-1: all finite). Every comparison
+// with a NaN is false, so without this a faulty estimate would never be a collision.
+int PlaybackMachine::non_finite_joint(const PlaybackInput& in) const noexcept {
+  for (int j = 0; j < dof_; ++j) {
+    const auto ju = static_cast<std::size_t>(j);
+    if (!std::isfinite(in.q[ju]) || !std::isfinite(in.dq[ju]) || !std::isfinite(in.tau_ext[ju]))
+      return j;
+  }
+  return -1;
+}
+
+// P3: any joint over its threshold; the worst ratio names the joint. P11: any non-finite input.
 bool PlaybackMachine::check_collision(const PlaybackInput& in) noexcept {
+  const int bad = non_finite_joint(in);
+  if (bad >= 0) {
+    react(in, Trigger::non_finite_input, bad, std::numeric_limits<double>::quiet_NaN(),
+          std::numeric_limits<double>::quiet_NaN());
+    return true;
+  }
   int k = -1;
   double worst = 1.0;
   for (int j = 0; j < dof_; ++j) {
@@ -133,25 +151,45 @@ bool PlaybackMachine::check_collision(const PlaybackInput& in) noexcept {
   }
   if (k < 0) return false;
   const auto ku = static_cast<std::size_t>(k);
+  react(in, Trigger::collision, k, std::abs(in.tau_ext[ku]), params_.collision_threshold[ku]);
+  return true;
+}
+
+void PlaybackMachine::react(const PlaybackInput& in, Trigger why, int joint, double value,
+                            double threshold) noexcept {
   const BehaviorState from = state_.state;
   if (from == BehaviorState::tracking || from == BehaviorState::via_point) {
-    // P5: the points passed are executed and erased; the next one is the new start.
-    state_.first = std::min<Eigen::Index>(state_.cur + 1, times_.size() - 1);
+    // P5: the points passed are executed and erased; the next one is the new start. Passed
+    // means commanded: between host ticks the set point runs on at its velocity up to this
+    // tick's plan time, so with points closer than the host period more than cur + 1 were
+    // commanded already (the host extrapolated past them).
+    const Eigen::Index n = times_.size();
+    const double tau = in.t - state_.t_track0 + times_[state_.first];
+    Eigen::Index next = std::min<Eigen::Index>(state_.cur + 1, n - 1);
+    while (next < n - 1 && times_[next] < tau - 1e-9) ++next;
+    state_.first = next;
   }
   Event e;
   e.t = in.t;
   e.from = from;
   e.to = BehaviorState::emergency_stop;
-  e.trigger = Trigger::collision;
-  e.joint = k;
-  e.value = std::abs(in.tau_ext[ku]);
-  e.threshold = params_.collision_threshold[ku];
+  e.trigger = why;
+  e.joint = joint;
+  e.value = value;
+  e.threshold = threshold;
   e.point = state_.first;
   emit(e);
   ++state_.collisions;
   enter(BehaviorState::emergency_stop, in.t);
-  for (int j = 0; j < dof_; ++j) state_.q_hold[j] = in.q[static_cast<std::size_t>(j)];
-  return true;
+  state_.t_reaction = in.t;
+  // Frozen where the reaction began; a non-finite measurement keeps the last command instead.
+  bool q_ok = true;
+  for (int j = 0; j < dof_; ++j) q_ok = q_ok && std::isfinite(in.q[static_cast<std::size_t>(j)]);
+  if (q_ok) {
+    for (int j = 0; j < dof_; ++j) state_.q_hold[j] = in.q[static_cast<std::size_t>(j)];
+  } else {
+    state_.q_hold = out_.q_set;
+  }
 }
 
 void PlaybackMachine::follow(double t) noexcept {
@@ -203,6 +241,7 @@ const PlaybackOutput& PlaybackMachine::step(const PlaybackInput& in) noexcept {
   out_.moving_setpoint = false;
   const std::optional<recognizer::Event> ev = rec_.step({in.t, in.dq, in.tau_ext});
   const double f = norm(in.tau_ext);
+  const bool finite = non_finite_joint(in) < 0;
   if (state_.state == BehaviorState::closed) {  // P1
     Event e;
     e.t = in.t;
@@ -217,6 +256,10 @@ const PlaybackOutput& PlaybackMachine::step(const PlaybackInput& in) noexcept {
   }
   switch (state_.state) {
     case BehaviorState::back_to_start: {
+      if (!finite) {  // P11, armed or not
+        check_collision(in);
+        break;
+      }
       if (!state_.profile_started) {
         // P4: the interpolation (and collision detection) starts once the contact that
         // restarted it (the double tap's tail) has cleared.
@@ -286,8 +329,9 @@ const PlaybackOutput& PlaybackMachine::step(const PlaybackInput& in) noexcept {
   }
   if (state_.state == BehaviorState::emergency_stop) {
     const double v = norm(in.dq);
-    const bool stopped = v < params_.estop_speed || in.controller_stopped;  // P6
-    const bool late = in.t - state_.t_entered >= params_.estop_max_s - 1e-9;
+    // P6; P11: never on non-finite input (the compliant equilibrium would be the bad q).
+    const bool stopped = finite && (v < params_.estop_speed || in.controller_stopped);
+    const bool late = finite && in.t - state_.t_entered >= params_.estop_max_s - 1e-9;
     if (stopped || late) {
       Event e;
       e.t = in.t;
@@ -307,8 +351,14 @@ const PlaybackOutput& PlaybackMachine::step(const PlaybackInput& in) noexcept {
       state_.yielding = false;
       state_.t_over = state_.t_under = -1.0;
     }
+  } else if (state_.state == BehaviorState::compliant && !finite) {
+    check_collision(in);  // P11: back to the e-stop
   } else if (state_.state == BehaviorState::compliant) {
-    if (ev && ev->recognized) {
+    // P12: only a double tap that began in COMPLIANT (and after the sample that triggered the
+    // reaction, which may be the same tick) restarts. One whose first excursion began before
+    // (the collision spike, a rebound during the e-stop) is not the human's request.
+    if (ev && ev->recognized && ev->t_start >= state_.t_entered - 1e-9 &&
+        ev->t_start > state_.t_reaction + 1e-9) {
       ++state_.double_taps;
       ++state_.restarts;
       Event e;
@@ -331,6 +381,7 @@ const PlaybackOutput& PlaybackMachine::step(const PlaybackInput& in) noexcept {
         e.trigger = Trigger::tap_rejected;
         e.joint = ev->joint;
         e.tap = *ev;
+        if (ev->recognized) e.value = ev->t_start, e.threshold = state_.t_entered;
         emit(e);
       }
       // P8: yield / back to equilibrium notices (Table 3, times 3 and 4).
@@ -376,6 +427,15 @@ const PlaybackOutput& PlaybackMachine::step(const PlaybackInput& in) noexcept {
       out_.mode = controller::Mode::compliant;
       out_.q_set = state_.q_hold;
       out_.dq_set.setZero();
+      break;
+    case BehaviorState::back_to_start:
+      out_.mode = controller::Mode::position;
+      // Not armed yet (P4), including the restart tick itself: hold where the restart found
+      // the arm, not the compliant equilibrium of the tick before.
+      if (!state_.profile_started) {
+        out_.q_set = state_.q_hold;
+        out_.dq_set.setZero();
+      }
       break;
     case BehaviorState::done:
       out_.mode = controller::Mode::position;

@@ -110,7 +110,21 @@ const TeachingOutput& TeachingMachine::step(const TeachingInput& in) noexcept {
     emit(e);
   }
   if (state_.state == BehaviorState::locked) {
-    if (ev && ev->recognized) {
+    // T9: only a double tap that began after the lock frees the arm; one whose first excursion
+    // began before (its first tap still in force-free, or before the session) is ignored.
+    const bool fresh = ev && ev->recognized && ev->t_start >= state_.t_entered - 1e-9;
+    if (ev && ev->recognized && !fresh) {
+      Event e;
+      e.t = in.t;
+      e.from = e.to = BehaviorState::locked;
+      e.trigger = Trigger::tap_rejected;
+      e.joint = ev->joint;
+      e.tap = *ev;
+      e.value = ev->t_start;
+      e.threshold = state_.t_entered;
+      emit(e);
+    }
+    if (fresh) {
       Event e;
       e.t = in.t;
       e.from = BehaviorState::locked;

@@ -158,12 +158,35 @@ void write_trajectories(const std::filesystem::path& target, std::span<const Tra
   log::write_hdf5(target, logs);
 }
 
+std::size_t last_segment(std::span<const std::string> names) noexcept {
+  std::size_t best = 0;
+  bool best_num = false;
+  unsigned long long best_v = 0;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string& n = names[i];
+    std::size_t d = n.size();
+    while (d > 0 && n[d - 1] >= '0' && n[d - 1] <= '9') --d;
+    // Up to 18 digits fit; longer suffixes saturate (they still rank above shorter ones).
+    const bool num = d < n.size();
+    unsigned long long v = 0;
+    for (std::size_t c = d; c < n.size(); ++c)
+      v = v > 99999999999999999ULL ? v : v * 10 + static_cast<unsigned>(n[c] - '0');
+    if (i == 0 || (num && !best_num) || (num == best_num && (!num || v >= best_v))) {
+      best = i, best_num = num, best_v = v;
+    }
+  }
+  return best;
+}
+
 Trajectory read_trajectory(const std::filesystem::path& file, std::string_view name) {
   const std::vector<std::filesystem::path> paths{file};
   const std::vector<log::LogRef> refs = log::list_logs(paths);
   if (refs.empty())
     throw InputError(context_message({file.string(), "", -1, ""}, "holds no trajectory"));
-  const log::LogRef* pick = &refs.back();
+  std::vector<std::string> names;
+  names.reserve(refs.size());
+  for (const auto& r : refs) names.push_back(r.log);
+  const log::LogRef* pick = &refs[last_segment(names)];
   if (!name.empty()) {
     pick = nullptr;
     for (const auto& r : refs) {

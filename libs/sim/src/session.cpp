@@ -10,6 +10,20 @@
 
 namespace dteach::sim {
 
+std::string_view to_string(SessionStatus s) noexcept {
+  switch (s) {
+    case SessionStatus::ok:
+      return "ok";
+    case SessionStatus::unstable:
+      return "unstable";
+    case SessionStatus::segment_dropped:
+      return "segment_dropped";
+    case SessionStatus::events_dropped:
+      return "events_dropped";
+  }
+  return "?";
+}
+
 // H3.
 const recognizer::Params& panda_sim_recognizer_params() {
   static const recognizer::Params p =
@@ -42,7 +56,8 @@ std::string fixed(double v, int digits) {
 /// between, extrapolating the set point at its velocity (H2).
 class HostBase : public Supervisor {
  public:
-  HostBase(int dof, long long decimation, std::size_t ticks) : dof_(dof), decimation_(decimation) {
+  HostBase(int dof, long long decimation, std::size_t ticks, std::size_t max_events)
+      : dof_(dof), decimation_(decimation) {
     q_set_ = dq_set_ = q_cmd_ = JointVector::Zero(dof);
     trace_.dof = dof;
     trace_.t.reserve(ticks);
@@ -55,7 +70,11 @@ class HostBase : public Supervisor {
     trace_.tau_ext.reserve(ticks * static_cast<std::size_t>(dof));
     trace_.dq_norm.reserve(ticks);
     trace_.tap_since_lock.reserve(ticks);
-    timeline_.reserve(1024);
+    // H4: the whole timeline is reserved here, so period() never reallocates it.
+    events_cap_ = max_events > 0
+                      ? max_events
+                      : std::min(kMaxTimelineEvents, (ticks + 1) * behavior::kMaxEventsPerStep);
+    timeline_.reserve(events_cap_);
   }
   void begin(ClosedLoop& /*cl*/) override { k_ = 0; }
   void period(double t, ClosedLoop& cl) noexcept override {
@@ -83,11 +102,19 @@ class HostBase : public Supervisor {
     q_cmd_ = q_set_ + dq_set_ * (t - t_tick_);
     cl.set_setpoint(q_cmd_, dq_set_);
   }
-  void push_events(const behavior::EventBuffer& ev) {
-    for (const behavior::Event& e : ev.view()) timeline_.push_back(e);
+  void push_events(const behavior::EventBuffer& ev) noexcept {
+    for (const behavior::Event& e : ev.view()) {
+      if (timeline_.size() < events_cap_) {
+        timeline_.push_back(e);
+      } else {
+        ++events_dropped_;
+      }
+    }
   }
   SessionTrace trace_;
   std::vector<behavior::Event> timeline_;
+  std::size_t events_cap_ = 0;
+  long long events_dropped_ = 0;
 
  protected:
   virtual log::BehaviorState tick(double t, std::span<const double> q, std::span<const double> dq,
@@ -106,7 +133,7 @@ class TeachHost final : public HostBase {
  public:
   TeachHost(const TeachOptions& o, int dof, long long decimation, std::size_t ticks,
             std::string source)
-      : HostBase(dof, decimation, ticks),
+      : HostBase(dof, decimation, ticks, o.max_events),
         m_(o.teaching, dof),
         window_(o.teaching.median_window),
         source_(std::move(source)) {}
@@ -154,7 +181,7 @@ class ReplayHost final : public HostBase {
  public:
   ReplayHost(const ReplayOptions& o, const behavior::Trajectory& traj, long long decimation,
              std::size_t ticks)
-      : HostBase(traj.dof(), decimation, ticks), m_(o.playback, traj) {}
+      : HostBase(traj.dof(), decimation, ticks, o.max_events), m_(o.playback, traj) {}
   const behavior::PlaybackMachine& machine() const noexcept { return m_; }
 
  private:
@@ -177,6 +204,15 @@ long long decimation_of(const Scenario& s, double host_hz) {
 
 std::size_t ticks_of(const Scenario& s, double host_hz) {
   return static_cast<std::size_t>(std::ceil(s.duration_s * host_hz)) + 2;
+}
+
+template <class Summary>
+void set_events_dropped(Summary& out, std::size_t cap) {
+  if (out.events_dropped == 0 || !out.ok()) return;
+  out.status = SessionStatus::events_dropped;
+  out.message = std::to_string(out.events_dropped) +
+                " timeline event(s) dropped: the capacity of " + std::to_string(cap) +
+                " events was reached (max_events)";
 }
 
 }  // namespace
@@ -204,9 +240,14 @@ TeachSummary RunTeach(const Scenario& scenario, const TeachOptions& options,
   TeachSummary out;
   out.run = Run(scenario, model, &host);
   host.finish();
-  out.status = out.run.status;
+  out.status = out.run.ok() ? SessionStatus::ok : SessionStatus::unstable;
   out.message = out.run.message;
-  if (host.dropped_ && out.ok()) out.message = "a segment could not be copied (out of memory)";
+  out.events_dropped = host.events_dropped_;
+  if (host.dropped_ && out.ok()) {
+    out.status = SessionStatus::segment_dropped;
+    out.message = "a taught segment could not be copied (out of memory); it is not saved";
+  }
+  set_events_dropped(out, host.events_cap_);
   out.timeline = std::move(host.timeline_);
   out.trajectories = std::move(host.segments_);
   out.trace = std::move(host.trace_);
@@ -287,9 +328,40 @@ ReplayStats compute_stats(const ReplaySummary& s, const behavior::PlaybackMachin
   };
   st.points = m.points();
   std::vector<unsigned char> passed(static_cast<std::size_t>(m.points()), 0);
+  auto mark = [&](long long lo, long long hi) {
+    for (long long p = std::max(lo, 0LL); p <= hi && p < st.points; ++p)
+      passed[static_cast<std::size_t>(p)] = 1;
+  };
+  // Break points of the reactions, by time (the collision tick's own trace entry is the e-stop).
+  std::vector<std::pair<double, long long>> breaks;
+  for (const behavior::Event& e : s.timeline) {
+    if ((e.trigger == behavior::Trigger::collision ||
+         e.trigger == behavior::Trigger::non_finite_input) &&
+        (e.from == log::BehaviorState::tracking || e.from == log::BehaviorState::via_point))
+      breaks.emplace_back(e.t, e.point);
+  }
+  std::size_t next_break = 0;
+  bool prev_moving = false;
+  long long prev_point = -1;
   for (std::size_t i = 0; i < tr.size(); ++i) {
-    if (tr.state[i] == log::BehaviorState::tracking ||
-        tr.state[i] == log::BehaviorState::via_point) {
+    const bool moving =
+        tr.state[i] == log::BehaviorState::tracking || tr.state[i] == log::BehaviorState::via_point;
+    // Between two ticks the set point ran through every point up to the newest one (H2).
+    if (moving && tr.point[i] >= 0) {
+      mark(prev_moving ? prev_point + 1 : tr.point[i], tr.point[i]);
+    } else if (prev_moving && tr.state[i] == log::BehaviorState::done) {
+      mark(prev_point + 1, st.points - 1);  // the DONE tick commands the last point
+    } else if (prev_moving && tr.state[i] == log::BehaviorState::emergency_stop) {
+      while (next_break < breaks.size() && breaks[next_break].first < tr.t[i] - 1e-9) ++next_break;
+      if (next_break < breaks.size() && std::abs(breaks[next_break].first - tr.t[i]) < 1e-9)
+        mark(prev_point + 1, breaks[next_break].second - 1);  // passed and erased (P5)
+    }
+    if (!moving && tr.state[i] == log::BehaviorState::done && i > 0 &&
+        tr.state[i - 1] == log::BehaviorState::back_to_start)
+      mark(st.points - 1, st.points - 1);  // the start was the last point
+    prev_moving = moving && tr.point[i] >= 0;
+    if (prev_moving) prev_point = tr.point[i];
+    if (moving) {
       const JointVector qs = qrow(tr.q_set, i), q = qrow(tr.q, i);
       st.max_tracking_error_rad =
           std::max(st.max_tracking_error_rad, (qs - q).cwiseAbs().maxCoeff());
@@ -305,7 +377,9 @@ ReplayStats compute_stats(const ReplaySummary& s, const behavior::PlaybackMachin
     if (e.trigger == behavior::Trigger::double_tap && e.from == log::BehaviorState::compliant)
       ++st.restarts;
     if (e.trigger == behavior::Trigger::end_of_trajectory) st.t_done = e.t;
-    if (e.trigger != behavior::Trigger::collision) continue;
+    if (e.trigger != behavior::Trigger::collision &&
+        e.trigger != behavior::Trigger::non_finite_input)
+      continue;
     CollisionStats c;
     c.t_detected = e.t;
     c.joint = e.joint;
@@ -380,8 +454,10 @@ ReplaySummary RunReplay(const Scenario& scenario, const behavior::Trajectory& tr
   ReplayHost host(options, traj, decimation_of(sc, options.host_hz), ticks_of(sc, options.host_hz));
   ReplaySummary out;
   out.run = Run(sc, model, &host);
-  out.status = out.run.status;
+  out.status = out.run.ok() ? SessionStatus::ok : SessionStatus::unstable;
   out.message = out.run.message;
+  out.events_dropped = host.events_dropped_;
+  set_events_dropped(out, host.events_cap_);
   out.timeline = std::move(host.timeline_);
   out.trace = std::move(host.trace_);
   auto& extra = out.run.log.meta.extra;

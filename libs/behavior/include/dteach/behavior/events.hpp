@@ -20,9 +20,12 @@ namespace dteach::behavior {
 using log::BehaviorState;
 
 enum class Trigger : std::uint8_t {
-  start,              ///< the machine leaves CLOSED ("passively open" in Table 3)
-  double_tap,         ///< a recognized double tap (numbers in Event::tap)
-  tap_rejected,       ///< a double-tap candidate rejected: no transition (reason in Event::tap)
+  start,       ///< the machine leaves CLOSED ("passively open" in Table 3)
+  double_tap,  ///< a recognized double tap (numbers in Event::tap)
+  /// a double-tap candidate rejected: no transition (reason in Event::tap; a recognized one
+  /// whose first excursion began before the state was entered has value = its t_start and
+  /// threshold = the entry time, T9 / P12)
+  tap_rejected,
   no_teaching_force,  ///< force-free: ||tau_ext|| <= teach_force for idle_timeout_s
   segment_full,       ///< force-free: the segment buffer is full; locks
   reached_start,      ///< back to start: the profile ended and |q - q_start| < reach_tol
@@ -34,8 +37,11 @@ enum class Trigger : std::uint8_t {
   force_released,  ///< compliant: ||tau_ext|| back under yield_force for release_s
   end_of_trajectory,  ///< the last point was commanded
   session_end,        ///< the input ended (a force-free segment is closed and saved)
+  /// playback: a non-finite q, dq or tau_ext (a sensor or estimator fault); reacts like a
+  /// collision (P11)
+  non_finite_input,
 };
-inline constexpr int kTriggerCount = 14;
+inline constexpr int kTriggerCount = 15;
 [[nodiscard]] std::string_view to_string(Trigger t) noexcept;
 
 /// One timeline entry. `from == to` for notices.

@@ -64,10 +64,11 @@ struct PlaybackOutput {
 
 struct PlaybackState {
   BehaviorState state = BehaviorState::closed;
-  double t_entered = 0.0;  ///< [s]
-  Eigen::Index first = 0;  ///< points before this are erased (executed); the current start
-  Eigen::Index cur = 0;    ///< tracking: newest point passed
-  double t_track0 = 0.0;   ///< tracking began [s]
+  double t_entered = 0.0;      ///< [s]
+  Eigen::Index first = 0;      ///< points before this are erased (executed); the current start
+  Eigen::Index cur = 0;        ///< tracking: newest point passed
+  double t_track0 = 0.0;       ///< tracking began [s]
+  double t_reaction = -1e300;  ///< the last collision (or non-finite input) was detected [s]
   // Back to start.
   bool profile_started = false;
   double t_profile0 = 0.0, profile_T = 0.0, profile_vs = 0.0, profile_as = 0.0;
@@ -100,6 +101,10 @@ class PlaybackMachine {
   void start_profile(double t, std::span<const double> q) noexcept;
   /// Collision test; returns true (and moves to the e-stop) when one is detected.
   bool check_collision(const PlaybackInput& in) noexcept;
+  /// The e-stop reaction (collision or non-finite input): break point, event, frozen set point.
+  void react(const PlaybackInput& in, Trigger why, int joint, double value,
+             double threshold) noexcept;
+  [[nodiscard]] int non_finite_joint(const PlaybackInput& in) const noexcept;
   void follow(double t) noexcept;
 
   PlaybackParams params_;

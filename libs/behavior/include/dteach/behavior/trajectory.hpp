@@ -55,7 +55,11 @@ struct Trajectory {
 
 /// Writes the segments into one new HDF5 file, atomically.
 void write_trajectories(const std::filesystem::path& target, std::span<const Trajectory> segments);
-/// Reads one segment: the group `name`, or the last group in name order when empty.
+/// Index of "the last" segment among group names: the largest numeric suffix (segment_10 after
+/// segment_9, whatever the file's name order); names without one rank below numbered ones, ties
+/// go to the later name. `names` must not be empty.
+[[nodiscard]] std::size_t last_segment(std::span<const std::string> names) noexcept;
+/// Reads one segment: the group `name`, or the last one (last_segment) when empty.
 [[nodiscard]] Trajectory read_trajectory(const std::filesystem::path& file,
                                          std::string_view name = {});
 

@@ -7,8 +7,10 @@
 /// set point is extrapolated at the commanded velocity (the controller-side interpolator).
 /// Teaching: RunTeach -> log + timeline + taught trajectories. Playback: RunReplay -> log +
 /// timeline + statistics (collisions, stopping, tracking error). docs/behavior.md.
+#include <cstdint>
 #include <limits>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dteach/behavior/audit.hpp"
@@ -23,6 +25,15 @@ namespace dteach::sim {
 /// calibration/panda-sim.yaml's `recognizer:` section (Table 2 with a = 0.8; docs/simulator.md
 /// says why a = 0.99 is too strict for simulated human taps).
 [[nodiscard]] const recognizer::Params& panda_sim_recognizer_params();
+
+/// Outcome of a session: the simulation's own (ok, unstable) or a failure of the host.
+enum class SessionStatus : std::uint8_t {
+  ok,
+  unstable,         ///< the simulation diverged (ScenarioStatus::unstable)
+  segment_dropped,  ///< a finished teaching segment could not be copied (out of memory)
+  events_dropped,   ///< the timeline's fixed capacity was exhausted; later events are lost
+};
+[[nodiscard]] std::string_view to_string(SessionStatus s) noexcept;
 
 /// What the host saw and decided at each tick (for tests and statistics).
 struct SessionTrace {
@@ -44,19 +55,27 @@ struct TeachOptions {
   /// Fig. 10 machine; the recognizer defaults to panda_sim_recognizer_params().
   behavior::TeachingParams teaching = default_teaching();
   double host_hz = 100.0;  ///< must divide the scenario's control rate [Hz]
+  /// Timeline capacity [events], reserved before the run (H4); 0: ticks x kMaxEventsPerStep,
+  /// at most kMaxTimelineEvents. Overflow: status events_dropped.
+  std::size_t max_events = 0;
   /// ConfigError naming the field (teaching params for dof; host rate against control_hz).
   void validate(int dof, double control_hz) const;
   [[nodiscard]] static behavior::TeachingParams default_teaching();
 };
 
+/// Default timeline capacity cap [events] (H4): 2^16 (~14 MB); a session of a few minutes
+/// has well under a thousand events.
+inline constexpr std::size_t kMaxTimelineEvents = 65536;
+
 struct TeachSummary {
-  ScenarioStatus status = ScenarioStatus::ok;
+  SessionStatus status = SessionStatus::ok;
   std::string message;
   ScenarioSummary run;  ///< the log: state column = the machine's state
   std::vector<behavior::Event> timeline;
   std::vector<behavior::Trajectory> trajectories;  ///< one per saved segment, filtered
   SessionTrace trace;
-  [[nodiscard]] bool ok() const noexcept { return status == ScenarioStatus::ok; }
+  long long events_dropped = 0;  ///< timeline events lost to the capacity (status events_dropped)
+  [[nodiscard]] bool ok() const noexcept { return status == SessionStatus::ok; }
   [[nodiscard]] std::string brief_report() const;
   [[nodiscard]] std::string full_report() const;  ///< + the timeline table
 };
@@ -72,8 +91,11 @@ struct ReplayOptions {
   /// speed to the simulator controller's estop_speed.
   behavior::PlaybackParams playback = default_playback();
   double host_hz = 100.0;  ///< must divide the scenario's control rate [Hz]
-  /// via-point mode: this many via points of the trajectory (0: all of them)
-  int via_points = 0;
+  /// Timeline capacity [events] (as TeachOptions::max_events).
+  std::size_t max_events = 0;
+  /// via-point mode: this many via points of the trajectory, evenly spaced in index, first and
+  /// last kept; 2 (default): start -> end, the paper's single-point positioning (P7); 0: all
+  int via_points = 2;
   /// point whose Cartesian error / stopping distance is reported, in the last link's frame [m]
   Eigen::Vector3d tip_point{0.0, 0.0, 0.1};
   /// Start at the trajectory's last point instead of the scenario's initial_q (the paper's
@@ -108,20 +130,24 @@ struct ReplayStats {
   double max_tracking_error_m = 0.0;    ///< same at the tip [m]
   double t_done = std::numeric_limits<double>::quiet_NaN();  ///< end of the trajectory [s]
   long long restarts = 0;
-  long long points = 0;                      ///< trajectory points
-  long long points_executed = 0;             ///< distinct points passed in tracking
+  long long points = 0;  ///< trajectory points
+  /// distinct points commanded in tracking / via point: every point from the newest one of the
+  /// previous tick to this tick's, the ones erased at a collision (before the break point), the
+  /// last one at DONE
+  long long points_executed = 0;
   [[nodiscard]] std::string report() const;  ///< human-readable, with ISO/TS 15066 reminders
   [[nodiscard]] std::string json() const;
 };
 
 struct ReplaySummary {
-  ScenarioStatus status = ScenarioStatus::ok;
+  SessionStatus status = SessionStatus::ok;
   std::string message;
   ScenarioSummary run;
   std::vector<behavior::Event> timeline;
   ReplayStats stats;
   SessionTrace trace;
-  [[nodiscard]] bool ok() const noexcept { return status == ScenarioStatus::ok; }
+  long long events_dropped = 0;  ///< timeline events lost to the capacity (status events_dropped)
+  [[nodiscard]] bool ok() const noexcept { return status == SessionStatus::ok; }
   [[nodiscard]] std::string brief_report() const;
   [[nodiscard]] std::string full_report() const;
 };

@@ -35,7 +35,9 @@ struct Spike {
   double valley = 0.0;  ///< smallest |f_i| since the previous maximum (or the first peak) [Nm]
 };
 
-/// One candidate: the first excursion over c1_floor and what follows it.
+/// One candidate: the first excursion over c1_floor and what follows it within horizon_s. The
+/// next episode may start inside that horizon (after the excursion and the hold-off, R8), so
+/// consecutive episodes can share spikes.
 struct Episode {
   std::size_t log = 0;   ///< index of the log in the span given to extract_episodes
   double t_start = 0.0;  ///< first sample over c1_floor [s]
