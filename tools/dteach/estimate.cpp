@@ -114,9 +114,7 @@ void run_estimate(const EstimateArgs& args) {
                               std::to_string(samples) + " samples, tau_ext by " +
                               logs.front().meta.extra.at("tau_ext_estimator") + " -> " +
                               args.output.string() + "\n";
-  if (std::fwrite(summary.data(), 1, summary.size(), stdout) != summary.size()) {
-    throw IoError("cannot write to standard output");
-  }
+  write_stdout(summary);
 }
 
 }  // namespace

@@ -52,11 +52,6 @@ struct IdentifyArgs {
   bool full_report = false;
 };
 
-void write_stdout(const std::string& text) {
-  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
-    throw IoError("cannot write to standard output");
-  }
-}
 
 nlohmann::json to_json(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();

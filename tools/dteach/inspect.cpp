@@ -22,11 +22,6 @@ struct InspectArgs {
   bool allow_nan = false;
 };
 
-void write_stdout(const std::string& text) {
-  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
-    throw IoError("cannot write to standard output");
-  }
-}
 
 void run_inspect(const InspectArgs& args) {
   const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());

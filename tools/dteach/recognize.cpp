@@ -49,9 +49,7 @@ void register_recognize(CLI::App& app) {
   cmd->add_option("--csv", args->csv_out, "write events as CSV to this file ('-' = stdout)");
   cmd->add_flag("--allow-nan", args->allow_nan, "accept NaN/Inf samples (they are skipped)");
   cmd->callback([args] {
-    recognizer::Params params;
-    if (!args->params_file.empty()) params = recognizer::load_params(args->params_file);
-    for (const auto& s : args->sets) recognizer::set_param(params, s);
+    recognizer::Params params = recognizer_params(args->params_file, args->sets);
     params.validate();
     std::vector<recognizer::LogEvents> results;
     for (const auto& ref : log::list_logs(args->paths)) {

@@ -54,18 +54,6 @@ struct ReplayArgs {
   bool quiet = false;
 };
 
-void print(const std::string& text) {
-  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
-    throw IoError("cannot write to standard output");
-  }
-}
-
-recognizer::Params recognizer_params(const ReplayArgs& a, recognizer::Params p) {
-  if (!a.params_file.empty()) p = recognizer::load_params(a.params_file);
-  for (const auto& s : a.sets) recognizer::set_param(p, s);
-  return p;
-}
-
 void prepare_dir(const fs::path& dir, const std::vector<fs::path>& outs, const ReplayArgs& a,
                  const std::vector<fs::path>& inputs) {
   std::error_code ec;
@@ -93,7 +81,7 @@ void run_closed(const ReplayArgs& a) {
   sim::Scenario sc = sim::load_scenario(a.scenario);
   if (a.seed_opt->count() > 0) sc.seed = a.seed;
   sim::ReplayOptions o;
-  o.playback.recognizer = recognizer_params(a, o.playback.recognizer);
+  o.playback.recognizer = recognizer_params(a.params_file, a.sets, o.playback.recognizer);
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
   o.via_points = a.via_points;
@@ -118,10 +106,10 @@ void run_closed(const ReplayArgs& a) {
     write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
   write_text_file_atomic(outs.add(st_out), sum.stats.json());
   outs.commit();
-  print((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
-        a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
-        sum.brief_report() + "wrote " + log_out.string() + ", " + tl_out.string() + ", " +
-        st_out.string() + "\n");
+  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
+               a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
+               sum.brief_report() + "wrote " + log_out.string() + ", " + tl_out.string() + ", " +
+               st_out.string() + "\n");
 }
 
 void run_audit(const ReplayArgs& a) {
@@ -146,7 +134,8 @@ void run_audit(const ReplayArgs& a) {
   behavior::AuditOptions o;
   o.teaching = sim::TeachOptions::default_teaching();
   o.playback = sim::ReplayOptions::default_playback();
-  o.teaching.recognizer = o.playback.recognizer = recognizer_params(a, o.teaching.recognizer);
+  o.teaching.recognizer = o.playback.recognizer =
+      recognizer_params(a.params_file, a.sets, o.teaching.recognizer);
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
   std::optional<behavior::Trajectory> traj;
@@ -176,8 +165,8 @@ void run_audit(const ReplayArgs& a) {
     outs.remove_stale(tr_out);  // an old one would not belong to the new decisions
   }
   outs.commit();
-  print((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + ref->file.string() +
-        " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
+  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
+               ref->file.string() + " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
 }
 
 }  // namespace

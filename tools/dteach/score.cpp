@@ -53,9 +53,7 @@ void run_score(const ScoreArgs& args) {
   const bool json_file = !args.json.empty() && !json_stdout;
 
   // Everything that can be refused is checked before the (possibly long) pass over the logs.
-  recognizer::Params params =
-      args.params_file.empty() ? recognizer::Params{} : recognizer::load_params(args.params_file);
-  for (const std::string& s : args.sets) recognizer::set_param(params, s);
+  recognizer::Params params = recognizer_params(args.params_file, args.sets);
   params.validate();
   scoring::ScoreOptions options;
   options.tol = args.tol;

@@ -3,8 +3,23 @@
 /// A callback reports failures by throwing dteach::Error (printed by main as one line, exit 2)
 /// or by calling exit_with(code) for a deliberate non-zero exit (e.g. a failed score threshold).
 #include <CLI/CLI.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::cli {
+
+/// Writes `text` to standard output and flushes; IoError when that fails (a closed pipe, a
+/// full disk), so a report is never silently lost.
+void write_stdout(std::string_view text);
+
+/// Recognizer parameters from `--params FILE` (when not empty, else `base`) with the `--set
+/// key=value` overrides applied in order; not validated (the library validates for the dof).
+[[nodiscard]] recognizer::Params recognizer_params(const std::string& params_file,
+                                                   const std::vector<std::string>& sets,
+                                                   recognizer::Params base = {});
 
 /// Thrown by a subcommand to exit with `code` after printing nothing more.
 struct Exit {

@@ -47,11 +47,6 @@ bool path_exists(const fs::path& p) {
   return fs::exists(p, ec);
 }
 
-void write_stdout(const std::string& text) {
-  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
-    throw IoError("cannot write to standard output");
-  }
-}
 
 void run_signals(const SignalsArgs& args) {
   sim::SignalOptions o;

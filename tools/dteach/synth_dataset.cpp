@@ -97,9 +97,7 @@ void run_dataset(const DatasetArgs& a) {
     throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
   const std::string text =
       (a.full_report ? s.full_report() : s.brief_report()) + "wrote " + out.string() + "\n";
-  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
-    throw IoError("cannot write to standard output");
-  }
+  write_stdout(text);
 }
 
 }  // namespace

@@ -43,9 +43,7 @@ void run_excitation(const ExcitationArgs& args) {
   const std::string text = (args.full_report ? s.full_report() : s.brief_report() + "\n") +
                            "wrote " + out.string() + " (logs '" + s.logs[0].meta.name + "', '" +
                            s.logs[1].meta.name + "')\n";
-  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
-    throw IoError("cannot write to standard output");
-  }
+  write_stdout(text);
 }
 
 }  // namespace

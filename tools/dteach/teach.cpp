@@ -47,18 +47,12 @@ struct TeachArgs {
   bool quiet = false;
 };
 
-void print(const std::string& text) {
-  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
-    throw IoError("cannot write to standard output");
-  }
-}
 
 void run(const TeachArgs& a) {
   sim::Scenario sc = sim::load_scenario(a.scenario);
   if (a.seed_opt->count() > 0) sc.seed = a.seed;
   sim::TeachOptions o;
-  if (!a.params_file.empty()) o.teaching.recognizer = recognizer::load_params(a.params_file);
-  for (const auto& s : a.sets) recognizer::set_param(o.teaching.recognizer, s);
+  o.teaching.recognizer = recognizer_params(a.params_file, a.sets, o.teaching.recognizer);
   if (a.teach_force_opt->count() > 0) o.teaching.teach_force = a.teach_force;
   if (a.idle_opt->count() > 0) o.teaching.idle_timeout_s = a.idle_timeout;
   if (a.median_opt->count() > 0) o.teaching.median_window = a.median_window;
@@ -104,7 +98,7 @@ void run(const TeachArgs& a) {
     tail += fs::exists(traj_out, ec) ? ", the old one removed)" : ")";
   }
   outs.commit();
-  print((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + sum.brief_report() +
+  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + sum.brief_report() +
         tail + "\n");
 }
 

@@ -22,16 +22,23 @@ namespace dteach::cli {
 
 namespace {
 
+/// The library's defaults, read once (a TuneOptions temporary per field trips GCC 12's
+/// -Wmaybe-uninitialized on its vectors).
+const tuning::TuneOptions& defaults() {
+  static const tuning::TuneOptions d;
+  return d;
+}
+
 struct TuneArgs {
   std::vector<std::string> inputs;
   std::string prior;
   std::string output;
   std::string fix;
-  double val = tuning::TuneOptions{}.val_fraction;
+  double val = defaults().val_fraction;
   std::uint64_t seed = 0;
   std::string json;
-  double fa_weight = tuning::TuneOptions{}.fa_weight;
-  int starts = tuning::TuneOptions{}.starts;
+  double fa_weight = defaults().fa_weight;
+  int starts = defaults().starts;
   bool compare_search = false;
   std::string search_kind = "grid";
   int search_levels = tuning::SearchOptions{}.levels;
