@@ -6,6 +6,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
+#include "vector_norm.hpp"
 
 namespace dteach::behavior {
 
@@ -33,11 +34,7 @@ void positive_vector(const char* field, const std::vector<double>& v, int dof) {
   }
 }
 
-double norm(std::span<const double> v) noexcept {
-  double s = 0.0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s);
-}
+using detail::norm;
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
+#include "vector_norm.hpp"
 
 namespace dteach::behavior {
 
@@ -13,11 +14,7 @@ namespace {
   throw ConfigError("teaching parameter " + field + " = " + format_shortest(value) + ": " + rule);
 }
 
-double norm(std::span<const double> v) noexcept {
-  double s = 0.0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s);
-}
+using detail::norm;
 
 }  // namespace
 
