@@ -3,6 +3,5 @@
 # no robot model and no simulator.
 dteach_add_library(behavior
   SOURCES src/events.cpp src/trajectory.cpp src/teaching.cpp src/playback.cpp src/audit.cpp
-          src/outputs.cpp
   PUBLIC_DEPS dteach::recognizer dteach::controller dteach::log
   PRIVATE_DEPS nlohmann_json::nlohmann_json)

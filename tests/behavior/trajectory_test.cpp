@@ -9,7 +9,6 @@
 
 #include "dteach/behavior/audit.hpp"
 #include "dteach/behavior/events.hpp"
-#include "dteach/behavior/outputs.hpp"
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
@@ -122,42 +121,8 @@ TEST(TrajectoryFile, TheLastSegmentIsTheHighestNumberNotTheLastName) {
   EXPECT_DOUBLE_EQ(last.t[0], 1.0 + 110.0);
 }
 
-TEST(OutputSet, AllOrNothingAndStaleTargetsRemoved) {
-  const fs::path dir = tmp("set") / "run";
-  fs::remove_all(dir.parent_path());
-  {
-    // Written but not committed (an error on the way): nothing, not even the new directory.
-    behavior::OutputSet outs(dir);
-    write_text_file_atomic(outs.add(dir / "a.txt"), "a");
-    ASSERT_TRUE(fs::is_directory(dir));
-  }
-  EXPECT_FALSE(fs::exists(dir));
-  fs::create_directories(dir);
-  write_text_file_atomic(dir / "old.h5", "stale");
-  {
-    behavior::OutputSet outs(dir);
-    write_text_file_atomic(outs.add(dir / "a.txt"), "a");
-    write_text_file_atomic(outs.add(dir / "b.csv"), "b");
-    outs.remove_stale(dir / "old.h5");
-    EXPECT_FALSE(fs::exists(dir / "a.txt"));  // not before commit
-    outs.commit();
-  }
-  EXPECT_TRUE(fs::exists(dir / "a.txt"));
-  EXPECT_TRUE(fs::exists(dir / "b.csv"));
-  EXPECT_FALSE(fs::exists(dir / "old.h5"));
-  std::size_t files = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
-  EXPECT_EQ(files, 2u);  // no temporaries left
-  {
-    // A member never written: commit refuses and renames none of them.
-    behavior::OutputSet outs(dir);
-    write_text_file_atomic(outs.add(dir / "c.txt"), "c");
-    (void)outs.add(dir / "d.txt");
-    EXPECT_THROW(outs.commit(), IoError);
-  }
-  EXPECT_FALSE(fs::exists(dir / "c.txt"));
+TEST(Timeline, TextNeedsACsvOrJsonTarget) {
   EXPECT_THROW((void)timeline_text("x.txt", {}), ConfigError);
-  fs::remove_all(dir.parent_path());
 }
 
 TEST(TrajectoryFile, AJointLogThatIsNotATrajectoryIsRefused) {

@@ -102,5 +102,45 @@ TEST_F(AtomicFileTest, RefuseExistingOutputUnlessForced) {
   EXPECT_THROW(refuse_existing_output(dir_, true), IoError);  // a directory is never a file output
 }
 
+TEST(OutputSet, AllOrNothingAndStaleTargetsRemoved) {
+  const fs::path dir =
+      fs::temp_directory_path() /
+      ("dteach_outputset_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed())) /
+      "run";
+  fs::remove_all(dir.parent_path());
+  {
+    // Written but not committed (an error on the way): nothing, not even the new directory.
+    OutputSet outs(dir);
+    write_text_file_atomic(outs.add(dir / "a.txt"), "a");
+    ASSERT_TRUE(fs::is_directory(dir));
+  }
+  EXPECT_FALSE(fs::exists(dir));
+  fs::create_directories(dir);
+  write_text_file_atomic(dir / "old.h5", "stale");
+  {
+    OutputSet outs(dir);
+    write_text_file_atomic(outs.add(dir / "a.txt"), "a");
+    write_text_file_atomic(outs.add(dir / "b.csv"), "b");
+    outs.remove_stale(dir / "old.h5");
+    EXPECT_FALSE(fs::exists(dir / "a.txt"));  // not before commit
+    outs.commit();
+  }
+  EXPECT_TRUE(fs::exists(dir / "a.txt"));
+  EXPECT_TRUE(fs::exists(dir / "b.csv"));
+  EXPECT_FALSE(fs::exists(dir / "old.h5"));
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 2u);  // no temporaries left
+  {
+    // A member never written: commit refuses and renames none of them.
+    OutputSet outs(dir);
+    write_text_file_atomic(outs.add(dir / "c.txt"), "c");
+    (void)outs.add(dir / "d.txt");
+    EXPECT_THROW(outs.commit(), IoError);
+  }
+  EXPECT_FALSE(fs::exists(dir / "c.txt"));
+  fs::remove_all(dir.parent_path());
+}
+
 }  // namespace
 }  // namespace dteach

@@ -18,7 +18,6 @@
 #include <vector>
 
 #include "dteach/behavior/audit.hpp"
-#include "dteach/behavior/outputs.hpp"
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
@@ -98,7 +97,7 @@ void run_closed(const ReplayArgs& a) {
   if (!sum.ok())
     throw Error("replay " + sc.name + ": " + std::string(sim::to_string(sum.status)) + ": " +
                 sum.message);
-  behavior::OutputSet outs(dir);  // one set: all renamed into place at the end
+  OutputSet outs(dir);  // one set: all renamed into place at the end
   const std::vector<log::JointLog> logs{sum.run.log};
   log::write_hdf5(outs.add(log_out), logs);
   write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));
@@ -151,7 +150,7 @@ void run_audit(const ReplayArgs& a) {
                  tr_out = dir / "trajectory.h5";
   prepare_dir(dir, {dec_out, tl_out, tr_out}, a, inputs);
   const behavior::AuditSummary sum = behavior::Audit(lg, o, traj ? &*traj : nullptr);
-  behavior::OutputSet outs(dir);
+  OutputSet outs(dir);
   const std::vector<log::JointLog> logs{sum.decided};
   log::write_hdf5(outs.add(dec_out), logs);
   write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));

@@ -14,7 +14,6 @@
 #include <vector>
 
 #include "dteach/behavior/events.hpp"
-#include "dteach/behavior/outputs.hpp"
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
@@ -82,7 +81,7 @@ void run(const TeachArgs& a) {
 
   // All outputs as one set: temporaries renamed at the end; an old trajectory.h5 that this run
   // does not replace (no segment taught) is removed, it would not belong to the new log.
-  behavior::OutputSet outs(dir);
+  OutputSet outs(dir);
   const std::vector<log::JointLog> logs{sum.run.log};
   log::write_hdf5(outs.add(log_out), logs);
   write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));

@@ -262,4 +262,11 @@ void write_timeline(const std::filesystem::path& target, std::span<const Event> 
   }
 }
 
+std::string timeline_text(const std::filesystem::path& target, std::span<const Event> events) {
+  const std::string ext = lower_extension(target);
+  if (ext == ".csv") return timeline_csv(events);
+  if (ext == ".json") return timeline_json(events);
+  throw ConfigError("timeline output '" + target.string() + "': name a .csv or a .json file");
+}
+
 }  // namespace dteach::behavior

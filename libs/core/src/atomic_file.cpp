@@ -77,4 +77,46 @@ void write_text_file_atomic(const fs::path& target, const std::string& text) {
   out.commit();
 }
 
+OutputSet::OutputSet(std::filesystem::path dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  if (std::filesystem::exists(dir_, ec)) {
+    if (!std::filesystem::is_directory(dir_, ec))
+      throw IoError("output '" + dir_.string() + "' exists and is not a directory");
+    return;
+  }
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) throw IoError("cannot create directory '" + dir_.string() + "': " + ec.message());
+  created_dir_ = true;
+}
+
+OutputSet::~OutputSet() {
+  outs_.clear();  // removes the temporaries that were not committed
+  if (!committed_ && created_dir_) {
+    std::error_code ec;
+    std::filesystem::remove(dir_, ec);  // only if empty
+  }
+}
+
+const std::filesystem::path& OutputSet::add(const std::filesystem::path& target) {
+  outs_.push_back(std::make_unique<AtomicOutput>(target));
+  return outs_.back()->temp_path();
+}
+
+void OutputSet::remove_stale(const std::filesystem::path& target) { stale_.push_back(target); }
+
+void OutputSet::commit() {
+  for (auto& o : outs_) {
+    std::error_code ec;
+    if (!std::filesystem::exists(o->temp_path(), ec))
+      throw IoError("output '" + o->target().string() + "' was not written");
+  }
+  for (auto& o : outs_) o->commit();
+  committed_ = true;
+  for (const std::filesystem::path& p : stale_) {
+    std::error_code ec;
+    std::filesystem::remove(p, ec);
+    if (ec) throw IoError("cannot remove the stale output '" + p.string() + "': " + ec.message());
+  }
+}
+
 }  // namespace dteach

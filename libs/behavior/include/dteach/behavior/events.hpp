@@ -85,6 +85,9 @@ struct EventBuffer {
 [[nodiscard]] std::string timeline_csv(std::span<const Event> events);
 /// JSON array of objects with the same fields.
 [[nodiscard]] std::string timeline_json(std::span<const Event> events);
+/// The timeline as the text of `target`'s format (.csv or .json; ConfigError otherwise).
+[[nodiscard]] std::string timeline_text(const std::filesystem::path& target,
+                                        std::span<const Event> events);
 /// Writes the timeline by the extension of `target` (.csv or .json; ConfigError otherwise),
 /// atomically.
 void write_timeline(const std::filesystem::path& target, std::span<const Event> events);

@@ -1,6 +1,7 @@
 #pragma once
 /// Whole-or-nothing output files: write to a temporary sibling, then rename over the target.
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,33 @@ class AtomicOutput {
   std::filesystem::path target_;
   std::filesystem::path temp_;
   bool committed_ = false;
+};
+
+/// Several outputs of one run (e.g. a log, its timeline, a trajectory) as one set: each is
+/// written to a temporary beside its target, commit() renames them all onto their targets and
+/// removes the targets this run does not produce (an old trajectory.h5 after a run that taught
+/// nothing). A failure before commit() leaves no output of the set, and no directory it created.
+class OutputSet {
+ public:
+  /// Creates `dir` (and its parents) when missing (IoError naming it).
+  explicit OutputSet(std::filesystem::path dir);
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+  /// Not committed: the temporaries go (AtomicOutput), the directory too if created and empty.
+  ~OutputSet();
+  /// Where to write `target`'s content (a temporary until commit()).
+  [[nodiscard]] const std::filesystem::path& add(const std::filesystem::path& target);
+  /// `target` is not produced by this run: an existing file there is removed at commit().
+  void remove_stale(const std::filesystem::path& target);
+  /// Renames every temporary onto its target, then removes the stale targets (IoError).
+  void commit();
+
+ private:
+  std::filesystem::path dir_;
+  bool created_dir_ = false;
+  bool committed_ = false;
+  std::vector<std::unique_ptr<AtomicOutput>> outs_;
+  std::vector<std::filesystem::path> stale_;
 };
 
 /// Writes `text` to `target` atomically.
