@@ -7,10 +7,12 @@
 #include <vector>
 
 #include "dteach/model/model.hpp"
+#include "dteach/model/recursive.hpp"
 
 namespace {
 
 using dteach::JointVector;
+using dteach::model::RecursiveDynamics;
 using dteach::model::RobotModel;
 using dteach::model::Workspace;
 
@@ -122,5 +124,49 @@ void BM_Position(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Position);
+
+// The simulator's path (RecursiveDynamics): compare with BM_MassMatrix + BM_Bias (what one arm
+// step used to cost in KDL) and BM_Gravity.
+void BM_RecursiveMassAndBias(benchmark::State& state) {
+  RecursiveDynamics r(panda());
+  const States& s = states();
+  Eigen::MatrixXd m(7, 7);
+  JointVector h(7);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const std::size_t i = k++ & 255;
+    r.mass_and_bias(s.q[i], s.dq[i], m, h);
+    benchmark::DoNotOptimize(m.data());
+    benchmark::DoNotOptimize(h.data());
+  }
+}
+BENCHMARK(BM_RecursiveMassAndBias);
+
+void BM_RecursiveGravity(benchmark::State& state) {
+  RecursiveDynamics r(panda());
+  const States& s = states();
+  JointVector g(7);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    r.gravity(s.q[k++ & 255], g);
+    benchmark::DoNotOptimize(g.data());
+  }
+}
+BENCHMARK(BM_RecursiveGravity);
+
+// One contact's worth of point queries on the frames mass_and_bias leaves (no pose pass).
+void BM_RecursivePointJacobian(benchmark::State& state) {
+  RecursiveDynamics r(panda());
+  r.kinematics(states().q[0]);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> j(3, 7);
+  const Eigen::Vector3d flange(0.0, 0.0, 0.107);
+  for (auto _ : state) {
+    r.point_jacobian(6, flange, j);
+    Eigen::Vector3d p = r.point_position(6, flange);
+    benchmark::DoNotOptimize(j.data());
+    benchmark::DoNotOptimize(p.data());
+  }
+}
+BENCHMARK(BM_RecursivePointJacobian);
 
 }  // namespace

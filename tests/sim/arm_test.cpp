@@ -272,8 +272,8 @@ TEST(Arm, SecondOrderConvergence) {
   EXPECT_LT(e1, 1e-3);
 }
 
-TEST(Arm, GravityPassEqualsTheModelsRne) {
-  // gravity_at (a gravity-only recursion of the arm's own) against model::Workspace::gravity (KDL's
+TEST(Arm, GravityAtEqualsTheModelsKdlGravity) {
+  // gravity_at (model::RecursiveDynamics::gravity) against model::Workspace::gravity (KDL's
   // RNE with dq = ddq = 0) at 50 random poses: the same torque up to round-off.
   FlexibleJointArm arm(panda());
   model::Workspace ws(panda());

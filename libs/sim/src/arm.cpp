@@ -7,9 +7,6 @@
 #include <cmath>
 #include <string>
 
-#include <kdl/chain.hpp>
-#include <kdl/frames.hpp>
-#include <kdl/segment.hpp>
 
 #include "dteach/core/error.hpp"
 
@@ -31,57 +28,6 @@ std::string num(double v) {
 }
 
 }  // namespace
-
-/// g(q) = dU/dq by a gravity-only recursion: forward kinematics gives each joint's world axis z_i
-/// and origin p_i and each link's centre of mass c_j; with the subtree mass S_i = sum_{j>=i} m_j
-/// and first moment C_i = sum_{j>=i} m_j c_j, g_i = dU/dq_i = -z_i . ((C_i - S_i p_i) x g0),
-/// g0 the gravity vector. Runs on a private copy of the chain: KDL joints cache their last pose
-/// in mutable members, so the model's chain must not be shared between threads.
-struct FlexibleJointArm::GravityPass {
-  explicit GravityPass(const model::RobotModel& m)
-      : chain(m.chain()),
-        g0(m.gravity().x(), m.gravity().y(), m.gravity().z()),
-        axis(chain.getNrOfSegments()),
-        origin(chain.getNrOfSegments()),
-        com(chain.getNrOfSegments()),
-        mass(chain.getNrOfSegments()),
-        moving(chain.getNrOfSegments()) {
-    for (unsigned s = 0; s < chain.getNrOfSegments(); ++s) {
-      mass[s] = chain.getSegment(s).getInertia().getMass();
-      moving[s] = chain.getSegment(s).getJoint().getType() != KDL::Joint::Fixed;
-    }
-  }
-
-  void compute(const JointVector& q, JointVector& g) noexcept {
-    KDL::Frame t = KDL::Frame::Identity();
-    const unsigned ns = chain.getNrOfSegments();
-    Eigen::Index j = 0;
-    for (unsigned s = 0; s < ns; ++s) {
-      const KDL::Segment& seg = chain.getSegment(s);
-      axis[s] = t.M * seg.getJoint().JointAxis();
-      origin[s] = t * seg.getJoint().JointOrigin();
-      t = t * seg.pose(moving[s] ? q[j] : 0.0);
-      com[s] = t * seg.getInertia().getCOG();
-      if (moving[s]) ++j;
-    }
-    double m_sum = 0.0;
-    KDL::Vector moment = KDL::Vector::Zero();
-    j = q.size();
-    for (unsigned s = ns; s-- > 0;) {
-      m_sum += mass[s];
-      moment += mass[s] * com[s];
-      if (!moving[s]) continue;
-      --j;
-      g[j] = -KDL::dot(axis[s], (moment - m_sum * origin[s]) * g0);
-    }
-  }
-
-  KDL::Chain chain;
-  KDL::Vector g0;
-  std::vector<KDL::Vector> axis, origin, com;
-  std::vector<double> mass;
-  std::vector<bool> moving;
-};
 
 void ArmOptions::validate() const {
   if (!(std::isfinite(dt) && dt > 0.0 && dt <= 0.01)) fail("dt", num(dt), "must be in (0, 0.01] s");
@@ -105,7 +51,7 @@ FlexibleJointArm::FlexibleJointArm(const model::RobotModel& model, ArmOptions op
     : model_(&model),
       options_(options),
       ws_(model),
-      gravity_(std::make_unique<GravityPass>(model)),
+      dyn_(model),
       n_(model.dof()),
       noise_(Rng::stream(options.seed, 0, kStreamTorqueSensor)),
       encoder_noise_(Rng::stream(options.seed, 0, kStreamEncoder)),
@@ -144,7 +90,7 @@ FlexibleJointArm::FlexibleJointArm(const model::RobotModel& model, ArmOptions op
   }
   m_.setZero(n, n);
   a_.setZero(n, n);
-  jac_.setZero(6, n);
+  jac_.setZero(3, n);
   contacts_.resize(static_cast<std::size_t>(options_.max_contacts));
   update_sensor();
 }
@@ -211,45 +157,62 @@ void FlexibleJointArm::gravity(JointVector& g) noexcept { gravity_at(x_.q, g); }
 void FlexibleJointArm::gravity_at(const JointVector& q, JointVector& g) noexcept {
   if (g.size() != n_) g.resize(n_);
   if (options_.gravity && q.size() == n_) {
-    gravity_->compute(q, g);
+    dyn_.gravity(q, g);
   } else {
     g.setZero();
   }
 }
 
-void FlexibleJointArm::accumulate_contacts(double t, const JointVector& q, const JointVector& dq,
+// The frames of dyn_ must be those of q (mass_and_bias or kinematics at q just before).
+void FlexibleJointArm::accumulate_contacts(double t, const JointVector& dq,
                                            JointVector& tau) noexcept {
   tau.setZero();
   for (int c = 0; c < n_contacts_; ++c) {
     const Contact& ct = contacts_[static_cast<std::size_t>(c)];
     if (ct.link < 0 || ct.link >= n_) continue;
-    ws_.jacobian(q, ct.link, ct.point, jac_);
+    dyn_.point_jacobian(ct.link, ct.point, jac_);
     Eigen::Vector3d f = ct.force;
     if (ct.law != nullptr && ct.law->state_dependent()) {
-      const Eigen::Vector3d x = ws_.position(q, ct.link, ct.point);
-      const Eigen::Vector3d v = jac_.topRows<3>() * dq;
+      const Eigen::Vector3d x = dyn_.point_position(ct.link, ct.point);
+      const Eigen::Vector3d v = jac_ * dq;
       f = ct.law->force(t, x, v);
     } else if (ct.law != nullptr) {
       f = ct.law->force(t, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
     }
-    tau.noalias() += jac_.topRows<3>().transpose() * f;
+    tau.noalias() += jac_.transpose() * f;
   }
 }
 
 void FlexibleJointArm::contact_torque(double t, JointVector& tau) noexcept {
   if (tau.size() != tau_c_.size()) return;
-  accumulate_contacts(t, x_.q, x_.dq, tau);
+  if (n_contacts_ == 0) {
+    tau.setZero();
+    return;
+  }
+  dyn_.kinematics(x_.q);
+  accumulate_contacts(t, x_.dq, tau);
 }
 
 Eigen::Vector3d FlexibleJointArm::point_position(int link, const Eigen::Vector3d& point) noexcept {
   if (link < 0 || link >= n_) return Eigen::Vector3d::Constant(std::nan(""));
-  return ws_.position(x_.q, link, point);
+  dyn_.kinematics(x_.q);
+  return dyn_.point_position(link, point);
 }
 
 Eigen::Vector3d FlexibleJointArm::point_velocity(int link, const Eigen::Vector3d& point) noexcept {
   if (link < 0 || link >= n_) return Eigen::Vector3d::Constant(std::nan(""));
-  ws_.jacobian(x_.q, link, point, jac_);
-  return jac_.topRows<3>() * x_.dq;
+  dyn_.kinematics(x_.q);
+  dyn_.point_jacobian(link, point, jac_);
+  return jac_ * x_.dq;
+}
+
+bool FlexibleJointArm::point_jacobian(int link, const Eigen::Vector3d& point, Eigen::Vector3d& x,
+                                      Eigen::Matrix<double, 3, Eigen::Dynamic>& j) noexcept {
+  if (link < 0 || link >= n_) return false;
+  dyn_.kinematics(x_.q);
+  x = dyn_.point_position(link, point);
+  dyn_.point_jacobian(link, point, j);
+  return true;
 }
 
 void FlexibleJointArm::update_sensor() noexcept {
@@ -278,13 +241,9 @@ void FlexibleJointArm::step() noexcept {
   q_mid_ = x_.q + (0.5 * h) * x_.dq;
   v_mid_ = x_.dq + (0.5 * h) * a_prev_;
   w_mid_ = x_.dtheta + (0.5 * h) * b_prev_;
-  ws_.mass_matrix(q_mid_, m_);
-  if (options_.gravity) {
-    ws_.bias(q_mid_, v_mid_, bias_);
-  } else {
-    ws_.coriolis(q_mid_, v_mid_, bias_);
-  }
-  accumulate_contacts(t_ + 0.5 * h, q_mid_, v_mid_, tau_c_);
+  // One pose pass for M, C dq + g and every contact's Jacobian (model::RecursiveDynamics).
+  dyn_.mass_and_bias(q_mid_, v_mid_, m_, bias_, options_.gravity);
+  accumulate_contacts(t_ + 0.5 * h, v_mid_, tau_c_);
   f_l_ = tau_c_ - bias_;  // explicit link-side torque
   for (Eigen::Index i = 0; i < f_m_.size(); ++i) {
     const double tf =

@@ -751,9 +751,8 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in,
   std::size_t next_move = 0;
   JointVector move_from = q0, move_to = q0, qs = q0, dqs = JointVector::Zero(n);
   JointVector jt(n);
-  Eigen::MatrixXd jac(6, n);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> jac(3, n);
   const long long periods = std::llround(s.duration_s / h);
-  model::Workspace& ws = cl.arm().workspace();
   for (long long k = 0; k <= periods; ++k) {
     const double t = static_cast<double>(k) * h;
     while (next_mode < modes.size() && modes[next_mode].t <= t + 1e-12) {
@@ -785,10 +784,10 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in,
       for (std::size_t w = 0; w < a.windows.size(); ++w) {
         if (t < a.windows[w].first || t > a.windows[w].second) continue;
         const Contact& c = a.points[0];
-        ws.jacobian(cl.arm().q(), c.link, c.point, jac);
-        const Eigen::Vector3d x = ws.position(cl.arm().q(), c.link, c.point);
-        const Eigen::Vector3d v = jac.topRows<3>() * cl.arm().dq();
-        jt.noalias() = jac.topRows<3>().transpose() * c.law->force(t, x, v);
+        Eigen::Vector3d x;
+        if (!cl.arm().point_jacobian(c.link, c.point, x, jac)) continue;
+        const Eigen::Vector3d v = jac * cl.arm().dq();
+        jt.noalias() = jac.transpose() * c.law->force(t, x, v);
         for (int j = 0; j < n; ++j) {
           auto& m = a.window_max[w][static_cast<std::size_t>(j)];
           m = std::max(m, std::abs(jt[j]));

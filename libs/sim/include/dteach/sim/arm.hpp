@@ -15,8 +15,9 @@
 /// A-stable and conserves the spring + kinetic energy of the linear part exactly, with M frozen
 /// over the step; M(q), C q' + g, the contact forces and the friction are evaluated once per step
 /// at the predicted midpoint (q + h/2 q', q' + h/2 q''_prev), which makes the scheme second
-/// order. Cost: one M(q), one RNE pass and one 7x7 LDLT per step (plus one Jacobian per active
-/// contact). Stability: unconditional in K and D; explicit in the rest, whose stiffness
+/// order. Cost: one model::RecursiveDynamics pass (one pose pass, Newton-Euler for C q' + g,
+/// composite rigid bodies for M) and one 7x7 LDLT per step, plus a cached-frame Jacobian per
+/// active contact. Stability: unconditional in K and D; explicit in the rest, whose stiffness
 /// (gravity, contacts) must keep omega h < 2.
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -27,6 +28,7 @@
 
 #include "dteach/core/types.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/model/recursive.hpp"
 #include "dteach/sim/signals.hpp"
 
 namespace dteach::sim {
@@ -150,12 +152,16 @@ class FlexibleJointArm {
   [[nodiscard]] Eigen::Vector3d point_position(int link, const Eigen::Vector3d& point) noexcept;
   /// World velocity [m/s] of that point at the current state (allocation-free).
   [[nodiscard]] Eigen::Vector3d point_velocity(int link, const Eigen::Vector3d& point) noexcept;
+  /// Its position [m] and the linear rows of its Jacobian (3 x dof) at the current state, from
+  /// one pose pass; j is resized once. False (outputs untouched) for a link outside 0..dof-1.
+  bool point_jacobian(int link, const Eigen::Vector3d& point, Eigen::Vector3d& x,
+                      Eigen::Matrix<double, 3, Eigen::Dynamic>& j) noexcept;
   /// g(q) at the current state [Nm] (zero without gravity); allocation-free.
   void gravity(JointVector& g) noexcept;
-  /// g(q) at any q [Nm] (zero without gravity): the same torque as model::Workspace::gravity (to
-  /// ~1e-13 Nm, tested) from a gravity-only recursion on the chain (forward kinematics of the
-  /// joint axes and the subtree mass moments), ~5x cheaper than KDL's full RNE pass. The
-  /// controller's gravity compensation uses it every period. Allocation-free; q has dof entries.
+  /// g(q) at any q [Nm] (zero without gravity): model::RecursiveDynamics::gravity, the same
+  /// torque as model::Workspace::gravity to round-off (tests/model/recursive_test.cpp) at a
+  /// fraction of a KDL pass. The controller's gravity compensation uses it every period.
+  /// Allocation-free; q has dof entries.
   void gravity_at(const JointVector& q, JointVector& g) noexcept;
 
   [[nodiscard]] const model::RobotModel& model() const noexcept { return *model_; }
@@ -163,15 +169,13 @@ class FlexibleJointArm {
   [[nodiscard]] const ArmOptions& options() const noexcept { return options_; }
 
  private:
-  void accumulate_contacts(double t, const JointVector& q, const JointVector& dq,
-                           JointVector& tau) noexcept;
+  void accumulate_contacts(double t, const JointVector& dq, JointVector& tau) noexcept;
   void update_sensor() noexcept;
 
-  struct GravityPass;
   const model::RobotModel* model_;
   ArmOptions options_;
-  model::Workspace ws_;
-  std::unique_ptr<GravityPass> gravity_;
+  model::Workspace ws_;  // KDL, for callers' low-rate queries (workspace())
+  model::RecursiveDynamics dyn_;  // the step's dynamics and contact kinematics
   int n_;
   // Parameters.
   JointVector b_, k_, d_, noise_sd_, q_lo_, q_hi_;
@@ -188,7 +192,8 @@ class FlexibleJointArm {
   // Scratch (preallocated).
   JointVector q_mid_, v_mid_, w_mid_, bias_, f_l_, f_m_, tau_star_, s_, p_, rhs_, dv_, dw_,
       stop_d_, stop_c_;
-  Eigen::MatrixXd m_, a_, jac_;
+  Eigen::MatrixXd m_, a_;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> jac_;
   Eigen::LDLT<Eigen::MatrixXd> ldlt_;
 };
 

@@ -26,7 +26,8 @@
 namespace dteach::sim {
 
 inline constexpr std::string_view kScenarioGenerator = "dteach-sim-scenario";
-inline constexpr int kScenarioVersion = 2;  // 2: shared-terms observer, encoders, end stops
+inline constexpr int kScenarioVersion = 3;  // 2: shared-terms observer, encoders, end stops;
+                                            // 3: own recursive dynamics (round-off vs KDL)
 
 /// A number that is either fixed (lo == hi) or drawn uniformly from [lo, hi] once per run.
 /// YAML: `0.2` or `[0.1, 0.3]`.

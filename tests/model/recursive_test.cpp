@@ -1,0 +1,182 @@
+// RecursiveDynamics (own Newton-Euler, composite-rigid-body and forward kinematics) against the
+// KDL Workspace at random states: every golden value is a KDL solver call on the same model.
+#include "dteach/model/recursive.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "dteach/core/error.hpp"
+#include "dteach/model/model.hpp"
+#include "fixtures.hpp"
+
+#include "../common/alloc_counter.hpp"
+
+namespace dteach::model {
+namespace {
+
+// A Panda whose link inertias are not the URDF's (an identified calibration's override): CoMs
+// moved and inertias with products, so that no term of the recursions can hide behind a zero.
+RobotModel overridden_panda() {
+  const RobotModel base = RobotModel::panda();
+  Calibration c = base.calibration();
+  for (int i = 0; i < base.dof(); ++i) {
+    LinkInertial l = base.link_inertial(i);
+    l.mass *= 1.0 + 0.05 * i;
+    l.com += Eigen::Vector3d(0.01, -0.02, 0.015) * (i % 3 - 1);
+    Eigen::Matrix3d p;
+    p << 0.02, 0.003, -0.002, 0.003, 0.025, 0.001, -0.002, 0.001, 0.03;
+    l.inertia = p * (1.0 + 0.1 * i);
+    c.links.push_back(l);
+  }
+  return base.with_calibration(c, "overridden");
+}
+
+struct Case {
+  const char* name;
+  RobotModel (*make)();
+};
+
+RobotModel panda() { return RobotModel::panda(); }
+RobotModel two_link() { return testing::TwoLink{}.model(); }
+
+class AgainstKdl : public ::testing::TestWithParam<Case> {
+ protected:
+  RobotModel model = GetParam().make();
+  Workspace ws{model};
+  RecursiveDynamics rd{model};
+  std::mt19937_64 rng{11};
+  Eigen::Index n = model.dof();
+
+  JointVector q() { return testing::random_q(model.calibration(), rng); }
+  JointVector v(double bound) { return testing::random_vector(n, bound, rng); }
+};
+
+// Tolerances: both sides are exact algorithms in double precision; differences are round-off of
+// torques of O(100 Nm) and inertias of O(1 kg m^2).
+TEST_P(AgainstKdl, MassMatrixAndBias) {
+  Eigen::MatrixXd m, m_kdl;
+  JointVector h, h_kdl, c, c_kdl;
+  double worst_m = 0.0, worst_h = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const JointVector qk = q(), dqk = v(2.5);
+    rd.mass_and_bias(qk, dqk, m, h);
+    ws.mass_matrix(qk, m_kdl);
+    ws.bias(qk, dqk, h_kdl);
+    worst_m = std::max(worst_m, (m - m_kdl).cwiseAbs().maxCoeff());
+    worst_h = std::max(worst_h, (h - h_kdl).cwiseAbs().maxCoeff());
+    rd.mass_and_bias(qk, dqk, m, c, false);
+    ws.coriolis(qk, dqk, c_kdl);
+    worst_h = std::max(worst_h, (c - c_kdl).cwiseAbs().maxCoeff());
+    EXPECT_EQ(m, m.transpose());
+  }
+  EXPECT_LE(worst_m, 1e-12);
+  EXPECT_LE(worst_h, 1e-11);
+}
+
+TEST_P(AgainstKdl, InverseDynamicsAndGravity) {
+  JointVector tau, tau_kdl, g, g_kdl;
+  double worst = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const JointVector qk = q(), dqk = v(2.5), ddqk = v(15.0);
+    rd.inverse_dynamics(qk, dqk, ddqk, tau);
+    ws.inverse_dynamics(qk, dqk, ddqk, tau_kdl);
+    worst = std::max(worst, (tau - tau_kdl).cwiseAbs().maxCoeff());
+    rd.gravity(qk, g);
+    ws.gravity(qk, g_kdl);
+    worst = std::max(worst, (g - g_kdl).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst, 1e-11);
+}
+
+TEST_P(AgainstKdl, PointPositionAndJacobian) {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> j;
+  Eigen::MatrixXd j_kdl;
+  double worst_x = 0.0, worst_j = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const JointVector qk = q();
+    const int link = static_cast<int>(k % n);
+    const Eigen::Vector3d point = testing::random_vector(3, 0.2, rng);
+    rd.kinematics(qk);
+    worst_x = std::max(worst_x, (rd.point_position(link, point) -
+                                 ws.position(qk, link, point)).cwiseAbs().maxCoeff());
+    rd.point_jacobian(link, point, j);
+    ws.jacobian(qk, link, point, j_kdl);
+    worst_j = std::max(worst_j, (j - j_kdl.topRows<3>()).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LE(worst_x, 1e-14);
+  EXPECT_LE(worst_j, 1e-14);
+}
+
+// The frames the point queries use are those of the last kinematics / mass_and_bias, not of a
+// gravity() call in between (the simulator evaluates the controller's g(q) at another state).
+TEST_P(AgainstKdl, GravityLeavesTheFramesAlone) {
+  const JointVector qa = q(), qb = q();
+  const Eigen::Vector3d point(0.01, 0.02, 0.03);
+  rd.kinematics(qa);
+  JointVector g;
+  rd.gravity(qb, g);
+  EXPECT_LE((rd.point_position(static_cast<int>(n - 1), point) -
+             ws.position(qa, static_cast<int>(n - 1), point)).norm(), 1e-14);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, AgainstKdl,
+                         ::testing::Values(Case{"panda", &panda}, Case{"two_link", &two_link},
+                                           Case{"overridden_panda", &overridden_panda}),
+                         [](const auto& p) { return std::string(p.param.name); });
+
+TEST(RecursiveDynamics, RefusesWrongSizesAndLinksWithOneLine) {
+  const RobotModel model = RobotModel::panda();
+  RecursiveDynamics rd(model);
+  Eigen::MatrixXd m;
+  JointVector h;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> j;
+  try {
+    rd.mass_and_bias(JointVector::Zero(6), JointVector::Zero(7), m, h);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(),
+                 "RecursiveDynamics::mass_and_bias: q has 6 entries, the model has 7 joints");
+  }
+  EXPECT_THROW(rd.inverse_dynamics(JointVector::Zero(7), JointVector::Zero(7),
+                                   JointVector::Zero(8), h),
+               InputError);
+  rd.kinematics(JointVector::Zero(7));
+  try {
+    rd.point_jacobian(7, Eigen::Vector3d::Zero(), j);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "RecursiveDynamics::point_jacobian: link index 7 is outside 0..6");
+  }
+  EXPECT_THROW((void)rd.point_position(-1, Eigen::Vector3d::Zero()), InputError);
+}
+
+#if defined(DTEACH_COUNTS_ALLOCS)
+TEST(RecursiveDynamics, CallsDoNotAllocate) {
+  const RobotModel model = RobotModel::panda();
+  RecursiveDynamics rd(model);
+  std::mt19937_64 rng(3);
+  const JointVector q = testing::random_q(model.calibration(), rng);
+  const JointVector dq = testing::random_vector(7, 2.0, rng);
+  Eigen::MatrixXd m;
+  JointVector h, g, tau;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> j;
+  Eigen::Vector3d x;
+  auto all = [&] {
+    rd.mass_and_bias(q, dq, m, h);
+    rd.inverse_dynamics(q, dq, dq, tau);
+    rd.gravity(q, g);
+    rd.kinematics(q);
+    x = rd.point_position(6, Eigen::Vector3d(0, 0, 0.1));
+    rd.point_jacobian(6, Eigen::Vector3d(0, 0, 0.1), j);
+  };
+  all();
+  const long before = test::allocations();
+  for (int k = 0; k < 100; ++k) all();
+  EXPECT_EQ(test::allocations() - before, 0);
+  EXPECT_EQ(j.cols(), 7);
+}
+#endif
+
+}  // namespace
+}  // namespace dteach::model
