@@ -2,13 +2,13 @@
 # The `tuning:` section records the data, split, options and exact metrics; the
 # recognizer parameter loader ignores it.
 recognizer:
-  c1: [2.5463946143211875, 2.492198184089126, 1.4869509552239608, 1.093709467040243, 0.5110019278540443, 0.6975010293131874, 0.3113073097550594]  # first-peak threshold per joint [Nm]
-  a: 0.4645775886150788  # second-peak scale, c2 = a * p1 [-]
+  c1: [2.546407343179531, 2.492211241092473, 1.4869676714260278, 1.093709239547381, 0.5110012038091623, 0.697509667167392, 0.3113089543558473]  # first-peak threshold per joint [Nm]
+  a: 0.46457384472411173  # second-peak scale, c2 = a * p1 [-]
   t1: 0.1  # earliest tap interval [s]
   t2: 0.3  # latest tap interval [s]
   s: 0.1  # zero-speed / zero-force window [s]
-  e_v: 0.5161384831204633  # zero-speed threshold, integral of |dq| over s [deg]
-  e_f: 0.07460467884196724  # zero-force threshold, integral of |tau_ext| over s [Nm s]
+  e_v: 0.5161359637936372  # zero-speed threshold, integral of |dq| over s [deg]
+  e_f: 0.07460462488237103  # zero-force threshold, integral of |tau_ext| over s [Nm s]
   dip: 1  # |f_k| must fall below dip * c1_k between taps [-]
 tuning:
   schema: dteach.tune/1
@@ -16,7 +16,7 @@ tuning:
   prior: "calibration/paper-dcra.yaml"
   status: ok
   data:
-    - {file: "datasets/ci/sim.h5", sha256: e103f3c87aa8c49386570706e56d457f12c16f8e6077673af00d0d5ad904edd0}
+    - {file: "datasets/ci/sim.h5", sha256: 87e7d4132a5c1eb7424c3a263894e224f4478f9638cbefab78fb63d6b5f1f9a3}
   split:
     seed: 1
     val_fraction: 0.3

@@ -4,7 +4,7 @@
 # Improvements pass; after one, re-measure and commit the new figures so they cannot be lost.
 # Paths are relative to the repository root.
 #
-# Measured 2026-12-13 on datasets/ci/sim.h5 (dteach-sim-dataset v1, scenario v2; command in
+# Measured 2026-12-13 on datasets/ci/sim.h5 (dteach-sim-dataset v1, scenario v3; command in
 # datasets/README.md) with a Release build, by:
 #   build/tools/dteach/dteach score datasets/ci --params calibration/paper-dcra.yaml
 # which printed: TP 34 FP 0 FN 71, P 1.000 R 0.324 F1 0.489, 0.00 FP/h over 22 logs, 440 s.
