@@ -6,11 +6,10 @@
 
 #include <random>
 
+#include "../common/alloc_counter.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
 #include "fixtures.hpp"
-
-#include "../common/alloc_counter.hpp"
 
 namespace dteach::model {
 namespace {
@@ -30,6 +29,44 @@ RobotModel overridden_panda() {
     c.links.push_back(l);
   }
   return base.with_calibration(c, "overridden");
+}
+
+// Four joints with oblique, non-unit and negative axes (Rodrigues' path, gyroscopic coupling out
+// of any plane), rpy on every joint origin, a fixed joint between two moving ones (its link's
+// mass merged into the parent), a massless moving link and a link without <inertial>.
+RobotModel oblique_arm() {
+  const char* urdf = R"(<?xml version="1.0"?>
+<robot name="oblique">
+  <link name="world"/>
+  <joint name="mount" type="fixed"><parent link="world"/><child link="base"/>
+    <origin xyz="0.05 -0.1 0.3" rpy="0.1 0.2 -0.3"/></joint>
+  <link name="base"/>
+  <joint name="a" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0 0 0.1" rpy="0.3 -0.2 0.5"/><axis xyz="0.3 -0.7 2.5"/>
+    <limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+  <link name="l1"><inertial><origin xyz="0.02 0.1 -0.03" rpy="0.4 0.1 -0.2"/><mass value="2.5"/>
+    <inertia ixx="0.03" ixy="0.002" ixz="-0.001" iyy="0.025" iyz="0.003" izz="0.02"/></inertial></link>
+  <joint name="b" type="continuous"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.05 0.3 0.02" rpy="-0.6 0.25 0.1"/><axis xyz="0 2 0"/></joint>
+  <link name="l2"><inertial><origin xyz="0.15 0 0.01"/><mass value="1.8"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.04" iyz="0" izz="0.04"/></inertial></link>
+  <joint name="bracket" type="fixed"><parent link="l2"/><child link="l2b"/>
+    <origin xyz="0.3 0 0" rpy="0 1.2 0"/></joint>
+  <link name="l2b"><inertial><origin xyz="0 0.05 0"/><mass value="0.7"/>
+    <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.001"/></inertial></link>
+  <joint name="c" type="revolute"><parent link="l2b"/><child link="l3"/>
+    <origin xyz="0 0 0.1" rpy="0.7 0 -0.4"/><axis xyz="-1 0 0"/>
+    <limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+  <link name="l3"/>
+  <joint name="d" type="revolute"><parent link="l3"/><child link="l4"/>
+    <origin xyz="0.02 -0.04 0.2" rpy="0 0 0.9"/><axis xyz="1 1 1"/>
+    <limit lower="-2" upper="2" effort="50" velocity="2"/></joint>
+  <link name="l4"><inertial><origin xyz="0.01 0.02 0.08" rpy="0.2 0.3 0.4"/><mass value="0.9"/>
+    <inertia ixx="0.004" ixy="0.0005" ixz="0" iyy="0.005" iyz="-0.0004" izz="0.003"/></inertial></link>
+</robot>
+)";
+  return RobotModel::from_urdf(urdf, "world", "l4",
+                               testing::valid_calibration({"a", "b", "c", "d"}), "oblique.urdf");
 }
 
 struct Case {
@@ -53,7 +90,9 @@ class AgainstKdl : public ::testing::TestWithParam<Case> {
 };
 
 // Tolerances: both sides are exact algorithms in double precision; differences are round-off of
-// torques of O(100 Nm) and inertias of O(1 kg m^2).
+// torques of O(100 Nm) and inertias of O(1 kg m^2) (measured: ~2e-15 kg m^2, ~2e-14 Nm, so a
+// real error term would show orders of magnitude above the bounds). dq up to 2.5 rad/s makes
+// |C dq| reach ~20 Nm on the Panda.
 TEST_P(AgainstKdl, MassMatrixAndBias) {
   Eigen::MatrixXd m, m_kdl;
   JointVector h, h_kdl, c, c_kdl;
@@ -98,8 +137,9 @@ TEST_P(AgainstKdl, PointPositionAndJacobian) {
     const int link = static_cast<int>(k % n);
     const Eigen::Vector3d point = testing::random_vector(3, 0.2, rng);
     rd.kinematics(qk);
-    worst_x = std::max(worst_x, (rd.point_position(link, point) -
-                                 ws.position(qk, link, point)).cwiseAbs().maxCoeff());
+    worst_x = std::max(
+        worst_x,
+        (rd.point_position(link, point) - ws.position(qk, link, point)).cwiseAbs().maxCoeff());
     rd.point_jacobian(link, point, j);
     ws.jacobian(qk, link, point, j_kdl);
     worst_j = std::max(worst_j, (j - j_kdl.topRows<3>()).cwiseAbs().maxCoeff());
@@ -117,13 +157,26 @@ TEST_P(AgainstKdl, GravityLeavesTheFramesAlone) {
   JointVector g;
   rd.gravity(qb, g);
   EXPECT_LE((rd.point_position(static_cast<int>(n - 1), point) -
-             ws.position(qa, static_cast<int>(n - 1), point)).norm(), 1e-14);
+             ws.position(qa, static_cast<int>(n - 1), point))
+                .norm(),
+            1e-14);
 }
 
 INSTANTIATE_TEST_SUITE_P(Models, AgainstKdl,
                          ::testing::Values(Case{"panda", &panda}, Case{"two_link", &two_link},
-                                           Case{"overridden_panda", &overridden_panda}),
+                                           Case{"overridden_panda", &overridden_panda},
+                                           Case{"oblique_arm", &oblique_arm}),
                          [](const auto& p) { return std::string(p.param.name); });
+
+// Before any pose pass the point queries answer for q = 0 (not uninitialized memory).
+TEST(RecursiveDynamics, PointQueriesBeforeAnyPosePassAreAtZero) {
+  const RobotModel model = RobotModel::panda();
+  RecursiveDynamics rd(model);
+  Workspace ws(model);
+  const Eigen::Vector3d point(0.0, 0.0, 0.107);
+  EXPECT_LE((rd.point_position(6, point) - ws.position(JointVector::Zero(7), 6, point)).norm(),
+            1e-14);
+}
 
 TEST(RecursiveDynamics, RefusesWrongSizesAndLinksWithOneLine) {
   const RobotModel model = RobotModel::panda();
@@ -138,9 +191,9 @@ TEST(RecursiveDynamics, RefusesWrongSizesAndLinksWithOneLine) {
     EXPECT_STREQ(e.what(),
                  "RecursiveDynamics::mass_and_bias: q has 6 entries, the model has 7 joints");
   }
-  EXPECT_THROW(rd.inverse_dynamics(JointVector::Zero(7), JointVector::Zero(7),
-                                   JointVector::Zero(8), h),
-               InputError);
+  EXPECT_THROW(
+      rd.inverse_dynamics(JointVector::Zero(7), JointVector::Zero(7), JointVector::Zero(8), h),
+      InputError);
   rd.kinematics(JointVector::Zero(7));
   try {
     rd.point_jacobian(7, Eigen::Vector3d::Zero(), j);

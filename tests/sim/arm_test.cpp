@@ -387,6 +387,34 @@ TEST(Arm, ContactTorqueIsJacobianTransposeForce) {
   EXPECT_EQ(tau[6], 0.0);
 }
 
+TEST(Arm, PointJacobianAndPositionMatchTheModelsKdlWorkspace) {
+  // point_jacobian (the arm's cached frames) against model::Workspace (KDL) at a moving state,
+  // and refused without touching its outputs for a bad link or a j of the wrong size.
+  FlexibleJointArm arm(panda(), conservative());
+  JointVector dq(7);
+  dq << 0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.6;
+  arm.reset(home(), dq);
+  for (int k = 0; k < 20; ++k) arm.step();
+  const Eigen::Vector3d point(0.03, -0.01, 0.08);
+  Eigen::Vector3d x;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> j(3, 7);
+  ASSERT_TRUE(arm.point_jacobian(4, point, x, j));
+  model::Workspace ws(panda());
+  Eigen::MatrixXd jk;
+  ws.jacobian(arm.q(), 4, point, jk);
+  EXPECT_LE((j - jk.topRows<3>()).cwiseAbs().maxCoeff(), 1e-14);
+  EXPECT_LE((x - ws.position(arm.q(), 4, point)).norm(), 1e-14);
+  EXPECT_LE((arm.point_velocity(4, point) - jk.topRows<3>() * arm.dq()).norm(), 1e-14);
+  const Eigen::Vector3d x_before = x;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> wrong(3, 6);
+  wrong.setConstant(7.0);
+  EXPECT_FALSE(arm.point_jacobian(4, point, x, wrong));
+  EXPECT_EQ(wrong.cols(), 6);
+  EXPECT_EQ(wrong(0, 0), 7.0);
+  EXPECT_FALSE(arm.point_jacobian(7, point, x, j));
+  EXPECT_EQ(x, x_before);
+}
+
 TEST(Arm, TapRingsAtTheModalFrequency) {
   // Open loop: motors held at tau_m = g(q0) (a free motor side), calibration damping. A 20 ms,
   // 30 N half-sine tap on link 4. Independent prediction: the linearized model about q0,

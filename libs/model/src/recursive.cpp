@@ -54,20 +54,25 @@ RecursiveDynamics::RecursiveDynamics(const RobotModel& model) : gravity_(model.g
                   "' is not a revolute joint about an axis through its link frame's origin");
     }
     l.z = (l.r0.transpose() * eig(joint.JointAxis())).normalized();
-    l.z_is_unit_z = l.z == Eigen::Vector3d::UnitZ();
+    // An URDF axis "0 0 1" comes back from the parent frame within round-off of e_z; snap it so
+    // that rotations() can take the short path.
+    l.z_is_unit_z = (l.z - Eigen::Vector3d::UnitZ()).norm() < 1e-12;
+    if (l.z_is_unit_z) l.z = Eigen::Vector3d::UnitZ();
     l.zzt = l.z * l.z.transpose();
     l.zx = cross_matrix(l.z);
     const LinkInertial in = model.link_inertial(static_cast<int>(s));
     l.mass = in.mass;
     l.c = in.com;
     l.inertia_com = in.inertia;
-    l.inertia_orig =
-        in.inertia + in.mass * (in.com.squaredNorm() * Eigen::Matrix3d::Identity() -
-                                in.com * in.com.transpose());
+    l.inertia_orig = in.inertia + in.mass * (in.com.squaredNorm() * Eigen::Matrix3d::Identity() -
+                                             in.com * in.com.transpose());
   }
   for (auto* v : {&frames_.r, &frames_.world_r, &gravity_r_, &ci_}) v->resize(ns);
   for (auto* v : {&frames_.world_p, &w_, &dw_, &a_, &f_, &n_, &ch_}) v->resize(ns);
   cm_.resize(ns);
+  // Point queries before the first pose pass see the frames at q = 0, not uninitialized memory.
+  rotations(JointVector::Zero(static_cast<Eigen::Index>(ns)), frames_.r);
+  world_frames();
 }
 
 void RecursiveDynamics::check(const char* fn, const char* arg, Eigen::Index size) const {

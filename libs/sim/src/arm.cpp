@@ -7,7 +7,6 @@
 #include <cmath>
 #include <string>
 
-
 #include "dteach/core/error.hpp"
 
 namespace dteach::sim {
@@ -208,7 +207,7 @@ Eigen::Vector3d FlexibleJointArm::point_velocity(int link, const Eigen::Vector3d
 
 bool FlexibleJointArm::point_jacobian(int link, const Eigen::Vector3d& point, Eigen::Vector3d& x,
                                       Eigen::Matrix<double, 3, Eigen::Dynamic>& j) noexcept {
-  if (link < 0 || link >= n_) return false;
+  if (link < 0 || link >= n_ || j.cols() != n_) return false;  // no resize: no allocation
   dyn_.kinematics(x_.q);
   x = dyn_.point_position(link, point);
   dyn_.point_jacobian(link, point, j);

@@ -42,7 +42,8 @@ class RecursiveDynamics {
   /// Link frames at q for the point queries, without dynamics.
   void kinematics(const JointVector& q);
 
-  /// World position [m] of `point` [m, frame of link `link`] at the last frames computed.
+  /// World position [m] of `point` [m, frame of link `link`] at the last frames computed (q = 0
+  /// before the first pose pass).
   [[nodiscard]] Eigen::Vector3d point_position(int link, const Eigen::Vector3d& point) const;
   /// Linear rows of that point's Jacobian at the last frames, 3 x dof [m/rad] (columns after
   /// `link` are zero): the point's velocity is j dq and a force F there maps to j^T F.
@@ -52,12 +53,12 @@ class RecursiveDynamics {
  private:
   /// Constant data of moving link i, in its own frame (= the URDF child link frame).
   struct Link {
-    Eigen::Matrix3d r0;   ///< rotation parent frame <- this frame at q = 0
-    Eigen::Vector3d p;    ///< this frame's origin in the parent frame [m]
-    Eigen::Vector3d z;    ///< unit joint axis
-    Eigen::Matrix3d zzt;  ///< z z^T, for Rodrigues' formula
-    Eigen::Matrix3d zx;   ///< [z]x
-    bool z_is_unit_z = false;  ///< z == (0, 0, 1) exactly: rotations() takes the short path
+    Eigen::Matrix3d r0;            ///< rotation parent frame <- this frame at q = 0
+    Eigen::Vector3d p;             ///< this frame's origin in the parent frame [m]
+    Eigen::Vector3d z;             ///< unit joint axis
+    Eigen::Matrix3d zzt;           ///< z z^T, for Rodrigues' formula
+    Eigen::Matrix3d zx;            ///< [z]x
+    bool z_is_unit_z = false;      ///< z == (0, 0, 1) exactly: rotations() takes the short path
     double mass = 0.0;             ///< [kg]
     Eigen::Vector3d c;             ///< centre of mass [m]
     Eigen::Matrix3d inertia_com;   ///< about the centre of mass [kg m^2]

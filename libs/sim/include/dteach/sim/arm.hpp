@@ -152,8 +152,9 @@ class FlexibleJointArm {
   [[nodiscard]] Eigen::Vector3d point_position(int link, const Eigen::Vector3d& point) noexcept;
   /// World velocity [m/s] of that point at the current state (allocation-free).
   [[nodiscard]] Eigen::Vector3d point_velocity(int link, const Eigen::Vector3d& point) noexcept;
-  /// Its position [m] and the linear rows of its Jacobian (3 x dof) at the current state, from
-  /// one pose pass; j is resized once. False (outputs untouched) for a link outside 0..dof-1.
+  /// Its position [m] and the linear rows of its Jacobian [m/rad] at the current state, from one
+  /// pose pass, into a j of 3 x dof. False (outputs untouched) for a link outside 0..dof-1 or a
+  /// j of another size.
   bool point_jacobian(int link, const Eigen::Vector3d& point, Eigen::Vector3d& x,
                       Eigen::Matrix<double, 3, Eigen::Dynamic>& j) noexcept;
   /// g(q) at the current state [Nm] (zero without gravity); allocation-free.
