@@ -3,6 +3,7 @@
 // Run with --benchmark_repetitions=9 --benchmark_report_aggregates_only=true for the median.
 #include <benchmark/benchmark.h>
 
+#include "dteach/model/model.hpp"
 #include "dteach/sim/closed_loop.hpp"
 #include "dteach/sim/interactions.hpp"
 
@@ -105,8 +106,8 @@ void BM_SharedTermsObserverStep(benchmark::State& state) {
 }
 BENCHMARK(BM_SharedTermsObserverStep);
 
-/// The standalone momentum observer (libs/estimator, dteach estimate): M(q), M(q +- e dq) for
-/// C^T dq, C dq, g(q).
+/// The standalone momentum observer (libs/estimator, dteach estimate): M(q) and C dq + g in one
+/// RecursiveDynamics pass, M(q +- e dq) for C^T dq (docs/controller.md, E5).
 void BM_ObserverStep(benchmark::State& state) {
   dteach::estimator::MomentumObserver obs(panda(), sim::default_observer_options());
   JointVector q = home(), dq = JointVector::Constant(7, 0.1), tau = JointVector::Zero(7);
@@ -118,5 +119,47 @@ void BM_ObserverStep(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ObserverStep);
+
+/// The same with inertia_scale != 1, where g(q) is needed apart from C dq: one gravity pass more.
+void BM_ObserverStepInertiaScaled(benchmark::State& state) {
+  dteach::estimator::Options o = sim::default_observer_options();
+  o.inertia_scale = 1.3;
+  dteach::estimator::MomentumObserver obs(panda(), o);
+  JointVector q = home(), dq = JointVector::Constant(7, 0.1), tau = JointVector::Zero(7);
+  double t = 0.0;
+  for (auto _ : state) {
+    t += 1e-3;
+    benchmark::DoNotOptimize(obs.step(t, q, dq, tau).data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ObserverStepInertiaScaled);
+
+/// For comparison, the dynamics the observer evaluated per sample through KDL (model::Workspace)
+/// before it moved to RecursiveDynamics: M(q), M(q +- e dq), C dq and g(q) (three JntToMass, two
+/// RNE passes); the observer's own arithmetic on top is ~0.1 us.
+void BM_ObserverTermsKdl(benchmark::State& state) {
+  model::Workspace ws(panda());
+  const JointVector q = home(), dq = JointVector::Constant(7, 0.1);
+  const double e = 1e-5 / 0.1;
+  JointVector qs(7), c(7), g(7);
+  Eigen::MatrixXd m(7, 7), mp(7, 7), mm(7, 7);
+  for (auto _ : state) {
+    ws.mass_matrix(q, m);
+    qs = q + e * dq;
+    ws.mass_matrix(qs, mp);
+    qs = q - e * dq;
+    ws.mass_matrix(qs, mm);
+    ws.coriolis(q, dq, c);
+    ws.gravity(q, g);
+    benchmark::DoNotOptimize(m.data());
+    benchmark::DoNotOptimize(mp.data());
+    benchmark::DoNotOptimize(mm.data());
+    benchmark::DoNotOptimize(c.data());
+    benchmark::DoNotOptimize(g.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_ObserverTermsKdl);
 
 }  // namespace

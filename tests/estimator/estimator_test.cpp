@@ -1,12 +1,16 @@
 // Contact-torque estimation on the built-in Panda model: the static estimate against J^T F, the
 // momentum observer against a known contact-torque step on a synthetic trajectory whose joint
-// torques come from inverse dynamics, non-uniform sampling, logs, options.
+// torques come from inverse dynamics, non-uniform sampling, logs, motor companion logs, options.
+// The estimator evaluates its dynamics with model::RecursiveDynamics; every reference here
+// (J, g, M, C dq, inverse dynamics) comes from KDL through model::Workspace, and the observer is
+// also held to its own algorithm written out on KDL (KdlObserver).
 #include "dteach/estimator/estimator.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <numbers>
 #include <random>
 #include <string>
@@ -48,7 +52,8 @@ JointVector friction_at(const JointVector& dq) {
 
 TEST(StaticEstimate, RecoversJacobianTransposeForceAtRest) {
   const auto& m = panda();
-  model::Workspace ws(m);
+  model::Workspace ws(m);  // KDL: the reference J and g
+  model::RecursiveDynamics rd(m);
   const int link7 = m.link_index("panda_link7");
   const Eigen::Vector3d flange(0.0, 0.0, 0.107);  // [m] in link 7's frame
   const Eigen::Vector3d F(10.0, -5.0, 20.0);      // [N] applied to the arm at the flange
@@ -61,21 +66,22 @@ TEST(StaticEstimate, RecoversJacobianTransposeForceAtRest) {
   const JointVector dq = JointVector::Zero(7);
   const JointVector tau_J = g - jtf;
   JointVector est;
-  static_estimate(ws, m, kPose, dq, tau_J, est);
+  static_estimate(rd, m, kPose, dq, tau_J, est);
   EXPECT_LT((est - jtf).cwiseAbs().maxCoeff(), 1e-9) << est.transpose() << "\n" << jtf.transpose();
   // Hand check of joint 1 (axis = base z through the origin): tau_1 = (p x F)_z = px Fy - py Fx.
   const Eigen::Vector3d p = ws.position(kPose, link7, flange);
   EXPECT_NEAR(est[0], p.x() * F.y() - p.y() * F.x(), 1e-9);
   // A vertical force has no moment about the vertical joint-1 axis.
   const JointVector vertical = J.topRows<3>().transpose() * Eigen::Vector3d(0, 0, 30.0);
-  static_estimate(ws, m, kPose, dq, g - vertical, est);
+  static_estimate(rd, m, kPose, dq, g - vertical, est);
   EXPECT_NEAR(est[0], 0.0, 1e-9);
   EXPECT_GT(std::abs(est[1]), 1.0);  // ... but it does load the shoulder
 }
 
 TEST(StaticEstimate, SubtractsFrictionAtTheLinkVelocity) {
   const auto& m = panda();
-  model::Workspace ws(m);
+  model::Workspace ws(m);  // KDL: the reference g
+  model::RecursiveDynamics rd(m);
   const JointVector dq = JointVector::Constant(7, 0.05);  // slow: static model still valid
   const JointVector f = friction_at(dq);
   // Gaz et al. joint 1 at 0.05 rad/s: 0.54615 (1/(1+exp(-5.1181*0.089533)) - 1/(1+exp(-5.1181*
@@ -85,9 +91,9 @@ TEST(StaticEstimate, SubtractsFrictionAtTheLinkVelocity) {
   ws.gravity(kPose, g);
   const JointVector contact = vec({1, -2, 3, -4, 0.5, -0.5, 0.25});
   JointVector est;
-  static_estimate(ws, m, kPose, dq, g + f - contact, est);
+  static_estimate(rd, m, kPose, dq, g + f - contact, est);
   EXPECT_LT((est - contact).cwiseAbs().maxCoeff(), 1e-9);
-  static_estimate(ws, m, kPose, dq, g + f - contact, est, /*friction=*/false);
+  static_estimate(rd, m, kPose, dq, g + f - contact, est, /*friction=*/false);
   EXPECT_LT((est - (contact - f)).cwiseAbs().maxCoeff(), 1e-9);
 }
 
@@ -95,12 +101,13 @@ TEST(StaticEstimate, SubtractsFrictionAtTheLinkVelocity) {
 
 TEST(CoriolisTranspose, MatchesHalfQuadraticFormOfMassMatrixDerivative) {
   // Independent check of the Mdot dq - C dq construction: (C^T dq)_i = 1/2 dq^T (dM/dq_i) dq
-  // for Christoffel C, with dM/dq_i here by central differences along each joint axis.
+  // for Christoffel C, with dM/dq_i here by central differences of KDL's M along each joint axis.
   const auto& m = panda();
   model::Workspace ws(m);
+  model::RecursiveDynamics rd(m);
   const JointVector dq = vec({0.8, -1.1, 0.6, 1.3, -0.9, 1.5, -2.0});
   JointVector ct;
-  coriolis_transpose_times_dq(ws, kPose, dq, ct);
+  coriolis_transpose_times_dq(rd, kPose, dq, ct);
   Eigen::MatrixXd mp, mm;
   const double h = 1e-5;
   JointVector expected(7);
@@ -117,10 +124,43 @@ TEST(CoriolisTranspose, MatchesHalfQuadraticFormOfMassMatrixDerivative) {
   EXPECT_GT(ct.cwiseAbs().maxCoeff(), 0.5);  // large enough that a wrong term would show
   // Quadratic in dq.
   JointVector ct2;
-  coriolis_transpose_times_dq(ws, kPose, 2.0 * dq, ct2);
+  coriolis_transpose_times_dq(rd, kPose, 2.0 * dq, ct2);
   EXPECT_LT((ct2 - 4.0 * ct).cwiseAbs().maxCoeff(), 1e-6);
-  coriolis_transpose_times_dq(ws, kPose, JointVector::Zero(7), ct2);
+  coriolis_transpose_times_dq(rd, kPose, JointVector::Zero(7), ct2);
   EXPECT_EQ(ct2.cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(CoriolisTranspose, EqualsTheSameConstructionOnKdlToRoundOff) {
+  // The construction of E5 with every number from KDL (JntToMass at q +- e dq, an RNE pass for
+  // C dq), as the estimator computed it before it moved to RecursiveDynamics: the same difference
+  // quotient, so they differ by the round-off of M amplified by 1/(2e) (e ~ 3e-6 here), at 200
+  // random states with joint speeds up to 3 rad/s: measured 8e-10 Nm against values up to 20 Nm.
+  const auto& m = panda();
+  model::Workspace ws(m);
+  model::RecursiveDynamics rd(m);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> pos(-2.0, 2.0), vel(-3.0, 3.0);
+  double worst = 0.0, largest = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    JointVector q(7), dq(7);
+    for (int i = 0; i < 7; ++i) {
+      q[i] = pos(rng);
+      dq[i] = vel(rng);
+    }
+    const double e = 1e-5 / dq.cwiseAbs().maxCoeff();  // estimator.cpp's kDiffStep
+    Eigen::MatrixXd mp, mm;
+    JointVector c;
+    ws.mass_matrix(q + e * dq, mp);
+    ws.mass_matrix(q - e * dq, mm);
+    ws.coriolis(q, dq, c);
+    const JointVector expected = (mp * dq - mm * dq) / (2.0 * e) - c;
+    JointVector ct;
+    coriolis_transpose_times_dq(rd, q, dq, ct);
+    worst = std::max(worst, (ct - expected).cwiseAbs().maxCoeff());
+    largest = std::max(largest, expected.cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(largest, 5.0);  // tens of Nm: a missing or doubled term would show
+  EXPECT_LT(worst, 1e-8) << "largest " << largest;
 }
 
 // ---------------------------------------------------------------- momentum observer
@@ -257,6 +297,70 @@ TEST(MomentumObserver, ResetAndNonAdvancingTime) {
   EXPECT_NEAR(r3[0], (1.0 - std::exp(-0.05)) * kContact[0], 0.01);
 }
 
+// The observer of E4-E6 written out on KDL (model::Workspace: JntToMass, RNE passes), as
+// libs/estimator computed it before it moved to RecursiveDynamics: p = s M dq, beta = tau_J +
+// s (Mdot dq - C dq) - g - tau_f with Mdot dq by the central difference of E5, r <- a r + (1 - a)
+// (dp / dt - mean(beta)).
+class KdlObserver {
+ public:
+  KdlObserver(double gain, double scale) : ws_(panda()), gain_(gain), scale_(scale) {}
+  JointVector step(double t, const JointVector& q, const JointVector& dq,
+                   const JointVector& tau_J) {
+    Eigen::MatrixXd mass, mp, mm;
+    JointVector c, g;
+    ws_.mass_matrix(q, mass);
+    ws_.coriolis(q, dq, c);
+    ws_.gravity(q, g);
+    const double e = 1e-5 / dq.cwiseAbs().maxCoeff();
+    ws_.mass_matrix(q + e * dq, mp);
+    ws_.mass_matrix(q - e * dq, mm);
+    const JointVector ct = (mp * dq - mm * dq) / (2.0 * e) - c;
+    const JointVector p = scale_ * mass * dq;
+    const JointVector beta = tau_J + scale_ * ct - g - friction_at(dq);
+    if (started_ && t > t_prev_) {
+      const double dt = t - t_prev_, a = std::exp(-gain_ * dt);
+      r_ = a * r_ + (1.0 - a) * ((p - p_prev_) / dt - 0.5 * (beta + beta_prev_));
+    }
+    started_ = true;
+    t_prev_ = t;
+    p_prev_ = p;
+    beta_prev_ = beta;
+    return r_;
+  }
+
+ private:
+  model::Workspace ws_;
+  double gain_, scale_;
+  JointVector r_ = JointVector::Zero(7), p_prev_, beta_prev_;
+  double t_prev_ = 0.0;
+  bool started_ = false;
+};
+
+TEST(MomentumObserver, EqualsTheObserverOnKdlToRoundOff) {
+  // Random dt in [0.2, 3] ms over the synthetic motion (up to 3.6 rad/s) and its contact step,
+  // with the model's inertia and with inertia_scale 1.3 (where g enters separately). The
+  // estimates differ by the round-off of the two dynamics implementations through dp / dt and the
+  // Mdot difference quotient: measured 5e-11 / 7e-11 Nm (scale 1 / 1.3) against 5 / 6.5 Nm.
+  for (double scale : {1.0, 1.3}) {
+    Options o;
+    o.inertia_scale = scale;
+    MomentumObserver obs(panda(), o);
+    KdlObserver ref(kDefaultGain, scale);
+    model::Workspace ws(panda());
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> dt(0.2e-3, 3e-3);
+    double worst = 0.0, largest = 0.0;
+    for (double t = 0.0; t < 1.0; t += dt(rng)) {
+      const Sample s = make_sample(ws, Trajectory{}, t);
+      const JointVector expected = ref.step(s.t, s.q, s.dq, s.tau_J);
+      worst = std::max(worst, (obs.step(s.t, s.q, s.dq, s.tau_J) - expected).cwiseAbs().maxCoeff());
+      largest = std::max(largest, expected.cwiseAbs().maxCoeff());
+    }
+    EXPECT_GT(largest, 4.0) << "scale " << scale;  // the 5 Nm contact step was seen
+    EXPECT_LT(worst, 1e-8) << "scale " << scale << ", largest " << largest;
+  }
+}
+
 #if defined(DTEACH_COUNTS_ALLOCS)
 TEST(MomentumObserver, StepDoesNotAllocate) {
   model::Workspace ws(panda());
@@ -355,6 +459,66 @@ TEST(EstimateLog, RefusesLogsWithoutTauJOrOfAnotherDof) {
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "log 'six': has 6 joints but the robot model has 7");
   }
+}
+
+// ---------------------------------------------------------------- motor companion logs
+
+// A motor log as `dteach synth excitation` writes it beside its link log (docs/identification.md).
+log::JointLog motor_log_of(const log::JointLog& link) {
+  log::JointLog motor = link;
+  motor.meta.name = link.meta.name + "_motor";
+  motor.meta.extra["dteach_log_kind"] = "motor";
+  motor.samples[log::Channel::q] *= 100.0;  // theta through a gear: nothing like the link's q
+  return motor;
+}
+
+TEST(MotorCompanions, NeedTheSuffixTheKindAndTheLinkLogBeside) {
+  log::JointLog a = synthetic_log(3, 1e-3);
+  a.meta.name = "a";
+  const log::JointLog a_motor = motor_log_of(a);
+  log::JointLog b = a;
+  b.meta.name = "b";
+  log::JointLog b_motor = motor_log_of(b);  // named so, but not tagged as a motor log
+  b_motor.meta.extra.erase("dteach_log_kind");
+  log::JointLog c_motor = motor_log_of(a);  // tagged, but no log 'c' beside it
+  c_motor.meta.name = "c_motor";
+  log::JointLog d = motor_log_of(a);  // tagged, without the suffix
+  d.meta.name = "d";
+  log::JointLog motor = motor_log_of(a);  // the bare suffix: no link log name
+  motor.meta.name = "_motor";
+  const std::vector<log::JointLog> logs{a_motor, b, b_motor, c_motor, d, a, motor};
+  EXPECT_EQ(motor_companions(logs),
+            (std::vector<bool>{true, false, false, false, false, false, false}));
+  EXPECT_TRUE(motor_companions({}).empty());
+}
+
+TEST(EstimateLogs, CopiesMotorCompanionsUnchangedAndEstimatesTheRest) {
+  log::JointLog link = synthetic_log(700, 1e-3);
+  const log::JointLog motor = motor_log_of(link);
+  log::JointLog lone = motor_log_of(link);  // tagged, but its link log is not in this input
+  lone.meta.name = "other_motor";
+  std::vector<log::JointLog> logs{motor, link, lone};
+  const LogsSummary s = estimate_logs(panda(), {}, logs);
+  // The companion is bit for bit what it was: no tau_ext, no estimator key.
+  EXPECT_EQ(logs[0].meta.extra, motor.meta.extra);
+  EXPECT_FALSE(logs[0].layout.has_channel(log::Channel::tau_ext));
+  EXPECT_EQ(logs[0].q(), motor.q());
+  EXPECT_EQ(logs[0].tau_J(), motor.tau_J());
+  // The link log is estimated as estimate_log does on its own.
+  log::JointLog alone = link;
+  estimate_log(panda(), {}, alone);
+  EXPECT_EQ(logs[1].tau_ext(), alone.tau_ext());
+  EXPECT_TRUE(logs[2].layout.has_channel(log::Channel::tau_ext));
+  EXPECT_EQ(s.estimated, (std::vector<std::string>{"synthetic", "other_motor"}));
+  EXPECT_EQ(s.copied, std::vector<std::string>{"synthetic_motor"});
+  EXPECT_EQ(s.samples, 1400);
+  EXPECT_EQ(s.brief_report(),
+            "2 log(s), 1400 samples, tau_ext by momentum K=[50,50,50,50,50,50,50] 1/s, friction, "
+            "model panda; 1 motor log(s) copied unchanged (synthetic_motor)");
+  std::vector<log::JointLog> plain{link};
+  EXPECT_EQ(estimate_logs(panda(), {}, plain).brief_report(),
+            "1 log(s), 700 samples, tau_ext by momentum K=[50,50,50,50,50,50,50] 1/s, friction, "
+            "model panda");
 }
 
 // ---------------------------------------------------------------- options

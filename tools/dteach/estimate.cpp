@@ -3,7 +3,8 @@
 //                     -o OUT(.h5|.hdf5|.csv) [--force]
 //
 // Fills every log's tau_ext from its q, dq, tau_J with the robot model (default: the built-in
-// Panda) and writes the logs, otherwise unchanged, to OUT (one HDF5 file, or one CSV log).
+// Panda) and writes the logs, otherwise unchanged, to OUT (one HDF5 file, or one CSV log). A motor
+// log `<name>_motor` beside its link log `<name>` (docs/identification.md) is copied unchanged.
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -100,20 +101,14 @@ void run_estimate(const EstimateArgs& args) {
   options.validate(m.dof());
 
   std::vector<log::JointLog> logs = log::read_logs(paths, {.allow_nan = args.allow_nan});
-  log::Index samples = 0;
-  for (auto& lg : logs) {
-    estimator::estimate_log(m, options, lg);
-    samples += lg.size();
-  }
+  const estimator::LogsSummary s = estimator::estimate_logs(m, options, logs);
   if (csv) {
     log::write_csv(args.output, logs.front());
   } else {
     log::write_hdf5(args.output, logs);
   }
-  const std::string summary = "estimate: " + std::to_string(logs.size()) + " log(s), " +
-                              std::to_string(samples) + " samples, tau_ext by " +
-                              logs.front().meta.extra.at("tau_ext_estimator") + " -> " +
-                              args.output.string() + "\n";
+  const std::string summary =
+      "estimate: " + s.brief_report() + " -> " + args.output.string() + "\n";
   write_stdout(summary);
 }
 

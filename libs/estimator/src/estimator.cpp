@@ -6,7 +6,9 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <set>
 #include <string>
+#include <string_view>
 #include <utility>
 
 #include "dteach/core/error.hpp"
@@ -24,35 +26,36 @@ std::string shortest(double v) {
 // (~1e-16 / h) errors are both ~1e-10 relative.
 constexpr double kDiffStep = 1e-5;
 
-/// Buffers for C^T(q, dq) dq = Mdot dq - C dq (preallocated: no allocation per call).
-struct CoriolisTranspose {
-  explicit CoriolisTranspose(int dof)
-      : m_plus(dof, dof), m_minus(dof, dof), q_shift(dof), c(dof), tmp(dof) {}
+/// Mdot(q, dq) dq by a central difference of M along dq (E5), preallocated: no allocation per
+/// call.
+struct MassDerivative {
+  explicit MassDerivative(int dof)
+      : m_plus(dof, dof), m_minus(dof, dof), q_shift(dof), h_unused(dof), tmp(dof) {}
 
   // E5. Mdot = sum_k dM/dq_k dq_k is the derivative of M along the direction dq, so
   // Mdot dq ~ [M(q + e dq) - M(q - e dq)] dq / (2 e), with e chosen so the largest joint moves
-  // kDiffStep. Using Mdot = C + C^T (skew-symmetry of Mdot - 2C for Christoffel-symbol C) then
-  // gives C^T dq without forming C: C dq comes from KDL's RNE.
-  void compute(model::Workspace& ws, const JointVector& q, const JointVector& dq,
-               JointVector& out) noexcept {
-    ws.coriolis(q, dq, c);
+  // kDiffStep. With Mdot = C + C^T (skew-symmetry of Mdot - 2C for Christoffel-symbol C) this
+  // gives C^T dq = Mdot dq - C dq without forming C. RecursiveDynamics has no M-only call: its
+  // one pose pass per state also yields C dq there, unused.
+  void times_dq(model::RecursiveDynamics& rd, const JointVector& q, const JointVector& dq,
+                JointVector& out) noexcept {
     const double vmax = dq.cwiseAbs().maxCoeff();
-    if (!(vmax > 0.0)) {  // at rest (or NaN input): no velocity, no Coriolis
-      out = -c;
+    if (!(vmax > 0.0)) {  // at rest (or NaN input): no velocity, Mdot dq = 0
+      out.setZero();
       return;
     }
     const double e = kDiffStep / vmax;
     q_shift = q + e * dq;
-    ws.mass_matrix(q_shift, m_plus);
+    rd.mass_and_bias(q_shift, dq, m_plus, h_unused, /*with_gravity=*/false);
     q_shift = q - e * dq;
-    ws.mass_matrix(q_shift, m_minus);
+    rd.mass_and_bias(q_shift, dq, m_minus, h_unused, /*with_gravity=*/false);
     tmp.noalias() = m_plus * dq;
     tmp.noalias() -= m_minus * dq;
-    out = tmp / (2.0 * e) - c;
+    out = tmp / (2.0 * e);
   }
 
   Eigen::MatrixXd m_plus, m_minus;
-  JointVector q_shift, c, tmp;
+  JointVector q_shift, h_unused, tmp;
 };
 
 void add_friction(const model::RobotModel& m, const JointVector& dq, JointVector& tau) noexcept {
@@ -105,20 +108,25 @@ JointVector Options::gains(int dof) const {
   return gain.size() == 0 ? JointVector::Constant(dof, kDefaultGain) : gain;
 }
 
-void static_estimate(model::Workspace& ws, const model::RobotModel& m, const JointVector& q,
+void static_estimate(model::RecursiveDynamics& rd, const model::RobotModel& m, const JointVector& q,
                      const JointVector& dq, const JointVector& tau_J, JointVector& tau_ext,
                      bool friction) {
   // E3 (sign convention E1, friction E2).
-  ws.gravity(q, tau_ext);
+  rd.gravity(q, tau_ext);
   if (friction) add_friction(m, dq, tau_ext);
   tau_ext -= tau_J;
 }
 
-void coriolis_transpose_times_dq(model::Workspace& ws, const JointVector& q, const JointVector& dq,
-                                 JointVector& out) {
-  CoriolisTranspose ct(static_cast<int>(q.size()));
-  out.resize(q.size());
-  ct.compute(ws, q, dq, out);
+void coriolis_transpose_times_dq(model::RecursiveDynamics& rd, const JointVector& q,
+                                 const JointVector& dq, JointVector& out) {
+  const int dof = rd.dof();
+  Eigen::MatrixXd mass(dof, dof);
+  JointVector c(dof);
+  rd.mass_and_bias(q, dq, mass, c, /*with_gravity=*/false);  // checks the sizes (InputError)
+  MassDerivative md(dof);
+  out.resize(dof);
+  md.times_dq(rd, q, dq, out);
+  out -= c;
 }
 
 // ---------------------------------------------------------------- momentum observer
@@ -126,8 +134,8 @@ void coriolis_transpose_times_dq(model::Workspace& ws, const JointVector& q, con
 struct MomentumObserver::Impl {
   Impl(const model::RobotModel& model, const Options& o)
       : m(model),
-        ws(model),
-        ct(model.dof()),
+        rd(model),
+        md(model.dof()),
         gain(o.gains(model.dof())),
         friction(o.friction),
         scale(o.inertia_scale),
@@ -137,21 +145,26 @@ struct MomentumObserver::Impl {
         beta(model.dof()),
         beta_prev(model.dof()),
         h(model.dof()),
-        ctdq(model.dof()),
+        g(model.dof()),
+        mdot_dq(model.dof()),
         r(JointVector::Zero(model.dof())) {}
 
-  // beta = tau_J + C^T dq - g - tau_f, so that dp/dt = beta + tau_ext.
+  // beta = tau_J + C^T dq - g - tau_f, so that dp/dt = beta + tau_ext. One pose pass gives M(q)
+  // and h = C dq + g; with C^T dq = Mdot dq - C dq (E5), C^T dq - g = Mdot dq - h, so g alone is
+  // needed only when the inertial terms are scaled and gravity is not.
   void momentum_and_beta(const JointVector& q, const JointVector& dq,
                          const JointVector& tau_J) noexcept {
-    ws.mass_matrix(q, mass);
+    rd.mass_and_bias(q, dq, mass, h);
     p.noalias() = mass * dq;
-    ct.compute(ws, q, dq, ctdq);
-    ws.gravity(q, h);
-    if (scale != 1.0) {  // deliberate model mismatch: M and C scaled, gravity exact
+    md.times_dq(rd, q, dq, mdot_dq);
+    if (scale == 1.0) {
+      beta = tau_J + mdot_dq - h;
+    } else {  // deliberate model mismatch: M and C scaled, gravity exact
+      rd.gravity(q, g);
       p *= scale;
-      ctdq *= scale;
+      // s C^T dq - g = s (Mdot dq - (h - g)) - g
+      beta = tau_J + scale * (mdot_dq - (h - g)) - g;
     }
-    beta = tau_J + ctdq - h;
     if (friction) {
       const auto& joints = m.calibration().joints;
       for (Eigen::Index i = 0; i < beta.size(); ++i) {
@@ -161,13 +174,13 @@ struct MomentumObserver::Impl {
   }
 
   const model::RobotModel& m;
-  model::Workspace ws;
-  CoriolisTranspose ct;
+  model::RecursiveDynamics rd;
+  MassDerivative md;
   JointVector gain;
   bool friction;
   double scale;
   Eigen::MatrixXd mass;
-  JointVector p, p_prev, beta, beta_prev, h, ctdq, r;
+  JointVector p, p_prev, beta, beta_prev, h, g, mdot_dq, r;
   double t_prev = 0.0;
   bool started = false;
 };
@@ -286,12 +299,12 @@ void estimate_log(const model::RobotModel& m, const Options& options, log::Joint
   const SampleMatrix& TJ = lg.tau_J();
   std::string how;
   if (options.method == Method::static_model) {
-    model::Workspace ws(m);
+    model::RecursiveDynamics rd(m);
     for (log::Index k = 0; k < rows; ++k) {
       q = Q.row(k).transpose();
       dq = DQ.row(k).transpose();
       tau_J = TJ.row(k).transpose();
-      static_estimate(ws, m, q, dq, tau_J, out, options.friction);
+      static_estimate(rd, m, q, dq, tau_J, out, options.friction);
       tau_ext.row(k) = out.transpose();
     }
     how = "static";
@@ -315,6 +328,50 @@ void estimate_log(const model::RobotModel& m, const Options& options, log::Joint
   lg.samples[log::Channel::tau_ext] = std::move(tau_ext);
   lg.layout.set_channel(log::Channel::tau_ext, true);
   lg.meta.extra["tau_ext_estimator"] = how;
+}
+
+std::vector<bool> motor_companions(std::span<const log::JointLog> logs) {
+  std::set<std::string_view> names;
+  for (const auto& l : logs) names.insert(l.meta.name);
+  const std::string_view suffix = kMotorLogSuffix;
+  std::vector<bool> out(logs.size(), false);
+  for (size_t i = 0; i < logs.size(); ++i) {
+    const std::string_view name = logs[i].meta.name;
+    const auto kind = logs[i].meta.extra.find(kLogKindKey);
+    out[i] = name.size() > suffix.size() && name.ends_with(suffix) &&
+             names.count(name.substr(0, name.size() - suffix.size())) > 0 &&
+             kind != logs[i].meta.extra.end() && kind->second == kLogKindMotor;
+  }
+  return out;
+}
+
+std::string LogsSummary::brief_report() const {
+  std::string s = std::to_string(estimated.size()) + " log(s), " + std::to_string(samples) +
+                  " samples, tau_ext by " + estimator;
+  if (!copied.empty()) {
+    s += "; " + std::to_string(copied.size()) + " motor log(s) copied unchanged (";
+    for (size_t i = 0; i < copied.size(); ++i) s += (i ? ", " : "") + copied[i];
+    s += ")";
+  }
+  return s;
+}
+
+LogsSummary estimate_logs(const model::RobotModel& m, const Options& options,
+                          std::vector<log::JointLog>& logs) {
+  const std::vector<bool> companion = motor_companions(logs);
+  LogsSummary s;
+  for (size_t i = 0; i < logs.size(); ++i) {
+    log::JointLog& lg = logs[i];
+    if (companion[i]) {
+      s.copied.push_back(lg.meta.name);
+      continue;
+    }
+    estimate_log(m, options, lg);
+    s.estimated.push_back(lg.meta.name);
+    s.samples += lg.size();
+    if (s.estimator.empty()) s.estimator = lg.meta.extra.at("tau_ext_estimator");
+  }
+  return s;
 }
 
 }  // namespace dteach::estimator

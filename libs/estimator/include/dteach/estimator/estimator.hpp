@@ -7,12 +7,16 @@
 /// pushing a point of the arm gives tau_ext = J^T F. tau_f is the calibration's friction model
 /// (model::friction) at the link velocity, on the link side of the torque sensor as in Gaz et al.
 /// 2019, where it was identified from tau_J. Details and checks: docs/controller.md.
+#include <cstddef>
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "dteach/core/types.hpp"
 #include "dteach/log/log.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/model/recursive.hpp"
 
 namespace dteach::estimator {
 
@@ -42,8 +46,9 @@ inline constexpr double kDefaultGain = 50.0;  ///< [1/s]: 20 ms time constant
 [[nodiscard]] std::string to_string(Method m);
 
 /// Static estimate: tau_ext = g(q) + tau_f(dq) - tau_J (valid at low speed and acceleration,
-/// where M ddq + C dq is negligible). Allocation-free once tau_ext has dof entries.
-void static_estimate(model::Workspace& ws, const model::RobotModel& m, const JointVector& q,
+/// where M ddq + C dq is negligible); `rd` is built on `m`. Allocation-free once tau_ext has dof
+/// entries.
+void static_estimate(model::RecursiveDynamics& rd, const model::RobotModel& m, const JointVector& q,
                      const JointVector& dq, const JointVector& tau_J, JointVector& tau_ext,
                      bool friction = true);
 
@@ -109,14 +114,42 @@ class MidpointMomentumObserver {
 };
 
 /// C^T(q, dq) dq [Nm], as the observer computes it: Mdot dq - C dq, Mdot dq from a central
-/// difference of M along dq (exposed for tests and for users checking their own model; allocates
-/// its buffers on each call, unlike the observer).
-void coriolis_transpose_times_dq(model::Workspace& ws, const JointVector& q, const JointVector& dq,
-                                 JointVector& out);
+/// difference of M along dq, M and C dq from `rd` (exposed for tests and for users checking their
+/// own model; allocates its buffers on each call, unlike the observer).
+void coriolis_transpose_times_dq(model::RecursiveDynamics& rd, const JointVector& q,
+                                 const JointVector& dq, JointVector& out);
 
 /// Fills tau_ext of a log from its q, dq, tau_J and records the method in the metadata extra key
 /// `tau_ext_estimator`. InputError if it has no tau_J or its dof differs from the model's;
 /// ConfigError for invalid options.
 void estimate_log(const model::RobotModel& m, const Options& options, log::JointLog& log);
+
+/// Motor logs (docs/identification.md; the same convention as tuning::kMotorLogSuffix, which
+/// this library cannot include): `<link log>_motor`, metadata extra `dteach_log_kind: motor`,
+/// q / dq / tau_J holding theta, dtheta and tau_m. Estimating tau_ext from them is meaningless.
+inline constexpr const char* kMotorLogSuffix = "_motor";
+inline constexpr const char* kLogKindKey = "dteach_log_kind";
+inline constexpr const char* kLogKindMotor = "motor";
+
+/// For every log of `logs`, whether it is the motor companion of another one: its name is
+/// `<name>_motor` for a log `<name>` among `logs`, and its metadata says `dteach_log_kind:
+/// motor`. A log only named so, or tagged so without its link log beside it, is not.
+[[nodiscard]] std::vector<bool> motor_companions(std::span<const log::JointLog> logs);
+
+/// What estimate_logs did.
+struct LogsSummary {
+  std::vector<std::string> estimated;  ///< names of the logs whose tau_ext was filled
+  std::vector<std::string> copied;     ///< motor companions, left unchanged
+  log::Index samples = 0;              ///< rows of the estimated logs
+  std::string estimator;               ///< the `tau_ext_estimator` metadata written
+  /// "2 log(s), 20002 samples, tau_ext by <estimator>; 1 motor log(s) copied unchanged (a_motor)"
+  /// (the last part only when there are some).
+  [[nodiscard]] std::string brief_report() const;
+};
+
+/// estimate_log on every log of `logs` except the motor companions (motor_companions), which are
+/// left exactly as they are. Throws as estimate_log does, naming the log.
+LogsSummary estimate_logs(const model::RobotModel& m, const Options& options,
+                          std::vector<log::JointLog>& logs);
 
 }  // namespace dteach::estimator
