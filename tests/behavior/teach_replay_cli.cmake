@@ -1,4 +1,6 @@
-# End-to-end: the README's "Teaching and playback" commands.
+# End-to-end: the README's "Teaching and playback" commands, and both with --calibration (the
+# perturbed model: a different log that names the calibration; a bad file refused, nothing
+# written; the open-loop audit takes no model).
 # Inputs: -DDTEACH=<dteach binary> -DSRC=<source dir> -DOUT=<scratch dir>
 file(REMOVE_RECURSE ${OUT})
 function(run expect_rc)
@@ -78,6 +80,50 @@ if(NOT out MATCHES "no segment was taught: no trajectory written, the old one re
 endif()
 if(EXISTS ${OUT}/teach/trajectory.h5)
   message(FATAL_ERROR "a stale trajectory.h5 was left next to the new log")
+endif()
+
+# Another robot model in closed loop: teach and replay run on it and their logs name it.
+set(pert ${SRC}/calibration/panda-perturbed.yaml)
+run(0 teach ${SRC}/datasets/scenarios/teach-example.yaml -o ${OUT}/pteach --quiet --calibration ${pert})
+string(FIND "${out}" "robot model: ${pert} on the built-in calibration/panda.urdf" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "teach --calibration does not name the model:\n${out}")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT}/pteach/log.h5 ${OUT}/first/log.h5 RESULT_VARIABLE same)
+if(same EQUAL 0)
+  message(FATAL_ERROR "teach --calibration ${pert} gave the default model's log")
+endif()
+run(0 replay ${OUT}/pteach/trajectory.h5 --scenario ${SRC}/datasets/scenarios/paper-table3.yaml
+    -o ${OUT}/preplay --quiet --calibration ${pert})
+foreach(f pteach/log.h5 preplay/log.h5)
+  run(0 inspect ${OUT}/${f} --json -)
+  string(JSON model GET "${out}" 0 metadata sim_model)
+  string(FIND "${model}" "${pert} on the built-in calibration/panda.urdf; deliberately perturbed" at)
+  if(NOT at EQUAL 0)
+    message(FATAL_ERROR "${f} does not record the calibration: sim_model = '${model}'")
+  endif()
+endforeach()
+run(0 inspect ${OUT}/first/log.h5 --json -)
+string(JSON model ERROR_VARIABLE missing GET "${out}" 0 metadata sim_model)
+if(NOT missing)
+  message(FATAL_ERROR "a default-model teaching log must not carry sim_model")
+endif()
+file(WRITE ${OUT}/bad.yaml "model:\n  robot: panda\n  joints:\n    - {name: panda_joint1, motor_inertia: abc}\n")
+run(2 teach ${SRC}/datasets/scenarios/teach-example.yaml -o ${OUT}/bad --calibration ${OUT}/bad.yaml)
+if(NOT err MATCHES "^dteach: error: file '[^']*bad.yaml': model.joints\\[1\\].motor_inertia: 'abc' is not a number\n$")
+  message(FATAL_ERROR "bad calibration: ${err}")
+endif()
+run(2 replay ${OUT}/pteach/trajectory.h5 --scenario ${SRC}/datasets/scenarios/paper-table3.yaml -o ${OUT}/bad
+    --calibration ${OUT}/bad.yaml)
+if(NOT err MATCHES "^dteach: error: file '[^']*bad.yaml': model.joints\\[1\\].motor_inertia: 'abc' is not a number\n$")
+  message(FATAL_ERROR "bad calibration: ${err}")
+endif()
+run(2 replay --log ${OUT}/pteach/log.h5 -o ${OUT}/bad --calibration ${pert})
+if(NOT err MATCHES "--calibration / --urdf are for the closed loop")
+  message(FATAL_ERROR "replay --log with a model: ${err}")
+endif()
+if(EXISTS ${OUT}/bad)
+  message(FATAL_ERROR "a refused model left output behind")
 endif()
 file(GLOB leftovers ${OUT}/teach/.*tmp*)
 if(leftovers)

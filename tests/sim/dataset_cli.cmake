@@ -1,7 +1,12 @@
 # End-to-end: `dteach synth dataset` with 1 and 3 threads (bit-identical files), the progress bar
 # only on stderr (--progress; the file is the same), refusal to overwrite without --force, bad
-# options as one-line errors with exit code 2, and `dteach score` reading the result.
-# Inputs: -DDTEACH=<dteach binary> -DOUT=<scratch dir>
+# options as one-line errors with exit code 2, and `dteach score` reading the result. With
+# --calibration: thread-independent bytes that differ from the default model's, every log naming
+# the calibration, and a bad calibration refused with nothing written.
+# Inputs: -DDTEACH=<dteach binary> -DOUT=<scratch dir> [-DSRC=<source dir>, default: this file's]
+if(NOT DEFINED SRC)
+  get_filename_component(SRC ${CMAKE_CURRENT_LIST_DIR}/../.. ABSOLUTE)
+endif()
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
 include(${CMAKE_CURRENT_LIST_DIR}/../common/cli.cmake)
@@ -32,5 +37,40 @@ endif()
 execute_process(COMMAND ${DTEACH} score ${OUT}/a.h5 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0 OR NOT out MATCHES "score: 3 logs")
   message(FATAL_ERROR "dteach score on the dataset failed (${rc}): ${out}${err}")
+endif()
+
+set(pert ${SRC}/calibration/panda-perturbed.yaml)
+dteach_run(${common} --threads 1 --calibration ${pert} -o ${OUT}/p1.h5)
+string(FIND "${out}" "robot model: ${pert} on the built-in calibration/panda.urdf" at)
+if(at EQUAL -1)
+  message(FATAL_ERROR "synth dataset --calibration does not name the model:\n${out}")
+endif()
+dteach_run(${common} --threads 2 --calibration ${pert} -o ${OUT}/p2.h5)
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT}/p1.h5 ${OUT}/p2.h5 RESULT_VARIABLE same)
+if(NOT same EQUAL 0)
+  message(FATAL_ERROR "--calibration: 1 and 2 threads gave different files")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT}/a.h5 ${OUT}/p1.h5 RESULT_VARIABLE same)
+if(same EQUAL 0)
+  message(FATAL_ERROR "--calibration ${pert} gave the default model's dataset")
+endif()
+dteach_run(inspect ${OUT}/p1.h5 --json -)
+foreach(i 0 1 2)
+  string(JSON model GET "${out}" ${i} metadata sim_model)
+  string(FIND "${model}" "${pert} on the built-in calibration/panda.urdf; deliberately perturbed" at)
+  if(NOT at EQUAL 0)
+    message(FATAL_ERROR "log ${i} does not record the calibration: sim_model = '${model}'")
+  endif()
+endforeach()
+dteach_run(inspect ${OUT}/a.h5 --json -)
+string(JSON model ERROR_VARIABLE missing GET "${out}" 0 metadata sim_model)
+if(NOT missing)
+  message(FATAL_ERROR "a default-model dataset must not carry sim_model (it was '${model}')")
+endif()
+file(WRITE ${OUT}/bad.yaml "model:\n  robot: panda\n  joints: []\n")
+dteach_refused("file '${OUT}/bad.yaml': calibration: no joints"
+               ${common} --calibration ${OUT}/bad.yaml -o ${OUT}/d.h5)
+if(EXISTS ${OUT}/d.h5)
+  message(FATAL_ERROR "a refused calibration left an output behind")
 endif()
 file(REMOVE_RECURSE ${OUT})

@@ -1,6 +1,8 @@
 # End-to-end: `dteach synth excitation` (training with taps, held-out without), `dteach identify`
 # from the deliberately perturbed calibration/panda-perturbed.yaml with --holdout and --json, then
-# `dteach estimate` with the identified calibration; and the refusals (bad --what, existing output).
+# `dteach estimate` with the identified calibration; the README's workflow for one's own robot
+# (identify -> synth dataset --calibration -> tune -> teach), with the identified model being the
+# one simulated; and the refusals (bad --what, existing output).
 # Inputs: -DDTEACH=<dteach binary> -DSRC=<source dir> -DOUT=<scratch dir>
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
@@ -24,8 +26,59 @@ if(NOT status STREQUAL "converged" OR NOT safe STREQUAL "ON")
   message(FATAL_ERROR "unexpected JSON report: ${status} ${safe}")
 endif()
 # The identified calibration (with its model.links) is accepted by the model and the estimator.
+# hold.h5 holds 'excitation' and its motor log 'excitation_motor' (theta, dtheta, tau_m in the
+# q, dq, tau_J columns): only the link log is estimated, the motor log is copied bit for bit.
 dteach_run(estimate ${OUT}/hold.h5 --urdf ${SRC}/calibration/panda.urdf --calibration ${OUT}/ident.yaml
     --no-friction -o ${OUT}/est.h5)
+if(NOT out MATCHES "^estimate: 1 log\\(s\\), [0-9]+ samples, tau_ext by momentum .*; 1 motor log\\(s\\) copied unchanged \\(excitation_motor\\) -> ")
+  message(FATAL_ERROR "unexpected estimate output:\n${out}")
+endif()
+dteach_run(convert ${OUT}/hold.h5 --log excitation_motor -o ${OUT}/motor_in.csv)
+dteach_run(convert ${OUT}/est.h5 --log excitation_motor -o ${OUT}/motor_out.csv)
+execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT}/motor_in.csv ${OUT}/motor_out.csv
+                RESULT_VARIABLE differ)
+if(differ)
+  message(FATAL_ERROR "estimate changed the motor log (compare ${OUT}/motor_in.csv, motor_out.csv)")
+endif()
+dteach_run(convert ${OUT}/est.h5 --log excitation -o ${OUT}/link_out.csv)
+file(STRINGS ${OUT}/link_out.csv how REGEX "^# tau_ext_estimator: ")
+if(NOT how MATCHES "^# tau_ext_estimator: momentum K=.*, no friction")
+  message(FATAL_ERROR "the link log was not estimated: '${how}'")
+endif()
+# The identified calibration drives the simulator: a still arm simulated with it holds, at rest,
+# tau_J = g(q) of that model, so `dteach estimate --method static`, which builds its model from
+# the same file on its own, leaves round-off (< 1e-6 Nm per joint); with any other model's g the
+# residual is ~0.1-0.5 Nm (tests/sim/scenario_cli.cmake checks that contrast).
+file(WRITE ${OUT}/still.yaml "name: still\nduration_s: 1\nnoise: {torque_scale: 0}\ntimeline:\n  - {at: 0, mode: position}\n")
+dteach_run(synth scenario ${OUT}/still.yaml --seed 1 --calibration ${OUT}/ident.yaml -o ${OUT}/still.h5)
+dteach_run(estimate ${OUT}/still.h5 --method static --no-friction --urdf ${SRC}/calibration/panda.urdf
+    --calibration ${OUT}/ident.yaml -o ${OUT}/still_est.h5)
+dteach_run(inspect ${OUT}/still_est.h5 --json -)
+foreach(j RANGE 6)
+  string(JSON lo GET "${out}" 0 ranges tau_ext ${j} min)
+  string(JSON hi GET "${out}" 0 ranges tau_ext ${j} max)
+  if(lo LESS -1e-6 OR hi GREATER 1e-6)
+    message(FATAL_ERROR "joint ${j}: static residual ${lo} .. ${hi} Nm: not the identified model")
+  endif()
+endforeach()
+# README: identify -> synth dataset --calibration -> tune -> teach, on small inputs.
+dteach_run(synth dataset --count 3 --seed 3 --duration 10 --threads 2 --calibration ${OUT}/ident.yaml
+    -o ${OUT}/mine.h5)
+dteach_run(inspect ${OUT}/mine.h5 --json -)
+string(JSON model GET "${out}" 0 metadata sim_model)
+string(FIND "${model}" "${OUT}/ident.yaml on the built-in calibration/panda.urdf; dteach identify from" at)
+if(NOT at EQUAL 0)
+  message(FATAL_ERROR "the dataset does not record the identified calibration: sim_model = '${model}'")
+endif()
+dteach_run(tune ${OUT}/mine.h5 --prior ${SRC}/calibration/panda-sim.yaml -o ${OUT}/mine-tuned.yaml --seed 1)
+if(NOT out MATCHES "tune: ok")
+  message(FATAL_ERROR "tune on the identified robot's dataset:\n${out}")
+endif()
+dteach_run(teach ${SRC}/datasets/scenarios/teach-example.yaml --calibration ${OUT}/ident.yaml
+    --params ${OUT}/mine-tuned.yaml -o ${OUT}/mine-teach --quiet)
+if(NOT EXISTS ${OUT}/mine-teach/log.h5)
+  message(FATAL_ERROR "teach with the identified model wrote no log:\n${out}")
+endif()
 dteach_refused("already exists; pass --force"
                identify ${OUT}/train.h5 --init ${SRC}/calibration/panda-perturbed.yaml -o ${OUT}/ident.yaml)
 dteach_refused("--what: 'mass' is not one of inertial, friction, elasticity"

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "dteach/core/error.hpp"
+#include "dteach/model/model.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "subcommands.hpp"
 
@@ -19,6 +20,55 @@ recognizer::Params recognizer_params(const std::string& params_file,
   if (!params_file.empty()) base = recognizer::load_params(params_file);
   for (const auto& s : sets) recognizer::set_param(base, s);
   return base;
+}
+
+void add_model_options(CLI::App& cmd, ModelArgs& args) {
+  CLI::Option* urdf =
+      cmd.add_option("--urdf", args.urdf,
+                     "Robot URDF (default: the built-in Panda model); needs --calibration")
+          ->check(CLI::ExistingFile)
+          ->type_name("FILE");
+  CLI::Option* calib =
+      cmd.add_option("--calibration", args.calibration,
+                     "Calibration YAML whose model: section (joints, link inertial overrides, e.g. "
+                     "from dteach identify) is simulated; alone: on the built-in Panda URDF")
+          ->check(CLI::ExistingFile)
+          ->type_name("FILE");
+  urdf->needs(calib);
+  cmd.add_option("--base-link", args.base_link, "Chain base link in --urdf")
+      ->capture_default_str()
+      ->needs(urdf);
+  cmd.add_option("--tip-link", args.tip_link, "Chain tip link in --urdf")
+      ->capture_default_str()
+      ->needs(urdf);
+}
+
+std::optional<model::RobotModel> load_model(const ModelArgs& args) {
+  if (args.calibration.empty()) {
+    // CLI11's needs() already refuses this; the check keeps the function safe on its own.
+    if (!args.urdf.empty()) {
+      throw ConfigError("--urdf '" + args.urdf +
+                        "': needs --calibration FILE (a URDF carries no joint calibration)");
+    }
+    return std::nullopt;
+  }
+  const std::string origin = "file '" + args.calibration + "'";
+  model::RobotModel m = args.urdf.empty()
+                            ? model::RobotModel::panda().with_calibration(
+                                  model::load_calibration(args.calibration), origin)
+                            : model::RobotModel::from_files(args.urdf, args.calibration,
+                                                            args.base_link, args.tip_link);
+  // Provenance for the logs simulated with it (libs/sim records the calibration's source).
+  model::Calibration c = m.calibration();
+  const std::string on = args.urdf.empty()
+                             ? "the built-in calibration/panda.urdf"
+                             : args.urdf + " (" + args.base_link + " -> " + args.tip_link + ")";
+  c.source = args.calibration + " on " + on + (c.source.empty() ? "" : "; " + c.source);
+  return m.with_calibration(std::move(c), origin);
+}
+
+std::string model_line(const std::optional<model::RobotModel>& m) {
+  return m ? "robot model: " + m->calibration().source + "\n" : std::string();
 }
 
 }  // namespace dteach::cli

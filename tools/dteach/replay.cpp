@@ -1,6 +1,7 @@
 // dteach replay TRAJ.h5 --scenario FILE -o DIR [--segment NAME] [--seed N] [--via-point
 // [--via-points N]]
 //               [--start-at-end] [--params REC.yaml] [--set k=v]... [--collision-threshold a,b,...]
+//               [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
 //               [--host-hz HZ] [--timeline OUT.csv|.json] [--force] [--quiet]
 // dteach replay --log REC.h5 [--log-name NAME] [--trajectory TRAJ.h5 [--segment NAME]] -o DIR ...
 //
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +53,7 @@ struct ReplayArgs {
   std::string timeline;
   bool force = false;
   bool quiet = false;
+  ModelArgs model;  // closed loop only
 };
 
 void prepare_dir(const fs::path& dir, const std::vector<fs::path>& outs, const ReplayArgs& a,
@@ -91,9 +94,11 @@ void run_closed(const ReplayArgs& a) {
   const fs::path dir(a.out_dir);
   const fs::path log_out = dir / "log.h5", tl_out = dir / "timeline.csv",
                  st_out = dir / "stats.json";
-  const std::vector<fs::path> inputs{a.trajectory, a.scenario};
+  std::vector<fs::path> inputs{a.trajectory, a.scenario};
+  for (const fs::path& f : a.model.files()) inputs.push_back(f);
   prepare_dir(dir, {log_out, tl_out, st_out}, a, inputs);
-  const sim::ReplaySummary sum = sim::RunReplay(sc, traj, o);
+  const std::optional<model::RobotModel> m = load_model(a.model);
+  const sim::ReplaySummary sum = sim::RunReplay(sc, traj, o, model_ptr(m));
   if (!sum.ok())
     throw Error("replay " + sc.name + ": " + std::string(sim::to_string(sum.status)) + ": " +
                 sum.message);
@@ -107,13 +112,17 @@ void run_closed(const ReplayArgs& a) {
   outs.commit();
   write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
                a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
-               sum.brief_report() + "wrote " + log_out.string() + ", " + tl_out.string() + ", " +
-               st_out.string() + "\n");
+               sum.brief_report() + model_line(m) + "wrote " + log_out.string() + ", " +
+               tl_out.string() + ", " + st_out.string() + "\n");
 }
 
 void run_audit(const ReplayArgs& a) {
   if (!a.scenario.empty())
     throw ConfigError("replay --log: --scenario is for the closed loop; drop one of them");
+  if (!a.model.calibration.empty())
+    throw ConfigError(
+        "replay --log: --calibration / --urdf are for the closed loop (the audit "
+        "uses no robot model); drop them");
   const std::vector<fs::path> paths{a.rec_log};
   const std::vector<log::LogRef> refs = log::list_logs(paths);
   if (refs.empty()) throw InputError("'" + a.rec_log + "' holds no log");
@@ -200,6 +209,7 @@ void register_replay(CLI::App& app) {
                   "|tau_ext_i| collision thresholds [Nm] (default 8,8,4,4,2,2,1)")
       ->delimiter(',');
   cmd->add_option("--host-hz", args->host_hz, "host (behaviour) rate [Hz] (100)");
+  add_model_options(*cmd, args->model);
   cmd->add_option("--timeline", args->timeline, "also write the timeline here (.csv or .json)");
   cmd->add_flag("--force", args->force, "overwrite existing outputs");
   cmd->add_flag("--quiet", args->quiet, "do not print the timeline table");

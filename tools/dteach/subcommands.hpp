@@ -3,10 +3,13 @@
 /// A callback reports failures by throwing dteach::Error (printed by main as one line, exit 2)
 /// or by calling exit_with(code) for a deliberate non-zero exit (e.g. a failed score threshold).
 #include <CLI/CLI.hpp>
+#include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "dteach/model/model.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::cli {
@@ -20,6 +23,43 @@ void write_stdout(std::string_view text);
 [[nodiscard]] recognizer::Params recognizer_params(const std::string& params_file,
                                                    const std::vector<std::string>& sets,
                                                    recognizer::Params base = {});
+
+/// The robot-model options (`--urdf`, `--calibration`, `--base-link`, `--tip-link`), with the
+/// meaning `dteach estimate` gives them. None given: the library's embedded Panda.
+struct ModelArgs {
+  std::string urdf;         ///< robot URDF; empty = the embedded calibration/panda.urdf
+  std::string calibration;  ///< calibration YAML whose `model:` section is used
+  std::string base_link = "panda_link0";  ///< chain base link in `urdf`
+  std::string tip_link = "panda_link8";   ///< chain tip link in `urdf`
+  /// The files given (inputs an output must not replace).
+  [[nodiscard]] std::vector<std::filesystem::path> files() const {
+    std::vector<std::filesystem::path> f;
+    for (const std::string* s : {&urdf, &calibration}) {
+      if (!s->empty()) f.emplace_back(*s);
+    }
+    return f;
+  }
+};
+
+/// Adds the robot-model options to `cmd`: --calibration FILE alone applies that calibration's
+/// `model:` section (joints and link overrides) to the embedded Panda URDF; --urdf FILE (needs
+/// --calibration) uses that URDF, --base-link / --tip-link (need --urdf) pick its chain.
+void add_model_options(CLI::App& cmd, ModelArgs& args);
+
+/// The model the options name, or nullopt when none was given (callers pass nullptr to the
+/// library, which then uses the embedded Panda, so default outputs stay as they were). The
+/// calibration's `source` is prefixed with the file names, so that logs simulated with it
+/// record them (libs/sim `sim_model` metadata). InputError / ConfigError naming the file and the
+/// key (a bad value, a joint that does not match the URDF's, ...).
+[[nodiscard]] std::optional<model::RobotModel> load_model(const ModelArgs& args);
+
+/// `load_model`'s result as the library's optional model argument (nullptr = embedded Panda).
+[[nodiscard]] inline const model::RobotModel* model_ptr(const std::optional<model::RobotModel>& m) {
+  return m ? &*m : nullptr;
+}
+
+/// One output line naming the model ("robot model: <source>\n"), empty for the default.
+[[nodiscard]] std::string model_line(const std::optional<model::RobotModel>& m);
 
 /// Thrown by a subcommand to exit with `code` after printing nothing more.
 struct Exit {

@@ -1,6 +1,7 @@
 // dteach synth signals --seed N [--logs K] [--duration S] [--rate HZ] [--jitter F]
 //                      [--config FILE.yaml] [--force] [--full-report] -o OUT(.h5|.hdf5|.csv|DIR/)
-// dteach synth scenario FILE.yaml --seed N [--force] [--full-report] -o OUT(.h5|.hdf5|.csv)
+// dteach synth scenario FILE.yaml --seed N [--calibration CAL.yaml [--urdf FILE [--base-link L
+//                      --tip-link L]]] [--force] [--full-report] -o OUT(.h5|.hdf5|.csv)
 //
 // `synth` groups the generators: `signals` is the seeded signal-level one, `scenario` runs a
 // scripted closed-loop physical simulation (both libs/sim; docs/simulator.md).
@@ -9,14 +10,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/sim/scenario.hpp"
 #include "dteach/sim/signals.hpp"
-#include "dteach/core/atomic_file.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -114,6 +116,7 @@ void run_signals(const SignalsArgs& args) {
 struct ScenarioArgs {
   std::string file;
   std::uint64_t seed = 0;
+  ModelArgs model;
   std::string output;
   bool force = false;
   bool full_report = false;
@@ -124,15 +127,19 @@ void run_scenario(const ScenarioArgs& args) {
   sc.seed = args.seed;
   const fs::path out(args.output);
   const std::string e = lower_extension(out);
+  const std::vector<fs::path> inputs = args.model.files();
   if (e == ".csv") {
     refuse_existing_output(out, args.force);
     refuse_existing_output(log::csv_labels_path(out), args.force);
+    ensure_not_an_input(log::csv_labels_path(out), inputs);
   } else if (e == ".h5" || e == ".hdf5") {
     refuse_existing_output(out, args.force);
   } else {
     throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
   }
-  const sim::ScenarioSummary summary = sim::Run(sc);
+  ensure_not_an_input(out, inputs);
+  const std::optional<model::RobotModel> m = load_model(args.model);
+  const sim::ScenarioSummary summary = sim::Run(sc, model_ptr(m));
   if (!summary.ok()) {
     throw Error("synth scenario " + args.file + ": " + std::string(sim::to_string(summary.status)) +
                 ": " + summary.message);
@@ -142,8 +149,8 @@ void run_scenario(const ScenarioArgs& args) {
   } else {
     log::write_hdf5(out, std::span(&summary.log, 1));
   }
-  write_stdout((args.full_report ? summary.full_report() : summary.brief_report()) + "wrote " +
-               out.string() + "\n");
+  write_stdout((args.full_report ? summary.full_report() : summary.brief_report()) + model_line(m) +
+               "wrote " + out.string() + "\n");
 }
 
 }  // namespace
@@ -196,6 +203,7 @@ void register_synth(CLI::App& app) {
   scn->add_option("-o,--output", sargs->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv")
       ->required()
       ->type_name("OUT");
+  add_model_options(*scn, sargs->model);
   scn->add_flag("--force", sargs->force, "Overwrite an existing output file");
   scn->add_flag("--full-report", sargs->full_report,
                 "Print every timeline entry with its drawn parameters and ground truth");

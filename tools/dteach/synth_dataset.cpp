@@ -1,6 +1,7 @@
 // dteach synth dataset --count N --seed S [--duration 20] [--threads T] [--interval LO,HI]
 //                      [--second-ratio LO,HI] [--double-tap-weight W] [--name P]
 //                      [--scoring-channels] [--progress]
+//                      [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
 //                      [--force] [--full-report]
 //                      -o DS.h5
 //
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -42,6 +44,7 @@ struct DatasetArgs {
   bool progress = false;
   bool force = false;
   bool full_report = false;
+  ModelArgs model;
 };
 
 sim::Range range_flag(const std::vector<double>& v, const char* flag) {
@@ -89,14 +92,16 @@ void run_dataset(const DatasetArgs& a) {
     throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5)");
   }
   refuse_existing_output(out, a.force);
+  ensure_not_an_input(out, a.model.files());
+  const std::optional<model::RobotModel> m = load_model(a.model);
 
   sim::DatasetProgress progress;
   if (a.progress || ::isatty(STDERR_FILENO) == 1) progress = ProgressBar();
-  const sim::DatasetSummary s = sim::Run(o, out, progress);
+  const sim::DatasetSummary s = sim::Run(o, out, progress, model_ptr(m));
   if (!s.ok())
     throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
-  const std::string text =
-      (a.full_report ? s.full_report() : s.brief_report()) + "wrote " + out.string() + "\n";
+  const std::string text = (a.full_report ? s.full_report() : s.brief_report()) + model_line(m) +
+                           "wrote " + out.string() + "\n";
   write_stdout(text);
 }
 
@@ -135,6 +140,7 @@ void register_synth_dataset(CLI::App& synth) {
   cmd->add_flag(
       "--scoring-channels", a->scoring_channels,
       "Write only t, q, dq, tau_ext, state and labels (no tau_J, tau_ext_true): smaller files");
+  add_model_options(*cmd, a->model);
   cmd->add_flag("--progress", a->progress, "Progress bar on stderr even when it is not a terminal");
   cmd->add_flag("--force", a->force, "Overwrite an existing output file");
   cmd->add_flag("--full-report", a->full_report, "Print one line per log (estimator, events)");

@@ -1,13 +1,16 @@
 // dteach synth excitation --seed N -o OUT(.h5|.hdf5) [--duration S] [--base-frequency HZ]
 //                         [--harmonics H] [--rate HZ] [--taps K] [--noise-scale X] [--name NAME]
+//                         [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
 //                         [--force] [--full-report]
 //
 // A Fourier-series excitation for identification, designed for a low regressor condition number
-// inside the default model's limits, and the simulated closed-loop log of the model following it
-// (the link log and its motor log; libs/tuning excitation.hpp, docs/identification.md).
+// inside the model's limits (default: the built-in Panda), and the simulated closed-loop log of the
+// model following it (the link log and its motor log; libs/tuning excitation.hpp,
+// docs/identification.md).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "dteach/core/atomic_file.hpp"
@@ -23,6 +26,7 @@ namespace {
 
 struct ExcitationArgs {
   tuning::ExcitationOptions options;
+  ModelArgs model;
   std::string output;
   bool force = false;
   bool full_report = false;
@@ -37,12 +41,15 @@ void run_excitation(const ExcitationArgs& args) {
                       "': name an HDF5 file (.h5, .hdf5); it holds the link log and its motor log");
   }
   refuse_existing_output(out, args.force);
-  const model::RobotModel m = model::RobotModel::panda();
-  const tuning::ExcitationSummary s = tuning::Run(args.options, m);
+  ensure_not_an_input(out, args.model.files());
+  std::optional<model::RobotModel> m = load_model(args.model);
+  const std::string model_note = model_line(m);
+  if (!m) m = model::RobotModel::panda();
+  const tuning::ExcitationSummary s = tuning::Run(args.options, *m);
   log::write_hdf5(out, s.logs);
   const std::string text = (args.full_report ? s.full_report() : s.brief_report() + "\n") +
-                           "wrote " + out.string() + " (logs '" + s.logs[0].meta.name + "', '" +
-                           s.logs[1].meta.name + "')\n";
+                           model_note + "wrote " + out.string() + " (logs '" + s.logs[0].meta.name +
+                           "', '" + s.logs[1].meta.name + "')\n";
   write_stdout(text);
 }
 
@@ -54,7 +61,8 @@ void register_synth_excitation(CLI::App& synth) {
   CLI::App* sub = synth.add_subcommand(
       "excitation",
       "Excitation trajectory for identification (Fourier series, low regressor condition number, "
-      "within the limits) and the simulated log of the default model following it, then taps");
+      "within the limits) and the simulated log of the model (default: the built-in Panda) "
+      "following it, then taps");
   sub->add_option("--seed", o.seed, "Random seed of the design and the sensor noise")->required();
   sub->add_option("-o,--output", args->output, "Output: OUT.h5 / OUT.hdf5")
       ->required()
@@ -70,6 +78,7 @@ void register_synth_excitation(CLI::App& synth) {
       ->capture_default_str();
   sub->add_option("--name", o.name, "Log name (the motor log is NAME_motor)")
       ->capture_default_str();
+  add_model_options(*sub, args->model);
   sub->add_flag("--force", args->force, "Overwrite an existing output file");
   sub->add_flag("--full-report", args->full_report, "Print the Fourier coefficients");
   sub->callback([args] { run_excitation(*args); });

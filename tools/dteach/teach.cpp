@@ -1,5 +1,6 @@
 // dteach teach SCENARIO.yaml -o DIR [--seed N] [--params REC.yaml] [--set k=v]...
 //              [--teach-force NM] [--idle-timeout S] [--median-window N] [--host-hz HZ]
+//              [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
 //              [--timeline OUT.csv|.json] [--force] [--quiet]
 //
 // A simulated teaching session (Fig. 10 in closed loop, libs/sim session.hpp): writes
@@ -10,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,6 +46,7 @@ struct TeachArgs {
   std::string timeline;
   bool force = false;
   bool quiet = false;
+  ModelArgs model;
 };
 
 
@@ -65,15 +68,21 @@ void run(const TeachArgs& a) {
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     throw IoError("output '" + dir.string() + "' exists and is not a directory");
   }
-  for (const auto& p : {log_out, tl_out, traj_out}) refuse_existing_output(p, a.force);
+  const std::vector<fs::path> inputs = a.model.files();
+  for (const auto& p : {log_out, tl_out, traj_out}) {
+    refuse_existing_output(p, a.force);
+    ensure_not_an_input(p, inputs);
+  }
   if (!a.timeline.empty()) {
     refuse_existing_output(a.timeline, a.force);
+    ensure_not_an_input(a.timeline, inputs);
     const std::string e = lower_extension(a.timeline);
     if (e != ".csv" && e != ".json")
       throw ConfigError("--timeline '" + a.timeline + "': name a .csv or a .json file");
   }
 
-  sim::TeachSummary sum = sim::RunTeach(sc, o);
+  const std::optional<model::RobotModel> m = load_model(a.model);
+  sim::TeachSummary sum = sim::RunTeach(sc, o, model_ptr(m));
   if (!sum.ok())
     throw Error("teach " + sc.name + ": " + std::string(sim::to_string(sum.status)) + ": " +
                 sum.message);
@@ -97,8 +106,8 @@ void run(const TeachArgs& a) {
     tail += fs::exists(traj_out, ec) ? ", the old one removed)" : ")";
   }
   outs.commit();
-  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + sum.brief_report() +
-        tail + "\n");
+  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
+               sum.brief_report() + model_line(m) + tail + "\n");
 }
 
 }  // namespace
@@ -123,6 +132,7 @@ void register_teach(CLI::App& app) {
   args->median_opt = cmd->add_option("--median-window", args->median_window,
                                      "median filter window [samples, odd] (5)");
   cmd->add_option("--host-hz", args->host_hz, "host (behaviour) rate [Hz] (100, the paper's link)");
+  add_model_options(*cmd, args->model);
   cmd->add_option("--timeline", args->timeline, "also write the timeline here (.csv or .json)");
   cmd->add_flag("--force", args->force, "overwrite existing outputs");
   cmd->add_flag("--quiet", args->quiet, "do not print the timeline table");

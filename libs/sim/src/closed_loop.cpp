@@ -1,13 +1,14 @@
 // Closed-loop simulation: arm + cascade controller + momentum observer + recorder.
-#include "dteach/core/number.hpp"
 #include "dteach/sim/closed_loop.hpp"
 
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <kdl/chain.hpp>
 #include <string>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 
 namespace dteach::sim {
 
@@ -36,6 +37,52 @@ const controller::Params& panda_sim_controller_params() {
   static const controller::Params p =
       controller::parse_params(detail::panda_sim_yaml(), "calibration/panda-sim.yaml (built in)");
   return p;
+}
+
+namespace {
+
+bool same_frame(const KDL::Frame& a, const KDL::Frame& b) {
+  for (int i = 0; i < 3; ++i) {
+    if (a.p(i) != b.p(i)) return false;
+    for (int j = 0; j < 3; ++j) {
+      if (a.M(i, j) != b.M(i, j)) return false;
+    }
+  }
+  return true;
+}
+
+/// Exactly the embedded Panda: the same joints and frames, link inertias and calibration.
+bool is_embedded_panda(const model::RobotModel& m) {
+  static const model::RobotModel panda = model::RobotModel::panda();  // thread-safe init
+  static const std::string panda_yaml = model::to_yaml(panda.calibration());
+  if (&m == &panda) return true;
+  if (m.dof() != panda.dof() || m.link_names() != panda.link_names()) return false;
+  const KDL::Chain& a = m.chain();
+  const KDL::Chain& b = panda.chain();
+  if (a.getNrOfSegments() != b.getNrOfSegments()) return false;
+  for (unsigned int s = 0; s < a.getNrOfSegments(); ++s) {
+    const KDL::Segment& x = a.getSegment(s);
+    const KDL::Segment& y = b.getSegment(s);
+    if (x.getJoint().getName() != y.getJoint().getName() || !same_frame(x.pose(0.0), y.pose(0.0)) ||
+        !same_frame(x.pose(1.0), y.pose(1.0))) {
+      return false;
+    }
+  }
+  for (int i = 0; i < m.dof(); ++i) {
+    const model::LinkInertial p = m.link_inertial(i);
+    const model::LinkInertial q = panda.link_inertial(i);
+    if (p.mass != q.mass || p.com != q.com || p.inertia != q.inertia) return false;
+  }
+  return model::to_yaml(m.calibration()) == panda_yaml;
+}
+
+}  // namespace
+
+std::string model_provenance(const model::RobotModel& model) {
+  if (is_embedded_panda(model)) return {};
+  const model::Calibration& c = model.calibration();
+  if (!c.source.empty()) return c.source;
+  return "calibration of robot '" + c.robot + "' without a source";
 }
 
 log::BehaviorState behavior_state(controller::Mode mode) noexcept {
@@ -156,6 +203,9 @@ log::JointLog ClosedLoop::finish_log(log::Metadata meta, std::vector<log::Label>
     if (out.layout.has_channel(c)) s[c].conservativeResize(n, out.layout.dof);
   }
   meta.dof = out.layout.dof;
+  if (std::string p = model_provenance(*model_); !p.empty()) {
+    meta.extra[std::string(kModelMetaKey)] = std::move(p);
+  }
   out.meta = std::move(meta);
   out.labels = std::move(labels);
   if (n > 0) {

@@ -468,10 +468,10 @@ Finished simulate(const DatasetOptions& o, int index, const model::RobotModel& m
 /// Runs scenarios 0..count-1 on `threads` workers and hands them to `sink` in index order
 /// from the calling thread. At most 2 x threads finished scenarios wait (bounded memory).
 DatasetSummary run_parallel(const DatasetOptions& o, const std::function<void(Finished&)>& sink,
-                            const DatasetProgress& progress) {
+                            const DatasetProgress& progress, const model::RobotModel* model) {
   o.validate();
   const auto wall0 = std::chrono::steady_clock::now();
-  const model::RobotModel& m = default_model();
+  const model::RobotModel& m = model != nullptr ? *model : default_model();
   DatasetSummary out;
   out.options = o;
   const int window = 2 * o.threads;
@@ -680,7 +680,7 @@ std::string_view to_string(DatasetStatus s) noexcept {
 }
 
 DatasetSummary Run(const DatasetOptions& options, const std::filesystem::path& output,
-                   const DatasetProgress& progress) {
+                   const DatasetProgress& progress, const model::RobotModel* model) {
   options.validate();
   log::Hdf5Writer writer(output);
   DatasetSummary s = run_parallel(
@@ -690,15 +690,17 @@ DatasetSummary Run(const DatasetOptions& options, const std::filesystem::path& o
         writer.append(f.log.samples);
         writer.end_log(f.log.labels);
       },
-      progress);
+      progress, model);
   s.output = output;
   if (s.ok()) writer.commit();  // otherwise the writer's destructor removes the temporary file
   return s;
 }
 
-DatasetSummary Run(const DatasetOptions& options, std::vector<log::JointLog>& logs) {
+DatasetSummary Run(const DatasetOptions& options, std::vector<log::JointLog>& logs,
+                   const model::RobotModel* model) {
   logs.clear();
-  return run_parallel(options, [&](Finished& f) { logs.push_back(std::move(f.log)); }, {});
+  return run_parallel(
+      options, [&](Finished& f) { logs.push_back(std::move(f.log)); }, {}, model);
 }
 
 std::string DatasetSummary::brief_report() const {

@@ -21,6 +21,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "dteach/controller/controller.hpp"
 #include "dteach/controller/params_io.hpp"
@@ -70,6 +71,15 @@ struct ClosedLoopOptions {
 /// force_free -> force_free, compliant -> compliant, emergency_stop -> emergency_stop.
 [[nodiscard]] log::BehaviorState behavior_state(controller::Mode mode) noexcept;
 
+/// Metadata key of a simulated log that names the robot model it was simulated with, when that
+/// model is not the embedded Panda (docs/simulator.md, "Determinism").
+inline constexpr std::string_view kModelMetaKey = "sim_model";
+
+/// What a simulated log records about `model` under kModelMetaKey: empty for the embedded Panda
+/// (the chain, link inertias and calibration of RobotModel::panda(), so default logs stay as
+/// they were), else its calibration's `source` (the CLI prefixes it with the calibration and
+/// URDF files), or "calibration of robot '<robot>' without a source".
+[[nodiscard]] std::string model_provenance(const model::RobotModel& model);
 
 class ClosedLoop {
  public:
@@ -101,8 +111,9 @@ class ClosedLoop {
   /// Preallocates a log for the samples at the log instants in [time(), time() + duration_s]
   /// and starts recording them (InputError-free: ConfigError for a bad duration).
   void start_log(double duration_s);
-  /// The recorded log (rows actually recorded), with `meta` (its dof is set) and `labels`;
-  /// recording stops. Labels are validated against the recorded time range.
+  /// The recorded log (rows actually recorded), with `meta` (its dof is set, and
+  /// kModelMetaKey when the model is not the embedded Panda) and `labels`; recording stops.
+  /// Labels are validated against the recorded time range.
   [[nodiscard]] log::JointLog finish_log(log::Metadata meta, std::vector<log::Label> labels = {});
   [[nodiscard]] bool recording() const noexcept { return recording_; }
   /// Samples dropped because the preallocated log was full.

@@ -130,14 +130,17 @@ using DatasetProgress = std::function<void(int done, int count)>;
 /// at the end; nothing is left behind on error or instability). Throws ConfigError (validate())
 /// and IoError; the caller checks whether it may replace an existing file. Memory stays
 /// bounded: at most 2 x threads finished logs wait for the writer. A numerically unstable
-/// scenario stops the run with status unstable, naming it, and writes nothing.
+/// scenario stops the run with status unstable, naming it, and writes nothing. Every scenario
+/// is drawn for and simulated on `model` (shared read-only by the workers; the default Panda if
+/// null), whose provenance the logs record (closed_loop.hpp, kModelMetaKey).
 [[nodiscard]] DatasetSummary Run(
     const DatasetOptions& options,  // NOLINT(readability-identifier-naming)
-    const std::filesystem::path& output, const DatasetProgress& progress = {});
+    const std::filesystem::path& output, const DatasetProgress& progress = {},
+    const model::RobotModel* model = nullptr);
 
 /// Same, returning the logs instead of writing them (tests, small sets).
 [[nodiscard]] DatasetSummary Run(
     const DatasetOptions& options,  // NOLINT(readability-identifier-naming)
-    std::vector<log::JointLog>& logs);
+    std::vector<log::JointLog>& logs, const model::RobotModel* model = nullptr);
 
 }  // namespace dteach::sim
