@@ -74,6 +74,26 @@ TEST(Excitation, StartsAndEndsAtRestInsideTheLimits) {
   EXPECT_EQ(s.base_rank, 43);  // 7 revolute joints, vertical first axis (the regressor's rank)
 }
 
+// Both logs say which model produced them when it is not the embedded Panda (sim::kModelMetaKey
+// from the calibration's source), and neither does for the Panda.
+TEST(Excitation, BothLogsRecordANonDefaultModel) {
+  const model::RobotModel panda = model::RobotModel::panda();
+  model::Calibration c = panda.calibration();
+  c.joints[2].stiffness *= 0.9;
+  c.source = "excitation test: joint 3 at 0.9 K";
+  const model::RobotModel other = panda.with_calibration(c, "test");
+  ExcitationOptions o = quick(4);
+  o.taps = 0;
+  const ExcitationSummary s = tuning::Run(o, other);
+  ASSERT_EQ(s.logs.size(), 2u);
+  for (const auto& l : s.logs) {
+    ASSERT_TRUE(l.meta.extra.count("sim_model")) << l.meta.name;
+    EXPECT_EQ(l.meta.extra.at("sim_model"), "excitation test: joint 3 at 0.9 K") << l.meta.name;
+  }
+  const ExcitationSummary d = tuning::Run(o, panda);
+  for (const auto& l : d.logs) EXPECT_EQ(l.meta.extra.count("sim_model"), 0u) << l.meta.name;
+}
+
 TEST(Excitation, DesignLowersTheConditionNumber) {
   const model::RobotModel m = model::RobotModel::panda();
   ExcitationOptions one = quick(5);

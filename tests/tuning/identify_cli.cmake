@@ -51,8 +51,8 @@ endif()
 # residual is ~0.1-0.5 Nm (tests/sim/scenario_cli.cmake checks that contrast).
 file(WRITE ${OUT}/still.yaml "name: still\nduration_s: 1\nnoise: {torque_scale: 0}\ntimeline:\n  - {at: 0, mode: position}\n")
 dteach_run(synth scenario ${OUT}/still.yaml --seed 1 --calibration ${OUT}/ident.yaml -o ${OUT}/still.h5)
-dteach_run(estimate ${OUT}/still.h5 --method static --no-friction --urdf ${SRC}/calibration/panda.urdf
-    --calibration ${OUT}/ident.yaml -o ${OUT}/still_est.h5)
+dteach_run(estimate ${OUT}/still.h5 --method static --no-friction --calibration ${OUT}/ident.yaml
+    -o ${OUT}/still_est.h5)
 dteach_run(inspect ${OUT}/still_est.h5 --json -)
 foreach(j RANGE 6)
   string(JSON lo GET "${out}" 0 ranges tau_ext ${j} min)

@@ -31,7 +31,7 @@ void add_model_options(CLI::App& cmd, ModelArgs& args) {
   CLI::Option* calib =
       cmd.add_option("--calibration", args.calibration,
                      "Calibration YAML whose model: section (joints, link inertial overrides, e.g. "
-                     "from dteach identify) is simulated; alone: on the built-in Panda URDF")
+                     "from dteach identify) is the robot model; alone: on the built-in Panda URDF")
           ->check(CLI::ExistingFile)
           ->type_name("FILE");
   urdf->needs(calib);

@@ -1,4 +1,4 @@
-// dteach estimate LOG [--urdf FILE --calibration FILE [--base-link L --tip-link L]]
+// dteach estimate LOG [--calibration FILE [--urdf FILE [--base-link L --tip-link L]]]
 //                     [--method static|momentum] [--gain K[,K...]] [--no-friction]
 //                     -o OUT(.h5|.hdf5|.csv) [--force]
 //
@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,10 +30,7 @@ namespace fs = std::filesystem;
 struct EstimateArgs {
   fs::path input;
   fs::path output;
-  std::string urdf;
-  std::string calibration;
-  std::string base_link = "panda_link0";
-  std::string tip_link = "panda_link8";
+  ModelArgs model;
   std::string method = "momentum";
   std::vector<double> gain;
   bool no_friction = false;
@@ -69,6 +67,7 @@ void run_estimate(const EstimateArgs& args) {
       }
     }
   }
+  for (const auto& f : args.model.files()) inputs.push_back(f);
   ensure_not_an_input(args.output, inputs);
   if (csv) {
     if (refs.size() != 1) {
@@ -88,10 +87,8 @@ void run_estimate(const EstimateArgs& args) {
     throw ConfigError("--gain applies to --method momentum only");
   }
 
-  const model::RobotModel m = args.urdf.empty()
-                                  ? model::RobotModel::panda()
-                                  : model::RobotModel::from_files(args.urdf, args.calibration,
-                                                                  args.base_link, args.tip_link);
+  std::optional<model::RobotModel> loaded = load_model(args.model);
+  const model::RobotModel m = loaded ? std::move(*loaded) : model::RobotModel::panda();
   if (args.gain.size() == 1) {
     options.gain = JointVector::Constant(m.dof(), args.gain.front());
   } else if (!args.gain.empty()) {
@@ -123,20 +120,7 @@ void register_estimate(CLI::App& app) {
       ->check(CLI::ExistingPath);
   sub->add_option("-o,--output", args->output, "Output: *.h5 / *.hdf5, or *.csv for one log")
       ->required();
-  CLI::Option* urdf =
-      sub->add_option("--urdf", args->urdf, "Robot URDF (default: the built-in Panda model)")
-          ->check(CLI::ExistingFile);
-  CLI::Option* calib =
-      sub->add_option("--calibration", args->calibration, "Joint calibration YAML for --urdf")
-          ->check(CLI::ExistingFile);
-  urdf->needs(calib);
-  calib->needs(urdf);
-  sub->add_option("--base-link", args->base_link, "Chain base link in --urdf")
-      ->capture_default_str()
-      ->needs(urdf);
-  sub->add_option("--tip-link", args->tip_link, "Chain tip link in --urdf")
-      ->capture_default_str()
-      ->needs(urdf);
+  add_model_options(*sub, args->model);
   sub->add_option("--method", args->method,
                   "static: g + friction - tau_J (slow motion only); momentum: "
                   "generalized-momentum observer")

@@ -333,14 +333,14 @@ void estimate_log(const model::RobotModel& m, const Options& options, log::Joint
 std::vector<bool> motor_companions(std::span<const log::JointLog> logs) {
   std::set<std::string_view> names;
   for (const auto& l : logs) names.insert(l.meta.name);
-  const std::string_view suffix = kMotorLogSuffix;
+  const std::string_view suffix = log::kMotorLogSuffix;
   std::vector<bool> out(logs.size(), false);
   for (size_t i = 0; i < logs.size(); ++i) {
     const std::string_view name = logs[i].meta.name;
-    const auto kind = logs[i].meta.extra.find(kLogKindKey);
+    const auto kind = logs[i].meta.extra.find(log::kLogKindKey);
     out[i] = name.size() > suffix.size() && name.ends_with(suffix) &&
              names.count(name.substr(0, name.size() - suffix.size())) > 0 &&
-             kind != logs[i].meta.extra.end() && kind->second == kLogKindMotor;
+             kind != logs[i].meta.extra.end() && kind->second == log::kLogKindMotor;
   }
   return out;
 }

@@ -390,7 +390,7 @@ ExcitationSummary Run(const ExcitationOptions& o, const model::RobotModel& m) {
   }
   motor.samples.resize(motor.layout, row);  // no-op when the sizes agree
   motor.samples.t = link.t();
-  motor.meta = meta;
+  motor.meta = link.meta;  // with what finish_log added (dof, the model's provenance)
   motor.meta.name = o.name + kMotorLogSuffix;
   motor.meta.dof = n;
   motor.meta.extra[kLogKindKey] = kLogKindMotor;

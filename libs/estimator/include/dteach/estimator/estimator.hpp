@@ -124,12 +124,8 @@ void coriolis_transpose_times_dq(model::RecursiveDynamics& rd, const JointVector
 /// ConfigError for invalid options.
 void estimate_log(const model::RobotModel& m, const Options& options, log::JointLog& log);
 
-/// Motor logs (docs/identification.md; the same convention as tuning::kMotorLogSuffix, which
-/// this library cannot include): `<link log>_motor`, metadata extra `dteach_log_kind: motor`,
-/// q / dq / tau_J holding theta, dtheta and tau_m. Estimating tau_ext from them is meaningless.
-inline constexpr const char* kMotorLogSuffix = "_motor";
-inline constexpr const char* kLogKindKey = "dteach_log_kind";
-inline constexpr const char* kLogKindMotor = "motor";
+/// Motor logs (log::kMotorLogSuffix, docs/identification.md) hold theta, dtheta and tau_m in
+/// q / dq / tau_J: estimating tau_ext from them is meaningless.
 
 /// For every log of `logs`, whether it is the motor companion of another one: its name is
 /// `<name>_motor` for a log `<name>` among `logs`, and its metadata says `dteach_log_kind:

@@ -80,6 +80,15 @@ struct Metadata {
   friend bool operator==(const Metadata&, const Metadata&) = default;
 };
 
+/// Motor logs: the log format has no motor channels, so motor position, velocity and torque
+/// (theta, dtheta, tau_m) travel in the q, dq and tau_J columns of a companion log named
+/// `<link log>` + kMotorLogSuffix whose metadata extra has kLogKindKey: kLogKindMotor
+/// (docs/identification.md). Written by `dteach synth excitation`, read by `dteach identify`,
+/// passed through unchanged by `dteach estimate`.
+inline constexpr const char* kMotorLogSuffix = "_motor";
+inline constexpr const char* kLogKindKey = "dteach_log_kind";
+inline constexpr const char* kLogKindMotor = "motor";
+
 /// The per-joint channels a log can carry. q and dq are mandatory; at least one torque is.
 enum class Channel : int { q = 0, dq, tau_J, tau_ext, tau_ext_true };
 inline constexpr int kChannelCount = 5;

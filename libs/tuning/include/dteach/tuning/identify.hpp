@@ -25,10 +25,10 @@
 
 namespace dteach::tuning {
 
-/// Name suffix and metadata of motor logs (see the file comment).
-inline constexpr const char* kMotorLogSuffix = "_motor";
-inline constexpr const char* kLogKindKey = "dteach_log_kind";
-inline constexpr const char* kLogKindMotor = "motor";
+/// Name suffix and metadata of motor logs (see the file comment; defined in dteach::log).
+using log::kLogKindKey;
+using log::kLogKindMotor;
+using log::kMotorLogSuffix;
 
 /// physical: log-Cholesky, every link physically consistent (written to the calibration);
 /// base: unconstrained linear fit of the identifiable combination (its parameters are reported;
