@@ -104,6 +104,9 @@ TEST_P(AgainstKdl, MassMatrixAndBias) {
     ws.bias(qk, dqk, h_kdl);
     worst_m = std::max(worst_m, (m - m_kdl).cwiseAbs().maxCoeff());
     worst_h = std::max(worst_h, (h - h_kdl).cwiseAbs().maxCoeff());
+    Eigen::MatrixXd m_only;
+    rd.mass_matrix(qk, m_only);
+    EXPECT_EQ(m_only, m);  // the same composite-body pass
     rd.mass_and_bias(qk, dqk, m, c, false);
     ws.coriolis(qk, dqk, c_kdl);
     worst_h = std::max(worst_h, (c - c_kdl).cwiseAbs().maxCoeff());
@@ -217,6 +220,7 @@ TEST(RecursiveDynamics, CallsDoNotAllocate) {
   Eigen::Vector3d x;
   auto all = [&] {
     rd.mass_and_bias(q, dq, m, h);
+    rd.mass_matrix(q, m);
     rd.inverse_dynamics(q, dq, dq, tau);
     rd.gravity(q, g);
     rd.kinematics(q);

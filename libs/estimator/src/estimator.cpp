@@ -30,13 +30,12 @@ constexpr double kDiffStep = 1e-5;
 /// call.
 struct MassDerivative {
   explicit MassDerivative(int dof)
-      : m_plus(dof, dof), m_minus(dof, dof), q_shift(dof), h_unused(dof), tmp(dof) {}
+      : m_plus(dof, dof), m_minus(dof, dof), q_shift(dof), tmp(dof) {}
 
   // E5. Mdot = sum_k dM/dq_k dq_k is the derivative of M along the direction dq, so
   // Mdot dq ~ [M(q + e dq) - M(q - e dq)] dq / (2 e), with e chosen so the largest joint moves
   // kDiffStep. With Mdot = C + C^T (skew-symmetry of Mdot - 2C for Christoffel-symbol C) this
-  // gives C^T dq = Mdot dq - C dq without forming C. RecursiveDynamics has no M-only call: its
-  // one pose pass per state also yields C dq there, unused.
+  // gives C^T dq = Mdot dq - C dq without forming C.
   void times_dq(model::RecursiveDynamics& rd, const JointVector& q, const JointVector& dq,
                 JointVector& out) noexcept {
     const double vmax = dq.cwiseAbs().maxCoeff();
@@ -46,16 +45,16 @@ struct MassDerivative {
     }
     const double e = kDiffStep / vmax;
     q_shift = q + e * dq;
-    rd.mass_and_bias(q_shift, dq, m_plus, h_unused, /*with_gravity=*/false);
+    rd.mass_matrix(q_shift, m_plus);
     q_shift = q - e * dq;
-    rd.mass_and_bias(q_shift, dq, m_minus, h_unused, /*with_gravity=*/false);
+    rd.mass_matrix(q_shift, m_minus);
     tmp.noalias() = m_plus * dq;
     tmp.noalias() -= m_minus * dq;
     out = tmp / (2.0 * e);
   }
 
   Eigen::MatrixXd m_plus, m_minus;
-  JointVector q_shift, h_unused, tmp;
+  JointVector q_shift, tmp;
 };
 
 void add_friction(const model::RobotModel& m, const JointVector& dq, JointVector& tau) noexcept {

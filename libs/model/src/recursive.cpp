@@ -250,6 +250,15 @@ void RecursiveDynamics::mass_and_bias(const JointVector& q, const JointVector& d
   composite_inertia(m);
 }
 
+void RecursiveDynamics::mass_matrix(const JointVector& q, Eigen::MatrixXd& m) {
+  check("mass_matrix", "q", q.size());
+  const auto n = static_cast<Eigen::Index>(links_.size());
+  m.resize(n, n);
+  rotations(q, frames_.r);
+  world_frames();
+  composite_inertia(m);
+}
+
 void RecursiveDynamics::inverse_dynamics(const JointVector& q, const JointVector& dq,
                                          const JointVector& ddq, JointVector& tau) {
   check("inverse_dynamics", "q", q.size());

@@ -33,6 +33,8 @@ class RecursiveDynamics {
   /// forward-kinematics pass; leaves the link frames at q for the point queries.
   void mass_and_bias(const JointVector& q, const JointVector& dq, Eigen::MatrixXd& m,
                      JointVector& h, bool with_gravity = true);
+  /// M(q) alone [kg m^2] (composite rigid bodies); leaves the link frames at q.
+  void mass_matrix(const JointVector& q, Eigen::MatrixXd& m);
   /// M ddq + C dq + g [Nm] (Newton-Euler); leaves the link frames at q.
   void inverse_dynamics(const JointVector& q, const JointVector& dq, const JointVector& ddq,
                         JointVector& tau);
