@@ -22,3 +22,18 @@ function(dteach_refused pattern)
                         "${rc} and ${n} lines: ${e}")
   endif()
 endfunction()
+
+# dteach_same_files(A B WHAT) / dteach_different_files(A B WHAT): fail the test, naming WHAT and
+# both files, unless A and B are byte-identical / differ.
+function(dteach_same_files a b what)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${a} ${b} RESULT_VARIABLE differ)
+  if(NOT differ EQUAL 0)
+    message(FATAL_ERROR "${what}: ${a} and ${b} differ")
+  endif()
+endfunction()
+function(dteach_different_files a b what)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${a} ${b} RESULT_VARIABLE differ)
+  if(differ EQUAL 0)
+    message(FATAL_ERROR "${what}: ${a} and ${b} are identical")
+  endif()
+endfunction()

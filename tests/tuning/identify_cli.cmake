@@ -35,11 +35,7 @@ if(NOT out MATCHES "^estimate: 1 log\\(s\\), [0-9]+ samples, tau_ext by momentum
 endif()
 dteach_run(convert ${OUT}/hold.h5 --log excitation_motor -o ${OUT}/motor_in.csv)
 dteach_run(convert ${OUT}/est.h5 --log excitation_motor -o ${OUT}/motor_out.csv)
-execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${OUT}/motor_in.csv ${OUT}/motor_out.csv
-                RESULT_VARIABLE differ)
-if(differ)
-  message(FATAL_ERROR "estimate changed the motor log (compare ${OUT}/motor_in.csv, motor_out.csv)")
-endif()
+dteach_same_files(${OUT}/motor_in.csv ${OUT}/motor_out.csv "estimate changed the motor log")
 dteach_run(convert ${OUT}/est.h5 --log excitation -o ${OUT}/link_out.csv)
 file(STRINGS ${OUT}/link_out.csv how REGEX "^# tau_ext_estimator: ")
 if(NOT how MATCHES "^# tau_ext_estimator: momentum K=.*, no friction")
