@@ -87,7 +87,7 @@ string(FIND "${out}" "robot model: ${pert} on the built-in calibration/panda.urd
 if(at EQUAL -1)
   message(FATAL_ERROR "teach --calibration does not name the model:\n${out}")
 endif()
-dteach_different_files(${OUT}/pteach/log.h5 ${OUT}/first/log.h5 "teach --calibration ${pert} gave the default model's log")
+dteach_different_samples(${OUT}/pteach/log.h5 ${OUT}/first/log.h5 "teach --calibration ${pert} gave the default model's log")
 run(0 replay ${OUT}/pteach/trajectory.h5 --scenario ${SRC}/datasets/scenarios/paper-table3.yaml
     -o ${OUT}/preplay --quiet --calibration ${pert})
 foreach(f pteach/log.h5 preplay/log.h5)

@@ -275,6 +275,57 @@ TEST(MomentumObserver, PerJointGainsAndNonUniformSampling) {
   EXPECT_LT(r[after_gap].cwiseAbs().maxCoeff(), 2e-3);
 }
 
+// inertia_scale, checked physically rather than against its own formula: a robot whose inertia
+// is s times the model's (every link's mass and inertia x s in a KDL model: M_s = s M,
+// C_s = s C) but whose gravity is the model's, so its joint torques are
+//   tau_J = ID_s(q, dq, ddq) - g_s(q) + g(q) - tau_ext.
+// The observer with inertia_scale = s must recover tau_ext; with scale 1 it must not.
+model::RobotModel inertia_scaled(double s) {
+  model::Calibration c = panda().calibration();
+  c.links.clear();
+  for (int i = 0; i < panda().dof(); ++i) {
+    model::LinkInertial l = panda().link_inertial(i);
+    l.mass *= s;
+    l.inertia *= s;
+    c.links.push_back(l);
+  }
+  return panda().with_calibration(c, "inertia x s");
+}
+
+TEST(MomentumObserver, InertiaScaleRecoversTheContactOfAScaledRobot) {
+  for (double s : {0.7, 1.3}) {
+    const model::RobotModel scaled = inertia_scaled(s);
+    model::Workspace ws(panda()), ws_scaled(scaled);
+    Options o;
+    o.inertia_scale = s;
+    o.friction = false;
+    MomentumObserver obs(panda(), o);
+    Options unscaled = o;
+    unscaled.inertia_scale = 1.0;
+    MomentumObserver wrong(panda(), unscaled);
+    const Trajectory traj;
+    JointVector q, dq, ddq, id, g, g_scaled;
+    double worst = 0.0, worst_wrong = 0.0;
+    for (int k = 0; k <= 2000; ++k) {
+      const double t = k * 1e-3;
+      traj.at(t, q, dq, ddq);
+      ws_scaled.inverse_dynamics(q, dq, ddq, id);
+      ws_scaled.gravity(q, g_scaled);
+      ws.gravity(q, g);
+      const JointVector ext = t >= 0.5 ? kContact : JointVector::Zero(7);
+      const JointVector tau = id - g_scaled + g - ext;
+      const JointVector r = obs.step(t, q, dq, tau);
+      const JointVector r_wrong = wrong.step(t, q, dq, tau);
+      if (t > 0.7) {  // 10 time constants after the step at 0.5 s (K = 50 1/s)
+        worst = std::max(worst, (r - ext).cwiseAbs().maxCoeff());
+        worst_wrong = std::max(worst_wrong, (r_wrong - ext).cwiseAbs().maxCoeff());
+      }
+    }
+    EXPECT_LT(worst, 0.05) << "s = " << s;  // measured ~2e-4 Nm
+    EXPECT_GT(worst_wrong, 1.0) << "s = " << s;  // ~5 Nm: the scale matters
+  }
+}
+
 TEST(MomentumObserver, ResetAndNonAdvancingTime) {
   std::vector<double> times;
   for (int k = 0; k <= 800; ++k) times.push_back(k * 1e-3);
@@ -373,6 +424,14 @@ TEST(MomentumObserver, StepDoesNotAllocate) {
   allocs_before = test::allocations();
   double sum = 0.0;
   for (const auto& s : samples) sum += obs.step(s.t, s.q, s.dq, s.tau_J).sum();
+  EXPECT_EQ(test::allocations() - allocs_before, 0);
+  EXPECT_TRUE(std::isfinite(sum));
+  // The inertia-scaled path evaluates g apart from C dq: no allocation there either.
+  Options scaled;
+  scaled.inertia_scale = 1.3;
+  MomentumObserver obs_scaled(panda(), scaled);
+  allocs_before = test::allocations();
+  for (const auto& s : samples) sum += obs_scaled.step(s.t, s.q, s.dq, s.tau_J).sum();
   EXPECT_EQ(test::allocations() - allocs_before, 0);
   EXPECT_TRUE(std::isfinite(sum));
 }

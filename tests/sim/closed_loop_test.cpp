@@ -106,6 +106,21 @@ JointVector random_pose(Rng& r, const model::RobotModel& m) {
 
 // ------------------------------------------------------------------ options
 
+// What a log records about its model: nothing for the embedded Panda (also when rebuilt with
+// its own calibration), the calibration's source on one line otherwise.
+TEST(ModelProvenance, EmptyForThePandaElseTheSourceOnOneLine) {
+  const model::RobotModel panda = model::RobotModel::panda();
+  EXPECT_EQ(model_provenance(panda), "");
+  EXPECT_EQ(model_provenance(panda.with_calibration(panda.calibration())), "");
+  model::Calibration c = panda.calibration();
+  c.joints[1].stiffness *= 1.1;
+  c.source = "bench\nrun 2\r\n";
+  EXPECT_EQ(model_provenance(panda.with_calibration(c)), "bench run 2  ");
+  c.source.clear();
+  EXPECT_EQ(model_provenance(panda.with_calibration(c)),
+            "calibration of robot '" + c.robot + "' without a source");
+}
+
 TEST(ClosedLoopOptions, ValidateNamesFieldValueAndConstraint) {
   ClosedLoopOptions o;
   EXPECT_NO_THROW(o.validate(7));

@@ -1,6 +1,7 @@
 // Closed-loop simulation: arm + cascade controller + momentum observer + recorder.
 #include "dteach/sim/closed_loop.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -81,8 +82,12 @@ bool is_embedded_panda(const model::RobotModel& m) {
 std::string model_provenance(const model::RobotModel& model) {
   if (is_embedded_panda(model)) return {};
   const model::Calibration& c = model.calibration();
-  if (!c.source.empty()) return c.source;
-  return "calibration of robot '" + c.robot + "' without a source";
+  if (c.source.empty()) return "calibration of robot '" + c.robot + "' without a source";
+  // One line, so that the log can go to CSV (whose metadata lines cannot hold a line break).
+  std::string one_line = c.source;
+  std::replace_if(one_line.begin(), one_line.end(), [](char ch) { return ch == '\n' || ch == '\r'; },
+                  ' ');
+  return one_line;
 }
 
 log::BehaviorState behavior_state(controller::Mode mode) noexcept {

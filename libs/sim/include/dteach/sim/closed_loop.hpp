@@ -77,8 +77,9 @@ inline constexpr std::string_view kModelMetaKey = "sim_model";
 
 /// What a simulated log records about `model` under kModelMetaKey: empty for the embedded Panda
 /// (the chain, link inertias and calibration of RobotModel::panda(), so default logs stay as
-/// they were), else its calibration's `source` (the CLI prefixes it with the calibration and
-/// URDF files), or "calibration of robot '<robot>' without a source".
+/// they were), else its calibration's `source` on one line (line breaks become spaces; the CLI
+/// prefixes it with the calibration and URDF files), or "calibration of robot '<robot>' without
+/// a source".
 [[nodiscard]] std::string model_provenance(const model::RobotModel& model);
 
 class ClosedLoop {
