@@ -132,7 +132,9 @@ void register_estimate(CLI::App& app) {
       ->delimiter(',')
       ->allow_extra_args(false);  // one token per --gain, so it cannot swallow LOG
   sub->add_flag("--no-friction", args->no_friction, "Do not subtract the friction model");
-  sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (estimates become NaN)");
+  sub->add_flag("--allow-nan", args->allow_nan,
+                "Accept NaN/Inf samples (static: those rows become NaN; momentum: every estimate "
+                "from the first such row on)");
   sub->add_flag("--force", args->force, "Overwrite an existing output file");
   sub->callback([args] { run_estimate(*args); });
 }
