@@ -73,7 +73,7 @@ struct Energy {
 
 Energy energy(FlexibleJointArm& arm, Potential* pot) {
   Eigen::MatrixXd m;
-  arm.workspace().mass_matrix(arm.q(), m);
+  model::Workspace(arm.model()).mass_matrix(arm.q(), m);  // KDL, independent of the arm
   Energy e;
   e.link_kinetic = 0.5 * arm.dq().dot(m * arm.dq());
   e.motor_kinetic = 0.5 * arm.dtheta().dot(arm.motor_inertia().cwiseProduct(arm.dtheta()));

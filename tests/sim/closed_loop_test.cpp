@@ -447,7 +447,7 @@ TEST(ClosedLoop, EmergencyStopWithinTheTorqueLimitBound) {
     cl.step();
   }
   Eigen::MatrixXd M;
-  cl.arm().workspace().mass_matrix(cl.arm().q(), M);
+  model::Workspace(panda()).mass_matrix(cl.arm().q(), M);
   const double p1 = (M * cl.arm().dq())[0] + cl.arm().motor_inertia()[0] * cl.arm().dtheta()[0];
   const double v0 = cl.arm().dq().norm();
   const auto& cp = cl.controller().params();

@@ -49,7 +49,6 @@ void ArmOptions::validate() const {
 FlexibleJointArm::FlexibleJointArm(const model::RobotModel& model, ArmOptions options)
     : model_(&model),
       options_(options),
-      ws_(model),
       dyn_(model),
       n_(model.dof()),
       noise_(Rng::stream(options.seed, 0, kStreamTorqueSensor)),

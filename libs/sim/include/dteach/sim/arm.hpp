@@ -166,7 +166,6 @@ class FlexibleJointArm {
   void gravity_at(const JointVector& q, JointVector& g) noexcept;
 
   [[nodiscard]] const model::RobotModel& model() const noexcept { return *model_; }
-  [[nodiscard]] model::Workspace& workspace() noexcept { return ws_; }
   [[nodiscard]] const ArmOptions& options() const noexcept { return options_; }
 
  private:
@@ -175,7 +174,6 @@ class FlexibleJointArm {
 
   const model::RobotModel* model_;
   ArmOptions options_;
-  model::Workspace ws_;  // KDL, for callers' low-rate queries (workspace())
   model::RecursiveDynamics dyn_;  // the step's dynamics and contact kinematics
   int n_;
   // Parameters.
