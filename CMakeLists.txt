@@ -15,6 +15,22 @@ option(DTEACH_BUILD_BENCH "Build the Google Benchmark programs" ON)
 include(GNUInstallDirs)
 include(cmake/dteach.cmake)
 
+# Sanitizers apply to every target of the build (libraries, tools, tests), unlike warnings: a
+# sanitized library linked into an unsanitized test would miss the reports that matter.
+set(DTEACH_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. address,undefined (empty: none)")
+if(DTEACH_SANITIZE)
+  add_compile_options(-fsanitize=${DTEACH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${DTEACH_SANITIZE})
+endif()
+# libFuzzer binaries (tests/fuzz, clang only): every target gets coverage instrumentation.
+option(DTEACH_FUZZ "Build the libFuzzer harnesses of tests/fuzz (needs clang)" OFF)
+if(DTEACH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DTEACH_FUZZ needs clang (libFuzzer); configure with CXX=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(HDF5 1.10 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -13,7 +13,7 @@
 
 #include "../common/alloc_counter.hpp"
 
-#if defined(DTEACH_COUNTS_ALLOCS)  // not under AddressSanitizer
+#if defined(DTEACH_COUNTS_ALLOCS)
 
 namespace dteach::model {
 namespace {

@@ -145,7 +145,9 @@ TEST(Friction, CoulombViscousStribeck) {
 }
 
 TEST(Friction, DissipatesForEveryPandaJoint) {
-  for (const auto& j : RobotModel::panda().calibration().joints) {
+  // A named model: a range-for over a member of the temporary would dangle.
+  const RobotModel panda = RobotModel::panda();
+  for (const auto& j : panda.calibration().joints) {
     for (double v = -3.0; v <= 3.0; v += 0.01) {
       if (v != 0.0) {
         EXPECT_GT(friction(j, v) * v, 0.0) << j.name << " v=" << v;

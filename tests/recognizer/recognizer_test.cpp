@@ -328,5 +328,23 @@ TEST(Recognizer, SkipsNonIncreasingAndNonFiniteSamples) {
   EXPECT_EQ(r.state().samples, 1u);
 }
 
+// Found by fuzzing: a few large but finite intervals overflowed the int64 window sums (signed
+// overflow is undefined; in practice the sum wrapped negative and the window looked quiet). Each
+// interval here is ~1e150 Nm x 1 s; the s = 10 s window holds ~12 of them, each capped, so the sum
+// must stay positive and far above e_f whatever the entry cap is.
+TEST(Recognizer, HugeFiniteInputsCannotOverflowTheWindowSums) {
+  Params p;
+  p.s = 10.0;
+  for (const double dt : {1.0, 1e-3}) {  // one entry per sample, and (1 kHz hint) merged ones
+    Recognizer r(p, 7, 1.0);
+    std::array<double, 7> big{};
+    big.fill(1e150);  // squares stay finite: the sample is not skipped
+    for (int i = 0; i < 40; ++i) static_cast<void>(r.step({i * dt, big, big}));
+    EXPECT_GT(r.state().sum_f, 0) << "dt " << dt;
+    EXPECT_GT(r.state().sum_v, 0) << "dt " << dt;
+    EXPECT_GT(static_cast<double>(r.state().sum_f) * kWindowQuantum, 1e3 * p.e_f) << "dt " << dt;
+  }
+}
+
 }  // namespace
 }  // namespace dteach::recognizer

@@ -556,7 +556,7 @@ TEST(Arm, SensorNoiseIsSeededGaussianWithTheCalibratedSigma) {
   EXPECT_NEAR(mean, 0.0, 5.0 * sigma / std::sqrt(20000.0));  // 5 standard errors
 }
 
-#if defined(DTEACH_COUNTS_ALLOCS)  // not under AddressSanitizer
+#if defined(DTEACH_COUNTS_ALLOCS)
 TEST(Arm, StepDoesNotAllocate) {
   FlexibleJointArm arm(panda());
   arm.reset(home());

@@ -691,7 +691,7 @@ TEST(ClosedLoop, LogSamplesTheSimulationAndIsByteReproducible) {
   std::filesystem::remove_all(dir);
 }
 
-#if defined(DTEACH_COUNTS_ALLOCS)  // not under AddressSanitizer
+#if defined(DTEACH_COUNTS_ALLOCS)
 TEST(ClosedLoop, StepDoesNotAllocate) {
   ClosedLoop cl(panda(), ClosedLoopOptions{});
   cl.reset(home());

@@ -3,3 +3,11 @@ dteach_add_test(tools cli DEPS dteach::log dteach::model nlohmann_json::nlohmann
 target_compile_definitions(test_tools_cli PRIVATE DTEACH_EXE="$<TARGET_FILE:dteach>")
 # The test runs the binary, so `ctest` after building the test must find it current.
 add_dependencies(test_tools_cli dteach)
+# Full disk: mounts a 2 MiB tmpfs (skipped, exit 77, where the test cannot mount one).
+add_test(NAME tools.disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh
+         $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools.disk_full PROPERTIES SKIP_RETURN_CODE 77 LABELS tools RUN_SERIAL TRUE)
+# SIGINT / SIGTERM mid-run: no output, no temporary left.
+add_test(NAME tools.interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh
+         $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools.interrupt PROPERTIES LABELS tools)

@@ -4,9 +4,12 @@
 #include <string>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/interrupt.hpp"
 #include "subcommands.hpp"
 
 int main(int argc, char** argv) {
+  // Ctrl-C or a kill mid-run must not leave a partial output or a stray temporary behind.
+  dteach::remove_temporaries_on_signal();
   CLI::App app{"dteach: direct-teaching toolkit (double-tap recognition, scoring, simulation)"};
   app.require_subcommand(1);
   dteach::cli::register_inspect(app);

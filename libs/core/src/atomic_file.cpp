@@ -7,8 +7,10 @@
 #include <cstdint>
 #include <fstream>
 #include <system_error>
+#include <utility>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/interrupt.hpp"
 
 namespace dteach {
 
@@ -46,6 +48,7 @@ AtomicOutput::AtomicOutput(fs::path target) : target_(std::move(target)) {
   const auto stem = "." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
                     std::to_string(reinterpret_cast<std::uintptr_t>(this));
   temp_ = target_.parent_path() / stem;
+  signal_slot_ = detail::register_temporary(temp_);
 }
 
 AtomicOutput::~AtomicOutput() {
@@ -53,6 +56,7 @@ AtomicOutput::~AtomicOutput() {
     std::error_code ec;
     fs::remove(temp_, ec);
   }
+  detail::unregister_temporary(signal_slot_);
 }
 
 void AtomicOutput::commit() {
@@ -63,6 +67,7 @@ void AtomicOutput::commit() {
                   "': " + ec.message());
   }
   committed_ = true;
+  detail::unregister_temporary(std::exchange(signal_slot_, -1));
 }
 
 void write_text_file_atomic(const fs::path& target, const std::string& text) {
@@ -87,6 +92,7 @@ OutputSet::OutputSet(std::filesystem::path dir) : dir_(std::move(dir)) {
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw IoError("cannot create directory '" + dir_.string() + "': " + ec.message());
   created_dir_ = true;
+  signal_slot_ = detail::register_temporary(dir_);
 }
 
 OutputSet::~OutputSet() {
@@ -95,6 +101,7 @@ OutputSet::~OutputSet() {
     std::error_code ec;
     std::filesystem::remove(dir_, ec);  // only if empty
   }
+  detail::unregister_temporary(signal_slot_);
 }
 
 const std::filesystem::path& OutputSet::add(const std::filesystem::path& target) {
@@ -112,6 +119,7 @@ void OutputSet::commit() {
   }
   for (auto& o : outs_) o->commit();
   committed_ = true;
+  detail::unregister_temporary(std::exchange(signal_slot_, -1));
   for (const std::filesystem::path& p : stale_) {
     std::error_code ec;
     std::filesystem::remove(p, ec);

@@ -4,17 +4,23 @@
 // failed HDF5 call into one dteach exception line; the innermost HDF5 error description is kept
 // in parentheses because it is usually the only precise hint ("truncated file: eof = ...").
 #include <hdf5.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -40,6 +46,21 @@ constexpr Index kMaxChunkRows = Index{1} << 20;
 constexpr std::size_t kDefaultChunkCache = std::size_t{1} << 20;
 // Above this a chunk is not worth caching: memory must stay bounded whatever the file says.
 constexpr std::size_t kMaxChunkCache = std::size_t{256} << 20;
+// HDF5 decodes a whole chunk to read any row of it, so a chunk's decoded size is memory the read
+// needs whatever the block size: a file of a few MB can hold one deflate chunk of GBs. 64 MiB
+// holds the largest chunk our writer makes (kMaxChunkRows rows of 8 doubles).
+constexpr std::size_t kMaxChunkBytes = std::size_t{64} << 20;
+// Labels are read whole; beyond this many a file is not a log's annotation but an attack or a
+// corruption (a 1 kHz log of 10 h has 36 M samples; a label spans many of them).
+constexpr hsize_t kMaxLabels = hsize_t{1} << 22;
+// zlib's deflate cannot compress by more than about 1032:1, so a labels dataset that would decode
+// to more than this many times its stored bytes is not what its extent says it is.
+constexpr hsize_t kMaxDecodeRatio = 1100;
+// Labels are read in slices of this many, so their raw copy stays small.
+constexpr hsize_t kLabelSlice = hsize_t{1} << 16;
+// Room the writer keeps on disk for HDF5's metadata (object headers, chunk indexes, superblock)
+// beyond what the rows need; see Impl::reserve.
+constexpr std::uint64_t kMetadataReserve = std::uint64_t{1} << 20;
 
 // ------------------------------------------------------------------ handles and errors
 
@@ -113,6 +134,17 @@ std::string hdf5_detail() {
   H5Eclear2(H5E_DEFAULT);
   std::replace(deepest.begin(), deepest.end(), '\n', ' ');
   std::replace(deepest.begin(), deepest.end(), '\r', ' ');
+  // The file driver's description of a failed system call is a dump of its arguments; the
+  // system's own message ("No space left on device") is what the user needs.
+  constexpr std::string_view kSys = "error message = '";
+  if (const auto at = deepest.find(kSys); at != std::string::npos) {
+    const auto from = at + kSys.size();
+    const auto to = deepest.find('\'', from);
+    if (to != std::string::npos) {
+      const bool write = deepest.rfind("file write failed", 0) == 0;
+      return std::string(write ? "write failed: " : "") + deepest.substr(from, to - from);
+    }
+  }
   return deepest.empty() ? std::string("no detail from the HDF5 library") : deepest;
 }
 
@@ -393,8 +425,23 @@ std::optional<Dataset> open_dataset(hid_t group, const std::string& name, const 
   if (dcpl.valid() && H5Pget_layout(dcpl.get()) == H5D_CHUNKED) {
     std::array<hsize_t, H5S_MAX_RANK> chunk{};
     const int crank = H5Pget_chunk(dcpl.get(), H5S_MAX_RANK, chunk.data());
+    // Saturating: chunk dimensions come from the file.
     size_t bytes = H5Tget_size(d.type.get());
-    for (int i = 0; i < crank; ++i) bytes *= static_cast<size_t>(chunk[static_cast<size_t>(i)]);
+    std::string chunk_shape;
+    for (int i = 0; i < crank; ++i) {
+      const auto c = static_cast<size_t>(chunk[static_cast<size_t>(i)]);
+      bytes = c != 0 && bytes > std::numeric_limits<size_t>::max() / c
+                  ? std::numeric_limits<size_t>::max()
+                  : bytes * c;
+      chunk_shape += (i > 0 ? " x " : "") + std::to_string(c);
+    }
+    if (bytes > kMaxChunkBytes) {
+      input_fail(where, "dataset " + squote(name) + " is stored in chunks of " + chunk_shape +
+                            " elements (" + std::to_string(bytes >> 20) +
+                            " MiB decoded), above the " + std::to_string(kMaxChunkBytes >> 20) +
+                            " MiB per chunk this reader decodes; rewrite it with smaller chunks "
+                            "(e.g. dteach convert, or h5repack -l CHUNK=65536x7)");
+    }
     Handle dapl(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
     if (crank > 0 && bytes > kDefaultChunkCache / 2 && bytes <= kMaxChunkCache / 2 &&
         dapl.valid() &&
@@ -479,17 +526,40 @@ std::vector<Label> read_labels(Dataset& d, int dof, const Where& where) {
       input_fail(where, "cannot build the labels memory type (" + hdf5_detail() + ")");
     }
   }
-  std::vector<RawLabel> raw(static_cast<size_t>(d.dims[0]));
-  if (!raw.empty() &&
-      H5Dread(d.ds.get(), mem.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()) < 0) {
-    input_fail(where, "cannot read " + what + " (" + hdf5_detail() + ")");
+  // The extent comes from the file: check it against a sane count and against the bytes the
+  // dataset really stores before anything is allocated for it.
+  const hsize_t count = d.dims[0];
+  if (count > kMaxLabels) {
+    input_fail(where, what + " has " + std::to_string(count) + " labels, more than the " +
+                          std::to_string(kMaxLabels) + " a log may carry");
+  }
+  const hsize_t stored = H5Dget_storage_size(d.ds.get());
+  const hsize_t decoded = count * H5Tget_size(d.type.get());
+  if (decoded / kMaxDecodeRatio > stored) {
+    input_fail(where, what + " declares " + std::to_string(count) + " labels (" +
+                          std::to_string(decoded) + " bytes) but stores " +
+                          std::to_string(stored) + " bytes: the file is corrupt or truncated");
   }
   std::vector<Label> labels;
-  labels.reserve(raw.size());
+  labels.reserve(static_cast<size_t>(count));
+  std::vector<RawLabel> raw;
   constexpr auto kIntMin = std::numeric_limits<std::int32_t>::min();
   constexpr auto kIntMax = std::numeric_limits<std::int32_t>::max();
-  for (size_t i = 0; i < raw.size(); ++i) {
-    const RawLabel& r = raw[i];
+  for (hsize_t i = 0; i < count; ++i) {
+    const hsize_t slot = i % kLabelSlice;
+    if (slot == 0) {
+      const hsize_t first = i;
+      const hsize_t n = std::min(kLabelSlice, count - first);
+      raw.resize(static_cast<size_t>(n));
+      Handle mspace(H5Screate_simple(1, &n, nullptr), H5Sclose);
+      if (!mspace.valid() ||
+          H5Sselect_hyperslab(d.space.get(), H5S_SELECT_SET, &first, nullptr, &n, nullptr) < 0 ||
+          H5Dread(d.ds.get(), mem.get(), mspace.get(), d.space.get(), H5P_DEFAULT, raw.data()) <
+              0) {
+        input_fail(where, "cannot read " + what + " (" + hdf5_detail() + ")");
+      }
+    }
+    const RawLabel& r = raw[static_cast<size_t>(slot)];
     Where w = where;
     w.column = "labels";
     // Codes beyond int32 cannot be carried by LabelKind; validate_labels reports the rest.
@@ -782,12 +852,18 @@ void Hdf5WriteOptions::validate() const {
 
 struct Hdf5Writer::Impl {
   Impl(fs::path target, Hdf5WriteOptions o) : out(std::move(target)), options(o) {}
+  ~Impl() {
+    if (space_fd >= 0) ::close(space_fd);
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
 
   // Declaration order is destruction order in reverse: datasets, then the file, then the
   // AtomicOutput that deletes the temporary file, which must already be closed.
   AtomicOutput out;
   Hdf5WriteOptions options;
   Handle file;
+  int space_fd = -1;  ///< the temporary, opened for reserve(); -1 = no reservation
   std::set<std::string> written;
   bool committed = false;
   bool broken = false;
@@ -910,6 +986,55 @@ struct Hdf5Writer::Impl {
     }
   }
 
+  /// Makes sure the disk holds `ahead` bytes past the temporary's end, and blocks for every hole
+  /// below it, before HDF5 writes: HDF5 must never meet a full disk itself. A write or flush that
+  /// fails inside HDF5 1.10 can leave a half-destroyed file whose close at exit
+  /// (H5_term_library -> H5F__close_cb) crashes the process after the error was printed; freeing
+  /// space afterwards does not help (measured: the close then fails instead). Reserved here, the
+  /// ENOSPC is ours, reported before HDF5 has failed anything, and what HDF5 still has to write
+  /// when the writer is closed fits in the space reserved before. Filesystems without fallocate
+  /// (some network ones) are written without reservation.
+  void reserve(std::uint64_t ahead) {
+    if (space_fd < 0) return;
+    struct stat st {};
+    if (::fstat(space_fd, &st) != 0) return;
+    const auto want = static_cast<off_t>(static_cast<std::uint64_t>(st.st_size) + ahead);
+    if (::fallocate(space_fd, FALLOC_FL_KEEP_SIZE, 0, want) == 0) return;
+    const int err = errno;
+    if (err == EOPNOTSUPP || err == ENOSYS || err == EINVAL) {
+      ::close(std::exchange(space_fd, -1));
+      return;
+    }
+    broken = true;
+    throw IoError(context_message(where(), "cannot reserve " + std::to_string(ahead >> 10) +
+                                               " KiB for the next writes in '" +
+                                               out.temp_path().string() + "' (" +
+                                               std::strerror(err) + ")"));
+  }
+  /// Bytes HDF5 may write for `n` more rows: the rows themselves, the partly filled chunk each
+  /// dataset's cache holds, and metadata. Uncompressed, so an upper bound.
+  [[nodiscard]] std::uint64_t ahead_for_rows(Index n) const {
+    const auto row = static_cast<std::uint64_t>(sizeof(double)) *
+                         (1 + static_cast<std::uint64_t>(layout.dof) *
+                                  static_cast<std::uint64_t>(layout_channel_count())) +
+                     (layout.has_state ? sizeof(int) : 0);
+    return (static_cast<std::uint64_t>(n) + static_cast<std::uint64_t>(options.chunk_rows)) *
+               row +
+           kMetadataReserve;
+  }
+  [[nodiscard]] std::uint64_t layout_channel_count() const {
+    std::uint64_t k = 0;
+    for (Channel c : kAllChannels) k += layout.has_channel(c) ? 1 : 0;
+    return k;
+  }
+  /// Gives back what reserve() holds past the end of a committed file.
+  void trim_reserve() noexcept {
+    if (space_fd < 0) return;
+    struct stat st {};
+    if (::fstat(space_fd, &st) == 0) static_cast<void>(::ftruncate(space_fd, st.st_size));
+    ::close(std::exchange(space_fd, -1));
+  }
+
   void close_log() {
     state_ds.reset();
     for (auto& h : channel_ds) h.reset();
@@ -943,6 +1068,8 @@ Hdf5Writer::Hdf5Writer(fs::path target, Hdf5WriteOptions options) {
     throw IoError("file '" + m.out.target().string() + "': cannot create temporary file '" +
                   m.out.temp_path().string() + "' (" + hdf5_detail() + ")");
   }
+  m.space_fd = ::open(m.out.temp_path().c_str(), O_WRONLY | O_CLOEXEC);
+  m.reserve(kMetadataReserve);
   m.write_string_attr(m.file.get(), kFormatAttr, kFormatName);
   const std::int32_t version = kSchemaVersion;
   m.write_scalar_attr(m.file.get(), "schema_version", H5T_STD_I32LE, H5T_NATIVE_INT32, &version);
@@ -1013,6 +1140,7 @@ void Hdf5Writer::begin_log(const Metadata& meta, const Layout& layout) {
   m.in_log = true;
   m.rows = 0;
   m.validator.emplace(layout, ReadOptions{.allow_nan = true});
+  m.reserve(kMetadataReserve);
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   if (!lcpl.valid() || H5Pset_char_encoding(lcpl.get(), H5T_CSET_UTF8) < 0)
     m.io_fail("cannot prepare the group");
@@ -1079,15 +1207,22 @@ void Hdf5Writer::append(const SampleBlock& block) {
     throw;
   }
   if (m.rows == 0) m.t_first = block.t[0];
-  m.append_rows(m.t_ds.get(), "t", H5T_NATIVE_DOUBLE, block.t.data(), n, 0);
-  for (Channel c : kAllChannels) {
-    if (!m.layout.has_channel(c)) continue;
-    m.append_rows(m.channel_ds[static_cast<size_t>(c)].get(), std::string(channel_name(c)).c_str(),
-                  H5T_NATIVE_DOUBLE, block[c].data(), n, dof);
+  // In pieces of at most a chunk, each with its disk space reserved first (Impl::reserve).
+  for (Index off = 0; off < n;) {
+    const Index k = std::min<Index>(n - off, m.options.chunk_rows);
+    m.reserve(m.ahead_for_rows(k));
+    m.append_rows(m.t_ds.get(), "t", H5T_NATIVE_DOUBLE, block.t.data() + off, k, 0);
+    for (Channel c : kAllChannels) {
+      if (!m.layout.has_channel(c)) continue;
+      m.append_rows(m.channel_ds[static_cast<size_t>(c)].get(),
+                    std::string(channel_name(c)).c_str(), H5T_NATIVE_DOUBLE,
+                    block[c].data() + off * dof, k, dof);
+    }
+    if (m.layout.has_state)
+      m.append_rows(m.state_ds.get(), "state", H5T_NATIVE_INT, block.state.data() + off, k, 0);
+    m.rows += k;
+    off += k;
   }
-  if (m.layout.has_state)
-    m.append_rows(m.state_ds.get(), "state", H5T_NATIVE_INT, block.state.data(), n, 0);
-  m.rows += n;
 }
 
 void Hdf5Writer::end_log(std::span<const Label> labels) {
@@ -1098,6 +1233,7 @@ void Hdf5Writer::end_log(std::span<const Label> labels) {
   if (m.rows == 0) m.misuse("end_log: the log has no samples; append at least one");
   validate_labels(labels, m.t_first, m.validator->last_t(), m.layout.dof, m.where());
 
+  m.reserve(kMetadataReserve + labels.size() * 32);
   if (!labels.empty()) {
     // Packed little-endian on disk (24 bytes per label) so outside readers need no padding rules.
     Handle ftype(H5Tcreate(H5T_COMPOUND, 24), H5Tclose);
@@ -1140,7 +1276,10 @@ void Hdf5Writer::commit() {
   if (m.in_log) m.misuse("commit() while log '" + m.meta.name + "' is open; call end_log first");
   if (m.written.empty())
     m.misuse("commit() with no log written; a dataset file needs at least one log");
-  if (m.file.close() < 0) m.io_fail("cannot close (flush) the file");
+  m.reserve(kMetadataReserve);
+  if (H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL) < 0) m.io_fail("cannot flush the file");
+  if (m.file.close() < 0) m.io_fail("cannot close the file");
+  m.trim_reserve();
   m.out.commit();
   m.committed = true;
 }

@@ -35,6 +35,12 @@ Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
   for (int i = 0; i < dof_; ++i) c1_[static_cast<size_t>(i)] = params_.c1[static_cast<size_t>(i)];
   e_v_rad_ = units::deg_to_rad(params_.e_v);
   state_.window.resize(static_cast<size_t>(entries));
+  // 1e6 [rad] or [Nm s] in one interval is far past any threshold; the cap of a full window of
+  // entries keeps the int64 sums from overflowing on absurd values or gaps (>= 2 units per
+  // entry at the largest window, ~1.8e4 at 500 entries).
+  const auto by_window =
+      std::numeric_limits<std::int64_t>::max() / static_cast<std::int64_t>(state_.window.size());
+  entry_limit_ = std::min(static_cast<std::int64_t>(1e6 / kWindowQuantum), by_window);
   reset();
 }
 
@@ -48,27 +54,32 @@ void Recognizer::reset() noexcept {
 // start lies within s of the newest; integrals are rectangle sums |x_j| (t_j - t_{j-1}).
 void Recognizer::push_window(double t_begin, double cv_real, double cf_real) noexcept {
   State& st = state_;
-  // 1e6 [rad] or [Nm s] in one interval is far past any threshold; the clamp keeps the int64
-  // sums from overflowing on absurd gaps.
-  const auto quantize = [](double x) {
-    return static_cast<std::int64_t>(std::llround(std::min(x, 1e6) / kWindowQuantum));
+  // Every entry stays within entry_limit_, so no sum of a window's entries can overflow.
+  const std::int64_t limit = entry_limit_;
+  const auto quantize = [limit](double x) {
+    const double q = x / kWindowQuantum;
+    return q < static_cast<double>(limit) ? static_cast<std::int64_t>(std::llround(q)) : limit;
   };
   const std::int64_t cv = quantize(cv_real);
   const std::int64_t cf = quantize(cf_real);
   const size_t cap = st.window.size();
   if (st.count == cap) {
     // Faster than the hint: merge into the newest entry so the integral stays exact; only the
-    // eviction granularity coarsens.
+    // eviction granularity coarsens. Both terms are <= limit <= INT64_MAX / 2: no overflow.
     WindowEntry& last = st.window[(st.head + st.count - 1) % cap];
-    last.cv += cv;
-    last.cf += cf;
+    const std::int64_t v = std::min(last.cv + cv, limit);
+    const std::int64_t f = std::min(last.cf + cf, limit);
+    st.sum_v += v - last.cv;
+    st.sum_f += f - last.cf;
+    last.cv = v;
+    last.cf = f;
     ++st.window_merges;
   } else {
     st.window[(st.head + st.count) % cap] = WindowEntry{t_begin, cv, cf};
     ++st.count;
+    st.sum_v += cv;
+    st.sum_f += cf;
   }
-  st.sum_v += cv;
-  st.sum_f += cf;
 }
 
 bool Recognizer::quiet() const noexcept {

@@ -17,6 +17,7 @@
 
 #include "dteach/controller/params_io.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/core/text_file.hpp"
 
 namespace dteach::sim {
 
@@ -417,11 +418,7 @@ Scenario parse_scenario(std::string_view yaml_text, std::string_view origin_view
 }
 
 Scenario load_scenario(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw IoError("cannot read scenario '" + file.string() + "'");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_scenario(ss.str(), file.string(), file.parent_path());
+  return parse_scenario(read_text_file(file, "scenario file"), file.string(), file.parent_path());
 }
 
 void Scenario::validate(const model::RobotModel& model) const {

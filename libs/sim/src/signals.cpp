@@ -17,6 +17,7 @@
 #include <variant>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/text_file.hpp"
 #include "dteach/core/units.hpp"
 
 namespace dteach::sim {
@@ -593,12 +594,8 @@ SignalOptions options_from_yaml(std::string_view text, const SignalOptions& base
 }
 
 SignalOptions load_options(const std::filesystem::path& file, const SignalOptions& base) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw IoError("config '" + file.string() + "': cannot open for reading");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw IoError("config '" + file.string() + "': read failed");
-  return options_from_yaml(ss.str(), base, "config '" + file.string() + "'");
+  return options_from_yaml(read_text_file(file, "signal config file"), base,
+                           "config '" + file.string() + "'");
 }
 
 std::string to_yaml(const SignalOptions& options, bool flow) {

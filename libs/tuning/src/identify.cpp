@@ -619,12 +619,15 @@ IdentifySummary Run(const IdentifyOptions& o, const model::RobotModel& initial,
                              "the nearest consistent one");
       }
     }
-    std::vector<std::array<double, 3>> f(static_cast<std::size_t>(n));
-    for (int j = 0; j < n; ++j) {
-      for (int k = 0; k < 3; ++k)
-        f[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] = theta0(10 * n + 3 * j + k);
+    // theta0 holds friction columns only with link friction (cols = 10 n otherwise).
+    std::vector<std::array<double, 3>> f;
+    if (link_friction) {
+      f.resize(static_cast<std::size_t>(n));
+      for (int j = 0; j < n; ++j) {
+        for (int k = 0; k < 3; ++k)
+          f[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] = theta0(10 * n + 3 * j + k);
+      }
     }
-    if (!link_friction) f.clear();
     RowMatrix weights;
     Eigen::VectorXd theta = theta0;
     ceres::Solver::Summary cs;

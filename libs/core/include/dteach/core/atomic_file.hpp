@@ -37,6 +37,7 @@ class AtomicOutput {
   std::filesystem::path target_;
   std::filesystem::path temp_;
   bool committed_ = false;
+  int signal_slot_ = -1;  ///< registration for removal on SIGINT/SIGTERM (interrupt.hpp)
 };
 
 /// Several outputs of one run (e.g. a log, its timeline, a trajectory) as one set: each is
@@ -61,6 +62,7 @@ class OutputSet {
  private:
   std::filesystem::path dir_;
   bool created_dir_ = false;
+  int signal_slot_ = -1;  ///< the created directory, for removal on a signal (interrupt.hpp)
   bool committed_ = false;
   std::vector<std::unique_ptr<AtomicOutput>> outs_;
   std::vector<std::filesystem::path> stale_;

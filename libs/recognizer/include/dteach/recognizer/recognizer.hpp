@@ -168,6 +168,9 @@ class Recognizer {
   int dof_;
   std::array<double, kMaxJoints> c1_{};
   double e_v_rad_;
+  /// Largest contribution of one window entry [kWindowQuantum]: a full window of them still sums
+  /// within int64, whatever the input.
+  std::int64_t entry_limit_ = 0;
   State state_;
 };
 

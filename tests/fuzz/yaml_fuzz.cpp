@@ -1,0 +1,24 @@
+// Every YAML loader on the same text: recognizer params, controller params, calibration (model),
+// scenario. Each must accept it or refuse it with a located dteach error.
+#include <string>
+
+#include "dteach/controller/params_io.hpp"
+#include "dteach/model/model.hpp"
+#include "dteach/recognizer/params_io.hpp"
+#include "dteach/sim/scenario.hpp"
+#include "fuzz_common.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using dteach::fuzz::expect_documented_errors_only;
+  static const dteach::fuzz::ScratchFile file("in.yaml");
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  const auto& path = file.write(data, size);
+  expect_documented_errors_only(
+      [&] { static_cast<void>(dteach::recognizer::parse_params(text, "in.yaml")); });
+  expect_documented_errors_only(
+      [&] { static_cast<void>(dteach::controller::parse_params(text, "in.yaml")); });
+  expect_documented_errors_only([&] { static_cast<void>(dteach::model::load_calibration(path)); });
+  expect_documented_errors_only(
+      [&] { static_cast<void>(dteach::sim::parse_scenario(text, "in.yaml")); });
+  return 0;
+}
