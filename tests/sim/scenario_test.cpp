@@ -167,7 +167,7 @@ TEST(Scenario, ErrorsNameFileFieldAndProblem) {
             "t.yaml: timeline[0]: needs exactly one of mode, move, tap, double_tap, push, teaching, "
             "release, obstacle");
   EXPECT_EQ(error_of("duration_s: abc"), "t.yaml: duration_s: 'abc' is not a finite number");
-  EXPECT_THROW((void)load_scenario(kRoot / "no-such.yaml"), IoError);
+  EXPECT_THROW((void)load_scenario(kRoot / "no-such.yaml"), InputError);
 }
 
 // ------------------------------------------------------------------ the paper's experiment
