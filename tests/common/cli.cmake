@@ -58,3 +58,24 @@ function(dteach_different_samples a b what)
     message(FATAL_ERROR "${what}: the samples of ${a} and ${b} have the same ranges")
   endif()
 endfunction()
+
+# dteach_stdout_full(ARGS...): `dteach ARGS...` with standard output on /dev/full (every write
+# fails) must fail: exit 2 and one stderr line saying so, never a success with the report lost.
+function(dteach_stdout_full)
+  execute_process(COMMAND ${DTEACH} ${ARGN} RESULT_VARIABLE rc OUTPUT_FILE /dev/full ERROR_VARIABLE e)
+  string(REGEX MATCHALL "\n" lines "${e}")
+  list(LENGTH lines n)
+  if(NOT rc EQUAL 2 OR NOT n EQUAL 1 OR NOT e MATCHES "^dteach: error: cannot write to standard output")
+    message(FATAL_ERROR "dteach ${ARGN} > /dev/full: expected exit 2 and one line 'cannot write to "
+                        "standard output', got ${rc} and ${n} lines: ${e}")
+  endif()
+endfunction()
+
+# dteach_absent(FILE... ): fail the test when any FILE exists (an output a failed run must not leave).
+function(dteach_absent)
+  foreach(f ${ARGN})
+    if(EXISTS ${f})
+      message(FATAL_ERROR "${f} exists, but the run that would have written it failed")
+    endif()
+  endforeach()
+endfunction()

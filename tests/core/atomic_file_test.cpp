@@ -67,13 +67,89 @@ TEST_F(AtomicFileTest, CommitIntoMissingDirectoryThrowsIoError) {
   EXPECT_THROW(out.commit(), IoError);
 }
 
-TEST_F(AtomicFileTest, RefusesToOverwriteAnInput) {
+/// The message of the IoError `f` throws; fails the test when it throws none.
+template <class F>
+std::string refusal(F&& f) {
+  try {
+    f();
+  } catch (const IoError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected an IoError";
+  return {};
+}
+
+TEST_F(AtomicFileTest, RuleRefusesAnInputByIdentityNotSpelling) {
   write_text_file_atomic(dir_ / "in.csv", "x");
-  EXPECT_THROW(ensure_not_an_input(dir_ / "in.csv", {dir_ / "other.csv", dir_ / "in.csv"}),
-               IoError);
-  // Same file through a different spelling of the path.
-  EXPECT_THROW(ensure_not_an_input(dir_ / "." / "in.csv", {dir_ / "in.csv"}), IoError);
-  EXPECT_NO_THROW(ensure_not_an_input(dir_ / "out.h5", {dir_ / "in.csv"}));
+  OutputRule rule(true);  // --force never lets an output replace an input
+  rule.add_inputs({dir_ / "other.csv", dir_ / "in.csv"});
+  EXPECT_NE(refusal([&] { rule.add_output(dir_ / "in.csv"); }).find("refusing to overwrite an input"),
+            std::string::npos);
+  // Another spelling, a symlink and a hard link are all the same file.
+  EXPECT_NE(refusal([&] { rule.add_output(dir_ / "." / "in.csv"); }).find("in.csv"),
+            std::string::npos);
+  fs::create_symlink(dir_ / "in.csv", dir_ / "link.h5");
+  EXPECT_FALSE(refusal([&] { rule.add_output(dir_ / "link.h5"); }).empty());
+  fs::create_hard_link(dir_ / "in.csv", dir_ / "hard.json");
+  EXPECT_FALSE(refusal([&] { rule.add_output(dir_ / "hard.json"); }).empty());
+  EXPECT_NO_THROW(rule.add_output(dir_ / "out.h5"));
+}
+
+TEST_F(AtomicFileTest, RuleRefusesAnInputThatDoesNotExistYet) {
+  // A labels sidecar is read whenever it exists, so creating one gives the log labels.
+  OutputRule rule(false);
+  rule.add_input(dir_ / "run.labels.csv");
+  const std::string msg = refusal([&] { rule.add_output(dir_ / "sub" / ".." / "run.labels.csv"); });
+  EXPECT_NE(msg.find("refusing to overwrite an input"), std::string::npos) << msg;
+}
+
+TEST_F(AtomicFileTest, RuleRefusesTwoOutputsOnOnePath) {
+  OutputRule rule(true);
+  rule.add_output(dir_ / "e.out", "--json");
+  const std::string msg = refusal([&] { rule.add_output(dir_ / "./e.out", "--csv"); });
+  EXPECT_NE(msg.find("--json"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("--csv"), std::string::npos) << msg;
+  rule.add_output("-", "--csv");
+  const std::string twice = refusal([&] { rule.add_output("-", "--json"); });
+  EXPECT_NE(twice.find("standard output"), std::string::npos) << twice;
+}
+
+TEST_F(AtomicFileTest, RuleRefusesAnExistingOutputUnlessForced) {
+  const auto target = dir_ / "out.h5";
+  EXPECT_NO_THROW(OutputRule(false).add_output(target));
+  write_text_file_atomic(target, "x");
+  EXPECT_NE(refusal([&] { OutputRule(false).add_output(target); }).find("--force"),
+            std::string::npos);
+  EXPECT_NO_THROW(OutputRule(true).add_output(target));
+  // A directory is never a file output.
+  EXPECT_NE(refusal([&] { OutputRule(true).add_output(dir_); }).find("directory"),
+            std::string::npos);
+}
+
+TEST_F(AtomicFileTest, TemporaryKeepsTheExtensionLast) {
+  AtomicOutput out(dir_ / "run.csv");
+  EXPECT_EQ(out.temp_path().extension(), ".csv");
+  EXPECT_EQ(out.temp_path().parent_path(), dir_);
+  EXPECT_NE(out.temp_path().filename(), "run.csv");
+}
+
+TEST_F(AtomicFileTest, AdoptedTemporaryIsRenamedAtCommit) {
+  {
+    OutputSet outs;
+    write_text_file_atomic(dir_ / "written.tmp", "w");
+    outs.adopt(dir_ / "written.tmp", dir_ / "final.txt");
+    EXPECT_FALSE(fs::exists(dir_ / "final.txt"));
+    outs.commit();
+  }
+  EXPECT_EQ(slurp(dir_ / "final.txt"), "w");
+  EXPECT_EQ(entries(dir_), 1u);
+  {
+    OutputSet outs;  // not committed: the adopted temporary goes too
+    write_text_file_atomic(dir_ / "again.tmp", "a");
+    outs.adopt(dir_ / "again.tmp", dir_ / "final.txt");
+  }
+  EXPECT_EQ(slurp(dir_ / "final.txt"), "w");
+  EXPECT_EQ(entries(dir_), 1u);
 }
 
 }  // namespace
@@ -86,20 +162,6 @@ TEST(OutputPaths, LowerExtension) {
   EXPECT_EQ(lower_extension("a/B.H5"), ".h5");
   EXPECT_EQ(lower_extension("run.labels.CSV"), ".csv");
   EXPECT_EQ(lower_extension("noext"), "");
-}
-
-TEST_F(AtomicFileTest, RefuseExistingOutputUnlessForced) {
-  const auto target = dir_ / "out.h5";
-  EXPECT_NO_THROW(refuse_existing_output(target, false));
-  write_text_file_atomic(target, "x");
-  try {
-    refuse_existing_output(target, false);
-    FAIL() << "expected IoError";
-  } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("--force"), std::string::npos) << e.what();
-  }
-  EXPECT_NO_THROW(refuse_existing_output(target, true));
-  EXPECT_THROW(refuse_existing_output(dir_, true), IoError);  // a directory is never a file output
 }
 
 TEST(OutputSet, AllOrNothingAndStaleTargetsRemoved) {

@@ -1,5 +1,7 @@
 // Helpers shared by the subcommand files (declared in subcommands.hpp).
+#include <algorithm>
 #include <cstdio>
+#include <thread>
 
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
@@ -8,10 +10,51 @@
 
 namespace dteach::cli {
 
-void write_stdout(std::string_view text) {
-  if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0) {
-    throw IoError("cannot write to standard output");
+void write_stream(std::FILE* stream, std::string_view text) {
+  if (std::fwrite(text.data(), 1, text.size(), stream) != text.size() || std::fflush(stream) != 0) {
+    throw IoError(stream == stderr ? "cannot write to standard error"
+                                   : "cannot write to standard output");
   }
+}
+
+void write_stdout(std::string_view text) { write_stream(stdout, text); }
+
+namespace {
+bool all_digits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](unsigned char c) { return c >= '0' && c <= '9'; });
+}
+}  // namespace
+
+CLI::Validator unsigned_integer() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        if (all_digits(s)) return {};
+        return "'" + s + "' is not an unsigned integer (digits only, 0 or more)";
+      },
+      "UINT");
+}
+
+CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::string& help) {
+  return cmd
+      .add_option("--threads", text, help)
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            if (s == "auto") return {};
+            if (all_digits(s) && s.size() <= 4 && std::stoi(s) >= 1) return {};
+            return "'" + s + "': expected a thread count >= 1 or 'auto'";
+          },
+          "N|auto"))
+      ->type_name("N|auto");
+}
+
+int thread_count(const std::string& text) {
+  if (text.empty() || text == "auto") {
+    return static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  }
+  if (!all_digits(text) || text.size() > 4 || std::stoi(text) < 1) {
+    throw ConfigError("--threads '" + text + "': expected a thread count >= 1 or 'auto'");
+  }
+  return std::stoi(text);
 }
 
 recognizer::Params recognizer_params(const std::string& params_file,

@@ -64,13 +64,13 @@ std::vector<log::LogRef> select_logs(const ConvertArgs& args) {
 }
 
 void csv_to_hdf5(const std::vector<log::LogRef>& refs, const fs::path& out,
-                 const log::ReadOptions& options, bool force) {
+                 const log::ReadOptions& options, OutputRule& rule) {
   const std::string e = lower_extension(out);
   if (e != ".h5" && e != ".hdf5") {
     throw ConfigError("output '" + out.string() +
                       "': converting CSV writes HDF5; name the output *.h5 or *.hdf5");
   }
-  refuse_existing_output(out, force);
+  rule.add_output(out);
   // The writer publishes the file only on commit(): a bad log anywhere leaves no output.
   log::Hdf5Writer writer(out);
   log::SampleBlock block;
@@ -87,7 +87,7 @@ void csv_to_hdf5(const std::vector<log::LogRef>& refs, const fs::path& out,
 }
 
 void hdf5_to_csv(const std::vector<log::LogRef>& refs, const fs::path& out,
-                 const std::vector<fs::path>& inputs, const log::ReadOptions& options, bool force) {
+                 const log::ReadOptions& options, OutputRule& rule) {
   std::error_code ec;
   const bool out_is_dir = fs::is_directory(out, ec);
   // One log goes to OUTPUT itself unless OUTPUT is an existing directory; several go into it.
@@ -123,11 +123,9 @@ void hdf5_to_csv(const std::vector<log::LogRef>& refs, const fs::path& out,
     }
   }
   for (const auto& t : targets) {
-    ensure_not_an_input(t, inputs);
-    ensure_not_an_input(log::csv_labels_path(t), inputs);
-    refuse_existing_output(t, force);
+    rule.add_output(t);
     // write_csv replaces or removes the sidecar too, so it counts as part of the output.
-    refuse_existing_output(log::csv_labels_path(t), force);
+    rule.add_output(log::csv_labels_path(t));
   }
 
   // Each CSV is written atomically, but a set of them is not: a bad log found while writing the
@@ -155,26 +153,25 @@ void run_convert(const ConvertArgs& args) {
   const fs::path in = args.input;
   const fs::path out = args.output;
   // Before anything else, so even --force never replaces the data being converted.
-  ensure_not_an_input(out, {in});
+  // (Forced, as only the input guard may speak yet: each actual target is checked below.)
+  const std::vector<fs::path> inputs = log::input_files(std::vector<fs::path>{in});
   std::error_code ec;
-  if (fs::is_regular_file(in, ec) && lower_extension(in) == ".csv") {
-    ensure_not_an_input(out, {log::csv_labels_path(in)});
+  if (!fs::is_directory(out, ec)) {
+    OutputRule guard(true);
+    guard.add_inputs(inputs);
+    guard.add_output(out);
   }
+  OutputRule outputs(args.force);
+  outputs.add_inputs(inputs);
 
   const std::vector<log::LogRef> refs = select_logs(args);
   if (refs.empty()) throw InputError("input '" + args.input + "': contains no logs");
-  std::vector<fs::path> inputs{in};
-  for (const auto& r : refs) {
-    inputs.push_back(r.file);
-    if (r.format == log::Format::csv) inputs.push_back(log::csv_labels_path(r.file));
-  }
-  ensure_not_an_input(out, inputs);
 
   const log::ReadOptions options{.allow_nan = args.allow_nan};
   if (refs.front().format == log::Format::csv) {
-    csv_to_hdf5(refs, out, options, args.force);
+    csv_to_hdf5(refs, out, options, outputs);
   } else {
-    hdf5_to_csv(refs, out, inputs, options, args.force);
+    hdf5_to_csv(refs, out, options, outputs);
   }
 }
 

@@ -46,18 +46,11 @@ void run_estimate(const EstimateArgs& args) {
     throw ConfigError("output '" + args.output.string() +
                       "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
   }
-  std::vector<fs::path> inputs{args.input};
-  std::error_code ec;
-  if (fs::is_regular_file(args.input, ec) && lower_extension(args.input) == ".csv") {
-    inputs.push_back(log::csv_labels_path(args.input));
-  }
   const std::vector<fs::path> paths{args.input};
   const std::vector<log::LogRef> refs = log::list_logs(paths);
   if (refs.empty()) throw InputError("input '" + args.input.string() + "': contains no logs");
   for (size_t i = 0; i < refs.size(); ++i) {
     const auto& r = refs[i];
-    inputs.push_back(r.file);
-    if (r.format == log::Format::csv) inputs.push_back(log::csv_labels_path(r.file));
     // One HDF5 output holds one group per log name: catch a clash before any computation.
     for (size_t j = 0; j < i; ++j) {
       if (refs[j].log == r.log) {
@@ -67,17 +60,16 @@ void run_estimate(const EstimateArgs& args) {
       }
     }
   }
-  for (const auto& f : args.model.files()) inputs.push_back(f);
-  ensure_not_an_input(args.output, inputs);
-  if (csv) {
-    if (refs.size() != 1) {
-      throw ConfigError("output '" + args.output.string() + "' is one CSV log but the input has " +
-                        std::to_string(refs.size()) + " logs; write an HDF5 file (.h5) instead");
-    }
-    ensure_not_an_input(log::csv_labels_path(args.output), inputs);
-    refuse_existing_output(log::csv_labels_path(args.output), args.force);
+  OutputRule rule(args.force);
+  rule.add_inputs(log::input_files(paths));
+  rule.add_inputs(args.model.files());
+  rule.add_output(args.output);
+  // write_csv replaces or removes the sidecar too, so it counts as part of the output.
+  if (csv) rule.add_output(log::csv_labels_path(args.output));
+  if (csv && refs.size() != 1) {
+    throw ConfigError("output '" + args.output.string() + "' is one CSV log but the input has " +
+                      std::to_string(refs.size()) + " logs; write an HDF5 file (.h5) instead");
   }
-  refuse_existing_output(args.output, args.force);
 
   estimator::Options options;
   options.method =
@@ -99,14 +91,14 @@ void run_estimate(const EstimateArgs& args) {
 
   std::vector<log::JointLog> logs = log::read_logs(paths, {.allow_nan = args.allow_nan});
   const estimator::LogsSummary s = estimator::estimate_logs(m, options, logs);
+  OutputSet outs;
   if (csv) {
-    log::write_csv(args.output, logs.front());
+    log::stage_csv(outs, args.output, logs.front());
   } else {
-    log::write_hdf5(args.output, logs);
+    log::write_hdf5(outs.add(args.output), logs);
   }
-  const std::string summary =
-      "estimate: " + s.brief_report() + " -> " + args.output.string() + "\n";
-  write_stdout(summary);
+  write_stdout("estimate: " + s.brief_report() + " -> " + args.output.string() + "\n");
+  outs.commit();
 }
 
 }  // namespace

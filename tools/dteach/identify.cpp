@@ -110,25 +110,18 @@ void run_identify(const IdentifyArgs& args) {
   o.validate();
 
   // Outputs are checked before any computation; none may be an input.
-  std::vector<fs::path> inputs = args.inputs;
-  inputs.insert(inputs.end(), args.holdout.begin(), args.holdout.end());
-  for (const auto& r : log::list_logs(inputs)) {
-    inputs.push_back(r.file);
-    if (r.format == log::Format::csv) inputs.push_back(log::csv_labels_path(r.file));
-  }
-  inputs.push_back(args.init);
-  if (!args.urdf.empty()) inputs.emplace_back(args.urdf);
   if (lower_extension(args.output) != ".yaml" && lower_extension(args.output) != ".yml") {
     throw ConfigError("output '" + args.output.string() +
                       "': name a calibration YAML file (.yaml)");
   }
-  ensure_not_an_input(args.output, inputs);
-  refuse_existing_output(args.output, args.force);
-  if (!args.json.empty()) {
-    ensure_not_an_input(args.json, inputs);
-    refuse_existing_output(args.json, args.force);
-    if (fs::path(args.json) == args.output) throw ConfigError("--json and -o name the same file");
-  }
+  std::vector<fs::path> logs_in = args.inputs;
+  logs_in.insert(logs_in.end(), args.holdout.begin(), args.holdout.end());
+  OutputRule rule(args.force);
+  rule.add_inputs(log::input_files(logs_in));
+  rule.add_input(args.init);
+  if (!args.urdf.empty()) rule.add_input(args.urdf);
+  rule.add_output(args.output, "-o");
+  if (!args.json.empty()) rule.add_output(args.json, "--json");
 
   const model::Calibration init_cal = model::load_calibration(args.init);
   const model::RobotModel init =
@@ -231,10 +224,12 @@ void run_identify(const IdentifyArgs& args) {
   for (const auto& p : args.inputs) yaml += "#   " + p.string() + "\n";
   yaml += "# starting at " + args.init.string() + "; " + s.brief_report() + "\n";
   yaml += model::to_yaml(s.calibration);
-  write_text_file_atomic(args.output, yaml);
-  if (!args.json.empty()) write_text_file_atomic(args.json, j.dump(2) + "\n");
+  OutputSet outs;
+  write_text_file_atomic(outs.add(args.output), yaml);
+  if (!args.json.empty()) write_text_file_atomic(outs.add(args.json), j.dump(2) + "\n");
   text += "wrote " + args.output.string() + (args.json.empty() ? "" : " and " + args.json) + "\n";
   write_stdout(text);
+  outs.commit();
 }
 
 }  // namespace

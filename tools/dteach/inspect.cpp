@@ -20,6 +20,7 @@ struct InspectArgs {
   std::vector<std::string> inputs;
   std::string json;  ///< empty: text to stdout; "-": JSON to stdout; else JSON file
   bool allow_nan = false;
+  bool force = false;
 };
 
 
@@ -28,7 +29,9 @@ void run_inspect(const InspectArgs& args) {
   const bool json_file = !args.json.empty() && args.json != "-";
   // Checked before the (possibly long) pass, so a typo costs nothing and an input never gets
   // replaced by its own report.
-  if (json_file) ensure_not_an_input(args.json, paths);
+  OutputRule rule(args.force);
+  rule.add_inputs(log::input_files(paths));
+  if (!args.json.empty()) rule.add_output(args.json, "--json");
 
   const log::ReadOptions options{.allow_nan = args.allow_nan};
   std::vector<log::InspectReport> reports;
@@ -60,6 +63,7 @@ void register_inspect(CLI::App& app) {
   sub->add_option("--json", args->json, "Write a JSON array of reports to OUT ('-' = stdout)")
       ->type_name("OUT");
   sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (they are counted)");
+  sub->add_flag("--force", args->force, "Overwrite an existing --json file");
   sub->callback([args] { run_inspect(*args); });
 }
 

@@ -43,5 +43,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "dteach: internal error: %s\n", e.what());
     return 3;
   }
+  // Every subcommand checks its own writes (write_stdout); this catches any that did not, so a
+  // lost report is never a success.
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) {
+    std::fprintf(stderr, "dteach: error: cannot write to standard output\n");
+    return 2;
+  }
   return 0;
 }

@@ -19,16 +19,42 @@ struct RecognizeArgs {
   std::string csv_out;
   std::string log_name;
   bool allow_nan = false;
+  bool force = false;
 };
 
-void emit(const std::string& target, const std::string& text,
-          const std::vector<std::filesystem::path>& inputs) {
-  if (target == "-") {
-    std::fwrite(text.data(), 1, text.size(), stdout);
-  } else {
-    ensure_not_an_input(target, inputs);
-    write_text_file_atomic(target, text);
+void run_recognize(const RecognizeArgs& args) {
+  OutputRule rule(args.force);
+  rule.add_inputs(log::input_files(args.paths));
+  if (!args.params_file.empty()) rule.add_input(args.params_file);
+  if (!args.json_out.empty()) rule.add_output(args.json_out, "--json");
+  if (!args.csv_out.empty()) rule.add_output(args.csv_out, "--csv");
+
+  recognizer::Params params = recognizer_params(args.params_file.string(), args.sets);
+  params.validate();
+  std::vector<recognizer::LogEvents> results;
+  for (const auto& ref : log::list_logs(args.paths)) {
+    if (!args.log_name.empty() && ref.log != args.log_name) continue;
+    auto reader = log::open_log(ref, {.allow_nan = args.allow_nan});
+    results.push_back({ref.file.string(), ref.log, recognizer::recognize(*reader, params)});
   }
+  if (results.empty())
+    throw InputError("no log named '" + args.log_name + "' in the given paths");
+
+  OutputSet outs;
+  std::string text;
+  if (args.json_out != "-" && args.csv_out != "-") text = recognizer::events_text(results);
+  const auto emit = [&](const std::string& target, const std::string& doc) {
+    if (target.empty()) return;
+    if (target == "-") {
+      text += doc;
+    } else {
+      write_text_file_atomic(outs.add(target), doc);
+    }
+  };
+  emit(args.json_out, recognizer::events_json(results, params));
+  emit(args.csv_out, recognizer::events_csv(results));
+  write_stdout(text);
+  outs.commit();
 }
 }  // namespace
 
@@ -48,23 +74,8 @@ void register_recognize(CLI::App& app) {
   cmd->add_option("--json", args->json_out, "write events as JSON to this file ('-' = stdout)");
   cmd->add_option("--csv", args->csv_out, "write events as CSV to this file ('-' = stdout)");
   cmd->add_flag("--allow-nan", args->allow_nan, "accept NaN/Inf samples (they are skipped)");
-  cmd->callback([args] {
-    recognizer::Params params = recognizer_params(args->params_file, args->sets);
-    params.validate();
-    std::vector<recognizer::LogEvents> results;
-    for (const auto& ref : log::list_logs(args->paths)) {
-      if (!args->log_name.empty() && ref.log != args->log_name) continue;
-      auto reader = log::open_log(ref, {.allow_nan = args->allow_nan});
-      results.push_back({ref.file.string(), ref.log, recognizer::recognize(*reader, params)});
-    }
-    if (results.empty())
-      throw InputError("no log named '" + args->log_name + "' in the given paths");
-    const bool quiet_text = args->json_out == "-" || args->csv_out == "-";
-    if (!quiet_text) std::fputs(recognizer::events_text(results).c_str(), stdout);
-    if (!args->json_out.empty())
-      emit(args->json_out, recognizer::events_json(results, params), args->paths);
-    if (!args->csv_out.empty()) emit(args->csv_out, recognizer::events_csv(results), args->paths);
-  });
+  cmd->add_flag("--force", args->force, "overwrite existing --json / --csv files");
+  cmd->callback([args] { run_recognize(*args); });
 }
 
 }  // namespace dteach::cli

@@ -62,13 +62,12 @@ void prepare_dir(const fs::path& dir, const std::vector<fs::path>& outs, const R
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     throw IoError("output '" + dir.string() + "' exists and is not a directory");
   }
-  for (const auto& p : outs) {
-    refuse_existing_output(p, a.force);
-    ensure_not_an_input(p, inputs);
-  }
+  OutputRule rule(a.force);
+  rule.add_inputs(inputs);
+  if (!a.params_file.empty()) rule.add_input(a.params_file);
+  for (const auto& p : outs) rule.add_output(p);
   if (!a.timeline.empty()) {
-    refuse_existing_output(a.timeline, a.force);
-    ensure_not_an_input(a.timeline, inputs);
+    rule.add_output(a.timeline, "--timeline");
     const std::string e = lower_extension(a.timeline);
     if (e != ".csv" && e != ".json")
       throw ConfigError("--timeline '" + a.timeline + "': name a .csv or a .json file");
@@ -95,6 +94,7 @@ void run_closed(const ReplayArgs& a) {
   const fs::path log_out = dir / "log.h5", tl_out = dir / "timeline.csv",
                  st_out = dir / "stats.json";
   std::vector<fs::path> inputs{a.trajectory, a.scenario};
+  if (const fs::path c = sim::controller_file(sc); !c.empty()) inputs.push_back(c);
   for (const fs::path& f : a.model.files()) inputs.push_back(f);
   prepare_dir(dir, {log_out, tl_out, st_out}, a, inputs);
   const std::optional<model::RobotModel> m = load_model(a.model);
@@ -109,11 +109,11 @@ void run_closed(const ReplayArgs& a) {
   if (!a.timeline.empty())
     write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
   write_text_file_atomic(outs.add(st_out), sum.stats.json());
-  outs.commit();
   write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
                a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
                sum.brief_report() + model_line(m) + "wrote " + log_out.string() + ", " +
                tl_out.string() + ", " + st_out.string() + "\n");
+  outs.commit();
 }
 
 void run_audit(const ReplayArgs& a) {
@@ -147,7 +147,7 @@ void run_audit(const ReplayArgs& a) {
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
   std::optional<behavior::Trajectory> traj;
-  std::vector<fs::path> inputs{a.rec_log};
+  std::vector<fs::path> inputs = log::input_files(paths);
   if (!a.trajectory_opt.empty()) {
     traj = behavior::read_trajectory(a.trajectory_opt, a.segment);
     if (a.via && a.via_points >= 2) traj = behavior::select_via_points(*traj, a.via_points);
@@ -172,9 +172,9 @@ void run_audit(const ReplayArgs& a) {
   } else {
     outs.remove_stale(tr_out);  // an old one would not belong to the new decisions
   }
-  outs.commit();
   write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
                ref->file.string() + " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
+  outs.commit();
 }
 
 }  // namespace
@@ -194,7 +194,8 @@ void register_replay(CLI::App& app) {
                   "open loop: audit as a playback of this trajectory");
   cmd->add_option("--segment", args->segment, "trajectory segment (HDF5 group; default: the last)");
   cmd->add_option("-o,--output", args->out_dir, "output directory")->required();
-  args->seed_opt = cmd->add_option("--seed", args->seed, "replaces the scenario's seed");
+  args->seed_opt = cmd->add_option("--seed", args->seed, "replaces the scenario's seed")
+                       ->check(unsigned_integer());
   cmd->add_flag("--via-point", args->via,
                 "via-point mode: spline through the points instead of tracking");
   cmd->add_option("--via-points", args->via_points,

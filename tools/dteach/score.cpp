@@ -12,6 +12,7 @@
 
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 #include "dteach/scoring/scoring.hpp"
@@ -30,14 +31,8 @@ struct ScoreArgs {
   std::optional<double> min_f1;
   std::optional<double> max_fp_per_hour;
   bool allow_nan = false;
+  bool force = false;
 };
-
-void write_stream(std::FILE* stream, const std::string& text) {
-  if (std::fwrite(text.data(), 1, text.size(), stream) != text.size() || std::fflush(stream) != 0) {
-    throw IoError(stream == stdout ? "cannot write to standard output"
-                                   : "cannot write to standard error");
-  }
-}
 
 /// The option spelling of a threshold key ("min_f1" -> "--min-f1"), for messages users can act on.
 std::string flag_of(std::string key) {
@@ -63,26 +58,33 @@ void run_score(const ScoreArgs& args) {
   thresholds.min_f1 = args.min_f1;
   thresholds.max_fp_per_hour = args.max_fp_per_hour;
   thresholds.validate();
-  if (json_file) ensure_not_an_input(args.json, paths);
+  OutputRule rule(args.force);
+  rule.add_inputs(log::input_files(paths));
+  if (!args.params_file.empty()) rule.add_input(args.params_file);
+  if (!args.json.empty()) rule.add_output(args.json, "--json");
 
   const scoring::ScoreSummary summary = scoring::score(paths, params, options);
+  const auto failed = scoring::check(summary.total, thresholds);
 
   // With JSON on stdout the human report moves to stderr, so stdout stays one JSON document.
   std::FILE* text_stream = json_stdout ? stderr : stdout;
-  write_stream(text_stream, summary.full_report());
+  std::string report = summary.full_report();
+  if (failed.empty() && (thresholds.min_f1 || thresholds.max_fp_per_hour)) {
+    report += "score: PASS: every threshold holds\n";
+  }
+  OutputSet outs;
+  if (json_file) write_text_file_atomic(outs.add(args.json), summary.to_json());
+  write_stream(text_stream, report);
   if (json_stdout) write_stream(stdout, summary.to_json());
-  if (json_file) write_text_file_atomic(args.json, summary.to_json());
+  // A failed threshold is a result, not an error: its JSON is committed like a pass's.
+  outs.commit();
 
-  const auto failed = scoring::check(summary.total, thresholds);
   for (const auto& f : failed) {
     write_stream(stderr, "score: FAIL: " + f.figure + " " + scoring::format_number(f.measured) +
                              " " + f.relation + " " + flag_of(f.key) + " " +
                              scoring::format_number(f.limit) + "\n");
   }
   if (!failed.empty()) throw Exit{1};
-  if (thresholds.min_f1 || thresholds.max_fp_per_hour) {
-    write_stream(text_stream, "score: PASS: every threshold holds\n");
-  }
 }
 
 }  // namespace
@@ -113,6 +115,7 @@ void register_score(CLI::App& app) {
       ->type_name("Y");
   sub->add_flag("--allow-nan", args->allow_nan,
                 "Accept NaN/Inf samples (the recognizer skips them)");
+  sub->add_flag("--force", args->force, "Overwrite an existing --json file");
   sub->callback([args] { run_score(*args); });
 }
 

@@ -3,6 +3,7 @@
 /// A callback reports failures by throwing dteach::Error (printed by main as one line, exit 2)
 /// or by calling exit_with(code) for a deliberate non-zero exit (e.g. a failed score threshold).
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -15,8 +16,21 @@
 namespace dteach::cli {
 
 /// Writes `text` to standard output and flushes; IoError when that fails (a closed pipe, a
-/// full disk), so a report is never silently lost.
+/// full disk), so a report is never silently lost. Commands write it before they commit their
+/// file outputs (OutputSet), so a failed report leaves no file behind either.
 void write_stdout(std::string_view text);
+/// Same on `stream` (stdout or stderr).
+void write_stream(std::FILE* stream, std::string_view text);
+
+/// Check of an unsigned option (seeds): refuses a sign, which CLI11 2.1 would wrap (-1 became
+/// 18446744073709551615). Its message names the option and the value.
+[[nodiscard]] CLI::Validator unsigned_integer();
+
+/// Adds `--threads N|auto` to `cmd` into `text`; thread_count() turns it into a count.
+CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::string& help);
+/// The count `--threads` names: `auto` = the machine's hardware threads, else N >= 1 (checked
+/// by the option's validator; ConfigError otherwise).
+[[nodiscard]] int thread_count(const std::string& text);
 
 /// Recognizer parameters from `--params FILE` (when not empty, else `base`) with the `--set
 /// key=value` overrides applied in order; not validated (the library validates for the dof).

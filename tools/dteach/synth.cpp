@@ -65,7 +65,8 @@ void run_signals(const SignalsArgs& args) {
   const std::string e = lower_extension(out);
   std::error_code ec;
   const bool to_dir = args.output.ends_with('/') || fs::is_directory(out, ec);
-  std::vector<fs::path> csv_targets;
+  OutputRule rule(args.force);
+  if (!args.config.empty()) rule.add_input(args.config);
   if (to_dir) {
     // The file names come from the generated logs; they are checked once those exist.
     if (path_exists(out) && !fs::is_directory(out, ec)) {
@@ -76,10 +77,11 @@ void run_signals(const SignalsArgs& args) {
       throw ConfigError("output '" + out.string() + "' is one CSV log but --logs is " +
                         std::to_string(o.logs) + "; give a directory (ending in '/') instead");
     }
-    refuse_existing_output(out, args.force);
-    refuse_existing_output(log::csv_labels_path(out), args.force);
+    rule.add_output(out);
+    // write_csv replaces or removes the sidecar too, so it counts as part of the output.
+    rule.add_output(log::csv_labels_path(out));
   } else if (e == ".h5" || e == ".hdf5") {
-    refuse_existing_output(out, args.force);
+    rule.add_output(out);
   } else {
     throw ConfigError("output '" + out.string() +
                       "': name an HDF5 file (.h5, .hdf5), a CSV file (.csv) or a directory "
@@ -92,25 +94,26 @@ void run_signals(const SignalsArgs& args) {
                 summary.message);
   }
 
+  // Every file is complete before any is renamed, and after the report reached stdout.
+  std::optional<OutputSet> outs;
   if (to_dir) {
     for (const auto& lg : summary.logs) {
       const fs::path t = out / (lg.meta.name + ".csv");
-      refuse_existing_output(t, args.force);
-      // write_csv replaces or removes the sidecar too, so it counts as part of the output.
-      refuse_existing_output(log::csv_labels_path(t), args.force);
-      csv_targets.push_back(t);
+      rule.add_output(t);
+      rule.add_output(log::csv_labels_path(t));
     }
-    fs::create_directories(out, ec);
-    if (ec) throw IoError("cannot create directory '" + out.string() + "': " + ec.message());
-    for (std::size_t i = 0; i < summary.logs.size(); ++i)
-      log::write_csv(csv_targets[i], summary.logs[i]);
+    outs.emplace(out);
+    for (const auto& lg : summary.logs) log::stage_csv(*outs, out / (lg.meta.name + ".csv"), lg);
   } else if (e == ".csv") {
-    log::write_csv(out, summary.logs.front());
+    outs.emplace();
+    log::stage_csv(*outs, out, summary.logs.front());
   } else {
-    log::write_hdf5(out, summary.logs);
+    outs.emplace();
+    log::write_hdf5(outs->add(out), summary.logs);
   }
   write_stdout((args.full_report ? summary.full_report() : summary.brief_report()) + "wrote " +
                out.string() + "\n");
+  outs->commit();
 }
 
 struct ScenarioArgs {
@@ -127,30 +130,33 @@ void run_scenario(const ScenarioArgs& args) {
   sc.seed = args.seed;
   const fs::path out(args.output);
   const std::string e = lower_extension(out);
-  const std::vector<fs::path> inputs = args.model.files();
+  OutputRule rule(args.force);
+  rule.add_input(args.file);
+  if (const fs::path c = sim::controller_file(sc); !c.empty()) rule.add_input(c);
+  rule.add_inputs(args.model.files());
   if (e == ".csv") {
-    refuse_existing_output(out, args.force);
-    refuse_existing_output(log::csv_labels_path(out), args.force);
-    ensure_not_an_input(log::csv_labels_path(out), inputs);
+    rule.add_output(out);
+    rule.add_output(log::csv_labels_path(out));
   } else if (e == ".h5" || e == ".hdf5") {
-    refuse_existing_output(out, args.force);
+    rule.add_output(out);
   } else {
     throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
   }
-  ensure_not_an_input(out, inputs);
   const std::optional<model::RobotModel> m = load_model(args.model);
   const sim::ScenarioSummary summary = sim::Run(sc, model_ptr(m));
   if (!summary.ok()) {
     throw Error("synth scenario " + args.file + ": " + std::string(sim::to_string(summary.status)) +
                 ": " + summary.message);
   }
+  OutputSet outs;
   if (e == ".csv") {
-    log::write_csv(out, summary.log);
+    log::stage_csv(outs, out, summary.log);
   } else {
-    log::write_hdf5(out, std::span(&summary.log, 1));
+    log::write_hdf5(outs.add(out), std::span(&summary.log, 1));
   }
   write_stdout((args.full_report ? summary.full_report() : summary.brief_report()) + model_line(m) +
                "wrote " + out.string() + "\n");
+  outs.commit();
 }
 
 }  // namespace
@@ -166,7 +172,8 @@ void register_synth(CLI::App& app) {
       "pushes and teaching, in locked and force-free stretches, labelled (libs/sim)");
   sig->add_option("--seed", args->seed,
                   "Random seed; the same seed and options give the same bytes")
-      ->required();
+      ->required()
+      ->check(unsigned_integer());
   args->logs_opt = sig->add_option("--logs", args->logs, "Number of logs (default 1)");
   args->duration_opt =
       sig->add_option("--duration", args->duration_s, "Length of each log [s] (default 120)");
@@ -199,7 +206,8 @@ void register_synth(CLI::App& app) {
       ->type_name("FILE.yaml");
   scn->add_option("--seed", sargs->seed,
                   "Random seed (replaces the file's); the same seed gives the same bytes")
-      ->required();
+      ->required()
+      ->check(unsigned_integer());
   scn->add_option("-o,--output", sargs->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv")
       ->required()
       ->type_name("OUT");

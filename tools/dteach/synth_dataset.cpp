@@ -34,7 +34,7 @@ struct DatasetArgs {
   int count = 0;
   std::uint64_t seed = 0;
   double duration_s = 20.0;
-  int threads = 0;  // 0: the machine's hardware threads
+  std::string threads = "auto";
   std::vector<double> interval;
   std::vector<double> second_ratio;
   std::string name = "sim";
@@ -76,8 +76,7 @@ void run_dataset(const DatasetArgs& a) {
   o.count = a.count;
   o.seed = a.seed;
   o.duration_s = a.duration_s;
-  o.threads = a.threads > 0 ? a.threads
-                            : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  o.threads = thread_count(a.threads);
   o.name = a.name;
   o.all_channels = !a.scoring_channels;
   if (a.double_tap_weight >= 0.0)
@@ -91,18 +90,21 @@ void run_dataset(const DatasetArgs& a) {
   if (e != ".h5" && e != ".hdf5") {
     throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5)");
   }
-  refuse_existing_output(out, a.force);
-  ensure_not_an_input(out, a.model.files());
+  OutputRule rule(a.force);
+  rule.add_inputs(a.model.files());
+  rule.add_output(out);
   const std::optional<model::RobotModel> m = load_model(a.model);
 
   sim::DatasetProgress progress;
   if (a.progress || ::isatty(STDERR_FILENO) == 1) progress = ProgressBar();
-  const sim::DatasetSummary s = sim::Run(o, out, progress, model_ptr(m));
+  OutputSet outs;  // renamed into place after the report reached stdout
+  const sim::DatasetSummary s = sim::Run(o, outs.add(out), progress, model_ptr(m));
   if (!s.ok())
     throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
   const std::string text = (a.full_report ? s.full_report() : s.brief_report()) + model_line(m) +
                            "wrote " + out.string() + "\n";
   write_stdout(text);
+  outs.commit();
 }
 
 }  // namespace
@@ -116,11 +118,12 @@ void register_synth_dataset(CLI::App& synth) {
       "grip releases, sensor and model realism) into one labelled HDF5 file (libs/sim)");
   cmd->add_option("--count", a->count, "Number of scenarios (= logs)")->required();
   cmd->add_option("--seed", a->seed, "Random seed; the same seed gives the same samples and labels")
-      ->required();
+      ->required()
+      ->check(unsigned_integer());
   cmd->add_option("--duration", a->duration_s, "Length of each scenario [s] (default 20)");
-  cmd->add_option(
-      "--threads", a->threads,
-      "Worker threads (default: all hardware threads); the output does not depend on it");
+  add_threads_option(*cmd, a->threads,
+                     "Worker threads (default auto: all hardware threads); the output does not "
+                     "depend on it");
   cmd->add_option("--interval", a->interval,
                   "Double-tap interval range LO,HI [s] (default 0.1,0.3)")
       ->delimiter(',')

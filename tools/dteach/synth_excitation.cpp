@@ -40,17 +40,20 @@ void run_excitation(const ExcitationArgs& args) {
     throw ConfigError("output '" + out.string() +
                       "': name an HDF5 file (.h5, .hdf5); it holds the link log and its motor log");
   }
-  refuse_existing_output(out, args.force);
-  ensure_not_an_input(out, args.model.files());
+  OutputRule rule(args.force);
+  rule.add_inputs(args.model.files());
+  rule.add_output(out);
   std::optional<model::RobotModel> m = load_model(args.model);
   const std::string model_note = model_line(m);
   if (!m) m = model::RobotModel::panda();
   const tuning::ExcitationSummary s = tuning::Run(args.options, *m);
-  log::write_hdf5(out, s.logs);
+  OutputSet outs;  // renamed into place after the report reached stdout
+  log::write_hdf5(outs.add(out), s.logs);
   const std::string text = (args.full_report ? s.full_report() : s.brief_report() + "\n") +
                            model_note + "wrote " + out.string() + " (logs '" + s.logs[0].meta.name +
                            "', '" + s.logs[1].meta.name + "')\n";
   write_stdout(text);
+  outs.commit();
 }
 
 }  // namespace
@@ -63,7 +66,9 @@ void register_synth_excitation(CLI::App& synth) {
       "Excitation trajectory for identification (Fourier series, low regressor condition number, "
       "within the limits) and the simulated log of the model (default: the built-in Panda) "
       "following it, then taps");
-  sub->add_option("--seed", o.seed, "Random seed of the design and the sensor noise")->required();
+  sub->add_option("--seed", o.seed, "Random seed of the design and the sensor noise")
+      ->required()
+      ->check(unsigned_integer());
   sub->add_option("-o,--output", args->output, "Output: OUT.h5 / OUT.hdf5")
       ->required()
       ->type_name("OUT");

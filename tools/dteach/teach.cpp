@@ -68,14 +68,14 @@ void run(const TeachArgs& a) {
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
     throw IoError("output '" + dir.string() + "' exists and is not a directory");
   }
-  const std::vector<fs::path> inputs = a.model.files();
-  for (const auto& p : {log_out, tl_out, traj_out}) {
-    refuse_existing_output(p, a.force);
-    ensure_not_an_input(p, inputs);
-  }
+  OutputRule rule(a.force);
+  rule.add_input(a.scenario);
+  if (const fs::path c = sim::controller_file(sc); !c.empty()) rule.add_input(c);
+  if (!a.params_file.empty()) rule.add_input(a.params_file);
+  rule.add_inputs(a.model.files());
+  for (const auto& p : {log_out, tl_out, traj_out}) rule.add_output(p);
   if (!a.timeline.empty()) {
-    refuse_existing_output(a.timeline, a.force);
-    ensure_not_an_input(a.timeline, inputs);
+    rule.add_output(a.timeline, "--timeline");
     const std::string e = lower_extension(a.timeline);
     if (e != ".csv" && e != ".json")
       throw ConfigError("--timeline '" + a.timeline + "': name a .csv or a .json file");
@@ -105,9 +105,9 @@ void run(const TeachArgs& a) {
     tail += " (no segment was taught: no trajectory written";
     tail += fs::exists(traj_out, ec) ? ", the old one removed)" : ")";
   }
-  outs.commit();
   write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
                sum.brief_report() + model_line(m) + tail + "\n");
+  outs.commit();
 }
 
 }  // namespace
@@ -121,7 +121,8 @@ void register_teach(CLI::App& app) {
   cmd->add_option("-o,--output", args->out_dir,
                   "output directory (log.h5, timeline.csv, trajectory.h5)")
       ->required();
-  args->seed_opt = cmd->add_option("--seed", args->seed, "replaces the scenario's seed");
+  args->seed_opt = cmd->add_option("--seed", args->seed, "replaces the scenario's seed")
+                       ->check(unsigned_integer());
   cmd->add_option("--params", args->params_file,
                   "recognizer calibration YAML (default: calibration/panda-sim.yaml)");
   cmd->add_option("--set", args->sets, "override a recognizer parameter, e.g. --set a=0.9");

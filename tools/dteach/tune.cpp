@@ -13,6 +13,7 @@
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
+#include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_search.hpp"
@@ -80,20 +81,15 @@ void run_tune(const TuneArgs& args) {
   so.samples = args.search_samples;
   so.seed = args.seed;
   so.validate();
-  refuse_existing_output(args.output, args.force);
-  ensure_not_an_input(args.output, paths);
-  if (!args.json.empty() && args.json != "-") {
-    refuse_existing_output(args.json, args.force);
-    ensure_not_an_input(args.json, paths);
-    if (std::filesystem::absolute(args.json) == std::filesystem::absolute(args.output)) {
-      throw IoError("tune: --json '" + args.json + "' is the calibration output too");
-    }
-  }
+  OutputRule rule(args.force);
+  rule.add_inputs(log::input_files(paths));
+  if (!args.prior.empty()) rule.add_input(args.prior);
+  rule.add_output(args.output, "-o");
+  if (!args.json.empty()) rule.add_output(args.json, "--json");
 
   const tuning::TuneData data = tuning::load_data(paths);
   const tuning::TuneSummary summary = tuning::Run(options, data);
-  std::FILE* text = args.json == "-" ? stderr : stdout;
-  std::fputs(summary.full_report().c_str(), text);
+  std::string text = summary.full_report();
 
   std::unique_ptr<tuning::SearchResult> search;
   if (args.compare_search) {
@@ -101,19 +97,20 @@ void run_tune(const TuneArgs& args) {
     so.target_val_f1 = summary.tuned_val.total.f1();
     const tuning::Split split = tuning::make_split(data.logs.size(), options.val_fraction, options.seed);
     search = std::make_unique<tuning::SearchResult>(tuning::search(options, so, data, split));
-    std::fputs((search->brief_report() + "\n").c_str(), text);
+    text += search->brief_report() + "\n";
   }
-  write_text_file_atomic(args.output, tuning::calibration_yaml(summary, data,
-                                                              {command_line(args), args.prior}));
-  std::fputs(("tune: wrote " + args.output + "\n").c_str(), text);
+  OutputSet outs;
+  write_text_file_atomic(outs.add(args.output),
+                         tuning::calibration_yaml(summary, data, {command_line(args), args.prior}));
+  text += "tune: wrote " + args.output + "\n";
+  std::string doc;
   if (!args.json.empty()) {
-    const std::string doc = tuning::report_json(summary, search.get());
-    if (args.json == "-") {
-      std::fputs(doc.c_str(), stdout);
-    } else {
-      write_text_file_atomic(args.json, doc);
-    }
+    doc = tuning::report_json(summary, search.get());
+    if (args.json != "-") write_text_file_atomic(outs.add(args.json), doc);
   }
+  write_stream(args.json == "-" ? stderr : stdout, text);
+  if (args.json == "-") write_stdout(doc);
+  outs.commit();
 }
 
 }  // namespace
@@ -135,7 +132,9 @@ void register_tune(CLI::App& app) {
       ->type_name("LIST");
   sub->add_option("--val", args->val, "Fraction of the logs held out for validation")
       ->capture_default_str();
-  sub->add_option("--seed", args->seed, "Seed of the split and the starts")->capture_default_str();
+  sub->add_option("--seed", args->seed, "Seed of the split and the starts")
+      ->capture_default_str()
+      ->check(unsigned_integer());
   sub->add_option("--json", args->json, "Also write the report as JSON ('-' = stdout)")
       ->type_name("REPORT|-");
   sub->add_option("--fa-weight", args->fa_weight,

@@ -1,5 +1,6 @@
 #include "dteach/core/atomic_file.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,32 +22,85 @@ std::string lower_extension(const fs::path& p) {
   return e;
 }
 
-void refuse_existing_output(const fs::path& target, bool force) {
+OutputRule::Identity file_identity(const fs::path& p) {
+  OutputRule::Identity id;
+  struct stat st {};
+  if (::stat(p.c_str(), &st) == 0) {
+    id.exists = true;
+    id.device = static_cast<unsigned long long>(st.st_dev);
+    id.inode = static_cast<unsigned long long>(st.st_ino);
+    return id;
+  }
+  // Not there yet: the canonical form still resolves symlinked directories and "a/./b".
   std::error_code ec;
-  if (fs::is_directory(target, ec)) {
-    throw IoError("output '" + target.string() + "' is a directory; expected a file path");
-  }
-  if (!force && fs::exists(target, ec)) {
-    throw IoError("output '" + target.string() + "' already exists; pass --force to overwrite it");
-  }
+  fs::path abs = fs::absolute(p, ec);
+  if (ec) abs = p;
+  fs::path canon = fs::weakly_canonical(abs, ec);
+  id.path = (ec ? abs.lexically_normal() : canon).string();
+  return id;
 }
 
-void ensure_not_an_input(const fs::path& output, const std::vector<fs::path>& inputs) {
+namespace {
+std::string named(const fs::path& p, const std::string& option) {
+  return "output '" + p.string() + "'" + (option.empty() ? "" : " (" + option + ")");
+}
+}  // namespace
+
+void OutputRule::add_input(const fs::path& file) {
+  inputs_.push_back({file, file_identity(file), {}});
+}
+
+void OutputRule::add_inputs(const std::vector<fs::path>& files) {
+  for (const auto& f : files) add_input(f);
+}
+
+void OutputRule::add_output(const fs::path& target, const std::string& option) {
+  if (target == "-") {
+    if (stdout_taken_) {
+      throw IoError((option.empty() ? std::string("an output") : option) +
+                    " '-': standard output is already taken by " +
+                    (stdout_option_.empty() ? std::string("another output") : stdout_option_) +
+                    "; send one of them to a file");
+    }
+    stdout_taken_ = true;
+    stdout_option_ = option;
+    return;
+  }
   std::error_code ec;
-  for (const auto& in : inputs) {
-    if (fs::exists(output, ec) && fs::exists(in, ec) && fs::equivalent(output, in, ec)) {
-      throw IoError("output '" + output.string() + "' is the input file '" + in.string() +
+  if (fs::is_directory(target, ec)) {
+    throw IoError(named(target, option) + " is a directory; expected a file path");
+  }
+  const Identity id = file_identity(target);
+  for (const Entry& in : inputs_) {
+    if (in.id == id) {
+      throw IoError(named(target, option) + " is the input file '" + in.given.string() +
                     "'; refusing to overwrite an input");
     }
   }
+  for (const Entry& out : outputs_) {
+    if (out.id == id) {
+      throw IoError(named(target, option) + " is also " + named(out.given, out.option) +
+                    " of this command; give each output its own file");
+    }
+  }
+  if (!force_ && id.exists) {
+    throw IoError(named(target, option) + " already exists; pass --force to overwrite it");
+  }
+  outputs_.push_back({target, id, option});
 }
 
 AtomicOutput::AtomicOutput(fs::path target) : target_(std::move(target)) {
   // PID + address make the name unique per process and object; the dot hides it in listings.
-  const auto stem = "." + target_.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                    std::to_string(reinterpret_cast<std::uintptr_t>(this));
-  temp_ = target_.parent_path() / stem;
+  // The extension stays last, so writers that derive sibling names from it (a CSV log's
+  // labels sidecar) derive them from the temporary too.
+  const auto name = "." + target_.stem().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                    std::to_string(reinterpret_cast<std::uintptr_t>(this)) +
+                    target_.extension().string();
+  temp_ = target_.parent_path() / name;
 }
+
+AtomicOutput::AtomicOutput(fs::path target, fs::path temp)
+    : target_(std::move(target)), temp_(std::move(temp)) {}
 
 AtomicOutput::~AtomicOutput() {
   if (!committed_) {
@@ -72,12 +126,13 @@ void write_text_file_atomic(const fs::path& target, const std::string& text) {
     if (!f) throw IoError("cannot open '" + out.temp_path().string() + "' for writing");
     f << text;
     f.flush();
-    if (!f) throw IoError("cannot write '" + out.temp_path().string() + "'");
+    if (!f) throw IoError("cannot write '" + target.string() + "'");
   }
   out.commit();
 }
 
 OutputSet::OutputSet(std::filesystem::path dir) : dir_(std::move(dir)) {
+  if (dir_.empty()) return;
   std::error_code ec;
   if (std::filesystem::exists(dir_, ec)) {
     if (!std::filesystem::is_directory(dir_, ec))
@@ -100,6 +155,10 @@ OutputSet::~OutputSet() {
 const std::filesystem::path& OutputSet::add(const std::filesystem::path& target) {
   outs_.push_back(std::make_unique<AtomicOutput>(target));
   return outs_.back()->temp_path();
+}
+
+void OutputSet::adopt(const std::filesystem::path& temp, const std::filesystem::path& target) {
+  outs_.push_back(std::make_unique<AtomicOutput>(target, temp));
 }
 
 void OutputSet::remove_stale(const std::filesystem::path& target) { stale_.push_back(target); }

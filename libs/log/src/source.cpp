@@ -17,6 +17,11 @@ bool is_labels_sidecar(const fs::path& p) {
   return name.size() > suffix.size() &&
          name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
+// AtomicOutput's temporaries (".run.tmp-PID-N.csv"): another run's output in the making.
+bool is_temporary(const fs::path& p) {
+  const std::string name = p.filename().string();
+  return name.starts_with('.') && name.find(".tmp-") != std::string::npos;
+}
 }  // namespace
 
 bool detail::has_hdf5_signature(const fs::path& file) {
@@ -58,7 +63,8 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
       for (const auto& entry : fs::directory_iterator(p)) {
         if (!entry.is_regular_file()) continue;
         const std::string e = lower_extension(entry.path());
-        if ((e == ".h5" || e == ".hdf5" || e == ".csv") && !is_labels_sidecar(entry.path())) {
+        if ((e == ".h5" || e == ".hdf5" || e == ".csv") && !is_labels_sidecar(entry.path()) &&
+            !is_temporary(entry.path())) {
           files.push_back(entry.path());
         }
       }
@@ -72,6 +78,35 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
     }
   }
   return out;
+}
+
+std::vector<fs::path> files_read(std::span<const LogRef> refs) {
+  std::vector<fs::path> out;
+  for (const LogRef& r : refs) {
+    if (std::find(out.begin(), out.end(), r.file) == out.end()) out.push_back(r.file);
+    if (r.format == Format::csv) out.push_back(csv_labels_path(r.file));
+  }
+  return out;
+}
+
+std::vector<fs::path> input_files(std::span<const fs::path> paths) {
+  std::vector<fs::path> out(paths.begin(), paths.end());
+  const std::vector<fs::path> read = files_read(list_logs(paths));
+  out.insert(out.end(), read.begin(), read.end());
+  return out;
+}
+
+void stage_csv(OutputSet& outs, const fs::path& target, const JointLog& log) {
+  const fs::path temp = outs.add(target);
+  write_csv(temp, log);
+  const fs::path temp_labels = csv_labels_path(temp);
+  std::error_code ec;
+  if (fs::exists(temp_labels, ec)) {
+    outs.adopt(temp_labels, csv_labels_path(target));
+  } else {
+    // An old sidecar would give the new log labels it does not have.
+    outs.remove_stale(csv_labels_path(target));
+  }
 }
 
 std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options) {

@@ -546,6 +546,12 @@ void Scenario::validate(const model::RobotModel& model) const {
 
 // ------------------------------------------------------------------------------------- run
 
+std::filesystem::path controller_file(const Scenario& s) {
+  if (s.controller_calibration.empty()) return {};
+  std::filesystem::path p(s.controller_calibration);
+  return p.is_relative() ? s.base_dir / p : p;
+}
+
 namespace {
 
 /// One interaction after the draws, with its force law.
@@ -592,11 +598,7 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in,
   o.observer.method = s.estimator;
   o.observer.inertia_scale = s.inertia_scale;
   o.log_rate_hz = s.log_hz;
-  if (!s.controller_calibration.empty()) {
-    std::filesystem::path p(s.controller_calibration);
-    if (p.is_relative()) p = s.base_dir / p;
-    o.controller = controller::load_params(p);
-  }
+  if (!s.controller_calibration.empty()) o.controller = controller::load_params(controller_file(s));
   if (!s.observer_gain.empty()) {
     o.observer.gain = s.observer_gain.size() == 1
                           ? JointVector::Constant(n, s.observer_gain[0])

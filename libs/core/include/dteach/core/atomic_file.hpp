@@ -10,19 +10,56 @@ namespace dteach {
 /// Extension of `p` in lower case, with its dot (".h5"); empty when there is none.
 [[nodiscard]] std::string lower_extension(const std::filesystem::path& p);
 
-/// Refuses an output path that is a directory, or that exists unless `force` (IoError naming it
-/// and, for an existing file, the --force flag).
-void refuse_existing_output(const std::filesystem::path& target, bool force);
+/// The one output rule of every command: an output may not be a file the command reads, nor
+/// another output of the same run, nor a directory; an existing output is replaced only with
+/// `force`. Files are compared by identity (device and inode, so a symlink, a hard link or another
+/// spelling of an input is still that input); paths that do not exist yet by their canonical form.
+/// Checked before any work, so a typo costs nothing and --force never replaces an input.
+class OutputRule {
+ public:
+  explicit OutputRule(bool force) : force_(force) {}
 
-/// Refuses `output` when it names the same file as any of `inputs` (IoError naming both).
-void ensure_not_an_input(const std::filesystem::path& output,
-                         const std::vector<std::filesystem::path>& inputs);
+  /// A file (or directory) the command reads. It need not exist: a CSV log's labels sidecar is
+  /// read whenever it is present, so an output written there would become the log's labels.
+  void add_input(const std::filesystem::path& file);
+  void add_inputs(const std::vector<std::filesystem::path>& files);
+  /// Checks `target` and records it as an output of this run (IoError naming it, and `option`
+  /// when given, e.g. "--json"). "-" is standard output, which at most one output may use.
+  void add_output(const std::filesystem::path& target, const std::string& option = {});
+  [[nodiscard]] bool force() const noexcept { return force_; }
+
+  /// What a file is compared by: device and inode when it exists, else its canonical path.
+  struct Identity {
+    bool exists = false;
+    unsigned long long device = 0;
+    unsigned long long inode = 0;
+    std::string path;
+    friend bool operator==(const Identity&, const Identity&) = default;
+  };
+
+ private:
+  struct Entry {
+    std::filesystem::path given;
+    Identity id;
+    std::string option;
+  };
+  bool force_;
+  bool stdout_taken_ = false;
+  std::string stdout_option_;
+  std::vector<Entry> inputs_;
+  std::vector<Entry> outputs_;
+};
+
+/// The file identity OutputRule compares.
+[[nodiscard]] OutputRule::Identity file_identity(const std::filesystem::path& p);
 
 /// A temporary path beside `target`; commit() renames it onto target, the destructor removes it
 /// if commit() was not reached (so an error never leaves a partial output).
 class AtomicOutput {
  public:
   explicit AtomicOutput(std::filesystem::path target);
+  /// Adopts `temp`, already written by someone else (e.g. a CSV log's labels sidecar).
+  AtomicOutput(std::filesystem::path target, std::filesystem::path temp);
   AtomicOutput(const AtomicOutput&) = delete;
   AtomicOutput& operator=(const AtomicOutput&) = delete;
   ~AtomicOutput();
@@ -45,6 +82,8 @@ class AtomicOutput {
 /// nothing). A failure before commit() leaves no output of the set, and no directory it created.
 class OutputSet {
  public:
+  /// Outputs anywhere (each target's directory must exist).
+  OutputSet() = default;
   /// Creates `dir` (and its parents) when missing (IoError naming it).
   explicit OutputSet(std::filesystem::path dir);
   OutputSet(const OutputSet&) = delete;
@@ -53,6 +92,8 @@ class OutputSet {
   ~OutputSet();
   /// Where to write `target`'s content (a temporary until commit()).
   [[nodiscard]] const std::filesystem::path& add(const std::filesystem::path& target);
+  /// `temp` (already written) becomes `target` at commit().
+  void adopt(const std::filesystem::path& temp, const std::filesystem::path& target);
   /// `target` is not produced by this run: an existing file there is removed at commit().
   void remove_stale(const std::filesystem::path& target);
   /// Renames every temporary onto its target, then removes the stale targets (IoError).
@@ -66,7 +107,7 @@ class OutputSet {
   std::vector<std::filesystem::path> stale_;
 };
 
-/// Writes `text` to `target` atomically.
+/// Writes `text` to `target` atomically (IoError naming it when the write fails).
 void write_text_file_atomic(const std::filesystem::path& target, const std::string& text);
 
 }  // namespace dteach

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "dteach/core/atomic_file.hpp"
 #include "dteach/log/log.hpp"
 
 namespace dteach::log {
@@ -51,6 +52,13 @@ class LogReader {
 /// given, directories walked (non-recursively) in sorted order taking *.h5, *.hdf5 and *.csv
 /// (but not *.labels.csv sidecars), the logs of an HDF5 file in name order.
 [[nodiscard]] std::vector<LogRef> list_logs(std::span<const std::filesystem::path> paths);
+
+/// Every file reading `refs` opens: each log's file and, for a CSV log, its labels sidecar whether
+/// or not it exists (an output written there would become the log's labels). For OutputRule.
+[[nodiscard]] std::vector<std::filesystem::path> files_read(std::span<const LogRef> refs);
+/// `paths` themselves and files_read(list_logs(paths)): what a command given `paths` reads.
+[[nodiscard]] std::vector<std::filesystem::path> input_files(
+    std::span<const std::filesystem::path> paths);
 
 [[nodiscard]] std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options = {});
 
@@ -111,5 +119,9 @@ void write_hdf5(const std::filesystem::path& target, std::span<const JointLog> l
 /// Writes one log as CSV (plus its labels sidecar when it has labels), atomically. Doubles are
 /// written in shortest round-trip form, so CSV -> HDF5 -> CSV is bit-exact.
 void write_csv(const std::filesystem::path& target, const JointLog& log);
+
+/// Writes one log as CSV into `outs` (its labels sidecar too, or, without labels, the removal
+/// of an old one at `target`'s): nothing appears before outs.commit().
+void stage_csv(OutputSet& outs, const std::filesystem::path& target, const JointLog& log);
 
 }  // namespace dteach::log

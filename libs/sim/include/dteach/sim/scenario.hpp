@@ -131,6 +131,8 @@ struct Scenario {
                                       const std::filesystem::path& base_dir = {});
 /// Same from a file (IoError if unreadable); base_dir = the file's directory.
 [[nodiscard]] Scenario load_scenario(const std::filesystem::path& file);
+/// The controller calibration file a run of `s` reads (resolved against base_dir), or empty.
+[[nodiscard]] std::filesystem::path controller_file(const Scenario& s);
 
 /// Ground truth of one timeline entry after the draws and the run.
 struct EntryTruth {

@@ -1,0 +1,117 @@
+# Issue 21: outputs never destroy inputs or lie about success, for every command.
+# - No output may be a file the command reads (logs, labels sidecars present or not, params,
+#   calibrations, URDFs, scenarios; compared by identity), nor another output of the same run.
+# - An existing output is replaced only with --force.
+# - A failed write to standard output is exit 2, and then no file output appears.
+# - Command-line numbers are range-checked (seeds unsigned, --threads >= 1 or auto).
+# Inputs: -DDTEACH=<dteach binary> -DSRC=<source dir> -DOUT=<scratch dir>
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT}/logs)
+include(${CMAKE_CURRENT_LIST_DIR}/../common/cli.cmake)
+set(guard "refusing to overwrite an input")
+set(paper ${SRC}/calibration/paper-dcra.yaml)
+set(scenario ${SRC}/datasets/scenarios/teach-example.yaml)
+
+# A labelled CSV log (with its hand-made labels sidecar), a copy in a directory, one without.
+dteach_run(synth signals --seed 3 --duration 60 -o ${OUT}/log.csv)
+set(log ${OUT}/log.csv)
+set(labels ${OUT}/log.labels.csv)
+if(NOT EXISTS ${labels})
+  message(FATAL_ERROR "synth signals wrote no labels sidecar: the sidecar cases test nothing")
+endif()
+file(READ ${labels} labels_before)
+file(COPY ${log} ${labels} DESTINATION ${OUT}/logs)
+file(COPY ${log} DESTINATION ${OUT}/bare)
+file(COPY ${paper} DESTINATION ${OUT})
+set(params ${OUT}/paper-dcra.yaml)
+
+# --- No output replaces a file the command reads, with or without --force --------------------
+foreach(force "" "--force")
+  dteach_refused("log\\.labels\\.csv.*${guard}" recognize ${log} --csv ${labels} ${force})
+  dteach_refused("log\\.labels\\.csv.*${guard}" recognize ${log} --json ${labels} ${force})
+  dteach_refused("log\\.labels\\.csv.*${guard}" score ${log} --json ${labels} ${force})
+  dteach_refused("log\\.labels\\.csv.*${guard}" inspect ${log} --json ${labels} ${force})
+  dteach_refused("log\\.labels\\.csv.*${guard}" recognize ${OUT}/logs --csv ${OUT}/logs/log.labels.csv ${force})
+  dteach_refused("${guard}" recognize ${log} --params ${params} --json ${params} ${force})
+  dteach_refused("${guard}" score ${log} --params ${params} --json ${params} ${force})
+  dteach_refused("${guard}" estimate ${log} -o ${labels} ${force})
+  dteach_refused("${guard}" tune ${OUT}/logs -o ${OUT}/logs/log.labels.csv ${force})
+  dteach_refused("${guard}" tune ${log} --prior ${params} -o ${params} ${force})
+  dteach_refused("${guard}" identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/id.yaml
+                 --json ${labels} ${force})
+  dteach_refused("${guard}" replay --log ${log} -o ${OUT}/audit --timeline ${labels} ${force})
+endforeach()
+dteach_absent(${OUT}/id.yaml ${OUT}/audit)
+# A sidecar that does not exist yet is read as soon as it does: creating it is refused too.
+dteach_refused("bare/log\\.labels\\.csv.*${guard}" recognize ${OUT}/bare/log.csv --csv ${OUT}/bare/log.labels.csv)
+dteach_absent(${OUT}/bare/log.labels.csv)
+# Files compared by identity: a symlink named like an output is still the scenario it points to.
+file(CREATE_LINK ${scenario} ${OUT}/scenario-link.csv SYMBOLIC)
+dteach_refused("${guard}" teach ${scenario} -o ${OUT}/teach --timeline ${OUT}/scenario-link.csv --force)
+file(CREATE_LINK ${scenario} ${OUT}/scenario-link.h5 SYMBOLIC)
+dteach_refused("${guard}" synth scenario ${scenario} --seed 1 -o ${OUT}/scenario-link.h5 --force)
+file(READ ${labels} labels_after)
+if(NOT labels_after STREQUAL labels_before)
+  message(FATAL_ERROR "the labels sidecar ${labels} changed")
+endif()
+dteach_same_files(${paper} ${params} "the --params file was replaced")
+
+# --- Two outputs of one run on one path --------------------------------------------------------
+dteach_refused("e\\.out' \\(--csv\\) is also output .*e\\.out' \\(--json\\)" recognize ${log} --json ${OUT}/e.out --csv ${OUT}/e.out)
+dteach_refused("e\\.out' \\(--csv\\) is also output" recognize ${log} --json ${OUT}/e.out --csv ${OUT}/./e.out --force)
+dteach_absent(${OUT}/e.out)
+dteach_refused("--csv '-': standard output is already taken by --json" recognize ${log} --json - --csv -)
+dteach_refused("T\\.yaml' \\(--json\\) is also output" tune ${OUT}/logs -o ${OUT}/T.yaml --json ${OUT}/T.yaml)
+
+# --- An existing output needs --force, for every command alike ---------------------------------
+foreach(cmd "recognize;--json" "recognize;--csv" "score;--json" "inspect;--json")
+  list(GET cmd 0 sub)
+  list(GET cmd 1 opt)
+  set(target ${OUT}/${sub}${opt}.out)
+  dteach_run(${sub} ${log} ${opt} ${target})
+  file(READ ${target} first)
+  file(WRITE ${target} "old")
+  dteach_refused("already exists; pass --force" ${sub} ${log} ${opt} ${target})
+  file(READ ${target} kept)
+  if(NOT kept STREQUAL "old")
+    message(FATAL_ERROR "${sub} ${opt}: the refused run replaced ${target}")
+  endif()
+  dteach_run(${sub} ${log} ${opt} ${target} --force)
+  file(READ ${target} again)
+  if(NOT again STREQUAL first)
+    message(FATAL_ERROR "${sub} ${opt} --force: ${target} differs from the first run's")
+  endif()
+endforeach()
+
+# --- A failed standard output fails the run, and no file output appears ------------------------
+dteach_stdout_full(recognize ${log})
+dteach_stdout_full(recognize ${log} --json -)
+dteach_stdout_full(recognize ${log} --csv - --json ${OUT}/full.json)
+dteach_stdout_full(recognize ${log} --json ${OUT}/full.json)
+dteach_stdout_full(score ${log} --json ${OUT}/full-score.json)
+dteach_stdout_full(inspect ${log})
+dteach_stdout_full(synth signals --seed 1 --duration 60 -o ${OUT}/full.h5)
+dteach_stdout_full(synth signals --seed 1 --duration 60 -o ${OUT}/full.csv)
+dteach_stdout_full(synth signals --seed 1 --duration 60 --logs 2 -o ${OUT}/fulldir/)
+dteach_stdout_full(synth dataset --count 1 --duration 5 --seed 1 --threads 1 -o ${OUT}/full-ds.h5)
+dteach_run(synth dataset --count 1 --duration 5 --seed 1 --threads auto -o ${OUT}/ds.h5)
+dteach_stdout_full(estimate ${OUT}/ds.h5 -o ${OUT}/full-est.csv)
+dteach_stdout_full(estimate ${OUT}/ds.h5 -o ${OUT}/full-est.h5)
+dteach_stdout_full(replay --log ${log} -o ${OUT}/full-audit)
+dteach_absent(${OUT}/full.json ${OUT}/full-score.json ${OUT}/full.h5 ${OUT}/full.csv
+              ${OUT}/full.labels.csv ${OUT}/fulldir ${OUT}/full-ds.h5 ${OUT}/full-est.csv
+              ${OUT}/full-est.labels.csv ${OUT}/full-est.h5 ${OUT}/full-audit)
+
+# --- Command-line numbers ----------------------------------------------------------------------
+dteach_refused("--seed: '-1' is not an unsigned integer" synth signals --seed -1 -o ${OUT}/neg.h5)
+dteach_refused("--seed: '-1' is not an unsigned integer" synth scenario ${scenario} --seed -1 -o ${OUT}/neg.h5)
+dteach_refused("--seed: '-1' is not an unsigned integer" synth excitation --seed -1 -o ${OUT}/neg.h5)
+dteach_refused("--seed: '-1' is not an unsigned integer" synth dataset --count 1 --seed -1 -o ${OUT}/neg.h5)
+dteach_refused("--seed: '-1' is not an unsigned integer" teach ${scenario} --seed -1 -o ${OUT}/neg)
+dteach_refused("--seed: '-1' is not an unsigned integer" tune ${OUT}/logs --seed -1 -o ${OUT}/neg.yaml)
+dteach_refused("--seed: '1e3' is not an unsigned integer" synth signals --seed 1e3 -o ${OUT}/neg.h5)
+foreach(t -3 0 two)
+  dteach_refused("--threads: '${t}': expected a thread count >= 1 or 'auto'"
+                 synth dataset --count 1 --seed 1 --threads ${t} -o ${OUT}/neg.h5)
+endforeach()
+dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)
