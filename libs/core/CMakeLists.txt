@@ -1,1 +1,2 @@
-dteach_add_library(core SOURCES src/error.cpp src/atomic_file.cpp src/text_file.cpp PUBLIC_DEPS Eigen3::Eigen)
+dteach_add_library(core SOURCES src/error.cpp src/atomic_file.cpp src/text_file.cpp src/yaml.cpp
+  PUBLIC_DEPS Eigen3::Eigen yaml-cpp)

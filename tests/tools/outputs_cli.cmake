@@ -57,11 +57,11 @@ endif()
 dteach_same_files(${paper} ${params} "the --params file was replaced")
 
 # --- Two outputs of one run on one path --------------------------------------------------------
-dteach_refused("e\\.out' \\(--csv\\) is also output .*e\\.out' \\(--json\\)" recognize ${log} --json ${OUT}/e.out --csv ${OUT}/e.out)
-dteach_refused("e\\.out' \\(--csv\\) is also output" recognize ${log} --json ${OUT}/e.out --csv ${OUT}/./e.out --force)
+dteach_refused("--csv output '[^']*e\\.out' is also --json output '[^']*e\\.out'" recognize ${log} --json ${OUT}/e.out --csv ${OUT}/e.out)
+dteach_refused("--csv output '[^']*e\\.out' is also --json output" recognize ${log} --json ${OUT}/e.out --csv ${OUT}/./e.out --force)
 dteach_absent(${OUT}/e.out)
 dteach_refused("--csv '-': standard output is already taken by --json" recognize ${log} --json - --csv -)
-dteach_refused("T\\.yaml' \\(--json\\) is also output" tune ${OUT}/logs -o ${OUT}/T.yaml --json ${OUT}/T.yaml)
+dteach_refused("--json output '[^']*T\\.yaml' is also -o output" tune ${OUT}/logs -o ${OUT}/T.yaml --json ${OUT}/T.yaml)
 
 # --- An existing output needs --force, for every command alike ---------------------------------
 foreach(cmd "recognize;--json" "recognize;--csv" "score;--json" "inspect;--json")

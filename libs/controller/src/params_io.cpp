@@ -4,13 +4,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
-#include <charconv>
+#include <optional>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/text_file.hpp"
+#include "dteach/core/yaml.hpp"
 #include "number.hpp"
 
 namespace dteach::controller {
@@ -18,18 +19,6 @@ namespace dteach::controller {
 namespace {
 
 using detail::shortest;
-
-// yaml-cpp's as<double>() goes through iostreams; from_chars is exact and locale-free.
-double scalar(const YAML::Node& n, const std::string& origin, const std::string& key) {
-  if (!n.IsScalar()) throw InputError(origin + ": controller." + key + ": expected a number");
-  const std::string& s = n.Scalar();
-  double v = 0.0;
-  const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size()) {
-    throw InputError(origin + ": controller." + key + ": '" + s + "' is not a number");
-  }
-  return v;
-}
 
 struct VectorField {
   const char* key;
@@ -57,29 +46,21 @@ std::string expected_keys() {
 }  // namespace
 
 Params parse_params(const std::string& text, const std::string& origin) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(origin + ": not valid YAML (line " + std::to_string(e.mark.line + 1) +
-                     "): " + e.msg);
-  }
-  if (!root.IsMap() || !root["controller"]) {
-    throw InputError(origin + ": expected a top-level 'controller:' map");
-  }
-  const YAML::Node sec = root["controller"];
-  if (!sec.IsMap()) throw InputError(origin + ": 'controller' must be a map of parameters");
+  const YAML::Node root = yaml::parse(text, origin);
+  if (!root.IsMap()) yaml::fail(origin, root, "", "expected a top-level 'controller:' map");
+  const std::optional<YAML::Node> sec = yaml::find(root, "controller", origin, "");
+  if (!sec) yaml::fail(origin, root, "", "expected a top-level 'controller:' map");
+  if (!sec->IsMap()) yaml::fail(origin, *sec, "controller", "must be a map of parameters");
   Params p;
   std::array<bool, kVectorFields.size()> seen{};
-  for (const auto& kv : sec) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
+  for (const auto& [key, v] : yaml::entries(*sec, origin, "controller")) {
+    const std::string path = "controller." + key;
     if (key == "estop_speed") {
-      p.estop_speed = scalar(v, origin, key);
+      p.estop_speed = yaml::number(v, origin, path);
       continue;
     }
     if (key == "estop_band") {
-      p.estop_band = scalar(v, origin, key);
+      p.estop_band = yaml::number(v, origin, path);
       continue;
     }
     bool known = false;
@@ -87,20 +68,19 @@ Params parse_params(const std::string& text, const std::string& origin) {
       if (key != kVectorFields[f].key) continue;
       known = true;
       seen[f] = true;
-      if (!v.IsSequence() || v.size() == 0) {
-        throw InputError(origin + ": controller." + key +
-                         ": expected a list of per-joint values [" + kVectorFields[f].unit + "]");
-      }
+      const std::string expected =
+          std::string("a list of per-joint values [") + kVectorFields[f].unit + "]";
+      const std::vector<YAML::Node> items = yaml::items(v, origin, path, expected);
+      if (items.empty()) yaml::fail(origin, v, path, "expected " + expected);
       JointVector& out = p.*(kVectorFields[f].member);
-      out.resize(static_cast<Eigen::Index>(v.size()));
-      for (size_t i = 0; i < v.size(); ++i) {
+      out.resize(static_cast<Eigen::Index>(items.size()));
+      for (size_t i = 0; i < items.size(); ++i) {
         out[static_cast<Eigen::Index>(i)] =
-            scalar(v[i], origin, key + "[" + std::to_string(i + 1) + "]");
+            yaml::number(items[i], origin, path + "[" + std::to_string(i + 1) + "]");
       }
     }
     if (!known) {
-      throw InputError(origin + ": controller." + key + ": unknown parameter (expected " +
-                       expected_keys() + ")");
+      yaml::fail(origin, v, path, "unknown parameter (expected " + expected_keys() + ")");
     }
   }
   for (size_t f = 0; f < kVectorFields.size(); ++f) {

@@ -42,7 +42,7 @@ OutputRule::Identity file_identity(const fs::path& p) {
 
 namespace {
 std::string named(const fs::path& p, const std::string& option) {
-  return "output '" + p.string() + "'" + (option.empty() ? "" : " (" + option + ")");
+  return (option.empty() ? "" : option + " ") + "output '" + p.string() + "'";
 }
 }  // namespace
 

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -15,6 +16,7 @@
 #include "dteach/core/number.hpp"
 #include "dteach/core/text_file.hpp"
 #include "dteach/core/types.hpp"
+#include "dteach/core/yaml.hpp"
 #include "dteach/model/model.hpp"
 
 namespace dteach::model {
@@ -165,48 +167,38 @@ class Reader {
  public:
   explicit Reader(std::string origin) : origin_(std::move(origin)) {}
 
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw InputError(origin_ + ": " + key + ": " + what);
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
+                         const std::string& what) const {
+    yaml::fail(origin_, at, key, what);
   }
 
-  // yaml-cpp's as<double>() goes through iostreams; from_chars is exact and locale-free.
   double number(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, "expected a number");
-    const std::string& s = n.Scalar();
-    double v = 0.0;
-    auto res = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size()) {
-      fail(key, "'" + s + "' is not a number");
-    }
-    return v;
+    return yaml::number(n, origin_, key);
   }
 
   std::string text(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsScalar()) fail(key, "expected a string");
-    return n.Scalar();
+    return yaml::scalar(n, origin_, key, "a string");
   }
 
-  // Iterates a map, rejecting non-scalar and duplicate keys (yaml-cpp keeps duplicates).
+  // A map's entries (plain keys, each once: yaml::entries).
   template <class F>
   void each(const YAML::Node& map, const std::string& key, F&& f) const {
-    if (!map.IsMap()) fail(key, "expected a map");
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      if (!kv.first.IsScalar()) fail(key, "keys must be plain names");
-      const std::string k = kv.first.Scalar();
-      if (!seen.insert(k).second) fail(key + "." + k, "given twice");
-      f(k, kv.second);
-    }
+    for (const auto& [k, v] : yaml::entries(map, origin_, key)) f(k, v);
+  }
+
+  std::vector<YAML::Node> items(const YAML::Node& n, const std::string& key,
+                                const std::string& what) const {
+    return yaml::items(n, origin_, key, what);
   }
 
  private:
   std::string origin_;
 };
 
-void require(const Reader& r, const std::set<std::string>& seen, const std::string& key,
-             std::initializer_list<const char*> required) {
+void require(const Reader& r, const YAML::Node& map, const std::set<std::string>& seen,
+             const std::string& key, std::initializer_list<const char*> required) {
   for (const char* k : required) {
-    if (!seen.count(k)) r.fail(key, std::string("missing '") + k + "'");
+    if (!seen.count(k)) r.fail(map, key, std::string("missing '") + k + "'");
   }
 }
 
@@ -248,7 +240,7 @@ JointCalibration parse_joint(const Reader& r, const YAML::Node& n, const std::st
         } else if (f == "phi3") {
           j.phi3 = r.number(fv, fk);
         } else {
-          r.fail(fk,
+          r.fail(fv, fk,
                  "unknown key (expected coulomb, viscous, offset, stribeck_torque, "
                  "stribeck_velocity, phi1, phi2, phi3)");
         }
@@ -267,18 +259,18 @@ JointCalibration parse_joint(const Reader& r, const YAML::Node& n, const std::st
         } else if (l == "tau_max") {
           j.tau_max = r.number(lv, lk);
         } else {
-          r.fail(lk, "unknown key (expected q_min, q_max, dq_max, tau_max)");
+          r.fail(lv, lk, "unknown key (expected q_min, q_max, dq_max, tau_max)");
         }
       });
-      require(r, lseen, kk, {"q_min", "q_max", "dq_max", "tau_max"});
+      require(r, v, lseen, kk, {"q_min", "q_max", "dq_max", "tau_max"});
     } else {
-      r.fail(kk,
+      r.fail(v, kk,
              "unknown key (expected name, motor_inertia, stiffness, damping, friction, limits, "
              "torque_noise)");
     }
   });
   // No silent defaults for the physical parameters: a forgotten stiffness must not become 0.
-  require(r, seen, key,
+  require(r, n, seen, key,
           {"name", "motor_inertia", "stiffness", "damping", "friction", "limits", "torque_noise"});
   return j;
 }
@@ -294,7 +286,7 @@ LinkInertial parse_link(const Reader& r, const YAML::Node& n, const std::string&
     } else if (k == "mass") {
       l.mass = r.number(v, kk);
     } else if (k == "com") {
-      if (!v.IsSequence() || v.size() != 3) r.fail(kk, "expected [x, y, z] [m]");
+      if (!v.IsSequence() || v.size() != 3) r.fail(v, kk, "expected [x, y, z] [m]");
       for (std::size_t i = 0; i < 3; ++i) {
         l.com(static_cast<Eigen::Index>(i)) =
             r.number(v[i], kk + "[" + std::to_string(i + 1) + "]");
@@ -318,15 +310,15 @@ LinkInertial parse_link(const Reader& r, const YAML::Node& n, const std::string&
         } else if (e == "iyz") {
           l.inertia(1, 2) = l.inertia(2, 1) = x;
         } else {
-          r.fail(ek, "unknown key (expected ixx, ixy, ixz, iyy, iyz, izz)");
+          r.fail(ev, ek, "unknown key (expected ixx, ixy, ixz, iyy, iyz, izz)");
         }
       });
-      require(r, iseen, kk, {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"});
+      require(r, v, iseen, kk, {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"});
     } else {
-      r.fail(kk, "unknown key (expected name, mass, com, inertia)");
+      r.fail(v, kk, "unknown key (expected name, mass, com, inertia)");
     }
   });
-  require(r, seen, key, {"name", "mass", "com", "inertia"});
+  require(r, n, seen, key, {"name", "mass", "com", "inertia"});
   return l;
 }
 
@@ -353,41 +345,35 @@ std::string quoted(const std::string& s) {
 }  // namespace
 
 Calibration parse_calibration(const std::string& yaml_text, const std::string& origin) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(origin + ": not valid YAML (line " + std::to_string(e.mark.line + 1) +
-                     "): " + e.msg);
-  }
+  const YAML::Node root = yaml::parse(yaml_text, origin);
   // Other top-level sections (recognizer:, ...) belong to other components and are ignored.
-  if (!root.IsMap() || !root["model"]) {
-    throw InputError(origin + ": expected a top-level 'model:' map");
-  }
+  if (!root.IsMap()) yaml::fail(origin, root, "", "expected a top-level 'model:' map");
+  const std::optional<YAML::Node> model = yaml::find(root, "model", origin, "");
+  if (!model) yaml::fail(origin, root, "", "expected a top-level 'model:' map");
   const Reader r(origin);
   Calibration c;
   std::set<std::string> seen;
-  r.each(root["model"], "model", [&](const std::string& k, const YAML::Node& v) {
+  r.each(*model, "model", [&](const std::string& k, const YAML::Node& v) {
     seen.insert(k);
     if (k == "robot") {
       c.robot = r.text(v, "model.robot");
     } else if (k == "source") {
       c.source = r.text(v, "model.source");
     } else if (k == "joints") {
-      if (!v.IsSequence()) r.fail("model.joints", "expected a list of joints");
+      if (!v.IsSequence()) r.fail(v, "model.joints", "expected a list of joints");
       for (std::size_t i = 0; i < v.size(); ++i) {
         c.joints.push_back(parse_joint(r, v[i], "model.joints[" + std::to_string(i + 1) + "]"));
       }
     } else if (k == "links") {
-      if (!v.IsSequence()) r.fail("model.links", "expected a list of links");
+      if (!v.IsSequence()) r.fail(v, "model.links", "expected a list of links");
       for (std::size_t i = 0; i < v.size(); ++i) {
         c.links.push_back(parse_link(r, v[i], "model.links[" + std::to_string(i + 1) + "]"));
       }
     } else {
-      r.fail("model." + k, "unknown key (expected robot, source, joints, links)");
+      r.fail(v, "model." + k, "unknown key (expected robot, source, joints, links)");
     }
   });
-  require(r, seen, "model", {"robot", "joints"});
+  require(r, *model, seen, "model", {"robot", "joints"});
   try {
     c.validate();
   } catch (const ConfigError& e) {

@@ -4,12 +4,13 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <charconv>
+#include <optional>
 #include <fstream>
 #include <sstream>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/text_file.hpp"
+#include "dteach/core/yaml.hpp"
 
 namespace dteach::recognizer {
 
@@ -19,51 +20,30 @@ std::string shortest(double v) {
   return format_shortest(v);
 }
 
-// yaml-cpp's as<double>() goes through iostreams; from_chars is exact and locale-free.
-double scalar(const YAML::Node& n, const std::string& origin, const std::string& key) {
-  if (!n.IsScalar()) throw InputError(origin + ": recognizer." + key + ": expected a number");
-  const std::string& s = n.Scalar();
-  double v = 0.0;
-  auto res = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size()) {
-    throw InputError(origin + ": recognizer." + key + ": '" + s + "' is not a number");
-  }
-  return v;
-}
-
 }  // namespace
 
 Params parse_params(const std::string& text, const std::string& origin) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw InputError(origin + ": not valid YAML (line " + std::to_string(e.mark.line + 1) +
-                     "): " + e.msg);
-  }
-  if (!root.IsMap() || !root["recognizer"]) {
-    throw InputError(origin + ": expected a top-level 'recognizer:' map");
-  }
-  const YAML::Node rec = root["recognizer"];
-  if (!rec.IsMap()) throw InputError(origin + ": 'recognizer' must be a map of parameters");
+  const YAML::Node root = yaml::parse(text, origin);
+  if (!root.IsMap()) yaml::fail(origin, root, "", "expected a top-level 'recognizer:' map");
+  const std::optional<YAML::Node> rec = yaml::find(root, "recognizer", origin, "");
+  if (!rec) yaml::fail(origin, root, "", "expected a top-level 'recognizer:' map");
+  if (!rec->IsMap()) yaml::fail(origin, *rec, "recognizer", "must be a map of parameters");
   Params p;
-  for (const auto& kv : rec) {
-    const std::string key = kv.first.as<std::string>();
-    const YAML::Node& v = kv.second;
+  for (const auto& [key, v] : yaml::entries(*rec, origin, "recognizer")) {
+    const std::string path = "recognizer." + key;
     if (key == "c1") {
-      if (!v.IsSequence() || v.size() == 0) {
-        throw InputError(origin + ": recognizer.c1: expected a list of per-joint thresholds [Nm]");
-      }
+      const std::vector<YAML::Node> items =
+          yaml::items(v, origin, path, "a list of per-joint thresholds [Nm]");
+      if (items.empty()) yaml::fail(origin, v, path, "expected a list of per-joint thresholds [Nm]");
       p.c1.clear();
-      for (size_t i = 0; i < v.size(); ++i) {
-        p.c1.push_back(scalar(v[i], origin, "c1[" + std::to_string(i + 1) + "]"));
+      for (size_t i = 0; i < items.size(); ++i) {
+        p.c1.push_back(yaml::number(items[i], origin, "recognizer.c1[" + std::to_string(i + 1) + "]"));
       }
     } else if (key == "a" || key == "t1" || key == "t2" || key == "s" || key == "e_v" ||
                key == "e_f" || key == "dip") {
-      set_param(p, key, shortest(scalar(v, origin, key)));
+      set_param(p, key, shortest(yaml::number(v, origin, path)));
     } else {
-      throw InputError(origin + ": recognizer." + key +
-                       ": unknown parameter (expected c1, a, t1, t2, s, e_v, e_f, dip)");
+      yaml::fail(origin, v, path, "unknown parameter (expected c1, a, t1, t2, s, e_v, e_f, dip)");
     }
   }
   try {

@@ -17,6 +17,7 @@
 
 #include "dteach/controller/params_io.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/core/yaml.hpp"
 
 namespace dteach::sim {
 
@@ -50,7 +51,7 @@ class Node {
       : n_(std::move(n)), path_(std::move(path)), origin_(origin) {}
 
   [[noreturn]] void fail(const std::string& what) const {
-    throw ConfigError(*origin_ + ": " + (path_.empty() ? "top level" : path_) + ": " + what);
+    yaml::fail(*origin_, n_, path_.empty() ? "top level" : path_, what);
   }
   [[nodiscard]] const std::string& path() const { return path_; }
   [[nodiscard]] bool is_map() const { return n_.IsMap(); }
@@ -59,28 +60,30 @@ class Node {
   [[nodiscard]] std::size_t size() const { return n_.size(); }
 
   [[nodiscard]] Node at(std::size_t i) const {
+    if (!n_.IsSequence() || i >= n_.size()) fail("must be a list");
     return {n_[i], path_ + "[" + std::to_string(i) + "]", origin_};
   }
   [[nodiscard]] std::optional<Node> get(const std::string& key) const {
-    const YAML::Node c = n_[key];
-    if (!c.IsDefined() || c.IsNull()) return std::nullopt;
-    return Node(c, path_.empty() ? key : path_ + "." + key, origin_);
+    if (!n_.IsMap()) fail("must be a map");
+    const std::optional<YAML::Node> c = yaml::find(n_, key, *origin_, path_);
+    if (!c || c->IsNull()) return std::nullopt;
+    return Node(*c, path_.empty() ? key : path_ + "." + key, origin_);
   }
   /// Keys of a map, refusing any not in `known`.
   void only(std::initializer_list<std::string_view> known) const {
     if (!n_.IsMap()) fail("must be a map");
-    for (const auto& kv : n_) {
-      const std::string k = kv.first.as<std::string>();
+    for (const auto& kv : yaml::entries(n_, *origin_, path_)) {
+      const std::string& k = kv.first;
       if (std::find(known.begin(), known.end(), k) == known.end()) {
         std::string list;
         for (auto s : known) list += (list.empty() ? "" : ", ") + std::string(s);
-        fail("unknown key '" + k + "' (known: " + list + ")");
+        fail("unknown key '" + display_value(k) + "' (known: " + list + ")");
       }
     }
   }
   [[nodiscard]] std::vector<std::string> keys() const {
     std::vector<std::string> out;
-    for (const auto& kv : n_) out.push_back(kv.first.as<std::string>());
+    for (const auto& kv : yaml::entries(n_, *origin_, path_)) out.push_back(kv.first);
     return out;
   }
 
@@ -90,7 +93,7 @@ class Node {
     double v = 0.0;
     const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
     if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v))
-      fail("'" + s + "' is not a finite number");
+      fail("'" + display_value(s) + "' is not a finite number");
     return v;
   }
   [[nodiscard]] std::string text() const {
@@ -101,7 +104,7 @@ class Node {
     const std::string s = text();
     std::uint64_t v = 0;
     const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (r.ec != std::errc() || r.ptr != s.data() + s.size()) fail("'" + s + "' is not an unsigned integer");
+    if (r.ec != std::errc() || r.ptr != s.data() + s.size()) fail("'" + display_value(s) + "' is not an unsigned integer");
     return v;
   }
   [[nodiscard]] std::vector<double> numbers() const {
@@ -138,7 +141,7 @@ controller::Mode parse_mode(const Node& n) {
   if (s == "compliant") return controller::Mode::compliant;
   if (s == "force_free") return controller::Mode::force_free;
   if (s == "emergency_stop") return controller::Mode::emergency_stop;
-  n.fail("'" + s + "' is not a mode (position, compliant, force_free, emergency_stop)");
+  n.fail("'" + display_value(s) + "' is not a mode (position, compliant, force_free, emergency_stop)");
 }
 
 Attachment parse_where(const Node& n) {
@@ -252,7 +255,7 @@ Entry parse_entry(const Node& e) {
         } else if (sh == "sphere") {
           en.shape = ObstacleShape::sphere;
         } else {
-          s->fail("'" + sh + "' is not a shape (plane, sphere)");
+          s->fail("'" + display_value(sh) + "' is not a shape (plane, sphere)");
         }
       }
       if (auto d = b.get("origin")) en.origin = d->vec3();
@@ -342,13 +345,7 @@ std::string_view to_string(ScenarioStatus s) noexcept {
 Scenario parse_scenario(std::string_view yaml_text, std::string_view origin_view,
                         const std::filesystem::path& base_dir) {
   const std::string origin(origin_view);
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::Exception& ex) {
-    throw ConfigError(origin + ": line " + std::to_string(ex.mark.line + 1) + ": " + ex.msg);
-  }
-  const Node r(root, "", &origin);
+  const Node r(yaml::parse(yaml_text, origin), "", &origin);
   r.only({"name", "description", "seed", "duration_s", "initial_q", "rates", "noise", "observer",
           "joint_limits", "controller", "labels", "timeline"});
   Scenario s;

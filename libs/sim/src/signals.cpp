@@ -18,6 +18,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/units.hpp"
+#include "dteach/core/yaml.hpp"
 
 namespace dteach::sim {
 
@@ -468,15 +469,12 @@ void SignalOptions::validate() const {
 namespace {
 
 std::string yaml_where(std::string_view origin, const YAML::Node& n) {
-  std::string s(origin);
-  const YAML::Mark m = n.Mark();
-  if (m.line >= 0) s += " line " + std::to_string(m.line + 1);
-  return s;
+  return yaml::where(std::string(origin), n);
 }
 
 [[noreturn]] void yaml_fail(std::string_view origin, const YAML::Node& n, std::string_view key,
                             const std::string& what) {
-  throw ConfigError(yaml_where(origin, n) + ": key '" + std::string(key) + "': " + what);
+  throw ConfigError(yaml_where(origin, n) + ": key '" + display_value(key) + "': " + what);
 }
 
 double yaml_double(std::string_view origin, std::string_view key, const YAML::Node& n) {
@@ -487,7 +485,7 @@ double yaml_double(std::string_view origin, std::string_view key, const YAML::No
   if (!s.empty() && s[0] == '+') ++first;
   const auto res = std::from_chars(first, s.data() + s.size(), v);
   if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size()) {
-    yaml_fail(origin, n, key, "expected a number, got '" + s + "'");
+    yaml_fail(origin, n, key, "expected a number, got '" + display_value(s) + "'");
   }
   return v;
 }
@@ -499,7 +497,7 @@ Int yaml_int(std::string_view origin, std::string_view key, const YAML::Node& n)
   Int v = 0;
   const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size()) {
-    yaml_fail(origin, n, key, "expected an integer, got '" + s + "'");
+    yaml_fail(origin, n, key, "expected an integer, got '" + display_value(s) + "'");
   }
   return v;
 }
@@ -548,10 +546,10 @@ void yaml_set(std::string_view origin, std::string_view key, const YAML::Node& n
 
 void yaml_apply(std::string_view origin, const YAML::Node& map, const std::string& prefix,
                 std::vector<Field>& table) {
-  for (const auto& kv : map) {
+  for (const auto& kv : yaml::entries(map, std::string(origin), prefix)) {
     std::string key = prefix;
     if (!key.empty()) key += '.';
-    key += kv.first.as<std::string>();
+    key += kv.first;
     auto exact =
         std::find_if(table.begin(), table.end(), [&](const Field& f) { return f.key == key; });
     if (exact != table.end()) {
@@ -562,7 +560,7 @@ void yaml_apply(std::string_view origin, const YAML::Node& map, const std::strin
     const bool is_group = std::any_of(table.begin(), table.end(), [&](const Field& f) {
       return f.key.size() > group.size() && f.key.compare(0, group.size(), group) == 0;
     });
-    if (!is_group) yaml_fail(origin, kv.first, key, "unknown option");
+    if (!is_group) yaml_fail(origin, kv.second, key, "unknown option");
     if (!kv.second.IsMap()) yaml_fail(origin, kv.second, key, "expected a map of options");
     yaml_apply(origin, kv.second, key, table);
   }
@@ -573,22 +571,11 @@ void yaml_apply(std::string_view origin, const YAML::Node& map, const std::strin
 SignalOptions options_from_yaml(std::string_view text, const SignalOptions& base,
                                 std::string_view origin) {
   SignalOptions o = base;
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(text));
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(std::string(origin) + ": not valid YAML: " + e.msg + " (line " +
-                      std::to_string(e.mark.line + 1) + ")");
-  }
+  const YAML::Node root = yaml::parse(text, std::string(origin));
   if (root.IsNull()) return o;
-  if (!root.IsMap()) throw ConfigError(std::string(origin) + ": expected a map of options");
+  if (!root.IsMap()) yaml_fail(origin, root, "", "expected a map of options");
   auto table = field_table(o);
-  try {
-    yaml_apply(origin, root, "", table);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(std::string(origin) + ": " + e.msg + " (line " +
-                      std::to_string(e.mark.line + 1) + ")");
-  }
+  yaml_apply(origin, root, "", table);
   return o;
 }
 

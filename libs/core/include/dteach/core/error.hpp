@@ -2,7 +2,9 @@
 /// dteach's error hierarchy. Thrown at API boundaries (readers, writers, parameter validation);
 /// never from per-sample step() functions, which are noexcept.
 #include <stdexcept>
+#include <cstddef>
 #include <string>
+#include <string_view>
 
 namespace dteach {
 
@@ -40,6 +42,11 @@ struct Where {
 
   [[nodiscard]] std::string str() const;
 };
+
+/// A value read from a file, fit for a one-line message: control bytes (ESC, CR, NUL, ...) escaped
+/// as \xNN (\n, \r, \t by name), then cut to `max_chars` with "..." (a 10 MB header cell must
+/// not become a 10 MB message). Every reader quotes file content through it.
+[[nodiscard]] std::string display_value(std::string_view value, std::size_t max_chars = 60);
 
 /// Formats "<where>: <what>" as one line.
 [[nodiscard]] std::string context_message(const Where& where, const std::string& what);

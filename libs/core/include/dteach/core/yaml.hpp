@@ -1,0 +1,54 @@
+#pragma once
+/// The one safe way every dteach loader reads YAML (calibrations, scenarios, generator options):
+/// yaml-cpp's own accessors throw its exceptions ("bad conversion") on shapes the loaders did not
+/// expect (a sequence as a key, a map where a number goes, several documents). These accessors
+/// check the shape first and fail with an InputError naming the file, line and column, the key
+/// path and what was expected, so a malformed file is the one-line error of exit 2.
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace dteach::yaml {
+
+/// The document of `text`: a null node when there is none (empty, or comments only), several
+/// `---` documents refused, parse errors located. `origin` starts every message (e.g. "file 'c.yaml'").
+[[nodiscard]] YAML::Node parse(std::string_view text, const std::string& origin);
+
+/// "<origin>, line L, column C" for `node` (the document start when it has no position).
+[[nodiscard]] std::string where(const std::string& origin, const YAML::Node& node);
+
+/// Throws InputError "<where(origin, node)>: <path>: <what>" (no path part when empty).
+[[noreturn]] void fail(const std::string& origin, const YAML::Node& node, const std::string& path,
+                       const std::string& what);
+
+/// The entries of the map `node` in document order. Refuses a node that is not a map, a key that
+/// is not a plain scalar (a list or map as a key), a merge key `<<` (dteach files do not use
+/// them; silently ignoring one would drop its values) and a key given twice.
+[[nodiscard]] std::vector<std::pair<std::string, YAML::Node>> entries(const YAML::Node& node,
+                                                                      const std::string& origin,
+                                                                      const std::string& path);
+
+/// The value of `key` in the map `node` (checked as entries() does); nullopt when absent.
+[[nodiscard]] std::optional<YAML::Node> find(const YAML::Node& node, const std::string& key,
+                                             const std::string& origin, const std::string& path);
+
+/// The scalar text of `node` (refuses a map, a list or null: "expected <what>").
+[[nodiscard]] std::string scalar(const YAML::Node& node, const std::string& origin,
+                                 const std::string& path, const std::string& what = "a scalar");
+/// A finite decimal number (std::from_chars: exact and locale-free).
+[[nodiscard]] double number(const YAML::Node& node, const std::string& origin,
+                            const std::string& path);
+/// An unsigned integer (digits only: "-1" is refused rather than wrapped).
+[[nodiscard]] std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& origin,
+                                             const std::string& path);
+/// The elements of the list `node` (refuses anything else).
+[[nodiscard]] std::vector<YAML::Node> items(const YAML::Node& node, const std::string& origin,
+                                            const std::string& path,
+                                            const std::string& what = "a list");
+
+}  // namespace dteach::yaml

@@ -1,0 +1,127 @@
+#include "dteach/core/yaml.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include "dteach/core/error.hpp"
+
+namespace dteach::yaml {
+
+namespace {
+std::string located(const std::string& origin, const YAML::Mark& m) {
+  // yaml-cpp marks are 0-based and -1 for nodes it made up (an empty document).
+  const int line = m.line >= 0 ? m.line + 1 : 1;
+  const int column = m.column >= 0 ? m.column + 1 : 1;
+  return origin + ", line " + std::to_string(line) + ", column " + std::to_string(column);
+}
+
+const char* kind(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Map: return "a map";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Scalar: return "a scalar";
+    case YAML::NodeType::Null: return "nothing (null)";
+    case YAML::NodeType::Undefined: break;
+  }
+  return "nothing";
+}
+}  // namespace
+
+YAML::Node parse(std::string_view text, const std::string& origin) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(std::string(text));
+  } catch (const YAML::Exception& e) {
+    throw InputError(located(origin, e.mark) + ": not valid YAML: " + e.msg);
+  } catch (const std::exception& e) {
+    // yaml-cpp reports a few input problems (e.g. too deep a nesting) as other exceptions.
+    throw InputError(origin + ": not valid YAML: " + display_value(e.what()));
+  }
+  if (docs.empty()) return YAML::Node(YAML::NodeType::Null);  // no document: each loader decides
+  if (docs.size() > 1) {
+    throw InputError(located(origin, docs[1].Mark()) + ": a second YAML document ('---'); " +
+                     "expected one");
+  }
+  return docs.front();
+}
+
+std::string where(const std::string& origin, const YAML::Node& node) {
+  return located(origin, node.Mark());
+}
+
+void fail(const std::string& origin, const YAML::Node& node, const std::string& path,
+          const std::string& what) {
+  // Keys come from the file: escaped and shortened like any other value quoted from it.
+  throw InputError(where(origin, node) + ": " +
+                   (path.empty() ? "" : display_value(path, 120) + ": ") + what);
+}
+
+std::vector<std::pair<std::string, YAML::Node>> entries(const YAML::Node& node,
+                                                        const std::string& origin,
+                                                        const std::string& path) {
+  if (!node.IsMap()) fail(origin, node, path, std::string("expected a map, found ") + kind(node));
+  std::vector<std::pair<std::string, YAML::Node>> out;
+  for (const auto& kv : node) {
+    const YAML::Node key = kv.first;
+    if (!key.IsScalar()) {
+      fail(origin, key, path, std::string("a key must be a plain name, found ") + kind(key));
+    }
+    const std::string k = key.Scalar();
+    const std::string kp = path.empty() ? k : path + "." + k;
+    if (k == "<<" && key.Tag() != "!") {
+      fail(origin, key, kp, "merge keys are not supported; write the keys out");
+    }
+    for (const auto& [seen, v] : out) {
+      if (seen == k) fail(origin, key, kp, "given twice");
+    }
+    out.emplace_back(k, kv.second);
+  }
+  return out;
+}
+
+std::optional<YAML::Node> find(const YAML::Node& node, const std::string& key,
+                               const std::string& origin, const std::string& path) {
+  for (auto& [k, v] : entries(node, origin, path)) {
+    if (k == key) return v;
+  }
+  return std::nullopt;
+}
+
+std::string scalar(const YAML::Node& node, const std::string& origin, const std::string& path,
+                   const std::string& what) {
+  if (!node.IsScalar()) fail(origin, node, path, "expected " + what + ", found " + kind(node));
+  return node.Scalar();
+}
+
+double number(const YAML::Node& node, const std::string& origin, const std::string& path) {
+  const std::string s = scalar(node, origin, path, "a number");
+  double v = 0.0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) {
+    fail(origin, node, path, "'" + display_value(s) + "' is not a number");
+  }
+  if (!std::isfinite(v)) fail(origin, node, path, "'" + display_value(s) + "' is not a finite number");
+  return v;
+}
+
+std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& origin,
+                               const std::string& path) {
+  const std::string s = scalar(node, origin, path, "an unsigned integer");
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+  if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) {
+    fail(origin, node, path, "'" + display_value(s) + "' is not an unsigned integer");
+  }
+  return v;
+}
+
+std::vector<YAML::Node> items(const YAML::Node& node, const std::string& origin,
+                              const std::string& path, const std::string& what) {
+  if (!node.IsSequence()) fail(origin, node, path, "expected " + what + ", found " + kind(node));
+  std::vector<YAML::Node> out;
+  out.reserve(node.size());
+  for (const auto& v : node) out.push_back(v);
+  return out;
+}
+
+}  // namespace dteach::yaml

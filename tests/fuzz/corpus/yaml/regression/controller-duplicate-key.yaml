@@ -1,0 +1,3 @@
+controller:
+  estop_speed: 1
+  estop_speed: 2

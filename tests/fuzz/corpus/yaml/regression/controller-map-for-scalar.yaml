@@ -1,0 +1,2 @@
+controller:
+  estop_speed: {v: 1}

@@ -1,0 +1,1 @@
+controller: [1, 2]

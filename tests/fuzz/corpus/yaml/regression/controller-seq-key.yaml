@@ -1,0 +1,2 @@
+controller:
+  [kp_position]: 1

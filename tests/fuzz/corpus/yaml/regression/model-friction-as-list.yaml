@@ -1,0 +1,4 @@
+model:
+  robot: r
+  joints:
+    - {name: j, friction: [1]}

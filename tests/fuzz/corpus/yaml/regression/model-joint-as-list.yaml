@@ -1,0 +1,4 @@
+model:
+  robot: r
+  joints:
+    - [1, 2]

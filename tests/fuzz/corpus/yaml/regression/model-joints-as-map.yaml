@@ -1,0 +1,3 @@
+model:
+  robot: r
+  joints: {a: 1}

@@ -1,0 +1,3 @@
+x: &m {k: 1}
+recognizer:
+  a: *m

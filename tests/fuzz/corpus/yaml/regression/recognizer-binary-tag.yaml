@@ -1,0 +1,2 @@
+recognizer:
+  a: !!binary aGVsbG8=

@@ -1,0 +1,2 @@
+recognizer:
+  "\e[31m\r\0x": 1

@@ -1,0 +1,3 @@
+recognizer:
+  a: 0.9
+  a: 0.8

@@ -1,0 +1,2 @@
+recognizer:
+  c1: {a: 1}

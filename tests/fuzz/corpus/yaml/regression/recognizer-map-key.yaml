@@ -1,0 +1,2 @@
+recognizer:
+  {a: 1}: 2

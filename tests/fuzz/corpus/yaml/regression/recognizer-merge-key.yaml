@@ -1,0 +1,3 @@
+base: &b {a: 0.9}
+recognizer:
+  <<: *b

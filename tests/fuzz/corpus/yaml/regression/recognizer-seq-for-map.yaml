@@ -1,0 +1,3 @@
+recognizer:
+  - a
+  - b

@@ -1,0 +1,2 @@
+recognizer:
+  [a, b]: 1

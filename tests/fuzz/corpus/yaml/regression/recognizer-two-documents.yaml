@@ -1,0 +1,5 @@
+recognizer:
+  a: 0.9
+---
+recognizer:
+  a: 0.8

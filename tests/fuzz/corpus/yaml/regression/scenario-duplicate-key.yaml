@@ -1,0 +1,2 @@
+duration_s: 1
+duration_s: 2

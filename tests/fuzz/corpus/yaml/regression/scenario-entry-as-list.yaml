@@ -1,0 +1,2 @@
+timeline:
+  - [0, mode]

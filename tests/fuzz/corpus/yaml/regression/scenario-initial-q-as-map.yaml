@@ -1,0 +1,1 @@
+initial_q: {a: 1}

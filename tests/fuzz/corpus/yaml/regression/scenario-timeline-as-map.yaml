@@ -1,0 +1,1 @@
+timeline: {at: 0}
