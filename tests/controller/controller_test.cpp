@@ -392,14 +392,14 @@ TEST(Params, YamlErrorsNameFileAndKey) {
   EXPECT_EQ(p.estop_speed, 0.01);                                   // optional scalars default
   EXPECT_EQ(p.estop_band, 0.3);
   EXPECT_EQ(input_error("recognizer:\n  a: 1\n"),
-            "file 'x.yaml': expected a top-level 'controller:' map");
+            "file 'x.yaml', line 1, column 1: expected a top-level 'controller:' map");
   EXPECT_EQ(input_error(ok + "  kq: 3\n"),
-            "file 'x.yaml': controller.kq: unknown parameter (expected kp_position, kp_compliant, "
+            "file 'x.yaml', line 8, column 7: controller.kq: unknown parameter (expected kp_position, kp_compliant, "
             "kd, k_torque, k_velocity, tau_max, estop_speed, estop_band)");
   EXPECT_EQ(input_error(ok + "  estop_speed: fast\n"),
-            "file 'x.yaml': controller.estop_speed: 'fast' is not a number");
+            "file 'x.yaml', line 8, column 16: controller.estop_speed: 'fast' is not a number");
   EXPECT_EQ(input_error("controller:\n  kp_position: [100, 5x]\n"),
-            "file 'x.yaml': controller.kp_position[2]: '5x' is not a number");
+            "file 'x.yaml', line 2, column 22: controller.kp_position[2]: '5x' is not a number");
   EXPECT_EQ(
       input_error("controller:\n  kp_position: [100, 50]\n"),
       "file 'x.yaml': controller.kp_compliant: missing (a list of per-joint values [Nm/rad])");
@@ -409,7 +409,9 @@ TEST(Params, YamlErrorsNameFileAndKey) {
   short_kd.replace(short_kd.find("kd: [4, 2]"), 10, "kd: [4]");
   EXPECT_EQ(input_error(short_kd),
             "file 'x.yaml': controller parameter kd: has 1 entries but the robot has 2 joints");
-  EXPECT_EQ(input_error("controller: [1\n").rfind("file 'x.yaml': not valid YAML (line", 0), 0u);
+  const std::string bad = input_error("controller: [1\n");
+  EXPECT_EQ(bad.rfind("file 'x.yaml', line ", 0), 0u) << bad;
+  EXPECT_NE(bad.find(": not valid YAML: "), std::string::npos) << bad;
   try {
     (void)load_params("/nonexistent/c.yaml");
     FAIL();

@@ -256,36 +256,36 @@ TEST(CalibrationYaml, OtherTopLevelSectionsAreIgnored) {
 
 TEST(CalibrationYaml, ErrorsNameFileAndKey) {
   EXPECT_EQ(input_error(replace(kMinimal, "  robot: t\n", "  robot: t\n  colour: red\n")),
-            "file 'c.yaml': model.colour: unknown key (expected robot, source, joints, links)");
+            "file 'c.yaml', line 3, column 11: model.colour: unknown key (expected robot, source, joints, links)");
   EXPECT_EQ(input_error(replace(kMinimal, "stiffness:", "stifness:")),
-            "file 'c.yaml': model.joints[1].stifness: unknown key (expected name, motor_inertia, "
+            "file 'c.yaml', line 6, column 17: model.joints[1].stifness: unknown key (expected name, motor_inertia, "
             "stiffness, damping, friction, limits, torque_noise)");
   EXPECT_EQ(input_error(replace(kMinimal, "phi3:", "phi4:")),
-            "file 'c.yaml': model.joints[1].friction.phi4: unknown key (expected coulomb, viscous, "
+            "file 'c.yaml', line 8, column 44: model.joints[1].friction.phi4: unknown key (expected coulomb, viscous, "
             "offset, stribeck_torque, stribeck_velocity, phi1, phi2, phi3)");
   EXPECT_EQ(input_error(replace(kMinimal, "dq_max:", "dqmax:")),
-            "file 'c.yaml': model.joints[1].limits.dqmax: unknown key (expected q_min, q_max, "
+            "file 'c.yaml', line 9, column 44: model.joints[1].limits.dqmax: unknown key (expected q_min, q_max, "
             "dq_max, tau_max)");
   EXPECT_EQ(input_error(replace(kMinimal, "      damping: 7.7\n", "")),
-            "file 'c.yaml': model.joints[1]: missing 'damping'");
+            "file 'c.yaml', line 4, column 7: model.joints[1]: missing 'damping'");
   EXPECT_EQ(input_error(replace(kMinimal, ", tau_max: 87", "")),
-            "file 'c.yaml': model.joints[1].limits: missing 'tau_max'");
+            "file 'c.yaml', line 9, column 15: model.joints[1].limits: missing 'tau_max'");
   EXPECT_EQ(input_error(replace(kMinimal, "1e4", "10 kNm")),
-            "file 'c.yaml': model.joints[1].stiffness: '10 kNm' is not a number");
+            "file 'c.yaml', line 6, column 18: model.joints[1].stiffness: '10 kNm' is not a number");
   EXPECT_EQ(input_error(replace(kMinimal, "1e4", "[1, 2]")),
-            "file 'c.yaml': model.joints[1].stiffness: expected a number");
+            "file 'c.yaml', line 6, column 18: model.joints[1].stiffness: expected a number");
   EXPECT_EQ(input_error(replace(kMinimal, "      damping: 7.7\n",
                                 "      damping: 7.7\n      damping: 8\n")),
-            "file 'c.yaml': model.joints[1].damping: given twice");
+            "file 'c.yaml', line 8, column 7: model.joints[1].damping: given twice");
   EXPECT_EQ(input_error(replace(kMinimal, "1e4", "-5")),
             "file 'c.yaml': calibration joint 1 'a': stiffness = -5: must be a finite number > 0 "
             "[Nm/rad]");
   EXPECT_EQ(input_error("recognizer:\n  a: 1\n"),
-            "file 'c.yaml': expected a top-level 'model:' map");
+            "file 'c.yaml', line 1, column 1: expected a top-level 'model:' map");
   EXPECT_EQ(input_error(replace(kMinimal, "  joints:\n", "  joints: 3\n  j:\n")),
-            "file 'c.yaml': model.joints: expected a list of joints");
+            "file 'c.yaml', line 3, column 11: model.joints: expected a list of joints");
   const std::string bad = input_error("model: [unclosed\n");
-  EXPECT_EQ(bad.rfind("file 'c.yaml': not valid YAML (line ", 0), 0u) << bad;
+  EXPECT_EQ(bad.rfind("file 'c.yaml', line 2, column 1: not valid YAML: ", 0), 0u) << bad;
   EXPECT_EQ(bad.find('\n'), std::string::npos) << bad;
 }
 

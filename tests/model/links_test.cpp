@@ -1,6 +1,8 @@
 // Link inertial overrides in the calibration (model.links): YAML, validation, RobotModel.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <string>
 
 #include "dteach/core/error.hpp"
@@ -109,7 +111,10 @@ TEST(Links, YamlErrorsNameTheKey) {
     (void)parse_calibration(text, "file 'c.yaml'");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "file 'c.yaml': model.links[1].com: expected [x, y, z] [m]");
+    // The com list is on the 4th line after the base document, after "      com: ".
+    const auto line = std::count(base.begin(), base.end(), '\n') + 4;
+    EXPECT_EQ(std::string(e.what()), "file 'c.yaml', line " + std::to_string(line) +
+                                         ", column 12: model.links[1].com: expected [x, y, z] [m]");
   }
 }
 

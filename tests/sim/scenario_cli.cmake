@@ -122,11 +122,11 @@ file(WRITE ${OUT}/bad.urdf "<robot name=\"x\"><link name=\"a\"/>\n")
 set(run synth scenario ${OUT}/still.yaml --seed 1 -o ${OUT}/bad.h5)
 dteach_refused("file '${OUT}/bad_k.yaml': calibration joint 1 'panda_joint1': stiffness = -5: must be a finite number > 0"
                ${run} --calibration ${OUT}/bad_k.yaml)
-dteach_refused("file '${OUT}/bad_key.yaml': model.joints\\[1\\].stifness: unknown key"
+dteach_refused("file '${OUT}/bad_key.yaml', line [0-9]+, column [0-9]+: model.joints\\[1\\].stifness: unknown key"
                ${run} --calibration ${OUT}/bad_key.yaml)
 dteach_refused("file '${OUT}/bad_joint.yaml': calibration joint 3 is 'panda_jointX' but movable joint 3 of the chain of this model is 'panda_joint3'"
                ${run} --calibration ${OUT}/bad_joint.yaml)
-dteach_refused("file '${SRC}/calibration/paper-dcra.yaml': expected a top-level 'model:' map"
+dteach_refused("file '${SRC}/calibration/paper-dcra.yaml', line [0-9]+, column [0-9]+: expected a top-level 'model:' map"
                ${run} --calibration ${SRC}/calibration/paper-dcra.yaml)
 dteach_refused("file '${OUT}/bad.urdf': not a valid URDF"
                ${run} --urdf ${OUT}/bad.urdf --calibration ${pert})

@@ -148,25 +148,25 @@ TEST(Scenario, RealismKeysAreReadAndChecked) {
 
 TEST(Scenario, ErrorsNameFileFieldAndProblem) {
   EXPECT_EQ(error_of("durations: 3"),
-            "t.yaml: top level: unknown key 'durations' (known: name, description, seed, duration_s, "
+            "t.yaml, line 1, column 1: top level: unknown key 'durations' (known: name, description, seed, duration_s, "
             "initial_q, rates, noise, observer, joint_limits, controller, labels, timeline)");
   EXPECT_EQ(error_of("timeline:\n  - {at: 1, tap: {link: panda_link4, peak: 3}}"),
-            "t.yaml: timeline[0].tap: unknown key 'peak' (known: link, point, direction, duration_s, "
+            "t.yaml, line 2, column 18: timeline[0].tap: unknown key 'peak' (known: link, point, direction, duration_s, "
             "peak_n, label)");
   EXPECT_EQ(error_of("timeline:\n  - {at: 1, double_tap: {link: panda_link4, interval_s: [0.3, 0.1]}}"),
-            "t.yaml: timeline[0].double_tap.interval_s: range [0.3, 0.1]: lo must be <= hi");
+            "t.yaml, line 2, column 57: timeline[0].double_tap.interval_s: range [0.3, 0.1]: lo must be <= hi");
   EXPECT_NE(error_of("timeline:\n  - {at: 1, tap: {link: hand}}").find(
                 "timeline[0].tap.link = hand: is not a link of the model"),
             std::string::npos);
   EXPECT_EQ(error_of("rates: {log_hz: 300}"),
             "scenario t: rates.log_hz = 300: must divide control_hz = 1000");
   EXPECT_EQ(error_of("timeline:\n  - {at: 1, mode: floating}"),
-            "t.yaml: timeline[0].mode: 'floating' is not a mode (position, compliant, force_free, "
+            "t.yaml, line 2, column 19: timeline[0].mode: 'floating' is not a mode (position, compliant, force_free, "
             "emergency_stop)");
   EXPECT_EQ(error_of("timeline:\n  - {at: 1}"),
-            "t.yaml: timeline[0]: needs exactly one of mode, move, tap, double_tap, push, teaching, "
+            "t.yaml, line 2, column 5: timeline[0]: needs exactly one of mode, move, tap, double_tap, push, teaching, "
             "release, obstacle");
-  EXPECT_EQ(error_of("duration_s: abc"), "t.yaml: duration_s: 'abc' is not a finite number");
+  EXPECT_EQ(error_of("duration_s: abc"), "t.yaml, line 1, column 13: duration_s: 'abc' is not a finite number");
   EXPECT_THROW((void)load_scenario(kRoot / "no-such.yaml"), IoError);
 }
 

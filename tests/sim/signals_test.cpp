@@ -359,7 +359,7 @@ TEST(Options, YamlErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(msg("- 1\n- 2\n").find("test.yaml"), std::string::npos);
   EXPECT_NE(msg("seed: [\n").find("not valid YAML"), std::string::npos);
-  EXPECT_NE(msg("logs: 2\nbogus: 1\n").find("test.yaml line 2"), std::string::npos);
+  EXPECT_NE(msg("logs: 2\nbogus: 1\n").find("test.yaml, line 2, column 1"), std::string::npos);
 }
 
 // ---------------------------------------------------------------------------- determinism
