@@ -11,3 +11,8 @@ set_tests_properties(tools.disk_full PROPERTIES SKIP_RETURN_CODE 77 LABELS tools
 add_test(NAME tools.interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh
          $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
 set_tests_properties(tools.interrupt PROPERTIES LABELS tools)
+# Issue 21's output rule, standard-output checks and number checks for every subcommand.
+add_test(NAME tools.outputs_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/outputs_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/outputs_cli.cmake)
+set_tests_properties(tools.outputs_cli PROPERTIES LABELS tools)
