@@ -46,6 +46,14 @@ class CsvTest : public ::testing::Test {
     return s.str();
   }
   static LogRef ref(const fs::path& p) { return {p, p.stem().string(), Format::csv}; }
+  /// NaN/Inf values the reader counted once it has read the whole log (the count is "so far").
+  static long long non_finite_after_reading(const fs::path& p) {
+    auto reader = open_log(ref(p), ReadOptions{.allow_nan = true});
+    SampleBlock b;
+    while (reader->next(b, 2)) {
+    }
+    return reader->non_finite_count();
+  }
   static JointLog read(const fs::path& p, bool allow_nan = false) {
     return read_log(ref(p), ReadOptions{.allow_nan = allow_nan});
   }
@@ -186,7 +194,7 @@ TEST_F(CsvTest, ReadsHandWrittenSpreadsheetFile) {
   EXPECT_EQ(reader->header().t_first, 0.0);
   EXPECT_EQ(reader->header().t_last, 0.004);
   EXPECT_EQ(reader->header().labels, log.labels);
-  EXPECT_EQ(reader->non_finite_count(), 1);
+  EXPECT_EQ(non_finite_after_reading(p), 1);
 }
 
 TEST_F(CsvTest, AcceptsNanAndInfSpellingsCaseInsensitively) {
@@ -198,7 +206,7 @@ TEST_F(CsvTest, AcceptsNanAndInfSpellingsCaseInsensitively) {
   EXPECT_EQ(log.q()(1, 0), -std::numeric_limits<double>::infinity());
   EXPECT_EQ(log.dq()(1, 0), std::numeric_limits<double>::infinity());
   EXPECT_EQ(log.tau_J()(1, 0), -std::numeric_limits<double>::infinity());
-  EXPECT_EQ(open_log(ref(p), ReadOptions{.allow_nan = true})->non_finite_count(), 6);
+  EXPECT_EQ(non_finite_after_reading(p), 6);
 }
 
 TEST_F(CsvTest, TrailingBlankLinesAreAccepted) {
@@ -321,7 +329,7 @@ TEST_F(CsvTest, NonFiniteValuesRoundTripWhenAllowed) {
   EXPECT_TRUE(std::isnan(back.q()(0, 1)));
   EXPECT_EQ(back.dq()(1, 0), std::numeric_limits<double>::infinity());
   EXPECT_EQ(back.tau_ext()(2, 1), -std::numeric_limits<double>::infinity());
-  EXPECT_EQ(open_log(ref(p), ReadOptions{.allow_nan = true})->non_finite_count(), 3);
+  EXPECT_EQ(non_finite_after_reading(p), 3);
 }
 
 TEST_F(CsvTest, MetadataAndExtraRoundTrip) {
@@ -455,8 +463,7 @@ TEST_F(CsvTest, NanRefusedUnlessAllowed) {
   const std::string text = "# robot: x\n" + kHeader + "0,1,2,3,4,5,6\n0.1,1,2,3,nan,5,6\n";
   expect_error("a.csv", text, {"row 4", "column 'dq2'", "NaN/Inf refused"});
   const fs::path p = write("b.csv", text);
-  auto reader = open_log(ref(p), ReadOptions{.allow_nan = true});
-  EXPECT_EQ(reader->non_finite_count(), 1);
+  EXPECT_EQ(non_finite_after_reading(p), 1);
   EXPECT_TRUE(std::isnan(read(p, true).dq()(1, 1)));
 }
 

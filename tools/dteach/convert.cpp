@@ -29,7 +29,7 @@ struct ConvertArgs {
   bool force = false;
 };
 
-// Rows per block when streaming into HDF5: a few MB per block for a 7-joint arm.
+// Rows per block when streaming either way: a few MB per block for a 7-joint arm.
 constexpr log::Index kBlockRows = 65536;
 
 bool path_exists(const fs::path& p) {
@@ -126,7 +126,7 @@ void hdf5_to_csv(const std::vector<log::LogRef>& refs, const fs::path& out,
     ensure_not_an_input(t, inputs);
     ensure_not_an_input(log::csv_labels_path(t), inputs);
     refuse_existing_output(t, force);
-    // write_csv replaces or removes the sidecar too, so it counts as part of the output.
+    // CsvWriter replaces or removes the sidecar too, so it counts as part of the output.
     refuse_existing_output(log::csv_labels_path(t), force);
   }
 
@@ -145,9 +145,13 @@ void hdf5_to_csv(const std::vector<log::LogRef>& refs, const fs::path& out,
     fs::create_directories(out, ec);
     if (ec) throw IoError("cannot create directory '" + out.string() + "': " + ec.message());
   }
-  // write_csv takes a whole log: CSV is the interchange format for modest logs.
+  log::SampleBlock block;
   for (size_t i = 0; i < refs.size(); ++i) {
-    log::write_csv(targets[i], log::read_log(refs[i], options));
+    auto reader = log::open_log(refs[i], options);
+    const log::LogHeader& h = reader->header();
+    log::CsvWriter writer(targets[i], h.meta, h.layout);
+    while (reader->next(block, kBlockRows)) writer.append(block);
+    writer.commit(h.labels);
   }
 }
 
@@ -157,7 +161,7 @@ void run_convert(const ConvertArgs& args) {
   // Before anything else, so even --force never replaces the data being converted.
   ensure_not_an_input(out, {in});
   std::error_code ec;
-  if (fs::is_regular_file(in, ec) && lower_extension(in) == ".csv") {
+  if (fs::is_regular_file(in, ec) && log::detect_format(in) == log::Format::csv) {
     ensure_not_an_input(out, {log::csv_labels_path(in)});
   }
 

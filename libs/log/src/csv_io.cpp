@@ -4,10 +4,12 @@
 // every InputError surfaces from open_log(), none from next().
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -16,6 +18,8 @@
 #include <string_view>
 #include <system_error>
 #include <vector>
+
+#include <zlib.h>
 
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/log/io.hpp"
@@ -37,6 +41,13 @@ constexpr std::array<std::string_view, 5> kMetaKeys = {"robot", "dof", "nominal_
 // Output is handed to the stream in chunks of about this size: one syscall per chunk, and memory
 // stays bounded however long the log is.
 constexpr size_t kWriteChunk = size_t{1} << 20;
+// Reading holds one chunk of this size plus at most one line: the bound on a reader's text
+// buffer whatever the file size. Lines beyond kMaxLineBytes are refused (a 16-joint row of every
+// channel in shortest round-trip form is under 2 KiB; a longer "line" is not a CSV log).
+constexpr size_t kReadChunk = size_t{1} << 20;
+constexpr size_t kMaxLineBytes = size_t{1} << 20;
+constexpr size_t kBufferBytes = kReadChunk + kMaxLineBytes;
+constexpr unsigned kGzBufferBytes = 256u << 10;
 
 // ---------------------------------------------------------------- text helpers
 
@@ -88,30 +99,114 @@ std::string kind_names() {
   return out;
 }
 
-/// Splits text into lines (LF or CRLF), skipping a leading UTF-8 BOM, counting 1-based lines.
-class LineCursor {
+/// The bytes of a file in order, gunzipped on the fly when the file is gzip: zlib's gzread passes
+/// other files through unchanged, so one path reads .csv and .csv.gz, neither unpacked to disk.
+class ByteSource {
  public:
-  explicit LineCursor(std::string_view text) : text_(text) {
-    if (text_.substr(0, kBom.size()) == kBom) text_.remove_prefix(kBom.size());
+  ByteSource(const fs::path& file, const Where& where) : where_(where) {
+    std::error_code ec;
+    if (!fs::exists(file, ec)) throw InputError(context_message(where, "file does not exist"));
+    if (!fs::is_regular_file(file, ec)) throw InputError(context_message(where, "not a regular file"));
+    errno = 0;
+    gz_ = gzopen(file.c_str(), "rb");
+    if (gz_ == nullptr) {
+      throw IoError(context_message(
+          where, "cannot open for reading: " + std::generic_category().message(errno)));
+    }
+    gzbuffer(gz_, kGzBufferBytes);  // before the first read, or it has no effect
   }
+  ~ByteSource() { gzclose(gz_); }
+  ByteSource(const ByteSource&) = delete;
+  ByteSource& operator=(const ByteSource&) = delete;
+
+  /// Reads up to `n` bytes into `dst`; 0 at the end of the file. `row` is the line being read,
+  /// for messages.
+  size_t read(char* dst, size_t n, long long row) {
+    const int got = gzread(gz_, dst, static_cast<unsigned>(n));
+    int code = Z_OK;
+    const char* msg = gzerror(gz_, &code);
+    // gzread returns what it has when the input ends inside a gzip stream and flags Z_BUF_ERROR:
+    // a truncated .gz must not read as a shorter log.
+    if (got < 0 || (got == 0 && code == Z_BUF_ERROR)) {
+      Where w = where_;
+      w.row = row;
+      if (code == Z_ERRNO) {
+        throw IoError(context_message(w, "cannot read: " + std::generic_category().message(errno)));
+      }
+      throw InputError(context_message(w, "gzip data is corrupt or truncated (zlib: " +
+                                              std::string(msg) + "); expected a complete .gz file"));
+    }
+    return static_cast<size_t>(got);
+  }
+
+ private:
+  gzFile gz_ = nullptr;
+  Where where_;
+};
+
+/// Splits a ByteSource into lines (LF or CRLF), skipping a leading UTF-8 BOM, counting 1-based
+/// lines. Holds one read chunk plus at most one line, so memory does not grow with the file.
+class LineReader {
+ public:
+  LineReader(ByteSource& src, const Where& where)
+      : src_(src), where_(where), buf_(std::make_unique_for_overwrite<char[]>(kBufferBytes)) {
+    refill();
+    if (std::string_view(buf_.get(), end_).substr(0, kBom.size()) == kBom) begin_ = kBom.size();
+  }
+
+  /// The next line, without its line break; valid until the next call.
   bool next(std::string_view& line) {
-    if (pos_ >= text_.size()) return false;
-    const size_t nl = text_.find('\n', pos_);
-    const size_t end = nl == std::string_view::npos ? text_.size() : nl;
-    line = text_.substr(pos_, end - pos_);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    pos_ = nl == std::string_view::npos ? text_.size() : nl + 1;
-    ++number_;
-    return true;
+    for (;;) {
+      const char* base = buf_.get();
+      const auto* nl = static_cast<const char*>(std::memchr(base + begin_, '\n', end_ - begin_));
+      if (nl != nullptr || eof_) {
+        const size_t stop = nl != nullptr ? static_cast<size_t>(nl - base) : end_;
+        if (nl == nullptr && begin_ == end_) return false;
+        line = std::string_view(base + begin_, stop - begin_);
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        terminated_ = nl != nullptr;
+        begin_ = nl != nullptr ? stop + 1 : end_;
+        ++number_;
+        return true;
+      }
+      refill();
+    }
   }
   /// Line number of the line last returned by next().
   [[nodiscard]] long long number() const noexcept { return number_; }
-  [[nodiscard]] std::string_view rest() const noexcept { return text_.substr(pos_); }
+  /// Whether the line last returned ended with a line break (false: the file ends inside it).
+  [[nodiscard]] bool terminated() const noexcept { return terminated_; }
+  /// Bytes the file holds after decompression, so far.
+  [[nodiscard]] std::uintmax_t bytes_read() const noexcept { return bytes_; }
 
  private:
-  std::string_view text_;
-  size_t pos_ = 0;
+  void refill() {
+    const size_t pending = end_ - begin_;
+    if (pending >= kMaxLineBytes) {
+      Where w = where_;
+      w.row = number_ + 1;
+      throw InputError(context_message(
+          w, "line is longer than " + std::to_string(kMaxLineBytes >> 20) +
+                 " MiB without a line break; expected CSV rows of at most that length"));
+    }
+    std::memmove(buf_.get(), buf_.get() + begin_, pending);
+    begin_ = 0;
+    end_ = pending;
+    const size_t got = src_.read(buf_.get() + end_, kBufferBytes - end_, number_ + 1);
+    eof_ = got == 0;
+    end_ += got;
+    bytes_ += got;
+  }
+
+  ByteSource& src_;
+  Where where_;
+  std::unique_ptr<char[]> buf_;  // [begin_, end_) not yet returned
+  size_t begin_ = 0;
+  size_t end_ = 0;
+  bool eof_ = false;
+  bool terminated_ = true;
   long long number_ = 0;
+  std::uintmax_t bytes_ = 0;
 };
 
 Where at_row(const Where& base, long long row, std::string_view column = {}) {
@@ -121,10 +216,19 @@ Where at_row(const Where& base, long long row, std::string_view column = {}) {
   return w;
 }
 
+/// Data rows cannot be comments: row numbers in messages are file lines, so rows are contiguous.
+void refuse_comment_row(std::string_view trimmed, long long row, const Where& where) {
+  if (!trimmed.empty() && trimmed.front() == '#') {
+    throw InputError(context_message(
+        at_row(where, row),
+        "'#' line after the header; comments and metadata are allowed only before the header"));
+  }
+}
+
 /// Next non-blank line after the header. Blank lines are accepted only at the end of the file
 /// (editors and spreadsheets leave them); a gap between rows would make data row i no longer
 /// line first+i, which the row numbers of SampleValidator's errors rely on.
-bool next_body_line(LineCursor& cur, std::string_view& line, const Where& where) {
+bool next_body_line(LineReader& cur, std::string_view& line, const Where& where) {
   long long blank = -1;
   while (cur.next(line)) {
     const std::string_view t = trim(line);
@@ -137,11 +241,7 @@ bool next_body_line(LineCursor& cur, std::string_view& line, const Where& where)
           at_row(where, blank), "blank line between data rows; blank lines are allowed only before "
                                 "the header and at the end of the file"));
     }
-    if (t.front() == '#') {
-      throw InputError(context_message(
-          at_row(where, cur.number()),
-          "'#' line after the header; comments and metadata are allowed only before the header"));
-    }
+    refuse_comment_row(t, cur.number(), where);
     return true;
   }
   return false;
@@ -188,35 +288,6 @@ std::string number_error(NumberStatus status, std::string_view cell) {
   }
   return quote_cell(cell) + " is not a number; expected a decimal number such as 0.25, -1e-3, nan or inf";
 }
-
-/// A whole file in memory. The buffer is left uninitialised before the read: zeroing tens of
-/// megabytes only to overwrite them showed up as a sixth of the parse time.
-class FileText {
- public:
-  FileText(const fs::path& file, const Where& where) {
-    std::error_code ec;
-    if (!fs::exists(file, ec)) throw InputError(context_message(where, "file does not exist"));
-    if (!fs::is_regular_file(file, ec)) throw InputError(context_message(where, "not a regular file"));
-    const auto size = fs::file_size(file, ec);
-    if (ec) throw IoError(context_message(where, "cannot stat: " + ec.message()));
-    std::ifstream f(file, std::ios::binary);
-    if (!f) {
-      throw IoError(context_message(
-          where, "cannot open for reading: " + std::generic_category().message(errno)));
-    }
-    size_ = static_cast<size_t>(size);
-    data_ = std::make_unique_for_overwrite<char[]>(size_);
-    f.read(data_.get(), static_cast<std::streamsize>(size_));
-    if (static_cast<std::uintmax_t>(f.gcount()) != size) {
-      throw IoError(context_message(where, "cannot read the whole file (did it change while being read?)"));
-    }
-  }
-  [[nodiscard]] std::string_view view() const noexcept { return {data_.get(), size_}; }
-
- private:
-  std::unique_ptr<char[]> data_;
-  size_t size_ = 0;
-};
 
 // ---------------------------------------------------------------- metadata
 
@@ -457,8 +528,8 @@ void validate_label_rows(const std::vector<Label>& labels, const std::vector<lon
 std::vector<Label> read_labels(const fs::path& sidecar, const LogRef& ref, const LogHeader& h) {
   Where where = detail::where_of(ref);
   where.file = sidecar.string();
-  const FileText file(sidecar, where);
-  LineCursor cur(file.view());
+  ByteSource file(sidecar, where);
+  LineReader cur(file, where);
   std::string_view line;
   bool have_header = false;
   while (cur.next(line)) {
@@ -556,25 +627,109 @@ std::vector<Label> read_labels(const fs::path& sidecar, const LogRef& ref, const
 
 // ---------------------------------------------------------------- reader
 
+/// Parses data rows into a SampleBlock: one (base, stride) per column, bound to the block's
+/// storage, so the per-cell work is a parse and a store.
+class RowParser {
+ public:
+  RowParser(const std::vector<Column>& cols, const Layout& layout, const Where& where)
+      : cols_(cols), layout_(layout), where_(where), sinks_(cols.size()) {}
+
+  /// Points the columns at `block`'s storage; again after every resize.
+  void bind(SampleBlock& block) {
+    for (size_t k = 0; k < cols_.size(); ++k) {
+      const Column& c = cols_[k];
+      if (c.kind == Column::Kind::t) {
+        sinks_[k] = {block.t.data(), 1};
+      } else if (c.kind == Column::Kind::channel) {
+        sinks_[k] = {block[c.channel].data() + c.joint, layout_.dof};
+      }
+    }
+    state_ = block.state.data();
+  }
+
+  /// Parses file line `row` into block row `r`. `terminated`: the line ended with a line break.
+  void parse(std::string_view line, long long row, bool terminated, Index r) const {
+    const size_t n = count_cells(line);
+    if (n != cols_.size()) {
+      throw InputError(context_message(
+          at_row(where_, row),
+          "row has " + std::to_string(n) + " cells, expected " + std::to_string(cols_.size()) +
+              " (one per header column)" +
+              (terminated ? "" : "; the file ends inside this row (truncated?)")));
+    }
+    std::string_view rest = line;
+    for (size_t k = 0; k < n; ++k) {
+      const std::string_view cell = next_cell(rest);
+      if (cols_[k].kind == Column::Kind::state) {
+        const auto s = parse_behavior_state(cell);
+        if (!s) {
+          throw InputError(context_message(
+              at_row(where_, row, "state"),
+              "unknown behaviour state " + quote_cell(cell) + "; expected one of " + state_names() +
+                  " or a code 0.." + std::to_string(kBehaviorStateCount - 1)));
+        }
+        state_[r] = static_cast<int>(*s);
+        continue;
+      }
+      double v = 0.0;
+      const auto status = parse_double(cell, v);
+      if (status != NumberStatus::ok) {
+        throw InputError(
+            context_message(at_row(where_, row, cols_[k].name), number_error(status, cell)));
+      }
+      sinks_[k].base[r * sinks_[k].stride] = v;
+    }
+  }
+
+ private:
+  struct Sink {
+    double* base = nullptr;
+    Index stride = 1;
+  };
+  const std::vector<Column>& cols_;
+  Layout layout_;
+  Where where_;
+  std::vector<Sink> sinks_;
+  int* state_ = nullptr;
+};
+
+/// The first `rows` rows of `block`, for checking the rows before a bad one.
+SampleBlock head_rows(const SampleBlock& block, const Layout& layout, Index rows) {
+  SampleBlock out;
+  out.first = block.first;
+  out.t = block.t.head(rows);
+  for (Channel c : kAllChannels) {
+    if (layout.has_channel(c)) out[c] = block[c].topRows(rows);
+  }
+  if (layout.has_state) out.state = block.state.head(rows);
+  return out;
+}
+
+/// Streams a CSV log: open() reads the metadata and header, then scans the file once for its
+/// extent (the first and last data rows, parsed and checked, give the sample count and the time
+/// range the labels are checked against); next() parses and validates one block at a time. The
+/// text buffer and one block are all it holds, whatever the file size.
+///
+/// Errors are reported for the first bad row in file order whatever the block size: a parse
+/// error inside a block is raised only after the rows before it passed validation. The first and
+/// last rows are checked at open, so an error in the last row is reported before errors in the
+/// rows between.
 class CsvReader final : public LogReader {
  public:
-  CsvReader(const LogRef& ref, const ReadOptions& options) {
+  CsvReader(const LogRef& ref, const ReadOptions& options)
+      : where_(detail::where_of(ref)), source_(ref.file, where_), lines_(source_, where_) {
     header_.ref = ref;
-    const Where where = detail::where_of(ref);
-    const FileText file(ref.file, where);
-    const std::string_view text = file.view();
-    LineCursor cur(text);
     Metadata& meta = header_.meta;
-    meta.name = ref.file.stem().string();
-    MetadataParser metadata(meta, where);
+    meta.name = detail::csv_log_name(ref.file);
+    MetadataParser metadata(meta, where_);
 
     std::string_view line;
     bool have_header = false;
-    while (cur.next(line)) {
+    while (lines_.next(line)) {
       const std::string_view t = trim(line);
       if (t.empty()) continue;
       if (t.front() == '#') {
-        metadata.line(t, cur.number());
+        metadata.line(t, lines_.number());
         continue;
       }
       have_header = true;
@@ -582,101 +737,20 @@ class CsvReader final : public LogReader {
     }
     if (!have_header) {
       throw InputError(context_message(
-          where, std::string(text.empty() ? "file is empty" : "file has no header row") +
-                     "; expected a header row with " + std::string(kExpectedColumns)));
+          where_, std::string(lines_.bytes_read() == 0 ? "file is empty" : "file has no header row") +
+                      "; expected a header row with " + std::string(kExpectedColumns)));
     }
-    const long long header_row = cur.number();
+    header_row_ = lines_.number();
     Layout& layout = header_.layout;
-    const std::vector<Column> cols = parse_header(line, at_row(where, header_row), layout);
-    validate_layout(layout, meta, at_row(where, header_row));
+    cols_ = parse_header(line, at_row(where_, header_row_), layout);
+    validate_layout(layout, meta, at_row(where_, header_row_));
     // Same as the HDF5 reader: a log's metadata always states its dof, from the columns when
     // the file has no `# dof:` line, so conversions do not change the metadata.
     meta.dof = layout.dof;
+    parser_.emplace(cols_, layout, where_);
+    validator_.emplace(layout, options);
 
-    // Rows are stored straight into their final matrices: one (base, stride) per column saves
-    // the per-cell channel lookup. Capacity is estimated from the first row's length rather than
-    // by counting lines first, a pass over the whole file that cost a fifth of the parse.
-    struct Sink {
-      double* base = nullptr;
-      Index stride = 1;
-    };
-    std::vector<Sink> sinks(cols.size());
-    data_.resize(layout, 0);
-    Index capacity = 0;
-    // Row-major with unchanged column count: conservativeResize is a realloc, rarely a copy.
-    auto set_capacity = [&](Index rows) {
-      data_.t.conservativeResize(rows);
-      for (Channel c : kAllChannels) {
-        if (layout.has_channel(c)) data_[c].conservativeResize(rows, layout.dof);
-      }
-      if (layout.has_state) data_.state.conservativeResize(rows);
-      for (size_t k = 0; k < cols.size(); ++k) {
-        const Column& c = cols[k];
-        if (c.kind == Column::Kind::t) {
-          sinks[k] = {data_.t.data(), 1};
-        } else if (c.kind == Column::Kind::channel) {
-          sinks[k] = {data_[c.channel].data() + c.joint, layout.dof};
-        }
-      }
-      capacity = rows;
-    };
-
-    const long long first_row = header_row + 1;
-    Index r = 0;
-    while (next_body_line(cur, line, where)) {
-      const long long row = cur.number();
-      const size_t n = count_cells(line);
-      if (n != cols.size()) {
-        throw InputError(context_message(at_row(where, row),
-                                         "row has " + std::to_string(n) + " cells, expected " +
-                                             std::to_string(cols.size()) + " (one per header column)"));
-      }
-      if (r == capacity) {
-        // A row of n cells takes at least n bytes (n-1 commas and a newline, if every cell is
-        // empty), which bounds the rows still to come, this one included.
-        const auto remaining = static_cast<Index>(cur.rest().size() + line.size() + 1);
-        const Index at_most = r + remaining / static_cast<Index>(n);
-        const Index guess = r == 0 ? remaining / static_cast<Index>(line.size() + 1) * 11 / 10 + 16
-                                   : capacity + capacity / 2 + 16;
-        set_capacity(std::max(r + 1, std::min(guess, at_most)));
-      }
-      std::string_view rest = line;
-      for (size_t k = 0; k < n; ++k) {
-        const std::string_view cell = next_cell(rest);
-        if (cols[k].kind == Column::Kind::state) {
-          const auto s = parse_behavior_state(cell);
-          if (!s) {
-            throw InputError(context_message(
-                at_row(where, row, "state"), "unknown behaviour state " + quote_cell(cell) +
-                                                 "; expected one of " + state_names() +
-                                                 " or a code 0.." +
-                                                 std::to_string(kBehaviorStateCount - 1)));
-          }
-          data_.state[r] = static_cast<int>(*s);
-          continue;
-        }
-        double v = 0.0;
-        const auto status = parse_double(cell, v);
-        if (status != NumberStatus::ok) {
-          throw InputError(context_message(at_row(where, row, cols[k].name), number_error(status, cell)));
-        }
-        sinks[k].base[r * sinks[k].stride] = v;
-      }
-      ++r;
-    }
-    if (r == 0) {
-      throw InputError(context_message(at_row(where, header_row),
-                                       "header but no data rows; expected at least one sample"));
-    }
-    set_capacity(r);
-
-    SampleValidator validator(layout, options);
-    validator.check(data_, where, first_row);
-    non_finite_ = validator.non_finite_count();
-
-    header_.samples = r;
-    header_.t_first = data_.t[0];
-    header_.t_last = data_.t[r - 1];
+    scan_extent(ref, options);
     const fs::path sidecar = csv_labels_path(ref.file);
     std::error_code ec;
     if (fs::exists(sidecar, ec)) header_.labels = read_labels(sidecar, ref, header_);
@@ -690,35 +764,127 @@ class CsvReader final : public LogReader {
                         ", must be >= 1");
     }
     const Index n = std::min(max_rows, header_.samples - pos_);
-    block.first = pos_;
-    if (n > 0 && n == header_.samples) {
-      // The whole log in one block (read_log): hand over the parsed storage instead of copying;
-      // data_ is not read again once pos_ is at the end.
-      block.t.swap(data_.t);
-      for (Channel c : kAllChannels) block[c].swap(data_[c]);
-      block.state.swap(data_.state);
-      pos_ = n;
-      return true;
-    }
     block.resize(header_.layout, n);  // same-size resizes keep the caller's storage
-    if (n == 0) return false;
-    block.t = data_.t.segment(pos_, n);
-    for (Channel c : kAllChannels) {
-      if (header_.layout.has_channel(c)) block[c] = data_[c].middleRows(pos_, n);
+    block.first = pos_;
+    if (n == 0) {
+      finish();
+      return false;
     }
-    if (header_.layout.has_state) block.state = data_.state.segment(pos_, n);
+    parser_->bind(block);
+    const long long first_row = header_row_ + 1 + static_cast<long long>(pos_);
+    std::string_view line;
+    for (Index r = 0; r < n; ++r) {
+      try {
+        if (!next_body_line(lines_, line, where_)) changed("has fewer rows");
+        parser_->parse(line, lines_.number(), lines_.terminated(), r);
+      } catch (const InputError&) {
+        // The rows before the bad one may hold an earlier error.
+        if (r > 0) validator_->check(head_rows(block, header_.layout, r), where_, first_row);
+        throw;
+      }
+    }
+    validator_->check(block, where_, first_row);
     pos_ += n;
+    if (pos_ == header_.samples && !same_bits(block.t[n - 1], header_.t_last)) {
+      changed("ends with another timestamp");
+    }
     return true;
   }
 
-  /// The whole file is validated at open, so this is the log's total from the start.
-  [[nodiscard]] long long non_finite_count() const noexcept override { return non_finite_; }
+  /// Values seen so far: the total once the log has been read to its end.
+  [[nodiscard]] long long non_finite_count() const noexcept override {
+    return validator_->non_finite_count();
+  }
 
  private:
+  static bool same_bits(double a, double b) noexcept { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+  [[noreturn]] void changed(const std::string& what) const {
+    throw InputError(context_message(
+        at_row(where_, lines_.number()),
+        "the file " + what + " than when it was opened (" + std::to_string(header_.samples) +
+            " data rows, t " + fmt_shortest(header_.t_first) + " .. " +
+            fmt_shortest(header_.t_last) + " s); was it changed while being read?"));
+  }
+
+  static std::string fmt_shortest(double v) {
+    std::array<char, 32> buf{};
+    const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+    return std::string(buf.data(), res.ptr);
+  }
+
+  /// After the last row only blank lines may follow, as they did at open.
+  void finish() {
+    if (finished_) return;
+    std::string_view line;
+    if (next_body_line(lines_, line, where_)) changed("has more rows");
+    finished_ = true;
+  }
+
+  /// A second pass over the file, from the line after the header to its end: counts the data
+  /// rows (the line number of the last non-blank line, since rows may not be interrupted) and
+  /// parses the first and last of them for the time range, in the same bounded buffer.
+  void scan_extent(const LogRef& ref, const ReadOptions& options) {
+    ByteSource source(ref.file, where_);
+    LineReader scan(source, where_);
+    std::string_view line;
+    for (long long i = 0; i < header_row_; ++i) scan.next(line);
+
+    // The first data row, with the errors the stream would raise on it.
+    if (!next_body_line(scan, line, where_)) {
+      throw InputError(context_message(at_row(where_, header_row_),
+                                       "header but no data rows; expected at least one sample"));
+    }
+    const long long first_row = scan.number();  // header_row_ + 1: next_body_line refuses gaps
+    const double t_first = check_row(line, first_row, scan.terminated(), options);
+
+    long long last_row = first_row;
+    std::string last_line;
+    bool last_terminated = true;
+    while (scan.next(line)) {
+      if (trim(line).empty()) continue;
+      last_row = scan.number();
+      last_line.assign(line);
+      last_terminated = scan.terminated();
+    }
+    double t_last = t_first;
+    if (last_row != first_row) {
+      t_last = check_row(last_line, last_row, last_terminated, options);
+      if (!(t_last > t_first)) {
+        throw InputError(context_message(
+            at_row(where_, last_row, "t"),
+            "timestamp " + fmt_shortest(t_last) + " s of the last row is not after the first one (" +
+                fmt_shortest(t_first) + " s, row " + std::to_string(first_row) +
+                "); timestamps must be strictly increasing"));
+      }
+    }
+    header_.samples = static_cast<Index>(last_row - header_row_);
+    header_.t_first = t_first;
+    header_.t_last = t_last;
+  }
+
+  /// Parses and validates one row on its own; returns its timestamp.
+  double check_row(std::string_view line, long long row, bool terminated,
+                   const ReadOptions& options) {
+    refuse_comment_row(trim(line), row, where_);
+    SampleBlock one;
+    one.resize(header_.layout, 1);
+    parser_->bind(one);
+    parser_->parse(line, row, terminated, 0);
+    SampleValidator(header_.layout, options).check(one, where_, row);
+    return one.t[0];
+  }
+
   LogHeader header_;
-  SampleBlock data_;
+  Where where_;
+  ByteSource source_;
+  LineReader lines_;
+  std::vector<Column> cols_;
+  std::optional<RowParser> parser_;
+  std::optional<SampleValidator> validator_;
+  long long header_row_ = 0;
   Index pos_ = 0;
-  long long non_finite_ = 0;
+  bool finished_ = false;
 };
 
 // ---------------------------------------------------------------- writer
@@ -793,11 +959,7 @@ class ChunkedFile {
   std::string buf_;
 };
 
-void write_log_file(const fs::path& path, const JointLog& log) {
-  ChunkedFile out(path);
-  std::string& s = out.buf();
-  const Layout& layout = log.layout;
-  const Metadata& meta = log.meta;
+void write_header(std::string& s, const Metadata& meta, const Layout& layout) {
   auto meta_line = [&s](std::string_view key, std::string_view value) {
     s += "# ";
     s += key;
@@ -829,26 +991,26 @@ void write_log_file(const fs::path& path, const JointLog& log) {
   }
   if (layout.has_state) s += ",state";
   s += '\n';
+}
 
-  const SampleBlock& d = log.samples;
-  for (Index i = 0; i < log.size(); ++i) {
-    append_double(s, d.t[i]);
-    for (Channel c : kAllChannels) {
-      if (!layout.has_channel(c)) continue;
-      const double* row = d[c].data() + i * layout.dof;
-      for (int j = 0; j < layout.dof; ++j) {
-        s += ',';
-        append_double(s, row[j]);
-      }
+/// Refuses a block whose channels do not match the layout (InputError naming the channel).
+void check_block_shape(const SampleBlock& b, const Layout& layout, const Where& where) {
+  const Index n = b.rows();
+  for (Channel c : kAllChannels) {
+    const auto& m = b[c];
+    const bool present = layout.has_channel(c);
+    if (present ? (m.rows() != n || m.cols() != layout.dof) : m.rows() != 0) {
+      throw InputError(context_message(
+          where, std::string(channel_name(c)) + " is " + std::to_string(m.rows()) + "x" +
+                     std::to_string(m.cols()) + ", expected " + std::to_string(present ? n : 0) +
+                     "x" + std::to_string(present ? layout.dof : 0) + " for this block"));
     }
-    if (layout.has_state) {
-      s += ',';
-      s += to_string(static_cast<BehaviorState>(d.state[i]));
-    }
-    s += '\n';
-    out.maybe_flush();
   }
-  out.close();
+  if (b.state.size() != (layout.has_state ? n : 0)) {
+    throw InputError(context_message(where, "state has " + std::to_string(b.state.size()) +
+                                                " rows, expected " +
+                                                std::to_string(layout.has_state ? n : 0)));
+  }
 }
 
 void write_labels_file(const fs::path& path, std::span<const Label> labels) {
@@ -876,9 +1038,115 @@ std::unique_ptr<LogReader> detail::open_csv_log(const LogRef& ref, const ReadOpt
   return std::make_unique<CsvReader>(ref, options);
 }
 
-fs::path csv_labels_path(const fs::path& csv) {
-  return csv.parent_path() / (csv.stem().string() + ".labels.csv");
+bool detail::is_gzip_csv_name(const fs::path& file) {
+  const std::string name = file.filename().string();
+  constexpr std::string_view kSuffix = ".csv.gz";
+  if (name.size() <= kSuffix.size()) return false;
+  std::string tail = name.substr(name.size() - kSuffix.size());
+  std::transform(tail.begin(), tail.end(), tail.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return tail == kSuffix;
 }
+
+std::string detail::csv_log_name(const fs::path& file) {
+  // "run7.csv.gz" -> "run7": the log keeps its name when its file is compressed.
+  return is_gzip_csv_name(file) ? file.stem().stem().string() : file.stem().string();
+}
+
+fs::path csv_labels_path(const fs::path& csv) {
+  return csv.parent_path() / (detail::csv_log_name(csv) + ".labels.csv");
+}
+
+struct CsvWriter::Impl {
+  Impl(fs::path target, const Metadata& meta, const Layout& layout_)
+      : layout(layout_),
+        where(where_of_target(target, meta)),
+        validator(layout_, ReadOptions{.allow_nan = true}),
+        main_out(std::move(target)) {
+    validate_layout(layout, meta, where);
+    check_writable_metadata(meta, where);
+    file.emplace(main_out.temp_path());
+    write_header(file->buf(), meta, layout);
+  }
+
+  static Where where_of_target(const fs::path& target, const Metadata& meta) {
+    Where w;
+    w.file = target.string();
+    w.log = meta.name;
+    return w;
+  }
+
+  void append(const SampleBlock& d) {
+    if (!file) throw ConfigError("CsvWriter::append after commit()");
+    check_block_shape(d, layout, where);
+    validator.check(d, where, rows);
+    if (rows == 0 && d.rows() > 0) t_first = d.t[0];
+    std::string& s = file->buf();
+    for (Index i = 0; i < d.rows(); ++i) {
+      append_double(s, d.t[i]);
+      for (Channel c : kAllChannels) {
+        if (!layout.has_channel(c)) continue;
+        const double* row = d[c].data() + i * layout.dof;
+        for (int j = 0; j < layout.dof; ++j) {
+          s += ',';
+          append_double(s, row[j]);
+        }
+      }
+      if (layout.has_state) {
+        s += ',';
+        s += to_string(static_cast<BehaviorState>(d.state[i]));
+      }
+      s += '\n';
+      file->maybe_flush();
+    }
+    rows += d.rows();
+  }
+
+  void commit(std::span<const Label> labels) {
+    if (!file) throw ConfigError("CsvWriter::commit called twice");
+    if (rows == 0) throw InputError(context_message(where, "log has no samples"));
+    validate_labels(labels, t_first, validator.last_t(), layout.dof, where);
+    file->close();
+    file.reset();
+
+    const fs::path sidecar = csv_labels_path(main_out.target());
+    std::optional<AtomicOutput> labels_out;
+    if (!labels.empty()) {
+      labels_out.emplace(sidecar);
+      write_labels_file(labels_out->temp_path(), labels);
+    }
+    // Both files are complete before either is renamed. The sidecar changes first: should the
+    // log's rename then fail, the old log meets labels meant for the new one, which validation
+    // at open usually refuses, rather than the new log silently meeting the old labels. A log
+    // without labels must not pick up a stale sidecar left by an earlier write, so that one is
+    // removed.
+    if (labels_out) {
+      labels_out->commit();
+    } else {
+      std::error_code ec;
+      fs::remove(sidecar, ec);  // false without error when there is none
+      if (ec) {
+        throw IoError("cannot remove the stale labels sidecar '" + sidecar.string() +
+                      "': " + ec.message());
+      }
+    }
+    main_out.commit();
+  }
+
+  Layout layout;
+  Where where;
+  SampleValidator validator;
+  AtomicOutput main_out;
+  std::optional<ChunkedFile> file;  // the temporary; reset once closed
+  Index rows = 0;
+  double t_first = 0.0;
+};
+
+CsvWriter::CsvWriter(fs::path target, const Metadata& meta, const Layout& layout)
+    : impl_(std::make_unique<Impl>(std::move(target), meta, layout)) {}
+CsvWriter::~CsvWriter() = default;
+void CsvWriter::append(const SampleBlock& block) { impl_->append(block); }
+void CsvWriter::commit(std::span<const Label> labels) { impl_->commit(labels); }
 
 void write_csv(const fs::path& target, const JointLog& log) {
   Where where;
@@ -886,30 +1154,9 @@ void write_csv(const fs::path& target, const JointLog& log) {
   where.log = log.meta.name;
   validate(log, ReadOptions{.allow_nan = true}, where);
   check_writable_metadata(log.meta, where);
-
-  const fs::path sidecar = csv_labels_path(target);
-  AtomicOutput main_out(target);
-  write_log_file(main_out.temp_path(), log);
-  std::optional<AtomicOutput> labels_out;
-  if (!log.labels.empty()) {
-    labels_out.emplace(sidecar);
-    write_labels_file(labels_out->temp_path(), log.labels);
-  }
-  // Both files are complete before either is renamed. The sidecar changes first: should the
-  // log's rename then fail, the old log meets labels meant for the new one, which validation at
-  // open usually refuses, rather than the new log silently meeting the old labels. A log without
-  // labels must not pick up a stale sidecar left by an earlier write, so that one is removed.
-  if (labels_out) {
-    labels_out->commit();
-  } else {
-    std::error_code ec;
-    fs::remove(sidecar, ec);  // false without error when there is none
-    if (ec) {
-      throw IoError("cannot remove the stale labels sidecar '" + sidecar.string() +
-                    "': " + ec.message());
-    }
-  }
-  main_out.commit();
+  CsvWriter writer(target, log.meta, log.layout);
+  writer.append(log.samples);
+  writer.commit(log.labels);
 }
 
 }  // namespace dteach::log

@@ -15,6 +15,11 @@ namespace dteach::log::detail {
 [[nodiscard]] std::unique_ptr<LogReader> open_hdf5_log(const LogRef& ref, const ReadOptions& options);
 [[nodiscard]] std::unique_ptr<LogReader> open_csv_log(const LogRef& ref, const ReadOptions& options);
 
+/// True for a gzip-compressed CSV log name: *.csv.gz, any case.
+[[nodiscard]] bool is_gzip_csv_name(const std::filesystem::path& file);
+/// Name of the log of a CSV file: its stem, without .csv or .csv.gz ("run7.csv.gz" -> "run7").
+[[nodiscard]] std::string csv_log_name(const std::filesystem::path& file);
+
 /// True when the file starts with the HDF5 signature (at offset 0; user blocks are not produced
 /// by dteach and not searched).
 [[nodiscard]] bool has_hdf5_signature(const std::filesystem::path& file);

@@ -34,10 +34,10 @@ Format detect_format(const fs::path& file) {
     throw InputError("file '" + file.string() + "': not a regular file");
   const std::string e = lower_extension(file);
   if (e == ".h5" || e == ".hdf5") return Format::hdf5;
-  if (e == ".csv") return Format::csv;
+  if (e == ".csv" || detail::is_gzip_csv_name(file)) return Format::csv;
   if (detail::has_hdf5_signature(file)) return Format::hdf5;
   throw InputError("file '" + file.string() +
-                   "': unknown format; expected an HDF5 file (.h5, .hdf5) or a CSV log (.csv)");
+                   "': unknown format; expected an HDF5 file (.h5, .hdf5) or a CSV log (.csv, .csv.gz)");
 }
 
 std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
@@ -45,7 +45,7 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
   auto add_file = [&out](const fs::path& f) {
     const Format fmt = detect_format(f);
     if (fmt == Format::csv) {
-      out.push_back({f, f.stem().string(), Format::csv});
+      out.push_back({f, detail::csv_log_name(f), Format::csv});
     } else {
       for (auto& name : detail::list_hdf5_logs(f))
         out.push_back({f, std::move(name), Format::hdf5});
@@ -58,13 +58,14 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
       for (const auto& entry : fs::directory_iterator(p)) {
         if (!entry.is_regular_file()) continue;
         const std::string e = lower_extension(entry.path());
-        if ((e == ".h5" || e == ".hdf5" || e == ".csv") && !is_labels_sidecar(entry.path())) {
+        const bool csv = e == ".csv" || detail::is_gzip_csv_name(entry.path());
+        if ((e == ".h5" || e == ".hdf5" || csv) && !is_labels_sidecar(entry.path())) {
           files.push_back(entry.path());
         }
       }
       std::sort(files.begin(), files.end());
       if (files.empty()) {
-        throw InputError("directory '" + p.string() + "': contains no .h5, .hdf5 or .csv logs");
+        throw InputError("directory '" + p.string() + "': contains no .h5, .hdf5, .csv or .csv.gz logs");
       }
       for (const auto& f : files) add_file(f);
     } else {

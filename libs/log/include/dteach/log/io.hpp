@@ -12,7 +12,8 @@ namespace dteach::log {
 
 enum class Format { hdf5, csv };
 
-/// Detects the format: .h5/.hdf5 -> hdf5, .csv -> csv, otherwise by the HDF5 signature.
+/// Detects the format: .h5/.hdf5 -> hdf5, .csv and .csv.gz -> csv, otherwise by the HDF5
+/// signature.
 /// Throws InputError for a missing or unreadable file.
 [[nodiscard]] Format detect_format(const std::filesystem::path& file);
 
@@ -105,11 +106,35 @@ void write_hdf5(const std::filesystem::path& target, std::span<const JointLog> l
 
 // ---------------------------------------------------------------- CSV
 
-/// Path of the labels sidecar of a CSV log: "dir/run.csv" -> "dir/run.labels.csv".
+/// Path of the labels sidecar of a CSV log: "dir/run.csv" -> "dir/run.labels.csv"; a gzipped
+/// log's sidecar is plain CSV too: "dir/run.csv.gz" -> "dir/run.labels.csv".
 [[nodiscard]] std::filesystem::path csv_labels_path(const std::filesystem::path& csv);
 
-/// Writes one log as CSV (plus its labels sidecar when it has labels), atomically. Doubles are
-/// written in shortest round-trip form, so CSV -> HDF5 -> CSV is bit-exact.
+/// Writes one log as CSV, streaming: the metadata and header row at construction, samples block
+/// by block (memory bounded by one block plus a 1 MiB text buffer), the labels sidecar at
+/// commit(). Nothing appears at `target` or its sidecar before commit(); an exception or
+/// destruction before it leaves no file behind. Doubles are written in shortest round-trip form,
+/// so CSV -> HDF5 -> CSV is bit-exact. Blocks are validated as they come (NaN/Inf allowed);
+/// errors are InputError naming the target, the log and the 0-based sample index.
+class CsvWriter {
+ public:
+  CsvWriter(std::filesystem::path target, const Metadata& meta, const Layout& layout);
+  ~CsvWriter();
+  CsvWriter(const CsvWriter&) = delete;
+  CsvWriter& operator=(const CsvWriter&) = delete;
+
+  /// Appends samples (every channel of the layout present, dof columns).
+  void append(const SampleBlock& block);
+  /// Writes the labels sidecar (or removes a stale one when there are no labels), then renames
+  /// both files onto their targets. The labels are checked against the samples written.
+  void commit(std::span<const Label> labels);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes one log as CSV (plus its labels sidecar when it has labels), atomically (CsvWriter).
 void write_csv(const std::filesystem::path& target, const JointLog& log);
 
 }  // namespace dteach::log
