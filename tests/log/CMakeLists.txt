@@ -1,4 +1,5 @@
 dteach_add_test(log model DEPS dteach::log)
 dteach_add_test(log hdf5 DEPS dteach::log hdf5::hdf5)
-dteach_add_test(log csv DEPS dteach::log)
+find_package(ZLIB REQUIRED)  # the CSV tests gzip logs as a user would
+dteach_add_test(log csv DEPS dteach::log ZLIB::ZLIB)
 dteach_add_test(log inspect DEPS dteach::log)

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <zlib.h>
+
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 
@@ -45,7 +47,10 @@ class CsvTest : public ::testing::Test {
     s << f.rdbuf();
     return s.str();
   }
-  static LogRef ref(const fs::path& p) { return {p, p.stem().string(), Format::csv}; }
+  static LogRef ref(const fs::path& p) {
+    const bool gz = p.extension() == ".gz";  // run.csv.gz is the log 'run'
+    return {p, gz ? p.stem().stem().string() : p.stem().string(), Format::csv};
+  }
   /// NaN/Inf values the reader counted once it has read the whole log (the count is "so far").
   static long long non_finite_after_reading(const fs::path& p) {
     auto reader = open_log(ref(p), ReadOptions{.allow_nan = true});
@@ -95,6 +100,34 @@ class CsvTest : public ::testing::Test {
 };
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+/// Gzips `from` into `to` with zlib (as gzip(1) would), optionally keeping only the first
+/// `keep` bytes of the compressed file (a truncated download).
+void gzip_file(const fs::path& from, const fs::path& to, long long keep = -1) {
+  std::ifstream in(from, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  gzFile gz = gzopen(to.c_str(), "wb6");
+  ASSERT_NE(gz, nullptr);
+  ASSERT_EQ(gzwrite(gz, s.data(), static_cast<unsigned>(s.size())), static_cast<int>(s.size()));
+  ASSERT_EQ(gzclose(gz), Z_OK);
+  if (keep >= 0) fs::resize_file(to, static_cast<std::uintmax_t>(keep));
+}
+
+/// Reads the whole log in blocks of `block_rows` and returns the first InputError's message
+/// ("" when none).
+std::string stream_error(const LogRef& ref, Index block_rows) {
+  try {
+    auto reader = open_log(ref);
+    SampleBlock b;
+    while (reader->next(b, block_rows)) {
+    }
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 template <class M>
 void expect_same_bits(const M& a, const M& b, const char* what) {
@@ -395,6 +428,160 @@ TEST_F(CsvTest, StreamingBlocksGiveTheSameData) {
   auto reader = open_log(ref(p));
   SampleBlock b;
   EXPECT_THROW(reader->next(b, 0), ConfigError);
+}
+
+TEST_F(CsvTest, GzipLogReadsLikeThePlainOne) {
+  JointLog log = make_log(3, 5000);
+  log.labels = {{LabelKind::double_tap, 0.5, 0.75, 2}};
+  write_csv(dir_ / "plain.csv", log);
+  gzip_file(dir_ / "plain.csv", dir_ / "run.csv.gz");
+  fs::copy_file(dir_ / "plain.labels.csv", dir_ / "run.labels.csv");
+  EXPECT_EQ(csv_labels_path(dir_ / "run.csv.gz"), dir_ / "run.labels.csv");
+  ASSERT_LT(fs::file_size(dir_ / "run.csv.gz"), fs::file_size(dir_ / "plain.csv"));
+
+  const std::vector<fs::path> paths{dir_};
+  const std::vector<LogRef> refs = list_logs(paths);
+  ASSERT_EQ(refs.size(), 2u);  // plain.csv and run.csv.gz; sidecars are not logs
+  EXPECT_EQ(refs[1].file, dir_ / "run.csv.gz");
+  EXPECT_EQ(refs[1].log, "run");
+  EXPECT_EQ(refs[1].format, Format::csv);
+  EXPECT_EQ(detect_format(dir_ / "run.csv.gz"), Format::csv);
+
+  const JointLog plain = read(dir_ / "plain.csv");
+  for (Index block_rows : {Index{7}, Index{4096}}) {
+    SCOPED_TRACE(block_rows);
+    auto reader = open_log(refs[1]);
+    EXPECT_EQ(reader->header().meta.name, "run");
+    EXPECT_EQ(reader->header().samples, 5000);
+    EXPECT_EQ(reader->header().labels, log.labels);
+    SampleBlock b;
+    Index seen = 0;
+    while (reader->next(b, block_rows)) {
+      expect_same_bits(b.t, Eigen::VectorXd(plain.t().segment(seen, b.rows())), "t");
+      for (Channel c : kAllChannels) {
+        if (!plain.layout.has_channel(c)) continue;
+        expect_same_bits(b[c], SampleMatrix(plain.samples[c].middleRows(seen, b.rows())),
+                         std::string(channel_name(c)).c_str());
+      }
+      EXPECT_EQ(b.state, plain.samples.state.segment(seen, b.rows()));
+      seen += b.rows();
+    }
+    EXPECT_EQ(seen, 5000);
+  }
+}
+
+TEST_F(CsvTest, TruncatedOrCorruptGzipIsRefused) {
+  write_csv(dir_ / "plain.csv", make_log(3, 20000));
+  gzip_file(dir_ / "plain.csv", dir_ / "cut.csv.gz");
+  const auto size = static_cast<long long>(fs::file_size(dir_ / "cut.csv.gz"));
+  gzip_file(dir_ / "plain.csv", dir_ / "cut.csv.gz", size / 2);
+  expect_read_error(dir_ / "cut.csv.gz", {"log 'cut', row ", "gzip data is truncated"});
+  // A flipped byte in the deflate data or the CRC.
+  gzip_file(dir_ / "plain.csv", dir_ / "bad.csv.gz");
+  {
+    std::fstream f(dir_ / "bad.csv.gz", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(size - 6);
+    f.put('\x5a');
+  }
+  expect_read_error(dir_ / "bad.csv.gz", {"log 'bad': gzip data is corrupt (zlib: incorrect data check)"});
+}
+
+TEST_F(CsvTest, BadCellLateInALongFileNamesItsRowAndColumn) {
+  // Three million rows: the bad cell is in a block long after the first, found while streaming.
+  constexpr long long kRows = 3'000'100;
+  constexpr long long kBadRow = 3'000'001;  // file line: the header is line 1
+  std::string text = "t,q1,dq1,tau_J1\n";
+  text.reserve(static_cast<size_t>(kRows) * 24);
+  for (long long i = 0; i < kRows; ++i) {
+    const long long row = i + 2;
+    text += std::to_string(i);
+    text += row == kBadRow ? ",1,2x5,3\n" : ",1,2.5,3\n";
+  }
+  const fs::path p = write("long.csv", text);
+  text.clear();
+  text.shrink_to_fit();
+  for (Index block_rows : {Index{4096}, Index{65536}}) {
+    SCOPED_TRACE(block_rows);
+    const std::string msg = stream_error(ref(p), block_rows);
+    EXPECT_NE(msg.find("long.csv', log 'long', row 3000001, column 'dq1': '2x5' is not a number"),
+              std::string::npos)
+        << msg;
+  }
+  expect_read_error(p, {"row 3000001", "column 'dq1'", "'2x5'"});
+}
+
+TEST_F(CsvTest, FirstErrorInFileOrderWhateverTheBlockSize) {
+  // Row 6 goes back in time, row 9 has a bad cell: whichever block each falls in, row 6 is
+  // reported, as when the whole file was parsed before validation.
+  std::string text = "t,q1,dq1,tau_J1\n";
+  const std::vector<std::string> t = {"0", "1", "2", "3", "2.5", "5", "6", "x", "8", "9"};
+  for (const auto& v : t) text += v == "x" ? "7,1,oops,3\n" : v + ",1,2,3\n";
+  const fs::path p = write("order.csv", text);
+  for (Index block_rows : {Index{1}, Index{2}, Index{3}, Index{7}, Index{100}}) {
+    SCOPED_TRACE(block_rows);
+    const std::string msg = stream_error(ref(p), block_rows);
+    EXPECT_NE(msg.find("row 6, column 't'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("strictly increasing"), std::string::npos) << msg;
+  }
+}
+
+TEST_F(CsvTest, FileTruncatedMidLineIsRefused) {
+  JointLog log = make_log(2, 3000);
+  write_csv(dir_ / "whole.csv", log);
+  std::string text = slurp(dir_ / "whole.csv");
+  // Cut inside the last row's third cell: the row lacks cells and a line break.
+  const size_t last = text.rfind('\n', text.size() - 2) + 1;
+  const size_t cut = text.find(',', text.find(',', last) + 1) + 2;
+  const fs::path p = write("cut.csv", text.substr(0, cut));
+  const std::string row = "row " + std::to_string(2999 + 7);  // 5 metadata lines, the header
+  expect_read_error(p, {row, "cells, expected 10", "the file ends inside this row (truncated?)"});
+  // The same cut with a line break is a short row, not a truncation.
+  write("cut.csv", text.substr(0, cut) + "\n");
+  try {
+    (void)read(p);
+    ADD_FAILURE() << "short row accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(CsvTest, LineWithoutBreakBeyondTheLimitIsRefused) {
+  // A file that is not CSV may have no line breaks at all: the reader stops at 1 MiB per line
+  // instead of buffering the file.
+  const fs::path p = write("blob.csv", "t,q1,dq1,tau_J1\n" + std::string(3u << 20, '7'));
+  expect_read_error(p, {"row 2", "longer than 1 MiB"});
+}
+
+TEST_F(CsvTest, StreamingWriterMatchesWholeLogWriter) {
+  JointLog log = make_log(3, 1000);
+  log.labels = {{LabelKind::push, 0.1, 0.2, 1}};
+  write_csv(dir_ / "whole.csv", log);
+  for (Index block_rows : {Index{1}, Index{333}}) {
+    SCOPED_TRACE(block_rows);
+    const fs::path p = dir_ / ("b" + std::to_string(block_rows) + ".csv");
+    {
+      CsvWriter writer(p, log.meta, log.layout);
+      auto reader = open_memory_log(log);
+      SampleBlock b;
+      while (reader->next(b, block_rows)) writer.append(b);
+      EXPECT_FALSE(fs::exists(p));  // nothing before commit
+      writer.commit(log.labels);
+    }
+    EXPECT_EQ(slurp(p), slurp(dir_ / "whole.csv"));
+    EXPECT_EQ(slurp(csv_labels_path(p)), slurp(dir_ / "whole.labels.csv"));
+  }
+  const size_t before = entries();
+  {
+    CsvWriter writer(dir_ / "dropped.csv", log.meta, log.layout);
+    writer.append(log.samples);
+  }  // destroyed before commit: nothing left
+  EXPECT_EQ(entries(), before);
+  // Labels are checked against the samples written.
+  CsvWriter writer(dir_ / "late.csv", log.meta, log.layout);
+  writer.append(log.samples);
+  const std::vector<Label> outside = {{LabelKind::push, 0.1, 5.0, 1}};
+  EXPECT_THROW(writer.commit(outside), InputError);
+  EXPECT_FALSE(fs::exists(dir_ / "late.csv"));
 }
 
 // ---------------------------------------------------------------- malformed logs

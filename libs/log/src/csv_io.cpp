@@ -103,7 +103,7 @@ std::string kind_names() {
 /// other files through unchanged, so one path reads .csv and .csv.gz, neither unpacked to disk.
 class ByteSource {
  public:
-  ByteSource(const fs::path& file, const Where& where) : where_(where) {
+  ByteSource(const fs::path& file, const Where& where) : where_(where), path_(file.string()) {
     std::error_code ec;
     if (!fs::exists(file, ec)) throw InputError(context_message(where, "file does not exist"));
     if (!fs::is_regular_file(file, ec)) throw InputError(context_message(where, "not a regular file"));
@@ -127,14 +127,25 @@ class ByteSource {
     const char* msg = gzerror(gz_, &code);
     // gzread returns what it has when the input ends inside a gzip stream and flags Z_BUF_ERROR:
     // a truncated .gz must not read as a shorter log.
-    if (got < 0 || (got == 0 && code == Z_BUF_ERROR)) {
+    if (got == 0 && code == Z_BUF_ERROR) {
+      // Everything before the cut has been handed out, so the line in progress is where it is.
       Where w = where_;
       w.row = row;
+      throw InputError(context_message(
+          w, "gzip data is truncated (the file ends inside the compressed stream); expected a "
+             "complete .gz file"));
+    }
+    if (got < 0) {
       if (code == Z_ERRNO) {
-        throw IoError(context_message(w, "cannot read: " + std::generic_category().message(errno)));
+        throw IoError(context_message(where_, "cannot read: " + std::generic_category().message(errno)));
       }
-      throw InputError(context_message(w, "gzip data is corrupt or truncated (zlib: " +
-                                              std::string(msg) + "); expected a complete .gz file"));
+      // No row: zlib checks a chunk of up to 1 MiB at a time (the CRC only at the end), so the
+      // line being read says little about where the damage is.
+      std::string why = msg;
+      const std::string prefix = path_ + ": ";
+      if (why.starts_with(prefix)) why.erase(0, prefix.size());
+      throw InputError(context_message(where_, "gzip data is corrupt (zlib: " + why +
+                                                   "); expected a complete .gz file"));
     }
     return static_cast<size_t>(got);
   }
@@ -142,6 +153,7 @@ class ByteSource {
  private:
   gzFile gz_ = nullptr;
   Where where_;
+  std::string path_;  // as zlib names it in its messages
 };
 
 /// Splits a ByteSource into lines (LF or CRLF), skipping a leading UTF-8 BOM, counting 1-based
