@@ -3,3 +3,4 @@ dteach_add_test(log hdf5 DEPS dteach::log hdf5::hdf5)
 find_package(ZLIB REQUIRED)  # the CSV tests gzip logs as a user would
 dteach_add_test(log csv DEPS dteach::log ZLIB::ZLIB)
 dteach_add_test(log inspect DEPS dteach::log)
+dteach_add_test(log csv_memory DEPS dteach::log)
