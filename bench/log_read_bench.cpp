@@ -1,16 +1,24 @@
-// Streaming read throughput of HDF5 format v1 logs (LogReader::next), by block size.
+// Streaming read throughput of HDF5 format v1 and CSV logs (LogReader::next), by block size.
 //
 // Writes one 7-joint log (t, q, dq, tau_ext) of DTEACH_BENCH_SAMPLES samples (default 10^7,
 // 1.76 GB of doubles) once per compression setting into a temporary directory, streaming so the
 // writer holds one block, and removes the directory at exit. Bytes/s counts the decoded doubles
 // a reader hands out (176 B per sample), not the compressed bytes on disk.
+//
+// CSV: the same signals for DTEACH_BENCH_CSV_SAMPLES samples (default 5 x 10^5, about 230 MB of
+// text; .csv and .csv.gz), read through LogReader::next. BM_CsvFromCharsLimit is the limit of any
+// CSV reader on this machine: std::from_chars over the same text held in memory, every cell, no
+// checks or stores. items/s are samples/s in every benchmark.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <charconv>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -28,17 +36,18 @@ using dteach::log::Index;
 
 constexpr int kDof = 7;
 constexpr Index kDefaultSamples = 10'000'000;
+constexpr Index kDefaultCsvSamples = 500'000;
 constexpr std::int64_t kBytesPerSample = static_cast<std::int64_t>(sizeof(double)) * (1 + 3 * kDof);
 
-Index sample_count() {
-  const char* env = std::getenv("DTEACH_BENCH_SAMPLES");
-  if (env == nullptr || *env == '\0') return kDefaultSamples;
+Index sample_count(const char* name = "DTEACH_BENCH_SAMPLES", Index fallback = kDefaultSamples) {
+  const char* env = std::getenv(name);
+  if (env == nullptr || *env == '\0') return fallback;
   char* end = nullptr;
   const long long v = std::strtoll(env, &end, 10);
   if (*end != '\0' || v < 1) {
-    std::fprintf(stderr, "DTEACH_BENCH_SAMPLES='%s' is not a positive integer; using %lld\n", env,
-                 static_cast<long long>(kDefaultSamples));
-    return kDefaultSamples;
+    std::fprintf(stderr, "%s='%s' is not a positive integer; using %lld\n", name, env,
+                 static_cast<long long>(fallback));
+    return fallback;
   }
   return static_cast<Index>(v);
 }
@@ -59,6 +68,19 @@ class BenchFiles {
 
   [[nodiscard]] Index samples() const noexcept { return samples_; }
 
+  [[nodiscard]] Index csv_samples() const noexcept { return csv_samples_; }
+
+  /// The CSV file of the benchmark signals, gzip-compressed when `gz` (written on first use).
+  const fs::path& csv_file(bool gz) {
+    fs::path& p = gz ? csv_gz_ : csv_;
+    if (p.empty()) {
+      const fs::path target = dir_ / (gz ? "bench.csv.gz" : "bench.csv");
+      write_csv_file(target, gz);
+      p = target;
+    }
+    return p;
+  }
+
   /// Path of the file written with `deflate_level` (shuffle on when compressing).
   const fs::path& file(int deflate_level) {
     auto it = files_.find(deflate_level);
@@ -73,8 +95,64 @@ class BenchFiles {
  private:
   BenchFiles()
       : dir_(fs::temp_directory_path() / ("dteach-bench-log-read-" + std::to_string(::getpid()))),
-        samples_(sample_count()) {
+        samples_(sample_count()),
+        csv_samples_(sample_count("DTEACH_BENCH_CSV_SAMPLES", kDefaultCsvSamples)) {
     fs::create_directories(dir_);
+  }
+
+  static dteach::log::Metadata bench_meta() {
+    dteach::log::Metadata meta;
+    meta.name = "bench";
+    meta.robot = "panda";
+    meta.dof = kDof;
+    meta.nominal_rate_hz = 1000.0;
+    meta.source = "bench_log_read synthetic";
+    return meta;
+  }
+  static dteach::log::Layout bench_layout() {
+    dteach::log::Layout layout;
+    layout.dof = kDof;
+    layout.set_channel(Channel::tau_ext, true);
+    return layout;
+  }
+
+  /// Fills `b` with samples [first, first + n) of the benchmark signals.
+  static void fill(dteach::log::SampleBlock& b, Index first, Index n, std::mt19937_64& rng) {
+    std::normal_distribution<double> noise(0.0, 1.0);
+    b.resize(bench_layout(), n);
+    for (Index i = 0; i < n; ++i) {
+      const double t = static_cast<double>(first + i) * 1e-3;
+      b.t[i] = t;
+      for (Index j = 0; j < kDof; ++j) {
+        const double w = 2.0 * std::numbers::pi * (0.1 + 0.05 * static_cast<double>(j));
+        b[Channel::q](i, j) = 0.8 * std::sin(w * t) + 1e-5 * noise(rng);
+        b[Channel::dq](i, j) = 0.8 * w * std::cos(w * t) + 1e-3 * noise(rng);
+        b[Channel::tau_ext](i, j) = 0.05 * noise(rng);
+      }
+    }
+  }
+
+  void write_csv_file(const fs::path& p, bool gz) const {
+    using namespace dteach::log;
+    if (gz) {
+      // gzip of the plain file, as a user would compress a recording.
+      const fs::path& plain = const_cast<BenchFiles*>(this)->csv_file(false);
+      const std::string cmd = "gzip -4 -c '" + plain.string() + "' > '" + p.string() + "'";
+      if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "bench_log_read: %s failed\n", cmd.c_str());
+    } else {
+      CsvWriter writer(p, bench_meta(), bench_layout());
+      std::mt19937_64 rng(42);
+      SampleBlock b;
+      constexpr Index kBlock = 65536;
+      for (Index first = 0; first < csv_samples_; first += kBlock) {
+        fill(b, first, std::min(kBlock, csv_samples_ - first), rng);
+        writer.append(b);
+      }
+      writer.commit({});
+    }
+    std::fprintf(stderr, "bench_log_read: wrote %lld samples to %s (%.1f MB)\n",
+                 static_cast<long long>(csv_samples_), p.c_str(),
+                 static_cast<double>(fs::file_size(p)) / 1e6);
   }
 
   /// A 1 kHz recording: smooth joint motion with sensor noise (noise is what limits deflate on
@@ -124,7 +202,10 @@ class BenchFiles {
 
   fs::path dir_;
   Index samples_;
+  Index csv_samples_;
   std::map<int, fs::path> files_;
+  fs::path csv_;
+  fs::path csv_gz_;
 };
 
 /// range(0): block size [samples]; range(1): deflate level of the file (0 = uncompressed).
@@ -159,5 +240,77 @@ BENCHMARK(BM_Hdf5StreamRead)
     ->Args({65536, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+/// range(0): block size [samples]; range(1): 1 = .csv.gz, 0 = plain .csv.
+void BM_CsvStreamRead(benchmark::State& state) {
+  BenchFiles& files = BenchFiles::instance();
+  const Index block = static_cast<Index>(state.range(0));
+  const fs::path& path = files.csv_file(state.range(1) != 0);
+  const dteach::log::LogRef ref{path, "bench", dteach::log::Format::csv};
+  dteach::log::SampleBlock b;
+  for (auto _ : state) {
+    auto reader = dteach::log::open_log(ref);
+    Index rows = 0;
+    while (reader->next(b, block)) {
+      rows += b.rows();
+      benchmark::DoNotOptimize(b[Channel::tau_ext].data());
+    }
+    if (rows != files.csv_samples()) {
+      state.SkipWithError("read fewer samples than written");
+      break;
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * files.csv_samples());
+  state.SetBytesProcessed(state.iterations() * files.csv_samples() * kBytesPerSample);
+  state.counters["file_MB"] = static_cast<double>(fs::file_size(path)) / 1e6;
+}
+
+BENCHMARK(BM_CsvStreamRead)
+    ->ArgNames({"block", "gz"})
+    ->Args({4096, 0})
+    ->Args({65536, 0})
+    ->Args({65536, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+/// The number parser alone over the data rows of the same CSV, held in memory: every cell through
+/// std::from_chars, the delimiter skipped, nothing checked or stored. No CSV reader can beat it.
+void BM_CsvFromCharsLimit(benchmark::State& state) {
+  BenchFiles& files = BenchFiles::instance();
+  std::ifstream f(files.csv_file(false), std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string all = ss.str();
+  // The data rows start after the header row, the first line not starting with '#'.
+  size_t pos = 0;
+  while (pos < all.size() && all[pos] == '#') pos = all.find('\n', pos) + 1;
+  pos = all.find('\n', pos) + 1;
+  const char* const begin = all.data() + pos;
+  const char* const end = all.data() + all.size();
+  for (auto _ : state) {
+    double sum = 0.0;
+    long long cells = 0;
+    for (const char* p = begin; p < end;) {
+      double v = 0.0;
+      const auto res = std::from_chars(p, end, v);
+      if (res.ec != std::errc()) {
+        state.SkipWithError("from_chars failed");
+        break;
+      }
+      sum += v;
+      ++cells;
+      p = res.ptr + 1;  // ',' or '\n'
+    }
+    benchmark::DoNotOptimize(sum);
+    if (cells != files.csv_samples() * (1 + 3 * kDof)) {
+      state.SkipWithError("unexpected cell count");
+      break;
+    }
+  }
+  state.SetItemsProcessed(state.iterations() * files.csv_samples());
+  state.SetBytesProcessed(state.iterations() * files.csv_samples() * kBytesPerSample);
+}
+
+BENCHMARK(BM_CsvFromCharsLimit)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
