@@ -1,7 +1,7 @@
 // CSV interchange format: one log per file, `# key: value` metadata, a named header row, one
-// sample per row, and an optional `<stem>.labels.csv` sidecar. The reader parses the whole file
-// at open (CSV is for modest logs; HDF5 is the streaming format) and validates it there, so
-// every InputError surfaces from open_log(), none from next().
+// sample per row, and an optional `<stem>.labels.csv` sidecar; `.csv.gz` read through zlib. The
+// reader streams (CsvReader: a scan at open for the extent, then one block per next()) and the
+// writer streams (CsvWriter), so neither holds a whole log.
 #include <algorithm>
 #include <array>
 #include <cctype>
