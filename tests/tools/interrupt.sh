@@ -57,9 +57,15 @@ run_and_interrupt() {
 
 run_and_interrupt "synth dataset (SIGINT)" INT "$work/ds" temp \
   synth dataset --count 400 --seed 1 --threads 1 -o "$work/ds/ds.h5"
-# A big input makes convert run long enough to be caught while writing.
+# A big input makes convert run long enough to be caught while writing: 40 logs into a directory
+# of CSVs (one output set: none of them may remain), and one long CSV log into HDF5.
 "$dteach" synth dataset --count 40 --seed 2 --threads 2 -o "$work/big.h5" >/dev/null || fail=1
-run_and_interrupt "convert (SIGTERM)" TERM "$work/conv" temp convert "$work/big.h5" -o "$work/conv/csv/"
+run_and_interrupt "convert h5 -> csv directory (SIGTERM)" TERM "$work/conv" temp \
+  convert "$work/big.h5" -o "$work/conv/csv/"
+"$dteach" synth dataset --count 1 --duration 200 --seed 3 -o "$work/long.h5" >/dev/null || fail=1
+"$dteach" convert "$work/long.h5" -o "$work/long.csv" >/dev/null || fail=1
+run_and_interrupt "convert csv -> h5 (SIGINT)" INT "$work/conv2" temp \
+  convert "$work/long.csv" -o "$work/conv2/long.h5"
 run_and_interrupt "tune (SIGINT)" INT "$work/tune" 1 \
   tune "$src/datasets/ci" --prior "$src/calibration/paper-dcra.yaml" --seed 1 -o "$work/tune/t.yaml"
 # teach writes its set at the end: interrupted while simulating, its new directory must go too.

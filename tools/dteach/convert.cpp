@@ -29,7 +29,7 @@ struct ConvertArgs {
   bool force = false;
 };
 
-// Rows per block when streaming into HDF5: a few MB per block for a 7-joint arm.
+// Rows per block when streaming either way: a few MB per block for a 7-joint arm.
 constexpr log::Index kBlockRows = 65536;
 
 bool path_exists(const fs::path& p) {
@@ -124,29 +124,18 @@ void hdf5_to_csv(const std::vector<log::LogRef>& refs, const fs::path& out,
   }
   for (const auto& t : targets) {
     rule.add_output(t);
-    // write_csv replaces or removes the sidecar too, so it counts as part of the output.
+    // CsvWriter replaces or removes the sidecar too, so it counts as part of the output.
     rule.add_output(log::csv_labels_path(t));
   }
 
-  // Each CSV is written atomically, but a set of them is not: a bad log found while writing the
-  // third would leave two behind. So every log is read through (streaming, bounded memory)
-  // before the first file is written.
-  if (refs.size() > 1) {
-    log::SampleBlock block;
-    for (const auto& ref : refs) {
-      auto reader = log::open_log(ref, options);
-      while (reader->next(block, kBlockRows)) {
-      }
-    }
-  }
-  if (into_dir && !out_is_dir) {
-    fs::create_directories(out, ec);
-    if (ec) throw IoError("cannot create directory '" + out.string() + "': " + ec.message());
-  }
-  // write_csv takes a whole log: CSV is the interchange format for modest logs.
+  // The CSVs (and sidecars) are one output set: a bad log found while writing the third, a full
+  // disk or an interruption leaves none of them, and no directory this run created.
+  OutputSet outs(into_dir ? out : out.parent_path().empty() ? fs::path(".") : out.parent_path());
   for (size_t i = 0; i < refs.size(); ++i) {
-    log::write_csv(targets[i], log::read_log(refs[i], options));
+    auto reader = log::open_log(refs[i], options);
+    log::stage_csv(outs, targets[i], *reader, kBlockRows);
   }
+  outs.commit();
 }
 
 void run_convert(const ConvertArgs& args) {

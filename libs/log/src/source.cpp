@@ -39,10 +39,10 @@ Format detect_format(const fs::path& file) {
     throw InputError("file '" + file.string() + "': not a regular file");
   const std::string e = lower_extension(file);
   if (e == ".h5" || e == ".hdf5") return Format::hdf5;
-  if (e == ".csv") return Format::csv;
+  if (e == ".csv" || detail::is_gzip_csv_name(file)) return Format::csv;
   if (detail::has_hdf5_signature(file)) return Format::hdf5;
   throw InputError("file '" + file.string() +
-                   "': unknown format; expected an HDF5 file (.h5, .hdf5) or a CSV log (.csv)");
+                   "': unknown format; expected an HDF5 file (.h5, .hdf5) or a CSV log (.csv, .csv.gz)");
 }
 
 std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
@@ -50,7 +50,7 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
   auto add_file = [&out](const fs::path& f) {
     const Format fmt = detect_format(f);
     if (fmt == Format::csv) {
-      out.push_back({f, f.stem().string(), Format::csv});
+      out.push_back({f, detail::csv_log_name(f), Format::csv});
     } else {
       for (auto& name : detail::list_hdf5_logs(f))
         out.push_back({f, std::move(name), Format::hdf5});
@@ -63,14 +63,15 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
       for (const auto& entry : fs::directory_iterator(p)) {
         if (!entry.is_regular_file()) continue;
         const std::string e = lower_extension(entry.path());
-        if ((e == ".h5" || e == ".hdf5" || e == ".csv") && !is_labels_sidecar(entry.path()) &&
+        const bool csv = e == ".csv" || detail::is_gzip_csv_name(entry.path());
+        if ((e == ".h5" || e == ".hdf5" || csv) && !is_labels_sidecar(entry.path()) &&
             !is_temporary(entry.path())) {
           files.push_back(entry.path());
         }
       }
       std::sort(files.begin(), files.end());
       if (files.empty()) {
-        throw InputError("directory '" + p.string() + "': contains no .h5, .hdf5 or .csv logs");
+        throw InputError("directory '" + p.string() + "': contains no .h5, .hdf5, .csv or .csv.gz logs");
       }
       for (const auto& f : files) add_file(f);
     } else {
@@ -96,9 +97,10 @@ std::vector<fs::path> input_files(std::span<const fs::path> paths) {
   return out;
 }
 
-void stage_csv(OutputSet& outs, const fs::path& target, const JointLog& log) {
-  const fs::path temp = outs.add(target);
-  write_csv(temp, log);
+namespace {
+/// After a CSV was written at `temp` (a temporary of `outs` for `target`): its sidecar joins the
+/// set, or an old sidecar of `target` is removed at commit.
+void stage_sidecar(OutputSet& outs, const fs::path& target, const fs::path& temp) {
   const fs::path temp_labels = csv_labels_path(temp);
   std::error_code ec;
   if (fs::exists(temp_labels, ec)) {
@@ -107,6 +109,25 @@ void stage_csv(OutputSet& outs, const fs::path& target, const JointLog& log) {
     // An old sidecar would give the new log labels it does not have.
     outs.remove_stale(csv_labels_path(target));
   }
+}
+}  // namespace
+
+void stage_csv(OutputSet& outs, const fs::path& target, const JointLog& log) {
+  const fs::path temp = outs.add(target);
+  write_csv(temp, log);
+  stage_sidecar(outs, target, temp);
+}
+
+void stage_csv(OutputSet& outs, const fs::path& target, LogReader& reader, Index block_rows) {
+  const fs::path temp = outs.add(target);
+  {
+    const LogHeader& h = reader.header();
+    CsvWriter writer(temp, h.meta, h.layout);
+    SampleBlock block;
+    while (reader.next(block, block_rows)) writer.append(block);
+    writer.commit(h.labels);
+  }
+  stage_sidecar(outs, target, temp);
 }
 
 std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options) {
