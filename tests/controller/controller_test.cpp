@@ -404,7 +404,8 @@ TEST(Params, YamlErrorsNameFileAndKey) {
       input_error("controller:\n  kp_position: [100, 50]\n"),
       "file 'x.yaml': controller.kp_compliant: missing (a list of per-joint values [Nm/rad])");
   EXPECT_EQ(input_error("controller:\n  kd: 4\n"),
-            "file 'x.yaml': controller.kd: expected a list of per-joint values [Nm s/rad]");
+            "file 'x.yaml', line 2, column 7: controller.kd: expected a list of per-joint values "
+            "[Nm s/rad], found a scalar");
   std::string short_kd = ok;
   short_kd.replace(short_kd.find("kd: [4, 2]"), 10, "kd: [4]");
   EXPECT_EQ(input_error(short_kd),

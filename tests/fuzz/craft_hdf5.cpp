@@ -1,8 +1,10 @@
 // Writes the crafted HDF5 logs of the reliability findings into DIR, with the HDF5 C API and
 // zlib directly (not our writer, which cannot make them):
-//   big-chunk.h5      a valid 7-dof log whose q is one deflate chunk of 2^24 x 7 doubles: ~0.9 GB
-//                     to decode from a ~1 MB file (the finding had 2^26 rows: 3.7 GB from 3.6 MB)
+//   big-chunk.h5      a 10-sample 7-dof log whose q and dq lie in one deflate chunk of 2^24 x 7
+//                     doubles: ~0.9 GB to decode from a ~2 MB file (the finding had 2^26 rows:
+//                     3.7 GB from 3.6 MB)
 //   labels-extent.h5  a 10-sample log whose labels dataset declares 2^36 entries and stores none
+//   labels-unstored.h5  the same with 2^21 entries: within the count bound, refused by its storage
 // A reader must refuse both or read them in bounded memory; tests/fuzz/CMakeLists.txt replays
 // them with a peak-RSS limit and runs `dteach inspect` on them.
 #include <hdf5.h>
@@ -103,10 +105,13 @@ void big_chunk(const std::filesystem::path& path) {
   const hsize_t n = 10;
   dataset(g, "t", n, 0, [](hsize_t r, hsize_t) { return 0.001 * static_cast<double>(r); });
   dataset(g, "tau_ext", n, 7, [](hsize_t, hsize_t) { return 0.0; });
-  const std::array<hsize_t, 2> dims = {kRows, 7};
-  const hid_t space = H5Screate_simple(2, dims.data(), nullptr);
+  // 10 rows like t, extendible, in one chunk of 2^24 rows: reading row 0 decodes all of it.
+  const std::array<hsize_t, 2> dims = {n, 7};
+  const std::array<hsize_t, 2> maxdims = {H5S_UNLIMITED, 7};
+  const std::array<hsize_t, 2> chunk = {kRows, 7};
+  const hid_t space = H5Screate_simple(2, dims.data(), maxdims.data());
   const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  need(H5Pset_chunk(dcpl, 2, dims.data()) >= 0 && H5Pset_deflate(dcpl, 9) >= 0, "chunk props");
+  need(H5Pset_chunk(dcpl, 2, chunk.data()) >= 0 && H5Pset_deflate(dcpl, 9) >= 0, "chunk props");
   for (const char* name : {"q", "dq"}) {
     const hid_t ds = H5Dcreate2(g, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     static const std::vector<unsigned char> z = deflated_zeros(kRows * 7 * sizeof(double));
@@ -121,7 +126,7 @@ void big_chunk(const std::filesystem::path& path) {
   H5Fclose(f);
 }
 
-void labels_extent(const std::filesystem::path& path) {
+void labels_extent(const std::filesystem::path& path, hsize_t count) {
   auto [f, g] = new_log_file(path);
   const hsize_t n = 10;
   dataset(g, "t", n, 0, [](hsize_t r, hsize_t) { return 0.001 * static_cast<double>(r); });
@@ -141,8 +146,7 @@ void labels_extent(const std::filesystem::path& path) {
   const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
   H5Pset_chunk(dcpl, 1, &chunk);
   const hid_t ds = H5Dcreate2(g, "labels", type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-  const hsize_t huge = hsize_t{1} << 36;
-  need(ds >= 0 && H5Dset_extent(ds, &huge) >= 0, "labels extent");
+  need(ds >= 0 && H5Dset_extent(ds, &count) >= 0, "labels extent");
   H5Dclose(ds);
   H5Pclose(dcpl);
   H5Sclose(space);
@@ -161,6 +165,7 @@ int main(int argc, char** argv) {
   const std::filesystem::path dir = argv[1];
   std::filesystem::create_directories(dir);
   big_chunk(dir / "big-chunk.h5");
-  labels_extent(dir / "labels-extent.h5");
+  labels_extent(dir / "labels-extent.h5", hsize_t{1} << 36);
+  labels_extent(dir / "labels-unstored.h5", hsize_t{1} << 21);
   return 0;
 }

@@ -6,4 +6,6 @@ foreach(cmd inspect recognize)
                  ${cmd} ${CRAFTED}/big-chunk.h5)
   dteach_refused("file '.*labels-extent.h5', log 'log'.*dataset 'labels' has 68719476736 labels"
                  ${cmd} ${CRAFTED}/labels-extent.h5)
+  dteach_refused("file '.*labels-unstored.h5', log 'log'.*declares 2097152 labels .* but stores 0 bytes"
+                 ${cmd} ${CRAFTED}/labels-unstored.h5)
 endforeach()

@@ -47,8 +47,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::uint64_t steps = 0;
   while (!in.empty()) {
     const std::uint8_t op = in.byte();
-    if (op < 230) {
+    if (op < 220) {
       t += hint * (op % 23);  // sometimes 0: a repeated timestamp
+    } else if (op < 240) {
+      t += hint * 1e-3 * (op - 219);  // faster than the hint: window entries merge
     } else {
       t = in.real();  // anything: backwards, huge, NaN
     }

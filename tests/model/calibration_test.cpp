@@ -275,7 +275,8 @@ TEST(CalibrationYaml, ErrorsNameFileAndKey) {
   EXPECT_EQ(input_error(replace(kMinimal, "1e4", "10 kNm")),
             "file 'c.yaml', line 6, column 18: model.joints[1].stiffness: '10 kNm' is not a number");
   EXPECT_EQ(input_error(replace(kMinimal, "1e4", "[1, 2]")),
-            "file 'c.yaml', line 6, column 18: model.joints[1].stiffness: expected a number");
+            "file 'c.yaml', line 6, column 18: model.joints[1].stiffness: expected a number, found "
+            "a list");
   EXPECT_EQ(input_error(replace(kMinimal, "      damping: 7.7\n",
                                 "      damping: 7.7\n      damping: 8\n")),
             "file 'c.yaml', line 8, column 7: model.joints[1].damping: given twice");

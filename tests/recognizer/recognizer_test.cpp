@@ -346,5 +346,23 @@ TEST(Recognizer, HugeFiniteInputsCannotOverflowTheWindowSums) {
   }
 }
 
+// The window is sized from the log's nominal_rate_hz: an absurd rate is the log's fault, and the
+// message must say so (it used to be "recognizer window s / min_dt_hint needs 200000000002 entries").
+TEST(Recognizer, ImplausibleNominalRateIsRefusedNamingTheField) {
+  Signal s = Signal::uniform(1.0, 0.01);
+  log::JointLog lg = s.to_log();
+  lg.meta.nominal_rate_hz = 1e12;
+  try {
+    static_cast<void>(recognize(lg, Params{}));
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("nominal_rate_hz = 1e+12 Hz"), std::string::npos) << m;
+    EXPECT_NE(m.find("s = 0.1 s"), std::string::npos) << m;
+  }
+  lg.meta.nominal_rate_hz = 1000.0;  // a real rate still works
+  EXPECT_NO_THROW(static_cast<void>(recognize(lg, Params{})));
+}
+
 }  // namespace
 }  // namespace dteach::recognizer

@@ -29,7 +29,7 @@ std::string error_of(const std::string& yaml) {
   try {
     const Scenario s = parse_scenario(yaml, "t.yaml");
     s.validate(model::RobotModel::panda());
-  } catch (const ConfigError& e) {
+  } catch (const Error& e) {  // ConfigError for values, InputError for the YAML's shape
     return e.what();
   }
   return "";
@@ -138,9 +138,10 @@ TEST(Scenario, RealismKeysAreReadAndChecked) {
   EXPECT_NO_THROW(s.validate(model::RobotModel::panda()));
   EXPECT_EQ(parse_scenario("observer: {method: static}", "t.yaml").estimator, estimator::Method::static_model);
   EXPECT_EQ(error_of("observer: {method: kalman}"),
-            "t.yaml: observer.method: 'kalman' is not an estimator (momentum, static)");
+            "t.yaml, line 1, column 20: observer.method: 'kalman' is not an estimator (momentum, "
+            "static)");
   EXPECT_EQ(error_of("joint_limits: {enabled: maybe}"),
-            "t.yaml: joint_limits.enabled: 'maybe' is not true or false");
+            "t.yaml, line 1, column 25: joint_limits.enabled: 'maybe' is not true or false");
   EXPECT_EQ(error_of("observer: {inertia_scale: 0}"),
             "scenario t: observer.inertia_scale = 0: must be finite and > 0");
   EXPECT_EQ(error_of("noise: {velocity_sd: -1}"), "scenario t: noise.velocity_sd = -1: must be finite and >= 0");

@@ -63,7 +63,7 @@ bool same_log(const JointLog& a, const JointLog& b) {
 std::string error_of(const std::function<void()>& f) {
   try {
     f();
-  } catch (const ConfigError& e) {
+  } catch (const Error& e) {
     return e.what();
   }
   return "<no ConfigError>";
@@ -359,7 +359,8 @@ TEST(Options, YamlErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(msg("- 1\n- 2\n").find("test.yaml"), std::string::npos);
   EXPECT_NE(msg("seed: [\n").find("not valid YAML"), std::string::npos);
-  EXPECT_NE(msg("logs: 2\nbogus: 1\n").find("test.yaml, line 2, column 1"), std::string::npos);
+  // Located at the entry's value: the YAML layer keeps keys as text (dteach/core/yaml.hpp).
+  EXPECT_NE(msg("logs: 2\nbogus: 1\n").find("test.yaml, line 2, column 8"), std::string::npos);
 }
 
 // ---------------------------------------------------------------------------- determinism

@@ -10,13 +10,18 @@ src=$2
 mnt=$(mktemp -d)
 cleanup() { umount "$mnt" 2>/dev/null; rmdir "$mnt" 2>/dev/null; }
 trap cleanup EXIT
-if ! mount -t tmpfs -o size=2m tmpfs "$mnt" 2>/dev/null; then
+if ! mount -t tmpfs -o size=24m tmpfs "$mnt" 2>/dev/null; then
   echo "disk_full: cannot mount a tmpfs here (needs root); skipped"
   exit 77
 fi
 fail=0
-# Leaves ~300 KB: room for the HDF5 superblock and the first chunks, not for a whole output.
-head -c 1800000 /dev/zero >"$mnt/filler"
+# fill FREE_KB: leaves about that much free space on the tmpfs.
+fill() {
+  rm -f "$mnt/filler"
+  local avail
+  avail=$(df -k --output=avail "$mnt" | tail -1)
+  head -c $(((avail - $1) * 1024)) /dev/zero >"$mnt/filler"
+}
 check() {
   local name=$1 out=$2
   shift 2
@@ -37,10 +42,15 @@ check() {
   fi
   if [ "$bad" -eq 0 ]; then echo "ok $name"; else fail=1; fi
 }
+# ~300 KB free: the writer's first reservation fails (no HDF5 write has happened yet).
+fill 300
 check convert "$mnt/demo.h5" convert "$src/datasets/demo/demo.csv" -o "$mnt/demo.h5"
 check "synth signals" "$mnt/s.h5" synth signals --seed 1 -o "$mnt/s.h5"
 check "synth scenario" "$mnt/sc.h5" synth scenario "$src/datasets/scenarios/paper-section3c.yaml" --seed 1 -o "$mnt/sc.h5"
 check "synth dataset" "$mnt/ds.h5" synth dataset --count 2 --seed 1 --duration 10 -o "$mnt/ds.h5"
 check "synth excitation" "$mnt/ex.h5" synth excitation --seed 1 --duration 10 -o "$mnt/ex.h5"
 check teach "$mnt/teach" teach "$src/datasets/scenarios/teach-example.yaml" -o "$mnt/teach"
+# ~9 MB free: the file is created and the first logs written; a later block's reservation fails.
+fill 9000
+check "synth dataset (mid-file)" "$mnt/ds.h5" synth dataset --count 12 --seed 1 --duration 20 -o "$mnt/ds.h5"
 exit $fail

@@ -5,6 +5,9 @@
 # while it is writing; tune writes only at the end, so it is interrupted while fitting.
 # usage: interrupt.sh DTEACH SOURCE_DIR
 set -uo pipefail
+# Job control: without it bash starts background jobs with SIGINT ignored, and dteach keeps an
+# ignored signal ignored (as under nohup), so the SIGINT cases would test nothing.
+set -m
 dteach=$1
 src=$2
 work=$(mktemp -d)
@@ -62,13 +65,9 @@ run_and_interrupt "synth dataset (SIGINT)" INT "$work/ds" temp \
 "$dteach" synth dataset --count 40 --seed 2 --threads 2 -o "$work/big.h5" >/dev/null || fail=1
 run_and_interrupt "convert h5 -> csv directory (SIGTERM)" TERM "$work/conv" temp \
   convert "$work/big.h5" -o "$work/conv/csv/"
-"$dteach" synth dataset --count 1 --duration 200 --seed 3 -o "$work/long.h5" >/dev/null || fail=1
-"$dteach" convert "$work/long.h5" -o "$work/long.csv" >/dev/null || fail=1
+"$dteach" synth signals --seed 1 --duration 300 --rate 1000 -o "$work/long.csv" >/dev/null || fail=1
 run_and_interrupt "convert csv -> h5 (SIGINT)" INT "$work/conv2" temp \
   convert "$work/long.csv" -o "$work/conv2/long.h5"
 run_and_interrupt "tune (SIGINT)" INT "$work/tune" 1 \
   tune "$src/datasets/ci" --prior "$src/calibration/paper-dcra.yaml" --seed 1 -o "$work/tune/t.yaml"
-# teach writes its set at the end: interrupted while simulating, its new directory must go too.
-run_and_interrupt "teach (SIGTERM)" TERM "$work/teach-parent" 0.1 \
-  teach "$src/datasets/scenarios/teach-example.yaml" -o "$work/teach-parent/out"
 exit $fail

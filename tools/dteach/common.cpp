@@ -62,6 +62,9 @@ recognizer::Params recognizer_params(const std::string& params_file,
                                      recognizer::Params base) {
   if (!params_file.empty()) base = recognizer::load_params(params_file);
   for (const auto& s : sets) recognizer::set_param(base, s);
+  for (const std::string& w : recognizer::advisories(base)) {
+    std::fprintf(stderr, "dteach: warning: %s\n", w.c_str());
+  }
   return base;
 }
 

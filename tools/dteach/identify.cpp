@@ -226,7 +226,7 @@ void run_identify(const IdentifyArgs& args) {
   yaml += model::to_yaml(s.calibration);
   OutputSet outs;
   write_text_file_atomic(outs.add(args.output), yaml);
-  if (!args.json.empty()) write_text_file_atomic(outs.add(args.json), j.dump(2) + "\n");
+  if (!args.json.empty()) write_text_file_atomic(outs.add(args.json), j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   text += "wrote " + args.output.string() + (args.json.empty() ? "" : " and " + args.json) + "\n";
   write_stdout(text);
   outs.commit();

@@ -32,6 +32,7 @@ struct ScoreArgs {
   std::optional<double> max_fp_per_hour;
   bool allow_nan = false;
   bool force = false;
+  bool keep_going = false;
 };
 
 /// The option spelling of a threshold key ("min_f1" -> "--min-f1"), for messages users can act on.
@@ -53,6 +54,7 @@ void run_score(const ScoreArgs& args) {
   scoring::ScoreOptions options;
   options.tol = args.tol;
   options.allow_nan = args.allow_nan;
+  options.keep_going = args.keep_going;
   options.validate();
   scoring::Thresholds thresholds;
   thresholds.min_f1 = args.min_f1;
@@ -65,6 +67,7 @@ void run_score(const ScoreArgs& args) {
 
   const scoring::ScoreSummary summary = scoring::score(paths, params, options);
   const auto failed = scoring::check(summary.total, thresholds);
+  for (const std::string& e : summary.skipped) write_stream(stderr, "dteach: skipped: " + e + "\n");
 
   // With JSON on stdout the human report moves to stderr, so stdout stays one JSON document.
   std::FILE* text_stream = json_stdout ? stderr : stdout;
@@ -116,6 +119,9 @@ void register_score(CLI::App& app) {
   sub->add_flag("--allow-nan", args->allow_nan,
                 "Accept NaN/Inf samples (the recognizer skips them)");
   sub->add_flag("--force", args->force, "Overwrite an existing --json file");
+  sub->add_flag("--keep-going", args->keep_going,
+                "Report each unreadable file or log on stderr and score the rest (default: the "
+                "first one is an error and nothing is scored)");
   sub->callback([args] { run_score(*args); });
 }
 

@@ -248,7 +248,7 @@ std::string timeline_json(std::span<const Event> events) {
     j["behavior"] = behavior_text(e);
     arr.push_back(j);
   }
-  return arr.dump(2) + "\n";
+  return arr.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 void write_timeline(const std::filesystem::path& target, std::span<const Event> events) {

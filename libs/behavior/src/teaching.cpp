@@ -58,7 +58,11 @@ void TeachingMachine::lock(double t, Trigger why, std::span<const double> q,
   state_.state = BehaviorState::locked;
   state_.t_entered = t;
   state_.tap_since_lock = false;
-  for (int j = 0; j < dof_; ++j) state_.q_lock[j] = q[static_cast<std::size_t>(j)];  // T8
+  // T8. A non-finite measurement keeps the joint's previous lock: a NaN set point would stay.
+  for (int j = 0; j < dof_; ++j) {
+    const double v = q[static_cast<std::size_t>(j)];
+    if (std::isfinite(v)) state_.q_lock[j] = v;
+  }
   if (from_free) {
     // T4: the segment ends where the demonstration ended: before the excursion of the double
     // tap that locks (its first tap moves a force-free arm), or at the last effective force.
@@ -85,6 +89,14 @@ const TeachingOutput& TeachingMachine::step(const TeachingInput& in) noexcept {
   out_.recorded = false;
   out_.segment_done = false;
   if (state_.state == BehaviorState::closed) {  // T1
+    // Locking needs a position to hold: wait for a sample whose q is finite.
+    for (int j = 0; j < dof_; ++j) {
+      if (!std::isfinite(in.q[static_cast<std::size_t>(j)])) {
+        out_.state = state_.state;
+        out_.mode = controller::Mode::position;
+        return out_;
+      }
+    }
     Event e;
     e.t = in.t;
     e.from = BehaviorState::closed;

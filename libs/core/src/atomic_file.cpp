@@ -173,6 +173,7 @@ void OutputSet::adopt(const std::filesystem::path& temp, const std::filesystem::
 void OutputSet::remove_stale(const std::filesystem::path& target) { stale_.push_back(target); }
 
 void OutputSet::commit() {
+  const detail::SignalBlock whole;  // a signal cannot cut the renames short (interrupt.hpp)
   for (auto& o : outs_) {
     std::error_code ec;
     if (!std::filesystem::exists(o->temp_path(), ec))

@@ -8,10 +8,12 @@ std::string Where::str() const {
     if (!out.empty()) out += ", ";
     out += part;
   };
-  if (!file.empty()) add("file '" + file + "'");
-  if (!log.empty()) add("log '" + log + "'");
+  // Log and column names come from file content (HDF5 group names, CSV header cells): escaped and
+  // shortened like any quoted value. Paths are only escaped: a long path is still the path.
+  if (!file.empty()) add("file '" + display_value(file, 4096) + "'");
+  if (!log.empty()) add("log '" + display_value(log, 120) + "'");
   if (row >= 0) add("row " + std::to_string(row));
-  if (!column.empty()) add("column '" + column + "'");
+  if (!column.empty()) add("column '" + display_value(column) + "'");
   return out;
 }
 

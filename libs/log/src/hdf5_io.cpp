@@ -37,20 +37,21 @@ namespace {
 static_assert(sizeof(int) == 4, "Eigen::VectorXi state codes are read as H5T_NATIVE_INT (int32)");
 
 constexpr const char* kFormatAttr = "dteach_format";
+constexpr Index kMaxChunkRows = Index{1} << 20;
 constexpr const char* kFormatName = "dteach-log";
 constexpr std::array<const char*, 5> kKnownGroupAttrs = {"robot", "dof", "nominal_rate_hz",
                                                          "source", "schema_version"};
-constexpr Index kMaxChunkRows = Index{1} << 20;
 // HDF5's default per-dataset chunk cache. A chunk that does not fit is decoded again on every
 // partial access, i.e. once per block instead of once per chunk, so larger caches are requested.
 constexpr std::size_t kDefaultChunkCache = std::size_t{1} << 20;
 // Above this a chunk is not worth caching: memory must stay bounded whatever the file says.
 constexpr std::size_t kMaxChunkCache = std::size_t{256} << 20;
 // HDF5 decodes a whole chunk to read any row of it, so a chunk's decoded size is memory the read
-// needs whatever the block size: a file of a few MB can hold one deflate chunk of GBs. 64 MiB
-// holds the largest chunk our writer makes (kMaxChunkRows rows of 8 doubles).
-constexpr std::size_t kMaxChunkBytes = std::size_t{64} << 20;
-// Labels are read whole; beyond this many a file is not a log's annotation but an attack or a
+// needs whatever the block size: a file of a few MB can hold one deflate chunk of GBs. 128 MiB
+// holds the largest chunk our writer makes (kMaxChunkRows rows of kMaxJoints doubles).
+constexpr std::size_t kMaxChunkBytes = static_cast<std::size_t>(kMaxChunkRows) * kMaxJoints * 8;
+static_assert(kMaxChunkBytes == std::size_t{128} << 20);
+// Labels are held in memory with the header; beyond this many a file is not a log's annotation but an attack or a
 // corruption (a 1 kHz log of 10 h has 36 M samples; a label spans many of them).
 constexpr hsize_t kMaxLabels = hsize_t{1} << 22;
 // zlib's deflate cannot compress by more than about 1032:1, so a labels dataset that would decode
@@ -60,7 +61,7 @@ constexpr hsize_t kMaxDecodeRatio = 1100;
 constexpr hsize_t kLabelSlice = hsize_t{1} << 16;
 // Room the writer keeps on disk for HDF5's metadata (object headers, chunk indexes, superblock)
 // beyond what the rows need; see Impl::reserve.
-constexpr std::uint64_t kMetadataReserve = std::uint64_t{1} << 20;
+constexpr std::uint64_t kMetadataReserve = std::uint64_t{2} << 20;
 
 // ------------------------------------------------------------------ handles and errors
 
@@ -152,7 +153,8 @@ std::string hdf5_detail() {
   throw InputError(context_message(where, what));
 }
 
-std::string squote(const std::string& s) { return "'" + s + "'"; }
+/// Names from the file (groups, datasets, attributes) quoted for a one-line message.
+std::string squote(const std::string& s) { return "'" + display_value(s) + "'"; }
 
 std::string shape_str(const std::vector<hsize_t>& dims) {
   std::string out = "(";
@@ -440,7 +442,7 @@ std::optional<Dataset> open_dataset(hid_t group, const std::string& name, const 
                             " elements (" + std::to_string(bytes >> 20) +
                             " MiB decoded), above the " + std::to_string(kMaxChunkBytes >> 20) +
                             " MiB per chunk this reader decodes; rewrite it with smaller chunks "
-                            "(e.g. dteach convert, or h5repack -l CHUNK=65536x7)");
+                            "(e.g. h5repack -l CHUNK=65536x7)");
     }
     Handle dapl(H5Pcreate(H5P_DATASET_ACCESS), H5Pclose);
     if (crank > 0 && bytes > kDefaultChunkCache / 2 && bytes <= kMaxChunkCache / 2 &&
@@ -853,6 +855,10 @@ void Hdf5WriteOptions::validate() const {
 struct Hdf5Writer::Impl {
   Impl(fs::path target, Hdf5WriteOptions o) : out(std::move(target)), options(o) {}
   ~Impl() {
+    // Also reached when the constructor throws: close quietly, HDF5 must not print.
+    QuietErrors quiet;
+    close_log();
+    file.reset();
     if (space_fd >= 0) ::close(space_fd);
   }
   Impl(const Impl&) = delete;
@@ -864,6 +870,7 @@ struct Hdf5Writer::Impl {
   Hdf5WriteOptions options;
   Handle file;
   int space_fd = -1;  ///< the temporary, opened for reserve(); -1 = no reservation
+  std::uint64_t cache_bytes = 0;  ///< chunk caches of the open log's datasets [bytes]
   std::set<std::string> written;
   bool committed = false;
   bool broken = false;
@@ -957,8 +964,9 @@ struct Hdf5Writer::Impl {
     // re-inflate and re-deflate it.
     const size_t chunk_bytes = static_cast<size_t>(options.chunk_rows) *
                                static_cast<size_t>(std::max(cols, 1)) * H5Tget_size(file_type);
-    if (H5Pset_chunk_cache(dapl.get(), H5D_CHUNK_CACHE_NSLOTS_DEFAULT,
-                           std::max(kDefaultChunkCache, 2 * chunk_bytes), 1.0) < 0) {
+    const size_t cache = std::max(kDefaultChunkCache, 2 * chunk_bytes);
+    cache_bytes += cache;
+    if (H5Pset_chunk_cache(dapl.get(), H5D_CHUNK_CACHE_NSLOTS_DEFAULT, cache, 1.0) < 0) {
       io_fail("cannot size the chunk cache of dataset " + squote(name));
     }
     Handle ds(
@@ -1011,16 +1019,15 @@ struct Hdf5Writer::Impl {
                                                out.temp_path().string() + "' (" +
                                                std::strerror(err) + ")"));
   }
-  /// Bytes HDF5 may write for `n` more rows: the rows themselves, the partly filled chunk each
-  /// dataset's cache holds, and metadata. Uncompressed, so an upper bound.
+  /// Bytes HDF5 may write for `n` more rows: the rows themselves, whatever the datasets' chunk
+  /// caches hold dirty (at most their size each, create_dataset), and metadata. Uncompressed, so
+  /// an upper bound.
   [[nodiscard]] std::uint64_t ahead_for_rows(Index n) const {
     const auto row = static_cast<std::uint64_t>(sizeof(double)) *
                          (1 + static_cast<std::uint64_t>(layout.dof) *
                                   static_cast<std::uint64_t>(layout_channel_count())) +
                      (layout.has_state ? sizeof(int) : 0);
-    return (static_cast<std::uint64_t>(n) + static_cast<std::uint64_t>(options.chunk_rows)) *
-               row +
-           kMetadataReserve;
+    return static_cast<std::uint64_t>(n) * row + cache_bytes + kMetadataReserve;
   }
   [[nodiscard]] std::uint64_t layout_channel_count() const {
     std::uint64_t k = 0;
@@ -1036,6 +1043,7 @@ struct Hdf5Writer::Impl {
   }
 
   void close_log() {
+    cache_bytes = 0;
     state_ds.reset();
     for (auto& h : channel_ds) h.reset();
     t_ds.reset();
@@ -1207,22 +1215,18 @@ void Hdf5Writer::append(const SampleBlock& block) {
     throw;
   }
   if (m.rows == 0) m.t_first = block.t[0];
-  // In pieces of at most a chunk, each with its disk space reserved first (Impl::reserve).
-  for (Index off = 0; off < n;) {
-    const Index k = std::min<Index>(n - off, m.options.chunk_rows);
-    m.reserve(m.ahead_for_rows(k));
-    m.append_rows(m.t_ds.get(), "t", H5T_NATIVE_DOUBLE, block.t.data() + off, k, 0);
-    for (Channel c : kAllChannels) {
-      if (!m.layout.has_channel(c)) continue;
-      m.append_rows(m.channel_ds[static_cast<size_t>(c)].get(),
-                    std::string(channel_name(c)).c_str(), H5T_NATIVE_DOUBLE,
-                    block[c].data() + off * dof, k, dof);
-    }
-    if (m.layout.has_state)
-      m.append_rows(m.state_ds.get(), "state", H5T_NATIVE_INT, block.state.data() + off, k, 0);
-    m.rows += k;
-    off += k;
+  // The disk space for the block first (Impl::reserve); one write per dataset, so the file's
+  // bytes do not depend on the reservation.
+  m.reserve(m.ahead_for_rows(n));
+  m.append_rows(m.t_ds.get(), "t", H5T_NATIVE_DOUBLE, block.t.data(), n, 0);
+  for (Channel c : kAllChannels) {
+    if (!m.layout.has_channel(c)) continue;
+    m.append_rows(m.channel_ds[static_cast<size_t>(c)].get(), std::string(channel_name(c)).c_str(),
+                  H5T_NATIVE_DOUBLE, block[c].data(), n, dof);
   }
+  if (m.layout.has_state)
+    m.append_rows(m.state_ds.get(), "state", H5T_NATIVE_INT, block.state.data(), n, 0);
+  m.rows += n;
 }
 
 void Hdf5Writer::end_log(std::span<const Label> labels) {

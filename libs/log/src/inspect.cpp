@@ -442,7 +442,7 @@ std::string to_json(const std::vector<InspectReport>& reports) {
     o["label_total"] = total;
     arr.push_back(std::move(o));
   }
-  return arr.dump(2) + "\n";
+  return arr.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace dteach::log

@@ -45,17 +45,8 @@ Format detect_format(const fs::path& file) {
                    "': unknown format; expected an HDF5 file (.h5, .hdf5) or a CSV log (.csv, .csv.gz)");
 }
 
-std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
-  std::vector<LogRef> out;
-  auto add_file = [&out](const fs::path& f) {
-    const Format fmt = detect_format(f);
-    if (fmt == Format::csv) {
-      out.push_back({f, detail::csv_log_name(f), Format::csv});
-    } else {
-      for (auto& name : detail::list_hdf5_logs(f))
-        out.push_back({f, std::move(name), Format::hdf5});
-    }
-  };
+std::vector<fs::path> list_log_files(std::span<const fs::path> paths) {
+  std::vector<fs::path> out;
   for (const auto& p : paths) {
     std::error_code ec;
     if (fs::is_directory(p, ec)) {
@@ -73,9 +64,22 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
       if (files.empty()) {
         throw InputError("directory '" + p.string() + "': contains no .h5, .hdf5, .csv or .csv.gz logs");
       }
-      for (const auto& f : files) add_file(f);
+      out.insert(out.end(), files.begin(), files.end());
     } else {
-      add_file(p);
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
+  std::vector<LogRef> out;
+  for (const fs::path& f : list_log_files(paths)) {
+    const Format fmt = detect_format(f);
+    if (fmt == Format::csv) {
+      out.push_back({f, detail::csv_log_name(f), Format::csv});
+    } else {
+      for (auto& name : detail::list_hdf5_logs(f)) out.push_back({f, std::move(name), Format::hdf5});
     }
   }
   return out;
@@ -91,9 +95,19 @@ std::vector<fs::path> files_read(std::span<const LogRef> refs) {
 }
 
 std::vector<fs::path> input_files(std::span<const fs::path> paths) {
+  // Without opening a log: a corrupt file is the reader's to report (or score --keep-going's to
+  // skip), not a reason to fail while collecting the files an output must not replace.
   std::vector<fs::path> out(paths.begin(), paths.end());
-  const std::vector<fs::path> read = files_read(list_logs(paths));
-  out.insert(out.end(), read.begin(), read.end());
+  for (const fs::path& f : list_log_files(paths)) {
+    if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
+    Format fmt = Format::hdf5;
+    try {
+      fmt = detect_format(f);
+    } catch (const InputError&) {
+      continue;  // unreadable or of no known format: still an input, with no sidecar
+    }
+    if (fmt == Format::csv) out.push_back(csv_labels_path(f));
+  }
   return out;
 }
 

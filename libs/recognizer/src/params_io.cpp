@@ -79,4 +79,14 @@ std::string to_yaml(const Params& p, const std::string& comment) {
   return o.str();
 }
 
+std::vector<std::string> advisories(const Params& params) {
+  std::vector<std::string> out;
+  if (params.a >= 1.0) {
+    out.push_back("recognizer a = " + format_shortest(params.a) +
+                  " >= 1: c2 = a p1 is at least the first peak, so only a double tap whose second "
+                  "tap is as hard as the first or harder is recognized (Table 2 has a = 0.99)");
+  }
+  return out;
+}
+
 }  // namespace dteach::recognizer

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/core/units.hpp"
 
 namespace dteach::recognizer {
@@ -29,8 +30,10 @@ Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
   }
   const double entries = std::ceil(params_.s / min_dt_hint) + 2.0;
   if (entries > kMaxWindowEntries) {
-    throw ConfigError("recognizer window s / min_dt_hint needs " + std::to_string(entries) +
-                      " entries (more than " + std::to_string(kMaxWindowEntries) + ")");
+    throw ConfigError("recognizer params s = " + format_shortest(params_.s) +
+                      " s over samples as close as min_dt_hint = " + format_shortest(min_dt_hint) +
+                      " s need a window of " + format_shortest(entries) + " entries, more than " +
+                      format_shortest(kMaxWindowEntries) + "; shorten s or raise min_dt_hint");
   }
   for (int i = 0; i < dof_; ++i) c1_[static_cast<size_t>(i)] = params_.c1[static_cast<size_t>(i)];
   e_v_rad_ = units::deg_to_rad(params_.e_v);
@@ -67,23 +70,33 @@ void Recognizer::push_window(double t_begin, double cv_real, double cf_real) noe
     // Faster than the hint: merge into the newest entry so the integral stays exact; only the
     // eviction granularity coarsens. Both terms are <= limit <= INT64_MAX / 2: no overflow.
     WindowEntry& last = st.window[(st.head + st.count - 1) % cap];
+    const bool was_capped = is_capped(last);
     const std::int64_t v = std::min(last.cv + cv, limit);
     const std::int64_t f = std::min(last.cf + cf, limit);
     st.sum_v += v - last.cv;
     st.sum_f += f - last.cf;
     last.cv = v;
     last.cf = f;
+    if (!was_capped && is_capped(last)) ++st.capped;
     ++st.window_merges;
   } else {
-    st.window[(st.head + st.count) % cap] = WindowEntry{t_begin, cv, cf};
+    WindowEntry& e = st.window[(st.head + st.count) % cap];
+    e = WindowEntry{t_begin, cv, cf};
     ++st.count;
     st.sum_v += cv;
     st.sum_f += cf;
+    if (is_capped(e)) ++st.capped;
   }
 }
 
+bool Recognizer::is_capped(const WindowEntry& e) const noexcept {
+  return e.cv >= entry_limit_ || e.cf >= entry_limit_;
+}
+
 bool Recognizer::quiet() const noexcept {
-  return static_cast<double>(state_.sum_v) * kWindowQuantum < e_v_rad_ &&
+  // A capped entry stands for more than any threshold the cap allows to be compared with.
+  return state_.capped == 0 &&
+         static_cast<double>(state_.sum_v) * kWindowQuantum < e_v_rad_ &&
          static_cast<double>(state_.sum_f) * kWindowQuantum < params_.e_f;
 }
 
@@ -145,6 +158,7 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
     while (st.count > 0 && st.t_prev - st.window[st.head].t > params_.s + kTimeEps) {
       st.sum_v -= st.window[st.head].cv;
       st.sum_f -= st.window[st.head].cf;
+      if (is_capped(st.window[st.head])) --st.capped;
       st.head = (st.head + 1) % cap;
       --st.count;
     }
@@ -330,6 +344,14 @@ std::string describe(const Event& e) {
   return head + buf;
 }
 
+namespace {
+double dt_hint(const log::LogHeader& h) {
+  double hint = 1e-4;
+  if (h.meta.nominal_rate_hz > 0.0) hint = std::min(hint, 0.5 / h.meta.nominal_rate_hz);
+  return hint;
+}
+}  // namespace
+
 void require_recognizable(const log::LogHeader& h, const Params& params) {
   const Where w{h.ref.file.string(), h.ref.log, -1, ""};
   if (!h.layout.has_channel(log::Channel::tau_ext)) {
@@ -344,14 +366,19 @@ void require_recognizable(const log::LogHeader& h, const Params& params) {
         w, "the recognizer parameters have " + std::to_string(params.c1.size()) +
                " c1 thresholds but the log has " + std::to_string(h.layout.dof) + " joints"));
   }
+  // The window buffer is sized from the log's metadata: name the field, not the internals.
+  const double entries = std::ceil(params.s / dt_hint(h)) + 2.0;
+  if (entries > kMaxWindowEntries) {
+    throw InputError(context_message(
+        w, "metadata nominal_rate_hz = " + format_shortest(h.meta.nominal_rate_hz) +
+               " Hz with the recognizer's s = " + format_shortest(params.s) + " s needs a window of " +
+               format_shortest(entries) + " samples, more than " + format_shortest(kMaxWindowEntries) +
+               "; the rate is implausible (fix nominal_rate_hz) or s too long"));
+  }
 }
 
 namespace {
-double dt_hint(const log::LogHeader& h) {
-  double hint = 1e-4;
-  if (h.meta.nominal_rate_hz > 0.0) hint = std::min(hint, 0.5 / h.meta.nominal_rate_hz);
-  return hint;
-}
+
 
 void run_block(Recognizer& r, const log::SampleBlock& b, Result& res) {
   const auto& dq = b[log::Channel::dq];

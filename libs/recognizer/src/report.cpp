@@ -82,7 +82,7 @@ std::string events_json(const std::vector<LogEvents>& logs, const Params& p) {
     }
     root["logs"].push_back(std::move(jl));
   }
-  return root.dump(2) + "\n";
+  return root.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace dteach::recognizer

@@ -543,8 +543,34 @@ ScoreSummary score(std::span<const std::filesystem::path> paths, const recognize
   ScoreSummary summary;
   summary.params = params;
   summary.options = options;
-  for (const log::LogRef& ref : log::list_logs(paths)) {
-    accumulate(summary, score_log(ref, params, options));
+  if (!options.keep_going) {
+    for (const log::LogRef& ref : log::list_logs(paths)) {
+      accumulate(summary, score_log(ref, params, options));
+    }
+    return summary;
+  }
+  // File by file, so a corrupt file in a directory costs only its own logs. Only input errors
+  // are skipped: a bad parameter or an I/O failure would fail every log alike.
+  for (const std::filesystem::path& file : log::list_log_files(paths)) {
+    std::vector<log::LogRef> refs;
+    try {
+      const std::filesystem::path one[] = {file};
+      refs = log::list_logs(one);
+    } catch (const InputError& e) {
+      summary.skipped.emplace_back(e.what());
+      continue;
+    }
+    for (const log::LogRef& ref : refs) {
+      try {
+        accumulate(summary, score_log(ref, params, options));
+      } catch (const InputError& e) {
+        summary.skipped.emplace_back(e.what());
+      }
+    }
+  }
+  if (summary.logs.empty()) {
+    throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +
+                     " skipped, the first: " + summary.skipped.front());
   }
   return summary;
 }
@@ -578,13 +604,18 @@ std::string ScoreSummary::brief_report() const {
          fixed(t.duration_s / kSecondsPerHour, 3) + " h: TP " + std::to_string(t.tp) + " FP " +
          std::to_string(t.fp) + " FN " + std::to_string(t.fn) + ", P " + fixed(t.precision(), 3) +
          " R " + fixed(t.recall(), 3) + " F1 " + fixed(t.f1(), 3) + ", " +
-         fixed(t.fp_per_hour(), 2) + " FP/h";
+         fixed(t.fp_per_hour(), 2) + " FP/h" +
+         (skipped.empty() ? "" : ", " + std::to_string(skipped.size()) + " skipped");
 }
 
 std::string ScoreSummary::full_report() const {
   std::string out;
   out += "dteach score: " + std::to_string(logs.size()) + (logs.size() == 1 ? " log" : " logs") +
          ", match tolerance " + format_number(options.tol) + " s after a label's end\n";
+  if (!skipped.empty()) {
+    out += "skipped (unreadable, --keep-going): " + std::to_string(skipped.size()) + "\n";
+    for (const std::string& e : skipped) out += "  " + e + "\n";
+  }
   out += "params: " + params_line(params) + "\n\n";
 
   out += "per log:\n";
@@ -655,6 +686,8 @@ std::string ScoreSummary::to_json() const {
   o["total"] = tally_json(total);
   o["by_state"] = by_state_json(by_state);
   o["logs_without_state"] = logs_without_state;
+  // Only when something was left out, so the document of a complete run is unchanged.
+  if (!skipped.empty()) o["skipped"] = skipped;
   Json arr = Json::array();
   for (const LogScore& l : logs) {
     Json j;
@@ -680,7 +713,7 @@ std::string ScoreSummary::to_json() const {
     arr.push_back(std::move(j));
   }
   o["logs"] = std::move(arr);
-  return o.dump(2) + "\n";
+  return o.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace dteach::scoring

@@ -231,7 +231,7 @@ std::string report_json(const TuneSummary& s, const SearchResult* search) {
                    {"evaluations_to_train_target", search->evaluations_to_train_target},
                    {"evaluations_to_val_target", search->evaluations_to_val_target}};
   }
-  return o.dump(2) + "\n";
+  return o.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace dteach::tuning

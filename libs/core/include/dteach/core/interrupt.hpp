@@ -2,6 +2,8 @@
 /// Cleanup on interruption: an output is whole or absent even when the run is killed by
 /// SIGINT (Ctrl-C), SIGTERM or SIGHUP. AtomicOutput and OutputSet register their temporaries
 /// here; the handler removes them and ends the process by the same signal.
+#include <signal.h>
+
 #include <filesystem>
 
 namespace dteach {
@@ -19,6 +21,19 @@ namespace detail {
 int register_temporary(const std::filesystem::path& path) noexcept;
 /// Forgets a slot (the owner committed or removed the path itself). -1 is ignored.
 void unregister_temporary(int slot) noexcept;
+
+/// Holds SIGINT, SIGTERM and SIGHUP back on this thread while alive: an output set's renames run
+/// whole (a signal arriving meanwhile is delivered when it ends, with nothing left to remove).
+class SignalBlock {
+ public:
+  SignalBlock() noexcept;
+  ~SignalBlock();
+  SignalBlock(const SignalBlock&) = delete;
+  SignalBlock& operator=(const SignalBlock&) = delete;
+
+ private:
+  sigset_t old_;
+};
 }  // namespace detail
 
 }  // namespace dteach

@@ -53,6 +53,10 @@ class LogReader {
 /// given, directories walked (non-recursively) in sorted order taking *.h5, *.hdf5 and *.csv
 /// (but not *.labels.csv sidecars), the logs of an HDF5 file in name order.
 [[nodiscard]] std::vector<LogRef> list_logs(std::span<const std::filesystem::path> paths);
+/// The files list_logs takes its logs from, in the same order (directories expanded, nothing
+/// opened): for callers that go on past a bad file (`score --keep-going`).
+[[nodiscard]] std::vector<std::filesystem::path> list_log_files(
+    std::span<const std::filesystem::path> paths);
 
 /// Every file reading `refs` opens: each log's file and, for a CSV log, its labels sidecar whether
 /// or not it exists (an output written there would become the log's labels). For OutputRule.

@@ -2,6 +2,7 @@
 /// Recognizer parameters in YAML calibration files (calibration/*.yaml).
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "dteach/recognizer/recognizer.hpp"
 
@@ -17,5 +18,8 @@ namespace dteach::recognizer {
 [[nodiscard]] Params parse_params(const std::string& yaml_text, const std::string& origin);
 /// YAML text of a calibration file holding `params` (round-trips bit-exactly through load).
 [[nodiscard]] std::string to_yaml(const Params& params, const std::string& comment = "");
+/// Valid settings that are probably mistakes, one line each with the reason (the CLI prints them
+/// as warnings): a >= 1 (the second peak must reach the first: only a harder second tap counts).
+[[nodiscard]] std::vector<std::string> advisories(const Params& params);
 
 }  // namespace dteach::recognizer

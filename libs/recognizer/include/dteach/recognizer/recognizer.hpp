@@ -116,6 +116,7 @@ struct State {
   std::int64_t sum_v = 0;           ///< [rad / kWindowQuantum]
   std::int64_t sum_f = 0;           ///< [Nm s / kWindowQuantum]
   std::uint64_t window_merges = 0;  ///< samples merged because the window was full (rate > hint)
+  std::size_t capped = 0;  ///< entries at the per-entry cap: their true integral is larger
   // First excursion.
   std::array<double, kMaxJoints> run_max{};  ///< per-joint max |f_i| during the first excursion
   std::array<double, kMaxJoints> run_max_t{};
@@ -160,6 +161,7 @@ class Recognizer {
  private:
   void push_window(double t_begin, double cv, double cf) noexcept;
   bool quiet() const noexcept;
+  bool is_capped(const WindowEntry& e) const noexcept;
   Event finish(Reason reason, double t) noexcept;
   /// Outcome when t2 has passed: too small if any sub-c2 second peak was seen, else timeout.
   Reason late_reason() const noexcept;

@@ -44,6 +44,9 @@ struct ScoreOptions {
   log::Index block_rows = 65536;
   /// accept NaN/Inf sample values (the recognizer skips such samples)
   bool allow_nan = false;
+  /// a file or log that cannot be read is reported in ScoreSummary::skipped and the rest scored;
+  /// false: the first one ends the run (all-or-nothing)
+  bool keep_going = false;
 
   /// ConfigError naming the field, its value and the violated constraint.
   void validate() const;
@@ -166,6 +169,8 @@ struct ScoreSummary {
   Tally total;
   std::map<std::string, Tally> by_state;  ///< over the logs that have a state channel
   long long logs_without_state = 0;
+  /// with ScoreOptions::keep_going: the one-line error of every file or log left out
+  std::vector<std::string> skipped;
 
   /// One line: "score: 3 logs, 0.833 h: TP 40 FP 2 FN 3, P 0.952 R 0.930 F1 0.941, 2.40 FP/h".
   [[nodiscard]] std::string brief_report() const;
