@@ -208,12 +208,9 @@ class BenchFiles {
   fs::path csv_gz_;
 };
 
-/// range(0): block size [samples]; range(1): deflate level of the file (0 = uncompressed).
-void BM_Hdf5StreamRead(benchmark::State& state) {
-  BenchFiles& files = BenchFiles::instance();
-  const Index block = static_cast<Index>(state.range(0));
-  const fs::path& path = files.file(static_cast<int>(state.range(1)));
-  const dteach::log::LogRef ref{path, "bench", dteach::log::Format::hdf5};
+/// Streams the log at `ref` (of `samples` samples) once per iteration in blocks of `block`.
+void stream_read(benchmark::State& state, const dteach::log::LogRef& ref, Index samples,
+                 Index block) {
   dteach::log::SampleBlock b;
   for (auto _ : state) {
     auto reader = dteach::log::open_log(ref);
@@ -222,14 +219,22 @@ void BM_Hdf5StreamRead(benchmark::State& state) {
       rows += b.rows();
       benchmark::DoNotOptimize(b[Channel::tau_ext].data());
     }
-    if (rows != files.samples()) {
+    if (rows != samples) {
       state.SkipWithError("read fewer samples than written");
       break;
     }
   }
-  state.SetItemsProcessed(state.iterations() * files.samples());
-  state.SetBytesProcessed(state.iterations() * files.samples() * kBytesPerSample);
-  state.counters["file_MB"] = static_cast<double>(fs::file_size(path)) / 1e6;
+  state.SetItemsProcessed(state.iterations() * samples);
+  state.SetBytesProcessed(state.iterations() * samples * kBytesPerSample);
+  state.counters["file_MB"] = static_cast<double>(fs::file_size(ref.file)) / 1e6;
+}
+
+/// range(0): block size [samples]; range(1): deflate level of the file (0 = uncompressed).
+void BM_Hdf5StreamRead(benchmark::State& state) {
+  BenchFiles& files = BenchFiles::instance();
+  const fs::path& path = files.file(static_cast<int>(state.range(1)));
+  stream_read(state, {path, "bench", dteach::log::Format::hdf5}, files.samples(),
+              static_cast<Index>(state.range(0)));
 }
 
 BENCHMARK(BM_Hdf5StreamRead)
@@ -244,25 +249,9 @@ BENCHMARK(BM_Hdf5StreamRead)
 /// range(0): block size [samples]; range(1): 1 = .csv.gz, 0 = plain .csv.
 void BM_CsvStreamRead(benchmark::State& state) {
   BenchFiles& files = BenchFiles::instance();
-  const Index block = static_cast<Index>(state.range(0));
   const fs::path& path = files.csv_file(state.range(1) != 0);
-  const dteach::log::LogRef ref{path, "bench", dteach::log::Format::csv};
-  dteach::log::SampleBlock b;
-  for (auto _ : state) {
-    auto reader = dteach::log::open_log(ref);
-    Index rows = 0;
-    while (reader->next(b, block)) {
-      rows += b.rows();
-      benchmark::DoNotOptimize(b[Channel::tau_ext].data());
-    }
-    if (rows != files.csv_samples()) {
-      state.SkipWithError("read fewer samples than written");
-      break;
-    }
-  }
-  state.SetItemsProcessed(state.iterations() * files.csv_samples());
-  state.SetBytesProcessed(state.iterations() * files.csv_samples() * kBytesPerSample);
-  state.counters["file_MB"] = static_cast<double>(fs::file_size(path)) / 1e6;
+  stream_read(state, {path, "bench", dteach::log::Format::csv}, files.csv_samples(),
+              static_cast<Index>(state.range(0)));
 }
 
 BENCHMARK(BM_CsvStreamRead)
