@@ -7,3 +7,7 @@ dteach_add_test(log csv_memory DEPS dteach::log)
 # Messages from hostile file content: shortened, escaped, one line.
 add_test(NAME log.messages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/messages.sh $<TARGET_FILE:dteach>)
 set_tests_properties(log.messages PROPERTIES LABELS log)
+# Logs cut at any byte: exit 0 or one located line, never a crash.
+add_test(NAME log.truncated COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/truncated.sh
+         $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
+set_tests_properties(log.truncated PROPERTIES LABELS log)

@@ -32,7 +32,8 @@ YAML::Node parse(std::string_view text, const std::string& origin) {
   try {
     docs = YAML::LoadAll(std::string(text));
   } catch (const YAML::Exception& e) {
-    throw InputError(located(origin, e.mark) + ": not valid YAML: " + e.msg);
+    // yaml-cpp quotes the offending bytes (an unknown escape, a bad character): escape them.
+    throw InputError(located(origin, e.mark) + ": not valid YAML: " + display_value(e.msg, 200));
   } catch (const std::exception& e) {
     // yaml-cpp reports a few input problems (e.g. too deep a nesting) as other exceptions.
     throw InputError(origin + ": not valid YAML: " + display_value(e.what()));

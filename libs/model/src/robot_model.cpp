@@ -168,8 +168,19 @@ Built build_chain(const std::string& urdf_xml, const std::string& base_link,
       throw InputError(origin + ": base link '" + base_link + "' is not an ancestor of tip link '" +
                        tip_link + "'");
     }
+    // urdfdom accepts links whose parents form a loop: a path longer than the joint count is one
+    // (found by fuzzing: the walk never ended).
+    if (path.size() >= model->joints_.size()) {
+      throw InputError(origin + ": the parents of link '" + tip_link +
+                       "' form a loop (joint '" + link->parent_joint->name + "' again)");
+    }
     path.push_back(link->parent_joint);
-    link = model->getLink(link->parent_joint->parent_link_name);
+    const std::string parent = link->parent_joint->parent_link_name;
+    link = model->getLink(parent);
+    if (!link) {
+      throw InputError(origin + ": joint '" + path.back()->name + "' names parent link '" +
+                       parent + "', which does not exist");
+    }
   }
   std::reverse(path.begin(), path.end());
 
