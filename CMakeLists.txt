@@ -21,6 +21,11 @@ set(DTEACH_SANITIZE "" CACHE STRING "Sanitizers for the whole build, e.g. addres
 if(DTEACH_SANITIZE)
   add_compile_options(-fsanitize=${DTEACH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${DTEACH_SANITIZE})
+  # Eigen stops trusting glibc's 16-byte malloc alignment under __SANITIZE_ADDRESS__ and switches
+  # to its offset "handmade" allocation, while Debian's Ceres (not sanitized) frees the same inline
+  # Eigen objects with plain free(): ASan's bad-free in Ceres' covariance SVD. Keep the unsanitized
+  # choice (ASan's malloc is 16-byte aligned too), so both sides agree.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 # libFuzzer binaries (tests/fuzz, clang only): every target gets coverage instrumentation.
 option(DTEACH_FUZZ "Build the libFuzzer harnesses of tests/fuzz (needs clang)" OFF)
