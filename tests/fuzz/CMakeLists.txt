@@ -4,12 +4,16 @@
 #  - fuzz_<name>: the libFuzzer binary, when DTEACH_FUZZ is on (clang); scripts/fuzz runs them.
 set(fuzz_deps_csv_log dteach::log)
 set(fuzz_deps_labels dteach::log)
-set(fuzz_deps_hdf5_log dteach::log dteach::behavior)
+set(fuzz_deps_hdf5_log dteach::log dteach::behavior hdf5::hdf5)
+set(fuzz_deps_hdf5_bytes dteach::log dteach::behavior)
 set(fuzz_deps_yaml dteach::recognizer dteach::controller dteach::model dteach::sim)
 set(fuzz_deps_urdf dteach::model)
 set(fuzz_deps_recognizer dteach::recognizer)
 set(fuzz_deps_behavior dteach::behavior)
-set(DTEACH_FUZZ_HARNESSES csv_log labels hdf5_log yaml urdf recognizer behavior CACHE INTERNAL "")
+# hdf5_bytes mutates raw file bytes, which reach libhdf5's own header parsers: replayed here, fuzzed
+# only on request (docs/reliability.md); hdf5_log fuzzes structured files.
+set(DTEACH_FUZZ_HARNESSES csv_log labels hdf5_log hdf5_bytes yaml urdf recognizer behavior
+    CACHE INTERNAL "")
 
 foreach(h IN LISTS DTEACH_FUZZ_HARNESSES)
   add_executable(replay_${h} ${h}_fuzz.cpp replay_main.cpp)
@@ -31,7 +35,7 @@ add_executable(craft_hdf5 craft_hdf5.cpp)
 target_link_libraries(craft_hdf5 PRIVATE hdf5::hdf5 ZLIB::ZLIB)
 set(crafted ${CMAKE_CURRENT_BINARY_DIR}/crafted)
 add_test(NAME fuzz.craft_hdf5 COMMAND craft_hdf5 ${crafted})
-add_test(NAME fuzz.crafted_hdf5 COMMAND replay_hdf5_log ${crafted})
+add_test(NAME fuzz.crafted_hdf5 COMMAND replay_hdf5_bytes ${crafted})
 set_tests_properties(fuzz.crafted_hdf5 PROPERTIES ENVIRONMENT DTEACH_REPLAY_MAX_RSS_MB=256)
 add_test(NAME fuzz.crafted_cli COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach>
          -DCRAFTED=${crafted} -P ${CMAKE_CURRENT_SOURCE_DIR}/crafted_cli.cmake)
