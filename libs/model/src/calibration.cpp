@@ -28,7 +28,7 @@ namespace {
 std::string num(double v) { return format_shortest(v); }
 
 std::string joint_label(std::size_t i, const std::string& name) {
-  return "calibration joint " + std::to_string(i + 1) + " '" + name + "'";
+  return "calibration joint " + std::to_string(i + 1) + " '" + display_value(name) + "'";
 }
 
 [[noreturn]] void bad(const std::string& where, const char* field, double value,
@@ -108,7 +108,8 @@ void Calibration::validate() const {
   std::set<std::string> link_names;
   for (std::size_t i = 0; i < links.size(); ++i) {
     const LinkInertial& l = links[i];
-    const std::string w = "calibration link " + std::to_string(i + 1) + " '" + l.name + "'";
+    const std::string w =
+        "calibration link " + std::to_string(i + 1) + " '" + display_value(l.name) + "'";
     if (l.name.empty()) {
       throw ConfigError("calibration link " + std::to_string(i + 1) + ": name is empty");
     }

@@ -24,6 +24,13 @@ namespace dteach::model {
 
 namespace {
 
+/// A name from a URDF or calibration file (or the command line) in a one-line message.
+std::string quote_name(std::string_view name) { return "'" + display_value(name) + "'"; }
+
+std::string chain_desc(const std::string& base_link, const std::string& tip_link) {
+  return quote_name(base_link) + " -> " + quote_name(tip_link);
+}
+
 // urdfdom reports why a document is rejected only through console_bridge; capture those
 // messages so the InputError can say it on one line instead of printing to stderr.
 class CaptureErrors : public console_bridge::OutputHandler {
@@ -79,7 +86,7 @@ std::string num(double v) {
 KDL::RigidBodyInertia link_inertia(const urdf::Link& link, const std::string& origin) {
   if (!link.inertial) return KDL::RigidBodyInertia::Zero();
   const urdf::Inertial& in = *link.inertial;
-  const std::string where = origin + ": link '" + link.name + "' <inertial>: ";
+  const std::string where = origin + ": link " + quote_name(link.name) + " <inertial>: ";
   if (!std::isfinite(in.mass) || in.mass < 0.0) {
     throw InputError(where + "mass = " + num(in.mass) + ": must be a finite number >= 0 [kg]");
   }
@@ -124,7 +131,7 @@ std::string known_links(const urdf::ModelInterface& m) {
   m.getLinks(links);
   std::vector<std::string> names;
   names.reserve(links.size());
-  for (const auto& l : links) names.push_back(l->name);
+  for (const auto& l : links) names.push_back(display_value(l->name, 40));
   std::sort(names.begin(), names.end());
   std::string out;
   for (std::size_t i = 0; i < names.size() && i < 20; ++i) out += (i ? ", " : "") + names[i];
@@ -153,33 +160,33 @@ Built build_chain(const std::string& urdf_xml, const std::string& base_link,
                   const std::string& tip_link, const std::string& origin) {
   const urdf::ModelInterfaceSharedPtr model = parse_urdf(urdf_xml, origin);
   if (!model->getLink(base_link)) {
-    throw InputError(origin + ": base link '" + base_link +
-                     "' not found (links: " + known_links(*model) + ")");
+    throw InputError(origin + ": base link " + quote_name(base_link) +
+                     " not found (links: " + known_links(*model) + ")");
   }
   urdf::LinkConstSharedPtr link = model->getLink(tip_link);
   if (!link) {
-    throw InputError(origin + ": tip link '" + tip_link +
-                     "' not found (links: " + known_links(*model) + ")");
+    throw InputError(origin + ": tip link " + quote_name(tip_link) +
+                     " not found (links: " + known_links(*model) + ")");
   }
   // Walk tip -> base through parent joints, then process base -> tip.
   std::vector<urdf::JointConstSharedPtr> path;
   while (link->name != base_link) {
     if (!link->parent_joint) {
-      throw InputError(origin + ": base link '" + base_link + "' is not an ancestor of tip link '" +
-                       tip_link + "'");
+      throw InputError(origin + ": base link " + quote_name(base_link) +
+                       " is not an ancestor of tip link " + quote_name(tip_link));
     }
     // urdfdom accepts links whose parents form a loop: a path longer than the joint count is one
     // (found by fuzzing: the walk never ended).
     if (path.size() >= model->joints_.size()) {
-      throw InputError(origin + ": the parents of link '" + tip_link +
-                       "' form a loop (joint '" + link->parent_joint->name + "' again)");
+      throw InputError(origin + ": the parents of link " + quote_name(tip_link) +
+                       " form a loop (joint " + quote_name(link->parent_joint->name) + " again)");
     }
     path.push_back(link->parent_joint);
     const std::string parent = link->parent_joint->parent_link_name;
     link = model->getLink(parent);
     if (!link) {
-      throw InputError(origin + ": joint '" + path.back()->name + "' names parent link '" +
-                       parent + "', which does not exist");
+      throw InputError(origin + ": joint " + quote_name(path.back()->name) + " names parent link " +
+                       quote_name(parent) + ", which does not exist");
     }
   }
   std::reverse(path.begin(), path.end());
@@ -191,7 +198,7 @@ Built build_chain(const std::string& urdf_xml, const std::string& base_link,
   KDL::Frame pending = KDL::Frame::Identity();
   for (const auto& joint : path) {
     const urdf::LinkConstSharedPtr child = model->getLink(joint->child_link_name);
-    const std::string jw = origin + ": joint '" + joint->name + "'";
+    const std::string jw = origin + ": joint " + quote_name(joint->name);
     const KDL::Frame o = to_kdl(joint->parent_to_joint_origin_transform);
     const KDL::RigidBodyInertia inertia = link_inertia(*child, origin);
     if (joint->type == urdf::Joint::FIXED) {
@@ -224,8 +231,8 @@ Built build_chain(const std::string& urdf_xml, const std::string& base_link,
     pending = KDL::Frame::Identity();
   }
   if (segments.empty()) {
-    throw InputError(origin + ": the chain '" + base_link + "' -> '" + tip_link +
-                     "' has no revolute or continuous joint");
+    throw InputError(origin + ": the chain " + chain_desc(base_link, tip_link) +
+                     " has no revolute or continuous joint");
   }
   for (std::size_t i = 0; i < segments.size(); ++i) {
     segments[i].setInertia(inertias[i]);
@@ -250,15 +257,11 @@ void check_calibration(const Built& b, const Calibration& calibration,
   for (std::size_t i = 0; i < b.joint_names.size(); ++i) {
     if (calibration.joints[i].name != b.joint_names[i]) {
       throw InputError(calibration_origin + ": calibration joint " + std::to_string(i + 1) +
-                       " is '" + calibration.joints[i].name + "' but movable joint " +
-                       std::to_string(i + 1) + " of the chain " + chain_desc + " is '" +
-                       b.joint_names[i] + "'");
+                       " is " + quote_name(calibration.joints[i].name) + " but movable joint " +
+                       std::to_string(i + 1) + " of the chain " + chain_desc + " is " +
+                       quote_name(b.joint_names[i]));
     }
   }
-}
-
-std::string chain_desc(const std::string& base_link, const std::string& tip_link) {
-  return "'" + base_link + "' -> '" + tip_link + "'";
 }
 
 // Rebuilds `chain` from `base` with each segment's inertia = the URDF's, or the calibration's
@@ -272,9 +275,12 @@ KDL::Chain apply_links(const KDL::Chain& base, const std::vector<KDL::RigidBodyI
     const auto it = std::find(link_names.begin(), link_names.end(), l.name);
     if (it == link_names.end()) {
       std::string known;
-      for (std::size_t i = 0; i < link_names.size(); ++i) known += (i ? ", " : "") + link_names[i];
-      throw InputError(origin + ": calibration link " + std::to_string(k + 1) + " '" + l.name +
-                       "' is not a moving link of the chain (known: " + known + ")");
+      for (std::size_t i = 0; i < link_names.size(); ++i) {
+        known += (i ? ", " : "") + display_value(link_names[i], 40);
+      }
+      throw InputError(origin + ": calibration link " + std::to_string(k + 1) + " " +
+                       quote_name(l.name) + " is not a moving link of the chain (known: " + known +
+                       ")");
     }
     const Eigen::Matrix3d& i = l.inertia;
     inertias[static_cast<std::size_t>(it - link_names.begin())] = KDL::RigidBodyInertia(
@@ -396,13 +402,17 @@ int RobotModel::link_index(const std::string& link) const {
   if (it != names.end()) return static_cast<int>(it - names.begin());
   for (const auto& [fixed, moving] : impl_->merged) {
     if (fixed == link) {
-      throw ConfigError("link '" + link + "' is rigidly attached to '" + moving +
-                        "' (fixed joints are merged): use that link, with the point in its frame");
+      throw ConfigError("link " + quote_name(link) + " is rigidly attached to " +
+                        quote_name(moving) +
+                        " (fixed joints are merged): use that link, with the point in its frame");
     }
   }
   std::string known;
-  for (std::size_t i = 0; i < names.size(); ++i) known += (i ? ", " : "") + names[i];
-  throw ConfigError("link '" + link + "' is not a moving link of the chain (known: " + known + ")");
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    known += (i ? ", " : "") + display_value(names[i], 40);
+  }
+  throw ConfigError("link " + quote_name(link) + " is not a moving link of the chain (known: " +
+                    known + ")");
 }
 
 const Eigen::Vector3d& RobotModel::gravity() const noexcept { return impl_->gravity; }
