@@ -58,9 +58,10 @@ if(DTEACH_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# Package config so other CMake projects can find_package(dteach).
+# Package config so other CMake projects can find_package(dteach [COMPONENTS ...]); each
+# component's targets are exported by dteach_add_library.
 include(CMakePackageConfigHelpers)
-install(EXPORT dteachTargets NAMESPACE dteach:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dteach)
+dteach_component_table(DTEACH_COMPONENT_TABLE)
 configure_package_config_file(cmake/dteachConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/dteachConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dteach)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/dteachConfigVersion.cmake COMPATIBILITY SameMinorVersion)

@@ -20,7 +20,7 @@ void BM_DatasetScenario(benchmark::State& state) {
   long long steps = 0;
   for (auto _ : state) {
     const sim::Scenario s = sim::draw_scenario(o, index++ % 64, &panda);
-    const sim::ScenarioSummary r = sim::Run(s, &panda);
+    const sim::ScenarioSummary r = sim::Simulate(s, &panda);
     steps += r.steps;
     benchmark::DoNotOptimize(r.log.samples.t.data());
   }

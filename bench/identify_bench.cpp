@@ -3,9 +3,9 @@
 #include <benchmark/benchmark.h>
 
 #include "dteach/model/model.hpp"
-#include "dteach/tuning/excitation.hpp"
-#include "dteach/tuning/identify.hpp"
-#include "dteach/tuning/regressor.hpp"
+#include "dteach/identification/excitation.hpp"
+#include "dteach/identification/identify.hpp"
+#include "dteach/identification/regressor.hpp"
 
 namespace {
 
@@ -13,10 +13,10 @@ using namespace dteach;
 
 const std::vector<log::JointLog>& logs60() {
   static const std::vector<log::JointLog> logs = [] {
-    tuning::ExcitationOptions o;
+    identification::ExcitationOptions o;
     o.duration_s = 60.0;
     o.taps = 0;
-    return tuning::Run(o, model::RobotModel::panda()).logs;
+    return identification::DesignExcitation(o, model::RobotModel::panda()).logs;
   }();
   return logs;
 }
@@ -42,9 +42,9 @@ void BM_IdentifyInertialFriction60s(benchmark::State& state) {
   const auto& logs = logs60();
   const model::RobotModel panda = model::RobotModel::panda();
   const model::RobotModel init = panda.with_calibration(perturbed());
-  tuning::IdentifyOptions o;
+  identification::IdentifyOptions o;
   for (auto _ : state) {
-    tuning::IdentifySummary s = tuning::Run(o, init, logs);
+    identification::IdentifySummary s = identification::Identify(o, init, logs);
     benchmark::DoNotOptimize(s.samples);
   }
 }
@@ -52,7 +52,7 @@ BENCHMARK(BM_IdentifyInertialFriction60s)->Unit(benchmark::kSecond)->Iterations(
 
 void BM_Regressor(benchmark::State& state) {
   const model::RobotModel panda = model::RobotModel::panda();
-  tuning::Regressor reg(panda);
+  identification::Regressor reg(panda);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> y(7, 70);
   const double q[7] = {0.1, -0.7, 0.3, -2.0, 0.4, 1.7, 0.2},
                dq[7] = {0.5, -0.2, 0.3, 0.1, -0.4, 0.6, 0.2}, ddq[7] = {1, 2, -1, 0.5, 3, -2, 1};

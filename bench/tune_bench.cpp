@@ -16,7 +16,7 @@ const tuning::TuneData& data() {
     o.seed = 11;
     o.logs = 6;
     o.duration_s = 60.0;
-    return tuning::make_data(sim::Run(o).logs);
+    return tuning::make_data(sim::GenerateSignals(o).logs);
   }();
   return d;
 }
@@ -40,7 +40,7 @@ BENCHMARK(BM_ExactEvaluation)->Unit(benchmark::kMillisecond);
 
 void BM_TuneRun(benchmark::State& state) {
   const tuning::TuneOptions o = options();
-  for (auto _ : state) benchmark::DoNotOptimize(tuning::Run(o, data()));
+  for (auto _ : state) benchmark::DoNotOptimize(tuning::Tune(o, data()));
 }
 BENCHMARK(BM_TuneRun)->Unit(benchmark::kMillisecond)->Iterations(3);
 

@@ -8,8 +8,21 @@ function(dteach_warnings target)
     $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 endfunction()
 
+# The package each external target comes from, as find_package/find_dependency arguments: the
+# installed config (cmake/dteachConfig.cmake.in) finds for a component exactly the packages its
+# libraries link, so a consumer of dteach::recognizer needs neither Ceres nor HDF5.
+set(DTEACH_PACKAGE_Eigen3__Eigen "Eigen3 3.4 NO_MODULE")
+set(DTEACH_PACKAGE_yaml_cpp "yaml-cpp")
+set(DTEACH_PACKAGE_nlohmann_json__nlohmann_json "nlohmann_json 3.10")
+set(DTEACH_PACKAGE_ZLIB__ZLIB "ZLIB")
+set(DTEACH_PACKAGE_urdfdom__urdfdom_model "urdfdom")
+set(DTEACH_PACKAGE_Ceres__ceres "Ceres 2.0")
+
 # dteach_add_library(<component> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
-# Defines target dteach_<component> with alias and export name dteach::<component>.
+# Defines target dteach_<component> with alias and export name dteach::<component>, installed
+# with its own export set (dteach-<component>-targets.cmake) and recorded as a component of the
+# package: the dteach components it links and the packages of its external dependencies.
+# Components must be added in dependency order.
 function(dteach_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   set(target dteach_${name})
@@ -23,9 +36,44 @@ function(dteach_add_library name)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   target_compile_features(${target} PUBLIC cxx_std_20)
   dteach_warnings(${target})
-  install(TARGETS ${target} EXPORT dteachTargets
+  install(TARGETS ${target} EXPORT dteach-${name}-targets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT dteach-${name}-targets NAMESPACE dteach::
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/dteach)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  # Static libraries pass their private dependencies on to whoever links them: both count.
+  set(components)
+  set(packages)
+  foreach(dep IN LISTS ARG_PUBLIC_DEPS ARG_PRIVATE_DEPS)
+    string(MAKE_C_IDENTIFIER "${dep}" id)
+    if(dep MATCHES "^dteach::(.+)$")
+      list(APPEND components ${CMAKE_MATCH_1})
+    elseif(DEFINED DTEACH_PACKAGE_${id})
+      list(APPEND packages "${DTEACH_PACKAGE_${id}}")
+    elseif(NOT dep MATCHES "^dteach_")
+      message(FATAL_ERROR "dteach_add_library(${name}): no package known for '${dep}'; add "
+                          "DTEACH_PACKAGE_${id} to cmake/dteach.cmake")
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES packages)
+  list(JOIN packages "|" packages)
+  set_property(GLOBAL APPEND PROPERTY DTEACH_COMPONENTS ${name})
+  set_property(GLOBAL PROPERTY DTEACH_COMPONENT_LINKS_${name} "${components}")
+  set_property(GLOBAL PROPERTY DTEACH_COMPONENT_PACKAGES_${name} "${packages}")
+endfunction()
+
+# The component table of the installed config: for each component (in dependency order) the
+# components it links and the packages it needs.
+function(dteach_component_table out)
+  get_property(components GLOBAL PROPERTY DTEACH_COMPONENTS)
+  set(table "set(_dteach_components \"${components}\")\n")
+  foreach(c IN LISTS components)
+    get_property(links GLOBAL PROPERTY DTEACH_COMPONENT_LINKS_${c})
+    get_property(packages GLOBAL PROPERTY DTEACH_COMPONENT_PACKAGES_${c})
+    string(APPEND table "set(_dteach_${c}_links \"${links}\")\n")
+    string(APPEND table "set(_dteach_${c}_packages \"${packages}\")\n")
+  endforeach()
+  set(${out} "${table}" PARENT_SCOPE)
 endfunction()
 
 # dteach_add_test(<component> <name> [DEPS ...]): tests/<component>/<name>_test.cpp, one binary each.

@@ -1,5 +1,15 @@
 find_package(ZLIB REQUIRED)  # gzip-compressed CSV logs (.csv.gz), read without unpacking
+
+# libhdf5 through the library files FindHDF5 found, not its imported target: the installed package
+# then needs no FindHDF5 (which requires the C language) in a consumer, only the same files.
+add_library(dteach_hdf5 INTERFACE)
+set_target_properties(dteach_hdf5 PROPERTIES EXPORT_NAME hdf5)
+target_link_libraries(dteach_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
+target_include_directories(dteach_hdf5 SYSTEM INTERFACE $<BUILD_INTERFACE:${HDF5_C_INCLUDE_DIRS}>)
+target_compile_definitions(dteach_hdf5 INTERFACE $<BUILD_INTERFACE:${HDF5_C_DEFINITIONS}>)
+install(TARGETS dteach_hdf5 EXPORT dteach-log-targets)
+
 dteach_add_library(log
   SOURCES src/log.cpp src/hdf5_io.cpp src/csv_io.cpp src/source.cpp src/inspect.cpp
   PUBLIC_DEPS dteach::core
-  PRIVATE_DEPS hdf5::hdf5 nlohmann_json::nlohmann_json ZLIB::ZLIB)
+  PRIVATE_DEPS dteach_hdf5 nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -1,4 +1,5 @@
+# The recognizer run over logs (recognize.hpp) and its events scored against their labels.
 dteach_add_library(scoring
-  SOURCES src/scoring.cpp
-  PUBLIC_DEPS dteach::recognizer
+  SOURCES src/recognize.cpp src/scoring.cpp
+  PUBLIC_DEPS dteach::recognizer dteach::log
   PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)

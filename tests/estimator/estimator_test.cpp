@@ -531,30 +531,28 @@ log::JointLog motor_log_of(const log::JointLog& link) {
   return motor;
 }
 
-TEST(MotorCompanions, NeedTheSuffixTheKindAndTheLinkLogBeside) {
+TEST(MotorLogs, TheTagDecidesNotTheName) {
   log::JointLog a = synthetic_log(3, 1e-3);
   a.meta.name = "a";
   const log::JointLog a_motor = motor_log_of(a);
-  log::JointLog b = a;
-  b.meta.name = "b";
-  log::JointLog b_motor = motor_log_of(b);  // named so, but not tagged as a motor log
+  log::JointLog b_motor = motor_log_of(a);  // named so, but not tagged as a motor log
   b_motor.meta.extra.erase("dteach_log_kind");
-  log::JointLog c_motor = motor_log_of(a);  // tagged, but no log 'c' beside it
-  c_motor.meta.name = "c_motor";
   log::JointLog d = motor_log_of(a);  // tagged, without the suffix
   d.meta.name = "d";
-  log::JointLog motor = motor_log_of(a);  // the bare suffix: no link log name
-  motor.meta.name = "_motor";
-  const std::vector<log::JointLog> logs{a_motor, b, b_motor, c_motor, d, a, motor};
-  EXPECT_EQ(motor_companions(logs),
-            (std::vector<bool>{true, false, false, false, false, false, false}));
-  EXPECT_TRUE(motor_companions({}).empty());
+  log::JointLog wrong = motor_log_of(a);  // tagged with another kind
+  wrong.meta.extra["dteach_log_kind"] = "link";
+  EXPECT_TRUE(log::is_motor_log(a_motor.meta));
+  EXPECT_TRUE(log::is_motor_log(d.meta));
+  EXPECT_FALSE(log::is_motor_log(a.meta));
+  EXPECT_FALSE(log::is_motor_log(b_motor.meta));
+  EXPECT_FALSE(log::is_motor_log(wrong.meta));
+  EXPECT_EQ(log::motor_log_name("a"), a_motor.meta.name);
 }
 
-TEST(EstimateLogs, CopiesMotorCompanionsUnchangedAndEstimatesTheRest) {
+TEST(EstimateLogs, CopiesMotorLogsUnchangedAndEstimatesTheRest) {
   log::JointLog link = synthetic_log(700, 1e-3);
   const log::JointLog motor = motor_log_of(link);
-  log::JointLog lone = motor_log_of(link);  // tagged, but its link log is not in this input
+  log::JointLog lone = motor_log_of(link);  // tagged, its link log not in this input: still motor
   lone.meta.name = "other_motor";
   std::vector<log::JointLog> logs{motor, link, lone};
   const LogsSummary s = estimate_logs(panda(), {}, logs);
@@ -567,13 +565,14 @@ TEST(EstimateLogs, CopiesMotorCompanionsUnchangedAndEstimatesTheRest) {
   log::JointLog alone = link;
   estimate_log(panda(), {}, alone);
   EXPECT_EQ(logs[1].tau_ext(), alone.tau_ext());
-  EXPECT_TRUE(logs[2].layout.has_channel(log::Channel::tau_ext));
-  EXPECT_EQ(s.estimated, (std::vector<std::string>{"synthetic", "other_motor"}));
-  EXPECT_EQ(s.copied, std::vector<std::string>{"synthetic_motor"});
-  EXPECT_EQ(s.samples, 1400);
+  EXPECT_FALSE(logs[2].layout.has_channel(log::Channel::tau_ext));
+  EXPECT_EQ(logs[2].q(), lone.q());
+  EXPECT_EQ(s.estimated, std::vector<std::string>{"synthetic"});
+  EXPECT_EQ(s.copied, (std::vector<std::string>{"synthetic_motor", "other_motor"}));
+  EXPECT_EQ(s.samples, 700);
   EXPECT_EQ(s.brief_report(),
-            "2 log(s), 1400 samples, tau_ext by momentum K=[50,50,50,50,50,50,50] 1/s, friction, "
-            "model panda; 1 motor log(s) copied unchanged (synthetic_motor)");
+            "1 log(s), 700 samples, tau_ext by momentum K=[50,50,50,50,50,50,50] 1/s, friction, "
+            "model panda; 2 motor log(s) copied unchanged (synthetic_motor, other_motor)");
   std::vector<log::JointLog> plain{link};
   EXPECT_EQ(estimate_logs(panda(), {}, plain).brief_report(),
             "1 log(s), 700 samples, tau_ext by momentum K=[50,50,50,50,50,50,50] 1/s, friction, "

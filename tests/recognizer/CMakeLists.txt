@@ -1,7 +1,7 @@
-dteach_add_test(recognizer recognizer DEPS dteach::recognizer)
+dteach_add_test(recognizer recognizer DEPS dteach::recognizer dteach::scoring)
 dteach_add_test(recognizer params DEPS dteach::recognizer)
-dteach_add_test(recognizer property DEPS dteach::recognizer)
-dteach_add_test(recognizer report DEPS dteach::recognizer nlohmann_json::nlohmann_json)
+dteach_add_test(recognizer property DEPS dteach::recognizer dteach::scoring)
+dteach_add_test(recognizer report DEPS dteach::recognizer dteach::scoring nlohmann_json::nlohmann_json)
 add_test(NAME recognizer.advisories_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/advisories_cli.cmake)

@@ -6,6 +6,7 @@
 #include <random>
 
 #include "dteach/recognizer/recognizer.hpp"
+#include "dteach/scoring/recognize.hpp"
 #include "signal.hpp"
 
 namespace dteach::recognizer {
@@ -100,11 +101,11 @@ TEST(Property, EveryCandidateEndsInExactlyOneOutcome) {
 TEST(Property, AnyBlockSizeGivesIdenticalEvents) {
   for (std::uint64_t seed : {3u, 4u}) {
     const log::JointLog l = random_signal(seed).to_log();
-    const auto whole = recognize(l, Params{}).events;
+    const auto whole = scoring::recognize(l, Params{}).events;
     ASSERT_FALSE(whole.empty());
     for (log::Index block : {1, 7, 100, 4096, 1 << 20}) {
       auto reader = log::open_memory_log(l);
-      const auto ev = recognize(*reader, Params{}, block).events;
+      const auto ev = scoring::recognize(*reader, Params{}, block).events;
       ASSERT_EQ(ev.size(), whole.size()) << "block " << block;
       for (size_t i = 0; i < ev.size(); ++i)
         EXPECT_TRUE(same(ev[i], whole[i])) << block << " " << i;
@@ -120,7 +121,7 @@ TEST(Property, DoubleTapAcrossABlockBoundary) {
   // Boundaries between the taps (row 110), at the second peak (row 120) and right after it.
   for (log::Index block : {110, 120, 121}) {
     auto reader = log::open_memory_log(l);
-    const auto ev = recognize(*reader, Params{}, block).events;
+    const auto ev = scoring::recognize(*reader, Params{}, block).events;
     ASSERT_EQ(ev.size(), 1u) << block;
     EXPECT_TRUE(ev[0].recognized);
     EXPECT_NEAR(ev[0].t_v, 0.2, 1e-12);

@@ -2,6 +2,7 @@
 // derived by hand from the Table 2 parameters (c1 = [8,8,4,4,2,2,1] Nm, a = 0.99,
 // t1/t2 = 0.1/0.3 s, s = 0.1 s, e_v = 0.5 deg, e_f = 0.5 Nm s) at 100 Hz unless stated.
 #include "dteach/recognizer/recognizer.hpp"
+#include "dteach/scoring/recognize.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,7 +22,7 @@ using test::Signal;
 constexpr int kJ4 = 3;  // joint 4, 0-based; c1 = 4 Nm
 
 std::vector<Event> run(const Signal& s, const Params& p = {}) {
-  auto ev = recognize(s.to_log(), p).events;
+  auto ev = scoring::recognize(s.to_log(), p).events;
   if (std::getenv("DTEACH_TEST_VERBOSE"))
     for (auto& e : ev) std::printf("%s\n", describe(e).c_str());
   return ev;
@@ -295,7 +296,7 @@ TEST(Recognizer, LogWithOnlyTauJIsRefusedWithAHint) {
   l.layout.set_channel(log::Channel::tau_ext, false);
   l.samples[log::Channel::tau_ext].resize(0, 0);
   try {
-    (void)recognize(l, Params{});
+    (void)scoring::recognize(l, Params{});
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("tau_ext"), std::string::npos) << e.what();
@@ -353,7 +354,7 @@ TEST(Recognizer, ImplausibleNominalRateIsRefusedNamingTheField) {
   log::JointLog lg = s.to_log();
   lg.meta.nominal_rate_hz = 1e12;
   try {
-    static_cast<void>(recognize(lg, Params{}));
+    static_cast<void>(scoring::recognize(lg, Params{}));
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
     const std::string m = e.what();
@@ -361,7 +362,7 @@ TEST(Recognizer, ImplausibleNominalRateIsRefusedNamingTheField) {
     EXPECT_NE(m.find("s = 0.1 s"), std::string::npos) << m;
   }
   lg.meta.nominal_rate_hz = 1000.0;  // a real rate still works
-  EXPECT_NO_THROW(static_cast<void>(recognize(lg, Params{})));
+  EXPECT_NO_THROW(static_cast<void>(scoring::recognize(lg, Params{})));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dteach/scoring/recognize.hpp"
 #include "signal.hpp"
 
 namespace dteach::recognizer {
@@ -14,7 +15,7 @@ std::vector<LogEvents> sample_events() {
   s.tap(3, 1.00, 10.0);
   s.tap(3, 1.20, 10.0);
   s.tap(3, 3.00, 10.0);  // single tap -> timeout
-  return {{"f.h5", "run1", recognize(s.to_log(), Params{})}};
+  return {{"f.h5", "run1", scoring::recognize(s.to_log(), Params{})}};
 }
 
 TEST(Report, CsvHasOneRowPerEventWithEmptyCellsForAbsentNumbers) {

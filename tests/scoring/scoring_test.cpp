@@ -1,6 +1,7 @@
 // Scoring: hand-built events and labels with hand-computed golden values (stated beside each
 // assertion), plus one streaming end-to-end check through an HDF5 file.
 #include "dteach/scoring/scoring.hpp"
+#include "dteach/scoring/recognize.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -542,7 +543,7 @@ TEST(Streaming, ScoreLogAgreesWithInMemoryScoring) {
   dteach::log::write_hdf5(file, std::span<const dteach::log::JointLog>(&log, 1));
 
   const dteach::recognizer::Params params;
-  const auto result = dteach::recognizer::recognize(log, params);
+  const auto result = dteach::scoring::recognize(log, params);
   StateTimeline tl;
   tl.add(log.samples);
   const LogScore expected = run(result.events, log.labels, log.t()[log.size() - 1], &tl);

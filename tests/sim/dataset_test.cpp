@@ -15,6 +15,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/recognizer.hpp"
+#include "dteach/scoring/recognize.hpp"
 
 namespace dteach::sim {
 namespace {
@@ -117,7 +118,7 @@ TEST(Dataset, SameSeedGivesIdenticalLogsForAnyThreadCount) {
   std::vector<std::vector<log::JointLog>> runs(3);
   for (int threads = 1; threads <= 3; ++threads) {
     o.threads = threads;
-    const DatasetSummary s = sim::Run(o, runs[static_cast<std::size_t>(threads - 1)]);
+    const DatasetSummary s = sim::GenerateDataset(o, runs[static_cast<std::size_t>(threads - 1)]);
     ASSERT_TRUE(s.ok()) << s.message;
     EXPECT_EQ(s.entries.size(), 5u);
   }
@@ -143,7 +144,7 @@ TEST(Dataset, SameSeedGivesIdenticalLogsForAnyThreadCount) {
   o.seed = 12;
   o.count = 1;
   std::vector<log::JointLog> other;
-  ASSERT_TRUE(sim::Run(o, other).ok());
+  ASSERT_TRUE(sim::GenerateDataset(o, other).ok());
   EXPECT_FALSE((other[0].tau_J().array() == runs[0][0].tau_J().array()).all());
 }
 
@@ -159,7 +160,7 @@ Sanity recognize_all(const std::vector<log::JointLog>& logs) {
   p.a = 0.8;
   Sanity s;
   for (const log::JointLog& lg : logs) {
-    const recognizer::Result r = recognizer::recognize(lg, p);
+    const recognizer::Result r = scoring::recognize(lg, p);
     auto state_at = [&](double t) {
       const log::Index k =
           std::min<log::Index>(lg.size() - 1, static_cast<log::Index>(std::lround(t * 100.0)));
@@ -212,7 +213,7 @@ TEST(Dataset, LabelsOfEveryKindAndTheRecognizerSeesTheDoubleTaps) {
   o.p_static_estimator = 0.0;
   o.p_mismatched_observer = 0.0;
   std::vector<log::JointLog> logs;
-  const DatasetSummary s = sim::Run(o, logs);
+  const DatasetSummary s = sim::GenerateDataset(o, logs);
   ASSERT_TRUE(s.ok()) << s.message;
   std::printf("%s", s.brief_report().c_str());
   using K = log::LabelKind;
@@ -254,7 +255,7 @@ TEST(Dataset, StreamsIntoOneHdf5FileOnlyOnSuccess) {
   fs::create_directories(dir);
   const fs::path file = dir / "ds.h5";
   int calls = 0;
-  const DatasetSummary s = sim::Run(o, file, [&](int done, int count) {
+  const DatasetSummary s = sim::GenerateDataset(o, file, [&](int done, int count) {
     ++calls;
     EXPECT_EQ(count, 3);
     EXPECT_EQ(done, calls);
@@ -262,7 +263,7 @@ TEST(Dataset, StreamsIntoOneHdf5FileOnlyOnSuccess) {
   ASSERT_TRUE(s.ok()) << s.message;
   EXPECT_EQ(calls, 3);
   std::vector<log::JointLog> mem;
-  ASSERT_TRUE(sim::Run(o, mem).ok());
+  ASSERT_TRUE(sim::GenerateDataset(o, mem).ok());
   const std::vector<fs::path> paths{file};
   const std::vector<log::JointLog> back = log::read_logs(paths);
   ASSERT_EQ(back.size(), 3u);
@@ -271,7 +272,7 @@ TEST(Dataset, StreamsIntoOneHdf5FileOnlyOnSuccess) {
     EXPECT_EQ(back[i].labels, mem[i].labels);
     EXPECT_TRUE((back[i].tau_ext().array() == mem[i].tau_ext().array()).all());
   }
-  EXPECT_THROW((void)sim::Run(o, dir / "missing" / "ds.h5"), Error);
+  EXPECT_THROW((void)sim::GenerateDataset(o, dir / "missing" / "ds.h5"), Error);
   EXPECT_FALSE(fs::exists(dir / "missing"));
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir)) files += e.is_regular_file() ? 1 : 0;

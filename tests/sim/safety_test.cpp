@@ -7,7 +7,7 @@
 //      point constant) until a recognized double tap;
 //   S4 the e-stop always ends within its bound (estop_max_s);
 //   S5 no trajectory point is executed twice, in particular after a restart.
-// 100 teaching and 100 playback sessions of 4-5 s each (the draws: sim::Rng streams of the
+// 100 teaching and 100 playback sessions of 4-5 s each (the draws: Rng streams of the
 // session index, so the sessions are the same on every run).
 #include <gtest/gtest.h>
 

@@ -17,6 +17,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
+#include "dteach/scoring/recognize.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::sim {
@@ -183,7 +184,7 @@ struct Outcome {
 
 Outcome judge(const log::JointLog& lg, const recognizer::Params& p) {
   Outcome o;
-  const recognizer::Result r = recognizer::recognize(lg, p);
+  const recognizer::Result r = scoring::recognize(lg, p);
   std::vector<bool> used(lg.labels.size(), false);
   for (const auto& l : lg.labels) o.double_tap_labels += l.kind == log::LabelKind::double_tap;
   for (const recognizer::Event& e : r.events) {
@@ -215,7 +216,7 @@ TEST(Scenario, PaperSection3CIsRecognizedAsInThePaper) {
   // double tap recognized inside its label, the two pseudo double taps rejected because the arm
   // moves, the single tap rejected (timeout), nothing else. Same with panda-sim.yaml.
   const Scenario sc = load_scenario(kRoot / "datasets/scenarios/paper-section3c.yaml");
-  const ScenarioSummary sum = sim::Run(sc);
+  const ScenarioSummary sum = sim::Simulate(sc);
   ASSERT_TRUE(sum.ok()) << sum.message;
   std::fputs(sum.brief_report().c_str(), stdout);
   EXPECT_EQ(sum.label_counts[static_cast<int>(log::LabelKind::double_tap)], 5);
@@ -259,7 +260,7 @@ TEST(Scenario, HumanVariationNeedsALowerA) {
   int paper_recognized = 0, total = 0;
   for (std::uint64_t seed : {1, 2, 3}) {
     sc.seed = seed;
-    const ScenarioSummary sum = sim::Run(sc);
+    const ScenarioSummary sum = sim::Simulate(sc);
     ASSERT_TRUE(sum.ok());
     const Outcome sim = judge(sum.log, recognizer::load_params(kRoot / "calibration/panda-sim.yaml"));
     EXPECT_EQ(sim.matched_labels, sim.double_tap_labels) << "seed " << seed;
@@ -281,7 +282,7 @@ TEST(Scenario, PaperTable3PlaybackCollisionAndRestart) {
   // datasets/scenarios/paper-table3.yaml, Table 3: tracking -> collision -> e-stop -> compliant ->
   // pushed (yields) -> released (back) -> double tap -> tracking to the end.
   const Scenario sc = load_scenario(kRoot / "datasets/scenarios/paper-table3.yaml");
-  const ScenarioSummary sum = sim::Run(sc);
+  const ScenarioSummary sum = sim::Simulate(sc);
   ASSERT_TRUE(sum.ok()) << sum.message;
   const log::JointLog& lg = sum.log;
   const auto row = [&](double t) { return static_cast<log::Index>(std::lround(t * 100)); };
@@ -299,7 +300,7 @@ TEST(Scenario, PaperTable3PlaybackCollisionAndRestart) {
   EXPECT_GT(moved, 0.01);
   EXPECT_LT(back, 0.05 * moved);
   // The double tap restarts: recognized once (the collision spike itself is rejected: moving).
-  const recognizer::Result r = recognizer::recognize(lg, recognizer::load_params(kRoot / "calibration/paper-dcra.yaml"));
+  const recognizer::Result r = scoring::recognize(lg, recognizer::load_params(kRoot / "calibration/paper-dcra.yaml"));
   int recognized = 0;
   for (const auto& e : r.events) {
     if (e.recognized) {
@@ -343,7 +344,7 @@ timeline:
     ASSERT_GT(z0, 0.55) << "the flange must start above the plane";
     ASSERT_LT(z1, 0.40) << "and the move must end below it";
   }
-  const ScenarioSummary sum = sim::Run(parse_scenario(yaml, "collision"), &m);
+  const ScenarioSummary sum = sim::Simulate(parse_scenario(yaml, "collision"), &m);
   ASSERT_TRUE(sum.ok()) << sum.message;
   const EntryTruth& hit = sum.truth[2];
   ASSERT_EQ(hit.labels.size(), 1u);
@@ -398,7 +399,7 @@ TEST(Scenario, SameSeedSameBytes) {
   std::filesystem::create_directories(dir);
   const auto write = [&](std::uint64_t seed, const char* name) {
     sc.seed = seed;
-    const ScenarioSummary s = sim::Run(sc);
+    const ScenarioSummary s = sim::Simulate(sc);
     log::write_hdf5(dir / name, std::span(&s.log, 1));
     return s;
   };

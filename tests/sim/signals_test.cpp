@@ -103,60 +103,12 @@ std::vector<Peak> peaks(const JointLog& lg, int joint0, double a, double b, doub
   return out;
 }
 
-// ------------------------------------------------------------------------------------- Rng
-
-TEST(Rng, IsSplitMix64) {
-  // Reference values of SplitMix64 seeded with 0: the stream is defined by integer arithmetic
-  // only, so these hold on every platform.
-  Rng r(0);
-  EXPECT_EQ(r.next_u64(), 0xE220A8397B1DCDAFULL);
-  EXPECT_EQ(r.next_u64(), 0x6E789E6AA1B965F4ULL);
-  EXPECT_EQ(r.next_u64(), 0x06C45D188009454FULL);
-}
-
-TEST(Rng, StreamsDiffer) {
-  std::set<std::uint64_t> first;
-  for (std::uint64_t s = 0; s < 4; ++s) {
-    for (std::uint64_t a = 0; a < 4; ++a) {
-      for (std::uint64_t b = 0; b < 4; ++b) first.insert(Rng::stream(s, a, b).next_u64());
-    }
-  }
-  EXPECT_EQ(first.size(), 64u);
-}
-
-TEST(Rng, DistributionsHaveTheirMoments) {
-  Rng r = Rng::stream(7, 0, 0);
-  constexpr int kDraws = 200000;
-  double su = 0, su2 = 0, sn = 0, sn2 = 0;
-  double umin = 1, umax = 0;
-  std::vector<int> hist(5, 0);
-  for (int i = 0; i < kDraws; ++i) {
-    const double u = r.uniform();
-    umin = std::min(umin, u);
-    umax = std::max(umax, u);
-    su += u;
-    su2 += u * u;
-    const double g = r.normal();
-    sn += g;
-    sn2 += g * g;
-    ++hist[r.below(5)];
-  }
-  EXPECT_GE(umin, 0.0);
-  EXPECT_LT(umax, 1.0);
-  EXPECT_NEAR(su / kDraws, 0.5, 0.005);
-  EXPECT_NEAR(su2 / kDraws - 0.25, 1.0 / 12.0, 0.002);
-  EXPECT_NEAR(sn / kDraws, 0.0, 0.01);
-  EXPECT_NEAR(sn2 / kDraws, 1.0, 0.01);
-  for (int c : hist) EXPECT_NEAR(c, kDraws / 5.0, kDraws / 100.0);
-  EXPECT_EQ(r.uniform(2.5, 2.5), 2.5);
-}
-
 // ----------------------------------------------------------------------------- validation
 
 TEST(Options, DefaultsAreValidAndRun) {
   SignalOptions o;
   EXPECT_NO_THROW(o.validate());
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   ASSERT_TRUE(s.ok()) << s.message;
   ASSERT_EQ(s.logs.size(), 1u);
   EXPECT_EQ(s.logs[0].size(), 12001);
@@ -280,7 +232,7 @@ TEST(Options, EachBadFieldIsNamedWithItsValue) {
     const std::string msg = error_of([&] { o.validate(); });
     EXPECT_NE(msg.find("signal option " + c.field + " = " + c.value + ":"), std::string::npos)
         << "field " << c.field << ": " << msg;
-    EXPECT_THROW((void)sim::Run(o), ConfigError) << c.field;
+    EXPECT_THROW((void)sim::GenerateSignals(o), ConfigError) << c.field;
   }
 }
 
@@ -293,7 +245,7 @@ TEST(Options, CountsFromRatesAndOverrides) {
   EXPECT_EQ(o.counts().push, 0);
   EXPECT_EQ(o.counts().single_tap, 4);
   o.validate();
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   ASSERT_TRUE(s.ok());
   const auto& c = s.label_counts;
   EXPECT_EQ(c[static_cast<std::size_t>(LabelKind::double_tap)], 5);
@@ -371,8 +323,8 @@ TEST(Determinism, SameSeedIsBitIdentical) {
   o.logs = 2;
   o.jitter = 0.3;
   o.write_tau_ext_true = true;
-  const Summary a = sim::Run(o);
-  const Summary b = sim::Run(o);
+  const SignalSummary a = sim::GenerateSignals(o);
+  const SignalSummary b = sim::GenerateSignals(o);
   ASSERT_EQ(a.logs.size(), 2u);
   for (std::size_t i = 0; i < a.logs.size(); ++i) EXPECT_TRUE(same_log(a.logs[i], b.logs[i])) << i;
   EXPECT_EQ(a.full_report(), b.full_report());
@@ -382,9 +334,9 @@ TEST(Determinism, DifferentSeedOrLogDiffers) {
   SignalOptions o;
   o.logs = 2;
   o.seed = 1;
-  const Summary a = sim::Run(o);
+  const SignalSummary a = sim::GenerateSignals(o);
   o.seed = 2;
-  const Summary b = sim::Run(o);
+  const SignalSummary b = sim::GenerateSignals(o);
   EXPECT_FALSE(same_bytes(a.logs[0].tau_ext(), b.logs[0].tau_ext()));
   EXPECT_NE(a.logs[0].labels, b.logs[0].labels);
   EXPECT_FALSE(same_bytes(a.logs[0].tau_ext(), a.logs[1].tau_ext()));
@@ -396,9 +348,9 @@ TEST(Determinism, LogDoesNotDependOnLogCount) {
   SignalOptions o;
   o.seed = 9;
   o.logs = 2;
-  const Summary a = sim::Run(o);
+  const SignalSummary a = sim::GenerateSignals(o);
   o.logs = 3;
-  const Summary b = sim::Run(o);
+  const SignalSummary b = sim::GenerateSignals(o);
   for (std::size_t i = 0; i < 2; ++i) {
     EXPECT_TRUE(same_bytes(a.logs[i].tau_ext(), b.logs[i].tau_ext()));
     EXPECT_TRUE(same_bytes(a.logs[i].dq(), b.logs[i].dq()));
@@ -410,8 +362,8 @@ TEST(Determinism, NoiseDoesNotMoveEvents) {
   SignalOptions o;
   o.seed = 3;
   o.write_tau_ext_true = true;
-  const Summary noisy = sim::Run(o);
-  const Summary clean = sim::Run(noiseless(o));
+  const SignalSummary noisy = sim::GenerateSignals(o);
+  const SignalSummary clean = sim::GenerateSignals(noiseless(o));
   const JointLog& a = noisy.logs[0];
   const JointLog& b = clean.logs[0];
   EXPECT_EQ(a.labels, b.labels);
@@ -437,7 +389,7 @@ TEST(Structure, LogsAreValidLabelsInsideAndDisjoint) {
   o.seed = 11;
   o.logs = 3;
   o.jitter = 0.5;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   ASSERT_TRUE(s.ok());
   for (std::size_t i = 0; i < s.logs.size(); ++i) {
     const JointLog& lg = s.logs[i];
@@ -475,7 +427,7 @@ TEST(Structure, LogsAreValidLabelsInsideAndDisjoint) {
 TEST(Structure, NoiselessSignalsAreZeroOutsideEventsAndDqZeroWhenLocked) {
   SignalOptions o = noiseless();
   o.seed = 5;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   const JointLog& lg = s.logs[0];
   const auto& ev = s.truth[0].events;
   std::size_t e = 0;
@@ -509,7 +461,7 @@ TEST(Structure, PoseStaysNearHome) {
   o.seed = 7;
   o.logs = 6;
   o.duration_s = 240;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   double worst = 0.0;
   for (const auto& lg : s.logs) {
     for (Index i = 0; i < lg.size(); ++i) {
@@ -527,7 +479,7 @@ TEST(Structure, StateFollowsTheDoubleTaps) {
   SignalOptions o;
   o.seed = 21;
   o.logs = 3;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   for (std::size_t i = 0; i < s.logs.size(); ++i) {
     const JointLog& lg = s.logs[i];
     EXPECT_EQ(lg.samples.state[0], static_cast<int>(BehaviorState::locked));
@@ -565,7 +517,7 @@ TEST(Structure, StateFollowsTheDoubleTaps) {
 TEST(Structure, JitterGivesNonUniformIncreasingTime) {
   SignalOptions o;
   o.jitter = 0.4;
-  const JointLog lg = sim::Run(o).logs[0];
+  const JointLog lg = sim::GenerateSignals(o).logs[0];
   double dmin = 1, dmax = 0;
   for (Index i = 1; i < lg.size(); ++i) {
     const double dt = lg.t()[i] - lg.t()[i - 1];
@@ -584,7 +536,7 @@ TEST(Structure, JitterGivesNonUniformIncreasingTime) {
     EXPECT_LT(lg.t()[i], grid + 0.4 / 100.0 + 1e-12);
   }
   o.jitter = 0;
-  const JointLog uniform = sim::Run(o).logs[0];
+  const JointLog uniform = sim::GenerateSignals(o).logs[0];
   for (Index i = 0; i < uniform.size(); ++i)
     EXPECT_EQ(uniform.t()[i], static_cast<double>(i) / 100.0);
 }
@@ -597,7 +549,7 @@ TEST(DoubleTap, IntervalAndRatioMeasuredFromTheSignal) {
   o.rate_hz = 2000;
   o.tap.rebound = {0.0, 0.0};
   o.duration_s = 120;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   ASSERT_TRUE(s.ok());
   const JointLog& lg = s.logs[0];
   int n = 0;
@@ -645,7 +597,7 @@ TEST(DoubleTap, IntervalAndRatioMeasuredFromTheSignal) {
 TEST(DoubleTap, TruthSpansTheConfiguredRangesWithResonance) {
   SignalOptions o = only(30, 0, 0, 0, 0);
   o.duration_s = 200;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   ASSERT_TRUE(s.ok());
   double imin = 1, imax = 0, rmin = 2, rmax = 0;
   for (const auto& e : s.truth[0].events) {
@@ -673,7 +625,7 @@ TEST(DoubleTap, NormalIntervalDistribution) {
   o.duration_s = 600;
   o.rate_hz = 10;  // the truth is what is checked here; keep the log small
   o.tap.interval = {IntervalShape::normal, {0.1, 0.3}, 0.2, 0.02};
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   double sum = 0, sum2 = 0;
   for (const auto& e : s.truth[0].events) {
     EXPECT_GE(e.interval_s, 0.1);
@@ -692,7 +644,7 @@ TEST(DoubleTap, PreconditionsHoldBeforeEveryTap) {
   // (in force_free the human has stopped the robot and let go).
   SignalOptions o;
   o.logs = 4;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   int free_taps = 0;
   for (std::size_t i = 0; i < s.logs.size(); ++i) {
     const JointLog& lg = s.logs[i];
@@ -739,7 +691,7 @@ void check_resonance(double rate_hz, std::uint64_t seed) {
   o.seed = seed;
   o.rate_hz = rate_hz;
   o.duration_s = 200;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   ASSERT_TRUE(s.ok());
   int n = 0;
   for (const auto& e : s.truth[0].events) {
@@ -763,7 +715,7 @@ TEST(SingleTap, ResonanceDecaysAndMayExceedTheThreshold) {
   SignalOptions o = noiseless(only(1, 40, 0, 0, 0));
   o.duration_s = 250;
   o.rate_hz = 1000;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   int rebound_over_c1 = 0;
   for (const auto& e : s.truth[0].events) {
     if (e.kind != LabelKind::single_tap) continue;
@@ -788,7 +740,7 @@ TEST(PseudoDoubleTap, RobotMovesThroughoutTheLabel) {
   SignalOptions o = only(1, 0, 6, 0, 0);
   o.logs = 3;
   o.duration_s = 60;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   ASSERT_TRUE(s.ok()) << s.message;
   int n = 0;
   for (std::size_t i = 0; i < s.logs.size(); ++i) {
@@ -814,7 +766,7 @@ TEST(PseudoDoubleTap, ReceptorTorqueIsBimodal) {
   SignalOptions o = noiseless(only(1, 0, 8, 0, 0));
   o.duration_s = 80;
   o.rate_hz = 1000;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   ASSERT_TRUE(s.ok()) << s.message;
   int n = 0;
   for (const auto& e : s.truth[0].events) {
@@ -846,8 +798,8 @@ TEST(PseudoDoubleTap, InfeasibleWhenTheRobotCannotMoveEnough) {
   SignalOptions o = only(1, 0, 1, 0, 0);
   o.pseudo.force_nm = {0.0, 0.0};
   o.pseudo.min_motion_deg = 5.0;
-  const Summary s = sim::Run(o);
-  EXPECT_EQ(s.status, Status::infeasible);
+  const SignalSummary s = sim::GenerateSignals(o);
+  EXPECT_EQ(s.status, SignalStatus::infeasible);
   EXPECT_NE(s.message.find("pseudo.min_motion_deg"), std::string::npos) << s.message;
   EXPECT_TRUE(s.logs.empty());
   EXPECT_NE(s.brief_report().find("infeasible"), std::string::npos);
@@ -858,7 +810,7 @@ TEST(PseudoDoubleTap, InfeasibleWhenTheRobotCannotMoveEnough) {
 TEST(PushAndTeaching, ShapesMatchTheirTruth) {
   SignalOptions o = noiseless(only(1, 0, 0, 6, 6));
   o.duration_s = 120;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   ASSERT_TRUE(s.ok());
   const JointLog& lg = s.logs[0];
   int pushes = 0, teachings = 0;
@@ -899,7 +851,7 @@ TEST(Reports, BriefAndFull) {
   SignalOptions o;
   o.seed = 77;
   o.logs = 2;
-  const Summary s = sim::Run(o);
+  const SignalSummary s = sim::GenerateSignals(o);
   const std::string brief = s.brief_report();
   EXPECT_NE(brief.find("seed 77"), std::string::npos);
   EXPECT_NE(brief.find("2 logs"), std::string::npos);

@@ -177,6 +177,14 @@ class Cli : public ::testing::Test {
 
 // ------------------------------------------------------------------ inspect
 
+TEST_F(Cli, VersionNamesTheProjectVersion) {
+  // CMakeLists.txt: project(dteach VERSION 0.1.0); a git checkout adds its describe in brackets.
+  const Outcome r = dteach("--version");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(std::regex_match(r.out, std::regex("dteach 0\\.1\\.0( \\([^)\n]+\\))?\n"))) << r.out;
+  EXPECT_EQ(r.err, "");
+}
+
 TEST_F(Cli, InspectPrintsSampleCountAndRate) {
   const fs::path a = csv(make_log("arm", 201));
   const Outcome r = dteach("inspect " + quote(a));

@@ -1,3 +1,12 @@
-# Recognizer tuning (tune_tests.cmake) and identification (identify_tests.cmake).
-include(${CMAKE_CURRENT_SOURCE_DIR}/tune_tests.cmake)
-include(${CMAKE_CURRENT_SOURCE_DIR}/identify_tests.cmake)
+# Recognizer tuning tests (docs/tuning.md).
+dteach_add_test(tuning tune DEPS dteach::tuning dteach::sim)
+# GCC 12 reports false -Wmaybe-uninitialized inside std::vector for the TuneOptions temporaries.
+target_compile_options(test_tuning_tune PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+dteach_add_test(tuning tune_episodes DEPS dteach::tuning)
+# The surrogate's header is private to libs/tuning: visible to this test only.
+target_include_directories(test_tuning_tune_episodes PRIVATE ${PROJECT_SOURCE_DIR}/libs/tuning/src)
+# `dteach synth signals` + `dteach tune` + `dteach score` end to end, and the CLI's refusals.
+add_test(NAME tuning.tune_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_cli.cmake)
+set_tests_properties(tuning.tune_cli PROPERTIES LABELS tuning)

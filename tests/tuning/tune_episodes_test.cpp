@@ -7,6 +7,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/recognizer/recognizer.hpp"
+#include "dteach/scoring/recognize.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_episodes.hpp"
 #include "tune_surrogate.hpp"
@@ -114,7 +115,7 @@ TEST(TuneEpisodes, ASingleTapDoesNotSwallowADoubleTapHalfASecondLater) {
   recognizer::Params p;
   p.c1 = {2, 1};
   p.a = 0.6;
-  const recognizer::Result r = recognizer::recognize(logs[0], p);
+  const recognizer::Result r = scoring::recognize(logs[0], p);
   ASSERT_EQ(r.events.size(), 2U);
   EXPECT_FALSE(r.events[0].recognized);
   EXPECT_DOUBLE_EQ(r.events[0].t_p1, 1.00);
@@ -176,7 +177,7 @@ TEST(TuneSurrogate, LowTemperatureAgreesWithTheRecognizer) {
     p.a = c.a;
     p.e_v = c.e_v;
     p.t2 = c.t2;
-    const recognizer::Result r = recognizer::recognize(logs[0], p);
+    const recognizer::Result r = scoring::recognize(logs[0], p);
     const bool exact = !r.events.empty() && r.events[0].recognized;
     const double soft = detail::accept_probability(set.episodes[0], space.to_x(p), 2, 0.01, 1.0);
     EXPECT_EQ(exact, soft > 0.5) << "a " << c.a << " e_v " << c.e_v << " t2 " << c.t2 << " c1 " << c.c1;

@@ -10,7 +10,6 @@
 #include "dteach/core/error.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/sim/signals.hpp"
-#include "dteach/tuning/tune_hash.hpp"
 #include "dteach/tuning/tune_search.hpp"
 
 namespace dteach::tuning {
@@ -33,7 +32,7 @@ const TuneData& sim_data() {
     o.seed = 11;
     o.logs = 6;
     o.duration_s = 60.0;
-    sim::Summary s = sim::Run(o);
+    sim::SignalSummary s = sim::GenerateSignals(o);
     EXPECT_TRUE(s.ok()) << s.message;
     return make_data(std::move(s.logs));
   }();
@@ -50,15 +49,6 @@ TuneOptions bad_prior_options() {
   o.seed = 5;
   o.starts = 3;
   return o;
-}
-
-TEST(TuneHash, Sha256MatchesFips180Examples) {
-  // FIPS 180-2 appendix B.1 and the empty message.
-  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-  EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-  // B.2: 448-bit message, two blocks after padding.
-  EXPECT_EQ(sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
-            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
 }
 
 TEST(TuneOptions, DefaultsAreValid) { EXPECT_EQ(config_error(TuneOptions{}), "<valid>"); }
@@ -127,7 +117,7 @@ TEST(TuneSplit, ByLogDeterministicAndDisjoint) {
 
 TEST(Tune, FromABadPriorMatchesTheBestGridSearchOnValidation) {
   const TuneOptions o = bad_prior_options();
-  const TuneSummary sum = tuning::Run(o, sim_data());
+  const TuneSummary sum = tuning::Tune(o, sim_data());
   const Split split = make_split(sim_data().logs.size(), o.val_fraction, o.seed);
   SearchOptions so;
   so.levels = 4;  // c1 scale, a, e_v, e_f: 256 exact evaluations
@@ -155,8 +145,8 @@ TEST(Tune, SameSeedSameCalibrationBytesAndTheLoaderReadsThem) {
   TuneOptions o = bad_prior_options();
   o.starts = 1;
   o.temperatures = {0.3, 0.05};
-  const TuneSummary a = tuning::Run(o, sim_data());
-  const TuneSummary b = tuning::Run(o, sim_data());
+  const TuneSummary a = tuning::Tune(o, sim_data());
+  const TuneSummary b = tuning::Tune(o, sim_data());
   const Provenance prov{"dteach tune test", "bad prior"};
   const std::string ya = calibration_yaml(a, sim_data(), prov);
   EXPECT_EQ(ya, calibration_yaml(b, sim_data(), prov));
@@ -180,7 +170,7 @@ TEST(Tune, TheBaselineIsThePriorWithTheFixedValues) {
   o.seed = 5;
   o.starts = 1;
   o.temperatures = {0.3};
-  const TuneSummary sum = tuning::Run(o, sim_data());
+  const TuneSummary sum = tuning::Tune(o, sim_data());
   recognizer::Params base = o.prior;
   base.t1 = 0.12;
   EXPECT_EQ(sum.status, Status::no_improvement);
@@ -203,7 +193,7 @@ TEST(Tune, CalibrationEscapesControlCharactersInQuotedText) {
   TuneOptions o = bad_prior_options();
   o.starts = 1;
   o.temperatures = {0.3};
-  const TuneSummary sum = tuning::Run(o, sim_data());
+  const TuneSummary sum = tuning::Tune(o, sim_data());
   const std::string y =
       calibration_yaml(sum, sim_data(), {std::string("dteach tune a\nb\t\"c\"\x01"), "p"});
   EXPECT_NE(y.find("  command: \"dteach tune a\\nb\\t\\\"c\\\"\\x01\"\n"), std::string::npos) << y;
@@ -213,7 +203,7 @@ TEST(Tune, CalibrationEscapesControlCharactersInQuotedText) {
 TEST(Tune, ClearErrors) {
   auto message = [](const TuneOptions& o, const TuneData& d) {
     try {
-      (void)tuning::Run(o, d);
+      (void)tuning::Tune(o, d);
     } catch (const Error& e) {
       return std::string(e.what());
     }

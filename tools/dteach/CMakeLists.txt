@@ -2,7 +2,20 @@
 add_executable(dteach main.cpp common.cpp estimate.cpp inspect.cpp convert.cpp recognize.cpp score.cpp synth.cpp
   synth_dataset.cpp synth_excitation.cpp teach.cpp replay.cpp tune.cpp identify.cpp)
 target_link_libraries(dteach PRIVATE dteach::log dteach::estimator dteach::recognizer dteach::scoring dteach::sim
-  dteach::behavior dteach::tuning
+  dteach::behavior dteach::tuning dteach::identification
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 dteach_warnings(dteach)
+# `dteach --version`: the project version, plus `git describe` of the checkout at configure time
+# (absent from a source tarball).
+set(dteach_version ${PROJECT_VERSION})
+find_package(Git QUIET)
+if(Git_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE describe
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE describe_failed)
+  if(NOT describe_failed AND describe)
+    string(APPEND dteach_version " (${describe})")
+  endif()
+endif()
+target_compile_definitions(dteach PRIVATE DTEACH_VERSION="${dteach_version}")
 install(TARGETS dteach RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -7,7 +7,7 @@
 // Identifies the dynamic parameters from joint logs (libs/tuning identify.hpp,
 // docs/identification.md), writes the calibration with them, and reports the residuals on
 // held-out logs before and after.
-#include "dteach/tuning/identify.hpp"
+#include "dteach/identification/identify.hpp"
 
 #include <cstdio>
 #include <filesystem>
@@ -80,7 +80,7 @@ double recognizer_a(const fs::path& init) {
 }
 
 void run_identify(const IdentifyArgs& args) {
-  tuning::IdentifyOptions o;
+  identification::IdentifyOptions o;
   o.inertial = o.friction = o.elasticity = false;
   for (const std::string& w : args.what) {
     if (w == "inertial") {
@@ -94,17 +94,17 @@ void run_identify(const IdentifyArgs& args) {
     }
   }
   o.filter.cutoff_hz = args.cutoff_hz;
-  o.friction_model = args.friction_model == "coulomb"    ? tuning::FrictionModel::coulomb_viscous
-                     : args.friction_model == "stribeck" ? tuning::FrictionModel::stribeck
-                                                         : tuning::FrictionModel::sigmoid;
-  o.friction_side = args.friction_side == "motor"  ? tuning::FrictionSide::motor
-                    : args.friction_side == "link" ? tuning::FrictionSide::link
-                                                   : tuning::FrictionSide::automatic;
+  o.friction_model = args.friction_model == "coulomb"    ? identification::FrictionModel::coulomb_viscous
+                     : args.friction_model == "stribeck" ? identification::FrictionModel::stribeck
+                                                         : identification::FrictionModel::sigmoid;
+  o.friction_side = args.friction_side == "motor"  ? identification::FrictionSide::motor
+                    : args.friction_side == "link" ? identification::FrictionSide::link
+                                                   : identification::FrictionSide::automatic;
   o.inertial_mode =
-      args.parameterization == "base" ? tuning::InertialMode::base : tuning::InertialMode::physical;
-  o.loss = args.loss == "huber"    ? tuning::RobustLoss::huber
-           : args.loss == "cauchy" ? tuning::RobustLoss::cauchy
-                                   : tuning::RobustLoss::none;
+      args.parameterization == "base" ? identification::InertialMode::base : identification::InertialMode::physical;
+  o.loss = args.loss == "huber"    ? identification::RobustLoss::huber
+           : args.loss == "cauchy" ? identification::RobustLoss::cauchy
+                                   : identification::RobustLoss::none;
   o.loss_scale = args.loss_scale;
   o.recognizer_a = recognizer_a(args.init);
   o.validate();
@@ -131,7 +131,7 @@ void run_identify(const IdentifyArgs& args) {
           : model::RobotModel::from_files(args.urdf, args.init, args.base_link, args.tip_link);
   const std::vector<log::JointLog> logs = log::read_logs(args.inputs, {.allow_nan = true});
   if (logs.empty()) throw InputError("identify: the inputs contain no logs");
-  const tuning::IdentifySummary s = tuning::Run(o, init, logs);
+  const identification::IdentifySummary s = identification::Identify(o, init, logs);
   const model::RobotModel ident = init.with_calibration(s.calibration, "identified calibration");
 
   std::string text = args.full_report ? s.full_report() : s.brief_report() + "\n";
@@ -150,7 +150,7 @@ void run_identify(const IdentifyArgs& args) {
   }
   nlohmann::json j;
   j["status"] =
-      s.status == tuning::IdentifySummary::Status::converged ? "converged" : "no_convergence";
+      s.status == identification::IdentifySummary::Status::converged ? "converged" : "no_convergence";
   j["message"] = s.message;
   j["samples"] = s.samples;
   j["rate_hz"] = s.rate_hz;
@@ -190,8 +190,8 @@ void run_identify(const IdentifyArgs& args) {
   }
   if (!args.holdout.empty()) {
     const std::vector<log::JointLog> hold = log::read_logs(args.holdout, {.allow_nan = true});
-    const tuning::EvaluationReport before = tuning::evaluate(o, init, hold);
-    const tuning::EvaluationReport after = tuning::evaluate(o, ident, hold);
+    const identification::EvaluationReport before = identification::evaluate(o, init, hold);
+    const identification::EvaluationReport after = identification::evaluate(o, ident, hold);
     text += "held-out (" + std::to_string(after.samples) +
             " contact-free samples), per joint RMS [Nm], initial -> identified:\n";
     text += "  joint   tau_J residual        tau_ext (momentum observer)\n";

@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   // Ctrl-C or a kill mid-run must not leave a partial output or a stray temporary behind.
   dteach::remove_temporaries_on_signal();
   CLI::App app{"dteach: direct-teaching toolkit (double-tap recognition, scoring, simulation)"};
+  // The project version, and the commit it was built from when the sources are a git checkout.
+  app.set_version_flag("--version", std::string("dteach ") + DTEACH_VERSION);
   app.require_subcommand(1);
   dteach::cli::register_inspect(app);
   dteach::cli::register_convert(app);

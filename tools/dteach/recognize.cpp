@@ -6,6 +6,7 @@
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/recognizer/report.hpp"
+#include "dteach/scoring/recognize.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -35,7 +36,7 @@ void run_recognize(const RecognizeArgs& args) {
   for (const auto& ref : log::list_logs(args.paths)) {
     if (!args.log_name.empty() && ref.log != args.log_name) continue;
     auto reader = log::open_log(ref, {.allow_nan = args.allow_nan});
-    results.push_back({ref.file.string(), ref.log, recognizer::recognize(*reader, params)});
+    results.push_back({ref.file.string(), ref.log, scoring::recognize(*reader, params)});
   }
   if (results.empty())
     throw InputError("no log named '" + args.log_name + "' in the given paths");

@@ -88,7 +88,7 @@ void run_signals(const SignalsArgs& args) {
                       "ending in '/' for one CSV per log");
   }
 
-  const sim::Summary summary = sim::Run(o);
+  const sim::SignalSummary summary = sim::GenerateSignals(o);
   if (!summary.ok()) {
     throw Error("synth signals: " + std::string(sim::to_string(summary.status)) + ": " +
                 summary.message);
@@ -143,7 +143,7 @@ void run_scenario(const ScenarioArgs& args) {
     throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
   }
   const std::optional<model::RobotModel> m = load_model(args.model);
-  const sim::ScenarioSummary summary = sim::Run(sc, model_ptr(m));
+  const sim::ScenarioSummary summary = sim::Simulate(sc, model_ptr(m));
   if (!summary.ok()) {
     throw Error("synth scenario " + args.file + ": " + std::string(sim::to_string(summary.status)) +
                 ": " + summary.message);

@@ -47,7 +47,7 @@ struct DatasetArgs {
   ModelArgs model;
 };
 
-sim::Range range_flag(const std::vector<double>& v, const char* flag) {
+Range range_flag(const std::vector<double>& v, const char* flag) {
   if (v.size() != 2) throw ConfigError(std::string(flag) + ": expected LO,HI");
   return {v[0], v[1]};
 }
@@ -98,7 +98,7 @@ void run_dataset(const DatasetArgs& a) {
   sim::DatasetProgress progress;
   if (a.progress || ::isatty(STDERR_FILENO) == 1) progress = ProgressBar();
   OutputSet outs;  // renamed into place after the report reached stdout
-  const sim::DatasetSummary s = sim::Run(o, outs.add(out), progress, model_ptr(m));
+  const sim::DatasetSummary s = sim::GenerateDataset(o, outs.add(out), progress, model_ptr(m));
   if (!s.ok())
     throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
   const std::string text = (a.full_report ? s.full_report() : s.brief_report()) + model_line(m) +

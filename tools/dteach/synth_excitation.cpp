@@ -17,7 +17,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
-#include "dteach/tuning/excitation.hpp"
+#include "dteach/identification/excitation.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -25,7 +25,7 @@ namespace dteach::cli {
 namespace {
 
 struct ExcitationArgs {
-  tuning::ExcitationOptions options;
+  identification::ExcitationOptions options;
   ModelArgs model;
   std::string output;
   bool force = false;
@@ -46,7 +46,7 @@ void run_excitation(const ExcitationArgs& args) {
   std::optional<model::RobotModel> m = load_model(args.model);
   const std::string model_note = model_line(m);
   if (!m) m = model::RobotModel::panda();
-  const tuning::ExcitationSummary s = tuning::Run(args.options, *m);
+  const identification::ExcitationSummary s = identification::DesignExcitation(args.options, *m);
   OutputSet outs;  // renamed into place after the report reached stdout
   log::write_hdf5(outs.add(out), s.logs);
   const std::string text = (args.full_report ? s.full_report() : s.brief_report() + "\n") +
@@ -60,7 +60,7 @@ void run_excitation(const ExcitationArgs& args) {
 
 void register_synth_excitation(CLI::App& synth) {
   auto args = std::make_shared<ExcitationArgs>();
-  tuning::ExcitationOptions& o = args->options;
+  identification::ExcitationOptions& o = args->options;
   CLI::App* sub = synth.add_subcommand(
       "excitation",
       "Excitation trajectory for identification (Fourier series, low regressor condition number, "

@@ -88,7 +88,7 @@ void run_tune(const TuneArgs& args) {
   if (!args.json.empty()) rule.add_output(args.json, "--json");
 
   const tuning::TuneData data = tuning::load_data(paths);
-  const tuning::TuneSummary summary = tuning::Run(options, data);
+  const tuning::TuneSummary summary = tuning::Tune(options, data);
   std::string text = summary.full_report();
 
   std::unique_ptr<tuning::SearchResult> search;

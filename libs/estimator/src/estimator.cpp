@@ -6,7 +6,6 @@
 #include <array>
 #include <charconv>
 #include <cmath>
-#include <set>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -329,21 +328,6 @@ void estimate_log(const model::RobotModel& m, const Options& options, log::Joint
   lg.meta.extra["tau_ext_estimator"] = how;
 }
 
-std::vector<bool> motor_companions(std::span<const log::JointLog> logs) {
-  std::set<std::string_view> names;
-  for (const auto& l : logs) names.insert(l.meta.name);
-  const std::string_view suffix = log::kMotorLogSuffix;
-  std::vector<bool> out(logs.size(), false);
-  for (size_t i = 0; i < logs.size(); ++i) {
-    const std::string_view name = logs[i].meta.name;
-    const auto kind = logs[i].meta.extra.find(log::kLogKindKey);
-    out[i] = name.size() > suffix.size() && name.ends_with(suffix) &&
-             names.count(name.substr(0, name.size() - suffix.size())) > 0 &&
-             kind != logs[i].meta.extra.end() && kind->second == log::kLogKindMotor;
-  }
-  return out;
-}
-
 std::string LogsSummary::brief_report() const {
   std::string s = std::to_string(estimated.size()) + " log(s), " + std::to_string(samples) +
                   " samples, tau_ext by " + estimator;
@@ -357,11 +341,9 @@ std::string LogsSummary::brief_report() const {
 
 LogsSummary estimate_logs(const model::RobotModel& m, const Options& options,
                           std::vector<log::JointLog>& logs) {
-  const std::vector<bool> companion = motor_companions(logs);
   LogsSummary s;
-  for (size_t i = 0; i < logs.size(); ++i) {
-    log::JointLog& lg = logs[i];
-    if (companion[i]) {
+  for (log::JointLog& lg : logs) {
+    if (log::is_motor_log(lg.meta)) {
       s.copied.push_back(lg.meta.name);
       continue;
     }

@@ -7,6 +7,15 @@
 
 namespace dteach::log {
 
+bool is_motor_log(const Metadata& meta) noexcept {
+  const auto it = meta.extra.find(kLogKindKey);
+  return it != meta.extra.end() && it->second == kLogKindMotor;
+}
+
+std::string motor_log_name(std::string_view link_log) {
+  return std::string(link_log) + kMotorLogSuffix;
+}
+
 namespace {
 constexpr std::array<std::string_view, kBehaviorStateCount> kStateNames = {
     "closed",        "locked",    "force_free",     "compliant", "tracking",

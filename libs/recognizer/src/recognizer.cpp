@@ -18,9 +18,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Timestamps are rounded decimals (0.01 * k): window edges and the open interval (t1, t2) get
 /// this slack [s], so a nominal t_v of exactly t1 or t2 is outside whatever the rounding (R2, R4).
 constexpr double kTimeEps = 1e-9;
-/// Largest s-window buffer we allocate [entries].
-constexpr double kMaxWindowEntries = 1 << 22;
 }  // namespace
+
+double Recognizer::window_entries(double s, double min_dt_hint) noexcept {
+  return std::ceil(s / min_dt_hint) + 2.0;
+}
 
 Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
     : params_(std::move(params)), dof_(dof) {
@@ -28,7 +30,7 @@ Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
   if (!std::isfinite(min_dt_hint) || !(min_dt_hint > 0.0)) {
     throw ConfigError("recognizer min_dt_hint = " + std::to_string(min_dt_hint) + ": must be > 0");
   }
-  const double entries = std::ceil(params_.s / min_dt_hint) + 2.0;
+  const double entries = window_entries(params_.s, min_dt_hint);
   if (entries > kMaxWindowEntries) {
     throw ConfigError("recognizer params s = " + format_shortest(params_.s) +
                       " s over samples as close as min_dt_hint = " + format_shortest(min_dt_hint) +
@@ -342,80 +344,6 @@ std::string describe(const Event& e) {
       break;
   }
   return head + buf;
-}
-
-namespace {
-double dt_hint(const log::LogHeader& h) {
-  double hint = 1e-4;
-  if (h.meta.nominal_rate_hz > 0.0) hint = std::min(hint, 0.5 / h.meta.nominal_rate_hz);
-  return hint;
-}
-}  // namespace
-
-void require_recognizable(const log::LogHeader& h, const Params& params) {
-  const Where w{h.ref.file.string(), h.ref.log, -1, ""};
-  if (!h.layout.has_channel(log::Channel::tau_ext)) {
-    throw InputError(context_message(
-        w,
-        "has no tau_ext (estimated contact torque), only tau_J; the recognizer needs tau_ext: "
-           "fill it with `dteach estimate LOG -o OUT` (model-based, default Panda model; "
-           "--urdf/--calibration for another robot) or export your controller's estimate"));
-  }
-  if (static_cast<int>(params.c1.size()) != h.layout.dof) {
-    throw ConfigError(context_message(
-        w, "the recognizer parameters have " + std::to_string(params.c1.size()) +
-               " c1 thresholds but the log has " + std::to_string(h.layout.dof) + " joints"));
-  }
-  // The window buffer is sized from the log's metadata: name the field, not the internals.
-  const double entries = std::ceil(params.s / dt_hint(h)) + 2.0;
-  if (entries > kMaxWindowEntries) {
-    throw InputError(context_message(
-        w, "metadata nominal_rate_hz = " + format_shortest(h.meta.nominal_rate_hz) +
-               " Hz with the recognizer's s = " + format_shortest(params.s) + " s needs a window of " +
-               format_shortest(entries) + " samples, more than " + format_shortest(kMaxWindowEntries) +
-               "; the rate is implausible (fix nominal_rate_hz) or s too long"));
-  }
-}
-
-namespace {
-
-
-void run_block(Recognizer& r, const log::SampleBlock& b, Result& res) {
-  const auto& dq = b[log::Channel::dq];
-  const auto& f = b[log::Channel::tau_ext];
-  const auto dof = static_cast<size_t>(r.dof());
-  for (log::Index i = 0; i < b.rows(); ++i) {
-    const Sample s{b.t[i], std::span<const double>(dq.row(i).data(), dof),
-                   std::span<const double>(f.row(i).data(), dof)};
-    if (auto e = r.step(s)) res.events.push_back(*e);
-  }
-}
-}  // namespace
-
-Result recognize(log::LogReader& reader, const Params& params, log::Index block_rows) {
-  const log::LogHeader& h = reader.header();
-  require_recognizable(h, params);
-  Recognizer r(params, h.layout.dof, dt_hint(h));
-  Result res;
-  log::SampleBlock block;
-  while (reader.next(block, block_rows)) run_block(r, block, res);
-  res.samples = r.state().samples;
-  res.skipped = r.state().skipped;
-  return res;
-}
-
-Result recognize(const log::JointLog& log, const Params& params) {
-  log::LogHeader h;
-  h.ref.log = log.meta.name;
-  h.meta = log.meta;
-  h.layout = log.layout;
-  require_recognizable(h, params);
-  Recognizer r(params, log.dof(), dt_hint(h));
-  Result res;
-  run_block(r, log.samples, res);
-  res.samples = r.state().samples;
-  res.skipped = r.state().skipped;
-  return res;
 }
 
 }  // namespace dteach::recognizer

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/scoring/recognize.hpp"
 
 namespace dteach::scoring {
 
@@ -506,11 +507,11 @@ LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
   read_options.allow_nan = options.allow_nan;
   const auto reader = log::open_log(ref, read_options);
   const log::LogHeader& h = reader->header();
-  recognizer::require_recognizable(h, params);
+  scoring::require_recognizable(h, params);
 
   StateTimeline timeline;
   TimelineTap tap(*reader, timeline);
-  const recognizer::Result run = recognizer::recognize(tap, params, options.block_rows);
+  const recognizer::Result run = scoring::recognize(tap, params, options.block_rows);
 
   const double duration = h.samples > 0 ? h.t_last - h.t_first : 0.0;
   LogScore s;

@@ -63,17 +63,9 @@ const model::RobotModel& default_model() {
   return panda;
 }
 
-double draw(Rng& r, const Range& range) {
-  return range.lo == range.hi ? range.lo : r.uniform(range.lo, range.hi);
-}
-
 double draw_interval(Rng& r, const IntervalDistribution& d) {
-  if (d.shape == IntervalShape::uniform) return draw(r, d.range);
-  for (int i = 0; i < 4096; ++i) {
-    const double x = d.mean + d.stddev * r.normal();
-    if (x >= d.range.lo && x <= d.range.hi) return x;
-  }
-  return draw(r, d.range);  // only when stddev dwarfs the range: nearly uniform anyway
+  if (d.range.lo == d.range.hi) return d.range.lo;
+  return dteach::draw(r, d);
 }
 
 Eigen::Vector3d unit_vector(Rng& r) {
@@ -123,7 +115,7 @@ class TimelineDrawer {
 
   void run() {
     s_.timeline.push_back(mode_entry(0.0, controller::Mode::position));
-    double t = draw(r_, o_.lead_in_s);
+    double t = draw_unless_fixed(r_, o_.lead_in_s);
     const double t_max = s_.duration_s - 0.1;
     for (int guard = 0; guard < 10000; ++guard) {
       const std::size_t before = s_.timeline.size();
@@ -132,7 +124,7 @@ class TimelineDrawer {
         s_.timeline.resize(before);  // does not fit: the scenario ends quietly
         break;
       }
-      t = end + draw(r_, o_.gap_s);
+      t = end + draw_unless_fixed(r_, o_.gap_s);
     }
   }
 
@@ -190,10 +182,10 @@ class TimelineDrawer {
     e.kind = twice ? EntryKind::double_tap : EntryKind::tap;
     e.at = fixed_draw(at);
     e.where = random_point();
-    const double d1 = draw(r_, o_.tap_s);
+    const double d1 = draw_unless_fixed(r_, o_.tap_s);
     double per_n = 0.0;
     e.direction = tap_direction(e.where, per_n);
-    const double strength = draw(r_, o_.tap_strength);
+    const double strength = draw_unless_fixed(r_, o_.tap_strength);
     const double peak =
         std::clamp(per_n > 0.0 ? strength / (per_n * lag_gain(d1)) : o_.tap_peak_n.hi,
                    o_.tap_peak_n.lo, o_.tap_peak_n.hi);
@@ -201,7 +193,7 @@ class TimelineDrawer {
     e.peak_n = fixed_draw(peak);
     if (twice) {
       e.interval_s = fixed_draw(draw_interval(r_, o_.interval));
-      e.second_ratio = fixed_draw(draw(r_, o_.second_ratio));
+      e.second_ratio = fixed_draw(draw_unless_fixed(r_, o_.second_ratio));
       const double j = o_.second_duration_jitter;
       e.second_tap_s = fixed_draw(d1 * (1.0 + r_.uniform(-j, j)));
     }
@@ -254,8 +246,8 @@ class TimelineDrawer {
       }
       case 2: {
         const Attachment a = random_point();
-        const double ramp = draw(r_, o_.push_ramp_s), plateau = draw(r_, o_.push_plateau_s);
-        s_.timeline.push_back(push(t, a, unit_vector(r_), draw(r_, o_.push_peak_n), ramp, plateau));
+        const double ramp = draw_unless_fixed(r_, o_.push_ramp_s), plateau = draw_unless_fixed(r_, o_.push_plateau_s);
+        s_.timeline.push_back(push(t, a, unit_vector(r_), draw_unless_fixed(r_, o_.push_peak_n), ramp, plateau));
         return t + 2.0 * ramp + plateau;
       }
       case 3: {  // squeeze: two opposite pushes on one link, 4-8 cm apart
@@ -265,8 +257,8 @@ class TimelineDrawer {
         const Eigen::Vector3d off = dir.unitOrthogonal() * r_.uniform(0.02, 0.04);
         a.point += off;
         b.point -= off;
-        const double ramp = draw(r_, o_.push_ramp_s), plateau = draw(r_, o_.push_plateau_s);
-        const double peak = draw(r_, o_.push_peak_n);
+        const double ramp = draw_unless_fixed(r_, o_.push_ramp_s), plateau = draw_unless_fixed(r_, o_.push_plateau_s);
+        const double peak = draw_unless_fixed(r_, o_.push_peak_n);
         s_.timeline.push_back(push(t, a, dir, peak, ramp, plateau));
         s_.timeline.push_back(push(t, b, -dir, peak, ramp, plateau));
         return t + 2.0 * ramp + plateau;
@@ -376,9 +368,9 @@ class TimelineDrawer {
     for (int k = 0; k < waypoints; ++k) {
       Eigen::Vector3d d = unit_vector(r_);
       d.z() *= 0.5;  // people guide mostly sideways
-      at += d.normalized() * draw(r_, o_.teach_distance_m);
+      at += d.normalized() * draw_unless_fixed(r_, o_.teach_distance_m);
       e.waypoints.push_back(at);
-      const double seg = draw(r_, o_.teach_segment_s);
+      const double seg = draw_unless_fixed(r_, o_.teach_segment_s);
       e.segment_s.push_back(fixed_draw(seg));
       path_s += seg;
     }
@@ -388,12 +380,12 @@ class TimelineDrawer {
     double earliest = grip + 0.3;
     for (int k = 0; k < reversals; ++k) {
       Reversal rv;
-      rv.duration = draw(r_, o_.reversal_s);
+      rv.duration = draw_unless_fixed(r_, o_.reversal_s);
       const double latest = grip + path_s - rv.duration - 0.3;
       if (latest <= earliest) break;
       const double slot = (latest - earliest) / static_cast<double>(reversals - k);
       rv.t_start = earliest + r_.uniform(0.0, slot);
-      rv.amplitude = draw(r_, o_.reversal_amplitude_m);
+      rv.amplitude = draw_unless_fixed(r_, o_.reversal_amplitude_m);
       e.reversals.push_back(rv);
       earliest = rv.t_end() + 2.0 * s_.pseudo_margin_s + 0.1;
     }
@@ -430,7 +422,7 @@ struct Finished {
 
 Finished simulate(const DatasetOptions& o, int index, const model::RobotModel& m) {
   const Scenario sc = draw_scenario(o, index, &m);
-  ScenarioSummary r = Run(sc, &m);
+  ScenarioSummary r = Simulate(sc, &m);
   Finished f;
   f.steps = r.steps;
   f.unstable = !r.ok();
@@ -659,15 +651,15 @@ Scenario draw_scenario(const DatasetOptions& o, int index, const model::RobotMod
   }
 
   Rng rr = Rng::stream(o.seed, i, kStreamRealism);
-  s.torque_noise_scale = draw(rr, o.torque_noise_scale);
-  s.encoder_resolution = rr.uniform() < 0.5 ? 0.0 : draw(rr, o.encoder_resolution);
-  s.velocity_noise = draw(rr, o.velocity_noise);
+  s.torque_noise_scale = draw_unless_fixed(rr, o.torque_noise_scale);
+  s.encoder_resolution = rr.uniform() < 0.5 ? 0.0 : draw_unless_fixed(rr, o.encoder_resolution);
+  s.velocity_noise = draw_unless_fixed(rr, o.velocity_noise);
   const double u = rr.uniform();
   if (u < o.p_static_estimator) {
     s.estimator = estimator::Method::static_model;
   } else if (u < o.p_static_estimator + o.p_mismatched_observer) {
-    s.inertia_scale = draw(rr, o.inertia_scale);
-    s.observer_gain = {draw(rr, o.mismatched_gain)};
+    s.inertia_scale = draw_unless_fixed(rr, o.inertia_scale);
+    s.observer_gain = {draw_unless_fixed(rr, o.mismatched_gain)};
   }
 
   Rng re = Rng::stream(o.seed, i, kStreamEvents);
@@ -679,7 +671,7 @@ std::string_view to_string(DatasetStatus s) noexcept {
   return s == DatasetStatus::ok ? "ok" : "unstable";
 }
 
-DatasetSummary Run(const DatasetOptions& options, const std::filesystem::path& output,
+DatasetSummary GenerateDataset(const DatasetOptions& options, const std::filesystem::path& output,
                    const DatasetProgress& progress, const model::RobotModel* model) {
   options.validate();
   log::Hdf5Writer writer(output);
@@ -696,7 +688,7 @@ DatasetSummary Run(const DatasetOptions& options, const std::filesystem::path& o
   return s;
 }
 
-DatasetSummary Run(const DatasetOptions& options, std::vector<log::JointLog>& logs,
+DatasetSummary GenerateDataset(const DatasetOptions& options, std::vector<log::JointLog>& logs,
                    const model::RobotModel* model) {
   logs.clear();
   return run_parallel(

@@ -562,13 +562,11 @@ struct Active {
   bool in_contact = false;
 };
 
-double draw(Rng& r, const Draw& d) { return d.lo == d.hi ? d.lo : r.uniform(d.lo, d.hi); }
-
 std::string mode_name(controller::Mode m) { return std::string(controller::to_string(m)); }
 
 }  // namespace
 
-ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in, Supervisor* supervisor) {
+ScenarioSummary Simulate(const Scenario& scenario, const model::RobotModel* model_in, Supervisor* supervisor) {
   if (model_in == nullptr) {
     static const model::RobotModel panda = model::RobotModel::panda();  // thread-safe init
     model_in = &panda;
@@ -619,7 +617,7 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in,
     const Entry& e = s.timeline[i];
     Rng rt = Rng::stream(s.seed, i + 1, kDrawTiming);
     Rng rs = Rng::stream(s.seed, i + 1, kDrawShape);
-    const double t0 = draw(rt, e.at);
+    const double t0 = draw_unless_fixed(rt, e.at);
     EntryTruth& tr = out.truth[i];
     tr.kind = e.kind;
     tr.t_start = t0;
@@ -634,18 +632,18 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in,
         modes.push_back({t0, i});
         continue;
       case EntryKind::move:
-        move_s[i] = draw(rs, e.move_s);
+        move_s[i] = draw_unless_fixed(rs, e.move_s);
         tr.t_end = t0 + move_s[i];
         moves.push_back({t0, i});
         continue;
       case EntryKind::tap:
       case EntryKind::double_tap: {
-        TapPulse p1{t0, draw(rs, e.tap_s), draw(rs, e.peak_n)};
+        TapPulse p1{t0, draw_unless_fixed(rs, e.tap_s), draw_unless_fixed(rs, e.peak_n)};
         tr.pulses.push_back(p1);
         if (e.kind == EntryKind::double_tap) {
-          tr.interval_s = draw(rs, e.interval_s);
-          tr.second_ratio = draw(rs, e.second_ratio);
-          const double d2 = e.second_tap_s.hi > 0.0 ? draw(rs, e.second_tap_s) : p1.duration;
+          tr.interval_s = draw_unless_fixed(rs, e.interval_s);
+          tr.second_ratio = draw_unless_fixed(rs, e.second_ratio);
+          const double d2 = e.second_tap_s.hi > 0.0 ? draw_unless_fixed(rs, e.second_tap_s) : p1.duration;
           tr.pulses.push_back({p1.t_peak() + tr.interval_s - 0.5 * d2, d2, p1.peak * tr.second_ratio});
         }
         tr.t_end = tr.pulses.back().t_end();
@@ -658,10 +656,10 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in,
       case EntryKind::push: {
         PushProfile pp;
         pp.t_start = t0;
-        pp.ramp_up = draw(rs, e.ramp_s);
-        pp.plateau = draw(rs, e.plateau_s);
-        pp.ramp_down = draw(rs, e.ramp_s);
-        pp.peak = draw(rs, e.peak_n);
+        pp.ramp_up = draw_unless_fixed(rs, e.ramp_s);
+        pp.plateau = draw_unless_fixed(rs, e.plateau_s);
+        pp.ramp_down = draw_unless_fixed(rs, e.ramp_s);
+        pp.peak = draw_unless_fixed(rs, e.peak_n);
         pp.fluctuation = e.fluctuation;
         pp.fluctuation_hz = rs.uniform(1.0, 3.0);
         pp.phase = rs.uniform(0.0, 6.283185307179586);
@@ -676,16 +674,16 @@ ScenarioSummary Run(const Scenario& scenario, const model::RobotModel* model_in,
       case EntryKind::release: {
         HandPlan hp;
         hp.t_grip = t0;
-        hp.grip_s = draw(rs, e.grip_s);
+        hp.grip_s = draw_unless_fixed(rs, e.grip_s);
         hp.t_move = t0 + hp.grip_s;
         hp.waypoints = e.waypoints;
-        for (const Draw& d : e.segment_s) hp.segment_s.push_back(draw(rs, d));
+        for (const Draw& d : e.segment_s) hp.segment_s.push_back(draw_unless_fixed(rs, d));
         for (Reversal r : e.reversals) {
           r.t_start += t0;
           hp.reversals.push_back(r);
         }
-        hp.hold_s = draw(rs, e.hold_s);
-        hp.release_s = draw(rs, e.release_s);
+        hp.hold_s = draw_unless_fixed(rs, e.hold_s);
+        hp.release_s = draw_unless_fixed(rs, e.release_s);
         hp.stiffness = e.stiffness;
         hp.damping = e.damping;
         tr.t_end = hp.t_end();

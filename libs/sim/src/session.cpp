@@ -238,7 +238,7 @@ TeachSummary RunTeach(const Scenario& scenario, const TeachOptions& options,
                  ticks_of(scenario, options.host_hz), scenario.name);
   host.robot_ = "panda";
   TeachSummary out;
-  out.run = Run(scenario, model, &host);
+  out.run = Simulate(scenario, model, &host);
   host.finish();
   out.status = out.run.ok() ? SessionStatus::ok : SessionStatus::unstable;
   out.message = out.run.message;
@@ -453,7 +453,7 @@ ReplaySummary RunReplay(const Scenario& scenario, const behavior::Trajectory& tr
   }
   ReplayHost host(options, traj, decimation_of(sc, options.host_hz), ticks_of(sc, options.host_hz));
   ReplaySummary out;
-  out.run = Run(sc, model, &host);
+  out.run = Simulate(sc, model, &host);
   out.status = out.run.ok() ? SessionStatus::ok : SessionStatus::unstable;
   out.message = out.run.message;
   out.events_dropped = host.events_dropped_;

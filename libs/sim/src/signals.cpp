@@ -27,7 +27,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-constexpr std::uint64_t kGolden = 0x9E3779B97F4A7C15ULL;
 
 /// The paper's zero-speed / zero-force window s [s]; the pseudo motion check uses it.
 constexpr double kWindowS = 0.1;
@@ -37,7 +36,7 @@ constexpr double kDecayConstants = 6.0;
 /// The pseudo_double_tap label extends this far around the two humps [s]: more than s, so the
 /// recognizer's precondition window before the first hump lies inside the label.
 constexpr double kPseudoMargin = 0.2;
-/// Redraws allowed for a pseudo double tap before Run() reports Status::infeasible.
+/// Redraws allowed for a pseudo double tap before GenerateSignals() reports SignalStatus::infeasible.
 constexpr int kMaxPseudoAttempts = 64;
 /// Rate of the grid on which the pseudo motion check integrates (independent of the log's grid,
 /// because the event's length must be known before it is placed on that grid) [Hz].
@@ -56,12 +55,6 @@ constexpr std::uint64_t kStreamJitter = 2;
 constexpr std::uint64_t kStreamPose = 3;
 constexpr std::uint64_t kStreamTauNoise = 4;
 constexpr std::uint64_t kStreamDqNoise = 5;
-
-std::uint64_t mix64(std::uint64_t z) noexcept {
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
 
 std::string fmt(double v) {
   return format_shortest(v);
@@ -84,56 +77,6 @@ std::string_view shape_name(IntervalShape s) {
 }
 
 }  // namespace
-
-// ------------------------------------------------------------------------------------------ Rng
-
-Rng Rng::stream(std::uint64_t seed, std::uint64_t a, std::uint64_t b) noexcept {
-  // Each component goes through a full mix before the next is added, so (a, b) = (1, 0) and
-  // (0, 1), or consecutive seeds, give unrelated keys.
-  std::uint64_t k = mix64(seed + kGolden);
-  k = mix64(k ^ (a * kGolden + 0x632BE59BD9B4E019ULL));
-  k = mix64(k ^ (b * kGolden + 0x85157AF5ULL));
-  return Rng(k);
-}
-
-std::uint64_t Rng::next_u64() noexcept {
-  state_ += kGolden;
-  return mix64(state_);
-}
-
-double Rng::uniform() noexcept { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
-
-double Rng::uniform(double lo, double hi) noexcept { return lo + (hi - lo) * uniform(); }
-
-std::uint64_t Rng::below(std::uint64_t n) noexcept {
-  if (n <= 1) return 0;
-  // Reject the lowest 2^64 mod n values so every residue is equally likely.
-  const std::uint64_t threshold = (0 - n) % n;
-  for (;;) {
-    const std::uint64_t r = next_u64();
-    if (r >= threshold) return r % n;
-  }
-}
-
-double Rng::normal() noexcept {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
-  for (;;) {
-    const double u = 2.0 * uniform() - 1.0;
-    const double v = 2.0 * uniform() - 1.0;
-    const double s = u * u + v * v;
-    if (s > 0.0 && s < 1.0) {
-      const double m = std::sqrt(-2.0 * std::log(s) / s);
-      spare_ = v * m;
-      has_spare_ = true;
-      return u * m;
-    }
-  }
-}
-
-double Rng::sign() noexcept { return (next_u64() >> 63) != 0 ? -1.0 : 1.0; }
 
 // ------------------------------------------------------------------------------ option fields
 
@@ -449,7 +392,7 @@ void SignalOptions::validate() const {
          "double tap (every double tap toggles locked <-> force_free): need >= 1 double tap");
   }
 
-  // Worst case of every episode back to back, so Run() can always place them.
+  // Worst case of every episode back to back, so GenerateSignals() can always place them.
   const WorstCase w = worst_case(*this);
   const int dt_locked = (c.double_tap + 1) / 2;
   const int dt_free = c.double_tap / 2;
@@ -617,11 +560,11 @@ std::string to_yaml(const SignalOptions& options, bool flow) {
   return out;
 }
 
-std::string_view to_string(Status s) noexcept {
+std::string_view to_string(SignalStatus s) noexcept {
   switch (s) {
-    case Status::ok:
+    case SignalStatus::ok:
       return "ok";
-    case Status::infeasible:
+    case SignalStatus::infeasible:
       return "infeasible";
   }
   return "invalid";
@@ -794,18 +737,6 @@ std::vector<double> teach_vec(Rng& r, const Ctx& c, double force) {
   return e;
 }
 
-double draw(Rng& r, const Range& range) { return r.uniform(range.lo, range.hi); }
-
-double draw_interval(Rng& r, const IntervalDistribution& d) {
-  if (d.shape == IntervalShape::uniform) return draw(r, d.range);
-  for (int i = 0; i < 4096; ++i) {
-    const double x = d.mean + d.stddev * r.normal();
-    if (x >= d.range.lo && x <= d.range.hi) return x;
-  }
-  // Only reached when stddev dwarfs the range, where the truncated normal is nearly uniform.
-  return draw(r, d.range);
-}
-
 /// Sum of the components' torques at event time t into out[dof] (human forces only if asked).
 void eval(const Episode& ep, double t, bool human_only, std::span<double> out) {
   std::fill(out.begin(), out.end(), 0.0);
@@ -934,7 +865,7 @@ Episode draw_taps(Rng& r, const Ctx& c, int taps, log::BehaviorState state) {
   const double r1 = draw(r, to.peak_ratio);
   list.push_back({t_tap, d1, r1});
   if (taps == 2) {
-    tr.interval_s = draw_interval(r, to.interval);
+    tr.interval_s = draw(r, to.interval);
     tr.amplitude_ratio = draw(r, to.second_ratio);
     const double d2 = draw(r, to.duration_s);
     list.push_back({t_tap + 0.5 * d1 + tr.interval_s - 0.5 * d2, d2, r1 * tr.amplitude_ratio});
@@ -1375,9 +1306,9 @@ std::string event_line(const EventTruth& e) {
 
 }  // namespace
 
-Summary Run(const SignalOptions& options) {
+SignalSummary GenerateSignals(const SignalOptions& options) {
   options.validate();
-  Summary s;
+  SignalSummary s;
   s.options = options;
   try {
     for (int i = 0; i < options.logs; ++i) {
@@ -1387,7 +1318,7 @@ Summary Run(const SignalOptions& options) {
       s.truth.push_back(std::move(g.truth));
     }
   } catch (const Infeasible& e) {
-    s.status = Status::infeasible;
+    s.status = SignalStatus::infeasible;
     s.message = "log " + std::to_string(s.logs.size()) + ": " + e.what;
     s.logs.clear();
     s.truth.clear();
@@ -1404,7 +1335,7 @@ Summary Run(const SignalOptions& options) {
   return s;
 }
 
-std::string Summary::brief_report() const {
+std::string SignalSummary::brief_report() const {
   const SignalOptions& o = options;
   long long samples = 0;
   for (const auto& l : logs) samples += static_cast<long long>(l.size());
@@ -1424,7 +1355,7 @@ std::string Summary::brief_report() const {
   return s + "\n";
 }
 
-std::string Summary::full_report() const {
+std::string SignalSummary::full_report() const {
   std::string s = brief_report();
   for (std::size_t i = 0; i < logs.size(); ++i) {
     const auto& l = logs[i];

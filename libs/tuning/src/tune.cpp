@@ -1,4 +1,4 @@
-// Recognizer tuning: options, the coordinate box, data, split, exact evaluation and Run().
+// Recognizer tuning: options, the coordinate box, data, split, exact evaluation and Tune().
 #include "dteach/tuning/tune.hpp"
 
 #include <algorithm>
@@ -10,10 +10,11 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
+#include "dteach/core/random.hpp"
+#include "dteach/core/sha256.hpp"
 #include "dteach/log/io.hpp"
-#include "dteach/sim/signals.hpp"
+#include "dteach/scoring/recognize.hpp"
 #include "dteach/tuning/tune_episodes.hpp"
-#include "dteach/tuning/tune_hash.hpp"
 #include "tune_surrogate.hpp"
 
 namespace dteach::tuning {
@@ -309,7 +310,7 @@ Split make_split(std::size_t logs, double val_fraction, std::uint64_t seed) {
   }
   std::vector<std::size_t> perm(logs);
   for (std::size_t i = 0; i < logs; ++i) perm[i] = i;
-  sim::Rng rng = sim::Rng::stream(seed, 0x7475, 1);  // Fisher-Yates on our own draws
+  Rng rng = Rng::stream(seed, 0x7475, 1);  // Fisher-Yates on our own draws
   for (std::size_t i = logs - 1; i > 0; --i) {
     std::swap(perm[i], perm[static_cast<std::size_t>(rng.below(i + 1))]);
   }
@@ -328,7 +329,7 @@ Metrics evaluate(const TuneData& data, std::span<const std::size_t> which,
   Metrics m;
   for (std::size_t i : which) {
     const TuneData::Entry& e = data.logs.at(i);
-    const recognizer::Result r = recognizer::recognize(e.log, params);
+    const recognizer::Result r = scoring::recognize(e.log, params);
     const scoring::LogScore s =
         scoring::score_events(r.events, e.log.labels, e.duration_s,
                               e.timeline.empty() ? nullptr : &e.timeline, options.score);
@@ -358,7 +359,7 @@ std::string_view to_string(Status s) noexcept {
 
 // ------------------------------------------------------------------ Run
 
-TuneSummary Run(const TuneOptions& options, const TuneData& data) {
+TuneSummary Tune(const TuneOptions& options, const TuneData& data) {
   const auto wall0 = std::chrono::steady_clock::now();
   options.validate();
   if (data.logs.empty()) throw InputError("tune: no logs given");
@@ -373,7 +374,7 @@ TuneSummary Run(const TuneOptions& options, const TuneData& data) {
     h.ref.log = e.name;
     h.meta = e.log.meta;
     h.layout = e.log.layout;
-    recognizer::require_recognizable(h, options.prior);
+    scoring::require_recognizable(h, options.prior);
   }
   long long taps = 0;
   for (const auto& e : data.logs) {
@@ -434,7 +435,7 @@ TuneSummary Run(const TuneOptions& options, const TuneData& data) {
   for (int start = 0; start < options.starts; ++start) {
     std::vector<double> x = space.origin;
     if (start > 0) {
-      sim::Rng rng = sim::Rng::stream(options.seed, 0x7475 + static_cast<std::uint64_t>(start), 2);
+      Rng rng = Rng::stream(options.seed, 0x7475 + static_cast<std::uint64_t>(start), 2);
       for (std::size_t i = 0; i < x.size(); ++i) {
         const double u = rng.uniform();
         if (!space.fixed[i]) x[i] = space.lower[i] + u * (space.upper[i] - space.lower[i]);

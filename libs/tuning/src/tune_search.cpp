@@ -7,7 +7,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
-#include "dteach/sim/signals.hpp"
+#include "dteach/core/random.hpp"
 
 namespace dteach::tuning {
 
@@ -113,7 +113,7 @@ SearchResult search(const TuneOptions& options, const SearchOptions& so, const T
       if (g == groups.size()) break;
     }
   } else {
-    sim::Rng rng = sim::Rng::stream(so.seed, 0x5345, 3);
+    Rng rng = Rng::stream(so.seed, 0x5345, 3);
     for (int k = 0; k < so.samples; ++k) {
       std::vector<double> x = space.origin;
       for (std::size_t i = 0; i < n; ++i) {

@@ -32,7 +32,7 @@ struct AuditSummary {
   [[nodiscard]] std::string full_report() const;
 };
 
-/// Needs tau_ext (InputError as recognizer::require_recognizable says). With `traj` the playback
+/// Needs tau_ext (InputError as scoring::require_recognizable says). With `traj` the playback
 /// machine runs, else the teaching machine.
 [[nodiscard]] AuditSummary Audit(
     const log::JointLog& lg, const AuditOptions& options,  // NOLINT(readability-identifier-naming)

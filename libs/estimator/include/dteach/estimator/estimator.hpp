@@ -124,18 +124,10 @@ void coriolis_transpose_times_dq(model::RecursiveDynamics& rd, const JointVector
 /// ConfigError for invalid options.
 void estimate_log(const model::RobotModel& m, const Options& options, log::JointLog& log);
 
-/// Motor logs (log::kMotorLogSuffix, docs/identification.md) hold theta, dtheta and tau_m in
-/// q / dq / tau_J: estimating tau_ext from them is meaningless.
-
-/// For every log of `logs`, whether it is the motor companion of another one: its name is
-/// `<name>_motor` for a log `<name>` among `logs`, and its metadata says `dteach_log_kind:
-/// motor`. A log only named so, or tagged so without its link log beside it, is not.
-[[nodiscard]] std::vector<bool> motor_companions(std::span<const log::JointLog> logs);
-
 /// What estimate_logs did.
 struct LogsSummary {
   std::vector<std::string> estimated;  ///< names of the logs whose tau_ext was filled
-  std::vector<std::string> copied;     ///< motor companions, left unchanged
+  std::vector<std::string> copied;     ///< motor logs, left unchanged
   log::Index samples = 0;              ///< rows of the estimated logs
   std::string estimator;               ///< the `tau_ext_estimator` metadata written
   /// "2 log(s), 20002 samples, tau_ext by <estimator>; 1 motor log(s) copied unchanged (a_motor)"
@@ -143,8 +135,9 @@ struct LogsSummary {
   [[nodiscard]] std::string brief_report() const;
 };
 
-/// estimate_log on every log of `logs` except the motor companions (motor_companions), which are
-/// left exactly as they are. Throws as estimate_log does, naming the log.
+/// estimate_log on every log of `logs` except the motor logs (log::is_motor_log: theta, dtheta
+/// and tau_m in q / dq / tau_J, from which a tau_ext means nothing), which are left exactly as
+/// they are. Throws as estimate_log does, naming the log.
 LogsSummary estimate_logs(const model::RobotModel& m, const Options& options,
                           std::vector<log::JointLog>& logs);
 

@@ -88,6 +88,11 @@ struct Metadata {
 inline constexpr const char* kMotorLogSuffix = "_motor";
 inline constexpr const char* kLogKindKey = "dteach_log_kind";
 inline constexpr const char* kLogKindMotor = "motor";
+/// Whether a log is a motor log: its metadata extra says kLogKindKey: kLogKindMotor. The tag
+/// decides, not the name: a log only named `<x>_motor` holds link-side data.
+[[nodiscard]] bool is_motor_log(const Metadata& meta) noexcept;
+/// The motor log's name for a link log: `<link>` + kMotorLogSuffix.
+[[nodiscard]] std::string motor_log_name(std::string_view link_log);
 
 /// The per-joint channels a log can carry. q and dq are mandatory; at least one torque is.
 enum class Channel : int { q = 0, dq, tau_J, tau_ext, tau_ext_true };

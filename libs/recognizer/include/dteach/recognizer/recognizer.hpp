@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "dteach/core/types.hpp"
-#include "dteach/log/io.hpp"
 
 namespace dteach::recognizer {
 
@@ -149,6 +148,9 @@ class Recognizer {
   /// (samples closer than that are merged, never lost: see docs/recognizer.md).
   Recognizer(Params params, int dof, double min_dt_hint = 1e-4);
 
+  /// Entries of the s-window buffer for samples at least `min_dt_hint` [s] apart.
+  [[nodiscard]] static double window_entries(double s, double min_dt_hint) noexcept;
+
   /// Processes one sample; returns the outcome of a candidate when one is decided at it.
   std::optional<Event> step(const Sample& sample) noexcept;
   /// Back to the initial state (empty window, idle), keeping the allocation.
@@ -176,21 +178,14 @@ class Recognizer {
   State state_;
 };
 
+/// Largest s-window buffer a Recognizer allocates [entries].
+inline constexpr double kMaxWindowEntries = 1 << 22;
+
 /// Recognizer run over a log: every candidate's outcome, in order.
 struct Result {
   std::vector<Event> events;
   std::uint64_t samples = 0;
   std::uint64_t skipped = 0;
 };
-
-/// Refuses a log without tau_ext (InputError explaining how to get it), and one whose dof
-/// differs from the params (ConfigError).
-void require_recognizable(const log::LogHeader& header, const Params& params);
-
-/// Streams a log through a Recognizer in blocks of `block_rows` samples.
-[[nodiscard]] Result recognize(log::LogReader& reader, const Params& params,
-                               log::Index block_rows = 65536);
-/// Same on a log in memory.
-[[nodiscard]] Result recognize(const log::JointLog& log, const Params& params);
 
 }  // namespace dteach::recognizer

@@ -183,7 +183,7 @@ struct ScoreSummary {
 /// Adds `log` to `summary` (appending it to summary.logs and to the aggregates).
 void accumulate(ScoreSummary& summary, LogScore log);
 
-/// Streams one log (blocks of options.block_rows), runs recognizer::recognize over it while
+/// Streams one log (blocks of options.block_rows), runs scoring::recognize over it while
 /// collecting its state timeline, and scores it. InputError / ConfigError naming file and log.
 [[nodiscard]] LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
                                  const ScoreOptions& options);

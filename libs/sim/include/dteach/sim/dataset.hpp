@@ -123,7 +123,7 @@ struct DatasetSummary {
   [[nodiscard]] std::string full_report() const;
 };
 
-/// Called by Run() from the writing thread after each log is written: (logs done, count).
+/// Called by GenerateDataset() from the writing thread after each log is written: (logs done, count).
 using DatasetProgress = std::function<void(int done, int count)>;
 
 /// Simulates the dataset and writes it to `output` (HDF5, atomically: a temporary file renamed
@@ -133,13 +133,13 @@ using DatasetProgress = std::function<void(int done, int count)>;
 /// scenario stops the run with status unstable, naming it, and writes nothing. Every scenario
 /// is drawn for and simulated on `model` (shared read-only by the workers; the default Panda if
 /// null), whose provenance the logs record (closed_loop.hpp, kModelMetaKey).
-[[nodiscard]] DatasetSummary Run(
+[[nodiscard]] DatasetSummary GenerateDataset(
     const DatasetOptions& options,  // NOLINT(readability-identifier-naming)
     const std::filesystem::path& output, const DatasetProgress& progress = {},
     const model::RobotModel* model = nullptr);
 
 /// Same, returning the logs instead of writing them (tests, small sets).
-[[nodiscard]] DatasetSummary Run(
+[[nodiscard]] DatasetSummary GenerateDataset(
     const DatasetOptions& options,  // NOLINT(readability-identifier-naming)
     std::vector<log::JointLog>& logs, const model::RobotModel* model = nullptr);
 

@@ -167,7 +167,7 @@ struct ScenarioSummary {
 };
 
 /// Commands the simulated robot in place of (or on top of) the scripted `mode:` / `move:`
-/// entries: the behaviour state machines in closed loop (libs/sim/session.hpp). Run() calls
+/// entries: the behaviour state machines in closed loop (libs/sim/session.hpp). Simulate() calls
 /// period() once per control period at t = k * control period, after the scripted entries and
 /// the contacts of that period are applied and before ClosedLoop::step(), so the supervisor's
 /// set_mode / set_setpoint / set_recorded_state win. It reads what a real robot's host would:
@@ -188,7 +188,7 @@ class Supervisor {
 /// Runs the scenario on `model` (its dof must match; the default Panda if null). Throws
 /// ConfigError (validate()); a numerically exploding run (non-finite or |dq| > 100 rad/s) ends
 /// early with status unstable.
-[[nodiscard]] ScenarioSummary Run(const Scenario& scenario,  // NOLINT(readability-identifier-naming)
+[[nodiscard]] ScenarioSummary Simulate(const Scenario& scenario,  // NOLINT(readability-identifier-naming)
                                   const model::RobotModel* model = nullptr,
                                   Supervisor* supervisor = nullptr);
 

@@ -22,6 +22,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dteach/core/random.hpp"
 #include "dteach/log/log.hpp"
 
 namespace dteach::sim {
@@ -29,54 +30,6 @@ namespace dteach::sim {
 inline constexpr std::string_view kSignalsGenerator = "dteach-sim-signals";
 /// Bumped whenever the same options can produce different samples or labels.
 inline constexpr int kSignalsVersion = 1;
-
-/// SplitMix64: a counter-based generator (state = key + n * golden gamma, output = a bijective
-/// mix of it), so a stream is fully defined by its key and independent streams are cheap.
-class Rng {
- public:
-  explicit Rng(std::uint64_t key) noexcept : state_(key) {}
-  /// The stream for (seed, a, b), e.g. (seed, log index, purpose): keys are hashed so nearby
-  /// tuples give unrelated streams.
-  [[nodiscard]] static Rng stream(std::uint64_t seed, std::uint64_t a, std::uint64_t b) noexcept;
-
-  [[nodiscard]] std::uint64_t next_u64() noexcept;
-  /// Uniform on [0, 1) with 53 random bits.
-  [[nodiscard]] double uniform() noexcept;
-  /// Uniform on [lo, hi] (hi itself only through rounding); exactly lo when lo == hi.
-  [[nodiscard]] double uniform(double lo, double hi) noexcept;
-  /// Uniform integer in [0, n), unbiased (rejection); n >= 1.
-  [[nodiscard]] std::uint64_t below(std::uint64_t n) noexcept;
-  /// Standard normal (Marsaglia's polar method; the second value of each pair is kept).
-  [[nodiscard]] double normal() noexcept;
-  /// +1 or -1 with equal probability.
-  [[nodiscard]] double sign() noexcept;
-
- private:
-  std::uint64_t state_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
-
-/// A closed interval [lo, hi]; draws are uniform on it.
-struct Range {
-  double lo = 0.0;
-  double hi = 0.0;
-  friend bool operator==(const Range&, const Range&) = default;
-};
-
-enum class IntervalShape : std::uint8_t {
-  uniform,  ///< uniform on range
-  normal,   ///< normal(mean, stddev) truncated to range (rejection)
-};
-
-/// Distribution of the double-tap interval.
-struct IntervalDistribution {
-  IntervalShape shape = IntervalShape::uniform;
-  Range range{0.1, 0.3};  ///< support [s]
-  double mean = 0.2;      ///< [s], normal only; inside range
-  double stddev = 0.05;   ///< [s], normal only; > 0
-  friend bool operator==(const IntervalDistribution&, const IntervalDistribution&) = default;
-};
 
 /// How many events of one kind a log gets: `count` when >= 0, otherwise
 /// round(per_minute * duration_s / 60).
@@ -199,7 +152,7 @@ struct NoiseOptions {
   friend bool operator==(const NoiseOptions&, const NoiseOptions&) = default;
 };
 
-/// Everything Run() needs. Defaults are valid: 120 s logs at 100 Hz of a 7-joint arm whose
+/// Everything GenerateSignals() needs. Defaults are valid: 120 s logs at 100 Hz of a 7-joint arm whose
 /// joint_scale is the paper's Table 2 c1.
 struct SignalOptions {
   std::uint64_t seed = 0;     ///< the only source of randomness
@@ -225,7 +178,7 @@ struct SignalOptions {
   NoiseOptions noise;
 
   /// ConfigError naming the field (as its YAML key), its value and the violated constraint.
-  /// Also checks that the worst case of every event fits into duration_s, so Run() can always
+  /// Also checks that the worst case of every event fits into duration_s, so GenerateSignals() can always
   /// place them.
   void validate() const;
   /// Events per log (does not validate).
@@ -249,13 +202,13 @@ struct SignalOptions {
 /// style (used in log metadata).
 [[nodiscard]] std::string to_yaml(const SignalOptions& options, bool flow = false);
 
-enum class Status : std::uint8_t {
+enum class SignalStatus : std::uint8_t {
   ok,
   /// An event's constraints could not be met with the given ranges (e.g. a pseudo double tap
   /// too slow for PseudoOptions::min_motion_deg): message says which; logs are empty.
   infeasible,
 };
-[[nodiscard]] std::string_view to_string(Status s) noexcept;
+[[nodiscard]] std::string_view to_string(SignalStatus s) noexcept;
 
 /// A half-sine pulse: a tap, or a hump of a pseudo double tap.
 struct Pulse {
@@ -296,16 +249,16 @@ struct LogTruth {
   std::vector<EventTruth> events;  ///< in time order
 };
 
-/// Outcome of Run(), in the manner of Ceres' Solver::Summary.
-struct Summary {
-  Status status = Status::ok;
+/// Outcome of GenerateSignals(), in the manner of Ceres' Solver::Summary.
+struct SignalSummary {
+  SignalStatus status = SignalStatus::ok;
   std::string message;    ///< one line: what was generated, or why not
   SignalOptions options;  ///< as used
   std::vector<log::JointLog> logs;
   std::vector<LogTruth> truth;                                 ///< parallel to logs
   std::array<long long, log::kLabelKindCount> label_counts{};  ///< over all logs
 
-  [[nodiscard]] bool ok() const noexcept { return status == Status::ok; }
+  [[nodiscard]] bool ok() const noexcept { return status == SignalStatus::ok; }
   /// A few lines: generator, seed, sizes, label counts per kind.
   [[nodiscard]] std::string brief_report() const;
   /// brief_report() plus every log and every event with its drawn parameters.
@@ -313,9 +266,9 @@ struct Summary {
 };
 
 /// Generates options.logs labelled logs. Throws ConfigError (options.validate()); everything
-/// else is reported in the Summary. The samples, labels and truth of log i depend only on the
+/// else is reported in the SignalSummary. The samples, labels and truth of log i depend only on the
 /// options and i, not on options.logs (only the metadata names the log count).
 // Capitalised like Ceres' Solve(): the interface this generator was specified with.
-[[nodiscard]] Summary Run(const SignalOptions& options);  // NOLINT(readability-identifier-naming)
+[[nodiscard]] SignalSummary GenerateSignals(const SignalOptions& options);  // NOLINT(readability-identifier-naming)
 
 }  // namespace dteach::sim

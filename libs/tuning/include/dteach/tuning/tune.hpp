@@ -152,7 +152,7 @@ struct Stage {
   Metrics train;
 };
 
-/// Result of Run(), shaped like Ceres' Solver::Summary.
+/// Result of Tune(), shaped like Ceres' Solver::Summary.
 struct TuneSummary {
   Status status = Status::ok;
   std::string message;
@@ -173,7 +173,7 @@ struct TuneSummary {
 
 /// Tunes on `data` (options.validate(); InputError for fewer than two logs, no double-tap label
 /// in the training split, or no candidate episode at all).
-[[nodiscard]] TuneSummary Run(const TuneOptions& options,  // NOLINT(readability-identifier-naming)
+[[nodiscard]] TuneSummary Tune(const TuneOptions& options,  // NOLINT(readability-identifier-naming)
                               const TuneData& data);
 
 /// Provenance of a tuned calibration file.

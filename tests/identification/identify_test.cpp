@@ -1,6 +1,6 @@
 // End-to-end identification on simulated, noisy logs of the default Panda model (the simulator
 // is the truth), and the bad-input paths.
-#include "dteach/tuning/identify.hpp"
+#include "dteach/identification/identify.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,9 +11,9 @@
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/sim/signals.hpp"
-#include "dteach/tuning/excitation.hpp"
+#include "dteach/identification/excitation.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 namespace {
 
 struct Data {
@@ -30,16 +30,16 @@ const Data& data() {
     ExcitationOptions eo;
     eo.duration_s = 30.0;
     eo.seed = 1;
-    x.train = tuning::Run(eo, x.truth).logs;
+    x.train = identification::DesignExcitation(eo, x.truth).logs;
     eo.seed = 2;
     eo.duration_s = 20.0;
     eo.taps = 0;
     eo.name = "holdout";
-    x.hold = tuning::Run(eo, x.truth).logs;
+    x.hold = identification::DesignExcitation(eo, x.truth).logs;
     // The perturbed start: masses and inertias each x U(0.7, 1.3), friction x 2, and the
     // motor inertia x 1.3.
     x.init_cal = x.truth.calibration();
-    sim::Rng rng = sim::Rng::stream(7, 0, 0);
+    Rng rng = Rng::stream(7, 0, 0);
     for (int i = 0; i < x.truth.dof(); ++i) {
       model::LinkInertial l = x.truth.link_inertial(i);
       l.mass *= rng.uniform(0.7, 1.3);
@@ -80,7 +80,7 @@ TEST(Identify, RecoversTheSimulatedModelFromAPerturbedStart) {
   const model::RobotModel init = d.truth.with_calibration(d.init_cal);
   IdentifyOptions io;
   io.elasticity = true;
-  const IdentifySummary s = tuning::Run(io, init, d.train);
+  const IdentifySummary s = identification::Identify(io, init, d.train);
   std::printf("%s\n", s.full_report().c_str());
   EXPECT_EQ(s.status, IdentifySummary::Status::converged) << s.full_report();
   EXPECT_EQ(s.base_rank, 43);
@@ -129,7 +129,7 @@ TEST(Identify, RecoversTheSimulatedModelFromAPerturbedStart) {
   EXPECT_GE(measured, 3);
 
   // Deterministic: the same inputs give the same calibration, bit for bit.
-  const IdentifySummary again = tuning::Run(io, init, d.train);
+  const IdentifySummary again = identification::Identify(io, init, d.train);
   EXPECT_EQ(model::to_yaml(again.calibration), model::to_yaml(s.calibration));
 }
 
@@ -144,7 +144,7 @@ TEST(Identify, StaticLogIsRefused) {
   IdentifyOptions io;
   io.friction_side = FrictionSide::link;
   try {
-    (void)tuning::Run(io, d.truth, std::span<const log::JointLog>(&still, 1));
+    (void)identification::Identify(io, d.truth, std::span<const log::JointLog>(&still, 1));
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no joint moves in the logs"), std::string::npos)
@@ -167,7 +167,7 @@ TEST(Identify, JointThatNeverMovesIsNamedAndKeptAndNanRowsAreDropped) {
   IdentifyOptions io;
   io.inertial = false;
   const model::RobotModel init = d.truth.with_calibration(d.init_cal);
-  const IdentifySummary s = tuning::Run(io, init, logs);
+  const IdentifySummary s = identification::Identify(io, init, logs);
   bool named = false, nan_named = false;
   for (const auto& w : s.warnings) {
     named = named || w.find("joint 7 'panda_joint7' never moves") != std::string::npos;
@@ -187,7 +187,7 @@ TEST(Identify, ElasticityWithoutMotorLogIsRefused) {
   IdentifyOptions io;
   io.elasticity = true;
   try {
-    (void)tuning::Run(io, d.truth, std::span<const log::JointLog>(&d.train[0], 1));
+    (void)identification::Identify(io, d.truth, std::span<const log::JointLog>(&d.train[0], 1));
     FAIL();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("log 'excitation': no motor log 'excitation_motor'"),
@@ -202,7 +202,7 @@ TEST(Identify, JitteryTimestampsAreResampled) {
   const Data& d = data();
   const log::JointLog& src = d.train[0];
   log::JointLog j = src;
-  sim::Rng rng = sim::Rng::stream(11, 0, 0);
+  Rng rng = Rng::stream(11, 0, 0);
   std::vector<Eigen::Index> keep;
   for (Eigen::Index r = 0; r < src.size();) {
     keep.push_back(r);
@@ -224,7 +224,7 @@ TEST(Identify, JitteryTimestampsAreResampled) {
   IdentifyOptions io;
   io.friction = false;
   const model::RobotModel init = d.truth.with_calibration(d.init_cal);
-  const IdentifySummary s = tuning::Run(io, init, std::span<const log::JointLog>(&j, 1));
+  const IdentifySummary s = identification::Identify(io, init, std::span<const log::JointLog>(&j, 1));
   const EvaluationReport rt = evaluate(io, d.truth, d.hold);
   const EvaluationReport rd = evaluate(io, d.truth.with_calibration(s.calibration), d.hold);
   std::printf("jittery: held-out tau_J RMS true %.5f identified %.5f\n", overall(rt.tau_rms),
@@ -243,8 +243,8 @@ TEST(Identify, BaseParameterizationIsTheUnconstrainedOptimum) {
   IdentifyOptions phys = base;
   phys.inertial_mode = InertialMode::physical;
   const model::RobotModel init = d.truth.with_calibration(d.init_cal);
-  const IdentifySummary sb = tuning::Run(base, init, d.train);
-  const IdentifySummary sp = tuning::Run(phys, init, d.train);
+  const IdentifySummary sb = identification::Identify(base, init, d.train);
+  const IdentifySummary sp = identification::Identify(phys, init, d.train);
   EXPECT_EQ(sb.base_rank, 43);
   EXPECT_LE(overall(sb.tau_rms_final), overall(sp.tau_rms_final) * (1.0 + 1e-9));
   EXPECT_EQ(sb.parameters.size(), 70u);
@@ -273,9 +273,9 @@ TEST(Identify, RobustLossResistsGlitches) {
   robust.loss_scale = 0.01;
   const model::RobotModel init = d.truth.with_calibration(d.init_cal);
   const EvaluationReport rp =
-      evaluate(plain, d.truth.with_calibration(tuning::Run(plain, init, logs).calibration), d.hold);
+      evaluate(plain, d.truth.with_calibration(identification::Identify(plain, init, logs).calibration), d.hold);
   const EvaluationReport rr = evaluate(
-      robust, d.truth.with_calibration(tuning::Run(robust, init, logs).calibration), d.hold);
+      robust, d.truth.with_calibration(identification::Identify(robust, init, logs).calibration), d.hold);
   const EvaluationReport rt = evaluate(plain, d.truth, d.hold);
   std::printf("glitches: held-out tau_J RMS true %.5f, least squares %.5f, Huber %.5f\n",
               overall(rt.tau_rms), overall(rp.tau_rms), overall(rr.tau_rms));
@@ -283,4 +283,4 @@ TEST(Identify, RobustLossResistsGlitches) {
 }
 
 }  // namespace
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

@@ -1,5 +1,5 @@
 // Excitation design (Fourier series, low condition number) and its simulated log.
-#include "dteach/tuning/excitation.hpp"
+#include "dteach/identification/excitation.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -10,11 +10,11 @@
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 #include "dteach/sim/closed_loop.hpp"
-#include "dteach/sim/signals.hpp"
-#include "dteach/tuning/identify.hpp"
-#include "dteach/tuning/regressor.hpp"
+#include "dteach/core/random.hpp"
+#include "dteach/identification/identify.hpp"
+#include "dteach/identification/regressor.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 
 namespace {
 
@@ -113,6 +113,16 @@ void fit_limits(Design& d, FourierTrajectory& tr) {
   }
 }
 
+/// Eigenvalues (ascending) of A^T A scaled to unit diagonal, so that parameters of very different
+/// magnitudes (masses, inertias, friction) weigh alike; columns that are zero stay zero.
+Eigen::VectorXd equilibrated_eigenvalues(const Eigen::MatrixXd& ata) {
+  Eigen::VectorXd dg = ata.diagonal().cwiseMax(0.0).cwiseSqrt();
+  const double dmax = dg.maxCoeff();
+  for (Eigen::Index c = 0; c < dg.size(); ++c) dg(c) = dg(c) > 1e-12 * dmax ? 1.0 / dg(c) : 0.0;
+  const Eigen::MatrixXd s = dg.asDiagonal() * ata * dg.asDiagonal();
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(s, Eigen::EigenvaluesOnly).eigenvalues();
+}
+
 double condition(Design& d, const FourierTrajectory& tr) {
   const int p = 10 * d.n;
   Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(p, p);
@@ -125,12 +135,7 @@ double condition(Design& d, const FourierTrajectory& tr) {
     d.reg.compute(q.data(), dq.data(), ddq.data(), y);
     ata.noalias() += y.transpose() * y;
   }
-  Eigen::VectorXd dg = ata.diagonal().cwiseMax(0.0).cwiseSqrt();
-  const double dmax = dg.maxCoeff();
-  for (int c = 0; c < p; ++c) dg(c) = dg(c) > 1e-12 * dmax ? 1.0 / dg(c) : 0.0;
-  const Eigen::MatrixXd s = dg.asDiagonal() * ata * dg.asDiagonal();
-  const Eigen::VectorXd ev =
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(s, Eigen::EigenvaluesOnly).eigenvalues();
+  const Eigen::VectorXd ev = equilibrated_eigenvalues(ata);
   // Eigenvalues ascending: the r_struct largest are the identifiable directions.
   const double lmin = ev(p - d.r_struct);
   if (!(lmin > 0.0)) return 1e30;
@@ -140,7 +145,7 @@ double condition(Design& d, const FourierTrajectory& tr) {
 int structural_rank(Design& d) {
   // Random states inside the limits: the rank of the stacked regressor is the number of base
   // parameters (the model's own identifiable combinations).
-  sim::Rng rng = sim::Rng::stream(12345, 7, 7);
+  Rng rng = Rng::stream(12345, 7, 7);
   const int p = 10 * d.n;
   Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(p, p);
   RowMatrix y(d.n, p);
@@ -154,18 +159,13 @@ int structural_rank(Design& d) {
     d.reg.compute(q.data(), dq.data(), ddq.data(), y);
     ata.noalias() += y.transpose() * y;
   }
-  Eigen::VectorXd dg = ata.diagonal().cwiseMax(0.0).cwiseSqrt();
-  const double dmax = dg.maxCoeff();
-  for (int c = 0; c < p; ++c) dg(c) = dg(c) > 1e-12 * dmax ? 1.0 / dg(c) : 0.0;
-  const Eigen::MatrixXd s = dg.asDiagonal() * ata * dg.asDiagonal();
-  const Eigen::VectorXd ev =
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(s, Eigen::EigenvaluesOnly).eigenvalues();
+  const Eigen::VectorXd ev = equilibrated_eigenvalues(ata);
   int r = 0;
   for (Eigen::Index k = 0; k < ev.size(); ++k) r += ev(k) > 1e-14 * ev.maxCoeff() ? 1 : 0;
   return r;
 }
 
-void random_coefficients(sim::Rng& rng, FourierTrajectory& tr, int n, int h,
+void random_coefficients(Rng& rng, FourierTrajectory& tr, int n, int h,
                          const JointVector& half) {
   for (int j = 0; j < n; ++j) {
     for (int k = 0; k < h; ++k) {
@@ -237,7 +237,7 @@ void FourierTrajectory::evaluate(double t, JointVector& q, JointVector& dq,
   }
 }
 
-ExcitationSummary Run(const ExcitationOptions& o, const model::RobotModel& m) {
+ExcitationSummary DesignExcitation(const ExcitationOptions& o, const model::RobotModel& m) {
   o.validate();
   const int n = m.dof();
   Design d(m, o);
@@ -263,7 +263,7 @@ ExcitationSummary Run(const ExcitationOptions& o, const model::RobotModel& m) {
   best.a = Eigen::MatrixXd::Zero(n, o.harmonics);
   best.b = Eigen::MatrixXd::Zero(n, o.harmonics);
   double best_cond = INFINITY;
-  sim::Rng rng = sim::Rng::stream(o.seed, 1, 201);
+  Rng rng = Rng::stream(o.seed, 1, 201);
   for (int c = 0; c < o.candidates; ++c) {
     FourierTrajectory tr = best;
     random_coefficients(rng, tr, n, o.harmonics, d.half);
@@ -311,7 +311,7 @@ ExcitationSummary Run(const ExcitationOptions& o, const model::RobotModel& m) {
   const long long dec = co.log_decimation();
   const auto periods = static_cast<long long>(std::llround(total / h));
   log::JointLog motor;
-  motor.meta.name = o.name + kMotorLogSuffix;
+  motor.meta.name = log::motor_log_name(o.name);
   motor.layout.dof = n;
   motor.layout.set_channel(log::Channel::tau_J, true);
   const auto rows = static_cast<Eigen::Index>(periods / dec + 1);
@@ -391,7 +391,7 @@ ExcitationSummary Run(const ExcitationOptions& o, const model::RobotModel& m) {
   motor.samples.resize(motor.layout, row);  // no-op when the sizes agree
   motor.samples.t = link.t();
   motor.meta = link.meta;  // with what finish_log added (dof, the model's provenance)
-  motor.meta.name = o.name + kMotorLogSuffix;
+  motor.meta.name = log::motor_log_name(o.name);
   motor.meta.dof = n;
   motor.meta.extra[kLogKindKey] = kLogKindMotor;
   motor.meta.extra["motor_columns"] =
@@ -426,4 +426,4 @@ std::string ExcitationSummary::full_report() const {
   return o.str();
 }
 
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

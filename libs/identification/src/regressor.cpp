@@ -1,5 +1,5 @@
 // Inertial-parameter regressor from the Newton-Euler recursion (docs/identification.md).
-#include "dteach/tuning/regressor.hpp"
+#include "dteach/identification/regressor.hpp"
 
 #include <Eigen/Geometry>
 #include <kdl/chain.hpp>
@@ -9,7 +9,7 @@
 
 #include "dteach/core/error.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 
 namespace {
 
@@ -145,4 +145,4 @@ void Regressor::compute(
   }
 }
 
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

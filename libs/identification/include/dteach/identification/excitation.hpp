@@ -12,7 +12,7 @@
 #include "dteach/log/log.hpp"
 #include "dteach/model/model.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 
 struct ExcitationOptions {
   std::uint64_t seed = 1;          ///< design and sensor-noise streams
@@ -58,6 +58,6 @@ struct ExcitationSummary {
 };
 
 /// Designs the trajectory for `m` and simulates `m` following it. Deterministic in the options.
-[[nodiscard]] ExcitationSummary Run(const ExcitationOptions& options, const model::RobotModel& m);
+[[nodiscard]] ExcitationSummary DesignExcitation(const ExcitationOptions& options, const model::RobotModel& m);
 
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

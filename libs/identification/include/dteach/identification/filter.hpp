@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 #include <span>
 
-namespace dteach::tuning {
+namespace dteach::identification {
 
 /// Zero-phase low-pass: a 2nd-order Butterworth section run forward then backward (4th order
 /// magnitude, no phase lag; -6 dB at the cut-off). The ends are padded by odd reflection over
@@ -36,4 +36,4 @@ void interpolate_linear(std::span<const double> t, std::span<const double> x,
 void zoh_cell_average(std::span<const double> t, std::span<const double> x,
                       std::span<const double> tu, double h, std::span<double> out);
 
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

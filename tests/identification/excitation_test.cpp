@@ -1,6 +1,6 @@
 // Excitation design: rest at both ends, limits, derivatives, determinism, the design lowers the
 // condition number.
-#include "dteach/tuning/excitation.hpp"
+#include "dteach/identification/excitation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
-#include "dteach/tuning/identify.hpp"
+#include "dteach/identification/identify.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 namespace {
 
 ExcitationOptions quick(std::uint64_t seed) {
@@ -39,7 +39,7 @@ TEST(Excitation, DefaultsAreValidAndViolationsAreNamed) {
 TEST(Excitation, StartsAndEndsAtRestInsideTheLimits) {
   const model::RobotModel m = model::RobotModel::panda();
   const ExcitationOptions o = quick(3);
-  const ExcitationSummary s = tuning::Run(o, m);
+  const ExcitationSummary s = identification::DesignExcitation(o, m);
   const FourierTrajectory& tr = s.trajectory;
   JointVector q, dq, ddq, qa, dqa, ddqa, tau;
   tr.evaluate(0.0, q, dq, ddq);
@@ -84,13 +84,13 @@ TEST(Excitation, BothLogsRecordANonDefaultModel) {
   const model::RobotModel other = panda.with_calibration(c, "test");
   ExcitationOptions o = quick(4);
   o.taps = 0;
-  const ExcitationSummary s = tuning::Run(o, other);
+  const ExcitationSummary s = identification::DesignExcitation(o, other);
   ASSERT_EQ(s.logs.size(), 2u);
   for (const auto& l : s.logs) {
     ASSERT_TRUE(l.meta.extra.count("sim_model")) << l.meta.name;
     EXPECT_EQ(l.meta.extra.at("sim_model"), "excitation test: joint 3 at 0.9 K") << l.meta.name;
   }
-  const ExcitationSummary d = tuning::Run(o, panda);
+  const ExcitationSummary d = identification::DesignExcitation(o, panda);
   for (const auto& l : d.logs) EXPECT_EQ(l.meta.extra.count("sim_model"), 0u) << l.meta.name;
 }
 
@@ -103,7 +103,7 @@ TEST(Excitation, DesignLowersTheConditionNumber) {
   ExcitationOptions many = one;
   many.candidates = 12;
   many.refinements = 40;
-  EXPECT_LT(tuning::Run(many, m).condition_number, tuning::Run(one, m).condition_number);
+  EXPECT_LT(identification::DesignExcitation(many, m).condition_number, identification::DesignExcitation(one, m).condition_number);
 }
 
 TEST(Excitation, SameSeedSameLogs) {
@@ -111,13 +111,13 @@ TEST(Excitation, SameSeedSameLogs) {
   ExcitationOptions o = quick(9);
   o.duration_s = 5.0;
   o.ramp_s = 1.0;
-  const ExcitationSummary a = tuning::Run(o, m), b = tuning::Run(o, m);
+  const ExcitationSummary a = identification::DesignExcitation(o, m), b = identification::DesignExcitation(o, m);
   EXPECT_TRUE((a.logs[0].tau_J().array() == b.logs[0].tau_J().array()).all());
   EXPECT_TRUE((a.logs[1].tau_J().array() == b.logs[1].tau_J().array()).all());
   o.seed = 10;
-  const ExcitationSummary c = tuning::Run(o, m);
+  const ExcitationSummary c = identification::DesignExcitation(o, m);
   EXPECT_FALSE((a.logs[0].q().array() == c.logs[0].q().array()).all());
 }
 
 }  // namespace
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

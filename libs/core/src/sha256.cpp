@@ -1,5 +1,5 @@
 // SHA-256 written from FIPS 180-4 (sections 4.1.2, 4.2.2, 5.1.1, 6.2).
-#include "dteach/tuning/tune_hash.hpp"
+#include "dteach/core/sha256.hpp"
 
 #include <array>
 #include <cstdint>
@@ -8,7 +8,7 @@
 
 #include "dteach/core/error.hpp"
 
-namespace dteach::tuning {
+namespace dteach {
 
 namespace {
 
@@ -122,4 +122,4 @@ std::string sha256_file(const std::filesystem::path& file) {
   return s.hex();
 }
 
-}  // namespace dteach::tuning
+}  // namespace dteach

@@ -1,5 +1,5 @@
 // Zero-phase Butterworth low-pass, central differences, resampling (docs/identification.md).
-#include "dteach/tuning/filter.hpp"
+#include "dteach/identification/filter.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 
 void FilterOptions::validate(double rate_hz) const {
   if (!std::isfinite(cutoff_hz) || !(cutoff_hz > 0.0)) {
@@ -128,4 +128,4 @@ void zoh_cell_average(std::span<const double> t, std::span<const double> x,
   }
 }
 
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

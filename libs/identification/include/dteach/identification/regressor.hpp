@@ -16,7 +16,7 @@
 #include "dteach/core/types.hpp"
 #include "dteach/model/model.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 
 inline constexpr int kLinkParams = 10;
 using LinkParams = Eigen::Matrix<double, kLinkParams, 1>;
@@ -53,4 +53,4 @@ class Regressor {
   std::vector<Eigen::Vector3d> w_, dw_, a_;
 };
 
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

@@ -4,11 +4,11 @@
 #include <string>
 #include <string_view>
 
-namespace dteach::tuning {
+namespace dteach {
 
 /// Lower-case hex SHA-256 of `bytes`.
 [[nodiscard]] std::string sha256_hex(std::string_view bytes);
 /// Lower-case hex SHA-256 of a file's content (IoError naming the file).
 [[nodiscard]] std::string sha256_file(const std::filesystem::path& file);
 
-}  // namespace dteach::tuning
+}  // namespace dteach

@@ -7,10 +7,10 @@
 
 #include "dteach/model/model.hpp"
 #include "dteach/sim/signals.hpp"
-#include "dteach/tuning/filter.hpp"
-#include "dteach/tuning/regressor.hpp"
+#include "dteach/identification/filter.hpp"
+#include "dteach/identification/regressor.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 namespace {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -21,7 +21,7 @@ void expect_regressor_matches_kdl(const model::RobotModel& m) {
   Regressor reg(m);
   model::Workspace ws(m);
   const Eigen::VectorXd pi = model_params(m);
-  sim::Rng rng = sim::Rng::stream(3, 1, 4);
+  Rng rng = Rng::stream(3, 1, 4);
   RowMatrix y(m.dof(), reg.params());
   JointVector q(m.dof()), dq(m.dof()), ddq(m.dof()), tau;
   for (int k = 0; k < 50; ++k) {
@@ -131,4 +131,4 @@ TEST(Filter, ZohCellAverageAndInterpolation) {
 }
 
 }  // namespace
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

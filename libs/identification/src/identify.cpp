@@ -1,6 +1,6 @@
 // Identification with Ceres: inertial (log-Cholesky pseudo-inertia), friction + motor inertia,
 // elasticity; summaries and held-out evaluation (docs/identification.md).
-#include "dteach/tuning/identify.hpp"
+#include "dteach/identification/identify.hpp"
 
 #include <ceres/ceres.h>
 
@@ -15,10 +15,10 @@
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 #include "dteach/estimator/estimator.hpp"
-#include "dteach/tuning/regressor.hpp"
+#include "dteach/identification/regressor.hpp"
 #include "identify_data.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 
 namespace {
 
@@ -556,7 +556,7 @@ void IdentifyOptions::validate() const {
     bad_option("recognizer_a", recognizer_a, "must be < 1 (<= 0: Table 2's 0.99)");
 }
 
-IdentifySummary Run(const IdentifyOptions& o, const model::RobotModel& initial,
+IdentifySummary Identify(const IdentifyOptions& o, const model::RobotModel& initial,
                     std::span<const log::JointLog> logs) {
   o.validate();
   const int n = initial.dof();
@@ -1055,8 +1055,7 @@ EvaluationReport evaluate(const IdentifyOptions& o, const model::RobotModel& m,
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(m.dof());
   long long count = 0;
   for (const log::JointLog& l : logs) {
-    const auto it = l.meta.extra.find(kLogKindKey);
-    if (it != l.meta.extra.end() && it->second == kLogKindMotor) continue;
+    if (log::is_motor_log(l.meta)) continue;
     obs.reset();
     bool running = false;
     JointVector q(m.dof()), dq(m.dof()), tj(m.dof());
@@ -1149,4 +1148,4 @@ std::string IdentifySummary::full_report() const {
   return o.str();
 }
 
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

@@ -5,9 +5,9 @@
 
 #include "dteach/core/types.hpp"
 #include "dteach/log/log.hpp"
-#include "dteach/tuning/identify.hpp"
+#include "dteach/identification/identify.hpp"
 
-namespace dteach::tuning::detail {
+namespace dteach::identification::detail {
 
 struct Prepared {
   int dof = 0;
@@ -32,4 +32,4 @@ struct Prepared {
 Prepared prepare(const IdentifyOptions& o, int dof, const std::vector<double>& noise_sd,
                  std::span<const log::JointLog> logs, bool need_motor, bool keep_raw);
 
-}  // namespace dteach::tuning::detail
+}  // namespace dteach::identification::detail

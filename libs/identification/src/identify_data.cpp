@@ -10,18 +10,13 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
-#include "dteach/tuning/filter.hpp"
+#include "dteach/identification/filter.hpp"
 
-namespace dteach::tuning::detail {
+namespace dteach::identification::detail {
 
 namespace {
 
 std::string log_name(const log::JointLog& l) { return "log '" + l.meta.name + "'"; }
-
-bool is_motor(const log::JointLog& l) {
-  const auto it = l.meta.extra.find(kLogKindKey);
-  return it != l.meta.extra.end() && it->second == kLogKindMotor;
-}
 
 double median_step(const Eigen::VectorXd& t, const std::vector<Eigen::Index>& rows) {
   std::vector<double> d;
@@ -60,7 +55,7 @@ Prepared prepare(const IdentifyOptions& o, int dof, const std::vector<double>& n
   std::map<std::string, const log::JointLog*> motors;
   std::vector<const log::JointLog*> links;
   for (const log::JointLog& l : logs) {
-    if (is_motor(l)) {
+    if (log::is_motor_log(l.meta)) {
       motors[l.meta.name] = &l;
     } else {
       links.push_back(&l);
@@ -69,14 +64,14 @@ Prepared prepare(const IdentifyOptions& o, int dof, const std::vector<double>& n
   if (links.empty()) throw InputError("identify: no link log among the inputs (only motor logs)");
   bool all_motor = true;
   for (const log::JointLog* l : links) {
-    if (!motors.count(l->meta.name + kMotorLogSuffix)) all_motor = false;
+    if (!motors.count(log::motor_log_name(l->meta.name))) all_motor = false;
   }
   p.has_motor = all_motor;
   if (need_motor && !all_motor) {
     for (const log::JointLog* l : links) {
-      if (!motors.count(l->meta.name + kMotorLogSuffix)) {
+      if (!motors.count(log::motor_log_name(l->meta.name))) {
         throw InputError(
-            log_name(*l) + ": no motor log '" + l->meta.name + kMotorLogSuffix +
+            log_name(*l) + ": no motor log '" + log::motor_log_name(l->meta.name) +
             "' (theta, dtheta, tau_m): motor-side friction, B and elasticity need one");
       }
     }
@@ -117,7 +112,7 @@ Prepared prepare(const IdentifyOptions& o, int dof, const std::vector<double>& n
     }
     const log::JointLog* m = nullptr;
     if (p.has_motor) {
-      m = motors.at(l.meta.name + kMotorLogSuffix);
+      m = motors.at(log::motor_log_name(l.meta.name));
       if (m->size() != l.size() || m->dof() != dof || !(m->t().array() == l.t().array()).all() ||
           !m->layout.has_channel(log::Channel::tau_J)) {
         throw InputError(log_name(*m) +
@@ -275,4 +270,4 @@ Prepared prepare(const IdentifyOptions& o, int dof, const std::vector<double>& n
   return p;
 }
 
-}  // namespace dteach::tuning::detail
+}  // namespace dteach::identification::detail

@@ -21,9 +21,9 @@
 
 #include "dteach/log/log.hpp"
 #include "dteach/model/model.hpp"
-#include "dteach/tuning/filter.hpp"
+#include "dteach/identification/filter.hpp"
 
-namespace dteach::tuning {
+namespace dteach::identification {
 
 /// Name suffix and metadata of motor logs (see the file comment; defined in dteach::log).
 using log::kLogKindKey;
@@ -121,7 +121,7 @@ struct IdentifySummary {
 /// Identifies from `logs` (link logs and their motor logs, any order) starting at `initial`.
 /// InputError for unusable data (no link log, wrong dof, every joint static, elasticity without
 /// motor logs, ...); warnings for what cannot be identified (named).
-[[nodiscard]] IdentifySummary Run(const IdentifyOptions& options, const model::RobotModel& initial,
+[[nodiscard]] IdentifySummary Identify(const IdentifyOptions& options, const model::RobotModel& initial,
                                   std::span<const log::JointLog> logs);
 
 /// Prediction quality of a model on (held-out) logs, contact-free samples only.
@@ -134,4 +134,4 @@ struct EvaluationReport {
 [[nodiscard]] EvaluationReport evaluate(const IdentifyOptions& options, const model::RobotModel& m,
                                         std::span<const log::JointLog> logs);
 
-}  // namespace dteach::tuning
+}  // namespace dteach::identification

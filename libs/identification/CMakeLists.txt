@@ -1,0 +1,8 @@
+# Identification of the robot's dynamic parameters from excitation logs (docs/identification.md):
+# the inertial regressor, signal conditioning, the Ceres problems, and the design of excitation
+# trajectories that the closed-loop simulator runs.
+dteach_add_library(identification
+  SOURCES src/identify.cpp src/identify_data.cpp src/regressor.cpp src/filter.cpp
+          src/excitation.cpp
+  PUBLIC_DEPS dteach::model dteach::log
+  PRIVATE_DEPS dteach::estimator dteach::sim Ceres::ceres)

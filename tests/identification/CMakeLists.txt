@@ -1,0 +1,9 @@
+# Identification tests (docs/identification.md).
+dteach_add_test(identification regressor DEPS dteach::identification dteach::sim)
+dteach_add_test(identification identify DEPS dteach::identification dteach::sim)
+dteach_add_test(identification excitation DEPS dteach::identification dteach::sim)
+# `dteach synth excitation` + `dteach identify` + `dteach estimate` end to end.
+add_test(NAME identification.identify_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/identify_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/identify_cli.cmake)
+set_tests_properties(identification.identify_cli PROPERTIES LABELS identification)
