@@ -1,4 +1,4 @@
-# Seeded generators of labelled joint logs: the signal-level generator (signals.cpp) and the
+# Seeded generators of labelled joint logs: the signal-level generator (signals_*.cpp) and the
 # physical simulator (flexible-joint arm, closed loop with controller and observer, interactions,
 # scenarios; docs/simulator.md).
 
@@ -14,7 +14,8 @@ endif()
 configure_file(src/sim_calibration.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/sim_calibration.cpp @ONLY)
 
 dteach_add_library(sim
-  SOURCES src/signals.cpp src/arm.cpp src/closed_loop.cpp src/interactions.cpp src/scenario.cpp
+  SOURCES src/signals_options.cpp src/signals_io.cpp src/signals_generate.cpp
+          src/signals_report.cpp src/arm.cpp src/closed_loop.cpp src/interactions.cpp src/scenario.cpp
           src/dataset.cpp src/session.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/sim_calibration.cpp
   PUBLIC_DEPS dteach::log dteach::model dteach::controller dteach::estimator dteach::behavior
