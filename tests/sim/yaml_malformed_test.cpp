@@ -124,6 +124,27 @@ TEST(YamlMalformed, TheIssueExampleNamesLineAndColumn) {
   }
 }
 
+TEST(YamlMalformed, AStrayCommaIsRefusedInsteadOfLoopingInYamlCpp) {
+  // yaml-cpp 0.7's LoadAll returns endless empty documents for this (upstream issue 1040): the
+  // documents are counted first, and one that starts where the previous one did is refused.
+  try {
+    (void)recognizer::parse_params(",\n", "file 'p.yaml'");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "file 'p.yaml', line 1, column 1: not valid YAML: nothing here can start a value "
+              "(a ',' outside [] or {}?)");
+  }
+  // Two real documents are still told apart from the loop, by where the second one starts.
+  try {
+    (void)recognizer::parse_params("recognizer:\n  a: 0.9\n---\nrecognizer: {}\n", "file 'q.yaml'");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "file 'q.yaml', line 3, column 1: a second YAML document ('---'); expected one");
+  }
+}
+
 TEST(YamlMalformed, DuplicateKeysAreRefusedInEverySection) {
   struct Doc {
     std::string loader, text, line;

@@ -1,7 +1,11 @@
 #include "dteach/core/yaml.hpp"
 
+#include <yaml-cpp/eventhandler.h>
+
 #include <charconv>
 #include <cmath>
+#include <sstream>
+#include <vector>
 
 #include "dteach/core/error.hpp"
 
@@ -25,12 +29,32 @@ const char* kind(const YAML::Node& n) {
   }
   return "nothing";
 }
-}  // namespace
+/// Where each document starts, nothing built. yaml-cpp 0.7's LoadAll never ends on some malformed
+/// input: after a ',' outside any [] or {}, every HandleNextDocument returns another empty
+/// document at the same place, and LoadAll keeps them all until memory runs out (upstream issue
+/// 1040, fixed in yaml-cpp 0.8; found by fuzzing). Documents are therefore counted first, at most
+/// two, and only a single one is loaded.
+class DocumentStarts final : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
 
-YAML::Node parse(std::string_view text, const std::string& origin) {
-  std::vector<YAML::Node> docs;
+template <class F>
+auto yaml_call(const std::string& origin, F&& f) {
   try {
-    docs = YAML::LoadAll(std::string(text));
+    return f();
   } catch (const YAML::Exception& e) {
     // yaml-cpp quotes the offending bytes (an unknown escape, a bad character): escape them.
     throw InputError(located(origin, e.mark) + ": not valid YAML: " + display_value(e.msg, 200));
@@ -38,12 +62,31 @@ YAML::Node parse(std::string_view text, const std::string& origin) {
     // yaml-cpp reports a few input problems (e.g. too deep a nesting) as other exceptions.
     throw InputError(origin + ": not valid YAML: " + display_value(e.what()));
   }
-  if (docs.empty()) return YAML::Node(YAML::NodeType::Null);  // no document: each loader decides
-  if (docs.size() > 1) {
-    throw InputError(located(origin, docs[1].Mark()) + ": a second YAML document ('---'); " +
+}
+
+}  // namespace
+
+YAML::Node parse(std::string_view text, const std::string& origin) {
+  const std::string copy(text);
+  const std::vector<YAML::Mark> starts = yaml_call(origin, [&] {
+    std::istringstream in(copy);
+    YAML::Parser parser(in);
+    DocumentStarts docs;
+    while (docs.starts.size() < 2 && parser.HandleNextDocument(docs)) {
+    }
+    return docs.starts;
+  });
+  if (starts.empty()) return YAML::Node(YAML::NodeType::Null);  // no document: each loader decides
+  if (starts.size() > 1) {
+    if (starts[1].pos == starts[0].pos) {
+      throw InputError(located(origin, starts[1]) +
+                       ": not valid YAML: nothing here can start a value (a ',' outside [] or "
+                       "{}?)");
+    }
+    throw InputError(located(origin, starts[1]) + ": a second YAML document ('---'); " +
                      "expected one");
   }
-  return docs.front();
+  return yaml_call(origin, [&] { return YAML::Load(copy); });
 }
 
 std::string where(const std::string& origin, const YAML::Node& node) {
