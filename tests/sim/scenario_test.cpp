@@ -169,6 +169,9 @@ TEST(Scenario, ErrorsNameFileFieldAndProblem) {
             "t.yaml, line 2, column 5: timeline[0]: needs exactly one of mode, move, tap, double_tap, push, teaching, "
             "release, obstacle");
   EXPECT_EQ(error_of("duration_s: abc"), "t.yaml, line 1, column 13: duration_s: 'abc' is not a finite number");
+  // A key without a value (found by fuzzing: the missing value was dereferenced).
+  EXPECT_EQ(error_of("timeline:\n  - {at: 1, mode}"),
+            "t.yaml, line 2, column 5: timeline[0]: 'mode' has no value");
   EXPECT_THROW((void)load_scenario(kRoot / "no-such.yaml"), InputError);
 }
 

@@ -164,7 +164,11 @@ Entry parse_entry(const Node& e) {
   for (const std::string& k : e.keys()) {
     if (k == "at") continue;
     ++kinds;
-    const Node b = *e.get(k);
+    // get() is empty for a key without a value (`{at: 0, mode}`): refused, never dereferenced
+    // (fuzz finding: the empty optional's node was copied).
+    const std::optional<Node> value = e.get(k);
+    if (!value) e.fail("'" + display_value(k) + "' has no value");
+    const Node& b = *value;
     if (k == "mode") {
       en.kind = EntryKind::mode;
       en.mode = parse_mode(b);
