@@ -17,6 +17,7 @@ set(DTEACH_PACKAGE_nlohmann_json__nlohmann_json "nlohmann_json 3.10")
 set(DTEACH_PACKAGE_ZLIB__ZLIB "ZLIB")
 set(DTEACH_PACKAGE_urdfdom__urdfdom_model "urdfdom")
 set(DTEACH_PACKAGE_Ceres__ceres "Ceres 2.0")
+set(DTEACH_PACKAGE_orocos_kdl "orocos_kdl 1.5")
 
 # dteach_add_library(<component> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 # Defines target dteach_<component> with alias and export name dteach::<component>, installed

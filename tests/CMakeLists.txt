@@ -29,6 +29,7 @@ foreach(h IN LISTS DTEACH_FUZZ_HARNESSES)
 endforeach()
 add_custom_target(readers_tests)
 set(readers_regex "")
+set(sep "")
 foreach(t IN LISTS readers_tests)
   # The executable behind the test: test_<component>_<name>, or tests/fuzz's replay_<harness>
   # and craft_hdf5.

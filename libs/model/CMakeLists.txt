@@ -19,16 +19,16 @@ configure_file(src/embedded.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp @ONL
 dteach_add_library(model
   SOURCES src/calibration.cpp src/recursive.cpp src/robot_model.cpp src/workspace.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp
-  PUBLIC_DEPS dteach::core Eigen3::Eigen
+  PUBLIC_DEPS dteach::core Eigen3::Eigen ${orocos_kdl_LIBRARIES}
   PRIVATE_DEPS yaml-cpp urdfdom::urdfdom_model)
 target_include_directories(dteach_model PRIVATE src)
 
 # KDL is part of the public interface (RobotModel::chain() returns a KDL::Chain), so users link it
-# too. The orocos_kdl package defines no imported target, only the plain library name
+# too (PUBLIC_DEPS above; the installed config finds the orocos_kdl package for the model
+# component). Debian's orocos_kdl defines no imported target, only the plain library name
 # (orocos-kdl), which install(EXPORT) writes as-is; its include directories are only wrapped for
 # the build tree (installed consumers find KDL in the system include path and Eigen through
 # dteach::core). SYSTEM: KDL headers are not warning-clean under our flags.
-target_link_libraries(dteach_model PUBLIC ${orocos_kdl_LIBRARIES})
 foreach(dir IN LISTS orocos_kdl_INCLUDE_DIRS)
   target_include_directories(dteach_model SYSTEM PUBLIC $<BUILD_INTERFACE:${dir}>)
 endforeach()

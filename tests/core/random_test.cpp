@@ -100,6 +100,24 @@ TEST(Draw, TruncatedNormalStaysInsideItsRangeWithItsMean) {
   EXPECT_GT(hi, 0.29);
 }
 
+TEST(Draw, ADegenerateNormalRejectsThenFallsBackWithOrWithoutADraw) {
+  // Normal on [0.2, 0.2]: every one of the 4096 candidates is rejected (a normal draw is never
+  // exactly 0), then the range decides: draw_unless_fixed takes nothing more, draw one uniform.
+  IntervalDistribution d;
+  d.shape = IntervalShape::normal;
+  d.range = {0.2, 0.2};
+  d.mean = 0.2;
+  d.stddev = 0.05;
+  Rng a = Rng::stream(8, 0, 0), b = Rng::stream(8, 0, 0), c = Rng::stream(8, 0, 0);
+  EXPECT_EQ(dteach::draw_unless_fixed(a, d), 0.2);
+  EXPECT_EQ(dteach::draw(c, d), 0.2);
+  for (int i = 0; i < 4096; ++i) static_cast<void>(b.normal());
+  Rng b2 = b;
+  EXPECT_EQ(a.next_u64(), b.next_u64());
+  static_cast<void>(b2.uniform());
+  EXPECT_EQ(c.next_u64(), b2.next_u64());
+}
+
 TEST(Draw, UniformIntervalIsTheRangeDraw) {
   Rng a = Rng::stream(5, 0, 0), b = Rng::stream(5, 0, 0);
   const IntervalDistribution d;  // uniform on [0.1, 0.3]

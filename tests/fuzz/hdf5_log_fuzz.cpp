@@ -356,7 +356,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static const dteach::fuzz::ScratchFile file("log.h5");
   static const bool quiet = [] { return H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0; }();
   static_cast<void>(quiet);
-  // The first byte says whether NaN is allowed, the last where to cut (256 = not at all).
+  // The first byte says whether NaN is allowed, the last where to cut (below 192: no cut).
   Bytes b(data, size);
   const bool allow_nan = b.byte() % 2 == 1;
   const int cut = size > 1 ? data[size - 1] : 0;

@@ -135,6 +135,15 @@ TEST(YamlMalformed, AStrayCommaIsRefusedInsteadOfLoopingInYamlCpp) {
               "file 'p.yaml', line 1, column 1: not valid YAML: nothing here can start a value "
               "(a ',' outside [] or {}?)");
   }
+  // The same after a valid first document (the comma on line 2).
+  try {
+    (void)recognizer::parse_params("[1]\n,\n", "file 'r.yaml'");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "file 'r.yaml', line 2, column 1: not valid YAML: nothing here can start a value "
+              "(a ',' outside [] or {}?)");
+  }
   // Two real documents are still told apart from the loop, by where the second one starts.
   try {
     (void)recognizer::parse_params("recognizer:\n  a: 0.9\n---\nrecognizer: {}\n", "file 'q.yaml'");

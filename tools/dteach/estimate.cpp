@@ -4,7 +4,7 @@
 //
 // Fills every log's tau_ext from its q, dq, tau_J with the robot model (default: the built-in
 // Panda) and writes the logs, otherwise unchanged, to OUT (one HDF5 file, or one CSV log). A motor
-// log `<name>_motor` beside its link log `<name>` (docs/identification.md) is copied unchanged.
+// log (tagged dteach_log_kind: motor, docs/identification.md) is copied unchanged.
 #include <algorithm>
 #include <cctype>
 #include <cstdio>

@@ -72,13 +72,27 @@ double draw_unless_fixed(Rng& r, const Range& range) noexcept {
   return range.lo == range.hi ? range.lo : draw(r, range);
 }
 
-double draw(Rng& r, const IntervalDistribution& d) noexcept {
-  if (d.shape == IntervalShape::uniform) return draw(r, d.range);
+namespace {
+
+/// Truncated normal by rejection, `uniform(r, range)` for the uniform shape and as the fallback.
+template <class Uniform>
+double draw_interval(Rng& r, const IntervalDistribution& d, Uniform uniform) noexcept {
+  if (d.shape == IntervalShape::uniform) return uniform(r, d.range);
   for (int i = 0; i < 4096; ++i) {
     const double x = d.mean + d.stddev * r.normal();
     if (x >= d.range.lo && x <= d.range.hi) return x;
   }
-  return draw(r, d.range);
+  return uniform(r, d.range);
+}
+
+}  // namespace
+
+double draw(Rng& r, const IntervalDistribution& d) noexcept {
+  return draw_interval(r, d, [](Rng& g, const Range& x) { return draw(g, x); });
+}
+
+double draw_unless_fixed(Rng& r, const IntervalDistribution& d) noexcept {
+  return draw_interval(r, d, [](Rng& g, const Range& x) { return draw_unless_fixed(g, x); });
 }
 
 }  // namespace dteach

@@ -33,7 +33,7 @@ const char* kind(const YAML::Node& n) {
 /// input: after a ',' outside any [] or {}, every HandleNextDocument returns another empty
 /// document at the same place, and LoadAll keeps them all until memory runs out (upstream issue
 /// 1040, fixed in yaml-cpp 0.8; found by fuzzing). Documents are therefore counted first, at most
-/// two, and only a single one is loaded.
+/// three, and only a single one is loaded.
 class DocumentStarts final : public YAML::EventHandler {
  public:
   std::vector<YAML::Mark> starts;
@@ -72,17 +72,21 @@ YAML::Node parse(std::string_view text, const std::string& origin) {
     std::istringstream in(copy);
     YAML::Parser parser(in);
     DocumentStarts docs;
-    while (docs.starts.size() < 2 && parser.HandleNextDocument(docs)) {
+    // Three: a real document consumes at least one token, so two consecutive starts at one
+    // place are the loop, whether it begins at the first document or after a valid one.
+    while (docs.starts.size() < 3 && parser.HandleNextDocument(docs)) {
     }
     return docs.starts;
   });
   if (starts.empty()) return YAML::Node(YAML::NodeType::Null);  // no document: each loader decides
-  if (starts.size() > 1) {
-    if (starts[1].pos == starts[0].pos) {
-      throw InputError(located(origin, starts[1]) +
+  for (std::size_t i = 1; i < starts.size(); ++i) {
+    if (starts[i].pos == starts[i - 1].pos) {
+      throw InputError(located(origin, starts[i]) +
                        ": not valid YAML: nothing here can start a value (a ',' outside [] or "
                        "{}?)");
     }
+  }
+  if (starts.size() > 1) {
     throw InputError(located(origin, starts[1]) + ": a second YAML document ('---'); " +
                      "expected one");
   }

@@ -63,11 +63,6 @@ const model::RobotModel& default_model() {
   return panda;
 }
 
-double draw_interval(Rng& r, const IntervalDistribution& d) {
-  if (d.range.lo == d.range.hi) return d.range.lo;
-  return dteach::draw(r, d);
-}
-
 Eigen::Vector3d unit_vector(Rng& r) {
   for (;;) {
     const Eigen::Vector3d v(r.normal(), r.normal(), r.normal());
@@ -192,7 +187,7 @@ class TimelineDrawer {
     e.tap_s = fixed_draw(d1);
     e.peak_n = fixed_draw(peak);
     if (twice) {
-      e.interval_s = fixed_draw(draw_interval(r_, o_.interval));
+      e.interval_s = fixed_draw(draw_unless_fixed(r_, o_.interval));
       e.second_ratio = fixed_draw(draw_unless_fixed(r_, o_.second_ratio));
       const double j = o_.second_duration_jitter;
       e.second_tap_s = fixed_draw(d1 * (1.0 + r_.uniform(-j, j)));

@@ -67,5 +67,8 @@ struct IntervalDistribution {
 /// Uniform, or normal truncated to the range by rejection (uniform on the range after 4096
 /// rejections, where stddev dwarfs the range and the truncated normal is nearly uniform).
 [[nodiscard]] double draw(Rng& r, const IntervalDistribution& d) noexcept;
+/// The same, with draw_unless_fixed for the uniform draws (a fixed uniform range takes none; a
+/// normal one still rejects, then falls back to the range).
+[[nodiscard]] double draw_unless_fixed(Rng& r, const IntervalDistribution& d) noexcept;
 
 }  // namespace dteach
