@@ -1,11 +1,13 @@
 // Every YAML loader on the same text: recognizer params, controller params, calibration (model),
-// scenario. Each must accept it or refuse it with a located dteach error.
+// scenario, signal generator options. Each must accept it or refuse it with a located dteach
+// error.
 #include <string>
 
 #include "dteach/controller/params_io.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/sim/scenario.hpp"
+#include "dteach/sim/signals.hpp"
 #include "fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -20,5 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   expect_documented_errors_only([&] { static_cast<void>(dteach::model::load_calibration(path)); });
   expect_documented_errors_only(
       [&] { static_cast<void>(dteach::sim::parse_scenario(text, "in.yaml")); });
+  expect_documented_errors_only(
+      [&] { static_cast<void>(dteach::sim::options_from_yaml(text, {}, "config 'in.yaml'")); });
   return 0;
 }
