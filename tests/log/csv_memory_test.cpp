@@ -51,7 +51,10 @@ class CsvMemoryTest : public ::testing::Test {
 };
 
 TEST_F(CsvMemoryTest, ReadingAFewHundredMegabytesStaysWithinAFewBlocks) {
-  if (status_bytes("VmHWM") < 0 || !reset_peak()) GTEST_SKIP() << "no VmHWM / clear_refs here";
+  // Linux (the platform dteach targets) has both since 4.0: without them the bound is unmeasured,
+  // which is a failure, not a pass.
+  ASSERT_GE(status_bytes("VmHWM"), 0) << "/proc/self/status has no VmHWM";
+  ASSERT_TRUE(reset_peak()) << "/proc/self/clear_refs refused '5' (peak RSS reset)";
 
   Metadata meta;
   meta.name = "big";
