@@ -21,6 +21,7 @@ endif()
 # regression corpus, none of which needs the dteach binary. `scripts/test --sanitize --readers`
 # builds and runs only these, which keeps the sanitizer run short enough for CI (.ci/run).
 set(readers_tests core.error core.atomic_file core.interrupt core.random core.sha256
+    core.validate core.yaml
     log.model log.hdf5 log.csv log.inspect log.csv_memory
     recognizer.recognizer recognizer.params recognizer.property recognizer.report
     fuzz.craft_hdf5 fuzz.crafted_hdf5)

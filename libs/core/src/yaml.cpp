@@ -172,4 +172,30 @@ std::vector<YAML::Node> items(const YAML::Node& node, const std::string& origin,
   return out;
 }
 
+std::vector<double> numbers(const YAML::Node& node, const std::string& origin,
+                            const std::string& path, const std::string& what) {
+  const std::vector<YAML::Node> list = items(node, origin, path, what);
+  if (list.empty()) fail(origin, node, path, "expected " + what + ", found an empty list");
+  std::vector<double> out;
+  out.reserve(list.size());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    out.push_back(number(list[i], origin, path + "[" + std::to_string(i + 1) + "]"));
+  }
+  return out;
+}
+
+void only_keys(const YAML::Node& node, const std::string& origin, const std::string& path,
+               std::span<const std::string_view> known) {
+  for (const auto& [k, v] : entries(node, origin, path)) {
+    bool ok = false;
+    for (std::string_view name : known) ok = ok || name == k;
+    if (ok) continue;
+    std::string expected;
+    for (std::string_view name : known) {
+      expected += (expected.empty() ? "" : ", ") + std::string(name);
+    }
+    fail(origin, v, path.empty() ? k : path + "." + k, "unknown key (expected " + expected + ")");
+  }
+}
+
 }  // namespace dteach::yaml

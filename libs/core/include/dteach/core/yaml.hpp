@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -50,5 +51,17 @@ namespace dteach::yaml {
 [[nodiscard]] std::vector<YAML::Node> items(const YAML::Node& node, const std::string& origin,
                                             const std::string& path,
                                             const std::string& what = "a list");
+
+/// A non-empty list of finite numbers (a per-joint list, for one); entry i is named
+/// "<path>[i+1]" in messages, 1-based as joints are numbered. `what` describes the list
+/// ("a list of per-joint thresholds [Nm]").
+[[nodiscard]] std::vector<double> numbers(const YAML::Node& node, const std::string& origin,
+                                          const std::string& path,
+                                          const std::string& what = "a list of numbers");
+
+/// Refuses the first key of the map `node` that is not in `known`:
+/// "<path>.<key>: unknown key (expected a, b, c)".
+void only_keys(const YAML::Node& node, const std::string& origin, const std::string& path,
+               std::span<const std::string_view> known);
 
 }  // namespace dteach::yaml

@@ -1,0 +1,52 @@
+// The YAML accessors' located messages; expected strings written out by hand (line and column
+// are 1-based, as editors show them).
+#include "dteach/core/yaml.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <string>
+#include <string_view>
+
+#include "dteach/core/error.hpp"
+
+namespace dteach {
+namespace {
+
+std::string message_of(auto&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+const std::string kOrigin = "file 'c.yaml'";
+
+TEST(Yaml, NumbersReadsAListAndNamesTheBadEntry) {
+  const YAML::Node root = yaml::parse("c1: [1, 2.5, -3e-1]\n", kOrigin);
+  const std::vector<double> v = yaml::numbers(root["c1"], kOrigin, "c1");
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_EQ(v[0], 1.0);
+  EXPECT_EQ(v[1], 2.5);
+  EXPECT_EQ(v[2], -0.3);
+  const YAML::Node bad = yaml::parse("c1: [1, x]\n", kOrigin);
+  EXPECT_EQ(message_of([&] { (void)yaml::numbers(bad["c1"], kOrigin, "c1"); }),
+            "file 'c.yaml', line 1, column 9: c1[2]: 'x' is not a number");
+  const YAML::Node empty = yaml::parse("c1: []\n", kOrigin);
+  EXPECT_EQ(message_of([&] { (void)yaml::numbers(empty["c1"], kOrigin, "c1", "a list of thresholds"); }),
+            "file 'c.yaml', line 1, column 5: c1: expected a list of thresholds, found an empty list");
+}
+
+TEST(Yaml, OnlyKeysNamesTheUnknownKeyAndTheKnownOnes) {
+  const YAML::Node root = yaml::parse("rec:\n  a: 1\n  b: 2\n", kOrigin);
+  constexpr std::array<std::string_view, 1> known{"a"};
+  EXPECT_EQ(message_of([&] { yaml::only_keys(root["rec"], kOrigin, "rec", known); }),
+            "file 'c.yaml', line 3, column 6: rec.b: unknown key (expected a)");
+  constexpr std::array<std::string_view, 2> both{"a", "b"};
+  EXPECT_NO_THROW(yaml::only_keys(root["rec"], kOrigin, "rec", both));
+}
+
+}  // namespace
+}  // namespace dteach
