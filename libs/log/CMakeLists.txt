@@ -10,7 +10,7 @@ target_compile_definitions(dteach_hdf5 INTERFACE $<BUILD_INTERFACE:${HDF5_C_DEFI
 install(TARGETS dteach_hdf5 EXPORT dteach-log-targets)
 
 dteach_add_library(log
-  SOURCES src/log.cpp src/source.cpp src/inspect.cpp
+  SOURCES src/log.cpp src/source.cpp src/inspect.cpp src/convert.cpp
           src/hdf5_common.cpp src/hdf5_labels.cpp src/hdf5_reader.cpp src/hdf5_writer.cpp
           src/csv_text.cpp src/csv_reader.cpp src/csv_writer.cpp
   PUBLIC_DEPS dteach::core

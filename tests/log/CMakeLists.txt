@@ -4,6 +4,7 @@ find_package(ZLIB REQUIRED)  # the CSV tests gzip logs as a user would
 dteach_add_test(log csv DEPS dteach::log ZLIB::ZLIB)
 dteach_add_test(log inspect DEPS dteach::log)
 dteach_add_test(log csv_memory DEPS dteach::log)
+dteach_add_test(log convert DEPS dteach::log)
 # Messages from hostile file content: shortened, escaped, one line.
 add_test(NAME log.messages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/messages.sh $<TARGET_FILE:dteach>)
 set_tests_properties(log.messages PROPERTIES LABELS log)

@@ -1,0 +1,206 @@
+// CSV <-> HDF5 conversion: the plan (every check, in the order the command has always made
+// them, so the first problem reported stays the same) and its execution on the streaming
+// readers and writers.
+#include "dteach/log/convert.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/core/validate.hpp"
+
+namespace dteach::log {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+bool path_exists(const fs::path& p) {
+  std::error_code ec;
+  return fs::exists(p, ec);
+}
+
+std::vector<LogRef> select_logs(const ConvertOptions& options) {
+  const std::string input = options.input.string();
+  const std::vector<fs::path> in{options.input};
+  std::vector<LogRef> refs = list_logs(in);
+  if (!options.log.empty()) {
+    std::string names;
+    for (const auto& r : refs) names += (names.empty() ? "'" : ", '") + r.log + "'";
+    std::erase_if(refs, [&](const LogRef& r) { return r.log != options.log; });
+    if (refs.empty()) {
+      throw InputError("input '" + input + "': no log named '" + options.log + "' (it has " +
+                       names + ")");
+    }
+    if (refs.size() > 1) {
+      throw InputError("input '" + input + "': " + std::to_string(refs.size()) +
+                       " logs are named '" + options.log +
+                       "' (in different files); convert one file");
+    }
+  }
+  for (const auto& r : refs) {
+    if (r.format != refs.front().format) {
+      throw InputError("input '" + input + "': mixes CSV and HDF5 logs ('" +
+                       refs.front().file.string() + "', '" + r.file.string() +
+                       "'); convert one format at a time");
+    }
+  }
+  return refs;
+}
+
+void plan_to_hdf5(ConvertPlan& plan, OutputRule& rule) {
+  const fs::path& out = plan.options.output;
+  const std::string e = lower_extension(out);
+  if (e != ".h5" && e != ".hdf5") {
+    throw ConfigError("output '" + out.string() +
+                      "': converting CSV writes HDF5; name the output *.h5 or *.hdf5");
+  }
+  rule.add_output(out);
+  plan.outputs.push_back(out);
+  for (auto& item : plan.items) item.target = out;
+}
+
+void plan_to_csv(ConvertPlan& plan, OutputRule& rule) {
+  const fs::path& out = plan.options.output;
+  std::error_code ec;
+  const bool out_is_dir = fs::is_directory(out, ec);
+  // One log goes to OUTPUT itself unless OUTPUT is an existing directory; several go into it.
+  plan.into_directory = plan.items.size() > 1 || out_is_dir;
+  if (!plan.into_directory) {
+    if (lower_extension(out) != ".csv") {
+      throw ConfigError("output '" + out.string() +
+                        "': converting HDF5 writes CSV; name the output *.csv or a directory");
+    }
+    plan.items.front().target = out;
+  } else {
+    // A missing directory is created, but not one named like a file: "-o all.csv" for a
+    // multi-log input is a mistake, not a request for a directory called all.csv.
+    const std::string e = lower_extension(out);
+    if (!out_is_dir && (path_exists(out) || e == ".csv" || e == ".h5" || e == ".hdf5")) {
+      throw ConfigError("output '" + out.string() + "': the input has " +
+                        std::to_string(plan.items.size()) +
+                        " logs, so the output must be a directory (or select one with --log)");
+    }
+    for (size_t i = 0; i < plan.items.size(); ++i) {
+      const LogRef& ref = plan.items[i].source;
+      if (ref.log.empty() || ref.log == "." || ref.log == "..") {
+        throw InputError("file '" + ref.file.string() + "', log '" + ref.log +
+                         "': name cannot be used as a CSV file name");
+      }
+      const fs::path t = out / (ref.log + ".csv");
+      const auto earlier = plan.items.begin() + static_cast<std::ptrdiff_t>(i);
+      if (std::any_of(plan.items.begin(), earlier,
+                      [&t](const ConvertItem& item) { return item.target == t; })) {
+        throw InputError("file '" + ref.file.string() + "', log '" + ref.log +
+                         "': an earlier log of the input has the same name, and both would be " +
+                         t.string() + "; convert the files one at a time");
+      }
+      plan.items[i].target = t;
+    }
+  }
+  for (const auto& item : plan.items) {
+    rule.add_output(item.target);
+    // CsvWriter replaces or removes the sidecar too, so it counts as part of the output.
+    rule.add_output(csv_labels_path(item.target));
+    plan.outputs.push_back(item.target);
+    plan.outputs.push_back(csv_labels_path(item.target));
+  }
+  plan.directory = plan.into_directory         ? out
+                   : out.parent_path().empty() ? fs::path(".")
+                                               : out.parent_path();
+}
+
+std::string convert_message(const ConvertSummary& s) {
+  const size_t n = s.plan.items.size();
+  return "converted " + std::to_string(n) + (s.plan.from == Format::csv ? " CSV" : " HDF5") +
+         (n == 1 ? " log (" : " logs (") + std::to_string(s.samples) + " samples) into '" +
+         s.plan.options.output.string() + "'";
+}
+
+}  // namespace
+
+void ConvertOptions::validate() const {
+  const Validator v("convert option");
+  if (block_rows < 1) v.fail("block_rows", std::to_string(block_rows), "must be >= 1");
+  hdf5.validate();
+}
+
+ConvertPlan PlanConvert(const ConvertOptions& options) {  // NOLINT(readability-identifier-naming)
+  options.validate();
+  ConvertPlan plan;
+  plan.options = options;
+  const fs::path& in = options.input;
+  const fs::path& out = options.output;
+  // Before anything else, so even --force never replaces the data being converted.
+  // (Forced, as only the input guard may speak yet: each actual target is checked below.)
+  const std::vector<fs::path> inputs = input_files(std::vector<fs::path>{in});
+  std::error_code ec;
+  if (!fs::is_directory(out, ec)) {
+    OutputRule guard(true);
+    guard.add_inputs(inputs);
+    guard.add_output(out);
+  }
+  OutputRule rule(options.force);
+  rule.add_inputs(inputs);
+
+  const std::vector<LogRef> refs = select_logs(options);
+  if (refs.empty()) throw InputError("input '" + in.string() + "': contains no logs");
+  for (const auto& ref : refs) plan.items.push_back({ref, {}});
+
+  plan.from = refs.front().format;
+  plan.to = plan.from == Format::csv ? Format::hdf5 : Format::csv;
+  if (plan.to == Format::hdf5) {
+    plan_to_hdf5(plan, rule);
+  } else {
+    plan_to_csv(plan, rule);
+  }
+  return plan;
+}
+
+ConvertSummary Convert(const ConvertPlan& plan) {  // NOLINT(readability-identifier-naming)
+  ConvertSummary summary;
+  summary.plan = plan;
+  const ConvertOptions& o = plan.options;
+  const ReadOptions read{.allow_nan = o.allow_nan};
+  if (plan.to == Format::hdf5) {
+    // The writer publishes the file only on commit(): a bad log anywhere leaves no output.
+    Hdf5Writer writer(o.output, o.hdf5);
+    SampleBlock block;
+    for (const auto& item : plan.items) {
+      auto reader = open_log(item.source, read);
+      const LogHeader& h = reader->header();
+      Metadata meta = h.meta;
+      meta.name = item.source.log;  // the group is named after the CSV file, as list_logs names it
+      writer.begin_log(meta, h.layout);
+      while (reader->next(block, o.block_rows)) writer.append(block);
+      writer.end_log(h.labels);
+      summary.samples += h.samples;
+      summary.non_finite += reader->non_finite_count();
+    }
+    writer.commit();
+  } else {
+    // The CSVs (and sidecars) are one output set: a bad log found while writing the third, a
+    // full disk or an interruption leaves none of them, and no directory this run created.
+    OutputSet outs(plan.directory);
+    for (const auto& item : plan.items) {
+      auto reader = open_log(item.source, read);
+      stage_csv(outs, item.target, *reader, o.block_rows);
+      summary.samples += reader->header().samples;
+      summary.non_finite += reader->non_finite_count();
+    }
+    outs.commit();
+  }
+  summary.message = convert_message(summary);
+  return summary;
+}
+
+ConvertSummary Convert(const ConvertOptions& options) {  // NOLINT(readability-identifier-naming)
+  return Convert(PlanConvert(options));
+}
+
+}  // namespace dteach::log
