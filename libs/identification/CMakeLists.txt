@@ -2,7 +2,9 @@
 # the inertial regressor, signal conditioning, the Ceres problems, and the design of excitation
 # trajectories that the closed-loop simulator runs.
 dteach_add_library(identification
-  SOURCES src/identify.cpp src/identify_data.cpp src/regressor.cpp src/filter.cpp
+  SOURCES src/identify_options.cpp src/identify_problem.cpp src/identify.cpp
+          src/identify_report.cpp src/identify_data.cpp src/regressor.cpp src/filter.cpp
           src/excitation.cpp
   PUBLIC_DEPS dteach::model dteach::log
-  PRIVATE_DEPS dteach::estimator dteach::sim Ceres::ceres)
+  PRIVATE_DEPS dteach::estimator dteach::sim dteach::recognizer Ceres::ceres yaml-cpp
+               nlohmann_json::nlohmann_json)

@@ -1,6 +1,8 @@
 # Identification tests (docs/identification.md).
 dteach_add_test(identification regressor DEPS dteach::identification dteach::sim)
 dteach_add_test(identification identify DEPS dteach::identification dteach::sim)
+dteach_add_test(identification identify_report DEPS dteach::identification dteach::recognizer
+                nlohmann_json::nlohmann_json)
 dteach_add_test(identification excitation DEPS dteach::identification dteach::sim)
 # `dteach synth excitation` + `dteach identify` + `dteach estimate` end to end.
 add_test(NAME identification.identify_cli

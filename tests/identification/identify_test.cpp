@@ -5,8 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
@@ -73,6 +77,26 @@ TEST(IdentifyOptions, DefaultsAreValidAndViolationsAreNamed) {
   } catch (const ConfigError& e) {
     EXPECT_STREQ(e.what(), "identify option loss_scale = 0: must be a finite number > 0 [Nm]");
   }
+  o = IdentifyOptions{};
+  o.recognizer_a = 1.0;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "identify option recognizer_a = 1: must be a finite number < 1 (<= 0: Table 2's "
+                 "0.99)");
+  }
+  o = IdentifyOptions{};
+  o.inertial = o.friction = o.elasticity = false;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "identify option inertial, friction, elasticity: all off, so there is nothing "
+                 "to identify");
+  }
 }
 
 TEST(Identify, RecoversTheSimulatedModelFromAPerturbedStart) {
@@ -131,6 +155,39 @@ TEST(Identify, RecoversTheSimulatedModelFromAPerturbedStart) {
   // Deterministic: the same inputs give the same calibration, bit for bit.
   const IdentifySummary again = identification::Identify(io, init, d.train);
   EXPECT_EQ(model::to_yaml(again.calibration), model::to_yaml(s.calibration));
+}
+
+// Progress counts Ceres solves. With the Huber loss the motor side runs 4 IRLS passes for each
+// of the 7 moving joints, then the elasticity one solve per joint: 4 x 7 + 7 = 35 units, reported
+// as (0, 35) first and then once per solve, on the calling thread. Reporting changes nothing.
+TEST(Identify, ProgressCountsTheSolvesOnTheCallingThread) {
+  const Data& d = data();
+  IdentifyOptions io;
+  io.inertial = false;
+  io.elasticity = true;
+  io.loss = RobustLoss::huber;
+  const model::RobotModel init = d.truth.with_calibration(d.init_cal);
+  std::vector<std::pair<std::int64_t, std::int64_t>> calls;
+  bool same_thread = true;
+  const std::thread::id caller = std::this_thread::get_id();
+  const IdentifySummary s =
+      identification::Identify(io, init, d.train, [&](std::int64_t done, std::int64_t total) {
+        calls.emplace_back(done, total);
+        same_thread = same_thread && std::this_thread::get_id() == caller;
+      });
+  ASSERT_EQ(calls.size(), 36u);
+  EXPECT_EQ(calls.front(), std::make_pair(std::int64_t{0}, std::int64_t{35}));
+  EXPECT_EQ(calls.back(), std::make_pair(std::int64_t{35}, std::int64_t{35}));
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    EXPECT_EQ(calls[i].second, 35) << "call " << i;
+    EXPECT_LE(calls[i].first, calls[i].second) << "call " << i;
+    if (i > 0) {
+      EXPECT_GE(calls[i].first, calls[i - 1].first) << "call " << i;
+    }
+  }
+  EXPECT_TRUE(same_thread);
+  EXPECT_EQ(model::to_yaml(identification::Identify(io, init, d.train).calibration),
+            model::to_yaml(s.calibration));
 }
 
 TEST(Identify, StaticLogIsRefused) {

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "dteach/core/progress.hpp"
 #include "dteach/log/log.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/identification/filter.hpp"
@@ -120,9 +121,13 @@ struct IdentifySummary {
 
 /// Identifies from `logs` (link logs and their motor logs, any order) starting at `initial`.
 /// InputError for unusable data (no link log, wrong dof, every joint static, elasticity without
-/// motor logs, ...); warnings for what cannot be identified (named).
-[[nodiscard]] IdentifySummary Identify(const IdentifyOptions& options, const model::RobotModel& initial,
-                                  std::span<const log::JointLog> logs);
+/// motor logs, ...); warnings for what cannot be identified (named). `progress` counts Ceres
+/// solves: (0, total) once the logs are prepared, then one unit per solve (each IRLS pass of the
+/// inertial problem, of each moving joint's motor-side problem, and each joint's elasticity).
+[[nodiscard]] IdentifySummary Identify(const IdentifyOptions& options,
+                                       const model::RobotModel& initial,
+                                       std::span<const log::JointLog> logs,
+                                       const Progress& progress = {});
 
 /// Prediction quality of a model on (held-out) logs, contact-free samples only.
 struct EvaluationReport {
