@@ -34,6 +34,23 @@ TEST(Excitation, DefaultsAreValidAndViolationsAreNamed) {
     EXPECT_STREQ(e.what(),
                  "excitation option log_rate_hz = 300: must divide the 1000 Hz control rate");
   }
+  o = ExcitationOptions{};
+  o.ramp_s = 30.0;  // half of the default 60 s
+  try {
+    o.validate();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "excitation option ramp_s = 30: must be in [0, 30) [s] (below duration_s / 2)");
+  }
+  o = ExcitationOptions{};
+  o.harmonics = 21;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "excitation option harmonics = 21: must be in [1, 20]");
+  }
 }
 
 TEST(Excitation, StartsAndEndsAtRestInsideTheLimits) {

@@ -9,10 +9,12 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
+#include "dteach/core/validate.hpp"
 #include "dteach/sim/closed_loop.hpp"
 #include "dteach/core/random.hpp"
 #include "dteach/identification/identify.hpp"
 #include "dteach/identification/regressor.hpp"
+#include "validate_unit.hpp"
 
 namespace dteach::identification {
 
@@ -20,11 +22,6 @@ namespace {
 
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
-[[noreturn]] void bad(const char* field, double v, const std::string& rule) {
-  throw ConfigError(std::string("excitation option ") + field + " = " + format_shortest(v) + ": " +
-                    rule);
-}
 
 // Quintic smoothstep envelope and its derivatives (0 -> 1 over [0, r], 1 -> 0 over [T - r, T]).
 void envelope(double t, double T, double r, double& w, double& dw, double& ddw) {
@@ -187,30 +184,24 @@ std::string fmt(double v) {
 }  // namespace
 
 void ExcitationOptions::validate() const {
-  if (!std::isfinite(duration_s) || !(duration_s > 0.0) || duration_s > 3600.0)
-    bad("duration_s", duration_s, "must be in (0, 3600] [s]");
-  if (!std::isfinite(base_frequency_hz) || !(base_frequency_hz > 0.0) || base_frequency_hz > 5.0)
-    bad("base_frequency_hz", base_frequency_hz, "must be in (0, 5] [Hz]");
-  if (harmonics < 1 || harmonics > 20) bad("harmonics", harmonics, "must be in 1..20");
-  if (!std::isfinite(ramp_s) || ramp_s < 0.0 || 2.0 * ramp_s >= duration_s)
-    bad("ramp_s", ramp_s, "must be >= 0 and < duration_s / 2 [s]");
-  if (!std::isfinite(margin) || !(margin > 0.0) || margin > 1.0)
-    bad("margin", margin, "must be in (0, 1]");
-  if (candidates < 1) bad("candidates", candidates, "must be >= 1");
-  if (refinements < 0) bad("refinements", refinements, "must be >= 0");
-  if (design_samples < 20) bad("design_samples", design_samples, "must be >= 20");
+  const Validator v("excitation option");
+  using detail::check;
+  check(v, "duration_s", duration_s, above(0.0), at_most(3600.0), "[s]");
+  check(v, "base_frequency_hz", base_frequency_hz, above(0.0), at_most(5.0), "[Hz]");
+  v.in_range("harmonics", harmonics, at_least(1.0), at_most(20.0));
+  check(v, "ramp_s", ramp_s, at_least(0.0), below(0.5 * duration_s), "[s] (below duration_s / 2)");
+  v.in_range("margin", margin, above(0.0), at_most(1.0));
+  v.in_range("candidates", candidates, at_least(1.0), unbounded());
+  v.in_range("refinements", refinements, at_least(0.0), unbounded());
+  v.in_range("design_samples", design_samples, at_least(20.0), unbounded());
   if (!std::isfinite(log_rate_hz) || !(log_rate_hz > 0.0) || std::fmod(1000.0, log_rate_hz) != 0.0)
-    bad("log_rate_hz", log_rate_hz, "must divide the 1000 Hz control rate");
-  if (taps < 0 || taps > 50) bad("taps", taps, "must be in 0..50");
-  if (!std::isfinite(tap_peak_n) || !(tap_peak_n > 0.0))
-    bad("tap_peak_n", tap_peak_n, "must be > 0 [N]");
-  if (!std::isfinite(tap_duration_s) || !(tap_duration_s > 0.0) || tap_duration_s > 0.2)
-    bad("tap_duration_s", tap_duration_s, "must be in (0, 0.2] [s]");
-  if (!std::isfinite(tap_spacing_s) || tap_spacing_s < 0.5)
-    bad("tap_spacing_s", tap_spacing_s, "must be >= 0.5 [s]");
-  if (!std::isfinite(noise_scale) || noise_scale < 0.0)
-    bad("noise_scale", noise_scale, "must be >= 0");
-  if (name.empty()) throw ConfigError("excitation option name: must not be empty");
+    v.fail("log_rate_hz", log_rate_hz, "must divide the 1000 Hz control rate");
+  v.in_range("taps", taps, at_least(0.0), at_most(50.0));
+  check(v, "tap_peak_n", tap_peak_n, above(0.0), unbounded(), "[N]");
+  check(v, "tap_duration_s", tap_duration_s, above(0.0), at_most(0.2), "[s]");
+  check(v, "tap_spacing_s", tap_spacing_s, at_least(0.5), unbounded(), "[s]");
+  v.non_negative("noise_scale", noise_scale);
+  if (name.empty()) v.fail("name", "''", "must not be empty");
 }
 
 void FourierTrajectory::evaluate(double t, JointVector& q, JointVector& dq,

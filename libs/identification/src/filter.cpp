@@ -6,19 +6,18 @@
 #include <numbers>
 #include <vector>
 
-#include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
+#include "dteach/core/validate.hpp"
+#include "validate_unit.hpp"
 
 namespace dteach::identification {
 
 void FilterOptions::validate(double rate_hz) const {
-  if (!std::isfinite(cutoff_hz) || !(cutoff_hz > 0.0)) {
-    throw ConfigError("filter option cutoff_hz = " + format_shortest(cutoff_hz) +
-                      ": must be a finite number > 0 [Hz]");
-  }
+  const Validator v("filter option");
+  detail::check(v, "cutoff_hz", cutoff_hz, above(0.0), unbounded(), "[Hz]");
   if (rate_hz > 0.0 && !(cutoff_hz < 0.45 * rate_hz)) {
-    throw ConfigError("filter option cutoff_hz = " + format_shortest(cutoff_hz) +
-                      ": must be < 0.45 x the sample rate " + format_shortest(rate_hz) + " Hz");
+    v.fail("cutoff_hz", cutoff_hz,
+           "must be < 0.45 x the sample rate " + format_shortest(rate_hz) + " Hz");
   }
 }
 
