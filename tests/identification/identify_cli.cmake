@@ -1,6 +1,7 @@
 # End-to-end: `dteach synth excitation` (training with taps, held-out without), `dteach identify`
 # from the deliberately perturbed calibration/panda-perturbed.yaml with --holdout and --json, then
-# `dteach estimate` with the identified calibration; the README's workflow for one's own robot
+# `dteach estimate` with the identified calibration; `--json -` and the kept recognizer: section of
+# the initial file; the README's workflow for one's own robot
 # (identify -> synth dataset --calibration -> tune -> teach), with the identified model being the
 # one simulated; and the refusals (bad --what, existing output).
 # Inputs: -DDTEACH=<dteach binary> -DSRC=<source dir> -DOUT=<scratch dir>
@@ -24,6 +25,34 @@ string(JSON status GET "${json}" status)
 string(JSON safe GET "${json}" a_safe)
 if(NOT status STREQUAL "converged" OR NOT safe STREQUAL "ON")
   message(FATAL_ERROR "unexpected JSON report: ${status} ${safe}")
+endif()
+# `--json -` puts the JSON report on standard output and the text report on standard error (as
+# recognize, score and tune do), and writes no file named '-'. This initial file also has a
+# recognizer: section with a = 0.995: that `a` is the one checked against the measured ringing,
+# and the identified file keeps the section, so recognize still reads a = 0.995 from it.
+file(READ ${SRC}/calibration/panda-perturbed.yaml perturbed)
+file(WRITE ${OUT}/with-recognizer.yaml "${perturbed}recognizer:\n  c1: [8, 8, 4, 4, 2, 2, 1]  # [Nm]\n  a: 0.995\n")
+execute_process(COMMAND ${DTEACH} identify ${OUT}/train.h5 --init ${OUT}/with-recognizer.yaml
+                -o ${OUT}/kept.yaml --what friction,elasticity --json -
+                WORKING_DIRECTORY ${OUT} RESULT_VARIABLE rc OUTPUT_VARIABLE json ERROR_VARIABLE text)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "identify --json - failed (${rc}): ${text}")
+endif()
+dteach_absent(${OUT}/-)
+string(JSON status GET "${json}" status)
+string(JSON a GET "${json}" recognizer_a)
+if(NOT status STREQUAL "converged" OR NOT a EQUAL 0.995)
+  message(FATAL_ERROR "identify --json -: unexpected JSON on stdout (${status}, a ${a}):\n${json}")
+endif()
+if(NOT text MATCHES "^identify: converged" OR NOT text MATCHES "recognizer a = 0\\.995: safe"
+   OR NOT text MATCHES "wrote [^\n]*kept\\.yaml\n$")
+  message(FATAL_ERROR "identify --json -: unexpected report on stderr:\n${text}")
+endif()
+dteach_run(recognize ${OUT}/hold.h5 --log excitation --params ${OUT}/kept.yaml --json -)
+string(JSON a GET "${out}" params a)
+string(JSON c1 GET "${out}" params c1 2)
+if(NOT a EQUAL 0.995 OR NOT c1 EQUAL 4)
+  message(FATAL_ERROR "the identified file lost the recognizer section: a ${a}, c1[3] ${c1}")
 endif()
 # The identified calibration (with its model.links) is accepted by the model and the estimator.
 # hold.h5 holds 'excitation' and its motor log 'excitation_motor' (theta, dtheta, tau_m in the

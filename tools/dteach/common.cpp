@@ -89,6 +89,19 @@ void add_model_options(CLI::App& cmd, ModelArgs& args) {
       ->needs(urdf);
 }
 
+void add_urdf_options(CLI::App& cmd, ModelArgs& args) {
+  CLI::Option* urdf =
+      cmd.add_option("--urdf", args.urdf, "Robot URDF (default: the built-in Panda model)")
+          ->check(CLI::ExistingFile)
+          ->type_name("FILE");
+  cmd.add_option("--base-link", args.base_link, "Chain base link in --urdf")
+      ->capture_default_str()
+      ->needs(urdf);
+  cmd.add_option("--tip-link", args.tip_link, "Chain tip link in --urdf")
+      ->capture_default_str()
+      ->needs(urdf);
+}
+
 std::optional<model::RobotModel> load_model(const ModelArgs& args) {
   if (args.calibration.empty()) {
     // CLI11's needs() already refuses this; the check keeps the function safe on its own.

@@ -1,29 +1,25 @@
 // dteach identify PATH... --init CAL.yaml -o OUT.yaml [--urdf FILE [--base-link L --tip-link L]]
-//                 [--what inertial,friction,elasticity] [--holdout PATH...] [--json REPORT]
+//                 [--what inertial,friction,elasticity] [--holdout PATH...] [--json REPORT|-]
 //                 [--cutoff HZ] [--friction-model sigmoid|coulomb|stribeck]
 //                 [--friction-side auto|motor|link] [--parameterization physical|base]
 //                 [--loss none|huber|cauchy] [--loss-scale NM] [--force] [--full-report]
 //
-// Identifies the dynamic parameters from joint logs (libs/tuning identify.hpp,
+// Identifies the dynamic parameters from joint logs (libs/identification identify.hpp,
 // docs/identification.md), writes the calibration with them, and reports the residuals on
-// held-out logs before and after.
-#include "dteach/identification/identify.hpp"
-
-#include <cstdio>
+// held-out logs before and after (identify_report.hpp).
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <nlohmann/json.hpp>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/core/text_file.hpp"
+#include "dteach/identification/identify.hpp"
+#include "dteach/identification/identify_report.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
-#include "dteach/recognizer/params_io.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -37,10 +33,8 @@ struct IdentifyArgs {
   std::vector<fs::path> holdout;
   fs::path init;
   fs::path output;
-  std::string json;
-  std::string urdf;
-  std::string base_link = "panda_link0";
-  std::string tip_link = "panda_link8";
+  std::string json;  ///< empty: none; "-": stdout (the report then goes to stderr); else a file
+  ModelArgs model;   ///< --urdf, --base-link, --tip-link (the calibration is --init)
   std::vector<std::string> what = {"inertial", "friction"};
   double cutoff_hz = 15.0;
   std::string friction_model = "sigmoid";
@@ -52,35 +46,9 @@ struct IdentifyArgs {
   bool full_report = false;
 };
 
-
-nlohmann::json to_json(const Eigen::VectorXd& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
-  return a;
-}
-
-double overall(const Eigen::VectorXd& v) {
-  return v.size() ? std::sqrt(v.squaredNorm() / static_cast<double>(v.size())) : 0.0;
-}
-
-std::string fixed(double v, int digits = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-// The recognizer's `a` from the init file's recognizer: section when it has one.
-double recognizer_a(const fs::path& init) {
-  std::istringstream in(read_text_file(init, "calibration file"));
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("recognizer:", 0) == 0) return recognizer::load_params(init).a;
-  }
-  return 0.0;  // Table 2's 0.99
-}
-
-void run_identify(const IdentifyArgs& args) {
-  identification::IdentifyOptions o;
+identification::IdentifyOptions options(const IdentifyArgs& args, const std::string& init_text) {
+  namespace id = identification;
+  id::IdentifyOptions o;
   o.inertial = o.friction = o.elasticity = false;
   for (const std::string& w : args.what) {
     if (w == "inertial") {
@@ -94,20 +62,28 @@ void run_identify(const IdentifyArgs& args) {
     }
   }
   o.filter.cutoff_hz = args.cutoff_hz;
-  o.friction_model = args.friction_model == "coulomb"    ? identification::FrictionModel::coulomb_viscous
-                     : args.friction_model == "stribeck" ? identification::FrictionModel::stribeck
-                                                         : identification::FrictionModel::sigmoid;
-  o.friction_side = args.friction_side == "motor"  ? identification::FrictionSide::motor
-                    : args.friction_side == "link" ? identification::FrictionSide::link
-                                                   : identification::FrictionSide::automatic;
+  o.friction_model = args.friction_model == "coulomb"    ? id::FrictionModel::coulomb_viscous
+                     : args.friction_model == "stribeck" ? id::FrictionModel::stribeck
+                                                         : id::FrictionModel::sigmoid;
+  o.friction_side = args.friction_side == "motor"  ? id::FrictionSide::motor
+                    : args.friction_side == "link" ? id::FrictionSide::link
+                                                   : id::FrictionSide::automatic;
   o.inertial_mode =
-      args.parameterization == "base" ? identification::InertialMode::base : identification::InertialMode::physical;
-  o.loss = args.loss == "huber"    ? identification::RobustLoss::huber
-           : args.loss == "cauchy" ? identification::RobustLoss::cauchy
-                                   : identification::RobustLoss::none;
+      args.parameterization == "base" ? id::InertialMode::base : id::InertialMode::physical;
+  o.loss = args.loss == "huber"    ? id::RobustLoss::huber
+           : args.loss == "cauchy" ? id::RobustLoss::cauchy
+                                   : id::RobustLoss::none;
   o.loss_scale = args.loss_scale;
-  o.recognizer_a = recognizer_a(args.init);
+  o.recognizer_a = id::recognizer_a_of(init_text, "file '" + args.init.string() + "'");
   o.validate();
+  return o;
+}
+
+void run_identify(const IdentifyArgs& args) {
+  const std::string init_text = read_text_file(args.init, "calibration file");
+  const identification::IdentifyOptions o = options(args, init_text);
+  const bool json_stdout = args.json == "-";
+  const bool json_file = !args.json.empty() && !json_stdout;
 
   // Outputs are checked before any computation; none may be an input.
   if (lower_extension(args.output) != ".yaml" && lower_extension(args.output) != ".yml") {
@@ -119,116 +95,38 @@ void run_identify(const IdentifyArgs& args) {
   OutputRule rule(args.force);
   rule.add_inputs(log::input_files(logs_in));
   rule.add_input(args.init);
-  if (!args.urdf.empty()) rule.add_input(args.urdf);
+  rule.add_inputs(args.model.files());
   rule.add_output(args.output, "-o");
   if (!args.json.empty()) rule.add_output(args.json, "--json");
 
-  const model::Calibration init_cal = model::load_calibration(args.init);
+  const std::string origin = "file '" + args.init.string() + "'";
   const model::RobotModel init =
-      args.urdf.empty()
-          ? model::RobotModel::panda().with_calibration(init_cal,
-                                                        "file '" + args.init.string() + "'")
-          : model::RobotModel::from_files(args.urdf, args.init, args.base_link, args.tip_link);
+      args.model.urdf.empty()
+          ? model::RobotModel::panda().with_calibration(
+                model::parse_calibration(init_text, origin), origin)
+          : model::RobotModel::from_files(args.model.urdf, args.init, args.model.base_link,
+                                          args.model.tip_link);
   const std::vector<log::JointLog> logs = log::read_logs(args.inputs, {.allow_nan = true});
   if (logs.empty()) throw InputError("identify: the inputs contain no logs");
   const identification::IdentifySummary s = identification::Identify(o, init, logs);
-  const model::RobotModel ident = init.with_calibration(s.calibration, "identified calibration");
 
-  std::string text = args.full_report ? s.full_report() : s.brief_report() + "\n";
-  if (!args.full_report) {
-    for (const auto& w : s.warnings) text += "warning: " + w + "\n";
-    for (const auto& e : s.elasticity) {
-      text += "  " + e.joint + ": K " + fixed(e.stiffness, 1) + " Nm/rad, D " +
-              fixed(e.damping, 3) + " Nm s/rad, ringing ratio per period " +
-              fixed(e.attenuation, 3) + " (model " + fixed(e.attenuation_model, 3) + ")\n";
-    }
-    if (s.elasticity_done) {
-      text += "recognizer a = " + fixed(s.recognizer_a, 3) +
-              (s.a_safe ? ": safe (exceeds every measured ringing ratio)\n"
-                        : ": NOT safe (a measured ringing ratio reaches it: raise a)\n");
-    }
-  }
-  nlohmann::json j;
-  j["status"] =
-      s.status == identification::IdentifySummary::Status::converged ? "converged" : "no_convergence";
-  j["message"] = s.message;
-  j["samples"] = s.samples;
-  j["rate_hz"] = s.rate_hz;
-  j["warnings"] = s.warnings;
-  j["condition_number"] = s.condition_number;
-  j["base_rank"] = s.base_rank;
-  j["inertial_params"] = s.inertial_params;
-  j["train"] = {{"tau_rms_initial", to_json(s.tau_rms_initial)},
-                {"tau_rms_final", to_json(s.tau_rms_final)},
-                {"motor_rms_initial", to_json(s.motor_rms_initial)},
-                {"motor_rms_final", to_json(s.motor_rms_final)}};
-  nlohmann::json params = nlohmann::json::array();
-  for (const auto& p : s.parameters) {
-    params.push_back(
-        {{"name", p.name},
-         {"initial", p.initial},
-         {"value", p.value},
-         {"stddev", std::isfinite(p.stddev) ? nlohmann::json(p.stddev) : nlohmann::json()}});
-  }
-  j["parameters"] = params;
-  if (s.elasticity_done) {
-    nlohmann::json el = nlohmann::json::array();
-    for (const auto& e : s.elasticity) {
-      el.push_back({{"joint", e.joint},
-                    {"stiffness", e.stiffness},
-                    {"stiffness_sd", e.stiffness_sd},
-                    {"damping", e.damping},
-                    {"damping_sd", e.damping_sd},
-                    {"attenuation", std::isfinite(e.attenuation) ? nlohmann::json(e.attenuation)
-                                                                 : nlohmann::json()},
-                    {"periods", e.periods},
-                    {"attenuation_model", e.attenuation_model}});
-    }
-    j["elasticity"] = el;
-    j["recognizer_a"] = s.recognizer_a;
-    j["a_safe"] = s.a_safe;
-  }
+  std::optional<identification::HoldoutReport> holdout;
   if (!args.holdout.empty()) {
     const std::vector<log::JointLog> hold = log::read_logs(args.holdout, {.allow_nan = true});
-    const identification::EvaluationReport before = identification::evaluate(o, init, hold);
-    const identification::EvaluationReport after = identification::evaluate(o, ident, hold);
-    text += "held-out (" + std::to_string(after.samples) +
-            " contact-free samples), per joint RMS [Nm], initial -> identified:\n";
-    text += "  joint   tau_J residual        tau_ext (momentum observer)\n";
-    for (Eigen::Index k = 0; k < before.tau_rms.size(); ++k) {
-      text += "  " + std::to_string(k + 1) + "       " + fixed(before.tau_rms(k)) + " -> " +
-              fixed(after.tau_rms(k)) + "      " + fixed(before.tau_ext_rms(k)) + " -> " +
-              fixed(after.tau_ext_rms(k)) + "\n";
-    }
-    if (after.motor_rms.size() > 0) {
-      text += "  motor side (tau_m - tau_J - B ddtheta - tau_f), all joints: " +
-              fixed(overall(before.motor_rms)) + " -> " + fixed(overall(after.motor_rms)) + "\n";
-    }
-    const double imp = overall(before.tau_rms) > 0
-                           ? 100.0 * (1.0 - overall(after.tau_rms) / overall(before.tau_rms))
-                           : 0.0;
-    text += "  all     " + fixed(overall(before.tau_rms)) + " -> " + fixed(overall(after.tau_rms)) +
-            "      " + fixed(overall(before.tau_ext_rms)) + " -> " +
-            fixed(overall(after.tau_ext_rms)) + "  (tau_J residual " + fixed(imp, 1) +
-            " % lower)\n";
-    j["holdout"] = {{"samples", after.samples},
-                    {"tau_rms_initial", to_json(before.tau_rms)},
-                    {"tau_rms_identified", to_json(after.tau_rms)},
-                    {"tau_ext_rms_initial", to_json(before.tau_ext_rms)},
-                    {"tau_ext_rms_identified", to_json(after.tau_ext_rms)},
-                    {"motor_rms_initial", to_json(before.motor_rms)},
-                    {"motor_rms_identified", to_json(after.motor_rms)},
-                    {"improvement_percent", imp}};
+    holdout = identification::evaluate_holdout(o, init, s, hold);
   }
-  std::string yaml = "# Identified by dteach identify (docs/identification.md) from:\n";
-  for (const auto& p : args.inputs) yaml += "#   " + p.string() + "\n";
-  yaml += "# starting at " + args.init.string() + "; " + s.brief_report() + "\n";
-  yaml += model::to_yaml(s.calibration);
+  const identification::HoldoutReport* h = holdout ? &*holdout : nullptr;
+  std::string text = identification::report_text(s, args.full_report, h);
+  identification::CalibrationProvenance from{{}, args.init.string(), init_text};
+  for (const auto& p : args.inputs) from.logs.push_back(p.string());
   OutputSet outs;
-  write_text_file_atomic(outs.add(args.output), yaml);
-  if (!args.json.empty()) write_text_file_atomic(outs.add(args.json), j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
-  text += "wrote " + args.output.string() + (args.json.empty() ? "" : " and " + args.json) + "\n";
-  write_stdout(text);
+  write_text_file_atomic(outs.add(args.output), identification::calibration_yaml(s, from));
+  const std::string json = args.json.empty() ? "" : identification::report_json(s, h);
+  if (json_file) write_text_file_atomic(outs.add(args.json), json);
+  text += "wrote " + args.output.string() + (json_file ? " and " + args.json : "") + "\n";
+  // With JSON on stdout the report moves to stderr, so stdout stays one JSON document.
+  write_stream(json_stdout ? stderr : stdout, text);
+  if (json_stdout) write_stdout(json);
   outs.commit();
 }
 
@@ -246,21 +144,14 @@ void register_identify(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("-o,--output", args->output, "Identified calibration YAML")->required();
-  CLI::Option* urdf =
-      sub->add_option("--urdf", args->urdf, "Robot URDF (default: the built-in Panda)")
-          ->check(CLI::ExistingFile);
-  sub->add_option("--base-link", args->base_link, "Chain base link in --urdf")
-      ->capture_default_str()
-      ->needs(urdf);
-  sub->add_option("--tip-link", args->tip_link, "Chain tip link in --urdf")
-      ->capture_default_str()
-      ->needs(urdf);
+  add_urdf_options(*sub, args->model);
   sub->add_option("--what", args->what, "Comma-separated: inertial, friction, elasticity")
       ->delimiter(',')
       ->capture_default_str();
   sub->add_option("--holdout", args->holdout, "Held-out logs: residual RMS before and after")
       ->check(CLI::ExistingPath);
-  sub->add_option("--json", args->json, "Write a JSON report");
+  sub->add_option("--json", args->json, "Write a JSON report ('-' = stdout)")
+      ->type_name("REPORT|-");
   sub->add_option("--cutoff", args->cutoff_hz,
                   "Zero-phase low-pass cut-off before differentiation [Hz]")
       ->capture_default_str();

@@ -59,6 +59,10 @@ struct ModelArgs {
 /// `model:` section (joints and link overrides) to the embedded Panda URDF; --urdf FILE (needs
 /// --calibration) uses that URDF, --base-link / --tip-link (need --urdf) pick its chain.
 void add_model_options(CLI::App& cmd, ModelArgs& args);
+/// The chain options alone (--urdf FILE, --base-link / --tip-link, which need --urdf), for a
+/// command whose calibration comes from an option of its own (`identify --init`): `args.urdf`,
+/// `base_link` and `tip_link` are set, `args.calibration` is left to the command.
+void add_urdf_options(CLI::App& cmd, ModelArgs& args);
 
 /// The model the options name, or nullopt when none was given (callers pass nullptr to the
 /// library, which then uses the embedded Panda, so default outputs stay as they were). The
