@@ -14,6 +14,7 @@
 #include <unistd.h>
 #include <vector>
 
+#include "dteach/controller/params_io.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
@@ -414,6 +415,58 @@ TEST(Scenario, SameSeedSameBytes) {
   EXPECT_EQ(a.truth[1].interval_s, b.truth[1].interval_s);
   EXPECT_NE(a.truth[1].interval_s, c.truth[1].interval_s);
   EXPECT_EQ(a.log.meta.extra.at("synth_seed"), "5");
+  std::filesystem::remove_all(dir);
+}
+
+// The loader reads the scenario's controller file; the run reads nothing. Halved position gains
+// make a 0.1 rad move of joint 1 lag differently, so the two logs differ exactly when the loaded
+// gains are the ones run, and a run from the loaded Scenario equals one with the same gains set
+// in code, after the files are gone.
+TEST(Scenario, ControllerFileIsReadByTheLoaderNotByTheRun) {
+  const auto dir = std::filesystem::temp_directory_path() / ("dteach_scc_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "cal");
+  controller::Params soft = panda_sim_controller_params();
+  soft.kp_position *= 0.5;
+  {
+    std::ofstream(dir / "cal" / "soft.yaml") << controller::to_yaml(soft);
+    std::ofstream(dir / "s.yaml") << "duration_s: 1\ncontroller: cal/soft.yaml\n"
+                                     "timeline:\n  - {at: 0.1, move: {q: [0.1, -0.785, 0, -2.356, "
+                                     "0, 1.571, 0.785], duration_s: 0.5}}\n";
+  }
+  const Scenario sc = load_scenario(dir / "s.yaml");
+  EXPECT_EQ(sc.controller_calibration, "cal/soft.yaml");
+  EXPECT_EQ(sc.controller_path, dir / "cal" / "soft.yaml");
+  EXPECT_EQ(controller_file(sc), sc.controller_path);
+  ASSERT_TRUE(sc.controller_params.has_value());
+  EXPECT_EQ(sc.controller_params->kp_position, soft.kp_position);
+  std::filesystem::remove_all(dir);
+
+  const ScenarioSummary loaded = sim::Simulate(sc);
+  ASSERT_TRUE(loaded.ok()) << loaded.message;
+  Scenario in_code = sc;
+  in_code.controller_calibration.clear();
+  in_code.controller_path.clear();
+  in_code.controller_params = soft;
+  Scenario stiff = in_code;
+  stiff.controller_params.reset();
+  const ScenarioSummary same = sim::Simulate(in_code);
+  const ScenarioSummary other = sim::Simulate(stiff);
+  EXPECT_TRUE(loaded.log.q() == same.log.q());
+  EXPECT_FALSE(loaded.log.q() == other.log.q());
+
+  // Parsed but not loaded: the run refuses rather than read a file relative to the cwd.
+  EXPECT_EQ(error_of("controller: cal/soft.yaml"),
+            "scenario t: controller = cal/soft.yaml: is not loaded (load_scenario() or "
+            "load_references() reads it)");
+  // A missing controller file fails at load time, naming it.
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "s.yaml") << "controller: gone.yaml\n";
+  try {
+    (void)load_scenario(dir / "s.yaml");
+    ADD_FAILURE() << "no error for a missing controller file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "gone.yaml").string()), std::string::npos) << e.what();
+  }
   std::filesystem::remove_all(dir);
 }
 

@@ -111,27 +111,37 @@ struct Scenario {
   estimator::Method estimator = estimator::Method::momentum;
   double inertia_scale = 1.0;  ///< the momentum observer's M and C are this x the true ones [-]
   /// Controller gains: empty = panda_sim_controller_params(); else a calibration YAML with a
-  /// `controller:` section, relative to the scenario file's directory.
+  /// `controller:` section, as the file writes it (relative to the scenario file's directory).
   std::string controller_calibration;
+  /// controller_calibration resolved by load_references() (empty: none).
+  std::filesystem::path controller_path;
+  /// The gains load_references() read from controller_path: Simulate() runs with these and reads
+  /// no file (validate() refuses a controller_calibration that was not loaded).
+  std::optional<controller::Params> controller_params;
   /// Per-joint scale for the label's receptor joint: argmax_j max_t |tau_true_j| / scale_j over
   /// the interaction (the recognizer's c1 of Table 2 by default).
   std::vector<double> receptor_scale = {8, 8, 4, 4, 2, 2, 1};
   double label_tail_s = 0.3;  ///< taps: the label extends this far after the last pulse [s]
   double pseudo_margin_s = 0.2;  ///< reversal labels: this far around the reversal [s]
   std::vector<Entry> timeline;
-  std::filesystem::path base_dir;  ///< directory relative paths are resolved against
 
   /// ConfigError "scenario <name>: <field> = <value>: <constraint>".
   void validate(const model::RobotModel& model) const;
 };
 
-/// Reads a scenario from YAML text (docs/simulator.md). ConfigError naming `origin`, the key
+/// Reads a scenario from YAML text (docs/simulator.md) and reads no file: the files it names
+/// (`controller:`) are only recorded, for load_references(). ConfigError naming `origin`, the key
 /// path (e.g. `timeline[3].double_tap.interval_s`) and the problem; unknown keys are errors.
-[[nodiscard]] Scenario parse_scenario(std::string_view yaml_text, std::string_view origin,
-                                      const std::filesystem::path& base_dir = {});
-/// Same from a file (IoError if unreadable); base_dir = the file's directory.
+[[nodiscard]] Scenario parse_scenario(std::string_view yaml_text, std::string_view origin);
+/// Resolves every file `s` names against `base_dir` (absolute names stay) and loads it into `s`
+/// (controller_path, controller_params), so that Simulate() does no I/O. IoError / InputError
+/// naming the file.
+void load_references(Scenario& s, const std::filesystem::path& base_dir);
+/// parse_scenario() of a file (IoError if unreadable), then load_references() against the file's
+/// directory.
 [[nodiscard]] Scenario load_scenario(const std::filesystem::path& file);
-/// The controller calibration file a run of `s` reads (resolved against base_dir), or empty.
+/// The controller calibration file load_references() read for `s` (an input of the run), or
+/// empty.
 [[nodiscard]] std::filesystem::path controller_file(const Scenario& s);
 
 /// Ground truth of one timeline entry after the draws and the run.
