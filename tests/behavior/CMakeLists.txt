@@ -6,6 +6,7 @@ dteach_add_test(behavior playback DEPS dteach::behavior)
 # temporaries of this test (the vector is value-initialized by its default member initializer).
 target_compile_options(test_behavior_playback PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 dteach_add_test(behavior trajectory DEPS dteach::behavior nlohmann_json::nlohmann_json)
+dteach_add_test(behavior defaults DEPS dteach::behavior)
 # `dteach teach` then `dteach replay` on its trajectory (the README example), the open-loop
 # audit, and the refusals (existing output, a log that is not a trajectory, no scenario).
 add_test(NAME behavior.teach_replay_cli

@@ -48,9 +48,14 @@ TEST(SessionOptions, DefaultsAreValid) {
   ReplayOptions r;
   r.via_points = 1;
   EXPECT_THROW(r.validate(7, 1000.0), ConfigError);
-  // The simulator's recognizer is calibration/panda-sim.yaml's: Table 2 with a = 0.8.
-  EXPECT_DOUBLE_EQ(panda_sim_recognizer_params().a, 0.8);
-  EXPECT_EQ(panda_sim_recognizer_params().c1, (std::vector<double>{8, 8, 4, 4, 2, 2, 1}));
+  // The simulator's recognizer is the behaviour's default (calibration/panda-sim.yaml's, checked
+  // in tests/behavior): Table 2 with a = 0.8.
+  EXPECT_EQ(TeachOptions::default_teaching().recognizer, behavior::default_recognizer_params());
+  EXPECT_EQ(ReplayOptions::default_playback().recognizer, behavior::default_recognizer_params());
+  EXPECT_DOUBLE_EQ(TeachOptions::default_teaching().recognizer.a, 0.8);
+  EXPECT_EQ(TeachOptions::default_teaching().recognizer.c1, (std::vector<double>{8, 8, 4, 4, 2, 2, 1}));
+  // The playback machine's e-stop speed is the simulated controller's.
+  EXPECT_EQ(ReplayOptions::default_playback().estop_speed, panda_sim_controller_params().estop_speed);
 }
 
 TEST(Session, PaperSection3CTogglesAtTheDoubleTapsAndRejectsTheRest) {

@@ -140,8 +140,6 @@ void run_audit(const ReplayArgs& a) {
   }
   const log::JointLog lg = log::read_log(*ref);
   behavior::AuditOptions o;
-  o.teaching = sim::TeachOptions::default_teaching();
-  o.playback = sim::ReplayOptions::default_playback();
   o.teaching.recognizer = o.playback.recognizer =
       recognizer_params(a.params_file, a.sets, o.teaching.recognizer);
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;

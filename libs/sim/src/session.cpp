@@ -6,7 +6,6 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
-#include "dteach/recognizer/params_io.hpp"
 
 namespace dteach::sim {
 
@@ -22,13 +21,6 @@ std::string_view to_string(SessionStatus s) noexcept {
       return "events_dropped";
   }
   return "?";
-}
-
-// H3.
-const recognizer::Params& panda_sim_recognizer_params() {
-  static const recognizer::Params p =
-      recognizer::parse_params(panda_sim_calibration_yaml(), "calibration/panda-sim.yaml");
-  return p;
 }
 
 namespace {
@@ -220,9 +212,7 @@ void set_events_dropped(Summary& out, std::size_t cap) {
 // ------------------------------------------------------------------ teaching
 
 behavior::TeachingParams TeachOptions::default_teaching() {
-  behavior::TeachingParams p;
-  p.recognizer = panda_sim_recognizer_params();
-  return p;
+  return behavior::default_teaching_params();
 }
 
 void TeachOptions::validate(int dof, double control_hz) const {
@@ -276,8 +266,7 @@ std::string TeachSummary::full_report() const {
 // ------------------------------------------------------------------ playback
 
 behavior::PlaybackParams ReplayOptions::default_playback() {
-  behavior::PlaybackParams p;
-  p.recognizer = panda_sim_recognizer_params();
+  behavior::PlaybackParams p = behavior::default_playback_params();
   p.estop_speed = panda_sim_controller_params().estop_speed;
   return p;
 }

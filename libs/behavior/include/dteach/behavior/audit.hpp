@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "dteach/behavior/defaults.hpp"
 #include "dteach/behavior/events.hpp"
 #include "dteach/behavior/playback.hpp"
 #include "dteach/behavior/teaching.hpp"
@@ -15,8 +16,8 @@
 namespace dteach::behavior {
 
 struct AuditOptions {
-  TeachingParams teaching;  ///< used without a trajectory
-  PlaybackParams playback;  ///< used with one
+  TeachingParams teaching = default_teaching_params();  ///< used without a trajectory
+  PlaybackParams playback = default_playback_params();  ///< used with one
   void validate(int dof) const;
 };
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "dteach/behavior/audit.hpp"
+#include "dteach/behavior/defaults.hpp"
 #include "dteach/behavior/events.hpp"
 #include "dteach/behavior/playback.hpp"
 #include "dteach/behavior/teaching.hpp"
@@ -21,10 +22,6 @@
 #include "dteach/sim/scenario.hpp"
 
 namespace dteach::sim {
-
-/// calibration/panda-sim.yaml's `recognizer:` section (Table 2 with a = 0.8; docs/simulator.md
-/// says why a = 0.99 is too strict for simulated human taps).
-[[nodiscard]] const recognizer::Params& panda_sim_recognizer_params();
 
 /// Outcome of a session: the simulation's own (ok, unstable) or a failure of the host.
 enum class SessionStatus : std::uint8_t {
@@ -52,7 +49,8 @@ struct SessionTrace {
 };
 
 struct TeachOptions {
-  /// Fig. 10 machine; the recognizer defaults to panda_sim_recognizer_params().
+  /// Fig. 10 machine; default behavior::default_teaching_params() (the recognizer of
+  /// calibration/panda-sim.yaml).
   behavior::TeachingParams teaching = default_teaching();
   double host_hz = 100.0;  ///< must divide the scenario's control rate [Hz]
   /// Timeline capacity [events], reserved before the run (H4); 0: ticks x kMaxEventsPerStep,
@@ -87,8 +85,8 @@ struct TeachSummary {
     const model::RobotModel* model = nullptr);
 
 struct ReplayOptions {
-  /// Fig. 11 machine; the recognizer defaults to panda_sim_recognizer_params() and the e-stop
-  /// speed to the simulator controller's estop_speed.
+  /// Fig. 11 machine; default behavior::default_playback_params() with the e-stop speed of the
+  /// simulator's controller (panda_sim_controller_params().estop_speed).
   behavior::PlaybackParams playback = default_playback();
   double host_hz = 100.0;  ///< must divide the scenario's control rate [Hz]
   /// Timeline capacity [events] (as TeachOptions::max_events).
