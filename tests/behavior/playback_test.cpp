@@ -79,11 +79,18 @@ TEST(PlaybackParams, DefaultsAreValidAndBadValuesNamed) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
   };
-  expect_bad([](PlaybackParams& p) { p.collision_threshold = {1, 2}; }, "collision_threshold");
-  expect_bad([](PlaybackParams& p) { p.v_max[3] = 0.0; }, "v_max[4]");
-  expect_bad([](PlaybackParams& p) { p.a_max[0] = -1.0; }, "a_max[1]");
-  expect_bad([](PlaybackParams& p) { p.estop_max_s = 0.0; }, "estop_max_s");
-  expect_bad([](PlaybackParams& p) { p.reach_tol = std::nan(""); }, "reach_tol");
+  expect_bad([](PlaybackParams& p) { p.collision_threshold = {1, 2}; },
+             "playback parameter collision_threshold: has 2 entries but the robot has 7 joints");
+  expect_bad([](PlaybackParams& p) { p.v_max[3] = 0.0; },
+             "playback parameter v_max[4] = 0: must be a finite number > 0");
+  expect_bad([](PlaybackParams& p) { p.a_max[0] = -1.0; },
+             "playback parameter a_max[1] = -1: must be a finite number > 0");
+  expect_bad([](PlaybackParams& p) { p.estop_max_s = 0.0; },
+             "playback parameter estop_max_s = 0: must be a finite number > 0");
+  expect_bad([](PlaybackParams& p) { p.reach_tol = std::nan(""); },
+             "playback parameter reach_tol = nan: must be a finite number > 0");
+  expect_bad([](PlaybackParams& p) { p.release_s = -1.0; },
+             "playback parameter release_s = -1: must be a finite number >= 0");
 }
 
 TEST(Playback, BackToStartIsATrapezoidWithinTheLimits) {

@@ -67,10 +67,17 @@ TEST(TeachingParams, DefaultsAreValidAndBadValuesNamed) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
   };
-  expect_bad([](TeachingParams& p) { p.teach_force = 0.0; }, "teach_force");
-  expect_bad([](TeachingParams& p) { p.idle_timeout_s = -1.0; }, "idle_timeout_s");
-  expect_bad([](TeachingParams& p) { p.median_window = 4; }, "median_window");
-  expect_bad([](TeachingParams& p) { p.min_segment_s = -0.1; }, "min_segment_s");
+  expect_bad([](TeachingParams& p) { p.teach_force = 0.0; },
+             "teaching parameter teach_force = 0: must be a finite number > 0 [Nm]");
+  expect_bad([](TeachingParams& p) { p.idle_timeout_s = -1.0; },
+             "teaching parameter idle_timeout_s = -1: must be a finite number >= 0 (0 disables "
+             "the timeout)");
+  expect_bad([](TeachingParams& p) { p.median_window = 4; },
+             "teaching parameter median_window = 4: must be odd and >= 1 samples");
+  expect_bad([](TeachingParams& p) { p.min_segment_s = -0.1; },
+             "teaching parameter min_segment_s = -0.1: must be a finite number >= 0");
+  expect_bad([](TeachingParams& p) { p.max_points = 1; },
+             "teaching parameter max_points = 1: must be in [2, 1e8]");
   expect_bad([](TeachingParams& p) { p.recognizer.c1 = {8, 8}; }, "c1");
 }
 

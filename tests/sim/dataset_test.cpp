@@ -54,7 +54,7 @@ TEST(DatasetOptions, DefaultsAreValidAndBadOptionsNameTheField) {
       << config_error(o);
   o = {};
   o.locked.push = -1.0;
-  EXPECT_EQ(config_error(o), "dataset option locked.push = -1: must be a finite weight >= 0");
+  EXPECT_EQ(config_error(o), "dataset option locked.push = -1: must be a finite number >= 0");
   o = {};
   o.p_static_estimator = 0.7;
   o.p_mismatched_observer = 0.5;

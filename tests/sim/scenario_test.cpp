@@ -145,8 +145,8 @@ TEST(Scenario, RealismKeysAreReadAndChecked) {
   EXPECT_EQ(error_of("joint_limits: {enabled: maybe}"),
             "t.yaml, line 1, column 25: joint_limits.enabled: 'maybe' is not true or false");
   EXPECT_EQ(error_of("observer: {inertia_scale: 0}"),
-            "scenario t: observer.inertia_scale = 0: must be finite and > 0");
-  EXPECT_EQ(error_of("noise: {velocity_sd: -1}"), "scenario t: noise.velocity_sd = -1: must be finite and >= 0");
+            "scenario t: observer.inertia_scale = 0: must be a finite number > 0");
+  EXPECT_EQ(error_of("noise: {velocity_sd: -1}"), "scenario t: noise.velocity_sd = -1: must be in [0, 1] rad/s");
 }
 
 TEST(Scenario, ErrorsNameFileFieldAndProblem) {
@@ -163,6 +163,12 @@ TEST(Scenario, ErrorsNameFileFieldAndProblem) {
             std::string::npos);
   EXPECT_EQ(error_of("rates: {log_hz: 300}"),
             "scenario t: rates.log_hz = 300: must divide control_hz = 1000");
+  EXPECT_EQ(error_of("duration_s: 4000"), "scenario t: duration_s = 4000: must be in (0, 3600] s");
+  EXPECT_EQ(error_of("initial_q: [0, 0]"), "scenario t: initial_q: has 2 entries but the robot has 7 joints");
+  EXPECT_EQ(error_of("observer: {gain: [100, 0, 100, 100, 100, 100, 100]}"),
+            "scenario t: observer.gain[2] = 0: must be a finite number > 0");
+  EXPECT_EQ(error_of("observer: {gain: [100, 100]}"),
+            "scenario t: observer.gain = 2 entries: must have dof entries or one");
   EXPECT_EQ(error_of("timeline:\n  - {at: 1, mode: floating}"),
             "t.yaml, line 2, column 19: timeline[0].mode: 'floating' is not a mode (position, compliant, force_free, "
             "emergency_stop)");

@@ -45,6 +45,14 @@ TEST(SessionOptions, DefaultsAreValid) {
   EXPECT_NO_THROW(TeachOptions{}.validate(7, 1000.0));
   EXPECT_NO_THROW(ReplayOptions{}.validate(7, 1000.0));
   EXPECT_THROW(TeachOptions{}.validate(7, 250.0), ConfigError);  // 100 Hz does not divide 250 Hz
+  TeachOptions t;
+  t.host_hz = 0.0;
+  try {
+    t.validate(7, 1000.0);
+    ADD_FAILURE() << "host_hz 0 accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "session option host_hz = 0: must be a finite number > 0");
+  }
   ReplayOptions r;
   r.via_points = 1;
   EXPECT_THROW(r.validate(7, 1000.0), ConfigError);

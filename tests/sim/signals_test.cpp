@@ -130,7 +130,7 @@ TEST(Options, EachBadFieldIsNamedWithItsValue) {
       {[](SignalOptions& o) { o.jitter = 0.95; }, "jitter", "0.95"},
       {[](SignalOptions& o) { o.dof = 0; }, "dof", "0"},
       {[](SignalOptions& o) { o.dof = 6; }, "joint_scale", "[8, 8, 4, 4, 2, 2, 1]"},
-      {[](SignalOptions& o) { o.joint_scale[3] = 0; }, "joint_scale", "[8, 8, 4, 0, 2, 2, 1]"},
+      {[](SignalOptions& o) { o.joint_scale[3] = 0; }, "joint_scale[4]", "0"},
       {[](SignalOptions& o) { o.lead_in_s = 0; }, "lead_in_s", "0"},
       {[](SignalOptions& o) { o.min_gap_s = 0; }, "min_gap_s", "0"},
       {[](SignalOptions& o) { o.events.push.per_minute = -1; }, "events.push.per_minute", "-1"},

@@ -5,34 +5,12 @@
 #include <limits>
 
 #include "dteach/core/error.hpp"
-#include "dteach/core/number.hpp"
+#include "dteach/core/validate.hpp"
 #include "vector_norm.hpp"
 
 namespace dteach::behavior {
 
 namespace {
-
-[[noreturn]] void fail(const std::string& field, const std::string& value,
-                       const std::string& rule) {
-  throw ConfigError("playback parameter " + field + " = " + value + ": " + rule);
-}
-
-void positive(const char* field, double v, bool allow_zero = false) {
-  if (!(std::isfinite(v) && (allow_zero ? v >= 0.0 : v > 0.0)))
-    fail(field, format_shortest(v),
-         allow_zero ? "must be finite and >= 0" : "must be finite and > 0");
-}
-
-void positive_vector(const char* field, const std::vector<double>& v, int dof) {
-  if (static_cast<int>(v.size()) != dof)
-    fail(field, std::to_string(v.size()) + " entries",
-         "must have dof = " + std::to_string(dof) + " entries");
-  for (std::size_t j = 0; j < v.size(); ++j) {
-    if (!(std::isfinite(v[j]) && v[j] > 0.0))
-      fail(std::string(field) + "[" + std::to_string(j + 1) + "]", format_shortest(v[j]),
-           "must be finite and > 0");
-  }
-}
 
 using detail::norm;
 
@@ -40,18 +18,22 @@ using detail::norm;
 
 void PlaybackParams::validate(int dof) const {
   recognizer.validate(dof);
-  positive_vector("collision_threshold", collision_threshold, dof);
-  positive_vector("v_max", v_max, dof);
-  positive_vector("a_max", a_max, dof);
-  positive("reach_tol", reach_tol);
-  positive("settle_max_s", settle_max_s, true);
-  positive("estop_speed", estop_speed);
-  positive("estop_max_s", estop_max_s);
-  positive("yield_force", yield_force);
-  positive("yield_min_s", yield_min_s, true);
-  positive("release_s", release_s, true);
-  positive("rearm_max_s", rearm_max_s);
-  positive("min_dt_hint", min_dt_hint);
+  const Validator v("playback parameter");
+  v.size("collision_threshold", collision_threshold.size(), dof);
+  v.positive_each("collision_threshold", collision_threshold);
+  v.size("v_max", v_max.size(), dof);
+  v.positive_each("v_max", v_max);
+  v.size("a_max", a_max.size(), dof);
+  v.positive_each("a_max", a_max);
+  v.positive("reach_tol", reach_tol);
+  v.non_negative("settle_max_s", settle_max_s);
+  v.positive("estop_speed", estop_speed);
+  v.positive("estop_max_s", estop_max_s);
+  v.positive("yield_force", yield_force);
+  v.non_negative("yield_min_s", yield_min_s);
+  v.non_negative("release_s", release_s);
+  v.positive("rearm_max_s", rearm_max_s);
+  v.positive("min_dt_hint", min_dt_hint);
 }
 
 PlaybackMachine::PlaybackMachine(PlaybackParams params, const Trajectory& traj)

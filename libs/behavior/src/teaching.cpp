@@ -3,16 +3,12 @@
 #include <cmath>
 
 #include "dteach/core/error.hpp"
-#include "dteach/core/number.hpp"
+#include "dteach/core/validate.hpp"
 #include "vector_norm.hpp"
 
 namespace dteach::behavior {
 
 namespace {
-
-[[noreturn]] void fail(const std::string& field, double value, const std::string& rule) {
-  throw ConfigError("teaching parameter " + field + " = " + format_shortest(value) + ": " + rule);
-}
 
 using detail::norm;
 
@@ -20,18 +16,18 @@ using detail::norm;
 
 void TeachingParams::validate(int dof) const {
   recognizer.validate(dof);
-  if (!(std::isfinite(teach_force) && teach_force > 0.0))
-    fail("teach_force", teach_force, "must be finite and > 0 Nm");
-  if (!(std::isfinite(idle_timeout_s) && idle_timeout_s >= 0.0))
-    fail("idle_timeout_s", idle_timeout_s, "must be finite and >= 0 s (0 disables the timeout)");
+  const Validator v("teaching parameter");
+  if (!Validator::within(teach_force, above(0.0), unbounded()))
+    v.fail("teach_force", teach_force, "must be a finite number > 0 [Nm]");
+  if (!Validator::within(idle_timeout_s, at_least(0.0), unbounded()))
+    v.fail("idle_timeout_s", idle_timeout_s, "must be a finite number >= 0 (0 disables the timeout)");
   if (median_window < 1 || median_window % 2 == 0)
-    fail("median_window", median_window, "must be odd and >= 1 samples");
-  if (!(std::isfinite(min_segment_s) && min_segment_s >= 0.0))
-    fail("min_segment_s", min_segment_s, "must be finite and >= 0 s");
+    v.fail("median_window", std::to_string(median_window), "must be odd and >= 1 samples");
+  v.non_negative("min_segment_s", min_segment_s);
   if (max_points < 2 || max_points > 100000000)
-    fail("max_points", static_cast<double>(max_points), "must be in [2, 1e8]");
-  if (!(std::isfinite(min_dt_hint) && min_dt_hint > 0.0))
-    fail("min_dt_hint", min_dt_hint, "must be finite and > 0 s");
+    v.fail("max_points", std::to_string(max_points), "must be in [2, 1e8]");
+  if (!Validator::within(min_dt_hint, above(0.0), unbounded()))
+    v.fail("min_dt_hint", min_dt_hint, "must be a finite number > 0 [s]");
 }
 
 TeachingMachine::TeachingMachine(TeachingParams params, int dof)

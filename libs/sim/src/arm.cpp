@@ -1,13 +1,12 @@
 // Flexible-joint arm: linearly implicit midpoint integrator (see arm.hpp, docs/simulator.md).
-#include "dteach/core/number.hpp"
 #include "dteach/sim/arm.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <string>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/validate.hpp"
 
 namespace dteach::sim {
 
@@ -18,32 +17,22 @@ constexpr std::uint64_t kStreamTorqueSensor = 101;
 /// Stream purpose of the link encoders' velocity noise.
 constexpr std::uint64_t kStreamEncoder = 102;
 
-std::string num(double v) {
-  return format_shortest(v);
-}
-
-[[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& rule) {
-  throw ConfigError("arm option " + field + " = " + value + ": " + rule);
-}
-
 }  // namespace
 
 void ArmOptions::validate() const {
-  if (!(std::isfinite(dt) && dt > 0.0 && dt <= 0.01)) fail("dt", num(dt), "must be in (0, 0.01] s");
-  if (!(std::isfinite(damping_scale) && damping_scale >= 0.0))
-    fail("damping_scale", num(damping_scale), "must be finite and >= 0");
-  if (!(std::isfinite(noise_scale) && noise_scale >= 0.0))
-    fail("noise_scale", num(noise_scale), "must be finite and >= 0");
+  const Validator v("arm option");
+  if (!Validator::within(dt, above(0.0), at_most(0.01))) v.fail("dt", dt, "must be in (0, 0.01] s");
+  v.non_negative("damping_scale", damping_scale);
+  v.non_negative("noise_scale", noise_scale);
   if (max_contacts < 1 || max_contacts > 1024)
-    fail("max_contacts", std::to_string(max_contacts), "must be in 1..1024");
-  if (!(std::isfinite(encoder_resolution) && encoder_resolution >= 0.0 && encoder_resolution <= 0.01))
-    fail("encoder_resolution", num(encoder_resolution), "must be in [0, 0.01] rad");
-  if (!(std::isfinite(velocity_noise) && velocity_noise >= 0.0 && velocity_noise <= 1.0))
-    fail("velocity_noise", num(velocity_noise), "must be in [0, 1] rad/s");
-  if (!(std::isfinite(stop_stiffness) && stop_stiffness > 0.0))
-    fail("stop_stiffness", num(stop_stiffness), "must be finite and > 0 Nm/rad");
-  if (!(std::isfinite(stop_damping_ratio) && stop_damping_ratio >= 0.0))
-    fail("stop_damping_ratio", num(stop_damping_ratio), "must be finite and >= 0");
+    v.fail("max_contacts", std::to_string(max_contacts), "must be in 1..1024");
+  if (!Validator::within(encoder_resolution, at_least(0.0), at_most(0.01)))
+    v.fail("encoder_resolution", encoder_resolution, "must be in [0, 0.01] rad");
+  if (!Validator::within(velocity_noise, at_least(0.0), at_most(1.0)))
+    v.fail("velocity_noise", velocity_noise, "must be in [0, 1] rad/s");
+  if (!Validator::within(stop_stiffness, above(0.0), unbounded()))
+    v.fail("stop_stiffness", stop_stiffness, "must be a finite number > 0 [Nm/rad]");
+  v.non_negative("stop_damping_ratio", stop_damping_ratio);
 }
 
 FlexibleJointArm::FlexibleJointArm(const model::RobotModel& model, ArmOptions options)

@@ -10,18 +10,11 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
+#include "dteach/core/validate.hpp"
 
 namespace dteach::sim {
 
 namespace {
-
-std::string num(double v) {
-  return format_shortest(v);
-}
-
-[[noreturn]] void fail(const std::string& field, const std::string& value, const std::string& rule) {
-  throw ConfigError("closed-loop option " + field + " = " + value + ": " + rule);
-}
 
 /// Largest number of log rows start_log() preallocates (a typo must not eat the machine).
 constexpr double kMaxLogRows = 5e7;
@@ -112,15 +105,16 @@ long long ClosedLoopOptions::log_decimation() const noexcept {
 
 void ClosedLoopOptions::validate(int dof) const {
   arm.validate();
-  if (substeps < 1 || substeps > 100) fail("substeps", std::to_string(substeps), "must be in 1..100");
-  if (!(std::isfinite(log_rate_hz) && log_rate_hz > 0.0))
-    fail("log_rate_hz", num(log_rate_hz), "must be finite and > 0");
+  const Validator v("closed-loop option");
+  if (substeps < 1 || substeps > 100)
+    v.fail("substeps", std::to_string(substeps), "must be in 1..100");
+  v.positive("log_rate_hz", log_rate_hz);
   const double ratio = 1.0 / (control_period() * log_rate_hz);
   const long long d = log_decimation();
   if (d < 1 || std::abs(ratio - static_cast<double>(d)) > 1e-6 * ratio) {
-    fail("log_rate_hz", num(log_rate_hz),
-         "must divide the control rate " + num(1.0 / control_period()) +
-             " Hz (1 / (arm.dt * substeps)) into an integer number of periods");
+    v.fail("log_rate_hz", log_rate_hz,
+           "must divide the control rate " + format_shortest(1.0 / control_period()) +
+               " Hz (1 / (arm.dt * substeps)) into an integer number of periods");
   }
   controller.validate(dof);
   observer.validate(dof);
@@ -177,11 +171,11 @@ void ClosedLoop::set_setpoint(const JointVector& q_set, const JointVector& dq_se
 }
 
 void ClosedLoop::start_log(double duration_s) {
-  if (!(std::isfinite(duration_s) && duration_s >= 0.0)) {
-    fail("log duration", num(duration_s), "must be finite and >= 0 s");
-  }
+  const Validator v("closed-loop option");
+  if (!Validator::within(duration_s, at_least(0.0), unbounded()))
+    v.fail("log duration", duration_s, "must be a finite number >= 0 [s]");
   const double rows = std::floor(duration_s * options_.log_rate_hz + 1e-9) + 1.0;
-  if (rows > kMaxLogRows) fail("log duration", num(duration_s), "gives more than 5e7 log rows");
+  if (rows > kMaxLogRows) v.fail("log duration", duration_s, "gives more than 5e7 log rows");
   log_ = log::JointLog{};
   log_.layout.dof = arm_.dof();
   log_.layout.set_channel(log::Channel::tau_J, true);

@@ -6,6 +6,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
+#include "dteach/core/validate.hpp"
 
 namespace dteach::sim {
 
@@ -26,14 +27,11 @@ std::string_view to_string(SessionStatus s) noexcept {
 namespace {
 
 void check_host(double host_hz, double control_hz) {
-  if (!(std::isfinite(host_hz) && host_hz > 0.0)) {
-    throw ConfigError("session option host_hz = " + format_shortest(host_hz) +
-                      ": must be finite and > 0 Hz");
-  }
+  const Validator v("session option");
+  v.positive("host_hz", host_hz);
   const double ratio = control_hz / host_hz;
   if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-9) {
-    throw ConfigError("session option host_hz = " + format_shortest(host_hz) +
-                      ": must divide the control rate " + format_shortest(control_hz) + " Hz");
+    v.fail("host_hz", host_hz, "must divide the control rate " + format_shortest(control_hz) + " Hz");
   }
 }
 
@@ -274,11 +272,10 @@ behavior::PlaybackParams ReplayOptions::default_playback() {
 void ReplayOptions::validate(int dof, double control_hz) const {
   playback.validate(dof);
   check_host(host_hz, control_hz);
-  if (via_points < 0 || via_points == 1) {
-    throw ConfigError("replay option via_points = " + std::to_string(via_points) +
-                      ": must be 0 (all) or >= 2");
-  }
-  if (!tip_point.allFinite()) throw ConfigError("replay option tip_point: must be finite");
+  const Validator v("replay option");
+  if (via_points < 0 || via_points == 1)
+    v.fail("via_points", std::to_string(via_points), "must be 0 (all) or >= 2");
+  if (!tip_point.allFinite()) v.fail("tip_point", "must be finite");
 }
 
 namespace {

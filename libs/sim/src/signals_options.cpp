@@ -2,11 +2,11 @@
 #include "dteach/sim/signals.hpp"
 
 #include <cmath>
-#include <limits>
 #include <string>
 #include <variant>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/validate.hpp"
 #include "signals_detail.hpp"
 
 namespace dteach::sim {
@@ -116,58 +116,33 @@ namespace {
 
 // ----------------------------------------------------------------------------------- validation
 
-[[noreturn]] void fail(std::string_view field, const std::string& value, std::string_view rule) {
-  throw ConfigError("signal option " + std::string(field) + " = " + value + ": " +
-                    std::string(rule));
-}
-
-void check_value(std::string_view field, double v, double min, bool min_open, double max,
-                 bool max_open) {
-  const bool ok =
-      std::isfinite(v) && (min_open ? v > min : v >= min) && (max_open ? v < max : v <= max);
-  if (!ok) {
-    std::string rule = "must be finite";
-    if (std::isfinite(min)) rule += std::string(min_open ? " and > " : " and >= ") + fmt(min);
-    if (std::isfinite(max)) rule += std::string(max_open ? " and < " : " and <= ") + fmt(max);
-    fail(field, fmt(v), rule);
-  }
-}
-
-void check_min(std::string_view field, double v, double min, bool open) {
-  check_value(field, v, min, open, std::numeric_limits<double>::infinity(), false);
-}
-
-/// lo and hi finite, lo <= hi, lo above `min` and hi below `max`.
-void check_range(std::string_view field, const Range& r, double min, bool min_open,
-                 double max = std::numeric_limits<double>::infinity(), bool max_open = false) {
+/// A drawn range: finite, lo <= hi, lo above `lo` and hi below `hi`; each way to fail says
+/// which end broke which bound.
+void check_range(const Validator& v, std::string_view field, const Range& r, Bound lo,
+                 Bound hi = unbounded()) {
   if (!std::isfinite(r.lo) || !std::isfinite(r.hi))
-    fail(field, show(r), "lo and hi must be finite");
-  if (r.lo > r.hi) fail(field, show(r), "lo must be <= hi");
-  if (min_open ? !(r.lo > min) : !(r.lo >= min)) {
-    fail(field, show(r), std::string(min_open ? "lo must be > " : "lo must be >= ") + fmt(min));
+    v.fail(field, show(r), "lo and hi must be finite");
+  if (r.lo > r.hi) v.fail(field, show(r), "lo must be <= hi");
+  if (lo.open ? !(r.lo > lo.value) : !(r.lo >= lo.value)) {
+    v.fail(field, show(r), std::string(lo.open ? "lo must be > " : "lo must be >= ") + fmt(lo.value));
   }
-  if (std::isfinite(max) && (max_open ? !(r.hi < max) : !(r.hi <= max))) {
-    fail(field, show(r), std::string(max_open ? "hi must be < " : "hi must be <= ") + fmt(max));
+  if (std::isfinite(hi.value) && (hi.open ? !(r.hi < hi.value) : !(r.hi <= hi.value))) {
+    v.fail(field, show(r), std::string(hi.open ? "hi must be < " : "hi must be <= ") + fmt(hi.value));
   }
 }
 
-/// A per-joint list: `dof` entries, or one (all joints), or (when allowed) none.
-void check_joint_list(std::string_view field, const std::vector<double>& v, int dof,
-                      bool allow_empty, double min, bool min_open) {
-  const auto n = v.size();
+/// A per-joint list: `dof` entries, or one (all joints), or (when allowed) none; every entry
+/// within [lo, hi] (entry j named "<field>[j+1]").
+void check_joint_list(const Validator& v, std::string_view field, const std::vector<double>& list,
+                      int dof, bool allow_empty, Bound lo, Bound hi = unbounded()) {
+  const auto n = list.size();
   if (!(n == static_cast<std::size_t>(dof) || n == 1 || (allow_empty && n == 0))) {
-    fail(field, show(v),
-         "must have dof (" + std::to_string(dof) + ") entries or one" +
-             (allow_empty ? " or none" : ""));
+    v.fail(field, show(list),
+           "must have dof (" + std::to_string(dof) + ") entries or one" +
+               (allow_empty ? " or none" : ""));
   }
-  for (double x : v) {
-    if (!std::isfinite(x) || (min_open ? !(x > min) : !(x >= min))) {
-      fail(field, show(v),
-           std::string("every entry must be finite and ") + (min_open ? "> " : ">= ") + fmt(min));
-    }
-  }
+  v.in_range_each(field, list, lo, hi);
 }
-
 
 int derived_count(const EventRate& r, double duration_s) {
   if (r.count >= 0) return r.count;
@@ -222,25 +197,28 @@ log::Index SignalOptions::samples_per_log() const {
 }
 
 void SignalOptions::validate() const {
+  const Validator v("signal option");
+  const auto range = [&v](std::string_view field, const Range& r, Bound lo,
+                          Bound hi = unbounded()) { check_range(v, field, r, lo, hi); };
   if (logs < 1 || logs > kMaxLogs) {
-    fail("logs", std::to_string(logs), "must be in 1.." + std::to_string(kMaxLogs));
+    v.fail("logs", std::to_string(logs), "must be in 1.." + std::to_string(kMaxLogs));
   }
-  check_value("rate_hz", rate_hz, 0.0, true, 1e5, false);
-  check_min("duration_s", duration_s, 0.0, true);
+  v.in_range("rate_hz", rate_hz, above(0.0), at_most(1e5));
+  v.positive("duration_s", duration_s);
   if (duration_s * rate_hz > kMaxSamplesPerLog) {
-    fail("duration_s", fmt(duration_s),
-         "duration_s * rate_hz must be <= " + fmt(kMaxSamplesPerLog) + " samples per log");
+    v.fail("duration_s", duration_s,
+           "duration_s * rate_hz must be <= " + fmt(kMaxSamplesPerLog) + " samples per log");
   }
-  check_value("jitter", jitter, 0.0, false, 0.9, false);
+  v.in_range("jitter", jitter, at_least(0.0), at_most(0.9));
   if (dof < 1 || dof > kMaxJoints) {
-    fail("dof", std::to_string(dof), "must be in 1.." + std::to_string(kMaxJoints));
+    v.fail("dof", std::to_string(dof), "must be in 1.." + std::to_string(kMaxJoints));
   }
   if (joint_scale.size() != static_cast<std::size_t>(dof)) {
-    fail("joint_scale", show(joint_scale), "must have dof (" + std::to_string(dof) + ") entries");
+    v.fail("joint_scale", show(joint_scale), "must have dof (" + std::to_string(dof) + ") entries");
   }
-  check_joint_list("joint_scale", joint_scale, dof, false, 0.0, true);
-  check_min("lead_in_s", lead_in_s, 1.0 / rate_hz, false);
-  check_min("min_gap_s", min_gap_s, 0.0, true);
+  v.positive_each("joint_scale", joint_scale);
+  v.in_range("lead_in_s", lead_in_s, at_least(1.0 / rate_hz), unbounded());
+  v.positive("min_gap_s", min_gap_s);
 
   const std::pair<std::string_view, const EventRate*> rates[] = {
       {"events.double_tap", &events.double_tap},
@@ -250,87 +228,86 @@ void SignalOptions::validate() const {
       {"events.teaching", &events.teaching}};
   for (const auto& [name, r] : rates) {
     const std::string base(name);
-    check_value(base + ".per_minute", r->per_minute, 0.0, false, 1e4, false);
+    v.in_range(base + ".per_minute", r->per_minute, at_least(0.0), at_most(1e4));
     if (r->count < -1 || r->count > kMaxEventsPerLog) {
-      fail(base + ".count", std::to_string(r->count),
-           "must be -1 (use per_minute) or in 0.." + std::to_string(kMaxEventsPerLog));
+      v.fail(base + ".count", std::to_string(r->count),
+             "must be -1 (use per_minute) or in 0.." + std::to_string(kMaxEventsPerLog));
     }
     if (derived_count(*r, duration_s) < 0) {
-      fail(base + ".per_minute", fmt(r->per_minute),
-           "gives more than " + std::to_string(kMaxEventsPerLog) + " events per log");
+      v.fail(base + ".per_minute", r->per_minute,
+             "gives more than " + std::to_string(kMaxEventsPerLog) + " events per log");
     }
   }
 
   const TapOptions& t = tap;
-  check_range("tap.duration_s", t.duration_s, 0.0, true);
-  check_range("tap.peak_ratio", t.peak_ratio, 0.0, true);
-  check_range("tap.interval.range", t.interval.range, 0.0, true);
+  range("tap.duration_s", t.duration_s, above(0.0));
+  range("tap.peak_ratio", t.peak_ratio, above(0.0));
+  range("tap.interval.range", t.interval.range, above(0.0));
   if (t.interval.range.lo < t.duration_s.hi) {
-    fail("tap.interval.range", show(t.interval.range),
-         "lo must be >= tap.duration_s.hi (" + fmt(t.duration_s.hi) +
-             ") so the two taps of a double tap cannot overlap");
+    v.fail("tap.interval.range", show(t.interval.range),
+           "lo must be >= tap.duration_s.hi (" + fmt(t.duration_s.hi) +
+               ") so the two taps of a double tap cannot overlap");
   }
   if (t.interval.shape == IntervalShape::normal) {
-    check_value("tap.interval.mean", t.interval.mean, t.interval.range.lo, false,
-                t.interval.range.hi, false);
-    check_min("tap.interval.stddev", t.interval.stddev, 0.0, true);
+    v.in_range("tap.interval.mean", t.interval.mean, at_least(t.interval.range.lo),
+               at_most(t.interval.range.hi));
+    v.positive("tap.interval.stddev", t.interval.stddev);
   }
-  check_range("tap.second_ratio", t.second_ratio, 0.0, true);
-  check_range("tap.resonance_hz", t.resonance_hz, 0.0, true);
-  check_range("tap.damping_ratio", t.damping_ratio, 0.0, true, 1.0, true);
-  check_range("tap.rebound", t.rebound, 0.0, false, 1.0, false);
-  check_value("tap.cross_gain_max", t.cross_gain_max, 0.0, false, 1.0, true);
-  check_value("tap.tail_cutoff", t.tail_cutoff, 0.0, true, 1.0, true);
+  range("tap.second_ratio", t.second_ratio, above(0.0));
+  range("tap.resonance_hz", t.resonance_hz, above(0.0));
+  range("tap.damping_ratio", t.damping_ratio, above(0.0), below(1.0));
+  range("tap.rebound", t.rebound, at_least(0.0), at_most(1.0));
+  v.in_range("tap.cross_gain_max", t.cross_gain_max, at_least(0.0), below(1.0));
+  v.in_range("tap.tail_cutoff", t.tail_cutoff, above(0.0), below(1.0));
 
-  check_range("stop.force_nm", stop.force_nm, 0.0, false);
-  check_range("stop.ramp_s", stop.ramp_s, 0.0, true);
-  check_range("stop.cruise_s", stop.cruise_s, 0.0, false);
-  check_range("stop.stop_s", stop.stop_s, 0.0, true);
-  check_range("stop.settle_s", stop.settle_s, 0.0, false);
+  range("stop.force_nm", stop.force_nm, at_least(0.0));
+  range("stop.ramp_s", stop.ramp_s, above(0.0));
+  range("stop.cruise_s", stop.cruise_s, at_least(0.0));
+  range("stop.stop_s", stop.stop_s, above(0.0));
+  range("stop.settle_s", stop.settle_s, at_least(0.0));
 
-  check_range("push.ramp_s", push.ramp_s, 0.0, true);
-  check_range("push.plateau_s", push.plateau_s, 0.0, false);
-  check_range("push.peak_ratio", push.peak_ratio, 0.0, true);
-  check_value("push.fluctuation", push.fluctuation, 0.0, false, 0.5, true);
+  range("push.ramp_s", push.ramp_s, above(0.0));
+  range("push.plateau_s", push.plateau_s, at_least(0.0));
+  range("push.peak_ratio", push.peak_ratio, above(0.0));
+  v.in_range("push.fluctuation", push.fluctuation, at_least(0.0), below(0.5));
 
-  check_range("teaching.ramp_s", teaching.ramp_s, 0.0, true);
-  check_range("teaching.duration_s", teaching.duration_s, 0.0, true);
+  range("teaching.ramp_s", teaching.ramp_s, above(0.0));
+  range("teaching.duration_s", teaching.duration_s, above(0.0));
   if (teaching.duration_s.lo < 2.0 * teaching.ramp_s.hi) {
-    fail("teaching.duration_s", show(teaching.duration_s),
-         "lo must be >= 2 * teaching.ramp_s.hi (" + fmt(2.0 * teaching.ramp_s.hi) +
-             ") so both ramps fit");
+    v.fail("teaching.duration_s", show(teaching.duration_s),
+           "lo must be >= 2 * teaching.ramp_s.hi (" + fmt(2.0 * teaching.ramp_s.hi) +
+               ") so both ramps fit");
   }
-  check_range("teaching.force_nm", teaching.force_nm, 0.0, false);
-  check_range("teaching.modulation_hz", teaching.modulation_hz, 0.0, false);
+  range("teaching.force_nm", teaching.force_nm, at_least(0.0));
+  range("teaching.modulation_hz", teaching.modulation_hz, at_least(0.0));
 
-  check_range("pseudo.force_nm", pseudo.force_nm, 0.0, false);
-  check_range("pseudo.ramp_s", pseudo.ramp_s, 0.0, true);
-  check_range("pseudo.cruise_s", pseudo.cruise_s, 2.0 * kPseudoMargin, false);
-  check_range("pseudo.hump_duration_s", pseudo.hump_duration_s, 0.0, true);
-  check_range("pseudo.interval_s", pseudo.interval_s, 0.0, true);
+  range("pseudo.force_nm", pseudo.force_nm, at_least(0.0));
+  range("pseudo.ramp_s", pseudo.ramp_s, above(0.0));
+  range("pseudo.cruise_s", pseudo.cruise_s, at_least(2.0 * kPseudoMargin));
+  range("pseudo.hump_duration_s", pseudo.hump_duration_s, above(0.0));
+  range("pseudo.interval_s", pseudo.interval_s, above(0.0));
   if (pseudo.interval_s.lo < pseudo.hump_duration_s.hi) {
-    fail("pseudo.interval_s", show(pseudo.interval_s),
-         "lo must be >= pseudo.hump_duration_s.hi (" + fmt(pseudo.hump_duration_s.hi) +
-             ") so the two humps cannot overlap");
+    v.fail("pseudo.interval_s", show(pseudo.interval_s),
+           "lo must be >= pseudo.hump_duration_s.hi (" + fmt(pseudo.hump_duration_s.hi) +
+               ") so the two humps cannot overlap");
   }
-  check_range("pseudo.peak_ratio", pseudo.peak_ratio, 0.0, true);
-  check_range("pseudo.second_ratio", pseudo.second_ratio, 0.0, true);
-  check_min("pseudo.min_motion_deg", pseudo.min_motion_deg, 0.0, false);
+  range("pseudo.peak_ratio", pseudo.peak_ratio, above(0.0));
+  range("pseudo.second_ratio", pseudo.second_ratio, above(0.0));
+  v.non_negative("pseudo.min_motion_deg", pseudo.min_motion_deg);
 
-  check_min("motion.damping_per_scale", motion.damping_per_scale, 0.0, true);
-  check_value("motion.time_constant_s", motion.time_constant_s, 0.0, true, 10.0, false);
-  check_joint_list("motion.home_pose", motion.home_pose, dof, true,
-                   -std::numeric_limits<double>::max(), false);
-  check_value("motion.pose_spread_rad", motion.pose_spread_rad, 0.0, false, kPi, false);
+  v.positive("motion.damping_per_scale", motion.damping_per_scale);
+  v.in_range("motion.time_constant_s", motion.time_constant_s, above(0.0), at_most(10.0));
+  check_joint_list(v, "motion.home_pose", motion.home_pose, dof, true, unbounded());
+  v.in_range("motion.pose_spread_rad", motion.pose_spread_rad, at_least(0.0), at_most(kPi));
 
-  check_joint_list("noise.tau_std", noise.tau_std, dof, false, 0.0, false);
-  check_min("noise.dq_std", noise.dq_std, 0.0, false);
+  check_joint_list(v, "noise.tau_std", noise.tau_std, dof, false, at_least(0.0));
+  v.non_negative("noise.dq_std", noise.dq_std);
 
   const EventCounts c = counts();
   if (c.double_tap == 0 && c.teaching + c.pseudo_double_tap > 0) {
-    fail("events.double_tap", std::to_string(c.double_tap) + " per log",
-         "teaching and pseudo double taps happen in force_free stretches, which only follow a "
-         "double tap (every double tap toggles locked <-> force_free): need >= 1 double tap");
+    v.fail("events.double_tap", std::to_string(c.double_tap) + " per log",
+           "teaching and pseudo double taps happen in force_free stretches, which only follow a "
+           "double tap (every double tap toggles locked <-> force_free): need >= 1 double tap");
   }
 
   // Worst case of every episode back to back, so GenerateSignals() can always place them.
@@ -342,10 +319,10 @@ void SignalOptions::validate() const {
                       c.teaching * w.teaching + c.pseudo_double_tap * w.pseudo;
   const double available = static_cast<double>(samples_per_log() - 1) / rate_hz;
   if (need > available) {
-    fail("duration_s", fmt(duration_s),
-         "too short for " + std::to_string(c.total()) + " events per log: the worst case needs " +
-             fmtp(need, 1) +
-             " s (raise duration_s, lower events.*, or narrow the duration ranges)");
+    v.fail("duration_s", duration_s,
+           "too short for " + std::to_string(c.total()) + " events per log: the worst case needs " +
+               fmtp(need, 1) +
+               " s (raise duration_s, lower events.*, or narrow the duration ranges)");
   }
 }
 
