@@ -15,6 +15,7 @@ configure_file(src/sim_calibration.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/sim_calibr
 
 dteach_add_library(sim
   SOURCES src/signals_options.cpp src/signals_io.cpp src/signals_generate.cpp
+          src/signals_episodes.cpp
           src/signals_report.cpp src/arm.cpp src/closed_loop.cpp src/interactions.cpp src/scenario_load.cpp
           src/scenario_validate.cpp src/scenario_run.cpp
           src/dataset.cpp src/session.cpp

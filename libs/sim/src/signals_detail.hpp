@@ -1,6 +1,7 @@
 #pragma once
 // Private to libs/sim: what the signal generator's option, YAML, generation and report files
-// share (signals_options.cpp, signals_io.cpp, signals_generate.cpp, signals_report.cpp).
+// share (signals_options.cpp, signals_io.cpp, signals_episodes.cpp, signals_generate.cpp,
+// signals_report.cpp).
 #include <array>
 #include <cstdint>
 #include <cstdio>
