@@ -18,7 +18,7 @@ dteach_add_library(sim
           src/signals_episodes.cpp
           src/signals_report.cpp src/arm.cpp src/closed_loop.cpp src/interactions.cpp src/scenario_load.cpp
           src/scenario_validate.cpp src/scenario_run.cpp
-          src/dataset.cpp src/session.cpp
+          src/dataset.cpp src/dataset_options.cpp src/session.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/sim_calibration.cpp
   PUBLIC_DEPS dteach::log dteach::model dteach::controller dteach::estimator dteach::behavior
               dteach::recognizer
