@@ -14,10 +14,9 @@ endif()
 configure_file(src/sim_calibration.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/sim_calibration.cpp @ONLY)
 
 dteach_add_library(sim
-  SOURCES src/signals_options.cpp src/signals_io.cpp src/signals_generate.cpp
-          src/signals_episodes.cpp
-          src/signals_report.cpp src/arm.cpp src/closed_loop.cpp src/interactions.cpp src/scenario_load.cpp
-          src/scenario_validate.cpp src/scenario_run.cpp
+  SOURCES src/signals_options.cpp src/signals_io.cpp src/signals_episodes.cpp
+          src/signals_generate.cpp src/signals_report.cpp src/arm.cpp src/closed_loop.cpp
+          src/interactions.cpp src/scenario_load.cpp src/scenario_validate.cpp src/scenario_run.cpp
           src/dataset.cpp src/dataset_options.cpp src/session.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/sim_calibration.cpp
   PUBLIC_DEPS dteach::log dteach::model dteach::controller dteach::estimator dteach::behavior

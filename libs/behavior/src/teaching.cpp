@@ -20,7 +20,8 @@ void TeachingParams::validate(int dof) const {
   if (!Validator::within(teach_force, above(0.0), unbounded()))
     v.fail("teach_force", teach_force, "must be a finite number > 0 [Nm]");
   if (!Validator::within(idle_timeout_s, at_least(0.0), unbounded()))
-    v.fail("idle_timeout_s", idle_timeout_s, "must be a finite number >= 0 (0 disables the timeout)");
+    v.fail("idle_timeout_s", idle_timeout_s,
+           "must be a finite number >= 0 (0 disables the timeout)");
   if (median_window < 1 || median_window % 2 == 0)
     v.fail("median_window", std::to_string(median_window), "must be odd and >= 1 samples");
   v.non_negative("min_segment_s", min_segment_s);

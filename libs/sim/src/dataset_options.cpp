@@ -59,7 +59,8 @@ void DatasetOptions::validate() const {
   if (interval.shape == IntervalShape::normal) {
     v.positive("interval.stddev", interval.stddev);
     if (!(interval.mean >= interval.range.lo && interval.mean <= interval.range.hi))
-      v.fail("interval.mean", interval.mean, "must be inside interval.range " + show(interval.range));
+      v.fail("interval.mean", interval.mean,
+             "must be inside interval.range " + show(interval.range));
   }
   range("second_ratio", second_ratio, 0.0, 5.0);
   range("push_peak_n", push_peak_n, 0.0, 500.0, "N");

@@ -19,15 +19,20 @@ using detail::show;
 void check_draw(const Validator& v, const std::string& f, const Draw& d, bool allow_zero) {
   if (!(std::isfinite(d.lo) && std::isfinite(d.hi) && (allow_zero ? d.lo >= 0.0 : d.lo > 0.0) &&
         d.lo <= d.hi))
-    v.fail(f, show(d), allow_zero ? "must be finite, >= 0, lo <= hi" : "must be finite, > 0, lo <= hi");
+    v.fail(f, show(d),
+           allow_zero ? "must be finite, >= 0, lo <= hi" : "must be finite, > 0, lo <= hi");
 }
 
 }  // namespace
 
 void Scenario::validate(const model::RobotModel& model) const {
   const Validator c("scenario " + name + ":");
-  const auto positive = [&c](const std::string& f, const Draw& d) { check_draw(c, f, d, false); };
-  const auto non_negative = [&c](const std::string& f, const Draw& d) { check_draw(c, f, d, true); };
+  const auto positive = [&c](const std::string& f, const Draw& d) {
+    check_draw(c, f, d, false);
+  };
+  const auto non_negative = [&c](const std::string& f, const Draw& d) {
+    check_draw(c, f, d, true);
+  };
   const int dof = model.dof();
   if (!controller_calibration.empty() && !controller_params) {
     c.fail("controller", controller_calibration,
