@@ -6,7 +6,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
-#include "dteach/recognizer/params_io.hpp"
+#include "dteach/core/validate.hpp"
 
 namespace dteach::sim {
 
@@ -24,24 +24,14 @@ std::string_view to_string(SessionStatus s) noexcept {
   return "?";
 }
 
-// H3.
-const recognizer::Params& panda_sim_recognizer_params() {
-  static const recognizer::Params p =
-      recognizer::parse_params(panda_sim_calibration_yaml(), "calibration/panda-sim.yaml");
-  return p;
-}
-
 namespace {
 
 void check_host(double host_hz, double control_hz) {
-  if (!(std::isfinite(host_hz) && host_hz > 0.0)) {
-    throw ConfigError("session option host_hz = " + format_shortest(host_hz) +
-                      ": must be finite and > 0 Hz");
-  }
+  const Validator v("session option");
+  v.positive("host_hz", host_hz);
   const double ratio = control_hz / host_hz;
   if (ratio < 1.0 - 1e-9 || std::abs(ratio - std::round(ratio)) > 1e-9) {
-    throw ConfigError("session option host_hz = " + format_shortest(host_hz) +
-                      ": must divide the control rate " + format_shortest(control_hz) + " Hz");
+    v.fail("host_hz", host_hz, "must divide the control rate " + format_shortest(control_hz) + " Hz");
   }
 }
 
@@ -220,9 +210,7 @@ void set_events_dropped(Summary& out, std::size_t cap) {
 // ------------------------------------------------------------------ teaching
 
 behavior::TeachingParams TeachOptions::default_teaching() {
-  behavior::TeachingParams p;
-  p.recognizer = panda_sim_recognizer_params();
-  return p;
+  return behavior::default_teaching_params();
 }
 
 void TeachOptions::validate(int dof, double control_hz) const {
@@ -276,8 +264,7 @@ std::string TeachSummary::full_report() const {
 // ------------------------------------------------------------------ playback
 
 behavior::PlaybackParams ReplayOptions::default_playback() {
-  behavior::PlaybackParams p;
-  p.recognizer = panda_sim_recognizer_params();
+  behavior::PlaybackParams p = behavior::default_playback_params();
   p.estop_speed = panda_sim_controller_params().estop_speed;
   return p;
 }
@@ -285,11 +272,10 @@ behavior::PlaybackParams ReplayOptions::default_playback() {
 void ReplayOptions::validate(int dof, double control_hz) const {
   playback.validate(dof);
   check_host(host_hz, control_hz);
-  if (via_points < 0 || via_points == 1) {
-    throw ConfigError("replay option via_points = " + std::to_string(via_points) +
-                      ": must be 0 (all) or >= 2");
-  }
-  if (!tip_point.allFinite()) throw ConfigError("replay option tip_point: must be finite");
+  const Validator v("replay option");
+  if (via_points < 0 || via_points == 1)
+    v.fail("via_points", std::to_string(via_points), "must be 0 (all) or >= 2");
+  if (!tip_point.allFinite()) v.fail("tip_point", "must be finite");
 }
 
 namespace {
