@@ -1,6 +1,7 @@
 dteach_add_test(core error DEPS dteach::core)
 dteach_add_test(core atomic_file DEPS dteach::core)
 dteach_add_test(core interrupt DEPS dteach::core)
+dteach_add_test(core number DEPS dteach::core)
 dteach_add_test(core random DEPS dteach::core)
 dteach_add_test(core sha256 DEPS dteach::core)
 dteach_add_test(core validate DEPS dteach::core)

@@ -48,5 +48,16 @@ TEST(Yaml, OnlyKeysNamesTheUnknownKeyAndTheKnownOnes) {
   EXPECT_NO_THROW(yaml::only_keys(root["rec"], kOrigin, "rec", both));
 }
 
+TEST(Yaml, QuotedEscapesAndReadsBack) {
+  // Expected text written out by hand from YAML 1.2's double-quoted escapes.
+  EXPECT_EQ(yaml::quoted("panda_joint1"), "\"panda_joint1\"");
+  EXPECT_EQ(yaml::quoted("a\nb\t\"c\"\\\x01\x7f\r"), "\"a\\nb\\t\\\"c\\\"\\\\\\x01\\x7f\\r\"");
+  constexpr char kNasty[] = "x: [1]\n# not a comment \x1b[31m\0end";
+  const std::string nasty(kNasty, sizeof kNasty - 1);  // with its NUL byte
+  const YAML::Node back = yaml::parse("k: " + yaml::quoted(nasty) + "\n", kOrigin);
+  EXPECT_EQ(yaml::scalar(back["k"], kOrigin, "k"), nasty);
+  EXPECT_EQ(yaml::quoted(nasty).find('\n'), std::string::npos);  // one line
+}
+
 }  // namespace
 }  // namespace dteach

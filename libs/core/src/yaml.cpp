@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 
 namespace dteach::yaml {
 
@@ -143,13 +144,11 @@ std::string scalar(const YAML::Node& node, const std::string& origin, const std:
 
 double number(const YAML::Node& node, const std::string& origin, const std::string& path) {
   const std::string s = scalar(node, origin, path, "a number");
-  double v = 0.0;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) {
-    fail(origin, node, path, "'" + display_value(s) + "' is not a number");
-  }
-  if (!std::isfinite(v)) fail(origin, node, path, "'" + display_value(s) + "' is not a finite number");
-  return v;
+  const std::optional<double> v = parse_number(s);
+  if (!v) fail(origin, node, path, "'" + display_value(s) + "' is not a number");
+  if (!std::isfinite(*v))
+    fail(origin, node, path, "'" + display_value(s) + "' is not a finite number");
+  return *v;
 }
 
 std::uint64_t unsigned_integer(const YAML::Node& node, const std::string& origin,
@@ -196,6 +195,31 @@ void only_keys(const YAML::Node& node, const std::string& origin, const std::str
     }
     fail(origin, v, path.empty() ? k : path + "." + k, "unknown key (expected " + expected + ")");
   }
+}
+
+std::string quoted(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (u < 0x20 || u == 0x7f) {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xf];
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
 }
 
 }  // namespace dteach::yaml

@@ -3,7 +3,8 @@
 /// yaml-cpp's own accessors throw its exceptions ("bad conversion") on shapes the loaders did not
 /// expect (a sequence as a key, a map where a number goes, several documents). These accessors
 /// check the shape first and fail with an InputError naming the file, line and column, the key
-/// path and what was expected, so a malformed file is the one-line error of exit 2.
+/// path and what was expected, so a malformed file is the one-line error of exit 2. quoted() is
+/// the one string quoting every YAML writer uses.
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
@@ -63,5 +64,10 @@ namespace dteach::yaml {
 /// "<path>.<key>: unknown key (expected a, b, c)".
 void only_keys(const YAML::Node& node, const std::string& origin, const std::string& path,
                std::span<const std::string_view> known);
+
+/// `text` as a double-quoted YAML scalar that parse() reads back to the same bytes, on one line:
+/// '"' and '\\' escaped, \n \t \r by name, other control bytes as \xNN (a raw newline inside
+/// double quotes would be folded into a space, silently changing a name, path or command).
+[[nodiscard]] std::string quoted(std::string_view text);
 
 }  // namespace dteach::yaml
