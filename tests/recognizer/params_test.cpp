@@ -86,6 +86,29 @@ TEST(Params, SetParamParsesOverrides) {
   EXPECT_THROW(set_param(p, "a"), ConfigError);
   EXPECT_THROW(set_param(p, "c1=1,,2"), ConfigError);
   EXPECT_THROW(set_param(p, "a=0.8x"), ConfigError);
+  set_param(p, "c1= 1, 2.5 ");  // spaces around values, as a quoted shell argument may have
+  EXPECT_EQ(p.c1, (std::vector<double>{1, 2.5}));
+}
+
+TEST(Params, SetParamMessagesNameTheKeyAndTheText) {
+  Params p;
+  auto msg = [&](const std::string& assignment) {
+    try {
+      set_param(p, assignment);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<ok>");
+  };
+  EXPECT_EQ(msg("a=0.8x"), "recognizer parameter a: '0.8x' is not a finite number");
+  // nan and inf are refused when read, not left for validate() to find.
+  EXPECT_EQ(msg("e_f=nan"), "recognizer parameter e_f: 'nan' is not a finite number");
+  EXPECT_EQ(msg("c1=1,,2"), "recognizer parameter c1: '' is not a finite number");
+  EXPECT_EQ(msg("b=1"),
+            "unknown recognizer parameter 'b' (expected one of c1, a, t1, t2, s, e_v, e_f, dip)");
+  EXPECT_EQ(msg("a"),
+            "recognizer override 'a': expected key=value, e.g. a=0.8 or c1=8,8,4,4,2,2,1");
+  EXPECT_EQ(p, Params{});  // a refused override changes nothing
 }
 
 TEST(ParamsIo, ShippedPaperCalibrationIsTable2) {
@@ -123,8 +146,14 @@ TEST(ParamsIo, BadFilesNameTheFileAndKey) {
   };
   EXPECT_NE(msg("recognizer:\n  a: zero\n").find("recognizer.a: 'zero' is not a number"),
             std::string::npos);
-  EXPECT_NE(msg("recognizer:\n  b: 1\n").find("recognizer.b: unknown parameter"),
-            std::string::npos);
+  EXPECT_EQ(msg("recognizer:\n  b: 1\n"),
+            "file 'x.yaml', line 2, column 6: recognizer.b: unknown key (expected c1, a, t1, t2, "
+            "s, e_v, e_f, dip)");
+  EXPECT_EQ(msg("recognizer:\n  c1: []\n"),
+            "file 'x.yaml', line 2, column 7: recognizer.c1: expected a list of per-joint "
+            "thresholds [Nm], found an empty list");
+  EXPECT_EQ(msg("recognizer:\n  c1: [1, 2, x]\n"),
+            "file 'x.yaml', line 2, column 14: recognizer.c1[3]: 'x' is not a number");
   EXPECT_NE(msg("model: {}\n").find("'recognizer:'"), std::string::npos);
   EXPECT_NE(msg("recognizer:\n  t1: 0.5\n").find("t1 = 0.5"), std::string::npos);
   EXPECT_NE(msg("recognizer: [1, 2\n").find("x.yaml"), std::string::npos);

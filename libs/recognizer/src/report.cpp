@@ -1,19 +1,16 @@
 #include "dteach/recognizer/report.hpp"
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <nlohmann/json.hpp>
+
+#include "dteach/core/number.hpp"
 
 namespace dteach::recognizer {
 
 namespace {
-std::string num(double v) {
-  if (std::isnan(v)) return "";
-  std::array<char, 32> buf{};
-  auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), res.ptr};
-}
+// CSV cells: empty for "no value" (NaN), else the shortest round-trip form.
+std::string num(double v) { return std::isnan(v) ? std::string() : format_shortest(v); }
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 }  // namespace
 

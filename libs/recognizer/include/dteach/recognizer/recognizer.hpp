@@ -43,7 +43,8 @@ struct Params {
 };
 
 /// Sets one parameter from text, as `--set key=value` does: keys c1 (comma list), a, t1, t2,
-/// s, e_v, e_f, dip. ConfigError for an unknown key or a malformed value. Does not validate().
+/// s, e_v, e_f, dip. ConfigError for an unknown key or a value that is not a finite number
+/// (spaces around it allowed). Does not validate().
 void set_param(Params& params, std::string_view key, std::string_view value);
 /// Parses "key=value" and calls set_param.
 void set_param(Params& params, std::string_view assignment);
