@@ -317,7 +317,7 @@ TEST(Params, ValidationNamesFieldJointValueAndRule) {
   EXPECT_EQ(config_error(p, 2), "<valid>");
   EXPECT_EQ(config_error(p, 3),
             "controller parameter kp_position: has 2 entries but the robot has 3 joints");
-  EXPECT_EQ(config_error(p, 0), "controller: dof = 0: must be in 1..16");
+  EXPECT_EQ(config_error(p, 0), "controller dof = 0: must be in [1, 16]");
   p.kd = vec({4});
   EXPECT_EQ(config_error(p, 2),
             "controller parameter kd: has 1 entries but the robot has 2 joints");
@@ -394,8 +394,12 @@ TEST(Params, YamlErrorsNameFileAndKey) {
   EXPECT_EQ(input_error("recognizer:\n  a: 1\n"),
             "file 'x.yaml', line 1, column 1: expected a top-level 'controller:' map");
   EXPECT_EQ(input_error(ok + "  kq: 3\n"),
-            "file 'x.yaml', line 8, column 7: controller.kq: unknown parameter (expected kp_position, kp_compliant, "
-            "kd, k_torque, k_velocity, tau_max, estop_speed, estop_band)");
+            "file 'x.yaml', line 8, column 7: controller.kq: unknown key (expected kp_position, "
+            "kp_compliant, kd, k_torque, k_velocity, tau_max, estop_speed, estop_band)");
+  EXPECT_EQ(
+      input_error("controller:\n  kp_position: []\n"),
+      "file 'x.yaml', line 2, column 16: controller.kp_position: expected a list of per-joint "
+      "values [Nm/rad], found an empty list");
   EXPECT_EQ(input_error(ok + "  estop_speed: fast\n"),
             "file 'x.yaml', line 8, column 16: controller.estop_speed: 'fast' is not a number");
   EXPECT_EQ(input_error("controller:\n  kp_position: [100, 5x]\n"),

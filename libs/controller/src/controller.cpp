@@ -3,47 +3,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <string>
 #include <utility>
 
-#include "dteach/core/error.hpp"
-#include "number.hpp"
+#include "dteach/core/number.hpp"
+#include "dteach/core/validate.hpp"
 
 namespace dteach::controller {
 
 namespace {
 
-using detail::shortest;
-
-[[noreturn]] void fail(const std::string& field, double value, const std::string& rule) {
-  throw ConfigError("controller parameter " + field + " = " + shortest(value) + ": " + rule);
-}
-
-// 1-based joint numbers in messages, as the paper and the recognizer number joints.
-std::string at(const char* field, Eigen::Index i) {
-  return std::string(field) + "[" + std::to_string(i + 1) + "]";
-}
-
-void check_size(const char* field, const JointVector& v, int dof) {
-  if (v.size() != dof) {
-    throw ConfigError("controller parameter " + std::string(field) + ": has " +
-                      std::to_string(v.size()) + " entries but the robot has " +
-                      std::to_string(dof) + " joints");
-  }
-}
-
-void check_positive(const char* field, const JointVector& v) {
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i]) || v[i] <= 0.0)
-      fail(at(field, i), v[i], "must be a finite number > 0");
-  }
-}
-
-void check_non_negative(const char* field, const JointVector& v) {
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (!std::isfinite(v[i]) || v[i] < 0.0)
-      fail(at(field, i), v[i], "must be a finite number >= 0");
-  }
+std::span<const double> entries(const JointVector& v) {
+  return {v.data(), static_cast<std::size_t>(v.size())};
 }
 
 // Written out rather than std::clamp so a NaN limit cannot reach here (validate() refuses it).
@@ -66,37 +38,32 @@ std::string_view to_string(Mode m) noexcept {
 }
 
 void Params::validate(int dof) const {
-  if (dof < 1 || dof > kMaxJoints) {
-    throw ConfigError("controller: dof = " + std::to_string(dof) + ": must be in 1.." +
-                      std::to_string(kMaxJoints));
-  }
-  check_size("kp_position", kp_position, dof);
-  check_size("kp_compliant", kp_compliant, dof);
-  check_size("kd", kd, dof);
-  check_size("k_torque", k_torque, dof);
-  check_size("k_velocity", k_velocity, dof);
-  check_size("tau_max", tau_max, dof);
-  check_positive("kp_position", kp_position);
-  check_positive("kp_compliant", kp_compliant);
+  Validator("controller").in_range("dof", dof, at_least(1.0), at_most(kMaxJoints));
+  const Validator v("controller parameter");
+  v.size("kp_position", entries(kp_position).size(), dof);
+  v.size("kp_compliant", entries(kp_compliant).size(), dof);
+  v.size("kd", entries(kd).size(), dof);
+  v.size("k_torque", entries(k_torque).size(), dof);
+  v.size("k_velocity", entries(k_velocity).size(), dof);
+  v.size("tau_max", entries(tau_max).size(), dof);
+  v.positive_each("kp_position", entries(kp_position));
+  v.positive_each("kp_compliant", entries(kp_compliant));
   // The paper's modes go from large to small to zero stiffness; a compliant mode stiffer than
   // position mode is a swapped pair of lists, not a design.
   for (Eigen::Index i = 0; i < dof; ++i) {
+    const auto j = static_cast<std::size_t>(i);
     if (kp_compliant[i] > kp_position[i]) {
-      fail(at("kp_compliant", i), kp_compliant[i],
-           "must be <= " + at("kp_position", i) + " = " + shortest(kp_position[i]) +
-               " (compliant is the softer mode)");
+      v.fail(Validator::joint("kp_compliant", j), kp_compliant[i],
+             "must be <= " + Validator::joint("kp_position", j) + " = " +
+                 format_shortest(kp_position[i]) + " (compliant is the softer mode)");
     }
   }
-  check_non_negative("kd", kd);
-  check_non_negative("k_torque", k_torque);
-  check_non_negative("k_velocity", k_velocity);
-  check_positive("tau_max", tau_max);
-  if (!std::isfinite(estop_speed) || estop_speed <= 0.0) {
-    fail("estop_speed", estop_speed, "must be a finite number > 0");
-  }
-  if (!std::isfinite(estop_band) || estop_band <= 0.0) {
-    fail("estop_band", estop_band, "must be a finite number > 0");
-  }
+  v.non_negative_each("kd", entries(kd));
+  v.non_negative_each("k_torque", entries(k_torque));
+  v.non_negative_each("k_velocity", entries(k_velocity));
+  v.positive_each("tau_max", entries(tau_max));
+  v.positive("estop_speed", estop_speed);
+  v.positive("estop_band", estop_band);
 }
 
 Controller::Controller(Params params, int dof) : params_(std::move(params)), dof_(dof) {

@@ -5,20 +5,18 @@
 
 #include <array>
 #include <optional>
-#include <fstream>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/core/text_file.hpp"
 #include "dteach/core/yaml.hpp"
-#include "number.hpp"
 
 namespace dteach::controller {
 
 namespace {
-
-using detail::shortest;
 
 struct VectorField {
   const char* key;
@@ -37,11 +35,14 @@ constexpr std::array<VectorField, 6> kVectorFields{{
     {"tau_max", &Params::tau_max, "Nm", "motor torque limit"},
 }};
 
-std::string expected_keys() {
-  std::string s;
-  for (const auto& f : kVectorFields) s += std::string(f.key) + ", ";
-  return s + "estop_speed, estop_band";
-}
+// Every key of the `controller:` map: the per-joint lists, then the scalars.
+constexpr auto kKeys = [] {
+  std::array<std::string_view, kVectorFields.size() + 2> keys{};
+  for (size_t f = 0; f < kVectorFields.size(); ++f) keys[f] = kVectorFields[f].key;
+  keys[kVectorFields.size()] = "estop_speed";
+  keys[kVectorFields.size() + 1] = "estop_band";
+  return keys;
+}();
 
 }  // namespace
 
@@ -51,6 +52,7 @@ Params parse_params(const std::string& text, const std::string& origin) {
   const std::optional<YAML::Node> sec = yaml::find(root, "controller", origin, "");
   if (!sec) yaml::fail(origin, root, "", "expected a top-level 'controller:' map");
   if (!sec->IsMap()) yaml::fail(origin, *sec, "controller", "must be a map of parameters");
+  yaml::only_keys(*sec, origin, "controller", kKeys);
   Params p;
   std::array<bool, kVectorFields.size()> seen{};
   for (const auto& [key, v] : yaml::entries(*sec, origin, "controller")) {
@@ -63,24 +65,14 @@ Params parse_params(const std::string& text, const std::string& origin) {
       p.estop_band = yaml::number(v, origin, path);
       continue;
     }
-    bool known = false;
     for (size_t f = 0; f < kVectorFields.size(); ++f) {
       if (key != kVectorFields[f].key) continue;
-      known = true;
       seen[f] = true;
-      const std::string expected =
-          std::string("a list of per-joint values [") + kVectorFields[f].unit + "]";
-      const std::vector<YAML::Node> items = yaml::items(v, origin, path, expected);
-      if (items.empty()) yaml::fail(origin, v, path, "expected " + expected);
-      JointVector& out = p.*(kVectorFields[f].member);
-      out.resize(static_cast<Eigen::Index>(items.size()));
-      for (size_t i = 0; i < items.size(); ++i) {
-        out[static_cast<Eigen::Index>(i)] =
-            yaml::number(items[i], origin, path + "[" + std::to_string(i + 1) + "]");
-      }
-    }
-    if (!known) {
-      yaml::fail(origin, v, path, "unknown parameter (expected " + expected_keys() + ")");
+      const std::vector<double> values =
+          yaml::numbers(v, origin, path,
+                        std::string("a list of per-joint values [") + kVectorFields[f].unit + "]");
+      p.*(kVectorFields[f].member) =
+          Eigen::Map<const JointVector>(values.data(), static_cast<Eigen::Index>(values.size()));
     }
   }
   for (size_t f = 0; f < kVectorFields.size(); ++f) {
@@ -111,12 +103,13 @@ std::string to_yaml(const Params& p, const std::string& comment) {
   for (const auto& f : kVectorFields) {
     const JointVector& v = p.*(f.member);
     o << "  " << f.key << ": [";
-    for (Eigen::Index i = 0; i < v.size(); ++i) o << (i ? ", " : "") << shortest(v[i]);
+    for (Eigen::Index i = 0; i < v.size(); ++i) o << (i ? ", " : "") << format_shortest(v[i]);
     o << "]  # " << f.what << " [" << f.unit << "]\n";
   }
-  o << "  estop_speed: " << shortest(p.estop_speed)
+  o << "  estop_speed: " << format_shortest(p.estop_speed)
     << "  # e-stop hands over to compliant below this ||dq|| [rad/s]\n";
-  o << "  estop_band: " << shortest(p.estop_band) << "  # e-stop smooth-sign half-width [rad/s]\n";
+  o << "  estop_band: " << format_shortest(p.estop_band)
+    << "  # e-stop smooth-sign half-width [rad/s]\n";
   return o.str();
 }
 
