@@ -44,48 +44,48 @@ TEST(CalibrationValidate, EachViolationNamesJointFieldValueAndRule) {
   };
   const Case cases[] = {
       {[](JointCalibration& j) { j.motor_inertia = 0.0; },
-       "calibration joint 2 'b': motor_inertia = 0: must be a finite number > 0 [kg m^2]"},
+       "calibration joint 2 'b' motor_inertia = 0: must be a finite number > 0 [kg m^2]"},
       {[](JointCalibration& j) { j.stiffness = -1.0; },
-       "calibration joint 2 'b': stiffness = -1: must be a finite number > 0 [Nm/rad]"},
+       "calibration joint 2 'b' stiffness = -1: must be a finite number > 0 [Nm/rad]"},
       {[](JointCalibration& j) { j.damping = -0.5; },
-       "calibration joint 2 'b': damping = -0.5: must be a finite number >= 0 [Nm s/rad]"},
+       "calibration joint 2 'b' damping = -0.5: must be a finite number >= 0 [Nm s/rad]"},
       {[](JointCalibration& j) { j.damping = std::numeric_limits<double>::quiet_NaN(); },
-       "calibration joint 2 'b': damping = nan: must be a finite number >= 0 [Nm s/rad]"},
+       "calibration joint 2 'b' damping = nan: must be a finite number >= 0 [Nm s/rad]"},
       {[](JointCalibration& j) { j.coulomb = -1.0; },
-       "calibration joint 2 'b': friction.coulomb = -1: must be a finite number >= 0 [Nm]"},
+       "calibration joint 2 'b' friction.coulomb = -1: must be a finite number >= 0 [Nm]"},
       {[](JointCalibration& j) { j.viscous = -2.0; },
-       "calibration joint 2 'b': friction.viscous = -2: must be a finite number >= 0 [Nm s/rad]"},
+       "calibration joint 2 'b' friction.viscous = -2: must be a finite number >= 0 [Nm s/rad]"},
       {[](JointCalibration& j) {
          j.stribeck_torque = 1.0;
          j.stribeck_velocity = 0.0;
        },
-       "calibration joint 2 'b': friction.stribeck_velocity = 0: must be a finite number > 0 "
+       "calibration joint 2 'b' friction.stribeck_velocity = 0: must be a finite number > 0 "
        "[rad/s] (when stribeck_torque != 0)"},
       {[](JointCalibration& j) {
          j.phi1 = 0.5;
          j.phi2 = 0.0;
        },
-       "calibration joint 2 'b': friction.phi2 = 0: must be a finite number > 0 [s/rad] (when "
+       "calibration joint 2 'b' friction.phi2 = 0: must be a finite number > 0 [s/rad] (when "
        "phi1 != 0)"},
       {[](JointCalibration& j) {
          j.phi1 = 0.5;
          j.phi2 = 5.0;
          j.coulomb = 1.0;
        },
-       "calibration joint 2 'b': friction.coulomb = 1: must be 0 when phi1 != 0"},
+       "calibration joint 2 'b' friction.coulomb = 1: must be 0 when phi1 != 0"},
       {[](JointCalibration& j) { j.phi1 = -0.5; },
-       "calibration joint 2 'b': friction.phi1 = -0.5: must be a finite number >= 0 [Nm]"},
+       "calibration joint 2 'b' friction.phi1 = -0.5: must be a finite number >= 0 [Nm]"},
       {[](JointCalibration& j) {
          j.q_min = 1.0;
          j.q_max = 1.0;
        },
-       "calibration joint 2 'b': limits.q_min = 1: must be < q_max = 1"},
+       "calibration joint 2 'b' limits.q_min = 1: must be < q_max = 1"},
       {[](JointCalibration& j) { j.dq_max = 0.0; },
-       "calibration joint 2 'b': limits.dq_max = 0: must be a finite number > 0 [rad/s]"},
+       "calibration joint 2 'b' limits.dq_max = 0: must be a finite number > 0 [rad/s]"},
       {[](JointCalibration& j) { j.tau_max = std::numeric_limits<double>::infinity(); },
-       "calibration joint 2 'b': limits.tau_max = inf: must be a finite number > 0 [Nm]"},
+       "calibration joint 2 'b' limits.tau_max = inf: must be a finite number > 0 [Nm]"},
       {[](JointCalibration& j) { j.torque_noise = -0.01; },
-       "calibration joint 2 'b': torque_noise = -0.01: must be a finite number >= 0 [Nm]"},
+       "calibration joint 2 'b' torque_noise = -0.01: must be a finite number >= 0 [Nm]"},
   };
   for (const Case& c : cases) {
     Calibration cal = valid_calibration({"a", "b", "c"});
@@ -95,13 +95,16 @@ TEST(CalibrationValidate, EachViolationNamesJointFieldValueAndRule) {
 }
 
 TEST(CalibrationValidate, JointListRules) {
-  EXPECT_EQ(config_error(valid_calibration({})), "calibration: no joints (model.joints is empty)");
+  EXPECT_EQ(config_error(valid_calibration({})),
+            "calibration joints: none given (model.joints is empty)");
   EXPECT_EQ(config_error(valid_calibration({"a", "a"})),
-            "calibration joint 2 'a': name is used by an earlier joint (names must be unique)");
-  EXPECT_EQ(config_error(valid_calibration({"a", ""})), "calibration joint 2: name is empty");
+            "calibration joint 2 name = 'a': is used by an earlier joint (names must be unique)");
+  EXPECT_EQ(config_error(valid_calibration({"a", ""})),
+            "calibration joint 2 name = '': must not be empty");
   std::vector<std::string> many;
   for (int i = 0; i < kMaxJoints + 1; ++i) many.push_back("j" + std::to_string(i));
-  EXPECT_EQ(config_error(valid_calibration(many)), "calibration: 17 joints, at most 16 supported");
+  EXPECT_EQ(config_error(valid_calibration(many)),
+            "calibration joints: 17 given, at most 16 supported");
 }
 
 // Golden values computed independently (Python, math.exp) from the formula of Gaz et al. 2019
@@ -281,12 +284,14 @@ TEST(CalibrationYaml, ErrorsNameFileAndKey) {
                                 "      damping: 7.7\n      damping: 8\n")),
             "file 'c.yaml', line 8, column 7: model.joints[1].damping: given twice");
   EXPECT_EQ(input_error(replace(kMinimal, "1e4", "-5")),
-            "file 'c.yaml': calibration joint 1 'a': stiffness = -5: must be a finite number > 0 "
+            "file 'c.yaml': calibration joint 1 'a' stiffness = -5: must be a finite number > 0 "
             "[Nm/rad]");
   EXPECT_EQ(input_error("recognizer:\n  a: 1\n"),
             "file 'c.yaml', line 1, column 1: expected a top-level 'model:' map");
-  EXPECT_EQ(input_error(replace(kMinimal, "  joints:\n", "  joints: 3\n  j:\n")),
-            "file 'c.yaml', line 3, column 11: model.joints: expected a list of joints");
+  // The joint maps go to `source:` so that `joints: 3` is the first error.
+  EXPECT_EQ(input_error(replace(kMinimal, "  joints:\n", "  joints: 3\n  source:\n")),
+            "file 'c.yaml', line 3, column 11: model.joints: expected a list of joints, found a "
+            "scalar");
   const std::string bad = input_error("model: [unclosed\n");
   EXPECT_EQ(bad.rfind("file 'c.yaml', line 2, column 1: not valid YAML: ", 0), 0u) << bad;
   EXPECT_EQ(bad.find('\n'), std::string::npos) << bad;

@@ -78,17 +78,23 @@ TEST(Links, ValidationNamesLinkFieldAndRule) {
   Calibration bad_mass = c;
   bad_mass.links[2].mass = -1.0;
   EXPECT_EQ(config_error(bad_mass),
-            "calibration link 3 'panda_link3': mass = -1: must be a finite number > 0 [kg]");
+            "calibration link 3 'panda_link3' mass = -1: must be a finite number > 0 [kg]");
   Calibration triangle = c;
   triangle.links[1].inertia = Eigen::Vector3d(0.01, 0.01, 0.05).asDiagonal();
-  EXPECT_NE(
-      config_error(triangle).find("calibration link 2 'panda_link2': inertia principal moments"),
-      std::string::npos);
+  // diag(0.01, 0.01, 0.05): 0.05 > 0.01 + 0.01, a triangle inequality no rigid body breaks.
+  EXPECT_EQ(config_error(triangle),
+            "calibration link 2 'panda_link2' inertia principal moments = (0.01, 0.01, 0.05) "
+            "[kg m^2]: must be >= 0 and each <= the sum of the other two (physical consistency)");
+  Calibration lopsided = c;
+  lopsided.links[0].inertia(0, 1) = 1e-3;  // ixy without its mirror iyx
+  EXPECT_EQ(config_error(lopsided),
+            "calibration link 1 'panda_link1' inertia.ixy = 0.001: the inertia must be symmetric");
   Calibration twice = c;
   twice.links[1].name = "panda_link1";
   EXPECT_EQ(
       config_error(twice),
-      "calibration link 2 'panda_link1': name is used by an earlier link (each link at most once)");
+      "calibration link 2 name = 'panda_link1': is used by an earlier link (each link at most "
+      "once)");
   Calibration unknown = c;
   unknown.links[0].name = "panda_link8";
   try {
@@ -113,8 +119,9 @@ TEST(Links, YamlErrorsNameTheKey) {
   } catch (const InputError& e) {
     // The com list is on the 4th line after the base document, after "      com: ".
     const auto line = std::count(base.begin(), base.end(), '\n') + 4;
-    EXPECT_EQ(std::string(e.what()), "file 'c.yaml', line " + std::to_string(line) +
-                                         ", column 12: model.links[1].com: expected [x, y, z] [m]");
+    EXPECT_EQ(std::string(e.what()),
+              "file 'c.yaml', line " + std::to_string(line) +
+                  ", column 12: model.links[1].com: expected [x, y, z] [m], found 2 numbers");
   }
 }
 

@@ -229,13 +229,17 @@ TEST(UrdfErrors, InconsistentInertia) {
   // inequality of a rigid body.
   const std::string xml = replace(TwoLink{}.urdf(), "izz=\"0.0703125\"", "izz=\"0.2\"");
   const std::string e = urdf_error(xml);
-  EXPECT_EQ(e.rfind("file 'arm.urdf': link 'link1' <inertial>: inertia principal moments", 0), 0u)
+  EXPECT_EQ(e.rfind("file 'arm.urdf': link 'link1' <inertial> inertia principal moments = (", 0),
+            0u)
+      << e;
+  EXPECT_NE(e.find(") [kg m^2]: must be >= 0 and each <= the sum of the other two (physical "
+                   "consistency)"),
+            std::string::npos)
       << e;
   const std::string neg =
       urdf_error(replace(TwoLink{}.urdf(), "<mass value=\"3\"", "<mass value=\"-3\""));
   EXPECT_EQ(
-      neg,
-      "file 'arm.urdf': link 'link1' <inertial>: mass = -3: must be a finite number >= 0 [kg]");
+      neg, "file 'arm.urdf': link 'link1' <inertial> mass = -3: must be a finite number >= 0 [kg]");
 }
 
 TEST(UrdfErrors, CalibrationMustNameTheMovableJointsInOrder) {
@@ -252,7 +256,7 @@ TEST(UrdfErrors, CalibrationMustNameTheMovableJointsInOrder) {
     FAIL() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_STREQ(e.what(),
-                 "file 'arm.urdf': calibration joint 1 'j1': stiffness = 0: must be a finite "
+                 "file 'arm.urdf': calibration joint 1 'j1' stiffness = 0: must be a finite "
                  "number > 0 [Nm/rad]");
   }
 }

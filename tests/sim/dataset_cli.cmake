@@ -59,7 +59,7 @@ if(NOT missing)
   message(FATAL_ERROR "a default-model dataset must not carry sim_model (it was '${model}')")
 endif()
 file(WRITE ${OUT}/bad.yaml "model:\n  robot: panda\n  joints: []\n")
-dteach_refused("file '${OUT}/bad.yaml': calibration: no joints"
+dteach_refused("file '${OUT}/bad.yaml': calibration joints: none given"
                ${common} --calibration ${OUT}/bad.yaml -o ${OUT}/d.h5)
 if(EXISTS ${OUT}/d.h5)
   message(FATAL_ERROR "a refused calibration left an output behind")

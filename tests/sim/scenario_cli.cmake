@@ -120,7 +120,7 @@ string(REPLACE "stiffness: 7000.0" "stifness: 7000.0" bad_key "${text}")
 file(WRITE ${OUT}/bad_key.yaml "${bad_key}")
 file(WRITE ${OUT}/bad.urdf "<robot name=\"x\"><link name=\"a\"/>\n")
 set(run synth scenario ${OUT}/still.yaml --seed 1 -o ${OUT}/bad.h5)
-dteach_refused("file '${OUT}/bad_k.yaml': calibration joint 1 'panda_joint1': stiffness = -5: must be a finite number > 0"
+dteach_refused("file '${OUT}/bad_k.yaml': calibration joint 1 'panda_joint1' stiffness = -5: must be a finite number > 0"
                ${run} --calibration ${OUT}/bad_k.yaml)
 dteach_refused("file '${OUT}/bad_key.yaml', line [0-9]+, column [0-9]+: model.joints\\[1\\].stifness: unknown key"
                ${run} --calibration ${OUT}/bad_key.yaml)

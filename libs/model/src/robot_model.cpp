@@ -2,7 +2,6 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -13,12 +12,13 @@
 #include <kdl/rotationalinertia.hpp>
 #include <kdl/segment.hpp>
 #include <mutex>
-#include <sstream>
 #include <utility>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/text_file.hpp"
+#include "dteach/core/validate.hpp"
 #include "impl.hpp"
+#include "inertia_check.hpp"
 
 namespace dteach::model {
 
@@ -73,35 +73,23 @@ KDL::Frame to_kdl(const urdf::Pose& p) {
           KDL::Vector(p.position.x, p.position.y, p.position.z)};
 }
 
-std::string num(double v) {
-  std::ostringstream o;
-  o.precision(17);
-  o << v;
-  return o.str();
-}
-
 // The link's <inertial> as a KDL inertia in the link frame (zero when absent). KDL's
 // RigidBodyInertia(m, c, Ic) takes Ic about the centre of mass; an inertial frame with rpy != 0
 // is handled by building the body in the inertial frame and transforming it into the link frame.
 KDL::RigidBodyInertia link_inertia(const urdf::Link& link, const std::string& origin) {
   if (!link.inertial) return KDL::RigidBodyInertia::Zero();
   const urdf::Inertial& in = *link.inertial;
-  const std::string where = origin + ": link " + quote_name(link.name) + " <inertial>: ";
-  if (!std::isfinite(in.mass) || in.mass < 0.0) {
-    throw InputError(where + "mass = " + num(in.mass) + ": must be a finite number >= 0 [kg]");
-  }
   Eigen::Matrix3d ic;
   ic << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  if (!ic.allFinite()) throw InputError(where + "inertia has a non-finite entry");
-  // Physical consistency: principal moments >= 0 and each <= the sum of the other two, otherwise
-  // M(q) can lose positive definiteness. Tolerance relative to the largest moment for rounding.
-  const Eigen::Vector3d p = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(ic).eigenvalues();
-  const double tol = 1e-9 * std::max(1.0, p.cwiseAbs().maxCoeff());
-  if (p.minCoeff() < -tol || p(2) > p(0) + p(1) + tol) {
-    throw InputError(where + "inertia principal moments (" + num(p(0)) + ", " + num(p(1)) + ", " +
-                     num(p(2)) +
-                     ") [kg m^2] are not physically consistent (need >= 0 and each <= the sum "
-                     "of the other two)");
+  try {
+    const Validator v(origin + ": link " + quote_name(link.name) + " <inertial>");
+    const Bound lo = at_least(0.0);
+    if (!Validator::within(in.mass, lo, unbounded())) {
+      v.fail("mass", in.mass, Validator::rule(lo, unbounded()) + " [kg]");
+    }
+    detail::check_inertia(v, ic, "inertia ");
+  } catch (const ConfigError& e) {
+    throw InputError(e.what());  // the URDF file is input, not options
   }
   const KDL::RotationalInertia kic(in.ixx, in.iyy, in.izz, in.ixy, in.ixz, in.iyz);
   return to_kdl(in.origin) * KDL::RigidBodyInertia(in.mass, KDL::Vector::Zero(), kic);
