@@ -608,7 +608,11 @@ TEST(Options, ValidationNamesFieldJointValueAndRule) {
   o.gain[2] = 30.0;
   EXPECT_EQ(config_error(o, 7), "<valid>");
   EXPECT_EQ(o.gains(7), o.gain);
-  EXPECT_EQ(config_error(Options{}, 0), "estimator: dof = 0: must be in 1..16");
+  EXPECT_EQ(config_error(Options{}, 0), "estimator dof = 0: must be in [1, 16]");
+  Options scaled;
+  scaled.inertia_scale = 0.0;
+  EXPECT_EQ(config_error(scaled, 7),
+            "estimator option inertia_scale = 0: must be a finite number > 0 [-]");
   EXPECT_EQ(to_string(Method::static_model), "static");
   EXPECT_EQ(to_string(Method::momentum), "momentum");
 }

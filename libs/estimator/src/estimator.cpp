@@ -1,24 +1,20 @@
 // Contact-torque estimation: static model inversion and the generalized-momentum observer
 // (docs/controller.md, "Contact-torque estimation").
-#include "dteach/core/number.hpp"
 #include "dteach/estimator/estimator.hpp"
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <string>
 #include <string_view>
 #include <utility>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
+#include "dteach/core/validate.hpp"
 
 namespace dteach::estimator {
 
 namespace {
-
-std::string shortest(double v) {
-  return format_shortest(v);
-}
 
 // Step of the central difference of M along dq, in rad of joint motion: near the optimum
 // eps^(1/3) ~ 6e-6 for a second-order difference, so truncation (~h^2) and round-off
@@ -76,28 +72,26 @@ std::string to_string(Method m) {
 }
 
 void Options::validate(int dof) const {
-  if (dof < 1 || dof > kMaxJoints) {
-    throw ConfigError("estimator: dof = " + std::to_string(dof) + ": must be in 1.." +
-                      std::to_string(kMaxJoints));
-  }
+  Validator("estimator").in_range("dof", dof, at_least(1.0), at_most(kMaxJoints));
+  const Validator v("estimator option");
   if (method != Method::static_model && method != Method::momentum) {
-    throw ConfigError("estimator option method = " + std::to_string(static_cast<int>(method)) +
-                      ": must be static or momentum");
+    v.fail("method", std::to_string(static_cast<int>(method)), "must be static or momentum");
   }
   if (gain.size() != 0 && gain.size() != dof) {
-    throw ConfigError("estimator option gain: has " + std::to_string(gain.size()) +
-                      " entries but the robot has " + std::to_string(dof) +
-                      " joints (give one per joint, or none for " + shortest(kDefaultGain) +
-                      " 1/s)");
+    v.fail("gain", "has " + std::to_string(gain.size()) + " entries but the robot has " +
+                       std::to_string(dof) + " joints (give one per joint, or none for " +
+                       format_shortest(kDefaultGain) + " 1/s)");
   }
-  if (!(std::isfinite(inertia_scale) && inertia_scale > 0.0)) {
-    throw ConfigError("estimator option inertia_scale = " + shortest(inertia_scale) +
-                      ": must be a finite number > 0 [-]");
+  // The rules carry the unit, which Validator's own checks do not write.
+  const Bound lo = above(0.0);
+  const Bound hi = unbounded();
+  if (!Validator::within(inertia_scale, lo, hi)) {
+    v.fail("inertia_scale", inertia_scale, Validator::rule(lo, hi) + " [-]");
   }
   for (Eigen::Index i = 0; i < gain.size(); ++i) {
-    if (!std::isfinite(gain[i]) || gain[i] <= 0.0) {
-      throw ConfigError("estimator option gain[" + std::to_string(i + 1) +
-                        "] = " + shortest(gain[i]) + ": must be a finite number > 0 [1/s]");
+    if (!Validator::within(gain[i], lo, hi)) {
+      v.fail(Validator::joint("gain", static_cast<std::size_t>(i)), gain[i],
+             Validator::rule(lo, hi) + " [1/s]");
     }
   }
 }
@@ -316,11 +310,13 @@ void estimate_log(const model::RobotModel& m, const Options& options, log::Joint
       tau_ext.row(k) = obs.step(lg.t()[k], q, dq, tau_J).transpose();
     }
     how = "momentum K=[";
-    for (Eigen::Index i = 0; i < gains.size(); ++i) how += (i ? "," : "") + shortest(gains[i]);
+    for (Eigen::Index i = 0; i < gains.size(); ++i) {
+      how += (i ? "," : "") + format_shortest(gains[i]);
+    }
     how += "] 1/s";
   }
   if (options.method == Method::momentum && options.inertia_scale != 1.0)
-    how += ", inertia x" + shortest(options.inertia_scale);
+    how += ", inertia x" + format_shortest(options.inertia_scale);
   how += options.friction ? ", friction" : ", no friction";
   if (!m.calibration().robot.empty()) how += ", model " + m.calibration().robot;
   lg.samples[log::Channel::tau_ext] = std::move(tau_ext);
