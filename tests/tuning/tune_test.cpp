@@ -56,17 +56,25 @@ TEST(TuneOptions, DefaultsAreValid) { EXPECT_EQ(config_error(TuneOptions{}), "<v
 TEST(TuneOptions, ViolationsNameFieldValueAndRule) {
   TuneOptions o;
   o.val_fraction = 1.0;
-  EXPECT_EQ(config_error(o), "tune options: val_fraction = 1: must be in (0, 1)");
+  EXPECT_EQ(config_error(o), "tune option val_fraction = 1: must be in (0, 1)");
   o = {};
   o.fa_weight = 0.5;
-  EXPECT_EQ(config_error(o), "tune options: fa_weight = 0.5: must be >= 1");
+  EXPECT_EQ(config_error(o), "tune option fa_weight = 0.5: must be a finite number >= 1");
   o = {};
   o.temperatures = {0.1, 0.3};
-  EXPECT_NE(config_error(o).find("temperatures[2] = 0.3: must decrease"), std::string::npos);
+  EXPECT_EQ(config_error(o),
+            "tune option temperatures[2] = 0.3: must be < temperatures[1] = 0.1 (they decrease: "
+            "annealing)");
+  o = {};
+  o.temperatures = {1.0, 0.0};
+  EXPECT_EQ(config_error(o), "tune option temperatures[2] = 0: must be a finite number > 0");
+  o = {};
+  o.e_v_range = {0.0, 1.0};  // searched in log space: lo must be > 0
+  EXPECT_EQ(config_error(o), "tune option e_v_range = [0, 1]: must be finite with 0 < lo < hi");
   o = {};
   o.t1_range = {0.0, 0.25};
-  EXPECT_NE(config_error(o).find("t1_range.hi = 0.25: must be < t2_range.lo = 0.21"),
-            std::string::npos);
+  EXPECT_EQ(config_error(o),
+            "tune option t1_range.hi = 0.25: must be < t2_range.lo = 0.21 (keeps t1 < t2)");
 }
 
 TEST(TuneOptions, ContradictoryFixesAreRefused) {
@@ -74,9 +82,16 @@ TEST(TuneOptions, ContradictoryFixesAreRefused) {
   o.fixed = parse_fixed("t1=0.3,t2=0.2");
   EXPECT_NE(config_error(o).find("contradict"), std::string::npos) << config_error(o);
   o.fixed = parse_fixed("a=0.5,a=0.6");
-  EXPECT_EQ(config_error(o), "tune options: contradictory fixes of a: 0.5 and 0.6");
+  EXPECT_EQ(config_error(o),
+            "tune option a (fixed) = 0.6: contradicts the earlier fix of a to 0.5");
+  o.fixed = parse_fixed("e_v=0.4,e_v");
+  EXPECT_EQ(
+      config_error(o),
+      "tune option e_v (fixed) = the prior's value: contradicts the earlier fix of e_v to 0.4");
   o.fixed = parse_fixed("c1,a,t1,t2,e_v,e_f");
-  EXPECT_NE(config_error(o).find("nothing to tune"), std::string::npos);
+  EXPECT_EQ(
+      config_error(o),
+      "tune option fixed: every parameter (c1, a, t1, t2, e_v, e_f) is fixed: nothing to tune");
   o.fixed = parse_fixed("a,a");  // the same fix twice is not a contradiction
   EXPECT_EQ(config_error(o), "<valid>");
   EXPECT_THROW((void)parse_fixed("b"), ConfigError);
@@ -84,14 +99,33 @@ TEST(TuneOptions, ContradictoryFixesAreRefused) {
   EXPECT_THROW((void)parse_fixed("c1=3"), ConfigError);
 }
 
+TEST(TuneOptions, ParseFixedMessagesNameTheItem) {
+  auto msg = [](std::string_view list) {
+    try {
+      (void)parse_fixed(list);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<ok>");
+  };
+  EXPECT_EQ(msg("t1,a=x"), "tune --fix: 'a=x': 'x' is not a finite number");
+  EXPECT_EQ(msg("a=inf"), "tune --fix: 'a=inf': 'inf' is not a finite number");
+  EXPECT_EQ(msg("b"), "tune --fix: 'b': unknown parameter (expected c1, a, t1, t2, e_v or e_f)");
+  EXPECT_EQ(msg("c1=3"),
+            "tune --fix: 'c1=3': c1 is held at the prior's values; set them in the prior "
+            "calibration");
+  EXPECT_EQ(msg(""), "tune --fix: empty list (expected e.g. t1,t2)");
+  EXPECT_EQ(msg("a=0.5"), "<ok>");
+}
+
 TEST(TuneOptions, FixedValuesOutsideTheirRangeAreRefused) {
   TuneOptions o;
   o.fixed = parse_fixed("a=5");
-  EXPECT_EQ(config_error(o), "tune options: a (fixed) = 5: must be in a_range = [0.1, 1.5]");
+  EXPECT_EQ(config_error(o), "tune option a (fixed) = 5: must be in a_range = [0.1, 1.5]");
   o.fixed = parse_fixed("e_f=0.001");
-  EXPECT_EQ(config_error(o), "tune options: e_f (fixed) = 0.001: must be in e_f_range = [0.01, 20]");
+  EXPECT_EQ(config_error(o), "tune option e_f (fixed) = 0.001: must be in e_f_range = [0.01, 20]");
   o.fixed = parse_fixed("t2=1.2");
-  EXPECT_EQ(config_error(o), "tune options: t2 (fixed) = 1.2: must be in t2_range = [0.21, 1]");
+  EXPECT_EQ(config_error(o), "tune option t2 (fixed) = 1.2: must be in t2_range = [0.21, 1]");
   o.fixed = parse_fixed("a=1.5,t1=0.12");  // the ends of the range are inside
   EXPECT_EQ(config_error(o), "<valid>");
 }

@@ -2,7 +2,6 @@
 #include "dteach/tuning/tune.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -12,6 +11,7 @@
 #include "dteach/core/number.hpp"
 #include "dteach/core/random.hpp"
 #include "dteach/core/sha256.hpp"
+#include "dteach/core/validate.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/scoring/recognize.hpp"
 #include "dteach/tuning/tune_episodes.hpp"
@@ -23,16 +23,15 @@ namespace {
 
 const std::set<std::string> kFixable = {"c1", "a", "t1", "t2", "e_v", "e_f"};
 
-[[noreturn]] void bad(const std::string& field, double v, const std::string& rule) {
-  throw ConfigError("tune options: " + field + " = " + format_shortest(v) + ": " + rule);
-}
+const Validator kCheck("tune option");
 
+/// The search box of a parameter: finite, lo < hi, lo > 0 when the parameter is searched in
+/// log space (`positive`), else lo >= 0.
 void check_interval(const std::string& field, const Interval& r, bool positive) {
   if (!std::isfinite(r.lo) || !std::isfinite(r.hi) || !(r.lo < r.hi) ||
       (positive && !(r.lo > 0.0)) || r.lo < 0.0) {
-    throw ConfigError("tune options: " + field + " = [" + format_shortest(r.lo) + ", " +
-                      format_shortest(r.hi) + "]: must be finite with " +
-                      (positive ? "0 < lo < hi" : "0 <= lo < hi"));
+    kCheck.fail(field, "[" + format_shortest(r.lo) + ", " + format_shortest(r.hi) + "]",
+                std::string("must be finite with ") + (positive ? "0 < lo < hi" : "0 <= lo < hi"));
   }
 }
 
@@ -72,21 +71,21 @@ std::vector<FixedParam> parse_fixed(std::string_view list) {
     const auto eq = item.find('=');
     f.name = item.substr(0, eq);
     if (kFixable.count(f.name) == 0) {
-      throw ConfigError("tune --fix: '" + item +
+      throw ConfigError("tune --fix: '" + display_value(item) +
                         "': unknown parameter (expected c1, a, t1, t2, e_v or e_f)");
     }
     if (eq != std::string::npos) {
       if (f.name == "c1") {
-        throw ConfigError("tune --fix: '" + item + "': c1 is held at the prior's values; set them "
-                          "in the prior calibration");
+        throw ConfigError("tune --fix: '" + display_value(item) +
+                          "': c1 is held at the prior's values; set them in the prior calibration");
       }
       const std::string text = item.substr(eq + 1);
-      double v = 0.0;
-      const auto res = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (text.empty() || res.ec != std::errc() || res.ptr != text.data() + text.size()) {
-        throw ConfigError("tune --fix: '" + item + "': '" + text + "' is not a number");
+      const std::optional<double> v = parse_finite(text);
+      if (!v) {
+        throw ConfigError("tune --fix: '" + display_value(item) + "': '" + display_value(text) +
+                          "' is not a finite number");
       }
-      f.value = v;
+      f.value = *v;
     }
     out.push_back(std::move(f));
   }
@@ -96,63 +95,61 @@ std::vector<FixedParam> parse_fixed(std::string_view list) {
 
 void TuneOptions::validate() const {
   prior.validate();
-  if (!(val_fraction > 0.0 && val_fraction < 1.0)) bad("val_fraction", val_fraction, "must be in (0, 1)");
-  if (!std::isfinite(fa_weight) || fa_weight < 1.0) bad("fa_weight", fa_weight, "must be >= 1");
-  if (!std::isfinite(prior_weight) || prior_weight < 0.0) {
-    bad("prior_weight", prior_weight, "must be finite and >= 0");
-  }
-  if (!std::isfinite(shape_weight) || shape_weight < 0.0) {
-    bad("shape_weight", shape_weight, "must be finite and >= 0");
-  }
-  if (starts < 1) bad("starts", starts, "must be >= 1");
-  if (max_iterations < 1) bad("max_iterations", max_iterations, "must be >= 1");
-  if (temperatures.empty()) throw ConfigError("tune options: temperatures: must not be empty");
-  for (std::size_t i = 0; i < temperatures.size(); ++i) {
-    const double t = temperatures[i];
-    if (!std::isfinite(t) || !(t > 0.0)) bad("temperatures[" + std::to_string(i + 1) + "]", t, "must be > 0");
-    if (i > 0 && !(t < temperatures[i - 1])) {
-      bad("temperatures[" + std::to_string(i + 1) + "]", t, "must decrease (anneal)");
+  const Validator& v = kCheck;
+  v.in_range("val_fraction", val_fraction, above(0.0), below(1.0));
+  v.in_range("fa_weight", fa_weight, at_least(1.0), unbounded());
+  v.non_negative("prior_weight", prior_weight);
+  v.non_negative("shape_weight", shape_weight);
+  if (starts < 1) v.fail("starts", std::to_string(starts), "must be >= 1");
+  if (max_iterations < 1) v.fail("max_iterations", std::to_string(max_iterations), "must be >= 1");
+  if (temperatures.empty()) v.fail("temperatures", "must not be empty");
+  v.positive_each("temperatures", temperatures);
+  for (std::size_t i = 1; i < temperatures.size(); ++i) {
+    if (!(temperatures[i] < temperatures[i - 1])) {
+      v.fail(Validator::joint("temperatures", i), temperatures[i],
+             "must be < " + Validator::joint("temperatures", i - 1) + " = " +
+                 format_shortest(temperatures[i - 1]) + " (they decrease: annealing)");
     }
   }
-  if (!std::isfinite(c1_factor) || !(c1_factor > 1.0)) bad("c1_factor", c1_factor, "must be > 1");
+  v.in_range("c1_factor", c1_factor, above(1.0), unbounded());
   check_interval("a_range", a_range, true);
   check_interval("t1_range", t1_range, false);
   check_interval("t2_range", t2_range, true);
   check_interval("e_v_range", e_v_range, true);
   check_interval("e_f_range", e_f_range, true);
   if (!(t1_range.hi < t2_range.lo)) {
-    bad("t1_range.hi", t1_range.hi, "must be < t2_range.lo = " + format_shortest(t2_range.lo) +
-                                        " (keeps t1 < t2)");
+    v.fail("t1_range.hi", t1_range.hi,
+           "must be < t2_range.lo = " + format_shortest(t2_range.lo) + " (keeps t1 < t2)");
   }
   score.validate();
   // Fixes: known names, no contradictions, something left to tune, values inside their range.
+  auto shown = [](const std::optional<double>& value) {
+    return value ? format_shortest(*value) : std::string("the prior's value");
+  };
   std::map<std::string, std::optional<double>> seen;
   for (const FixedParam& f : fixed) {
     if (kFixable.count(f.name) == 0) {
-      throw ConfigError("tune options: fixed parameter '" + f.name + "': unknown (expected c1, a, "
-                        "t1, t2, e_v or e_f)");
+      v.fail("fixed", "'" + display_value(f.name) + "'", "must be one of c1, a, t1, t2, e_v, e_f");
     }
     if (f.name == "c1" && f.value) {
-      throw ConfigError("tune options: fixed parameter c1: takes no value (held at the prior)");
+      v.fail("c1 (fixed)", *f.value, "takes no value (held at the prior's values)");
     }
     const auto it = seen.find(f.name);
     if (it != seen.end() && it->second != f.value) {
-      throw ConfigError("tune options: contradictory fixes of " + f.name + ": " +
-                        (it->second ? format_shortest(*it->second) : "the prior's value") +
-                        " and " + (f.value ? format_shortest(*f.value) : "the prior's value"));
+      v.fail(f.name + " (fixed)", shown(f.value),
+             "contradicts the earlier fix of " + f.name + " to " + shown(it->second));
     }
     seen[f.name] = f.value;
   }
   if (seen.size() == kFixable.size()) {
-    throw ConfigError("tune options: every parameter (c1, a, t1, t2, e_v, e_f) is fixed: nothing "
-                      "to tune");
+    v.fail("fixed", "every parameter (c1, a, t1, t2, e_v, e_f) is fixed: nothing to tune");
   }
   const recognizer::Params p = fixed_prior(*this);
   try {
     p.validate();
   } catch (const ConfigError& e) {
-    throw ConfigError(std::string("tune options: the fixed values contradict each other or the "
-                                  "prior: ") + e.what());
+    v.fail("fixed",
+           std::string("the fixed values contradict each other or the prior: ") + e.what());
   }
   // An explicit value must lie in the box the free parameter would be searched in.
   for (const FixedParam& f : fixed) {
@@ -162,20 +159,22 @@ void TuneOptions::validate() const {
                         : f.name == "t2"  ? t2_range
                         : f.name == "e_v" ? e_v_range
                                           : e_f_range;
-    if (!std::isfinite(*f.value) || *f.value < r.lo || *f.value > r.hi) {
-      bad(f.name + " (fixed)", *f.value,
-          "must be in " + f.name + "_range = [" + format_shortest(r.lo) + ", " +
-              format_shortest(r.hi) + "]");
+    if (!Validator::within(*f.value, at_least(r.lo), at_most(r.hi))) {
+      v.fail(f.name + " (fixed)", *f.value,
+             "must be in " + f.name + "_range = [" + format_shortest(r.lo) + ", " +
+                 format_shortest(r.hi) + "]");
     }
   }
   // A fixed t1 bounds the free t2 from below and vice versa.
   if (is_fixed(*this, "t1") && !is_fixed(*this, "t2") && !(p.t1 < t2_range.hi)) {
-    bad("t1 (fixed)", p.t1, "must be < t2_range.hi = " + format_shortest(t2_range.hi) +
-                                " so that a t2 > t1 remains");
+    v.fail(
+        "t1 (fixed)", p.t1,
+        "must be < t2_range.hi = " + format_shortest(t2_range.hi) + " so that a t2 > t1 remains");
   }
   if (is_fixed(*this, "t2") && !is_fixed(*this, "t1") && !(p.t2 > t1_range.lo)) {
-    bad("t2 (fixed)", p.t2, "must be > t1_range.lo = " + format_shortest(t1_range.lo) +
-                                " so that a t1 < t2 remains");
+    v.fail(
+        "t2 (fixed)", p.t2,
+        "must be > t1_range.lo = " + format_shortest(t1_range.lo) + " so that a t1 < t2 remains");
   }
 }
 
@@ -219,8 +218,8 @@ std::string Space::name(int i) const {
 Space make_space(const TuneOptions& o, int dof) {
   o.validate();
   if (static_cast<int>(o.prior.c1.size()) != dof) {
-    throw ConfigError("tune options: the prior has " + std::to_string(o.prior.c1.size()) +
-                      " c1 thresholds but the logs have " + std::to_string(dof) + " joints");
+    kCheck.fail("prior c1", "has " + std::to_string(o.prior.c1.size()) +
+                                " thresholds but the logs have " + std::to_string(dof) + " joints");
   }
   const recognizer::Params p = fixed_prior(o);
   Space s;

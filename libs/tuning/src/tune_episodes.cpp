@@ -7,8 +7,8 @@
 #include <numeric>
 
 #include "dteach/core/error.hpp"
-#include "dteach/core/number.hpp"
 #include "dteach/core/units.hpp"
+#include "dteach/core/validate.hpp"
 
 namespace dteach::tuning {
 
@@ -17,9 +17,7 @@ namespace {
 /// The recognizer's slack on window edges and timestamps (recognizer.cpp, R2/R4) [s].
 constexpr double kTimeEps = 1e-9;
 
-[[noreturn]] void bad(const std::string& field, double v, const std::string& rule) {
-  throw ConfigError("episode options: " + field + " = " + format_shortest(v) + ": " + rule);
-}
+const Validator kCheck("episode option");
 
 /// Per-log view: |f| per joint and the precondition prefix sums.
 struct LogView {
@@ -64,15 +62,11 @@ struct LogView {
 }  // namespace
 
 void EpisodeOptions::validate() const {
-  if (c1_floor.empty()) throw ConfigError("episode options: c1_floor: needs one value per joint");
-  for (std::size_t i = 0; i < c1_floor.size(); ++i) {
-    if (!std::isfinite(c1_floor[i]) || !(c1_floor[i] > 0.0)) {
-      bad("c1_floor[" + std::to_string(i + 1) + "]", c1_floor[i], "must be a finite number > 0");
-    }
-  }
-  if (!std::isfinite(horizon_s) || !(horizon_s > 0.0)) bad("horizon_s", horizon_s, "must be > 0");
-  if (!std::isfinite(s) || !(s > 0.0)) bad("s", s, "must be > 0");
-  if (!std::isfinite(tol) || tol < 0.0) bad("tol", tol, "must be finite and >= 0");
+  if (c1_floor.empty()) kCheck.fail("c1_floor", "needs one value per joint");
+  kCheck.positive_each("c1_floor", c1_floor);
+  kCheck.positive("horizon_s", horizon_s);
+  kCheck.positive("s", s);
+  kCheck.non_negative("tol", tol);
 }
 
 EpisodeSet extract_episodes(std::span<const log::JointLog> logs, const EpisodeOptions& options) {
@@ -81,9 +75,9 @@ EpisodeSet extract_episodes(std::span<const log::JointLog> logs, const EpisodeOp
   for (std::size_t li = 0; li < logs.size(); ++li) {
     const log::JointLog& lg = logs[li];
     if (static_cast<int>(options.c1_floor.size()) != lg.dof()) {
-      throw ConfigError("episode options: c1_floor has " + std::to_string(options.c1_floor.size()) +
-                        " values but log '" + lg.meta.name + "' has " + std::to_string(lg.dof()) +
-                        " joints");
+      kCheck.fail("c1_floor", "has " + std::to_string(options.c1_floor.size()) +
+                                  " values but log '" + display_value(lg.meta.name) + "' has " +
+                                  std::to_string(lg.dof()) + " joints");
     }
     if (!lg.layout.has_channel(log::Channel::tau_ext)) {
       throw InputError("log '" + lg.meta.name + "': has no tau_ext (estimated contact torque)");

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "dteach/core/number.hpp"
+#include "dteach/core/yaml.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/tuning/tune.hpp"
 
@@ -35,32 +36,6 @@ std::string metrics_yaml(const Metrics& m) {
          ", fp_per_hour: " + format_shortest(t.fp_per_hour()) +
          ", fa_locked: " + std::to_string(m.fa_locked) +
          ", duration_s: " + format_shortest(t.duration_s) + "}";
-}
-
-/// Double-quoted YAML scalar. Control characters are escaped: a raw newline inside double
-/// quotes is folded into a space by YAML, which would silently change a path or command.
-std::string quoted(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (c == '\n') {
-      o += "\\n";
-    } else if (c == '\t') {
-      o += "\\t";
-    } else if (c == '\r') {
-      o += "\\r";
-    } else if (u < 0x20 || u == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(u));
-      o += buf;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
 }
 
 }  // namespace
@@ -122,19 +97,24 @@ std::string calibration_yaml(const TuneSummary& s, const TuneData& data,
   o << recognizer::to_yaml(s.tuned, comment);
   o << "tuning:\n";
   o << "  schema: dteach.tune/1\n";
-  o << "  command: " << quoted(provenance.command) << "\n";
-  o << "  prior: " << quoted(provenance.prior.empty() ? "built-in (paper Table 2)" : provenance.prior)
+  o << "  command: " << yaml::quoted(provenance.command) << "\n";
+  o << "  prior: "
+    << yaml::quoted(provenance.prior.empty() ? "built-in (paper Table 2)" : provenance.prior)
     << "\n";
   o << "  status: " << to_string(s.status) << "\n";
   o << "  data:\n";
   for (const auto& [file, hash] : data.files) {
-    o << "    - {file: " << quoted(file) << ", sha256: " << hash << "}\n";
+    o << "    - {file: " << yaml::quoted(file) << ", sha256: " << hash << "}\n";
   }
   o << "  split:\n    seed: " << s.options.seed
     << "\n    val_fraction: " << format_shortest(s.options.val_fraction) << "\n    train: [";
-  for (std::size_t i = 0; i < s.train_logs.size(); ++i) o << (i ? ", " : "") << quoted(s.train_logs[i]);
+  for (std::size_t i = 0; i < s.train_logs.size(); ++i) {
+    o << (i ? ", " : "") << yaml::quoted(s.train_logs[i]);
+  }
   o << "]\n    validation: [";
-  for (std::size_t i = 0; i < s.val_logs.size(); ++i) o << (i ? ", " : "") << quoted(s.val_logs[i]);
+  for (std::size_t i = 0; i < s.val_logs.size(); ++i) {
+    o << (i ? ", " : "") << yaml::quoted(s.val_logs[i]);
+  }
   o << "]\n";
   o << "  fixed: [";
   for (std::size_t i = 0; i < s.options.fixed.size(); ++i) {

@@ -8,16 +8,17 @@
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 #include "dteach/core/random.hpp"
+#include "dteach/core/validate.hpp"
 
 namespace dteach::tuning {
 
+namespace {
+const Validator kCheck("search option");
+}  // namespace
+
 void SearchOptions::validate() const {
-  if (levels < 2) {
-    throw ConfigError("search options: levels = " + std::to_string(levels) + ": must be >= 2");
-  }
-  if (samples < 1) {
-    throw ConfigError("search options: samples = " + std::to_string(samples) + ": must be >= 1");
-  }
+  if (levels < 2) kCheck.fail("levels", std::to_string(levels), "must be >= 2");
+  if (samples < 1) kCheck.fail("samples", std::to_string(samples), "must be >= 1");
 }
 
 std::string SearchResult::brief_report() const {
@@ -85,9 +86,9 @@ SearchResult search(const TuneOptions& options, const SearchOptions& so, const T
     }
     const double total = std::pow(static_cast<double>(so.levels), static_cast<double>(groups.size()));
     if (total > 5e6) {
-      throw ConfigError("search options: levels = " + std::to_string(so.levels) + " over " +
-                        std::to_string(groups.size()) + " free groups is " +
-                        format_shortest(total) + " evaluations (at most 5e6)");
+      kCheck.fail("levels", std::to_string(so.levels),
+                  "must give at most 5e6 evaluations (over " + std::to_string(groups.size()) +
+                      " free groups it gives " + format_shortest(total) + ")");
     }
     std::vector<int> idx(groups.size(), 0);
     const double lf = 1.0 / (so.levels - 1);
