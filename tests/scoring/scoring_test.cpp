@@ -84,10 +84,7 @@ TEST(ScoreOptions, InvalidFieldsAreNamed) {
     o.validate();
     FAIL() << "negative tol accepted";
   } catch (const dteach::ConfigError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("tol"), std::string::npos) << m;
-    EXPECT_NE(m.find("-0.1"), std::string::npos) << m;
-    EXPECT_NE(m.find(">= 0"), std::string::npos) << m;
+    EXPECT_STREQ(e.what(), "score option tol = -0.1: must be a finite number >= 0 [s]");
   }
   o.tol = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(o.validate(), dteach::ConfigError);
@@ -98,7 +95,7 @@ TEST(ScoreOptions, InvalidFieldsAreNamed) {
     o.validate();
     FAIL() << "block_rows 0 accepted";
   } catch (const dteach::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("block_rows = 0"), std::string::npos) << e.what();
+    EXPECT_STREQ(e.what(), "score option block_rows = 0: must be >= 1");
   }
   // score_events validates too.
   EXPECT_THROW((void)run({}, {}, 1.0, nullptr, o), dteach::ConfigError);
@@ -108,14 +105,19 @@ TEST(Thresholds, Validation) {
   dteach::scoring::Thresholds t;
   EXPECT_NO_THROW(t.validate());
   t.min_f1 = 1.5;
-  EXPECT_THROW(t.validate(), dteach::ConfigError);
+  try {
+    t.validate();
+    FAIL();
+  } catch (const dteach::ConfigError& e) {
+    EXPECT_STREQ(e.what(), "score threshold min_f1 = 1.5: must be in [0, 1]");
+  }
   t.min_f1 = 0.9;
   t.max_fp_per_hour = -1.0;
   try {
     t.validate();
     FAIL();
   } catch (const dteach::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("max_fp_per_hour = -1"), std::string::npos) << e.what();
+    EXPECT_STREQ(e.what(), "score threshold max_fp_per_hour = -1: must be a finite number >= 0");
   }
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/validate.hpp"
 #include "dteach/scoring/recognize.hpp"
 
 namespace dteach::scoring {
@@ -230,25 +231,17 @@ std::string params_line(const recognizer::Params& p) {
 // ------------------------------------------------------------------ options
 
 void ScoreOptions::validate() const {
-  if (!std::isfinite(tol) || tol < 0.0) {
-    throw ConfigError("score options: tol = " + format_number(tol) +
-                      " s: must be finite and >= 0");
+  const Validator v("score option");
+  if (!Validator::within(tol, at_least(0.0), unbounded())) {
+    v.fail("tol", tol, Validator::rule(at_least(0.0), unbounded()) + " [s]");
   }
-  if (block_rows < 1) {
-    throw ConfigError("score options: block_rows = " + std::to_string(block_rows) +
-                      ": must be >= 1");
-  }
+  if (block_rows < 1) v.fail("block_rows", std::to_string(block_rows), "must be >= 1");
 }
 
 void Thresholds::validate() const {
-  if (min_f1 && !(*min_f1 >= 0.0 && *min_f1 <= 1.0)) {
-    throw ConfigError("score thresholds: min_f1 = " + format_number(*min_f1) +
-                      ": must be in [0, 1]");
-  }
-  if (max_fp_per_hour && !(std::isfinite(*max_fp_per_hour) && *max_fp_per_hour >= 0.0)) {
-    throw ConfigError("score thresholds: max_fp_per_hour = " + format_number(*max_fp_per_hour) +
-                      ": must be finite and >= 0");
-  }
+  const Validator v("score threshold");
+  if (min_f1) v.in_range("min_f1", *min_f1, at_least(0.0), at_most(1.0));
+  if (max_fp_per_hour) v.non_negative("max_fp_per_hour", *max_fp_per_hour);
 }
 
 std::string format_number(double v) {
