@@ -347,6 +347,24 @@ TEST(Recognizer, HugeFiniteInputsCannotOverflowTheWindowSums) {
   }
 }
 
+// The s-window holds ceil(s / min_dt_hint) + 2 entries: s = 0.1 s at 1e-9 s needs 100000002,
+// past kMaxWindowEntries = 2^22 = 4194304.
+TEST(Recognizer, ConstructorRefusesAWindowItCannotHold) {
+  auto message = [](double min_dt_hint) {
+    try {
+      Recognizer r(Params{}, 7, min_dt_hint);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<constructed>");
+  };
+  EXPECT_EQ(message(0.0), "recognizer min_dt_hint = 0: must be a finite number > 0");
+  EXPECT_EQ(message(1e-9),
+            "recognizer parameter s = 0.1: over samples as close as min_dt_hint = 1e-09 s needs a "
+            "window of 100000002 entries, more than 4194304; shorten s or raise min_dt_hint");
+  EXPECT_EQ(message(1e-4), "<constructed>");
+}
+
 // The window is sized from the log's nominal_rate_hz: an absurd rate is the log's fault, and the
 // message must say so (it used to be "recognizer window s / min_dt_hint needs 200000000002 entries").
 TEST(Recognizer, ImplausibleNominalRateIsRefusedNamingTheField) {

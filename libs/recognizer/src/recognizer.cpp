@@ -10,6 +10,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 #include "dteach/core/units.hpp"
+#include "dteach/core/validate.hpp"
 
 namespace dteach::recognizer {
 
@@ -27,15 +28,14 @@ double Recognizer::window_entries(double s, double min_dt_hint) noexcept {
 Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
     : params_(std::move(params)), dof_(dof) {
   params_.validate(dof);
-  if (!std::isfinite(min_dt_hint) || !(min_dt_hint > 0.0)) {
-    throw ConfigError("recognizer min_dt_hint = " + std::to_string(min_dt_hint) + ": must be > 0");
-  }
+  Validator("recognizer").positive("min_dt_hint", min_dt_hint);
   const double entries = window_entries(params_.s, min_dt_hint);
   if (entries > kMaxWindowEntries) {
-    throw ConfigError("recognizer params s = " + format_shortest(params_.s) +
-                      " s over samples as close as min_dt_hint = " + format_shortest(min_dt_hint) +
-                      " s need a window of " + format_shortest(entries) + " entries, more than " +
-                      format_shortest(kMaxWindowEntries) + "; shorten s or raise min_dt_hint");
+    Validator("recognizer parameter")
+        .fail("s", params_.s,
+              "over samples as close as min_dt_hint = " + format_shortest(min_dt_hint) +
+                  " s needs a window of " + format_shortest(entries) + " entries, more than " +
+                  format_shortest(kMaxWindowEntries) + "; shorten s or raise min_dt_hint");
   }
   for (int i = 0; i < dof_; ++i) c1_[static_cast<size_t>(i)] = params_.c1[static_cast<size_t>(i)];
   e_v_rad_ = units::deg_to_rad(params_.e_v);
