@@ -9,9 +9,18 @@ target_include_directories(dteach_hdf5 SYSTEM INTERFACE $<BUILD_INTERFACE:${HDF5
 target_compile_definitions(dteach_hdf5 INTERFACE $<BUILD_INTERFACE:${HDF5_C_DEFINITIONS}>)
 install(TARGETS dteach_hdf5 EXPORT dteach-log-targets)
 
+# The column presets (presets/*.yaml) compiled into the library as strings.
+file(GLOB dteach_column_presets CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/presets/*.yaml)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp
+  COMMAND ${CMAKE_COMMAND} -DPRESET_DIR=${CMAKE_CURRENT_SOURCE_DIR}/presets
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/presets.cpp -P ${PROJECT_SOURCE_DIR}/cmake/embed_presets.cmake
+  DEPENDS ${dteach_column_presets} ${PROJECT_SOURCE_DIR}/cmake/embed_presets.cmake
+  COMMENT "Embedding the column presets")
+
 dteach_add_library(log
   SOURCES src/log.cpp src/source.cpp src/inspect.cpp src/convert.cpp
           src/hdf5_common.cpp src/hdf5_labels.cpp src/hdf5_reader.cpp src/hdf5_writer.cpp
           src/csv_text.cpp src/csv_reader.cpp src/csv_writer.cpp
+          src/columns.cpp ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp
   PUBLIC_DEPS dteach::core
   PRIVATE_DEPS dteach_hdf5 nlohmann_json::nlohmann_json ZLIB::ZLIB)

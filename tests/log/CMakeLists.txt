@@ -12,3 +12,4 @@ set_tests_properties(log.messages PROPERTIES LABELS log)
 add_test(NAME log.truncated COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/truncated.sh
          $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
 set_tests_properties(log.truncated PROPERTIES LABELS log)
+dteach_add_test(log columns DEPS dteach::log)
