@@ -21,6 +21,6 @@ dteach_add_library(log
   SOURCES src/log.cpp src/source.cpp src/inspect.cpp src/convert.cpp
           src/hdf5_common.cpp src/hdf5_labels.cpp src/hdf5_reader.cpp src/hdf5_writer.cpp
           src/csv_text.cpp src/csv_reader.cpp src/csv_writer.cpp
-          src/columns.cpp ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp
+          src/columns.cpp src/sanity.cpp ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp
   PUBLIC_DEPS dteach::core
   PRIVATE_DEPS dteach_hdf5 nlohmann_json::nlohmann_json ZLIB::ZLIB)

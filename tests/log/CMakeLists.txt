@@ -13,3 +13,4 @@ add_test(NAME log.truncated COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/truncated.s
          $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
 set_tests_properties(log.truncated PROPERTIES LABELS log)
 dteach_add_test(log columns DEPS dteach::log)
+dteach_add_test(log sanity DEPS dteach::log)
