@@ -107,6 +107,7 @@ TEST(ColumnMap, LibfrankaHeaderMapsEveryColumn) {
   EXPECT_EQ(m.roles[40].scale, 1.0);
   for (std::size_t k = 44; k < h.size(); ++k) EXPECT_EQ(m.roles[k].kind, ColumnRole::Kind::ignored);
   EXPECT_EQ(suggest_preset(h), "libfranka");
+  EXPECT_EQ(column_preset("libfranka")->robot, "panda");
 }
 
 TEST(ColumnMap, UnknownColumnsAreListedInOneMessageWithAPresetHint) {
@@ -194,7 +195,8 @@ TEST(ColumnMap, InvalidMapsNameTheField) {
             "test map, line 1, column 58: columns.angles: expected rad or deg (the unit of q and dq)");
   EXPECT_EQ(message_of([] { (void)map_of("columns: {q: 'q{j}', dq: 'dq{j}', tau_J: 't{j}', speed: 1}"); }),
             "test map, line 1, column 57: columns.speed: unknown key (expected time, angles, "
-            "first_index, q, dq, tau_J, tau_ext, tau_ext_true, state, ignore, description, dof)");
+            "first_index, q, dq, tau_J, tau_ext, tau_ext_true, state, ignore, description, dof, "
+            "robot)");
 }
 
 TEST(ColumnMap, ToYamlReadsBackToTheSameMap) {
@@ -207,6 +209,7 @@ TEST(ColumnMap, ToYamlReadsBackToTheSameMap) {
     EXPECT_EQ(back.time_column, m.time_column);
     EXPECT_EQ(back.state_values, m.state_values);
     EXPECT_EQ(back.ignore, m.ignore);
+    EXPECT_EQ(back.robot, m.robot);
     EXPECT_EQ(m.to_yaml().find('\n'), std::string::npos);  // one metadata line
   }
 }

@@ -11,6 +11,7 @@
 # user stop = emergency_stop, the others = closed.
 columns:
   description: franka_ros FrankaState topic exported with rostopic echo -p
+  robot: panda
   time: {column: field.header.stamp, unit: ns, origin: auto}
   first_index: 0
   q: "field.q{j}"

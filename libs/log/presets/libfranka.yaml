@@ -9,6 +9,7 @@
 # tau_ext_hat_filtered becomes tau_ext unchanged (docs/formats.md, "Column presets": its sign).
 columns:
   description: libfranka logToCSV / franka::Record CSV
+  robot: panda
   time: {column: time, unit: ms, origin: keep}
   first_index: 0
   q: "state.q[{j}]"

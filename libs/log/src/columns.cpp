@@ -203,6 +203,7 @@ std::string ColumnMap::to_yaml() const {
                   std::string(to_string(time_origin)) + "}, angles: " +
                   std::string(to_string(angle_unit));
   if (dof > 0) o += ", dof: " + std::to_string(dof);
+  if (!robot.empty()) o += ", robot: " + flow_quote(robot);
   for (Channel c : kAllChannels) {
     const auto& ch = channels[static_cast<int>(c)];
     if (!ch) continue;
@@ -233,9 +234,9 @@ std::string ColumnMap::to_yaml() const {
 
 ColumnMap parse_column_map(const YAML::Node& node, const std::string& origin,
                            const std::string& path) {
-  static constexpr std::array<std::string_view, 12> kKeys{
+  static constexpr std::array<std::string_view, 13> kKeys{
       "time", "angles", "first_index", "q", "dq", "tau_J", "tau_ext", "tau_ext_true",
-      "state", "ignore", "description", "dof"};
+      "state", "ignore", "description", "dof", "robot"};
   yaml::only_keys(node, origin, path, kKeys);
   const auto at = [&](std::string_view key) { return path + "." + std::string(key); };
   ColumnMap m;
@@ -263,6 +264,9 @@ ColumnMap parse_column_map(const YAML::Node& node, const std::string& origin,
         m.time_origin = *org;
       }
     }
+  }
+  if (const auto r = yaml::find(node, "robot", origin, path)) {
+    m.robot = yaml::scalar(*r, origin, at("robot"), "a robot name");
   }
   if (const auto d = yaml::find(node, "dof", origin, path)) {
     const std::uint64_t n = yaml::unsigned_integer(*d, origin, at("dof"));

@@ -49,6 +49,9 @@ struct ChannelColumns {
 /// A column map. Built by parse_column_map / load_column_map / column_preset; validate() checks it.
 struct ColumnMap {
   std::string name;                  ///< preset name or file, for messages and metadata
+  /// The robot such files come from ("panda" for libfranka's); the log's robot when the file
+  /// names none, so the sanity checks know its limits. Empty = unknown.
+  std::string robot;
   std::string time_column = "t";     ///< name of the time column
   TimeUnit time_unit = TimeUnit::s;  ///< its unit
   TimeOrigin time_origin = TimeOrigin::automatic;
