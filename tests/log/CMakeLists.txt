@@ -14,3 +14,4 @@ add_test(NAME log.truncated COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/truncated.s
 set_tests_properties(log.truncated PROPERTIES LABELS log)
 dteach_add_test(log columns DEPS dteach::log)
 dteach_add_test(log sanity DEPS dteach::log)
+dteach_add_test(log csv_mapped DEPS dteach::log)

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "csv_text.hpp"
+#include "dteach/log/columns.hpp"
 #include "internal.hpp"
 
 namespace dteach::log {
@@ -91,9 +92,10 @@ class MetadataParser {
 // ---------------------------------------------------------------- header row
 
 struct Column {
-  enum class Kind { t, channel, state } kind = Kind::t;
+  enum class Kind { t, channel, state, ignored } kind = Kind::t;
   Channel channel = Channel::q;
   int joint = 0;  ///< 0-based
+  double scale = 1.0;  ///< a column map's sign and angle unit; 1 in a native log
   std::string name;
 };
 
@@ -132,12 +134,73 @@ std::string range_name(Channel c, int n) {
   return n == 1 ? p + "1" : p + "1.." + p + std::to_string(n);
 }
 
+std::vector<std::string> header_names(std::string_view line) {
+  std::vector<std::string> names;
+  std::string_view rest = line;
+  const size_t n = count_cells(line);
+  names.reserve(n);
+  for (size_t k = 0; k < n; ++k) names.emplace_back(next_cell(rest));
+  return names;
+}
+
+/// Every column of a native header that is not dteach's, in one message; with the preset whose
+/// layout the header has, when one has it (a libfranka CSV read without --columns).
+[[noreturn]] void refuse_unknown_columns(std::string_view line, const std::vector<std::string>& unknown,
+                                         const Where& where) {
+  const std::optional<std::string> preset = suggest_preset(header_names(line));
+  const std::string hint =
+      preset ? "; the header has the layout of the column preset '" + *preset +
+                   "': read it with --columns " + *preset
+             : "; for another layout, give a column map (--columns MAP.yaml, docs/formats.md)";
+  if (unknown.size() == 1) {
+    throw InputError(context_message(at_row(where, where.row, unknown.front()),
+                                     "unknown column; expected " + std::string(kExpectedColumns) + hint));
+  }
+  std::string list;
+  const size_t shown = std::min<size_t>(unknown.size(), 8);
+  for (size_t i = 0; i < shown; ++i) list += (i ? ", '" : "'") + display_value(unknown[i], 40) + "'";
+  if (unknown.size() > shown) list += ", ...";
+  throw InputError(context_message(where, std::to_string(unknown.size()) + " unknown columns " + list +
+                                              "; expected " + std::string(kExpectedColumns) + hint));
+}
+
+/// A header read through a column map: every cell's role from match_header.
+std::vector<Column> parse_mapped_header(std::string_view line, const Where& where, Layout& layout,
+                                        const ColumnMap& map) {
+  const std::vector<std::string> names = header_names(line);
+  for (size_t k = 0; k < names.size(); ++k) {
+    if (names[k].empty()) {
+      throw InputError(context_message(where, "header cell " + std::to_string(k + 1) +
+                                                  " is empty; expected a column name"));
+    }
+  }
+  const MappedHeader m = match_header(map, names, where);
+  std::vector<Column> cols(names.size());
+  for (size_t k = 0; k < names.size(); ++k) {
+    const ColumnRole& r = m.roles[k];
+    Column& c = cols[k];
+    c.name = names[k];
+    c.channel = r.channel;
+    c.joint = r.joint;
+    c.scale = r.scale;
+    switch (r.kind) {
+      case ColumnRole::Kind::time: c.kind = Column::Kind::t; break;
+      case ColumnRole::Kind::channel: c.kind = Column::Kind::channel; break;
+      case ColumnRole::Kind::state: c.kind = Column::Kind::state; break;
+      case ColumnRole::Kind::ignored: c.kind = Column::Kind::ignored; break;
+    }
+  }
+  layout = m.layout;
+  return cols;
+}
+
 /// Parses the header row into one Column per cell and the layout they imply.
 std::vector<Column> parse_header(std::string_view line, const Where& where, Layout& layout) {
   std::vector<Column> cols;
   std::array<std::vector<int>, kChannelCount> pos_of;  // [channel][joint] -> 1-based column, 0 = none
   int t_pos = 0;
   int state_pos = 0;
+  std::vector<std::string> unknown;
   std::string_view rest = line;
   const size_t n = count_cells(line);
   for (size_t k = 0; k < n; ++k) {
@@ -153,7 +216,8 @@ std::vector<Column> parse_header(std::string_view line, const Where& where, Layo
     long long index = 0;
     auto col = classify_column(name, index);
     if (!col) {
-      throw InputError(context_message(w, "unknown column; expected " + std::string(kExpectedColumns)));
+      unknown.emplace_back(name);
+      continue;
     }
     int* slot = nullptr;
     if (col->kind == Column::Kind::t) {
@@ -177,6 +241,7 @@ std::vector<Column> parse_header(std::string_view line, const Where& where, Layo
     *slot = pos;
     cols.push_back(std::move(*col));
   }
+  if (!unknown.empty()) refuse_unknown_columns(line, unknown, where);
 
   if (t_pos == 0) {
     throw InputError(context_message(at_row(where, where.row, "t"),
@@ -358,8 +423,32 @@ std::vector<Label> read_labels(const fs::path& sidecar, const LogRef& ref, const
 /// storage, so the per-cell work is a parse and a store.
 class RowParser {
  public:
-  RowParser(const std::vector<Column>& cols, const Layout& layout, const Where& where)
-      : cols_(cols), layout_(layout), where_(where), sinks_(cols.size()) {}
+  RowParser(const std::vector<Column>& cols, const Layout& layout, const Where& where,
+            const ColumnMap* map)
+      : cols_(cols), layout_(layout), where_(where), sinks_(cols.size()), map_(map) {
+    if (map_) time_.emplace(map_->time_unit, map_->time_origin);
+    for (size_t k = 0; k < cols_.size(); ++k) {
+      if (cols_[k].kind == Column::Kind::t) t_index_ = k;
+    }
+  }
+
+  /// A mapped log's time origin, from its first data row (before any row is parsed).
+  void start_time(std::string_view first_line, long long row) {
+    if (!time_) return;
+    std::string_view rest = first_line;
+    std::string_view cell;
+    for (size_t k = 0; k <= t_index_; ++k) cell = next_cell(rest);
+    if (!time_->start(cell)) {
+      double v = 0.0;
+      const NumberStatus status = parse_double(cell, v);
+      throw InputError(context_message(at_row(where_, row, cols_[t_index_].name),
+                                       status != NumberStatus::ok ? number_error(status, cell)
+                                                                  : "is not a finite time"));
+    }
+  }
+
+  /// The origin subtracted from a mapped log's times, as text; empty when none.
+  [[nodiscard]] std::string time_origin() const { return time_ ? time_->origin_text() : std::string(); }
 
   /// Points the columns at `block`'s storage; again after every resize.
   void bind(SampleBlock& block) {
@@ -387,7 +476,34 @@ class RowParser {
     std::string_view rest = line;
     for (size_t k = 0; k < n; ++k) {
       const std::string_view cell = next_cell(rest);
-      if (cols_[k].kind == Column::Kind::state) {
+      const Column& col = cols_[k];
+      if (col.kind == Column::Kind::ignored) continue;
+      if (col.kind == Column::Kind::state && map_ && !map_->state_values.empty()) {
+        const auto it = map_->state_values.find(cell);
+        if (it == map_->state_values.end()) {
+          std::string known;
+          for (const auto& [text, st] : map_->state_values) known += (known.empty() ? "" : ", ") + text;
+          throw InputError(context_message(
+              at_row(where_, row, col.name),
+              "state value " + quote_cell(cell) + " is not in the column map '" + map_->name +
+                  "' (it maps " + known + ")"));
+        }
+        state_[r] = static_cast<int>(it->second);
+        continue;
+      }
+      if (col.kind == Column::Kind::t && time_) {
+        double v = 0.0;
+        const auto status = parse_double(cell, v);
+        if (status != NumberStatus::ok || !time_->convert(cell, v)) {
+          throw InputError(context_message(
+              at_row(where_, row, col.name),
+              status != NumberStatus::ok ? number_error(status, cell)
+                                         : "time " + quote_cell(cell) + " is out of range"));
+        }
+        sinks_[k].base[r * sinks_[k].stride] = v;
+        continue;
+      }
+      if (col.kind == Column::Kind::state) {
         const auto s = parse_behavior_state(cell);
         if (!s) {
           throw InputError(context_message(
@@ -404,7 +520,7 @@ class RowParser {
         throw InputError(
             context_message(at_row(where_, row, cols_[k].name), number_error(status, cell)));
       }
-      sinks_[k].base[r * sinks_[k].stride] = v;
+      sinks_[k].base[r * sinks_[k].stride] = col.scale == 1.0 ? v : col.scale * v;
     }
   }
 
@@ -418,6 +534,9 @@ class RowParser {
   Where where_;
   std::vector<Sink> sinks_;
   int* state_ = nullptr;
+  const ColumnMap* map_ = nullptr;
+  std::optional<TimeConverter> time_;
+  size_t t_index_ = 0;
 };
 
 /// The first `rows` rows of `block`, for checking the rows before a bad one.
@@ -469,15 +588,25 @@ class CsvReader final : public LogReader {
     }
     header_row_ = lines_.number();
     Layout& layout = header_.layout;
-    cols_ = parse_header(line, at_row(where_, header_row_), layout);
+    const ColumnMap* map = options.columns.get();
+    if (map) {
+      cols_ = parse_mapped_header(line, at_row(where_, header_row_), layout, *map);
+      meta.extra.insert_or_assign(kColumnMapKey, map->to_yaml());
+      if (meta.robot.empty()) meta.robot = map->robot;
+    } else {
+      cols_ = parse_header(line, at_row(where_, header_row_), layout);
+    }
     validate_layout(layout, meta, at_row(where_, header_row_));
     // Same as the HDF5 reader: a log's metadata always states its dof, from the columns when
     // the file has no `# dof:` line, so conversions do not change the metadata.
     meta.dof = layout.dof;
-    parser_.emplace(cols_, layout, where_);
+    parser_.emplace(cols_, layout, where_, map);
     validator_.emplace(layout, options);
 
     scan_extent(ref, options);
+    if (const std::string origin = parser_->time_origin(); !origin.empty()) {
+      meta.extra.insert_or_assign(kTimeOriginKey, origin);
+    }
     const fs::path sidecar = csv_labels_path(ref.file);
     std::error_code ec;
     if (fs::exists(sidecar, ec)) header_.labels = read_labels(sidecar, ref, header_);
@@ -563,6 +692,7 @@ class CsvReader final : public LogReader {
                                        "header but no data rows; expected at least one sample"));
     }
     const long long first_row = scan.number();  // header_row_ + 1: next_body_line refuses gaps
+    parser_->start_time(line, first_row);
     const double t_first = check_row(line, first_row, scan.terminated(), options);
 
     long long last_row = first_row;

@@ -262,6 +262,11 @@ std::vector<std::string> detail::list_hdf5_logs(const fs::path& file) {
 }
 
 std::unique_ptr<LogReader> detail::open_hdf5_log(const LogRef& ref, const ReadOptions& options) {
+  if (options.columns) {
+    throw InputError(context_message(
+        detail::where_of(ref), "a column map applies to CSV logs in another layout; this HDF5 "
+                               "log has dteach's own layout (read it without --columns)"));
+  }
   return std::make_unique<Hdf5LogReader>(ref, options);
 }
 

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -14,6 +15,8 @@
 #include "dteach/core/types.hpp"
 
 namespace dteach::log {
+
+struct ColumnMap;  // columns.hpp
 
 using Index = Eigen::Index;
 
@@ -151,6 +154,9 @@ struct JointLog {
 struct ReadOptions {
   /// Accept NaN/Inf sample values (they are still counted and reported).
   bool allow_nan = false;
+  /// How the columns of a CSV log in another layout become channels (columns.hpp); null = the
+  /// native layout. HDF5 logs refuse a map (their layout is dteach's own).
+  std::shared_ptr<const ColumnMap> columns;
 };
 
 /// Checks a log's layout and metadata: dof >= 1 and <= kMaxJoints, at least one torque channel,
