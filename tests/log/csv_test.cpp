@@ -53,14 +53,14 @@ class CsvTest : public ::testing::Test {
   }
   /// NaN/Inf values the reader counted once it has read the whole log (the count is "so far").
   static long long non_finite_after_reading(const fs::path& p) {
-    auto reader = open_log(ref(p), ReadOptions{.allow_nan = true, .columns = {}});
+    auto reader = open_log(ref(p), ReadOptions{.allow_nan = true});
     SampleBlock b;
     while (reader->next(b, 2)) {
     }
     return reader->non_finite_count();
   }
   static JointLog read(const fs::path& p, bool allow_nan = false) {
-    return read_log(ref(p), ReadOptions{.allow_nan = allow_nan, .columns = {}});
+    return read_log(ref(p), ReadOptions{.allow_nan = allow_nan});
   }
   size_t entries() const {
     return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
@@ -222,7 +222,7 @@ TEST_F(CsvTest, ReadsHandWrittenSpreadsheetFile) {
   EXPECT_EQ(log.labels[0], (Label{LabelKind::double_tap, 0.0, 0.002, 0}));
   EXPECT_EQ(log.labels[1], (Label{LabelKind::push, 0.001, 0.004, 2}));
 
-  auto reader = open_log(ref(p), ReadOptions{.allow_nan = true, .columns = {}});
+  auto reader = open_log(ref(p), ReadOptions{.allow_nan = true});
   EXPECT_EQ(reader->header().samples, 3);
   EXPECT_EQ(reader->header().t_first, 0.0);
   EXPECT_EQ(reader->header().t_last, 0.004);

@@ -124,7 +124,7 @@ TEST(SampleValidator, NanRefusedOrCounted) {
   const std::string msg = message_of([&] { strict.check(a, w, 0); });
   EXPECT_NE(msg.find("row 0"), std::string::npos) << msg;
   EXPECT_NE(msg.find("dq1"), std::string::npos) << msg;
-  SampleValidator lenient(l, ReadOptions{.allow_nan = true, .columns = {}});
+  SampleValidator lenient(l, ReadOptions{.allow_nan = true});
   lenient.check(a, w, 0);
   EXPECT_EQ(lenient.non_finite_count(), 2);
 }

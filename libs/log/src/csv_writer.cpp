@@ -173,7 +173,7 @@ struct CsvWriter::Impl {
   Impl(fs::path target, const Metadata& meta, const Layout& layout_)
       : layout(layout_),
         where(where_of_target(target, meta)),
-        validator(layout_, ReadOptions{.allow_nan = true, .columns = {}}),
+        validator(layout_, ReadOptions{.allow_nan = true}),
         main_out(std::move(target)) {
     validate_layout(layout, meta, where);
     check_writable_metadata(meta, where);
@@ -264,7 +264,7 @@ void write_csv(const fs::path& target, const JointLog& log) {
   Where where;
   where.file = target.string();
   where.log = log.meta.name;
-  validate(log, ReadOptions{.allow_nan = true, .columns = {}}, where);
+  validate(log, ReadOptions{.allow_nan = true}, where);
   check_writable_metadata(log.meta, where);
   CsvWriter writer(target, log.meta, log.layout);
   writer.append(log.samples);

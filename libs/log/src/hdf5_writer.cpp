@@ -341,7 +341,7 @@ void Hdf5Writer::begin_log(const Metadata& meta, const Layout& layout) {
   m.layout = layout;
   m.in_log = true;
   m.rows = 0;
-  m.validator.emplace(layout, ReadOptions{.allow_nan = true, .columns = {}});
+  m.validator.emplace(layout, ReadOptions{.allow_nan = true});
   m.reserve(kMetadataReserve);
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
   if (!lcpl.valid() || H5Pset_char_encoding(lcpl.get(), H5T_CSET_UTF8) < 0)

@@ -156,7 +156,7 @@ struct ReadOptions {
   bool allow_nan = false;
   /// How the columns of a CSV log in another layout become channels (columns.hpp); null = the
   /// native layout. HDF5 logs refuse a map (their layout is dteach's own).
-  std::shared_ptr<const ColumnMap> columns;
+  std::shared_ptr<const ColumnMap> columns = nullptr;
 };
 
 /// Checks a log's layout and metadata: dof >= 1 and <= kMaxJoints, at least one torque channel,
