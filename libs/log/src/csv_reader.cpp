@@ -746,6 +746,11 @@ class CsvReader final : public LogReader {
 
 }  // namespace
 
+std::vector<Label> detail::read_labels_sidecar(const fs::path& sidecar, const LogRef& ref,
+                                              const LogHeader& header) {
+  return read_labels(sidecar, ref, header);
+}
+
 std::unique_ptr<LogReader> detail::open_csv_log(const LogRef& ref, const ReadOptions& options) {
   return std::make_unique<CsvReader>(ref, options);
 }

@@ -212,4 +212,10 @@ fs::path csv_labels_path(const fs::path& csv) {
   return csv.parent_path() / (detail::csv_log_name(csv) + ".labels.csv");
 }
 
+fs::path labels_sidecar_path(const fs::path& file) {
+  const std::string e = lower_extension(file);
+  if (e == ".h5" || e == ".hdf5") return file.parent_path() / (file.stem().string() + ".labels.csv");
+  return csv_labels_path(file);
+}
+
 }  // namespace dteach::log

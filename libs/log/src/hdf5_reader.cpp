@@ -70,6 +70,7 @@ class Hdf5LogReader final : public LogReader {
       labels_.reset();
     }
     validate_labels(header_.labels, header_.t_first, header_.t_last, layout.dof, where_);
+    read_sidecar();
     validator_.emplace(layout, options);
   }
 
@@ -86,6 +87,27 @@ class Hdf5LogReader final : public LogReader {
   Hdf5LogReader& operator=(const Hdf5LogReader&) = delete;
 
   [[nodiscard]] const LogHeader& header() const noexcept override { return header_; }
+
+  /// Labels written beside the file (hand-labelled after a conversion): used for a one-log file
+  /// whose log has none of its own; two sources, or one sidecar for several logs, are refused
+  /// rather than one of them silently ignored.
+  void read_sidecar() {
+    const fs::path sidecar = labels_sidecar_path(header_.ref.file);
+    std::error_code ec;
+    if (!fs::exists(sidecar, ec)) return;
+    const std::string side = "a labels sidecar '" + sidecar.string() + "' lies beside this file";
+    if (!header_.labels.empty()) {
+      input_fail(where_, side + " but the log has " + std::to_string(header_.labels.size()) +
+                             " labels of its own; keep one source (delete or rename the sidecar)");
+    }
+    const std::vector<std::string> logs = detail::list_hdf5_logs(header_.ref.file);
+    if (logs.size() != 1) {
+      input_fail(where_, side + " but the file has " + std::to_string(logs.size()) +
+                             " logs; a sidecar labels a file of one log (write each log to its "
+                             "own file with dteach convert --log NAME)");
+    }
+    header_.labels = detail::read_labels_sidecar(sidecar, header_.ref, header_);
+  }
   [[nodiscard]] long long non_finite_count() const noexcept override {
     return validator_->non_finite_count();
   }

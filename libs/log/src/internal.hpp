@@ -24,6 +24,10 @@ namespace dteach::log::detail {
 /// by dteach and not searched).
 [[nodiscard]] bool has_hdf5_signature(const std::filesystem::path& file);
 
+/// Reads and validates a `.labels.csv` sidecar for the log of `header` (its time range and dof).
+[[nodiscard]] std::vector<Label> read_labels_sidecar(const std::filesystem::path& sidecar,
+                                                     const LogRef& ref, const LogHeader& header);
+
 /// Where-context for a log.
 [[nodiscard]] inline Where where_of(const LogRef& ref) {
   Where w;

@@ -89,7 +89,8 @@ std::vector<fs::path> files_read(std::span<const LogRef> refs) {
   std::vector<fs::path> out;
   for (const LogRef& r : refs) {
     if (std::find(out.begin(), out.end(), r.file) == out.end()) out.push_back(r.file);
-    if (r.format == Format::csv) out.push_back(csv_labels_path(r.file));
+    const fs::path side = labels_sidecar_path(r.file);
+    if (std::find(out.begin(), out.end(), side) == out.end()) out.push_back(side);
   }
   return out;
 }
@@ -100,13 +101,12 @@ std::vector<fs::path> input_files(std::span<const fs::path> paths) {
   std::vector<fs::path> out(paths.begin(), paths.end());
   for (const fs::path& f : list_log_files(paths)) {
     if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
-    Format fmt = Format::hdf5;
     try {
-      fmt = detect_format(f);
+      (void)detect_format(f);
     } catch (const InputError&) {
       continue;  // unreadable or of no known format: still an input, with no sidecar
     }
-    if (fmt == Format::csv) out.push_back(csv_labels_path(f));
+    out.push_back(labels_sidecar_path(f));
   }
   return out;
 }

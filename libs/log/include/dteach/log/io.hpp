@@ -121,6 +121,9 @@ void write_hdf5(const std::filesystem::path& target, std::span<const JointLog> l
 /// Path of the labels sidecar of a CSV log: "dir/run.csv" -> "dir/run.labels.csv"; a gzipped
 /// log's sidecar is plain CSV too: "dir/run.csv.gz" -> "dir/run.labels.csv".
 [[nodiscard]] std::filesystem::path csv_labels_path(const std::filesystem::path& csv);
+/// The labels sidecar of a log file: `<stem>.labels.csv` beside a CSV log (csv_labels_path) or
+/// beside a one-log HDF5 file (`d.h5` -> `d.labels.csv`), whose logs have no labels of their own.
+[[nodiscard]] std::filesystem::path labels_sidecar_path(const std::filesystem::path& file);
 
 /// Writes one log as CSV, streaming: the metadata and header row at construction, samples block
 /// by block (memory bounded by one block plus a 1 MiB text buffer), the labels sidecar at
