@@ -73,22 +73,28 @@ TEST_F(Sidecar, LabelsAOneLogFileWithoutLabels) {
   EXPECT_NE(error_of(p, "run").find("d.labels.csv"), std::string::npos) << error_of(p, "run");
 }
 
-TEST_F(Sidecar, TwoSourcesOfLabelsAreRefused) {
+TEST_F(Sidecar, TwoDifferentSourcesOfLabelsAreRefused) {
   const fs::path p = h5({make_log("run", true)});
   sidecar("kind,t_start,t_end,joint\ndouble_tap,0.3,0.6,2\n");
   EXPECT_NE(error_of(p, "run").find("a labels sidecar '" + (dir_ / "d.labels.csv").string() +
-                                    "' lies beside this file but the log has 1 labels of its own; "
-                                    "keep one source"),
+                                    "' lies beside this file with 1 labels that differ from the "
+                                    "log's own 1; keep one source"),
             std::string::npos)
       << error_of(p, "run");
+  // The same labels (a CSV export of the log beside it) are one source.
+  sidecar("kind,t_start,t_end,joint\npush,0.2,0.4,1\n");
+  EXPECT_EQ(read_log({p, "run", Format::hdf5}).labels.size(), 1u);
 }
 
-TEST_F(Sidecar, ASidecarForSeveralLogsIsRefused) {
-  const fs::path p = h5({make_log("a", false), make_log("b", false)});
+TEST_F(Sidecar, ASidecarBesideSeveralUnlabelledLogsIsRefused) {
+  const fs::path p = h5({make_log("a", false), make_log("b", true)});
   sidecar("kind,t_start,t_end,joint\ndouble_tap,0.3,0.6,2\n");
-  EXPECT_NE(error_of(p, "a").find("but the file has 2 logs; a sidecar labels a file of one log"),
+  EXPECT_NE(error_of(p, "a").find("but the file has 2 logs and this one has no labels; a "
+                                  "sidecar labels a file of one log"),
             std::string::npos)
       << error_of(p, "a");
+  // A labelled log of such a file keeps its own labels.
+  EXPECT_EQ(read_log({p, "b", Format::hdf5}).labels, (std::vector<Label>{{LabelKind::push, 0.2, 0.4, 1}}));
 }
 
 TEST_F(Sidecar, IsAmongTheFilesACommandReads) {

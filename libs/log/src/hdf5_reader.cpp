@@ -88,25 +88,31 @@ class Hdf5LogReader final : public LogReader {
 
   [[nodiscard]] const LogHeader& header() const noexcept override { return header_; }
 
-  /// Labels written beside the file (hand-labelled after a conversion): used for a one-log file
-  /// whose log has none of its own; two sources, or one sidecar for several logs, are refused
-  /// rather than one of them silently ignored.
+  /// Labels written beside the file (hand-labelled after a conversion) label a one-log file
+  /// whose log has none of its own. A sidecar equal to the log's own labels (what converting
+  /// the log to CSV beside it leaves) is fine; different labels, or an unlabelled log of a
+  /// several-log file beside a sidecar, are refused rather than one source silently ignored.
   void read_sidecar() {
     const fs::path sidecar = labels_sidecar_path(header_.ref.file);
     std::error_code ec;
     if (!fs::exists(sidecar, ec)) return;
     const std::string side = "a labels sidecar '" + sidecar.string() + "' lies beside this file";
-    if (!header_.labels.empty()) {
-      input_fail(where_, side + " but the log has " + std::to_string(header_.labels.size()) +
-                             " labels of its own; keep one source (delete or rename the sidecar)");
-    }
     const std::vector<std::string> logs = detail::list_hdf5_logs(header_.ref.file);
     if (logs.size() != 1) {
+      if (!header_.labels.empty()) return;  // the sidecar belongs to a CSV export of one log
       input_fail(where_, side + " but the file has " + std::to_string(logs.size()) +
-                             " logs; a sidecar labels a file of one log (write each log to its "
-                             "own file with dteach convert --log NAME)");
+                             " logs and this one has no labels; a sidecar labels a file of one "
+                             "log (write each log to its own file with dteach convert --log NAME)");
     }
-    header_.labels = detail::read_labels_sidecar(sidecar, header_.ref, header_);
+    std::vector<Label> labels = detail::read_labels_sidecar(sidecar, header_.ref, header_);
+    if (header_.labels.empty()) {
+      header_.labels = std::move(labels);
+    } else if (labels != header_.labels) {
+      input_fail(where_, side + " with " + std::to_string(labels.size()) +
+                             " labels that differ from the log's own " +
+                             std::to_string(header_.labels.size()) +
+                             "; keep one source (delete or rename the sidecar)");
+    }
   }
   [[nodiscard]] long long non_finite_count() const noexcept override {
     return validator_->non_finite_count();
