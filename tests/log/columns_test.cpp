@@ -104,7 +104,7 @@ TEST(ColumnMap, LibfrankaHeaderMapsEveryColumn) {
   // tau_ext_hat_filtered[3] = 2 + 5 * 7 + 3
   EXPECT_EQ(m.roles[40].channel, Channel::tau_ext);
   EXPECT_EQ(m.roles[40].joint, 3);
-  EXPECT_EQ(m.roles[40].scale, 1.0);
+  EXPECT_EQ(m.roles[40].scale, -1.0);  // libfranka's sign is the opposite of dteach's
   for (std::size_t k = 44; k < h.size(); ++k) EXPECT_EQ(m.roles[k].kind, ColumnRole::Kind::ignored);
   EXPECT_EQ(suggest_preset(h), "libfranka");
   EXPECT_EQ(column_preset("libfranka")->robot, "panda");

@@ -99,7 +99,7 @@ TEST_F(MappedCsv, LibfrankaLogToCsvReadsWithThePreset) {
     EXPECT_EQ(g.q()(2, 3), 0.3);
     EXPECT_EQ(g.samples[Channel::dq](0, 6), 0.06);
     EXPECT_EQ(g.samples[Channel::tau_J](1, 5), 5.0);
-    EXPECT_EQ(g.samples[Channel::tau_ext](0, 2), -0.2);
+    EXPECT_EQ(g.samples[Channel::tau_ext](0, 2), 0.2);  // the preset flips libfranka's sign
     EXPECT_FALSE(g.layout.has_state);
     EXPECT_EQ(g.meta.robot, "panda");
     EXPECT_EQ(g.meta.extra.at(kColumnMapKey), column_preset("libfranka")->to_yaml());

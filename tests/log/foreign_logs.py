@@ -93,7 +93,10 @@ def write_libfranka(recs, path, old):
                 continue  # a dropped packet
             ms = 3600000 + round(r["t"] * 1000)
             row = [str(ms), "1"]
-            for v in (r["q"], r["q"], r["dq"], r["dq"], r["tau_J"], r["tau_ext"], r["q"], r["dq"]):
+            # tau_ext_hat_filtered: the torque the robot applies, dteach's tau_ext negated
+            # (docs/formats.md "Column presets")
+            for v in (r["q"], r["q"], r["dq"], r["dq"], r["tau_J"], [-x for x in r["tau_ext"]],
+                      r["q"], r["dq"]):
                 row += [g6(x) for x in v]
             row += [g6(x) for x in identity] + ["0"] * 6 + [g6(x) for x in r["tau_J"]]
             w.writerow(row)
@@ -143,7 +146,7 @@ def write_franka_ros(recs, path):
         for k, r in enumerate(recs):
             source = {"q": r["q"], "q_d": r["q"], "dq": r["dq"], "dq_d": r["dq"], "theta": r["q"],
                       "dtheta": r["dq"], "tau_J": r["tau_J"], "tau_J_d": r["tau_J"],
-                      "tau_ext_hat_filtered": r["tau_ext"], "m_ee": [0.73], "m_total": [0.73],
+                      "tau_ext_hat_filtered": [-x for x in r["tau_ext"]], "m_ee": [0.73], "m_total": [0.73],
                       "time": [r["t"]], "control_command_success_rate": [1.0],
                       "robot_mode": [STATE_TO_MODE.get(r["state"], 2)]}
             row = [st[k] + 250000, k, st[k], ""]

@@ -6,7 +6,8 @@
 #   cmd.O_T_EE_d[0..15], cmd.O_dP_EE_d[0..5], cmd.tau_J_d[0..6]
 # `time` is RobotState::time in ms since the robot started (Duration::toMSec); kept as the time
 # base (in s), so labels written against the file's own times stay valid.
-# tau_ext_hat_filtered becomes tau_ext unchanged (docs/formats.md, "Column presets": its sign).
+# tau_ext_hat_filtered becomes tau_ext with the opposite sign (docs/formats.md, "Column
+# presets", says why).
 columns:
   description: libfranka logToCSV / franka::Record CSV
   robot: panda
@@ -15,5 +16,5 @@ columns:
   q: "state.q[{j}]"
   dq: "state.dq[{j}]"
   tau_J: "state.tau_J[{j}]"
-  tau_ext: "state.tau_ext_hat_filtered[{j}]"
+  tau_ext: {pattern: "state.tau_ext_hat_filtered[{j}]", sign: -1}
   ignore: [success_rate, "state.q_d[*]", "state.dq_d[*]", "cmd.*"]
