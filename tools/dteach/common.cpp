@@ -6,6 +6,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/params_io.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -115,6 +116,24 @@ std::optional<model::RobotModel> load_model(const ModelArgs& args) {
 
 std::string model_line(const std::optional<model::RobotModel>& m) {
   return m ? "robot model: " + m->calibration().source + "\n" : std::string();
+}
+
+void plan_session_outputs(OutputPlan& plan, const std::filesystem::path& dir,
+                          std::initializer_list<std::filesystem::path> files,
+                          const std::string& timeline) {
+  plan.directory(dir);
+  for (const std::filesystem::path& f : files) plan.output(f);
+  if (timeline.empty()) return;
+  plan.output(timeline, "--timeline");
+  const std::string e = lower_extension(timeline);
+  if (e != ".csv" && e != ".json")
+    throw ConfigError("--timeline '" + timeline + "': name a .csv or a .json file");
+}
+
+void stage_timelines(OutputPlan& plan, const std::filesystem::path& file, const std::string& also,
+                     std::span<const behavior::Event> timeline) {
+  plan.stage_text(file, behavior::timeline_text(file, timeline));
+  if (!also.empty()) plan.stage_text(also, behavior::timeline_text(also, timeline));
 }
 
 }  // namespace dteach::cli

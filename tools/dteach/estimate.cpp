@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/estimator/estimator.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -40,12 +40,7 @@ struct EstimateArgs {
 
 void run_estimate(const EstimateArgs& args) {
   // Output checks first, so a typo costs no computation and --force never replaces an input.
-  const std::string e = lower_extension(args.output);
-  const bool csv = e == ".csv";
-  if (!csv && e != ".h5" && e != ".hdf5") {
-    throw ConfigError("output '" + args.output.string() +
-                      "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
-  }
+  const LogTarget kind = log_target(args.output, {LogTarget::hdf5, LogTarget::csv});
   const std::vector<fs::path> paths{args.input};
   const std::vector<log::LogRef> refs = log::list_logs(paths);
   if (refs.empty()) throw InputError("input '" + args.input.string() + "': contains no logs");
@@ -60,13 +55,9 @@ void run_estimate(const EstimateArgs& args) {
       }
     }
   }
-  OutputRule rule(args.force);
-  rule.add_inputs(log::input_files(paths));
-  rule.add_inputs(args.model.files());
-  rule.add_output(args.output);
-  // write_csv replaces or removes the sidecar too, so it counts as part of the output.
-  if (csv) rule.add_output(log::csv_labels_path(args.output));
-  if (csv && refs.size() != 1) {
+  OutputPlan plan(args.force);
+  plan.logs(paths).inputs(args.model.files()).log(args.output, kind);
+  if (kind == LogTarget::csv && refs.size() != 1) {
     throw ConfigError("output '" + args.output.string() + "' is one CSV log but the input has " +
                       std::to_string(refs.size()) + " logs; write an HDF5 file (.h5) instead");
   }
@@ -91,14 +82,8 @@ void run_estimate(const EstimateArgs& args) {
 
   std::vector<log::JointLog> logs = log::read_logs(paths, {.allow_nan = args.allow_nan});
   const estimator::LogsSummary s = estimator::estimate_logs(m, options, logs);
-  OutputSet outs;
-  if (csv) {
-    log::stage_csv(outs, args.output, logs.front());
-  } else {
-    log::write_hdf5(outs.add(args.output), logs);
-  }
-  write_stdout("estimate: " + s.brief_report() + " -> " + args.output.string() + "\n");
-  outs.commit();
+  plan.stage_logs(args.output, logs);
+  plan.commit("estimate: " + s.brief_report() + " -> " + args.output.string() + "\n");
 }
 
 }  // namespace

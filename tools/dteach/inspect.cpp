@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -23,15 +23,12 @@ struct InspectArgs {
   bool force = false;
 };
 
-
 void run_inspect(const InspectArgs& args) {
   const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());
-  const bool json_file = !args.json.empty() && args.json != "-";
   // Checked before the (possibly long) pass, so a typo costs nothing and an input never gets
   // replaced by its own report.
-  OutputRule rule(args.force);
-  rule.add_inputs(log::input_files(paths));
-  if (!args.json.empty()) rule.add_output(args.json, "--json");
+  OutputPlan plan(args.force);
+  plan.logs(paths).output(args.json, "--json");
 
   const log::ReadOptions options{.allow_nan = args.allow_nan};
   std::vector<log::InspectReport> reports;
@@ -40,15 +37,13 @@ void run_inspect(const InspectArgs& args) {
     reports.push_back(log::inspect(*reader));
   }
 
+  std::string text;
   if (args.json.empty()) {
-    std::string text;
     for (const auto& r : reports) text += (text.empty() ? "" : "\n") + log::to_text(r);
-    write_stdout(text);
-  } else if (!json_file) {
-    write_stdout(log::to_json(reports));
   } else {
-    write_text_file_atomic(args.json, log::to_json(reports));
+    plan.stage_text(args.json, log::to_json(reports));
   }
+  plan.commit(text);
 }
 
 }  // namespace

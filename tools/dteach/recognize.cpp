@@ -2,11 +2,11 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/recognizer/report.hpp"
 #include "dteach/scoring/recognize.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -24,11 +24,9 @@ struct RecognizeArgs {
 };
 
 void run_recognize(const RecognizeArgs& args) {
-  OutputRule rule(args.force);
-  rule.add_inputs(log::input_files(args.paths));
-  if (!args.params_file.empty()) rule.add_input(args.params_file);
-  if (!args.json_out.empty()) rule.add_output(args.json_out, "--json");
-  if (!args.csv_out.empty()) rule.add_output(args.csv_out, "--csv");
+  OutputPlan plan(args.force);
+  plan.logs(args.paths).input(args.params_file);
+  plan.output(args.json_out, "--json").output(args.csv_out, "--csv");
 
   recognizer::Params params = recognizer_params(args.params_file.string(), args.sets);
   params.validate();
@@ -41,21 +39,11 @@ void run_recognize(const RecognizeArgs& args) {
   if (results.empty())
     throw InputError("no log named '" + args.log_name + "' in the given paths");
 
-  OutputSet outs;
-  std::string text;
-  if (args.json_out != "-" && args.csv_out != "-") text = recognizer::events_text(results);
-  const auto emit = [&](const std::string& target, const std::string& doc) {
-    if (target.empty()) return;
-    if (target == "-") {
-      text += doc;
-    } else {
-      write_text_file_atomic(outs.add(target), doc);
-    }
-  };
-  emit(args.json_out, recognizer::events_json(results, params));
-  emit(args.csv_out, recognizer::events_csv(results));
-  write_stdout(text);
-  outs.commit();
+  plan.stage_text(args.json_out, recognizer::events_json(results, params));
+  plan.stage_text(args.csv_out, recognizer::events_csv(results));
+  // With an event list on stdout the text list is left out, so stdout stays that one document.
+  plan.commit(args.json_out == "-" || args.csv_out == "-" ? std::string()
+                                                          : recognizer::events_text(results));
 }
 }  // namespace
 

@@ -20,11 +20,11 @@
 #include <vector>
 
 #include "dteach/behavior/audit.hpp"
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/sim/session.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -56,24 +56,6 @@ struct ReplayArgs {
   ModelArgs model;  // closed loop only
 };
 
-void prepare_dir(const fs::path& dir, const std::vector<fs::path>& outs, const ReplayArgs& a,
-                 const std::vector<fs::path>& inputs) {
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-    throw IoError("output '" + dir.string() + "' exists and is not a directory");
-  }
-  OutputRule rule(a.force);
-  rule.add_inputs(inputs);
-  if (!a.params_file.empty()) rule.add_input(a.params_file);
-  for (const auto& p : outs) rule.add_output(p);
-  if (!a.timeline.empty()) {
-    rule.add_output(a.timeline, "--timeline");
-    const std::string e = lower_extension(a.timeline);
-    if (e != ".csv" && e != ".json")
-      throw ConfigError("--timeline '" + a.timeline + "': name a .csv or a .json file");
-  }
-}
-
 void run_closed(const ReplayArgs& a) {
   if (a.scenario.empty())
     throw ConfigError("replay " + a.trajectory +
@@ -93,27 +75,23 @@ void run_closed(const ReplayArgs& a) {
   const fs::path dir(a.out_dir);
   const fs::path log_out = dir / "log.h5", tl_out = dir / "timeline.csv",
                  st_out = dir / "stats.json";
-  std::vector<fs::path> inputs{a.trajectory, a.scenario};
-  if (const fs::path c = sim::controller_file(sc); !c.empty()) inputs.push_back(c);
-  for (const fs::path& f : a.model.files()) inputs.push_back(f);
-  prepare_dir(dir, {log_out, tl_out, st_out}, a, inputs);
+  OutputPlan plan(a.force);
+  plan.input(a.trajectory).input(a.scenario).input(sim::controller_file(sc));
+  plan.inputs(a.model.files()).input(a.params_file);
+  plan_session_outputs(plan, dir, {log_out, tl_out, st_out}, a.timeline);
   const std::optional<model::RobotModel> m = load_model(a.model);
   const sim::ReplaySummary sum = sim::RunReplay(sc, traj, o, model_ptr(m));
   if (!sum.ok())
     throw Error("replay " + sc.name + ": " + std::string(sim::to_string(sum.status)) + ": " +
                 sum.message);
-  OutputSet outs(dir);  // one set: all renamed into place at the end
-  const std::vector<log::JointLog> logs{sum.run.log};
-  log::write_hdf5(outs.add(log_out), logs);
-  write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));
-  if (!a.timeline.empty())
-    write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
-  write_text_file_atomic(outs.add(st_out), sum.stats.json());
-  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
-               a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
-               sum.brief_report() + model_line(m) + "wrote " + log_out.string() + ", " +
-               tl_out.string() + ", " + st_out.string() + "\n");
-  outs.commit();
+  // One set: all renamed into place at the end.
+  plan.stage_logs(log_out, std::span(&sum.run.log, 1));
+  stage_timelines(plan, tl_out, a.timeline, sum.timeline);
+  plan.stage_text(st_out, sum.stats.json());
+  plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
+              a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
+              sum.brief_report() + model_line(m) + "wrote " + log_out.string() + ", " +
+              tl_out.string() + ", " + st_out.string() + "\n");
 }
 
 void run_audit(const ReplayArgs& a) {
@@ -147,34 +125,29 @@ void run_audit(const ReplayArgs& a) {
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
   std::optional<behavior::Trajectory> traj;
-  std::vector<fs::path> inputs = log::input_files(paths);
   if (!a.trajectory_opt.empty()) {
     traj = behavior::read_trajectory(a.trajectory_opt, a.segment);
     if (a.via && a.via_points >= 2) traj = behavior::select_via_points(*traj, a.via_points);
-    inputs.emplace_back(a.trajectory_opt);
   }
   o.validate(lg.dof());
   const fs::path dir(a.out_dir);
   const fs::path dec_out = dir / "decided.h5", tl_out = dir / "timeline.csv",
                  tr_out = dir / "trajectory.h5";
-  prepare_dir(dir, {dec_out, tl_out, tr_out}, a, inputs);
+  OutputPlan plan(a.force);
+  plan.logs(paths).input(a.trajectory_opt).input(a.params_file);
+  plan_session_outputs(plan, dir, {dec_out, tl_out, tr_out}, a.timeline);
   const behavior::AuditSummary sum = behavior::Audit(lg, o, traj ? &*traj : nullptr);
-  OutputSet outs(dir);
-  const std::vector<log::JointLog> logs{sum.decided};
-  log::write_hdf5(outs.add(dec_out), logs);
-  write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));
-  if (!a.timeline.empty())
-    write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
+  plan.stage_logs(dec_out, std::span(&sum.decided, 1));
+  stage_timelines(plan, tl_out, a.timeline, sum.timeline);
   std::string tail = "wrote " + dec_out.string() + ", " + tl_out.string();
   if (!sum.trajectories.empty()) {
-    behavior::write_trajectories(outs.add(tr_out), sum.trajectories);
+    behavior::write_trajectories(plan.stage(tr_out), sum.trajectories);
     tail += ", " + tr_out.string();
   } else {
-    outs.remove_stale(tr_out);  // an old one would not belong to the new decisions
+    plan.remove_stale(tr_out);  // an old one would not belong to the new decisions
   }
-  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
-               ref->file.string() + " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
-  outs.commit();
+  plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
+              ref->file.string() + " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
 }
 
 }  // namespace

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 #include "dteach/scoring/scoring.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -45,9 +45,6 @@ std::string flag_of(std::string key) {
 
 void run_score(const ScoreArgs& args) {
   const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());
-  const bool json_stdout = args.json == "-";
-  const bool json_file = !args.json.empty() && !json_stdout;
-
   // Everything that can be refused is checked before the (possibly long) pass over the logs.
   recognizer::Params params = recognizer_params(args.params_file, args.sets);
   params.validate();
@@ -60,27 +57,21 @@ void run_score(const ScoreArgs& args) {
   thresholds.min_f1 = args.min_f1;
   thresholds.max_fp_per_hour = args.max_fp_per_hour;
   thresholds.validate();
-  OutputRule rule(args.force);
-  rule.add_inputs(log::input_files(paths));
-  if (!args.params_file.empty()) rule.add_input(args.params_file);
-  if (!args.json.empty()) rule.add_output(args.json, "--json");
+  OutputPlan plan(args.force);
+  plan.logs(paths).input(args.params_file).output(args.json, "--json");
 
   const scoring::ScoreSummary summary = scoring::score(paths, params, options);
   const auto failed = scoring::check(summary.total, thresholds);
   for (const std::string& e : summary.skipped) write_stream(stderr, "dteach: skipped: " + e + "\n");
 
-  // With JSON on stdout the human report moves to stderr, so stdout stays one JSON document.
-  std::FILE* text_stream = json_stdout ? stderr : stdout;
   std::string report = summary.full_report();
   if (failed.empty() && (thresholds.min_f1 || thresholds.max_fp_per_hour)) {
     report += "score: PASS: every threshold holds\n";
   }
-  OutputSet outs;
-  if (json_file) write_text_file_atomic(outs.add(args.json), summary.to_json());
-  write_stream(text_stream, report);
-  if (json_stdout) write_stream(stdout, summary.to_json());
+  // With JSON on stdout the human report moves to stderr, so stdout stays one JSON document.
   // A failed threshold is a result, not an error: its JSON is committed like a pass's.
-  outs.commit();
+  if (!args.json.empty()) plan.stage_text(args.json, summary.to_json());
+  plan.commit(report);
 
   for (const auto& f : failed) {
     write_stream(stderr, "score: FAIL: " + f.figure + " " + scoring::format_number(f.measured) +

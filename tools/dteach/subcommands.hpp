@@ -5,11 +5,14 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "dteach/behavior/events.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
@@ -74,6 +77,17 @@ void add_model_options(CLI::App& cmd, ModelArgs& args);
 
 /// One output line naming the model ("robot model: <source>\n"), empty for the default.
 [[nodiscard]] std::string model_line(const std::optional<model::RobotModel>& m);
+
+class OutputPlan;  // output_plan.hpp
+
+/// The outputs of teach and replay: DIR (OutputPlan::directory: refused when it is a file) with
+/// `files` in it, then --timeline OUT when given (ConfigError unless it is a .csv or .json file).
+void plan_session_outputs(OutputPlan& plan, const std::filesystem::path& dir,
+                          std::initializer_list<std::filesystem::path> files,
+                          const std::string& timeline);
+/// Stages the timeline as `file` (DIR/timeline.csv) and, when given, as --timeline `also`.
+void stage_timelines(OutputPlan& plan, const std::filesystem::path& file, const std::string& also,
+                     std::span<const behavior::Event> timeline);
 
 /// Thrown by a subcommand to exit with `code` after printing nothing more.
 struct Exit {

@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/sim/scenario.hpp"
 #include "dteach/sim/signals.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -44,12 +44,6 @@ struct SignalsArgs {
   CLI::Option* jitter_opt = nullptr;
 };
 
-bool path_exists(const fs::path& p) {
-  std::error_code ec;
-  return fs::exists(p, ec);
-}
-
-
 void run_signals(const SignalsArgs& args) {
   sim::SignalOptions o;
   if (!args.config.empty()) o = sim::load_options(args.config);
@@ -62,31 +56,16 @@ void run_signals(const SignalsArgs& args) {
 
   // Decide and check the output before generating, so a typo costs nothing.
   const fs::path out(args.output);
-  const std::string e = lower_extension(out);
-  std::error_code ec;
-  const bool to_dir = args.output.ends_with('/') || fs::is_directory(out, ec);
-  OutputRule rule(args.force);
-  if (!args.config.empty()) rule.add_input(args.config);
-  if (to_dir) {
-    // The file names come from the generated logs; they are checked once those exist.
-    if (path_exists(out) && !fs::is_directory(out, ec)) {
-      throw IoError("output '" + out.string() + "' exists and is not a directory");
-    }
-  } else if (e == ".csv") {
-    if (o.logs != 1) {
-      throw ConfigError("output '" + out.string() + "' is one CSV log but --logs is " +
-                        std::to_string(o.logs) + "; give a directory (ending in '/') instead");
-    }
-    rule.add_output(out);
-    // write_csv replaces or removes the sidecar too, so it counts as part of the output.
-    rule.add_output(log::csv_labels_path(out));
-  } else if (e == ".h5" || e == ".hdf5") {
-    rule.add_output(out);
-  } else {
-    throw ConfigError("output '" + out.string() +
-                      "': name an HDF5 file (.h5, .hdf5), a CSV file (.csv) or a directory "
-                      "ending in '/' for one CSV per log");
+  const LogTarget kind =
+      log_target(out, {LogTarget::hdf5, LogTarget::csv, LogTarget::directory});
+  OutputPlan plan(args.force);
+  plan.input(args.config);
+  if (kind == LogTarget::csv && o.logs != 1) {
+    throw ConfigError("output '" + out.string() + "' is one CSV log but --logs is " +
+                      std::to_string(o.logs) + "; give a directory (ending in '/') instead");
   }
+  // A directory's file names come from the generated logs; they are checked once those exist.
+  plan.log(out, kind);
 
   const sim::SignalSummary summary = sim::GenerateSignals(o);
   if (!summary.ok()) {
@@ -95,25 +74,16 @@ void run_signals(const SignalsArgs& args) {
   }
 
   // Every file is complete before any is renamed, and after the report reached stdout.
-  std::optional<OutputSet> outs;
-  if (to_dir) {
+  if (kind == LogTarget::directory) {
+    for (const auto& lg : summary.logs) plan.csv_log(out / (lg.meta.name + ".csv"));
     for (const auto& lg : summary.logs) {
-      const fs::path t = out / (lg.meta.name + ".csv");
-      rule.add_output(t);
-      rule.add_output(log::csv_labels_path(t));
+      plan.stage_logs(out / (lg.meta.name + ".csv"), std::span(&lg, 1));
     }
-    outs.emplace(out);
-    for (const auto& lg : summary.logs) log::stage_csv(*outs, out / (lg.meta.name + ".csv"), lg);
-  } else if (e == ".csv") {
-    outs.emplace();
-    log::stage_csv(*outs, out, summary.logs.front());
   } else {
-    outs.emplace();
-    log::write_hdf5(outs->add(out), summary.logs);
+    plan.stage_logs(out, summary.logs);
   }
-  write_stdout((args.full_report ? summary.full_report() : summary.brief_report()) + "wrote " +
-               out.string() + "\n");
-  outs->commit();
+  plan.commit((args.full_report ? summary.full_report() : summary.brief_report()) + "wrote " +
+              out.string() + "\n");
 }
 
 struct ScenarioArgs {
@@ -129,34 +99,19 @@ void run_scenario(const ScenarioArgs& args) {
   sim::Scenario sc = sim::load_scenario(args.file);
   sc.seed = args.seed;
   const fs::path out(args.output);
-  const std::string e = lower_extension(out);
-  OutputRule rule(args.force);
-  rule.add_input(args.file);
-  if (const fs::path c = sim::controller_file(sc); !c.empty()) rule.add_input(c);
-  rule.add_inputs(args.model.files());
-  if (e == ".csv") {
-    rule.add_output(out);
-    rule.add_output(log::csv_labels_path(out));
-  } else if (e == ".h5" || e == ".hdf5") {
-    rule.add_output(out);
-  } else {
-    throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
-  }
+  const LogTarget kind = log_target(out, {LogTarget::hdf5, LogTarget::csv});
+  OutputPlan plan(args.force);
+  plan.input(args.file).input(sim::controller_file(sc)).inputs(args.model.files());
+  plan.log(out, kind);
   const std::optional<model::RobotModel> m = load_model(args.model);
   const sim::ScenarioSummary summary = sim::Simulate(sc, model_ptr(m));
   if (!summary.ok()) {
     throw Error("synth scenario " + args.file + ": " + std::string(sim::to_string(summary.status)) +
                 ": " + summary.message);
   }
-  OutputSet outs;
-  if (e == ".csv") {
-    log::stage_csv(outs, out, summary.log);
-  } else {
-    log::write_hdf5(outs.add(out), std::span(&summary.log, 1));
-  }
-  write_stdout((args.full_report ? summary.full_report() : summary.brief_report()) + model_line(m) +
-               "wrote " + out.string() + "\n");
-  outs.commit();
+  plan.stage_logs(out, std::span(&summary.log, 1));
+  plan.commit((args.full_report ? summary.full_report() : summary.brief_report()) + model_line(m) +
+              "wrote " + out.string() + "\n");
 }
 
 }  // namespace

@@ -19,9 +19,9 @@
 #include <thread>
 #include <vector>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/sim/dataset.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -86,25 +86,18 @@ void run_dataset(const DatasetArgs& a) {
   o.validate();
 
   const fs::path out(a.output);
-  const std::string e = lower_extension(out);
-  if (e != ".h5" && e != ".hdf5") {
-    throw ConfigError("output '" + out.string() + "': name an HDF5 file (.h5, .hdf5)");
-  }
-  OutputRule rule(a.force);
-  rule.add_inputs(a.model.files());
-  rule.add_output(out);
+  const LogTarget kind = log_target(out, {LogTarget::hdf5});
+  OutputPlan plan(a.force);
+  plan.inputs(a.model.files()).log(out, kind);
   const std::optional<model::RobotModel> m = load_model(a.model);
 
   sim::DatasetProgress progress;
   if (a.progress || ::isatty(STDERR_FILENO) == 1) progress = ProgressBar();
-  OutputSet outs;  // renamed into place after the report reached stdout
-  const sim::DatasetSummary s = sim::GenerateDataset(o, outs.add(out), progress, model_ptr(m));
+  const sim::DatasetSummary s = sim::GenerateDataset(o, plan.stage(out), progress, model_ptr(m));
   if (!s.ok())
     throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
-  const std::string text = (a.full_report ? s.full_report() : s.brief_report()) + model_line(m) +
-                           "wrote " + out.string() + "\n";
-  write_stdout(text);
-  outs.commit();
+  plan.commit((a.full_report ? s.full_report() : s.brief_report()) + model_line(m) + "wrote " +
+              out.string() + "\n");
 }
 
 }  // namespace

@@ -13,11 +13,11 @@
 #include <optional>
 #include <string>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/identification/excitation.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -35,25 +35,18 @@ struct ExcitationArgs {
 void run_excitation(const ExcitationArgs& args) {
   args.options.validate();
   const std::filesystem::path out(args.output);
-  const std::string e = lower_extension(out);
-  if (e != ".h5" && e != ".hdf5") {
-    throw ConfigError("output '" + out.string() +
-                      "': name an HDF5 file (.h5, .hdf5); it holds the link log and its motor log");
-  }
-  OutputRule rule(args.force);
-  rule.add_inputs(args.model.files());
-  rule.add_output(out);
+  const LogTarget kind =
+      log_target(out, {LogTarget::hdf5}, "; it holds the link log and its motor log");
+  OutputPlan plan(args.force);
+  plan.inputs(args.model.files()).log(out, kind);
   std::optional<model::RobotModel> m = load_model(args.model);
   const std::string model_note = model_line(m);
   if (!m) m = model::RobotModel::panda();
   const identification::ExcitationSummary s = identification::DesignExcitation(args.options, *m);
-  OutputSet outs;  // renamed into place after the report reached stdout
-  log::write_hdf5(outs.add(out), s.logs);
-  const std::string text = (args.full_report ? s.full_report() : s.brief_report() + "\n") +
-                           model_note + "wrote " + out.string() + " (logs '" + s.logs[0].meta.name +
-                           "', '" + s.logs[1].meta.name + "')\n";
-  write_stdout(text);
-  outs.commit();
+  plan.stage_logs(out, s.logs);
+  plan.commit((args.full_report ? s.full_report() : s.brief_report() + "\n") + model_note +
+              "wrote " + out.string() + " (logs '" + s.logs[0].meta.name + "', '" +
+              s.logs[1].meta.name + "')\n");
 }
 
 }  // namespace

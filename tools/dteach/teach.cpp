@@ -16,11 +16,11 @@
 #include <vector>
 
 #include "dteach/behavior/events.hpp"
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/sim/session.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -49,7 +49,6 @@ struct TeachArgs {
   ModelArgs model;
 };
 
-
 void run(const TeachArgs& a) {
   sim::Scenario sc = sim::load_scenario(a.scenario);
   if (a.seed_opt->count() > 0) sc.seed = a.seed;
@@ -64,22 +63,10 @@ void run(const TeachArgs& a) {
   const fs::path dir(a.out_dir);
   const fs::path log_out = dir / "log.h5", tl_out = dir / "timeline.csv",
                  traj_out = dir / "trajectory.h5";
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-    throw IoError("output '" + dir.string() + "' exists and is not a directory");
-  }
-  OutputRule rule(a.force);
-  rule.add_input(a.scenario);
-  if (const fs::path c = sim::controller_file(sc); !c.empty()) rule.add_input(c);
-  if (!a.params_file.empty()) rule.add_input(a.params_file);
-  rule.add_inputs(a.model.files());
-  for (const auto& p : {log_out, tl_out, traj_out}) rule.add_output(p);
-  if (!a.timeline.empty()) {
-    rule.add_output(a.timeline, "--timeline");
-    const std::string e = lower_extension(a.timeline);
-    if (e != ".csv" && e != ".json")
-      throw ConfigError("--timeline '" + a.timeline + "': name a .csv or a .json file");
-  }
+  OutputPlan plan(a.force);
+  plan.input(a.scenario).input(sim::controller_file(sc)).input(a.params_file);
+  plan.inputs(a.model.files());
+  plan_session_outputs(plan, dir, {log_out, tl_out, traj_out}, a.timeline);
 
   const std::optional<model::RobotModel> m = load_model(a.model);
   sim::TeachSummary sum = sim::RunTeach(sc, o, model_ptr(m));
@@ -90,24 +77,20 @@ void run(const TeachArgs& a) {
 
   // All outputs as one set: temporaries renamed at the end; an old trajectory.h5 that this run
   // does not replace (no segment taught) is removed, it would not belong to the new log.
-  OutputSet outs(dir);
-  const std::vector<log::JointLog> logs{sum.run.log};
-  log::write_hdf5(outs.add(log_out), logs);
-  write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));
-  if (!a.timeline.empty())
-    write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
+  plan.stage_logs(log_out, std::span(&sum.run.log, 1));
+  stage_timelines(plan, tl_out, a.timeline, sum.timeline);
   std::string tail = "wrote " + log_out.string() + ", " + tl_out.string();
   if (!sum.trajectories.empty()) {
-    behavior::write_trajectories(outs.add(traj_out), sum.trajectories);
+    behavior::write_trajectories(plan.stage(traj_out), sum.trajectories);
     tail += ", " + traj_out.string();
   } else {
-    outs.remove_stale(traj_out);
+    plan.remove_stale(traj_out);
+    std::error_code ec;
     tail += " (no segment was taught: no trajectory written";
     tail += fs::exists(traj_out, ec) ? ", the old one removed)" : ")";
   }
-  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
-               sum.brief_report() + model_line(m) + tail + "\n");
-  outs.commit();
+  plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
+              sum.brief_report() + model_line(m) + tail + "\n");
 }
 
 }  // namespace

@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_search.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -81,11 +81,8 @@ void run_tune(const TuneArgs& args) {
   so.samples = args.search_samples;
   so.seed = args.seed;
   so.validate();
-  OutputRule rule(args.force);
-  rule.add_inputs(log::input_files(paths));
-  if (!args.prior.empty()) rule.add_input(args.prior);
-  rule.add_output(args.output, "-o");
-  if (!args.json.empty()) rule.add_output(args.json, "--json");
+  OutputPlan plan(args.force);
+  plan.logs(paths).input(args.prior).output(args.output, "-o").output(args.json, "--json");
 
   const tuning::TuneData data = tuning::load_data(paths);
   const tuning::TuneSummary summary = tuning::Tune(options, data);
@@ -99,18 +96,12 @@ void run_tune(const TuneArgs& args) {
     search = std::make_unique<tuning::SearchResult>(tuning::search(options, so, data, split));
     text += search->brief_report() + "\n";
   }
-  OutputSet outs;
-  write_text_file_atomic(outs.add(args.output),
-                         tuning::calibration_yaml(summary, data, {command_line(args), args.prior}));
+  plan.stage_text(args.output,
+                  tuning::calibration_yaml(summary, data, {command_line(args), args.prior}));
   text += "tune: wrote " + args.output + "\n";
-  std::string doc;
-  if (!args.json.empty()) {
-    doc = tuning::report_json(summary, search.get());
-    if (args.json != "-") write_text_file_atomic(outs.add(args.json), doc);
-  }
-  write_stream(args.json == "-" ? stderr : stdout, text);
-  if (args.json == "-") write_stdout(doc);
-  outs.commit();
+  if (!args.json.empty()) plan.stage_text(args.json, tuning::report_json(summary, search.get()));
+  // With the JSON report on stdout the text goes to stderr.
+  plan.commit(text);
 }
 
 }  // namespace
