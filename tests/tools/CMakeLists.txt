@@ -16,3 +16,8 @@ add_test(NAME tools.outputs_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/outputs_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/outputs_cli.cmake)
 set_tests_properties(tools.outputs_cli PROPERTIES LABELS tools)
+# --progress: a bar on stderr ending at 100%, and the same stdout and files as without it.
+add_test(NAME tools.progress_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach>
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/progress_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/progress_cli.cmake)
+set_tests_properties(tools.progress_cli PROPERTIES LABELS tools)

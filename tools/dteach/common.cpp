@@ -1,6 +1,11 @@
 // Helpers shared by the subcommand files (declared in subcommands.hpp).
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <memory>
 #include <thread>
 
 #include "dteach/core/error.hpp"
@@ -56,6 +61,81 @@ int thread_count(const std::string& text) {
     throw ConfigError("--threads '" + text + "': expected a thread count >= 1 or 'auto'");
   }
   return std::stoi(text);
+}
+
+namespace {
+
+/// "12 s", "3 min 05 s", "2 h 07 min": an ETA or elapsed time at the precision that matters.
+std::string duration_text(double s) {
+  const auto t = static_cast<long long>(std::llround(std::max(0.0, s)));
+  char buf[48];
+  if (t < 60) {
+    std::snprintf(buf, sizeof buf, "%lld s", t);
+  } else if (t < 3600) {
+    std::snprintf(buf, sizeof buf, "%lld min %02lld s", t / 60, t % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%lld h %02lld min", t / 3600, t % 3600 / 60);
+  }
+  return buf;
+}
+
+/// The bar's state, shared by the copies of the callback (std::function copies its target).
+struct Bar {
+  std::string unit;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  double drawn_at = -1.0;  ///< [s] since t0; < 0: never drawn
+  int drawn_percent = -1;
+  int drawn_width = 0;  ///< characters of the last line drawn
+  bool finished = false;
+
+  void draw(std::int64_t done, std::int64_t total) {
+    if (finished) return;
+    constexpr int kWidth = 30;
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const bool last = done >= total;
+    const int percent = last ? 100 : static_cast<int>(100 * done / total);
+    // A redraw per percent or per half second: a long job on a log file stays a few lines.
+    if (!last && percent == drawn_percent && s - drawn_at < 0.5) return;
+    drawn_percent = percent;
+    drawn_at = s;
+    const auto filled = static_cast<std::size_t>(last ? kWidth : kWidth * done / total);
+    std::string bar(filled, '=');
+    bar.resize(kWidth, ' ');
+    std::string eta;
+    if (!last) {
+      eta = done > 0 ? ", ETA " + duration_text(s * static_cast<double>(total - done) /
+                                                static_cast<double>(done))
+                     : ", ETA --";
+    }
+    char line[256];
+    const int n = std::snprintf(line, sizeof line, "[%s] %3d%% %lld/%lld %s, %s%s", bar.c_str(),
+                                percent, static_cast<long long>(done),
+                                static_cast<long long>(total), unit.c_str(),
+                                duration_text(s).c_str(), eta.c_str());
+    // Blanks over the rest of a longer previous line (the ETA shrinks).
+    std::fprintf(stderr, "\r%s%*s", line, std::max(0, drawn_width - n), "");
+    drawn_width = n;
+    if (last) {
+      std::fputc('\n', stderr);
+      finished = true;
+    }
+    std::fflush(stderr);
+  }
+};
+
+}  // namespace
+
+Progress progress_bar(bool forced, std::string unit) {
+  if (!forced && ::isatty(STDERR_FILENO) != 1) return {};
+  auto bar = std::make_shared<Bar>();
+  bar->unit = std::move(unit);
+  return [bar](std::int64_t done, std::int64_t total) { bar->draw(done, total); };
+}
+
+CLI::Option* add_progress_flag(CLI::App& cmd, bool& flag) {
+  return cmd.add_flag("--progress", flag,
+                      "Progress bar with an ETA on stderr, also when it is not a terminal");
 }
 
 recognizer::Params recognizer_params(const std::string& params_file,

@@ -33,6 +33,7 @@ struct ScoreArgs {
   bool allow_nan = false;
   bool force = false;
   bool keep_going = false;
+  bool progress = false;
 };
 
 /// The option spelling of a threshold key ("min_f1" -> "--min-f1"), for messages users can act on.
@@ -60,7 +61,8 @@ void run_score(const ScoreArgs& args) {
   OutputPlan plan(args.force);
   plan.logs(paths).input(args.params_file).output(args.json, "--json");
 
-  const scoring::ScoreSummary summary = scoring::score(paths, params, options);
+  const scoring::ScoreSummary summary = scoring::score(
+      paths, params, options, progress_bar(args.progress, args.keep_going ? "files" : "logs"));
   const auto failed = scoring::check(summary.total, thresholds);
   for (const std::string& e : summary.skipped) write_stream(stderr, "dteach: skipped: " + e + "\n");
 
@@ -113,6 +115,7 @@ void register_score(CLI::App& app) {
   sub->add_flag("--keep-going", args->keep_going,
                 "Report each unreadable file or log on stderr and score the rest (default: the "
                 "first one is an error and nothing is scored)");
+  add_progress_flag(*sub, args->progress);
   sub->callback([args] { run_score(*args); });
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "dteach/behavior/events.hpp"
+#include "dteach/core/progress.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
@@ -34,6 +35,14 @@ CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::str
 /// The count `--threads` names: `auto` = the machine's hardware threads, else N >= 1 (checked
 /// by the option's validator; ConfigError otherwise).
 [[nodiscard]] int thread_count(const std::string& text);
+
+/// A progress callback for a long job (libs' dteach::Progress): a one-line bar with the
+/// percentage, the elapsed time and an ETA, redrawn in place on stderr, when stderr is a terminal
+/// or `forced` (--progress); otherwise empty, so the library reports nothing. Never on stdout or
+/// in a file: every output is the same with or without it. `unit` names what the job counts.
+[[nodiscard]] Progress progress_bar(bool forced, std::string unit);
+/// Adds the `--progress` flag (progress_bar's `forced`) to `cmd`.
+CLI::Option* add_progress_flag(CLI::App& cmd, bool& flag);
 
 /// Recognizer parameters from `--params FILE` (when not empty, else `base`) with the `--set
 /// key=value` overrides applied in order; not validated (the library validates for the dof).

@@ -7,16 +7,12 @@
 //
 // Randomized closed-loop scenarios of the flexible-joint Panda simulator, one labelled log each,
 // streamed into one HDF5 file (libs/sim dataset.hpp; docs/simulator.md, "Datasets").
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "dteach/core/error.hpp"
@@ -52,25 +48,6 @@ Range range_flag(const std::vector<double>& v, const char* flag) {
   return {v[0], v[1]};
 }
 
-/// A one-line progress bar on stderr, redrawn in place; never part of any output file.
-class ProgressBar {
- public:
-  ProgressBar() : t0_(std::chrono::steady_clock::now()) {}
-  void operator()(int done, int count) {
-    constexpr int kWidth = 30;
-    const int filled = count > 0 ? done * kWidth / count : kWidth;
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    std::string bar(static_cast<std::size_t>(filled), '=');
-    bar.resize(kWidth, ' ');
-    std::fprintf(stderr, "\r[%s] %d/%d logs, %.0f s", bar.c_str(), done, count, s);
-    if (done == count) std::fputc('\n', stderr);
-    std::fflush(stderr);
-  }
-
- private:
-  std::chrono::steady_clock::time_point t0_;
-};
-
 void run_dataset(const DatasetArgs& a) {
   sim::DatasetOptions o;
   o.count = a.count;
@@ -92,7 +69,7 @@ void run_dataset(const DatasetArgs& a) {
   const std::optional<model::RobotModel> m = load_model(a.model);
 
   sim::DatasetProgress progress;
-  if (a.progress || ::isatty(STDERR_FILENO) == 1) progress = ProgressBar();
+  if (Progress bar = progress_bar(a.progress, "logs")) progress = std::move(bar);
   const sim::DatasetSummary s = sim::GenerateDataset(o, plan.stage(out), progress, model_ptr(m));
   if (!s.ok())
     throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
@@ -137,7 +114,7 @@ void register_synth_dataset(CLI::App& synth) {
       "--scoring-channels", a->scoring_channels,
       "Write only t, q, dq, tau_ext, state and labels (no tau_J, tau_ext_true): smaller files");
   add_model_options(*cmd, a->model);
-  cmd->add_flag("--progress", a->progress, "Progress bar on stderr even when it is not a terminal");
+  add_progress_flag(*cmd, a->progress);
   cmd->add_flag("--force", a->force, "Overwrite an existing output file");
   cmd->add_flag("--full-report", a->full_report, "Print one line per log (estimator, events)");
   cmd->callback([a] { run_dataset(*a); });

@@ -45,6 +45,7 @@ struct TuneArgs {
   int search_levels = tuning::SearchOptions{}.levels;
   int search_samples = tuning::SearchOptions{}.samples;
   bool force = false;
+  bool progress = false;
 };
 
 /// The command as a canonical line (every option spelled out): deterministic provenance.
@@ -85,7 +86,8 @@ void run_tune(const TuneArgs& args) {
   plan.logs(paths).input(args.prior).output(args.output, "-o").output(args.json, "--json");
 
   const tuning::TuneData data = tuning::load_data(paths);
-  const tuning::TuneSummary summary = tuning::Tune(options, data);
+  const tuning::TuneSummary summary =
+      tuning::Tune(options, data, progress_bar(args.progress, "solves"));
   std::string text = summary.full_report();
 
   std::unique_ptr<tuning::SearchResult> search;
@@ -143,6 +145,7 @@ void register_tune(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--force", args->force,
                 "Overwrite an existing output calibration or --json report");
+  add_progress_flag(*sub, args->progress);
   sub->callback([args] { run_tune(*args); });
 }
 

@@ -538,28 +538,35 @@ void accumulate(ScoreSummary& summary, LogScore log) {
 }
 
 ScoreSummary score(std::span<const std::filesystem::path> paths, const recognizer::Params& params,
-                   const ScoreOptions& options) {
+                   const ScoreOptions& options, const Progress& progress) {
   options.validate();
   params.validate();
   ScoreSummary summary;
   summary.params = params;
   summary.options = options;
+  const auto report = [&](std::size_t done, std::size_t total) {
+    if (progress) progress(static_cast<std::int64_t>(done), static_cast<std::int64_t>(total));
+  };
   if (!options.keep_going) {
-    for (const log::LogRef& ref : log::list_logs(paths)) {
-      accumulate(summary, score_log(ref, params, options));
+    const std::vector<log::LogRef> refs = log::list_logs(paths);
+    report(0, refs.size());
+    for (std::size_t i = 0; i < refs.size(); ++i) {
+      accumulate(summary, score_log(refs[i], params, options));
+      report(i + 1, refs.size());
     }
     return summary;
   }
   // File by file, so a corrupt file in a directory costs only its own logs. Only input errors
   // are skipped: a bad parameter or an I/O failure would fail every log alike.
-  for (const std::filesystem::path& file : log::list_log_files(paths)) {
-    std::vector<log::LogRef> refs;
+  const std::vector<std::filesystem::path> files = log::list_log_files(paths);
+  report(0, files.size());
+  for (std::size_t f = 0; f < files.size(); ++f) {
+    std::vector<log::LogRef> refs;  // stays empty when the file cannot be listed
     try {
-      const std::filesystem::path one[] = {file};
+      const std::filesystem::path one[] = {files[f]};
       refs = log::list_logs(one);
     } catch (const InputError& e) {
       summary.skipped.emplace_back(e.what());
-      continue;
     }
     for (const log::LogRef& ref : refs) {
       try {
@@ -568,6 +575,7 @@ ScoreSummary score(std::span<const std::filesystem::path> paths, const recognize
         summary.skipped.emplace_back(e.what());
       }
     }
+    report(f + 1, files.size());
   }
   if (summary.logs.empty()) {
     throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +

@@ -359,7 +359,7 @@ std::string_view to_string(Status s) noexcept {
 
 // ------------------------------------------------------------------ Run
 
-TuneSummary Tune(const TuneOptions& options, const TuneData& data) {
+TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progress& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   options.validate();
   if (data.logs.empty()) throw InputError("tune: no logs given");
@@ -432,6 +432,9 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data) {
   sum.exact_evaluations = 1;
   recognizer::Params best = base;
   Metrics best_m = sum.prior_train;
+  const auto solves = static_cast<std::int64_t>(options.starts) *
+                      static_cast<std::int64_t>(options.temperatures.size());
+  if (progress) progress(0, solves);
   for (int start = 0; start < options.starts; ++start) {
     std::vector<double> x = space.origin;
     if (start > 0) {
@@ -468,6 +471,7 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data) {
         best = st.params;
       }
       sum.stages.push_back(std::move(st));
+      if (progress) progress(static_cast<std::int64_t>(sum.stages.size()), solves);
     }
   }
   sum.tuned = best;

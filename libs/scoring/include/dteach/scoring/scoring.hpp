@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dteach/core/progress.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
@@ -188,9 +189,12 @@ void accumulate(ScoreSummary& summary, LogScore log);
 [[nodiscard]] LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
                                  const ScoreOptions& options);
 
-/// Scores every log of the given files and directories (log::list_logs order).
+/// Scores every log of the given files and directories (log::list_logs order). `progress` is
+/// called with the logs scored so far and their count (with options.keep_going: the files read
+/// so far and their count, as a file's logs are known only once it is opened).
 [[nodiscard]] ScoreSummary score(std::span<const std::filesystem::path> paths,
-                                 const recognizer::Params& params, const ScoreOptions& options);
+                                 const recognizer::Params& params, const ScoreOptions& options,
+                                 const Progress& progress = {});
 
 /// Pass/fail limits on a summary's totals; unset limits are not checked.
 struct Thresholds {

@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dteach/core/progress.hpp"
 #include "dteach/log/log.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 #include "dteach/scoring/scoring.hpp"
@@ -172,9 +173,10 @@ struct TuneSummary {
 };
 
 /// Tunes on `data` (options.validate(); InputError for fewer than two logs, no double-tap label
-/// in the training split, or no candidate episode at all).
+/// in the training split, or no candidate episode at all). `progress` is called with the solves
+/// done so far and their count (starts x temperatures).
 [[nodiscard]] TuneSummary Tune(const TuneOptions& options,  // NOLINT(readability-identifier-naming)
-                              const TuneData& data);
+                              const TuneData& data, const Progress& progress = {});
 
 /// Provenance of a tuned calibration file.
 struct Provenance {
