@@ -37,7 +37,38 @@ CLI::Validator unsigned_integer() {
         if (all_digits(s)) return {};
         return "'" + s + "' is not an unsigned integer (digits only, 0 or more)";
       },
-      "UINT");
+      "");
+}
+
+CLI::Validator input_file() {
+  CLI::Validator v = CLI::ExistingFile;
+  v.description("");
+  return v;
+}
+
+CLI::Validator input_path() {
+  CLI::Validator v = CLI::ExistingPath;
+  v.description("");
+  return v;
+}
+
+CLI::Option* add_json_option(CLI::App& cmd, std::string& target, const std::string& help) {
+  return cmd.add_option("--json", target, help)->type_name("FILE|-");
+}
+
+void add_params_options(CLI::App& cmd, std::string& file, std::vector<std::string>& sets,
+                        const std::string& defaults) {
+  cmd.add_option("--params", file,
+                 "Recognizer calibration YAML (recognizer: map; default: " + defaults + ")")
+      ->check(input_file())
+      ->type_name("FILE");
+  cmd.add_option("--set", sets,
+                 "Override one recognizer parameter, e.g. --set a=0.95 --set c1=8,8,4,4,2,2,1")
+      ->type_name("KEY=VALUE");
+}
+
+CLI::Option* add_seed_option(CLI::App& cmd, std::uint64_t& seed, const std::string& help) {
+  return cmd.add_option("--seed", seed, help)->check(unsigned_integer())->type_name("N");
 }
 
 CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::string& help) {
@@ -49,8 +80,9 @@ CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::str
             if (all_digits(s) && s.size() <= 4 && std::stoi(s) >= 1) return {};
             return "'" + s + "': expected a thread count >= 1 or 'auto'";
           },
-          "N|auto"))
-      ->type_name("N|auto");
+          ""))
+      ->type_name("N|auto")
+      ->capture_default_str();
 }
 
 int thread_count(const std::string& text) {
@@ -153,19 +185,21 @@ void add_model_options(CLI::App& cmd, ModelArgs& args) {
   CLI::Option* urdf =
       cmd.add_option("--urdf", args.urdf,
                      "Robot URDF (default: the built-in Panda model); needs --calibration")
-          ->check(CLI::ExistingFile)
+          ->check(input_file())
           ->type_name("FILE");
   CLI::Option* calib =
       cmd.add_option("--calibration", args.calibration,
                      "Calibration YAML whose model: section (joints, link inertial overrides, e.g. "
                      "from dteach identify) is the robot model; alone: on the built-in Panda URDF")
-          ->check(CLI::ExistingFile)
+          ->check(input_file())
           ->type_name("FILE");
   urdf->needs(calib);
   cmd.add_option("--base-link", args.base_link, "Chain base link in --urdf")
+      ->type_name("LINK")
       ->capture_default_str()
       ->needs(urdf);
   cmd.add_option("--tip-link", args.tip_link, "Chain tip link in --urdf")
+      ->type_name("LINK")
       ->capture_default_str()
       ->needs(urdf);
 }

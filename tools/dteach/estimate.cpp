@@ -1,6 +1,4 @@
-// dteach estimate LOG [--calibration FILE [--urdf FILE [--base-link L --tip-link L]]]
-//                     [--method static|momentum] [--gain K[,K...]] [--no-friction]
-//                     -o OUT(.h5|.hdf5|.csv) [--force]
+// dteach estimate (options and defaults: `dteach estimate --help`).
 //
 // Fills every log's tau_ext from its q, dq, tau_J with the robot model (default: the built-in
 // Panda) and writes the logs, otherwise unchanged, to OUT (one HDF5 file, or one CSV log). A motor
@@ -15,6 +13,7 @@
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/estimator/estimator.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
@@ -94,19 +93,21 @@ void register_estimate(CLI::App& app) {
       "estimate", "Estimate the contact torques tau_ext of logs from their measured tau_J");
   sub->add_option("LOG", args->input, "An HDF5 file, a CSV log, or a directory of logs")
       ->required()
-      ->check(CLI::ExistingPath);
-  sub->add_option("-o,--output", args->output, "Output: *.h5 / *.hdf5, or *.csv for one log")
-      ->required();
+      ->check(input_path())
+      ->type_name("");
+  add_output_option(*sub, args->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv for one log");
   add_model_options(*sub, args->model);
   sub->add_option("--method", args->method,
                   "static: g + friction - tau_J (slow motion only); momentum: "
                   "generalized-momentum observer")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"static", "momentum"}));
+      ->check(CLI::Validator(CLI::IsMember({"static", "momentum"})).description(""))
+      ->type_name("static|momentum")
+      ->capture_default_str();
   sub->add_option("--gain", args->gain,
-                  "Observer gain [1/s]: one for every joint or one per joint, comma-separated "
-                  "(default 50)")
+                  "Observer gain [1/s]: one for every joint or one per joint, comma-separated")
       ->delimiter(',')
+      ->type_name("K")
+      ->default_str(format_shortest(estimator::Options{}.gains(1)(0)))
       ->allow_extra_args(false);  // one token per --gain, so it cannot swallow LOG
   sub->add_flag("--no-friction", args->no_friction, "Do not subtract the friction model");
   sub->add_flag("--allow-nan", args->allow_nan,

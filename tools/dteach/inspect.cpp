@@ -1,4 +1,5 @@
-// dteach inspect FILE_OR_DIR... [--json OUT|-] [--allow-nan]
+// dteach inspect: duration, rate, gaps, NaN/Inf, ranges and labels of logs (options and defaults:
+// `dteach inspect --help`).
 #include "dteach/log/inspect.hpp"
 
 #include <cstdio>
@@ -53,10 +54,10 @@ void register_inspect(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "inspect",
       "Summarise logs: duration, rate and jitter, gaps, NaN/Inf, per-joint ranges, labels");
-  sub->add_option("inputs", args->inputs, "Log files (.h5, .hdf5, .csv) or directories of them")
-      ->required();
-  sub->add_option("--json", args->json, "Write a JSON array of reports to OUT ('-' = stdout)")
-      ->type_name("OUT");
+  sub->add_option("PATH", args->inputs, "Log files (.h5, .hdf5, .csv) or directories of them")
+      ->required()
+      ->type_name("");
+  add_json_option(*sub, args->json, "Write a JSON array of reports to FILE ('-' = stdout)");
   sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (they are counted)");
   sub->add_flag("--force", args->force, "Overwrite an existing --json file");
   sub->callback([args] { run_inspect(*args); });

@@ -14,7 +14,7 @@ namespace dteach::cli {
 namespace {
 struct RecognizeArgs {
   std::vector<std::filesystem::path> paths;
-  std::filesystem::path params_file;
+  std::string params_file;
   std::vector<std::string> sets;
   std::string json_out;
   std::string csv_out;
@@ -28,7 +28,7 @@ void run_recognize(const RecognizeArgs& args) {
   plan.logs(args.paths).input(args.params_file);
   plan.output(args.json_out, "--json").output(args.csv_out, "--csv");
 
-  recognizer::Params params = recognizer_params(args.params_file.string(), args.sets);
+  recognizer::Params params = recognizer_params(args.params_file, args.sets);
   params.validate();
   std::vector<recognizer::LogEvents> results;
   for (const auto& ref : log::list_logs(args.paths)) {
@@ -52,18 +52,17 @@ void register_recognize(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "recognize",
       "Run the double-tap recognizer on logs; list detections and rejections with reasons");
-  cmd->add_option("LOG", args->paths, "HDF5 or CSV log files, or directories of them")
+  cmd->add_option("PATH", args->paths, "Log files (.h5, .hdf5, .csv) or directories of them")
       ->required()
-      ->check(CLI::ExistingPath);
-  cmd->add_option("--params", args->params_file, "calibration YAML (default: paper Table 2)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--set", args->sets,
-                  "override a parameter, e.g. --set a=0.8 --set c1=8,8,4,4,2,2,1");
-  cmd->add_option("--log", args->log_name, "only the log with this name");
-  cmd->add_option("--json", args->json_out, "write events as JSON to this file ('-' = stdout)");
-  cmd->add_option("--csv", args->csv_out, "write events as CSV to this file ('-' = stdout)");
-  cmd->add_flag("--allow-nan", args->allow_nan, "accept NaN/Inf samples (they are skipped)");
-  cmd->add_flag("--force", args->force, "overwrite existing --json / --csv files");
+      ->check(input_path())
+      ->type_name("");
+  add_params_options(*cmd, args->params_file, args->sets, "the paper's Table 2");
+  cmd->add_option("--log", args->log_name, "Only the log with this name")->type_name("NAME");
+  add_json_option(*cmd, args->json_out, "Write the events as JSON to FILE ('-' = stdout)");
+  cmd->add_option("--csv", args->csv_out, "Write the events as CSV to FILE ('-' = stdout)")
+      ->type_name("FILE|-");
+  cmd->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (they are skipped)");
+  cmd->add_flag("--force", args->force, "Overwrite existing --json / --csv files");
   cmd->callback([args] { run_recognize(*args); });
 }
 

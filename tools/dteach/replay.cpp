@@ -1,9 +1,4 @@
-// dteach replay TRAJ.h5 --scenario FILE -o DIR [--segment NAME] [--seed N] [--via-point
-// [--via-points N]]
-//               [--start-at-end] [--params REC.yaml] [--set k=v]... [--collision-threshold a,b,...]
-//               [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
-//               [--host-hz HZ] [--timeline OUT.csv|.json] [--force] [--quiet]
-// dteach replay --log REC.h5 [--log-name NAME] [--trajectory TRAJ.h5 [--segment NAME]] -o DIR ...
+// dteach replay (options and defaults: `dteach replay --help`).
 //
 // Closed loop (libs/sim session.hpp): plays a taught trajectory back on the simulated robot
 // through the scenario's disturbances (Fig. 11); writes DIR/log.h5, DIR/timeline.csv and
@@ -21,6 +16,7 @@
 
 #include "dteach/behavior/audit.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/sim/session.hpp"
@@ -155,38 +151,55 @@ void run_audit(const ReplayArgs& a) {
 void register_replay(CLI::App& app) {
   auto args = std::make_shared<ReplayArgs>();
   CLI::App* cmd = app.add_subcommand("replay",
-                                     "play a taught trajectory back in the simulator (Fig. 11), or "
+                                     "Play a taught trajectory back in the simulator (Fig. 11), or "
                                      "audit a recorded session (--log)");
-  cmd->add_option("trajectory", args->trajectory,
-                  "trajectory file written by dteach teach (closed loop)");
+  cmd->add_option("TRAJECTORY", args->trajectory,
+                  "Trajectory file written by dteach teach (closed loop)")
+      ->type_name("");
   cmd->add_option("--scenario", args->scenario,
-                  "scenario YAML with the disturbances (closed loop)");
-  cmd->add_option("--log", args->rec_log, "recorded log to audit open loop (HDF5 or CSV)");
-  cmd->add_option("--log-name", args->log_name, "which log of the --log file");
+                  "Scenario YAML with the disturbances (closed loop)")
+      ->type_name("FILE");
+  cmd->add_option("--log", args->rec_log, "Recorded log to audit open loop (HDF5 or CSV)")
+      ->type_name("FILE");
+  cmd->add_option("--log-name", args->log_name, "Which log of the --log file")->type_name("NAME");
   cmd->add_option("--trajectory", args->trajectory_opt,
-                  "open loop: audit as a playback of this trajectory");
-  cmd->add_option("--segment", args->segment, "trajectory segment (HDF5 group; default: the last)");
-  cmd->add_option("-o,--output", args->out_dir, "output directory")->required();
-  args->seed_opt = cmd->add_option("--seed", args->seed, "replaces the scenario's seed")
-                       ->check(unsigned_integer());
+                  "Open loop: audit as a playback of this trajectory")
+      ->type_name("FILE");
+  cmd->add_option("--segment", args->segment,
+                  "Trajectory segment (HDF5 group; default: the last)")
+      ->type_name("NAME");
+  add_output_option(*cmd, args->out_dir,
+                    "Output directory (log.h5, timeline.csv, stats.json; open loop: decided.h5, "
+                    "timeline.csv, trajectory.h5)",
+                    "DIR");
+  args->seed_opt = add_seed_option(*cmd, args->seed, "Replaces the scenario's seed");
   cmd->add_flag("--via-point", args->via,
-                "via-point mode: spline through the points instead of tracking");
+                "Via-point mode: spline through the points instead of tracking");
   cmd->add_option("--via-points", args->via_points,
-                  "via-point mode: use this many points (2: start and end, the paper's "
-                  "single-point positioning; 0: all)");
+                  "Via-point mode: use this many points (2: start and end, the paper's "
+                  "single-point positioning; 0: all)")
+      ->type_name("N")
+      ->capture_default_str();
   cmd->add_flag("--start-at-end", args->start_at_end,
-                "start at the trajectory's last point (as the paper's replay)");
-  cmd->add_option("--params", args->params_file,
-                  "recognizer calibration YAML (default: calibration/panda-sim.yaml)");
-  cmd->add_option("--set", args->sets, "override a recognizer parameter, e.g. --set a=0.9");
+                "Start at the trajectory's last point (as the paper's replay)");
+  add_params_options(*cmd, args->params_file, args->sets, "calibration/panda-sim.yaml, built in");
+  std::string thresholds;
+  for (double t : sim::ReplayOptions::default_playback().collision_threshold) {
+    thresholds += (thresholds.empty() ? "" : ",") + format_shortest(t);
+  }
   cmd->add_option("--collision-threshold", args->collision,
-                  "|tau_ext_i| collision thresholds [Nm] (default 8,8,4,4,2,2,1)")
-      ->delimiter(',');
-  cmd->add_option("--host-hz", args->host_hz, "host (behaviour) rate [Hz] (100)");
+                  "|tau_ext_i| collision thresholds [Nm], one per joint, comma-separated")
+      ->delimiter(',')
+      ->type_name("NM")
+      ->default_str(thresholds);
+  cmd->add_option("--host-hz", args->host_hz, "Host (behaviour) rate [Hz]")
+      ->type_name("HZ")
+      ->capture_default_str();
   add_model_options(*cmd, args->model);
-  cmd->add_option("--timeline", args->timeline, "also write the timeline here (.csv or .json)");
-  cmd->add_flag("--force", args->force, "overwrite existing outputs");
-  cmd->add_flag("--quiet", args->quiet, "do not print the timeline table");
+  cmd->add_option("--timeline", args->timeline, "Also write the timeline here (.csv or .json)")
+      ->type_name("FILE");
+  cmd->add_flag("--force", args->force, "Overwrite existing outputs");
+  cmd->add_flag("--quiet", args->quiet, "Do not print the timeline table");
   cmd->callback([args] {
     if (!args->rec_log.empty()) {
       if (!args->trajectory.empty()) {

@@ -1,5 +1,4 @@
-// dteach score PATH... [--params FILE.yaml] [--set k=v ...] [--tol S] [--json OUT|-]
-//                      [--min-f1 X] [--max-fp-per-hour Y] [--allow-nan]
+// dteach score (options and defaults: `dteach score --help`).
 //
 // Runs the recognizer over every log and scores its detections against the double_tap labels
 // (rules in dteach/scoring/scoring.hpp). Exit 1 when a threshold fails, 2 on errors.
@@ -90,25 +89,20 @@ void register_score(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "score", "Run the recognizer over labelled logs and score it: precision, recall, F1, "
                "latency, false activations per hour, errors by kind, reason and state");
-  sub->add_option("inputs", args->inputs, "Log files (.h5, .hdf5, .csv) or directories of them")
-      ->required();
-  sub->add_option("--params", args->params_file,
-                  "Calibration YAML (recognizer: map); default: the paper's Table 2")
-      ->type_name("FILE.yaml");
-  sub->add_option("--set", args->sets,
-                  "Override one parameter, e.g. --set a=0.95 --set c1=8,8,4,4,2,2,1")
-      ->type_name("KEY=VALUE");
+  sub->add_option("PATH", args->inputs, "Log files (.h5, .hdf5, .csv) or directories of them")
+      ->required()
+      ->type_name("");
+  add_params_options(*sub, args->params_file, args->sets, "the paper's Table 2");
   sub->add_option("--tol", args->tol,
                   "How late after a label's end a detection still matches it [s]")
       ->type_name("S")
       ->capture_default_str();
-  sub->add_option("--json", args->json, "Also write the results as JSON to OUT ('-' = stdout)")
-      ->type_name("OUT|-");
+  add_json_option(*sub, args->json, "Also write the results as JSON to FILE ('-' = stdout)");
   sub->add_option("--min-f1", args->min_f1, "Exit 1 when the total F1 is below X")
       ->type_name("X");
   sub->add_option("--max-fp-per-hour", args->max_fp_per_hour,
-                  "Exit 1 when false activations per hour exceed Y")
-      ->type_name("Y");
+                  "Exit 1 when false activations per hour exceed X")
+      ->type_name("X");
   sub->add_flag("--allow-nan", args->allow_nan,
                 "Accept NaN/Inf samples (the recognizer skips them)");
   sub->add_flag("--force", args->force, "Overwrite an existing --json file");

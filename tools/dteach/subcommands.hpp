@@ -26,9 +26,37 @@ void write_stdout(std::string_view text);
 /// Same on `stream` (stdout or stderr).
 void write_stream(std::FILE* stream, std::string_view text);
 
+// The options several subcommands share have one spelling, one metavar and one meaning each
+// (FILE: a file read; -o FILE / DIR: what is written; FILE|-: a file or standard output; N: a
+// count; S, HZ, NM: a number in that unit; X: another number; NAME, LINK: names), checked by
+// tests/tools/help_test.cpp for every subcommand. A default value is shown by CLI11 after the
+// metavar (`--duration S=20`: capture_default_str, or default_str with the library's value
+// where the variable is a placeholder); a description says "default: ..." only for what an absent
+// option means when that is not a value ("default: the paper's Table 2").
+
 /// Check of an unsigned option (seeds): refuses a sign, which CLI11 2.1 would wrap (-1 became
 /// 18446744073709551615). Its message names the option and the value.
 [[nodiscard]] CLI::Validator unsigned_integer();
+/// Check that a file to read exists ("File does not exist: X"), without CLI11's ":FILE" on the
+/// metavar.
+[[nodiscard]] CLI::Validator input_file();
+/// Same for a file or a directory.
+[[nodiscard]] CLI::Validator input_path();
+
+/// `-o,--output METAVAR` (required): what the command writes, FILE, DIR or FILE|DIR/.
+template <class T>
+CLI::Option* add_output_option(CLI::App& cmd, T& target, const std::string& help,
+                               const char* metavar = "FILE") {
+  return cmd.add_option("-o,--output", target, help)->required()->type_name(metavar);
+}
+/// `--json FILE|-`: a JSON document to a file or ('-') to standard output.
+CLI::Option* add_json_option(CLI::App& cmd, std::string& target, const std::string& help);
+/// `--params FILE` (recognizer parameters; `defaults` says which without it) and `--set
+/// KEY=VALUE` (overrides, in order), as recognizer_params() reads them.
+void add_params_options(CLI::App& cmd, std::string& file, std::vector<std::string>& sets,
+                        const std::string& defaults);
+/// `--seed N`: checked by unsigned_integer().
+CLI::Option* add_seed_option(CLI::App& cmd, std::uint64_t& seed, const std::string& help);
 
 /// Adds `--threads N|auto` to `cmd` into `text`; thread_count() turns it into a count.
 CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::string& help);

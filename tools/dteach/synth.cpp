@@ -1,7 +1,5 @@
-// dteach synth signals --seed N [--logs K] [--duration S] [--rate HZ] [--jitter F]
-//                      [--config FILE.yaml] [--force] [--full-report] -o OUT(.h5|.hdf5|.csv|DIR/)
-// dteach synth scenario FILE.yaml --seed N [--calibration CAL.yaml [--urdf FILE [--base-link L
-//                      --tip-link L]]] [--force] [--full-report] -o OUT(.h5|.hdf5|.csv)
+// dteach synth signals / dteach synth scenario (options and defaults: `dteach synth signals
+// --help`, `dteach synth scenario --help`).
 //
 // `synth` groups the generators: `signals` is the seeded signal-level one, `scenario` runs a
 // scripted closed-loop physical simulation (both libs/sim; docs/simulator.md).
@@ -15,6 +13,7 @@
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/sim/scenario.hpp"
 #include "dteach/sim/signals.hpp"
@@ -125,26 +124,31 @@ void register_synth(CLI::App& app) {
       "signals",
       "Seeded signal-level logs: double taps, single taps with resonance, pseudo double taps, "
       "pushes and teaching, in locked and force-free stretches, labelled (libs/sim)");
-  sig->add_option("--seed", args->seed,
-                  "Random seed; the same seed and options give the same bytes")
-      ->required()
-      ->check(unsigned_integer());
-  args->logs_opt = sig->add_option("--logs", args->logs, "Number of logs (default 1)");
-  args->duration_opt =
-      sig->add_option("--duration", args->duration_s, "Length of each log [s] (default 120)");
-  args->rate_opt =
-      sig->add_option("--rate", args->rate_hz, "Nominal sample rate [Hz] (default 100)");
+  add_seed_option(*sig, args->seed, "Random seed; the same seed and options give the same bytes")
+      ->required();
+  // The defaults shown are the generator's; the flags override a --config file only when given.
+  const sim::SignalOptions d;
+  args->logs_opt = sig->add_option("--logs", args->logs, "Number of logs")
+                       ->type_name("N")
+                       ->default_str(std::to_string(d.logs));
+  args->duration_opt = sig->add_option("--duration", args->duration_s, "Length of each log [s]")
+                           ->type_name("S")
+                           ->default_str(format_shortest(d.duration_s));
+  args->rate_opt = sig->add_option("--rate", args->rate_hz, "Nominal sample rate [Hz]")
+                       ->type_name("HZ")
+                       ->default_str(format_shortest(d.rate_hz));
   args->jitter_opt =
       sig->add_option("--jitter", args->jitter,
-                      "Timestamp jitter, fraction of the sample period in [0, 0.9] (default 0)");
+                      "Timestamp jitter, fraction of the sample period in [0, 0.9]")
+          ->type_name("X")
+          ->default_str(format_shortest(d.jitter));
   sig->add_option("--config", args->config,
                   "YAML file of generator options (keys as in SignalOptions); flags override it")
-      ->type_name("FILE.yaml");
-  sig->add_option("-o,--output", args->output,
-                  "Output: OUT.h5 (all logs in one HDF5 file), OUT.csv (one log) or DIR/ (a CSV "
-                  "per log)")
-      ->required()
-      ->type_name("OUT");
+      ->type_name("FILE");
+  add_output_option(*sig, args->output,
+                    "Output: OUT.h5 (all logs in one HDF5 file), OUT.csv (one log) or DIR/ (a CSV "
+                    "per log)",
+                    "FILE|DIR/");
   sig->add_flag("--force", args->force, "Overwrite existing output files");
   sig->add_flag("--full-report", args->full_report,
                 "Print every generated event with its drawn parameters");
@@ -155,17 +159,14 @@ void register_synth(CLI::App& app) {
       "scenario",
       "Closed-loop physical simulation of a scripted scenario (flexible-joint Panda, cascade "
       "controller, momentum observer, interactions): one labelled log (libs/sim)");
-  scn->add_option("FILE", sargs->file, "Scenario YAML (docs/simulator.md, datasets/scenarios/)")
+  scn->add_option("SCENARIO", sargs->file, "Scenario YAML (docs/simulator.md, datasets/scenarios/)")
       ->required()
-      ->check(CLI::ExistingFile)
-      ->type_name("FILE.yaml");
-  scn->add_option("--seed", sargs->seed,
+      ->check(input_file())
+      ->type_name("");
+  add_seed_option(*scn, sargs->seed,
                   "Random seed (replaces the file's); the same seed gives the same bytes")
-      ->required()
-      ->check(unsigned_integer());
-  scn->add_option("-o,--output", sargs->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv")
-      ->required()
-      ->type_name("OUT");
+      ->required();
+  add_output_option(*scn, sargs->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv");
   add_model_options(*scn, sargs->model);
   scn->add_flag("--force", sargs->force, "Overwrite an existing output file");
   scn->add_flag("--full-report", sargs->full_report,

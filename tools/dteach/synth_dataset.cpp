@@ -1,9 +1,4 @@
-// dteach synth dataset --count N --seed S [--duration 20] [--threads T] [--interval LO,HI]
-//                      [--second-ratio LO,HI] [--double-tap-weight W] [--name P]
-//                      [--scoring-channels] [--progress]
-//                      [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
-//                      [--force] [--full-report]
-//                      -o DS.h5
+// dteach synth dataset (options and defaults: `dteach synth dataset --help`).
 //
 // Randomized closed-loop scenarios of the flexible-joint Panda simulator, one labelled log each,
 // streamed into one HDF5 file (libs/sim dataset.hpp; docs/simulator.md, "Datasets").
@@ -16,6 +11,7 @@
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/sim/dataset.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
@@ -86,30 +82,37 @@ void register_synth_dataset(CLI::App& synth) {
       "Randomized closed-loop scenarios (flexible-joint Panda, cascade controller, estimator; "
       "double taps, single taps, pushes, squeezes, collisions, teaching with quick reversals, "
       "grip releases, sensor and model realism) into one labelled HDF5 file (libs/sim)");
-  cmd->add_option("--count", a->count, "Number of scenarios (= logs)")->required();
-  cmd->add_option("--seed", a->seed, "Random seed; the same seed gives the same samples and labels")
-      ->required()
-      ->check(unsigned_integer());
-  cmd->add_option("--duration", a->duration_s, "Length of each scenario [s] (default 20)");
+  // Placeholders (an empty range, a negative weight) show the library's defaults. A pair is
+  // shown as it is typed (LO,HI=0.1,0.3), not as CLI11's "FLOAT x 2".
+  const sim::DatasetOptions d;
+  const auto pair = [](Range r) { return format_shortest(r.lo) + "," + format_shortest(r.hi); };
+  cmd->add_option("--count", a->count, "Number of scenarios (= logs)")->required()->type_name("N");
+  add_seed_option(*cmd, a->seed, "Random seed; the same seed gives the same samples and labels")
+      ->required();
+  cmd->add_option("--duration", a->duration_s, "Length of each scenario [s]")
+      ->type_name("S")
+      ->capture_default_str();
   add_threads_option(*cmd, a->threads,
-                     "Worker threads (default auto: all hardware threads); the output does not "
-                     "depend on it");
-  cmd->add_option("--interval", a->interval,
-                  "Double-tap interval range LO,HI [s] (default 0.1,0.3)")
+                     "Worker threads (auto: all hardware threads); the output does not depend on "
+                     "it");
+  cmd->add_option("--interval", a->interval, "Double-tap interval range LO,HI [s]")
       ->delimiter(',')
-      ->expected(2);
-  cmd->add_option("--second-ratio", a->second_ratio,
-                  "Second tap's peak / first's, range LO,HI (default 0.85,1.1)")
+      ->expected(2)
+      ->option_text("LO,HI=" + pair(d.interval.range));
+  cmd->add_option("--second-ratio", a->second_ratio, "Second tap's peak / first's, range LO,HI")
       ->delimiter(',')
-      ->expected(2);
+      ->expected(2)
+      ->option_text("LO,HI=" + pair(d.second_ratio));
   cmd->add_option("--double-tap-weight", a->double_tap_weight,
-                  "Relative weight of double taps in both stretches (default 4; the other events' "
-                  "weights: locked single tap 2, push 1.5, squeeze 0.5, collision 1; force-free "
-                  "single tap 1, teaching 3.5, release 1)");
-  cmd->add_option("--name", a->name, "Log name prefix: <name>_000000, ... (default sim)");
-  cmd->add_option("-o,--output", a->output, "Output HDF5 file (.h5, .hdf5)")
-      ->required()
-      ->type_name("OUT.h5");
+                  "Relative weight of double taps in both stretches (the other events' weights: "
+                  "locked single tap 2, push 1.5, squeeze 0.5, collision 1; force-free single tap "
+                  "1, teaching 3.5, release 1)")
+      ->type_name("X")
+      ->default_str(format_shortest(d.locked.double_tap));
+  cmd->add_option("--name", a->name, "Log name prefix: <name>_000000, ...")
+      ->type_name("NAME")
+      ->capture_default_str();
+  add_output_option(*cmd, a->output, "Output HDF5 file (.h5, .hdf5)");
   cmd->add_flag(
       "--scoring-channels", a->scoring_channels,
       "Write only t, q, dq, tau_ext, state and labels (no tau_J, tau_ext_true): smaller files");

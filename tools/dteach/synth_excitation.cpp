@@ -1,7 +1,4 @@
-// dteach synth excitation --seed N -o OUT(.h5|.hdf5) [--duration S] [--base-frequency HZ]
-//                         [--harmonics H] [--rate HZ] [--taps K] [--noise-scale X] [--name NAME]
-//                         [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
-//                         [--force] [--full-report]
+// dteach synth excitation (options and defaults: `dteach synth excitation --help`).
 //
 // A Fourier-series excitation for identification, designed for a low regressor condition number
 // inside the model's limits (default: the built-in Panda), and the simulated closed-loop log of the
@@ -59,22 +56,28 @@ void register_synth_excitation(CLI::App& synth) {
       "Excitation trajectory for identification (Fourier series, low regressor condition number, "
       "within the limits) and the simulated log of the model (default: the built-in Panda) "
       "following it, then taps");
-  sub->add_option("--seed", o.seed, "Random seed of the design and the sensor noise")
-      ->required()
-      ->check(unsigned_integer());
-  sub->add_option("-o,--output", args->output, "Output: OUT.h5 / OUT.hdf5")
-      ->required()
-      ->type_name("OUT");
-  sub->add_option("--duration", o.duration_s, "Length of the motion [s]")->capture_default_str();
-  sub->add_option("--base-frequency", o.base_frequency_hz, "Fourier base frequency f0 [Hz]")
+  add_seed_option(*sub, o.seed, "Random seed of the design and the sensor noise")->required();
+  add_output_option(*sub, args->output, "Output: OUT.h5 / OUT.hdf5");
+  sub->add_option("--duration", o.duration_s, "Length of the motion [s]")
+      ->type_name("S")
       ->capture_default_str();
-  sub->add_option("--harmonics", o.harmonics, "Harmonics per joint")->capture_default_str();
-  sub->add_option("--rate", o.log_rate_hz, "Log rate [Hz] (divides 1000)")->capture_default_str();
+  sub->add_option("--base-frequency", o.base_frequency_hz, "Fourier base frequency f0 [Hz]")
+      ->type_name("HZ")
+      ->capture_default_str();
+  sub->add_option("--harmonics", o.harmonics, "Harmonics per joint")
+      ->type_name("N")
+      ->capture_default_str();
+  sub->add_option("--rate", o.log_rate_hz, "Log rate [Hz] (divides 1000)")
+      ->type_name("HZ")
+      ->capture_default_str();
   sub->add_option("--taps", o.taps, "Taps on the held arm after the motion (elasticity)")
+      ->type_name("N")
       ->capture_default_str();
   sub->add_option("--noise-scale", o.noise_scale, "Torque-sensor noise x the calibration's")
+      ->type_name("X")
       ->capture_default_str();
   sub->add_option("--name", o.name, "Log name (the motor log is NAME_motor)")
+      ->type_name("NAME")
       ->capture_default_str();
   add_model_options(*sub, args->model);
   sub->add_flag("--force", args->force, "Overwrite an existing output file");

@@ -1,7 +1,4 @@
-// dteach teach SCENARIO.yaml -o DIR [--seed N] [--params REC.yaml] [--set k=v]...
-//              [--teach-force NM] [--idle-timeout S] [--median-window N] [--host-hz HZ]
-//              [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
-//              [--timeline OUT.csv|.json] [--force] [--quiet]
+// dteach teach (options and defaults: `dteach teach --help`).
 //
 // A simulated teaching session (Fig. 10 in closed loop, libs/sim session.hpp): writes
 // DIR/log.h5 (state column = the machine's state), DIR/timeline.csv and DIR/trajectory.h5 (one
@@ -17,6 +14,7 @@
 
 #include "dteach/behavior/events.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/sim/session.hpp"
@@ -98,28 +96,39 @@ void run(const TeachArgs& a) {
 void register_teach(CLI::App& app) {
   auto args = std::make_shared<TeachArgs>();
   CLI::App* cmd = app.add_subcommand("teach",
-                                     "simulated teaching session: Fig. 10 state machine in closed "
+                                     "Simulated teaching session: Fig. 10 state machine in closed "
                                      "loop; writes log, timeline, trajectory");
-  cmd->add_option("scenario", args->scenario, "scenario YAML (docs/simulator.md)")->required();
-  cmd->add_option("-o,--output", args->out_dir,
-                  "output directory (log.h5, timeline.csv, trajectory.h5)")
-      ->required();
-  args->seed_opt = cmd->add_option("--seed", args->seed, "replaces the scenario's seed")
-                       ->check(unsigned_integer());
-  cmd->add_option("--params", args->params_file,
-                  "recognizer calibration YAML (default: calibration/panda-sim.yaml)");
-  cmd->add_option("--set", args->sets, "override a recognizer parameter, e.g. --set a=0.9");
-  args->teach_force_opt = cmd->add_option("--teach-force", args->teach_force,
-                                          "effective teaching force, ||tau_ext|| [Nm] (0.1)");
+  // The variables of --teach-force, --idle-timeout and --median-window are placeholders (the
+  // library's values apply unless given): the defaults shown are the library's.
+  const behavior::TeachingParams d = sim::TeachOptions::default_teaching();
+  cmd->add_option("SCENARIO", args->scenario, "Scenario YAML (docs/simulator.md)")
+      ->required()
+      ->type_name("");
+  add_output_option(*cmd, args->out_dir,
+                    "Output directory (log.h5, timeline.csv, trajectory.h5)", "DIR");
+  args->seed_opt = add_seed_option(*cmd, args->seed, "Replaces the scenario's seed");
+  add_params_options(*cmd, args->params_file, args->sets, "calibration/panda-sim.yaml, built in");
+  args->teach_force_opt =
+      cmd->add_option("--teach-force", args->teach_force,
+                      "Effective teaching force, ||tau_ext|| [Nm]")
+          ->type_name("NM")
+          ->default_str(format_shortest(d.teach_force));
   args->idle_opt = cmd->add_option("--idle-timeout", args->idle_timeout,
-                                   "lock after this long without teaching force [s] (1; 0 = off)");
+                                   "Lock after this long without teaching force [s] (0 = off)")
+                       ->type_name("S")
+                       ->default_str(format_shortest(d.idle_timeout_s));
   args->median_opt = cmd->add_option("--median-window", args->median_window,
-                                     "median filter window [samples, odd] (5)");
-  cmd->add_option("--host-hz", args->host_hz, "host (behaviour) rate [Hz] (100, the paper's link)");
+                                     "Median filter window [samples, odd]")
+                         ->type_name("N")
+                         ->default_str(std::to_string(d.median_window));
+  cmd->add_option("--host-hz", args->host_hz, "Host (behaviour) rate [Hz] (the paper's link)")
+      ->type_name("HZ")
+      ->capture_default_str();
   add_model_options(*cmd, args->model);
-  cmd->add_option("--timeline", args->timeline, "also write the timeline here (.csv or .json)");
-  cmd->add_flag("--force", args->force, "overwrite existing outputs");
-  cmd->add_flag("--quiet", args->quiet, "do not print the timeline table");
+  cmd->add_option("--timeline", args->timeline, "Also write the timeline here (.csv or .json)")
+      ->type_name("FILE");
+  cmd->add_flag("--force", args->force, "Overwrite existing outputs");
+  cmd->add_flag("--quiet", args->quiet, "Do not print the timeline table");
   cmd->callback([args] { run(*args); });
 }
 

@@ -1,6 +1,4 @@
-// dteach tune PATH... [--prior F.yaml] -o OUT.yaml [--fix t1,t2] [--val 0.3] [--seed N]
-//                     [--json REPORT|-] [--fa-weight W] [--starts N] [--compare-search]
-//                     [--search grid|random] [--search-levels N] [--search-samples N] [--force]
+// dteach tune (options and defaults: `dteach tune --help`).
 //
 // Fits the recognizer thresholds to labelled logs (libs/tuning, docs/tuning.md) and writes a
 // calibration that `dteach score --params` reads.
@@ -113,35 +111,39 @@ void register_tune(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "tune", "Fit the recognizer thresholds (c1, a, t1, t2, e_v, e_f) to labelled logs with Ceres "
               "and write a calibration; exact before/after figures on a split by log");
-  sub->add_option("inputs", args->inputs, "Labelled logs (.h5, .hdf5, .csv) or directories")
-      ->required();
-  sub->add_option("--prior", args->prior,
-                  "Prior calibration: start, regularisation target and 'before' (default: Table 2)")
-      ->type_name("FILE.yaml");
-  sub->add_option("-o,--output", args->output, "Tuned calibration to write")
+  sub->add_option("PATH", args->inputs, "Labelled logs (.h5, .hdf5, .csv) or directories")
       ->required()
-      ->type_name("OUT.yaml");
+      ->type_name("");
+  sub->add_option("--prior", args->prior,
+                  "Prior calibration: start, regularisation target and 'before' (default: the "
+                  "paper's Table 2)")
+      ->check(input_file())
+      ->type_name("FILE");
+  add_output_option(*sub, args->output, "Tuned calibration YAML to write");
   sub->add_option("--fix", args->fix, "Hold parameters, e.g. t1,t2 or t1=0.1,t2=0.3")
       ->type_name("LIST");
   sub->add_option("--val", args->val, "Fraction of the logs held out for validation")
+      ->type_name("X")
       ->capture_default_str();
-  sub->add_option("--seed", args->seed, "Seed of the split and the starts")
-      ->capture_default_str()
-      ->check(unsigned_integer());
-  sub->add_option("--json", args->json, "Also write the report as JSON ('-' = stdout)")
-      ->type_name("REPORT|-");
+  add_seed_option(*sub, args->seed, "Seed of the split and the starts")->capture_default_str();
+  add_json_option(*sub, args->json, "Also write the report as JSON to FILE ('-' = stdout)");
   sub->add_option("--fa-weight", args->fa_weight,
                   "Cost of a false activation while locked relative to a miss")
+      ->type_name("X")
       ->capture_default_str();
   sub->add_option("--starts", args->starts, "Optimisation starts (the prior, then random)")
+      ->type_name("N")
       ->capture_default_str();
   sub->add_flag("--compare-search", args->compare_search,
                 "Also run a grid/random search on the same split and report its F1 and evaluations");
-  sub->add_option("--search", args->search_kind, "Baseline kind: grid or random")
+  sub->add_option("--search", args->search_kind, "Baseline kind of --compare-search")
+      ->type_name("grid|random")
       ->capture_default_str();
   sub->add_option("--search-levels", args->search_levels, "Grid values per free group")
+      ->type_name("N")
       ->capture_default_str();
   sub->add_option("--search-samples", args->search_samples, "Random search draws")
+      ->type_name("N")
       ->capture_default_str();
   sub->add_flag("--force", args->force,
                 "Overwrite an existing output calibration or --json report");
