@@ -58,6 +58,13 @@ if(DTEACH_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+# The shipped data under <prefix>/share/dteach, where an installed dteach finds it by a relative
+# name (`--params calibration/paper-dcra.yaml` from any directory; tools/dteach data_dir()): the
+# calibrations (recognizer parameter sets, the Panda URDF and model, controller and simulator
+# gains, of which the built-in defaults are compiled) and the example scenarios.
+install(DIRECTORY calibration/ DESTINATION ${CMAKE_INSTALL_DATADIR}/dteach/calibration)
+install(DIRECTORY datasets/scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/dteach/datasets/scenarios)
+
 # Package config so other CMake projects can find_package(dteach [COMPONENTS ...]); each
 # component's targets are exported by dteach_add_library.
 include(CMakePackageConfigHelpers)

@@ -17,5 +17,11 @@ if(Git_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
     string(APPEND dteach_version " (${describe})")
   endif()
 endif()
-target_compile_definitions(dteach PRIVATE DTEACH_VERSION="${dteach_version}")
+# The shipped data (calibration/, datasets/scenarios/; installed by the top-level CMakeLists.txt):
+# found relative to the executable once installed, so the prefix can move; the source tree is
+# the fallback of a binary run from its build tree.
+file(RELATIVE_PATH dteach_data_from_bindir ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/dteach)
+target_compile_definitions(dteach PRIVATE DTEACH_VERSION="${dteach_version}"
+  DTEACH_DATA_FROM_BINDIR="${dteach_data_from_bindir}" DTEACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS dteach RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

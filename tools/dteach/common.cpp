@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <thread>
 
@@ -52,6 +53,43 @@ CLI::Validator input_path() {
   return v;
 }
 
+const std::filesystem::path& data_dir() {
+  namespace fs = std::filesystem;
+  static const fs::path dir = [] {
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      const fs::path installed = (exe.parent_path() / DTEACH_DATA_FROM_BINDIR).lexically_normal();
+      if (fs::is_directory(installed / "calibration", ec)) return installed;
+    }
+    const fs::path source = DTEACH_SOURCE_DIR;
+    if (fs::is_directory(source / "calibration", ec)) return source;
+    return fs::path();
+  }();
+  return dir;
+}
+
+CLI::Validator shipped_file(const std::string& option) {
+  namespace fs = std::filesystem;
+  return CLI::Validator(
+      [option](std::string& s) -> std::string {
+        std::error_code ec;
+        const fs::path given(s);
+        if (s.empty() || given.is_absolute() || fs::exists(given, ec) || data_dir().empty()) {
+          return {};
+        }
+        const fs::path shipped = data_dir() / given;
+        if (fs::is_regular_file(shipped, ec)) {
+          std::fprintf(stderr,
+                       "dteach: note: %s %s: not in the working directory; using the shipped %s\n",
+                       option.c_str(), s.c_str(), shipped.c_str());
+          s = shipped.string();
+        }
+        return {};
+      },
+      "");
+}
+
 CLI::Option* add_json_option(CLI::App& cmd, std::string& target, const std::string& help) {
   return cmd.add_option("--json", target, help)->type_name("FILE|-");
 }
@@ -60,6 +98,7 @@ void add_params_options(CLI::App& cmd, std::string& file, std::vector<std::strin
                         const std::string& defaults) {
   cmd.add_option("--params", file,
                  "Recognizer calibration YAML (recognizer: map; default: " + defaults + ")")
+      ->transform(shipped_file("--params"))
       ->check(input_file())
       ->type_name("FILE");
   cmd.add_option("--set", sets,
@@ -185,12 +224,14 @@ void add_model_options(CLI::App& cmd, ModelArgs& args) {
   CLI::Option* urdf =
       cmd.add_option("--urdf", args.urdf,
                      "Robot URDF (default: the built-in Panda model); needs --calibration")
+          ->transform(shipped_file("--urdf"))
           ->check(input_file())
           ->type_name("FILE");
   CLI::Option* calib =
       cmd.add_option("--calibration", args.calibration,
                      "Calibration YAML whose model: section (joints, link inertial overrides, e.g. "
                      "from dteach identify) is the robot model; alone: on the built-in Panda URDF")
+          ->transform(shipped_file("--calibration"))
           ->check(input_file())
           ->type_name("FILE");
   urdf->needs(calib);

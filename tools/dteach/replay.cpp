@@ -158,6 +158,7 @@ void register_replay(CLI::App& app) {
       ->type_name("");
   cmd->add_option("--scenario", args->scenario,
                   "Scenario YAML with the disturbances (closed loop)")
+      ->transform(shipped_file("--scenario"))
       ->type_name("FILE");
   cmd->add_option("--log", args->rec_log, "Recorded log to audit open loop (HDF5 or CSV)")
       ->type_name("FILE");

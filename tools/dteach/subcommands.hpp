@@ -43,6 +43,16 @@ void write_stream(std::FILE* stream, std::string_view text);
 /// Same for a file or a directory.
 [[nodiscard]] CLI::Validator input_path();
 
+/// The directory of the shipped data (calibration/, datasets/scenarios/): <prefix>/share/dteach
+/// beside an installed binary (<prefix>/bin/dteach, so the prefix may move), else the source tree
+/// the binary was built from (a build tree); empty when neither holds calibration/.
+[[nodiscard]] const std::filesystem::path& data_dir();
+/// A transform for an option that names a shipped file: a relative name that does not exist
+/// where it is given but does under data_dir() ("calibration/paper-dcra.yaml" from any working
+/// directory) becomes that file, with a note on stderr naming it and `option`. Anything else is
+/// left as it is, for the option's own check to judge.
+[[nodiscard]] CLI::Validator shipped_file(const std::string& option);
+
 /// `-o,--output METAVAR` (required): what the command writes, FILE, DIR or FILE|DIR/.
 template <class T>
 CLI::Option* add_output_option(CLI::App& cmd, T& target, const std::string& help,

@@ -161,6 +161,7 @@ void register_synth(CLI::App& app) {
       "controller, momentum observer, interactions): one labelled log (libs/sim)");
   scn->add_option("SCENARIO", sargs->file, "Scenario YAML (docs/simulator.md, datasets/scenarios/)")
       ->required()
+      ->transform(shipped_file("SCENARIO"))
       ->check(input_file())
       ->type_name("");
   add_seed_option(*scn, sargs->seed,

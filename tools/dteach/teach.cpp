@@ -103,6 +103,7 @@ void register_teach(CLI::App& app) {
   const behavior::TeachingParams d = sim::TeachOptions::default_teaching();
   cmd->add_option("SCENARIO", args->scenario, "Scenario YAML (docs/simulator.md)")
       ->required()
+      ->transform(shipped_file("SCENARIO"))
       ->type_name("");
   add_output_option(*cmd, args->out_dir,
                     "Output directory (log.h5, timeline.csv, trajectory.h5)", "DIR");

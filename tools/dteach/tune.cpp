@@ -117,6 +117,7 @@ void register_tune(CLI::App& app) {
   sub->add_option("--prior", args->prior,
                   "Prior calibration: start, regularisation target and 'before' (default: the "
                   "paper's Table 2)")
+      ->transform(shipped_file("--prior"))
       ->check(input_file())
       ->type_name("FILE");
   add_output_option(*sub, args->output, "Tuned calibration YAML to write");

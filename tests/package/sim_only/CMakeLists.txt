@@ -1,0 +1,26 @@
+# A consumer of the simulator and what it links, through a partial find_package: it must import
+# dteach::sim with its own dependencies and nothing of scoring, tuning or identification, and
+# need no Ceres (tuning and identification are the only components that link it).
+cmake_minimum_required(VERSION 3.25)
+project(dteach_sim_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(dteach REQUIRED COMPONENTS sim)
+if(Ceres_FOUND)
+  message(FATAL_ERROR "find_package(dteach COMPONENTS sim) found Ceres, which sim does not need")
+endif()
+foreach(target dteach::sim dteach::log dteach::model dteach::controller dteach::estimator
+               dteach::behavior dteach::recognizer dteach::core)
+  if(NOT TARGET ${target})
+    message(FATAL_ERROR "find_package(dteach COMPONENTS sim) did not import ${target}")
+  endif()
+endforeach()
+foreach(target dteach::scoring dteach::tuning dteach::identification)
+  if(TARGET ${target})
+    message(FATAL_ERROR "find_package(dteach COMPONENTS sim) imported ${target}")
+  endif()
+endforeach()
+if(NOT dteach_sim_FOUND OR dteach_tuning_FOUND)
+  message(FATAL_ERROR "dteach_<component>_FOUND: sim '${dteach_sim_FOUND}', tuning '${dteach_tuning_FOUND}'")
+endif()
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE dteach::sim)
