@@ -1,9 +1,4 @@
-// dteach replay TRAJ.h5 --scenario FILE -o DIR [--segment NAME] [--seed N] [--via-point
-// [--via-points N]]
-//               [--start-at-end] [--params REC.yaml] [--set k=v]... [--collision-threshold a,b,...]
-//               [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
-//               [--host-hz HZ] [--timeline OUT.csv|.json] [--force] [--quiet]
-// dteach replay --log REC.h5 [--log-name NAME] [--trajectory TRAJ.h5 [--segment NAME]] -o DIR ...
+// dteach replay (options and defaults: `dteach replay --help`).
 //
 // Closed loop (libs/sim session.hpp): plays a taught trajectory back on the simulated robot
 // through the scenario's disturbances (Fig. 11); writes DIR/log.h5, DIR/timeline.csv and
@@ -20,11 +15,12 @@
 #include <vector>
 
 #include "dteach/behavior/audit.hpp"
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/sim/session.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -56,24 +52,6 @@ struct ReplayArgs {
   ModelArgs model;  // closed loop only
 };
 
-void prepare_dir(const fs::path& dir, const std::vector<fs::path>& outs, const ReplayArgs& a,
-                 const std::vector<fs::path>& inputs) {
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-    throw IoError("output '" + dir.string() + "' exists and is not a directory");
-  }
-  OutputRule rule(a.force);
-  rule.add_inputs(inputs);
-  if (!a.params_file.empty()) rule.add_input(a.params_file);
-  for (const auto& p : outs) rule.add_output(p);
-  if (!a.timeline.empty()) {
-    rule.add_output(a.timeline, "--timeline");
-    const std::string e = lower_extension(a.timeline);
-    if (e != ".csv" && e != ".json")
-      throw ConfigError("--timeline '" + a.timeline + "': name a .csv or a .json file");
-  }
-}
-
 void run_closed(const ReplayArgs& a) {
   if (a.scenario.empty())
     throw ConfigError("replay " + a.trajectory +
@@ -93,27 +71,23 @@ void run_closed(const ReplayArgs& a) {
   const fs::path dir(a.out_dir);
   const fs::path log_out = dir / "log.h5", tl_out = dir / "timeline.csv",
                  st_out = dir / "stats.json";
-  std::vector<fs::path> inputs{a.trajectory, a.scenario};
-  if (const fs::path c = sim::controller_file(sc); !c.empty()) inputs.push_back(c);
-  for (const fs::path& f : a.model.files()) inputs.push_back(f);
-  prepare_dir(dir, {log_out, tl_out, st_out}, a, inputs);
+  OutputPlan plan(a.force);
+  plan.input(a.trajectory).input(a.scenario).input(sim::controller_file(sc));
+  plan.inputs(a.model.files()).input(a.params_file);
+  plan_session_outputs(plan, dir, {log_out, tl_out, st_out}, a.timeline);
   const std::optional<model::RobotModel> m = load_model(a.model);
   const sim::ReplaySummary sum = sim::RunReplay(sc, traj, o, model_ptr(m));
   if (!sum.ok())
     throw Error("replay " + sc.name + ": " + std::string(sim::to_string(sum.status)) + ": " +
                 sum.message);
-  OutputSet outs(dir);  // one set: all renamed into place at the end
-  const std::vector<log::JointLog> logs{sum.run.log};
-  log::write_hdf5(outs.add(log_out), logs);
-  write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));
-  if (!a.timeline.empty())
-    write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
-  write_text_file_atomic(outs.add(st_out), sum.stats.json());
-  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
-               a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
-               sum.brief_report() + model_line(m) + "wrote " + log_out.string() + ", " +
-               tl_out.string() + ", " + st_out.string() + "\n");
-  outs.commit();
+  // One set: all renamed into place at the end.
+  plan.stage_logs(log_out, std::span(&sum.run.log, 1));
+  stage_timelines(plan, tl_out, a.timeline, sum.timeline);
+  plan.stage_text(st_out, sum.stats.json());
+  plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
+              a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
+              sum.brief_report() + model_line(m) + "wrote " + log_out.string() + ", " +
+              tl_out.string() + ", " + st_out.string() + "\n");
 }
 
 void run_audit(const ReplayArgs& a) {
@@ -145,34 +119,29 @@ void run_audit(const ReplayArgs& a) {
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
   std::optional<behavior::Trajectory> traj;
-  std::vector<fs::path> inputs = log::input_files(paths);
   if (!a.trajectory_opt.empty()) {
     traj = behavior::read_trajectory(a.trajectory_opt, a.segment);
     if (a.via && a.via_points >= 2) traj = behavior::select_via_points(*traj, a.via_points);
-    inputs.emplace_back(a.trajectory_opt);
   }
   o.validate(lg.dof());
   const fs::path dir(a.out_dir);
   const fs::path dec_out = dir / "decided.h5", tl_out = dir / "timeline.csv",
                  tr_out = dir / "trajectory.h5";
-  prepare_dir(dir, {dec_out, tl_out, tr_out}, a, inputs);
+  OutputPlan plan(a.force);
+  plan.logs(paths).input(a.trajectory_opt).input(a.params_file);
+  plan_session_outputs(plan, dir, {dec_out, tl_out, tr_out}, a.timeline);
   const behavior::AuditSummary sum = behavior::Audit(lg, o, traj ? &*traj : nullptr);
-  OutputSet outs(dir);
-  const std::vector<log::JointLog> logs{sum.decided};
-  log::write_hdf5(outs.add(dec_out), logs);
-  write_text_file_atomic(outs.add(tl_out), behavior::timeline_text(tl_out, sum.timeline));
-  if (!a.timeline.empty())
-    write_text_file_atomic(outs.add(a.timeline), behavior::timeline_text(a.timeline, sum.timeline));
+  plan.stage_logs(dec_out, std::span(&sum.decided, 1));
+  stage_timelines(plan, tl_out, a.timeline, sum.timeline);
   std::string tail = "wrote " + dec_out.string() + ", " + tl_out.string();
   if (!sum.trajectories.empty()) {
-    behavior::write_trajectories(outs.add(tr_out), sum.trajectories);
+    behavior::write_trajectories(plan.stage(tr_out), sum.trajectories);
     tail += ", " + tr_out.string();
   } else {
-    outs.remove_stale(tr_out);  // an old one would not belong to the new decisions
+    plan.remove_stale(tr_out);  // an old one would not belong to the new decisions
   }
-  write_stdout((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
-               ref->file.string() + " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
-  outs.commit();
+  plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
+              ref->file.string() + " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
 }
 
 }  // namespace
@@ -180,38 +149,56 @@ void run_audit(const ReplayArgs& a) {
 void register_replay(CLI::App& app) {
   auto args = std::make_shared<ReplayArgs>();
   CLI::App* cmd = app.add_subcommand("replay",
-                                     "play a taught trajectory back in the simulator (Fig. 11), or "
+                                     "Play a taught trajectory back in the simulator (Fig. 11), or "
                                      "audit a recorded session (--log)");
-  cmd->add_option("trajectory", args->trajectory,
-                  "trajectory file written by dteach teach (closed loop)");
+  cmd->add_option("TRAJECTORY", args->trajectory,
+                  "Trajectory file written by dteach teach (closed loop)")
+      ->type_name("");
   cmd->add_option("--scenario", args->scenario,
-                  "scenario YAML with the disturbances (closed loop)");
-  cmd->add_option("--log", args->rec_log, "recorded log to audit open loop (HDF5 or CSV)");
-  cmd->add_option("--log-name", args->log_name, "which log of the --log file");
+                  "Scenario YAML with the disturbances (closed loop)")
+      ->transform(shipped_file("--scenario"))
+      ->type_name("FILE");
+  cmd->add_option("--log", args->rec_log, "Recorded log to audit open loop (HDF5 or CSV)")
+      ->type_name("FILE");
+  cmd->add_option("--log-name", args->log_name, "Which log of the --log file")->type_name("NAME");
   cmd->add_option("--trajectory", args->trajectory_opt,
-                  "open loop: audit as a playback of this trajectory");
-  cmd->add_option("--segment", args->segment, "trajectory segment (HDF5 group; default: the last)");
-  cmd->add_option("-o,--output", args->out_dir, "output directory")->required();
-  args->seed_opt = cmd->add_option("--seed", args->seed, "replaces the scenario's seed")
-                       ->check(unsigned_integer());
+                  "Open loop: audit as a playback of this trajectory")
+      ->type_name("FILE");
+  cmd->add_option("--segment", args->segment,
+                  "Trajectory segment (HDF5 group; default: the last)")
+      ->type_name("NAME");
+  add_output_option(*cmd, args->out_dir,
+                    "Output directory (log.h5, timeline.csv, stats.json; open loop: decided.h5, "
+                    "timeline.csv, trajectory.h5)",
+                    "DIR");
+  args->seed_opt = add_seed_option(*cmd, args->seed, "Replaces the scenario's seed");
   cmd->add_flag("--via-point", args->via,
-                "via-point mode: spline through the points instead of tracking");
+                "Via-point mode: spline through the points instead of tracking");
   cmd->add_option("--via-points", args->via_points,
-                  "via-point mode: use this many points (2: start and end, the paper's "
-                  "single-point positioning; 0: all)");
+                  "Via-point mode: use this many points (2: start and end, the paper's "
+                  "single-point positioning; 0: all)")
+      ->type_name("N")
+      ->capture_default_str();
   cmd->add_flag("--start-at-end", args->start_at_end,
-                "start at the trajectory's last point (as the paper's replay)");
-  cmd->add_option("--params", args->params_file,
-                  "recognizer calibration YAML (default: calibration/panda-sim.yaml)");
-  cmd->add_option("--set", args->sets, "override a recognizer parameter, e.g. --set a=0.9");
+                "Start at the trajectory's last point (as the paper's replay)");
+  add_params_options(*cmd, args->params_file, args->sets, "calibration/panda-sim.yaml, built in");
+  std::string thresholds;
+  for (double t : sim::ReplayOptions::default_playback().collision_threshold) {
+    thresholds += (thresholds.empty() ? "" : ",") + format_shortest(t);
+  }
   cmd->add_option("--collision-threshold", args->collision,
-                  "|tau_ext_i| collision thresholds [Nm] (default 8,8,4,4,2,2,1)")
-      ->delimiter(',');
-  cmd->add_option("--host-hz", args->host_hz, "host (behaviour) rate [Hz] (100)");
+                  "|tau_ext_i| collision thresholds [Nm], one per joint, comma-separated")
+      ->delimiter(',')
+      ->type_name("NM")
+      ->default_str(thresholds);
+  cmd->add_option("--host-hz", args->host_hz, "Host (behaviour) rate [Hz]")
+      ->type_name("HZ")
+      ->capture_default_str();
   add_model_options(*cmd, args->model);
-  cmd->add_option("--timeline", args->timeline, "also write the timeline here (.csv or .json)");
-  cmd->add_flag("--force", args->force, "overwrite existing outputs");
-  cmd->add_flag("--quiet", args->quiet, "do not print the timeline table");
+  cmd->add_option("--timeline", args->timeline, "Also write the timeline here (.csv or .json)")
+      ->type_name("FILE");
+  cmd->add_flag("--force", args->force, "Overwrite existing outputs");
+  cmd->add_flag("--quiet", args->quiet, "Do not print the timeline table");
   cmd->callback([args] {
     if (!args->rec_log.empty()) {
       if (!args->trajectory.empty()) {

@@ -1,7 +1,4 @@
-// dteach synth excitation --seed N -o OUT(.h5|.hdf5) [--duration S] [--base-frequency HZ]
-//                         [--harmonics H] [--rate HZ] [--taps K] [--noise-scale X] [--name NAME]
-//                         [--calibration CAL.yaml [--urdf FILE [--base-link L --tip-link L]]]
-//                         [--force] [--full-report]
+// dteach synth excitation (options and defaults: `dteach synth excitation --help`).
 //
 // A Fourier-series excitation for identification, designed for a low regressor condition number
 // inside the model's limits (default: the built-in Panda), and the simulated closed-loop log of the
@@ -13,11 +10,11 @@
 #include <optional>
 #include <string>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/identification/excitation.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -35,25 +32,18 @@ struct ExcitationArgs {
 void run_excitation(const ExcitationArgs& args) {
   args.options.validate();
   const std::filesystem::path out(args.output);
-  const std::string e = lower_extension(out);
-  if (e != ".h5" && e != ".hdf5") {
-    throw ConfigError("output '" + out.string() +
-                      "': name an HDF5 file (.h5, .hdf5); it holds the link log and its motor log");
-  }
-  OutputRule rule(args.force);
-  rule.add_inputs(args.model.files());
-  rule.add_output(out);
+  const LogTarget kind =
+      log_target(out, {LogTarget::hdf5}, "; it holds the link log and its motor log");
+  OutputPlan plan(args.force);
+  plan.inputs(args.model.files()).log(out, kind);
   std::optional<model::RobotModel> m = load_model(args.model);
   const std::string model_note = model_line(m);
   if (!m) m = model::RobotModel::panda();
   const identification::ExcitationSummary s = identification::DesignExcitation(args.options, *m);
-  OutputSet outs;  // renamed into place after the report reached stdout
-  log::write_hdf5(outs.add(out), s.logs);
-  const std::string text = (args.full_report ? s.full_report() : s.brief_report() + "\n") +
-                           model_note + "wrote " + out.string() + " (logs '" + s.logs[0].meta.name +
-                           "', '" + s.logs[1].meta.name + "')\n";
-  write_stdout(text);
-  outs.commit();
+  plan.stage_logs(out, s.logs);
+  plan.commit((args.full_report ? s.full_report() : s.brief_report() + "\n") + model_note +
+              "wrote " + out.string() + " (logs '" + s.logs[0].meta.name + "', '" +
+              s.logs[1].meta.name + "')\n");
 }
 
 }  // namespace
@@ -66,22 +56,28 @@ void register_synth_excitation(CLI::App& synth) {
       "Excitation trajectory for identification (Fourier series, low regressor condition number, "
       "within the limits) and the simulated log of the model (default: the built-in Panda) "
       "following it, then taps");
-  sub->add_option("--seed", o.seed, "Random seed of the design and the sensor noise")
-      ->required()
-      ->check(unsigned_integer());
-  sub->add_option("-o,--output", args->output, "Output: OUT.h5 / OUT.hdf5")
-      ->required()
-      ->type_name("OUT");
-  sub->add_option("--duration", o.duration_s, "Length of the motion [s]")->capture_default_str();
-  sub->add_option("--base-frequency", o.base_frequency_hz, "Fourier base frequency f0 [Hz]")
+  add_seed_option(*sub, o.seed, "Random seed of the design and the sensor noise")->required();
+  add_output_option(*sub, args->output, "Output: OUT.h5 / OUT.hdf5");
+  sub->add_option("--duration", o.duration_s, "Length of the motion [s]")
+      ->type_name("S")
       ->capture_default_str();
-  sub->add_option("--harmonics", o.harmonics, "Harmonics per joint")->capture_default_str();
-  sub->add_option("--rate", o.log_rate_hz, "Log rate [Hz] (divides 1000)")->capture_default_str();
+  sub->add_option("--base-frequency", o.base_frequency_hz, "Fourier base frequency f0 [Hz]")
+      ->type_name("HZ")
+      ->capture_default_str();
+  sub->add_option("--harmonics", o.harmonics, "Harmonics per joint")
+      ->type_name("N")
+      ->capture_default_str();
+  sub->add_option("--rate", o.log_rate_hz, "Log rate [Hz] (divides 1000)")
+      ->type_name("HZ")
+      ->capture_default_str();
   sub->add_option("--taps", o.taps, "Taps on the held arm after the motion (elasticity)")
+      ->type_name("N")
       ->capture_default_str();
   sub->add_option("--noise-scale", o.noise_scale, "Torque-sensor noise x the calibration's")
+      ->type_name("X")
       ->capture_default_str();
   sub->add_option("--name", o.name, "Log name (the motor log is NAME_motor)")
+      ->type_name("NAME")
       ->capture_default_str();
   add_model_options(*sub, args->model);
   sub->add_flag("--force", args->force, "Overwrite an existing output file");
