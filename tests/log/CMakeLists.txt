@@ -16,3 +16,8 @@ dteach_add_test(log columns DEPS dteach::log)
 dteach_add_test(log sanity DEPS dteach::log)
 dteach_add_test(log csv_mapped DEPS dteach::log)
 dteach_add_test(log sidecar DEPS dteach::log)
+# Logs in libfranka / franka_ros / JointState / hand-written layouts, written by Python's csv
+# module: same events as the native log, unit mistakes refused (docs/formats.md "Column maps").
+add_test(NAME log.foreign_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_cli.sh
+         $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
+set_tests_properties(log.foreign_cli PROPERTIES LABELS log)

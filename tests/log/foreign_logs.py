@@ -209,6 +209,23 @@ def write_native_variant(meta, header, rows, path, t_scale=1.0, angle_scale=1.0)
             w.writerow(r)
 
 
+def write_labels(native_csv, path, shift):
+    """The native log's labels sidecar for a foreign file, its times moved by `shift` [s]."""
+    src = native_csv[:-len(".csv")] + ".labels.csv"
+    if not os.path.exists(src):
+        return
+    with open(src, newline="") as f:
+        rows = list(csv.reader(f))
+    col = {n: i for i, n in enumerate(rows[0])}
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(rows[0])
+        for r in rows[1:]:
+            for k in ("t_start", "t_end"):
+                r[col[k]] = repr(float(r[col[k]]) + shift)
+            w.writerow(r)
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit("usage: foreign_logs.py NATIVE.csv OUTDIR")
@@ -220,6 +237,9 @@ def main():
     out = sys.argv[2]
     os.makedirs(out, exist_ok=True)
     write_libfranka(recs, os.path.join(out, "libfranka.csv"), old=False)
+    # libfranka's times are kept (robot start + 3600 s), the epoch stamps become relative
+    write_labels(sys.argv[1], os.path.join(out, "libfranka.labels.csv"), 3600.0)
+    write_labels(sys.argv[1], os.path.join(out, "logger.labels.csv"), 0.0)
     write_libfranka(recs, os.path.join(out, "libfranka_old.csv"), old=True)
     write_franka_ros(recs, os.path.join(out, "franka_ros.csv"))
     write_joint_states(recs, os.path.join(out, "joint_states.csv"))

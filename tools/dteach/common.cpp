@@ -10,6 +10,9 @@
 #include <thread>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/text_file.hpp"
+#include "dteach/core/yaml.hpp"
+#include "dteach/log/sanity.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "output_plan.hpp"
@@ -302,6 +305,87 @@ void stage_timelines(OutputPlan& plan, const std::filesystem::path& file, const 
                      std::span<const behavior::Event> timeline) {
   plan.stage_text(file, behavior::timeline_text(file, timeline));
   if (!also.empty()) plan.stage_text(also, behavior::timeline_text(also, timeline));
+}
+
+std::vector<std::filesystem::path> LogInputArgs::files() const {
+  if (columns.empty() || log::column_preset(columns)) return {};
+  return {std::filesystem::path(columns)};
+}
+
+void add_log_input_options(CLI::App& cmd, LogInputArgs& args) {
+  std::string presets;
+  for (std::string_view p : log::column_presets()) presets += (presets.empty() ? "" : ", ") + std::string(p);
+  cmd.add_option("--columns", args.columns,
+                 "Column map of CSV logs in another layout: a preset (" + presets +
+                     ") or a YAML file with a columns: section (docs/formats.md)")
+      ->type_name("PRESET|FILE");
+  cmd.add_flag("--no-sanity", args.no_sanity,
+               "Skip the sanity checks of the logs against the robot (time unit, degrees, limits)");
+}
+
+std::shared_ptr<const log::ColumnMap> column_map(const LogInputArgs& args,
+                                                 const std::string& params_file) {
+  if (!args.columns.empty()) return std::make_shared<const log::ColumnMap>(log::load_column_map(args.columns));
+  if (params_file.empty()) return nullptr;
+  const std::string origin = "file '" + params_file + "'";
+  const YAML::Node root = yaml::parse(read_text_file(params_file, "calibration file"), origin);
+  if (!root.IsMap()) return nullptr;
+  const auto sec = yaml::find(root, "columns", origin, "");
+  if (!sec) return nullptr;
+  log::ColumnMap m = log::parse_column_map(*sec, origin, "columns");
+  m.name = params_file;
+  return std::make_shared<const log::ColumnMap>(std::move(m));
+}
+
+namespace {
+log::RobotLimits limits_of(const model::RobotModel& m) {
+  log::RobotLimits l;
+  const model::Calibration& c = m.calibration();
+  l.robot = c.robot;
+  for (const model::JointCalibration& j : c.joints) {
+    l.q_min.push_back(j.q_min);
+    l.q_max.push_back(j.q_max);
+    l.dq_max.push_back(j.dq_max);
+    l.tau_max.push_back(j.tau_max);
+  }
+  return l;
+}
+}  // namespace
+
+void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
+                const LogInputArgs& args, const model::RobotModel* model, bool warn_only) {
+  if (args.no_sanity) return;
+  std::optional<log::RobotLimits> given, panda;
+  if (model) given = limits_of(*model);
+  std::vector<std::string> errors;
+  for (const log::LogRef& ref : refs) {
+    const log::RobotLimits* limits = given ? &*given : nullptr;
+    if (!limits) {
+      // Only a log that says it is a Panda's is held to the Panda's limits.
+      const auto reader = log::open_log(ref, read);
+      if (reader->header().meta.robot == "panda") {
+        if (!panda) panda = limits_of(model::RobotModel::panda());
+        limits = &*panda;
+      }
+    }
+    for (const log::SanityFinding& f : log::check_log_sanity(ref, read, limits)) {
+      const bool error = f.severity == log::Severity::error;
+      if (error && !warn_only) {
+        errors.push_back(f.message);
+      } else {
+        std::fprintf(stderr, "dteach: %s: %s\n", error ? "error" : "warning", f.message.c_str());
+      }
+    }
+  }
+  if (!errors.empty()) {
+    // A few more (a unit mistake fails every joint alike); the thrown one says how many in all.
+    for (std::size_t i = 1; i < std::min<std::size_t>(errors.size(), 4); ++i) {
+      std::fprintf(stderr, "dteach: error: %s\n", errors[i].c_str());
+    }
+    throw InputError(errors.front() + (errors.size() > 1 ? " (and " + std::to_string(errors.size() - 1) +
+                                                               " more; --no-sanity skips the checks)"
+                                                         : " (--no-sanity skips the checks)"));
+  }
 }
 
 }  // namespace dteach::cli

@@ -19,6 +19,7 @@ struct ConvertArgs {
   std::string output;
   std::string log;  ///< empty: every log of the input
   bool allow_nan = false;
+  LogInputArgs log_input;
   bool force = false;
 };
 
@@ -28,8 +29,13 @@ void run_convert(const ConvertArgs& args) {
   options.output = args.output;
   options.log = args.log;
   options.allow_nan = args.allow_nan;
+  options.columns = column_map(args.log_input);
   options.force = args.force;
-  static_cast<void>(log::Convert(options));
+  const log::ConvertPlan plan = log::PlanConvert(options);
+  std::vector<log::LogRef> refs;
+  for (const auto& item : plan.items) refs.push_back(item.source);
+  check_logs(refs, {.allow_nan = args.allow_nan, .columns = options.columns}, args.log_input);
+  static_cast<void>(log::Convert(plan));
 }
 
 }  // namespace
@@ -45,6 +51,7 @@ void register_convert(CLI::App& app) {
       ->required();
   sub->add_option("--log", args->log, "Convert only the log with this name");
   sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (kept as they are)");
+  add_log_input_options(*sub, args->log_input);
   sub->add_flag("--force", args->force, "Overwrite existing output files");
   sub->callback([args] { run_convert(*args); });
 }

@@ -34,6 +34,7 @@ struct EstimateArgs {
   std::vector<double> gain;
   bool no_friction = false;
   bool allow_nan = false;
+  LogInputArgs log_input;
   bool force = false;
 };
 
@@ -79,7 +80,9 @@ void run_estimate(const EstimateArgs& args) {
   }
   options.validate(m.dof());
 
-  std::vector<log::JointLog> logs = log::read_logs(paths, {.allow_nan = args.allow_nan});
+  const log::ReadOptions read{.allow_nan = args.allow_nan, .columns = column_map(args.log_input)};
+  check_logs(log::list_logs(paths), read, args.log_input, &m);
+  std::vector<log::JointLog> logs = log::read_logs(paths, read);
   const estimator::LogsSummary s = estimator::estimate_logs(m, options, logs);
   plan.stage_logs(args.output, logs);
   plan.commit("estimate: " + s.brief_report() + " -> " + args.output.string() + "\n");
@@ -97,6 +100,7 @@ void register_estimate(CLI::App& app) {
       ->type_name("");
   add_output_option(*sub, args->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv for one log");
   add_model_options(*sub, args->model);
+  add_log_input_options(*sub, args->log_input);
   sub->add_option("--method", args->method,
                   "static: g + friction - tau_J (slow motion only); momentum: "
                   "generalized-momentum observer")

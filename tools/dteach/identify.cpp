@@ -35,6 +35,7 @@ struct IdentifyArgs {
   fs::path output;
   std::string json;  ///< empty: none; "-": stdout (the report then goes to stderr); else a file
   ModelArgs model;   ///< --urdf, --base-link, --tip-link (the calibration is --init)
+  LogInputArgs input;
   std::vector<std::string> what = {"inertial", "friction"};
   double cutoff_hz = 15.0;
   std::string friction_model = "sigmoid";
@@ -106,13 +107,15 @@ void run_identify(const IdentifyArgs& args) {
                 model::parse_calibration(init_text, origin), origin)
           : model::RobotModel::from_files(args.model.urdf, args.init, args.model.base_link,
                                           args.model.tip_link);
-  const std::vector<log::JointLog> logs = log::read_logs(args.inputs, {.allow_nan = true});
+  const log::ReadOptions read{.allow_nan = true, .columns = column_map(args.input)};
+  check_logs(log::list_logs(args.inputs), read, args.input, &init);
+  const std::vector<log::JointLog> logs = log::read_logs(args.inputs, read);
   if (logs.empty()) throw InputError("identify: the inputs contain no logs");
   const identification::IdentifySummary s = identification::Identify(o, init, logs);
 
   std::optional<identification::HoldoutReport> holdout;
   if (!args.holdout.empty()) {
-    const std::vector<log::JointLog> hold = log::read_logs(args.holdout, {.allow_nan = true});
+    const std::vector<log::JointLog> hold = log::read_logs(args.holdout, read);
     holdout = identification::evaluate_holdout(o, init, s, hold);
   }
   const identification::HoldoutReport* h = holdout ? &*holdout : nullptr;
@@ -145,6 +148,7 @@ void register_identify(CLI::App& app) {
       ->check(CLI::ExistingFile);
   sub->add_option("-o,--output", args->output, "Identified calibration YAML")->required();
   add_urdf_options(*sub, args->model);
+  add_log_input_options(*sub, args->input);
   sub->add_option("--what", args->what, "Comma-separated: inertial, friction, elasticity")
       ->delimiter(',')
       ->capture_default_str();

@@ -21,6 +21,7 @@ struct InspectArgs {
   std::vector<std::string> inputs;
   std::string json;  ///< empty: text to stdout; "-": JSON to stdout; else JSON file
   bool allow_nan = false;
+  LogInputArgs input;
   bool force = false;
 };
 
@@ -30,10 +31,14 @@ void run_inspect(const InspectArgs& args) {
   // replaced by its own report.
   OutputPlan plan(args.force);
   plan.logs(paths).output(args.json, "--json");
+  for (const auto& f : args.input.files()) plan.input(f);
 
-  const log::ReadOptions options{.allow_nan = args.allow_nan};
+  const log::ReadOptions options{.allow_nan = args.allow_nan, .columns = column_map(args.input)};
+  const std::vector<log::LogRef> refs = log::list_logs(paths);
+  // inspect is for looking at a log: what the checks find is printed, not a reason to stop.
+  check_logs(refs, options, args.input, nullptr, /*warn_only=*/true);
   std::vector<log::InspectReport> reports;
-  for (const log::LogRef& ref : log::list_logs(paths)) {
+  for (const log::LogRef& ref : refs) {
     auto reader = log::open_log(ref, options);
     reports.push_back(log::inspect(*reader));
   }
@@ -59,6 +64,7 @@ void register_inspect(CLI::App& app) {
       ->type_name("");
   add_json_option(*sub, args->json, "Write a JSON array of reports to FILE ('-' = stdout)");
   sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (they are counted)");
+  add_log_input_options(*sub, args->input);
   sub->add_flag("--force", args->force, "Overwrite an existing --json file");
   sub->callback([args] { run_inspect(*args); });
 }

@@ -20,6 +20,7 @@ struct RecognizeArgs {
   std::string csv_out;
   std::string log_name;
   bool allow_nan = false;
+  LogInputArgs input;
   bool force = false;
 };
 
@@ -27,13 +28,20 @@ void run_recognize(const RecognizeArgs& args) {
   OutputPlan plan(args.force);
   plan.logs(args.paths).input(args.params_file);
   plan.output(args.json_out, "--json").output(args.csv_out, "--csv");
+  for (const auto& f : args.input.files()) plan.input(f);
 
   recognizer::Params params = recognizer_params(args.params_file, args.sets);
   params.validate();
-  std::vector<recognizer::LogEvents> results;
+  const log::ReadOptions read{.allow_nan = args.allow_nan,
+                              .columns = column_map(args.input, args.params_file)};
+  std::vector<log::LogRef> refs;
   for (const auto& ref : log::list_logs(args.paths)) {
-    if (!args.log_name.empty() && ref.log != args.log_name) continue;
-    auto reader = log::open_log(ref, {.allow_nan = args.allow_nan});
+    if (args.log_name.empty() || ref.log == args.log_name) refs.push_back(ref);
+  }
+  check_logs(refs, read, args.input);
+  std::vector<recognizer::LogEvents> results;
+  for (const auto& ref : refs) {
+    auto reader = log::open_log(ref, read);
     results.push_back({ref.file.string(), ref.log, scoring::recognize(*reader, params)});
   }
   if (results.empty())
@@ -62,6 +70,7 @@ void register_recognize(CLI::App& app) {
   cmd->add_option("--csv", args->csv_out, "Write the events as CSV to FILE ('-' = stdout)")
       ->type_name("FILE|-");
   cmd->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (they are skipped)");
+  add_log_input_options(*cmd, args->input);
   cmd->add_flag("--force", args->force, "Overwrite existing --json / --csv files");
   cmd->callback([args] { run_recognize(*args); });
 }

@@ -50,6 +50,7 @@ struct ReplayArgs {
   bool force = false;
   bool quiet = false;
   ModelArgs model;  // closed loop only
+  LogInputArgs input;  // --log only
 };
 
 void run_closed(const ReplayArgs& a) {
@@ -112,7 +113,9 @@ void run_audit(const ReplayArgs& a) {
     throw InputError("file '" + a.rec_log + "' holds " + std::to_string(refs.size()) +
                      " logs: name one with --log-name");
   }
-  const log::JointLog lg = log::read_log(*ref);
+  const log::ReadOptions read{.allow_nan = false, .columns = column_map(a.input, a.params_file)};
+  check_logs(std::span<const log::LogRef>(ref, 1), read, a.input);
+  const log::JointLog lg = log::read_log(*ref, read);
   behavior::AuditOptions o;
   o.teaching.recognizer = o.playback.recognizer =
       recognizer_params(a.params_file, a.sets, o.teaching.recognizer);
@@ -195,6 +198,7 @@ void register_replay(CLI::App& app) {
       ->type_name("HZ")
       ->capture_default_str();
   add_model_options(*cmd, args->model);
+  add_log_input_options(*cmd, args->input);
   cmd->add_option("--timeline", args->timeline, "Also write the timeline here (.csv or .json)")
       ->type_name("FILE");
   cmd->add_flag("--force", args->force, "Overwrite existing outputs");

@@ -30,6 +30,7 @@ struct ScoreArgs {
   std::optional<double> min_f1;
   std::optional<double> max_fp_per_hour;
   bool allow_nan = false;
+  LogInputArgs input;
   bool force = false;
   bool keep_going = false;
   bool progress = false;
@@ -51,6 +52,7 @@ void run_score(const ScoreArgs& args) {
   scoring::ScoreOptions options;
   options.tol = args.tol;
   options.allow_nan = args.allow_nan;
+  options.columns = column_map(args.input, args.params_file);
   options.keep_going = args.keep_going;
   options.validate();
   scoring::Thresholds thresholds;
@@ -59,11 +61,17 @@ void run_score(const ScoreArgs& args) {
   thresholds.validate();
   OutputPlan plan(args.force);
   plan.logs(paths).input(args.params_file).output(args.json, "--json");
+  for (const auto& f : args.input.files()) plan.input(f);
+  if (!args.keep_going) {
+    check_logs(log::list_logs(paths), {.allow_nan = args.allow_nan, .columns = options.columns},
+               args.input);
+  }
 
   const scoring::ScoreSummary summary = scoring::score(
       paths, params, options, progress_bar(args.progress, args.keep_going ? "files" : "logs"));
   const auto failed = scoring::check(summary.total, thresholds);
   for (const std::string& e : summary.skipped) write_stream(stderr, "dteach: skipped: " + e + "\n");
+  for (const std::string& w : summary.warnings()) write_stream(stderr, "dteach: warning: " + w + "\n");
 
   std::string report = summary.full_report();
   if (failed.empty() && (thresholds.min_f1 || thresholds.max_fp_per_hour)) {
@@ -105,6 +113,7 @@ void register_score(CLI::App& app) {
       ->type_name("X");
   sub->add_flag("--allow-nan", args->allow_nan,
                 "Accept NaN/Inf samples (the recognizer skips them)");
+  add_log_input_options(*sub, args->input);
   sub->add_flag("--force", args->force, "Overwrite an existing --json file");
   sub->add_flag("--keep-going", args->keep_going,
                 "Report each unreadable file or log on stderr and score the rest (default: the "

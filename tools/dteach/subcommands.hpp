@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <initializer_list>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -14,6 +15,8 @@
 
 #include "dteach/behavior/events.hpp"
 #include "dteach/core/progress.hpp"
+#include "dteach/log/columns.hpp"
+#include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
@@ -139,6 +142,27 @@ void plan_session_outputs(OutputPlan& plan, const std::filesystem::path& dir,
 /// Stages the timeline as `file` (DIR/timeline.csv) and, when given, as --timeline `also`.
 void stage_timelines(OutputPlan& plan, const std::filesystem::path& file, const std::string& also,
                      std::span<const behavior::Event> timeline);
+
+/// How a command reads logs in other layouts and checks them (docs/formats.md "Column maps",
+/// "Sanity checks"): `--columns PRESET|FILE`, `--no-sanity`.
+struct LogInputArgs {
+  std::string columns;     ///< a preset name or a column-map file; empty = none
+  bool no_sanity = false;  ///< skip the sanity checks
+  /// The map file, when `columns` names a file (an input an output must not replace).
+  [[nodiscard]] std::vector<std::filesystem::path> files() const;
+};
+void add_log_input_options(CLI::App& cmd, LogInputArgs& args);
+/// The column map of `--columns`, else of the `columns:` section of `params_file` (a
+/// calibration), else null (dteach's own layout). InputError naming the map or the file.
+[[nodiscard]] std::shared_ptr<const log::ColumnMap> column_map(const LogInputArgs& args,
+                                                               const std::string& params_file = {});
+/// The sanity checks of every log (unless --no-sanity): warnings to stderr, the first error as
+/// InputError (exit 2). Limits from `model` when given, else from the built-in Panda for logs
+/// that name robot `panda`. `warn_only`: errors are printed as such and the command goes on
+/// (inspect, which is for looking at a log).
+void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
+                const LogInputArgs& args, const model::RobotModel* model = nullptr,
+                bool warn_only = false);
 
 /// Thrown by a subcommand to exit with `code` after printing nothing more.
 struct Exit {

@@ -40,6 +40,7 @@ struct TuneArgs {
   int starts = defaults().starts;
   bool compare_search = false;
   std::string search_kind = "grid";
+  LogInputArgs input;
   int search_levels = tuning::SearchOptions{}.levels;
   int search_samples = tuning::SearchOptions{}.samples;
   bool force = false;
@@ -83,7 +84,17 @@ void run_tune(const TuneArgs& args) {
   OutputPlan plan(args.force);
   plan.logs(paths).input(args.prior).output(args.output, "-o").output(args.json, "--json");
 
-  const tuning::TuneData data = tuning::load_data(paths);
+  for (const auto& f : args.input.files()) plan.input(f);
+  const log::ReadOptions read{.allow_nan = false, .columns = column_map(args.input, args.prior)};
+  check_logs(log::list_logs(paths), read, args.input);
+  const tuning::TuneData data = tuning::load_data(paths, read);
+  for (const auto& e : data.logs) {
+    if (!e.log.labels.empty()) continue;
+    write_stream(stderr, "dteach: warning: log '" + e.log.meta.name +
+                             "' has no labels (none in its file and no '" +
+                             log::labels_sidecar_path(e.file).string() +
+                             "' beside it): tuning takes every detection in it for a false one\n");
+  }
   const tuning::TuneSummary summary =
       tuning::Tune(options, data, progress_bar(args.progress, "solves"));
   std::string text = summary.full_report();
@@ -149,6 +160,7 @@ void register_tune(CLI::App& app) {
   sub->add_flag("--force", args->force,
                 "Overwrite an existing output calibration or --json report");
   add_progress_flag(*sub, args->progress);
+  add_log_input_options(*sub, args->input);
   sub->callback([args] { run_tune(*args); });
 }
 

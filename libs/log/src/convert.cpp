@@ -166,7 +166,7 @@ ConvertSummary Convert(const ConvertPlan& plan) {  // NOLINT(readability-identif
   ConvertSummary summary;
   summary.plan = plan;
   const ConvertOptions& o = plan.options;
-  const ReadOptions read{.allow_nan = o.allow_nan};
+  const ReadOptions read{.allow_nan = o.allow_nan, .columns = o.columns};
   if (plan.to == Format::hdf5) {
     // The writer publishes the file only on commit(): a bad log anywhere leaves no output.
     Hdf5Writer writer(o.output, o.hdf5);

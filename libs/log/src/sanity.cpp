@@ -193,4 +193,10 @@ std::vector<SanityFinding> check_sanity(LogReader& reader, const RobotLimits* li
   return out;
 }
 
+std::vector<SanityFinding> check_log_sanity(const LogRef& ref, const ReadOptions& read,
+                                            const RobotLimits* limits, const SanityOptions& options) {
+  const auto reader = open_log(ref, read);
+  return check_sanity(*reader, limits, options);
+}
+
 }  // namespace dteach::log

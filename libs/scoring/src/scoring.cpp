@@ -498,6 +498,7 @@ LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
   options.validate();
   log::ReadOptions read_options;
   read_options.allow_nan = options.allow_nan;
+  read_options.columns = options.columns;
   const auto reader = log::open_log(ref, read_options);
   const log::LogHeader& h = reader->header();
   scoring::require_recognizable(h, params);
@@ -517,7 +518,19 @@ LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
   s.file = ref.file.string();
   s.log = ref.log;
   s.samples = static_cast<long long>(h.samples);
+  s.labels = static_cast<long long>(h.labels.size());
   return s;
+}
+
+std::vector<std::string> ScoreSummary::warnings() const {
+  std::vector<std::string> out;
+  for (const LogScore& l : logs) {
+    if (l.labels > 0) continue;
+    out.push_back("file '" + l.file + "', log '" + l.log + "': no labels (none in the file and no '" +
+                  log::labels_sidecar_path(l.file).string() +
+                  "' beside it): every detection counts as a false positive");
+  }
+  return out;
 }
 
 void accumulate(ScoreSummary& summary, LogScore log) {

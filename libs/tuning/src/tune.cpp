@@ -258,12 +258,12 @@ Space make_space(const TuneOptions& o, int dof) {
 
 // ------------------------------------------------------------------ data
 
-TuneData load_data(std::span<const std::filesystem::path> paths) {
+TuneData load_data(std::span<const std::filesystem::path> paths, const log::ReadOptions& read) {
   TuneData data;
   std::set<std::string> hashed;
   for (const log::LogRef& ref : log::list_logs(paths)) {
     TuneData::Entry e;
-    e.log = log::read_log(ref);
+    e.log = log::read_log(ref, read);
     e.file = ref.file.string();
     e.name = ref.log;
     data.logs.push_back(std::move(e));

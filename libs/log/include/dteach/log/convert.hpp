@@ -11,6 +11,7 @@
 /// a conversion is all or nothing (one output set, published at the end), so a failure is an
 /// exception with a located one-line message, as for every reader, and leaves no output.
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,8 @@ struct ConvertOptions {
   std::filesystem::path output;  ///< *.h5 / *.hdf5 for CSV input; *.csv or a directory for HDF5
   std::string log;               ///< convert only the log of this name (`--log`); empty: all
   bool allow_nan = false;        ///< accept NaN/Inf samples (kept as they are)
+  /// Column map of CSV inputs in another layout (columns.hpp); null = dteach's own layout.
+  std::shared_ptr<const ColumnMap> columns = nullptr;
   bool force = false;            ///< replace existing outputs (never an input)
   /// Rows per block when streaming either way [samples]: a few MB per block for a 7-joint arm.
   Index block_rows = 65536;

@@ -44,6 +44,11 @@ struct SanityFinding {
 [[nodiscard]] std::vector<SanityFinding> check_sanity(LogReader& reader, const RobotLimits* limits,
                                                       const SanityOptions& options = {});
 
+/// Opens `ref` with `read` and checks it.
+[[nodiscard]] std::vector<SanityFinding> check_log_sanity(const LogRef& ref, const ReadOptions& read,
+                                                          const RobotLimits* limits,
+                                                          const SanityOptions& options = {});
+
 /// The median time step [s] below which, and at or above which, timestamps are taken for a
 /// wrong unit: 10 us (100 kHz) and 1 s (a robot log at 1 Hz shows no tap; 1 kHz in ms is 1).
 inline constexpr double kMinPlausibleStep = 1e-5;

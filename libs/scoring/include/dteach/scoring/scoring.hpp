@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -45,6 +46,8 @@ struct ScoreOptions {
   log::Index block_rows = 65536;
   /// accept NaN/Inf sample values (the recognizer skips such samples)
   bool allow_nan = false;
+  /// column map of CSV logs in another layout (log/columns.hpp); null = dteach's own layout
+  std::shared_ptr<const log::ColumnMap> columns = nullptr;
   /// a file or log that cannot be read is reported in ScoreSummary::skipped and the rest scored;
   /// false: the first one ends the run (all-or-nothing)
   bool keep_going = false;
@@ -146,6 +149,7 @@ struct LogScore {
   std::string log;
   long long samples = 0;
   long long candidates = 0;     ///< every Event the recognizer produced (recognized or not)
+  long long labels = 0;         ///< the log's labels, every kind
   bool has_state = false;
   Tally total;
   std::map<std::string, Tally> by_state;  ///< by BehaviorState name; empty without state
@@ -172,6 +176,9 @@ struct ScoreSummary {
   long long logs_without_state = 0;
   /// with ScoreOptions::keep_going: the one-line error of every file or log left out
   std::vector<std::string> skipped;
+  /// One line per log without any label (every detection then counts as a false positive),
+  /// naming the places the labels were looked for.
+  [[nodiscard]] std::vector<std::string> warnings() const;
 
   /// One line: "score: 3 logs, 0.833 h: TP 40 FP 2 FN 3, P 0.952 R 0.930 F1 0.941, 2.40 FP/h".
   [[nodiscard]] std::string brief_report() const;

@@ -91,7 +91,8 @@ struct TuneData {
 
 /// Reads every log of the paths (log::list_logs order) and hashes the files. InputError /
 /// IoError naming the file.
-[[nodiscard]] TuneData load_data(std::span<const std::filesystem::path> paths);
+[[nodiscard]] TuneData load_data(std::span<const std::filesystem::path> paths,
+                                 const log::ReadOptions& read = {});
 /// Wraps logs already in memory (e.g. generated): file names "memory", no hashes.
 [[nodiscard]] TuneData make_data(std::vector<log::JointLog> logs);
 
