@@ -1,11 +1,21 @@
 // Helpers shared by the subcommand files (declared in subcommands.hpp).
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <memory>
 #include <thread>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/text_file.hpp"
+#include "dteach/core/yaml.hpp"
+#include "dteach/log/sanity.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/params_io.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -31,7 +41,76 @@ CLI::Validator unsigned_integer() {
         if (all_digits(s)) return {};
         return "'" + s + "' is not an unsigned integer (digits only, 0 or more)";
       },
-      "UINT");
+      "");
+}
+
+CLI::Validator input_file() {
+  CLI::Validator v = CLI::ExistingFile;
+  v.description("");
+  return v;
+}
+
+CLI::Validator input_path() {
+  CLI::Validator v = CLI::ExistingPath;
+  v.description("");
+  return v;
+}
+
+const std::filesystem::path& data_dir() {
+  namespace fs = std::filesystem;
+  static const fs::path dir = [] {
+    std::error_code ec;
+    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      const fs::path installed = (exe.parent_path() / DTEACH_DATA_FROM_BINDIR).lexically_normal();
+      if (fs::is_directory(installed / "calibration", ec)) return installed;
+    }
+    const fs::path source = DTEACH_SOURCE_DIR;
+    if (fs::is_directory(source / "calibration", ec)) return source;
+    return fs::path();
+  }();
+  return dir;
+}
+
+CLI::Validator shipped_file(const std::string& option) {
+  namespace fs = std::filesystem;
+  return CLI::Validator(
+      [option](std::string& s) -> std::string {
+        std::error_code ec;
+        const fs::path given(s);
+        if (s.empty() || given.is_absolute() || fs::exists(given, ec) || data_dir().empty()) {
+          return {};
+        }
+        const fs::path shipped = data_dir() / given;
+        if (fs::is_regular_file(shipped, ec)) {
+          std::fprintf(stderr,
+                       "dteach: note: %s %s: not in the working directory; using the shipped %s\n",
+                       option.c_str(), s.c_str(), shipped.c_str());
+          s = shipped.string();
+        }
+        return {};
+      },
+      "");
+}
+
+CLI::Option* add_json_option(CLI::App& cmd, std::string& target, const std::string& help) {
+  return cmd.add_option("--json", target, help)->type_name("FILE|-");
+}
+
+void add_params_options(CLI::App& cmd, std::string& file, std::vector<std::string>& sets,
+                        const std::string& defaults) {
+  cmd.add_option("--params", file,
+                 "Recognizer calibration YAML (recognizer: map; default: " + defaults + ")")
+      ->transform(shipped_file("--params"))
+      ->check(input_file())
+      ->type_name("FILE");
+  cmd.add_option("--set", sets,
+                 "Override one recognizer parameter, e.g. --set a=0.95 --set c1=8,8,4,4,2,2,1")
+      ->type_name("KEY=VALUE");
+}
+
+CLI::Option* add_seed_option(CLI::App& cmd, std::uint64_t& seed, const std::string& help) {
+  return cmd.add_option("--seed", seed, help)->check(unsigned_integer())->type_name("N");
 }
 
 CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::string& help) {
@@ -43,8 +122,9 @@ CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::str
             if (all_digits(s) && s.size() <= 4 && std::stoi(s) >= 1) return {};
             return "'" + s + "': expected a thread count >= 1 or 'auto'";
           },
-          "N|auto"))
-      ->type_name("N|auto");
+          ""))
+      ->type_name("N|auto")
+      ->capture_default_str();
 }
 
 int thread_count(const std::string& text) {
@@ -55,6 +135,81 @@ int thread_count(const std::string& text) {
     throw ConfigError("--threads '" + text + "': expected a thread count >= 1 or 'auto'");
   }
   return std::stoi(text);
+}
+
+namespace {
+
+/// "12 s", "3 min 05 s", "2 h 07 min": an ETA or elapsed time at the precision that matters.
+std::string duration_text(double s) {
+  const auto t = static_cast<long long>(std::llround(std::max(0.0, s)));
+  char buf[48];
+  if (t < 60) {
+    std::snprintf(buf, sizeof buf, "%lld s", t);
+  } else if (t < 3600) {
+    std::snprintf(buf, sizeof buf, "%lld min %02lld s", t / 60, t % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%lld h %02lld min", t / 3600, t % 3600 / 60);
+  }
+  return buf;
+}
+
+/// The bar's state, shared by the copies of the callback (std::function copies its target).
+struct Bar {
+  std::string unit;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  double drawn_at = -1.0;  ///< [s] since t0; < 0: never drawn
+  int drawn_percent = -1;
+  int drawn_width = 0;  ///< characters of the last line drawn
+  bool finished = false;
+
+  void draw(std::int64_t done, std::int64_t total) {
+    if (finished) return;
+    constexpr int kWidth = 30;
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const bool last = done >= total;
+    const int percent = last ? 100 : static_cast<int>(100 * done / total);
+    // A redraw per percent or per half second: a long job on a log file stays a few lines.
+    if (!last && percent == drawn_percent && s - drawn_at < 0.5) return;
+    drawn_percent = percent;
+    drawn_at = s;
+    const auto filled = static_cast<std::size_t>(last ? kWidth : kWidth * done / total);
+    std::string bar(filled, '=');
+    bar.resize(kWidth, ' ');
+    std::string eta;
+    if (!last) {
+      eta = done > 0 ? ", ETA " + duration_text(s * static_cast<double>(total - done) /
+                                                static_cast<double>(done))
+                     : ", ETA --";
+    }
+    char line[256];
+    const int n = std::snprintf(line, sizeof line, "[%s] %3d%% %lld/%lld %s, %s%s", bar.c_str(),
+                                percent, static_cast<long long>(done),
+                                static_cast<long long>(total), unit.c_str(),
+                                duration_text(s).c_str(), eta.c_str());
+    // Blanks over the rest of a longer previous line (the ETA shrinks).
+    std::fprintf(stderr, "\r%s%*s", line, std::max(0, drawn_width - n), "");
+    drawn_width = n;
+    if (last) {
+      std::fputc('\n', stderr);
+      finished = true;
+    }
+    std::fflush(stderr);
+  }
+};
+
+}  // namespace
+
+Progress progress_bar(bool forced, std::string unit) {
+  if (!forced && ::isatty(STDERR_FILENO) != 1) return {};
+  auto bar = std::make_shared<Bar>();
+  bar->unit = std::move(unit);
+  return [bar](std::int64_t done, std::int64_t total) { bar->draw(done, total); };
+}
+
+CLI::Option* add_progress_flag(CLI::App& cmd, bool& flag) {
+  return cmd.add_flag("--progress", flag,
+                      "Progress bar with an ETA on stderr, also when it is not a terminal");
 }
 
 recognizer::Params recognizer_params(const std::string& params_file,
@@ -72,19 +227,23 @@ void add_model_options(CLI::App& cmd, ModelArgs& args) {
   CLI::Option* urdf =
       cmd.add_option("--urdf", args.urdf,
                      "Robot URDF (default: the built-in Panda model); needs --calibration")
-          ->check(CLI::ExistingFile)
+          ->transform(shipped_file("--urdf"))
+          ->check(input_file())
           ->type_name("FILE");
   CLI::Option* calib =
       cmd.add_option("--calibration", args.calibration,
                      "Calibration YAML whose model: section (joints, link inertial overrides, e.g. "
                      "from dteach identify) is the robot model; alone: on the built-in Panda URDF")
-          ->check(CLI::ExistingFile)
+          ->transform(shipped_file("--calibration"))
+          ->check(input_file())
           ->type_name("FILE");
   urdf->needs(calib);
   cmd.add_option("--base-link", args.base_link, "Chain base link in --urdf")
+      ->type_name("LINK")
       ->capture_default_str()
       ->needs(urdf);
   cmd.add_option("--tip-link", args.tip_link, "Chain tip link in --urdf")
+      ->type_name("LINK")
       ->capture_default_str()
       ->needs(urdf);
 }
@@ -128,6 +287,105 @@ std::optional<model::RobotModel> load_model(const ModelArgs& args) {
 
 std::string model_line(const std::optional<model::RobotModel>& m) {
   return m ? "robot model: " + m->calibration().source + "\n" : std::string();
+}
+
+void plan_session_outputs(OutputPlan& plan, const std::filesystem::path& dir,
+                          std::initializer_list<std::filesystem::path> files,
+                          const std::string& timeline) {
+  plan.directory(dir);
+  for (const std::filesystem::path& f : files) plan.output(f);
+  if (timeline.empty()) return;
+  plan.output(timeline, "--timeline");
+  const std::string e = lower_extension(timeline);
+  if (e != ".csv" && e != ".json")
+    throw ConfigError("--timeline '" + timeline + "': name a .csv or a .json file");
+}
+
+void stage_timelines(OutputPlan& plan, const std::filesystem::path& file, const std::string& also,
+                     std::span<const behavior::Event> timeline) {
+  plan.stage_text(file, behavior::timeline_text(file, timeline));
+  if (!also.empty()) plan.stage_text(also, behavior::timeline_text(also, timeline));
+}
+
+std::vector<std::filesystem::path> LogInputArgs::files() const {
+  if (columns.empty() || log::column_preset(columns)) return {};
+  return {std::filesystem::path(columns)};
+}
+
+void add_log_input_options(CLI::App& cmd, LogInputArgs& args) {
+  std::string presets;
+  for (std::string_view p : log::column_presets()) presets += (presets.empty() ? "" : ", ") + std::string(p);
+  cmd.add_option("--columns", args.columns,
+                 "Column map of CSV logs in another layout: a preset (" + presets +
+                     ") or a YAML file with a columns: section (docs/formats.md)")
+      ->type_name("PRESET|FILE");
+  cmd.add_flag("--no-sanity", args.no_sanity,
+               "Skip the sanity checks of the logs against the robot (time unit, degrees, limits)");
+}
+
+std::shared_ptr<const log::ColumnMap> column_map(const LogInputArgs& args,
+                                                 const std::string& params_file) {
+  if (!args.columns.empty()) return std::make_shared<const log::ColumnMap>(log::load_column_map(args.columns));
+  if (params_file.empty()) return nullptr;
+  const std::string origin = "file '" + params_file + "'";
+  const YAML::Node root = yaml::parse(read_text_file(params_file, "calibration file"), origin);
+  if (!root.IsMap()) return nullptr;
+  const auto sec = yaml::find(root, "columns", origin, "");
+  if (!sec) return nullptr;
+  log::ColumnMap m = log::parse_column_map(*sec, origin, "columns");
+  m.name = params_file;
+  return std::make_shared<const log::ColumnMap>(std::move(m));
+}
+
+namespace {
+log::RobotLimits limits_of(const model::RobotModel& m) {
+  log::RobotLimits l;
+  const model::Calibration& c = m.calibration();
+  l.robot = c.robot;
+  for (const model::JointCalibration& j : c.joints) {
+    l.q_min.push_back(j.q_min);
+    l.q_max.push_back(j.q_max);
+    l.dq_max.push_back(j.dq_max);
+    l.tau_max.push_back(j.tau_max);
+  }
+  return l;
+}
+}  // namespace
+
+void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
+                const LogInputArgs& args, const model::RobotModel* model, bool warn_only) {
+  if (args.no_sanity) return;
+  std::optional<log::RobotLimits> given, panda;
+  if (model) given = limits_of(*model);
+  std::vector<std::string> errors;
+  for (const log::LogRef& ref : refs) {
+    const log::RobotLimits* limits = given ? &*given : nullptr;
+    if (!limits) {
+      // Only a log that says it is a Panda's is held to the Panda's limits.
+      const auto reader = log::open_log(ref, read);
+      if (reader->header().meta.robot == "panda") {
+        if (!panda) panda = limits_of(model::RobotModel::panda());
+        limits = &*panda;
+      }
+    }
+    for (const log::SanityFinding& f : log::check_log_sanity(ref, read, limits)) {
+      const bool error = f.severity == log::Severity::error;
+      if (error && !warn_only) {
+        errors.push_back(f.message);
+      } else {
+        std::fprintf(stderr, "dteach: %s: %s\n", error ? "error" : "warning", f.message.c_str());
+      }
+    }
+  }
+  if (!errors.empty()) {
+    // A few more (a unit mistake fails every joint alike); the thrown one says how many in all.
+    for (std::size_t i = 1; i < std::min<std::size_t>(errors.size(), 4); ++i) {
+      std::fprintf(stderr, "dteach: error: %s\n", errors[i].c_str());
+    }
+    throw InputError(errors.front() + (errors.size() > 1 ? " (and " + std::to_string(errors.size() - 1) +
+                                                               " more; --no-sanity skips the checks)"
+                                                         : " (--no-sanity skips the checks)"));
+  }
 }
 
 }  // namespace dteach::cli

@@ -1,6 +1,4 @@
-// dteach estimate LOG [--calibration FILE [--urdf FILE [--base-link L --tip-link L]]]
-//                     [--method static|momentum] [--gain K[,K...]] [--no-friction]
-//                     -o OUT(.h5|.hdf5|.csv) [--force]
+// dteach estimate (options and defaults: `dteach estimate --help`).
 //
 // Fills every log's tau_ext from its q, dq, tau_J with the robot model (default: the built-in
 // Panda) and writes the logs, otherwise unchanged, to OUT (one HDF5 file, or one CSV log). A motor
@@ -14,11 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/estimator/estimator.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -35,17 +34,13 @@ struct EstimateArgs {
   std::vector<double> gain;
   bool no_friction = false;
   bool allow_nan = false;
+  LogInputArgs log_input;
   bool force = false;
 };
 
 void run_estimate(const EstimateArgs& args) {
   // Output checks first, so a typo costs no computation and --force never replaces an input.
-  const std::string e = lower_extension(args.output);
-  const bool csv = e == ".csv";
-  if (!csv && e != ".h5" && e != ".hdf5") {
-    throw ConfigError("output '" + args.output.string() +
-                      "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
-  }
+  const LogTarget kind = log_target(args.output, {LogTarget::hdf5, LogTarget::csv});
   const std::vector<fs::path> paths{args.input};
   const std::vector<log::LogRef> refs = log::list_logs(paths);
   if (refs.empty()) throw InputError("input '" + args.input.string() + "': contains no logs");
@@ -60,13 +55,9 @@ void run_estimate(const EstimateArgs& args) {
       }
     }
   }
-  OutputRule rule(args.force);
-  rule.add_inputs(log::input_files(paths));
-  rule.add_inputs(args.model.files());
-  rule.add_output(args.output);
-  // write_csv replaces or removes the sidecar too, so it counts as part of the output.
-  if (csv) rule.add_output(log::csv_labels_path(args.output));
-  if (csv && refs.size() != 1) {
+  OutputPlan plan(args.force);
+  plan.logs(paths).inputs(args.model.files()).log(args.output, kind);
+  if (kind == LogTarget::csv && refs.size() != 1) {
     throw ConfigError("output '" + args.output.string() + "' is one CSV log but the input has " +
                       std::to_string(refs.size()) + " logs; write an HDF5 file (.h5) instead");
   }
@@ -89,16 +80,12 @@ void run_estimate(const EstimateArgs& args) {
   }
   options.validate(m.dof());
 
-  std::vector<log::JointLog> logs = log::read_logs(paths, {.allow_nan = args.allow_nan});
+  const log::ReadOptions read{.allow_nan = args.allow_nan, .columns = column_map(args.log_input)};
+  check_logs(log::list_logs(paths), read, args.log_input, &m);
+  std::vector<log::JointLog> logs = log::read_logs(paths, read);
   const estimator::LogsSummary s = estimator::estimate_logs(m, options, logs);
-  OutputSet outs;
-  if (csv) {
-    log::stage_csv(outs, args.output, logs.front());
-  } else {
-    log::write_hdf5(outs.add(args.output), logs);
-  }
-  write_stdout("estimate: " + s.brief_report() + " -> " + args.output.string() + "\n");
-  outs.commit();
+  plan.stage_logs(args.output, logs);
+  plan.commit("estimate: " + s.brief_report() + " -> " + args.output.string() + "\n");
 }
 
 }  // namespace
@@ -109,19 +96,22 @@ void register_estimate(CLI::App& app) {
       "estimate", "Estimate the contact torques tau_ext of logs from their measured tau_J");
   sub->add_option("LOG", args->input, "An HDF5 file, a CSV log, or a directory of logs")
       ->required()
-      ->check(CLI::ExistingPath);
-  sub->add_option("-o,--output", args->output, "Output: *.h5 / *.hdf5, or *.csv for one log")
-      ->required();
+      ->check(input_path())
+      ->type_name("");
+  add_output_option(*sub, args->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv for one log");
   add_model_options(*sub, args->model);
+  add_log_input_options(*sub, args->log_input);
   sub->add_option("--method", args->method,
                   "static: g + friction - tau_J (slow motion only); momentum: "
                   "generalized-momentum observer")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"static", "momentum"}));
+      ->check(CLI::Validator(CLI::IsMember({"static", "momentum"})).description(""))
+      ->type_name("static|momentum")
+      ->capture_default_str();
   sub->add_option("--gain", args->gain,
-                  "Observer gain [1/s]: one for every joint or one per joint, comma-separated "
-                  "(default 50)")
+                  "Observer gain [1/s]: one for every joint or one per joint, comma-separated")
       ->delimiter(',')
+      ->type_name("K")
+      ->default_str(format_shortest(estimator::Options{}.gains(1)(0)))
       ->allow_extra_args(false);  // one token per --gain, so it cannot swallow LOG
   sub->add_flag("--no-friction", args->no_friction, "Do not subtract the friction model");
   sub->add_flag("--allow-nan", args->allow_nan,

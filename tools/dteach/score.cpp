@@ -1,5 +1,4 @@
-// dteach score PATH... [--params FILE.yaml] [--set k=v ...] [--tol S] [--json OUT|-]
-//                      [--min-f1 X] [--max-fp-per-hour Y] [--allow-nan]
+// dteach score (options and defaults: `dteach score --help`).
 //
 // Runs the recognizer over every log and scores its detections against the double_tap labels
 // (rules in dteach/scoring/scoring.hpp). Exit 1 when a threshold fails, 2 on errors.
@@ -10,12 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 #include "dteach/scoring/scoring.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -31,8 +30,10 @@ struct ScoreArgs {
   std::optional<double> min_f1;
   std::optional<double> max_fp_per_hour;
   bool allow_nan = false;
+  LogInputArgs input;
   bool force = false;
   bool keep_going = false;
+  bool progress = false;
 };
 
 /// The option spelling of a threshold key ("min_f1" -> "--min-f1"), for messages users can act on.
@@ -45,42 +46,41 @@ std::string flag_of(std::string key) {
 
 void run_score(const ScoreArgs& args) {
   const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());
-  const bool json_stdout = args.json == "-";
-  const bool json_file = !args.json.empty() && !json_stdout;
-
   // Everything that can be refused is checked before the (possibly long) pass over the logs.
   recognizer::Params params = recognizer_params(args.params_file, args.sets);
   params.validate();
   scoring::ScoreOptions options;
   options.tol = args.tol;
   options.allow_nan = args.allow_nan;
+  options.columns = column_map(args.input, args.params_file);
   options.keep_going = args.keep_going;
   options.validate();
   scoring::Thresholds thresholds;
   thresholds.min_f1 = args.min_f1;
   thresholds.max_fp_per_hour = args.max_fp_per_hour;
   thresholds.validate();
-  OutputRule rule(args.force);
-  rule.add_inputs(log::input_files(paths));
-  if (!args.params_file.empty()) rule.add_input(args.params_file);
-  if (!args.json.empty()) rule.add_output(args.json, "--json");
+  OutputPlan plan(args.force);
+  plan.logs(paths).input(args.params_file).output(args.json, "--json");
+  for (const auto& f : args.input.files()) plan.input(f);
+  if (!args.keep_going) {
+    check_logs(log::list_logs(paths), {.allow_nan = args.allow_nan, .columns = options.columns},
+               args.input);
+  }
 
-  const scoring::ScoreSummary summary = scoring::score(paths, params, options);
+  const scoring::ScoreSummary summary = scoring::score(
+      paths, params, options, progress_bar(args.progress, args.keep_going ? "files" : "logs"));
   const auto failed = scoring::check(summary.total, thresholds);
   for (const std::string& e : summary.skipped) write_stream(stderr, "dteach: skipped: " + e + "\n");
+  for (const std::string& w : summary.warnings()) write_stream(stderr, "dteach: warning: " + w + "\n");
 
-  // With JSON on stdout the human report moves to stderr, so stdout stays one JSON document.
-  std::FILE* text_stream = json_stdout ? stderr : stdout;
   std::string report = summary.full_report();
   if (failed.empty() && (thresholds.min_f1 || thresholds.max_fp_per_hour)) {
     report += "score: PASS: every threshold holds\n";
   }
-  OutputSet outs;
-  if (json_file) write_text_file_atomic(outs.add(args.json), summary.to_json());
-  write_stream(text_stream, report);
-  if (json_stdout) write_stream(stdout, summary.to_json());
+  // With JSON on stdout the human report moves to stderr, so stdout stays one JSON document.
   // A failed threshold is a result, not an error: its JSON is committed like a pass's.
-  outs.commit();
+  if (!args.json.empty()) plan.stage_text(args.json, summary.to_json());
+  plan.commit(report);
 
   for (const auto& f : failed) {
     write_stream(stderr, "score: FAIL: " + f.figure + " " + scoring::format_number(f.measured) +
@@ -97,31 +97,28 @@ void register_score(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "score", "Run the recognizer over labelled logs and score it: precision, recall, F1, "
                "latency, false activations per hour, errors by kind, reason and state");
-  sub->add_option("inputs", args->inputs, "Log files (.h5, .hdf5, .csv) or directories of them")
-      ->required();
-  sub->add_option("--params", args->params_file,
-                  "Calibration YAML (recognizer: map); default: the paper's Table 2")
-      ->type_name("FILE.yaml");
-  sub->add_option("--set", args->sets,
-                  "Override one parameter, e.g. --set a=0.95 --set c1=8,8,4,4,2,2,1")
-      ->type_name("KEY=VALUE");
+  sub->add_option("PATH", args->inputs, "Log files (.h5, .hdf5, .csv) or directories of them")
+      ->required()
+      ->type_name("");
+  add_params_options(*sub, args->params_file, args->sets, "the paper's Table 2");
   sub->add_option("--tol", args->tol,
                   "How late after a label's end a detection still matches it [s]")
       ->type_name("S")
       ->capture_default_str();
-  sub->add_option("--json", args->json, "Also write the results as JSON to OUT ('-' = stdout)")
-      ->type_name("OUT|-");
+  add_json_option(*sub, args->json, "Also write the results as JSON to FILE ('-' = stdout)");
   sub->add_option("--min-f1", args->min_f1, "Exit 1 when the total F1 is below X")
       ->type_name("X");
   sub->add_option("--max-fp-per-hour", args->max_fp_per_hour,
-                  "Exit 1 when false activations per hour exceed Y")
-      ->type_name("Y");
+                  "Exit 1 when false activations per hour exceed X")
+      ->type_name("X");
   sub->add_flag("--allow-nan", args->allow_nan,
                 "Accept NaN/Inf samples (the recognizer skips them)");
+  add_log_input_options(*sub, args->input);
   sub->add_flag("--force", args->force, "Overwrite an existing --json file");
   sub->add_flag("--keep-going", args->keep_going,
                 "Report each unreadable file or log on stderr and score the rest (default: the "
                 "first one is an error and nothing is scored)");
+  add_progress_flag(*sub, args->progress);
   sub->callback([args] { run_score(*args); });
 }
 

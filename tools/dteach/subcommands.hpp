@@ -5,11 +5,18 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
+#include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "dteach/behavior/events.hpp"
+#include "dteach/core/progress.hpp"
+#include "dteach/log/columns.hpp"
+#include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
@@ -22,15 +29,61 @@ void write_stdout(std::string_view text);
 /// Same on `stream` (stdout or stderr).
 void write_stream(std::FILE* stream, std::string_view text);
 
+// The options several subcommands share have one spelling, one metavar and one meaning each
+// (FILE: a file read; -o FILE / DIR: what is written; FILE|-: a file or standard output; N: a
+// count; S, HZ, NM: a number in that unit; X: another number; NAME, LINK: names), checked by
+// tests/tools/help_test.cpp for every subcommand. A default value is shown by CLI11 after the
+// metavar (`--duration S=20`: capture_default_str, or default_str with the library's value
+// where the variable is a placeholder); a description says "default: ..." only for what an absent
+// option means when that is not a value ("default: the paper's Table 2").
+
 /// Check of an unsigned option (seeds): refuses a sign, which CLI11 2.1 would wrap (-1 became
 /// 18446744073709551615). Its message names the option and the value.
 [[nodiscard]] CLI::Validator unsigned_integer();
+/// Check that a file to read exists ("File does not exist: X"), without CLI11's ":FILE" on the
+/// metavar.
+[[nodiscard]] CLI::Validator input_file();
+/// Same for a file or a directory.
+[[nodiscard]] CLI::Validator input_path();
+
+/// The directory of the shipped data (calibration/, datasets/scenarios/): <prefix>/share/dteach
+/// beside an installed binary (<prefix>/bin/dteach, so the prefix may move), else the source tree
+/// the binary was built from (a build tree); empty when neither holds calibration/.
+[[nodiscard]] const std::filesystem::path& data_dir();
+/// A transform for an option that names a shipped file: a relative name that does not exist
+/// where it is given but does under data_dir() ("calibration/paper-dcra.yaml" from any working
+/// directory) becomes that file, with a note on stderr naming it and `option`. Anything else is
+/// left as it is, for the option's own check to judge.
+[[nodiscard]] CLI::Validator shipped_file(const std::string& option);
+
+/// `-o,--output METAVAR` (required): what the command writes, FILE, DIR or FILE|DIR/.
+template <class T>
+CLI::Option* add_output_option(CLI::App& cmd, T& target, const std::string& help,
+                               const char* metavar = "FILE") {
+  return cmd.add_option("-o,--output", target, help)->required()->type_name(metavar);
+}
+/// `--json FILE|-`: a JSON document to a file or ('-') to standard output.
+CLI::Option* add_json_option(CLI::App& cmd, std::string& target, const std::string& help);
+/// `--params FILE` (recognizer parameters; `defaults` says which without it) and `--set
+/// KEY=VALUE` (overrides, in order), as recognizer_params() reads them.
+void add_params_options(CLI::App& cmd, std::string& file, std::vector<std::string>& sets,
+                        const std::string& defaults);
+/// `--seed N`: checked by unsigned_integer().
+CLI::Option* add_seed_option(CLI::App& cmd, std::uint64_t& seed, const std::string& help);
 
 /// Adds `--threads N|auto` to `cmd` into `text`; thread_count() turns it into a count.
 CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::string& help);
 /// The count `--threads` names: `auto` = the machine's hardware threads, else N >= 1 (checked
 /// by the option's validator; ConfigError otherwise).
 [[nodiscard]] int thread_count(const std::string& text);
+
+/// A progress callback for a long job (libs' dteach::Progress): a one-line bar with the
+/// percentage, the elapsed time and an ETA, redrawn in place on stderr, when stderr is a terminal
+/// or `forced` (--progress); otherwise empty, so the library reports nothing. Never on stdout or
+/// in a file: every output is the same with or without it. `unit` names what the job counts.
+[[nodiscard]] Progress progress_bar(bool forced, std::string unit);
+/// Adds the `--progress` flag (progress_bar's `forced`) to `cmd`.
+CLI::Option* add_progress_flag(CLI::App& cmd, bool& flag);
 
 /// Recognizer parameters from `--params FILE` (when not empty, else `base`) with the `--set
 /// key=value` overrides applied in order; not validated (the library validates for the dof).
@@ -78,6 +131,38 @@ void add_urdf_options(CLI::App& cmd, ModelArgs& args);
 
 /// One output line naming the model ("robot model: <source>\n"), empty for the default.
 [[nodiscard]] std::string model_line(const std::optional<model::RobotModel>& m);
+
+class OutputPlan;  // output_plan.hpp
+
+/// The outputs of teach and replay: DIR (OutputPlan::directory: refused when it is a file) with
+/// `files` in it, then --timeline OUT when given (ConfigError unless it is a .csv or .json file).
+void plan_session_outputs(OutputPlan& plan, const std::filesystem::path& dir,
+                          std::initializer_list<std::filesystem::path> files,
+                          const std::string& timeline);
+/// Stages the timeline as `file` (DIR/timeline.csv) and, when given, as --timeline `also`.
+void stage_timelines(OutputPlan& plan, const std::filesystem::path& file, const std::string& also,
+                     std::span<const behavior::Event> timeline);
+
+/// How a command reads logs in other layouts and checks them (docs/formats.md "Column maps",
+/// "Sanity checks"): `--columns PRESET|FILE`, `--no-sanity`.
+struct LogInputArgs {
+  std::string columns;     ///< a preset name or a column-map file; empty = none
+  bool no_sanity = false;  ///< skip the sanity checks
+  /// The map file, when `columns` names a file (an input an output must not replace).
+  [[nodiscard]] std::vector<std::filesystem::path> files() const;
+};
+void add_log_input_options(CLI::App& cmd, LogInputArgs& args);
+/// The column map of `--columns`, else of the `columns:` section of `params_file` (a
+/// calibration), else null (dteach's own layout). InputError naming the map or the file.
+[[nodiscard]] std::shared_ptr<const log::ColumnMap> column_map(const LogInputArgs& args,
+                                                               const std::string& params_file = {});
+/// The sanity checks of every log (unless --no-sanity): warnings to stderr, the first error as
+/// InputError (exit 2). Limits from `model` when given, else from the built-in Panda for logs
+/// that name robot `panda`. `warn_only`: errors are printed as such and the command goes on
+/// (inspect, which is for looking at a log).
+void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
+                const LogInputArgs& args, const model::RobotModel* model = nullptr,
+                bool warn_only = false);
 
 /// Thrown by a subcommand to exit with `code` after printing nothing more.
 struct Exit {

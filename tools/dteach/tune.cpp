@@ -1,6 +1,4 @@
-// dteach tune PATH... [--prior F.yaml] -o OUT.yaml [--fix t1,t2] [--val 0.3] [--seed N]
-//                     [--json REPORT|-] [--fa-weight W] [--starts N] [--compare-search]
-//                     [--search grid|random] [--search-levels N] [--search-samples N] [--force]
+// dteach tune (options and defaults: `dteach tune --help`).
 //
 // Fits the recognizer thresholds to labelled logs (libs/tuning, docs/tuning.md) and writes a
 // calibration that `dteach score --params` reads.
@@ -10,13 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_search.hpp"
+#include "output_plan.hpp"
 #include "subcommands.hpp"
 
 namespace dteach::cli {
@@ -42,9 +40,11 @@ struct TuneArgs {
   int starts = defaults().starts;
   bool compare_search = false;
   std::string search_kind = "grid";
+  LogInputArgs input;
   int search_levels = tuning::SearchOptions{}.levels;
   int search_samples = tuning::SearchOptions{}.samples;
   bool force = false;
+  bool progress = false;
 };
 
 /// The command as a canonical line (every option spelled out): deterministic provenance.
@@ -81,14 +81,22 @@ void run_tune(const TuneArgs& args) {
   so.samples = args.search_samples;
   so.seed = args.seed;
   so.validate();
-  OutputRule rule(args.force);
-  rule.add_inputs(log::input_files(paths));
-  if (!args.prior.empty()) rule.add_input(args.prior);
-  rule.add_output(args.output, "-o");
-  if (!args.json.empty()) rule.add_output(args.json, "--json");
+  OutputPlan plan(args.force);
+  plan.logs(paths).input(args.prior).output(args.output, "-o").output(args.json, "--json");
 
-  const tuning::TuneData data = tuning::load_data(paths);
-  const tuning::TuneSummary summary = tuning::Tune(options, data);
+  for (const auto& f : args.input.files()) plan.input(f);
+  const log::ReadOptions read{.allow_nan = false, .columns = column_map(args.input, args.prior)};
+  check_logs(log::list_logs(paths), read, args.input);
+  const tuning::TuneData data = tuning::load_data(paths, read);
+  for (const auto& e : data.logs) {
+    if (!e.log.labels.empty()) continue;
+    write_stream(stderr, "dteach: warning: log '" + e.log.meta.name +
+                             "' has no labels (none in its file and no '" +
+                             log::labels_sidecar_path(e.file).string() +
+                             "' beside it): tuning takes every detection in it for a false one\n");
+  }
+  const tuning::TuneSummary summary =
+      tuning::Tune(options, data, progress_bar(args.progress, "solves"));
   std::string text = summary.full_report();
 
   std::unique_ptr<tuning::SearchResult> search;
@@ -99,18 +107,12 @@ void run_tune(const TuneArgs& args) {
     search = std::make_unique<tuning::SearchResult>(tuning::search(options, so, data, split));
     text += search->brief_report() + "\n";
   }
-  OutputSet outs;
-  write_text_file_atomic(outs.add(args.output),
-                         tuning::calibration_yaml(summary, data, {command_line(args), args.prior}));
+  plan.stage_text(args.output,
+                  tuning::calibration_yaml(summary, data, {command_line(args), args.prior}));
   text += "tune: wrote " + args.output + "\n";
-  std::string doc;
-  if (!args.json.empty()) {
-    doc = tuning::report_json(summary, search.get());
-    if (args.json != "-") write_text_file_atomic(outs.add(args.json), doc);
-  }
-  write_stream(args.json == "-" ? stderr : stdout, text);
-  if (args.json == "-") write_stdout(doc);
-  outs.commit();
+  if (!args.json.empty()) plan.stage_text(args.json, tuning::report_json(summary, search.get()));
+  // With the JSON report on stdout the text goes to stderr.
+  plan.commit(text);
 }
 
 }  // namespace
@@ -120,38 +122,45 @@ void register_tune(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "tune", "Fit the recognizer thresholds (c1, a, t1, t2, e_v, e_f) to labelled logs with Ceres "
               "and write a calibration; exact before/after figures on a split by log");
-  sub->add_option("inputs", args->inputs, "Labelled logs (.h5, .hdf5, .csv) or directories")
-      ->required();
-  sub->add_option("--prior", args->prior,
-                  "Prior calibration: start, regularisation target and 'before' (default: Table 2)")
-      ->type_name("FILE.yaml");
-  sub->add_option("-o,--output", args->output, "Tuned calibration to write")
+  sub->add_option("PATH", args->inputs, "Labelled logs (.h5, .hdf5, .csv) or directories")
       ->required()
-      ->type_name("OUT.yaml");
+      ->type_name("");
+  sub->add_option("--prior", args->prior,
+                  "Prior calibration: start, regularisation target and 'before' (default: the "
+                  "paper's Table 2)")
+      ->transform(shipped_file("--prior"))
+      ->check(input_file())
+      ->type_name("FILE");
+  add_output_option(*sub, args->output, "Tuned calibration YAML to write");
   sub->add_option("--fix", args->fix, "Hold parameters, e.g. t1,t2 or t1=0.1,t2=0.3")
       ->type_name("LIST");
   sub->add_option("--val", args->val, "Fraction of the logs held out for validation")
+      ->type_name("X")
       ->capture_default_str();
-  sub->add_option("--seed", args->seed, "Seed of the split and the starts")
-      ->capture_default_str()
-      ->check(unsigned_integer());
-  sub->add_option("--json", args->json, "Also write the report as JSON ('-' = stdout)")
-      ->type_name("REPORT|-");
+  add_seed_option(*sub, args->seed, "Seed of the split and the starts")->capture_default_str();
+  add_json_option(*sub, args->json, "Also write the report as JSON to FILE ('-' = stdout)");
   sub->add_option("--fa-weight", args->fa_weight,
                   "Cost of a false activation while locked relative to a miss")
+      ->type_name("X")
       ->capture_default_str();
   sub->add_option("--starts", args->starts, "Optimisation starts (the prior, then random)")
+      ->type_name("N")
       ->capture_default_str();
   sub->add_flag("--compare-search", args->compare_search,
                 "Also run a grid/random search on the same split and report its F1 and evaluations");
-  sub->add_option("--search", args->search_kind, "Baseline kind: grid or random")
+  sub->add_option("--search", args->search_kind, "Baseline kind of --compare-search")
+      ->type_name("grid|random")
       ->capture_default_str();
   sub->add_option("--search-levels", args->search_levels, "Grid values per free group")
+      ->type_name("N")
       ->capture_default_str();
   sub->add_option("--search-samples", args->search_samples, "Random search draws")
+      ->type_name("N")
       ->capture_default_str();
   sub->add_flag("--force", args->force,
                 "Overwrite an existing output calibration or --json report");
+  add_progress_flag(*sub, args->progress);
+  add_log_input_options(*sub, args->input);
   sub->callback([args] { run_tune(*args); });
 }
 

@@ -70,6 +70,7 @@ class Hdf5LogReader final : public LogReader {
       labels_.reset();
     }
     validate_labels(header_.labels, header_.t_first, header_.t_last, layout.dof, where_);
+    read_sidecar();
     validator_.emplace(layout, options);
   }
 
@@ -86,6 +87,33 @@ class Hdf5LogReader final : public LogReader {
   Hdf5LogReader& operator=(const Hdf5LogReader&) = delete;
 
   [[nodiscard]] const LogHeader& header() const noexcept override { return header_; }
+
+  /// Labels written beside the file (hand-labelled after a conversion) label a one-log file
+  /// whose log has none of its own. A sidecar equal to the log's own labels (what converting
+  /// the log to CSV beside it leaves) is fine; different labels, or an unlabelled log of a
+  /// several-log file beside a sidecar, are refused rather than one source silently ignored.
+  void read_sidecar() {
+    const fs::path sidecar = labels_sidecar_path(header_.ref.file);
+    std::error_code ec;
+    if (!fs::exists(sidecar, ec)) return;
+    const std::string side = "a labels sidecar '" + sidecar.string() + "' lies beside this file";
+    const std::vector<std::string> logs = detail::list_hdf5_logs(header_.ref.file);
+    if (logs.size() != 1) {
+      if (!header_.labels.empty()) return;  // the sidecar belongs to a CSV export of one log
+      input_fail(where_, side + " but the file has " + std::to_string(logs.size()) +
+                             " logs and this one has no labels; a sidecar labels a file of one "
+                             "log (write each log to its own file with dteach convert --log NAME)");
+    }
+    std::vector<Label> labels = detail::read_labels_sidecar(sidecar, header_.ref, header_);
+    if (header_.labels.empty()) {
+      header_.labels = std::move(labels);
+    } else if (labels != header_.labels) {
+      input_fail(where_, side + " with " + std::to_string(labels.size()) +
+                             " labels that differ from the log's own " +
+                             std::to_string(header_.labels.size()) +
+                             "; keep one source (delete or rename the sidecar)");
+    }
+  }
   [[nodiscard]] long long non_finite_count() const noexcept override {
     return validator_->non_finite_count();
   }
@@ -262,6 +290,11 @@ std::vector<std::string> detail::list_hdf5_logs(const fs::path& file) {
 }
 
 std::unique_ptr<LogReader> detail::open_hdf5_log(const LogRef& ref, const ReadOptions& options) {
+  if (options.columns) {
+    throw InputError(context_message(
+        detail::where_of(ref), "a column map applies to CSV logs in another layout; this HDF5 "
+                               "log has dteach's own layout (read it without --columns)"));
+  }
   return std::make_unique<Hdf5LogReader>(ref, options);
 }
 

@@ -258,12 +258,12 @@ Space make_space(const TuneOptions& o, int dof) {
 
 // ------------------------------------------------------------------ data
 
-TuneData load_data(std::span<const std::filesystem::path> paths) {
+TuneData load_data(std::span<const std::filesystem::path> paths, const log::ReadOptions& read) {
   TuneData data;
   std::set<std::string> hashed;
   for (const log::LogRef& ref : log::list_logs(paths)) {
     TuneData::Entry e;
-    e.log = log::read_log(ref);
+    e.log = log::read_log(ref, read);
     e.file = ref.file.string();
     e.name = ref.log;
     data.logs.push_back(std::move(e));
@@ -358,7 +358,7 @@ std::string_view to_string(Status s) noexcept {
 
 // ------------------------------------------------------------------ Run
 
-TuneSummary Tune(const TuneOptions& options, const TuneData& data) {
+TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progress& progress) {
   const auto wall0 = std::chrono::steady_clock::now();
   options.validate();
   if (data.logs.empty()) throw InputError("tune: no logs given");
@@ -431,6 +431,9 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data) {
   sum.exact_evaluations = 1;
   recognizer::Params best = base;
   Metrics best_m = sum.prior_train;
+  const auto solves = static_cast<std::int64_t>(options.starts) *
+                      static_cast<std::int64_t>(options.temperatures.size());
+  if (progress) progress(0, solves);
   for (int start = 0; start < options.starts; ++start) {
     std::vector<double> x = space.origin;
     if (start > 0) {
@@ -467,6 +470,7 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data) {
         best = st.params;
       }
       sum.stages.push_back(std::move(st));
+      if (progress) progress(static_cast<std::int64_t>(sum.stages.size()), solves);
     }
   }
   sum.tuned = best;

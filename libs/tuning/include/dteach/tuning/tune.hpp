@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dteach/core/progress.hpp"
 #include "dteach/log/log.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 #include "dteach/scoring/scoring.hpp"
@@ -90,7 +91,8 @@ struct TuneData {
 
 /// Reads every log of the paths (log::list_logs order) and hashes the files. InputError /
 /// IoError naming the file.
-[[nodiscard]] TuneData load_data(std::span<const std::filesystem::path> paths);
+[[nodiscard]] TuneData load_data(std::span<const std::filesystem::path> paths,
+                                 const log::ReadOptions& read = {});
 /// Wraps logs already in memory (e.g. generated): file names "memory", no hashes.
 [[nodiscard]] TuneData make_data(std::vector<log::JointLog> logs);
 
@@ -172,9 +174,10 @@ struct TuneSummary {
 };
 
 /// Tunes on `data` (options.validate(); InputError for fewer than two logs, no double-tap label
-/// in the training split, or no candidate episode at all).
+/// in the training split, or no candidate episode at all). `progress` is called with the solves
+/// done so far and their count (starts x temperatures).
 [[nodiscard]] TuneSummary Tune(const TuneOptions& options,  // NOLINT(readability-identifier-naming)
-                              const TuneData& data);
+                              const TuneData& data, const Progress& progress = {});
 
 /// Provenance of a tuned calibration file.
 struct Provenance {
