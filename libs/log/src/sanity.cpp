@@ -105,12 +105,11 @@ std::vector<SanityFinding> check_sanity(LogReader& reader, const RobotLimits* li
           "median time step " + num(step) + " s (" + num(1.0 / step) +
               " Hz): the timestamps look like " + unit_guess(step) +
               ", not s; give the time unit in a column map (time: {unit: " + unit_guess(step) +
-              "}) or use --no-sanity if the log really is this slow");
+              "})");
     } else if (step < kMinPlausibleStep) {
       add(Severity::error, "t",
           "median time step " + num(step) + " s (" + num(1.0 / step) +
-              " Hz): faster than any robot logs; are the timestamps in a unit larger than s? "
-              "(use --no-sanity if the log really is this fast)");
+              " Hz): faster than any robot logs; are the timestamps in a unit larger than s?");
     }
   }
 
