@@ -111,6 +111,12 @@ TEST_P(AgainstKdl, MassMatrixAndBias) {
     ws.coriolis(qk, dqk, c_kdl);
     worst_h = std::max(worst_h, (c - c_kdl).cwiseAbs().maxCoeff());
     EXPECT_EQ(m, m.transpose());
+    // The one-question calls are the same passes as mass_and_bias's.
+    JointVector c_only, h_only;
+    rd.coriolis(qk, dqk, c_only);
+    EXPECT_EQ(c_only, c);
+    rd.bias(qk, dqk, h_only);
+    EXPECT_EQ(h_only, h);
   }
   EXPECT_LE(worst_m, 1e-12);
   EXPECT_LE(worst_h, 1e-11);
@@ -149,6 +155,38 @@ TEST_P(AgainstKdl, PointPositionAndJacobian) {
   }
   EXPECT_LE(worst_x, 1e-14);
   EXPECT_LE(worst_j, 1e-14);
+}
+
+// The one-call forms (what the dataset planner, the replay statistics and the excitation design
+// ask): position and the full 6 x dof Jacobian at a given q, against KDL's position and
+// JntToJac with the reference point moved. Bounds as above: positions of O(1 m) and unit axes,
+// so round-off is ~1e-16; 1e-14 leaves room for the oblique chain's longer products.
+TEST_P(AgainstKdl, PositionAndFullJacobianAtAState) {
+  Eigen::MatrixXd j, j_kdl;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> j3;
+  double worst_x = 0.0, worst_lin = 0.0, worst_ang = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const JointVector qk = q();
+    const int link = static_cast<int>(k % n);
+    const Eigen::Vector3d point = testing::random_vector(3, 0.2, rng);
+    worst_x = std::max(
+        worst_x,
+        (rd.position(qk, link, point) - ws.position(qk, link, point)).cwiseAbs().maxCoeff());
+    rd.jacobian(qk, link, point, j);
+    ws.jacobian(qk, link, point, j_kdl);
+    ASSERT_EQ(j.rows(), 6);
+    ASSERT_EQ(j.cols(), n);
+    worst_lin = std::max(worst_lin, (j.topRows<3>() - j_kdl.topRows<3>()).cwiseAbs().maxCoeff());
+    worst_ang =
+        std::max(worst_ang, (j.bottomRows<3>() - j_kdl.bottomRows<3>()).cwiseAbs().maxCoeff());
+    // jacobian() leaves the frames at qk: the cached-frame query gives the same linear rows.
+    rd.point_jacobian(link, point, j3);
+    EXPECT_EQ(j3, j.topRows<3>());
+    for (Eigen::Index col = link + 1; col < n; ++col) EXPECT_EQ(j.col(col).norm(), 0.0);
+  }
+  EXPECT_LE(worst_x, 1e-14);
+  EXPECT_LE(worst_lin, 1e-14);
+  EXPECT_LE(worst_ang, 1e-14);
 }
 
 // The frames the point queries use are those of the last kinematics / mass_and_bias, not of a
@@ -205,6 +243,20 @@ TEST(RecursiveDynamics, RefusesWrongSizesAndLinksWithOneLine) {
     EXPECT_STREQ(e.what(), "RecursiveDynamics::point_jacobian: link index 7 is outside 0..6");
   }
   EXPECT_THROW((void)rd.point_position(-1, Eigen::Vector3d::Zero()), InputError);
+  try {
+    rd.jacobian(JointVector::Zero(7), 7, Eigen::Vector3d::Zero(), m);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "RecursiveDynamics::jacobian: link index 7 is outside 0..6");
+  }
+  try {
+    (void)rd.position(JointVector::Zero(8), 0, Eigen::Vector3d::Zero());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "RecursiveDynamics::position: q has 8 entries, the model has 7 joints");
+  }
+  EXPECT_THROW(rd.coriolis(JointVector::Zero(7), JointVector::Zero(6), h), InputError);
+  EXPECT_THROW(rd.bias(JointVector::Zero(6), JointVector::Zero(7), h), InputError);
 }
 
 #if defined(DTEACH_COUNTS_ALLOCS)
@@ -215,23 +267,30 @@ TEST(RecursiveDynamics, CallsDoNotAllocate) {
   const JointVector q = testing::random_q(model.calibration(), rng);
   const JointVector dq = testing::random_vector(7, 2.0, rng);
   Eigen::MatrixXd m;
-  JointVector h, g, tau;
+  JointVector h, g, tau, c;
   Eigen::Matrix<double, 3, Eigen::Dynamic> j;
+  Eigen::MatrixXd j6;
   Eigen::Vector3d x;
   auto all = [&] {
     rd.mass_and_bias(q, dq, m, h);
     rd.mass_matrix(q, m);
     rd.inverse_dynamics(q, dq, dq, tau);
     rd.gravity(q, g);
+    rd.coriolis(q, dq, c);
+    rd.bias(q, dq, h);
     rd.kinematics(q);
     x = rd.point_position(6, Eigen::Vector3d(0, 0, 0.1));
     rd.point_jacobian(6, Eigen::Vector3d(0, 0, 0.1), j);
+    x += rd.position(q, 4, Eigen::Vector3d(0, 0.1, 0));
+    rd.jacobian(q, 6, Eigen::Vector3d(0, 0, 0.1), j6);
+    rd.jacobian(q, 2, Eigen::Vector3d(0, 0, 0.1), j6);
   };
   all();
   const long before = test::allocations();
   for (int k = 0; k < 100; ++k) all();
   EXPECT_EQ(test::allocations() - before, 0);
   EXPECT_EQ(j.cols(), 7);
+  EXPECT_EQ(j6.rows(), 6);
 }
 #endif
 

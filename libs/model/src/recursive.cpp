@@ -277,6 +277,24 @@ void RecursiveDynamics::gravity(const JointVector& q, JointVector& g) {
   gravity_only(gravity_r_, g);
 }
 
+void RecursiveDynamics::coriolis(const JointVector& q, const JointVector& dq, JointVector& c) {
+  check("coriolis", "q", q.size());
+  check("coriolis", "dq", dq.size());
+  c.resize(static_cast<Eigen::Index>(links_.size()));
+  rotations(q, frames_.r);
+  world_frames();
+  newton_euler(frames_.r, &dq, nullptr, false, c);
+}
+
+void RecursiveDynamics::bias(const JointVector& q, const JointVector& dq, JointVector& h) {
+  check("bias", "q", q.size());
+  check("bias", "dq", dq.size());
+  h.resize(static_cast<Eigen::Index>(links_.size()));
+  rotations(q, frames_.r);
+  world_frames();
+  newton_euler(frames_.r, &dq, nullptr, true, h);
+}
+
 void RecursiveDynamics::kinematics(const JointVector& q) {
   check("kinematics", "q", q.size());
   rotations(q, frames_.r);
@@ -300,6 +318,36 @@ void RecursiveDynamics::point_jacobian(int link, const Eigen::Vector3d& point,
       j.col(k).setZero();
     } else {
       j.col(k) = (frames_.world_r[i] * links_[i].z).cross(x - frames_.world_p[i]);
+    }
+  }
+}
+
+Eigen::Vector3d RecursiveDynamics::position(const JointVector& q, int link,
+                                            const Eigen::Vector3d& point) {
+  check("position", "q", q.size());
+  check_link("position", link);
+  rotations(q, frames_.r);
+  world_frames();
+  return point_position(link, point);
+}
+
+void RecursiveDynamics::jacobian(const JointVector& q, int link, const Eigen::Vector3d& point,
+                                 Eigen::MatrixXd& j) {
+  check("jacobian", "q", q.size());
+  check_link("jacobian", link);
+  rotations(q, frames_.r);
+  world_frames();
+  j.resize(6, dof());
+  const Eigen::Vector3d x = point_position(link, point);
+  for (int k = 0; k < dof(); ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (k > link) {
+      j.col(k).setZero();
+    } else {
+      // Revolute joint k: the point moves with (axis x lever), the frame turns about the axis.
+      const Eigen::Vector3d axis = frames_.world_r[i] * links_[i].z;
+      j.col(k).head<3>() = axis.cross(x - frames_.world_p[i]);
+      j.col(k).tail<3>() = axis;
     }
   }
 }

@@ -41,8 +41,21 @@ class RecursiveDynamics {
   /// g(q) [Nm] (gravity-only Newton-Euler). Leaves the cached frames alone, so it may run between
   /// a kinematics() and the point queries that use it.
   void gravity(const JointVector& q, JointVector& g);
+  /// C(q, dq) dq [Nm] (Newton-Euler without gravity); leaves the link frames at q.
+  void coriolis(const JointVector& q, const JointVector& dq, JointVector& c);
+  /// C(q, dq) dq + g(q) [Nm] in one Newton-Euler pass; leaves the link frames at q.
+  void bias(const JointVector& q, const JointVector& dq, JointVector& h);
   /// Link frames at q for the point queries, without dynamics.
   void kinematics(const JointVector& q);
+
+  /// World position [m] of `point` [m, frame of link `link`] at q (a kinematics pass: leaves the
+  /// link frames at q).
+  [[nodiscard]] Eigen::Vector3d position(const JointVector& q, int link,
+                                         const Eigen::Vector3d& point);
+  /// 6 x dof Jacobian of that point at q (rows: linear velocity [m/s], angular velocity [rad/s],
+  /// base frame; columns after `link` are zero), so a force F at the point maps to joint torques
+  /// j.topRows<3>().transpose() * F. A kinematics pass: leaves the link frames at q.
+  void jacobian(const JointVector& q, int link, const Eigen::Vector3d& point, Eigen::MatrixXd& j);
 
   /// World position [m] of `point` [m, frame of link `link`] at the last frames computed (q = 0
   /// before the first pose pass).
