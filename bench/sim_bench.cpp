@@ -110,11 +110,11 @@ BENCHMARK(BM_SharedTermsObserverStep);
 /// RecursiveDynamics pass, M(q +- e dq) for C^T dq (docs/controller.md, E5).
 void BM_ObserverStep(benchmark::State& state) {
   dteach::estimator::MomentumObserver obs(panda(), sim::default_observer_options());
-  JointVector q = home(), dq = JointVector::Constant(7, 0.1), tau = JointVector::Zero(7);
-  double t = 0.0;
+  dteach::estimator::Input in{
+      .q = home(), .dq = JointVector::Constant(7, 0.1), .tau_J = JointVector::Zero(7)};
   for (auto _ : state) {
-    t += 1e-3;
-    benchmark::DoNotOptimize(obs.step(t, q, dq, tau).data());
+    in.t += 1e-3;
+    benchmark::DoNotOptimize(obs.step(in).data());
   }
   state.SetItemsProcessed(state.iterations());
 }
@@ -125,11 +125,11 @@ void BM_ObserverStepInertiaScaled(benchmark::State& state) {
   dteach::estimator::Options o = sim::default_observer_options();
   o.inertia_scale = 1.3;
   dteach::estimator::MomentumObserver obs(panda(), o);
-  JointVector q = home(), dq = JointVector::Constant(7, 0.1), tau = JointVector::Zero(7);
-  double t = 0.0;
+  dteach::estimator::Input in{
+      .q = home(), .dq = JointVector::Constant(7, 0.1), .tau_J = JointVector::Zero(7)};
   for (auto _ : state) {
-    t += 1e-3;
-    benchmark::DoNotOptimize(obs.step(t, q, dq, tau).data());
+    in.t += 1e-3;
+    benchmark::DoNotOptimize(obs.step(in).data());
   }
   state.SetItemsProcessed(state.iterations());
 }

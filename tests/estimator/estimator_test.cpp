@@ -1,6 +1,6 @@
 // Contact-torque estimation on the built-in Panda model: the static estimate against J^T F, the
 // momentum observer against a known contact-torque step on a synthetic trajectory whose joint
-// torques come from inverse dynamics, non-uniform sampling, logs, motor companion logs, options.
+// torques come from inverse dynamics, non-uniform sampling, inertia_scale, allocation.
 // The estimator evaluates its dynamics with model::RecursiveDynamics; every reference here
 // (J, g, M, C dq, inverse dynamics) comes from KDL through model::Workspace, and the observer is
 // also held to its own algorithm written out on KDL (KdlObserver).
@@ -10,12 +10,10 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <map>
-#include <numbers>
 #include <random>
 #include <string>
 
-#include "dteach/core/error.hpp"
+#include "fixtures.hpp"
 
 // ---- allocation counter: malloc interposed in this test binary (glibc), counting only while
 // armed, so step() can be shown not to allocate (Eigen and operator new both go through malloc).
@@ -25,28 +23,7 @@
 namespace dteach::estimator {
 namespace {
 
-const model::RobotModel& panda() {
-  static const model::RobotModel m = model::RobotModel::panda();
-  return m;
-}
-
-JointVector vec(std::initializer_list<double> v) {
-  JointVector out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
-}
-
-// A pose away from singularities and joint limits.
-const JointVector kPose = vec({0.3, -0.5, 0.2, -2.0, 0.4, 1.6, 0.7});
-
-JointVector friction_at(const JointVector& dq) {
-  JointVector f(dq.size());
-  for (Eigen::Index i = 0; i < dq.size(); ++i) {
-    f[i] = model::friction(panda().calibration().joints[static_cast<size_t>(i)], dq[i]);
-  }
-  return f;
-}
+using namespace testing;
 
 // ---------------------------------------------------------------- static estimate
 
@@ -66,14 +43,14 @@ TEST(StaticEstimate, RecoversJacobianTransposeForceAtRest) {
   const JointVector dq = JointVector::Zero(7);
   const JointVector tau_J = g - jtf;
   JointVector est;
-  static_estimate(rd, m, kPose, dq, tau_J, est);
+  static_estimate(rd, m, {.q = kPose, .dq = dq, .tau_J = tau_J}, est);
   EXPECT_LT((est - jtf).cwiseAbs().maxCoeff(), 1e-9) << est.transpose() << "\n" << jtf.transpose();
   // Hand check of joint 1 (axis = base z through the origin): tau_1 = (p x F)_z = px Fy - py Fx.
   const Eigen::Vector3d p = ws.position(kPose, link7, flange);
   EXPECT_NEAR(est[0], p.x() * F.y() - p.y() * F.x(), 1e-9);
   // A vertical force has no moment about the vertical joint-1 axis.
   const JointVector vertical = J.topRows<3>().transpose() * Eigen::Vector3d(0, 0, 30.0);
-  static_estimate(rd, m, kPose, dq, g - vertical, est);
+  static_estimate(rd, m, {.q = kPose, .dq = dq, .tau_J = g - vertical}, est);
   EXPECT_NEAR(est[0], 0.0, 1e-9);
   EXPECT_GT(std::abs(est[1]), 1.0);  // ... but it does load the shoulder
 }
@@ -91,9 +68,10 @@ TEST(StaticEstimate, SubtractsFrictionAtTheLinkVelocity) {
   ws.gravity(kPose, g);
   const JointVector contact = vec({1, -2, 3, -4, 0.5, -0.5, 0.25});
   JointVector est;
-  static_estimate(rd, m, kPose, dq, g + f - contact, est);
+  static_estimate(rd, m, {.q = kPose, .dq = dq, .tau_J = g + f - contact}, est);
   EXPECT_LT((est - contact).cwiseAbs().maxCoeff(), 1e-9);
-  static_estimate(rd, m, kPose, dq, g + f - contact, est, /*friction=*/false);
+  static_estimate(rd, m, {.q = kPose, .dq = dq, .tau_J = g + f - contact}, est,
+                  /*friction=*/false);
   EXPECT_LT((est - (contact - f)).cwiseAbs().maxCoeff(), 1e-9);
 }
 
@@ -165,45 +143,6 @@ TEST(CoriolisTranspose, EqualsTheSameConstructionOnKdlToRoundOff) {
 
 // ---------------------------------------------------------------- momentum observer
 
-// Synthetic motion q(t) = q0 + A sin(w t + phase), joint i with its own frequency, fast enough
-// that Coriolis terms are several Nm; tau_J = M ddq + C dq + g + tau_f - tau_c(t), i.e. the arm
-// moving exactly so under the contact torque tau_c, which steps from 0 to kContact at kStepTime.
-struct Trajectory {
-  const JointVector amp = vec({0.4, 0.3, 0.4, 0.4, 0.5, 0.5, 0.6});    // [rad]
-  const JointVector w = vec({3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0});      // [rad/s]
-  const JointVector phase = vec({0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0});  // [rad]
-  void at(double t, JointVector& q, JointVector& dq, JointVector& ddq) const {
-    q.resize(7);
-    dq.resize(7);
-    ddq.resize(7);
-    for (int i = 0; i < 7; ++i) {
-      const double s = std::sin(w[i] * t + phase[i]);
-      const double c = std::cos(w[i] * t + phase[i]);
-      q[i] = kPose[i] + amp[i] * s;
-      dq[i] = amp[i] * w[i] * c;
-      ddq[i] = -amp[i] * w[i] * w[i] * s;
-    }
-  }
-};
-
-const JointVector kContact = vec({5.0, -4.0, 3.0, -2.0, 1.0, -1.0, 0.5});  // [Nm]
-constexpr double kStepTime = 0.5;                                          // [s]
-
-struct Sample {
-  double t;
-  JointVector q, dq, tau_J, contact;
-};
-
-Sample make_sample(model::Workspace& ws, const Trajectory& traj, double t) {
-  Sample s;
-  s.t = t;
-  JointVector ddq;
-  traj.at(t, s.q, s.dq, ddq);
-  ws.inverse_dynamics(s.q, s.dq, ddq, s.tau_J);
-  s.contact = t >= kStepTime ? kContact : JointVector::Zero(7);
-  s.tau_J += friction_at(s.dq) - s.contact;
-  return s;
-}
 
 // Runs the observer over the given times; returns the estimate at every sample.
 std::vector<JointVector> run(MomentumObserver& obs, const std::vector<double>& times) {
@@ -212,7 +151,7 @@ std::vector<JointVector> run(MomentumObserver& obs, const std::vector<double>& t
   std::vector<JointVector> out;
   for (double t : times) {
     const Sample s = make_sample(ws, traj, t);
-    out.push_back(obs.step(s.t, s.q, s.dq, s.tau_J));
+    out.push_back(obs.step(s));
   }
   return out;
 }
@@ -314,8 +253,9 @@ TEST(MomentumObserver, InertiaScaleRecoversTheContactOfAScaledRobot) {
       ws.gravity(q, g);
       const JointVector ext = t >= 0.5 ? kContact : JointVector::Zero(7);
       const JointVector tau = id - g_scaled + g - ext;
-      const JointVector r = obs.step(t, q, dq, tau);
-      const JointVector r_wrong = wrong.step(t, q, dq, tau);
+      const Input in{.t = t, .q = q, .dq = dq, .tau_J = tau};
+      const JointVector r = obs.step(in);
+      const JointVector r_wrong = wrong.step(in);
       if (t > 0.7) {  // 10 time constants after the step at 0.5 s (K = 50 1/s)
         worst = std::max(worst, (r - ext).cwiseAbs().maxCoeff());
         worst_wrong = std::max(worst_wrong, (r_wrong - ext).cwiseAbs().maxCoeff());
@@ -336,15 +276,15 @@ TEST(MomentumObserver, ResetAndNonAdvancingTime) {
   // A repeated timestamp keeps the estimate (and re-bases the integration there).
   model::Workspace ws(panda());
   const Sample s = make_sample(ws, Trajectory{}, 0.8);
-  EXPECT_EQ(obs.step(s.t, s.q, s.dq, s.tau_J), settled);
+  EXPECT_EQ(obs.step(s), settled);
   // After reset the next sample is the observer's t = 0: estimate 0, then the lag again.
   obs.reset();
   EXPECT_EQ(obs.estimate().cwiseAbs().maxCoeff(), 0.0);
   const Sample s2 = make_sample(ws, Trajectory{}, 0.801);
-  EXPECT_EQ(obs.step(s2.t, s2.q, s2.dq, s2.tau_J).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(obs.step(s2).cwiseAbs().maxCoeff(), 0.0);
   const Sample s3 = make_sample(ws, Trajectory{}, 0.802);
   // One 1 ms step of the lag: r = (1 - e^-0.05) tau_c = 0.04877 tau_c.
-  const JointVector r3 = obs.step(s3.t, s3.q, s3.dq, s3.tau_J);
+  const JointVector r3 = obs.step(s3);
   EXPECT_NEAR(r3[0], (1.0 - std::exp(-0.05)) * kContact[0], 0.01);
 }
 
@@ -355,8 +295,9 @@ TEST(MomentumObserver, ResetAndNonAdvancingTime) {
 class KdlObserver {
  public:
   KdlObserver(double gain, double scale) : ws_(panda()), gain_(gain), scale_(scale) {}
-  JointVector step(double t, const JointVector& q, const JointVector& dq,
-                   const JointVector& tau_J) {
+  JointVector step(const Input& in) {
+    const double t = in.t;
+    const JointVector &q = in.q, &dq = in.dq, &tau_J = in.tau_J;
     Eigen::MatrixXd mass, mp, mm;
     JointVector c, g;
     ws_.mass_matrix(q, mass);
@@ -403,8 +344,8 @@ TEST(MomentumObserver, EqualsTheObserverOnKdlToRoundOff) {
     double worst = 0.0, largest = 0.0;
     for (double t = 0.0; t < 1.0; t += dt(rng)) {
       const Sample s = make_sample(ws, Trajectory{}, t);
-      const JointVector expected = ref.step(s.t, s.q, s.dq, s.tau_J);
-      worst = std::max(worst, (obs.step(s.t, s.q, s.dq, s.tau_J) - expected).cwiseAbs().maxCoeff());
+      const JointVector expected = ref.step(s);
+      worst = std::max(worst, (obs.step(s) - expected).cwiseAbs().maxCoeff());
       largest = std::max(largest, expected.cwiseAbs().maxCoeff());
     }
     EXPECT_GT(largest, 4.0) << "scale " << scale;  // the 5 Nm contact step was seen
@@ -423,7 +364,7 @@ TEST(MomentumObserver, StepDoesNotAllocate) {
   ASSERT_GT(test::allocations() - allocs_before, 0) << probe.sum();
   allocs_before = test::allocations();
   double sum = 0.0;
-  for (const auto& s : samples) sum += obs.step(s.t, s.q, s.dq, s.tau_J).sum();
+  for (const auto& s : samples) sum += obs.step(s).sum();
   EXPECT_EQ(test::allocations() - allocs_before, 0);
   EXPECT_TRUE(std::isfinite(sum));
   // The inertia-scaled path evaluates g apart from C dq: no allocation there either.
@@ -431,187 +372,11 @@ TEST(MomentumObserver, StepDoesNotAllocate) {
   scaled.inertia_scale = 1.3;
   MomentumObserver obs_scaled(panda(), scaled);
   allocs_before = test::allocations();
-  for (const auto& s : samples) sum += obs_scaled.step(s.t, s.q, s.dq, s.tau_J).sum();
+  for (const auto& s : samples) sum += obs_scaled.step(s).sum();
   EXPECT_EQ(test::allocations() - allocs_before, 0);
   EXPECT_TRUE(std::isfinite(sum));
 }
 #endif
-
-// ---------------------------------------------------------------- logs
-
-log::JointLog synthetic_log(int rows, double dt) {
-  model::Workspace ws(panda());
-  log::JointLog lg;
-  lg.meta.name = "synthetic";
-  lg.meta.dof = 7;
-  lg.layout.dof = 7;
-  lg.layout.set_channel(log::Channel::tau_J, true);
-  lg.samples.resize(lg.layout, rows);
-  for (int k = 0; k < rows; ++k) {
-    const Sample s = make_sample(ws, Trajectory{}, k * dt);
-    lg.samples.t[k] = s.t;
-    lg.samples[log::Channel::q].row(k) = s.q.transpose();
-    lg.samples[log::Channel::dq].row(k) = s.dq.transpose();
-    lg.samples[log::Channel::tau_J].row(k) = s.tau_J.transpose();
-  }
-  return lg;
-}
-
-TEST(EstimateLog, MomentumFillsTauExtLikeTheObserver) {
-  log::JointLog lg = synthetic_log(700, 1e-3);
-  estimate_log(panda(), {}, lg);
-  ASSERT_TRUE(lg.layout.has_channel(log::Channel::tau_ext));
-  ASSERT_EQ(lg.tau_ext().rows(), 700);
-  ASSERT_EQ(lg.tau_ext().cols(), 7);
-  EXPECT_NO_THROW(log::validate(lg, {}, {}));
-  // 0.2 s = 10/K after the step: settled on the contact torque.
-  const JointVector last = lg.tau_ext().row(699).transpose();
-  EXPECT_LT((last - kContact).cwiseAbs().maxCoeff(), 0.02);
-  EXPECT_EQ(lg.meta.extra.at("tau_ext_estimator"),
-            "momentum K=[50,50,50,50,50,50,50] 1/s, friction, model panda");
-}
-
-TEST(EstimateLog, StaticMethodIsExactAtRestButNotInMotion) {
-  log::JointLog lg = synthetic_log(700, 1e-3);
-  Options o;
-  o.method = Method::static_model;
-  estimate_log(panda(), o, lg);
-  // In motion the static model misses M ddq + C dq (here tens of Nm): the estimate is far off.
-  const JointVector last = lg.tau_ext().row(699).transpose();
-  EXPECT_GT((last - kContact).cwiseAbs().maxCoeff(), 1.0);
-  EXPECT_EQ(lg.meta.extra.at("tau_ext_estimator"), "static, friction, model panda");
-  // At rest it is exact: one sample with dq = ddq = 0.
-  model::Workspace ws(panda());
-  JointVector g;
-  ws.gravity(kPose, g);
-  log::JointLog still = synthetic_log(1, 1e-3);
-  still.samples[log::Channel::q].row(0) = kPose.transpose();
-  still.samples[log::Channel::dq].row(0).setZero();
-  still.samples[log::Channel::tau_J].row(0) = (g - kContact).transpose();
-  estimate_log(panda(), o, still);
-  EXPECT_LT((still.tau_ext().row(0).transpose() - kContact).cwiseAbs().maxCoeff(), 1e-9);
-}
-
-TEST(EstimateLog, RefusesLogsWithoutTauJOrOfAnotherDof) {
-  log::JointLog lg = synthetic_log(5, 1e-3);
-  lg.layout.set_channel(log::Channel::tau_J, false);
-  lg.layout.set_channel(log::Channel::tau_ext, true);
-  lg.samples[log::Channel::tau_ext] = lg.samples[log::Channel::tau_J];
-  lg.samples[log::Channel::tau_J].resize(0, 7);
-  try {
-    estimate_log(panda(), {}, lg);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(),
-                 "log 'synthetic': has no tau_J channel; estimating tau_ext needs measured joint "
-                 "torques");
-  }
-  log::JointLog six;
-  six.meta.name = "six";
-  six.layout.dof = 6;
-  six.meta.dof = 6;
-  six.layout.set_channel(log::Channel::tau_J, true);
-  six.samples.resize(six.layout, 3);
-  try {
-    estimate_log(panda(), {}, six);
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "log 'six': has 6 joints but the robot model has 7");
-  }
-}
-
-// ---------------------------------------------------------------- motor companion logs
-
-// A motor log as `dteach synth excitation` writes it beside its link log (docs/identification.md).
-log::JointLog motor_log_of(const log::JointLog& link) {
-  log::JointLog motor = link;
-  motor.meta.name = link.meta.name + "_motor";
-  motor.meta.extra["dteach_log_kind"] = "motor";
-  motor.samples[log::Channel::q] *= 100.0;  // theta through a gear: nothing like the link's q
-  return motor;
-}
-
-TEST(MotorLogs, TheTagDecidesNotTheName) {
-  log::JointLog a = synthetic_log(3, 1e-3);
-  a.meta.name = "a";
-  const log::JointLog a_motor = motor_log_of(a);
-  log::JointLog b_motor = motor_log_of(a);  // named so, but not tagged as a motor log
-  b_motor.meta.extra.erase("dteach_log_kind");
-  log::JointLog d = motor_log_of(a);  // tagged, without the suffix
-  d.meta.name = "d";
-  log::JointLog wrong = motor_log_of(a);  // tagged with another kind
-  wrong.meta.extra["dteach_log_kind"] = "link";
-  EXPECT_TRUE(log::is_motor_log(a_motor.meta));
-  EXPECT_TRUE(log::is_motor_log(d.meta));
-  EXPECT_FALSE(log::is_motor_log(a.meta));
-  EXPECT_FALSE(log::is_motor_log(b_motor.meta));
-  EXPECT_FALSE(log::is_motor_log(wrong.meta));
-  EXPECT_EQ(log::motor_log_name("a"), a_motor.meta.name);
-}
-
-TEST(EstimateLogs, CopiesMotorLogsUnchangedAndEstimatesTheRest) {
-  log::JointLog link = synthetic_log(700, 1e-3);
-  const log::JointLog motor = motor_log_of(link);
-  log::JointLog lone = motor_log_of(link);  // tagged, its link log not in this input: still motor
-  lone.meta.name = "other_motor";
-  std::vector<log::JointLog> logs{motor, link, lone};
-  const LogsSummary s = estimate_logs(panda(), {}, logs);
-  // The companion is bit for bit what it was: no tau_ext, no estimator key.
-  EXPECT_EQ(logs[0].meta.extra, motor.meta.extra);
-  EXPECT_FALSE(logs[0].layout.has_channel(log::Channel::tau_ext));
-  EXPECT_EQ(logs[0].q(), motor.q());
-  EXPECT_EQ(logs[0].tau_J(), motor.tau_J());
-  // The link log is estimated as estimate_log does on its own.
-  log::JointLog alone = link;
-  estimate_log(panda(), {}, alone);
-  EXPECT_EQ(logs[1].tau_ext(), alone.tau_ext());
-  EXPECT_FALSE(logs[2].layout.has_channel(log::Channel::tau_ext));
-  EXPECT_EQ(logs[2].q(), lone.q());
-  EXPECT_EQ(s.estimated, std::vector<std::string>{"synthetic"});
-  EXPECT_EQ(s.copied, (std::vector<std::string>{"synthetic_motor", "other_motor"}));
-  EXPECT_EQ(s.samples, 700);
-  EXPECT_EQ(s.brief_report(),
-            "1 log(s), 700 samples, tau_ext by momentum K=[50,50,50,50,50,50,50] 1/s, friction, "
-            "model panda; 2 motor log(s) copied unchanged (synthetic_motor, other_motor)");
-  std::vector<log::JointLog> plain{link};
-  EXPECT_EQ(estimate_logs(panda(), {}, plain).brief_report(),
-            "1 log(s), 700 samples, tau_ext by momentum K=[50,50,50,50,50,50,50] 1/s, friction, "
-            "model panda");
-}
-
-// ---------------------------------------------------------------- options
-
-std::string config_error(const Options& o, int dof) {
-  try {
-    o.validate(dof);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "<valid>";
-}
-
-TEST(Options, ValidationNamesFieldJointValueAndRule) {
-  Options o;
-  EXPECT_EQ(config_error(o, 7), "<valid>");
-  EXPECT_EQ(o.gains(7), JointVector::Constant(7, 50.0));
-  o.gain = JointVector::Constant(6, 10.0);
-  EXPECT_EQ(config_error(o, 7),
-            "estimator option gain: has 6 entries but the robot has 7 joints (give one per "
-            "joint, or none for 50 1/s)");
-  o.gain = vec({10, 20, 0, 40, 50, 60, 70});
-  EXPECT_EQ(config_error(o, 7), "estimator option gain[3] = 0: must be a finite number > 0 [1/s]");
-  o.gain[2] = std::nan("");
-  EXPECT_EQ(config_error(o, 7),
-            "estimator option gain[3] = nan: must be a finite number > 0 [1/s]");
-  o.gain[2] = -1.0;
-  EXPECT_THROW(MomentumObserver(panda(), o), ConfigError);
-  o.gain[2] = 30.0;
-  EXPECT_EQ(config_error(o, 7), "<valid>");
-  EXPECT_EQ(o.gains(7), o.gain);
-  EXPECT_EQ(config_error(Options{}, 0), "estimator: dof = 0: must be in 1..16");
-  EXPECT_EQ(to_string(Method::static_model), "static");
-  EXPECT_EQ(to_string(Method::momentum), "momentum");
-}
 
 }  // namespace
 }  // namespace dteach::estimator

@@ -564,7 +564,7 @@ TEST(ClosedLoop, SharedTermsObserverMatchesTheStandaloneObserver) {
     const JointVector q = cl.arm().q_measured(), dq = cl.arm().dq_measured();
     const JointVector tau = cl.arm().tau_J_measured();
     cl.step();
-    const JointVector r = ref.step(t, q, dq, tau);
+    const JointVector r = ref.step({.t = t, .q = q, .dq = dq, .tau_J = tau});
     if (!started) {
       started = true;
       continue;

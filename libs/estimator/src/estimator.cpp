@@ -6,6 +6,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -102,17 +103,23 @@ void Options::validate(int dof) const {
   }
 }
 
-JointVector Options::gains(int dof) const {
+void ObserverOptions::validate(int dof) const {
+  // One set of checks: an Options with these parameters and the default (valid) method.
+  Options o;
+  static_cast<ObserverOptions&>(o) = *this;
+  o.validate(dof);
+}
+
+JointVector ObserverOptions::gains(int dof) const {
   return gain.size() == 0 ? JointVector::Constant(dof, kDefaultGain) : gain;
 }
 
-void static_estimate(model::RecursiveDynamics& rd, const model::RobotModel& m, const JointVector& q,
-                     const JointVector& dq, const JointVector& tau_J, JointVector& tau_ext,
-                     bool friction) {
+void static_estimate(model::RecursiveDynamics& rd, const model::RobotModel& m, const Input& in,
+                     JointVector& tau_ext, bool friction) {
   // E3 (sign convention E1, friction E2).
-  rd.gravity(q, tau_ext);
-  if (friction) add_friction(m, dq, tau_ext);
-  tau_ext -= tau_J;
+  rd.gravity(in.q, tau_ext);
+  if (friction) add_friction(m, in.dq, tau_ext);
+  tau_ext -= in.tau_J;
 }
 
 void coriolis_transpose_times_dq(model::RecursiveDynamics& rd, const JointVector& q,
@@ -130,7 +137,7 @@ void coriolis_transpose_times_dq(model::RecursiveDynamics& rd, const JointVector
 // ---------------------------------------------------------------- momentum observer
 
 struct MomentumObserver::Impl {
-  Impl(const model::RobotModel& model, const Options& o)
+  Impl(const model::RobotModel& model, const ObserverOptions& o)
       : m(model),
         rd(model),
         md(model.dof()),
@@ -183,7 +190,7 @@ struct MomentumObserver::Impl {
   bool started = false;
 };
 
-MomentumObserver::MomentumObserver(const model::RobotModel& m, Options options) {
+MomentumObserver::MomentumObserver(const model::RobotModel& m, const ObserverOptions& options) {
   options.validate(m.dof());
   impl_ = std::make_unique<Impl>(m, options);
 }
@@ -199,11 +206,10 @@ void MomentumObserver::reset() noexcept {
 
 const JointVector& MomentumObserver::estimate() const noexcept { return impl_->r; }
 
-const JointVector& MomentumObserver::step(double t, const JointVector& q, const JointVector& dq,
-                                          const JointVector& tau_J) noexcept {
+const JointVector& MomentumObserver::step(const Input& in) noexcept {
   Impl& s = *impl_;
-  s.momentum_and_beta(q, dq, tau_J);
-  const double dt = t - s.t_prev;
+  s.momentum_and_beta(in.q, in.dq, in.tau_J);
+  const double dt = in.t - s.t_prev;
   if (s.started && dt > 0.0) {
     // E6. Over one interval the observer is dr/dt = K (w - r), w = dp/dt - beta = tau_ext. Taking w
     // constant over the interval at its mean (p difference exactly, beta by the trapezoid rule)
@@ -218,15 +224,62 @@ const JointVector& MomentumObserver::step(double t, const JointVector& q, const 
   }
   // First sample, or time not advancing: (re)start the integration here, keeping r.
   s.started = true;
-  s.t_prev = t;
+  s.t_prev = in.t;
   s.p_prev.swap(s.p);  // equal-size dynamic vectors swap their storage pointers: no allocation
   s.beta_prev.swap(s.beta);
   return s.r;
 }
 
+// ---------------------------------------------------------------- the method Options selects
+
+struct Estimator::Impl {
+  Impl(const model::RobotModel& model, const Options& o)
+      : m(model), method(o.method), friction(o.friction), r(JointVector::Zero(model.dof())) {
+    // Only the selected method's state: the observer carries its own dynamics.
+    if (method == Method::momentum) {
+      observer.emplace(model, o);
+    } else {
+      rd.emplace(model);
+    }
+  }
+  const model::RobotModel& m;
+  Method method;
+  bool friction;
+  std::optional<MomentumObserver> observer;    // momentum
+  std::optional<model::RecursiveDynamics> rd;  // static
+  JointVector r;                               // the static estimate
+};
+
+Estimator::Estimator(const model::RobotModel& m, const Options& options) {
+  options.validate(m.dof());
+  impl_ = std::make_unique<Impl>(m, options);
+}
+
+Estimator::Estimator(Estimator&&) noexcept = default;
+Estimator& Estimator::operator=(Estimator&&) noexcept = default;
+Estimator::~Estimator() = default;
+
+Method Estimator::method() const noexcept { return impl_->method; }
+
+void Estimator::reset() noexcept {
+  if (impl_->observer) impl_->observer->reset();
+}
+
+const JointVector& Estimator::step(const Input& in) noexcept {
+  Impl& s = *impl_;
+  if (s.observer) return s.observer->step(in);
+  static_estimate(*s.rd, s.m, in, s.r, s.friction);
+  return s.r;
+}
+
+const JointVector& Estimator::estimate() const noexcept {
+  return impl_->observer ? impl_->observer->estimate() : impl_->r;
+}
+
 // ---------------------------------------------------------------- midpoint form
 
-MidpointMomentumObserver::MidpointMomentumObserver(const model::RobotModel& m, Options options)
+MidpointMomentumObserver::MidpointMomentumObserver(const model::RobotModel& m,
+                                                   const ObserverOptions& options)
     : m_(&m) {
   options.validate(m.dof());
   gain_ = options.gains(m.dof());
@@ -287,34 +340,26 @@ void estimate_log(const model::RobotModel& m, const Options& options, log::Joint
                                                 " joints but the robot model has " +
                                                 std::to_string(m.dof())));
   }
-  options.validate(m.dof());
   const int dof = m.dof();
   const log::Index rows = lg.size();
   SampleMatrix tau_ext(rows, dof);
-  JointVector q(dof), dq(dof), tau_J(dof), out(dof);
+  Estimator estimator(m, options);
+  Input in{.t = 0.0, .q = JointVector(dof), .dq = JointVector(dof), .tau_J = JointVector(dof)};
   const SampleMatrix& Q = lg.q();
   const SampleMatrix& DQ = lg.dq();
   const SampleMatrix& TJ = lg.tau_J();
+  for (log::Index k = 0; k < rows; ++k) {
+    in.t = lg.t()[k];
+    in.q = Q.row(k).transpose();
+    in.dq = DQ.row(k).transpose();
+    in.tau_J = TJ.row(k).transpose();
+    tau_ext.row(k) = estimator.step(in).transpose();
+  }
   std::string how;
   if (options.method == Method::static_model) {
-    model::RecursiveDynamics rd(m);
-    for (log::Index k = 0; k < rows; ++k) {
-      q = Q.row(k).transpose();
-      dq = DQ.row(k).transpose();
-      tau_J = TJ.row(k).transpose();
-      static_estimate(rd, m, q, dq, tau_J, out, options.friction);
-      tau_ext.row(k) = out.transpose();
-    }
     how = "static";
   } else {
-    MomentumObserver obs(m, options);
     const JointVector gains = options.gains(dof);
-    for (log::Index k = 0; k < rows; ++k) {
-      q = Q.row(k).transpose();
-      dq = DQ.row(k).transpose();
-      tau_J = TJ.row(k).transpose();
-      tau_ext.row(k) = obs.step(lg.t()[k], q, dq, tau_J).transpose();
-    }
     how = "momentum K=[";
     for (Eigen::Index i = 0; i < gains.size(); ++i) how += (i ? "," : "") + shortest(gains[i]);
     how += "] 1/s";

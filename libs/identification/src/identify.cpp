@@ -1058,7 +1058,8 @@ EvaluationReport evaluate(const IdentifyOptions& o, const model::RobotModel& m,
     if (log::is_motor_log(l.meta)) continue;
     obs.reset();
     bool running = false;
-    JointVector q(m.dof()), dq(m.dof()), tj(m.dof());
+    estimator::Input in{
+        .q = JointVector(m.dof()), .dq = JointVector(m.dof()), .tau_J = JointVector(m.dof())};
     for (Eigen::Index k = 0; k < l.size(); ++k) {
       const double t = l.t()(k);
       bool free =
@@ -1071,10 +1072,11 @@ EvaluationReport evaluate(const IdentifyOptions& o, const model::RobotModel& m,
         running = false;
         continue;
       }
-      q = l.q().row(k).transpose();
-      dq = l.dq().row(k).transpose();
-      tj = l.tau_J().row(k).transpose();
-      const JointVector& e = obs.step(t, q, dq, tj);
+      in.t = t;
+      in.q = l.q().row(k).transpose();
+      in.dq = l.dq().row(k).transpose();
+      in.tau_J = l.tau_J().row(k).transpose();
+      const JointVector& e = obs.step(in);
       if (running) {
         sum += e.cwiseAbs2();
         ++count;

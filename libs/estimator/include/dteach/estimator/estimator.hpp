@@ -20,25 +20,46 @@
 
 namespace dteach::estimator {
 
+/// The two contact-torque estimators: the static model inversion (E3 in docs/controller.md) and
+/// the generalized-momentum observer (E4-E6).
 enum class Method { static_model, momentum };
 
-/// Generalized-momentum observer (De Luca & Mattone 2003), p = M(q) dq:
+/// One sample of what the estimators read (like controller::Input). Every vector has the model's
+/// dof entries.
+struct Input {
+  double t = 0.0;     ///< sample time [s] (the momentum observer integrates over its differences)
+  JointVector q;      ///< link position [rad]
+  JointVector dq;     ///< link velocity [rad/s]
+  JointVector tau_J;  ///< measured joint torque [Nm]
+};
+
+/// Parameters of the generalized-momentum observer (De Luca & Mattone 2003), p = M(q) dq:
 ///   r(t) = K [p(t) - p(0) - int_0^t (tau_J + C^T(q, dq) dq - g(q) - tau_f(dq) + r) ds],
 /// i.e. dr/dt = K (tau_ext - r): each joint's estimate is tau_ext through a first-order lag 1/K.
-struct Options {
-  Method method = Method::momentum;
-  JointVector gain;      ///< observer gain per joint [1/s], > 0; empty = 50 for every joint
-  bool friction = true;  ///< subtract the calibration's friction model tau_f(dq)
+/// The observer classes below take these alone: they are the momentum method.
+struct ObserverOptions {
+  JointVector gain;  ///< observer gain per joint [1/s], > 0; empty = 50 for every joint
+  /// Subtract the calibration's friction model tau_f(dq) (the static estimate adds it likewise).
+  bool friction = true;
   /// Model mismatch on purpose (momentum method): the observer's M(q) and C(q, dq) are this
   /// multiple of the model's, as if every link's mass and inertia were identified that much off
   /// while gravity was identified separately (statically) and is exact [-], > 0. 1 = the model.
   /// With s != 1 the estimate converges to tau_ext + (s - 1) (M ddq + C dq): a fraction of the
   /// inertial torque, e.g. the joints' ringing after a tap, leaks into it (docs/simulator.md).
   double inertia_scale = 1.0;
-  /// ConfigError "estimator option <field>[<joint>] = <value>: <constraint>".
+  /// The checks of Options::validate (the method is not a field here).
   void validate(int dof) const;
   /// The gains actually used for `dof` joints (the default when `gain` is empty) [1/s].
   [[nodiscard]] JointVector gains(int dof) const;
+};
+
+/// An estimator: the method, and the observer's parameters (gain and inertia_scale matter for
+/// the momentum method only). `method` selects what Estimator, estimate_log and the simulator's
+/// closed loop (sim::ClosedLoopOptions::observer) run.
+struct Options : ObserverOptions {
+  Method method = Method::momentum;
+  /// ConfigError "estimator option <field>[<joint>] = <value>: <constraint>".
+  void validate(int dof) const;
 };
 
 inline constexpr double kDefaultGain = 50.0;  ///< [1/s]: 20 ms time constant
@@ -46,31 +67,50 @@ inline constexpr double kDefaultGain = 50.0;  ///< [1/s]: 20 ms time constant
 [[nodiscard]] std::string to_string(Method m);
 
 /// Static estimate: tau_ext = g(q) + tau_f(dq) - tau_J (valid at low speed and acceleration,
-/// where M ddq + C dq is negligible); `rd` is built on `m`. Allocation-free once tau_ext has dof
-/// entries.
-void static_estimate(model::RecursiveDynamics& rd, const model::RobotModel& m, const JointVector& q,
-                     const JointVector& dq, const JointVector& tau_J, JointVector& tau_ext,
-                     bool friction = true);
+/// where M ddq + C dq is negligible; in.t is not used); `rd` is built on `m`. Allocation-free
+/// once tau_ext has dof entries.
+void static_estimate(model::RecursiveDynamics& rd, const model::RobotModel& m, const Input& in,
+                     JointVector& tau_ext, bool friction = true);
 
 /// Joint-space generalized-momentum observer; step() is noexcept and allocation-free.
 class MomentumObserver {
  public:
-  /// The model must outlive the observer. Options are validated (ConfigError); the method field
-  /// is ignored (this is the momentum method).
-  MomentumObserver(const model::RobotModel& m, Options options);
+  /// The model must outlive the observer. Options are validated (ConfigError).
+  MomentumObserver(const model::RobotModel& m, const ObserverOptions& options);
   MomentumObserver(MomentumObserver&&) noexcept;
   MomentumObserver& operator=(MomentumObserver&&) noexcept;
   ~MomentumObserver();
 
   /// Forget the past: the next step() takes its sample as t = 0 of the observer (p(0), r = 0).
   void reset() noexcept;
-  /// One sample at time t [s] (q [rad], dq [rad/s], tau_J [Nm], dof entries each); returns the
-  /// contact-torque estimate [Nm]. The interval to the previous sample is the samples' own
-  /// t difference (any, non-uniform); a t not after the previous one restarts the integration
-  /// from this sample and keeps the estimate.
-  const JointVector& step(double t, const JointVector& q, const JointVector& dq,
-                          const JointVector& tau_J) noexcept;
+  /// One sample; returns the contact-torque estimate [Nm]. The interval to the previous sample
+  /// is the samples' own t difference (any, non-uniform); a t not after the previous one
+  /// restarts the integration from this sample and keeps the estimate.
+  const JointVector& step(const Input& in) noexcept;
   /// Last estimate [Nm] (zeros before the second sample).
+  [[nodiscard]] const JointVector& estimate() const noexcept;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The estimator Options::method selects, one sample at a time: the static estimate (no state)
+/// or a MomentumObserver. What estimate_log runs; step() is noexcept and allocation-free.
+class Estimator {
+ public:
+  /// The model must outlive the estimator. Options are validated (ConfigError).
+  Estimator(const model::RobotModel& m, const Options& options);
+  Estimator(Estimator&&) noexcept;
+  Estimator& operator=(Estimator&&) noexcept;
+  ~Estimator();
+
+  [[nodiscard]] Method method() const noexcept;
+  /// Momentum: MomentumObserver::reset. Static: nothing to forget (the estimate is kept).
+  void reset() noexcept;
+  /// One sample -> the contact-torque estimate [Nm] (static: of this sample alone).
+  const JointVector& step(const Input& in) noexcept;
+  /// Last estimate [Nm] (zeros before the first sample; momentum: before the second).
   [[nodiscard]] const JointVector& estimate() const noexcept;
 
  private:
@@ -91,8 +131,8 @@ class MomentumObserver {
 /// second order, no acceleration. step() is noexcept and allocation-free.
 class MidpointMomentumObserver {
  public:
-  /// Options are validated for `dof` (ConfigError); the method field is ignored.
-  MidpointMomentumObserver(const model::RobotModel& m, Options options);
+  /// Options are validated for the model's dof (ConfigError).
+  MidpointMomentumObserver(const model::RobotModel& m, const ObserverOptions& options);
   /// The next step() starts the observer (r = 0).
   void reset() noexcept;
   /// One sample at t [s]: dq [rad/s] and tau_J [Nm] at t; m_mid [kg m^2], b_mid [Nm] and g_mean
