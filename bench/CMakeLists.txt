@@ -1,3 +1,9 @@
+# The KDL reference dynamics (what the model and observer benchmarks compare against) is a
+# test-only target; define it here when the tests are not built.
+if(NOT TARGET dteach_model_kdl_reference)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/model/reference
+                   ${CMAKE_CURRENT_BINARY_DIR}/model_kdl_reference)
+endif()
 function(dteach_add_bench name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   add_executable(bench_${name} ${name}_bench.cpp)
@@ -7,8 +13,8 @@ endfunction()
 dteach_add_bench(log_read DEPS dteach::log)
 dteach_add_bench(recognizer DEPS dteach::recognizer)
 dteach_add_bench(score DEPS dteach::scoring dteach::log)
-dteach_add_bench(model DEPS dteach::model)
-dteach_add_bench(sim DEPS dteach::sim)
+dteach_add_bench(model DEPS dteach::model dteach::model_kdl_reference)
+dteach_add_bench(sim DEPS dteach::sim dteach::model_kdl_reference)
 dteach_add_bench(dataset DEPS dteach::sim)
 dteach_add_bench(behavior DEPS dteach::behavior)
 dteach_add_bench(tune DEPS dteach::tuning dteach::sim)

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "dteach/model/recursive.hpp"
 
 namespace {

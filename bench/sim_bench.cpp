@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "dteach/sim/closed_loop.hpp"
 #include "dteach/sim/interactions.hpp"
 

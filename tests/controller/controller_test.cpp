@@ -19,6 +19,7 @@
 #include "dteach/controller/params_io.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 
 // ---- allocation counter: malloc interposed in this test binary (glibc), counting only while
 // armed, so step() can be shown not to allocate (Eigen and operator new both go through malloc).

@@ -1,2 +1,2 @@
-dteach_add_test(estimator estimator DEPS dteach::estimator)
-dteach_add_test(estimator estimate_log DEPS dteach::estimator)
+dteach_add_test(estimator estimator DEPS dteach::estimator dteach::model_kdl_reference)
+dteach_add_test(estimator estimate_log DEPS dteach::estimator dteach::model_kdl_reference)

@@ -8,6 +8,7 @@
 #include "dteach/estimator/estimator.hpp"
 #include "dteach/log/log.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 
 namespace dteach::estimator::testing {
 

@@ -1,7 +1,7 @@
 # Identification tests (docs/identification.md).
-dteach_add_test(identification regressor DEPS dteach::identification dteach::sim)
+dteach_add_test(identification regressor DEPS dteach::identification dteach::sim dteach::model_kdl_reference)
 dteach_add_test(identification identify DEPS dteach::identification dteach::sim)
-dteach_add_test(identification excitation DEPS dteach::identification dteach::sim)
+dteach_add_test(identification excitation DEPS dteach::identification dteach::sim dteach::model_kdl_reference)
 # `dteach synth excitation` + `dteach identify` + `dteach estimate` end to end.
 add_test(NAME identification.identify_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}

@@ -8,6 +8,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "dteach/identification/identify.hpp"
 
 namespace dteach::identification {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "dteach/sim/signals.hpp"
 #include "dteach/identification/filter.hpp"
 #include "dteach/identification/regressor.hpp"

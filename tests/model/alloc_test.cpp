@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "fixtures.hpp"
 
 #include "../common/alloc_counter.hpp"

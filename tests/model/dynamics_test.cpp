@@ -11,6 +11,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "fixtures.hpp"
 
 namespace dteach::model {

@@ -7,6 +7,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 
 namespace dteach::model {
 namespace {

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "dteach/core/error.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "fixtures.hpp"
 
 namespace dteach::model {

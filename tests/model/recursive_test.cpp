@@ -9,6 +9,7 @@
 #include "../common/alloc_counter.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "fixtures.hpp"
 
 namespace dteach::model {

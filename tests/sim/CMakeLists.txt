@@ -1,7 +1,7 @@
 dteach_add_test(sim signals DEPS dteach::sim)
-dteach_add_test(sim arm DEPS dteach::sim)
-dteach_add_test(sim closed_loop DEPS dteach::sim)
-dteach_add_test(sim scenario DEPS dteach::sim dteach::recognizer dteach::scoring)
+dteach_add_test(sim arm DEPS dteach::sim dteach::model_kdl_reference)
+dteach_add_test(sim closed_loop DEPS dteach::sim dteach::model_kdl_reference)
+dteach_add_test(sim scenario DEPS dteach::sim dteach::recognizer dteach::scoring dteach::model_kdl_reference)
 # The `dteach synth scenario` subcommand end to end (reproducible bytes, recognizer outcome).
 add_test(NAME sim.scenario_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
@@ -9,7 +9,7 @@ add_test(NAME sim.scenario_cli
 set_tests_properties(sim.scenario_cli PROPERTIES LABELS sim)
 # Behaviour in closed loop (libs/sim session.hpp): golden scenarios and safety properties.
 dteach_add_test(sim session DEPS dteach::sim dteach::behavior dteach::recognizer)
-dteach_add_test(sim safety DEPS dteach::sim dteach::behavior dteach::recognizer)
+dteach_add_test(sim safety DEPS dteach::sim dteach::behavior dteach::recognizer dteach::model_kdl_reference)
 dteach_add_test(sim dataset DEPS dteach::sim dteach::recognizer dteach::scoring)
 # The `dteach synth dataset` subcommand end to end (thread-count independence, progress on
 # stderr, refusals, errors).

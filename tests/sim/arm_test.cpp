@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 
 #include "../common/alloc_counter.hpp"
 

@@ -23,6 +23,7 @@
 #include "dteach/controller/params_io.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 
 #include "../common/alloc_counter.hpp"
 

@@ -14,6 +14,7 @@
 #include <cstdio>
 
 #include "dteach/sim/session.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 
 namespace dteach::sim {
 namespace {

@@ -16,6 +16,7 @@
 
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/scoring/recognize.hpp"
 #include "dteach/recognizer/recognizer.hpp"

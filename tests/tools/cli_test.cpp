@@ -24,6 +24,7 @@
 
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 
 namespace {
 

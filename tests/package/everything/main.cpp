@@ -4,6 +4,7 @@
 #include <dteach/identification/identify.hpp>
 #include <dteach/log/io.hpp>
 #include <dteach/model/model.hpp>
+#include <dteach/model/recursive.hpp>
 #include <dteach/recognizer/recognizer.hpp>
 #include <dteach/scoring/recognize.hpp>
 #include <dteach/sim/signals.hpp>
@@ -36,9 +37,9 @@ int run() {
 
   // The embedded Panda model: joint 1's axis is vertical, so its gravity torque is zero.
   const auto panda = dteach::model::RobotModel::panda();
-  dteach::model::Workspace ws(panda);
+  dteach::model::RecursiveDynamics dynamics(panda);
   dteach::JointVector q = dteach::JointVector::Constant(7, 0.3), g(7);
-  ws.gravity(q, g);
+  dynamics.gravity(q, g);
   if (panda.dof() != 7 || std::abs(g[0]) > 1e-9 || std::abs(g[1]) < 1.0) return 4;
 
   dteach::tuning::TuneOptions{}.validate();
