@@ -170,4 +170,30 @@ void BM_RecursivePointJacobian(benchmark::State& state) {
 }
 BENCHMARK(BM_RecursivePointJacobian);
 
+// The one-call forms at a new q (a pose pass each), to compare with BM_Jacobian and BM_Position.
+void BM_RecursiveJacobian(benchmark::State& state) {
+  RecursiveDynamics r(panda());
+  const States& s = states();
+  Eigen::MatrixXd j(6, 7);
+  const Eigen::Vector3d flange(0.0, 0.0, 0.107);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    r.jacobian(s.q[k++ & 255], 6, flange, j);
+    benchmark::DoNotOptimize(j.data());
+  }
+}
+BENCHMARK(BM_RecursiveJacobian);
+
+void BM_RecursivePosition(benchmark::State& state) {
+  RecursiveDynamics r(panda());
+  const States& s = states();
+  const Eigen::Vector3d flange(0.0, 0.0, 0.107);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    Eigen::Vector3d p = r.position(s.q[k++ & 255], 6, flange);
+    benchmark::DoNotOptimize(p.data());
+  }
+}
+BENCHMARK(BM_RecursivePosition);
+
 }  // namespace
