@@ -1,4 +1,5 @@
-# Robot model: URDF (urdfdom) -> Orocos KDL chain, joint calibration YAML, dynamics workspace.
+# Robot model: URDF (urdfdom) -> Orocos KDL chain, joint calibration YAML, recursive dynamics.
+# (The KDL solvers' Workspace is the tests' reference: tests/model/reference.)
 
 # Embed the default Panda files (calibration/panda.urdf, calibration/panda.yaml) as raw string
 # literals, so RobotModel::panda() works without any file at run time. CMAKE_CONFIGURE_DEPENDS
@@ -17,7 +18,7 @@ endforeach()
 configure_file(src/embedded.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp @ONLY)
 
 dteach_add_library(model
-  SOURCES src/calibration.cpp src/recursive.cpp src/robot_model.cpp src/workspace.cpp
+  SOURCES src/calibration.cpp src/recursive.cpp src/robot_model.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp
   PUBLIC_DEPS dteach::core Eigen3::Eigen ${orocos_kdl_LIBRARIES}
   PRIVATE_DEPS yaml-cpp urdfdom::urdfdom_model)

@@ -50,7 +50,7 @@ struct Design {
   const model::RobotModel* m;
   const ExcitationOptions* o;
   Regressor reg;
-  model::Workspace ws;
+  model::RecursiveDynamics ws;
   int n, r_struct;
   JointVector lo, hi, center, half, dqmax, taumax;
   Design(const model::RobotModel& model, const ExcitationOptions& opt)

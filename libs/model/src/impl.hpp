@@ -1,6 +1,5 @@
 #pragma once
-// Private to dteach_model: the state behind RobotModel, shared by robot_model.cpp and
-// workspace.cpp.
+// Private to dteach_model: the state behind RobotModel (robot_model.cpp, embedded.cpp).
 #include <kdl/chain.hpp>
 #include <kdl/rigidbodyinertia.hpp>
 #include <string>

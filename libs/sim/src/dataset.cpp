@@ -398,7 +398,7 @@ class TimelineDrawer {
   const model::RobotModel& m_;
   Scenario& s_;
   Rng& r_;
-  model::Workspace ws_;
+  model::RecursiveDynamics ws_;
   JointVector q_;   // the pose at the start (taps and collisions are planned against it)
   JointVector c1_;  // receptor scale (the recognizer's c1)
   Eigen::MatrixXd jac_;

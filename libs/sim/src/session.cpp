@@ -316,7 +316,7 @@ ReplayStats compute_stats(const ReplaySummary& s, const behavior::PlaybackMachin
   const SessionTrace& tr = s.trace;
   const int dof = tr.dof;
   const auto n = static_cast<std::size_t>(dof);
-  model::Workspace ws(model);
+  model::RecursiveDynamics ws(model);
   const int link = dof - 1;
   auto qrow = [&](const std::vector<double>& v, std::size_t i) {
     return Eigen::Map<const JointVector>(v.data() + i * n, dof).eval();

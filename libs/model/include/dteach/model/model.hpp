@@ -1,7 +1,7 @@
 #pragma once
 /// Robot model: kinematic tree from a URDF (urdfdom, converted to an Orocos KDL chain in our own
-/// code) plus a YAML joint calibration. Dynamics go through KDL with a preallocated Workspace,
-/// in the style of pinocchio's rnea(model, data, q, v, a).
+/// code) plus a YAML joint calibration. Dynamics: model::RecursiveDynamics (recursive.hpp), a
+/// preallocated per-thread engine built from the model.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <filesystem>
@@ -115,37 +115,6 @@ class RobotModel {
 
  private:
   RobotModel();
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-  friend class Workspace;
-};
-
-/// Preallocated solver state for one thread. Dynamics calls do not allocate.
-class Workspace {
- public:
-  explicit Workspace(const RobotModel& model);  // the model must outlive the workspace
-  Workspace(Workspace&&) noexcept;
-  ~Workspace();
-
-  /// g(q) [Nm]
-  void gravity(const JointVector& q, JointVector& g);
-  /// M(q) [kg m^2], symmetric positive definite
-  void mass_matrix(const JointVector& q, Eigen::MatrixXd& m);
-  /// C(q, dq) dq [Nm]
-  void coriolis(const JointVector& q, const JointVector& dq, JointVector& c);
-  /// C(q, dq) dq + g(q) in one RNE pass [Nm]
-  void bias(const JointVector& q, const JointVector& dq, JointVector& h);
-  /// M ddq + C dq + g [Nm]
-  void inverse_dynamics(const JointVector& q, const JointVector& dq, const JointVector& ddq,
-                        JointVector& tau);
-  /// World position [m] of `point` [m] given in the frame of link `link` (index into link_names()).
-  [[nodiscard]] Eigen::Vector3d position(const JointVector& q, int link,
-                                         const Eigen::Vector3d& point);
-  /// 6 x dof Jacobian of that point (rows: linear velocity [m/s], angular velocity [rad/s], base
-  /// frame), so a force F at the point maps to joint torques J.topRows<3>().transpose() * F.
-  void jacobian(const JointVector& q, int link, const Eigen::Vector3d& point, Eigen::MatrixXd& j);
-
- private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

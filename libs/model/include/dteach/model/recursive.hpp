@@ -1,14 +1,14 @@
 #pragma once
-/// Fused recursive dynamics of a RobotModel's chain, for the simulator's 1 kHz loop.
+/// The dynamics engine of a RobotModel's chain: M(q), C(q, dq) dq, g(q), inverse dynamics, point
+/// positions and Jacobians (every production caller; the simulator's 1 kHz loop).
 ///
-/// Workspace answers each question with its own KDL solver call (JntToMass, one RNE pass, one
-/// forward-kinematics pass per Jacobian), so a flexible-joint step that needs M(q), C dq + g and a
-/// Jacobian per contact recomputes the link poses three or more times. RecursiveDynamics computes
-/// the link poses once per state and derives everything from them: C dq + g by Newton-Euler, M by
-/// the composite-rigid-body algorithm (both in link coordinates), point positions and Jacobians
-/// from the cached world frames. It reads the chain, axes and inertias of the model it is built
-/// from and is checked against Workspace (KDL) to round-off at random states
-/// (tests/model/recursive_test.cpp); docs/model.md says why there are two implementations.
+/// It computes the link poses once per state and derives everything from them: C dq + g by
+/// Newton-Euler, M by the composite-rigid-body algorithm (both in link coordinates), point
+/// positions and Jacobians from the cached world frames; so a flexible-joint step that needs M,
+/// C dq + g and a Jacobian per contact pays one pose pass, where KDL's solvers recompute the poses
+/// for each question. It reads the chain, axes and inertias of the model it is built from and is
+/// checked against Orocos KDL (the tests' reference model::Workspace, tests/model/reference) to
+/// round-off at random states (tests/model/recursive_test.cpp).
 ///
 /// Calls do not allocate once the outputs have the model's size; sizes are checked (InputError).
 /// One object per thread: the cached frames are mutable state.

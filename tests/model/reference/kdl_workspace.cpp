@@ -1,4 +1,7 @@
-// Workspace: preallocated KDL solvers and buffers; dynamics calls do not allocate.
+// The KDL reference (see kdl_workspace.hpp): preallocated KDL solvers and buffers; dynamics calls
+// do not allocate.
+#include "dteach/model/kdl_workspace.hpp"
+
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -11,7 +14,6 @@
 #include <string>
 
 #include "dteach/core/error.hpp"
-#include "impl.hpp"
 
 namespace dteach::model {
 
