@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "dteach/model/model.hpp"
+#include "dteach/model/kdl_workspace.hpp"
 #include "dteach/sim/closed_loop.hpp"
 #include "dteach/sim/interactions.hpp"
 
@@ -110,11 +111,11 @@ BENCHMARK(BM_SharedTermsObserverStep);
 /// RecursiveDynamics pass, M(q +- e dq) for C^T dq (docs/controller.md, E5).
 void BM_ObserverStep(benchmark::State& state) {
   dteach::estimator::MomentumObserver obs(panda(), sim::default_observer_options());
-  JointVector q = home(), dq = JointVector::Constant(7, 0.1), tau = JointVector::Zero(7);
-  double t = 0.0;
+  dteach::estimator::Input in{
+      .q = home(), .dq = JointVector::Constant(7, 0.1), .tau_J = JointVector::Zero(7)};
   for (auto _ : state) {
-    t += 1e-3;
-    benchmark::DoNotOptimize(obs.step(t, q, dq, tau).data());
+    in.t += 1e-3;
+    benchmark::DoNotOptimize(obs.step(in).data());
   }
   state.SetItemsProcessed(state.iterations());
 }
@@ -125,11 +126,11 @@ void BM_ObserverStepInertiaScaled(benchmark::State& state) {
   dteach::estimator::Options o = sim::default_observer_options();
   o.inertia_scale = 1.3;
   dteach::estimator::MomentumObserver obs(panda(), o);
-  JointVector q = home(), dq = JointVector::Constant(7, 0.1), tau = JointVector::Zero(7);
-  double t = 0.0;
+  dteach::estimator::Input in{
+      .q = home(), .dq = JointVector::Constant(7, 0.1), .tau_J = JointVector::Zero(7)};
   for (auto _ : state) {
-    t += 1e-3;
-    benchmark::DoNotOptimize(obs.step(t, q, dq, tau).data());
+    in.t += 1e-3;
+    benchmark::DoNotOptimize(obs.step(in).data());
   }
   state.SetItemsProcessed(state.iterations());
 }

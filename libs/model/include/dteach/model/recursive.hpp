@@ -1,14 +1,14 @@
 #pragma once
-/// Fused recursive dynamics of a RobotModel's chain, for the simulator's 1 kHz loop.
+/// The dynamics engine of a RobotModel's chain: M(q), C(q, dq) dq, g(q), inverse dynamics, point
+/// positions and Jacobians (every production caller; the simulator's 1 kHz loop).
 ///
-/// Workspace answers each question with its own KDL solver call (JntToMass, one RNE pass, one
-/// forward-kinematics pass per Jacobian), so a flexible-joint step that needs M(q), C dq + g and a
-/// Jacobian per contact recomputes the link poses three or more times. RecursiveDynamics computes
-/// the link poses once per state and derives everything from them: C dq + g by Newton-Euler, M by
-/// the composite-rigid-body algorithm (both in link coordinates), point positions and Jacobians
-/// from the cached world frames. It reads the chain, axes and inertias of the model it is built
-/// from and is checked against Workspace (KDL) to round-off at random states
-/// (tests/model/recursive_test.cpp); docs/model.md says why there are two implementations.
+/// It computes the link poses once per state and derives everything from them: C dq + g by
+/// Newton-Euler, M by the composite-rigid-body algorithm (both in link coordinates), point
+/// positions and Jacobians from the cached world frames; so a flexible-joint step that needs M,
+/// C dq + g and a Jacobian per contact pays one pose pass, where KDL's solvers recompute the poses
+/// for each question. It reads the chain, axes and inertias of the model it is built from and is
+/// checked against Orocos KDL (the tests' reference model::Workspace, tests/model/reference) to
+/// round-off at random states (tests/model/recursive_test.cpp).
 ///
 /// Calls do not allocate once the outputs have the model's size; sizes are checked (InputError).
 /// One object per thread: the cached frames are mutable state.
@@ -41,8 +41,21 @@ class RecursiveDynamics {
   /// g(q) [Nm] (gravity-only Newton-Euler). Leaves the cached frames alone, so it may run between
   /// a kinematics() and the point queries that use it.
   void gravity(const JointVector& q, JointVector& g);
+  /// C(q, dq) dq [Nm] (Newton-Euler without gravity); leaves the link frames at q.
+  void coriolis(const JointVector& q, const JointVector& dq, JointVector& c);
+  /// C(q, dq) dq + g(q) [Nm] in one Newton-Euler pass; leaves the link frames at q.
+  void bias(const JointVector& q, const JointVector& dq, JointVector& h);
   /// Link frames at q for the point queries, without dynamics.
   void kinematics(const JointVector& q);
+
+  /// World position [m] of `point` [m, frame of link `link`] at q (a kinematics pass: leaves the
+  /// link frames at q).
+  [[nodiscard]] Eigen::Vector3d position(const JointVector& q, int link,
+                                         const Eigen::Vector3d& point);
+  /// 6 x dof Jacobian of that point at q (rows: linear velocity [m/s], angular velocity [rad/s],
+  /// base frame; columns after `link` are zero), so a force F at the point maps to joint torques
+  /// j.topRows<3>().transpose() * F. A kinematics pass: leaves the link frames at q.
+  void jacobian(const JointVector& q, int link, const Eigen::Vector3d& point, Eigen::MatrixXd& j);
 
   /// World position [m] of `point` [m, frame of link `link`] at the last frames computed (q = 0
   /// before the first pose pass).
