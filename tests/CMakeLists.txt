@@ -21,8 +21,9 @@ endif()
 # regression corpus, none of which needs the dteach binary. `scripts/test --sanitize --readers`
 # builds and runs only these, which keeps the sanitizer run short enough for CI (.ci/run).
 set(readers_tests core.error core.atomic_file core.interrupt core.random core.sha256
-    core.validate core.yaml
-    log.model log.hdf5 log.csv log.inspect log.csv_memory
+    core.validate core.yaml core.number
+    log.model log.hdf5 log.csv log.inspect log.csv_memory log.convert log.columns log.csv_mapped
+    log.sanity log.sidecar
     recognizer.recognizer recognizer.params recognizer.property recognizer.report
     fuzz.craft_hdf5 fuzz.crafted_hdf5)
 foreach(h IN LISTS DTEACH_FUZZ_HARNESSES)

@@ -321,12 +321,14 @@ TEST_F(Cli, CsvToHdf5ToCsvIsBitExact) {
   const JointLog original = tricky_log();
   const fs::path a = csv(original);
   const fs::path h5 = file("tricky.h5");
-  Outcome r = dteach("convert " + quote(a) + " -o " + quote(h5));
+  // The values are extreme on purpose (no robot's): the sanity checks would refuse them, and
+  // this test is about the format carrying every double, so it skips them.
+  Outcome r = dteach("convert " + quote(a) + " -o " + quote(h5) + " --no-sanity");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out + r.err, "");
   fs::create_directory(file("back"));
   const fs::path back = file("back/tricky.csv");
-  r = dteach("convert " + quote(h5) + " -o " + quote(back));
+  r = dteach("convert " + quote(h5) + " -o " + quote(back) + " --no-sanity");
   ASSERT_EQ(r.code, 0) << r.err;
 
   EXPECT_EQ(data_section(back), data_section(a));

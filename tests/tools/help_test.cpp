@@ -144,7 +144,7 @@ const std::map<std::string, std::string> kMetavar = {
     {"--name", "NAME"},     {"--log", "NAME"},      {"--log-name", "NAME"},
     {"--segment", "NAME"},  {"--help", ""},         {"--force", ""},
     {"--allow-nan", ""},    {"--full-report", ""},  {"--progress", ""},
-    {"--quiet", ""},
+    {"--quiet", ""},        {"--columns", "PRESET|FILE"}, {"--no-sanity", ""},
 };
 
 // Where the same option means another thing, so its metavar differs on purpose.
