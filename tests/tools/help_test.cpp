@@ -144,7 +144,7 @@ const std::map<std::string, std::string> kMetavar = {
     {"--name", "NAME"},     {"--log", "NAME"},      {"--log-name", "NAME"},
     {"--segment", "NAME"},  {"--help", ""},         {"--force", ""},
     {"--allow-nan", ""},    {"--full-report", ""},  {"--progress", ""},
-    {"--quiet", ""},        {"--columns", "PRESET|FILE"}, {"--no-sanity", ""},
+    {"--quiet", ""},        {"--columns", "PRESET|FILE"}, {"--no-sanity", ""}, {"--holdout", "PATH"},
 };
 
 // Where the same option means another thing, so its metavar differs on purpose.
@@ -154,16 +154,6 @@ const std::map<std::pair<std::string, std::string>, std::string> kOtherThing = {
     {{"synth signals", "--output"}, "FILE|DIR/"},  // one file, or a CSV per log in DIR/
     {{"convert", "--output"}, "FILE|DIR/"},
     {{"replay", "--log"}, "FILE"},  // the recorded log to audit, not a log's name
-};
-
-// Options of the two subcommands whose files are being rewritten by other work (identify.cpp,
-// convert.cpp) and still use CLI11's default type names; they take the shared helpers of
-// tools/dteach/subcommands.hpp (add_output_option, add_json_option, input_file(), ...) there.
-// Remove an entry as soon as its subcommand agrees.
-const std::set<std::pair<std::string, std::string>> kNotYetShared = {
-    {"identify", "--output"},    {"identify", "--json"},     {"identify", "--urdf"},
-    {"identify", "--init"},      {"identify", "--base-link"}, {"identify", "--tip-link"},
-    {"convert", "--output"},     {"convert", "--log"},
 };
 
 TEST(Help, EverySubcommandIsFound) {
@@ -193,7 +183,6 @@ TEST(Help, SharedOptionsHaveOneMetavar) {
       continue;
     }
     for (const std::string& sub : subs) {
-      if (kNotYetShared.count({sub, name})) continue;
       const auto other = kOtherThing.find({sub, name});
       const std::string want = other != kOtherThing.end() ? other->second : expected->second;
       const Opt& o = all.at(sub).at(name);

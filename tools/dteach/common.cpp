@@ -223,6 +223,22 @@ recognizer::Params recognizer_params(const std::string& params_file,
   return base;
 }
 
+namespace {
+
+/// --base-link / --tip-link, which pick the chain of `urdf` and so need it.
+void add_chain_options(CLI::App& cmd, ModelArgs& args, CLI::Option* urdf) {
+  cmd.add_option("--base-link", args.base_link, "Chain base link in --urdf")
+      ->type_name("LINK")
+      ->capture_default_str()
+      ->needs(urdf);
+  cmd.add_option("--tip-link", args.tip_link, "Chain tip link in --urdf")
+      ->type_name("LINK")
+      ->capture_default_str()
+      ->needs(urdf);
+}
+
+}  // namespace
+
 void add_model_options(CLI::App& cmd, ModelArgs& args) {
   CLI::Option* urdf =
       cmd.add_option("--urdf", args.urdf,
@@ -238,27 +254,16 @@ void add_model_options(CLI::App& cmd, ModelArgs& args) {
           ->check(input_file())
           ->type_name("FILE");
   urdf->needs(calib);
-  cmd.add_option("--base-link", args.base_link, "Chain base link in --urdf")
-      ->type_name("LINK")
-      ->capture_default_str()
-      ->needs(urdf);
-  cmd.add_option("--tip-link", args.tip_link, "Chain tip link in --urdf")
-      ->type_name("LINK")
-      ->capture_default_str()
-      ->needs(urdf);
+  add_chain_options(cmd, args, urdf);
 }
 
 void add_urdf_options(CLI::App& cmd, ModelArgs& args) {
   CLI::Option* urdf =
       cmd.add_option("--urdf", args.urdf, "Robot URDF (default: the built-in Panda model)")
-          ->check(CLI::ExistingFile)
+          ->transform(shipped_file("--urdf"))
+          ->check(input_file())
           ->type_name("FILE");
-  cmd.add_option("--base-link", args.base_link, "Chain base link in --urdf")
-      ->capture_default_str()
-      ->needs(urdf);
-  cmd.add_option("--tip-link", args.tip_link, "Chain tip link in --urdf")
-      ->capture_default_str()
-      ->needs(urdf);
+  add_chain_options(cmd, args, urdf);
 }
 
 std::optional<model::RobotModel> load_model(const ModelArgs& args) {

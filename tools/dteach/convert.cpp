@@ -45,11 +45,11 @@ void register_convert(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "convert", "Convert CSV logs to one HDF5 file, or HDF5 logs to CSV (lossless)");
   sub->add_option("input", args->input, "A CSV log, a directory of CSV logs, or an HDF5 file")
-      ->required();
-  sub->add_option("-o,--output", args->output,
-                  "Output: *.h5 for CSV input; *.csv or a directory for HDF5 input")
-      ->required();
-  sub->add_option("--log", args->log, "Convert only the log with this name");
+      ->required()
+      ->check(input_path());
+  add_output_option(*sub, args->output,
+                    "Output: *.h5 for CSV input; *.csv or a directory for HDF5 input", "FILE|DIR/");
+  sub->add_option("--log", args->log, "Convert only the log with this name")->type_name("NAME");
   sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (kept as they are)");
   add_log_input_options(*sub, args->log_input);
   sub->add_flag("--force", args->force, "Overwrite existing output files");

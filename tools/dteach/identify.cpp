@@ -1,8 +1,8 @@
 // dteach identify PATH... --init CAL.yaml -o OUT.yaml [--urdf FILE [--base-link L --tip-link L]]
-//                 [--what inertial,friction,elasticity] [--holdout PATH...] [--json REPORT|-]
+//                 [--what inertial,friction,elasticity] [--holdout PATH...] [--json FILE|-]
 //                 [--cutoff HZ] [--friction-model sigmoid|coulomb|stribeck]
 //                 [--friction-side auto|motor|link] [--parameterization physical|base]
-//                 [--loss none|huber|cauchy] [--loss-scale NM] [--force] [--full-report]
+//                 [--loss none|huber|cauchy] [--loss-scale NM] [--force] [--full-report] [--progress]
 //
 // Identifies the dynamic parameters from joint logs (libs/identification identify.hpp,
 // docs/identification.md), writes the calibration with them, and reports the residuals on
@@ -45,6 +45,7 @@ struct IdentifyArgs {
   double loss_scale = 0.1;
   bool force = false;
   bool full_report = false;
+  bool progress = false;
 };
 
 identification::IdentifyOptions options(const IdentifyArgs& args, const std::string& init_text) {
@@ -111,7 +112,7 @@ void run_identify(const IdentifyArgs& args) {
   check_logs(log::list_logs(args.inputs), read, args.input, &init);
   const std::vector<log::JointLog> logs = log::read_logs(args.inputs, read);
   if (logs.empty()) throw InputError("identify: the inputs contain no logs");
-  const identification::IdentifySummary s = identification::Identify(o, init, logs);
+  const identification::IdentifySummary s = identification::Identify(o, init, logs, progress_bar(args.progress, "solves"));
 
   std::optional<identification::HoldoutReport> holdout;
   if (!args.holdout.empty()) {
@@ -142,20 +143,22 @@ void register_identify(CLI::App& app) {
   sub->add_option("PATH", args->inputs,
                   "Excitation logs: HDF5 files, CSV logs or directories (with their motor logs)")
       ->required()
-      ->check(CLI::ExistingPath);
+      ->check(input_path());
   sub->add_option("--init", args->init, "Initial calibration YAML (model: section)")
       ->required()
-      ->check(CLI::ExistingFile);
-  sub->add_option("-o,--output", args->output, "Identified calibration YAML")->required();
+      ->transform(shipped_file("--init"))
+      ->check(input_file())
+      ->type_name("FILE");
+  add_output_option(*sub, args->output, "Identified calibration YAML");
   add_urdf_options(*sub, args->model);
   add_log_input_options(*sub, args->input);
   sub->add_option("--what", args->what, "Comma-separated: inertial, friction, elasticity")
       ->delimiter(',')
       ->capture_default_str();
   sub->add_option("--holdout", args->holdout, "Held-out logs: residual RMS before and after")
-      ->check(CLI::ExistingPath);
-  sub->add_option("--json", args->json, "Write a JSON report ('-' = stdout)")
-      ->type_name("REPORT|-");
+      ->check(input_path())
+      ->type_name("PATH");
+  add_json_option(*sub, args->json, "JSON report");
   sub->add_option("--cutoff", args->cutoff_hz,
                   "Zero-phase low-pass cut-off before differentiation [Hz]")
       ->capture_default_str();
@@ -177,6 +180,7 @@ void register_identify(CLI::App& app) {
   sub->add_option("--loss-scale", args->loss_scale, "Robust loss scale [Nm]")
       ->capture_default_str();
   sub->add_flag("--force", args->force, "Overwrite existing outputs");
+  add_progress_flag(*sub, args->progress);
   sub->add_flag("--full-report", args->full_report,
                 "Print every parameter with its standard deviation");
   sub->callback([args] { run_identify(*args); });
