@@ -47,6 +47,10 @@ find_package(Ceres 2.0 REQUIRED)
 
 add_subdirectory(libs)
 add_subdirectory(tools)
+include(cmake/python.cmake)
+if(DTEACH_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(DTEACH_BUILD_TESTS)
   enable_testing()

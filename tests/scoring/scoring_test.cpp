@@ -575,4 +575,36 @@ TEST(Streaming, ScoreLogAgreesWithInMemoryScoring) {
   fs::remove_all(dir);
 }
 
+/// The in-memory entry point (the Python module's dteach.score on Log objects) gives what the
+/// streaming one gives for the file the log was written to, field by field, and names the file.
+TEST(Streaming, ScoreLogInMemoryEqualsScoreLogOfTheFile) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("dteach_scoring_mem_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "e2e.h5";
+  const dteach::log::JointLog log = example_log();
+  dteach::log::write_hdf5(file, std::span<const dteach::log::JointLog>(&log, 1));
+  const auto refs = dteach::log::list_logs(std::vector<fs::path>{file});
+  ASSERT_EQ(refs.size(), 1u);
+  const dteach::recognizer::Params params;
+  const ScoreOptions o;
+  ScoreSummary from_file, from_memory;
+  from_file.params = from_memory.params = params;
+  accumulate(from_file, dteach::scoring::score_log(refs[0], params, o));
+  const LogScore mem = dteach::scoring::score_log(dteach::log::read_log(refs[0]), file.string(), params, o);
+  EXPECT_EQ(mem.file, file.string());
+  EXPECT_EQ(mem.log, "e2e");
+  EXPECT_EQ(mem.total.tp, 1);  // the unambiguous double tap of example_log()
+  accumulate(from_memory, mem);
+  EXPECT_EQ(from_memory.to_json(), from_file.to_json());
+  // A log without tau_ext is refused as score_log refuses its file.
+  dteach::log::JointLog no_tau = log;
+  no_tau.layout.set_channel(dteach::log::Channel::tau_ext, false);
+  no_tau.layout.set_channel(dteach::log::Channel::tau_J, true);
+  no_tau.samples[dteach::log::Channel::tau_J] = no_tau.samples[dteach::log::Channel::tau_ext];
+  no_tau.samples[dteach::log::Channel::tau_ext].resize(0, 7);
+  EXPECT_THROW((void)dteach::scoring::score_log(no_tau, "", params, o), dteach::InputError);
+  fs::remove_all(dir);
+}
+
 }  // namespace

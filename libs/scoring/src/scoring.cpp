@@ -493,18 +493,16 @@ LogScore score_events(std::span<const recognizer::Event> events, std::span<const
 
 // ------------------------------------------------------------------ streaming entry points
 
-LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
-                   const ScoreOptions& options) {
-  options.validate();
-  log::ReadOptions read_options;
-  read_options.allow_nan = options.allow_nan;
-  read_options.columns = options.columns;
-  const auto reader = log::open_log(ref, read_options);
-  const log::LogHeader& h = reader->header();
+namespace {
+
+/// score_log on an opened log; `ref` names it in messages and in the score.
+LogScore score_reader(log::LogReader& reader, const log::LogRef& ref,
+                      const recognizer::Params& params, const ScoreOptions& options) {
+  const log::LogHeader& h = reader.header();
   scoring::require_recognizable(h, params);
 
   StateTimeline timeline;
-  TimelineTap tap(*reader, timeline);
+  TimelineTap tap(reader, timeline);
   const recognizer::Result run = scoring::recognize(tap, params, options.block_rows);
 
   const double duration = h.samples > 0 ? h.t_last - h.t_first : 0.0;
@@ -520,6 +518,25 @@ LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
   s.samples = static_cast<long long>(h.samples);
   s.labels = static_cast<long long>(h.labels.size());
   return s;
+}
+
+}  // namespace
+
+LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
+                   const ScoreOptions& options) {
+  options.validate();
+  log::ReadOptions read_options;
+  read_options.allow_nan = options.allow_nan;
+  read_options.columns = options.columns;
+  const auto reader = log::open_log(ref, read_options);
+  return score_reader(*reader, ref, params, options);
+}
+
+LogScore score_log(const log::JointLog& log, const std::string& file,
+                   const recognizer::Params& params, const ScoreOptions& options) {
+  options.validate();
+  const auto reader = log::open_memory_log(log, {.allow_nan = options.allow_nan});
+  return score_reader(*reader, {file, log.meta.name, log::Format::hdf5}, params, options);
 }
 
 std::vector<std::string> ScoreSummary::warnings() const {

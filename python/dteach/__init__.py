@@ -1,0 +1,126 @@
+"""dteach from Python: joint logs as numpy arrays, the double-tap recognizer, scoring, contact-torque
+estimation, the simulator, tuning and identification, all running dteach's C++ libraries
+(docs/python.md). Errors are dteach.InputError / ConfigError / IoError (all dteach.Error, a
+ValueError) with the message the command line prints."""
+import json
+import os
+
+import numpy as np
+
+from . import _dteach
+from ._dteach import (ConfigError, Error, InputError, IoError, Model, Params, check_sanity,
+                      column_preset_text, column_presets, estimate, list_logs, read_log, read_logs,
+                      write_log)
+from ._logs import LABEL_DTYPE, LABEL_KINDS, STATE_NAMES, Label, Log
+from ._results import EVENT_DTYPE, REASONS, Event, ScoreResult, event_of, events_array
+
+__version__ = _dteach.__version__
+
+__all__ = [
+    "ConfigError", "Error", "InputError", "IoError", "Model", "Params", "Log", "Label", "Event",
+    "Recognizer", "ScoreResult", "read_log", "read_logs", "list_logs", "write_log", "check_sanity",
+    "column_presets", "column_preset_text", "recognize", "score", "estimate", "simulate", "tune",
+    "identify", "STATE_NAMES", "LABEL_KINDS", "REASONS", "EVENT_DTYPE", "LABEL_DTYPE",
+]
+
+
+def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4):
+    """Every double-tap candidate's outcome as a structured array (EVENT_DTYPE; joint 1-based).
+
+    recognize(log, params) runs over a dteach.Log as `dteach recognize` does (window sized from
+    the log's nominal rate). recognize(t, dq, tau_ext, params) runs over arrays: t (n,) [s], dq
+    (n, dof) [rad/s], tau_ext (n, dof) [Nm]; C-contiguous float64 arrays are read in place (no
+    copy), others are converted once. min_dt_hint [s] sizes the s-window (docs/recognizer.md).
+    The GIL is released while the recognizer runs."""
+    if isinstance(t, Log):
+        if dq is not None and params is None and isinstance(dq, Params):
+            params = dq
+        elif dq is not None or tau_ext is not None:
+            raise TypeError("recognize(log, params): a Log carries its own dq and tau_ext")
+        return events_array(_dteach._recognize_log(t, params))
+    if dq is None or tau_ext is None:
+        raise TypeError("recognize(t, dq, tau_ext, params) or recognize(log, params)")
+    return events_array(_dteach._recognize_arrays(t, dq, tau_ext, params, min_dt_hint))
+
+
+class Recognizer:
+    """The streaming recognizer for live use: step() one sample at a time, feed() a block.
+    Identical input gives identical events whatever the block sizes."""
+
+    def __init__(self, params=None, dof=7, min_dt_hint=1e-4):
+        self._r = _dteach._Recognizer(params if params is not None else Params(), dof, min_dt_hint)
+
+    def step(self, t, dq, tau_ext):
+        """One sample: t [s], dq [rad/s] and tau_ext [Nm] with dof values each. Returns the Event
+        decided at this sample, or None."""
+        e = self._r.step(t, dq, tau_ext)
+        return None if e is None else event_of(e)
+
+    def feed(self, t, dq, tau_ext):
+        """A block of samples (arrays as for recognize()); the events decided in it."""
+        return events_array(self._r.feed(t, dq, tau_ext))
+
+    def reset(self):
+        """Back to the initial state (empty window)."""
+        self._r.reset()
+
+    params = property(lambda self: self._r.params)
+    dof = property(lambda self: self._r.dof)
+    samples = property(lambda self: self._r.samples, doc="samples stepped so far")
+    skipped = property(lambda self: self._r.skipped, doc="non-finite or non-increasing samples ignored")
+
+
+def score(logs, params=None, tol=0.15, columns=None, allow_nan=False, keep_going=False):
+    """Runs the recognizer over labelled logs and scores it, with the numbers of `dteach score`:
+    `logs` is a path, a list of paths (files or directories) or Logs in memory; tol [s] how late
+    after a label's end a detection still matches it. Returns a ScoreResult (its `data` is the
+    CLI's JSON). The GIL is released while scoring."""
+    return ScoreResult(_dteach._score(logs, params, tol, columns, allow_nan, keep_going))
+
+
+def simulate(scenario, seed=None, model=None):
+    """Runs a scenario (docs/simulator.md) in the flexible-joint simulator into a labelled Log, as
+    `dteach synth scenario` does: `scenario` is a file name, YAML text, or a dict of the same
+    keys; seed replaces the scenario's; model a dteach.Model or a calibration file (default: the
+    embedded Panda). A scenario given as text or dict resolves the files it names against the
+    working directory."""
+    if isinstance(scenario, dict):
+        text, is_file = json.dumps(scenario), False  # JSON is YAML
+    elif isinstance(scenario, os.PathLike) or (isinstance(scenario, str) and "\n" not in scenario
+                                               and os.path.isfile(scenario)):
+        text, is_file = os.fspath(scenario), True
+    elif isinstance(scenario, str):
+        text, is_file = scenario, False
+    else:
+        raise TypeError("simulate: scenario is a file name, YAML text or a dict")
+    log, _ = _dteach._simulate(text, is_file, seed, model, os.getcwd())
+    return log
+
+
+def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, starts=4,
+         columns=None):
+    """Tunes the recognizer's thresholds on labelled logs (paths or Logs), as `dteach tune`:
+    returns a dict with "params" (the tuned dteach.Params), "calibration" (the calibration file's
+    YAML text, with its tuning: provenance), "report" (the `--json` report as a dict), "brief"
+    and "full" (the text reports). prior: Params or a calibration file; fix: "t1,t2" or a list.
+    The GIL is released while tuning."""
+    if fix is not None and not isinstance(fix, str):
+        fix = ",".join(fix)
+    command = f"dteach.tune(seed={seed}, val_fraction={val_fraction!r}, fa_weight={fa_weight!r}, starts={starts})"
+    return _dteach._tune(logs, prior, fix or "", val_fraction, seed, fa_weight, starts, columns,
+                         command)
+
+
+def identify(logs, init, what=("inertial", "friction"), holdout=None, cutoff_hz=15.0,
+             friction_model="sigmoid", friction_side="auto", parameterization="physical",
+             loss="none", loss_scale=0.1, urdf=None, base_link="panda_link0",
+             tip_link="panda_link8", columns=None):
+    """Identifies the robot's dynamic parameters from excitation logs (paths or Logs, link logs
+    with their motor logs), as `dteach identify`: returns a dict with "calibration" (the
+    identified calibration file's YAML text), "report" (the `--json` report as a dict) and
+    "text" (the terminal report). init: the initial calibration file. The GIL is released."""
+    if isinstance(what, str):
+        what = what.split(",")
+    return _dteach._identify(logs, os.fspath(init), list(what), holdout, cutoff_hz, friction_model,
+                             friction_side, parameterization, loss, loss_scale, urdf, base_link,
+                             tip_link, columns)

@@ -1,0 +1,60 @@
+#include "common.hpp"
+
+#include "dteach/core/error.hpp"
+
+namespace dteach::python {
+
+std::vector<std::filesystem::path> paths_of(const py::handle& paths) {
+  std::vector<std::filesystem::path> out;
+  if (py::isinstance<py::str>(paths) || py::hasattr(paths, "__fspath__")) {
+    out.push_back(paths.cast<std::filesystem::path>());
+    return out;
+  }
+  if (!py::isinstance<py::sequence>(paths)) {
+    throw py::type_error("expected a path (str or os.PathLike) or a sequence of paths");
+  }
+  for (const py::handle& p : paths) out.push_back(p.cast<std::filesystem::path>());
+  return out;
+}
+
+std::shared_ptr<const log::ColumnMap> columns_of(const py::handle& columns) {
+  if (columns.is_none()) return nullptr;
+  const std::string spec = py::str(columns).cast<std::string>();
+  if (py::hasattr(columns, "__fspath__")) {
+    return std::make_shared<const log::ColumnMap>(
+        log::load_column_map(columns.cast<std::filesystem::path>().string()));
+  }
+  return std::make_shared<const log::ColumnMap>(log::load_column_map(spec));
+}
+
+recognizer::Params params_of(const py::handle& params) {
+  if (params.is_none()) return {};
+  return params.cast<recognizer::Params>();
+}
+
+std::shared_ptr<const model::RobotModel> model_of(const py::handle& model) {
+  if (model.is_none()) return nullptr;
+  if (py::isinstance<PyModel>(model)) {
+    const auto& m = model.cast<const PyModel&>();
+    return m.is_default ? nullptr : m.model;
+  }
+  // A calibration file: load it through dteach.Model.load, the one place that builds models.
+  py::object loaded = py::module_::import("dteach._dteach").attr("Model").attr("load")(model);
+  return loaded.cast<const PyModel&>().model;
+}
+
+py::object json_loads(const std::string& text) {
+  return py::module_::import("json").attr("loads")(py::str(text));
+}
+
+py::array view(const double* data, py::ssize_t rows, py::ssize_t cols, const py::handle& base) {
+  const auto size = static_cast<py::ssize_t>(sizeof(double));
+  py::array a = cols < 0 ? py::array(py::dtype::of<double>(), {rows}, {size}, data, base)
+                         : py::array(py::dtype::of<double>(), {rows, cols}, {cols * size, size},
+                                     data, base);
+  // The arrays are the log's own storage: writing into them would bypass the log's validation.
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+}  // namespace dteach::python

@@ -1,0 +1,62 @@
+#pragma once
+/// Shared pieces of the dteach Python bindings: the one log holder every binding passes around,
+/// path and column-map arguments, and numpy views. The bindings only convert: every decision is
+/// made by libs/.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dteach/log/columns.hpp"
+#include "dteach/log/io.hpp"
+#include "dteach/log/log.hpp"
+#include "dteach/model/model.hpp"
+#include "dteach/recognizer/recognizer.hpp"
+
+namespace dteach::python {
+
+namespace py = pybind11;
+
+/// A whole log owned by Python (`dteach.Log`); numpy arrays of its channels are views that keep
+/// the Python object alive.
+struct PyLog {
+  std::shared_ptr<log::JointLog> log = std::make_shared<log::JointLog>();
+  std::string file;  ///< where it was read from; empty for a log made in memory
+};
+
+/// A robot model (`dteach.Model`): the embedded Panda, or a calibration (+ URDF).
+struct PyModel {
+  std::shared_ptr<const model::RobotModel> model;
+  bool is_default = true;  ///< the embedded Panda as shipped: the commands' default model
+};
+
+/// `paths`: one str / os.PathLike, or a sequence of them.
+[[nodiscard]] std::vector<std::filesystem::path> paths_of(const py::handle& paths);
+/// `columns`: None (dteach's own layout), a preset name or a column-map YAML file.
+[[nodiscard]] std::shared_ptr<const log::ColumnMap> columns_of(const py::handle& columns);
+/// None or a dteach.Params -> the Params (None: Table 2).
+[[nodiscard]] recognizer::Params params_of(const py::handle& params);
+/// None, a dteach.Model, or a calibration file name -> the model (null: the embedded Panda, as
+/// the commands do without --calibration).
+[[nodiscard]] std::shared_ptr<const model::RobotModel> model_of(const py::handle& model);
+/// json.loads(text).
+[[nodiscard]] py::object json_loads(const std::string& text);
+
+/// Read-only numpy view of `rows` x `cols` doubles (row-major) at `data`, owned by `base`;
+/// a 1-D view when `cols` < 0.
+[[nodiscard]] py::array view(const double* data, py::ssize_t rows, py::ssize_t cols,
+                             const py::handle& base);
+
+void bind_logs(py::module_& m);
+void bind_recognizer(py::module_& m);
+void bind_scoring(py::module_& m);
+void bind_estimator(py::module_& m);
+void bind_sim(py::module_& m);
+void bind_tuning(py::module_& m);
+
+}  // namespace dteach::python

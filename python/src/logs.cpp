@@ -1,0 +1,327 @@
+// dteach.Log, read_log / read_logs / list_logs, write_log, column maps and sanity checks
+// (libs/log). A Log owns a log::JointLog; its channels are read-only numpy views of it.
+#include <algorithm>
+#include <cstdint>
+#include <optional>
+
+#include "common.hpp"
+#include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
+#include "dteach/log/sanity.hpp"
+
+namespace dteach::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IntArray = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>;
+using log::Index;
+
+std::string shape_text(const py::array& a) {
+  std::string s = "(";
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
+  return s + (a.ndim() == 1 ? ",)" : ")");
+}
+
+/// Copies a (rows, dof) array into a channel; ConfigError naming the argument otherwise.
+void fill_channel(SampleMatrix& dst, const py::handle& src, const char* name, Index rows, int& dof) {
+  const DoubleArray a = DoubleArray::ensure(src);
+  if (!a) throw ConfigError(std::string("Log ") + name + ": expected an array of numbers");
+  if (a.ndim() != 2 || a.shape(0) != rows || (dof > 0 && a.shape(1) != dof)) {
+    throw ConfigError(std::string("Log ") + name + " = array of shape " + shape_text(a) +
+                      ": expected (" + std::to_string(rows) + ", " +
+                      (dof > 0 ? std::to_string(dof) : std::string("dof")) +
+                      "), one row per sample of t");
+  }
+  dof = static_cast<int>(a.shape(1));
+  dst = Eigen::Map<const SampleMatrix>(a.data(), rows, dof);
+}
+
+log::Metadata metadata_of(const py::dict& meta, int dof) {
+  log::Metadata m;
+  m.dof = dof;
+  for (const auto& [k, v] : meta) {
+    const std::string key = py::str(k).cast<std::string>();
+    if (key == "name") {
+      m.name = py::str(v).cast<std::string>();
+    } else if (key == "robot") {
+      m.robot = py::str(v).cast<std::string>();
+    } else if (key == "source") {
+      m.source = py::str(v).cast<std::string>();
+    } else if (key == "nominal_rate_hz") {
+      m.nominal_rate_hz = v.cast<double>();
+    } else if (key == "dof" || key == "schema_version") {
+      // Facts of the data and of the format, not settings: checked against them.
+      if (v.cast<int>() != (key == "dof" ? dof : log::kSchemaVersion)) {
+        throw ConfigError("Log meta " + key + " = " + py::str(v).cast<std::string>() +
+                          ": expected " + std::to_string(key == "dof" ? dof : log::kSchemaVersion));
+      }
+    } else {
+      m.extra[key] = py::str(v).cast<std::string>();
+    }
+  }
+  return m;
+}
+
+log::LabelKind label_kind_of(const py::handle& kind) {
+  if (py::isinstance<py::str>(kind)) {
+    const std::string name = kind.cast<std::string>();
+    if (auto k = log::parse_label_kind(name)) return *k;
+    throw ConfigError("Log label kind = '" + name + "': not a label kind (double_tap, single_tap, "
+                      "pseudo_double_tap, push, collision, teaching, release, noise)");
+  }
+  const auto code = kind.cast<std::int64_t>();
+  if (!log::is_label_kind_code(code)) {
+    throw ConfigError("Log label kind = " + std::to_string(code) + ": not a label kind code (0..7)");
+  }
+  return static_cast<log::LabelKind>(code);
+}
+
+PyLog make_log(const py::handle& t, const py::handle& q, const py::handle& dq,
+               const py::handle& tau_J, const py::handle& tau_ext, const py::handle& tau_ext_true,
+               const py::handle& state, const py::handle& labels, const py::dict& meta,
+               bool allow_nan) {
+  PyLog out;
+  log::JointLog& lg = *out.log;
+  const DoubleArray ta = DoubleArray::ensure(t);
+  if (!ta || ta.ndim() != 1) throw ConfigError("Log t: expected a 1-D array of times [s]");
+  const Index rows = ta.shape(0);
+  lg.samples.t = Eigen::Map<const Eigen::VectorXd>(ta.data(), rows);
+  int dof = 0;
+  const std::pair<log::Channel, py::handle> given[] = {
+      {log::Channel::q, q},           {log::Channel::dq, dq},
+      {log::Channel::tau_J, tau_J},   {log::Channel::tau_ext, tau_ext},
+      {log::Channel::tau_ext_true, tau_ext_true}};
+  for (const auto& [c, a] : given) {
+    const bool present = !a.is_none();
+    lg.layout.set_channel(c, present);
+    if (present) fill_channel(lg.samples[c], a, std::string(log::channel_name(c)).c_str(), rows, dof);
+  }
+  lg.layout.dof = dof;
+  if (!state.is_none()) {
+    const IntArray s = IntArray::ensure(state);
+    if (!s || s.ndim() != 1 || s.shape(0) != rows) {
+      throw ConfigError("Log state: expected a 1-D array of " + std::to_string(rows) +
+                        " BehaviorState codes");
+    }
+    lg.layout.has_state = true;
+    lg.samples.state = Eigen::Map<const Eigen::VectorXi>(s.data(), rows);
+  }
+  lg.meta = metadata_of(meta, dof);
+  if (lg.meta.name.empty()) lg.meta.name = "log";
+  if (!labels.is_none()) {
+    for (const py::handle& l : labels) {
+      const auto item = l.cast<py::sequence>();
+      if (item.size() != 4) throw ConfigError("Log labels: each label is (kind, t_start, t_end, joint)");
+      lg.labels.push_back({label_kind_of(item[0]), item[1].cast<double>(), item[2].cast<double>(),
+                           item[3].cast<int>()});
+    }
+  }
+  const Where where{"", lg.meta.name, -1, ""};
+  log::validate_layout(lg.layout, lg.meta, where);
+  log::validate(lg, {.allow_nan = allow_nan}, where);
+  return out;
+}
+
+py::dict meta_dict(const log::Metadata& m) {
+  py::dict d;
+  d["name"] = m.name;
+  d["robot"] = m.robot;
+  d["dof"] = m.dof;
+  d["nominal_rate_hz"] = m.nominal_rate_hz;
+  d["source"] = m.source;
+  d["schema_version"] = m.schema_version;
+  for (const auto& [k, v] : m.extra) d[py::str(k)] = v;
+  return d;
+}
+
+py::object channel(const py::object& self, log::Channel c) {
+  const PyLog& l = self.cast<const PyLog&>();
+  if (!l.log->layout.has_channel(c)) return py::none();
+  const SampleMatrix& x = l.log->samples[c];
+  return view(x.data(), x.rows(), x.cols(), self);
+}
+
+std::vector<PyLog> read_all(const py::handle& paths, const py::handle& columns, bool allow_nan,
+                            const std::string& only) {
+  const log::ReadOptions read{.allow_nan = allow_nan, .columns = columns_of(columns)};
+  const std::vector<fs::path> p = paths_of(paths);
+  std::vector<PyLog> out;
+  py::gil_scoped_release release;
+  for (const log::LogRef& ref : log::list_logs(p)) {
+    if (!only.empty() && ref.log != only) continue;
+    PyLog l;
+    *l.log = log::read_log(ref, read);
+    l.file = ref.file.string();
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+PyLog read_one(const py::handle& path, const py::handle& columns, bool allow_nan,
+               const std::string& name) {
+  std::vector<PyLog> logs = read_all(path, columns, allow_nan, name);
+  const std::string file = paths_of(path).front().string();
+  if (logs.empty()) {
+    throw InputError("file '" + file + "': " +
+                     (name.empty() ? std::string("contains no logs") : "no log named '" + name + "'"));
+  }
+  if (logs.size() > 1) {
+    std::string names;
+    for (const PyLog& l : logs) names += (names.empty() ? "" : ", ") + l.log->meta.name;
+    throw InputError("file '" + file + "': holds " + std::to_string(logs.size()) + " logs (" +
+                     names + "); name one with log=NAME, or use read_logs()");
+  }
+  return std::move(logs.front());
+}
+
+void write(const py::handle& logs, const fs::path& target) {
+  std::vector<log::JointLog> all;
+  if (py::isinstance<PyLog>(logs)) {
+    all.push_back(*logs.cast<const PyLog&>().log);
+  } else {
+    for (const py::handle& l : logs) all.push_back(*l.cast<const PyLog&>().log);
+  }
+  const std::string e = lower_extension(target);
+  py::gil_scoped_release release;
+  if (e == ".h5" || e == ".hdf5") {
+    log::write_hdf5(target, all);
+  } else if (e == ".csv") {
+    if (all.size() != 1) {
+      throw ConfigError("write_log '" + target.string() + "': a CSV file holds one log, got " +
+                        std::to_string(all.size()) + "; write an HDF5 file (.h5) instead");
+    }
+    log::write_csv(target, all.front());
+  } else {
+    throw ConfigError("write_log '" + target.string() +
+                      "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
+  }
+}
+
+log::RobotLimits limits_of(const model::RobotModel& m) {
+  log::RobotLimits l;
+  l.robot = m.calibration().robot;
+  for (const model::JointCalibration& j : m.calibration().joints) {
+    l.q_min.push_back(j.q_min);
+    l.q_max.push_back(j.q_max);
+    l.dq_max.push_back(j.dq_max);
+    l.tau_max.push_back(j.tau_max);
+  }
+  return l;
+}
+
+/// The commands' checks (tools/dteach check_logs): a given model's limits, else the Panda's for a
+/// log that says it is a Panda's, else the model-free checks.
+py::list sanity(const py::handle& paths, const py::handle& columns, const py::handle& model) {
+  const log::ReadOptions read{.allow_nan = false, .columns = columns_of(columns)};
+  const std::shared_ptr<const model::RobotModel> m = model_of(model);
+  const std::vector<fs::path> p = paths_of(paths);
+  std::vector<std::pair<bool, std::string>> found;
+  {
+    py::gil_scoped_release release;
+    std::optional<log::RobotLimits> given, panda;
+    if (m) {
+      given = limits_of(*m);
+    } else if (!model.is_none()) {
+      given = limits_of(model::RobotModel::panda());
+    }
+    for (const log::LogRef& ref : log::list_logs(p)) {
+      const log::RobotLimits* limits = given ? &*given : nullptr;
+      if (!limits && log::open_log(ref, read)->header().meta.robot == "panda") {
+        if (!panda) panda = limits_of(model::RobotModel::panda());
+        limits = &*panda;
+      }
+      for (const log::SanityFinding& f : log::check_log_sanity(ref, read, limits)) {
+        found.emplace_back(f.severity == log::Severity::error, f.message);
+      }
+    }
+  }
+  py::list out;
+  for (const auto& [error, message] : found) {
+    out.append(py::make_tuple(error ? "error" : "warning", message));
+  }
+  return out;
+}
+
+}  // namespace
+
+void bind_logs(py::module_& m) {
+  py::class_<PyLog>(m, "Log", py::dynamic_attr())
+      .def(py::init(&make_log), py::arg("t"), py::arg("q"), py::arg("dq"),
+           py::arg("tau_J") = py::none(), py::arg("tau_ext") = py::none(),
+           py::arg("tau_ext_true") = py::none(), py::arg("state") = py::none(),
+           py::arg("labels") = py::none(), py::arg("meta") = py::dict(),
+           py::arg("allow_nan") = false)
+      .def_property_readonly("t", [](const py::object& self) {
+        const PyLog& l = self.cast<const PyLog&>();
+        return view(l.log->samples.t.data(), l.log->samples.t.size(), -1, self);
+      })
+      .def_property_readonly("q", [](const py::object& s) { return channel(s, log::Channel::q); })
+      .def_property_readonly("dq", [](const py::object& s) { return channel(s, log::Channel::dq); })
+      .def_property_readonly("tau_J", [](const py::object& s) { return channel(s, log::Channel::tau_J); })
+      .def_property_readonly("tau_ext", [](const py::object& s) { return channel(s, log::Channel::tau_ext); })
+      .def_property_readonly("tau_ext_true",
+                             [](const py::object& s) { return channel(s, log::Channel::tau_ext_true); })
+      .def_property_readonly("state_codes", [](const py::object& self) -> py::object {
+        const PyLog& l = self.cast<const PyLog&>();
+        if (!l.log->layout.has_state) return py::none();
+        const Eigen::VectorXi& s = l.log->samples.state;
+        py::array a(py::dtype::of<std::int32_t>(), {s.size()}, {py::ssize_t{sizeof(int)}}, s.data(), self);
+        py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+        return a;
+      })
+      .def_property_readonly("meta", [](const PyLog& l) { return meta_dict(l.log->meta); })
+      .def_property_readonly("label_tuples", [](const PyLog& l) {
+        py::list out;
+        for (const log::Label& x : l.log->labels) {
+          out.append(py::make_tuple(std::string(log::to_string(x.kind)), x.t_start, x.t_end, x.joint));
+        }
+        return out;
+      })
+      .def_property_readonly("file", [](const PyLog& l) { return l.file; })
+      .def_property_readonly("name", [](const PyLog& l) { return l.log->meta.name; })
+      .def_property_readonly("dof", [](const PyLog& l) { return l.log->dof(); })
+      .def("__len__", [](const PyLog& l) { return l.log->size(); });
+
+  m.def("read_log", &read_one, py::arg("path"), py::arg("columns") = py::none(),
+        py::arg("allow_nan") = false, py::arg("log") = "");
+  m.def("read_logs", &read_all, py::arg("paths"), py::arg("columns") = py::none(),
+        py::arg("allow_nan") = false, py::arg("log") = "");
+  m.def("list_logs", [](const py::handle& paths) {
+    py::list out;
+    for (const log::LogRef& r : log::list_logs(paths_of(paths))) {
+      out.append(py::make_tuple(r.file.string(), r.log));
+    }
+    return out;
+  }, py::arg("paths"));
+  m.def("write_log", &write, py::arg("log"), py::arg("path"));
+  m.def("check_sanity", &sanity, py::arg("paths"), py::arg("columns") = py::none(),
+        py::arg("model") = py::none());
+  m.def("column_presets", [] {
+    std::vector<std::string> out;
+    for (std::string_view p : log::column_presets()) out.emplace_back(p);
+    return out;
+  });
+  m.def("column_preset_text", [](const std::string& name) {
+    const std::string_view t = log::column_preset_text(name);
+    if (t.empty()) throw ConfigError("column preset '" + name + "': unknown");
+    return std::string(t);
+  });
+  m.attr("STATE_NAMES") = [] {
+    py::tuple t(log::kBehaviorStateCount);
+    for (int i = 0; i < log::kBehaviorStateCount; ++i) {
+      t[i] = std::string(log::to_string(static_cast<log::BehaviorState>(i)));
+    }
+    return t;
+  }();
+  m.attr("LABEL_KINDS") = [] {
+    py::tuple t(log::kLabelKindCount);
+    for (int i = 0; i < log::kLabelKindCount; ++i) {
+      t[i] = std::string(log::to_string(static_cast<log::LabelKind>(i)));
+    }
+    return t;
+  }();
+}
+
+}  // namespace dteach::python
