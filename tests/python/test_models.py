@@ -1,0 +1,83 @@
+"""Simulation, estimation, tuning and identification: the CLI's bytes and reports."""
+import filecmp
+import json
+
+import numpy as np
+import pytest
+
+import dteach
+
+SCENARIO = "datasets/scenarios/paper-section3c.yaml"
+
+
+def test_simulate_equals_synth_scenario(cli, tmp_path):
+    lg = dteach.simulate(SCENARIO, seed=1)
+    assert lg.tau_ext is not None and len(lg.labels) > 0
+    dteach.write_log(lg, tmp_path / "py.h5")
+    cli("synth", "scenario", SCENARIO, "--seed", 1, "-o", tmp_path / "cli.h5")
+    assert filecmp.cmp(tmp_path / "py.h5", tmp_path / "cli.h5", shallow=False)
+
+
+def test_simulate_from_text_and_dict():
+    yaml = ("name: tiny\nduration_s: 2\ntimeline:\n"
+            "  - {at: 0.0, mode: position}\n"
+            "  - at: 0.5\n"
+            "    double_tap: {link: panda_link5, point: [0, 0, 0.1], direction: [1, 0, 1], "
+            "duration_s: 0.04, peak_n: 40, interval_s: 0.2, second_ratio: 1.0}\n")
+    from_text = dteach.simulate(yaml, seed=3)
+    scenario = {"name": "tiny", "duration_s": 2, "timeline": [
+        {"at": 0.0, "mode": "position"},
+        {"at": 0.5, "double_tap": {"link": "panda_link5", "point": [0, 0, 0.1], "direction": [1, 0, 1],
+                                   "duration_s": 0.04, "peak_n": 40, "interval_s": 0.2,
+                                   "second_ratio": 1.0}}]}
+    from_dict = dteach.simulate(scenario, seed=3)
+    assert np.array_equal(from_text.tau_ext, from_dict.tau_ext)
+    assert from_text.name == "tiny" and from_text.t[-1] == pytest.approx(2.0, abs=0.02)
+    with pytest.raises(dteach.ConfigError, match="timeline"):
+        dteach.simulate({"name": "bad", "timeline": [{"no_such_entry": {}}]})
+
+
+def test_estimate_equals_the_cli(cli, tmp_path):
+    sim = tmp_path / "sim.h5"
+    cli("synth", "scenario", SCENARIO, "--seed", 2, "-o", sim)
+    lg = dteach.read_log(sim)
+    for method in ("momentum", "static"):
+        est = dteach.estimate(lg, method=method)
+        assert est.meta["tau_ext_estimator"].startswith(method)
+        dteach.write_log(est, tmp_path / f"py-{method}.h5")
+        cli("estimate", sim, "--method", method, "-o", tmp_path / f"cli-{method}.h5")
+        assert filecmp.cmp(tmp_path / f"py-{method}.h5", tmp_path / f"cli-{method}.h5", shallow=False)
+    with pytest.raises(dteach.ConfigError, match="static or momentum"):
+        dteach.estimate(lg, method="kalman")
+    m = dteach.Model.load("calibration/panda-perturbed.yaml")
+    assert m.dof == 7 and "panda-perturbed.yaml on the built-in calibration/panda.urdf" in m.source
+    assert not np.array_equal(dteach.estimate(lg, model=m).tau_ext, dteach.estimate(lg).tau_ext)
+
+
+def test_tune_equals_the_cli(cli, tmp_path):
+    data = tmp_path / "X.h5"
+    cli("synth", "signals", "--seed", 3, "--logs", 4, "--duration", 60, "-o", data)
+    out = dteach.tune(data, prior="calibration/paper-dcra.yaml", seed=1, starts=1)
+    cli("tune", data, "--prior", "calibration/paper-dcra.yaml", "-o", tmp_path / "T.yaml",
+        "--seed", 1, "--starts", 1, "--json", tmp_path / "R.json")
+    assert out["report"] == json.loads((tmp_path / "R.json").read_text())
+    assert out["params"] == dteach.Params.load(tmp_path / "T.yaml")
+    assert out["calibration"].startswith("recognizer:") or "recognizer:" in out["calibration"]
+    # Logs in memory tune the same way (the report names them "memory").
+    mem = dteach.tune(dteach.read_logs(data), prior="calibration/paper-dcra.yaml", seed=1, starts=1)
+    assert mem["params"] == out["params"]
+    with pytest.raises(dteach.InputError, match="two logs|fewer than two|2 logs|at least"):
+        dteach.tune(dteach.read_logs(data)[:1], seed=1, starts=1)
+
+
+def test_identify_equals_the_cli(cli, tmp_path):
+    ex = tmp_path / "ex.h5"
+    cli("synth", "excitation", "--seed", 1, "--duration", 8, "--taps", 0, "-o", ex)
+    init = "calibration/panda-perturbed.yaml"
+    out = dteach.identify(ex, init)
+    cli("identify", ex, "--init", init, "-o", tmp_path / "id.yaml", "--json", tmp_path / "id.json")
+    assert out["report"] == json.loads((tmp_path / "id.json").read_text())
+    assert out["calibration"] == (tmp_path / "id.yaml").read_text()
+    assert out["report"]["status"] == "converged"
+    with pytest.raises(dteach.ConfigError, match="inertial, friction, elasticity"):
+        dteach.identify(ex, init, what="mass")

@@ -1,0 +1,143 @@
+"""The recognizer: the CLI's events, numpy in place (no copy), streaming, Params, the GIL."""
+import math
+import pickle
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import dteach
+from conftest import CI, DEMO
+
+FIELDS = ("t_start", "t_p1", "p1", "ratio", "c2", "t_p2", "p2", "t_v", "t_decided", "int_v", "int_f")
+
+
+def same(x, y):
+    """Bit-equal doubles, NaN (JSON null) included: the JSON holds shortest round-trip numbers."""
+    return (y is None and math.isnan(x)) or x == y
+
+
+def assert_events_match_cli(events, cli_events):
+    assert len(events) == len(cli_events)
+    for e, c in zip(events, cli_events):
+        assert bool(e["recognized"]) == (c["outcome"] == "recognized")
+        assert e["reason"] == c["reason"] and e["joint"] == c["joint"]
+        for f in FIELDS:
+            assert same(float(e[f]), c[f]), (f, e[f], c[f])
+
+
+def test_same_events_as_the_cli_on_the_demo(cli_json):
+    doc = cli_json("recognize", DEMO)
+    ev = dteach.recognize(dteach.read_log(DEMO))
+    assert ev.dtype == dteach.EVENT_DTYPE
+    assert len(ev) == 10  # the demo log's candidates (README's demo prints them)
+    assert_events_match_cli(ev, doc["logs"][0]["events"])
+
+
+def test_same_events_as_the_cli_on_simulated_logs(cli_json):
+    names = [name for _, name in dteach.list_logs(CI)[:5]]
+    for name in names:
+        doc = cli_json("recognize", CI, "--log", name)
+        lg = dteach.read_log(CI, log=name)
+        assert_events_match_cli(dteach.recognize(lg), doc["logs"][0]["events"])
+        # The array form on the log's arrays: the same events (the window hint of a 1 kHz log
+        # is recognize()'s default 1e-4 s, as for the log).
+        assert lg.meta["nominal_rate_hz"] <= 5000
+        arr = dteach.recognize(lg.t, lg.dq, lg.tau_ext, dteach.Params())
+        assert np.array_equal(arr, dteach.recognize(lg), equal_nan=True) if len(arr) else len(dteach.recognize(lg)) == 0
+
+
+def test_no_copy_of_c_contiguous_float64():
+    lg = dteach.read_log(DEMO)
+    t, dq, tau = (np.array(x) for x in (lg.t, lg.dq, lg.tau_ext))  # owned, C-contiguous float64
+    dteach.recognize(t, dq, tau)
+    addr = lambda a: a.__array_interface__["data"][0]
+    assert dteach._dteach._last_input_addresses() == (addr(t), addr(dq), addr(tau))
+    # The log's own read-only views are read in place too.
+    dteach.recognize(lg.t, lg.dq, lg.tau_ext)
+    assert dteach._dteach._last_input_addresses() == (addr(lg.t), addr(lg.dq), addr(lg.tau_ext))
+    # Other layouts are converted (once) and give the same events.
+    dq_f = np.asfortranarray(dq)
+    tau_32 = tau.astype(np.float32).astype(np.float64)
+    ev_f = dteach.recognize(t, dq_f, tau)
+    got = dteach._dteach._last_input_addresses()
+    assert got[0] == addr(t) and got[1] != addr(dq_f) and got[2] == addr(tau)
+    assert np.array_equal(ev_f, dteach.recognize(t, dq, tau), equal_nan=True)
+    dteach.recognize(t, dq, tau_32.astype(np.float32))
+    assert dteach._dteach._last_input_addresses()[2] != addr(tau_32)
+
+
+def test_streaming_equals_batch():
+    lg = dteach.read_log(DEMO)
+    batch = dteach.recognize(lg.t, lg.dq, lg.tau_ext)
+    r = dteach.Recognizer(dteach.Params(), dof=7)
+    stepped = [e for i in range(len(lg)) if (e := r.step(lg.t[i], lg.dq[i], lg.tau_ext[i])) is not None]
+    assert r.samples == len(lg)
+    assert len(stepped) == len(batch)
+    for e, b in zip(stepped, batch):
+        assert isinstance(e, dteach.Event)
+        assert e.reason == b["reason"] and e.joint == b["joint"] and same(e.t_p2, None if math.isnan(b["t_p2"]) else b["t_p2"])
+        assert e.t_decided == b["t_decided"] and e.p1 == b["p1"]
+    # Blocks of any size give the same events.
+    r.reset()
+    parts = [r.feed(lg.t[i:i + 777], lg.dq[i:i + 777], lg.tau_ext[i:i + 777]) for i in range(0, len(lg), 777)]
+    assert np.array_equal(np.concatenate(parts), batch, equal_nan=True)
+
+
+def test_params():
+    p = dteach.Params()
+    assert p.c1 == [8, 8, 4, 4, 2, 2, 1] and p.a == 0.99  # Table 2 of the paper
+    assert dteach.Params.load("calibration/paper-dcra.yaml") == p
+    q = dteach.Params(a=0.8, c1=[1, 2, 3, 4, 5, 6, 7])
+    assert q.a == 0.8 and q.c1 == [1, 2, 3, 4, 5, 6, 7]
+    assert q.set("t1=0.05", e_f=0.25) is q and q.t1 == 0.05 and q.e_f == 0.25
+    assert dteach.Params.from_yaml(q.to_yaml()) == q
+    assert pickle.loads(pickle.dumps(q)) == q
+    # Bit-exact through set(): 0.1 + 0.2 is not 0.3.
+    assert dteach.Params(t1=0.1 + 0.2).t1 == 0.1 + 0.2
+    with pytest.raises(dteach.ConfigError, match="unknown recognizer parameter 'bogus'"):
+        dteach.Params(bogus=1)
+    with pytest.raises(dteach.ConfigError, match="t1"):
+        dteach.Params(t1=0.5, t2=0.3).validate()
+    with pytest.raises(dteach.InputError, match="nope.yaml"):
+        dteach.Params.load("nope.yaml")
+    lg = dteach.read_log(DEMO)
+    with pytest.raises(dteach.ConfigError, match="7 joints"):
+        dteach.recognize(lg, dteach.Params(c1=[1, 2]))
+    with pytest.raises(dteach.InputError, match=r"dq must have shape \(6001, dof\)"):
+        dteach.recognize(lg.t, lg.dq[:10], lg.tau_ext)
+
+
+def test_the_gil_is_released_during_recognize():
+    # One joint, 4e6 samples: ~0.1-0.5 s of recognizer in the worker thread, during which this
+    # thread must keep running Python code. Without the GIL release it could not run at all.
+    n = 4_000_000
+    t = np.arange(n) * 1e-3
+    dq = np.zeros((n, 1))
+    tau = np.zeros((n, 1))
+    tau[::1000, 0] = 20.0  # a first peak every second
+    params = dteach.Params(c1=[8])
+    done = threading.Event()
+    spans = {}
+
+    def work():
+        spans["start"] = time.perf_counter()
+        dteach.recognize(t, dq, tau, params)
+        spans["end"] = time.perf_counter()
+        done.set()
+
+    worker = threading.Thread(target=work)
+    ticks = []
+    worker.start()
+    while not done.is_set():
+        ticks.append(time.perf_counter())
+        time.sleep(0)  # lets the worker take the GIL back between the ticks
+    worker.join()
+    span = spans["end"] - spans["start"]
+    assert span > 0.05, f"the call took {span:.3f} s: too short to tell"
+    # This thread ran all along: no gap between its ticks near the length of the call (held
+    # GIL: one gap of the whole C++ run; released: gaps of a switch interval, 5 ms).
+    inside = [spans["start"]] + [x for x in ticks if spans["start"] < x < spans["end"]] + [spans["end"]]
+    gap = max(b - a for a, b in zip(inside, inside[1:]))
+    assert gap < 0.5 * span, f"largest pause of this thread {gap:.3f} s during a {span:.3f} s call"
