@@ -38,6 +38,8 @@ class Recorder:
                 rec.plots.append((np.asarray(x), np.asarray(y), kw))
 
             def __getattr__(self, name):  # axhline, axvspan, legend, ...
+                if name.startswith("_"):
+                    raise AttributeError(name)
                 return lambda *a, **k: None
 
         class Fig:
@@ -46,7 +48,11 @@ class Recorder:
                 rec.saved.append(path)
 
         def subplots(n, m, squeeze=True, **kw):
-            return Fig(), np.array([[Ax() for _ in range(m)] for _ in range(n)], dtype=object)
+            axes = np.empty((n, m), dtype=object)
+            for i in range(n):
+                for k in range(m):
+                    axes[i, k] = Ax()
+            return Fig(), axes
 
         pyplot.subplots = subplots
         mpl.pyplot = pyplot

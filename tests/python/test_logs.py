@@ -21,8 +21,9 @@ def test_read_demo_arrays_and_metadata():
     # The first data row of the file, as text.
     with open(DEMO) as f:
         row = next(l for l in f if l[0].isdigit()).strip().split(",")
-    assert lg.q[0, 0] == float(row[1]) and lg.tau_ext[0, 6] == float(row[22])
-    assert dteach.STATE_NAMES[lg.state[0]] == row[23]
+    # Columns: t, q1..q7, dq1..dq7, tau_ext1..tau_ext7, state.
+    assert lg.q[0, 0] == float(row[1]) and lg.tau_ext[0, 6] == float(row[21])
+    assert dteach.STATE_NAMES[lg.state[0]] == row[22]
 
 
 def test_labels_from_the_sidecar():
@@ -55,19 +56,20 @@ def test_write_log_is_bit_identical_to_convert(cli, tmp_path):
     # HDF5 -> CSV, with the labels sidecar.
     back = dteach.read_log(tmp_path / "cli.h5")
     dteach.write_log(back, tmp_path / "py.csv")
-    cli("convert", tmp_path / "cli.h5", "-o", tmp_path / "cli.csv")
-    assert filecmp.cmp(tmp_path / "py.csv", tmp_path / "cli.csv", shallow=False)
-    assert filecmp.cmp(tmp_path / "py.labels.csv", tmp_path / "cli.labels.csv", shallow=False)
+    cli("convert", tmp_path / "cli.h5", "-o", tmp_path / "back.csv")
+    assert filecmp.cmp(tmp_path / "py.csv", tmp_path / "back.csv", shallow=False)
+    assert filecmp.cmp(tmp_path / "py.labels.csv", tmp_path / "back.labels.csv", shallow=False)
     # And the CSV written back is the shipped one, byte for byte (shortest round-trip doubles).
     assert filecmp.cmp(tmp_path / "py.csv", DEMO, shallow=False)
 
 
 def test_several_logs_of_a_dataset():
     refs = dteach.list_logs(CI)
-    assert len(refs) == 200  # datasets/README.md: 200 simulated logs
+    assert len(refs) == 22 and refs[0] == (CI, "sim_000000")  # the shipped CI dataset
     one = dteach.read_log(CI, log=refs[3][1])
     assert one.name == refs[3][1] and one.file == CI
-    with pytest.raises(dteach.InputError, match="holds 200 logs"):
+    assert len(dteach.read_logs(CI)) == 22
+    with pytest.raises(dteach.InputError, match="holds 22 logs"):
         dteach.read_log(CI)
 
 
@@ -112,9 +114,9 @@ def test_column_maps_and_sanity(tmp_path):
     assert any(sev == "error" and "look like ms" in msg for sev, msg in findings)
     # A libfranka-style file through its preset: time in ms becomes s.
     cols = ["time"] + [f"state.q[{j}]" for j in range(7)] + [f"state.dq[{j}]" for j in range(7)] + \
-           [f"state.tau_ext_hat_filtered[{j}]" for j in range(7)]
+           [f"state.tau_J[{j}]" for j in range(7)] + [f"state.tau_ext_hat_filtered[{j}]" for j in range(7)]
     lf = tmp_path / "franka.csv"
-    lf.write_text(",".join(cols) + "\n" + "".join(f"{i},{','.join(['0'] * 21)}\n" for i in range(5)))
+    lf.write_text(",".join(cols) + "\n" + "".join(f"{i},{','.join(['0'] * 28)}\n" for i in range(5)))
     try:
         mapped = dteach.read_log(lf, columns="libfranka")
     except dteach.InputError as e:  # the preset may want more columns: say which

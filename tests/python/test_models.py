@@ -33,7 +33,7 @@ def test_simulate_from_text_and_dict():
     from_dict = dteach.simulate(scenario, seed=3)
     assert np.array_equal(from_text.tau_ext, from_dict.tau_ext)
     assert from_text.name == "tiny" and from_text.t[-1] == pytest.approx(2.0, abs=0.02)
-    with pytest.raises(dteach.ConfigError, match="timeline"):
+    with pytest.raises(dteach.Error, match=r"timeline\[0\]: needs `at`"):
         dteach.simulate({"name": "bad", "timeline": [{"no_such_entry": {}}]})
 
 

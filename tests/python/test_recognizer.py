@@ -18,6 +18,12 @@ def same(x, y):
     return (y is None and math.isnan(x)) or x == y
 
 
+def events_equal(a, b):
+    """Structured event arrays equal field by field, NaN equal to NaN."""
+    return a.dtype == b.dtype and len(a) == len(b) and all(
+        np.array_equal(a[f], b[f], equal_nan=a.dtype[f].kind == "f") for f in a.dtype.names)
+
+
 def assert_events_match_cli(events, cli_events):
     assert len(events) == len(cli_events)
     for e, c in zip(events, cli_events):
@@ -36,7 +42,7 @@ def test_same_events_as_the_cli_on_the_demo(cli_json):
 
 
 def test_same_events_as_the_cli_on_simulated_logs(cli_json):
-    names = [name for _, name in dteach.list_logs(CI)[:5]]
+    names = [name for _, name in dteach.list_logs(CI)[:6]]
     for name in names:
         doc = cli_json("recognize", CI, "--log", name)
         lg = dteach.read_log(CI, log=name)
@@ -45,7 +51,7 @@ def test_same_events_as_the_cli_on_simulated_logs(cli_json):
         # is recognize()'s default 1e-4 s, as for the log).
         assert lg.meta["nominal_rate_hz"] <= 5000
         arr = dteach.recognize(lg.t, lg.dq, lg.tau_ext, dteach.Params())
-        assert np.array_equal(arr, dteach.recognize(lg), equal_nan=True) if len(arr) else len(dteach.recognize(lg)) == 0
+        assert events_equal(arr, dteach.recognize(lg))
 
 
 def test_no_copy_of_c_contiguous_float64():
@@ -53,17 +59,17 @@ def test_no_copy_of_c_contiguous_float64():
     t, dq, tau = (np.array(x) for x in (lg.t, lg.dq, lg.tau_ext))  # owned, C-contiguous float64
     dteach.recognize(t, dq, tau)
     addr = lambda a: a.__array_interface__["data"][0]
-    assert dteach._dteach._last_input_addresses() == (addr(t), addr(dq), addr(tau))
+    assert tuple(dteach._dteach._last_input_addresses()) == (addr(t), addr(dq), addr(tau))
     # The log's own read-only views are read in place too.
     dteach.recognize(lg.t, lg.dq, lg.tau_ext)
-    assert dteach._dteach._last_input_addresses() == (addr(lg.t), addr(lg.dq), addr(lg.tau_ext))
+    assert tuple(dteach._dteach._last_input_addresses()) == (addr(lg.t), addr(lg.dq), addr(lg.tau_ext))
     # Other layouts are converted (once) and give the same events.
     dq_f = np.asfortranarray(dq)
     tau_32 = tau.astype(np.float32).astype(np.float64)
     ev_f = dteach.recognize(t, dq_f, tau)
     got = dteach._dteach._last_input_addresses()
     assert got[0] == addr(t) and got[1] != addr(dq_f) and got[2] == addr(tau)
-    assert np.array_equal(ev_f, dteach.recognize(t, dq, tau), equal_nan=True)
+    assert events_equal(ev_f, dteach.recognize(t, dq, tau))
     dteach.recognize(t, dq, tau_32.astype(np.float32))
     assert dteach._dteach._last_input_addresses()[2] != addr(tau_32)
 
@@ -82,7 +88,7 @@ def test_streaming_equals_batch():
     # Blocks of any size give the same events.
     r.reset()
     parts = [r.feed(lg.t[i:i + 777], lg.dq[i:i + 777], lg.tau_ext[i:i + 777]) for i in range(0, len(lg), 777)]
-    assert np.array_equal(np.concatenate(parts), batch, equal_nan=True)
+    assert events_equal(np.concatenate(parts), batch)
 
 
 def test_params():

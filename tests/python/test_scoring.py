@@ -20,7 +20,7 @@ def test_score_dataset_equals_the_cli_with_params(cli_json, tmp_path):
     doc = cli_json("score", CI, "--set", "a=0.8", "--set", "e_f=0.7", "--tol", "0.2")
     r = dteach.score(CI, params, tol=0.2)
     assert r.data == doc
-    assert len(r.logs) == 200 and r.data["params"]["a"] == 0.8
+    assert len(r.logs) == 22 and r.data["params"]["a"] == 0.8
     # Logs read first, then scored in memory: the same document.
     assert dteach.score(dteach.read_logs(CI), params, tol=0.2).data == doc
 

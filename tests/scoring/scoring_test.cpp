@@ -588,14 +588,14 @@ TEST(Streaming, ScoreLogInMemoryEqualsScoreLogOfTheFile) {
   ASSERT_EQ(refs.size(), 1u);
   const dteach::recognizer::Params params;
   const ScoreOptions o;
-  ScoreSummary from_file, from_memory;
+  dteach::scoring::ScoreSummary from_file, from_memory;
   from_file.params = from_memory.params = params;
-  accumulate(from_file, dteach::scoring::score_log(refs[0], params, o));
+  dteach::scoring::accumulate(from_file, dteach::scoring::score_log(refs[0], params, o));
   const LogScore mem = dteach::scoring::score_log(dteach::log::read_log(refs[0]), file.string(), params, o);
   EXPECT_EQ(mem.file, file.string());
   EXPECT_EQ(mem.log, "e2e");
   EXPECT_EQ(mem.total.tp, 1);  // the unambiguous double tap of example_log()
-  accumulate(from_memory, mem);
+  dteach::scoring::accumulate(from_memory, mem);
   EXPECT_EQ(from_memory.to_json(), from_file.to_json());
   // A log without tau_ext is refused as score_log refuses its file.
   dteach::log::JointLog no_tau = log;
