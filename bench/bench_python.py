@@ -38,21 +38,29 @@ def signal(n):
 
 
 def python_rate(n, repeats):
+    """Best rates of `repeats` calls [samples/s]: by the calling thread's CPU time (the recognizer
+    runs in it, GIL released) and by the wall clock."""
     t, dq, f = signal(n)
     params = dteach.Params()
-    best = float("inf")
+    cpu = wall = float("inf")
     for _ in range(repeats):
-        start = time.perf_counter()
+        c0, w0 = time.thread_time(), time.perf_counter()
         events = dteach.recognize(t, dq, f, params)
-        best = min(best, time.perf_counter() - start)
-    return n / best, len(events)
+        cpu = min(cpu, time.thread_time() - c0)
+        wall = min(wall, time.perf_counter() - w0)
+    return n / cpu, n / wall, len(events)
 
 
 def cxx_rate(exe):
+    """Best rates of Google Benchmark's repetitions [samples/s]: items_per_second (CPU time, as
+    Google Benchmark counts it) and items over the iterations' real time."""
     out = subprocess.run([exe, "--benchmark_filter=BM_RecognizerStep", "--benchmark_format=json",
                           "--benchmark_repetitions=3"], capture_output=True, text=True, check=True)
     runs = [b for b in json.loads(out.stdout)["benchmarks"] if b.get("run_type") == "iteration"]
-    return max(b["items_per_second"] for b in runs)
+    cpu = max(b["items_per_second"] for b in runs)
+    # real_time is per iteration in the run's time unit (ms); items per iteration = cpu rate x cpu_time.
+    wall = max(b["items_per_second"] * b["cpu_time"] / b["real_time"] for b in runs)
+    return cpu, wall
 
 
 def main():
@@ -61,14 +69,19 @@ def main():
     ap.add_argument("--samples", type=int, default=10_000_000)
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
-    py, events = python_rate(args.samples, args.repeats)
-    print(f"python dteach.recognize: {py / 1e6:.1f} M samples/s ({args.samples:.0e} samples, {events} events, best of {args.repeats})")
     if not pathlib.Path(args.cxx).exists():
-        print(f"no C++ benchmark at {args.cxx} (build it: cmake --build build --target bench_recognizer)")
+        print(f"no C++ benchmark at {args.cxx} (build it: cmake -DDTEACH_BUILD_BENCH=ON, "
+              "cmake --build build --target bench_recognizer)")
         return 1
-    cxx = cxx_rate(args.cxx)
-    print(f"C++ Recognizer::step:    {cxx / 1e6:.1f} M samples/s (bench_recognizer, best of 3)")
-    print(f"ratio C++ / Python: {cxx / py:.3f} (target <= 1.2)")
+    cxx_cpu, cxx_wall = cxx_rate(args.cxx)
+    py_cpu, py_wall, events = python_rate(args.samples, args.repeats)
+    print(f"python dteach.recognize: {py_cpu / 1e6:.1f} M samples/s CPU, {py_wall / 1e6:.1f} M/s wall "
+          f"({args.samples:.0e} samples, {events} events, best of {args.repeats})")
+    print(f"C++ Recognizer::step:    {cxx_cpu / 1e6:.1f} M samples/s CPU, {cxx_wall / 1e6:.1f} M/s wall "
+          "(bench_recognizer, best of 3)")
+    # CPU time is the figure that does not depend on what else the machine runs.
+    print(f"ratio C++ / Python: {cxx_cpu / py_cpu:.3f} by CPU time, {cxx_wall / py_wall:.3f} by wall "
+          "time (target <= 1.2)")
     return 0
 
 
