@@ -22,7 +22,8 @@ endif()
 # builds and runs only these, which keeps the sanitizer run short enough for CI (.ci/run).
 set(readers_tests core.error core.atomic_file core.interrupt core.random core.sha256
     core.validate core.yaml core.number
-    log.model log.hdf5 log.csv log.inspect log.csv_memory log.convert log.columns log.csv_mapped
+    log.model log.hdf5_reader log.hdf5_writer log.hdf5_labels log.csv_reader log.csv_header
+    log.csv_labels log.csv_writer log.inspect log.csv_memory log.convert log.columns log.csv_mapped
     log.sanity log.sidecar
     recognizer.recognizer recognizer.params recognizer.property recognizer.report
     fuzz.craft_hdf5 fuzz.crafted_hdf5)

@@ -1,7 +1,12 @@
 dteach_add_test(log model DEPS dteach::log)
-dteach_add_test(log hdf5 DEPS dteach::log hdf5::hdf5)
-find_package(ZLIB REQUIRED)  # the CSV tests gzip logs as a user would
-dteach_add_test(log csv DEPS dteach::log ZLIB::ZLIB)
+dteach_add_test(log hdf5_reader DEPS dteach::log hdf5::hdf5)
+dteach_add_test(log hdf5_writer DEPS dteach::log hdf5::hdf5)
+dteach_add_test(log hdf5_labels DEPS dteach::log hdf5::hdf5)
+find_package(ZLIB REQUIRED)  # the CSV reader's tests gzip logs as a user would
+dteach_add_test(log csv_reader DEPS dteach::log ZLIB::ZLIB)
+dteach_add_test(log csv_header DEPS dteach::log)
+dteach_add_test(log csv_labels DEPS dteach::log)
+dteach_add_test(log csv_writer DEPS dteach::log)
 dteach_add_test(log inspect DEPS dteach::log)
 dteach_add_test(log csv_memory DEPS dteach::log)
 dteach_add_test(log convert DEPS dteach::log)
