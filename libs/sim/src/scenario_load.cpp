@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include "dteach/controller/params_io.hpp"
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/core/text_file.hpp"
 #include "dteach/core/yaml.hpp"
 #include "dteach/sim/scenario.hpp"
@@ -68,11 +70,9 @@ class Node {
   [[nodiscard]] double number() const {
     if (!n_.IsScalar()) fail("must be a number");
     const std::string s = n_.Scalar();
-    double v = 0.0;
-    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v))
-      fail("'" + display_value(s) + "' is not a finite number");
-    return v;
+    const std::optional<double> v = parse_finite(s);
+    if (!v) fail("'" + display_value(s) + "' is not a finite number");
+    return *v;
   }
   [[nodiscard]] std::string text() const {
     if (!n_.IsScalar()) fail("must be a string");

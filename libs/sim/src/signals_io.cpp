@@ -6,9 +6,12 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/core/text_file.hpp"
 #include "dteach/core/yaml.hpp"
 #include "signals_detail.hpp"
@@ -33,14 +36,11 @@ std::string yaml_where(std::string_view origin, const YAML::Node& n) {
 double yaml_double(std::string_view origin, std::string_view key, const YAML::Node& n) {
   if (!n.IsScalar()) yaml_fail(origin, n, key, "expected a number");
   const std::string& s = n.Scalar();
-  double v = 0.0;
-  const char* first = s.data();
-  if (!s.empty() && s[0] == '+') ++first;
-  const auto res = std::from_chars(first, s.data() + s.size(), v);
-  if (s.empty() || res.ec != std::errc() || res.ptr != s.data() + s.size()) {
-    yaml_fail(origin, n, key, "expected a number, got '" + display_value(s) + "'");
-  }
-  return v;
+  std::string_view body = s;
+  if (!body.empty() && body[0] == '+') body.remove_prefix(1);  // YAML's "+1.5"
+  const std::optional<double> v = parse_number(body);
+  if (!v) yaml_fail(origin, n, key, "expected a number, got '" + display_value(s) + "'");
+  return *v;
 }
 
 template <typename Int>
