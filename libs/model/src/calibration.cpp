@@ -19,6 +19,7 @@
 #include "dteach/core/yaml.hpp"
 #include "dteach/model/model.hpp"
 #include "inertia_check.hpp"
+#include "payload_yaml.hpp"
 
 namespace dteach::model {
 
@@ -117,6 +118,7 @@ void Calibration::validate() const {
     for (int k = 0; k < 3; ++k) finite(v, kCom[k], l.com(k), "[m]");
     detail::check_inertia(v, l.inertia, "inertia.");
   }
+  if (payload) payload->validate();
 }
 
 double friction(const JointCalibration& j, double v) noexcept {
@@ -140,7 +142,8 @@ double friction(const JointCalibration& j, double v) noexcept {
 namespace {
 
 // The keys of each map of the `model:` section, in the order messages list them.
-constexpr std::array<std::string_view, 4> kModelKeys{"robot", "source", "joints", "links"};
+constexpr std::array<std::string_view, 5> kModelKeys{"robot", "source", "joints", "links",
+                                                     "payload"};
 constexpr std::array<std::string_view, 7> kJointKeys{
     "name", "motor_inertia", "stiffness", "damping", "friction", "limits", "torque_noise"};
 constexpr std::array<std::string_view, 4> kLinkKeys{"name", "mass", "com", "inertia"};
@@ -301,6 +304,8 @@ Calibration parse_calibration(const std::string& yaml_text, const std::string& o
         c.links.push_back(
             parse_link(origin, links[i], "model.links[" + std::to_string(i + 1) + "]"));
       }
+    } else if (k == "payload") {
+      c.payload = detail::parse_payload_map(origin, v, "model.payload");
     }
   }
   constexpr std::array<std::string_view, 2> kRequired{"robot", "joints"};
@@ -354,6 +359,10 @@ std::string to_yaml(const Calibration& c) {
       }
       o << "}\n";
     }
+  }
+  if (c.payload) {
+    o << "  payload:  # on the flange (libfranka m_load, F_x_Cload, I_load), flange frame\n";
+    detail::write_payload_map(o, *c.payload, "    ");
   }
   return o.str();
 }

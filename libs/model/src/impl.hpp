@@ -23,6 +23,9 @@ struct RobotModel::Impl {
   // explain link_index() errors).
   std::vector<std::pair<std::string, std::string>> merged;
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};
+  // The tip link frame (the flange) in the last moving link's frame: the fixed joints after the
+  // last movable one.
+  KDL::Frame flange = KDL::Frame::Identity();
 };
 
 namespace detail {

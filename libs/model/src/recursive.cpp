@@ -2,6 +2,7 @@
 #include "dteach/model/recursive.hpp"
 
 #include <cmath>
+#include <optional>
 #include <kdl/chain.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/segment.hpp>
@@ -60,7 +61,10 @@ RecursiveDynamics::RecursiveDynamics(const RobotModel& model) : gravity_(model.g
     if (l.z_is_unit_z) l.z = Eigen::Vector3d::UnitZ();
     l.zzt = l.z * l.z.transpose();
     l.zx = cross_matrix(l.z);
-    const LinkInertial in = model.link_inertial(static_cast<int>(s));
+    LinkInertial in = model.link_inertial(static_cast<int>(s));
+    // The payload is rigidly attached to the flange, i.e. to the last moving link.
+    const std::optional<Payload>& payload = model.calibration().payload;
+    if (payload && s + 1 == ns) in = with_payload(in, *payload, model.flange());
     l.mass = in.mass;
     l.c = in.com;
     l.inertia_com = in.inertia;

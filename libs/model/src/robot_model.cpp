@@ -142,6 +142,7 @@ struct Built {
   std::vector<std::string> link_names;
   std::vector<std::string> joint_names;
   std::vector<std::pair<std::string, std::string>> merged;  // fixed link -> moving link
+  KDL::Frame flange = KDL::Frame::Identity();  // tip link frame in the last moving link's
 };
 
 Built build_chain(const std::string& urdf_xml, const std::string& base_link,
@@ -222,6 +223,7 @@ Built build_chain(const std::string& urdf_xml, const std::string& base_link,
     throw InputError(origin + ": the chain " + chain_desc(base_link, tip_link) +
                      " has no revolute or continuous joint");
   }
+  b.flange = pending;  // the fixed joints after the last movable one
   for (std::size_t i = 0; i < segments.size(); ++i) {
     segments[i].setInertia(inertias[i]);
     b.chain.addSegment(segments[i]);
@@ -295,6 +297,7 @@ void fill(ImplT& impl, Built&& b, Calibration&& calibration, const std::string& 
                    : apply_links(b.chain, impl.urdf_inertias, b.link_names, calibration, origin);
   impl.link_names = std::move(b.link_names);
   impl.merged = std::move(b.merged);
+  impl.flange = b.flange;
   impl.calibration = std::move(calibration);
 }
 
@@ -338,6 +341,7 @@ RobotModel RobotModel::with_calibration(Calibration calibration, const std::stri
   b.chain = impl_->chain;  // geometry; the inertias are replaced below
   b.link_names = impl_->link_names;
   b.merged = impl_->merged;
+  b.flange = impl_->flange;
   for (unsigned int s = 0; s < impl_->chain.getNrOfSegments(); ++s) {
     b.joint_names.push_back(impl_->chain.getSegment(s).getJoint().getName());
   }
@@ -348,6 +352,7 @@ RobotModel RobotModel::with_calibration(Calibration calibration, const std::stri
   m.impl_->chain = apply_links(b.chain, impl_->urdf_inertias, b.link_names, calibration, origin);
   m.impl_->link_names = std::move(b.link_names);
   m.impl_->merged = std::move(b.merged);
+  m.impl_->flange = b.flange;
   m.impl_->calibration = std::move(calibration);
   return m;
 }
@@ -374,6 +379,16 @@ LinkInertial RobotModel::link_inertial(int link) const {
                               l.com * l.com.transpose());
   l.inertia = 0.5 * (l.inertia + l.inertia.transpose()).eval();
   return l;
+}
+
+Eigen::Isometry3d RobotModel::flange() const {
+  const KDL::Frame& f = impl_->flange;
+  Eigen::Isometry3d x = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) x.linear()(r, c) = f.M(r, c);
+    x.translation()(r) = f.p(r);
+  }
+  return x;
 }
 
 int RobotModel::dof() const noexcept { return static_cast<int>(impl_->chain.getNrOfJoints()); }

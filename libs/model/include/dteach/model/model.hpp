@@ -6,7 +6,9 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dteach/core/types.hpp"
@@ -51,6 +53,38 @@ struct LinkInertial {
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
 };
 
+/// A load rigidly attached to the flange, as libfranka describes one (`m_load`, `F_x_Cload`,
+/// `I_load`): everything in the flange frame, which is the chain's tip link frame (the Panda:
+/// panda_link8, 0.107 m along link 7's z axis). docs/model.md "Payload".
+struct Payload {
+  std::string name;  ///< label for reports and provenance (e.g. "franka-hand"); may be empty
+  double mass = 0.0;                              ///< [kg], >= 0
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();  ///< centre of mass in the flange frame [m]
+  /// Inertia about the centre of mass, flange-frame axes [kg m^2]; zero = a point mass.
+  /// Symmetric, principal moments >= 0 and each <= the sum of the other two.
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+  /// ConfigError "payload <field> = <value>: <rule>" (mass >= 0, finite CoM, physical inertia).
+  void validate() const;
+  /// One line: "franka-hand: 0.73 kg, CoM (x, y, z) m in the flange frame[, inertia ...]".
+  [[nodiscard]] std::string describe() const;
+};
+
+/// The shipped payload presets, by name: `franka-hand` (the Franka Hand, as
+/// calibration/payloads/franka-hand.yaml; sources in docs/model.md). nullopt for another name.
+[[nodiscard]] std::optional<Payload> payload_preset(std::string_view name);
+/// The preset names, for messages and --help.
+[[nodiscard]] std::vector<std::string> payload_presets();
+/// A payload file: a top-level `payload:` map (keys name, mass, com, inertia as in the
+/// calibration's `model.payload`). InputError naming the file and key.
+[[nodiscard]] Payload load_payload(const std::filesystem::path& file);
+[[nodiscard]] Payload parse_payload(const std::string& yaml_text, const std::string& origin);
+/// YAML text of a payload file holding `p` (parse_payload reads it back bit for bit).
+[[nodiscard]] std::string to_yaml(const Payload& p);
+/// `link` (mass, CoM and inertia about the CoM in the link frame) with `p` rigidly attached at
+/// `flange` (the flange frame's pose in the link frame): the combined body, in the link frame.
+[[nodiscard]] LinkInertial with_payload(const LinkInertial& link, const Payload& p,
+                                        const Eigen::Isometry3d& flange);
+
 /// Joint calibration of a robot (`calibration/*.yaml`, section `model:`).
 struct Calibration {
   std::string robot;   ///< e.g. "panda"
@@ -59,6 +93,9 @@ struct Calibration {
   /// Optional link inertial overrides (e.g. from `dteach identify`); empty = the URDF's. Any
   /// subset of the moving links, each at most once.
   std::vector<LinkInertial> links;
+  /// Optional load on the flange (`model.payload`); the dynamics (RecursiveDynamics) add it to
+  /// the last moving link. Absent = none.
+  std::optional<Payload> payload;
   /// ConfigError naming joint, field, value and constraint (B > 0, K > 0, D >= 0, limits ordered,
   /// dq_max > 0, tau_max > 0, noise >= 0, phi2 > 0 when phi1 != 0); for links: name non-empty and
   /// unique, mass > 0, finite CoM, inertia symmetric and physically consistent.
@@ -97,7 +134,12 @@ class RobotModel {
                                             const std::string& origin = "calibration") const;
   /// Inertial parameters of moving link i (0..dof-1) as the dynamics use them: mass [kg], CoM
   /// [m] and inertia about the CoM [kg m^2] in the link frame (merged fixed links included).
+  /// The payload (calibration().payload) is not part of it: RecursiveDynamics adds it.
   [[nodiscard]] LinkInertial link_inertial(int link) const;
+  /// Pose of the flange (the chain's tip link frame) in the frame of the last moving link: the
+  /// fixed joints after the last movable one (the Panda: panda_link8 at (0, 0, 0.107) in
+  /// panda_link7, no rotation); identity when the tip link is itself the last moving link.
+  [[nodiscard]] Eigen::Isometry3d flange() const;
 
   RobotModel(RobotModel&&) noexcept;
   RobotModel& operator=(RobotModel&&) noexcept;
