@@ -6,3 +6,4 @@ add_test(NAME recognizer.advisories_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/advisories_cli.cmake)
 set_tests_properties(recognizer.advisories_cli PROPERTIES LABELS recognizer)
+dteach_add_test(recognizer offset DEPS dteach::recognizer dteach::log)
