@@ -18,6 +18,7 @@ using detail::norm;
 
 void PlaybackParams::validate(int dof) const {
   recognizer.validate(dof);
+  offset.validate();
   const Validator v("playback parameter");
   v.size("collision_threshold", collision_threshold.size(), dof);
   v.positive_each("collision_threshold", collision_threshold);
@@ -40,7 +41,8 @@ PlaybackMachine::PlaybackMachine(PlaybackParams params, const Trajectory& traj)
     : params_(
           (traj.validate({"", traj.name, -1, ""}), params.validate(traj.dof()), std::move(params))),
       dof_(traj.dof()),
-      rec_(params_.recognizer, dof_, params_.min_dt_hint) {
+      rec_(params_.recognizer, dof_, params_.min_dt_hint),
+      offset_(params_.offset, params_.recognizer.c1) {
   const Eigen::Index n = traj.size();
   q_ = traj.q;
   dq_ = SampleMatrix::Zero(n, dof_);
@@ -215,6 +217,13 @@ void PlaybackMachine::follow(double t) noexcept {
 }
 
 const PlaybackOutput& PlaybackMachine::step(const PlaybackInput& in) noexcept {
+  if (params_.offset.mode == recognizer::ZeroOffset::none) return advance(in);
+  PlaybackInput c = in;
+  c.tau_ext = offset_.step(in.t, in.dq, in.tau_ext, rec_.state().phase != recognizer::Phase::idle);
+  return advance(c);
+}
+
+const PlaybackOutput& PlaybackMachine::advance(const PlaybackInput& in) noexcept {
   out_.events.clear();
   out_.point = -1;
   out_.moving_setpoint = false;

@@ -16,6 +16,7 @@ using detail::norm;
 
 void TeachingParams::validate(int dof) const {
   recognizer.validate(dof);
+  offset.validate();
   const Validator v("teaching parameter");
   if (!Validator::within(teach_force, above(0.0), unbounded()))
     v.fail("teach_force", teach_force, "must be a finite number > 0 [Nm]");
@@ -34,7 +35,8 @@ void TeachingParams::validate(int dof) const {
 TeachingMachine::TeachingMachine(TeachingParams params, int dof)
     : params_((params.validate(dof), std::move(params))),
       dof_(dof),
-      rec_(params_.recognizer, dof, params_.min_dt_hint) {
+      rec_(params_.recognizer, dof, params_.min_dt_hint),
+      offset_(params_.offset, params_.recognizer.c1) {
   const auto n = static_cast<std::size_t>(dof);
   state_.q_lock = JointVector::Zero(dof);
   state_.seg_t.assign(params_.max_points, 0.0);
@@ -82,6 +84,13 @@ void TeachingMachine::lock(double t, Trigger why, std::span<const double> q,
 }
 
 const TeachingOutput& TeachingMachine::step(const TeachingInput& in) noexcept {
+  if (params_.offset.mode == recognizer::ZeroOffset::none) return advance(in);
+  TeachingInput c = in;
+  c.tau_ext = offset_.step(in.t, in.dq, in.tau_ext, rec_.state().phase != recognizer::Phase::idle);
+  return advance(c);
+}
+
+const TeachingOutput& TeachingMachine::advance(const TeachingInput& in) noexcept {
   out_.events.clear();
   out_.recorded = false;
   out_.segment_done = false;

@@ -56,35 +56,83 @@ void run_block(recognizer::Recognizer& r, const log::SampleBlock& b, recognizer:
   }
 }
 
+/// Same through the offset remover (a separate loop: the default path stays exactly as it was).
+void run_block(recognizer::Recognizer& r, recognizer::OffsetRemover& o, const log::SampleBlock& b,
+               recognizer::Result& res) {
+  const auto& dq = b[log::Channel::dq];
+  const auto& f = b[log::Channel::tau_ext];
+  const auto dof = static_cast<std::size_t>(r.dof());
+  for (log::Index i = 0; i < b.rows(); ++i) {
+    const recognizer::Sample s{b.t[i], std::span<const double>(dq.row(i).data(), dof),
+                               std::span<const double>(f.row(i).data(), dof)};
+    if (auto e = r.step(o.correct(s, r))) res.events.push_back(*e);
+  }
+}
+
 recognizer::Result finish(const recognizer::Recognizer& r, recognizer::Result res) {
   res.samples = r.state().samples;
   res.skipped = r.state().skipped;
   return res;
 }
 
+log::LogHeader header_of(const log::JointLog& log) {
+  log::LogHeader h;
+  h.ref.log = log.meta.name;
+  h.meta = log.meta;
+  h.layout = log.layout;
+  return h;
+}
+
 }  // namespace
 
 recognizer::Result recognize(log::LogReader& reader, const recognizer::Params& params,
-                             log::Index block_rows) {
+                             log::Index block_rows, const recognizer::OffsetParams& offset) {
   const log::LogHeader& h = reader.header();
   require_recognizable(h, params);
   recognizer::Recognizer r(params, h.layout.dof, window_dt_hint(h));
   recognizer::Result res;
   log::SampleBlock block;
-  while (reader.next(block, block_rows)) run_block(r, block, res);
+  if (offset.mode == recognizer::ZeroOffset::none) {
+    while (reader.next(block, block_rows)) run_block(r, block, res);
+  } else {
+    recognizer::OffsetRemover o(offset, params.c1);
+    while (reader.next(block, block_rows)) run_block(r, o, block, res);
+  }
   return finish(r, std::move(res));
 }
 
-recognizer::Result recognize(const log::JointLog& log, const recognizer::Params& params) {
-  log::LogHeader h;
-  h.ref.log = log.meta.name;
-  h.meta = log.meta;
-  h.layout = log.layout;
+recognizer::Result recognize(const log::JointLog& log, const recognizer::Params& params,
+                             const recognizer::OffsetParams& offset) {
+  const log::LogHeader h = header_of(log);
   require_recognizable(h, params);
   recognizer::Recognizer r(params, log.dof(), window_dt_hint(h));
   recognizer::Result res;
-  run_block(r, log.samples, res);
+  if (offset.mode == recognizer::ZeroOffset::none) {
+    run_block(r, log.samples, res);
+  } else {
+    recognizer::OffsetRemover o(offset, params.c1);
+    run_block(r, o, log.samples, res);
+  }
   return finish(r, std::move(res));
+}
+
+void remove_offsets(log::JointLog& log, const recognizer::Params& params,
+                    const recognizer::OffsetParams& offset) {
+  if (offset.mode == recognizer::ZeroOffset::none) return;
+  const log::LogHeader h = header_of(log);
+  require_recognizable(h, params);
+  recognizer::Recognizer r(params, log.dof(), window_dt_hint(h));
+  recognizer::OffsetRemover o(offset, params.c1);
+  auto& dq = log.samples[log::Channel::dq];
+  auto& f = log.samples[log::Channel::tau_ext];
+  const auto dof = static_cast<std::size_t>(log.dof());
+  for (log::Index i = 0; i < log.samples.rows(); ++i) {
+    const recognizer::Sample s{log.samples.t[i], std::span<const double>(dq.row(i).data(), dof),
+                               std::span<const double>(f.row(i).data(), dof)};
+    const recognizer::Sample c = o.correct(s, r);
+    (void)r.step(c);
+    for (std::size_t j = 0; j < dof; ++j) f(i, static_cast<Eigen::Index>(j)) = c.tau_ext[j];
+  }
 }
 
 }  // namespace dteach::scoring

@@ -236,6 +236,7 @@ void ScoreOptions::validate() const {
     v.fail("tol", tol, Validator::rule(at_least(0.0), unbounded()) + " [s]");
   }
   if (block_rows < 1) v.fail("block_rows", std::to_string(block_rows), "must be >= 1");
+  offset.validate();
 }
 
 void Thresholds::validate() const {
@@ -505,7 +506,8 @@ LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
 
   StateTimeline timeline;
   TimelineTap tap(*reader, timeline);
-  const recognizer::Result run = scoring::recognize(tap, params, options.block_rows);
+  const recognizer::Result run =
+      scoring::recognize(tap, params, options.block_rows, options.offset);
 
   const double duration = h.samples > 0 ? h.t_last - h.t_first : 0.0;
   LogScore s;

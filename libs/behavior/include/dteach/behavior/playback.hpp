@@ -12,6 +12,7 @@
 #include "dteach/behavior/trajectory.hpp"
 #include "dteach/controller/controller.hpp"
 #include "dteach/core/types.hpp"
+#include "dteach/recognizer/offset.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::behavior {
@@ -23,6 +24,8 @@ enum class PlaybackMode : std::uint8_t {
 
 struct PlaybackParams {
   recognizer::Params recognizer;  ///< restart double tap (default: Table 2)
+  /// standstill offset removal of tau_ext before everything else (default: none)
+  recognizer::OffsetParams offset;
   PlaybackMode mode = PlaybackMode::tracking;
   /// collision when |tau_ext_i| exceeds this [Nm], per joint (default: Table 2's c1)
   std::vector<double> collision_threshold = {8, 8, 4, 4, 2, 2, 1};
@@ -86,6 +89,7 @@ class PlaybackMachine {
  public:
   /// Validates params for the trajectory's dof and the trajectory (ConfigError / InputError).
   PlaybackMachine(PlaybackParams params, const Trajectory& traj);
+  /// tau_ext is first offset-corrected (params.offset; none: as given).
   const PlaybackOutput& step(const PlaybackInput& in) noexcept;
   [[nodiscard]] const PlaybackState& state() const noexcept { return state_; }
   [[nodiscard]] const PlaybackParams& params() const noexcept { return params_; }
@@ -98,6 +102,7 @@ class PlaybackMachine {
  private:
   void enter(BehaviorState s, double t) noexcept;
   void emit(const Event& e) noexcept { out_.events.push(e); }
+  const PlaybackOutput& advance(const PlaybackInput& in) noexcept;
   void start_profile(double t, std::span<const double> q) noexcept;
   /// Collision test; returns true (and moves to the e-stop) when one is detected.
   bool check_collision(const PlaybackInput& in) noexcept;
@@ -110,6 +115,7 @@ class PlaybackMachine {
   PlaybackParams params_;
   int dof_;
   recognizer::Recognizer rec_;
+  recognizer::OffsetRemover offset_;
   Eigen::VectorXd times_;  ///< [s] from the first point
   SampleMatrix q_, dq_;    ///< plan points and their velocities (via: spline tangents)
   PlaybackState state_;

@@ -11,12 +11,15 @@
 #include "dteach/behavior/events.hpp"
 #include "dteach/controller/controller.hpp"
 #include "dteach/core/types.hpp"
+#include "dteach/recognizer/offset.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::behavior {
 
 struct TeachingParams {
   recognizer::Params recognizer;  ///< double-tap recognizer (default: Table 2)
+  /// standstill offset removal of tau_ext before everything else (default: none)
+  recognizer::OffsetParams offset;
   /// effective teaching force: ||tau_ext|| above this counts as the human guiding [Nm], > 0
   double teach_force = 0.1;
   /// force-free -> locked after this long without effective teaching force [s]; 0 disables it
@@ -81,6 +84,7 @@ class TeachingMachine {
  public:
   /// Validates `params` for `dof` (ConfigError).
   TeachingMachine(TeachingParams params, int dof);
+  /// tau_ext is first offset-corrected (params.offset; none: as given).
   const TeachingOutput& step(const TeachingInput& in) noexcept;
   /// Ends the session: a force-free segment is closed (end reason session_end) and the machine
   /// is locked; returns the output with that event (segment_done when a segment was open).
@@ -94,10 +98,12 @@ class TeachingMachine {
  private:
   void lock(double t, Trigger why, std::span<const double> q, const Event& base) noexcept;
   void emit(const Event& e) noexcept { out_.events.push(e); }
+  const TeachingOutput& advance(const TeachingInput& in) noexcept;
 
   TeachingParams params_;
   int dof_;
   recognizer::Recognizer rec_;
+  recognizer::OffsetRemover offset_;
   TeachingState state_;
   TeachingOutput out_;
 };

@@ -3,6 +3,7 @@
 /// itself knows no file or log (dteach::recognizer needs only dteach::core).
 #include "dteach/log/io.hpp"
 #include "dteach/log/log.hpp"
+#include "dteach/recognizer/offset.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::scoring {
@@ -17,11 +18,18 @@ void require_recognizable(const log::LogHeader& header, const recognizer::Params
 [[nodiscard]] double window_dt_hint(const log::LogHeader& header) noexcept;
 
 /// Streams a log through a Recognizer in blocks of `block_rows` samples; the events are the same
-/// whatever the block size.
+/// whatever the block size. With `offset` (mode != none) tau_ext passes an OffsetRemover gated by
+/// the recognizer's phase first (docs/recognizer.md, "Beyond the paper").
 [[nodiscard]] recognizer::Result recognize(log::LogReader& reader, const recognizer::Params& params,
-                                           log::Index block_rows = 65536);
+                                           log::Index block_rows = 65536,
+                                           const recognizer::OffsetParams& offset = {});
 /// Same on a log in memory.
 [[nodiscard]] recognizer::Result recognize(const log::JointLog& log,
-                                           const recognizer::Params& params);
+                                           const recognizer::Params& params,
+                                           const recognizer::OffsetParams& offset = {});
+/// Replaces the log's tau_ext by what recognize() with `offset` feeds the recognizer (the
+/// remover gated by a Recognizer with `params`), e.g. to tune on corrected data. No-op for none.
+void remove_offsets(log::JointLog& log, const recognizer::Params& params,
+                    const recognizer::OffsetParams& offset);
 
 }  // namespace dteach::scoring

@@ -29,6 +29,7 @@
 
 #include "dteach/core/progress.hpp"
 #include "dteach/log/io.hpp"
+#include "dteach/recognizer/offset.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::scoring {
@@ -51,6 +52,8 @@ struct ScoreOptions {
   /// a file or log that cannot be read is reported in ScoreSummary::skipped and the rest scored;
   /// false: the first one ends the run (all-or-nothing)
   bool keep_going = false;
+  /// standstill offset removal of tau_ext before the recognizer (default: none)
+  recognizer::OffsetParams offset;
 
   /// ConfigError naming the field, its value and the violated constraint.
   void validate() const;
