@@ -145,6 +145,8 @@ const std::map<std::string, std::string> kMetavar = {
     {"--segment", "NAME"},  {"--help", ""},         {"--force", ""},
     {"--allow-nan", ""},    {"--full-report", ""},  {"--progress", ""},
     {"--quiet", ""},        {"--columns", "PRESET|FILE"}, {"--no-sanity", ""},
+    {"--payload", "M,X,Y,Z|PRESET|FILE"}, {"--zero-offset", "none|start|standstill"},
+    {"--teach-force", "NM"},
 };
 
 // Where the same option means another thing, so its metavar differs on purpose.

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/core/text_file.hpp"
 #include "dteach/core/yaml.hpp"
 #include "dteach/log/sanity.hpp"
@@ -246,6 +247,85 @@ void add_model_options(CLI::App& cmd, ModelArgs& args) {
       ->type_name("LINK")
       ->capture_default_str()
       ->needs(urdf);
+  std::string presets;
+  for (const std::string& p : model::payload_presets()) presets += (presets.empty() ? "" : ", ") + p;
+  cmd.add_option("--payload", args.payload,
+                 "Load on the flange: M,X,Y,Z (a point mass [kg] at [m] in the flange frame), a "
+                 "preset (" + presets + ") or a payload YAML (payload: map, e.g. "
+                 "calibration/payloads/franka-hand.yaml); replaces the calibration's")
+      ->transform(shipped_file("--payload"))
+      ->type_name("M,X,Y,Z|PRESET|FILE");
+}
+
+model::Payload payload_arg(const std::string& text) {
+  if (std::optional<model::Payload> p = model::payload_preset(text)) return *p;
+  if (text.find(',') == std::string::npos) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(text, ec)) {
+      std::string presets;
+      for (const std::string& p : model::payload_presets()) presets += (presets.empty() ? "" : ", ") + p;
+      throw ConfigError("--payload '" + text + "': not a preset (" + presets +
+                        "), not M,X,Y,Z and no such file");
+    }
+    model::Payload p = model::load_payload(text);
+    if (p.name.empty()) p.name = text;
+    return p;
+  }
+  std::vector<double> v;
+  std::string_view rest = text;
+  while (true) {
+    const auto comma = rest.find(',');
+    std::string_view item = rest.substr(0, comma);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+    const std::optional<double> x = parse_finite(item);
+    if (!x) {
+      throw ConfigError("--payload '" + text + "': '" + std::string(item) +
+                        "' is not a finite number (expected M,X,Y,Z: mass [kg], CoM [m] in the "
+                        "flange frame)");
+    }
+    v.push_back(*x);
+    if (comma == std::string_view::npos) break;
+    rest.remove_prefix(comma + 1);
+  }
+  if (v.size() != 4) {
+    throw ConfigError("--payload '" + text + "': " + std::to_string(v.size()) +
+                      " numbers, expected 4: M,X,Y,Z (mass [kg], CoM [m] in the flange frame)");
+  }
+  model::Payload p;
+  p.name = text;
+  p.mass = v[0];
+  p.com = Eigen::Vector3d(v[1], v[2], v[3]);
+  try {
+    p.validate();
+  } catch (const ConfigError& e) {
+    throw ConfigError("--payload: " + std::string(e.what()));
+  }
+  return p;
+}
+
+CLI::Option* add_zero_offset_option(CLI::App& cmd, std::string& mode) {
+  return cmd
+      .add_option("--zero-offset", mode,
+                  "Remove tau_ext's standstill offset before the recognizer: start (mean of the "
+                  "first still interval) or standstill (then slow tracking while still, never "
+                  "in a tap); docs/recognizer.md")
+      ->check(CLI::Validator(CLI::IsMember({"none", "start", "standstill"})).description(""))
+      ->type_name("none|start|standstill")
+      ->default_str("none");
+}
+
+recognizer::OffsetParams zero_offset(const std::string& mode) {
+  recognizer::OffsetParams p;
+  p.mode = recognizer::parse_zero_offset(mode.empty() ? "none" : mode, "--zero-offset");
+  return p;
+}
+
+std::string zero_offset_line(const recognizer::OffsetParams& p) {
+  if (p.mode == recognizer::ZeroOffset::none) return {};
+  return "offset removal: " + std::string(recognizer::to_string(p.mode)) + " (still " +
+         format_shortest(p.still_window) + " s; tracking tau " + format_shortest(p.time_constant) +
+         " s, <= " + format_shortest(p.max_rate) + " Nm/s)\n";
 }
 
 void add_urdf_options(CLI::App& cmd, ModelArgs& args) {
@@ -268,7 +348,14 @@ std::optional<model::RobotModel> load_model(const ModelArgs& args) {
       throw ConfigError("--urdf '" + args.urdf +
                         "': needs --calibration FILE (a URDF carries no joint calibration)");
     }
-    return std::nullopt;
+    if (args.payload.empty()) return std::nullopt;
+    // The built-in Panda with a load on its flange.
+    const model::RobotModel panda = model::RobotModel::panda();
+    model::Calibration c = panda.calibration();
+    c.payload = payload_arg(args.payload);
+    c.source = "the built-in Panda (calibration/panda.urdf, calibration/panda.yaml); payload " +
+               c.payload->describe();
+    return panda.with_calibration(std::move(c), "--payload");
   }
   const std::string origin = "file '" + args.calibration + "'";
   model::RobotModel m = args.urdf.empty()
@@ -282,6 +369,8 @@ std::optional<model::RobotModel> load_model(const ModelArgs& args) {
                              ? "the built-in calibration/panda.urdf"
                              : args.urdf + " (" + args.base_link + " -> " + args.tip_link + ")";
   c.source = args.calibration + " on " + on + (c.source.empty() ? "" : "; " + c.source);
+  if (!args.payload.empty()) c.payload = payload_arg(args.payload);
+  if (c.payload) c.source += "; payload " + c.payload->describe();
   return m.with_calibration(std::move(c), origin);
 }
 

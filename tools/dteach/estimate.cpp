@@ -71,6 +71,7 @@ void run_estimate(const EstimateArgs& args) {
   }
 
   std::optional<model::RobotModel> loaded = load_model(args.model);
+  const std::string model_note = model_line(loaded);  // before the model is moved out
   const model::RobotModel m = loaded ? std::move(*loaded) : model::RobotModel::panda();
   if (args.gain.size() == 1) {
     options.gain = JointVector::Constant(m.dof(), args.gain.front());
@@ -85,7 +86,8 @@ void run_estimate(const EstimateArgs& args) {
   std::vector<log::JointLog> logs = log::read_logs(paths, read);
   const estimator::LogsSummary s = estimator::estimate_logs(m, options, logs);
   plan.stage_logs(args.output, logs);
-  plan.commit("estimate: " + s.brief_report() + " -> " + args.output.string() + "\n");
+  plan.commit("estimate: " + s.brief_report() + " -> " + args.output.string() + "\n" +
+              model_note);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@ struct RecognizeArgs {
   std::string log_name;
   bool allow_nan = false;
   LogInputArgs input;
+  std::string zero_offset = "none";
   bool force = false;
 };
 
@@ -32,6 +33,7 @@ void run_recognize(const RecognizeArgs& args) {
 
   recognizer::Params params = recognizer_params(args.params_file, args.sets);
   params.validate();
+  const recognizer::OffsetParams offset = zero_offset(args.zero_offset);
   const log::ReadOptions read{.allow_nan = args.allow_nan,
                               .columns = column_map(args.input, args.params_file)};
   std::vector<log::LogRef> refs;
@@ -42,7 +44,7 @@ void run_recognize(const RecognizeArgs& args) {
   std::vector<recognizer::LogEvents> results;
   for (const auto& ref : refs) {
     auto reader = log::open_log(ref, read);
-    results.push_back({ref.file.string(), ref.log, scoring::recognize(*reader, params)});
+    results.push_back({ref.file.string(), ref.log, scoring::recognize(*reader, params, 65536, offset)});
   }
   if (results.empty())
     throw InputError("no log named '" + args.log_name + "' in the given paths");
@@ -50,8 +52,9 @@ void run_recognize(const RecognizeArgs& args) {
   plan.stage_text(args.json_out, recognizer::events_json(results, params));
   plan.stage_text(args.csv_out, recognizer::events_csv(results));
   // With an event list on stdout the text list is left out, so stdout stays that one document.
-  plan.commit(args.json_out == "-" || args.csv_out == "-" ? std::string()
-                                                          : recognizer::events_text(results));
+  plan.commit(args.json_out == "-" || args.csv_out == "-"
+                  ? std::string()
+                  : recognizer::events_text(results) + zero_offset_line(offset));
 }
 }  // namespace
 
@@ -71,6 +74,7 @@ void register_recognize(CLI::App& app) {
       ->type_name("FILE|-");
   cmd->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (they are skipped)");
   add_log_input_options(*cmd, args->input);
+  add_zero_offset_option(*cmd, args->zero_offset);
   cmd->add_flag("--force", args->force, "Overwrite existing --json / --csv files");
   cmd->callback([args] { run_recognize(*args); });
 }

@@ -47,6 +47,9 @@ struct ReplayArgs {
   std::vector<double> collision;
   double host_hz = 100.0;
   std::string timeline;
+  std::string zero_offset = "none";
+  double teach_force = 0.0;
+  CLI::Option* teach_force_opt = nullptr;  // the teaching audit only
   bool force = false;
   bool quiet = false;
   ModelArgs model;  // closed loop only
@@ -64,6 +67,9 @@ void run_closed(const ReplayArgs& a) {
   o.playback.recognizer = recognizer_params(a.params_file, a.sets, o.playback.recognizer);
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
+  if (a.teach_force_opt->count() > 0)
+    throw ConfigError("replay: --teach-force is for the teaching audit (--log without --trajectory)");
+  o.playback.offset = zero_offset(a.zero_offset);
   o.via_points = a.via_points;
   o.start_at_end = a.start_at_end;
   o.host_hz = a.host_hz;
@@ -87,7 +93,8 @@ void run_closed(const ReplayArgs& a) {
   plan.stage_text(st_out, sum.stats.json());
   plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
               a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
-              sum.brief_report() + model_line(m) + "wrote " + log_out.string() + ", " +
+              sum.brief_report() + model_line(m) + zero_offset_line(o.playback.offset) + "wrote " +
+              log_out.string() + ", " +
               tl_out.string() + ", " + st_out.string() + "\n");
 }
 
@@ -98,6 +105,10 @@ void run_audit(const ReplayArgs& a) {
     throw ConfigError(
         "replay --log: --calibration / --urdf are for the closed loop (the audit "
         "uses no robot model); drop them");
+  if (!a.model.payload.empty())
+    throw ConfigError(
+        "replay --log: --payload is for the closed loop (the audit uses no robot model: give the "
+        "payload to `dteach estimate` when filling the log's tau_ext)");
   const std::vector<fs::path> paths{a.rec_log};
   const std::vector<log::LogRef> refs = log::list_logs(paths);
   if (refs.empty()) throw InputError("'" + a.rec_log + "' holds no log");
@@ -121,6 +132,14 @@ void run_audit(const ReplayArgs& a) {
       recognizer_params(a.params_file, a.sets, o.teaching.recognizer);
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
+  o.teaching.offset = o.playback.offset = zero_offset(a.zero_offset);
+  if (a.teach_force_opt->count() > 0) {
+    if (!a.trajectory_opt.empty())
+      throw ConfigError(
+          "replay --log: --teach-force is for the teaching audit; the playback audit "
+          "(--trajectory) has no teaching force");
+    o.teaching.teach_force = a.teach_force;
+  }
   std::optional<behavior::Trajectory> traj;
   if (!a.trajectory_opt.empty()) {
     traj = behavior::read_trajectory(a.trajectory_opt, a.segment);
@@ -144,7 +163,8 @@ void run_audit(const ReplayArgs& a) {
     plan.remove_stale(tr_out);  // an old one would not belong to the new decisions
   }
   plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
-              ref->file.string() + " / " + ref->log + ": " + sum.brief_report() + tail + "\n");
+              ref->file.string() + " / " + ref->log + ": " + sum.brief_report() +
+              zero_offset_line(o.teaching.offset) + tail + "\n");
 }
 
 }  // namespace
@@ -199,6 +219,13 @@ void register_replay(CLI::App& app) {
       ->capture_default_str();
   add_model_options(*cmd, args->model);
   add_log_input_options(*cmd, args->input);
+  add_zero_offset_option(*cmd, args->zero_offset);
+  args->teach_force_opt =
+      cmd->add_option("--teach-force", args->teach_force,
+                      "Teaching audit (--log): effective teaching force, ||tau_ext|| [Nm]; above "
+                      "the log's at-rest ||tau_ext||")
+          ->type_name("NM")
+          ->default_str(format_shortest(behavior::default_teaching_params().teach_force));
   cmd->add_option("--timeline", args->timeline, "Also write the timeline here (.csv or .json)")
       ->type_name("FILE");
   cmd->add_flag("--force", args->force, "Overwrite existing outputs");

@@ -31,6 +31,7 @@ struct ScoreArgs {
   std::optional<double> max_fp_per_hour;
   bool allow_nan = false;
   LogInputArgs input;
+  std::string zero_offset = "none";
   bool force = false;
   bool keep_going = false;
   bool progress = false;
@@ -54,6 +55,7 @@ void run_score(const ScoreArgs& args) {
   options.allow_nan = args.allow_nan;
   options.columns = column_map(args.input, args.params_file);
   options.keep_going = args.keep_going;
+  options.offset = zero_offset(args.zero_offset);
   options.validate();
   scoring::Thresholds thresholds;
   thresholds.min_f1 = args.min_f1;
@@ -73,7 +75,7 @@ void run_score(const ScoreArgs& args) {
   for (const std::string& e : summary.skipped) write_stream(stderr, "dteach: skipped: " + e + "\n");
   for (const std::string& w : summary.warnings()) write_stream(stderr, "dteach: warning: " + w + "\n");
 
-  std::string report = summary.full_report();
+  std::string report = summary.full_report() + zero_offset_line(options.offset);
   if (failed.empty() && (thresholds.min_f1 || thresholds.max_fp_per_hour)) {
     report += "score: PASS: every threshold holds\n";
   }
@@ -114,6 +116,7 @@ void register_score(CLI::App& app) {
   sub->add_flag("--allow-nan", args->allow_nan,
                 "Accept NaN/Inf samples (the recognizer skips them)");
   add_log_input_options(*sub, args->input);
+  add_zero_offset_option(*sub, args->zero_offset);
   sub->add_flag("--force", args->force, "Overwrite an existing --json file");
   sub->add_flag("--keep-going", args->keep_going,
                 "Report each unreadable file or log on stderr and score the rest (default: the "

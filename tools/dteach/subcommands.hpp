@@ -18,6 +18,7 @@
 #include "dteach/log/columns.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/recognizer/offset.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::cli {
@@ -98,11 +99,18 @@ struct ModelArgs {
   std::string calibration;  ///< calibration YAML whose `model:` section is used
   std::string base_link = "panda_link0";  ///< chain base link in `urdf`
   std::string tip_link = "panda_link8";   ///< chain tip link in `urdf`
+  /// `--payload`: m,x,y,z (a point mass [kg] at [m] in the flange frame), a preset name
+  /// (model::payload_presets()) or a payload file; empty = the calibration's (none for the Panda)
+  std::string payload;
   /// The files given (inputs an output must not replace).
   [[nodiscard]] std::vector<std::filesystem::path> files() const {
     std::vector<std::filesystem::path> f;
     for (const std::string* s : {&urdf, &calibration}) {
       if (!s->empty()) f.emplace_back(*s);
+    }
+    if (!payload.empty() && !model::payload_preset(payload) &&
+        payload.find(',') == std::string::npos) {
+      f.emplace_back(payload);
     }
     return f;
   }
@@ -110,8 +118,20 @@ struct ModelArgs {
 
 /// Adds the robot-model options to `cmd`: --calibration FILE alone applies that calibration's
 /// `model:` section (joints and link overrides) to the embedded Panda URDF; --urdf FILE (needs
-/// --calibration) uses that URDF, --base-link / --tip-link (need --urdf) pick its chain.
+/// --calibration) uses that URDF, --base-link / --tip-link (need --urdf) pick its chain;
+/// --payload M,X,Y,Z|PRESET|FILE puts a load on the flange (alone: on the built-in Panda).
 void add_model_options(CLI::App& cmd, ModelArgs& args);
+/// The payload `--payload` names (see ModelArgs::payload). ConfigError / InputError naming the
+/// option and what was expected.
+[[nodiscard]] model::Payload payload_arg(const std::string& text);
+
+/// `--zero-offset none|start|standstill` (the standstill offset removal of tau_ext before the
+/// recognizer, docs/recognizer.md) into `mode`.
+CLI::Option* add_zero_offset_option(CLI::App& cmd, std::string& mode);
+/// The offset-removal parameters of `--zero-offset` (the library's defaults with that mode).
+[[nodiscard]] recognizer::OffsetParams zero_offset(const std::string& mode);
+/// One output line naming the offset removal ("offset removal: standstill\n"), empty for none.
+[[nodiscard]] std::string zero_offset_line(const recognizer::OffsetParams& p);
 /// The chain options alone (--urdf FILE, --base-link / --tip-link, which need --urdf), for a
 /// command whose calibration comes from an option of its own (`identify --init`): `args.urdf`,
 /// `base_link` and `tip_link` are set, `args.calibration` is left to the command.

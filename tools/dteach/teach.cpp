@@ -42,6 +42,7 @@ struct TeachArgs {
   CLI::Option* median_opt = nullptr;
   double host_hz = 100.0;
   std::string timeline;
+  std::string zero_offset = "none";
   bool force = false;
   bool quiet = false;
   ModelArgs model;
@@ -55,6 +56,7 @@ void run(const TeachArgs& a) {
   if (a.teach_force_opt->count() > 0) o.teaching.teach_force = a.teach_force;
   if (a.idle_opt->count() > 0) o.teaching.idle_timeout_s = a.idle_timeout;
   if (a.median_opt->count() > 0) o.teaching.median_window = a.median_window;
+  o.teaching.offset = zero_offset(a.zero_offset);
   o.host_hz = a.host_hz;
   o.validate(static_cast<int>(sc.initial_q.size()), sc.control_hz);
 
@@ -88,7 +90,8 @@ void run(const TeachArgs& a) {
     tail += fs::exists(traj_out, ec) ? ", the old one removed)" : ")";
   }
   plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
-              sum.brief_report() + model_line(m) + tail + "\n");
+              sum.brief_report() + model_line(m) + zero_offset_line(o.teaching.offset) + tail +
+              "\n");
 }
 
 }  // namespace
@@ -126,6 +129,7 @@ void register_teach(CLI::App& app) {
       ->type_name("HZ")
       ->capture_default_str();
   add_model_options(*cmd, args->model);
+  add_zero_offset_option(*cmd, args->zero_offset);
   cmd->add_option("--timeline", args->timeline, "Also write the timeline here (.csv or .json)")
       ->type_name("FILE");
   cmd->add_flag("--force", args->force, "Overwrite existing outputs");

@@ -12,6 +12,7 @@
 #include "dteach/core/number.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/recognizer/params_io.hpp"
+#include "dteach/scoring/recognize.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_search.hpp"
 #include "output_plan.hpp"
@@ -41,6 +42,7 @@ struct TuneArgs {
   bool compare_search = false;
   std::string search_kind = "grid";
   LogInputArgs input;
+  std::string zero_offset = "none";
   int search_levels = tuning::SearchOptions{}.levels;
   int search_samples = tuning::SearchOptions{}.samples;
   bool force = false;
@@ -56,6 +58,7 @@ std::string command_line(const TuneArgs& a) {
   if (!a.fix.empty()) c += " --fix " + a.fix;
   c += " --val " + format_shortest(a.val) + " --seed " + std::to_string(a.seed) + " --fa-weight " +
        format_shortest(a.fa_weight) + " --starts " + std::to_string(a.starts);
+  if (a.zero_offset != "none") c += " --zero-offset " + a.zero_offset;
   return c;
 }
 
@@ -87,7 +90,11 @@ void run_tune(const TuneArgs& args) {
   for (const auto& f : args.input.files()) plan.input(f);
   const log::ReadOptions read{.allow_nan = false, .columns = column_map(args.input, args.prior)};
   check_logs(log::list_logs(paths), read, args.input);
-  const tuning::TuneData data = tuning::load_data(paths, read);
+  const recognizer::OffsetParams offset = zero_offset(args.zero_offset);
+  tuning::TuneData data = tuning::load_data(paths, read);
+  // The thresholds are fitted to what the recognizer will see: tau_ext corrected once, the
+  // remover gated by the prior's recognizer (docs/recognizer.md, "Beyond the paper").
+  for (auto& e : data.logs) scoring::remove_offsets(e.log, options.prior, offset);
   for (const auto& e : data.logs) {
     if (!e.log.labels.empty()) continue;
     write_stream(stderr, "dteach: warning: log '" + e.log.meta.name +
@@ -97,7 +104,7 @@ void run_tune(const TuneArgs& args) {
   }
   const tuning::TuneSummary summary =
       tuning::Tune(options, data, progress_bar(args.progress, "solves"));
-  std::string text = summary.full_report();
+  std::string text = summary.full_report() + zero_offset_line(offset);
 
   std::unique_ptr<tuning::SearchResult> search;
   if (args.compare_search) {
@@ -161,6 +168,7 @@ void register_tune(CLI::App& app) {
                 "Overwrite an existing output calibration or --json report");
   add_progress_flag(*sub, args->progress);
   add_log_input_options(*sub, args->input);
+  add_zero_offset_option(*sub, args->zero_offset);
   sub->callback([args] { run_tune(*args); });
 }
 
