@@ -279,5 +279,37 @@ TEST(Teaching, StepDoesNotAllocate) {
   EXPECT_EQ(m.state().state, BehaviorState::locked);
 }
 
+TEST(Teaching, StandstillOffsetRemovalLetsTheOneSecondRuleLock) {
+  // A real estimate's standstill offsets (0.3-0.9 Nm per joint, ||.|| = 1.7 Nm) are always above
+  // teach_force = 0.1 Nm: without offset removal force-free never times out. With standstill
+  // removal (bias found while locked and still, 0.5 s in) the double tap at 1.0 s frees the arm at
+  // 1.23 s and nothing but the offsets follows, so it locks 1 s after the tap's last force sample.
+  const std::vector<double> offsets = {0.6, -0.9, 0.3, 0.8, -0.5, 0.4, -0.7};
+  const std::vector<test::Pulse> taps = test::double_tap(3, 1.0);
+  auto tau_of = [&](double t) {
+    JointVector f = test::torque_at(t, taps);
+    for (int j = 0; j < kDof; ++j) f[j] += offsets[static_cast<std::size_t>(j)];
+    return f;
+  };
+  for (const auto mode : {recognizer::ZeroOffset::none, recognizer::ZeroOffset::standstill}) {
+    TeachingParams p;
+    p.offset.mode = mode;
+    TeachingMachine m(p, kDof);
+    const auto tr = transitions(drive(m, 5.0, still, tau_of).events);
+    ASSERT_GE(tr.size(), 2u);
+    EXPECT_EQ(tr[1].trigger, Trigger::double_tap);
+    EXPECT_NEAR(tr[1].t, 1.23, 1e-9);
+    if (mode == recognizer::ZeroOffset::none) {
+      EXPECT_EQ(tr.size(), 2u) << "force-free must not time out: ||tau_ext|| stays 1.7 Nm";
+    } else {
+      ASSERT_EQ(tr.size(), 3u);
+      EXPECT_EQ(tr[2].trigger, Trigger::no_teaching_force);
+      // The tap's tail is the last force (> 0.1 Nm): within 1.2 s of entering force-free.
+      EXPECT_GT(tr[2].t, 2.2);
+      EXPECT_LT(tr[2].t, 2.45);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace dteach::behavior

@@ -261,7 +261,7 @@ TEST(CalibrationYaml, OtherTopLevelSectionsAreIgnored) {
 
 TEST(CalibrationYaml, ErrorsNameFileAndKey) {
   EXPECT_EQ(input_error(replace(kMinimal, "  robot: t\n", "  robot: t\n  colour: red\n")),
-            "file 'c.yaml', line 3, column 11: model.colour: unknown key (expected robot, source, joints, links)");
+            "file 'c.yaml', line 3, column 11: model.colour: unknown key (expected robot, source, joints, links, payload)");
   EXPECT_EQ(input_error(replace(kMinimal, "stiffness:", "stifness:")),
             "file 'c.yaml', line 6, column 17: model.joints[1].stifness: unknown key (expected name, motor_inertia, "
             "stiffness, damping, friction, limits, torque_noise)");
