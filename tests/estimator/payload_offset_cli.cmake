@@ -44,8 +44,8 @@ if(NOT out MATCHES "robot model: .*payload franka-hand: 0.73 kg, CoM \\(-0.00707
 endif()
 # The real robot's estimate: the observer without the hand, and (the README line) with it.
 dteach_run(estimate ${OUT}/hand.h5 -o ${OUT}/nohand_est.h5)
-if(out MATCHES "payload")
-  message(FATAL_ERROR "estimate without --payload names one:\n${out}")
+if(out MATCHES "robot model:")
+  message(FATAL_ERROR "estimate without model options names a model:\n${out}")
 endif()
 dteach_run(estimate ${OUT}/hand.h5 --payload franka-hand -o ${OUT}/hand_est.h5)
 if(NOT out MATCHES "payload franka-hand")
