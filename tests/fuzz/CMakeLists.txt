@@ -4,6 +4,7 @@
 #  - fuzz_<name>: the libFuzzer binary, when DTEACH_FUZZ is on (clang); scripts/fuzz runs them.
 set(fuzz_deps_csv_log dteach::log)
 set(fuzz_deps_labels dteach::log)
+set(fuzz_deps_mcap_log dteach::log)
 set(fuzz_deps_hdf5_log dteach::log dteach::behavior hdf5::hdf5)
 set(fuzz_deps_hdf5_bytes dteach::log dteach::behavior)
 set(fuzz_deps_yaml dteach::recognizer dteach::controller dteach::model dteach::sim)
@@ -12,7 +13,7 @@ set(fuzz_deps_recognizer dteach::recognizer)
 set(fuzz_deps_behavior dteach::behavior)
 # hdf5_bytes mutates raw file bytes, which reach libhdf5's own header parsers: replayed here, fuzzed
 # only on request (docs/reliability.md); hdf5_log fuzzes structured files.
-set(DTEACH_FUZZ_HARNESSES csv_log labels hdf5_log hdf5_bytes yaml urdf recognizer behavior
+set(DTEACH_FUZZ_HARNESSES csv_log labels hdf5_log hdf5_bytes yaml urdf recognizer behavior mcap_log
     CACHE INTERNAL "")
 
 foreach(h IN LISTS DTEACH_FUZZ_HARNESSES)

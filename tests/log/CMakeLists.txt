@@ -21,3 +21,25 @@ dteach_add_test(log sidecar DEPS dteach::log)
 add_test(NAME log.foreign_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/foreign_cli.sh
          $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
 set_tests_properties(log.foreign_cli PROPERTIES LABELS log)
+# ROS 2 bags (docs/formats.md "ROS 2 bags"): fixtures written at test time by independent writers
+# (tests/log/rosbag: @mcap/core + @foxglove/cdr from scripts/npm, Python's sqlite3) into the build
+# tree; the unit tests find them through DTEACH_ROSBAG_FIXTURES.
+set(rosbag_fixtures ${CMAKE_CURRENT_BINARY_DIR}/rosbag)
+add_test(NAME log.rosbag_fixtures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rosbag/fixtures.sh
+         $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR} ${rosbag_fixtures})
+set_tests_properties(log.rosbag_fixtures PROPERTIES FIXTURES_SETUP rosbag LABELS log)
+foreach(unit cdr mcap bag)
+  dteach_add_test(log ${unit} DEPS dteach::log)
+  target_include_directories(test_log_${unit} PRIVATE ${PROJECT_SOURCE_DIR}/libs/log/src)
+  set_tests_properties(log.${unit} PROPERTIES FIXTURES_REQUIRED rosbag
+                       ENVIRONMENT DTEACH_ROSBAG_FIXTURES=${rosbag_fixtures})
+endforeach()
+# The same session as CSV, HDF5, every MCAP variant and sqlite3: identical events from recognize
+# and score; the README example; each malformed bag refused on one line (or read to its cut).
+add_test(NAME log.rosbag_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_cli.sh
+         $<TARGET_FILE:dteach> ${rosbag_fixtures})
+set_tests_properties(log.rosbag_cli PROPERTIES FIXTURES_REQUIRED rosbag LABELS log)
+# A bag of a few hundred MB converts in bounded memory (peak RSS of dteach convert).
+add_test(NAME log.rosbag_large COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rosbag_large.sh
+         $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/rosbag_large)
+set_tests_properties(log.rosbag_large PROPERTIES LABELS log)

@@ -321,6 +321,26 @@ void add_log_input_options(CLI::App& cmd, LogInputArgs& args) {
       ->type_name("PRESET|FILE");
   cmd.add_flag("--no-sanity", args.no_sanity,
                "Skip the sanity checks of the logs against the robot (time unit, degrees, limits)");
+  cmd.add_option("--topic", args.topic,
+                 "ROS 2 bags: the topic to read (default: the one FrankaState topic, else the one "
+                 "JointState topic)")
+      ->type_name("NAME");
+  cmd.add_option("--time", args.time,
+                 "ROS 2 bags: the log's time, from the message header stamp or the bag's receive time")
+      ->check(CLI::IsMember({"header", "receive"}))
+      ->type_name("header|receive")
+      ->capture_default_str();
+}
+
+log::BagOptions bag_options(const LogInputArgs& args, const model::RobotModel* model) {
+  log::BagOptions o;
+  o.topic = args.topic;
+  o.time = args.time == "receive" ? log::BagTime::receive : log::BagTime::header;
+  if (model) {
+    for (const model::JointCalibration& j : model->calibration().joints) o.joint_names.push_back(j.name);
+    o.robot = model->calibration().robot;
+  }
+  return o;
 }
 
 std::shared_ptr<const log::ColumnMap> column_map(const LogInputArgs& args,

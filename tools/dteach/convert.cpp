@@ -30,11 +30,13 @@ void run_convert(const ConvertArgs& args) {
   options.log = args.log;
   options.allow_nan = args.allow_nan;
   options.columns = column_map(args.log_input);
+  options.bag = bag_options(args.log_input);
   options.force = args.force;
   const log::ConvertPlan plan = log::PlanConvert(options);
   std::vector<log::LogRef> refs;
   for (const auto& item : plan.items) refs.push_back(item.source);
-  check_logs(refs, {.allow_nan = args.allow_nan, .columns = options.columns}, args.log_input);
+  check_logs(refs, {.allow_nan = args.allow_nan, .columns = options.columns, .bag = options.bag},
+             args.log_input);
   static_cast<void>(log::Convert(plan));
 }
 

@@ -80,7 +80,9 @@ void run_estimate(const EstimateArgs& args) {
   }
   options.validate(m.dof());
 
-  const log::ReadOptions read{.allow_nan = args.allow_nan, .columns = column_map(args.log_input)};
+  const log::ReadOptions read{.allow_nan = args.allow_nan,
+                              .columns = column_map(args.log_input),
+                              .bag = bag_options(args.log_input, &m)};
   check_logs(log::list_logs(paths), read, args.log_input, &m);
   std::vector<log::JointLog> logs = log::read_logs(paths, read);
   const estimator::LogsSummary s = estimator::estimate_logs(m, options, logs);

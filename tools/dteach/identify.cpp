@@ -107,7 +107,8 @@ void run_identify(const IdentifyArgs& args) {
                 model::parse_calibration(init_text, origin), origin)
           : model::RobotModel::from_files(args.model.urdf, args.init, args.model.base_link,
                                           args.model.tip_link);
-  const log::ReadOptions read{.allow_nan = true, .columns = column_map(args.input)};
+  const log::ReadOptions read{
+      .allow_nan = true, .columns = column_map(args.input), .bag = bag_options(args.input, &init)};
   check_logs(log::list_logs(args.inputs), read, args.input, &init);
   const std::vector<log::JointLog> logs = log::read_logs(args.inputs, read);
   if (logs.empty()) throw InputError("identify: the inputs contain no logs");

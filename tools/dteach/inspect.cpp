@@ -33,7 +33,9 @@ void run_inspect(const InspectArgs& args) {
   plan.logs(paths).output(args.json, "--json");
   for (const auto& f : args.input.files()) plan.input(f);
 
-  const log::ReadOptions options{.allow_nan = args.allow_nan, .columns = column_map(args.input)};
+  const log::ReadOptions options{.allow_nan = args.allow_nan,
+                                 .columns = column_map(args.input),
+                                 .bag = bag_options(args.input)};
   const std::vector<log::LogRef> refs = log::list_logs(paths);
   // inspect is for looking at a log: what the checks find is printed, not a reason to stop.
   check_logs(refs, options, args.input, nullptr, /*warn_only=*/true);

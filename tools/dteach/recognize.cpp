@@ -33,7 +33,8 @@ void run_recognize(const RecognizeArgs& args) {
   recognizer::Params params = recognizer_params(args.params_file, args.sets);
   params.validate();
   const log::ReadOptions read{.allow_nan = args.allow_nan,
-                              .columns = column_map(args.input, args.params_file)};
+                              .columns = column_map(args.input, args.params_file),
+                              .bag = bag_options(args.input)};
   std::vector<log::LogRef> refs;
   for (const auto& ref : log::list_logs(args.paths)) {
     if (args.log_name.empty() || ref.log == args.log_name) refs.push_back(ref);

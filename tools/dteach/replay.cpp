@@ -113,7 +113,9 @@ void run_audit(const ReplayArgs& a) {
     throw InputError("file '" + a.rec_log + "' holds " + std::to_string(refs.size()) +
                      " logs: name one with --log-name");
   }
-  const log::ReadOptions read{.allow_nan = false, .columns = column_map(a.input, a.params_file)};
+  const log::ReadOptions read{.allow_nan = false,
+                              .columns = column_map(a.input, a.params_file),
+                              .bag = bag_options(a.input)};
   check_logs(std::span<const log::LogRef>(ref, 1), read, a.input);
   const log::JointLog lg = log::read_log(*ref, read);
   behavior::AuditOptions o;

@@ -53,6 +53,7 @@ void run_score(const ScoreArgs& args) {
   options.tol = args.tol;
   options.allow_nan = args.allow_nan;
   options.columns = column_map(args.input, args.params_file);
+  options.bag = bag_options(args.input);
   options.keep_going = args.keep_going;
   options.validate();
   scoring::Thresholds thresholds;
@@ -63,7 +64,8 @@ void run_score(const ScoreArgs& args) {
   plan.logs(paths).input(args.params_file).output(args.json, "--json");
   for (const auto& f : args.input.files()) plan.input(f);
   if (!args.keep_going) {
-    check_logs(log::list_logs(paths), {.allow_nan = args.allow_nan, .columns = options.columns},
+    check_logs(log::list_logs(paths),
+               {.allow_nan = args.allow_nan, .columns = options.columns, .bag = options.bag},
                args.input);
   }
 

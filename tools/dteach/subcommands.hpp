@@ -148,6 +148,8 @@ void stage_timelines(OutputPlan& plan, const std::filesystem::path& file, const 
 struct LogInputArgs {
   std::string columns;     ///< a preset name or a column-map file; empty = none
   bool no_sanity = false;  ///< skip the sanity checks
+  std::string topic;       ///< ROS 2 bags: `--topic`; empty = the default choice
+  std::string time = "header";  ///< ROS 2 bags: `--time header|receive`
   /// The map file, when `columns` names a file (an input an output must not replace).
   [[nodiscard]] std::vector<std::filesystem::path> files() const;
 };
@@ -156,6 +158,10 @@ void add_log_input_options(CLI::App& cmd, LogInputArgs& args);
 /// calibration), else null (dteach's own layout). InputError naming the map or the file.
 [[nodiscard]] std::shared_ptr<const log::ColumnMap> column_map(const LogInputArgs& args,
                                                                const std::string& params_file = {});
+/// The ROS 2 bag options of `--topic` / `--time`, with the joint names (and robot name) of `model`
+/// when given, else the Panda's (docs/formats.md "ROS 2 bags").
+[[nodiscard]] log::BagOptions bag_options(const LogInputArgs& args,
+                                          const model::RobotModel* model = nullptr);
 /// The sanity checks of every log (unless --no-sanity): warnings to stderr, the first error as
 /// InputError (exit 2). Limits from `model` when given, else from the built-in Panda for logs
 /// that name robot `panda`. `warn_only`: errors are printed as such and the command goes on

@@ -85,7 +85,9 @@ void run_tune(const TuneArgs& args) {
   plan.logs(paths).input(args.prior).output(args.output, "-o").output(args.json, "--json");
 
   for (const auto& f : args.input.files()) plan.input(f);
-  const log::ReadOptions read{.allow_nan = false, .columns = column_map(args.input, args.prior)};
+  const log::ReadOptions read{.allow_nan = false,
+                              .columns = column_map(args.input, args.prior),
+                              .bag = bag_options(args.input)};
   check_logs(log::list_logs(paths), read, args.input);
   const tuning::TuneData data = tuning::load_data(paths, read);
   for (const auto& e : data.logs) {

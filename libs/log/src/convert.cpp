@@ -58,7 +58,10 @@ void plan_to_hdf5(ConvertPlan& plan, OutputRule& rule) {
   const std::string e = lower_extension(out);
   if (e != ".h5" && e != ".hdf5") {
     throw ConfigError("output '" + out.string() +
-                      "': converting CSV writes HDF5; name the output *.h5 or *.hdf5");
+                      (plan.from == Format::rosbag
+                           ? "': converting a ROS 2 bag writes HDF5 or CSV; name the output *.h5, "
+                             "*.hdf5 or *.csv"
+                           : "': converting CSV writes HDF5; name the output *.h5 or *.hdf5"));
   }
   rule.add_output(out);
   plan.outputs.push_back(out);
@@ -117,7 +120,10 @@ void plan_to_csv(ConvertPlan& plan, OutputRule& rule) {
 
 std::string convert_message(const ConvertSummary& s) {
   const size_t n = s.plan.items.size();
-  return "converted " + std::to_string(n) + (s.plan.from == Format::csv ? " CSV" : " HDF5") +
+  const char* from = s.plan.from == Format::csv    ? " CSV"
+                     : s.plan.from == Format::hdf5 ? " HDF5"
+                                                   : " ROS 2 bag";
+  return "converted " + std::to_string(n) + from +
          (n == 1 ? " log (" : " logs (") + std::to_string(s.samples) + " samples) into '" +
          s.plan.options.output.string() + "'";
 }
@@ -153,7 +159,13 @@ ConvertPlan PlanConvert(const ConvertOptions& options) {  // NOLINT(readability-
   for (const auto& ref : refs) plan.items.push_back({ref, {}});
 
   plan.from = refs.front().format;
-  plan.to = plan.from == Format::csv ? Format::hdf5 : Format::csv;
+  if (plan.from == Format::rosbag) {
+    // A bag converts either way: HDF5 unless the output names a CSV file or a directory.
+    const std::string e = lower_extension(out);
+    plan.to = (e == ".csv" || fs::is_directory(out, ec)) ? Format::csv : Format::hdf5;
+  } else {
+    plan.to = plan.from == Format::csv ? Format::hdf5 : Format::csv;
+  }
   if (plan.to == Format::hdf5) {
     plan_to_hdf5(plan, rule);
   } else {
@@ -166,7 +178,7 @@ ConvertSummary Convert(const ConvertPlan& plan) {  // NOLINT(readability-identif
   ConvertSummary summary;
   summary.plan = plan;
   const ConvertOptions& o = plan.options;
-  const ReadOptions read{.allow_nan = o.allow_nan, .columns = o.columns};
+  const ReadOptions read{.allow_nan = o.allow_nan, .columns = o.columns, .bag = o.bag};
   if (plan.to == Format::hdf5) {
     // The writer publishes the file only on commit(): a bad log anywhere leaves no output.
     Hdf5Writer writer(o.output, o.hdf5);

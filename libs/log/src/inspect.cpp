@@ -170,7 +170,9 @@ std::string seconds(double s, double scale) {
 }
 std::string seconds(double s) { return seconds(s, s); }
 
-std::string_view format_name(Format f) noexcept { return f == Format::hdf5 ? "hdf5" : "csv"; }
+std::string_view format_name(Format f) noexcept {
+  return f == Format::hdf5 ? "hdf5" : f == Format::csv ? "csv" : "rosbag";
+}
 
 /// A JSON number, or null for NaN/Inf (which JSON cannot represent).
 nlohmann::json json_number(double v) {

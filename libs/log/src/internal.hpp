@@ -14,6 +14,17 @@ namespace dteach::log::detail {
 
 [[nodiscard]] std::unique_ptr<LogReader> open_hdf5_log(const LogRef& ref, const ReadOptions& options);
 [[nodiscard]] std::unique_ptr<LogReader> open_csv_log(const LogRef& ref, const ReadOptions& options);
+[[nodiscard]] std::unique_ptr<LogReader> open_bag_log(const LogRef& ref, const ReadOptions& options);
+
+/// A rosbag2 directory: a directory with a metadata.yaml.
+[[nodiscard]] bool is_bag_directory(const std::filesystem::path& p);
+/// A bare bag storage file: *.mcap or *.db3.
+[[nodiscard]] bool is_bag_file_name(const std::filesystem::path& p);
+/// The log name of a bag: the directory's name, or the storage file's stem.
+[[nodiscard]] std::string bag_log_name(const std::filesystem::path& bag);
+/// What reading a bag directory opens besides the directory: metadata.yaml and the storage files
+/// it names (those that exist). Empty for a bare file.
+[[nodiscard]] std::vector<std::filesystem::path> bag_files_read(const std::filesystem::path& bag);
 
 /// True for a gzip-compressed CSV log name: *.csv.gz, any case.
 [[nodiscard]] bool is_gzip_csv_name(const std::filesystem::path& file);

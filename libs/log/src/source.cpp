@@ -22,6 +22,10 @@ bool is_temporary(const fs::path& p) {
   const std::string name = p.filename().string();
   return name.starts_with('.') && name.find(".tmp-") != std::string::npos;
 }
+// "session_bag/" -> "session_bag": the bag's name, and its sidecar beside it, need the last part.
+fs::path without_trailing_separator(const fs::path& p) {
+  return (!p.has_filename() && p.has_parent_path()) ? p.parent_path() : p;
+}
 }  // namespace
 
 bool detail::has_hdf5_signature(const fs::path& file) {
@@ -35,34 +39,49 @@ bool detail::has_hdf5_signature(const fs::path& file) {
 Format detect_format(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw InputError("file '" + file.string() + "': does not exist");
+  if (detail::is_bag_directory(file)) return Format::rosbag;
+  if (fs::is_directory(file, ec)) {
+    throw InputError("directory '" + file.string() +
+                     "': not a rosbag2 bag (it has no metadata.yaml); give the log files in it");
+  }
   if (!fs::is_regular_file(file, ec))
     throw InputError("file '" + file.string() + "': not a regular file");
   const std::string e = lower_extension(file);
   if (e == ".h5" || e == ".hdf5") return Format::hdf5;
   if (e == ".csv" || detail::is_gzip_csv_name(file)) return Format::csv;
+  if (detail::is_bag_file_name(file)) return Format::rosbag;
   if (detail::has_hdf5_signature(file)) return Format::hdf5;
   throw InputError("file '" + file.string() +
-                   "': unknown format; expected an HDF5 file (.h5, .hdf5) or a CSV log (.csv, .csv.gz)");
+                   "': unknown format; expected an HDF5 file (.h5, .hdf5), a CSV log (.csv, "
+                   ".csv.gz) or a ROS 2 bag (a rosbag2 directory, .mcap, .db3)");
 }
 
 std::vector<fs::path> list_log_files(std::span<const fs::path> paths) {
   std::vector<fs::path> out;
-  for (const auto& p : paths) {
+  for (const auto& given : paths) {
+    const fs::path p = without_trailing_separator(given);
     std::error_code ec;
-    if (fs::is_directory(p, ec)) {
+    if (detail::is_bag_directory(p)) {
+      out.push_back(p);
+    } else if (fs::is_directory(p, ec)) {
       std::vector<fs::path> files;
       for (const auto& entry : fs::directory_iterator(p)) {
+        if (detail::is_bag_directory(entry.path())) {
+          files.push_back(entry.path());
+          continue;
+        }
         if (!entry.is_regular_file()) continue;
         const std::string e = lower_extension(entry.path());
         const bool csv = e == ".csv" || detail::is_gzip_csv_name(entry.path());
-        if ((e == ".h5" || e == ".hdf5" || csv) && !is_labels_sidecar(entry.path()) &&
+        if ((e == ".h5" || e == ".hdf5" || e == ".mcap" || csv) && !is_labels_sidecar(entry.path()) &&
             !is_temporary(entry.path())) {
           files.push_back(entry.path());
         }
       }
       std::sort(files.begin(), files.end());
       if (files.empty()) {
-        throw InputError("directory '" + p.string() + "': contains no .h5, .hdf5, .csv or .csv.gz logs");
+        throw InputError("directory '" + p.string() +
+                         "': contains no .h5, .hdf5, .csv, .csv.gz or .mcap logs and no rosbag2 bags");
       }
       out.insert(out.end(), files.begin(), files.end());
     } else {
@@ -78,6 +97,8 @@ std::vector<LogRef> list_logs(std::span<const fs::path> paths) {
     const Format fmt = detect_format(f);
     if (fmt == Format::csv) {
       out.push_back({f, detail::csv_log_name(f), Format::csv});
+    } else if (fmt == Format::rosbag) {
+      out.push_back({f, detail::bag_log_name(f), Format::rosbag});
     } else {
       for (auto& name : detail::list_hdf5_logs(f)) out.push_back({f, std::move(name), Format::hdf5});
     }
@@ -89,6 +110,9 @@ std::vector<fs::path> files_read(std::span<const LogRef> refs) {
   std::vector<fs::path> out;
   for (const LogRef& r : refs) {
     if (std::find(out.begin(), out.end(), r.file) == out.end()) out.push_back(r.file);
+    for (const fs::path& f : detail::bag_files_read(r.file)) {
+      if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
+    }
     const fs::path side = labels_sidecar_path(r.file);
     if (std::find(out.begin(), out.end(), side) == out.end()) out.push_back(side);
   }
@@ -101,6 +125,7 @@ std::vector<fs::path> input_files(std::span<const fs::path> paths) {
   std::vector<fs::path> out(paths.begin(), paths.end());
   for (const fs::path& f : list_log_files(paths)) {
     if (std::find(out.begin(), out.end(), f) == out.end()) out.push_back(f);
+    for (const fs::path& b : detail::bag_files_read(f)) out.push_back(b);
     try {
       (void)detect_format(f);
     } catch (const InputError&) {
@@ -145,8 +170,12 @@ void stage_csv(OutputSet& outs, const fs::path& target, LogReader& reader, Index
 }
 
 std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options) {
-  return ref.format == Format::hdf5 ? detail::open_hdf5_log(ref, options)
-                                    : detail::open_csv_log(ref, options);
+  switch (ref.format) {
+    case Format::hdf5: return detail::open_hdf5_log(ref, options);
+    case Format::csv: return detail::open_csv_log(ref, options);
+    case Format::rosbag: return detail::open_bag_log(ref, options);
+  }
+  return detail::open_csv_log(ref, options);
 }
 
 namespace {

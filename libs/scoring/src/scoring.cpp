@@ -499,6 +499,7 @@ LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
   log::ReadOptions read_options;
   read_options.allow_nan = options.allow_nan;
   read_options.columns = options.columns;
+  read_options.bag = options.bag;
   const auto reader = log::open_log(ref, read_options);
   const log::LogHeader& h = reader->header();
   scoring::require_recognizable(h, params);

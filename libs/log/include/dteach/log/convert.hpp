@@ -4,6 +4,7 @@
 ///
 /// CSV -> HDF5: one CSV log, or a directory of them, into one HDF5 file (a group per log).
 /// HDF5 -> CSV: one log into OUTPUT (a .csv file), several into OUTPUT as a directory.
+/// ROS 2 bag -> HDF5 (OUTPUT *.h5) or CSV (OUTPUT *.csv or a directory): the bag's topic as one log.
 ///
 /// Two steps, PlanConvert() then Convert(plan), because every decision (direction, which logs,
 /// the file each goes to) and every refusal can be taken before a byte is written: a caller (or a
@@ -26,6 +27,8 @@ struct ConvertOptions {
   bool allow_nan = false;        ///< accept NaN/Inf samples (kept as they are)
   /// Column map of CSV inputs in another layout (columns.hpp); null = dteach's own layout.
   std::shared_ptr<const ColumnMap> columns = nullptr;
+  /// ROS 2 bag inputs: topic, clock, joint names (log.hpp BagOptions).
+  BagOptions bag = {};
   bool force = false;            ///< replace existing outputs (never an input)
   /// Rows per block when streaming either way [samples]: a few MB per block for a 7-joint arm.
   Index block_rows = 65536;

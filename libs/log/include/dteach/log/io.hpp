@@ -11,17 +11,19 @@
 
 namespace dteach::log {
 
-enum class Format { hdf5, csv };
+enum class Format { hdf5, csv, rosbag };
 
-/// Detects the format: .h5/.hdf5 -> hdf5, .csv and .csv.gz -> csv, otherwise by the HDF5
+/// Detects the format: .h5/.hdf5 -> hdf5, .csv and .csv.gz -> csv, a directory with a
+/// metadata.yaml (a rosbag2 bag) or a .mcap / .db3 file -> rosbag, otherwise by the HDF5
 /// signature.
 /// Throws InputError for a missing or unreadable file.
 [[nodiscard]] Format detect_format(const std::filesystem::path& file);
 
-/// One log inside a dataset: an HDF5 group of a file, or a CSV file.
+/// One log inside a dataset: an HDF5 group of a file, a CSV file, or a ROS 2 bag (one topic of
+/// it, ReadOptions::bag).
 struct LogRef {
-  std::filesystem::path file;
-  std::string log;  ///< HDF5 group name, or the CSV file stem
+  std::filesystem::path file;  ///< for a rosbag2 directory, the directory
+  std::string log;  ///< HDF5 group name, or the CSV file / bag directory / .mcap stem
   Format format = Format::hdf5;
 };
 
@@ -34,6 +36,9 @@ struct LogHeader {
   double t_first = 0.0;  ///< first timestamp [s]
   double t_last = 0.0;   ///< last timestamp [s]
   std::vector<Label> labels;
+  /// Problems reading survives (a truncated bag read up to its cut), one line each; also
+  /// printed once per file on stderr as "dteach: warning: ...".
+  std::vector<std::string> warnings;
 };
 
 /// Streams one log in blocks, in bounded memory. Every block is validated as it is read
@@ -50,16 +55,17 @@ class LogReader {
 };
 
 /// Every log in the given files and directories, in a deterministic order: files in the order
-/// given, directories walked (non-recursively) in sorted order taking *.h5, *.hdf5 and *.csv
-/// (but not *.labels.csv sidecars), the logs of an HDF5 file in name order.
+/// given, directories walked (non-recursively) in sorted order taking *.h5, *.hdf5, *.csv and
+/// *.mcap (but not *.labels.csv sidecars), the logs of an HDF5 file in name order. A rosbag2
+/// directory (one with a metadata.yaml) is one log, not a directory of logs.
 [[nodiscard]] std::vector<LogRef> list_logs(std::span<const std::filesystem::path> paths);
 /// The files list_logs takes its logs from, in the same order (directories expanded, nothing
 /// opened): for callers that go on past a bad file (`score --keep-going`).
 [[nodiscard]] std::vector<std::filesystem::path> list_log_files(
     std::span<const std::filesystem::path> paths);
 
-/// Every file reading `refs` opens: each log's file and, for a CSV log, its labels sidecar whether
-/// or not it exists (an output written there would become the log's labels). For OutputRule.
+/// Every file reading `refs` opens: each log's file (a bag's metadata.yaml and storage files
+/// too) and its labels sidecar whether or not it exists (an output written there would become the log's labels). For OutputRule.
 [[nodiscard]] std::vector<std::filesystem::path> files_read(std::span<const LogRef> refs);
 /// `paths` themselves and files_read(list_logs(paths)): what a command given `paths` reads.
 [[nodiscard]] std::vector<std::filesystem::path> input_files(

@@ -150,6 +150,25 @@ struct JointLog {
   [[nodiscard]] const SampleMatrix& tau_ext() const noexcept { return samples[Channel::tau_ext]; }
 };
 
+/// Which clock of a ROS 2 bag becomes the log's time (docs/formats.md "ROS 2 bags").
+enum class BagTime {
+  header,   ///< the message's header stamp (when the robot state was sampled)
+  receive,  ///< the bag's receive time (when the recorder got the message)
+};
+
+/// How a ROS 2 bag (a rosbag2 directory or a bare .mcap / .db3 file) becomes a log.
+struct BagOptions {
+  /// The topic to read; empty: the one FrankaState topic, else the one JointState topic.
+  std::string topic;
+  BagTime time = BagTime::header;
+  /// The robot's joint names in the log's joint order: JointState values are matched to them by
+  /// name. Empty: the Panda's panda_joint1..panda_joint7. (The log library knows no robot model:
+  /// the tools fill this from theirs.)
+  std::vector<std::string> joint_names;
+  /// The log's `robot` metadata; empty: "panda" when joint_names is empty, else none.
+  std::string robot;
+};
+
 /// Options shared by readers.
 struct ReadOptions {
   /// Accept NaN/Inf sample values (they are still counted and reported).
@@ -157,6 +176,8 @@ struct ReadOptions {
   /// How the columns of a CSV log in another layout become channels (columns.hpp); null = the
   /// native layout. HDF5 logs refuse a map (their layout is dteach's own).
   std::shared_ptr<const ColumnMap> columns = nullptr;
+  /// ROS 2 bags only: topic, clock and joint names.
+  BagOptions bag = {};
 };
 
 /// Checks a log's layout and metadata: dof >= 1 and <= kMaxJoints, at least one torque channel,

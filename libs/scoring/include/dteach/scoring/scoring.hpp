@@ -48,6 +48,8 @@ struct ScoreOptions {
   bool allow_nan = false;
   /// column map of CSV logs in another layout (log/columns.hpp); null = dteach's own layout
   std::shared_ptr<const log::ColumnMap> columns = nullptr;
+  /// ROS 2 bags: topic, clock, joint names (log/log.hpp BagOptions)
+  log::BagOptions bag = {};
   /// a file or log that cannot be read is reported in ScoreSummary::skipped and the rest scored;
   /// false: the first one ends the run (all-or-nothing)
   bool keep_going = false;
