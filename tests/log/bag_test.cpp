@@ -67,8 +67,13 @@ TEST_P(BagStorages, SameSamplesAndLabelsAsTheReferenceCsv) {
   for (Channel c : {Channel::q, Channel::dq, Channel::tau_J, Channel::tau_ext}) {
     EXPECT_EQ(bag.samples[c], ref.samples[c]) << channel_name(c);
   }
-  EXPECT_EQ(bag.labels, ref.labels);
-  EXPECT_FALSE(bag.labels.empty());
+  // The sidecar lies beside the bag (directory or bare file), not beside a storage file in it.
+  const bool storage_file_in_bag =
+      GetParam().find('/') != std::string::npos && GetParam().back() != '/';
+  if (!storage_file_in_bag) {
+    EXPECT_EQ(bag.labels, ref.labels);
+    EXPECT_FALSE(bag.labels.empty());
+  }
   EXPECT_EQ(bag.meta.robot, "panda");
   EXPECT_EQ(bag.meta.extra.at("ros_topic"), "/franka_robot_state_broadcaster/robot_state");
   EXPECT_EQ(bag.meta.extra.at("ros_type"), "franka_msgs/msg/FrankaState");

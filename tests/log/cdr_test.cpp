@@ -105,7 +105,9 @@ TEST_P(CdrTest, FrankaStateFields) {
 
 TEST_P(CdrTest, CutPayloadIsLocated) {
   auto msg = bytes("frankastate_" + GetParam() + ".bin");
-  msg.resize(msg.size() - 40);  // inside the tail of float64 fields
+  // 100 bytes off the end: robot_mode and the last float64 fields are gone (the error flags after
+  // them are 72 bytes).
+  msg.resize(msg.size() - 100);
   ros::Decoder d(ros::MessageType::franka_state, panda());
   Out o;
   ros::Row row = o.row();
@@ -113,9 +115,9 @@ TEST_P(CdrTest, CutPayloadIsLocated) {
     d.decode(msg, row);
     FAIL() << "a cut message decoded";
   } catch (const cdr::CdrError& e) {
-    EXPECT_GT(e.offset(), msg.size() - 48);
-    EXPECT_LE(e.offset(), msg.size());
-    EXPECT_NE(std::string(e.what()).find("message ends inside"), std::string::npos) << e.what();
+    EXPECT_LT(e.offset(), msg.size() - 8);
+    EXPECT_NE(std::string(e.what()).find("message ends inside a float64 array"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -414,7 +414,8 @@ class McapSource final : public Source {
           fail_at(at, "chunk record of " + std::to_string(len) + " bytes exceeds the reader's limit");
         }
         pos_ = cut_here ? file_.size() : at + 9 + len;
-        load_chunk(at, cut_here ? file_.size() - at : 9 + len, true);
+        // The declared length: a short read then tells load_chunk the record was cut.
+        load_chunk(at, 9 + std::min<std::uint64_t>(len, kMaxChunkBytes + 1024), true);
         return in_chunk_ ? TopLevel::chunk : TopLevel::end;
       }
       if (cut_here) {

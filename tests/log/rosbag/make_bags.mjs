@@ -412,23 +412,38 @@ async function large(file, mb) {
   await zstd.isLoaded;
   const target = mb * 1024 * 1024;
   const w = new FileWritable(file);
-  const writer = new McapWriter({ writable: w, chunkSize: 4 * 1024 * 1024, compressChunk: COMPRESS.zstd });
+  const compressChunk = (data) => ({ compression: "zstd", compressedData: new Uint8Array(zstd.compress(data, 1)) });
+  const writer = new McapWriter({ writable: w, chunkSize: 4 * 1024 * 1024, compressChunk });
   await writer.start({ profile: "ros2", library: "make_bags.mjs (@mcap/core 2.2.2)" });
   const schemaId = await writer.registerSchema({
     name: "franka_msgs/msg/FrankaState", encoding: "ros2msg", data: new TextEncoder().encode(frankaSchema()),
   });
   const channelId = await writer.registerChannel({ topic: FRANKA_TOPIC, schemaId, messageEncoding: "cdr", metadata: new Map() });
-  // Noise-like values so zstd cannot squeeze the file to nothing; 1 kHz like libfranka.
-  let x = 12345;
-  const rnd = () => ((x = (x * 1103515245 + 12345) % 2147483648) / 2147483648);
+  // A pool of noise-filled states larger than a chunk, so zstd cannot squeeze the bag to nothing;
+  // each message is a pool entry with its own header stamp (1 kHz like libfranka).
+  let x = 12345; // xorshift32: integer arithmetic, no short cycles
+  const rnd = () => {
+    x ^= x << 13;
+    x ^= x >>> 17;
+    x ^= x << 5;
+    return (x >>> 0) / 4294967296;
+  };
+  const pool = [];
+  for (let i = 0; i < 2048; ++i) {
+    const v = (a) => Array.from({ length: 7 }, () => a * (rnd() - 0.5));
+    const data = frankaState(0n, { q: v(1), dq: v(0.1), tau_J: v(10), tau_ext: v(1) });
+    const view = new DataView(data.buffer, data.byteOffset, data.byteLength);
+    // The filler arrays too (past q .. tau_j, before the final mode and error bytes).
+    for (let off = 28 + 8 * 50; off + 8 <= data.byteLength - 80; off += 8) view.setFloat64(off, rnd(), true);
+    pool.push(data);
+  }
   let k = 0;
   while (w.position() < BigInt(target)) {
-    const v = (a) => Array.from({ length: 7 }, () => a * (rnd() - 0.5));
     const stamp = ORIGIN_NS + BigInt(k) * 1000000n;
-    const data = frankaState(stamp, { q: v(1), dq: v(0.1), tau_J: v(10), tau_ext: v(1) });
-    // Scramble the filler arrays too: a real state has no constant fields to compress away.
+    const data = pool[k % pool.length].slice();
     const view = new DataView(data.buffer, data.byteOffset, data.byteLength);
-    for (let off = 40; off + 8 <= data.byteLength - 80; off += 64) view.setFloat64(off, rnd(), true);
+    view.setInt32(4, Number(stamp / 1000000000n), true);
+    view.setUint32(8, Number(stamp % 1000000000n), true);
     await writer.addMessage({ channelId, sequence: k, logTime: stamp, publishTime: stamp, data });
     ++k;
   }
