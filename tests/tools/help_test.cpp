@@ -145,6 +145,7 @@ const std::map<std::string, std::string> kMetavar = {
     {"--segment", "NAME"},  {"--help", ""},         {"--force", ""},
     {"--allow-nan", ""},    {"--full-report", ""},  {"--progress", ""},
     {"--quiet", ""},        {"--columns", "PRESET|FILE"}, {"--no-sanity", ""},
+    {"--topic", "NAME"},    {"--time", "header|receive"},
 };
 
 // Where the same option means another thing, so its metavar differs on purpose.

@@ -327,7 +327,12 @@ void add_log_input_options(CLI::App& cmd, LogInputArgs& args) {
       ->type_name("NAME");
   cmd.add_option("--time", args.time,
                  "ROS 2 bags: the log's time, from the message header stamp or the bag's receive time")
-      ->check(CLI::IsMember({"header", "receive"}))
+      ->check([] {
+        // The choices are the metavar already: no second "{header,receive}" after it.
+        CLI::Validator v = CLI::IsMember({"header", "receive"});
+        v.description("");
+        return v;
+      }())
       ->type_name("header|receive")
       ->capture_default_str();
 }

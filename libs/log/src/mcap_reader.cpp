@@ -47,6 +47,8 @@ class File {
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
   /// Reads up to n bytes at `offset` into `out`; returns the count (short at the end of file).
   std::size_t read(std::uint64_t offset, std::size_t n, std::vector<std::uint8_t>& out) {
+    // Never more than the file holds: a cut record's declared length must not size a buffer.
+    n = static_cast<std::size_t>(std::min<std::uint64_t>(n, offset < size_ ? size_ - offset : 0));
     out.resize(n);
     if (fseeko(f_, static_cast<off_t>(offset), SEEK_SET) != 0) {
       throw InputError("file '" + name_ + "': cannot seek to offset " + std::to_string(offset));
@@ -275,6 +277,10 @@ class McapSource final : public Source {
   std::vector<const ChunkIndex*> chunks_with_topic() const {
     std::vector<const ChunkIndex*> out;
     for (const ChunkIndex& c : chunks_) {
+      if (c.message_index_offsets.empty()) {  // written without message indexes: may hold any
+        out.push_back(&c);
+        continue;
+      }
       for (const auto& [id, off] : c.message_index_offsets) {
         if (wanted_.count(id)) {
           out.push_back(&c);

@@ -104,8 +104,8 @@ Footer parse_footer(std::span<const std::uint8_t> content);
 std::map<std::uint16_t, std::uint64_t> parse_statistics_counts(std::span<const std::uint8_t> content);
 
 /// The largest chunk the reader decompresses [bytes]: a larger uncompressed_size is refused as
-/// corrupt rather than allocated.
-inline constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{1} << 31;
+/// corrupt rather than allocated. Recorders write chunks of a few MB (rosbag2: 768 KiB..4 MiB).
+inline constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{256} << 20;
 
 /// Decompresses `chunk.records` into `out` (resized to uncompressed_size) and checks the CRC
 /// when one is given. RecordError for an unknown compression, a corrupt stream, a size or CRC
