@@ -147,6 +147,7 @@ const std::map<std::string, std::string> kMetavar = {
     {"--quiet", ""},        {"--columns", "PRESET|FILE"}, {"--no-sanity", ""}, {"--holdout", "PATH"},
     {"--payload", "M,X,Y,Z|PRESET|FILE"}, {"--zero-offset", "none|start|standstill"},
     {"--teach-force", "NM"},
+    {"--topic", "NAME"},    {"--time", "header|receive"},
 };
 
 // Where the same option means another thing, so its metavar differs on purpose.

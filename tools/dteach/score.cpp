@@ -54,6 +54,7 @@ void run_score(const ScoreArgs& args) {
   options.tol = args.tol;
   options.allow_nan = args.allow_nan;
   options.columns = column_map(args.input, args.params_file);
+  options.bag = bag_options(args.input);
   options.keep_going = args.keep_going;
   options.offset = zero_offset(args.zero_offset);
   options.validate();
@@ -65,7 +66,8 @@ void run_score(const ScoreArgs& args) {
   plan.logs(paths).input(args.params_file).output(args.json, "--json");
   for (const auto& f : args.input.files()) plan.input(f);
   if (!args.keep_going) {
-    check_logs(log::list_logs(paths), {.allow_nan = args.allow_nan, .columns = options.columns},
+    check_logs(log::list_logs(paths),
+               {.allow_nan = args.allow_nan, .columns = options.columns, .bag = options.bag},
                args.input);
   }
 

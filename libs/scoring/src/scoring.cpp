@@ -393,6 +393,7 @@ LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
   log::ReadOptions read_options;
   read_options.allow_nan = options.allow_nan;
   read_options.columns = options.columns;
+  read_options.bag = options.bag;
   const auto reader = log::open_log(ref, read_options);
   return score_reader(*reader, ref, params, options);
 }
