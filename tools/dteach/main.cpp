@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   dteach::cli::register_replay(app);
   dteach::cli::register_tune(app);
   dteach::cli::register_identify(app);
+  dteach::cli::register_report(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

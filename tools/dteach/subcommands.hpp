@@ -179,6 +179,7 @@ void register_teach(CLI::App& app);
 void register_replay(CLI::App& app);
 void register_tune(CLI::App& app);
 void register_identify(CLI::App& app);
+void register_report(CLI::App& app);
 /// `dteach synth dataset` and `dteach synth excitation`, added under the `synth` subcommand.
 void register_synth_dataset(CLI::App& synth);
 void register_synth_excitation(CLI::App& synth);

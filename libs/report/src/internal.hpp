@@ -1,0 +1,38 @@
+#pragma once
+/// Private pieces of the report library shared between its sources.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dteach/report/report.hpp"
+#include "dteach/scoring/scoring.hpp"
+
+namespace dteach::report::detail {
+
+/// A session's timeline.csv (docs/formats.md "Behaviour timeline") as text cells: the header
+/// and one row per event. InputError naming the file and row for a row with another cell count.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+[[nodiscard]] Table read_timeline(const std::filesystem::path& file);
+
+/// Appends `v` to `out` as a JSON number with `decimals` digits after the point at most
+/// (trailing zeros dropped), or `null` when not finite.
+void append_fixed(std::string& out, double v, int decimals);
+/// Appends `s` as a JSON string; "</" becomes "<\/" so the text can sit inside a <script>.
+void append_json_string(std::string& out, const std::string& s);
+
+/// One log drawn in the page: its JSON object and its score.
+struct LogPart {
+  std::string json;
+  scoring::LogScore score;
+  long long samples = 0;
+  long long rows = 0;
+  long long candidates = 0;
+};
+/// Reads, recognizes, scores and decimates one log (log_data.cpp).
+[[nodiscard]] LogPart log_part(const log::LogRef& ref, const recognizer::Params& params,
+                               const Options& options, int index);
+
+}  // namespace dteach::report::detail

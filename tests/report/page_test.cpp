@@ -1,0 +1,199 @@
+// The page's data block and the recognition of teach / replay directories.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "dteach/core/error.hpp"
+#include "dteach/log/io.hpp"
+#include "dteach/report/report.hpp"
+
+namespace dteach::report {
+namespace {
+
+namespace fs = std::filesystem;
+using log::Channel;
+using log::LabelKind;
+
+/// 20 s at 1 kHz, 7 joints, tau_ext on joint 1 only: a labelled double tap at 1 s (two 20 Nm
+/// half-sines 0.2 s apart), a single -15 Nm tap at 8 s, an unlabelled double tap at 12 s, and a
+/// double_tap label at 16 s with nothing in it. With the paper's Table 2 (c1 = 8 Nm on joint 1,
+/// a = 0.99, t1 = 0.1 s, t2 = 0.3 s) that is: TP, rejected (timeout), FP, and an FN with no
+/// candidate.
+log::JointLog example() {
+  log::JointLog g;
+  g.meta.name = "page";
+  g.meta.dof = 7;
+  g.meta.nominal_rate_hz = 1000.0;
+  g.meta.source = "made by </script> a test";  // must not end the page's data block
+  g.layout.dof = 7;
+  g.layout.set_channel(Channel::tau_ext, true);
+  g.layout.has_state = true;
+  const log::Index n = 20001;
+  g.samples.resize(g.layout, n);
+  auto pulse = [](double t, double t0, double h) {
+    const double w = 0.03;
+    return (t >= t0 && t <= t0 + w) ? h * std::sin(std::numbers::pi * (t - t0) / w) : 0.0;
+  };
+  for (log::Index i = 0; i < n; ++i) {
+    const double t = 0.001 * static_cast<double>(i);
+    g.samples.t[i] = t;
+    for (Channel c : {Channel::q, Channel::dq, Channel::tau_ext}) g.samples[c].row(i).setZero();
+    g.samples[Channel::tau_ext](i, 0) = pulse(t, 1.0, 20) + pulse(t, 1.2, 20) + pulse(t, 8.0, -15) +
+                                        pulse(t, 12.0, 20) + pulse(t, 12.2, 20);
+    g.samples.state[i] = static_cast<int>(t < 5 ? log::BehaviorState::locked
+                                                : log::BehaviorState::force_free);
+  }
+  g.labels = {{LabelKind::double_tap, 1.0, 1.23, 1}, {LabelKind::single_tap, 8.0, 8.03, 1},
+              {LabelKind::double_tap, 16.0, 16.3, 1}};
+  return g;
+}
+
+class PageTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("dteach_report_page_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    file_ = dir_ / "page.h5";
+    const log::JointLog g = example();
+    log::write_hdf5(file_, std::span<const log::JointLog>(&g, 1));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_, file_;
+};
+
+TEST_F(PageTest, DataBlockHoldsEveryCandidateScoredAndTheDecimatedSignals) {
+  Options o;
+  PageStats st;
+  const std::string data = page_data({classify(file_)}, o, &st);
+  EXPECT_EQ(data.find("</"), std::string::npos) << "the block would end its <script>";
+  const auto j = nlohmann::json::parse(data);
+  EXPECT_EQ(j["schema"], "dteach.report/1");
+  ASSERT_EQ(j["logs"].size(), 1U);
+  const auto& L = j["logs"][0];
+  EXPECT_EQ(L["source"], "made by </script> a test");  // "<\/" is the same JSON string
+  EXPECT_EQ(L["dof"], 7);
+  EXPECT_TRUE(L["scored"]);
+  // Candidates, in time order, with the outcome scoring gives them.
+  const auto& ev = L["events"];
+  ASSERT_EQ(ev.size(), 3U);
+  EXPECT_EQ(ev[0]["outcome"], "tp");
+  EXPECT_EQ(ev[0]["joint"], 1);
+  EXPECT_NEAR(ev[0]["t_p1"].get<double>(), 1.015, 1e-9);  // the half-sine's top
+  EXPECT_NEAR(ev[0]["p1"].get<double>(), 20.0, 1e-6);
+  EXPECT_EQ(ev[0]["sign1"], 1);
+  EXPECT_EQ(ev[1]["outcome"], "rejected");
+  EXPECT_EQ(ev[1]["reason"], "timeout");
+  EXPECT_EQ(ev[1]["sign1"], -1);  // drawn at -p1: the tap pushed the joint the other way
+  EXPECT_TRUE(ev[1]["p2"].is_null());
+  EXPECT_EQ(ev[2]["outcome"], "fp");
+  EXPECT_NE(ev[0]["text"].get<std::string>().find("recognized: joint 1"), std::string::npos);
+  ASSERT_EQ(L["fn"].size(), 1U);
+  EXPECT_EQ(L["fn"][0][0], 16.0);
+  EXPECT_EQ(L["fn"][0][3], "no_candidate");
+  EXPECT_EQ(j["score"]["total"]["tp"], 1);
+  EXPECT_EQ(j["score"]["total"]["fp"], 1);
+  EXPECT_EQ(j["score"]["total"]["fn"], 1);
+  EXPECT_EQ(st.candidates, 3);
+  EXPECT_EQ(st.false_negatives, 1);
+  // States as runs; labels as given.
+  ASSERT_EQ(L["states"].size(), 2U);
+  EXPECT_EQ(L["states"][1][1], "force_free");
+  EXPECT_EQ(L["labels"].size(), 3U);
+
+  // Signals: ||dq||, its integral, ||tau_ext||, its integral, tau_ext1..7, on one time axis.
+  const auto& sig = L["sig"];
+  ASSERT_EQ(sig["y"].size(), 11U);
+  std::vector<double> t;
+  double acc = 0;
+  const double tick = std::pow(10.0, -sig["t_decimals"].get<int>());
+  for (const auto& d : sig["dt"]) {
+    acc += d.get<double>();
+    t.push_back(sig["t0"].get<double>() + acc * tick);
+  }
+  for (const auto& y : sig["y"]) ASSERT_EQ(y.size(), t.size());
+  EXPECT_EQ(st.rows, static_cast<long long>(t.size()));
+  EXPECT_LT(t.size(), 20001U);  // decimated away from the candidates
+  EXPECT_NEAR(t.back(), 20.0, tick);
+  // Full resolution within 1 s of each candidate: every millisecond of [8, 9] s is a row.
+  long long in_window = 0;
+  for (double x : t) in_window += (x >= 8.0 - 1e-9 && x <= 9.0 + 1e-9) ? 1 : 0;
+  EXPECT_EQ(in_window, 1001);
+  // Spikes survive with 4 significant digits; joints 2..7 are exactly 0.
+  double hi = 0, lo = 0;
+  for (const auto& v : sig["y"][4]) {
+    hi = std::max(hi, v.get<double>());
+    lo = std::min(lo, v.get<double>());
+  }
+  EXPECT_NEAR(hi, 20.0, 0.01);
+  EXPECT_NEAR(lo, -15.0, 0.01);
+  for (const auto& v : sig["y"][5]) EXPECT_EQ(v.get<double>(), 0.0);
+  // ||tau_ext|| equals |tau_ext1| here, row by row.
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    ASSERT_NEAR(sig["y"][2][i].get<double>(), std::abs(sig["y"][4][i].get<double>()), 0.01);
+  }
+}
+
+TEST_F(PageTest, PageEmbedsUplotAndTheData) {
+  if (!have_uplot()) GTEST_SKIP() << "built without uPlot: run scripts/setup and reconfigure";
+  const Page page = build_page({classify(file_)}, Options{});
+  EXPECT_EQ(page.stats.bytes, static_cast<long long>(page.html.size()));
+  EXPECT_NE(page.html.find("uPlot " + uplot_version()), std::string::npos);
+  EXPECT_NE(page.html.find("MIT"), std::string::npos);
+  EXPECT_NE(page.html.find("<script id=\"dteach-data\" type=\"application/json\">{"),
+            std::string::npos);
+  EXPECT_EQ(page.html.find("http://"), std::string::npos) << "a page must not load anything";
+  EXPECT_EQ(page.html.find("src=\""), std::string::npos);
+}
+
+TEST_F(PageTest, SessionDirectoriesAreRecognizedByTheirFiles) {
+  const fs::path d = dir_ / "session";
+  fs::create_directories(d);
+  fs::copy_file(file_, d / "log.h5");
+  std::ofstream(d / "trajectory.h5") << "not a log";
+  std::ofstream(d / "timeline.csv") << "t,from,to,trigger,event,behavior\n"
+                                    << "1.5,locked,force_free,double_tap,\"double tap, joint 1\",force free\n";
+  Source s = classify(d);
+  EXPECT_EQ(s.kind, SourceKind::teach);
+  ASSERT_EQ(s.logs.size(), 1U);  // trajectory.h5 is not read as a log
+  EXPECT_EQ(s.logs[0].file, d / "log.h5");
+  std::ofstream(d / "stats.json") << "{\"collisions\": [{\"t\": 2.0, \"peak_force\": 10}]}";
+  s = classify(d);
+  EXPECT_EQ(s.kind, SourceKind::replay);
+  const auto j = nlohmann::json::parse(page_data({s}, Options{}));
+  EXPECT_EQ(j["sources"][0]["kind"], "replay");
+  EXPECT_EQ(j["sources"][0]["timeline"]["rows"][0][4], "double tap, joint 1");
+  EXPECT_EQ(j["sources"][0]["stats"]["collisions"][0]["peak_force"], 10);
+  fs::rename(d / "log.h5", d / "decided.h5");
+  EXPECT_EQ(classify(d).kind, SourceKind::audit);
+  fs::remove(d / "timeline.csv");
+  EXPECT_EQ(classify(dir_).kind, SourceKind::logs);  // page.h5 and the session dir: logs
+  EXPECT_THROW(static_cast<void>(classify(dir_ / "missing")), InputError);
+  std::ofstream(d / "timeline.csv") << "t,from\n1,locked,extra\n";
+  fs::rename(d / "decided.h5", d / "log.h5");
+  try {
+    static_cast<void>(page_data({classify(d)}, Options{}));
+    ADD_FAILURE() << "a bad timeline row was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("timeline.csv' row 2: 3 cells, expected 2"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Options, AreValidated) {
+  Options o;
+  o.columns = 3;
+  EXPECT_THROW(o.validate(), ConfigError);
+  o = Options{};
+  o.full_resolution_s = -1;
+  EXPECT_THROW(o.validate(), ConfigError);
+}
+
+}  // namespace
+}  // namespace dteach::report

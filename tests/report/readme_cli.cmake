@@ -1,0 +1,36 @@
+# The README's `dteach report` commands (section "Looking at a run"), on the shipped dataset and
+# on a replay directory made as the README makes it (teach, then replay).
+include(${SRC}/tests/common/cli.cmake)
+file(REMOVE_RECURSE ${OUT})
+file(MAKE_DIRECTORY ${OUT})
+# The shipped dataset: 22 logs, one page (README: `dteach report datasets/ci -o ci.html`).
+dteach_run(report ${SRC}/datasets/ci -o ${OUT}/ci.html)
+if(NOT out MATCHES "^report: 22 logs, .* candidates, .* FN; wrote .*ci\\.html \\([0-9.]+ MB\\)\n$")
+  message(FATAL_ERROR "report datasets/ci: unexpected report: ${out}")
+endif()
+file(READ ${OUT}/ci.html page)
+if(NOT page MATCHES "uPlot 1\\.6\\.32" OR NOT page MATCHES "\"kind\":\"logs\"")
+  message(FATAL_ERROR "ci.html does not state the uPlot version or lacks its data")
+endif()
+# Teach, replay the taught trajectory through Table 3's disturbances, report the replay.
+dteach_run(teach ${SRC}/datasets/scenarios/teach-example.yaml -o ${OUT}/teach --quiet)
+dteach_run(replay ${OUT}/teach/trajectory.h5 --scenario ${SRC}/datasets/scenarios/paper-table3.yaml
+           -o ${OUT}/replay)
+dteach_run(report ${OUT}/replay -o ${OUT}/replay.html)
+if(NOT out MATCHES "^report: 1 logs, ")
+  message(FATAL_ERROR "report out/replay: the directory's log.h5 alone must be drawn: ${out}")
+endif()
+file(READ ${OUT}/replay.html page)
+foreach(want "\"kind\":\"replay\"" "\"timeline\":{\"header\":" "\"stats\":{" "collision")
+  string(FIND "${page}" "${want}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "replay.html lacks ${want}")
+  endif()
+endforeach()
+# The teach directory too (its trajectory.h5 is not drawn as a log), and the refusals.
+dteach_run(report ${OUT}/teach -o ${OUT}/teach.html)
+if(NOT out MATCHES "^report: 1 logs, ")
+  message(FATAL_ERROR "report out/teach: ${out}")
+endif()
+dteach_refused("output '[^']*teach\\.html' already exists" report ${OUT}/teach -o ${OUT}/teach.html)
+dteach_refused("does not exist" report ${OUT}/missing -o ${OUT}/x.html)
