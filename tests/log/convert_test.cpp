@@ -241,5 +241,28 @@ TEST_F(ConvertTest, RefusedPlansGiveOneLocatedLineAndWriteNothing) {
   EXPECT_FALSE(fs::exists(file("twins_out")));
 }
 
+// --plain: the header row alone (PlotJuggler, spreadsheets), the same samples, and dteach still
+// reads it; refused for a CSV input, whose output is HDF5.
+TEST_F(ConvertTest, PlainCsvHasOnlyTheHeaderRow) {
+  const fs::path h5 = both_h5();
+  ConvertOptions o = options("all.h5", "b.csv");
+  o.log = "b";
+  o.plain = true;
+  static_cast<void>(Convert(PlanConvert(o)));
+  // b.csv's own text (written above) without a preamble: the same header and rows.
+  EXPECT_EQ(slurp(file("b.csv")), "t,q1,dq1,tau_ext1\n5,1,0.5,-1\n5.25,1.5,0.5,-2\n");
+  EXPECT_EQ(slurp(file("b.labels.csv")), "kind,t_start,t_end,joint\ndouble_tap,5,5.25,1\n");
+  const auto back = read_logs(std::vector<fs::path>{file("b.csv")});
+  ASSERT_EQ(back.size(), 1U);
+  EXPECT_EQ(back[0].size(), 2);
+  o = options("in", "x.h5");
+  o.plain = true;
+  expect_refused<ConfigError>(
+      [&] { static_cast<void>(PlanConvert(o)); },
+      "convert option plain = true: a plain CSV is written from an HDF5 input; '" +
+          file("in").string() + "' is CSV, converted to HDF5");
+  EXPECT_FALSE(fs::exists(file("x.h5")));
+}
+
 }  // namespace
 }  // namespace dteach::log

@@ -116,27 +116,38 @@ TEST_F(PageTest, DataBlockHoldsEveryCandidateScoredAndTheDecimatedSignals) {
     acc += d.get<double>();
     t.push_back(sig["t0"].get<double>() + acc * tick);
   }
-  for (const auto& y : sig["y"]) ASSERT_EQ(y.size(), t.size());
+  // Values: delta-coded integers of 10^-d, d per series.
+  std::vector<std::vector<double>> y;
+  for (std::size_t k = 0; k < sig["y"].size(); ++k) {
+    const double unit = std::pow(10.0, -sig["y_decimals"][k].get<int>());
+    double q = 0;
+    y.emplace_back();
+    for (const auto& d : sig["y"][k]) {
+      q += d.get<double>();
+      y.back().push_back(q * unit);
+    }
+    ASSERT_EQ(y.back().size(), t.size());
+  }
+  EXPECT_EQ(sig["y_decimals"][4], 1);  // 3 significant digits of the largest torque, 20 Nm
   EXPECT_EQ(st.rows, static_cast<long long>(t.size()));
   EXPECT_LT(t.size(), 20001U);  // decimated away from the candidates
   EXPECT_NEAR(t.back(), 20.0, tick);
-  // Full resolution within 1 s of each candidate: every millisecond of [8, 9] s is a row.
+  // Full resolution within 1 s of each candidate's first peak (8.015 s for the single tap):
+  // every millisecond of [8, 9] s is a row.
   long long in_window = 0;
   for (double x : t) in_window += (x >= 8.0 - 1e-9 && x <= 9.0 + 1e-9) ? 1 : 0;
   EXPECT_EQ(in_window, 1001);
-  // Spikes survive with 4 significant digits; joints 2..7 are exactly 0.
+  // Spikes survive with 3 significant digits; joints 2..7 are exactly 0.
   double hi = 0, lo = 0;
-  for (const auto& v : sig["y"][4]) {
-    hi = std::max(hi, v.get<double>());
-    lo = std::min(lo, v.get<double>());
+  for (double v : y[4]) {
+    hi = std::max(hi, v);
+    lo = std::min(lo, v);
   }
-  EXPECT_NEAR(hi, 20.0, 0.01);
-  EXPECT_NEAR(lo, -15.0, 0.01);
-  for (const auto& v : sig["y"][5]) EXPECT_EQ(v.get<double>(), 0.0);
-  // ||tau_ext|| equals |tau_ext1| here, row by row.
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    ASSERT_NEAR(sig["y"][2][i].get<double>(), std::abs(sig["y"][4][i].get<double>()), 0.01);
-  }
+  EXPECT_NEAR(hi, 20.0, 1e-9);
+  EXPECT_NEAR(lo, -15.0, 1e-9);
+  for (double v : y[5]) EXPECT_EQ(v, 0.0);
+  // ||tau_ext|| equals |tau_ext1| here, row by row, within the 0.1 Nm step of both panels.
+  for (std::size_t i = 0; i < t.size(); ++i) ASSERT_NEAR(y[2][i], std::abs(y[4][i]), 0.05 + 1e-9);
 }
 
 TEST_F(PageTest, PageEmbedsUplotAndTheData) {

@@ -21,6 +21,7 @@ struct ConvertArgs {
   bool allow_nan = false;
   LogInputArgs log_input;
   bool force = false;
+  bool plain = false;
 };
 
 void run_convert(const ConvertArgs& args) {
@@ -31,6 +32,7 @@ void run_convert(const ConvertArgs& args) {
   options.allow_nan = args.allow_nan;
   options.columns = column_map(args.log_input);
   options.force = args.force;
+  options.plain = args.plain;
   const log::ConvertPlan plan = log::PlanConvert(options);
   std::vector<log::LogRef> refs;
   for (const auto& item : plan.items) refs.push_back(item.source);
@@ -53,6 +55,9 @@ void register_convert(CLI::App& app) {
   sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (kept as they are)");
   add_log_input_options(*sub, args->log_input);
   sub->add_flag("--force", args->force, "Overwrite existing output files");
+  sub->add_flag("--plain", args->plain,
+                "CSV output with the header row only, no '# key: value' preamble (PlotJuggler, "
+                "spreadsheets; docs/formats.md)");
   sub->callback([args] { run_convert(*args); });
 }
 

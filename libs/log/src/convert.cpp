@@ -154,6 +154,10 @@ ConvertPlan PlanConvert(const ConvertOptions& options) {  // NOLINT(readability-
 
   plan.from = refs.front().format;
   plan.to = plan.from == Format::csv ? Format::hdf5 : Format::csv;
+  if (plan.to == Format::hdf5 && options.plain) {
+    throw ConfigError("convert option plain = true: a plain CSV is written from an HDF5 input; '" +
+                      in.string() + "' is CSV, converted to HDF5");
+  }
   if (plan.to == Format::hdf5) {
     plan_to_hdf5(plan, rule);
   } else {
@@ -189,7 +193,7 @@ ConvertSummary Convert(const ConvertPlan& plan) {  // NOLINT(readability-identif
     OutputSet outs(plan.directory);
     for (const auto& item : plan.items) {
       auto reader = open_log(item.source, read);
-      stage_csv(outs, item.target, *reader, o.block_rows);
+      stage_csv(outs, item.target, *reader, o.block_rows, {.plain = o.plain});
       summary.samples += reader->header().samples;
       summary.non_finite += reader->non_finite_count();
     }

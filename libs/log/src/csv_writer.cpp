@@ -94,7 +94,7 @@ class ChunkedFile {
   std::string buf_;
 };
 
-void write_header(std::string& s, const Metadata& meta, const Layout& layout) {
+void write_header(std::string& s, const Metadata& meta, const Layout& layout, bool plain) {
   auto meta_line = [&s](std::string_view key, std::string_view value) {
     s += "# ";
     s += key;
@@ -105,15 +105,18 @@ void write_header(std::string& s, const Metadata& meta, const Layout& layout) {
     }
     s += '\n';
   };
-  std::string rate;
-  append_double(rate, meta.nominal_rate_hz);
-  meta_line("robot", meta.robot);
-  meta_line("dof", std::to_string(layout.dof));
-  meta_line("nominal_rate_hz", rate);
-  meta_line("source", meta.source);
-  // The file is written in the current schema whatever the log was read from.
-  meta_line("schema_version", std::to_string(kSchemaVersion));
-  for (const auto& [key, value] : meta.extra) meta_line(key, value);  // std::map: sorted
+  // A plain file (PlotJuggler, spreadsheets) has the header row alone.
+  if (!plain) {
+    std::string rate;
+    append_double(rate, meta.nominal_rate_hz);
+    meta_line("robot", meta.robot);
+    meta_line("dof", std::to_string(layout.dof));
+    meta_line("nominal_rate_hz", rate);
+    meta_line("source", meta.source);
+    // The file is written in the current schema whatever the log was read from.
+    meta_line("schema_version", std::to_string(kSchemaVersion));
+    for (const auto& [key, value] : meta.extra) meta_line(key, value);  // std::map: sorted
+  }
 
   s += 't';
   for (Channel c : kAllChannels) {
@@ -170,7 +173,7 @@ void write_labels_file(const fs::path& path, std::span<const Label> labels) {
 }  // namespace
 
 struct CsvWriter::Impl {
-  Impl(fs::path target, const Metadata& meta, const Layout& layout_)
+  Impl(fs::path target, const Metadata& meta, const Layout& layout_, bool plain)
       : layout(layout_),
         where(where_of_target(target, meta)),
         validator(layout_, ReadOptions{.allow_nan = true}),
@@ -178,7 +181,7 @@ struct CsvWriter::Impl {
     validate_layout(layout, meta, where);
     check_writable_metadata(meta, where);
     file.emplace(main_out.temp_path());
-    write_header(file->buf(), meta, layout);
+    write_header(file->buf(), meta, layout, plain);
   }
 
   static Where where_of_target(const fs::path& target, const Metadata& meta) {
@@ -254,8 +257,9 @@ struct CsvWriter::Impl {
   double t_first = 0.0;
 };
 
-CsvWriter::CsvWriter(fs::path target, const Metadata& meta, const Layout& layout)
-    : impl_(std::make_unique<Impl>(std::move(target), meta, layout)) {}
+CsvWriter::CsvWriter(fs::path target, const Metadata& meta, const Layout& layout,
+                     CsvWriteOptions options)
+    : impl_(std::make_unique<Impl>(std::move(target), meta, layout, options.plain)) {}
 CsvWriter::~CsvWriter() = default;
 void CsvWriter::append(const SampleBlock& block) { impl_->append(block); }
 void CsvWriter::commit(std::span<const Label> labels) { impl_->commit(labels); }

@@ -132,11 +132,12 @@ void stage_csv(OutputSet& outs, const fs::path& target, const JointLog& log) {
   stage_sidecar(outs, target, temp);
 }
 
-void stage_csv(OutputSet& outs, const fs::path& target, LogReader& reader, Index block_rows) {
+void stage_csv(OutputSet& outs, const fs::path& target, LogReader& reader, Index block_rows,
+               CsvWriteOptions options) {
   const fs::path temp = outs.add(target);
   {
     const LogHeader& h = reader.header();
-    CsvWriter writer(temp, h.meta, h.layout);
+    CsvWriter writer(temp, h.meta, h.layout, options);
     SampleBlock block;
     while (reader.next(block, block_rows)) writer.append(block);
     writer.commit(h.labels);

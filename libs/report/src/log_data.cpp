@@ -12,15 +12,35 @@ namespace dteach::report::detail {
 
 namespace {
 
-/// Significant digits kept of every plotted value (relative to its series' largest magnitude):
-/// enough for any plot and tooltip, and a third of the bytes of round-trip text.
-constexpr int kDigits = 4;
+/// Significant digits kept of every plotted value, relative to the largest magnitude on its
+/// panel: a step of 1/1000 of the largest value is below a pixel of a panel at full zoom-out,
+/// and it keeps a 1-hour 1 kHz page under 10 MB (docs/report.md, "Size").
+constexpr int kDigits = 3;
 
-/// Decimals that keep kDigits significant digits of a series whose largest |value| is `max_abs`.
+/// Decimals that keep kDigits significant digits of a panel whose largest |value| is `max_abs`.
 int decimals_for(double max_abs) {
   if (!(max_abs > 0) || !std::isfinite(max_abs)) return 0;
   const int d = kDigits - 1 - static_cast<int>(std::floor(std::log10(max_abs)));
-  return std::clamp(d, 0, 9);
+  return std::clamp(d, -6, 9);
+}
+
+/// Appends `v` as integers of 10^-decimals, each the difference from the previous finite one
+/// (null for NaN): a few characters per sample where the signal is smooth.
+void append_delta_array(std::string& out, const std::vector<double>& v, int decimals) {
+  const double scale = std::pow(10.0, decimals);
+  long long prev = 0;
+  out += '[';
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) out += ',';
+    if (!std::isfinite(v[i])) {
+      out += "null";
+      continue;
+    }
+    const long long q = std::llround(v[i] * scale);
+    out += std::to_string(q - prev);
+    prev = q;
+  }
+  out += ']';
 }
 
 /// The integral of a norm over the s-window before each sample, summed as the recognizer sums
@@ -94,8 +114,10 @@ LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const
   const int dof = header.layout.dof;
   std::vector<Window> keep;
   for (const auto& e : events) {
-    keep.push_back({e.t_start - options.full_resolution_s,
-                    std::max(e.t_decided, e.t_p1 + params.t2) + options.full_resolution_s});
+    // +-1 s around the first peak (the second, if any, is within t2 < 1 s of it), stretched to
+    // the decision when that came later.
+    keep.push_back({e.t_p1 - options.full_resolution_s,
+                    std::max(e.t_p1 + options.full_resolution_s, e.t_decided)});
   }
   // Pass 2: the plotted signals, the state timeline and the signs of the peaks drawn.
   const std::size_t nseries = 4 + static_cast<std::size_t>(dof);
@@ -210,14 +232,22 @@ LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const
     s += std::to_string(ticks - prev);
     prev = ticks;
   }
+  // Values: one scale per panel (the joints' torques share theirs), delta-coded integers.
+  auto panel = [](std::size_t k) { return std::min<std::size_t>(k, 4); };  // 4..: the joints
+  std::vector<double> panel_max(sig.y.size(), 0.0);
+  for (std::size_t k = 0; k < sig.y.size(); ++k) {
+    for (double v : sig.y[k]) {
+      if (std::isfinite(v)) panel_max[panel(k)] = std::max(panel_max[panel(k)], std::abs(v));
+    }
+  }
+  std::vector<int> decimals(sig.y.size());
+  for (std::size_t k = 0; k < sig.y.size(); ++k) decimals[k] = decimals_for(panel_max[panel(k)]);
+  s += "],\"y_decimals\":[";
+  for (std::size_t k = 0; k < decimals.size(); ++k) s += (k ? "," : "") + std::to_string(decimals[k]);
   s += "],\"y\":[";
   for (std::size_t k = 0; k < sig.y.size(); ++k) {
-    double m = 0;
-    for (double v : sig.y[k]) {
-      if (std::isfinite(v)) m = std::max(m, std::abs(v));
-    }
     if (k) s += ',';
-    append_number_array(s, sig.y[k], decimals_for(m));
+    append_delta_array(s, sig.y[k], decimals[k]);
   }
   s += "]},\"states\":[";
   for (std::size_t i = 0; i < states.runs().size(); ++i) {

@@ -41,7 +41,17 @@
     const t = new Float64Array(n);
     let acc = 0;
     for (let i = 0; i < n; i++) { acc += L.sig.dt[i]; t[i] = L.sig.t0 + acc * tick; }
-    return {t: t, y: L.sig.y};
+    // Values are delta-coded integers of 10^-d (null: no value at that row).
+    const y = L.sig.y.map(function (col, k) {
+      const scale = Math.pow(10, -L.sig.y_decimals[k]), out = new Array(col.length);
+      let q = 0;
+      for (let i = 0; i < col.length; i++) {
+        if (col[i] === null) { out[i] = null; continue; }
+        q += col[i]; out[i] = q * scale;
+      }
+      return out;
+    });
+    return {t: t, y: y};
   }
   function stateRuns(L) {
     const runs = [];
@@ -178,10 +188,11 @@
     // Every panel has the same axis widths on both sides, so that their time axes line up.
     function make(title, height, series, data, draw, extra, left, right) {
       const blank = function (u, sp) { return sp.map(function () { return ''; }); };
-      const axes = [{size: 36}, left === null ? {scale: 'y', size: 64, ticks: {show: false}, values: blank}
+      // Every y axis has a label (empty or not): uPlot reserves label space only for those.
+      const axes = [{size: 36}, left === null ? {scale: 'y', size: 64, label: '', ticks: {show: false}, values: blank}
                                               : {scale: 'y', size: 64, label: left || ''},
         right ? {scale: right[0], side: 1, size: 64, label: right[1], grid: {show: false}}
-              : {scale: 'y', side: 1, size: 64, grid: {show: false}, ticks: {show: false},
+              : {scale: 'y', side: 1, size: 64, label: '', grid: {show: false}, ticks: {show: false},
                  values: blank}];
       const opts = Object.assign({
         title: title, width: width, height: height,
@@ -244,8 +255,8 @@
       scales: {x: {time: false}}, legend: {show: false},
       cursor: {drag: {x: true, y: false, setScale: false}},
       series: [{}, {stroke: '#555555', scale: 'y'}],
-      axes: [{size: 36}, {scale: 'y', size: 64, values: function (u, sp) { return sp.map(function () { return ''; }); }},
-             {scale: 'y', side: 1, size: 64, values: function (u, sp) { return sp.map(function () { return ''; }); }}],
+      axes: [{size: 36}, {scale: 'y', size: 64, label: '', values: function (u, sp) { return sp.map(function () { return ''; }); }},
+             {scale: 'y', side: 1, size: 64, label: '', values: function (u, sp) { return sp.map(function () { return ''; }); }}],
       hooks: {setSelect: [function (u) {
         if (u.select.width < 2) return;
         const min = u.posToVal(u.select.left, 'x'), max = u.posToVal(u.select.left + u.select.width, 'x');
@@ -316,6 +327,7 @@
       for (const v of r) {
         const td = row.appendChild(el('td'));
         if (v instanceof Node) td.appendChild(v); else td.textContent = fmt(v);
+        if (typeof v === 'string' && isNaN(parseFloat(v))) td.className = 'txt';
       }
     }
     return tb;

@@ -27,6 +27,8 @@ struct ConvertOptions {
   /// Column map of CSV inputs in another layout (columns.hpp); null = dteach's own layout.
   std::shared_ptr<const ColumnMap> columns = nullptr;
   bool force = false;            ///< replace existing outputs (never an input)
+  /// CSV outputs with the header row only, no metadata preamble (`--plain`; CsvWriteOptions)
+  bool plain = false;
   /// Rows per block when streaming either way [samples]: a few MB per block for a 7-joint arm.
   Index block_rows = 65536;
   Hdf5WriteOptions hdf5;  ///< chunking and compression of an HDF5 output

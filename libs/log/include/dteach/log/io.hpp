@@ -125,6 +125,13 @@ void write_hdf5(const std::filesystem::path& target, std::span<const JointLog> l
 /// beside a one-log HDF5 file (`d.h5` -> `d.labels.csv`), whose logs have no labels of their own.
 [[nodiscard]] std::filesystem::path labels_sidecar_path(const std::filesystem::path& file);
 
+/// How a CSV log is written.
+struct CsvWriteOptions {
+  /// The header row only, without the `# key: value` metadata preamble (docs/formats.md): for
+  /// PlotJuggler and spreadsheets. dteach reads it back, but without robot, rate and source.
+  bool plain = false;
+};
+
 /// Writes one log as CSV, streaming: the metadata and header row at construction, samples block
 /// by block (memory bounded by one block plus a 1 MiB text buffer), the labels sidecar at
 /// commit(). Nothing appears at `target` or its sidecar before commit(); an exception or
@@ -133,7 +140,8 @@ void write_hdf5(const std::filesystem::path& target, std::span<const JointLog> l
 /// errors are InputError naming the target, the log and the 0-based sample index.
 class CsvWriter {
  public:
-  CsvWriter(std::filesystem::path target, const Metadata& meta, const Layout& layout);
+  CsvWriter(std::filesystem::path target, const Metadata& meta, const Layout& layout,
+            CsvWriteOptions options = {});
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -157,6 +165,6 @@ void write_csv(const std::filesystem::path& target, const JointLog& log);
 void stage_csv(OutputSet& outs, const std::filesystem::path& target, const JointLog& log);
 /// Same, streaming the log from `reader` in blocks of `block_rows` (bounded memory).
 void stage_csv(OutputSet& outs, const std::filesystem::path& target, LogReader& reader,
-               Index block_rows = 65536);
+               Index block_rows = 65536, CsvWriteOptions options = {});
 
 }  // namespace dteach::log
