@@ -1,5 +1,5 @@
-// End-to-end identification on simulated, noisy logs of the default Panda model (the simulator
-// is the truth), and the bad-input paths.
+// End-to-end identification on simulated, noisy logs of the Panda model with motor-side friction
+// (the simulator is the truth), and the bad-input paths.
 #include "dteach/identification/identify.hpp"
 
 #include <gtest/gtest.h>
@@ -20,8 +20,18 @@
 namespace dteach::identification {
 namespace {
 
+// The default Panda with its friction moved behind the torque sensor (friction link_share 0):
+// these tests identify friction and motor inertia from the motor side, which sees all of it. The
+// link-side case (the default share 1) on a link-only log: identify_real_test.cpp.
+model::RobotModel motor_side_panda() {
+  const model::RobotModel p = model::RobotModel::panda();
+  model::Calibration c = p.calibration();
+  for (auto& j : c.joints) j.friction_link_share = 0.0;
+  return p.with_calibration(c);
+}
+
 struct Data {
-  model::RobotModel truth = model::RobotModel::panda();
+  model::RobotModel truth = motor_side_panda();
   std::vector<log::JointLog> train, hold;
   model::Calibration init_cal;
 };
