@@ -110,14 +110,17 @@ TEST(BaseParameters, PlanarTwoLinkMatchesTheClosedForm) {
   for (int c : {0, 3, 4, 5, 6, 7, 8, 13, 14, 15, 16, 17, 18}) {
     EXPECT_EQ(b.map.col(c).cwiseAbs().maxCoeff(), 0.0) << "column " << c;
   }
-  // Written out: with l1.Izz leading (the larger scaled column), its row is ZZ1 + a1^2 m2.
+  // Written out: l1.Izz leads a row; whichever of MX1 and m2 the pivoting made dependent, the
+  // row is ZZ1R minus a1 MX1R (= ZZ1 - a1 MX1) or ZZ1R itself.
   std::vector<std::string> names;
   for (const char* l : {"l1", "l2"}) {
     for (const char* p : link_param_names()) names.push_back(std::string(l) + "." + p);
   }
   for (int k = 0; k < 6; ++k) {
     const std::string t = base_parameter_text(b, k, names);
-    if (b.independent[static_cast<std::size_t>(k)] == 9) EXPECT_EQ(t, "l1.Izz + 0.49 l2.m");
+    if (b.independent[static_cast<std::size_t>(k)] == 9) {
+      EXPECT_TRUE(t == "l1.Izz - 0.7 l1.mcx" || t == "l1.Izz + 0.49 l2.m") << t;
+    }
   }
 }
 

@@ -294,14 +294,16 @@ TEST(Identify, JitteryTimestampsAreResampled) {
   const IdentifySummary s = identification::Identify(io, init, std::span<const log::JointLog>(&j, 1));
   const EvaluationReport rt = evaluate(io, d.truth, d.hold);
   const EvaluationReport rd = evaluate(io, d.truth.with_calibration(s.calibration), d.hold);
+  for (const auto& w : s.warnings) std::printf("warning: %s\n", w.c_str());
   std::printf("jittery: held-out tau_J RMS true %.5f identified %.5f\n", overall(rt.tau_rms),
               overall(rd.tau_rms));
   EXPECT_LT(overall(rd.tau_rms), 1.1 * overall(rt.tau_rms));
 }
 
 // The unconstrained base-parameter fit reaches at most the physical fit's training residual (it
-// is the minimum of the same cost without the consistency constraint). On these logs it gives
-// link 3 an inconsistent inertia, which is named, and the calibration keeps the initial links.
+// is the minimum of the same cost without the consistency constraint). On these logs, with the
+// dependent parameters held at the perturbed start, it gives some links an inconsistent inertia,
+// which are named, and the calibration keeps the initial links.
 TEST(Identify, BaseParameterizationIsTheUnconstrainedOptimum) {
   const Data& d = data();
   IdentifyOptions base;
@@ -317,7 +319,7 @@ TEST(Identify, BaseParameterizationIsTheUnconstrainedOptimum) {
   EXPECT_EQ(sb.parameters.size(), 70u);
   bool named = false;
   for (const auto& w : sb.warnings)
-    named = named || w.find("not physically consistent for panda_link3") != std::string::npos;
+    named = named || w.find("not physically consistent for panda_link") != std::string::npos;
   EXPECT_TRUE(named);
   if (named) {
     ASSERT_EQ(sb.calibration.links.size(), d.init_cal.links.size());

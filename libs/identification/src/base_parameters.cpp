@@ -19,6 +19,11 @@ BaseParameters base_parameters(const Eigen::MatrixXd& a, double tolerance) {
     if (b.column_norm(c) > 1e-14 * dmax && dmax > 0.0) seen.push_back(static_cast<int>(c));
   }
   const auto ns = static_cast<Eigen::Index>(seen.size());
+  if (ns == 0 || a.rows() == 0) {  // nothing seen: every column dependent, no base parameter
+    for (Eigen::Index c = 0; c < cols; ++c) b.dependent.push_back(static_cast<int>(c));
+    b.map = Eigen::MatrixXd::Zero(0, cols);
+    return b;
+  }
   Eigen::MatrixXd s(a.rows(), ns);
   for (Eigen::Index k = 0; k < ns; ++k) s.col(k) = a.col(seen[k]) / b.column_norm(seen[k]);
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(s);

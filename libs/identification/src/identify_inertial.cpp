@@ -122,7 +122,7 @@ void restore_consistency(Eigen::VectorXd& theta, const Eigen::VectorXd& theta0,
       if (consistent(pi)) continue;
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> ej(pseudo_inertia(pi));
       Eigen::Vector4d ev = ej.eigenvalues();
-      const double floor = 1e-4 * std::max(ev.maxCoeff(), 1e-12);
+      const double floor = 1e-3 * std::max(ev.maxCoeff(), 1e-12);
       ev = ev.cwiseMax(floor);
       const Eigen::Matrix4d j = ej.eigenvectors() * ev.asDiagonal() * ej.eigenvectors().transpose();
       // J = [[Sigma, h], [h^T, m]], I = tr(Sigma) 1 - Sigma.
@@ -346,7 +346,8 @@ void solve_inertial(Stages& st, bool link_friction) {
       s.base_parameters.push_back({names[static_cast<std::size_t>(c)],
                                    base_parameter_text(base, k, names), base.map.row(k) * theta0,
                                    base.map.row(k) * theta,
-                                   is_free[static_cast<std::size_t>(c)] ? sd(c) : kNaN});
+                                   is_free[static_cast<std::size_t>(c)] ? sd(c) : kNaN,
+                                   d(c) / std::sqrt(std::max(1.0, static_cast<double>(res.size())))});
     }
   }
   if (lin_inconsistent) {
@@ -355,6 +356,7 @@ void solve_inertial(Stages& st, bool link_friction) {
         "has a physically inconsistent link: those directions moved as far as consistency "
         "needed (the parameters no torque depends on stay at their initial values)");
   }
+  bool links_kept = false;
   if (o.inertial) {
     s.inertial_done = true;
     if (s.base_rank < static_cast<int>(cols)) {
@@ -388,13 +390,19 @@ void solve_inertial(Stages& st, bool link_friction) {
     } else {
       // The unconstrained (base) solution predicts the torques, but a calibration must hold
       // physical links: its parameters are reported, the calibration keeps the initial links.
+      links_kept = true;
       s.warnings.push_back(
           "the identified parameters are not physically consistent for " + inconsistent +
           "; they are reported, the calibration keeps the initial inertias" +
           (physical ? "" : " (use the physical parameterization to write identified links)"));
     }
   }
-  if (link_friction) {
+  // A link-side friction fitted together with links that could not be written belongs to them:
+  // it is not written either.
+  if (link_friction && links_kept) {
+    s.warnings.push_back("the link-side friction fitted with them is not written either");
+  }
+  if (link_friction && !links_kept) {
     s.friction_done = true;
     for (int j = 0; j < n; ++j) {
       auto& jc = s.calibration.joints[static_cast<std::size_t>(j)];

@@ -81,6 +81,9 @@ struct BaseParameterEstimate {
   double initial = 0.0;
   double value = 0.0;
   double stddev = 0.0;  ///< NaN if not available
+  /// RMS over the training samples and joints of the torque one unit of it produces [Nm per
+  /// unit]: an error e in it changes the predicted tau_J by e times this (RMS).
+  double torque_per_unit = 0.0;
 };
 
 struct ElasticityResult {
