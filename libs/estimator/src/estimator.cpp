@@ -306,7 +306,9 @@ const JointVector& MidpointMomentumObserver::step(double t, const JointVector& d
     if (friction_) {
       const auto& joints = m_->calibration().joints;
       for (Eigen::Index i = 0; i < w_.size(); ++i) {
-        w_[i] -= model::link_friction(joints[static_cast<size_t>(i)], 0.5 * (dq[i] + dq_prev_[i]));
+        // tau_ext = M ddq + C dq + g + tau_f,link - tau_J (E1, E2): the friction adds. (The sign
+        // was never exercised while the simulator kept friction behind the sensor.)
+        w_[i] += model::link_friction(joints[static_cast<size_t>(i)], 0.5 * (dq[i] + dq_prev_[i]));
       }
     }
     for (Eigen::Index i = 0; i < r_.size(); ++i) {
