@@ -46,14 +46,16 @@ std::string error_of(const fs::path& p, const ReadOptions& o = {}) {
 class BagTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (fixtures().empty()) GTEST_SKIP() << "DTEACH_ROSBAG_FIXTURES not set (run through ctest)";
+    // The fixtures are a FIXTURES_REQUIRED dependency: without them the run is broken.
+    if (fixtures().empty()) GTEST_FAIL() << "DTEACH_ROSBAG_FIXTURES not set: run through ctest";
   }
 };
 
 class BagStorages : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    if (fixtures().empty()) GTEST_SKIP() << "DTEACH_ROSBAG_FIXTURES not set (run through ctest)";
+    // The fixtures are a FIXTURES_REQUIRED dependency: without them the run is broken.
+    if (fixtures().empty()) GTEST_FAIL() << "DTEACH_ROSBAG_FIXTURES not set: run through ctest";
   }
 };
 

@@ -62,7 +62,8 @@ struct Out {
 class CdrTest : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    if (fixtures().empty()) GTEST_SKIP() << "DTEACH_ROSBAG_FIXTURES not set (run through ctest)";
+    // The fixtures are a FIXTURES_REQUIRED dependency: without them the run is broken.
+    if (fixtures().empty()) GTEST_FAIL() << "DTEACH_ROSBAG_FIXTURES not set: run through ctest";
   }
 };
 
@@ -151,7 +152,7 @@ TEST(Cdr, HostileSequenceLengthRefusedBeforeAllocating) {
 }
 
 TEST(RosSchema, WriterSchemasMatchAndAChangedFieldDoesNot) {
-  if (fixtures().empty()) GTEST_SKIP();
+  if (fixtures().empty()) GTEST_FAIL() << "DTEACH_ROSBAG_FIXTURES not set: run through ctest";
   EXPECT_EQ(ros::schema_mismatch(ros::MessageType::joint_state, text("jointstate.msg")), "");
   EXPECT_EQ(ros::schema_mismatch(ros::MessageType::franka_state, text("frankastate.msg")), "");
   std::string js = text("jointstate.msg");
@@ -162,7 +163,7 @@ TEST(RosSchema, WriterSchemasMatchAndAChangedFieldDoesNot) {
 }
 
 TEST(RosDecoder, MissingJointNamed) {
-  if (fixtures().empty()) GTEST_SKIP();
+  if (fixtures().empty()) GTEST_FAIL() << "DTEACH_ROSBAG_FIXTURES not set: run through ctest";
   const auto msg = bytes("jointstate_le.bin");
   auto joints = panda();
   joints[2] = "fr3_joint3";

@@ -66,7 +66,8 @@ Walk walk(const std::vector<std::uint8_t>& file) {
 class McapTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (fixtures().empty()) GTEST_SKIP() << "DTEACH_ROSBAG_FIXTURES not set (run through ctest)";
+    // The fixtures are a FIXTURES_REQUIRED dependency: without them the run is broken.
+    if (fixtures().empty()) GTEST_FAIL() << "DTEACH_ROSBAG_FIXTURES not set: run through ctest";
   }
 };
 
