@@ -18,7 +18,7 @@ endforeach()
 configure_file(src/embedded.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp @ONLY)
 
 dteach_add_library(model
-  SOURCES src/calibration.cpp src/payload.cpp src/recursive.cpp src/robot_model.cpp
+  SOURCES src/calibration.cpp src/load.cpp src/payload.cpp src/recursive.cpp src/robot_model.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/embedded.cpp
   PUBLIC_DEPS dteach::core Eigen3::Eigen ${orocos_kdl_LIBRARIES}
   PRIVATE_DEPS yaml-cpp urdfdom::urdfdom_model)

@@ -3,31 +3,26 @@
 #include "common.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/estimator/estimator.hpp"
+#include "dteach/model/load.hpp"
 
 namespace dteach::python {
 
 namespace {
 
-/// As the commands' --calibration [--urdf]: a calibration alone on the embedded Panda URDF, or
-/// with a URDF's chain; the calibration's source names both (the provenance a simulated log's
-/// sim_model metadata records), in the words of tools/dteach load_model().
+/// As the commands' --calibration [--urdf] [--payload] (model::load_model): the calibration's
+/// source names every part (the provenance a simulated log's sim_model metadata records).
 PyModel load_model(const std::filesystem::path& calibration, const py::handle& urdf,
-                   const std::string& base_link, const std::string& tip_link) {
-  const std::string origin = "file '" + calibration.string() + "'";
-  const std::string cal = calibration.string();
-  std::string on;
-  std::optional<model::RobotModel> m;
-  if (urdf.is_none()) {
-    m = model::RobotModel::panda().with_calibration(model::load_calibration(calibration), origin);
-    on = "the built-in calibration/panda.urdf";
-  } else {
-    const auto u = urdf.cast<std::filesystem::path>();
-    m = model::RobotModel::from_files(u, calibration, base_link, tip_link);
-    on = u.string() + " (" + base_link + " -> " + tip_link + ")";
-  }
-  model::Calibration c = m->calibration();
-  c.source = cal + " on " + on + (c.source.empty() ? "" : "; " + c.source);
-  return {std::make_shared<const model::RobotModel>(m->with_calibration(std::move(c), origin)), false};
+                   const std::string& base_link, const std::string& tip_link,
+                   const std::string& payload) {
+  model::ModelSource source;
+  source.calibration = calibration;
+  if (!urdf.is_none()) source.urdf = urdf.cast<std::filesystem::path>();
+  source.base_link = base_link;
+  source.tip_link = tip_link;
+  source.payload = payload;
+  std::optional<model::RobotModel> m = model::load_model(source, "payload");
+  if (!m) throw ConfigError("Model.load: calibration = '': expected a calibration YAML file");
+  return {std::make_shared<const model::RobotModel>(std::move(*m)), false};
 }
 
 PyLog estimate(const PyLog& in, const py::handle& model, const std::string& method,
@@ -73,7 +68,7 @@ void bind_estimator(py::module_& m) {
         return PyModel{std::make_shared<const model::RobotModel>(model::RobotModel::panda()), true};
       })
       .def_static("load", &load_model, py::arg("calibration"), py::arg("urdf") = py::none(),
-                  py::arg("base_link") = "panda_link0", py::arg("tip_link") = "panda_link8")
+                  py::arg("base_link") = "panda_link0", py::arg("tip_link") = "panda_link8", py::arg("payload") = "")
       .def_property_readonly("dof", [](const PyModel& p) { return p.model->dof(); })
       .def_property_readonly("robot", [](const PyModel& p) { return p.model->calibration().robot; })
       .def_property_readonly("source", [](const PyModel& p) { return p.model->calibration().source; })

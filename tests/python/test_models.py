@@ -54,6 +54,25 @@ def test_estimate_equals_the_cli(cli, tmp_path):
     assert not np.array_equal(dteach.estimate(lg, model=m).tau_ext, dteach.estimate(lg).tau_ext)
 
 
+def test_payload_model_equals_the_cli(cli, tmp_path):
+    # The same model::load_model behind Model.load(payload=...) and --payload: the estimate's
+    # bytes (tau_ext and the recorded model source) must be the CLI's.
+    sim = tmp_path / "sim.h5"
+    cli("synth", "scenario", SCENARIO, "--seed", 2, "-o", sim)
+    lg = dteach.read_log(sim)
+    m = dteach.Model.load("calibration/panda.yaml", payload="franka-hand")
+    assert "; payload franka-hand: 0.73 kg" in m.source
+    dteach.write_log(dteach.estimate(lg, model=m), tmp_path / "py.h5")
+    cli("estimate", sim, "--calibration", "calibration/panda.yaml", "--payload", "franka-hand",
+        "-o", tmp_path / "cli.h5")
+    assert filecmp.cmp(tmp_path / "py.h5", tmp_path / "cli.h5", shallow=False)
+    # A hand weighs on the joints: a still arm's estimate moves by its gravity torque.
+    plain = dteach.estimate(lg, model=dteach.Model.load("calibration/panda.yaml"))
+    assert np.max(np.abs(dteach.estimate(lg, model=m).tau_ext - plain.tau_ext)) > 0.5
+    with pytest.raises(dteach.ConfigError, match=r"payload '1,2': 2 numbers, expected 4"):
+        dteach.Model.load("calibration/panda.yaml", payload="1,2")
+
+
 def test_tune_equals_the_cli(cli, tmp_path):
     data = tmp_path / "X.h5"
     cli("synth", "signals", "--seed", 3, "--logs", 4, "--duration", 60, "-o", data)

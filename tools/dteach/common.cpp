@@ -14,6 +14,7 @@
 #include "dteach/core/text_file.hpp"
 #include "dteach/core/yaml.hpp"
 #include "dteach/log/sanity.hpp"
+#include "dteach/model/load.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "output_plan.hpp"
@@ -266,53 +267,6 @@ void add_model_options(CLI::App& cmd, ModelArgs& args) {
       ->type_name("M,X,Y,Z|PRESET|FILE");
 }
 
-model::Payload payload_arg(const std::string& text) {
-  if (std::optional<model::Payload> p = model::payload_preset(text)) return *p;
-  if (text.find(',') == std::string::npos) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(text, ec)) {
-      std::string presets;
-      for (const std::string& p : model::payload_presets()) presets += (presets.empty() ? "" : ", ") + p;
-      throw ConfigError("--payload '" + text + "': not a preset (" + presets +
-                        "), not M,X,Y,Z and no such file");
-    }
-    model::Payload p = model::load_payload(text);
-    if (p.name.empty()) p.name = text;
-    return p;
-  }
-  std::vector<double> v;
-  std::string_view rest = text;
-  while (true) {
-    const auto comma = rest.find(',');
-    std::string_view item = rest.substr(0, comma);
-    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
-    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
-    const std::optional<double> x = parse_finite(item);
-    if (!x) {
-      throw ConfigError("--payload '" + text + "': '" + std::string(item) +
-                        "' is not a finite number (expected M,X,Y,Z: mass [kg], CoM [m] in the "
-                        "flange frame)");
-    }
-    v.push_back(*x);
-    if (comma == std::string_view::npos) break;
-    rest.remove_prefix(comma + 1);
-  }
-  if (v.size() != 4) {
-    throw ConfigError("--payload '" + text + "': " + std::to_string(v.size()) +
-                      " numbers, expected 4: M,X,Y,Z (mass [kg], CoM [m] in the flange frame)");
-  }
-  model::Payload p;
-  p.name = text;
-  p.mass = v[0];
-  p.com = Eigen::Vector3d(v[1], v[2], v[3]);
-  try {
-    p.validate();
-  } catch (const ConfigError& e) {
-    throw ConfigError("--payload: " + std::string(e.what()));
-  }
-  return p;
-}
-
 CLI::Option* add_zero_offset_option(CLI::App& cmd, std::string& mode) {
   return cmd
       .add_option("--zero-offset", mode,
@@ -347,36 +301,13 @@ void add_urdf_options(CLI::App& cmd, ModelArgs& args) {
 }
 
 std::optional<model::RobotModel> load_model(const ModelArgs& args) {
-  if (args.calibration.empty()) {
-    // CLI11's needs() already refuses this; the check keeps the function safe on its own.
-    if (!args.urdf.empty()) {
-      throw ConfigError("--urdf '" + args.urdf +
-                        "': needs --calibration FILE (a URDF carries no joint calibration)");
-    }
-    if (args.payload.empty()) return std::nullopt;
-    // The built-in Panda with a load on its flange.
-    const model::RobotModel panda = model::RobotModel::panda();
-    model::Calibration c = panda.calibration();
-    c.payload = payload_arg(args.payload);
-    c.source = "the built-in Panda (calibration/panda.urdf, calibration/panda.yaml); payload " +
-               c.payload->describe();
-    return panda.with_calibration(std::move(c), "--payload");
-  }
-  const std::string origin = "file '" + args.calibration + "'";
-  model::RobotModel m = args.urdf.empty()
-                            ? model::RobotModel::panda().with_calibration(
-                                  model::load_calibration(args.calibration), origin)
-                            : model::RobotModel::from_files(args.urdf, args.calibration,
-                                                            args.base_link, args.tip_link);
-  // Provenance for the logs simulated with it (libs/sim records the calibration's source).
-  model::Calibration c = m.calibration();
-  const std::string on = args.urdf.empty()
-                             ? "the built-in calibration/panda.urdf"
-                             : args.urdf + " (" + args.base_link + " -> " + args.tip_link + ")";
-  c.source = args.calibration + " on " + on + (c.source.empty() ? "" : "; " + c.source);
-  if (!args.payload.empty()) c.payload = payload_arg(args.payload);
-  if (c.payload) c.source += "; payload " + c.payload->describe();
-  return m.with_calibration(std::move(c), origin);
+  model::ModelSource source;
+  source.calibration = args.calibration;
+  source.urdf = args.urdf;
+  source.base_link = args.base_link;
+  source.tip_link = args.tip_link;
+  source.payload = args.payload;
+  return model::load_model(source);
 }
 
 std::string model_line(const std::optional<model::RobotModel>& m) {

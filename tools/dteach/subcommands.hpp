@@ -121,9 +121,6 @@ struct ModelArgs {
 /// --calibration) uses that URDF, --base-link / --tip-link (need --urdf) pick its chain;
 /// --payload M,X,Y,Z|PRESET|FILE puts a load on the flange (alone: on the built-in Panda).
 void add_model_options(CLI::App& cmd, ModelArgs& args);
-/// The payload `--payload` names (see ModelArgs::payload). ConfigError / InputError naming the
-/// option and what was expected.
-[[nodiscard]] model::Payload payload_arg(const std::string& text);
 
 /// `--zero-offset none|start|standstill` (the standstill offset removal of tau_ext before the
 /// recognizer, docs/recognizer.md) into `mode`.
