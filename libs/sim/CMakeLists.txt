@@ -12,13 +12,19 @@ if(NOT _hit EQUAL -1)
   message(FATAL_ERROR "${_sim_yaml}: contains the raw-string delimiter ')dteach_sim_yaml\"'")
 endif()
 configure_file(src/sim_calibration.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/sim_calibration.cpp @ONLY)
+# The realism profile `panda` (calibration/realism/panda.yaml, docs/simulator.md) likewise.
+set(_realism_yaml ${PROJECT_SOURCE_DIR}/calibration/realism/panda.yaml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_realism_yaml})
+file(READ ${_realism_yaml} DTEACH_PANDA_REALISM_YAML)
+configure_file(src/realism_profile.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/realism_profile.cpp @ONLY)
 
 dteach_add_library(sim
   SOURCES src/signals_options.cpp src/signals_io.cpp src/signals_episodes.cpp
           src/signals_generate.cpp src/signals_report.cpp src/arm.cpp src/closed_loop.cpp
           src/interactions.cpp src/scenario_load.cpp src/scenario_validate.cpp src/scenario_run.cpp
-          src/dataset.cpp src/dataset_options.cpp src/session.cpp
+          src/dataset.cpp src/dataset_options.cpp src/session.cpp src/realism.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/sim_calibration.cpp
+          ${CMAKE_CURRENT_BINARY_DIR}/realism_profile.cpp
   PUBLIC_DEPS dteach::log dteach::model dteach::controller dteach::estimator dteach::behavior
               dteach::recognizer
   PRIVATE_DEPS yaml-cpp)

@@ -21,4 +21,5 @@ add_test(NAME sim.dataset_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/dataset_cli
           -P ${CMAKE_CURRENT_SOURCE_DIR}/dataset_cli.cmake)
 set_tests_properties(sim.dataset_cli PROPERTIES LABELS sim)
+dteach_add_test(sim realism DEPS dteach::sim)
 dteach_add_test(sim yaml_malformed DEPS dteach::sim dteach::recognizer dteach::controller dteach::model)

@@ -13,6 +13,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 #include "dteach/sim/dataset.hpp"
+#include "dteach/sim/realism.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
 
@@ -36,6 +37,7 @@ struct DatasetArgs {
   bool progress = false;
   bool force = false;
   bool full_report = false;
+  std::string realism = "none";
   ModelArgs model;
 };
 
@@ -56,12 +58,16 @@ void run_dataset(const DatasetArgs& a) {
     o.locked.double_tap = o.force_free.double_tap = a.double_tap_weight;
   if (!a.interval.empty()) o.interval.range = range_flag(a.interval, "--interval");
   if (!a.second_ratio.empty()) o.second_ratio = range_flag(a.second_ratio, "--second-ratio");
+  const bool realism_file = a.realism != "none" && a.realism != "panda";
+  o.realism = sim::load_realism(a.realism);
   o.validate();
 
   const fs::path out(a.output);
   const LogTarget kind = log_target(out, {LogTarget::hdf5});
   OutputPlan plan(a.force);
-  plan.inputs(a.model.files()).log(out, kind);
+  std::vector<fs::path> inputs = a.model.files();
+  if (realism_file) inputs.emplace_back(a.realism);
+  plan.inputs(inputs).log(out, kind);
   const std::optional<model::RobotModel> m = load_model(a.model);
 
   sim::DatasetProgress progress;
@@ -69,8 +75,13 @@ void run_dataset(const DatasetArgs& a) {
   const sim::DatasetSummary s = sim::GenerateDataset(o, plan.stage(out), progress, model_ptr(m));
   if (!s.ok())
     throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
-  plan.commit((a.full_report ? s.full_report() : s.brief_report()) + model_line(m) + "wrote " +
-              out.string() + "\n");
+  const std::string realism_line =
+      o.realism.enabled() ? "realism: " + o.realism.name +
+                                " (each log's plant, offsets and drift drawn from its seed; "
+                                "metadata sim_realism)\n"
+                          : "";
+  plan.commit((a.full_report ? s.full_report() : s.brief_report()) + model_line(m) +
+              realism_line + "wrote " + out.string() + "\n");
 }
 
 }  // namespace
@@ -116,6 +127,13 @@ void register_synth_dataset(CLI::App& synth) {
   cmd->add_flag(
       "--scoring-channels", a->scoring_channels,
       "Write only t, q, dq, tau_ext, state and labels (no tau_J, tau_ext_true): smaller files");
+  cmd->add_option("--realism", a->realism,
+                  "Realistic simulation: none (the clean simulator), panda (the shipped profile, "
+                  "calibration/realism/panda.yaml: model error, tau_ext offsets and drift, a "
+                  "low-passed estimate, encoder quantization) or a profile FILE "
+                  "(docs/simulator.md)")
+      ->type_name("none|panda|FILE")
+      ->capture_default_str();
   add_model_options(*cmd, a->model);
   add_progress_flag(*cmd, a->progress);
   cmd->add_flag("--force", a->force, "Overwrite an existing output file");

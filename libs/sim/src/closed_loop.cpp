@@ -118,12 +118,20 @@ void ClosedLoopOptions::validate(int dof) const {
   }
   controller.validate(dof);
   observer.validate(dof);
+  if (realism) {
+    if (!realism->plant || realism->plant->dof() != dof)
+      v.fail("realism", "its plant must have the loop's " + std::to_string(dof) + " joints");
+    if (observer.inertia_scale != 1.0) {
+      v.fail("observer.inertia_scale", observer.inertia_scale,
+             "must be 1 with realism (the plant already differs from the observer's model)");
+    }
+  }
 }
 
 ClosedLoop::ClosedLoop(const model::RobotModel& model, ClosedLoopOptions options)
     : model_(&model),
       options_((options.validate(model.dof()), std::move(options))),
-      arm_(model, options_.arm),
+      arm_(options_.realism ? *options_.realism->plant : model, options_.arm),
       ctrl_(options_.controller, model.dof()),
       observer_(model, options_.observer) {
   const auto n = static_cast<Eigen::Index>(model.dof());
@@ -133,6 +141,9 @@ ClosedLoop::ClosedLoop(const model::RobotModel& model, ClosedLoopOptions options
     v->setZero(n);
   }
   m_acc_.setZero(n, n);
+  if (options_.realism) {
+    real_ = std::make_unique<RealisticSensing>(model, options_.realism, options_.control_period());
+  }
   decimation_ = options_.log_decimation();
   reset(JointVector::Zero(n));
 }
@@ -144,6 +155,7 @@ void ClosedLoop::reset(const JointVector& q0) {
   arm_.reset(q0);
   ctrl_.reset(q0);
   observer_.reset();
+  if (real_) real_->reset();
   in_.q_set = q0;
   in_.dq_set.setZero();
   in_.mode = controller::Mode::position;
@@ -244,20 +256,26 @@ void ClosedLoop::step() noexcept {
   ctrl_.step(in_, out_);
   // 3. Estimate. The momentum observer reuses the model terms the arm evaluated over the last
   //    period (its steps' midpoints), so it costs no dynamics evaluation of its own.
+  // With realism the estimator reads the offset torque and the nominal model's terms.
+  const JointVector& tau_read = real_ ? real_->sensed_tau_J(t, in_.tau_J) : in_.tau_J;
   if (options_.observer.method == estimator::Method::static_model) {
-    tau_ext_ = in_.g - in_.tau_J;
+    tau_ext_ = (real_ ? real_->gravity(in_.q) : in_.g) - tau_read;
     if (options_.observer.friction) {
       for (Eigen::Index i = 0; i < tau_ext_.size(); ++i)
         tau_ext_[i] += model::friction(joints[static_cast<std::size_t>(i)], in_.dq[i]);
     }
   } else {
     g_mean_ = 0.5 * (in_.g + g_prev_);
-    if (options_.substeps == 1) {
+    if (real_) {
+      real_->observer_terms(in_.q, in_.dq);
+      tau_ext_ = observer_.step(t, in_.dq, tau_read, real_->mass_mid(), real_->bias_mid(), g_mean_);
+    } else if (options_.substeps == 1) {
       tau_ext_ = observer_.step(t, in_.dq, in_.tau_J, arm_.mass_matrix_mid(), arm_.bias_mid(), g_mean_);
     } else {
       tau_ext_ = observer_.step(t, in_.dq, in_.tau_J, m_acc_, b_acc_, g_mean_);
     }
   }
+  if (real_) tau_ext_ = real_->filter(tau_ext_);
   g_prev_ = in_.g;
   // 4. Record.
   if (recording_ && (periods_ - first_period_) % decimation_ == 0) {
@@ -266,7 +284,7 @@ void ClosedLoop::step() noexcept {
       s.t[rows_] = t;
       s[log::Channel::q].row(rows_) = in_.q.transpose();
       s[log::Channel::dq].row(rows_) = in_.dq.transpose();
-      s[log::Channel::tau_J].row(rows_) = in_.tau_J.transpose();
+      s[log::Channel::tau_J].row(rows_) = tau_read.transpose();
       s[log::Channel::tau_ext].row(rows_) = tau_ext_.transpose();
       arm_.contact_torque(t, tau_true_);
       s[log::Channel::tau_ext_true].row(rows_) = tau_true_.transpose();

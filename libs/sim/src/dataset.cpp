@@ -567,6 +567,13 @@ Scenario draw_scenario(const DatasetOptions& o, int index, const model::RobotMod
     s.inertia_scale = draw_unless_fixed(rr, o.inertia_scale);
     s.observer_gain = {draw_unless_fixed(rr, o.mismatched_gain)};
   }
+  if (o.realism.enabled()) {
+    s.realism = o.realism.name;
+    s.realism_profile = o.realism;
+    s.estimator = estimator::Method::momentum;
+    s.inertia_scale = 1.0;
+    s.observer_gain.clear();
+  }
 
   Rng re = Rng::stream(o.seed, i, kStreamEvents);
   TimelineDrawer(o, m, s, re).run();

@@ -96,6 +96,7 @@ void DatasetOptions::validate() const {
            p_static_estimator + p_mismatched_observer, "each must be >= 0 and their sum <= 1");
   range("inertia_scale", inertia_scale, 0.1, 10.0);
   range("mismatched_gain", mismatched_gain, 1.0, 1000.0, "1/s");
+  realism.validate();
 }
 
 }  // namespace dteach::sim

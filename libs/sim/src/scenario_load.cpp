@@ -284,7 +284,7 @@ Scenario parse_scenario(std::string_view yaml_text, std::string_view origin_view
   const std::string origin(origin_view);
   const Node r(yaml::parse(yaml_text, origin), "", &origin);
   r.only({"name", "description", "seed", "duration_s", "initial_q", "rates", "noise", "observer",
-          "joint_limits", "controller", "labels", "timeline"});
+          "joint_limits", "controller", "realism", "labels", "timeline"});
   Scenario s;
   s.name = std::filesystem::path(origin).stem().string();  // unless the file names it
   if (s.name.empty()) s.name = "scenario";
@@ -336,6 +336,12 @@ Scenario parse_scenario(std::string_view yaml_text, std::string_view origin_view
     if (auto x = n->get("inertia_scale")) s.inertia_scale = x->number();
   }
   if (auto n = r.get("controller")) s.controller_calibration = n->text();
+  if (auto n = r.get("realism")) {
+    s.realism = n->text();
+    if (s.realism.empty()) n->fail("expected none, panda or a realism file");
+  }
+  s.realism_profile.reset();
+  if (s.realism == "none" || s.realism == "panda") s.realism_profile = load_realism(s.realism);
   if (auto n = r.get("labels")) {
     n->only({"receptor_scale", "tail_s", "pseudo_margin_s"});
     if (auto x = n->get("receptor_scale")) s.receptor_scale = x->numbers();
@@ -350,6 +356,12 @@ Scenario parse_scenario(std::string_view yaml_text, std::string_view origin_view
 }
 
 void load_references(Scenario& s, const std::filesystem::path& base_dir) {
+  if (s.realism == "none" || s.realism == "panda") {
+    s.realism_profile = load_realism(s.realism);
+  } else {
+    const std::filesystem::path p(s.realism);
+    s.realism_profile = load_realism((p.is_relative() ? base_dir / p : p).string());
+  }
   s.controller_path.clear();
   s.controller_params.reset();
   if (s.controller_calibration.empty()) return;

@@ -89,6 +89,14 @@ ScenarioSummary Simulate(const Scenario& scenario, const model::RobotModel* mode
                           ? JointVector::Constant(n, s.observer_gain[0])
                           : Eigen::Map<const JointVector>(s.observer_gain.data(), n).eval();
   }
+  const bool real = s.realism_profile && s.realism_profile->enabled();
+  if (real) {
+    const RealismProfile& rp = *s.realism_profile;
+    o.realism = draw_realism(rp, model, s.seed);
+    if (rp.encoder_resolution > 0.0) o.arm.encoder_resolution = rp.encoder_resolution;
+    if (rp.velocity_noise > 0.0) o.arm.velocity_noise = rp.velocity_noise;
+    if (rp.gain > 0.0) o.observer.gain = JointVector::Constant(n, rp.gain);
+  }
   ClosedLoop cl(model, o);
   const double h = cl.options().control_period();
   JointVector q0 = Eigen::Map<const JointVector>(s.initial_q.data(), n);
@@ -399,9 +407,16 @@ ScenarioSummary Simulate(const Scenario& scenario, const model::RobotModel* mode
     if (s.inertia_scale != 1.0) how += ", inertia x" + num(s.inertia_scale);
     meta.extra["tau_ext_estimator"] = how + ")";
   }
-  if (s.encoder_resolution > 0.0 || s.velocity_noise > 0.0) {
-    meta.extra["sim_encoder"] = "resolution " + num(s.encoder_resolution) + " rad, velocity noise " +
-                                num(s.velocity_noise) + " rad/s";
+  if (o.arm.encoder_resolution > 0.0 || o.arm.velocity_noise > 0.0) {
+    meta.extra["sim_encoder"] = "resolution " + num(o.arm.encoder_resolution) +
+                                " rad, velocity noise " + num(o.arm.velocity_noise) + " rad/s";
+  }
+  if (real) {
+    meta.extra["sim_realism"] = o.realism->describe();
+    meta.extra["tau_ext_estimator"] += ", realism " + s.realism_profile->name + " (nominal model, " +
+                                       (s.realism_profile->filter_hz > 0.0
+                                            ? num(s.realism_profile->filter_hz) + " Hz low-pass)"
+                                            : "no low-pass)");
   }
   out.log = cl.finish_log(meta, labels);
   if (out.status == ScenarioStatus::ok) {

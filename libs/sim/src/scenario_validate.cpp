@@ -38,6 +38,16 @@ void Scenario::validate(const model::RobotModel& model) const {
     c.fail("controller", controller_calibration,
            "is not loaded (load_scenario() or load_references() reads it)");
   }
+  if (realism != "none" && !realism_profile) {
+    c.fail("realism", realism, "is not loaded (load_scenario() or load_references() reads it)");
+  }
+  if (realism_profile) {
+    realism_profile->validate();
+    if (realism_profile->enabled() && inertia_scale != 1.0) {
+      c.fail("observer.inertia_scale", inertia_scale,
+             "must be 1 with realism (the plant already differs from the observer's model)");
+    }
+  }
   if (!Validator::within(duration_s, above(0.0), at_most(3600.0)))
     c.fail("duration_s", duration_s, "must be in (0, 3600] s");
   c.size("initial_q", initial_q.size(), dof);

@@ -29,6 +29,7 @@
 #include "dteach/log/log.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/sim/arm.hpp"
+#include "dteach/sim/realism.hpp"
 
 namespace dteach::sim {
 
@@ -59,6 +60,12 @@ struct ClosedLoopOptions {
   /// friction term is off by default: the simulated friction acts on the motor side, behind the
   /// torque sensor, so the link dynamics the estimator inverts have none (docs/simulator.md).
   estimator::Options observer = default_observer_options();
+  /// Realistic sensing (realism.hpp; null: none, the clean simulation): the arm simulates
+  /// realism->plant while the observer, the static estimate and the friction compensation keep
+  /// the loop's model; the estimator reads tau_J with the drawn offsets, and its estimate is
+  /// low-passed. The controller's gravity compensation stays the plant's (a real arm's firmware
+  /// holds it still; docs/simulator.md says why). The logged tau_J is the estimator's reading.
+  std::shared_ptr<const Realism> realism;
   /// ConfigError "closed-loop option <field> = <value>: <constraint>" (also the nested arm,
   /// controller and observer options).
   void validate(int dof) const;
@@ -140,6 +147,7 @@ class ClosedLoop {
   FlexibleJointArm arm_;
   controller::Controller ctrl_;
   estimator::MidpointMomentumObserver observer_;
+  std::unique_ptr<RealisticSensing> real_;  // null without options_.realism
   controller::Input in_;
   controller::Output out_;
   JointVector tau_ext_, tau_true_;

@@ -87,6 +87,11 @@ struct DatasetOptions {
   double p_mismatched_observer = 0.35;    ///< probability of an observer with scaled inertia
   Range inertia_scale{0.7, 1.3};          ///< [-] for the mismatched observer
   Range mismatched_gain{50.0, 200.0};     ///< its gain [1/s] (higher gains pass more ringing)
+  /// Realistic simulation (realism.hpp; default none: exactly the clean dataset). When enabled,
+  /// every scenario runs it with its own seed-drawn plant and offsets, and its logged tau_ext is
+  /// the realistic observer's (the estimator draws above are made, to keep every other draw
+  /// where it was, and then replaced): same events, poses and taps as without it.
+  RealismProfile realism;
   /// ConfigError "dataset option <field> = <value>: <constraint>".
   void validate() const;
 };

@@ -21,6 +21,7 @@
 #include "dteach/log/log.hpp"
 #include "dteach/sim/closed_loop.hpp"
 #include "dteach/sim/interactions.hpp"
+#include "dteach/sim/realism.hpp"
 #include "dteach/sim/signals.hpp"
 
 namespace dteach::sim {
@@ -118,6 +119,12 @@ struct Scenario {
   /// The gains load_references() read from controller_path: Simulate() runs with these and reads
   /// no file (validate() refuses a controller_calibration that was not loaded).
   std::optional<controller::Params> controller_params;
+  /// Realism (realism.hpp, docs/simulator.md "Realistic simulation"): `none`, `panda` or a
+  /// profile file relative to the scenario's directory, as written under `realism:`.
+  std::string realism = "none";
+  /// The profile load_references() resolved (parse_scenario for none / panda); Simulate() draws
+  /// this run's plant and offsets from it and the seed. Absent or disabled: the clean simulation.
+  std::optional<RealismProfile> realism_profile;
   /// Per-joint scale for the label's receptor joint: argmax_j max_t |tau_true_j| / scale_j over
   /// the interaction (the recognizer's c1 of Table 2 by default).
   std::vector<double> receptor_scale = {8, 8, 4, 4, 2, 2, 1};
