@@ -32,3 +32,44 @@ baselines:
     f1: 0.980        # P = 101/101, R = 101/105 (0.98095)
     fp_per_hour: 0
     fp: 0
+
+# The realistic CI dataset, datasets/ci-real/sim.h5 (dteach-sim-dataset v1 on scenario v3 with
+# `--realism panda`; command in datasets/README.md): the same generator with the shipped realism
+# profile (model error, 0.3-0.9 Nm tau_ext offsets with drift, a low-passed estimate, encoders).
+# Each entry is scored with the offset removal in `zero_offset` (ScoreOptions::offset), as
+#   build/tools/dteach/dteach score datasets/ci-real --params CAL --zero-offset standstill
+# Measured 2026-12-17 with a Release build:
+#   paper-dcra.yaml:  TP 16 FP 0 FN 34, P 1.000 R 0.320 F1 0.485, 0.00 FP/h over 12 logs, 240 s
+#   panda-sim.yaml:   TP 38 FP 0 FN 12, P 1.000 R 0.760 F1 0.864, 0.00 FP/h
+#   tuned.yaml:       TP 45 FP 0 FN 5,  P 1.000 R 0.900 F1 0.947, 0.00 FP/h
+#     (without --zero-offset: TP 0 FP 0 FN 50: the offsets keep the zero-force integral above
+#     its e_f of 0.075 Nm s, every double tap is rejected `loaded`; not a baseline, F1 0 guards
+#     nothing)
+#   tuned-real.yaml:  TP 48 FP 1 FN 2,  P 0.980 R 0.960 F1 0.970, 15.00 FP/h (1 FP in 240 s;
+#     fitted by `dteach tune` on 8 of these logs with --zero-offset standstill, its command and
+#     data hash in its `tuning:` section)
+realistic:
+  - calibration: calibration/paper-dcra.yaml
+    dataset: datasets/ci-real/
+    zero_offset: standstill
+    f1: 0.484        # P = 16/16, R = 16/50 (0.48485)
+    fp_per_hour: 0
+    fp: 0
+  - calibration: calibration/panda-sim.yaml
+    dataset: datasets/ci-real/
+    zero_offset: standstill
+    f1: 0.863        # P = 38/38, R = 38/50 (0.86364)
+    fp_per_hour: 0
+    fp: 0
+  - calibration: calibration/tuned.yaml
+    dataset: datasets/ci-real/
+    zero_offset: standstill
+    f1: 0.947        # P = 45/45, R = 45/50 (0.94737)
+    fp_per_hour: 0
+    fp: 0
+  - calibration: calibration/tuned-real.yaml
+    dataset: datasets/ci-real/
+    zero_offset: standstill
+    f1: 0.969        # P = 48/49, R = 48/50 (0.96970)
+    fp_per_hour: 15  # 1 FP in 240 s
+    fp: 1
