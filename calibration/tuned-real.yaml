@@ -16,7 +16,7 @@ tuning:
   prior: "calibration/paper-dcra.yaml"
   status: ok
   data:
-    - {file: "datasets/ci-real/sim.h5", sha256: 36e9b8a33007dc307d9916963b2b2390937427579e97d43037fd9f8365a02956}
+    - {file: "datasets/ci-real/sim.h5", sha256: 13b79e2315b8b7a9ef9469d4439f30ad46b42366e6b7b9c5cab363bfc8820255}
   split:
     seed: 1
     val_fraction: 0.3

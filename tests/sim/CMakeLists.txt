@@ -23,3 +23,9 @@ add_test(NAME sim.dataset_cli
 set_tests_properties(sim.dataset_cli PROPERTIES LABELS sim)
 dteach_add_test(sim realism DEPS dteach::sim)
 dteach_add_test(sim yaml_malformed DEPS dteach::sim dteach::recognizer dteach::controller dteach::model)
+# Realistic simulation end to end (README's `synth dataset --realism panda` lines, threads,
+# profile files, the scenario key).
+add_test(NAME sim.realism_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/realism_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/realism_cli.cmake)
+set_tests_properties(sim.realism_cli PROPERTIES LABELS sim)

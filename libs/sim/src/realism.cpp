@@ -148,15 +148,19 @@ RealismProfile load_realism(const std::string& name_or_file) {
   if (name_or_file == "none") return RealismProfile{};
   if (name_or_file == "panda") return panda_realism();
   const std::filesystem::path f(name_or_file);
-  RealismProfile r = parse_realism(read_text_file(f, "realism file"), "file '" + f.string() + "'");
-  r.name = f.string();
+  const std::string origin = "file '" + f.string() + "'";
+  RealismProfile r = parse_realism(read_text_file(f, "realism file"), origin);
+  if (r.name == origin) r.name = f.string();  // no `name:` in the file
   return r;
 }
 
 std::string Realism::describe() const {
   std::string s = "profile " + profile.name;
   if (payload.mass > 0.0) {
-    s += ", unmodelled payload " + num(payload.mass) + " kg at z " + num(payload.com.z()) + " m";
+    std::array<char, 96> b{};
+    std::snprintf(b.data(), b.size(), ", unmodelled payload %.3f kg at z %.3f m", payload.mass,
+                  payload.com.z());
+    s += b.data();
   }
   auto list = [](const JointVector& v) {
     std::string o = "[";
