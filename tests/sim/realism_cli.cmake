@@ -28,7 +28,8 @@ true_positives(clean ${OUT}/clean.h5 --params ${tuned})
 true_positives(raw ${OUT}/real.h5 --params ${tuned})
 true_positives(fixed ${OUT}/real.h5 --params ${tuned} --zero-offset standstill)
 message(STATUS "tuned.yaml: clean ${clean} TP, realistic ${raw} TP, with --zero-offset standstill ${fixed} TP")
-if(clean LESS 10 OR NOT raw LESS clean OR NOT fixed EQUAL clean)
+# README.md quotes these figures ("TP 0", "TP 17 of 18"): update it with them.
+if(NOT clean EQUAL 17 OR NOT raw EQUAL 0 OR NOT fixed EQUAL clean)
   message(FATAL_ERROR "offsets must break the clean calibration and offset removal restore it: "
                       "clean ${clean}, realistic ${raw}, realistic with standstill removal ${fixed}")
 endif()
