@@ -153,7 +153,7 @@ TEST(Scenario, RealismKeysAreReadAndChecked) {
 TEST(Scenario, ErrorsNameFileFieldAndProblem) {
   EXPECT_EQ(error_of("durations: 3"),
             "t.yaml, line 1, column 1: top level: unknown key 'durations' (known: name, description, seed, duration_s, "
-            "initial_q, rates, noise, observer, joint_limits, controller, labels, timeline)");
+            "initial_q, rates, noise, observer, joint_limits, controller, realism, labels, timeline)");
   EXPECT_EQ(error_of("timeline:\n  - {at: 1, tap: {link: panda_link4, peak: 3}}"),
             "t.yaml, line 2, column 18: timeline[0].tap: unknown key 'peak' (known: link, point, direction, duration_s, "
             "peak_n, label)");
