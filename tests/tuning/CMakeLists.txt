@@ -2,6 +2,9 @@
 dteach_add_test(tuning tune DEPS dteach::tuning dteach::sim)
 # GCC 12 reports false -Wmaybe-uninitialized inside std::vector for the TuneOptions temporaries.
 target_compile_options(test_tuning_tune PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+dteach_add_test(tuning tune_run DEPS dteach::tuning dteach::sim)
+target_compile_options(test_tuning_tune_run PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+target_include_directories(test_tuning_tune_run PRIVATE ${PROJECT_SOURCE_DIR}/libs/tuning/src)
 dteach_add_test(tuning tune_episodes DEPS dteach::tuning)
 # The surrogate's header is private to libs/tuning: visible to this test only.
 target_include_directories(test_tuning_tune_episodes PRIVATE ${PROJECT_SOURCE_DIR}/libs/tuning/src)

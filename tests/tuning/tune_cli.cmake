@@ -25,6 +25,23 @@ endif()
 if(NOT json1 STREQUAL json2)
   message(FATAL_ERROR "same data and seed gave different JSON reports")
 endif()
+# Any thread count gives the same bytes (docs/tuning.md, "Threads").
+dteach_run(tune ${OUT}/X.h5 --prior ${SRC}/calibration/paper-dcra.yaml -o ${OUT}/T1.yaml --seed 1
+           --starts 1 --json ${OUT}/R1.json --threads 1)
+dteach_run(tune ${OUT}/X.h5 --prior ${SRC}/calibration/paper-dcra.yaml -o ${OUT}/T2.yaml --seed 1
+           --starts 1 --json ${OUT}/R2.json --threads 2)
+file(READ ${OUT}/R1.json json_t1)
+file(READ ${OUT}/R2.json json_t2)
+file(READ ${OUT}/T1.yaml yaml_t1)
+file(READ ${OUT}/T2.yaml yaml_t2)
+string(REPLACE "T1.yaml" "T.yaml" yaml_t1 "${yaml_t1}")  # the command names its output
+string(REPLACE "T2.yaml" "T.yaml" yaml_t2 "${yaml_t2}")
+if(NOT yaml_t1 STREQUAL yaml1 OR NOT yaml_t2 STREQUAL yaml1 OR NOT json_t1 STREQUAL json1
+   OR NOT json_t2 STREQUAL json1)
+  message(FATAL_ERROR "--threads 1 and --threads 2 gave different outputs:\n${yaml_t1}\n---\n${yaml_t2}")
+endif()
+dteach_refused("'0': expected a thread count >= 1 or 'auto'"
+               tune ${OUT}/X.h5 -o ${OUT}/threads0.yaml --threads 0)
 string(JSON schema GET "${json1}" schema)
 if(NOT schema STREQUAL "dteach.tune-report/1" OR NOT yaml1 MATCHES "tuning:\n  schema: dteach.tune/1\n")
   message(FATAL_ERROR "unexpected schemas: ${schema}")

@@ -168,8 +168,17 @@ TEST(Tune, FromABadPriorMatchesTheBestGridSearchOnValidation) {
   // Fixed parameters stay bit-exactly at the prior.
   EXPECT_EQ(sum.tuned.t1, o.prior.t1);
   EXPECT_EQ(sum.tuned.t2, o.prior.t2);
-  // The search's exact evaluations: the prior plus one per start and temperature.
-  EXPECT_EQ(sum.exact_evaluations, 1 + o.starts * static_cast<long long>(o.temperatures.size()));
+  // The search's exact evaluations: the prior plus one per start and temperature, less the
+  // temperatures a dropped start skips (dropped after temperature k: size - k - 1 of them).
+  long long skipped = 0;
+  for (const DroppedStart& d : sum.dropped) {
+    const auto k = std::find(o.temperatures.begin(), o.temperatures.end(), d.temperature) -
+                   o.temperatures.begin();
+    skipped += static_cast<long long>(o.temperatures.size()) - k - 1;
+  }
+  EXPECT_EQ(sum.exact_evaluations,
+            1 + o.starts * static_cast<long long>(o.temperatures.size()) - skipped);
+  EXPECT_EQ(sum.exact_evaluations, 1 + static_cast<long long>(sum.stages.size()));
   // The reported "after" is what the real recognizer gives for the tuned params.
   const Metrics again = evaluate(sim_data(), split.val, sum.tuned, o);
   EXPECT_EQ(again.total.f1(), sum.tuned_val.total.f1());

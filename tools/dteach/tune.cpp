@@ -47,6 +47,7 @@ struct TuneArgs {
   int search_samples = tuning::SearchOptions{}.samples;
   bool force = false;
   bool progress = false;
+  std::string threads = "auto";
 };
 
 /// The command as a canonical line (every option spelled out): deterministic provenance.
@@ -71,6 +72,7 @@ void run_tune(const TuneArgs& args) {
   options.seed = args.seed;
   options.fa_weight = args.fa_weight;
   options.starts = args.starts;
+  options.threads = thread_count(args.threads);
   options.validate();
   tuning::SearchOptions so;
   if (args.search_kind == "grid") {
@@ -168,6 +170,9 @@ void register_tune(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--force", args->force,
                 "Overwrite an existing output calibration or --json report");
+  add_threads_option(*sub, args->threads,
+                     "Threads of the surrogate solves (auto: all hardware threads); the output does "
+                     "not depend on it");
   add_progress_flag(*sub, args->progress);
   add_log_input_options(*sub, args->input);
   add_zero_offset_option(*sub, args->zero_offset);

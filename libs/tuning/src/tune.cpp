@@ -1,8 +1,8 @@
-// Recognizer tuning: options, the coordinate box, data, split, exact evaluation and Tune().
+// Recognizer tuning: options, the coordinate box, data, split and exact evaluation (Tune() is in
+// tune_run.cpp).
 #include "dteach/tuning/tune.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <set>
@@ -14,8 +14,7 @@
 #include "dteach/core/validate.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/scoring/recognize.hpp"
-#include "dteach/tuning/tune_episodes.hpp"
-#include "tune_surrogate.hpp"
+#include "tune_run.hpp"
 
 namespace dteach::tuning {
 
@@ -44,14 +43,6 @@ double& field(recognizer::Params& p, const std::string& name) {
   return p.e_f;
 }
 
-/// The prior with the fixed values applied.
-recognizer::Params fixed_prior(const TuneOptions& o) {
-  recognizer::Params p = o.prior;
-  for (const FixedParam& f : o.fixed) {
-    if (f.value) field(p, f.name) = *f.value;
-  }
-  return p;
-}
 
 bool is_fixed(const TuneOptions& o, const std::string& name) {
   return std::any_of(o.fixed.begin(), o.fixed.end(),
@@ -59,6 +50,14 @@ bool is_fixed(const TuneOptions& o, const std::string& name) {
 }
 
 }  // namespace
+
+recognizer::Params detail::fixed_prior(const TuneOptions& o) {
+  recognizer::Params p = o.prior;
+  for (const FixedParam& f : o.fixed) {
+    if (f.value) field(p, f.name) = *f.value;
+  }
+  return p;
+}
 
 std::vector<FixedParam> parse_fixed(std::string_view list) {
   std::vector<FixedParam> out;
@@ -101,6 +100,8 @@ void TuneOptions::validate() const {
   v.non_negative("prior_weight", prior_weight);
   v.non_negative("shape_weight", shape_weight);
   if (starts < 1) v.fail("starts", std::to_string(starts), "must be >= 1");
+  v.in_range("dedup_tolerance", dedup_tolerance, at_least(0.0), at_most(1.0));
+  if (threads < 0) v.fail("threads", std::to_string(threads), "must be >= 0 (0: all hardware threads)");
   if (max_iterations < 1) v.fail("max_iterations", std::to_string(max_iterations), "must be >= 1");
   if (temperatures.empty()) v.fail("temperatures", "must not be empty");
   v.positive_each("temperatures", temperatures);
@@ -144,7 +145,7 @@ void TuneOptions::validate() const {
   if (seen.size() == kFixable.size()) {
     v.fail("fixed", "every parameter (c1, a, t1, t2, e_v, e_f) is fixed: nothing to tune");
   }
-  const recognizer::Params p = fixed_prior(*this);
+  const recognizer::Params p = detail::fixed_prior(*this);
   try {
     p.validate();
   } catch (const ConfigError& e) {
@@ -221,7 +222,7 @@ Space make_space(const TuneOptions& o, int dof) {
     kCheck.fail("prior c1", "has " + std::to_string(o.prior.c1.size()) +
                                 " thresholds but the logs have " + std::to_string(dof) + " joints");
   }
-  const recognizer::Params p = fixed_prior(o);
+  const recognizer::Params p = detail::fixed_prior(o);
   Space s;
   s.dof = dof;
   const auto n = static_cast<std::size_t>(dof + 5);
@@ -354,137 +355,6 @@ std::string_view to_string(Status s) noexcept {
       return "no_improvement";
   }
   return "unknown";
-}
-
-// ------------------------------------------------------------------ Run
-
-TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progress& progress) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  options.validate();
-  if (data.logs.empty()) throw InputError("tune: no logs given");
-  const int dof = data.logs.front().log.dof();
-  for (const auto& e : data.logs) {
-    if (e.log.dof() != dof) {
-      throw InputError("tune: file '" + e.file + "', log '" + e.name + "': has " +
-                       std::to_string(e.log.dof()) + " joints, the first log " + std::to_string(dof));
-    }
-    log::LogHeader h;
-    h.ref.file = e.file;
-    h.ref.log = e.name;
-    h.meta = e.log.meta;
-    h.layout = e.log.layout;
-    scoring::require_recognizable(h, options.prior);
-  }
-  long long taps = 0;
-  for (const auto& e : data.logs) {
-    for (const auto& l : e.log.labels) taps += l.kind == log::LabelKind::double_tap ? 1 : 0;
-  }
-  if (taps == 0) {
-    throw InputError("tune: the " + std::to_string(data.logs.size()) +
-                     " logs have no double_tap label: nothing to tune towards");
-  }
-  const Space space = make_space(options, dof);
-  const Split split = make_split(data.logs.size(), options.val_fraction, options.seed);
-
-  TuneSummary sum;
-  sum.options = options;
-  for (std::size_t i : split.train) sum.train_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
-  for (std::size_t i : split.val) sum.val_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
-
-  std::vector<log::JointLog> train_logs;
-  long long train_taps = 0;
-  for (std::size_t i : split.train) {
-    train_logs.push_back(data.logs[i].log);
-    for (const auto& l : data.logs[i].log.labels) {
-      train_taps += l.kind == log::LabelKind::double_tap ? 1 : 0;
-    }
-  }
-  if (train_taps == 0) {
-    throw InputError("tune: the training split (" + std::to_string(split.train.size()) +
-                     " logs) has no double_tap label; use another --seed or --val");
-  }
-
-  EpisodeOptions eo;
-  eo.c1_floor.resize(static_cast<std::size_t>(dof));
-  for (int i = 0; i < dof; ++i) eo.c1_floor[static_cast<std::size_t>(i)] = std::exp(space.lower[static_cast<std::size_t>(i)]);
-  if (space.fixed[0]) eo.c1_floor = fixed_prior(options).c1;  // c1 held: no need to relax it
-  // Spikes are recorded up to the largest t2 the search can reach (+ 50 ms): the fixed t2 when
-  // it is held, else the top of its box.
-  const auto t2i = static_cast<std::size_t>(dof + 2);
-  eo.horizon_s = (space.fixed[t2i] ? fixed_prior(options).t2 : space.upper[t2i]) + 0.05;
-  eo.s = options.prior.s;
-  eo.tol = options.score.tol;
-  const EpisodeSet episodes = extract_episodes(train_logs, eo);
-  sum.episodes = static_cast<long long>(episodes.episodes.size());
-  sum.positive_episodes = episodes.positives();
-  sum.unreachable_double_taps = episodes.unreachable;
-  if (episodes.episodes.empty() || episodes.positives() == 0) {
-    throw InputError("tune: no candidate episode " +
-                     std::string(episodes.episodes.empty() ? "at all" : "inside a double_tap label") +
-                     " in the training split: every |tau_ext| stays under c1 / c1_factor");
-  }
-
-  // The baseline candidate (and the report's "before") is the prior with the fixed values
-  // applied: the tuned result must honour the fixes whatever wins.
-  const recognizer::Params base = fixed_prior(options);
-  sum.prior_train = evaluate(data, split.train, base, options);
-  sum.exact_evaluations = 1;
-  recognizer::Params best = base;
-  Metrics best_m = sum.prior_train;
-  const auto solves = static_cast<std::int64_t>(options.starts) *
-                      static_cast<std::int64_t>(options.temperatures.size());
-  if (progress) progress(0, solves);
-  for (int start = 0; start < options.starts; ++start) {
-    std::vector<double> x = space.origin;
-    if (start > 0) {
-      Rng rng = Rng::stream(options.seed, 0x7475 + static_cast<std::uint64_t>(start), 2);
-      for (std::size_t i = 0; i < x.size(); ++i) {
-        const double u = rng.uniform();
-        if (!space.fixed[i]) x[i] = space.lower[i] + u * (space.upper[i] - space.lower[i]);
-      }
-    }
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      if (!space.fixed[i]) x[i] = std::clamp(x[i], space.lower[i], space.upper[i]);
-    }
-    for (double temp : options.temperatures) {
-      detail::SurrogateOptions so;
-      so.temperature = temp;
-      so.fa_weight = options.fa_weight;
-      so.prior_weight = options.prior_weight;
-      so.shape_weight = options.shape_weight;
-      so.dip = options.prior.dip;
-      so.max_iterations = options.max_iterations;
-      detail::SolveResult r = detail::solve(episodes, space, x, so);
-      x = r.x;
-      Stage st;
-      st.start = start;
-      st.temperature = temp;
-      st.surrogate_initial = r.initial_cost;
-      st.surrogate_final = r.final_cost;
-      st.iterations = r.iterations;
-      st.params = space.to_params(x, base);
-      st.train = evaluate(data, split.train, st.params, options);
-      ++sum.exact_evaluations;
-      if (better(st.train, best_m)) {
-        best_m = st.train;
-        best = st.params;
-      }
-      sum.stages.push_back(std::move(st));
-      if (progress) progress(static_cast<std::int64_t>(sum.stages.size()), solves);
-    }
-  }
-  sum.tuned = best;
-  sum.tuned_train = best_m;
-  sum.status = best == base ? Status::no_improvement : Status::ok;
-  sum.prior_val = evaluate(data, split.val, base, options);
-  sum.tuned_val = evaluate(data, split.val, best, options);
-  sum.message = sum.status == Status::ok
-                    ? "tuned: training cost " + format_shortest(sum.prior_train.cost) + " -> " +
-                          format_shortest(best_m.cost)
-                    : "no parameter set beat the prior on the training split; the prior is kept";
-  sum.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return sum;
 }
 
 }  // namespace dteach::tuning

@@ -76,6 +76,10 @@ std::string TuneSummary::full_report() const {
                   s.start, s.temperature, s.iterations, s.surrogate_initial, s.surrogate_final);
     o << buf << metrics_line(s.train) << "\n";
   }
+  for (const DroppedStart& d : dropped) {
+    o << "  start " << d.start << " dropped after T " << format_shortest(d.temperature)
+      << ": the same point as start " << d.kept << " (exact result and coordinates)\n";
+  }
   o << "\n                 before (prior, fixes applied)        after (tuned)\n";
   o << "  train:      " << metrics_line(prior_train) << "\n";
   o << "              " << metrics_line(tuned_train) << "\n";
@@ -125,7 +129,9 @@ std::string calibration_yaml(const TuneSummary& s, const TuneData& data,
   o << "  options: {fa_weight: " << format_shortest(s.options.fa_weight)
     << ", prior_weight: " << format_shortest(s.options.prior_weight)
     << ", shape_weight: " << format_shortest(s.options.shape_weight)
-    << ", starts: " << s.options.starts << ", max_iterations: " << s.options.max_iterations
+    << ", starts: " << s.options.starts
+    << ", dedup_tolerance: " << format_shortest(s.options.dedup_tolerance)
+    << ", max_iterations: " << s.options.max_iterations
     << ", c1_factor: " << format_shortest(s.options.c1_factor)
     << ", tol: " << format_shortest(s.options.score.tol) << ", temperatures: [";
   for (std::size_t i = 0; i < s.options.temperatures.size(); ++i) {
@@ -201,6 +207,11 @@ std::string report_json(const TuneSummary& s, const SearchResult* search) {
                       {"train", metrics_json(st.train)}});
   }
   o["stages"] = std::move(stages);
+  Json dropped = Json::array();
+  for (const DroppedStart& d : s.dropped) {
+    dropped.push_back({{"start", d.start}, {"temperature", d.temperature}, {"kept", d.kept}});
+  }
+  o["dropped_starts"] = std::move(dropped);
   if (search != nullptr) {
     o["search"] = {{"kind", search->kind == SearchKind::grid ? "grid" : "random"},
                    {"evaluations", search->evaluations},

@@ -5,6 +5,7 @@
 
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_episodes.hpp"
+#include "tune_parallel.hpp"
 
 namespace dteach::tuning::detail {
 
@@ -15,6 +16,9 @@ struct SurrogateOptions {
   double shape_weight = 0.1;  ///< pull of c1's shape (log c1_i - mean) towards the prior's
   double dip = 1.0;           ///< the recognizer's dip (held fixed)
   int max_iterations = 50;
+  /// evaluates the episodes of one point (null: the caller's thread); the result does not
+  /// depend on its thread count
+  WorkerPool* pool = nullptr;
 };
 
 struct SolveResult {
@@ -28,7 +32,8 @@ struct SolveResult {
 [[nodiscard]] double accept_probability(const Episode& e, std::span<const double> x, int dof,
                                         double temperature, double dip);
 
-/// Minimises the surrogate from `x0` (inside the box) with Ceres; single-threaded, deterministic.
+/// Minimises the surrogate from `x0` (inside the box) with Ceres over the free coordinates;
+/// deterministic: the same bits for any pool size.
 [[nodiscard]] SolveResult solve(const EpisodeSet& episodes, const Space& space,
                                 std::vector<double> x0, const SurrogateOptions& options);
 

@@ -56,6 +56,14 @@ struct TuneOptions {
   double shape_weight = 0.1;
   /// optimisation starts: the prior, then seeded random points of the box; >= 1
   int starts = 4;
+  /// a start is dropped once it matches another after a temperature (same exact training
+  /// result, every free coordinate within dedup_tolerance of the surrogate's step width at that
+  /// temperature; docs/tuning.md, "Duplicate starts"); 0 runs every start through every
+  /// temperature; in [0, 1]
+  double dedup_tolerance = 0.1;
+  /// threads that evaluate the surrogate (0: all hardware threads); the result is the same bits
+  /// for any count; >= 0
+  int threads = 0;
   /// temperature schedule of the smooth steps (dimensionless, decreasing, > 0)
   std::vector<double> temperatures = {0.3, 0.1, 0.03, 0.01};
   /// Ceres iterations per temperature; >= 1
@@ -154,6 +162,14 @@ struct Stage {
   Metrics train;
 };
 
+/// A start that stopped early because it matched another (docs/tuning.md, "Duplicate starts").
+struct DroppedStart {
+  int start = 0;
+  double temperature = 0.0;  ///< the last temperature it ran
+  int kept = 0;              ///< the start it matched, which goes on
+  friend bool operator==(const DroppedStart&, const DroppedStart&) = default;
+};
+
 /// Result of Tune(), shaped like Ceres' Solver::Summary.
 struct TuneSummary {
   Status status = Status::ok;
@@ -165,7 +181,8 @@ struct TuneSummary {
   long long episodes = 0, positive_episodes = 0, unreachable_double_taps = 0;
   /// recognizer passes over the training split made by the search (the prior's included)
   long long exact_evaluations = 0;
-  std::vector<Stage> stages;
+  std::vector<Stage> stages;  ///< start after start, each in temperature order
+  std::vector<DroppedStart> dropped;  ///< in the order they were dropped
   /// wall time of Run [s]: terminal reports only, never in the calibration file or report_json()
   double wall_time_s = 0.0;
 
@@ -175,7 +192,7 @@ struct TuneSummary {
 
 /// Tunes on `data` (options.validate(); InputError for fewer than two logs, no double-tap label
 /// in the training split, or no candidate episode at all). `progress` is called with the solves
-/// done so far and their count (starts x temperatures).
+/// done so far and their count (starts x temperatures, less the temperatures dropped starts skip).
 [[nodiscard]] TuneSummary Tune(const TuneOptions& options,  // NOLINT(readability-identifier-naming)
                               const TuneData& data, const Progress& progress = {});
 

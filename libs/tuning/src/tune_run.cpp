@@ -1,0 +1,254 @@
+// Tune(): the starts annealed in step, one temperature at a time, duplicates dropped after each
+// temperature, every stage re-scored exactly; the surrogate's episodes evaluated on all threads
+// (docs/tuning.md, "Solve, anneal, re-score", "Duplicate starts", "Threads").
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
+#include "dteach/core/random.hpp"
+#include "dteach/scoring/recognize.hpp"
+#include "dteach/tuning/tune.hpp"
+#include "dteach/tuning/tune_episodes.hpp"
+#include "tune_parallel.hpp"
+#include "tune_run.hpp"
+#include "tune_surrogate.hpp"
+
+namespace dteach::tuning {
+
+namespace detail {
+
+bool same_point(const StartState& a, const StartState& b, const Space& space, double temperature,
+                double tolerance) {
+  if (!(tolerance > 0.0)) return false;
+  const scoring::Tally& ta = a.last.total;
+  const scoring::Tally& tb = b.last.total;
+  if (ta.tp != tb.tp || ta.fp != tb.fp || ta.fn != tb.fn || a.last.fa_locked != b.last.fa_locked) {
+    return false;
+  }
+  const auto t1 = static_cast<std::size_t>(space.dof + 1);
+  const auto t2 = static_cast<std::size_t>(space.dof + 2);
+  for (std::size_t c = 0; c < static_cast<std::size_t>(space.size()); ++c) {
+    if (space.fixed[c]) continue;
+    // The surrogate's steps are T wide in log coordinates and T x 0.05 s in time (tune_surrogate).
+    const double width = (c == t1 || c == t2) ? temperature * 0.05 : temperature;
+    if (!(std::fabs(a.x[c] - b.x[c]) <= tolerance * width)) return false;
+  }
+  return true;
+}
+
+std::vector<std::size_t> merge_duplicates(std::span<const StartState> states, const Space& space,
+                                          double temperature, double tolerance) {
+  std::vector<std::size_t> into(states.size());
+  std::vector<std::size_t> kept;  // indices of the states that go on, in start order
+  for (std::size_t j = 0; j < states.size(); ++j) {
+    into[j] = j;
+    bool merged = false;
+    for (std::size_t& k : kept) {
+      if (!same_point(states[k], states[j], space, temperature, tolerance)) continue;
+      if (better(states[j].incumbent, states[k].incumbent)) {
+        into[k] = j;  // the later start has the better incumbent: it goes on instead
+        for (std::size_t& i : into) {
+          if (i == k) i = j;
+        }
+        k = j;
+      } else {
+        into[j] = k;
+      }
+      merged = true;
+      break;
+    }
+    if (!merged) kept.push_back(j);
+  }
+  return into;
+}
+
+}  // namespace detail
+
+namespace {
+
+/// One start's path through the temperatures.
+struct StartRun {
+  std::vector<double> x;
+  std::vector<Stage> stages;
+  Metrics incumbent;
+  bool alive = true;
+};
+
+}  // namespace
+
+TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progress& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  options.validate();
+  if (data.logs.empty()) throw InputError("tune: no logs given");
+  const int dof = data.logs.front().log.dof();
+  for (const auto& e : data.logs) {
+    if (e.log.dof() != dof) {
+      throw InputError("tune: file '" + e.file + "', log '" + e.name + "': has " +
+                       std::to_string(e.log.dof()) + " joints, the first log " + std::to_string(dof));
+    }
+    log::LogHeader h;
+    h.ref.file = e.file;
+    h.ref.log = e.name;
+    h.meta = e.log.meta;
+    h.layout = e.log.layout;
+    scoring::require_recognizable(h, options.prior);
+  }
+  long long taps = 0;
+  for (const auto& e : data.logs) {
+    for (const auto& l : e.log.labels) taps += l.kind == log::LabelKind::double_tap ? 1 : 0;
+  }
+  if (taps == 0) {
+    throw InputError("tune: the " + std::to_string(data.logs.size()) +
+                     " logs have no double_tap label: nothing to tune towards");
+  }
+  const Space space = make_space(options, dof);
+  const Split split = make_split(data.logs.size(), options.val_fraction, options.seed);
+
+  TuneSummary sum;
+  sum.options = options;
+  for (std::size_t i : split.train) sum.train_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
+  for (std::size_t i : split.val) sum.val_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
+
+  std::vector<log::JointLog> train_logs;
+  long long train_taps = 0;
+  for (std::size_t i : split.train) {
+    train_logs.push_back(data.logs[i].log);
+    for (const auto& l : data.logs[i].log.labels) {
+      train_taps += l.kind == log::LabelKind::double_tap ? 1 : 0;
+    }
+  }
+  if (train_taps == 0) {
+    throw InputError("tune: the training split (" + std::to_string(split.train.size()) +
+                     " logs) has no double_tap label; use another --seed or --val");
+  }
+
+  EpisodeOptions eo;
+  eo.c1_floor.resize(static_cast<std::size_t>(dof));
+  for (int i = 0; i < dof; ++i) eo.c1_floor[static_cast<std::size_t>(i)] = std::exp(space.lower[static_cast<std::size_t>(i)]);
+  if (space.fixed[0]) eo.c1_floor = detail::fixed_prior(options).c1;  // c1 held: no need to relax it
+  // Spikes are recorded up to the largest t2 the search can reach (+ 50 ms): the fixed t2 when
+  // it is held, else the top of its box.
+  const auto t2i = static_cast<std::size_t>(dof + 2);
+  eo.horizon_s = (space.fixed[t2i] ? detail::fixed_prior(options).t2 : space.upper[t2i]) + 0.05;
+  eo.s = options.prior.s;
+  eo.tol = options.score.tol;
+  const EpisodeSet episodes = extract_episodes(train_logs, eo);
+  sum.episodes = static_cast<long long>(episodes.episodes.size());
+  sum.positive_episodes = episodes.positives();
+  sum.unreachable_double_taps = episodes.unreachable;
+  if (episodes.episodes.empty() || episodes.positives() == 0) {
+    throw InputError("tune: no candidate episode " +
+                     std::string(episodes.episodes.empty() ? "at all" : "inside a double_tap label") +
+                     " in the training split: every |tau_ext| stays under c1 / c1_factor");
+  }
+
+  // The baseline candidate (and the report's "before") is the prior with the fixed values
+  // applied: the tuned result must honour the fixes whatever wins.
+  // The baseline candidate (and the report's "before") is the prior with the fixed values
+  // applied: the tuned result must honour the fixes whatever wins.
+  const recognizer::Params base = detail::fixed_prior(options);
+  sum.prior_train = evaluate(data, split.train, base, options);
+  sum.exact_evaluations = 1;
+
+  const int threads = options.threads > 0
+                          ? options.threads
+                          : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  detail::WorkerPool pool(threads);
+  const auto temps = static_cast<std::int64_t>(options.temperatures.size());
+  std::int64_t solves = static_cast<std::int64_t>(options.starts) * temps;
+  std::int64_t done = 0;
+  if (progress) progress(0, solves);
+
+  std::vector<StartRun> runs(static_cast<std::size_t>(options.starts));
+  for (int start = 0; start < options.starts; ++start) {
+    std::vector<double>& x = runs[static_cast<std::size_t>(start)].x;
+    x = space.origin;
+    if (start > 0) {
+      Rng rng = Rng::stream(options.seed, 0x7475 + static_cast<std::uint64_t>(start), 2);
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        const double u = rng.uniform();
+        if (!space.fixed[i]) x[i] = space.lower[i] + u * (space.upper[i] - space.lower[i]);
+      }
+    }
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (!space.fixed[i]) x[i] = std::clamp(x[i], space.lower[i], space.upper[i]);
+    }
+  }
+  // The starts go through the temperatures in step, so that after each one the duplicates can
+  // be dropped: a start's stages depend only on its own path, so this order gives every stage
+  // the bits it had when the starts ran one after the other.
+  for (std::size_t k = 0; k < options.temperatures.size(); ++k) {
+    const double temp = options.temperatures[k];
+    std::vector<detail::StartState> states;
+    std::vector<std::size_t> alive;
+    for (std::size_t s = 0; s < runs.size(); ++s) {
+      StartRun& run = runs[s];
+      if (!run.alive) continue;
+      detail::SurrogateOptions so;
+      so.temperature = temp;
+      so.fa_weight = options.fa_weight;
+      so.prior_weight = options.prior_weight;
+      so.shape_weight = options.shape_weight;
+      so.dip = options.prior.dip;
+      so.max_iterations = options.max_iterations;
+      so.pool = &pool;
+      detail::SolveResult r = detail::solve(episodes, space, run.x, so);
+      run.x = r.x;
+      Stage st;
+      st.start = static_cast<int>(s);
+      st.temperature = temp;
+      st.surrogate_initial = r.initial_cost;
+      st.surrogate_final = r.final_cost;
+      st.iterations = r.iterations;
+      st.params = space.to_params(run.x, base);
+      st.train = evaluate(data, split.train, st.params, options);
+      ++sum.exact_evaluations;
+      if (run.stages.empty() || better(st.train, run.incumbent)) run.incumbent = st.train;
+      states.push_back({static_cast<int>(s), run.x, st.train, run.incumbent});
+      alive.push_back(s);
+      run.stages.push_back(std::move(st));
+      if (progress) progress(++done, solves);
+    }
+    if (k + 1 == options.temperatures.size()) break;  // nothing left to save
+    const std::vector<std::size_t> into =
+        detail::merge_duplicates(states, space, temp, options.dedup_tolerance);
+    for (std::size_t j = 0; j < into.size(); ++j) {
+      if (into[j] == j) continue;
+      runs[alive[j]].alive = false;
+      sum.dropped.push_back({static_cast<int>(alive[j]), temp, static_cast<int>(alive[into[j]])});
+      solves -= temps - static_cast<std::int64_t>(k) - 1;
+    }
+  }
+  if (progress) progress(done, solves);
+
+  // Reduced in start order, each start's stages in temperature order (never in the order they
+  // finished): the first strictly better exact result wins, as when the starts ran in turn.
+  recognizer::Params best = base;
+  Metrics best_m = sum.prior_train;
+  for (StartRun& run : runs) {
+    for (Stage& st : run.stages) {
+      if (better(st.train, best_m)) {
+        best_m = st.train;
+        best = st.params;
+      }
+      sum.stages.push_back(std::move(st));
+    }
+  }
+  sum.tuned = best;
+  sum.tuned_train = best_m;
+  sum.status = best == base ? Status::no_improvement : Status::ok;
+  sum.prior_val = evaluate(data, split.val, base, options);
+  sum.tuned_val = evaluate(data, split.val, best, options);
+  sum.message = sum.status == Status::ok
+                    ? "tuned: training cost " + format_shortest(sum.prior_train.cost) + " -> " +
+                          format_shortest(best_m.cost)
+                    : "no parameter set beat the prior on the training split; the prior is kept";
+  sum.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return sum;
+}
+
+}  // namespace dteach::tuning
