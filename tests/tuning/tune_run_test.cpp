@@ -77,13 +77,27 @@ TEST(TuneRun, DroppingDuplicatesKeepsTheResultOfTheFullRun) {
   EXPECT_EQ(dedup.tuned, full.tuned);
   EXPECT_EQ(dedup.tuned_train.cost, full.tuned_train.cost);
   EXPECT_EQ(dedup.tuned_val.total.f1(), full.tuned_val.total.f1());
-  // The stages that ran are the full run's, bit for bit (a start's path is its own).
+  // The stages of the starts that go on are the full run's, bit for bit (a start's path is its
+  // own); a dropped start's last stage may stop early where the start it matches converged,
+  // with that start's exact counts.
   for (const Stage& st : dedup.stages) {
+    const auto drop = std::find_if(dedup.dropped.begin(), dedup.dropped.end(),
+                                   [&](const DroppedStart& d) { return d.start == st.start; });
+    const bool last_of_dropped = drop != dedup.dropped.end() && drop->temperature == st.temperature;
     const auto it = std::find_if(full.stages.begin(), full.stages.end(), [&](const Stage& f) {
       return f.start == st.start && f.temperature == st.temperature;
     });
     ASSERT_NE(it, full.stages.end());
-    EXPECT_EQ(it->params, st.params);
+    if (!last_of_dropped) {
+      EXPECT_EQ(it->params, st.params) << "start " << st.start << " T " << st.temperature;
+      continue;
+    }
+    EXPECT_LE(st.iterations, it->iterations);
+    const auto kept = std::find_if(dedup.stages.begin(), dedup.stages.end(), [&](const Stage& f) {
+      return f.start == drop->kept && f.temperature == st.temperature;
+    });
+    ASSERT_NE(kept, dedup.stages.end());
+    EXPECT_TRUE(detail::same_counts(st.train, kept->train));
   }
 }
 

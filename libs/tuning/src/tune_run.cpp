@@ -20,23 +20,15 @@ namespace dteach::tuning {
 
 namespace detail {
 
+bool same_counts(const Metrics& a, const Metrics& b) {
+  return a.total.tp == b.total.tp && a.total.fp == b.total.fp && a.total.fn == b.total.fn &&
+         a.fa_locked == b.fa_locked;
+}
+
 bool same_point(const StartState& a, const StartState& b, const Space& space, double temperature,
                 double tolerance) {
-  if (!(tolerance > 0.0)) return false;
-  const scoring::Tally& ta = a.last.total;
-  const scoring::Tally& tb = b.last.total;
-  if (ta.tp != tb.tp || ta.fp != tb.fp || ta.fn != tb.fn || a.last.fa_locked != b.last.fa_locked) {
-    return false;
-  }
-  const auto t1 = static_cast<std::size_t>(space.dof + 1);
-  const auto t2 = static_cast<std::size_t>(space.dof + 2);
-  for (std::size_t c = 0; c < static_cast<std::size_t>(space.size()); ++c) {
-    if (space.fixed[c]) continue;
-    // The surrogate's steps are T wide in log coordinates and T x 0.05 s in time (tune_surrogate).
-    const double width = (c == t1 || c == t2) ? temperature * 0.05 : temperature;
-    if (!(std::fabs(a.x[c] - b.x[c]) <= tolerance * width)) return false;
-  }
-  return true;
+  if (!same_counts(a.last, b.last)) return false;
+  return near(a.x, b.x, space, temperature, tolerance);
 }
 
 std::vector<std::size_t> merge_duplicates(std::span<const StartState> states, const Space& space,
@@ -195,19 +187,44 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
       so.dip = options.prior.dip;
       so.max_iterations = options.max_iterations;
       so.pool = &pool;
+      // A start that reaches the point where an earlier one converged at this temperature stops
+      // there (it is about to be dropped); not after the last temperature (nothing to save).
+      std::vector<const detail::StartState*> converged;
+      if (k + 1 < options.temperatures.size()) {
+        for (const auto& st : states) {
+          if (st.converged) {
+            converged.push_back(&st);
+            so.stop_near.push_back(st.x);
+          }
+        }
+        so.near_tolerance = options.dedup_tolerance;
+      }
       detail::SolveResult r = detail::solve(episodes, space, run.x, so);
-      run.x = r.x;
       Stage st;
       st.start = static_cast<int>(s);
       st.temperature = temp;
       st.surrogate_initial = r.initial_cost;
       st.surrogate_final = r.final_cost;
       st.iterations = r.iterations;
-      st.params = space.to_params(run.x, base);
+      st.params = space.to_params(r.x, base);
       st.train = evaluate(data, split.train, st.params, options);
       ++sum.exact_evaluations;
+      if (r.stopped_near >= 0 &&
+          !detail::same_counts(st.train, converged[static_cast<std::size_t>(r.stopped_near)]->last)) {
+        // Near that point but another exact result: not a duplicate, so finish the solve.
+        detail::SurrogateOptions rest = so;
+        rest.stop_near.clear();
+        const detail::SolveResult r2 = detail::solve(episodes, space, r.x, rest);
+        st.surrogate_final = r2.final_cost;
+        st.iterations += r2.iterations;
+        r = r2;
+        st.params = space.to_params(r.x, base);
+        st.train = evaluate(data, split.train, st.params, options);
+        ++sum.exact_evaluations;
+      }
+      run.x = r.x;
       if (run.stages.empty() || better(st.train, run.incumbent)) run.incumbent = st.train;
-      states.push_back({static_cast<int>(s), run.x, st.train, run.incumbent});
+      states.push_back({static_cast<int>(s), run.x, st.train, run.incumbent, r.stopped_near < 0});
       alive.push_back(s);
       run.stages.push_back(std::move(st));
       if (progress) progress(++done, solves);

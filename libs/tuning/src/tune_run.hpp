@@ -17,7 +17,11 @@ struct StartState {
   std::vector<double> x;  ///< coordinates after the temperature's solve
   Metrics last;           ///< exact training result of x
   Metrics incumbent;      ///< its best exact training result so far (ties: the earlier stage)
+  bool converged = true;  ///< its solve ran to convergence (it did not stop near another start)
 };
+
+/// Equal exact training counts: tp, fp, fn and false activations while locked.
+[[nodiscard]] bool same_counts(const Metrics& a, const Metrics& b);
 
 /// True when a and b are the same point to the surrogate at `temperature`: equal exact training
 /// counts (tp, fp, fn, fa_locked) and every free coordinate within tolerance x T (log

@@ -291,6 +291,36 @@ struct PriorResidual {
   }
 };
 
+/// Ends the solve at the first iterate near one of the points (Ceres writes every iterate into
+/// the parameter block: update_state_every_iteration).
+class StopNear final : public ceres::IterationCallback {
+ public:
+  StopNear(const double* xfree, const Layout& layout, const Space& space,
+           const SurrogateOptions& options, int* hit)
+      : xfree_(xfree), layout_(layout), space_(space), options_(options), hit_(hit) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (s.iteration == 0 || !s.step_is_successful) return ceres::SOLVER_CONTINUE;
+    std::vector<double> x = layout_.values;
+    for (std::size_t k = 0; k < layout_.free.size(); ++k) {
+      x[static_cast<std::size_t>(layout_.free[k])] = xfree_[k];
+    }
+    for (std::size_t i = 0; i < options_.stop_near.size(); ++i) {
+      if (near(x, options_.stop_near[i], space_, options_.temperature, options_.near_tolerance)) {
+        *hit_ = static_cast<int>(i);
+        return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+      }
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const double* xfree_;
+  const Layout& layout_;
+  const Space& space_;
+  const SurrogateOptions& options_;
+  int* hit_;
+};
+
 template <int N>
 SolveResult solve_width(const EpisodeSet& episodes, const Space& space, std::vector<double> x0,
                         const SurrogateOptions& options) {
@@ -348,9 +378,16 @@ SolveResult solve_width(const EpisodeSet& episodes, const Space& space, std::vec
   sopt.function_tolerance = 1e-9;
   sopt.gradient_tolerance = 1e-12;
   sopt.parameter_tolerance = 1e-10;
+  int hit = -1;
+  StopNear stop(x, layout, space, options, &hit);
+  if (!options.stop_near.empty() && options.near_tolerance > 0.0) {
+    sopt.update_state_every_iteration = true;
+    sopt.callbacks.push_back(&stop);
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(sopt, &problem, &summary);
   SolveResult r;
+  r.stopped_near = hit;
   r.x = std::move(x0);
   for (int k = 0; k < N; ++k) {
     r.x[static_cast<std::size_t>(layout.free[static_cast<std::size_t>(k)])] = xfree[static_cast<std::size_t>(k)];
@@ -373,6 +410,19 @@ constexpr std::array<SolveFn, sizeof...(W)> widths(std::integer_sequence<int, W.
 constexpr auto kSolvers = widths(std::make_integer_sequence<int, kMaxCoords>{});
 
 }  // namespace
+
+bool near(std::span<const double> x, std::span<const double> y, const Space& space,
+          double temperature, double tolerance) {
+  if (!(tolerance > 0.0)) return false;
+  const auto t1 = static_cast<std::size_t>(space.dof + 1);
+  const auto t2 = static_cast<std::size_t>(space.dof + 2);
+  for (std::size_t c = 0; c < static_cast<std::size_t>(space.size()); ++c) {
+    if (space.fixed[c]) continue;
+    const double width = (c == t1 || c == t2) ? temperature * kTimeScale : temperature;
+    if (!(std::fabs(x[c] - y[c]) <= tolerance * width)) return false;
+  }
+  return true;
+}
 
 double accept_probability(const Episode& e, std::span<const double> x, int dof, double temperature,
                           double dip) {

@@ -19,6 +19,11 @@ struct SurrogateOptions {
   /// evaluates the episodes of one point (null: the caller's thread); the result does not
   /// depend on its thread count
   WorkerPool* pool = nullptr;
+  /// stop as soon as an iterate is within `near_tolerance` of one of these points (all
+  /// coordinates; closeness as same_point() measures it at this temperature): the start has
+  /// reached where another one converged (docs/tuning.md, "Duplicate starts")
+  std::vector<std::vector<double>> stop_near;
+  double near_tolerance = 0.0;
 };
 
 struct SolveResult {
@@ -26,7 +31,13 @@ struct SolveResult {
   double initial_cost = 0.0;
   double final_cost = 0.0;
   int iterations = 0;
+  int stopped_near = -1;  ///< index into stop_near of the point it stopped at, or -1
 };
+
+/// True when the free coordinates of x and y are within tolerance x T (log coordinates) or
+/// tolerance x T x 0.05 s (t1, t2) of each other; tolerance 0: never.
+[[nodiscard]] bool near(std::span<const double> x, std::span<const double> y, const Space& space,
+                        double temperature, double tolerance);
 
 /// Smooth acceptance probability of episode `e` at coordinates `x` (Space layout).
 [[nodiscard]] double accept_probability(const Episode& e, std::span<const double> x, int dof,
