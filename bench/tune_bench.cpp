@@ -82,7 +82,8 @@ void BM_TuneCi(benchmark::State& state) {
   state.counters["cpu_s"] = cpu / static_cast<double>(state.iterations());
   state.counters["exact_evaluations"] = static_cast<double>(evaluations);
   state.counters["threads"] =
-      o.threads > 0 ? o.threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+      o.threads > 0 ? o.threads
+                    : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
 }
 BENCHMARK(BM_TuneCi)
     ->ArgNames({"threads", "dedup"})

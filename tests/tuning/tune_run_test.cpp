@@ -1,5 +1,7 @@
 // Tune()'s run: the same bits for any thread count, and the rule that drops duplicate starts
 // (docs/tuning.md, "Duplicate starts", "Threads").
+#include "tune_run.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,7 +12,6 @@
 #include "dteach/sim/signals.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_search.hpp"
-#include "tune_run.hpp"
 
 namespace dteach::tuning {
 namespace {
@@ -57,7 +58,8 @@ TEST(TuneRun, OneTwoAndThreeThreadsGiveTheSameBits) {
     ASSERT_EQ(many.stages.size(), one.stages.size());
     for (std::size_t i = 0; i < one.stages.size(); ++i) {
       EXPECT_TRUE(same_bits(many.stages[i].surrogate_final, one.stages[i].surrogate_final)) << i;
-      EXPECT_TRUE(same_bits(many.stages[i].surrogate_initial, one.stages[i].surrogate_initial)) << i;
+      EXPECT_TRUE(same_bits(many.stages[i].surrogate_initial, one.stages[i].surrogate_initial))
+          << i;
       EXPECT_EQ(many.stages[i].params, one.stages[i].params) << i;
     }
   }
@@ -165,10 +167,10 @@ TEST(TuneDedup, KeepsTheStartWithTheBestIncumbent) {
   far[2] += 1.0;
   const Metrics last = result(10, 1, 2);
   const std::vector<detail::StartState> states = {
-      state(0, p, last, result(9, 1, 2)),      // incumbent cost 3
-      state(1, q, last, result(12, 0, 0)),     // incumbent cost 0: the best
-      state(2, far, last, result(12, 0, 0)),   // another point
-      state(3, p, last, result(12, 0, 0)),     // same point, incumbent as good as start 1's
+      state(0, p, last, result(9, 1, 2)),     // incumbent cost 3
+      state(1, q, last, result(12, 0, 0)),    // incumbent cost 0: the best
+      state(2, far, last, result(12, 0, 0)),  // another point
+      state(3, p, last, result(12, 0, 0)),    // same point, incumbent as good as start 1's
   };
   const std::vector<std::size_t> into = detail::merge_duplicates(states, space, 0.1, 0.1);
   EXPECT_EQ(into, (std::vector<std::size_t>{1, 1, 2, 1}));

@@ -1,6 +1,8 @@
 // Tune(): the starts annealed in step, one temperature at a time, duplicates dropped after each
 // temperature, every stage re-scored exactly; the surrogate's episodes evaluated on all threads
 // (docs/tuning.md, "Solve, anneal, re-score", "Duplicate starts", "Threads").
+#include "tune_run.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,7 +15,6 @@
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_episodes.hpp"
 #include "tune_parallel.hpp"
-#include "tune_run.hpp"
 #include "tune_surrogate.hpp"
 
 namespace dteach::tuning {
@@ -79,7 +80,8 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
   for (const auto& e : data.logs) {
     if (e.log.dof() != dof) {
       throw InputError("tune: file '" + e.file + "', log '" + e.name + "': has " +
-                       std::to_string(e.log.dof()) + " joints, the first log " + std::to_string(dof));
+                       std::to_string(e.log.dof()) + " joints, the first log " +
+                       std::to_string(dof));
     }
     log::LogHeader h;
     h.ref.file = e.file;
@@ -101,8 +103,10 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
 
   TuneSummary sum;
   sum.options = options;
-  for (std::size_t i : split.train) sum.train_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
-  for (std::size_t i : split.val) sum.val_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
+  for (std::size_t i : split.train)
+    sum.train_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
+  for (std::size_t i : split.val)
+    sum.val_logs.push_back(data.logs[i].file + ":" + data.logs[i].name);
 
   std::vector<log::JointLog> train_logs;
   long long train_taps = 0;
@@ -119,8 +123,10 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
 
   EpisodeOptions eo;
   eo.c1_floor.resize(static_cast<std::size_t>(dof));
-  for (int i = 0; i < dof; ++i) eo.c1_floor[static_cast<std::size_t>(i)] = std::exp(space.lower[static_cast<std::size_t>(i)]);
-  if (space.fixed[0]) eo.c1_floor = detail::fixed_prior(options).c1;  // c1 held: no need to relax it
+  for (int i = 0; i < dof; ++i)
+    eo.c1_floor[static_cast<std::size_t>(i)] = std::exp(space.lower[static_cast<std::size_t>(i)]);
+  if (space.fixed[0])
+    eo.c1_floor = detail::fixed_prior(options).c1;  // c1 held: no need to relax it
   // Spikes are recorded up to the largest t2 the search can reach (+ 50 ms): the fixed t2 when
   // it is held, else the top of its box.
   const auto t2i = static_cast<std::size_t>(dof + 2);
@@ -132,9 +138,10 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
   sum.positive_episodes = episodes.positives();
   sum.unreachable_double_taps = episodes.unreachable;
   if (episodes.episodes.empty() || episodes.positives() == 0) {
-    throw InputError("tune: no candidate episode " +
-                     std::string(episodes.episodes.empty() ? "at all" : "inside a double_tap label") +
-                     " in the training split: every |tau_ext| stays under c1 / c1_factor");
+    throw InputError(
+        "tune: no candidate episode " +
+        std::string(episodes.episodes.empty() ? "at all" : "inside a double_tap label") +
+        " in the training split: every |tau_ext| stays under c1 / c1_factor");
   }
 
   // The baseline candidate (and the report's "before") is the prior with the fixed values
@@ -210,7 +217,8 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
       st.train = evaluate(data, split.train, st.params, options);
       ++sum.exact_evaluations;
       if (r.stopped_near >= 0 &&
-          !detail::same_counts(st.train, converged[static_cast<std::size_t>(r.stopped_near)]->last)) {
+          !detail::same_counts(st.train,
+                               converged[static_cast<std::size_t>(r.stopped_near)]->last)) {
         // Near that point but another exact result: not a duplicate, so finish the solve.
         detail::SurrogateOptions rest = so;
         rest.stop_near.clear();
@@ -263,8 +271,7 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
                     ? "tuned: training cost " + format_shortest(sum.prior_train.cost) + " -> " +
                           format_shortest(best_m.cost)
                     : "no parameter set beat the prior on the training split; the prior is kept";
-  sum.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return sum;
 }
 

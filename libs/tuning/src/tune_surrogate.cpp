@@ -71,9 +71,9 @@ struct Prepared {
   };
   double log_int_v = 0.0;
   double log_int_f = 0.0;
-  std::vector<double> log_p1;       ///< per joint
-  std::vector<Spike> spikes;        ///< joint after joint, each in time order
-  std::vector<std::size_t> first;   ///< spikes of joint i: [first[i], first[i + 1])
+  std::vector<double> log_p1;      ///< per joint
+  std::vector<Spike> spikes;       ///< joint after joint, each in time order
+  std::vector<std::size_t> first;  ///< spikes of joint i: [first[i], first[i + 1])
   bool positive = false;
   double weight = 1.0;  ///< sqrt of the residual weight
 };
@@ -158,7 +158,8 @@ struct Layout {
   /// All coordinates as T: the fixed ones constant, free slot k the k-th derivative direction.
   template <class T, class In, class Make>
   void expand(const In* xfree, std::array<T, kMaxCoords>& out, Make make) const {
-    for (int c = 0; c < n; ++c) out[static_cast<std::size_t>(c)] = T(values[static_cast<std::size_t>(c)]);
+    for (int c = 0; c < n; ++c)
+      out[static_cast<std::size_t>(c)] = T(values[static_cast<std::size_t>(c)]);
     for (std::size_t k = 0; k < free.size(); ++k) {
       out[static_cast<std::size_t>(free[k])] = make(xfree[k], static_cast<int>(k));
     }
@@ -172,10 +173,14 @@ struct Layout {
 template <int N>
 class Batch {
  public:
-  Batch(std::vector<Prepared> episodes, const Layout& layout, int dof, double temp,
-        double log_dip, WorkerPool* pool)
-      : episodes_(std::move(episodes)), layout_(layout), dof_(dof), temp_(temp),
-        log_dip_(log_dip), pool_(pool) {
+  Batch(std::vector<Prepared> episodes, const Layout& layout, int dof, double temp, double log_dip,
+        WorkerPool* pool)
+      : episodes_(std::move(episodes)),
+        layout_(layout),
+        dof_(dof),
+        temp_(temp),
+        log_dip_(log_dip),
+        pool_(pool) {
     values_.resize(episodes_.size());
     jac_values_.resize(episodes_.size());
     jac_.resize(episodes_.size() * N);
@@ -282,7 +287,8 @@ struct PriorResidual {
     mean0 /= dof;
     residual[0] = (mean - T(mean0)) / T(scale[0]);
     for (int i = 0; i < dof; ++i) {
-      residual[i + 1] = ((x[i] - mean) - T(origin[static_cast<std::size_t>(i)] - mean0)) / T(shape_scale);
+      residual[i + 1] =
+          ((x[i] - mean) - T(origin[static_cast<std::size_t>(i)] - mean0)) / T(shape_scale);
     }
     for (std::size_t i = static_cast<std::size_t>(dof); i < origin.size(); ++i) {
       residual[i + 1] = (x[i] - T(origin[i])) / T(scale[i]);
@@ -352,7 +358,8 @@ SolveResult solve_width(const EpisodeSet& episodes, const Space& space, std::vec
     problem.AddResidualBlock(new EpisodeCost<N>(&batch, e), nullptr, x);
   }
   if (options.prior_weight > 0.0 || options.shape_weight > 0.0) {
-    std::vector<double> scale(static_cast<std::size_t>(n), 1.0 / std::sqrt(std::max(options.prior_weight, 1e-300)));
+    std::vector<double> scale(static_cast<std::size_t>(n),
+                              1.0 / std::sqrt(std::max(options.prior_weight, 1e-300)));
     // t1 and t2 in units of 0.1 s, the width of the human range.
     scale[static_cast<std::size_t>(space.dof + 1)] *= 0.1;
     scale[static_cast<std::size_t>(space.dof + 2)] *= 0.1;
@@ -390,7 +397,8 @@ SolveResult solve_width(const EpisodeSet& episodes, const Space& space, std::vec
   r.stopped_near = hit;
   r.x = std::move(x0);
   for (int k = 0; k < N; ++k) {
-    r.x[static_cast<std::size_t>(layout.free[static_cast<std::size_t>(k)])] = xfree[static_cast<std::size_t>(k)];
+    r.x[static_cast<std::size_t>(layout.free[static_cast<std::size_t>(k)])] =
+        xfree[static_cast<std::size_t>(k)];
   }
   r.initial_cost = summary.initial_cost;
   r.final_cost = summary.final_cost;

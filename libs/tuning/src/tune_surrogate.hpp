@@ -10,8 +10,8 @@
 namespace dteach::tuning::detail {
 
 struct SurrogateOptions {
-  double temperature = 0.1;   ///< dimensionless width of every smooth step
-  double fa_weight = 3.0;     ///< weight of a locked negative's squared residual
+  double temperature = 0.1;  ///< dimensionless width of every smooth step
+  double fa_weight = 3.0;    ///< weight of a locked negative's squared residual
   double prior_weight = 1e-3;
   double shape_weight = 0.1;  ///< pull of c1's shape (log c1_i - mean) towards the prior's
   double dip = 1.0;           ///< the recognizer's dip (held fixed)
