@@ -2,6 +2,7 @@
 # script and style (src/page.js, src/page.css) and uPlot (the npm package scripts/setup installs
 # into scripts/npm/node_modules) are compiled in. Without that package the library still builds
 # and report::build_page refuses ("built without uPlot: run scripts/setup and reconfigure").
+find_package(ZLIB REQUIRED)  # the packed full-resolution windows (src/encode.cpp)
 set(dteach_uplot_dir ${PROJECT_SOURCE_DIR}/scripts/npm/node_modules/uplot)
 set(dteach_uplot_files)
 if(EXISTS ${dteach_uplot_dir}/dist/uPlot.iife.min.js)
@@ -22,8 +23,8 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/assets.cpp
   COMMENT "Embedding the report page's script, style and uPlot")
 
 dteach_add_library(report
-  SOURCES src/decimate.cpp src/sources.cpp src/log_data.cpp src/page.cpp
+  SOURCES src/decimate.cpp src/sources.cpp src/log_data.cpp src/page.cpp src/encode.cpp
           ${CMAKE_CURRENT_BINARY_DIR}/assets.cpp
   PUBLIC_DEPS dteach::scoring dteach::behavior dteach::log
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json ZLIB::ZLIB)
 target_include_directories(dteach_report PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -2,7 +2,8 @@
 # block, and the page in a real headless browser (Debian's chromium; skipped, exit 77, when it
 # is absent or the build has no uPlot, with the reason on stdout).
 dteach_add_test(report decimate DEPS dteach::report)
-dteach_add_test(report page DEPS dteach::report nlohmann_json::nlohmann_json)
+find_package(ZLIB REQUIRED)
+dteach_add_test(report page DEPS dteach::report nlohmann_json::nlohmann_json ZLIB::ZLIB)
 find_program(DTEACH_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME report.browser
   COMMAND ${DTEACH_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py $<TARGET_FILE:dteach>

@@ -2,11 +2,15 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <zlib.h>
+
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <string_view>
 
 #include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
@@ -53,6 +57,51 @@ log::JointLog example() {
   return g;
 }
 
+/// A packed window's bytes: base64 decoded, then inflated (zlib), independently of the encoder.
+std::vector<unsigned char> unpack_bytes(const std::string& b64) {
+  std::string bin;
+  std::uint32_t acc = 0;
+  int bits = 0;
+  for (char c : b64) {
+    if (c == '=') break;
+    const std::string_view abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    acc = (acc << 6) | static_cast<std::uint32_t>(abc.find(c));
+    bits += 6;
+    if (bits >= 8) {
+      bits -= 8;
+      bin += static_cast<char>((acc >> bits) & 0xff);
+    }
+  }
+  std::vector<unsigned char> out(1 << 22);
+  uLongf size = out.size();
+  EXPECT_EQ(uncompress(out.data(), &size, reinterpret_cast<const Bytef*>(bin.data()), bin.size()), Z_OK);
+  out.resize(size);
+  return out;
+}
+
+/// `n` values of one column (docs/report.md, "Encoding"): varints of zigzag(delta) + 1, 0 = NaN.
+std::vector<double> read_column(const std::vector<unsigned char>& b, std::size_t& pos,
+                                std::size_t n, double unit) {
+  std::vector<double> out;
+  long long q = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t v = 0;
+    for (int shift = 0;; shift += 7) {
+      const unsigned char byte = b.at(pos++);
+      v |= static_cast<std::uint64_t>(byte & 0x7f) << shift;
+      if (!(byte & 0x80)) break;
+    }
+    if (v == 0) {
+      out.push_back(std::nan(""));
+      continue;
+    }
+    const std::uint64_t z = v - 1;
+    q += (z & 1) ? -static_cast<long long>((z + 1) / 2) : static_cast<long long>(z / 2);
+    out.push_back(static_cast<double>(q) * unit);
+  }
+  return out;
+}
+
 class PageTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -73,7 +122,7 @@ TEST_F(PageTest, DataBlockHoldsEveryCandidateScoredAndTheDecimatedSignals) {
   const std::string data = page_data({classify(file_)}, o, &st);
   EXPECT_EQ(data.find("</"), std::string::npos) << "the block would end its <script>";
   const auto j = nlohmann::json::parse(data);
-  EXPECT_EQ(j["schema"], "dteach.report/1");
+  EXPECT_EQ(j["schema"], "dteach.report/2");
   ASSERT_EQ(j["logs"].size(), 1U);
   const auto& L = j["logs"][0];
   EXPECT_EQ(L["source"], "made by </script> a test");  // "<\/" is the same JSON string
@@ -116,7 +165,9 @@ TEST_F(PageTest, DataBlockHoldsEveryCandidateScoredAndTheDecimatedSignals) {
     acc += d.get<double>();
     t.push_back(sig["t0"].get<double>() + acc * tick);
   }
-  // Values: delta-coded integers of 10^-d, d per series.
+  // Values: delta-coded integers of 10^-d, d per series. The envelope: at most 2 rows for each
+  // of the 2000 columns.
+  EXPECT_LE(t.size(), 4000U);
   std::vector<std::vector<double>> y;
   for (std::size_t k = 0; k < sig["y"].size(); ++k) {
     const double unit = std::pow(10.0, -sig["y_decimals"][k].get<int>());
@@ -129,7 +180,49 @@ TEST_F(PageTest, DataBlockHoldsEveryCandidateScoredAndTheDecimatedSignals) {
     ASSERT_EQ(y.back().size(), t.size());
   }
   EXPECT_EQ(sig["y_decimals"][4], 1);  // 3 significant digits of the largest torque, 20 Nm
-  EXPECT_EQ(st.rows, static_cast<long long>(t.size()));
+  // The full-resolution windows: +-1 s around each candidate's first peak (1.015, 8.015 and
+  // 12.015 s), every sample (1 ms apart) as it is; the page shows them in place of the envelope's
+  // rows in their time range, which this test does too.
+  const auto& wins = sig["windows"];
+  ASSERT_EQ(wins.size(), 3U);
+  std::vector<double> mt;
+  std::vector<std::vector<double>> my(y.size());
+  std::size_t window_rows = 0, next = 0;
+  for (std::size_t w = 0; w <= wins.size(); ++w) {
+    const double w0 = w < wins.size() ? wins[w]["t0"].get<double>() : 1e300;
+    for (; next < t.size() && t[next] < w0; ++next) {
+      mt.push_back(t[next]);
+      for (std::size_t k = 0; k < y.size(); ++k) my[k].push_back(y[k][next]);
+    }
+    if (w == wins.size()) break;
+    const auto n = wins[w]["n"].get<std::size_t>();
+    const auto bytes = unpack_bytes(wins[w]["z"].get<std::string>());
+    std::size_t pos = 0;
+    const auto ticks = read_column(bytes, pos, n, tick);
+    std::vector<std::vector<double>> wy;
+    for (std::size_t k = 0; k < y.size(); ++k) {
+      wy.push_back(read_column(bytes, pos, n, std::pow(10.0, -sig["y_decimals"][k].get<int>())));
+    }
+    EXPECT_EQ(pos, bytes.size()) << "window " << w << ": every byte is a value";
+    for (std::size_t i = 0; i < n; ++i) {
+      mt.push_back(sig["t0"].get<double>() + ticks[i]);
+      for (std::size_t k = 0; k < y.size(); ++k) my[k].push_back(wy[k][i]);
+    }
+    // Every sample (1 ms apart) from within 1 ms of t_p1 - 1 s to within 1 ms of t_p1 + 1 s
+    // (whether a sample exactly 1 s away is in depends on the last bit of t_p1 - 1).
+    const double p1 = L["events"][w]["t_p1"].get<double>();
+    EXPECT_LE(mt[mt.size() - n], p1 - 0.999 + 1e-9) << "window " << w;
+    EXPECT_GE(mt.back(), p1 + 0.999 - 1e-9) << "window " << w;
+    for (std::size_t i = mt.size() - n + 1; i < mt.size(); ++i) {
+      ASSERT_NEAR(mt[i] - mt[i - 1], 0.001, 1e-9) << "window " << w << " row " << i;
+    }
+    EXPECT_NEAR(mt.back(), wins[w]["t1"].get<double>(), 1e-9);
+    window_rows += n;
+    while (next < t.size() && t[next] <= mt.back()) ++next;
+  }
+  EXPECT_EQ(st.rows, static_cast<long long>(t.size() + window_rows));
+  t = std::move(mt);
+  y = std::move(my);
   EXPECT_LT(t.size(), 20001U);  // decimated away from the candidates
   EXPECT_NEAR(t.back(), 20.0, tick);
   // Full resolution within 1 s of each candidate's first peak (8.015 s for the single tap):

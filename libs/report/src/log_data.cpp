@@ -78,6 +78,20 @@ class WindowSum {
   double sum_ = 0.0;
 };
 
+/// The windows sorted by start and merged where they overlap.
+std::vector<Window> merged(std::vector<Window> w) {
+  std::sort(w.begin(), w.end(), [](const Window& a, const Window& b) { return a.t0 < b.t0; });
+  std::vector<Window> out;
+  for (const Window& x : w) {
+    if (!out.empty() && x.t0 <= out.back().t1) {
+      out.back().t1 = std::max(out.back().t1, x.t1);
+    } else {
+      out.push_back(x);
+    }
+  }
+  return out;
+}
+
 const char* outcome_of(const recognizer::Event& e, bool scored,
                        const std::vector<scoring::Miss>& misses) {
   if (!e.recognized) return "rejected";
@@ -119,9 +133,18 @@ LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const
     keep.push_back({e.t_p1 - options.full_resolution_s,
                     std::max(e.t_p1 + options.full_resolution_s, e.t_decided)});
   }
-  // Pass 2: the plotted signals, the state timeline and the signs of the peaks drawn.
+  keep = merged(std::move(keep));
+  // Pass 2: the plotted signals, the state timeline and the signs of the peaks drawn. The
+  // envelope covers every sample (the page's first draw needs nothing else); the samples inside
+  // the windows are kept apart, as they are, to be packed once the value scales are known.
   const std::size_t nseries = 4 + static_cast<std::size_t>(dof);
-  Decimator dec(header.t_first, header.t_last, options.columns, keep, nseries);
+  Decimator dec(header.t_first, header.t_last, options.columns, {}, nseries);
+  Series win;
+  win.y.resize(nseries);
+  std::vector<std::size_t> win_begin;  // first row in `win` of each window that has samples
+  std::size_t w = 0;                   // first window that does not end before the sample
+  std::size_t w_open = keep.size();    // the window the last kept sample was in
+  double min_dt = 1.0, t_prev = -1e300;
   scoring::StateTimeline states;
   WindowSum int_v(params.s), int_f(params.s);
   std::vector<double> sign1(events.size(), 1.0), sign2(events.size(), 1.0);
@@ -159,6 +182,17 @@ LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const
         row[2] = std::sqrt(f2);
         row[3] = int_f.add(t, row[2]);
         dec.add(t, row);
+        if (t > t_prev) min_dt = std::min(min_dt, t - t_prev);
+        t_prev = t;
+        while (w < keep.size() && keep[w].t1 < t) ++w;
+        if (w < keep.size() && keep[w].t0 <= t) {
+          if (w != w_open) {
+            win_begin.push_back(win.t.size());
+            w_open = w;
+          }
+          win.t.push_back(t);
+          for (std::size_t k = 0; k < nseries; ++k) win.y[k].push_back(row[k]);
+        }
         while (next1 < by_p1.size() && events[by_p1[next1]].t_p1 <= t) {
           const auto& e = events[by_p1[next1]];
           if (e.t_p1 == t && e.joint >= 0) sign1[by_p1[next1]] = block[tau](i, e.joint) < 0 ? -1 : 1;
@@ -175,7 +209,8 @@ LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const
     }
   }
   const Series sig = dec.finish();
-  part.rows = static_cast<long long>(sig.t.size());
+  part.window_rows = static_cast<long long>(win.t.size());
+  part.rows = static_cast<long long>(sig.t.size()) + part.window_rows;
   part.candidates = static_cast<long long>(events.size());
 
   scoring::ScoreOptions so;
@@ -214,11 +249,8 @@ LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const
     s += "\":";
     append_fixed(s, v, 9);
   }
-  // Time as integer ticks of 10^-d s, delta-coded: a few characters per row.
-  double min_dt = 1.0;
-  for (std::size_t i = 1; i < sig.t.size(); ++i) {
-    if (sig.t[i] > sig.t[i - 1]) min_dt = std::min(min_dt, sig.t[i] - sig.t[i - 1]);
-  }
+  // Time as integer ticks of 10^-d s (d from the smallest sample spacing), delta-coded: a few
+  // characters per row.
   const int td = std::clamp(static_cast<int>(std::ceil(-std::log10(min_dt))) + 1, 3, 9);
   const double tick = std::pow(10.0, -td);
   s += "},\"sig\":{\"t_decimals\":" + std::to_string(td) + ",\"t0\":";
@@ -232,7 +264,8 @@ LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const
     s += std::to_string(ticks - prev);
     prev = ticks;
   }
-  // Values: one scale per panel (the joints' torques share theirs), delta-coded integers.
+  // Values: one scale per panel (the joints' torques share theirs), delta-coded integers. The
+  // envelope holds every sample's extremes, so its largest magnitude is the log's.
   auto panel = [](std::size_t k) { return std::min<std::size_t>(k, 4); };  // 4..: the joints
   std::vector<double> panel_max(sig.y.size(), 0.0);
   for (std::size_t k = 0; k < sig.y.size(); ++k) {
@@ -248,6 +281,19 @@ LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const
   for (std::size_t k = 0; k < sig.y.size(); ++k) {
     if (k) s += ',';
     append_delta_array(s, sig.y[k], decimals[k]);
+  }
+  // The full-resolution windows: first and last sample time, samples, packed data.
+  s += "],\"windows\":[";
+  for (std::size_t i = 0; i < win_begin.size(); ++i) {
+    const std::size_t b = win_begin[i], e = i + 1 < win_begin.size() ? win_begin[i + 1] : win.t.size();
+    if (i) s += ',';
+    s += "{\"t0\":";
+    append_fixed(s, win.t[b], td);
+    s += ",\"t1\":";
+    append_fixed(s, win.t[e - 1], td);
+    s += ",\"n\":" + std::to_string(e - b) + ",\"z\":\"";
+    s += pack_window(win, b, e, t0, td, decimals);
+    s += "\"}";
   }
   s += "]},\"states\":[";
   for (std::size_t i = 0; i < states.runs().size(); ++i) {

@@ -89,7 +89,7 @@ std::string page_data(const std::vector<Source>& sources, const Options& options
     }
     sources_json += '}';
   }
-  std::string data = "{\"schema\":\"dteach.report/1\",\"generator\":";
+  std::string data = "{\"schema\":\"dteach.report/2\",\"generator\":";
   detail::append_json_string(data, options.generator);
   data += ",\"uplot\":";
   detail::append_json_string(data, uplot_version());

@@ -4,7 +4,15 @@
   'use strict';
   const D = JSON.parse(document.getElementById('dteach-data').textContent);
   const app = document.getElementById('app');
-  const drawAll = location.hash === '#draw-all' || location.hash === '#figure';
+  // The hash: '#draw-all' draws every log at once, '#figure' too (docs/figures), and
+  // 'zoom=ID,T0,T1' (joined by '&') zooms log ID onto [T0, T1] s once the page has drawn (tests).
+  const hash = location.hash.slice(1).split('&');
+  const drawAll = hash.indexOf('draw-all') >= 0 || hash.indexOf('figure') >= 0;
+  const zoomArg = (hash.filter(function (h) { return h.indexOf('zoom=') === 0; })[0] || '')
+    .slice(5).split(',').map(Number);
+  // Full resolution is shown when a log's view spans at most this [s]; wider views show the
+  // min/max envelope, which holds every sample's extremes.
+  const FULL_SPAN = 30;
   const COLORS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#e377c2',
                   '#7f7f7f', '#bcbd22', '#17becf'];
   const OUTCOME = {tp: '#1a9641', fp: '#d7191c', recognized: '#2b6cb0', rejected: '#e08a00'};
@@ -14,6 +22,8 @@
   const LABEL = {double_tap: '#31a354', single_tap: '#fd8d3c', pseudo_double_tap: '#e6550d',
                  push: '#756bb1', collision: '#de2d26', teaching: '#74c476', release: '#9e9ac8',
                  noise: '#bdbdbd'};
+  // Published on <body> as data-dteach-drawn once every panel of the logs drawn at open (the
+  // first; all with '#draw-all') has drawn: ms is that moment, since navigation start.
   const drawn = {logs: [], pending: 0, errors: window.dteachErrors};
   const charts = {};  // log id -> its uPlot instances
   const pr = (window.devicePixelRatio || 1);
@@ -31,7 +41,7 @@
     return Number.isInteger(v) ? String(v) : v.toFixed(d === undefined ? 3 : d);
   }
   function publish() {
-    drawn.ms = Math.round(performance.now());  // since navigation start: the page's open time
+    if (drawn.ms === undefined) return;
     document.body.setAttribute('data-dteach-drawn', JSON.stringify(drawn));
   }
 
@@ -51,6 +61,59 @@
       }
       return out;
     });
+    return {t: t, y: y};
+  }
+  // A full-resolution window (docs/report.md, "Encoding"): base64 of zlib-deflated columns (the
+  // time ticks, then each series) of zigzag + 1 LEB128 varints of differences (0: no value).
+  // Inflated by the browser's DecompressionStream, only when a view needs it.
+  function unpackWindow(L, W) {
+    if (W.data) return W.data;
+    const bin = atob(W.z), bytes = new Uint8Array(bin.length);
+    for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+    const stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('deflate'));
+    W.data = new Response(stream).arrayBuffer().then(function (buf) {
+      const b = new Uint8Array(buf), n = W.n;
+      let pos = 0;
+      function column(scale, nulls) {
+        const out = nulls ? new Array(n) : new Float64Array(n);
+        let q = 0;
+        for (let i = 0; i < n; i++) {
+          let v = 0, mul = 1, byte;
+          do { byte = b[pos++]; v += (byte & 0x7f) * mul; mul *= 128; } while (byte & 0x80);
+          if (v === 0) { out[i] = null; continue; }
+          const z = v - 1;
+          q += z % 2 ? -(z + 1) / 2 : z / 2;
+          out[i] = q * scale;
+        }
+        return out;
+      }
+      const t = column(Math.pow(10, -L.sig.t_decimals), false);
+      for (let i = 0; i < n; i++) t[i] += L.sig.t0;
+      const y = L.sig.y_decimals.map(function (d) { return column(Math.pow(10, -d), true); });
+      if (pos !== b.length) throw new Error('log ' + L.id + ': a window holds ' + b.length + ' bytes, read ' + pos);
+      return {t: t, y: y};
+    });
+    return W.data;
+  }
+  // The envelope with the rows of the windows `ws` (unpacked, sorted) in place of its own.
+  function withWindows(S, ws) {
+    if (!ws.length) return S;
+    const t = [], y = S.y.map(function () { return []; });
+    let w = 0;
+    function pushWindow(W) {
+      for (let i = 0; i < W.t.length; i++) {
+        t.push(W.t[i]);
+        for (let k = 0; k < y.length; k++) y[k].push(W.y[k][i]);
+      }
+    }
+    for (let i = 0; i < S.t.length; i++) {
+      const x = S.t[i];
+      while (w < ws.length && ws[w].t1 < x) pushWindow(ws[w++]);
+      if (w < ws.length && ws[w].t0 <= x) continue;
+      t.push(x);
+      for (let k = 0; k < y.length; k++) y[k].push(S.y[k][i]);
+    }
+    while (w < ws.length) pushWindow(ws[w++]);
     return {t: t, y: y};
   }
   function stateRuns(L) {
@@ -177,13 +240,42 @@
     const S = signals(L), t = S.t, width = Math.max(600, box.clientWidth - 10);
     const key = 'log' + L.id, list = [];
     charts[L.id] = list;
-    let syncing = false;
+    let syncing = false, panelsDrawn = 0;
     function syncScale(u, k) {
       if (k !== 'x' || syncing) return;
       syncing = true;
       const min = u.scales.x.min, max = u.scales.x.max;
       for (const o of list) if (o !== u && o.dteachMain) o.setScale('x', {min: min, max: max});
       syncing = false;
+      showFull(min, max);
+    }
+    // Counts each panel's first draw; the log is drawn when all six have.
+    function firstDraw(u) {
+      if (u.dteachDrawn) return;
+      u.dteachDrawn = true;
+      if (++panelsDrawn === 6) logDrawn(L, stat);
+    }
+    // The windows shown at full resolution: those in view when the view spans <= FULL_SPAN.
+    let shown = [], want = [];
+    const signalPanels = [];  // [uPlot, series indices into S.y]
+    function showFull(min, max) {
+      const next = max - min <= FULL_SPAN ? L.sig.windows.filter(function (W) {
+        return W.t1 >= min && W.t0 <= max;
+      }) : [];
+      want = next;
+      Promise.all(next.map(function (W) { return unpackWindow(L, W); })).then(function (ws) {
+        if (want !== next) return;  // the view moved on meanwhile
+        if (next.length === shown.length && next.every(function (W, i) { return W === shown[i]; })) {
+          zoomed(L, next, null);
+          return;
+        }
+        shown = next;
+        const M = withWindows(S, ws);
+        for (const sp of signalPanels) {
+          sp[0].setData([M.t].concat(sp[1].map(function (k) { return M.y[k]; })), false);
+        }
+        zoomed(L, next, M.t);
+      }).catch(function (e) { window.onerror('log ' + L.id + ': ' + e, '', 0, 0); });
     }
     // Every panel has the same axis widths on both sides, so that their time axes line up.
     function make(title, height, series, data, draw, extra, left, right) {
@@ -200,8 +292,9 @@
         cursor: {sync: {key: key}, drag: {x: true, y: false}},
         series: [{label: 't [s]', value: function (u, v) { return v === null ? '' : v.toFixed(3); }}].concat(series),
         axes: axes,
-        hooks: {drawClear: [shadeStates(L)], draw: draw, setScale: [syncScale]},
+        hooks: {drawClear: [shadeStates(L)], draw: draw.concat([firstDraw]), setScale: [syncScale]},
       }, extra || {});
+      if (extra && extra.hooks) opts.hooks.draw = extra.hooks.draw.concat([firstDraw]);
       const div = el('div', {class: 'panel'});
       box.appendChild(div);
       const u = new uPlot(opts, data, div);
@@ -212,12 +305,12 @@
       return u;
     }
     const p = L.params;
-    make('‖dq‖ (Fig. 6) and its integral over s = ' + p.s + ' s', 170, [
+    const dqPanel = make('‖dq‖ (Fig. 6) and its integral over s = ' + p.s + ' s', 170, [
       {label: '‖dq‖ [rad/s]', stroke: COLORS[0], scale: 'y'},
       {label: '∫‖dq‖ [deg]', stroke: COLORS[1], scale: 'i'},
     ], [t, S.y[0], S.y[1]], [function (u) { hline(u, 'i', p.e_v, COLORS[1]); }], null,
     'rad/s', ['i', 'deg (dashed: e_v = ' + p.e_v + ')']);
-    make('‖tau_ext‖ (Fig. 7) and its integral over s', 170, [
+    const fPanel = make('‖tau_ext‖ (Fig. 7) and its integral over s', 170, [
       {label: '‖tau_ext‖ [Nm]', stroke: COLORS[0], scale: 'y'},
       {label: '∫‖tau_ext‖ [Nm s]', stroke: COLORS[1], scale: 'i'},
     ], [t, S.y[2], S.y[3]], [function (u) { hline(u, 'i', p.e_f, COLORS[1]); }], null,
@@ -235,6 +328,8 @@
           hline(u, 'y', -p.c1[j], COLORS[j % COLORS.length], [2 * pr, 4 * pr]);
         }
       }, candidateMarks(L, stat)], null, 'Nm (dotted: ±c1)');
+    signalPanels.push([dqPanel, [0, 1]], [fPanel, [2, 3]],
+                      [tau, tauSeries.map(function (x, j) { return 4 + j; })]);
     // Fig. 9: 0, or the receptor joint k for 0.3 s from each recognition.
     const at = [L.t_first], av = [0];
     for (const e of L.events) {
@@ -257,7 +352,7 @@
       series: [{}, {stroke: '#555555', scale: 'y'}],
       axes: [{size: 36}, {scale: 'y', size: 64, label: '', values: function (u, sp) { return sp.map(function () { return ''; }); }},
              {scale: 'y', side: 1, size: 64, label: '', values: function (u, sp) { return sp.map(function () { return ''; }); }}],
-      hooks: {setSelect: [function (u) {
+      hooks: {draw: [firstDraw], setSelect: [function (u) {
         if (u.select.width < 2) return;
         const min = u.posToVal(u.select.left, 'x'), max = u.posToVal(u.select.left + u.select.width, 'x');
         list[0].setScale('x', {min: min, max: max});
@@ -284,10 +379,32 @@
       tip.style.top = (tau.root.offsetTop + ev.offsetY + 40) + 'px';
     });
     tau.over.addEventListener('mouseleave', function () { tip.style.display = 'none'; });
+  }
+  // Every panel of log L has drawn once (uPlot draws on a microtask after its constructor).
+  function logDrawn(L, stat) {
     drawn.logs.push(stat);
     drawn.pending--;
-    // uPlot draws on a microtask: publish once every panel has drawn.
-    Promise.resolve().then(function () { setTimeout(publish, 0); });
+    if (drawn.ms === undefined && drawn.logs.length >= openLogs) {
+      drawn.ms = Math.round(performance.now());
+      if (zoomArg.length === 3 && charts[zoomArg[0]]) {
+        for (const u of charts[zoomArg[0]]) if (u.dteachMain) { u.setScale('x', {min: zoomArg[1], max: zoomArg[2]}); break; }
+      }
+    }
+    publish();
+  }
+  // A view of log L is drawn with the windows `ws` at full resolution (t: its rows, or null when
+  // unchanged): for tests, what the 'zoom=' view holds.
+  function zoomed(L, ws, t) {
+    if (zoomArg.length !== 3 || zoomArg[0] !== L.id) return;
+    const z = drawn.zoom = drawn.zoom || {log: L.id, t0: zoomArg[1], t1: zoomArg[2]};
+    z.windows = ws.length;
+    if (t) {
+      let rows = 0;
+      for (let i = 0; i < t.length; i++) if (t[i] >= z.t0 && t[i] <= z.t1) rows++;
+      z.rows = rows;
+    }
+    z.ms = Math.round(performance.now());
+    publish();
   }
 
   function jump(id, t) {
@@ -413,6 +530,7 @@
       drawLog(D.logs[+e.target.dataset.id], e.target);
     }
   }, {rootMargin: '400px'}) : null;
+  const openLogs = observer ? Math.min(1, D.logs.length) : D.logs.length;
   for (const L of D.logs) {
     const sec = logsBox.appendChild(el('section', {id: 'log-' + L.id, class: 'log'}));
     const det = sec.appendChild(el('details', {open: ''}));
@@ -427,5 +545,5 @@
     // come near the viewport: a dataset of many logs opens as fast as one.
     if (observer && L.id > 0) observer.observe(box); else drawLog(L, box);
   }
-  publish();
+  if (!D.logs.length) { drawn.ms = Math.round(performance.now()); publish(); }
 })();
