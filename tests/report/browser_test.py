@@ -7,9 +7,13 @@ For each page: no JavaScript error (the page's window.onerror hook writes them i
 data-js-errors), every log drawn with the panels, series and candidate markers the page's data
 and `dteach recognize --json` say it must have (read from the page's data-dteach-drawn
 attribute through --dump-dom), and a screenshot that is not blank (a PNG of the right size
-with hundreds of distinct pixel rows where a blank page has a few).
+with hundreds of distinct pixel rows where a blank page has a few). On a 1 kHz log, the lazy
+full-resolution windows: the page zoomed (its '#zoom=' hook) onto 1 s around a candidate shows
+every sample of the log in that second (counted in `dteach convert --plain`'s CSV), where the
+envelope alone has a few rows.
 """
 import html.parser
+import itertools
 import json
 import os
 import shutil
@@ -88,7 +92,7 @@ def png_rows(path):
     return width, height, len(rows)
 
 
-def page(name, args, expect_logs, draw_all=True, shot=None):
+def page(name, args, expect_logs, draw_all=True, shot=None, zoom=None):
     html_file = os.path.join(OUT, name + ".html")
     r = run("report", *args, "-o", html_file, "--force", ok=False)
     if r.returncode == 2 and "built without uPlot" in r.stderr:
@@ -103,7 +107,8 @@ def page(name, args, expect_logs, draw_all=True, shot=None):
     extra = ["--dump-dom"]
     if shot:
         extra += ["--screenshot=" + shot, "--window-size=1400,1800", "--hide-scrollbars"]
-    dom = chromium("file://" + os.path.abspath(html_file) + ("#draw-all" if draw_all else ""),
+    anchor = "&".join((["draw-all"] if draw_all else []) + ([zoom] if zoom else []))
+    dom = chromium("file://" + os.path.abspath(html_file) + ("#" + anchor if anchor else ""),
                    *extra)
     p = Attrs()
     p.feed(dom.stdout)
@@ -132,6 +137,7 @@ def page(name, args, expect_logs, draw_all=True, shot=None):
             check(ok, "%s log %s: %d panels, %d series, %d markers (expected 6, %d, %d)" %
                   (name, L["log"], d["charts"], d["series"], d["markers"], 7 + L["dof"],
                    len(L["events"])))
+    data["drawn"] = drawn
     return data
 
 
@@ -164,6 +170,33 @@ data = page("ci", [ci], 22, draw_all=False)
 listed = sum(len(g["events"]) for g in json.loads(run("recognize", ci, "--json", "-").stdout)["logs"])
 held = sum(len(L["events"]) for L in data["logs"])
 check(held == listed, "ci: the page holds the %d candidates dteach recognize lists (%d)" % (held, listed))
+
+# 3. One minute at 1 kHz: 30 samples a pixel column, so the envelope has ~67 rows a second; the
+# windows around the candidates hold every sample, packed, and the page inflates one only when
+# a view needs it.
+sig = os.path.join(OUT, "sig.h5")
+run("synth", "signals", "--seed", "1", "--duration", "60", "--rate", "1000", "-o", sig, "--force")
+csv = os.path.join(OUT, "csv", "sig.csv")
+os.makedirs(os.path.dirname(csv), exist_ok=True)
+run("convert", sig, "-o", csv, "--plain", "--force")
+times = [float(line.split(",", 1)[0]) for line in open(csv).readlines()[1:]]
+html_file = os.path.join(OUT, "sig.html")
+run("report", sig, "-o", html_file, "--force")
+text = open(html_file, encoding="utf-8").read()
+start = text.index('<script id="dteach-data" type="application/json">') + 49
+L = json.loads(text[start:text.index("</script>", start)])["logs"][0]
+check(len(L["events"]) >= 1 and len(L["sig"]["windows"]) >= 1,
+      "sig: %d candidates, %d windows" % (len(L["events"]), len(L["sig"]["windows"])))
+p1 = L["events"][0]["t_p1"]
+t0, t1 = round(p1 - 0.4995, 4), round(p1 + 0.5005, 4)  # between samples: no tie at the ends
+expect = sum(1 for x in times if t0 <= x <= t1)
+envelope = sum(1 for ticks in itertools.accumulate(L["sig"]["dt"])
+               if t0 <= L["sig"]["t0"] + ticks * 10 ** -L["sig"]["t_decimals"] <= t1)
+data = page("sig", [sig], 1, zoom="zoom=0,%s,%s" % (t0, t1))
+z = data["drawn"] and data["drawn"].get("zoom")
+check(bool(z) and z.get("windows", 0) >= 1 and z.get("rows") == expect == 1000,
+      "sig zoomed onto [%s, %s] s: %s rows drawn in view, the log has %d samples there "
+      "(the envelope alone: %d rows)" % (t0, t1, z and z.get("rows"), expect, envelope))
 
 print("%d failure(s)" % len(failures))
 sys.exit(1 if failures else 0)

@@ -91,7 +91,7 @@
       for (let i = 0; i < n; i++) t[i] += L.sig.t0;
       const y = L.sig.y_decimals.map(function (d) { return column(Math.pow(10, -d), true); });
       if (pos !== b.length) throw new Error('log ' + L.id + ': a window holds ' + b.length + ' bytes, read ' + pos);
-      return {t: t, y: y};
+      return {t: t, y: y, t0: t[0], t1: t[n - 1]};
     });
     return W.data;
   }
