@@ -64,6 +64,7 @@ std::string page_data(const std::vector<Source>& sources, const Options& options
       st.logs += 1;
       st.samples += part.samples;
       st.rows += part.rows;
+      st.window_rows += part.window_rows;
       st.candidates += part.candidates;
       st.false_negatives += part.score.total.fn;
       scoring::accumulate(summary, std::move(part.score));

@@ -57,7 +57,8 @@ struct Options {
 struct PageStats {
   long long logs = 0;
   long long samples = 0;     ///< samples read
-  long long rows = 0;        ///< rows of the decimated signals embedded
+  long long rows = 0;        ///< rows embedded: the envelope's plus the full-resolution samples
+  long long window_rows = 0; ///< of which full-resolution samples (the windows around candidates)
   long long candidates = 0;  ///< markers (every recognizer candidate)
   long long false_negatives = 0;
   long long bytes = 0;       ///< size of the page
