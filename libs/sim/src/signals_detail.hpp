@@ -46,6 +46,8 @@ constexpr std::uint64_t kStreamJitter = 2;
 constexpr std::uint64_t kStreamPose = 3;
 constexpr std::uint64_t kStreamTauNoise = 4;
 constexpr std::uint64_t kStreamDqNoise = 5;
+/// TapOptions::resonance_per_log: the log's mode, drawn apart from the plan.
+constexpr std::uint64_t kStreamResonance = 6;
 
 
 inline std::string fmt(double v) {
@@ -76,6 +78,9 @@ using FieldPtr = std::variant<std::uint64_t*, int*, double*, bool*, Range*, std:
 struct Field {
   std::string_view key;
   FieldPtr ptr;
+  /// Added after kSignalsVersion 1's metadata was fixed: to_yaml leaves it out while it has its
+  /// default, so the synth_options of logs generated with the defaults keep their bytes.
+  bool omit_default = false;
 };
 
 /// Every option of `o` with its YAML key, in the order YAML output lists them.

@@ -134,13 +134,17 @@ std::vector<double> displacement(const Episode& ep, const Ctx& c) {
   return sum;
 }
 
-Episode draw_taps(Rng& r, const Ctx& c, int taps, log::BehaviorState state) {
+Episode draw_taps(Rng& r, const Ctx& c, int taps, log::BehaviorState state, bool fast) {
   const TapOptions& to = c.o.tap;
   Episode ep;
   ep.force_free = state == log::BehaviorState::force_free;
-  ep.toggles = taps == 2;
+  ep.toggles = taps == 2 && !fast;
   EventTruth& tr = ep.truth;
-  tr.kind = taps == 2 ? log::LabelKind::double_tap : log::LabelKind::single_tap;
+  // Two taps inside t1 are no double tap for Algorithm 1 (its second peak comes too early), and
+  // pseudo_double_tap is the label kind the scorer and the tuner count as a look-alike negative.
+  tr.kind = fast ? log::LabelKind::pseudo_double_tap
+                 : (taps == 2 ? log::LabelKind::double_tap : log::LabelKind::single_tap);
+  tr.fast_taps = fast;
   tr.state = state;
   tr.attempts = 1;
   const double t_tap = ep.force_free ? add_stop_preamble(r, c, ep) : 0.0;
@@ -149,8 +153,13 @@ Episode draw_taps(Rng& r, const Ctx& c, int taps, log::BehaviorState state) {
   const double sgn = r.sign();
   tr.gains = gains(r, c, k, sgn);
   tr.joint = k + 1;
-  tr.resonance_hz = draw(r, to.resonance_hz);
-  tr.damping_ratio = draw(r, to.damping_ratio);
+  if (to.resonance_per_log) {
+    tr.resonance_hz = c.log_resonance_hz;
+    tr.damping_ratio = c.log_damping_ratio;
+  } else {
+    tr.resonance_hz = draw(r, to.resonance_hz);
+    tr.damping_ratio = draw(r, to.damping_ratio);
+  }
   tr.rebound = draw(r, to.rebound);
   const double wn = kTwoPi * tr.resonance_hz;
   const double sigma = tr.damping_ratio * wn;
@@ -164,7 +173,7 @@ Episode draw_taps(Rng& r, const Ctx& c, int taps, log::BehaviorState state) {
   const double r1 = draw(r, to.peak_ratio);
   list.push_back({t_tap, d1, r1});
   if (taps == 2) {
-    tr.interval_s = draw(r, to.interval);
+    tr.interval_s = fast ? draw(r, to.fast_interval) : draw(r, to.interval);
     tr.amplitude_ratio = draw(r, to.second_ratio);
     const double d2 = draw(r, to.duration_s);
     list.push_back({t_tap + 0.5 * d1 + tr.interval_s - 0.5 * d2, d2, r1 * tr.amplitude_ratio});

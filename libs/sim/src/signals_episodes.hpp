@@ -107,6 +107,9 @@ struct Ctx {
   /// Per joint -1, 0 or +1: the sign teaching directions must have to bring the arm back home
   /// (0 = free). Updated by the planner as force-free events move the arm.
   std::vector<double> homing;
+  /// TapOptions::resonance_per_log: the log's mode [Hz], [-] (set by the generator per log).
+  double log_resonance_hz = 0.0;
+  double log_damping_ratio = 0.0;
 
   explicit Ctx(const SignalOptions& options)
       : o(options),
@@ -162,7 +165,10 @@ struct Infeasible {
 [[nodiscard]] std::vector<double> displacement(const Episode& ep, const Ctx& c);
 
 /// A single (taps = 1) or double tap with its resonance; force-free: after a stop preamble.
-[[nodiscard]] Episode draw_taps(Rng& r, const Ctx& c, int taps, log::BehaviorState state);
+/// `fast`: a double tap whose interval is drawn from tap.fast_interval (closer than t1), a
+/// negative labelled pseudo_double_tap that does not toggle the state.
+[[nodiscard]] Episode draw_taps(Rng& r, const Ctx& c, int taps, log::BehaviorState state,
+                                bool fast = false);
 /// A push on a locked robot: a trapezoid with a hand's slow fluctuations.
 [[nodiscard]] Episode draw_push(Rng& r, const Ctx& c);
 /// Force-free guidance along a curve.

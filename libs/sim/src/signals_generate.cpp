@@ -17,7 +17,7 @@ using namespace detail;  // NOLINT(google-build-using-namespace): the files' pri
 
 namespace {
 
-enum class Kind : std::uint8_t { double_tap, single_tap, pseudo, push, teaching };
+enum class Kind : std::uint8_t { double_tap, single_tap, pseudo, push, teaching, fast_double_tap };
 
 /// The order of events: stretch i (0-based) is locked when i is even, force_free when odd, and
 /// every stretch but the last ends with the double tap that switches to the next one.
@@ -43,6 +43,7 @@ std::vector<Kind> plan_sequence(Rng& r, const EventCounts& n) {
   put(Kind::teaching, n.teaching, false, true);
   put(Kind::pseudo, n.pseudo_double_tap, false, true);
   put(Kind::single_tap, n.single_tap, false, false);
+  put(Kind::fast_double_tap, n.fast_double_tap, false, false);  // none by default: no draws
   std::vector<Kind> out;
   for (std::size_t i = 0; i < s.size(); ++i) {
     auto& v = s[i];
@@ -112,6 +113,12 @@ Generated generate_log(const SignalOptions& o, int index) {
   }
   std::vector<double> q_est = g.truth.q0;
 
+  if (o.tap.resonance_per_log) {
+    Rng rr = Rng::stream(o.seed, idx, kStreamResonance);
+    c.log_resonance_hz = draw(rr, o.tap.resonance_hz);
+    c.log_damping_ratio = draw(rr, o.tap.damping_ratio);
+  }
+
   // Plan and draw every event in order, then spread the spare time over the gaps.
   Rng rp = Rng::stream(o.seed, idx, kStreamPlan);
   g.truth.counts = o.counts();
@@ -132,6 +139,9 @@ Generated generate_log(const SignalOptions& o, int index) {
         break;
       case Kind::single_tap:
         eps.push_back(draw_taps(rp, c, 1, st));
+        break;
+      case Kind::fast_double_tap:
+        eps.push_back(draw_taps(rp, c, 2, st, true));
         break;
       case Kind::pseudo:
         eps.push_back(draw_pseudo(rp, c));

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
@@ -139,7 +140,18 @@ SignalOptions load_options(const std::filesystem::path& file, const SignalOption
 
 std::string to_yaml(const SignalOptions& options, bool flow) {
   SignalOptions copy = options;
-  const auto table = field_table(copy);
+  SignalOptions defaults;
+  const auto all = field_table(copy);
+  const auto default_table = field_table(defaults);  // parallel to `all`
+  // Later options at their defaults are left out (Field::omit_default).
+  std::vector<Field> table;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (all[i].omit_default &&
+        field_value_text(all[i].ptr) == field_value_text(default_table[i].ptr)) {
+      continue;
+    }
+    table.push_back(all[i]);
+  }
   std::string out;
   if (flow) {
     // Dotted keys keep the flow form flat and short; options_from_yaml reads both forms.

@@ -37,6 +37,8 @@ std::vector<Field> field_table(SignalOptions& o) {
       {"events.push.count", &o.events.push.count},
       {"events.teaching.per_minute", &o.events.teaching.per_minute},
       {"events.teaching.count", &o.events.teaching.count},
+      {"events.fast_double_tap.per_minute", &o.events.fast_double_tap.per_minute, true},
+      {"events.fast_double_tap.count", &o.events.fast_double_tap.count, true},
       {"tap.duration_s", &o.tap.duration_s},
       {"tap.peak_ratio", &o.tap.peak_ratio},
       {"tap.interval.shape", &o.tap.interval.shape},
@@ -49,6 +51,8 @@ std::vector<Field> field_table(SignalOptions& o) {
       {"tap.rebound", &o.tap.rebound},
       {"tap.cross_gain_max", &o.tap.cross_gain_max},
       {"tap.tail_cutoff", &o.tap.tail_cutoff},
+      {"tap.fast_interval", &o.tap.fast_interval, true},
+      {"tap.resonance_per_log", &o.tap.resonance_per_log, true},
       {"stop.force_nm", &o.stop.force_nm},
       {"stop.ramp_s", &o.stop.ramp_s},
       {"stop.cruise_s", &o.stop.cruise_s},
@@ -99,10 +103,13 @@ double joint_entry(const std::vector<double>& v, int j, double fallback) {
 }
 
 std::string counts_text(const EventCounts& n) {
-  return "double_tap " + std::to_string(n.double_tap) + ", single_tap " +
-         std::to_string(n.single_tap) + ", pseudo_double_tap " +
-         std::to_string(n.pseudo_double_tap) + ", push " + std::to_string(n.push) + ", teaching " +
-         std::to_string(n.teaching);
+  std::string s = "double_tap " + std::to_string(n.double_tap) + ", single_tap " +
+                  std::to_string(n.single_tap) + ", pseudo_double_tap " +
+                  std::to_string(n.pseudo_double_tap) + ", push " + std::to_string(n.push) +
+                  ", teaching " + std::to_string(n.teaching);
+  // Only when present: the metadata of logs without fast double taps keeps its bytes.
+  if (n.fast_double_tap > 0) s += ", fast_double_tap " + std::to_string(n.fast_double_tap);
+  return s;
 }
 
 }  // namespace detail
@@ -154,7 +161,8 @@ int derived_count(const EventRate& r, double duration_s) {
 /// Upper bounds of every episode's length under the options' ranges [s], shared by validate()
 /// (fit check) and the report.
 struct WorstCase {
-  double locked_double = 0, force_free_double = 0, single = 0, push = 0, teaching = 0, pseudo = 0;
+  double locked_double = 0, force_free_double = 0, single = 0, push = 0, teaching = 0, pseudo = 0,
+         fast = 0;
 };
 
 WorstCase worst_case(const SignalOptions& o) {
@@ -171,6 +179,8 @@ WorstCase worst_case(const SignalOptions& o) {
   w.force_free_double =
       preamble + std::max(double_core, t.interval.range.hi + t.duration_s.hi + decay);
   w.single = std::max(single_core, preamble + std::max(single_core, t.duration_s.hi + decay));
+  const double fast_core = t.fast_interval.hi + t.duration_s.hi + tail;
+  w.fast = preamble + std::max(fast_core, t.fast_interval.hi + t.duration_s.hi + decay);
   w.push = 2.0 * o.push.ramp_s.hi + o.push.plateau_s.hi;
   w.teaching = o.teaching.duration_s.hi + decay;
   w.pseudo = 2.0 * o.pseudo.ramp_s.hi + 2.0 * o.pseudo.cruise_s.hi + o.pseudo.hump_duration_s.hi +
@@ -187,6 +197,7 @@ EventCounts SignalOptions::counts() const {
   c.pseudo_double_tap = derived_count(events.pseudo_double_tap, duration_s);
   c.push = derived_count(events.push, duration_s);
   c.teaching = derived_count(events.teaching, duration_s);
+  c.fast_double_tap = derived_count(events.fast_double_tap, duration_s);
   return c;
 }
 
@@ -225,7 +236,8 @@ void SignalOptions::validate() const {
       {"events.single_tap", &events.single_tap},
       {"events.pseudo_double_tap", &events.pseudo_double_tap},
       {"events.push", &events.push},
-      {"events.teaching", &events.teaching}};
+      {"events.teaching", &events.teaching},
+      {"events.fast_double_tap", &events.fast_double_tap}};
   for (const auto& [name, r] : rates) {
     const std::string base(name);
     v.in_range(base + ".per_minute", r->per_minute, at_least(0.0), at_most(1e4));
@@ -259,6 +271,17 @@ void SignalOptions::validate() const {
   range("tap.rebound", t.rebound, at_least(0.0), at_most(1.0));
   v.in_range("tap.cross_gain_max", t.cross_gain_max, at_least(0.0), below(1.0));
   v.in_range("tap.tail_cutoff", t.tail_cutoff, above(0.0), below(1.0));
+  range("tap.fast_interval", t.fast_interval, above(0.0));
+  if (t.fast_interval.lo < t.duration_s.hi) {
+    v.fail("tap.fast_interval", show(t.fast_interval),
+           "lo must be >= tap.duration_s.hi (" + fmt(t.duration_s.hi) +
+               ") so the two taps of a fast double tap cannot overlap");
+  }
+  if (t.fast_interval.hi > t.interval.range.lo) {
+    v.fail("tap.fast_interval", show(t.fast_interval),
+           "hi must be <= tap.interval.range.lo (" + fmt(t.interval.range.lo) +
+               ") so a fast double tap (a negative) is never as slow as a double tap");
+  }
 
   range("stop.force_nm", stop.force_nm, at_least(0.0));
   range("stop.ramp_s", stop.ramp_s, above(0.0));
@@ -316,7 +339,8 @@ void SignalOptions::validate() const {
   const int dt_free = c.double_tap / 2;
   const double need = lead_in_s + c.total() * min_gap_s + dt_locked * w.locked_double +
                       dt_free * w.force_free_double + c.single_tap * w.single + c.push * w.push +
-                      c.teaching * w.teaching + c.pseudo_double_tap * w.pseudo;
+                      c.teaching * w.teaching + c.pseudo_double_tap * w.pseudo +
+                      c.fast_double_tap * w.fast;
   const double available = static_cast<double>(samples_per_log() - 1) / rate_hz;
   if (need > available) {
     v.fail("duration_s", duration_s,

@@ -26,7 +26,8 @@ std::string event_line(const EventTruth& e) {
                   std::string(log::to_string(e.kind)) + " (" +
                   std::string(log::to_string(e.state)) + ")";
   if (e.joint > 0) s += " joint " + std::to_string(e.joint);
-  switch (e.kind) {
+  if (e.fast_taps) s += " fast double tap";
+  switch (e.fast_taps ? log::LabelKind::double_tap : e.kind) {
     case log::LabelKind::double_tap:
     case log::LabelKind::single_tap:
       for (std::size_t i = 0; i < e.pulses.size(); ++i) {

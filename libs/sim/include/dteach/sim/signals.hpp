@@ -45,6 +45,9 @@ struct EventMix {
   EventRate pseudo_double_tap{1.0};  ///< force_free only
   EventRate push{1.5};               ///< locked only
   EventRate teaching{1.5};           ///< force_free only
+  /// Two taps closer than the recognizer's t1 (TapOptions::fast_interval), in a random stretch:
+  /// a negative, labelled pseudo_double_tap (it must not toggle; the state does not change).
+  EventRate fast_double_tap{0.0};
   friend bool operator==(const EventMix&, const EventMix&) = default;
 };
 
@@ -55,8 +58,9 @@ struct EventCounts {
   int pseudo_double_tap = 0;
   int push = 0;
   int teaching = 0;
+  int fast_double_tap = 0;
   [[nodiscard]] int total() const noexcept {
-    return double_tap + single_tap + pseudo_double_tap + push + teaching;
+    return double_tap + single_tap + pseudo_double_tap + push + teaching + fast_double_tap;
   }
   friend bool operator==(const EventCounts&, const EventCounts&) = default;
 };
@@ -79,6 +83,13 @@ struct TapOptions {
   /// The resonance (and the label) ends where its envelope falls to this fraction [-]; the last
   /// part is faded to exactly zero so nothing leaks out of the label.
   double tail_cutoff = 0.005;
+  /// Peak-to-peak time of a fast double tap's two taps [s]: lo >= duration_s.hi (no overlap) and
+  /// hi <= interval.range.lo. Keep hi two samples under the recognizer's t1: peaks are only
+  /// seen on the sample grid, so 0.08 s at 100 Hz can look like 0.09 s, never like t1 = 0.1 s.
+  Range fast_interval{0.06, 0.08};
+  /// Draw resonance_hz and damping_ratio once per log (one robot and transmission per log, its
+  /// own RNG stream) instead of once per tap event (pose-dependent); rebound stays per event.
+  bool resonance_per_log = false;
   friend bool operator==(const TapOptions&, const TapOptions&) = default;
 };
 
@@ -241,6 +252,9 @@ struct EventTruth {
   double settle_s = 0.0;     ///< force-free taps: still time before the first tap [s]
   double min_motion_deg = 0.0;  ///< pseudo: smallest 0.1 s integral of ||dq|| in its label
   int attempts = 0;             ///< draws needed (pseudo may redraw; others 1)
+  /// Two taps closer than t1 (EventMix::fast_double_tap; kind pseudo_double_tap): the tap fields
+  /// (pulses, interval_s, amplitude_ratio, resonance) are set as for a double tap.
+  bool fast_taps = false;
 };
 
 struct LogTruth {
