@@ -32,3 +32,20 @@ baselines:
     f1: 0.980        # P = 101/101, R = 101/105 (0.98095)
     fp_per_hour: 0
     fp: 0
+# --- Held-out generalization set (issue #20): datasets/signals-heldout/ (4 logs of the
+# `generalization` profile, seed 20000; command in its README; never tuned on). Measured
+# 2026-12-17 with a Release build by
+#   build/tools/dteach/dteach score datasets/signals-heldout/ --params calibration/paper-dcra.yaml
+# which printed: TP 11 FP 0 FN 29, P 1.000 R 0.275 F1 0.431, 0.00 FP/h over 4 logs, 480 s
+# (second taps of 40-110 % of the first are mostly below a = 0.99), and with
+# calibration/tuned.yaml: TP 33 FP 0 FN 7, P 1.000 R 0.825 F1 0.904, 0.00 FP/h.
+  - calibration: calibration/paper-dcra.yaml
+    dataset: datasets/signals-heldout/
+    f1: 0.431        # P = 11/11, R = 11/40 (0.43137)
+    fp_per_hour: 0   # 0 FP in 480 s
+    fp: 0
+  - calibration: calibration/tuned.yaml
+    dataset: datasets/signals-heldout/
+    f1: 0.904        # P = 33/33, R = 33/40 (0.90411)
+    fp_per_hour: 0
+    fp: 0
