@@ -210,7 +210,9 @@ struct SignalOptions {
 [[nodiscard]] SignalOptions load_options(const std::filesystem::path& file,
                                          const SignalOptions& base = {});
 /// YAML for `options` that options_from_yaml reads back exactly: block style, or one line in flow
-/// style (used in log metadata).
+/// style (used in log metadata). Options added after v1's metadata was fixed (fast double taps,
+/// resonance_per_log) are left out while they have their defaults, so the metadata of logs
+/// generated with the defaults keeps its bytes; read back on the default base they are restored.
 [[nodiscard]] std::string to_yaml(const SignalOptions& options, bool flow = false);
 
 enum class SignalStatus : std::uint8_t {
