@@ -1,7 +1,9 @@
-// Recognizer alone, in memory, 7 joints: samples per second through Recognizer::step().
-// Target (issue 3): >= 30 million samples/s on one core.
+// Recognizer alone, in memory, 7 joints: samples per second through Recognizer::step() (target,
+// issue 19: >= 35 M/s) and Recognizer::step_block() (>= 100 M/s and >= 85 % of BM_MemoryBound,
+// which only sums the same 120 B/sample arrays: the most any pass over them can do here).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -73,5 +75,53 @@ void BM_RecognizerStep(benchmark::State& state) {
       static_cast<double>(events) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_RecognizerStep)->Unit(benchmark::kMillisecond);
+
+// The block path over 65536-row blocks, as scoring::recognize reads logs.
+void BM_RecognizerBlock(benchmark::State& state) {
+  const Data& d = data();
+  Recognizer r(Params{}, kDof);
+  std::vector<dteach::recognizer::Event> events;
+  events.reserve(4096);
+  constexpr size_t kBlock = 65536;
+  size_t total = 0;
+  for (auto _ : state) {
+    r.reset();  // the timestamps start over each pass
+    events.clear();
+    for (size_t b = 0; b < d.n; b += kBlock) {
+      const size_t rows = std::min(kBlock, d.n - b);
+      r.step_block({std::span<const double>(&d.t[b], rows),
+                    std::span<const double>(&d.dq[b * kDof], rows * kDof),
+                    std::span<const double>(&d.f[b * kDof], rows * kDof)},
+                   events);
+    }
+    total += events.size();
+    benchmark::DoNotOptimize(events.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(d.n));
+  state.counters["events_per_pass"] =
+      static_cast<double>(total) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_RecognizerBlock)->Unit(benchmark::kMillisecond);
+
+// The memory bound: one pass summing t, dq and tau_ext (independent accumulators so the adds
+// vectorize and overlap; nothing else is computed).
+double sum(const std::vector<double>& x) {
+  double a[8] = {};
+  size_t i = 0;
+  for (; i + 8 <= x.size(); i += 8)
+    for (size_t k = 0; k < 8; ++k) a[k] += x[i + k];
+  for (; i < x.size(); ++i) a[0] += x[i];
+  return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+}
+
+void BM_MemoryBound(benchmark::State& state) {
+  const Data& d = data();
+  for (auto _ : state) {
+    double s = sum(d.t) + sum(d.dq) + sum(d.f);
+    benchmark::DoNotOptimize(s);
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(d.n));
+}
+BENCHMARK(BM_MemoryBound)->Unit(benchmark::kMillisecond);
 
 }  // namespace

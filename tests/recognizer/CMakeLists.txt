@@ -7,3 +7,4 @@ add_test(NAME recognizer.advisories_cli
           -P ${CMAKE_CURRENT_SOURCE_DIR}/advisories_cli.cmake)
 set_tests_properties(recognizer.advisories_cli PROPERTIES LABELS recognizer)
 dteach_add_test(recognizer offset DEPS dteach::recognizer dteach::log)
+dteach_add_test(recognizer block DEPS dteach::recognizer)

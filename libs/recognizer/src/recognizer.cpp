@@ -11,14 +11,14 @@
 #include "dteach/core/number.hpp"
 #include "dteach/core/units.hpp"
 #include "dteach/core/validate.hpp"
+#include "row.hpp"
+#include "window.hpp"
 
 namespace dteach::recognizer {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-/// Timestamps are rounded decimals (0.01 * k): window edges and the open interval (t1, t2) get
-/// this slack [s], so a nominal t_v of exactly t1 or t2 is outside whatever the rounding (R2, R4).
-constexpr double kTimeEps = 1e-9;
+using detail::kTimeEps;
 }  // namespace
 
 double Recognizer::window_entries(double s, double min_dt_hint) noexcept {
@@ -38,8 +38,12 @@ Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
                   format_shortest(kMaxWindowEntries) + "; shorten s or raise min_dt_hint");
   }
   for (int i = 0; i < dof_; ++i) c1_[static_cast<size_t>(i)] = params_.c1[static_cast<size_t>(i)];
+  const auto joints = static_cast<size_t>(dof_);
+  for (size_t m = 0; m < joints * kScanRows; ++m)
+    scan_limit_[m] = std::min(c1_[m % joints], detail::kFastLimit);
   e_v_rad_ = units::deg_to_rad(params_.e_v);
   state_.window.resize(static_cast<size_t>(entries));
+  window_cap_ = state_.window.size();
   // 1e6 [rad] or [Nm s] in one interval is far past any threshold; the cap of a full window of
   // entries keeps the int64 sums from overflowing on absurd values or gaps (>= 2 units per
   // entry at the largest window, ~1.8e4 at 500 entries).
@@ -55,46 +59,6 @@ void Recognizer::reset() noexcept {
   state_.window = std::move(keep);
 }
 
-// R2: the window holds the intervals (t_begin, t] of the samples before the current one whose
-// start lies within s of the newest; integrals are rectangle sums |x_j| (t_j - t_{j-1}).
-void Recognizer::push_window(double t_begin, double cv_real, double cf_real) noexcept {
-  State& st = state_;
-  // Every entry stays within entry_limit_, so no sum of a window's entries can overflow.
-  const std::int64_t limit = entry_limit_;
-  const auto quantize = [limit](double x) {
-    const double q = x / kWindowQuantum;
-    return q < static_cast<double>(limit) ? static_cast<std::int64_t>(std::llround(q)) : limit;
-  };
-  const std::int64_t cv = quantize(cv_real);
-  const std::int64_t cf = quantize(cf_real);
-  const size_t cap = st.window.size();
-  if (st.count == cap) {
-    // Faster than the hint: merge into the newest entry so the integral stays exact; only the
-    // eviction granularity coarsens. Both terms are <= limit <= INT64_MAX / 2: no overflow.
-    WindowEntry& last = st.window[(st.head + st.count - 1) % cap];
-    const bool was_capped = is_capped(last);
-    const std::int64_t v = std::min(last.cv + cv, limit);
-    const std::int64_t f = std::min(last.cf + cf, limit);
-    st.sum_v += v - last.cv;
-    st.sum_f += f - last.cf;
-    last.cv = v;
-    last.cf = f;
-    if (!was_capped && is_capped(last)) ++st.capped;
-    ++st.window_merges;
-  } else {
-    WindowEntry& e = st.window[(st.head + st.count) % cap];
-    e = WindowEntry{t_begin, cv, cf};
-    ++st.count;
-    st.sum_v += cv;
-    st.sum_f += cf;
-    if (is_capped(e)) ++st.capped;
-  }
-}
-
-bool Recognizer::is_capped(const WindowEntry& e) const noexcept {
-  return e.cv >= entry_limit_ || e.cf >= entry_limit_;
-}
-
 bool Recognizer::quiet() const noexcept {
   // A capped entry stands for more than any threshold the cap allows to be compared with.
   return state_.capped == 0 &&
@@ -106,9 +70,10 @@ Reason Recognizer::late_reason() const noexcept {
   return state_.best_small_p2 > 0.0 ? Reason::second_peak_too_small : Reason::timeout;
 }
 
-Event Recognizer::finish(Reason reason, double t) noexcept {
+const Event* Recognizer::finish(Reason reason, double t) noexcept {
   State& st = state_;
-  Event e = st.cand;
+  Event& e = decided_;
+  e = st.cand;
   e.recognized = reason == Reason::none;
   e.reason = reason;
   e.t_decided = t;
@@ -120,53 +85,67 @@ Event Recognizer::finish(Reason reason, double t) noexcept {
   st.phase = Phase::holdoff;
   st.holdoff_needs_quiet = e.recognized;  // R8
   st.best_small_p2 = 0.0;
-  return e;
+  return &e;
 }
 
 std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
-  State& st = state_;
-  const double t = sample.t;
-  // Inputs are validated by the readers; a caller feeding bad samples gets them skipped (R10).
-  if (!std::isfinite(t) || (st.have_prev && !(t > st.t_prev)) ||
-      sample.dq.size() < static_cast<size_t>(dof_) ||
+  if (sample.dq.size() < static_cast<size_t>(dof_) ||
       sample.tau_ext.size() < static_cast<size_t>(dof_)) {
-    ++st.skipped;
+    ++state_.skipped;
     return std::nullopt;
   }
-  std::array<double, kMaxJoints> af;  // |f_i| [Nm]
+  // An idle sample only sets the optional's flag: the Event is copied only when one is decided.
+  if (const Event* e = step_impl<true>(sample.t, sample.dq.data(), sample.tau_ext.data())) return *e;
+  return std::nullopt;
+}
+
+template <bool kLive>
+const Event* Recognizer::step_impl(double t, const double* dq, const double* tau) noexcept {
+  State& st = state_;
+  // Inputs are validated by the readers; a caller feeding bad samples gets them skipped (R10).
+  if (!std::isfinite(t) || (st.have_prev && !(t > st.t_prev))) {
+    ++st.skipped;
+    return nullptr;
+  }
+  const auto dof = static_cast<size_t>(dof_);
   double v2 = 0.0;
   double f2 = 0.0;
-  bool over = false;  // any |f_i| > c1_i
-  for (int i = 0; i < dof_; ++i) {
-    const auto u = static_cast<size_t>(i);
-    const double v = sample.dq[u];
-    const double f = sample.tau_ext[u];
-    v2 += v * v;
-    f2 += f * f;
-    af[u] = std::fabs(f);
-    over |= af[u] > c1_[u];
-  }
+  detail::square_sums(dq, tau, dof, v2, f2);
   if (!std::isfinite(v2) || !std::isfinite(f2)) {
     ++st.skipped;
-    return std::nullopt;
+    return nullptr;
+  }
+  std::array<double, kMaxJoints> af;  // |f_i| [Nm]
+  bool over = false;                  // any |f_i| > c1_i
+  for (size_t i = 0; i < dof; ++i) {
+    af[i] = std::fabs(tau[i]);
+    over |= af[i] > c1_[i];
   }
   ++st.samples;
   if (over) st.t_last_over = t;
-
-  // Evict intervals that started more than s before the previous sample: the window then
-  // describes the s seconds that end at the previous sample, i.e. before the current one.
-  if (st.have_prev) {
-    const size_t cap = st.window.size();
-    while (st.count > 0 && st.t_prev - st.window[st.head].t > params_.s + kTimeEps) {
-      st.sum_v -= st.window[st.head].cv;
-      st.sum_f -= st.window[st.head].cf;
-      if (is_capped(st.window[st.head])) --st.capped;
-      st.head = (st.head + 1) % cap;
-      --st.count;
+  if constexpr (kLive) {
+    if (st.have_prev) evict();
+  }
+  // Idle and under every threshold: nothing but the window moves.
+  const Event* out = st.phase == Phase::idle && !over ? nullptr : advance(t, af, over);
+  if constexpr (kLive) {
+    if (st.have_prev) {
+      const double dt = t - st.t_prev;
+      push_window(st.t_prev, std::sqrt(v2) * dt, std::sqrt(f2) * dt);
     }
   }
+  st.t_prev = t;
+  st.have_prev = true;
+  return out;
+}
 
-  std::optional<Event> out;
+template const Event* Recognizer::step_impl<true>(double, const double*, const double*) noexcept;
+template const Event* Recognizer::step_impl<false>(double, const double*, const double*) noexcept;
+
+const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>& af,
+                                 bool over) noexcept {
+  State& st = state_;
+  const Event* out = nullptr;
   const Params& p = params_;
   const auto k = static_cast<size_t>(std::max(st.cand.joint, 0));
   switch (st.phase) {
@@ -289,12 +268,6 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
       break;
   }
 
-  if (st.have_prev) {
-    const double dt = t - st.t_prev;
-    push_window(st.t_prev, std::sqrt(v2) * dt, std::sqrt(f2) * dt);
-  }
-  st.t_prev = t;
-  st.have_prev = true;
   return out;
 }
 

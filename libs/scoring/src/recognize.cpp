@@ -48,12 +48,11 @@ namespace {
 void run_block(recognizer::Recognizer& r, const log::SampleBlock& b, recognizer::Result& res) {
   const auto& dq = b[log::Channel::dq];
   const auto& f = b[log::Channel::tau_ext];
-  const auto dof = static_cast<std::size_t>(r.dof());
-  for (log::Index i = 0; i < b.rows(); ++i) {
-    const recognizer::Sample s{b.t[i], std::span<const double>(dq.row(i).data(), dof),
-                               std::span<const double>(f.row(i).data(), dof)};
-    if (auto e = r.step(s)) res.events.push_back(*e);
-  }
+  const auto n = static_cast<std::size_t>(b.rows());
+  const auto values = n * static_cast<std::size_t>(r.dof());
+  r.step_block({std::span<const double>(b.t.data(), n), std::span<const double>(dq.data(), values),
+                std::span<const double>(f.data(), values)},
+               res.events);
 }
 
 /// Same through the offset remover (a separate loop: the default path stays exactly as it was).

@@ -141,6 +141,14 @@ struct Sample {
   std::span<const double> tau_ext;  ///< estimated contact torque [Nm]
 };
 
+/// Consecutive samples in memory: row i is t[i] and dof values each of dq and tau_ext, rows
+/// stored one after the other (row-major, as log::SampleBlock keeps them).
+struct Rows {
+  std::span<const double> t;        ///< [s]
+  std::span<const double> dq;       ///< t.size() * dof values [rad/s]
+  std::span<const double> tau_ext;  ///< t.size() * dof values [Nm]
+};
+
 /// Streaming recognizer. step() is O(1), noexcept, allocation-free and uses only the samples'
 /// own timestamps, so identical input gives bit-identical events whatever the block size.
 class Recognizer {
@@ -154,6 +162,11 @@ class Recognizer {
 
   /// Processes one sample; returns the outcome of a candidate when one is decided at it.
   std::optional<Event> step(const Sample& sample) noexcept;
+  /// Same as step() on every row in order, appending each decided event to `events`: the
+  /// events and the state afterwards are identical, the s-window's ring position aside. Rows that
+  /// cannot change the phase are only scanned and the window is rebuilt when it is read
+  /// (docs/recognizer.md, "Block path"). ConfigError when dq or tau_ext is shorter than t * dof.
+  void step_block(const Rows& rows, std::vector<Event>& events);
   /// Back to the initial state (empty window, idle), keeping the allocation.
   void reset() noexcept;
 
@@ -162,10 +175,22 @@ class Recognizer {
   [[nodiscard]] int dof() const noexcept { return dof_; }
 
  private:
+  /// step() on row values (dof each); with kLive false the s-window is left alone (step_block
+  /// rebuilds it before anything reads it). Returns the decided event or nullptr.
+  template <bool kLive>
+  const Event* step_impl(double t, const double* dq, const double* tau_ext) noexcept;
+  /// The phase logic of step() for a valid sample; reads the window only in idle when over and
+  /// in holdoff after a recognition.
+  const Event* advance(double t, const std::array<double, kMaxJoints>& af, bool over) noexcept;
+  struct Pending;
+  std::size_t scan(const Rows& rows, std::size_t i, Pending& pend) noexcept;
+  void rebuild_window(const Rows& rows, const Pending& pend, std::size_t end) noexcept;
+  bool merge_free(const Pending& pend) const noexcept;
+  void evict() noexcept;
   void push_window(double t_begin, double cv, double cf) noexcept;
   bool quiet() const noexcept;
   bool is_capped(const WindowEntry& e) const noexcept;
-  Event finish(Reason reason, double t) noexcept;
+  const Event* finish(Reason reason, double t) noexcept;
   /// Outcome when t2 has passed: too small if any sub-c2 second peak was seen, else timeout.
   Reason late_reason() const noexcept;
 
@@ -176,7 +201,13 @@ class Recognizer {
   /// Largest contribution of one window entry [kWindowQuantum]: a full window of them still sums
   /// within int64, whatever the input.
   std::int64_t entry_limit_ = 0;
+  std::size_t window_cap_ = 0;  ///< state_.window.size()
+  /// Rows per vector test of step_block's idle scan.
+  static constexpr std::size_t kScanRows = 8;
+  /// min(c1_i, kFastLimit) repeated for kScanRows rows: the idle scan's bound on |tau_ext|.
+  std::array<double, kMaxJoints * kScanRows> scan_limit_{};
   State state_;
+  Event decided_;  ///< the event step_impl returns a pointer to
 };
 
 /// Largest s-window buffer a Recognizer allocates [entries].

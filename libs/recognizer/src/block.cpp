@@ -1,0 +1,222 @@
+// Recognizer::step_block: step() over rows in memory at the memory bound. Why it is exact is in
+// docs/recognizer.md, "Block path"; in short, a row that cannot change the phase changes only
+// the counters, t_prev, t_last_over and the s-window, and the window is read only when an idle
+// row starts a candidate or a holdoff after a recognition waits for quiet, so the window's
+// updates for such rows are replayed (the same evict/push sequence) just before those reads.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "dteach/core/error.hpp"
+#include "dteach/recognizer/recognizer.hpp"
+#include "row.hpp"
+#include "window.hpp"
+
+namespace dteach::recognizer {
+
+using detail::kFastLimit;
+using detail::kTimeEps;
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kMax = std::numeric_limits<double>::max();
+}  // namespace
+
+/// Rows [begin, ...) of the current block whose s-window updates are not applied yet.
+struct Recognizer::Pending {
+  bool active = false;
+  std::size_t begin = 0;
+  double t_prev = 0.0;  ///< State::t_prev before row `begin` [s]
+  bool have_prev = false;
+  std::size_t count = 0;  ///< window entries before row `begin`
+  bool invalid = false;   ///< a row step() skipped is among them
+  double min_dt = kInf;   ///< smallest interval between consecutive accepted rows [s]
+};
+
+std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noexcept {
+  State& st = state_;
+  const std::size_t n = rows.t.size();
+  const auto dof = static_cast<std::size_t>(dof_);
+  const double* T = rows.t.data();
+  const double* V = rows.dq.data();
+  const double* F = rows.tau_ext.data();
+  const std::size_t first = i;
+  double tp = st.have_prev ? st.t_prev : -kInf;
+  double min_dt = pend.active ? pend.min_dt : kInf;
+  double t_over = st.t_last_over;
+  // Rows step() surely accepts: finite increasing time and values whose squares cannot overflow.
+  const auto accepted = [&](std::size_t r) {
+    if (!(std::fabs(T[r]) <= kMax) || !(T[r] > tp)) return false;
+    bool ok = true;
+    for (std::size_t j = 0; j < dof; ++j)
+      ok &= (std::fabs(V[r * dof + j]) <= kFastLimit) & (std::fabs(F[r * dof + j]) <= kFastLimit);
+    return ok;
+  };
+  const auto over = [&](std::size_t r) {
+    bool o = false;
+    for (std::size_t j = 0; j < dof; ++j) o |= std::fabs(F[r * dof + j]) > c1_[j];
+    return o;
+  };
+  const auto take = [&](std::size_t r) {
+    min_dt = std::min(min_dt, T[r] - tp);
+    tp = T[r];
+  };
+  switch (st.phase) {
+    case Phase::idle: {
+      // kScanRows rows at a time, one branch-free pass over their values: all under c1 (which
+      // also rules out NaN) and under kFastLimit, time finite and increasing.
+      const std::size_t m = dof * kScanRows;
+      for (; i + kScanRows <= n; i += kScanRows) {
+        if (!detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m)) break;
+        double dt = T[i] - tp;
+        bool finite = std::fabs(T[i]) <= kMax;
+        for (std::size_t r = 1; r < kScanRows; ++r) {
+          dt = std::min(dt, T[i + r] - T[i + r - 1]);
+          finite &= std::fabs(T[i + r]) <= kMax;
+        }
+        if (!(finite && dt > 0.0)) break;
+        min_dt = std::min(min_dt, dt);
+        tp = T[i + kScanRows - 1];
+      }
+      for (; i < n && accepted(i) && !over(i); ++i) take(i);
+      break;
+    }
+    case Phase::wait_dip:
+    case Phase::wait_second: {
+      // Fast while the deadline is ahead and |f_k| has not crossed dip * c1_k (the same
+      // expressions advance() evaluates).
+      const auto k = static_cast<std::size_t>(st.cand.joint);
+      const double level = params_.dip * c1_[k];
+      const double t_p1 = st.cand.t_p1;
+      const double deadline = params_.t2 - kTimeEps;
+      const bool dip = st.phase == Phase::wait_dip;
+      for (; i < n && accepted(i); ++i) {
+        if (T[i] - t_p1 >= deadline) break;
+        const double a = std::fabs(F[i * dof + k]);
+        if (dip ? a < level : a > level) break;
+        if (over(i)) t_over = T[i];
+        take(i);
+      }
+      break;
+    }
+    case Phase::holdoff: {
+      // Fast while a joint is over c1 or the last one was less than s ago.
+      const double quiet_after = params_.s - kTimeEps;
+      for (; i < n && accepted(i); ++i) {
+        if (over(i)) {
+          t_over = T[i];
+        } else if (T[i] - t_over >= quiet_after) {
+          break;
+        }
+        take(i);
+      }
+      break;
+    }
+    case Phase::first_peak:
+    case Phase::second_peak:
+      break;  // every row moves a running maximum
+  }
+  if (i > first) {
+    if (!pend.active) pend = Pending{true, first, st.t_prev, st.have_prev, st.count, false, kInf};
+    pend.min_dt = min_dt;
+    st.samples += i - first;
+    st.t_prev = tp;
+    st.have_prev = true;
+    st.t_last_over = t_over;
+  }
+  return i;
+}
+
+bool Recognizer::merge_free(const Pending& pend) const noexcept {
+  // While the pending rows are pushed, a window holds at most the entries it had plus those
+  // starting within s + eps of the newest: at most (s + eps) / min_dt + 1 of them (a margin
+  // covers rounding). Below capacity no push merges, so pushes and evictions commute with
+  // skipping rows whose entries are evicted by the end anyway.
+  return static_cast<double>(pend.count) +
+             (params_.s + 2.0 * kTimeEps) / pend.min_dt * (1.0 + 1e-9) + 3.0 <
+         static_cast<double>(state_.window.size());
+}
+
+void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size_t end) noexcept {
+  State& st = state_;
+  const auto dof = static_cast<std::size_t>(dof_);
+  const double* T = rows.t.data();
+  const double* V = rows.dq.data();
+  const double* F = rows.tau_ext.data();
+  std::size_t r = pend.begin;
+  double tp = pend.t_prev;
+  bool hp = pend.have_prev;
+  if (!pend.invalid && end - pend.begin >= 2 && merge_free(pend)) {
+    // Every pending row was accepted, so row j's entry starts at T[j - 1]. The last row evicts
+    // at t_e = T[end - 2]; an entry older than s + eps then is gone whatever came between, so
+    // replay from the oldest row whose entry survives.
+    const double t_e = T[end - 2];
+    const double span = params_.s + kTimeEps;
+    std::size_t j = end - 1;
+    while (j > pend.begin + 1 && !(t_e - T[j - 2] > span)) --j;
+    if (j > pend.begin + 1) {
+      r = j;
+      tp = T[j - 1];
+      hp = true;
+    }
+  }
+  // The evict/push sequence of step_impl<true>, with its acceptance tests.
+  st.t_prev = tp;
+  st.have_prev = hp;
+  for (; r < end; ++r) {
+    const double t = T[r];
+    if (!std::isfinite(t) || (st.have_prev && !(t > st.t_prev))) continue;
+    double v2 = 0.0;
+    double f2 = 0.0;
+    detail::square_sums(V + r * dof, F + r * dof, dof, v2, f2);
+    if (!std::isfinite(v2) || !std::isfinite(f2)) continue;
+    if (st.have_prev) {
+      evict();
+      const double dt = t - st.t_prev;
+      push_window(st.t_prev, std::sqrt(v2) * dt, std::sqrt(f2) * dt);
+    }
+    st.t_prev = t;
+    st.have_prev = true;
+  }
+}
+
+void Recognizer::step_block(const Rows& rows, std::vector<Event>& events) {
+  const std::size_t n = rows.t.size();
+  const auto dof = static_cast<std::size_t>(dof_);
+  if (rows.dq.size() < n * dof || rows.tau_ext.size() < n * dof) {
+    throw ConfigError("recognizer step_block: " + std::to_string(n) + " rows of " +
+                      std::to_string(dof) + " joints need " + std::to_string(n * dof) +
+                      " dq and tau_ext values, got " + std::to_string(rows.dq.size()) + " and " +
+                      std::to_string(rows.tau_ext.size()));
+  }
+  State& st = state_;
+  const double* T = rows.t.data();
+  Pending pend;
+  for (std::size_t i = scan(rows, 0, pend); i < n; i = scan(rows, i + 1, pend)) {
+    const double* v = rows.dq.data() + i * dof;
+    const double* f = rows.tau_ext.data() + i * dof;
+    const Event* e = nullptr;
+    if (st.phase == Phase::idle || (st.phase == Phase::holdoff && st.holdoff_needs_quiet)) {
+      // This row may read the window: bring it up to date first.
+      if (pend.active) rebuild_window(rows, pend, i);
+      pend.active = false;
+      e = step_impl<true>(T[i], v, f);
+    } else {
+      if (!pend.active) pend = Pending{true, i, st.t_prev, st.have_prev, st.count, false, kInf};
+      const double tp = st.t_prev;
+      const bool hp = st.have_prev;
+      const auto skipped = st.skipped;
+      e = step_impl<false>(T[i], v, f);
+      if (st.skipped != skipped) {
+        pend.invalid = true;
+      } else if (hp) {
+        pend.min_dt = std::min(pend.min_dt, T[i] - tp);
+      }
+    }
+    if (e != nullptr) events.push_back(*e);
+  }
+  if (pend.active) rebuild_window(rows, pend, n);
+}
+
+}  // namespace dteach::recognizer

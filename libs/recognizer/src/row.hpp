@@ -1,0 +1,53 @@
+#pragma once
+// Per-row arithmetic shared by step() and the block path, so both round identically.
+#include <cmath>
+#include <cstddef>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace dteach::recognizer::detail {
+
+/// Timestamps are rounded decimals (0.01 * k): window edges and the open interval (t1, t2) get
+/// this slack [s], so a nominal t_v of exactly t1 or t2 is outside whatever the rounding (R2, R4).
+inline constexpr double kTimeEps = 1e-9;
+
+/// A row with any |value| above this [rad/s or Nm] goes through step(): squares of up to
+/// kMaxJoints such values sum far below DBL_MAX, so such a row's sums are surely finite.
+inline constexpr double kFastLimit = 1e150;
+
+/// ||dq||^2 and ||tau_ext||^2 accumulated in joint order, as step() does.
+inline void square_sums(const double* dq, const double* f, std::size_t dof, double& v2,
+                        double& f2) noexcept {
+  v2 = 0.0;
+  f2 = 0.0;
+  for (std::size_t i = 0; i < dof; ++i) {
+    v2 += dq[i] * dq[i];
+    f2 += f[i] * f[i];
+  }
+}
+
+/// |dq[q]| <= kFastLimit and |f[q]| <= limit[q] for every q < m (m even); false on NaN.
+/// Branch-free over the whole run: the idle scan's test of kScanRows rows at once.
+inline bool all_within(const double* dq, const double* f, const double* limit,
+                       std::size_t m) noexcept {
+#if defined(__SSE2__)
+  // Two lanes at a time: the auto-vectorizer leaves this NaN-aware all-of reduction scalar.
+  const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+  const __m128d big = _mm_set1_pd(kFastLimit);
+  __m128d ok = _mm_castsi128_pd(_mm_set1_epi64x(-1));
+  for (std::size_t q = 0; q + 2 <= m; q += 2) {
+    const __m128d a = _mm_and_pd(_mm_loadu_pd(dq + q), abs_mask);
+    const __m128d b = _mm_and_pd(_mm_loadu_pd(f + q), abs_mask);
+    ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmple_pd(a, big), _mm_cmple_pd(b, _mm_loadu_pd(limit + q))));
+  }
+  return _mm_movemask_pd(ok) == 3;
+#else
+  bool ok = true;
+  for (std::size_t q = 0; q < m; ++q)
+    ok &= (std::fabs(dq[q]) <= kFastLimit) & (std::fabs(f[q]) <= limit[q]);
+  return ok;
+#endif
+}
+
+}  // namespace dteach::recognizer::detail

@@ -1,0 +1,72 @@
+#pragma once
+// The s-window's push and evict, inline in step() and in the block path's rebuild.
+#include <algorithm>
+#include <cstdint>
+
+#include "dteach/recognizer/recognizer.hpp"
+#include "row.hpp"
+
+namespace dteach::recognizer {
+
+// R2: the window holds the intervals (t_begin, t] of the samples before the current one whose
+// start lies within s of the newest; integrals are rectangle sums |x_j| (t_j - t_{j-1}).
+inline void Recognizer::push_window(double t_begin, double cv_real, double cf_real) noexcept {
+  State& st = state_;
+  // Every entry stays within entry_limit_, so no sum of a window's entries can overflow.
+  const std::int64_t limit = entry_limit_;
+  // Round half away from zero, as llround, without the libm call: x >= 0 (a norm times dt > 0),
+  // the truncation is exact below 2^63 and so is q - trunc(q).
+  const auto quantize = [limit](double x) {
+    const double q = x / kWindowQuantum;
+    if (!(q < static_cast<double>(limit))) return limit;
+    auto i = static_cast<std::int64_t>(q);
+    if (q - static_cast<double>(i) >= 0.5) ++i;
+    return i;
+  };
+  const std::int64_t cv = quantize(cv_real);
+  const std::int64_t cf = quantize(cf_real);
+  const std::size_t cap = window_cap_;
+  std::size_t at = st.head + st.count;  // one past the newest entry, unwrapped
+  if (at >= cap) at -= cap;
+  if (st.count == cap) {
+    // Faster than the hint: merge into the newest entry so the integral stays exact; only the
+    // eviction granularity coarsens. Both terms are <= limit <= INT64_MAX / 2: no overflow.
+    WindowEntry& last = st.window[at == 0 ? cap - 1 : at - 1];
+    const bool was_capped = is_capped(last);
+    const std::int64_t v = std::min(last.cv + cv, limit);
+    const std::int64_t f = std::min(last.cf + cf, limit);
+    st.sum_v += v - last.cv;
+    st.sum_f += f - last.cf;
+    last.cv = v;
+    last.cf = f;
+    if (!was_capped && is_capped(last)) ++st.capped;
+    ++st.window_merges;
+  } else {
+    WindowEntry& e = st.window[at];
+    e = WindowEntry{t_begin, cv, cf};
+    ++st.count;
+    st.sum_v += cv;
+    st.sum_f += cf;
+    if (is_capped(e)) ++st.capped;
+  }
+}
+
+// Evict intervals that started more than s before the previous sample: the window then
+// describes the s seconds that end at the previous sample, i.e. before the current one.
+inline void Recognizer::evict() noexcept {
+  State& st = state_;
+  const std::size_t cap = window_cap_;
+  while (st.count > 0 && st.t_prev - st.window[st.head].t > params_.s + detail::kTimeEps) {
+    st.sum_v -= st.window[st.head].cv;
+    st.sum_f -= st.window[st.head].cf;
+    if (is_capped(st.window[st.head])) --st.capped;
+    if (++st.head == cap) st.head = 0;
+    --st.count;
+  }
+}
+
+inline bool Recognizer::is_capped(const WindowEntry& e) const noexcept {
+  return e.cv >= entry_limit_ || e.cf >= entry_limit_;
+}
+
+}  // namespace dteach::recognizer

@@ -1,0 +1,191 @@
+// Recognizer::step_block against step() row by row over thousands of random logs: the events
+// (every field, bitwise) and the whole state after every block (the s-window compared entry by
+// entry in ring order) must be identical. The logs are built to hit every path of the block
+// scan: NaN/Inf and huge values, gaps, repeated and backwards time, dense taps and ringing,
+// samples faster than the window hint (merged window entries), 1 to 16 joints, random params
+// and random block sizes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "dteach/core/error.hpp"
+#include "dteach/recognizer/recognizer.hpp"
+
+namespace dteach::recognizer {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct RandomLog {
+  int dof = 1;
+  std::vector<double> t, dq, f;  // rows x dof, row-major
+  Params params;
+  double hint = 1e-4;
+};
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+RandomLog make_log(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  auto chance = [&](double p) { return u() < p; };
+  RandomLog g;
+  g.dof = 1 + static_cast<int>(rng() % 16);
+  const auto dof = static_cast<std::size_t>(g.dof);
+  Params& p = g.params;
+  p.c1.resize(dof);
+  for (double& c : p.c1) c = chance(0.02) ? 1e200 : 0.5 + 9.5 * u();
+  p.a = 0.5 + 0.6 * u();
+  p.t1 = chance(0.1) ? 0.0 : 0.2 * u();
+  p.t2 = p.t1 + 0.02 + 0.4 * u();
+  p.s = 0.005 + 0.3 * u();
+  p.e_v = chance(0.5) ? 0.01 + 2 * u() : 100.0;
+  p.e_f = chance(0.5) ? 0.01 + 2 * u() : 100.0;
+  p.dip = chance(0.3) ? 1.0 : 0.1 + 0.9 * u();
+  const double dt = chance(0.2) ? 1e-4 + 1e-3 * u() : 0.001 + 0.02 * u();
+  // Sometimes a hint far above the sample spacing: a small window that merges entries.
+  g.hint = chance(0.3) ? dt * (1.0 + 20 * u()) : std::min(1e-4, dt / 2);
+  const std::size_t n = 50 + rng() % 2500;
+  g.t.resize(n);
+  g.dq.assign(n * dof, 0.0);
+  g.f.assign(n * dof, 0.0);
+  double t = chance(0.2) ? -50 * u() : (chance(0.05) ? 1e9 * u() : 0.0);
+  const double jitter = chance(0.5) ? 0.0 : 0.9;
+  for (std::size_t i = 0; i < n; ++i) {
+    g.t[i] = t;
+    t += dt * (1.0 + jitter * (u() - 0.5));
+    if (chance(0.003)) t += 0.05 + 2 * u();  // gap
+    if (chance(0.003)) t -= 0.5 * u();       // backwards
+  }
+  // Taps, double taps and ringing: dense enough that the phases change every few dozen rows.
+  const double duration = std::max(g.t.back() - g.t.front(), 1e-3);
+  const int taps = static_cast<int>(rng() % 40);
+  const double noise = chance(0.5) ? 0.05 : 0.5;
+  const double drift = chance(0.3) ? 0.5 * u() : 0.0;
+  for (int k = 0; k < taps; ++k) {
+    const auto j = static_cast<std::size_t>(rng() % dof);
+    const double tp = g.t.front() + duration * u();
+    const double amp = 2.0 * p.c1[j] * u() + (p.c1[j] > 1e100 ? 10.0 : 0.0);
+    const double width = 0.005 + 0.05 * u();
+    const double hz = 5 + 30 * u();
+    const int kind = static_cast<int>(rng() % 3);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = g.t[i] - tp;
+      double v = 0.0;
+      if (kind == 0 && std::fabs(x) < width / 2) v = amp * std::cos(M_PI * x / width);
+      if (kind == 1 && std::fabs(x) < width / 2) v = amp * std::cos(M_PI * x / width);
+      if (kind == 1 && std::fabs(x - 0.15) < width / 2) v = amp * std::cos(M_PI * (x - 0.15) / width);
+      if (kind == 2 && x > 0 && x < 0.5) v = amp * std::exp(-8 * x) * std::sin(2 * M_PI * hz * x);
+      g.f[i * dof + j] += v;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < dof; ++j) {
+      g.f[i * dof + j] += noise * (u() - 0.5);
+      g.dq[i * dof + j] = drift * std::sin(g.t[i] + static_cast<double>(j)) + 0.01 * (u() - 0.5);
+    }
+    if (chance(0.004)) g.t[i] = chance(0.5) ? kNaN : (chance(0.5) ? kInf : -kInf);
+    if (chance(0.004)) g.f[i * dof + rng() % dof] = chance(0.5) ? kNaN : -kInf;
+    if (chance(0.004)) g.dq[i * dof + rng() % dof] = chance(0.5) ? kInf : kNaN;
+    if (chance(0.003)) g.dq[i * dof + rng() % dof] = (chance(0.5) ? 1 : -1) * 1e200;
+    if (chance(0.003)) g.f[i * dof + rng() % dof] = 1e160;
+  }
+  return g;
+}
+
+void expect_same_state(const Recognizer& a, const Recognizer& b, std::uint64_t seed, size_t row) {
+  const State& x = a.state();
+  const State& y = b.state();
+  SCOPED_TRACE("seed " + std::to_string(seed) + " after row " + std::to_string(row));
+  EXPECT_EQ(x.phase, y.phase);
+  EXPECT_EQ(x.have_prev, y.have_prev);
+  EXPECT_TRUE(same_bits(x.t_prev, y.t_prev));
+  EXPECT_EQ(x.samples, y.samples);
+  EXPECT_EQ(x.skipped, y.skipped);
+  EXPECT_TRUE(same_bits(x.t_last_over, y.t_last_over));
+  EXPECT_EQ(x.holdoff_needs_quiet, y.holdoff_needs_quiet);
+  ASSERT_EQ(x.count, y.count);
+  EXPECT_EQ(x.sum_v, y.sum_v);
+  EXPECT_EQ(x.sum_f, y.sum_f);
+  EXPECT_EQ(x.capped, y.capped);
+  EXPECT_EQ(x.window_merges, y.window_merges);
+  const std::size_t cap = x.window.size();
+  for (std::size_t k = 0; k < x.count; ++k) {
+    const WindowEntry& ex = x.window[(x.head + k) % cap];
+    const WindowEntry& ey = y.window[(y.head + k) % cap];
+    ASSERT_TRUE(same_bits(ex.t, ey.t) && ex.cv == ey.cv && ex.cf == ey.cf) << "entry " << k;
+  }
+}
+
+void expect_same_event(const Event& a, const Event& b, std::uint64_t seed, size_t i) {
+  SCOPED_TRACE("seed " + std::to_string(seed) + " event " + std::to_string(i));
+  EXPECT_EQ(a.recognized, b.recognized);
+  EXPECT_EQ(a.reason, b.reason);
+  EXPECT_EQ(a.joint, b.joint);
+  const double Event::*fields[] = {&Event::t_start, &Event::t_p1, &Event::p1,  &Event::ratio,
+                                   &Event::c2,      &Event::t_p2, &Event::p2,  &Event::t_v,
+                                   &Event::t_decided, &Event::int_v, &Event::int_f};
+  for (auto m : fields) EXPECT_TRUE(same_bits(a.*m, b.*m)) << a.*m << " vs " << b.*m;
+  EXPECT_EQ(describe(a), describe(b));
+}
+
+TEST(Block, IdenticalToStepOverRandomLogs) {
+  std::size_t events = 0;
+  std::size_t merged_logs = 0;
+  std::size_t reasons[kReasonCount] = {};
+  for (std::uint64_t seed = 1; seed <= 3000; ++seed) {
+    const RandomLog g = make_log(seed);
+    const auto dof = static_cast<std::size_t>(g.dof);
+    Recognizer by_row(g.params, g.dof, g.hint);
+    Recognizer by_block(g.params, g.dof, g.hint);
+    std::vector<Event> expected, got;
+    std::mt19937_64 rng(seed * 7919);
+    const std::size_t n = g.t.size();
+    for (std::size_t b = 0; b < n;) {
+      const std::size_t choice = rng() % 4;
+      const std::size_t rows =
+          std::min(n - b, choice == 0 ? 1 + rng() % 8 : (choice == 1 ? 1 + rng() % 300 : n));
+      for (std::size_t i = b; i < b + rows; ++i) {
+        const Sample s{g.t[i], std::span<const double>(&g.dq[i * dof], dof),
+                       std::span<const double>(&g.f[i * dof], dof)};
+        if (auto e = by_row.step(s)) expected.push_back(*e);
+      }
+      by_block.step_block({std::span<const double>(&g.t[b], rows),
+                           std::span<const double>(&g.dq[b * dof], rows * dof),
+                           std::span<const double>(&g.f[b * dof], rows * dof)},
+                          got);
+      b += rows;
+      expect_same_state(by_row, by_block, seed, b);
+      if (HasFatalFailure()) return;
+    }
+    ASSERT_EQ(expected.size(), got.size()) << "seed " << seed;
+    for (std::size_t i = 0; i < got.size(); ++i) expect_same_event(expected[i], got[i], seed, i);
+    if (HasFailure()) return;
+    events += got.size();
+    for (const Event& e : got) ++reasons[static_cast<int>(e.reason)];
+    if (by_row.state().window_merges > 0) ++merged_logs;
+  }
+  // The logs must exercise the recognizer, not just idle through it: every outcome occurs and
+  // some logs run faster than their window hint.
+  EXPECT_GT(events, 8000u);
+  for (int r = 0; r < kReasonCount; ++r) EXPECT_GT(reasons[r], 50u) << to_string(Reason(r));
+  EXPECT_GT(merged_logs, 100u);
+}
+
+TEST(Block, EmptyAndShortBlocks) {
+  Recognizer r(Params{}, 7);
+  std::vector<Event> ev;
+  r.step_block({}, ev);
+  EXPECT_EQ(r.state().samples, 0u);
+  const std::vector<double> t = {0.0, 0.001};
+  const std::vector<double> v(13, 0.0);
+  EXPECT_THROW(r.step_block({t, v, v}, ev), ConfigError);
+}
+
+}  // namespace
+}  // namespace dteach::recognizer
