@@ -35,6 +35,7 @@ struct ScoreArgs {
   bool force = false;
   bool keep_going = false;
   bool progress = false;
+  std::string threads = "auto";
 };
 
 /// The option spelling of a threshold key ("min_f1" -> "--min-f1"), for messages users can act on.
@@ -57,6 +58,7 @@ void run_score(const ScoreArgs& args) {
   options.bag = bag_options(args.input);
   options.keep_going = args.keep_going;
   options.offset = zero_offset(args.zero_offset);
+  options.threads = thread_count(args.threads);
   options.validate();
   scoring::Thresholds thresholds;
   thresholds.min_f1 = args.min_f1;
@@ -123,6 +125,9 @@ void register_score(CLI::App& app) {
   sub->add_flag("--keep-going", args->keep_going,
                 "Report each unreadable file or log on stderr and score the rest (default: the "
                 "first one is an error and nothing is scored)");
+  add_threads_option(*sub, args->threads,
+                     "Logs read and recognized at once (auto: all hardware threads); the output "
+                     "does not depend on it");
   add_progress_flag(*sub, args->progress);
   sub->callback([args] { run_score(*args); });
 }

@@ -160,6 +160,23 @@ void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size
       tp = T[j - 1];
       hp = true;
     }
+    // No push merges and every row is accepted: append the entries, then evict once at t_e.
+    // Evicting earlier removes a prefix of the same sorted entries, so the result is the same.
+    if (hp) {
+      for (; r < end; ++r) {
+        double v2 = 0.0;
+        double f2 = 0.0;
+        detail::square_sums(V + r * dof, F + r * dof, dof, v2, f2);
+        const double dt = T[r] - tp;
+        push_window(tp, std::sqrt(v2) * dt, std::sqrt(f2) * dt);
+        tp = T[r];
+      }
+      st.t_prev = t_e;
+      evict();
+      st.t_prev = tp;
+      st.have_prev = true;
+      return;
+    }
   }
   // The evict/push sequence of step_impl<true>, with its acceptance tests.
   st.t_prev = tp;

@@ -12,11 +12,13 @@
 #include <numeric>
 #include <string>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/validate.hpp"
 #include "dteach/scoring/recognize.hpp"
+#include "in_order.hpp"
 
 namespace dteach::scoring {
 
@@ -99,6 +101,7 @@ void ScoreOptions::validate() const {
     v.fail("tol", tol, Validator::rule(at_least(0.0), unbounded()) + " [s]");
   }
   if (block_rows < 1) v.fail("block_rows", std::to_string(block_rows), "must be >= 1");
+  if (threads < 1) v.fail("threads", std::to_string(threads), "must be >= 1");
   offset.validate();
 }
 
@@ -439,6 +442,16 @@ ScoreSummary score(std::span<const std::filesystem::path> paths, const recognize
   if (!options.keep_going) {
     const std::vector<log::LogRef> refs = log::list_logs(paths);
     report(0, refs.size());
+    if (options.threads > 1 && refs.size() > 1) {
+      detail::run_in_order<LogScore>(
+          refs.size(), options.threads,
+          [&](std::size_t i) { return score_log(refs[i], params, options); },
+          [&](std::size_t i, LogScore&& s) {
+            accumulate(summary, std::move(s));
+            report(i + 1, refs.size());
+          });
+      return summary;
+    }
     for (std::size_t i = 0; i < refs.size(); ++i) {
       accumulate(summary, score_log(refs[i], params, options));
       report(i + 1, refs.size());
@@ -449,22 +462,57 @@ ScoreSummary score(std::span<const std::filesystem::path> paths, const recognize
   // are skipped: a bad parameter or an I/O failure would fail every log alike.
   const std::vector<std::filesystem::path> files = log::list_log_files(paths);
   report(0, files.size());
-  for (std::size_t f = 0; f < files.size(); ++f) {
-    std::vector<log::LogRef> refs;  // stays empty when the file cannot be listed
-    try {
-      const std::filesystem::path one[] = {files[f]};
-      refs = log::list_logs(one);
-    } catch (const InputError& e) {
-      summary.skipped.emplace_back(e.what());
-    }
-    for (const log::LogRef& ref : refs) {
+  if (options.threads > 1 && files.size() > 1) {
+    // A file's logs in order, each scored or the one-line reason it was skipped.
+    using FileResult = std::vector<std::variant<LogScore, std::string>>;
+    detail::run_in_order<FileResult>(
+        files.size(), options.threads,
+        [&](std::size_t f) {
+          FileResult out;
+          std::vector<log::LogRef> refs;
+          try {
+            const std::filesystem::path one[] = {files[f]};
+            refs = log::list_logs(one);
+          } catch (const InputError& e) {
+            out.emplace_back(std::string(e.what()));
+          }
+          for (const log::LogRef& ref : refs) {
+            try {
+              out.emplace_back(score_log(ref, params, options));
+            } catch (const InputError& e) {
+              out.emplace_back(std::string(e.what()));
+            }
+          }
+          return out;
+        },
+        [&](std::size_t f, FileResult&& items) {
+          for (auto& item : items) {
+            if (auto* skipped = std::get_if<std::string>(&item)) {
+              summary.skipped.push_back(std::move(*skipped));
+            } else {
+              accumulate(summary, std::move(std::get<LogScore>(item)));
+            }
+          }
+          report(f + 1, files.size());
+        });
+  } else {
+    for (std::size_t f = 0; f < files.size(); ++f) {
+      std::vector<log::LogRef> refs;  // stays empty when the file cannot be listed
       try {
-        accumulate(summary, score_log(ref, params, options));
+        const std::filesystem::path one[] = {files[f]};
+        refs = log::list_logs(one);
       } catch (const InputError& e) {
         summary.skipped.emplace_back(e.what());
       }
+      for (const log::LogRef& ref : refs) {
+        try {
+          accumulate(summary, score_log(ref, params, options));
+        } catch (const InputError& e) {
+          summary.skipped.emplace_back(e.what());
+        }
+      }
+      report(f + 1, files.size());
     }
-    report(f + 1, files.size());
   }
   if (summary.logs.empty()) {
     throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +

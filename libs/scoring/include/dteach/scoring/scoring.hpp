@@ -56,6 +56,9 @@ struct ScoreOptions {
   bool keep_going = false;
   /// standstill offset removal of tau_ext before the recognizer (default: none)
   recognizer::OffsetParams offset;
+  /// score() reads and recognizes this many logs (with keep_going: files) at once; >= 1. The
+  /// summary, its order and the error reported do not depend on it.
+  int threads = 1;
 
   /// ConfigError naming the field, its value and the violated constraint.
   void validate() const;
