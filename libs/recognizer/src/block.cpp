@@ -62,23 +62,27 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
     min_dt = std::min(min_dt, T[r] - tp);
     tp = T[r];
   };
+  // kScanRows rows at a time, one branch-free pass over their values: all under c1 (which also
+  // rules out NaN) and under kFastLimit, time finite and increasing; `last_ok` adds the phase's
+  // test, on the chunk's last time only as those tests are monotone in t.
+  const std::size_t m = dof * kScanRows;
+  const auto chunks = [&](const auto& also) {
+    for (; i + kScanRows <= n; i += kScanRows) {
+      if (!detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m)) return;
+      double dt = T[i] - tp;
+      bool finite = std::fabs(T[i]) <= kMax;
+      for (std::size_t r = 1; r < kScanRows; ++r) {
+        dt = std::min(dt, T[i + r] - T[i + r - 1]);
+        finite &= std::fabs(T[i + r]) <= kMax;
+      }
+      if (!(finite && dt > 0.0) || !also(i)) return;
+      min_dt = std::min(min_dt, dt);
+      tp = T[i + kScanRows - 1];
+    }
+  };
   switch (st.phase) {
     case Phase::idle: {
-      // kScanRows rows at a time, one branch-free pass over their values: all under c1 (which
-      // also rules out NaN) and under kFastLimit, time finite and increasing.
-      const std::size_t m = dof * kScanRows;
-      for (; i + kScanRows <= n; i += kScanRows) {
-        if (!detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m)) break;
-        double dt = T[i] - tp;
-        bool finite = std::fabs(T[i]) <= kMax;
-        for (std::size_t r = 1; r < kScanRows; ++r) {
-          dt = std::min(dt, T[i + r] - T[i + r - 1]);
-          finite &= std::fabs(T[i + r]) <= kMax;
-        }
-        if (!(finite && dt > 0.0)) break;
-        min_dt = std::min(min_dt, dt);
-        tp = T[i + kScanRows - 1];
-      }
+      chunks([](std::size_t) { return true; });
       for (; i < n && accepted(i) && !over(i); ++i) take(i);
       break;
     }
@@ -91,6 +95,14 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
       const double t_p1 = st.cand.t_p1;
       const double deadline = params_.t2 - kTimeEps;
       const bool dip = st.phase == Phase::wait_dip;
+      if (!dip) {
+        // No row over c1 (so t_last_over stays), none of |f_k| above dip * c1_k, deadline ahead.
+        chunks([&](std::size_t c) {
+          bool under = true;
+          for (std::size_t r = 0; r < kScanRows; ++r) under &= !(std::fabs(F[(c + r) * dof + k]) > level);
+          return under && !(T[c + kScanRows - 1] - t_p1 >= deadline);
+        });
+      }
       for (; i < n && accepted(i); ++i) {
         if (T[i] - t_p1 >= deadline) break;
         const double a = std::fabs(F[i * dof + k]);
@@ -103,6 +115,8 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
     case Phase::holdoff: {
       // Fast while a joint is over c1 or the last one was less than s ago.
       const double quiet_after = params_.s - kTimeEps;
+      // No row over c1 and the last still less than s after the last one that was.
+      chunks([&](std::size_t c) { return !(T[c + kScanRows - 1] - t_over >= quiet_after); });
       for (; i < n && accepted(i); ++i) {
         if (over(i)) {
           t_over = T[i];
