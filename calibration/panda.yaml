@@ -8,6 +8,8 @@
 #   2019, Table IX of the supplementary material (../shared/models/panda/inertial-friction-gaz2019.csv):
 #     tau_f = phi1 / (1 + exp(-phi2 (dq + phi3))) - phi1 / (1 + exp(-phi2 phi3))
 #   It replaces the Coulomb/viscous model, so coulomb = viscous = offset = 0.
+# - friction link_share 1: Gaz et al. fitted this friction to the measured joint torques tau_J,
+#   so it acts on the link side of the torque sensor (docs/model.md, "Friction").
 # - limits q_min, q_max [rad], dq_max [rad/s], tau_max [Nm]: the manufacturer's table
 #   (../shared/models/panda/README.md).
 #
@@ -37,6 +39,7 @@ model:
         coulomb: 0
         viscous: 0
         offset: 0
+        link_share: 1  # [-] all on the link side of the torque sensor (docs/model.md, "Friction")
       limits:
         q_min: -2.8973  # [rad]
         q_max: 2.8973  # [rad]
@@ -54,6 +57,7 @@ model:
         coulomb: 0
         viscous: 0
         offset: 0
+        link_share: 1  # [-] all on the link side of the torque sensor (docs/model.md, "Friction")
       limits:
         q_min: -1.7628  # [rad]
         q_max: 1.7628  # [rad]
@@ -71,6 +75,7 @@ model:
         coulomb: 0
         viscous: 0
         offset: 0
+        link_share: 1  # [-] all on the link side of the torque sensor (docs/model.md, "Friction")
       limits:
         q_min: -2.8973  # [rad]
         q_max: 2.8973  # [rad]
@@ -88,6 +93,7 @@ model:
         coulomb: 0
         viscous: 0
         offset: 0
+        link_share: 1  # [-] all on the link side of the torque sensor (docs/model.md, "Friction")
       limits:
         q_min: -3.0718  # [rad]
         q_max: -0.0698  # [rad]
@@ -105,6 +111,7 @@ model:
         coulomb: 0
         viscous: 0
         offset: 0
+        link_share: 1  # [-] all on the link side of the torque sensor (docs/model.md, "Friction")
       limits:
         q_min: -2.8973  # [rad]
         q_max: 2.8973  # [rad]
@@ -122,6 +129,7 @@ model:
         coulomb: 0
         viscous: 0
         offset: 0
+        link_share: 1  # [-] all on the link side of the torque sensor (docs/model.md, "Friction")
       limits:
         q_min: -0.0175  # [rad]
         q_max: 3.7525  # [rad]
@@ -139,6 +147,7 @@ model:
         coulomb: 0
         viscous: 0
         offset: 0
+        link_share: 1  # [-] all on the link side of the torque sensor (docs/model.md, "Friction")
       limits:
         q_min: -2.8973  # [rad]
         q_max: 2.8973  # [rad]

@@ -9,3 +9,5 @@ add_test(NAME identification.identify_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/identify_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/identify_cli.cmake)
 set_tests_properties(identification.identify_cli PROPERTIES LABELS identification)
+dteach_add_test(identification base_parameters DEPS dteach::identification)
+dteach_add_test(identification identify_real DEPS dteach::identification dteach::sim)

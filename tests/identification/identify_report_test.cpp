@@ -114,6 +114,15 @@ TEST(IdentifyReport, JsonHoldsTheSummaryAndTheHoldout) {
   EXPECT_EQ(j["parameters"][0]["name"], "panda_joint1.stiffness");
   EXPECT_EQ(j["parameters"][0]["stddev"], 12.5);
   EXPECT_TRUE(j["parameters"][1]["stddev"].is_null());  // NaN: not available
+  EXPECT_TRUE(j["base_parameters"].empty());
+  s.base_parameters.push_back({"panda_link1.Izz", "panda_link1.Izz + 0.5 panda_link2.m", 1.0,
+                               2.0, std::numeric_limits<double>::quiet_NaN()});
+  const nlohmann::json b = nlohmann::json::parse(report_json(s));
+  ASSERT_EQ(b["base_parameters"].size(), 1u);
+  EXPECT_EQ(b["base_parameters"][0]["combination"], "panda_link1.Izz + 0.5 panda_link2.m");
+  EXPECT_EQ(b["base_parameters"][0]["value"], 2.0);
+  EXPECT_TRUE(b["base_parameters"][0]["stddev"].is_null());
+  s.base_parameters.clear();
   EXPECT_EQ(j["elasticity"][0]["periods"], 4);
   EXPECT_EQ(j["recognizer_a"], 0.99);
   EXPECT_EQ(j["a_safe"], true);

@@ -1,5 +1,5 @@
-// End-to-end identification on simulated, noisy logs of the default Panda model (the simulator
-// is the truth), and the bad-input paths.
+// End-to-end identification on simulated, noisy logs of the Panda model with motor-side friction
+// (the simulator is the truth), and the bad-input paths.
 #include "dteach/identification/identify.hpp"
 
 #include <gtest/gtest.h>
@@ -20,8 +20,18 @@
 namespace dteach::identification {
 namespace {
 
+// The default Panda with its friction moved behind the torque sensor (friction link_share 0):
+// these tests identify friction and motor inertia from the motor side, which sees all of it. The
+// link-side case (the default share 1) on a link-only log: identify_real_test.cpp.
+model::RobotModel motor_side_panda() {
+  const model::RobotModel p = model::RobotModel::panda();
+  model::Calibration c = p.calibration();
+  for (auto& j : c.joints) j.friction_link_share = 0.0;
+  return p.with_calibration(c);
+}
+
 struct Data {
-  model::RobotModel truth = model::RobotModel::panda();
+  model::RobotModel truth = motor_side_panda();
   std::vector<log::JointLog> train, hold;
   model::Calibration init_cal;
 };
@@ -284,14 +294,16 @@ TEST(Identify, JitteryTimestampsAreResampled) {
   const IdentifySummary s = identification::Identify(io, init, std::span<const log::JointLog>(&j, 1));
   const EvaluationReport rt = evaluate(io, d.truth, d.hold);
   const EvaluationReport rd = evaluate(io, d.truth.with_calibration(s.calibration), d.hold);
+  for (const auto& w : s.warnings) std::printf("warning: %s\n", w.c_str());
   std::printf("jittery: held-out tau_J RMS true %.5f identified %.5f\n", overall(rt.tau_rms),
               overall(rd.tau_rms));
   EXPECT_LT(overall(rd.tau_rms), 1.1 * overall(rt.tau_rms));
 }
 
 // The unconstrained base-parameter fit reaches at most the physical fit's training residual (it
-// is the minimum of the same cost without the consistency constraint). On these logs it gives
-// link 3 an inconsistent inertia, which is named, and the calibration keeps the initial links.
+// is the minimum of the same cost without the consistency constraint). On these logs, with the
+// dependent parameters held at the perturbed start, it gives some links an inconsistent inertia,
+// which are named, and the calibration keeps the initial links.
 TEST(Identify, BaseParameterizationIsTheUnconstrainedOptimum) {
   const Data& d = data();
   IdentifyOptions base;
@@ -307,7 +319,7 @@ TEST(Identify, BaseParameterizationIsTheUnconstrainedOptimum) {
   EXPECT_EQ(sb.parameters.size(), 70u);
   bool named = false;
   for (const auto& w : sb.warnings)
-    named = named || w.find("not physically consistent for panda_link3") != std::string::npos;
+    named = named || w.find("not physically consistent for panda_link") != std::string::npos;
   EXPECT_TRUE(named);
   if (named) {
     ASSERT_EQ(sb.calibration.links.size(), d.init_cal.links.size());

@@ -55,6 +55,10 @@ TEST(CalibrationValidate, EachViolationNamesJointFieldValueAndRule) {
        "calibration joint 2 'b' friction.coulomb = -1: must be a finite number >= 0 [Nm]"},
       {[](JointCalibration& j) { j.viscous = -2.0; },
        "calibration joint 2 'b' friction.viscous = -2: must be a finite number >= 0 [Nm s/rad]"},
+      {[](JointCalibration& j) { j.friction_link_share = 1.5; },
+       "calibration joint 2 'b' friction.link_share = 1.5: must be in [0, 1] [-]"},
+      {[](JointCalibration& j) { j.friction_link_share = -0.1; },
+       "calibration joint 2 'b' friction.link_share = -0.1: must be in [0, 1] [-]"},
       {[](JointCalibration& j) {
          j.stribeck_torque = 1.0;
          j.stribeck_velocity = 0.0;
@@ -128,6 +132,31 @@ TEST(Friction, GazSigmoidMatchesTheFormula) {
   // The offset adds a constant on top of the sigmoid.
   j1.offset = 0.1;
   EXPECT_NEAR(friction(j1, 0.5), 0.31307575866028433, 1e-15);
+}
+
+// The split of docs/model.md, "Friction": link part s tau_f(dq), motor part (1 - s) tau_f(dtheta),
+// checked against the golden sigmoid values above (joint 1 at 0.5 rad/s: 0.21307575866028433 Nm;
+// at -0.5: -0.2533470682724463 Nm), and exactly 0 for a side without share.
+TEST(Friction, LinkShareSplitsTheCurve) {
+  JointCalibration j = testing::valid_joint("j1");
+  j.phi1 = 0.54615;
+  j.phi2 = 5.1181;
+  j.phi3 = 0.039533;
+  EXPECT_EQ(j.friction_link_share, 1.0);  // the default: all on the link side
+  EXPECT_EQ(link_friction(j, 0.5), friction(j, 0.5));
+  EXPECT_EQ(motor_friction(j, 0.5), 0.0);
+  j.friction_link_share = 0.25;
+  EXPECT_NEAR(link_friction(j, 0.5), 0.25 * 0.21307575866028433, 1e-15);
+  EXPECT_NEAR(motor_friction(j, -0.5), 0.75 * -0.2533470682724463, 1e-15);
+  j.friction_link_share = 0.0;
+  EXPECT_EQ(link_friction(j, 0.5), 0.0);
+  EXPECT_EQ(motor_friction(j, 0.5), friction(j, 0.5));
+  // Parsed from and written to YAML.
+  const Calibration p = RobotModel::panda().calibration();
+  for (const auto& pj : p.joints) EXPECT_EQ(pj.friction_link_share, 1.0) << pj.name;
+  Calibration c = p;
+  c.joints[2].friction_link_share = 0.375;
+  EXPECT_EQ(parse_calibration(to_yaml(c), "round trip").joints[2].friction_link_share, 0.375);
 }
 
 TEST(Friction, CoulombViscousStribeck) {
@@ -267,7 +296,7 @@ TEST(CalibrationYaml, ErrorsNameFileAndKey) {
             "stiffness, damping, friction, limits, torque_noise)");
   EXPECT_EQ(input_error(replace(kMinimal, "phi3:", "phi4:")),
             "file 'c.yaml', line 8, column 44: model.joints[1].friction.phi4: unknown key (expected coulomb, viscous, "
-            "offset, stribeck_torque, stribeck_velocity, phi1, phi2, phi3)");
+            "offset, stribeck_torque, stribeck_velocity, phi1, phi2, phi3, link_share)");
   EXPECT_EQ(input_error(replace(kMinimal, "dq_max:", "dqmax:")),
             "file 'c.yaml', line 9, column 44: model.joints[1].limits.dqmax: unknown key (expected q_min, q_max, "
             "dq_max, tau_max)");

@@ -56,7 +56,7 @@ struct MassDerivative {
 void add_friction(const model::RobotModel& m, const JointVector& dq, JointVector& tau) noexcept {
   const auto& joints = m.calibration().joints;
   for (Eigen::Index i = 0; i < tau.size(); ++i) {
-    tau[i] += model::friction(joints[static_cast<size_t>(i)], dq[i]);
+    tau[i] += model::link_friction(joints[static_cast<size_t>(i)], dq[i]);
   }
 }
 
@@ -167,7 +167,7 @@ struct MomentumObserver::Impl {
     if (friction) {
       const auto& joints = m.calibration().joints;
       for (Eigen::Index i = 0; i < beta.size(); ++i) {
-        beta[i] -= model::friction(joints[static_cast<size_t>(i)], dq[i]);
+        beta[i] -= model::link_friction(joints[static_cast<size_t>(i)], dq[i]);
       }
     }
   }
@@ -306,7 +306,9 @@ const JointVector& MidpointMomentumObserver::step(double t, const JointVector& d
     if (friction_) {
       const auto& joints = m_->calibration().joints;
       for (Eigen::Index i = 0; i < w_.size(); ++i) {
-        w_[i] -= model::friction(joints[static_cast<size_t>(i)], 0.5 * (dq[i] + dq_prev_[i]));
+        // tau_ext = M ddq + C dq + g + tau_f,link - tau_J (E1, E2): the friction adds. (The sign
+        // was never exercised while the simulator kept friction behind the sensor.)
+        w_[i] += model::link_friction(joints[static_cast<size_t>(i)], 0.5 * (dq[i] + dq_prev_[i]));
       }
     }
     for (Eigen::Index i = 0; i < r_.size(); ++i) {

@@ -20,6 +20,7 @@
 #include "dteach/identification/regressor.hpp"
 #include "identify_data.hpp"
 #include "identify_problem.hpp"
+#include "identify_stages.hpp"
 
 namespace dteach::identification {
 
@@ -27,296 +28,10 @@ using namespace detail;
 
 namespace {
 
-// What the three problems share: the inputs, the joints that move, the robust loss, the summary
-// they fill in, and the progress count (one unit per Ceres solve).
-struct Stages {
-  const IdentifyOptions& o;
-  const model::RobotModel& initial;
-  const Prepared& p;
-  const std::vector<bool>& moves;
-  const std::unique_ptr<ceres::LossFunction>& loss;
-  int passes;  // IRLS passes for a robust loss
-  IdentifySummary& s;
-  bool all_converged = true;
-  const Progress& progress;
-  std::int64_t done = 0, total = 0;
-  void solved() {
-    ++done;
-    if (progress) progress(done, total);
-  }
-};
-
-// ---------------------------------------------------------------- inertial (+ link friction)
-void solve_inertial(Stages& st, bool link_friction) {
-  const IdentifyOptions& o = st.o;
-  const model::RobotModel& initial = st.initial;
-  const Prepared& p = st.p;
-  const std::vector<bool>& moves = st.moves;
-  const std::unique_ptr<ceres::LossFunction>& loss = st.loss;
-  const int passes = st.passes;
-  const int n = initial.dof();
-  IdentifySummary& s = st.s;
-  bool& all_converged = st.all_converged;
-
-  const Eigen::Index cols = link_columns(n, link_friction);
-  const Eigen::VectorXd pi0 = model_params(initial);
-  Eigen::VectorXd theta0(cols);
-  theta0.head(10 * n) = pi0;
-  if (link_friction) theta0.tail(3 * n) = link_friction_theta(s.calibration);
-  const bool physical = o.inertial_mode == InertialMode::physical;
-  std::vector<Eigen::Matrix<double, 10, 1>> x(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    bool projected = false;
-    const LinkParams pi = pi0.segment<10>(10 * i);
-    x[static_cast<std::size_t>(i)] = physical ? params_to_log_cholesky(pi, projected) : pi;
-    if (projected) {
-      s.warnings.push_back("link '" + initial.link_names()[static_cast<std::size_t>(i)] +
-                           "': the initial inertia is not physically consistent; started from "
-                           "the nearest consistent one");
-    }
-  }
-  // theta0 holds friction columns only with link friction (cols = 10 n otherwise).
-  std::vector<std::array<double, 3>> f;
-  if (link_friction) {
-    f.resize(static_cast<std::size_t>(n));
-    for (int j = 0; j < n; ++j) {
-      for (int k = 0; k < 3; ++k)
-        f[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] = theta0(10 * n + 3 * j + k);
-    }
-  }
-  RowMatrix weights;
-  Eigen::VectorXd theta = theta0;
-  ceres::Solver::Summary cs;
-  for (int pass = 0; pass < passes; ++pass) {
-    const Normal ne = accumulate(initial, p, link_friction, pass == 0 ? nullptr : &weights);
-    // Column scaling for the rank and condition number: parameters of different units.
-    Eigen::VectorXd d = ne.ata.diagonal().cwiseMax(0.0).cwiseSqrt();
-    const double dmax = d.maxCoeff();
-    Eigen::VectorXd dinv(cols);
-    for (Eigen::Index c = 0; c < cols; ++c) dinv(c) = d(c) > 1e-12 * dmax ? 1.0 / d(c) : 0.0;
-    const Eigen::MatrixXd scaled = dinv.asDiagonal() * ne.ata * dinv.asDiagonal();
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scaled);
-    const Eigen::VectorXd ev = es.eigenvalues();
-    // Singular values below 1e-7 of the largest: not identifiable (floating-point null space
-    // sits near 1e-8, the weakest identifiable direction of an excitation well above).
-    const double tol = 1e-14 * ev.maxCoeff();
-    int rank = 0;
-    double ev_min = ev.maxCoeff();
-    for (Eigen::Index k = 0; k < ev.size(); ++k) {
-      if (ev(k) > tol) {
-        ++rank;
-        ev_min = std::min(ev_min, ev(k));
-      }
-    }
-    s.base_rank = rank;
-    s.inertial_params = static_cast<int>(cols);
-    s.condition_number = std::sqrt(ev.maxCoeff() / ev_min);
-    // Compressed data term from the unscaled eigen-decomposition of A^T A.
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eu(ne.ata);
-    const Eigen::VectorXd lam = eu.eigenvalues();
-    const double lmax = lam.maxCoeff();
-    Eigen::MatrixXd r(cols, cols);
-    Eigen::VectorXd z(cols);
-    const Eigen::VectorXd vtb = eu.eigenvectors().transpose() * ne.atb;
-    for (Eigen::Index k = 0; k < cols; ++k) {
-      const double l = lam(k) > 1e-15 * lmax ? lam(k) : 0.0;
-      const double sl = std::sqrt(l);
-      r.row(k) = sl * eu.eigenvectors().col(k).transpose();
-      z(k) = l > 0.0 ? vtb(k) / sl : 0.0;
-    }
-    // Prior weights: a small fraction of each parameter's data weight, with a floor (parameters
-    // no torque depends on, e.g. link 1's mass, have data weight 0).
-    const double mean_diag = ne.ata.diagonal().mean();
-    Eigen::VectorXd wprior = Eigen::VectorXd::Zero(cols);
-    for (Eigen::Index c = 0; c < 10 * n; ++c)
-      wprior(c) = o.prior_weight * (ne.ata(c, c) + 1e-3 * mean_diag);
-    // The unconstrained optimum of the same cost is linear: solve it directly and start Ceres
-    // there (in log-Cholesky coordinates). When it is physically consistent, Ceres only confirms
-    // it; otherwise Ceres moves to the best consistent parameters from the nearest consistent
-    // point.
-    if (pass == 0 && o.inertial) {
-      Eigen::MatrixXd lhs = ne.ata;
-      lhs.diagonal() += wprior;
-      Eigen::VectorXd rhs = ne.atb + wprior.cwiseProduct(theta0);
-      if (!link_friction) {
-        const Eigen::VectorXd lin = lhs.ldlt().solve(rhs);
-        for (int i = 0; i < n; ++i) {
-          bool projected = false;
-          const LinkParams pi = lin.segment<10>(10 * i);
-          x[static_cast<std::size_t>(i)] = physical ? params_to_log_cholesky(pi, projected) : pi;
-        }
-      }
-    }
-    ceres::Problem::Options po;
-    po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
-    std::vector<double*> blocks;
-    for (auto& xi : x) blocks.push_back(xi.data());
-    for (auto& fj : f) blocks.push_back(fj.data());
-    problem.AddResidualBlock(new CompressedCost(r, z, n, link_friction ? n : 0, physical),
-                             nullptr, blocks);
-    for (int i = 0; i < n; ++i) {
-      LinkParams w;
-      for (int k = 0; k < 10; ++k) w(k) = std::sqrt(wprior(10 * i + k));
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 10, 10>(
-                                   new PriorCost(pi0.segment<10>(10 * i), w, physical)),
-                               nullptr, x[static_cast<std::size_t>(i)].data());
-    }
-    if (!o.inertial) {
-      for (auto& xi : x) problem.SetParameterBlockConstant(xi.data());
-    }
-    for (int j = 0; j < static_cast<int>(f.size()); ++j) {
-      double* fj = f[static_cast<std::size_t>(j)].data();
-      if (!moves[static_cast<std::size_t>(j)]) {
-        problem.SetParameterBlockConstant(fj);
-        continue;
-      }
-      problem.SetParameterLowerBound(fj, 0, 0.0);  // Coulomb >= 0
-      problem.SetParameterLowerBound(fj, 1, 0.0);  // viscous >= 0
-    }
-    ceres::Solve(solver_options(o), &problem, &cs);
-    st.solved();
-    for (int i = 0; i < n; ++i) {
-      if (physical) {
-        log_cholesky_to_params(x[static_cast<std::size_t>(i)].data(), theta.data() + 10 * i);
-      } else {
-        theta.segment<10>(10 * i) = x[static_cast<std::size_t>(i)];
-      }
-    }
-    for (int j = 0; j < static_cast<int>(f.size()); ++j) {
-      for (int k = 0; k < 3; ++k)
-        theta(10 * n + 3 * j + k) = f[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)];
-    }
-    if (pass + 1 < passes) {
-      const RowMatrix res = link_residuals(initial, p, link_friction, theta);
-      weights.resize(res.rows(), res.cols());
-      for (Eigen::Index k = 0; k < res.rows(); ++k) {
-        for (int j = 0; j < n; ++j) weights(k, j) = loss_weight(loss.get(), res(k, j));
-      }
-    }
-    // Standard deviations on the last pass: covariance of x, mapped to the standard
-    // parameters, scaled by the residual variance with the filter's effective sample count
-    // (after a low-pass at fc, samples 1 / (2 fc) apart are what is independent).
-    if (pass + 1 == passes) {
-      s.inertial_iterations = static_cast<int>(cs.iterations.size());
-      s.inertial_termination = cs.BriefReport();
-      if (cs.termination_type != ceres::CONVERGENCE) all_converged = false;
-      const RowMatrix res = link_residuals(initial, p, link_friction, theta);
-      s.tau_rms_initial = rms_cols(link_residuals(initial, p, link_friction, theta0));
-      s.tau_rms_final = rms_cols(res);
-      const double n_eff = std::max(
-          1.0, static_cast<double>(res.size()) * std::min(1.0, 2.0 * o.filter.cutoff_hz * p.h));
-      const double sigma2 = res.squaredNorm() / std::max(1.0, n_eff - static_cast<double>(rank));
-      const double scale = sigma2 * n_eff / static_cast<double>(res.size());
-      ceres::Covariance::Options co;
-      co.algorithm_type = ceres::DENSE_SVD;
-      co.null_space_rank = -1;
-      co.min_reciprocal_condition_number = 1e-14;
-      co.num_threads = 1;
-      ceres::Covariance cov(co);
-      std::vector<std::pair<const double*, const double*>> pairs;
-      for (int i = 0; i < n; ++i)
-        pairs.emplace_back(x[static_cast<std::size_t>(i)].data(),
-                           x[static_cast<std::size_t>(i)].data());
-      for (auto& fj : f) pairs.emplace_back(fj.data(), fj.data());
-      const bool have_cov = cov.Compute(pairs, &problem);
-      for (int i = 0; i < n; ++i) {
-        const std::string link = initial.link_names()[static_cast<std::size_t>(i)];
-        Eigen::Matrix<double, 10, 10, Eigen::RowMajor> cxx, jm;
-        Eigen::Matrix<double, 10, 1> sd = Eigen::Matrix<double, 10, 1>::Constant(kNaN);
-        if (have_cov &&
-            cov.GetCovarianceBlock(x[static_cast<std::size_t>(i)].data(),
-                                   x[static_cast<std::size_t>(i)].data(), cxx.data())) {
-          double pp[10];
-          if (physical) {
-            map_with_jacobian(x[static_cast<std::size_t>(i)].data(), pp, jm.data());
-          } else {
-            jm.setIdentity();
-          }
-          sd = (scale * (jm * cxx * jm.transpose()).diagonal()).cwiseMax(0.0).cwiseSqrt();
-        }
-        if (o.inertial) {
-          for (int k = 0; k < 10; ++k) {
-            s.parameters.push_back({link + "." + link_param_names()[static_cast<std::size_t>(k)],
-                                    pi0(10 * i + k), theta(10 * i + k), sd(k)});
-          }
-        }
-      }
-      for (int j = 0; j < static_cast<int>(f.size()); ++j) {
-        double cjj[9];
-        const bool ok =
-            have_cov && cov.GetCovarianceBlock(f[static_cast<std::size_t>(j)].data(),
-                                               f[static_cast<std::size_t>(j)].data(), cjj);
-        static constexpr const char* kNames[] = {"coulomb", "viscous", "offset"};
-        for (int k = 0; k < 3; ++k) {
-          s.parameters.push_back({joint_name(initial, j) + "." + kNames[k],
-                                  theta0(10 * n + 3 * j + k), theta(10 * n + 3 * j + k),
-                                  ok ? std::sqrt(std::max(0.0, scale * cjj[4 * k])) : kNaN});
-        }
-      }
-    }
-  }
-  if (o.inertial) {
-    s.inertial_done = true;
-    if (s.base_rank < static_cast<int>(cols)) {
-      s.warnings.push_back(std::to_string(cols - s.base_rank) + " of " + std::to_string(cols) +
-                           " parameter directions are not identifiable from these logs (rank " +
-                           std::to_string(s.base_rank) +
-                           "); they keep their initial values through the prior");
-    }
-    // Parameters no sample depends on at all.
-    Regressor reg(initial);
-    const Normal ne = accumulate(initial, p, false, nullptr);
-    const double dmax = ne.ata.diagonal().maxCoeff();
-    std::string none;
-    for (Eigen::Index c = 0; c < 10 * n; ++c) {
-      if (ne.ata(c, c) <= 1e-20 * dmax) {
-        none += (none.empty() ? "" : ", ") +
-                initial.link_names()[static_cast<std::size_t>(c / 10)] + "." +
-                link_param_names()[static_cast<std::size_t>(c % 10)];
-      }
-    }
-    if (!none.empty())
-      s.warnings.push_back("not identifiable (no torque depends on them): " + none);
-    std::vector<model::LinkInertial> links;
-    std::string inconsistent;
-    for (int i = 0; i < n; ++i) {
-      const LinkParams pi = theta.segment<10>(10 * i);
-      const std::string name = initial.link_names()[static_cast<std::size_t>(i)];
-      if (!physical && !(Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(pseudo_inertia(pi))
-                             .eigenvalues()
-                             .minCoeff() > 0.0)) {
-        inconsistent += (inconsistent.empty() ? "" : ", ") + name;
-        continue;
-      }
-      links.push_back(from_params(pi, name));
-    }
-    if (inconsistent.empty()) {
-      s.calibration.links = std::move(links);
-    } else {
-      // The unconstrained (base) solution predicts the torques, but a calibration must hold
-      // physical links: its parameters are reported, the calibration keeps the initial links.
-      s.warnings.push_back(
-          "base parameterization: the unconstrained solution is not physically consistent for " +
-          inconsistent +
-          "; its parameters are reported, the calibration keeps the initial "
-          "inertias (use the physical parameterization to write identified links)");
-    }
-  }
-  if (link_friction) {
-    s.friction_done = true;
-    for (int j = 0; j < n; ++j) {
-      auto& jc = s.calibration.joints[static_cast<std::size_t>(j)];
-      if (!moves[static_cast<std::size_t>(j)]) continue;
-      jc.phi1 = jc.phi2 = jc.phi3 = jc.stribeck_torque = 0.0;
-      jc.coulomb = theta(10 * n + 3 * j);
-      jc.viscous = theta(10 * n + 3 * j + 1);
-      jc.offset = theta(10 * n + 3 * j + 2);
-    }
-  }
-}
-
 // ---------------------------------------------------------------- motor side: B + friction
+// The friction parameters that scale the torque (not phi2, phi3, stribeck_velocity).
+bool amplitude(FrictionModel m, int k) { return m == FrictionModel::sigmoid ? k == 0 : k != 4; }
+
 void solve_motor(Stages& st) {
   const IdentifyOptions& o = st.o;
   const model::RobotModel& initial = st.initial;
@@ -339,8 +54,14 @@ void solve_motor(Stages& st) {
     Eigen::VectorXd rhs = p.tau_m.col(j) - p.tau.col(j);
     Eigen::VectorXd sw = Eigen::VectorXd::Ones(acc.size());
     double b = jc.motor_inertia;
+    // The motor side carries (1 - link_share) of the curve (docs/model.md, "Friction"): the fit
+    // is of that part, written back as the curve. With no motor share only B is identified.
+    const double ms = 1.0 - jc.friction_link_share;
     std::vector<double> fv = friction_start(o.friction_model, jc);
     const std::vector<double> f_init = friction_values(o.friction_model, jc);
+    for (int k = 0; k < nf; ++k) {
+      if (amplitude(o.friction_model, k)) fv[static_cast<std::size_t>(k)] *= ms;
+    }
     ceres::Solver::Summary cs;
     for (int pass = 0; pass < passes; ++pass) {
       ceres::Problem::Options po;
@@ -348,7 +69,9 @@ void solve_motor(Stages& st) {
       problem.AddResidualBlock(new MotorCost(&acc, &vel, &rhs, &sw, o.friction_model), nullptr,
                                &b, fv.data());
       problem.SetParameterLowerBound(&b, 0, 1e-6);
-      if (o.friction_model == FrictionModel::sigmoid) {
+      if (ms <= 0.0) {
+        problem.SetParameterBlockConstant(fv.data());
+      } else if (o.friction_model == FrictionModel::sigmoid) {
         problem.SetParameterLowerBound(fv.data(), 0, 0.0);
         problem.SetParameterLowerBound(fv.data(), 1, 1e-3);
         problem.SetParameterUpperBound(fv.data(), 1, 1e3);
@@ -391,19 +114,22 @@ void solve_motor(Stages& st) {
       std::vector<double> cff(static_cast<std::size_t>(nf * nf), kNaN);
       if (have) {
         cov.GetCovarianceBlock(&b, &b, &cbb);
-        cov.GetCovarianceBlock(fv.data(), fv.data(), cff.data());
+        if (ms > 0.0) cov.GetCovarianceBlock(fv.data(), fv.data(), cff.data());
       }
       s.parameters.push_back({jc.name + ".motor_inertia", jc.motor_inertia, b,
                               std::sqrt(std::max(0.0, scale * cbb))});
+      if (ms <= 0.0) continue;
       for (int k = 0; k < nf; ++k) {
+        const double u = amplitude(o.friction_model, k) ? 1.0 / ms : 1.0;
+        fv[static_cast<std::size_t>(k)] *= u;
         s.parameters.push_back(
             {jc.name + "." + fnames[static_cast<std::size_t>(k)],
              f_init[static_cast<std::size_t>(k)], fv[static_cast<std::size_t>(k)],
-             std::sqrt(std::max(0.0, scale * cff[static_cast<std::size_t>(k * nf + k)]))});
+             u * std::sqrt(std::max(0.0, scale * cff[static_cast<std::size_t>(k * nf + k)]))});
       }
     }
     jc.motor_inertia = b;
-    set_friction(o.friction_model, fv.data(), jc);
+    if (ms > 0.0) set_friction(o.friction_model, fv.data(), jc);
   }
   const model::RobotModel m1 = initial.with_calibration(s.calibration);
   s.motor_rms_final = rms_cols(motor_residuals(m1, p));
@@ -508,7 +234,7 @@ IdentifySummary Identify(const IdentifyOptions& o, const model::RobotModel& init
   s.warnings = p.warnings;
   s.samples = p.q.rows();
   s.rate_hz = 1.0 / p.h;
-  const FrictionSide side = resolve_side(o, p.has_motor);
+  const FrictionSide side = resolve_side(o, p.has_motor, initial.calibration());
   s.friction_side = side;
 
   std::vector<bool> moves(static_cast<std::size_t>(n));
@@ -567,19 +293,17 @@ IdentifySummary Identify(const IdentifyOptions& o, const model::RobotModel& init
 EvaluationReport evaluate(const IdentifyOptions& o, const model::RobotModel& m,
                           std::span<const log::JointLog> logs) {
   o.validate();
-  const detail::Prepared p = detail::prepare(o, m.dof(), noise_of(m), logs, false, false);
+  detail::Prepared p = detail::prepare(o, m.dof(), noise_of(m), logs, false, false);
   EvaluationReport r;
   r.samples = p.q.rows();
-  const bool link_friction = !p.has_motor;
-  Eigen::VectorXd theta(link_columns(m.dof(), link_friction));
-  theta.head(10 * m.dof()) = model_params(m);
-  if (link_friction) theta.tail(3 * m.dof()) = link_friction_theta(m.calibration());
-  r.tau_rms = rms_cols(link_residuals(m, p, link_friction, theta));
+  // The model's own link-side friction (any friction model) is part of its tau_J prediction.
+  p.tau = without_link_friction(p, m.calibration());
+  r.tau_rms = rms_cols(link_residuals(m, p, false, model_params(m)));
   if (p.has_motor) r.motor_rms = rms_cols(motor_residuals(m, p));
   // The momentum observer over each link log's contact-free rows (the observer restarts after
   // every excluded stretch, as it would after a contact).
   estimator::Options eo;
-  eo.friction = link_friction;
+  eo.friction = true;  // the link-side share, as the estimator's convention
   estimator::MomentumObserver obs(m, eo);
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(m.dof());
   long long count = 0;

@@ -349,15 +349,18 @@ RowMatrix motor_residuals(const model::RobotModel& m, const Prepared& p) {
     const auto& jc = m.calibration().joints[static_cast<std::size_t>(j)];
     for (Eigen::Index k = 0; k < p.q.rows(); ++k) {
       r(k, j) = p.tau_m(k, j) - p.tau(k, j) - jc.motor_inertia * p.ddtheta(k, j) -
-                model::friction(jc, p.dtheta(k, j));
+                model::motor_friction(jc, p.dtheta(k, j));
     }
   }
   return r;
 }
 
-FrictionSide resolve_side(const IdentifyOptions& o, bool has_motor) {
+FrictionSide resolve_side(const IdentifyOptions& o, bool has_motor, const model::Calibration& c) {
   if (o.friction_side != FrictionSide::automatic) return o.friction_side;
-  return has_motor ? FrictionSide::motor : FrictionSide::link;
+  // Motor side only when the motor logs exist and the calibration puts friction there.
+  bool motor_share = false;
+  for (const auto& j : c.joints) motor_share = motor_share || j.friction_link_share < 1.0;
+  return has_motor && motor_share ? FrictionSide::motor : FrictionSide::link;
 }
 
 std::vector<double> noise_of(const model::RobotModel& m) {

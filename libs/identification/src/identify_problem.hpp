@@ -182,7 +182,7 @@ RowMatrix link_residuals(const model::RobotModel& m, const Prepared& p, bool lin
 Eigen::VectorXd rms_cols(const RowMatrix& r);
 Eigen::VectorXd link_friction_theta(const model::Calibration& c);
 RowMatrix motor_residuals(const model::RobotModel& m, const Prepared& p);
-FrictionSide resolve_side(const IdentifyOptions& o, bool has_motor);
+FrictionSide resolve_side(const IdentifyOptions& o, bool has_motor, const model::Calibration& c);
 std::vector<double> noise_of(const model::RobotModel& m);
 
 // Ratios of successive same-sign peaks of a ringing signal, starting at its largest peak, while

@@ -92,6 +92,11 @@ std::string IdentifySummary::full_report() const {
   o << "parameter, initial, identified, stddev\n";
   for (const auto& p : parameters)
     o << "  " << p.name << ", " << p.initial << ", " << p.value << ", " << p.stddev << "\n";
+  if (!base_parameters.empty()) {
+    o << "base parameter, initial, identified, stddev\n";
+    for (const auto& b : base_parameters)
+      o << "  " << b.combination << ", " << b.initial << ", " << b.value << ", " << b.stddev << "\n";
+  }
   return o.str();
 }
 
@@ -173,6 +178,16 @@ std::string report_json(const IdentifySummary& s, const HoldoutReport* holdout) 
          {"stddev", std::isfinite(p.stddev) ? nlohmann::json(p.stddev) : nlohmann::json()}});
   }
   j["parameters"] = params;
+  nlohmann::json base = nlohmann::json::array();
+  for (const auto& b : s.base_parameters) {
+    base.push_back(
+        {{"name", b.name},
+         {"combination", b.combination},
+         {"initial", b.initial},
+         {"value", b.value},
+         {"stddev", std::isfinite(b.stddev) ? nlohmann::json(b.stddev) : nlohmann::json()}});
+  }
+  j["base_parameters"] = base;
   if (s.elasticity_done) {
     nlohmann::json el = nlohmann::json::array();
     for (const auto& e : s.elasticity) {

@@ -94,6 +94,8 @@ void Calibration::validate() const {
         v.fail("friction.stribeck_torque", j.stribeck_torque, "must be 0 when phi1 != 0");
       }
     }
+    // A share outside [0, 1] would put negative friction (energy gain) on one side.
+    check(v, "friction.link_share", j.friction_link_share, at_least(0.0), at_most(1.0), "[-]");
     finite(v, "limits.q_min", j.q_min, "[rad]");
     finite(v, "limits.q_max", j.q_max, "[rad]");
     if (!(j.q_min < j.q_max)) {
@@ -136,6 +138,15 @@ double friction(const JointCalibration& j, double v) noexcept {
   return (j.coulomb + stribeck) * sign + j.viscous * v + j.offset;
 }
 
+double link_friction(const JointCalibration& j, double dq) noexcept {
+  return j.friction_link_share == 0.0 ? 0.0 : j.friction_link_share * friction(j, dq);
+}
+
+double motor_friction(const JointCalibration& j, double dtheta) noexcept {
+  const double share = 1.0 - j.friction_link_share;
+  return share == 0.0 ? 0.0 : share * friction(j, dtheta);
+}
+
 // ---------------------------------------------------------------------------------------------
 // YAML
 
@@ -159,7 +170,7 @@ constexpr std::array<JointNumber, 4> kJointNumbers{{
     {"damping", &JointCalibration::damping},
     {"torque_noise", &JointCalibration::torque_noise},
 }};
-constexpr std::array<JointNumber, 8> kFriction{{
+constexpr std::array<JointNumber, 9> kFriction{{
     {"coulomb", &JointCalibration::coulomb},
     {"viscous", &JointCalibration::viscous},
     {"offset", &JointCalibration::offset},
@@ -168,6 +179,7 @@ constexpr std::array<JointNumber, 8> kFriction{{
     {"phi1", &JointCalibration::phi1},
     {"phi2", &JointCalibration::phi2},
     {"phi3", &JointCalibration::phi3},
+    {"link_share", &JointCalibration::friction_link_share},
 }};
 constexpr std::array<JointNumber, 4> kLimits{{
     {"q_min", &JointCalibration::q_min},
@@ -229,7 +241,7 @@ JointCalibration parse_joint(const std::string& origin, const YAML::Node& n,
       j.name = yaml::scalar(v, origin, kk, "a string");
     } else if (k == "friction") {
       // Every friction term is optional: an absent one is 0 (no such friction), and
-      // stribeck_velocity keeps its default.
+      // stribeck_velocity and link_share keep their defaults.
       read_numbers(origin, v, kk, kFriction, j);
     } else if (k == "limits") {
       read_numbers(origin, v, kk, kLimits, j);
@@ -334,7 +346,8 @@ std::string to_yaml(const Calibration& c) {
     o << "      motor_inertia: " << format_shortest(j.motor_inertia) << "  # B [kg m^2]\n";
     o << "      stiffness: " << format_shortest(j.stiffness) << "  # K [Nm/rad]\n";
     o << "      damping: " << format_shortest(j.damping) << "  # D [Nm s/rad]\n";
-    o << "      friction:  # [Nm], [Nm s/rad], [rad/s]; phi1 [Nm], phi2 [s/rad], phi3 [rad/s]\n";
+    o << "      friction:  # [Nm], [Nm s/rad], [rad/s]; phi1 [Nm], phi2 [s/rad], phi3 [rad/s]; "
+         "link_share [-]\n";
     for (const JointNumber& f : kFriction) {
       o << "        " << f.key << ": " << format_shortest(j.*f.member) << "\n";
     }

@@ -233,9 +233,13 @@ void FlexibleJointArm::step() noexcept {
   accumulate_contacts(t_ + 0.5 * h, v_mid_, tau_c_);
   f_l_ = tau_c_ - bias_;  // explicit link-side torque
   for (Eigen::Index i = 0; i < f_m_.size(); ++i) {
-    const double tf =
-        options_.friction ? model::friction(joints_[static_cast<std::size_t>(i)], w_mid_[i]) : 0.0;
-    f_m_[i] = tau_m_[i] - tf;  // explicit motor-side torque
+    f_m_[i] = tau_m_[i];  // explicit motor-side torque
+    if (!options_.friction) continue;
+    // docs/model.md, "Friction": the link-side share acts between the sensor and the link (at
+    // the link velocity, so tau_J carries it), the rest behind the sensor at the motor velocity.
+    const model::JointCalibration& jc = joints_[static_cast<std::size_t>(i)];
+    f_l_[i] -= model::link_friction(jc, v_mid_[i]);
+    f_m_[i] -= model::motor_friction(jc, w_mid_[i]);
   }
 
   // 2. Implicit midpoint rule on the joint coupling with M frozen. With u = dtheta - dq and

@@ -227,8 +227,15 @@ void ClosedLoop::step() noexcept {
   arm_.gravity_at(in_.q, in_.g);
   const auto& joints = model_->calibration().joints;
   if (options_.friction_compensation) {
-    for (Eigen::Index i = 0; i < in_.tau_f.size(); ++i)
-      in_.tau_f[i] = model::friction(joints[static_cast<std::size_t>(i)], in_.dtheta[i]);
+    // The controller adds tau_f to the motor command after its torque loop. The motor-side share
+    // acts there directly; the link-side share must reach the sensor's set point, which the loop
+    // tau_m = tau_d + k (tau_d - tau_J) does when tau_d is raised by it: (1 + k) times it on tau_m.
+    const JointVector& k_torque = ctrl_.params().k_torque;
+    for (Eigen::Index i = 0; i < in_.tau_f.size(); ++i) {
+      const model::JointCalibration& jc = joints[static_cast<std::size_t>(i)];
+      in_.tau_f[i] = model::motor_friction(jc, in_.dtheta[i]) +
+                     (1.0 + k_torque[i]) * model::link_friction(jc, in_.dq[i]);
+    }
   } else {
     in_.tau_f.setZero();
   }
@@ -248,7 +255,7 @@ void ClosedLoop::step() noexcept {
     tau_ext_ = in_.g - in_.tau_J;
     if (options_.observer.friction) {
       for (Eigen::Index i = 0; i < tau_ext_.size(); ++i)
-        tau_ext_[i] += model::friction(joints[static_cast<std::size_t>(i)], in_.dq[i]);
+        tau_ext_[i] += model::link_friction(joints[static_cast<std::size_t>(i)], in_.dq[i]);
     }
   } else {
     g_mean_ = 0.5 * (in_.g + g_prev_);

@@ -4,9 +4,10 @@
 /// Sign convention (both methods): the link dynamics are
 ///   M(q) ddq + C(q, dq) dq + g(q) + tau_f(dq) = tau_J + tau_ext,
 /// so tau_ext is the torque the environment (the human) applies at the joints: a force F
-/// pushing a point of the arm gives tau_ext = J^T F. tau_f is the calibration's friction model
-/// (model::friction) at the link velocity, on the link side of the torque sensor as in Gaz et al.
-/// 2019, where it was identified from tau_J. Details and checks: docs/controller.md.
+/// pushing a point of the arm gives tau_ext = J^T F. tau_f is the link-side share of the
+/// calibration's friction at the link velocity (model::link_friction: friction_link_share x the
+/// friction curve; the motor-side rest is behind the sensor and not in tau_J; docs/model.md,
+/// "Friction"). Details and checks: docs/controller.md.
 #include <cstddef>
 #include <memory>
 #include <span>
@@ -39,7 +40,7 @@ struct Input {
 /// The observer classes below take these alone: they are the momentum method.
 struct ObserverOptions {
   JointVector gain;  ///< observer gain per joint [1/s], > 0; empty = 50 for every joint
-  /// Subtract the calibration's friction model tau_f(dq) (the static estimate adds it likewise).
+  /// Subtract the link-side friction model::link_friction(dq) (the static estimate adds it).
   bool friction = true;
   /// Model mismatch on purpose (momentum method): the observer's M(q) and C(q, dq) are this
   /// multiple of the model's, as if every link's mass and inertia were identified that much off

@@ -73,6 +73,19 @@ struct ParameterEstimate {
       0.0;  ///< from ceres::Covariance, scaled by the residual variance; NaN if not available
 };
 
+/// One identified base parameter (docs/identification.md, "Base parameters"): a combination of
+/// standard parameters that the logs determine, e.g. "panda_link1.Izz + 0.0137 panda_link2.m".
+struct BaseParameterEstimate {
+  std::string name;  ///< its leading (independent) parameter, e.g. "panda_link1.Izz"
+  std::string combination;  ///< the combination written out
+  double initial = 0.0;
+  double value = 0.0;
+  double stddev = 0.0;  ///< NaN if not available
+  /// RMS over the training samples and joints of the torque one unit of it produces [Nm per
+  /// unit]: an error e in it changes the predicted tau_J by e times this (RMS).
+  double torque_per_unit = 0.0;
+};
+
 struct ElasticityResult {
   std::string joint;
   double stiffness = 0.0;     ///< K [Nm/rad]
@@ -102,6 +115,10 @@ struct IdentifySummary {
   int inertial_params = 0;
   /// cond of the column-scaled regressor restricted to its identifiable subspace [-]
   double condition_number = 0.0;
+  /// The identified base parameters, and their map from the link-side parameter vector (10 per
+  /// link, then 3 per joint with link friction: coulomb, viscous, offset): beta = base_map theta.
+  std::vector<BaseParameterEstimate> base_parameters;
+  Eigen::MatrixXd base_map;
   int inertial_iterations = 0;
   std::string inertial_termination;
   Eigen::VectorXd tau_rms_initial, tau_rms_final;  ///< link-side residual per joint [Nm]

@@ -25,7 +25,7 @@ struct JointCalibration {
   double motor_inertia = 0.0;      ///< B, motor rotor inertia reflected through the gear [kg m^2]
   double stiffness = 0.0;          ///< K, transmission stiffness [Nm/rad]
   double damping = 0.0;            ///< D, transmission damping [Nm s/rad]
-  double coulomb = 0.0;            ///< Coulomb friction [Nm] (motor side)
+  double coulomb = 0.0;            ///< Coulomb friction [Nm]
   double viscous = 0.0;            ///< viscous friction [Nm s/rad]
   double offset = 0.0;             ///< constant friction offset [Nm]
   double stribeck_torque = 0.0;    ///< extra static friction at zero speed [Nm]; 0 = no Stribeck
@@ -35,6 +35,11 @@ struct JointCalibration {
   double phi1 = 0.0;          ///< [Nm]
   double phi2 = 0.0;          ///< [s/rad]
   double phi3 = 0.0;          ///< [rad/s]
+  /// Share of the friction acting on the link side of the joint torque sensor [-], in [0, 1]
+  /// (docs/model.md, "Friction"): tau_f,link = share tau_f(dq), seen in tau_J; tau_f,motor =
+  /// (1 - share) tau_f(dtheta), behind the sensor. 1 (the default): all on the link side, as Gaz
+  /// et al. 2019 identified the Panda's from measured tau_J.
+  double friction_link_share = 1.0;
   double q_min = 0.0;         ///< [rad]
   double q_max = 0.0;         ///< [rad]
   double dq_max = 0.0;        ///< [rad/s]
@@ -102,8 +107,14 @@ struct Calibration {
   void validate() const;
 };
 
-/// Friction torque of one joint at velocity `v` [rad/s] -> [Nm].
+/// Friction torque of one joint at velocity `v` [rad/s] -> [Nm] (the whole curve, both sides).
 [[nodiscard]] double friction(const JointCalibration& j, double v) noexcept;
+/// Its link-side part at the link velocity dq [rad/s]: friction_link_share * friction(j, dq) [Nm],
+/// the part the joint torque sensor sees (tau_J = link dynamics + this - tau_ext).
+[[nodiscard]] double link_friction(const JointCalibration& j, double dq) noexcept;
+/// Its motor-side part at the motor velocity dtheta [rad/s]: (1 - friction_link_share) *
+/// friction(j, dtheta) [Nm], behind the sensor (tau_m - tau_J = B ddtheta + this).
+[[nodiscard]] double motor_friction(const JointCalibration& j, double dtheta) noexcept;
 
 /// Reads the `model:` section of a calibration YAML (InputError naming file and key).
 [[nodiscard]] Calibration load_calibration(const std::filesystem::path& file);

@@ -1,13 +1,15 @@
 #pragma once
 /// Physical simulation of a torque-controlled arm with elastic joints (Spong's reduced model):
 ///
-///   link side   M(q) q'' + C(q, q') q' + g(q) = tau_J + sum_c J_c(q)^T F_c
-///   motor side  B theta'' + tau_J            = tau_m - tau_f(theta')
+///   link side   M(q) q'' + C(q, q') q' + g(q) = tau_J - tau_f,link(q') + sum_c J_c(q)^T F_c
+///   motor side  B theta'' + tau_J            = tau_m - tau_f,motor(theta')
 ///   joint       tau_J = K (theta - q) + D (theta' - q')
 ///
 /// q [rad] link position, theta [rad] motor position seen through the gear, B [kg m^2] reflected
-/// rotor inertia, K [Nm/rad] / D [Nm s/rad] transmission stiffness / damping, tau_f [Nm] motor
-/// friction (model::friction), tau_m [Nm] motor torque, F_c [N] point forces in the base frame.
+/// rotor inertia, K [Nm/rad] / D [Nm s/rad] transmission stiffness / damping, tau_f,link /
+/// tau_f,motor [Nm] the calibration's friction split by its link share (model::link_friction,
+/// model::motor_friction; docs/model.md "Friction"), tau_m [Nm] motor torque, F_c [N] point
+/// forces in the base frame.
 /// B, K, D, friction and the torque-sensor noise come from the model's model::Calibration.
 ///
 /// Integrator (docs/simulator.md): a linearly implicit midpoint rule. The stiff, linear joint
@@ -58,7 +60,7 @@ struct Contact {
 struct ArmOptions {
   double dt = 1e-3;             ///< integration step h [s], in (0, 0.01]
   bool gravity = true;          ///< false: the link dynamics have no g(q) (tests)
-  bool friction = true;         ///< motor friction from the calibration
+  bool friction = true;         ///< the calibration's friction, link and motor side by its share
   double damping_scale = 1.0;   ///< multiplies the calibration's D [-], >= 0 (0: undamped)
   double noise_scale = 1.0;     ///< multiplies the calibration's torque_noise [-], >= 0
   std::uint64_t seed = 0;       ///< key of the sensor noise streams

@@ -6,7 +6,7 @@
 ///
 /// One control period at t_n (= n * period):
 ///   1. sense q, dq (as the encoders report them), theta, dtheta and the noisy tau_J of the state
-///      at t_n, g(q_n), friction estimate at dtheta_n;
+///      at t_n, g(q_n), friction estimate (motor share at dtheta_n, link share at dq_n);
 ///   2. controller step -> tau_m (held over the period), applied mode;
 ///   3. observer step -> tau_ext estimate at t_n, from the model terms the arm evaluated over the
 ///      last period (M and C dq + g at each step's midpoint: one dynamics evaluation per step is
@@ -39,25 +39,23 @@ namespace dteach::sim {
 /// The text of calibration/panda-sim.yaml as compiled in.
 [[nodiscard]] const std::string& panda_sim_calibration_yaml();
 
-/// Momentum observer with the default gain and without a link-side friction term.
-[[nodiscard]] inline estimator::Options default_observer_options() {
-  estimator::Options o;
-  o.friction = false;
-  return o;
-}
+/// Momentum observer with the default gain and the link-side friction term (the calibration's
+/// link share of its friction, which the simulated tau_J carries: docs/model.md, "Friction").
+[[nodiscard]] inline estimator::Options default_observer_options() { return estimator::Options{}; }
 
 struct ClosedLoopOptions {
   ArmOptions arm;                  ///< arm.dt is the physics step [s]
   int substeps = 1;                ///< physics steps per control period, 1..100
   double log_rate_hz = 100.0;      ///< must divide the control rate 1 / (arm.dt * substeps) [Hz]
-  bool friction_compensation = true;  ///< controller gets model::friction(dtheta) as tau_f
+  /// The controller gets tau_f = motor_friction(dtheta) + (1 + k_torque) link_friction(dq): both
+  /// shares compensated (the link share through the torque loop's set point).
+  bool friction_compensation = true;
   /// Gains (validated for the model's dof); default: panda_sim_controller_params().
   controller::Params controller = panda_sim_controller_params();
   /// The logged tau_ext's estimator: momentum (the observer, discretized on the arm's shared model
   /// terms, estimator::MidpointMomentumObserver; inertia_scale != 1 gives it a model mismatch) or
-  /// static_model (tau_ext = g(q) [+ tau_f(dq)] - tau_J: the joints' ringing shows in full). Its
-  /// friction term is off by default: the simulated friction acts on the motor side, behind the
-  /// torque sensor, so the link dynamics the estimator inverts have none (docs/simulator.md).
+  /// static_model (tau_ext = g(q) [+ tau_f,link(dq)] - tau_J: the joints' ringing shows in full).
+  /// Its friction term (on by default) is the link-side share the simulated tau_J carries.
   estimator::Options observer = default_observer_options();
   /// ConfigError "closed-loop option <field> = <value>: <constraint>" (also the nested arm,
   /// controller and observer options).
