@@ -353,6 +353,44 @@ TEST(MomentumObserver, EqualsTheObserverOnKdlToRoundOff) {
   }
 }
 
+// The midpoint form (the simulator's observer) on the same motion, whose tau_J carries the link
+// friction (up to ~1 Nm at these speeds): fed the interval's midpoint M, C dq + g and g from KDL,
+// it tracks the contact step as the first-order lag and shows nothing before it. Its friction
+// term adds tau_f,link (tau_ext = M ddq + C dq + g + tau_f - tau_J): with the opposite sign the
+// estimate before the step would be -2 tau_f (~1 Nm), and without the term the lagged -tau_f.
+TEST(MidpointMomentumObserver, AddsTheLinkFrictionAndTracksTheContactStep) {
+  model::Workspace ws(panda());
+  const Trajectory traj;
+  for (bool friction : {true, false}) {
+    ObserverOptions o;
+    o.friction = friction;
+    MidpointMomentumObserver obs(panda(), o);
+    std::vector<double> times;
+    std::vector<JointVector> r;
+    double before_step = 0.0;  // max |r| once the start-up lag has passed, before the step
+    for (int k = 0; k <= 1000; ++k) {
+      const double t = k * 1e-3;
+      const Sample s = make_sample(ws, traj, t);
+      JointVector q, dq, ddq, b, g;
+      traj.at(t - 0.5e-3, q, dq, ddq);  // the interval's midpoint
+      Eigen::MatrixXd m;
+      ws.mass_matrix(q, m);
+      ws.bias(q, dq, b);
+      ws.gravity(q, g);
+      times.push_back(t);
+      r.push_back(obs.step(t, s.dq, s.tau_J, m, b, g));
+      if (t > 0.2 && t < kStepTime) before_step = std::max(before_step, r.back().cwiseAbs().maxCoeff());
+    }
+    if (friction) {
+      expect_first_order_step(times, r, 50.0, 1e-3);
+    } else {
+      // Without the term the estimate is the lagged -tau_f: the friction is material here, so a
+      // reversed sign (twice it) could not pass the 1e-3 Nm above.
+      EXPECT_GT(before_step, 0.3);
+    }
+  }
+}
+
 #if defined(DTEACH_COUNTS_ALLOCS)
 TEST(MomentumObserver, StepDoesNotAllocate) {
   model::Workspace ws(panda());

@@ -54,11 +54,12 @@ string(JSON c1 GET "${out}" params c1 2)
 if(NOT a EQUAL 0.995 OR NOT c1 EQUAL 4)
   message(FATAL_ERROR "the identified file lost the recognizer section: a ${a}, c1[3] ${c1}")
 endif()
-# The identified calibration (with its model.links) is accepted by the model and the estimator.
+# The identified calibration (with its model.links) is accepted by the model and the estimator,
+# with its friction: the simulated tau_J carries the link-side friction (docs/model.md, "Friction").
 # hold.h5 holds 'excitation' and its motor log 'excitation_motor' (theta, dtheta, tau_m in the
 # q, dq, tau_J columns): only the link log is estimated, the motor log is copied bit for bit.
 dteach_run(estimate ${OUT}/hold.h5 --urdf ${SRC}/calibration/panda.urdf --calibration ${OUT}/ident.yaml
-    --no-friction -o ${OUT}/est.h5)
+    -o ${OUT}/est.h5)
 if(NOT out MATCHES "^estimate: 1 log\\(s\\), [0-9]+ samples, tau_ext by momentum .*; 1 motor log\\(s\\) copied unchanged \\(excitation_motor\\) -> ")
   message(FATAL_ERROR "unexpected estimate output:\n${out}")
 endif()
@@ -67,16 +68,17 @@ dteach_run(convert ${OUT}/est.h5 --log excitation_motor -o ${OUT}/motor_out.csv)
 dteach_same_files(${OUT}/motor_in.csv ${OUT}/motor_out.csv "estimate changed the motor log")
 dteach_run(convert ${OUT}/est.h5 --log excitation -o ${OUT}/link_out.csv)
 file(STRINGS ${OUT}/link_out.csv how REGEX "^# tau_ext_estimator: ")
-if(NOT how MATCHES "^# tau_ext_estimator: momentum K=.*, no friction")
+if(NOT how MATCHES "^# tau_ext_estimator: momentum K=.*, friction, ")
   message(FATAL_ERROR "the link log was not estimated: '${how}'")
 endif()
 # The identified calibration drives the simulator: a still arm simulated with it holds, at rest,
-# tau_J = g(q) of that model, so `dteach estimate --method static`, which builds its model from
-# the same file on its own, leaves round-off (< 1e-6 Nm per joint); with any other model's g the
+# tau_J = g(q) + tau_f,link(dq) of that model (the friction ~0: the arm is still), so `dteach
+# estimate --method static`, which builds its model from the same file on its own, leaves
+# round-off (< 1e-6 Nm per joint); with any other model's g the
 # residual is ~0.1-0.5 Nm (tests/sim/scenario_cli.cmake checks that contrast).
 file(WRITE ${OUT}/still.yaml "name: still\nduration_s: 1\nnoise: {torque_scale: 0}\ntimeline:\n  - {at: 0, mode: position}\n")
 dteach_run(synth scenario ${OUT}/still.yaml --seed 1 --calibration ${OUT}/ident.yaml -o ${OUT}/still.h5)
-dteach_run(estimate ${OUT}/still.h5 --method static --no-friction --calibration ${OUT}/ident.yaml
+dteach_run(estimate ${OUT}/still.h5 --method static --calibration ${OUT}/ident.yaml
     -o ${OUT}/still_est.h5)
 dteach_run(inspect ${OUT}/still_est.h5 --json -)
 foreach(j RANGE 6)

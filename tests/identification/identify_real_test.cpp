@@ -82,7 +82,7 @@ TEST(IdentifyReal, ConvergesAndHoldsTheUnidentifiableParameters) {
   const model::RobotModel init = d.truth.with_calibration(d.init_cal);
   for (bool friction : {false, true}) {
     IdentifyOptions io;
-    io.friction = friction;  // with it: link-side Coulomb + viscous + offset (no motor log)
+    io.friction = friction;  // with it: the link-side sigmoid, phi1 .. phi3 (no motor log)
     const IdentifySummary s = Identify(io, init, std::span<const log::JointLog>(&d.log, 1));
     std::printf("%s\n", s.brief_report().c_str());
     std::printf("inertial: %d iterations, %s\n", s.inertial_iterations,
@@ -90,7 +90,7 @@ TEST(IdentifyReal, ConvergesAndHoldsTheUnidentifiableParameters) {
     EXPECT_EQ(s.status, IdentifySummary::Status::converged) << s.full_report();
     EXPECT_LT(s.inertial_iterations, 50);
     EXPECT_EQ(s.friction_side, FrictionSide::link);
-    EXPECT_EQ(s.base_rank, friction ? 64 : 43);
+    EXPECT_EQ(s.base_rank, friction ? 50 : 43);  // + one phi1 column per joint
     ASSERT_EQ(s.calibration.links.size(), 7u);
     // Link 1 turns about the vertical: no torque depends on its mass.
     EXPECT_EQ(s.calibration.links[0].mass, d.init_cal.links[0].mass);
@@ -98,7 +98,9 @@ TEST(IdentifyReal, ConvergesAndHoldsTheUnidentifiableParameters) {
     for (const ParameterEstimate& p : s.parameters) {
       const bool unseen = p.name.rfind("panda_link1.", 0) == 0 ? p.name != "panda_link1.Izz"
                           : p.name == "panda_link2.m" || p.name == "panda_link2.mcz";
-      if (unseen) EXPECT_EQ(p.value, p.initial) << p.name;
+      if (unseen) {
+        EXPECT_EQ(p.value, p.initial) << p.name;
+      }
     }
     EXPECT_EQ(static_cast<int>(s.base_parameters.size()), s.base_rank);
     const EvaluationReport rt = evaluate(io, d.truth, d.hold);
@@ -106,14 +108,9 @@ TEST(IdentifyReal, ConvergesAndHoldsTheUnidentifiableParameters) {
     const EvaluationReport ri = evaluate(io, init, d.hold);
     std::printf("held-out tau_J RMS [Nm]: true %.5f, initial %.5f, identified %.5f\n",
                 overall(rt.tau_rms), overall(ri.tau_rms), overall(rd.tau_rms));
-    // With the friction known, as good as the truth; fitted, the link-side Coulomb + viscous +
-    // offset columns only approximate the plant's sigmoid (docs/identification.md, "What is
-    // left"), so only better than the start.
-    if (friction) {
-      EXPECT_LE(overall(rd.tau_rms), overall(ri.tau_rms) * (1.0 + 1e-12));
-    } else {
-      EXPECT_LT(overall(rd.tau_rms), 1.05 * overall(rt.tau_rms));
-    }
+    // As good as the truth, with the friction known and with the plant's sigmoid fitted (the
+    // link-side fit has the plant's friction model; docs/identification.md).
+    EXPECT_LT(overall(rd.tau_rms), 1.05 * overall(rt.tau_rms));
   }
 }
 

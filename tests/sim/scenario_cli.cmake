@@ -76,8 +76,22 @@ endif()
 # recursive dynamics): with the same file the residual must be round-off (< 1e-6 Nm; measured
 # ~1e-13), with the embedded Panda it is the perturbed link masses' gravity, 0.47 Nm on joint 4
 # (must exceed 0.1 Nm on some joint). And the other way round on a default-model log.
+# The estimate keeps its friction term: tau_J carries the link-side friction (docs/model.md,
+# "Friction"), ~0 on a still arm. The perturbed file's doubled friction (phi1, phi2 x 2: a slope
+# of 5.8 Nm s/rad at rest on joint 7 against its kd of 0.77) is not held still by the position
+# loop with the full link-friction compensation (joint 7 wanders at up to 0.14 rad/s), so the
+# still arm takes the perturbed file with the shipped friction: its links and B, K, D perturbed.
 file(WRITE ${OUT}/still.yaml "name: still\nduration_s: 1\nnoise: {torque_scale: 0}\ntimeline:\n  - {at: 0, mode: position}\n")
-dteach_run(synth scenario ${OUT}/still.yaml --seed 1 --calibration ${pert} -o ${OUT}/still_pert.h5)
+file(READ ${pert} still_text)
+file(READ ${SRC}/calibration/panda.yaml shipped)
+string(REGEX MATCHALL "phi[123]: [-0-9.e]+" from "${still_text}")
+string(REGEX MATCHALL "phi[123]: [-0-9.e]+" to "${shipped}")
+foreach(a b IN ZIP_LISTS from to)
+  string(REPLACE "${a}  #" "${b}  #" still_text "${still_text}")
+endforeach()
+file(WRITE ${OUT}/pert_still.yaml "${still_text}")
+set(pert_still ${OUT}/pert_still.yaml)
+dteach_run(synth scenario ${OUT}/still.yaml --seed 1 --calibration ${pert_still} -o ${OUT}/still_pert.h5)
 dteach_run(synth scenario ${OUT}/still.yaml --seed 1 -o ${OUT}/still_panda.h5)
 # residual(LOG MODEL EXPECT): EXPECT "zero" (every joint within 1e-6 Nm) or "nonzero" (some joint
 # beyond 0.1 Nm) for the static estimate of LOG with MODEL (perturbed: the file; builtin: the
@@ -85,9 +99,9 @@ dteach_run(synth scenario ${OUT}/still.yaml --seed 1 -o ${OUT}/still_panda.h5)
 function(residual log model expect)
   set(args)
   if(model STREQUAL "perturbed")
-    set(args --urdf ${urdf} --calibration ${pert})
+    set(args --urdf ${urdf} --calibration ${pert_still})
   endif()
-  dteach_run(estimate ${OUT}/${log}.h5 --method static --no-friction ${args} -o ${OUT}/est_${log}_${model}.h5)
+  dteach_run(estimate ${OUT}/${log}.h5 --method static ${args} -o ${OUT}/est_${log}_${model}.h5)
   dteach_run(inspect ${OUT}/est_${log}_${model}.h5 --json -)
   set(small TRUE)
   set(large FALSE)

@@ -32,7 +32,9 @@ namespace {
 // The friction parameters that scale the torque (not phi2, phi3, stribeck_velocity).
 bool amplitude(FrictionModel m, int k) { return m == FrictionModel::sigmoid ? k == 0 : k != 4; }
 
-void solve_motor(Stages& st) {
+// With `fit_friction` false only B is fitted, the motor-side friction (the calibration's, after
+// a link-side fit) held.
+void solve_motor(Stages& st, bool fit_friction) {
   const IdentifyOptions& o = st.o;
   const model::RobotModel& initial = st.initial;
   const Prepared& p = st.p;
@@ -57,6 +59,7 @@ void solve_motor(Stages& st) {
     // The motor side carries (1 - link_share) of the curve (docs/model.md, "Friction"): the fit
     // is of that part, written back as the curve. With no motor share only B is identified.
     const double ms = 1.0 - jc.friction_link_share;
+    const bool fit = fit_friction && ms > 0.0;
     std::vector<double> fv = friction_start(o.friction_model, jc);
     const std::vector<double> f_init = friction_values(o.friction_model, jc);
     for (int k = 0; k < nf; ++k) {
@@ -69,7 +72,7 @@ void solve_motor(Stages& st) {
       problem.AddResidualBlock(new MotorCost(&acc, &vel, &rhs, &sw, o.friction_model), nullptr,
                                &b, fv.data());
       problem.SetParameterLowerBound(&b, 0, 1e-6);
-      if (ms <= 0.0) {
+      if (!fit) {
         problem.SetParameterBlockConstant(fv.data());
       } else if (o.friction_model == FrictionModel::sigmoid) {
         problem.SetParameterLowerBound(fv.data(), 0, 0.0);
@@ -114,11 +117,11 @@ void solve_motor(Stages& st) {
       std::vector<double> cff(static_cast<std::size_t>(nf * nf), kNaN);
       if (have) {
         cov.GetCovarianceBlock(&b, &b, &cbb);
-        if (ms > 0.0) cov.GetCovarianceBlock(fv.data(), fv.data(), cff.data());
+        if (fit) cov.GetCovarianceBlock(fv.data(), fv.data(), cff.data());
       }
       s.parameters.push_back({jc.name + ".motor_inertia", jc.motor_inertia, b,
                               std::sqrt(std::max(0.0, scale * cbb))});
-      if (ms <= 0.0) continue;
+      if (!fit) continue;
       for (int k = 0; k < nf; ++k) {
         const double u = amplitude(o.friction_model, k) ? 1.0 / ms : 1.0;
         fv[static_cast<std::size_t>(k)] *= u;
@@ -129,7 +132,7 @@ void solve_motor(Stages& st) {
       }
     }
     jc.motor_inertia = b;
-    if (ms > 0.0) set_friction(o.friction_model, fv.data(), jc);
+    if (fit) set_friction(o.friction_model, fv.data(), jc);
   }
   const model::RobotModel m1 = initial.with_calibration(s.calibration);
   s.motor_rms_final = rms_cols(motor_residuals(m1, p));
@@ -256,7 +259,7 @@ IdentifySummary Identify(const IdentifyOptions& o, const model::RobotModel& init
     if (moves[static_cast<std::size_t>(j)] || !(o.inertial || o.friction)) continue;
     s.warnings.push_back("joint " + std::to_string(j + 1) + " '" + joint_name(initial, j) +
                          "' never moves (range " + num(p.range(j)) + " rad): its friction" +
-                         (side == FrictionSide::motor ? " and motor_inertia" : "") +
+                         (o.friction && p.has_motor ? " and motor_inertia" : "") +
                          " cannot be identified and keep their initial values");
   }
 
@@ -266,12 +269,19 @@ IdentifySummary Identify(const IdentifyOptions& o, const model::RobotModel& init
   Stages st{o, initial, p, moves, loss, passes, s, true, progress};
   // Units of progress: the Ceres solves ahead (IRLS passes of each problem, per joint on the
   // motor side and for the elasticity).
-  if (o.inertial || link_friction) st.total += passes;
-  if (o.friction && side == FrictionSide::motor) st.total += std::int64_t{passes} * moving;
+  if (o.inertial || link_friction) {
+    const bool shaped = link_friction && o.friction_model != FrictionModel::coulomb_viscous;
+    st.total += std::int64_t{passes} * (shaped ? 1 + kMaxShapeRounds : 1);
+  }
+  // Friction fitted on the link side with motor logs at hand: B still comes from the motor side.
+  const bool motor_b = link_friction && p.has_motor;
+  if ((o.friction && side == FrictionSide::motor) || motor_b)
+    st.total += std::int64_t{passes} * moving;
   if (o.elasticity) st.total += n;
   if (progress) progress(0, st.total);
   if (o.inertial || link_friction) solve_inertial(st, link_friction);
-  if (o.friction && side == FrictionSide::motor) solve_motor(st);
+  if (o.friction && side == FrictionSide::motor) solve_motor(st, true);
+  if (motor_b) solve_motor(st, false);
   if (o.elasticity) solve_elasticity(st);
   const bool all_converged = st.all_converged;
 
@@ -296,10 +306,11 @@ EvaluationReport evaluate(const IdentifyOptions& o, const model::RobotModel& m,
   detail::Prepared p = detail::prepare(o, m.dof(), noise_of(m), logs, false, false);
   EvaluationReport r;
   r.samples = p.q.rows();
-  // The model's own link-side friction (any friction model) is part of its tau_J prediction.
-  p.tau = without_link_friction(p, m.calibration());
-  r.tau_rms = rms_cols(link_residuals(m, p, false, model_params(m)));
+  // The motor side balances the measured tau_J; the link side's prediction includes the model's
+  // own link-side friction (any friction model), so it is taken off tau_J after.
   if (p.has_motor) r.motor_rms = rms_cols(motor_residuals(m, p));
+  p.tau = without_link_friction(p, m.calibration());
+  r.tau_rms = rms_cols(link_residuals(m, p, nullptr, model_params(m)));
   // The momentum observer over each link log's contact-free rows (the observer restarts after
   // every excluded stretch, as it would after a contact).
   estimator::Options eo;

@@ -182,9 +182,12 @@ bool MotorCost::Evaluate(double const* const* x, double* res, double** jac) cons
       const double e0 = std::exp(-f[1] * f[2]);
       const double s1 = 1.0 / (1.0 + e1), s0 = 1.0 / (1.0 + e0);
       tf = f[0] * (s1 - s0);
+      // s^2 e = ds/dx; a trial phi2 far out overflows e (s = 0 there, and so is the slope).
+      const double g1 = std::isfinite(e1) ? s1 * s1 * e1 : 0.0;
+      const double g0 = std::isfinite(e0) ? s0 * s0 * e0 : 0.0;
       d[0] = s1 - s0;
-      d[1] = f[0] * (s1 * s1 * e1 * (v + f[2]) - s0 * s0 * e0 * f[2]);
-      d[2] = f[0] * f[1] * (s1 * s1 * e1 - s0 * s0 * e0);
+      d[1] = f[0] * (g1 * (v + f[2]) - g0 * f[2]);
+      d[2] = f[0] * f[1] * (g1 - g0);
     } else {
       const double sg = v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0);
       tf = f[0] * sg + f[1] * v + f[2];
@@ -260,29 +263,107 @@ std::string joint_name(const model::RobotModel& m, int j) {
   return m.calibration().joints[static_cast<std::size_t>(j)].name;
 }
 
-Eigen::Index link_columns(int dof, bool link_friction) {
-  return 10 * dof + (link_friction ? 3 * dof : 0);
+int LinkFriction::per_joint() const noexcept {
+  switch (model) {
+    case FrictionModel::sigmoid:
+      return 1;
+    case FrictionModel::coulomb_viscous:
+      return 3;
+    case FrictionModel::stribeck:
+      return 4;
+  }
+  return 3;
 }
 
-void regressor_rows(Regressor& reg, const Prepared& p, Eigen::Index k, bool link_friction,
-                    RowMatrix& y) {
-  const int n = p.dof;
-  reg.compute(p.q.row(k).data(), p.dq.row(k).data(), p.ddq.row(k).data(), y.leftCols(10 * n));
-  if (link_friction) {
-    y.rightCols(3 * n).setZero();
-    for (int j = 0; j < n; ++j) {
-      const double v = p.dq(k, j);
-      y(j, 10 * n + 3 * j) = v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0);
-      y(j, 10 * n + 3 * j + 1) = v;
-      y(j, 10 * n + 3 * j + 2) = 1.0;
+std::vector<std::string> LinkFriction::names() const {
+  switch (model) {
+    case FrictionModel::sigmoid:
+      return {"phi1"};
+    case FrictionModel::coulomb_viscous:
+      return {"coulomb", "viscous", "offset"};
+    case FrictionModel::stribeck:
+      return {"coulomb", "viscous", "offset", "stribeck_torque"};
+  }
+  return {};
+}
+
+void LinkFriction::basis(int j, double v, double* out) const noexcept {
+  const std::array<double, 2>& sh = shape[static_cast<std::size_t>(j)];
+  if (model == FrictionModel::sigmoid) {
+    // model::friction's sigmoid with phi1 = 1 (0 at v = 0; its offset is held, as on the motor
+    // side: a free one would trade off against phi3).
+    out[0] = 1.0 / (1.0 + std::exp(-sh[0] * (v + sh[1]))) - 1.0 / (1.0 + std::exp(-sh[0] * sh[1]));
+    return;
+  }
+  const double sg = v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0);
+  out[0] = sg;
+  out[1] = v;
+  out[2] = 1.0;
+  if (model == FrictionModel::stribeck) {
+    const double r = v / sh[0];
+    out[3] = std::exp(-r * r) * sg;
+  }
+}
+
+std::vector<double> LinkFriction::start(int j, const model::JointCalibration& jc) {
+  const std::vector<double> f = friction_start(model, jc);
+  std::array<double, 2>& sh = shape[static_cast<std::size_t>(j)];
+  switch (model) {
+    case FrictionModel::sigmoid:
+      sh = {f[1], f[2]};
+      return {f[0]};
+    case FrictionModel::coulomb_viscous:
+      sh = {0.0, 0.0};
+      return f;
+    case FrictionModel::stribeck:
+      sh = {f[4], 0.0};
+      return {f[0], f[1], f[2], f[3]};
+  }
+  return f;
+}
+
+void LinkFriction::write(int j, const double* c, model::JointCalibration& jc) const {
+  const std::array<double, 2>& sh = shape[static_cast<std::size_t>(j)];
+  switch (model) {
+    case FrictionModel::sigmoid: {
+      const double f[3] = {c[0], sh[0], sh[1]};
+      set_friction(model, f, jc);  // the offset kept
+      return;
+    }
+    case FrictionModel::coulomb_viscous:
+      set_friction(model, c, jc);
+      return;
+    case FrictionModel::stribeck: {
+      const double f[5] = {c[0], c[1], c[2], c[3], sh[0]};
+      set_friction(model, f, jc);
+      return;
     }
   }
 }
 
-Normal accumulate(const model::RobotModel& m, const Prepared& p, bool link_friction,
+Eigen::Index link_columns(int dof, const LinkFriction* lf) {
+  return 10 * dof + (lf ? lf->per_joint() * dof : 0);
+}
+
+void regressor_rows(Regressor& reg, const Prepared& p, Eigen::Index k, const LinkFriction* lf,
+                    RowMatrix& y) {
+  const int n = p.dof;
+  reg.compute(p.q.row(k).data(), p.dq.row(k).data(), p.ddq.row(k).data(), y.leftCols(10 * n));
+  if (lf) {
+    const int w = lf->per_joint();
+    y.rightCols(w * n).setZero();
+    double b[4];
+    for (int j = 0; j < n; ++j) {
+      lf->basis(j, p.dq(k, j), b);
+      for (int c = 0; c < w; ++c) y(j, 10 * n + w * j + c) = b[c];
+    }
+  }
+}
+
+Normal accumulate(const model::RobotModel& m, const Prepared& p, const LinkFriction* lf,
                   const RowMatrix* weights) {
   const int n = p.dof;
-  const Eigen::Index cols = link_columns(n, link_friction);
+  const Eigen::Index cols = link_columns(n, lf);
   Regressor reg(m);
   Normal ne;
   ne.ata = Eigen::MatrixXd::Zero(cols, cols);
@@ -299,7 +380,7 @@ Normal accumulate(const model::RobotModel& m, const Prepared& p, bool link_frict
     rows = 0;
   };
   for (Eigen::Index k = 0; k < p.q.rows(); ++k) {
-    regressor_rows(reg, p, k, link_friction, y);
+    regressor_rows(reg, p, k, lf, y);
     for (int j = 0; j < n; ++j) {
       const double s = weights ? std::sqrt((*weights)(k, j)) : 1.0;
       a.row(rows) = s * y.row(j);
@@ -313,14 +394,14 @@ Normal accumulate(const model::RobotModel& m, const Prepared& p, bool link_frict
   return ne;
 }
 
-RowMatrix link_residuals(const model::RobotModel& m, const Prepared& p, bool link_friction,
+RowMatrix link_residuals(const model::RobotModel& m, const Prepared& p, const LinkFriction* lf,
                          const Eigen::VectorXd& theta) {
   const int n = p.dof;
   Regressor reg(m);
-  RowMatrix y(n, link_columns(n, link_friction));
+  RowMatrix y(n, link_columns(n, lf));
   RowMatrix r(p.q.rows(), n);
   for (Eigen::Index k = 0; k < p.q.rows(); ++k) {
-    regressor_rows(reg, p, k, link_friction, y);
+    regressor_rows(reg, p, k, lf, y);
     r.row(k) = (p.tau.row(k).transpose() - y * theta).transpose();
   }
   return r;
@@ -329,18 +410,6 @@ RowMatrix link_residuals(const model::RobotModel& m, const Prepared& p, bool lin
 Eigen::VectorXd rms_cols(const RowMatrix& r) {
   if (r.rows() == 0) return Eigen::VectorXd::Zero(r.cols());
   return (r.colwise().squaredNorm() / static_cast<double>(r.rows())).cwiseSqrt().transpose();
-}
-
-Eigen::VectorXd link_friction_theta(const model::Calibration& c) {
-  Eigen::VectorXd f(3 * static_cast<Eigen::Index>(c.joints.size()));
-  for (std::size_t j = 0; j < c.joints.size(); ++j) {
-    const auto& jc = c.joints[j];
-    const auto k = static_cast<Eigen::Index>(3 * j);
-    f(k) = jc.phi1 > 0.0 ? 0.0 : jc.coulomb;
-    f(k + 1) = jc.phi1 > 0.0 ? 0.0 : jc.viscous;
-    f(k + 2) = jc.offset;
-  }
-  return f;
 }
 
 RowMatrix motor_residuals(const model::RobotModel& m, const Prepared& p) {

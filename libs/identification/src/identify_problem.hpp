@@ -5,6 +5,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <limits>
 #include <memory>
 #include <string>
@@ -160,6 +161,32 @@ std::unique_ptr<ceres::LossFunction> make_loss(const IdentifyOptions& o);
 double loss_weight(const ceres::LossFunction* loss, double r);
 ceres::Solver::Options solver_options(const IdentifyOptions& o);
 
+// ------------------------------------------------------------------ link-side friction
+// The link-side friction inside the tau_J regression (docs/identification.md, "Friction on the
+// link side"). Per joint, the friction model's linear coefficients are regression columns and its
+// shape parameters (the sigmoid's phi2, phi3; Stribeck's velocity) are held at `shape` during the
+// linear solve; identify_inertial.cpp refits the shape in turn. The coefficients are the link
+// side's, i.e. the link share times the curve's.
+struct LinkFriction {
+  FrictionModel model = FrictionModel::sigmoid;
+  // Per joint: sigmoid (phi2 [s/rad], phi3 [rad/s]); stribeck (stribeck_velocity [rad/s], unused).
+  std::vector<std::array<double, 2>> shape;
+
+  // sigmoid: phi1 (the offset held); coulomb: coulomb, viscous, offset; stribeck: + stribeck_torque.
+  [[nodiscard]] int per_joint() const noexcept;
+  // The column of the offset, -1 when the offset is held (sigmoid).
+  [[nodiscard]] int offset_index() const noexcept { return model == FrictionModel::sigmoid ? -1 : 2; }
+  [[nodiscard]] bool shaped() const noexcept { return model != FrictionModel::coulomb_viscous; }
+  [[nodiscard]] std::vector<std::string> names() const;
+  // The basis functions of joint j at the link velocity v [rad/s]: out[0 .. per_joint()).
+  void basis(int j, double v, double* out) const noexcept;
+  // A calibration joint's start in this form: its shape into shape[j], its coefficients returned
+  // (not yet times the link share).
+  std::vector<double> start(int j, const model::JointCalibration& jc);
+  // Writes coefficients `c` (the curve's, i.e. divided by the share) and shape j into jc.
+  void write(int j, const double* c, model::JointCalibration& jc) const;
+};
+
 // ------------------------------------------------------------------ link-side regression
 std::string joint_name(const model::RobotModel& m, int j);
 
@@ -171,16 +198,17 @@ struct Normal {
   double btb = 0.0;
 };
 
-Eigen::Index link_columns(int dof, bool link_friction);
-void regressor_rows(Regressor& reg, const Prepared& p, Eigen::Index k, bool link_friction,
+// `lf` null: no link friction columns. After the 10 x dof inertial columns, lf->per_joint()
+// columns per joint.
+Eigen::Index link_columns(int dof, const LinkFriction* lf);
+void regressor_rows(Regressor& reg, const Prepared& p, Eigen::Index k, const LinkFriction* lf,
                     RowMatrix& y);
-Normal accumulate(const model::RobotModel& m, const Prepared& p, bool link_friction,
+Normal accumulate(const model::RobotModel& m, const Prepared& p, const LinkFriction* lf,
                   const RowMatrix* weights);
 // Per-joint residual tau - Y theta of the prepared samples (and the loss weights of them).
-RowMatrix link_residuals(const model::RobotModel& m, const Prepared& p, bool link_friction,
+RowMatrix link_residuals(const model::RobotModel& m, const Prepared& p, const LinkFriction* lf,
                          const Eigen::VectorXd& theta);
 Eigen::VectorXd rms_cols(const RowMatrix& r);
-Eigen::VectorXd link_friction_theta(const model::Calibration& c);
 RowMatrix motor_residuals(const model::RobotModel& m, const Prepared& p);
 FrictionSide resolve_side(const IdentifyOptions& o, bool has_motor, const model::Calibration& c);
 std::vector<double> noise_of(const model::RobotModel& m);

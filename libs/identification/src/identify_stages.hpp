@@ -25,11 +25,16 @@ struct Stages {
   bool all_converged = true;
   const Progress& progress;
   std::int64_t done = 0, total = 0;
-  void solved() {
-    ++done;
-    if (progress) progress(done, total);
+  void solved() { skip(1); }
+  void skip(std::int64_t units) {
+    done += units;
+    if (progress && units > 0) progress(done, total);
   }
 };
+
+// Rounds of (linear solve with the link friction's shape held, shape refit) at most, after the
+// first linear solve: with a shaped link friction the link side has (1 + this) x passes solves.
+inline constexpr int kMaxShapeRounds = 30;
 
 // The link side (identify_inertial.cpp): inertial parameters in base-parameter coordinates, with
 // the link friction columns when `link_friction`.

@@ -119,7 +119,10 @@ struct IdentifySummary {
   /// link, then 3 per joint with link friction: coulomb, viscous, offset): beta = base_map theta.
   std::vector<BaseParameterEstimate> base_parameters;
   Eigen::MatrixXd base_map;
-  int inertial_iterations = 0;
+  int inertial_iterations = 0;  ///< Ceres iterations of the last linear solve
+  /// Shape refits of the link-side friction (the sigmoid's phi2, phi3) before the final linear
+  /// solve; 0 without link friction or with the linear Coulomb model.
+  int link_friction_rounds = 0;
   std::string inertial_termination;
   Eigen::VectorXd tau_rms_initial, tau_rms_final;  ///< link-side residual per joint [Nm]
   // Friction.
