@@ -5,8 +5,8 @@
 /// per-joint friction with the reflected motor inertia, and joint elasticity (K, D) with the
 /// measured ringing attenuation per period that the recognizer's `a` must exceed.
 ///
-/// Which signal identifies what (the simulator puts friction on the motor side, behind the
-/// torque sensor):
+/// Which signal identifies what (friction split by the calibration's link share, docs/model.md
+/// "Friction"; the Panda's is all on the link side, in tau_J):
 ///   link side   tau_J = M(q) ddq + C(q, dq) dq + g(q) [+ tau_f,link(dq)]     -> inertial (+ link
 ///   friction) motor side  tau_m - tau_J = B ddtheta + tau_f(dtheta)                  -> B, motor
 ///   friction joint       tau_J = K (theta - q) + D (dtheta - dq)                     -> K, D
@@ -36,8 +36,10 @@ using log::kMotorLogSuffix;
 /// the calibration takes them only when every link comes out consistent, otherwise a warning).
 enum class InertialMode { physical, base };
 enum class FrictionModel { sigmoid, coulomb_viscous, stribeck };
-/// motor: from motor logs (tau_m - tau_J); link: Coulomb + viscous + offset inside the tau_J
-/// regression; automatic: motor when every link log has its motor log, else link.
+/// motor: from motor logs (tau_m - tau_J); link: inside the tau_J regression, in the friction
+/// model's form (the sigmoid: phi1 a column, phi2 and phi3 refitted between linear solves; B still
+/// from motor logs when they exist); automatic: motor when every link log has its motor log and
+/// some joint has a motor share, else link.
 enum class FrictionSide { automatic, motor, link };
 enum class RobustLoss { none, huber, cauchy };
 
@@ -116,7 +118,8 @@ struct IdentifySummary {
   /// cond of the column-scaled regressor restricted to its identifiable subspace [-]
   double condition_number = 0.0;
   /// The identified base parameters, and their map from the link-side parameter vector (10 per
-  /// link, then 3 per joint with link friction: coulomb, viscous, offset): beta = base_map theta.
+  /// link, then per joint with link friction its linear coefficients: sigmoid phi1; coulomb:
+  /// coulomb, viscous, offset; stribeck: + stribeck_torque): beta = base_map theta.
   std::vector<BaseParameterEstimate> base_parameters;
   Eigen::MatrixXd base_map;
   int inertial_iterations = 0;  ///< Ceres iterations of the last linear solve
@@ -143,7 +146,9 @@ struct IdentifySummary {
 /// InputError for unusable data (no link log, wrong dof, every joint static, elasticity without
 /// motor logs, ...); warnings for what cannot be identified (named). `progress` counts Ceres
 /// solves: (0, total) once the logs are prepared, then one unit per solve (each IRLS pass of the
-/// inertial problem, of each moving joint's motor-side problem, and each joint's elasticity).
+/// inertial problem, of each moving joint's motor-side problem, and each joint's elasticity). With
+/// a link-side sigmoid the inertial problem counts its 30 possible rounds; the rounds it did not
+/// need are counted as done in one step.
 [[nodiscard]] IdentifySummary Identify(const IdentifyOptions& options,
                                        const model::RobotModel& initial,
                                        std::span<const log::JointLog> logs,
