@@ -25,6 +25,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "dteach/log/io.hpp"
 
@@ -229,7 +230,8 @@ void stream_read(benchmark::State& state, const dteach::log::LogRef& ref, Index 
   state.counters["file_MB"] = static_cast<double>(fs::file_size(ref.file)) / 1e6;
 }
 
-/// range(0): block size [samples]; range(1): deflate level of the file (0 = uncompressed).
+/// range(0): block size [samples]; range(1): deflate level of the file with shuffle (4 = the old
+/// default, 1 = today's, 0 = uncompressed); counter file_MB = the file's size.
 void BM_Hdf5StreamRead(benchmark::State& state) {
   BenchFiles& files = BenchFiles::instance();
   const fs::path& path = files.file(static_cast<int>(state.range(1)));
@@ -241,8 +243,90 @@ BENCHMARK(BM_Hdf5StreamRead)
     ->ArgNames({"block", "deflate"})
     ->Args({4096, 4})
     ->Args({65536, 4})
+    ->Args({4096, 1})
+    ->Args({65536, 1})
     ->Args({4096, 0})
     ->Args({65536, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+/// A dataset of many short logs, as `synth dataset` writes: 200 logs of 2001 samples (20 s at
+/// 100 Hz; t, q, dq, tau_ext, state, 4 labels each). range(0) = 0: the old default (shuffle +
+/// deflate 4, 4096-row chunks whatever the log's length); 1: today's (shuffle + deflate 1, chunks
+/// capped at the log's length). Every log opened (header, labels) and streamed in 65536-row blocks.
+const fs::path& dataset_file(bool new_default) {
+  using namespace dteach::log;
+  static std::map<bool, fs::path> files;
+  fs::path& p = files[new_default];
+  if (!p.empty()) return p;
+  static const fs::path dir =
+      fs::temp_directory_path() / ("dteach-bench-dataset-" + std::to_string(::getpid()));
+  static const struct Cleanup {
+    ~Cleanup() {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  } cleanup;
+  fs::create_directories(dir);
+  p = dir / (new_default ? "new.h5" : "old.h5");
+  constexpr Index kRows = 2001;
+  Hdf5Writer writer(p, {.deflate_level = new_default ? 1 : 4, .shuffle = true});
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  Layout layout;
+  layout.dof = kDof;
+  layout.set_channel(Channel::tau_ext, true);
+  layout.has_state = true;
+  for (int k = 0; k < 200; ++k) {
+    Metadata meta;
+    meta.name = "sim_" + std::to_string(100000 + k);
+    meta.robot = "panda";
+    meta.dof = kDof;
+    meta.nominal_rate_hz = 100.0;
+    SampleBlock b;
+    b.resize(layout, kRows);
+    for (Index i = 0; i < kRows; ++i) {
+      const double t = static_cast<double>(i) * 0.01;
+      b.t[i] = t;
+      b.state[i] = i < kRows / 2 ? 1 : 2;
+      for (Index j = 0; j < kDof; ++j) {
+        b[Channel::q](i, j) = 0.5 * std::sin(0.3 * t + static_cast<double>(j)) + 1e-5 * noise(rng);
+        b[Channel::dq](i, j) = 0.15 * std::cos(0.3 * t + static_cast<double>(j)) + 1e-3 * noise(rng);
+        b[Channel::tau_ext](i, j) = 0.05 * noise(rng);
+      }
+    }
+    writer.begin_log(meta, layout, new_default ? kRows : 0);
+    writer.append(b);
+    const std::vector<Label> labels = {{LabelKind::double_tap, 2.0, 2.4, 1},
+                                       {LabelKind::single_tap, 6.0, 6.1, 2},
+                                       {LabelKind::push, 9.0, 10.0, 3},
+                                       {LabelKind::double_tap, 15.0, 15.4, 4}};
+    writer.end_log(labels);
+  }
+  writer.commit();
+  return p;
+}
+
+void BM_Hdf5DatasetRead(benchmark::State& state) {
+  const fs::path& path = dataset_file(state.range(0) != 0);
+  const std::vector<fs::path> paths{path};
+  dteach::log::SampleBlock b;
+  long long samples = 0;
+  for (auto _ : state) {
+    for (const auto& ref : dteach::log::list_logs(paths)) {
+      auto reader = dteach::log::open_log(ref);
+      benchmark::DoNotOptimize(reader->header().labels.data());
+      while (reader->next(b, 65536)) samples += b.rows();
+    }
+  }
+  state.SetItemsProcessed(samples);
+  state.counters["file_MB"] = static_cast<double>(fs::file_size(path)) / 1e6;
+}
+
+BENCHMARK(BM_Hdf5DatasetRead)
+    ->ArgName("new_default")
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -1,11 +1,11 @@
 // Scoring pipeline cost relative to just reading the log (target: score within 2x of read).
 //
-// Writes once, into a temporary directory removed at exit, one HDF5 file (default writer options:
-// deflate 4 + shuffle, as recorded logs are) holding one 7-joint log of DTEACH_BENCH_SAMPLES
+// Writes once per setting, into a temporary directory removed at exit, one HDF5 file (range(0) =
+// the deflate level with shuffle: 4 = the old default, 1 = today's default) holding one 7-joint log of DTEACH_BENCH_SAMPLES
 // samples (default 10^7 = 2.8 h at 1 kHz): t, q, dq, tau_ext and state, sensor noise everywhere,
 // a labelled double tap every 4 s (receptor joint cycling 1..7) and a labelled single tap every 8 s.
 //
-//  BM_ReadAll: log::open_log + next() in 65536-row blocks over every dataset.
+//  BM_ReadAll: log::open_log + next() in 65536-row blocks over every dataset; counter file_MB.
 //  BM_Score:   scoring::score on the same file (read + state timeline + recognizer + matching).
 //              Counter x_read = this run's time / median BM_ReadAll time of this process.
 //
@@ -22,6 +22,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <numbers>
 #include <random>
 #include <string>
@@ -67,9 +69,11 @@ double half_sine(double t, double t0) {
 
 class BenchFile {
  public:
-  static BenchFile& instance() {
-    static BenchFile file;
-    return file;
+  static BenchFile& instance(int deflate_level) {
+    static std::map<int, std::unique_ptr<BenchFile>> files;
+    auto& f = files[deflate_level];
+    if (!f) f.reset(new BenchFile(deflate_level));
+    return *f;
   }
   BenchFile(const BenchFile&) = delete;
   BenchFile& operator=(const BenchFile&) = delete;
@@ -91,9 +95,11 @@ class BenchFile {
   void record_read(double seconds) { read_s_.push_back(seconds); }
 
  private:
-  BenchFile()
-      : dir_(fs::temp_directory_path() / ("dteach-bench-score-" + std::to_string(::getpid()))),
+  explicit BenchFile(int deflate_level)
+      : dir_(fs::temp_directory_path() / ("dteach-bench-score-" + std::to_string(::getpid()) +
+                                          "-deflate" + std::to_string(deflate_level))),
         path_(dir_ / "bench.h5"),
+        deflate_level_(deflate_level),
         samples_(sample_count()) {
     fs::create_directories(dir_);
     write();
@@ -128,7 +134,7 @@ class BenchFile {
       }
     }
 
-    Hdf5Writer writer(path_);
+    Hdf5Writer writer(path_, {.deflate_level = deflate_level_, .shuffle = deflate_level_ > 0});
     writer.begin_log(meta, layout);
     std::mt19937_64 rng(7);
     // Uniform noise from raw bits: cheap and identical on every platform (std::normal_distribution
@@ -172,12 +178,13 @@ class BenchFile {
 
   fs::path dir_;
   fs::path path_;
+  int deflate_level_;
   Index samples_;
   std::vector<double> read_s_;
 };
 
 void BM_ReadAll(benchmark::State& state) {
-  BenchFile& file = BenchFile::instance();
+  BenchFile& file = BenchFile::instance(static_cast<int>(state.range(0)));
   const dteach::log::LogRef ref{file.path(), "bench", dteach::log::Format::hdf5};
   dteach::log::SampleBlock b;
   for (auto _ : state) {
@@ -196,11 +203,18 @@ void BM_ReadAll(benchmark::State& state) {
     }
   }
   state.SetItemsProcessed(state.iterations() * file.samples());
+  state.counters["file_MB"] = static_cast<double>(fs::file_size(file.path())) / 1e6;
 }
-BENCHMARK(BM_ReadAll)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_ReadAll)
+    ->ArgName("deflate")
+    ->Arg(4)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 void BM_Score(benchmark::State& state) {
-  BenchFile& file = BenchFile::instance();
+  BenchFile& file = BenchFile::instance(static_cast<int>(state.range(0)));
   const std::vector<fs::path> paths{file.path()};
   const dteach::recognizer::Params params;  // Table 2
   const dteach::scoring::ScoreOptions options;
@@ -220,6 +234,12 @@ void BM_Score(benchmark::State& state) {
   const double read = file.median_read_s();
   if (read > 0.0) state.counters["x_read"] = seconds / read;
 }
-BENCHMARK(BM_Score)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Score)
+    ->ArgName("deflate")
+    ->Arg(4)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 }  // namespace

@@ -37,6 +37,7 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp
 dteach_add_library(log
   SOURCES src/log.cpp src/source.cpp src/inspect.cpp src/convert.cpp
           src/hdf5_common.cpp src/hdf5_labels.cpp src/hdf5_reader.cpp src/hdf5_writer.cpp
+          src/hdf5_chunks.cpp src/hdf5_options.cpp
           src/csv_text.cpp src/csv_header.cpp src/csv_labels.cpp src/csv_reader.cpp src/csv_writer.cpp
           src/columns.cpp src/sanity.cpp ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp
           src/cdr.cpp src/ros_messages.cpp src/mcap_records.cpp src/mcap_reader.cpp

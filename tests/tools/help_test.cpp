@@ -148,6 +148,7 @@ const std::map<std::string, std::string> kMetavar = {
     {"--payload", "M,X,Y,Z|PRESET|FILE"}, {"--zero-offset", "none|start|standstill"},
     {"--teach-force", "NM"},
     {"--topic", "NAME"},    {"--time", "header|receive"},
+    {"--compression", "none|deflate[:LEVEL]|lz4|zstd"},
 };
 
 // Where the same option means another thing, so its metavar differs on purpose.

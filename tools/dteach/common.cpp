@@ -114,6 +114,29 @@ CLI::Option* add_seed_option(CLI::App& cmd, std::uint64_t& seed, const std::stri
   return cmd.add_option("--seed", seed, help)->check(unsigned_integer())->type_name("N");
 }
 
+CLI::Option* add_compression_option(CLI::App& cmd, std::string& text) {
+  text = log::hdf5_compression_name(log::Hdf5WriteOptions{});
+  return cmd
+      .add_option("--compression", text,
+                  "Compression of HDF5 outputs: shuffle + deflate (gzip, readable by any HDF5 "
+                  "reader), none, or the lz4 / zstd filter plugins (which every reader then "
+                  "needs)")
+      ->check(CLI::Validator(
+          [](std::string& s) -> std::string {
+            const bool level = s.size() == 9 && s.rfind("deflate:", 0) == 0 && s[8] >= '0' &&
+                               s[8] <= '9';
+            if (level || s == "none" || s == "deflate" || s == "lz4" || s == "zstd") return {};
+            return "'" + s + "': expected none, deflate, deflate:LEVEL (0..9), lz4 or zstd";
+          },
+          ""))
+      ->type_name("none|deflate[:LEVEL]|lz4|zstd")
+      ->capture_default_str();
+}
+
+log::Hdf5WriteOptions hdf5_write_options(const std::string& text) {
+  return log::parse_hdf5_compression(text, "--compression");
+}
+
 CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::string& help) {
   return cmd
       .add_option("--threads", text, help)

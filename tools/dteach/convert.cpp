@@ -21,6 +21,7 @@ struct ConvertArgs {
   bool allow_nan = false;
   LogInputArgs log_input;
   bool force = false;
+  std::string compression;  ///< --compression
   bool plain = false;
 };
 
@@ -34,6 +35,7 @@ void run_convert(const ConvertArgs& args) {
   options.bag = bag_options(args.log_input);
   options.force = args.force;
   options.plain = args.plain;
+  options.hdf5 = hdf5_write_options(args.compression);
   const log::ConvertPlan plan = log::PlanConvert(options);
   std::vector<log::LogRef> refs;
   for (const auto& item : plan.items) refs.push_back(item.source);
@@ -53,6 +55,7 @@ void register_convert(CLI::App& app) {
       ->check(input_path());
   add_output_option(*sub, args->output,
                     "Output: *.h5 for CSV input; *.csv or a directory for HDF5 input", "FILE|DIR/");
+  add_compression_option(*sub, args->compression);
   sub->add_option("--log", args->log, "Convert only the log with this name")->type_name("NAME");
   sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (kept as they are)");
   add_log_input_options(*sub, args->log_input);

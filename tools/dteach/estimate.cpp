@@ -36,6 +36,7 @@ struct EstimateArgs {
   bool allow_nan = false;
   LogInputArgs log_input;
   bool force = false;
+  std::string compression;  ///< --compression
 };
 
 void run_estimate(const EstimateArgs& args) {
@@ -56,6 +57,7 @@ void run_estimate(const EstimateArgs& args) {
     }
   }
   OutputPlan plan(args.force);
+  plan.hdf5(hdf5_write_options(args.compression));
   plan.logs(paths).inputs(args.model.files()).log(args.output, kind);
   if (kind == LogTarget::csv && refs.size() != 1) {
     throw ConfigError("output '" + args.output.string() + "' is one CSV log but the input has " +
@@ -103,6 +105,7 @@ void register_estimate(CLI::App& app) {
       ->check(input_path())
       ->type_name("");
   add_output_option(*sub, args->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv for one log");
+  add_compression_option(*sub, args->compression);
   add_model_options(*sub, args->model);
   add_log_input_options(*sub, args->log_input);
   sub->add_option("--method", args->method,

@@ -125,7 +125,7 @@ void OutputPlan::stage_logs(const fs::path& target, std::span<const log::JointLo
     }
     log::stage_csv(set(), target, logs.front());
   } else {
-    log::write_hdf5(stage(target), logs);
+    log::write_hdf5(stage(target), logs, hdf5_);
   }
 }
 

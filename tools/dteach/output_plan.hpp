@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dteach/core/atomic_file.hpp"
+#include "dteach/log/io.hpp"
 #include "dteach/log/log.hpp"
 
 namespace dteach::cli {
@@ -66,6 +67,11 @@ class OutputPlan {
   [[nodiscard]] const std::filesystem::path& stage(const std::filesystem::path& target);
   /// `text` as the file `target`; "-": standard output, after the report; empty: nothing.
   void stage_text(const std::filesystem::path& target, std::string text);
+  /// How stage_logs writes HDF5 (`--compression`, hdf5_write_options).
+  OutputPlan& hdf5(const log::Hdf5WriteOptions& options) {
+    hdf5_ = options;
+    return *this;
+  }
   /// Logs as `target`: one CSV log (with its sidecar) or an HDF5 file, by its extension.
   void stage_logs(const std::filesystem::path& target, std::span<const log::JointLog> logs);
   /// `target` is not produced by this run: an existing file there is removed at commit().
@@ -82,6 +88,7 @@ class OutputPlan {
   std::filesystem::path dir_;
   std::optional<OutputSet> set_;
   std::optional<std::string> stdout_doc_;
+  log::Hdf5WriteOptions hdf5_;
 };
 
 }  // namespace dteach::cli

@@ -51,6 +51,7 @@ struct ReplayArgs {
   double teach_force = 0.0;
   CLI::Option* teach_force_opt = nullptr;  // the teaching audit only
   bool force = false;
+  std::string compression;  ///< --compression
   bool quiet = false;
   ModelArgs model;  // closed loop only
   LogInputArgs input;  // --log only
@@ -79,6 +80,7 @@ void run_closed(const ReplayArgs& a) {
   const fs::path log_out = dir / "log.h5", tl_out = dir / "timeline.csv",
                  st_out = dir / "stats.json";
   OutputPlan plan(a.force);
+  plan.hdf5(hdf5_write_options(a.compression));
   plan.input(a.trajectory).input(a.scenario).input(sim::controller_file(sc));
   plan.inputs(a.model.files()).input(a.params_file);
   plan_session_outputs(plan, dir, {log_out, tl_out, st_out}, a.timeline);
@@ -152,6 +154,7 @@ void run_audit(const ReplayArgs& a) {
   const fs::path dec_out = dir / "decided.h5", tl_out = dir / "timeline.csv",
                  tr_out = dir / "trajectory.h5";
   OutputPlan plan(a.force);
+  plan.hdf5(hdf5_write_options(a.compression));
   plan.logs(paths).input(a.trajectory_opt).input(a.params_file);
   plan_session_outputs(plan, dir, {dec_out, tl_out, tr_out}, a.timeline);
   const behavior::AuditSummary sum = behavior::Audit(lg, o, traj ? &*traj : nullptr);
@@ -159,7 +162,8 @@ void run_audit(const ReplayArgs& a) {
   stage_timelines(plan, tl_out, a.timeline, sum.timeline);
   std::string tail = "wrote " + dec_out.string() + ", " + tl_out.string();
   if (!sum.trajectories.empty()) {
-    behavior::write_trajectories(plan.stage(tr_out), sum.trajectories);
+    behavior::write_trajectories(plan.stage(tr_out), sum.trajectories,
+                                 hdf5_write_options(a.compression));
     tail += ", " + tr_out.string();
   } else {
     plan.remove_stale(tr_out);  // an old one would not belong to the new decisions
@@ -196,6 +200,7 @@ void register_replay(CLI::App& app) {
                     "Output directory (log.h5, timeline.csv, stats.json; open loop: decided.h5, "
                     "timeline.csv, trajectory.h5)",
                     "DIR");
+  add_compression_option(*cmd, args->compression);
   args->seed_opt = add_seed_option(*cmd, args->seed, "Replaces the scenario's seed");
   cmd->add_flag("--via-point", args->via,
                 "Via-point mode: spline through the points instead of tracking");

@@ -72,6 +72,13 @@ void add_params_options(CLI::App& cmd, std::string& file, std::vector<std::strin
 /// `--seed N`: checked by unsigned_integer().
 CLI::Option* add_seed_option(CLI::App& cmd, std::uint64_t& seed, const std::string& help);
 
+/// Adds `--compression none|deflate[:LEVEL]|lz4|zstd` (how HDF5 outputs are compressed) to `cmd`
+/// into `text`; hdf5_write_options() turns it into the writer's options.
+CLI::Option* add_compression_option(CLI::App& cmd, std::string& text);
+/// The HDF5 writer options `--compression` names: ConfigError naming the option, also for a plugin
+/// filter (lz4, zstd) this HDF5 library cannot load.
+[[nodiscard]] log::Hdf5WriteOptions hdf5_write_options(const std::string& text);
+
 /// Adds `--threads N|auto` to `cmd` into `text`; thread_count() turns it into a count.
 CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::string& help);
 /// The count `--threads` names: `auto` = the machine's hardware threads, else N >= 1 (checked

@@ -35,6 +35,7 @@ struct SignalsArgs {
   std::string config;
   std::string output;
   bool force = false;
+  std::string compression;  ///< --compression
   bool full_report = false;
   // Which optional flags were given, so they override the config file only when present.
   CLI::Option* logs_opt = nullptr;
@@ -58,6 +59,7 @@ void run_signals(const SignalsArgs& args) {
   const LogTarget kind =
       log_target(out, {LogTarget::hdf5, LogTarget::csv, LogTarget::directory});
   OutputPlan plan(args.force);
+  plan.hdf5(hdf5_write_options(args.compression));
   plan.input(args.config);
   if (kind == LogTarget::csv && o.logs != 1) {
     throw ConfigError("output '" + out.string() + "' is one CSV log but --logs is " +
@@ -91,6 +93,7 @@ struct ScenarioArgs {
   ModelArgs model;
   std::string output;
   bool force = false;
+  std::string compression;  ///< --compression
   bool full_report = false;
 };
 
@@ -100,6 +103,7 @@ void run_scenario(const ScenarioArgs& args) {
   const fs::path out(args.output);
   const LogTarget kind = log_target(out, {LogTarget::hdf5, LogTarget::csv});
   OutputPlan plan(args.force);
+  plan.hdf5(hdf5_write_options(args.compression));
   plan.input(args.file).input(sim::controller_file(sc)).inputs(args.model.files());
   plan.log(out, kind);
   const std::optional<model::RobotModel> m = load_model(args.model);
@@ -149,6 +153,7 @@ void register_synth(CLI::App& app) {
                     "Output: OUT.h5 (all logs in one HDF5 file), OUT.csv (one log) or DIR/ (a CSV "
                     "per log)",
                     "FILE|DIR/");
+  add_compression_option(*sig, args->compression);
   sig->add_flag("--force", args->force, "Overwrite existing output files");
   sig->add_flag("--full-report", args->full_report,
                 "Print every generated event with its drawn parameters");
@@ -168,6 +173,7 @@ void register_synth(CLI::App& app) {
                   "Random seed (replaces the file's); the same seed gives the same bytes")
       ->required();
   add_output_option(*scn, sargs->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv");
+  add_compression_option(*scn, sargs->compression);
   add_model_options(*scn, sargs->model);
   scn->add_flag("--force", sargs->force, "Overwrite an existing output file");
   scn->add_flag("--full-report", sargs->full_report,

@@ -35,6 +35,7 @@ struct DatasetArgs {
   bool scoring_channels = false;
   bool progress = false;
   bool force = false;
+  std::string compression;  ///< --compression
   bool full_report = false;
   ModelArgs model;
 };
@@ -56,11 +57,13 @@ void run_dataset(const DatasetArgs& a) {
     o.locked.double_tap = o.force_free.double_tap = a.double_tap_weight;
   if (!a.interval.empty()) o.interval.range = range_flag(a.interval, "--interval");
   if (!a.second_ratio.empty()) o.second_ratio = range_flag(a.second_ratio, "--second-ratio");
+  o.hdf5 = hdf5_write_options(a.compression);
   o.validate();
 
   const fs::path out(a.output);
   const LogTarget kind = log_target(out, {LogTarget::hdf5});
   OutputPlan plan(a.force);
+  plan.hdf5(hdf5_write_options(a.compression));
   plan.inputs(a.model.files()).log(out, kind);
   const std::optional<model::RobotModel> m = load_model(a.model);
 
@@ -113,6 +116,7 @@ void register_synth_dataset(CLI::App& synth) {
       ->type_name("NAME")
       ->capture_default_str();
   add_output_option(*cmd, a->output, "Output HDF5 file (.h5, .hdf5)");
+  add_compression_option(*cmd, a->compression);
   cmd->add_flag(
       "--scoring-channels", a->scoring_channels,
       "Write only t, q, dq, tau_ext, state and labels (no tau_J, tau_ext_true): smaller files");

@@ -26,6 +26,7 @@ struct ExcitationArgs {
   ModelArgs model;
   std::string output;
   bool force = false;
+  std::string compression;  ///< --compression
   bool full_report = false;
 };
 
@@ -35,6 +36,7 @@ void run_excitation(const ExcitationArgs& args) {
   const LogTarget kind =
       log_target(out, {LogTarget::hdf5}, "; it holds the link log and its motor log");
   OutputPlan plan(args.force);
+  plan.hdf5(hdf5_write_options(args.compression));
   plan.inputs(args.model.files()).log(out, kind);
   std::optional<model::RobotModel> m = load_model(args.model);
   const std::string model_note = model_line(m);
@@ -58,6 +60,7 @@ void register_synth_excitation(CLI::App& synth) {
       "following it, then taps");
   add_seed_option(*sub, o.seed, "Random seed of the design and the sensor noise")->required();
   add_output_option(*sub, args->output, "Output: OUT.h5 / OUT.hdf5");
+  add_compression_option(*sub, args->compression);
   sub->add_option("--duration", o.duration_s, "Length of the motion [s]")
       ->type_name("S")
       ->capture_default_str();

@@ -44,6 +44,7 @@ struct TeachArgs {
   std::string timeline;
   std::string zero_offset = "none";
   bool force = false;
+  std::string compression;  ///< --compression
   bool quiet = false;
   ModelArgs model;
 };
@@ -64,6 +65,7 @@ void run(const TeachArgs& a) {
   const fs::path log_out = dir / "log.h5", tl_out = dir / "timeline.csv",
                  traj_out = dir / "trajectory.h5";
   OutputPlan plan(a.force);
+  plan.hdf5(hdf5_write_options(a.compression));
   plan.input(a.scenario).input(sim::controller_file(sc)).input(a.params_file);
   plan.inputs(a.model.files());
   plan_session_outputs(plan, dir, {log_out, tl_out, traj_out}, a.timeline);
@@ -81,7 +83,8 @@ void run(const TeachArgs& a) {
   stage_timelines(plan, tl_out, a.timeline, sum.timeline);
   std::string tail = "wrote " + log_out.string() + ", " + tl_out.string();
   if (!sum.trajectories.empty()) {
-    behavior::write_trajectories(plan.stage(traj_out), sum.trajectories);
+    behavior::write_trajectories(plan.stage(traj_out), sum.trajectories,
+                                 hdf5_write_options(a.compression));
     tail += ", " + traj_out.string();
   } else {
     plan.remove_stale(traj_out);
@@ -110,6 +113,7 @@ void register_teach(CLI::App& app) {
       ->type_name("");
   add_output_option(*cmd, args->out_dir,
                     "Output directory (log.h5, timeline.csv, trajectory.h5)", "DIR");
+  add_compression_option(*cmd, args->compression);
   args->seed_opt = add_seed_option(*cmd, args->seed, "Replaces the scenario's seed");
   add_params_options(*cmd, args->params_file, args->sets, "calibration/panda-sim.yaml, built in");
   args->teach_force_opt =

@@ -151,11 +151,12 @@ Trajectory from_log(const log::JointLog& lg, const Where& where) {
   return tr;
 }
 
-void write_trajectories(const std::filesystem::path& target, std::span<const Trajectory> segments) {
+void write_trajectories(const std::filesystem::path& target, std::span<const Trajectory> segments,
+                        const log::Hdf5WriteOptions& options) {
   std::vector<log::JointLog> logs;
   logs.reserve(segments.size());
   for (const Trajectory& s : segments) logs.push_back(to_log(s));
-  log::write_hdf5(target, logs);
+  log::write_hdf5(target, logs, options);
 }
 
 std::size_t last_segment(std::span<const std::string> names) noexcept {

@@ -196,7 +196,7 @@ ConvertSummary Convert(const ConvertPlan& plan) {  // NOLINT(readability-identif
       const LogHeader& h = reader->header();
       Metadata meta = h.meta;
       meta.name = item.source.log;  // the group is named after the CSV file, as list_logs names it
-      writer.begin_log(meta, h.layout);
+      writer.begin_log(meta, h.layout, h.samples);
       while (reader->next(block, o.block_rows)) writer.append(block);
       writer.end_log(h.labels);
       summary.samples += h.samples;

@@ -30,6 +30,20 @@ inline constexpr const char* kFormatName = "dteach-log";
 // partial access, i.e. once per block instead of once per chunk, so larger caches are requested.
 inline constexpr std::size_t kDefaultChunkCache = std::size_t{1} << 20;
 
+/// A compression filter that HDF5 loads as a plugin (Hdf5Codec::lz4, zstd).
+struct PluginFilter {
+  H5Z_filter_t id;       ///< the registered filter id
+  const char* name;      ///< the `--compression` value
+  const char* title;     ///< for messages
+  const char* install;   ///< what makes it available
+};
+/// The plugin filter of `codec`; nullptr for the built-in deflate.
+[[nodiscard]] const PluginFilter* plugin_filter(Hdf5Codec codec) noexcept;
+/// "the HDF5 LZ4 filter plugin (filter id 32004) is not available ...; install ...".
+[[nodiscard]] std::string missing_plugin(const PluginFilter& f);
+/// H5Zfilter_avail, which loads a plugin filter on first use; false on an HDF5 error.
+[[nodiscard]] bool filter_available(H5Z_filter_t id);
+
 // ------------------------------------------------------------------ handles and errors
 
 /// Owns one hid_t and closes it with the matching H5?close.

@@ -96,6 +96,15 @@ std::vector<Label> read_labels(Dataset& d, int dof, const Where& where) {
                           std::to_string(decoded) + " bytes) but stores " +
                           std::to_string(stored) + " bytes: the file is corrupt or truncated");
   }
+  // The compound conversion goes through HDF5's type-conversion and background buffers, by
+  // default 1 MiB each and zero-filled on every read: sized to one slice instead (on small logs
+  // that fill was half the cost of reading the log).
+  Handle dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+  const size_t elem = std::max(sizeof(RawLabel), H5Tget_size(d.type.get()));
+  const auto slice = static_cast<size_t>(std::max<hsize_t>(1, std::min(count, kLabelSlice)));
+  if (!dxpl.valid() || H5Pset_buffer(dxpl.get(), elem * slice, nullptr, nullptr) < 0) {
+    input_fail(where, "cannot prepare reading " + what + " (" + hdf5_detail() + ")");
+  }
   std::vector<Label> labels;
   labels.reserve(static_cast<size_t>(count));
   std::vector<RawLabel> raw;
@@ -110,7 +119,7 @@ std::vector<Label> read_labels(Dataset& d, int dof, const Where& where) {
       Handle mspace(H5Screate_simple(1, &n, nullptr), H5Sclose);
       if (!mspace.valid() ||
           H5Sselect_hyperslab(d.space.get(), H5S_SELECT_SET, &first, nullptr, &n, nullptr) < 0 ||
-          H5Dread(d.ds.get(), mem.get(), mspace.get(), d.space.get(), H5P_DEFAULT, raw.data()) <
+          H5Dread(d.ds.get(), mem.get(), mspace.get(), d.space.get(), dxpl.get(), raw.data()) <
               0) {
         input_fail(where, "cannot read " + what + " (" + hdf5_detail() + ")");
       }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "dteach/core/atomic_file.hpp"
+#include "hdf5_chunks.hpp"
 #include "hdf5_common.hpp"
 
 namespace dteach::log {
@@ -34,17 +36,6 @@ constexpr std::array<const char*, 5> kKnownGroupAttrs = {"robot", "dof", "nomina
 constexpr std::uint64_t kMetadataReserve = std::uint64_t{2} << 20;
 
 }  // namespace
-
-void Hdf5WriteOptions::validate() const {
-  if (chunk_rows < 1 || chunk_rows > kMaxChunkRows) {
-    throw ConfigError("Hdf5WriteOptions.chunk_rows = " + std::to_string(chunk_rows) +
-                      ": must be in 1.." + std::to_string(kMaxChunkRows) + " samples");
-  }
-  if (deflate_level < 0 || deflate_level > 9) {
-    throw ConfigError("Hdf5WriteOptions.deflate_level = " + std::to_string(deflate_level) +
-                      ": must be in 0..9 (0 = no compression)");
-  }
-}
 
 struct Hdf5Writer::Impl {
   Impl(fs::path target, Hdf5WriteOptions o) : out(std::move(target)), options(o) {}
@@ -76,6 +67,19 @@ struct Hdf5Writer::Impl {
   Handle t_ds;
   std::array<Handle, kChannelCount> channel_ds;
   Handle state_ds;
+  /// A dataset's chunk being filled when the writer encodes its chunks (writer_encodes).
+  struct Stream {
+    std::vector<unsigned char> pending;  ///< one chunk, the first pending_rows rows filled
+    Index pending_rows = 0;
+    Index chunks = 0;                    ///< chunks written
+    const Chunk* ready_tail = nullptr;   ///< write_encoded's last chunk, written by end_log
+  };
+  Stream t_st;
+  std::array<Stream, kChannelCount> channel_st;
+  Stream state_st;
+  Chunk encoded;  ///< the chunk being written
+  std::vector<unsigned char> scratch;
+  Index chunk_rows = 0;  ///< of the open log (chunk_rows_for)
   Index rows = 0;
   double t_first = 0.0;
   std::optional<SampleValidator> validator;
@@ -100,6 +104,9 @@ struct Hdf5Writer::Impl {
     throw IoError(context_message(
         where(), what + " in '" + out.temp_path().string() + "' (" + hdf5_detail() + ")"));
   }
+  /// Refuses a block that does not fit the open log (misuse) or fails validation (InputError);
+  /// notes the log's first timestamp.
+  void check_block(const SampleBlock& block);
   void usable() const {
     if (committed) misuse("already committed");
     if (broken) misuse("unusable after an earlier error; nothing will be written");
@@ -136,7 +143,7 @@ struct Hdf5Writer::Impl {
     const int rank = cols > 0 ? 2 : 1;
     const std::array<hsize_t, 2> dims = {0, static_cast<hsize_t>(cols)};
     const std::array<hsize_t, 2> maxdims = {H5S_UNLIMITED, static_cast<hsize_t>(cols)};
-    const std::array<hsize_t, 2> chunk = {static_cast<hsize_t>(options.chunk_rows),
+    const std::array<hsize_t, 2> chunk = {static_cast<hsize_t>(chunk_rows),
                                           static_cast<hsize_t>(cols)};
     Handle space(H5Screate_simple(rank, dims.data(), maxdims.data()), H5Sclose);
     Handle dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
@@ -147,16 +154,23 @@ struct Hdf5Writer::Impl {
         H5Pset_obj_track_times(dcpl.get(), 0) < 0) {
       io_fail("cannot prepare dataset " + squote(name));
     }
-    // Shuffle only helps the deflate that follows it, so it is skipped without compression.
-    if (options.deflate_level > 0) {
+    // Shuffle only helps the compressor that follows it, so it is skipped without compression.
+    // The pipeline is what a reader sees (h5dump -p); chunks the writer encodes itself must
+    // match it (encode_chunk).
+    if (const PluginFilter* f = plugin_filter(options.codec)) {
+      if ((options.shuffle && H5Pset_shuffle(dcpl.get()) < 0) ||
+          H5Pset_filter(dcpl.get(), f->id, H5Z_FLAG_MANDATORY, 0, nullptr) < 0) {
+        io_fail("cannot set the compression filters of dataset " + squote(name));
+      }
+    } else if (options.deflate_level > 0) {
       if ((options.shuffle && H5Pset_shuffle(dcpl.get()) < 0) ||
           H5Pset_deflate(dcpl.get(), static_cast<unsigned>(options.deflate_level)) < 0) {
         io_fail("cannot set the compression filters of dataset " + squote(name));
       }
     }
-    // The chunk being filled must stay cached across appends, or each partial append would
-    // re-inflate and re-deflate it.
-    const size_t chunk_bytes = static_cast<size_t>(options.chunk_rows) *
+    // Through HDF5's filters (plugins), the chunk being filled must stay cached across appends,
+    // or each partial append would re-inflate and re-deflate it.
+    const size_t chunk_bytes = static_cast<size_t>(chunk_rows) *
                                static_cast<size_t>(std::max(cols, 1)) * H5Tget_size(file_type);
     const size_t cache = std::max(kDefaultChunkCache, 2 * chunk_bytes);
     cache_bytes += cache;
@@ -168,6 +182,77 @@ struct Hdf5Writer::Impl {
         H5Dclose);
     if (!ds.valid()) io_fail("cannot create dataset " + squote(name));
     return ds;
+  }
+
+  void set_extent(hid_t ds, const char* name, Index total, int cols) {
+    const std::array<hsize_t, 2> extent = {static_cast<hsize_t>(total),
+                                           static_cast<hsize_t>(cols)};
+    if (H5Dset_extent(ds, extent.data()) < 0) io_fail("cannot extend dataset " + squote(name));
+  }
+
+  void write_chunk(hid_t ds, const char* name, Stream& st, const Chunk& c) {
+    const std::array<hsize_t, 2> offset = {static_cast<hsize_t>(st.chunks * chunk_rows), 0};
+    if (H5Dwrite_chunk(ds, H5P_DEFAULT, c.filter_mask, offset.data(), c.bytes.size(),
+                       c.bytes.data()) < 0) {
+      io_fail("cannot write chunk " + std::to_string(st.chunks) + " of dataset " + squote(name));
+    }
+    ++st.chunks;
+  }
+
+  /// append_rows for chunks the writer encodes: whole chunks straight from `buf`, the rest
+  /// through the stream's pending chunk.
+  void append_encoding(hid_t ds, Stream& st, const char* name, const void* buf, Index n,
+                       int cols, std::size_t elem) {
+    set_extent(ds, name, rows + n, cols);
+    const std::size_t row_bytes = elem * static_cast<std::size_t>(std::max(cols, 1));
+    const std::size_t chunk_bytes = static_cast<std::size_t>(chunk_rows) * row_bytes;
+    const auto* p = static_cast<const unsigned char*>(buf);
+    for (Index i = 0; i < n;) {
+      const Index take = std::min(n - i, chunk_rows - st.pending_rows);
+      const unsigned char* src = p + static_cast<std::size_t>(i) * row_bytes;
+      i += take;
+      if (st.pending_rows == 0 && take == chunk_rows) {
+        encode_chunk({src, chunk_bytes}, elem, options, encoded, scratch);
+      } else {
+        st.pending.resize(chunk_bytes);
+        std::copy_n(src, static_cast<std::size_t>(take) * row_bytes,
+                    st.pending.begin() + static_cast<std::ptrdiff_t>(
+                                             static_cast<std::size_t>(st.pending_rows) * row_bytes));
+        st.pending_rows += take;
+        if (st.pending_rows < chunk_rows) continue;
+        st.pending_rows = 0;
+        encode_chunk(st.pending, elem, options, encoded, scratch);
+      }
+      write_chunk(ds, name, st, encoded);
+    }
+  }
+
+  /// Writes the last, partial chunk of a dataset, zero-padded as HDF5 pads an edge chunk.
+  void flush_tail(hid_t ds, Stream& st, const char* name, int cols, std::size_t elem) {
+    if (st.ready_tail != nullptr) {
+      write_chunk(ds, name, st, *std::exchange(st.ready_tail, nullptr));
+      return;
+    }
+    if (st.pending_rows == 0) return;
+    const std::size_t row_bytes = elem * static_cast<std::size_t>(std::max(cols, 1));
+    std::fill(st.pending.begin() + static_cast<std::ptrdiff_t>(
+                                       static_cast<std::size_t>(st.pending_rows) * row_bytes),
+              st.pending.end(), 0);
+    st.pending_rows = 0;
+    encode_chunk(st.pending, elem, options, encoded, scratch);
+    write_chunk(ds, name, st, encoded);
+  }
+
+  void flush_tails() {
+    if (!writer_encodes(options)) return;
+    flush_tail(t_ds.get(), t_st, "t", 0, sizeof(double));
+    for (Channel c : kAllChannels) {
+      if (!layout.has_channel(c)) continue;
+      const auto k = static_cast<std::size_t>(c);
+      flush_tail(channel_ds[k].get(), channel_st[k], std::string(channel_name(c)).c_str(),
+                 layout.dof, sizeof(double));
+    }
+    if (layout.has_state) flush_tail(state_ds.get(), state_st, "state", 0, sizeof(std::int32_t));
   }
 
   void append_rows(hid_t ds, const char* name, hid_t mem_type, const void* buf, Index n, int cols) {
@@ -238,6 +323,9 @@ struct Hdf5Writer::Impl {
 
   void close_log() {
     cache_bytes = 0;
+    t_st = Stream{};
+    for (auto& st : channel_st) st = Stream{};
+    state_st = Stream{};
     state_ds.reset();
     for (auto& h : channel_ds) h.reset();
     t_ds.reset();
@@ -252,7 +340,12 @@ Hdf5Writer::Hdf5Writer(fs::path target, Hdf5WriteOptions options) {
   QuietErrors quiet;
   impl_ = std::make_unique<Impl>(std::move(target), options);
   Impl& m = *impl_;
-  if (options.deflate_level > 0 &&
+  if (const PluginFilter* f = plugin_filter(options.codec)) {
+    if (!filter_available(f->id)) {
+      throw ConfigError("file '" + m.out.target().string() + "': compression " + f->name + ": " +
+                        missing_plugin(*f));
+    }
+  } else if (options.deflate_level > 0 &&
       (H5Zfilter_avail(H5Z_FILTER_DEFLATE) <= 0 ||
        (options.shuffle && H5Zfilter_avail(H5Z_FILTER_SHUFFLE) <= 0))) {
     throw IoError("file '" + m.out.target().string() +
@@ -285,7 +378,7 @@ Hdf5Writer::~Hdf5Writer() {
   impl_.reset();
 }
 
-void Hdf5Writer::begin_log(const Metadata& meta, const Layout& layout) {
+void Hdf5Writer::begin_log(const Metadata& meta, const Layout& layout, Index rows_hint) {
   QuietErrors quiet;
   Impl& m = *impl_;
   m.usable();
@@ -341,6 +434,7 @@ void Hdf5Writer::begin_log(const Metadata& meta, const Layout& layout) {
   m.layout = layout;
   m.in_log = true;
   m.rows = 0;
+  m.chunk_rows = chunk_rows_for(m.options, rows_hint);
   m.validator.emplace(layout, ReadOptions{.allow_nan = true});
   m.reserve(kMetadataReserve);
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
@@ -373,9 +467,8 @@ void Hdf5Writer::begin_log(const Metadata& meta, const Layout& layout) {
   if (layout.has_state) m.state_ds = m.create_dataset("state", H5T_STD_I32LE, 0);
 }
 
-void Hdf5Writer::append(const SampleBlock& block) {
-  QuietErrors quiet;
-  Impl& m = *impl_;
+void Hdf5Writer::Impl::check_block(const SampleBlock& block) {
+  Impl& m = *this;
   m.usable();
   if (!m.in_log) m.misuse("append() without begin_log()");
   const Index n = block.rows();
@@ -409,17 +502,42 @@ void Hdf5Writer::append(const SampleBlock& block) {
     throw;
   }
   if (m.rows == 0) m.t_first = block.t[0];
+}
+
+void Hdf5Writer::append(const SampleBlock& block) {
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  m.check_block(block);
+  const Index n = block.rows();
+  if (n == 0) return;
+  const int dof = m.layout.dof;
   // The disk space for the block first (Impl::reserve); one write per dataset, so the file's
   // bytes do not depend on the reservation.
   m.reserve(m.ahead_for_rows(n));
-  m.append_rows(m.t_ds.get(), "t", H5T_NATIVE_DOUBLE, block.t.data(), n, 0);
-  for (Channel c : kAllChannels) {
-    if (!m.layout.has_channel(c)) continue;
-    m.append_rows(m.channel_ds[static_cast<size_t>(c)].get(), std::string(channel_name(c)).c_str(),
-                  H5T_NATIVE_DOUBLE, block[c].data(), n, dof);
+  if (writer_encodes(m.options)) {
+    m.append_encoding(m.t_ds.get(), m.t_st, "t", block.t.data(), n, 0, sizeof(double));
+    for (Channel c : kAllChannels) {
+      if (!m.layout.has_channel(c)) continue;
+      const auto k = static_cast<size_t>(c);
+      m.append_encoding(m.channel_ds[k].get(), m.channel_st[k],
+                        std::string(channel_name(c)).c_str(), block[c].data(), n, dof,
+                        sizeof(double));
+    }
+    if (m.layout.has_state) {
+      m.append_encoding(m.state_ds.get(), m.state_st, "state", block.state.data(), n, 0,
+                        sizeof(std::int32_t));
+    }
+  } else {
+    m.append_rows(m.t_ds.get(), "t", H5T_NATIVE_DOUBLE, block.t.data(), n, 0);
+    for (Channel c : kAllChannels) {
+      if (!m.layout.has_channel(c)) continue;
+      m.append_rows(m.channel_ds[static_cast<size_t>(c)].get(),
+                    std::string(channel_name(c)).c_str(), H5T_NATIVE_DOUBLE, block[c].data(), n,
+                    dof);
+    }
+    if (m.layout.has_state)
+      m.append_rows(m.state_ds.get(), "state", H5T_NATIVE_INT, block.state.data(), n, 0);
   }
-  if (m.layout.has_state)
-    m.append_rows(m.state_ds.get(), "state", H5T_NATIVE_INT, block.state.data(), n, 0);
   m.rows += n;
 }
 
@@ -432,9 +550,55 @@ void Hdf5Writer::end_log(std::span<const Label> labels) {
   validate_labels(labels, m.t_first, m.validator->last_t(), m.layout.dof, m.where());
 
   m.reserve(kMetadataReserve + labels.size() * 32);
+  m.flush_tails();
   write_labels(m.group.get(), labels, [&m](const std::string& what) { m.io_fail(what); });
   m.written.insert(m.meta.name);
   m.close_log();
+}
+
+void Hdf5Writer::write_encoded(const Hdf5EncodedLog& encoded) {
+  const Hdf5EncodedLog::Data& d = *encoded.d_;
+  const JointLog& log = d.log;
+  const Hdf5WriteOptions& o = impl_->options;
+  if (!d.encoded || !writer_encodes(o)) {  // plugin codecs: HDF5 filters on this thread
+    begin_log(log.meta, log.layout, log.samples.rows());
+    append(log.samples);
+    end_log(log.labels);
+    return;
+  }
+  if (d.options.chunk_rows != o.chunk_rows || d.options.deflate_level != o.deflate_level ||
+      d.options.shuffle != o.shuffle) {
+    impl_->misuse("write_encoded: log '" + log.meta.name + "' was encoded as " +
+                  hdf5_compression_name(d.options) + " with " +
+                  std::to_string(d.options.chunk_rows) + "-row chunks, this writer writes " +
+                  hdf5_compression_name(o) + " with " + std::to_string(o.chunk_rows));
+  }
+  const Index n = log.samples.rows();
+  begin_log(log.meta, log.layout, n);
+  QuietErrors quiet;
+  Impl& m = *impl_;
+  m.check_block(log.samples);
+  if (n > 0) {
+    // The order of begin_log + append + end_log: each dataset's whole chunks, then (end_log) the
+    // partial ones, so the file is the same as theirs.
+    m.reserve(m.ahead_for_rows(n));
+    auto put = [&m, n](hid_t ds, Impl::Stream& st, const char* name, int cols,
+                       const DatasetChunks& chunks) {
+      m.set_extent(ds, name, m.rows + n, cols);
+      for (const Chunk& c : chunks.whole) m.write_chunk(ds, name, st, c);
+      st.ready_tail = chunks.tail ? &*chunks.tail : nullptr;
+    };
+    put(m.t_ds.get(), m.t_st, "t", 0, d.t);
+    for (Channel c : kAllChannels) {
+      if (!m.layout.has_channel(c)) continue;
+      const auto k = static_cast<size_t>(c);
+      put(m.channel_ds[k].get(), m.channel_st[k], std::string(channel_name(c)).c_str(),
+          m.layout.dof, d.channels[k]);
+    }
+    if (m.layout.has_state) put(m.state_ds.get(), m.state_st, "state", 0, d.state);
+    m.rows += n;
+  }
+  end_log(log.labels);
 }
 
 void Hdf5Writer::commit() {
@@ -456,7 +620,7 @@ void write_hdf5(const fs::path& target, std::span<const JointLog> logs,
                 const Hdf5WriteOptions& options) {
   Hdf5Writer writer(target, options);
   for (const JointLog& log : logs) {
-    writer.begin_log(log.meta, log.layout);
+    writer.begin_log(log.meta, log.layout, log.samples.rows());
     writer.append(log.samples);
     writer.end_log(log.labels);
   }

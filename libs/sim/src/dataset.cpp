@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <exception>
 #include <map>
+#include <optional>
 #include <mutex>
 #include <numbers>
 #include <thread>
@@ -392,6 +393,8 @@ class TimelineDrawer {
 /// One finished scenario waiting for the writer.
 struct Finished {
   log::JointLog log;
+  /// The log compressed by the worker (run_parallel's `encode`), taking the place of `log`.
+  std::optional<log::Hdf5EncodedLog> encoded;
   DatasetEntry entry;
   long long steps = 0;
   bool unstable = false;
@@ -437,8 +440,11 @@ Finished simulate(const DatasetOptions& o, int index, const model::RobotModel& m
 
 /// Runs scenarios 0..count-1 on `threads` workers and hands them to `sink` in index order
 /// from the calling thread. At most 2 x threads finished scenarios wait (bounded memory).
+/// With `encode`, the workers also compress each log for the file (log::encode_hdf5_log), so the
+/// single writing thread only stores chunks: deflate there capped the scaling at 2 threads.
 DatasetSummary run_parallel(const DatasetOptions& o, const std::function<void(Finished&)>& sink,
-                            const DatasetProgress& progress, const model::RobotModel* model) {
+                            const DatasetProgress& progress, const model::RobotModel* model,
+                            bool encode) {
   o.validate();
   const auto wall0 = std::chrono::steady_clock::now();
   const model::RobotModel& m = model != nullptr ? *model : default_model();
@@ -463,6 +469,7 @@ DatasetSummary run_parallel(const DatasetOptions& o, const std::function<void(Fi
       }
       try {
         Finished f = simulate(o, i, m);
+        if (encode && !f.unstable) f.encoded = log::encode_hdf5_log(std::move(f.log), o.hdf5);
         std::lock_guard lock(mu);
         done.emplace(i, std::move(f));
       } catch (...) {
@@ -580,15 +587,9 @@ std::string_view to_string(DatasetStatus s) noexcept {
 DatasetSummary GenerateDataset(const DatasetOptions& options, const std::filesystem::path& output,
                    const DatasetProgress& progress, const model::RobotModel* model) {
   options.validate();
-  log::Hdf5Writer writer(output);
+  log::Hdf5Writer writer(output, options.hdf5);
   DatasetSummary s = run_parallel(
-      options,
-      [&](Finished& f) {
-        writer.begin_log(f.log.meta, f.log.layout);
-        writer.append(f.log.samples);
-        writer.end_log(f.log.labels);
-      },
-      progress, model);
+      options, [&](Finished& f) { writer.write_encoded(*f.encoded); }, progress, model, true);
   s.output = output;
   if (s.ok()) writer.commit();  // otherwise the writer's destructor removes the temporary file
   return s;
@@ -598,7 +599,7 @@ DatasetSummary GenerateDataset(const DatasetOptions& options, std::vector<log::J
                    const model::RobotModel* model) {
   logs.clear();
   return run_parallel(
-      options, [&](Finished& f) { logs.push_back(std::move(f.log)); }, {}, model);
+      options, [&](Finished& f) { logs.push_back(std::move(f.log)); }, {}, model, false);
 }
 
 std::string DatasetSummary::brief_report() const {

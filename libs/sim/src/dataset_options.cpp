@@ -29,6 +29,7 @@ void check_range(const Validator& v, std::string_view f, const Range& r, double 
 
 void DatasetOptions::validate() const {
   const Validator v("dataset option");
+  hdf5.validate();
   const auto range = [&v](std::string_view f, const Range& r, double lo, double hi,
                           std::string_view unit = "") { check_range(v, f, r, lo, hi, unit); };
   if (count < 1 || count > 1000000) v.fail("count", std::to_string(count), "must be in 1..1000000");

@@ -54,7 +54,8 @@ struct Trajectory {
 [[nodiscard]] Trajectory from_log(const log::JointLog& lg, const Where& where);
 
 /// Writes the segments into one new HDF5 file, atomically.
-void write_trajectories(const std::filesystem::path& target, std::span<const Trajectory> segments);
+void write_trajectories(const std::filesystem::path& target, std::span<const Trajectory> segments,
+                        const log::Hdf5WriteOptions& options = {});
 /// Index of "the last" segment among group names: the largest numeric suffix (segment_10 after
 /// segment_9, whatever the file's name order); names without one rank below numbered ones, ties
 /// go to the later name. `names` must not be empty.

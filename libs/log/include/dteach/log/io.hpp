@@ -87,13 +87,33 @@ class LogReader {
 
 // ---------------------------------------------------------------- HDF5
 
+/// The compression of an HDF5 output's sample datasets (docs/formats.md).
+enum class Hdf5Codec {
+  deflate,  ///< HDF5's built-in gzip filter (deflate_level; 0 = uncompressed): any reader
+  lz4,      ///< the registered LZ4 filter plugin (id 32004): readers need the plugin
+  zstd,     ///< the registered Zstandard filter plugin (id 32015): readers need the plugin
+};
+
 /// Tuning knobs of the HDF5 writer.
 struct Hdf5WriteOptions {
-  Index chunk_rows = 4096;  ///< samples per chunk
-  int deflate_level = 4;    ///< gzip level 0..9 (0 = no compression)
-  bool shuffle = true;      ///< byte-shuffle filter before deflate
-  void validate() const;    ///< ConfigError naming the field
+  /// samples per chunk, at most: a log's chunks are capped at its length when it is known
+  /// (Hdf5Writer::begin_log's rows_hint), so a short log is not padded to a whole chunk
+  Index chunk_rows = 4096;
+  int deflate_level = 1;  ///< gzip level 0..9 (0 = no compression); for Hdf5Codec::deflate
+  bool shuffle = true;    ///< byte-shuffle filter before the compressor
+  Hdf5Codec codec = Hdf5Codec::deflate;
+  void validate() const;  ///< ConfigError naming the field
 };
+
+/// Parses a `--compression` value: `none`, `deflate` (level 1), `deflate:LEVEL` (0..9), `lz4` or
+/// `zstd` (each with shuffle). ConfigError naming `option` for a bad value, or for a plugin filter
+/// this HDF5 library cannot load (naming the filter id and what to install).
+[[nodiscard]] Hdf5WriteOptions parse_hdf5_compression(const std::string& spec,
+                                                      const std::string& option = "--compression");
+/// The `--compression` spelling of `options` ("deflate:1", "none", "lz4", "zstd").
+[[nodiscard]] std::string hdf5_compression_name(const Hdf5WriteOptions& options);
+
+class Hdf5EncodedLog;
 
 /// Writes logs into one new HDF5 file, streaming. The file appears at `target` only on commit();
 /// an exception or destruction before commit() leaves nothing behind.
@@ -105,11 +125,16 @@ class Hdf5Writer {
   Hdf5Writer& operator=(const Hdf5Writer&) = delete;
 
   /// Starts a new log (group) named meta.name; the previous log must have been ended.
-  void begin_log(const Metadata& meta, const Layout& layout);
+  /// `rows_hint` > 0: the log's length when known, which caps its chunk rows (more rows may
+  /// still be appended).
+  void begin_log(const Metadata& meta, const Layout& layout, Index rows_hint = 0);
   /// Appends samples (every channel of the layout present, dof columns).
   void append(const SampleBlock& block);
   /// Ends the current log, writing its labels.
   void end_log(std::span<const Label> labels);
+  /// Writes a whole log compressed beforehand by encode_hdf5_log with this writer's options:
+  /// the same file as begin_log + append + end_log of encoded.log().
+  void write_encoded(const Hdf5EncodedLog& encoded);
   /// Closes the file and renames it onto the target.
   void commit();
 
@@ -117,6 +142,28 @@ class Hdf5Writer {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// A log with its sample chunks already compressed (encode_hdf5_log), so that worker threads
+/// compress and one thread writes (Hdf5Writer::write_encoded). Lz4 / zstd chunks are left to the
+/// HDF5 plugin on the writing thread.
+class Hdf5EncodedLog {
+ public:
+  Hdf5EncodedLog();
+  ~Hdf5EncodedLog();
+  Hdf5EncodedLog(Hdf5EncodedLog&&) noexcept;
+  Hdf5EncodedLog& operator=(Hdf5EncodedLog&&) noexcept;
+  [[nodiscard]] const JointLog& log() const noexcept;
+
+ private:
+  friend class Hdf5Writer;
+  friend Hdf5EncodedLog encode_hdf5_log(JointLog log, const Hdf5WriteOptions& options);
+  struct Data;
+  std::unique_ptr<Data> d_;
+};
+
+/// Compresses `log`'s samples as an Hdf5Writer with `options` would; calls no HDF5 function, so
+/// it may run on any thread. The log is validated when written.
+[[nodiscard]] Hdf5EncodedLog encode_hdf5_log(JointLog log, const Hdf5WriteOptions& options);
 
 /// Writes whole logs into a new HDF5 file (atomically).
 void write_hdf5(const std::filesystem::path& target, std::span<const JointLog> logs,

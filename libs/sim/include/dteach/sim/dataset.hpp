@@ -18,6 +18,7 @@
 #include <string_view>
 #include <vector>
 
+#include "dteach/log/io.hpp"
 #include "dteach/log/log.hpp"
 #include "dteach/sim/scenario.hpp"
 #include "dteach/sim/signals.hpp"
@@ -52,6 +53,8 @@ struct DatasetOptions {
   /// Write tau_J and tau_ext_true (true), or only what scoring reads: t, q, dq, tau_ext, state
   /// and the labels (false; 40 % smaller files, e.g. for a CI dataset).
   bool all_channels = true;
+  /// How GenerateDataset writes its file (the workers compress the chunks; --compression).
+  log::Hdf5WriteOptions hdf5;
   /// Fraction of each joint's range kept free at both ends when drawing the initial pose [-].
   double pose_margin = 0.2;
   Range lead_in_s{1.0, 1.5};  ///< quiet time before the first event [s]
