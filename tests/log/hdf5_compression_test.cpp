@@ -132,7 +132,7 @@ TEST_F(Hdf5Test, ReadsFilesOfTheOldDefaultWrittenByHdf5) {
   expect_same_log(log, read_streaming(ref_of(old_file, "old"), 1000));
   const fs::path new_file = file("new.h5");
   write_one(new_file, log);
-  expect_same_log(from_old, read_log(ref_of(new_file, "new")));
+  expect_same_log(from_old, read_log(ref_of(new_file, "old")));
 }
 
 TEST_F(Hdf5Test, ChunkRowsAreCappedAtTheLogsLength) {
