@@ -36,6 +36,7 @@ struct DatasetArgs {
   bool scoring_channels = false;
   bool progress = false;
   bool force = false;
+  std::string compression;  ///< --compression
   bool full_report = false;
   std::string realism = "none";
   ModelArgs model;
@@ -60,11 +61,13 @@ void run_dataset(const DatasetArgs& a) {
   if (!a.second_ratio.empty()) o.second_ratio = range_flag(a.second_ratio, "--second-ratio");
   const bool realism_file = a.realism != "none" && a.realism != "panda";
   o.realism = sim::load_realism(a.realism);
+  o.hdf5 = hdf5_write_options(a.compression);
   o.validate();
 
   const fs::path out(a.output);
   const LogTarget kind = log_target(out, {LogTarget::hdf5});
   OutputPlan plan(a.force);
+  plan.hdf5(hdf5_write_options(a.compression));
   std::vector<fs::path> inputs = a.model.files();
   if (realism_file) inputs.emplace_back(a.realism);
   plan.inputs(inputs).log(out, kind);
@@ -124,6 +127,7 @@ void register_synth_dataset(CLI::App& synth) {
       ->type_name("NAME")
       ->capture_default_str();
   add_output_option(*cmd, a->output, "Output HDF5 file (.h5, .hdf5)");
+  add_compression_option(*cmd, a->compression);
   cmd->add_flag(
       "--scoring-channels", a->scoring_channels,
       "Write only t, q, dq, tau_ext, state and labels (no tau_J, tau_ext_true): smaller files");
