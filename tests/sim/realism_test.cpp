@@ -161,6 +161,9 @@ TEST(Realism, TauExtRingsAfterATapAtTheTransmissionsAttenuation) {
     if (open) {
       o.arm.friction = false;
       o.friction_compensation = false;
+      // The observer's link-side friction term must go with the arm's friction: left in, it
+      // would subtract a friction tau_J does not carry and make the clean estimate ring too.
+      o.observer.friction = false;
       o.controller.k_torque.setZero();
       o.controller.k_velocity.setZero();
     }
@@ -219,7 +222,10 @@ TEST(Realism, TauExtRingsAfterATapAtTheTransmissionsAttenuation) {
   std::printf("locked, panda profile: attenuation per period tau_ext %.3f (%zu periods), tau_J "
               "%.3f (%zu)\n", median(le), le.size(), median(lj), lj.size());
   ASSERT_GE(le.size(), 4U);
-  EXPECT_NEAR(median(le), median(lj), 0.02);
+  // 0.03, as for the closed form: since friction acts on the link side (docs/model.md), tau_J
+  // carries the plant's friction at dq and the observer subtracts its own (the profile's friction
+  // error, x 0.8-1.2), a term in phase with dq rather than ddq (measured: 0.746 vs 0.718).
+  EXPECT_NEAR(median(le), median(lj), 0.03);
 }
 
 }  // namespace
