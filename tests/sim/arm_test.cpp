@@ -25,22 +25,15 @@
 #include "dteach/model/kdl_workspace.hpp"
 
 #include "../common/alloc_counter.hpp"
+#include "panda_fixture.hpp"
 
 namespace dteach::sim {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-const model::RobotModel& panda() {
-  static const model::RobotModel m = model::RobotModel::panda();
-  return m;
-}
-
-JointVector home() {
-  JointVector q(7);
-  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  return q;
-}
+using fixture::home;
+using fixture::panda;
 
 /// Gravitational potential energy V(q) = -sum_i m_i g . p_com_i [J], from KDL forward
 /// kinematics of each segment's centre of mass (independent of the RNE the arm uses).

@@ -26,6 +26,7 @@
 #include "dteach/model/kdl_workspace.hpp"
 
 #include "../common/alloc_counter.hpp"
+#include "panda_fixture.hpp"
 
 namespace dteach::sim {
 namespace {
@@ -33,16 +34,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 using controller::Mode;
 
-const model::RobotModel& panda() {
-  static const model::RobotModel m = model::RobotModel::panda();
-  return m;
-}
-
-JointVector home() {
-  JointVector q(7);
-  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  return q;
-}
+using fixture::home;
+using fixture::panda;
 
 ClosedLoopOptions noiseless() {
   ClosedLoopOptions o;

@@ -15,20 +15,13 @@
 #include "dteach/core/error.hpp"
 #include "dteach/controller/controller.hpp"
 #include "dteach/sim/closed_loop.hpp"
+#include "panda_fixture.hpp"
 
 namespace dteach::sim {
 namespace {
 
-const model::RobotModel& panda() {
-  static const model::RobotModel m = model::RobotModel::panda();
-  return m;
-}
-
-JointVector home() {
-  JointVector q(7);
-  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  return q;
-}
+using fixture::home;
+using fixture::panda;
 
 class HalfSine final : public ForceLaw {
  public:

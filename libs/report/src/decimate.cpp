@@ -14,8 +14,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// The windows sorted by start and merged where they overlap.
-std::vector<Window> merged(std::span<const Window> keep) {
+}  // namespace
+
+std::vector<Window> merge_windows(std::span<const Window> keep) {
   std::vector<Window> w(keep.begin(), keep.end());
   std::sort(w.begin(), w.end(), [](const Window& a, const Window& b) { return a.t0 < b.t0; });
   std::vector<Window> out;
@@ -29,14 +30,12 @@ std::vector<Window> merged(std::span<const Window> keep) {
   return out;
 }
 
-}  // namespace
-
 Decimator::Decimator(double t_first, double t_last, int columns, std::span<const Window> keep,
                      std::size_t series)
     : t0_(t_first),
       width_((t_last - t_first) / std::max(columns, 1)),
       columns_(columns),
-      windows_(merged(keep)),
+      windows_(merge_windows(keep)),
       first_(series),
       second_(series),
       lo_(series),

@@ -78,20 +78,6 @@ class WindowSum {
   double sum_ = 0.0;
 };
 
-/// The windows sorted by start and merged where they overlap.
-std::vector<Window> merged(std::vector<Window> w) {
-  std::sort(w.begin(), w.end(), [](const Window& a, const Window& b) { return a.t0 < b.t0; });
-  std::vector<Window> out;
-  for (const Window& x : w) {
-    if (!out.empty() && x.t0 <= out.back().t1) {
-      out.back().t1 = std::max(out.back().t1, x.t1);
-    } else {
-      out.push_back(x);
-    }
-  }
-  return out;
-}
-
 const char* outcome_of(const recognizer::Event& e, bool scored,
                        const std::vector<scoring::Miss>& misses) {
   if (!e.recognized) return "rejected";
@@ -133,7 +119,7 @@ LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const
     keep.push_back({e.t_p1 - options.full_resolution_s,
                     std::max(e.t_p1 + options.full_resolution_s, e.t_decided)});
   }
-  keep = merged(std::move(keep));
+  keep = merge_windows(keep);
   // Pass 2: the plotted signals, the state timeline and the signs of the peaks drawn. The
   // envelope covers every sample (the page's first draw needs nothing else); the samples inside
   // the windows are kept apart, as they are, to be packed once the value scales are known.

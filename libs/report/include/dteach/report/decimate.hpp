@@ -13,6 +13,9 @@ struct Window {
   double t1 = 0.0;
 };
 
+/// `keep` sorted by start, overlapping windows merged into one.
+[[nodiscard]] std::vector<Window> merge_windows(std::span<const Window> keep);
+
 /// Signals sharing one time axis: `t` and one value per sample in every `y[k]`.
 struct Series {
   std::vector<double> t;               ///< [s], increasing
