@@ -244,7 +244,9 @@ TEST_F(PageTest, DataBlockHoldsEveryCandidateScoredAndTheDecimatedSignals) {
 }
 
 TEST_F(PageTest, PageEmbedsUplotAndTheData) {
-  if (!have_uplot()) GTEST_SKIP() << "built without uPlot: run scripts/setup and reconfigure";
+  // scripts/setup installs uPlot before every scripts/test build: without it the pages cannot draw,
+  // which is a failure, not a reason to skip.
+  ASSERT_TRUE(have_uplot()) << "built without uPlot: run scripts/setup and reconfigure";
   const Page page = build_page({classify(file_)}, Options{});
   EXPECT_EQ(page.stats.bytes, static_cast<long long>(page.html.size()));
   EXPECT_NE(page.html.find("uPlot " + uplot_version()), std::string::npos);
