@@ -17,7 +17,7 @@ def cli():
     """Runs the dteach binary; returns its stdout (stderr goes to the failure message)."""
     exe = os.environ.get("DTEACH_CLI")
     if not exe:
-        pytest.skip("DTEACH_CLI is not set (run through ctest)")
+        pytest.fail("DTEACH_CLI is not set (run through ctest)")
 
     def run(*args, check=True):
         r = subprocess.run([exe, *map(str, args)], cwd=SOURCE, capture_output=True, text=True)

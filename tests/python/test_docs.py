@@ -108,7 +108,7 @@ def test_install_component_python(tmp_path):
     build = os.environ.get("DTEACH_BUILD_DIR")
     cmake = os.environ.get("DTEACH_CMAKE", "cmake")
     if not build:
-        pytest.skip("DTEACH_BUILD_DIR is not set (run through ctest)")
+        pytest.fail("DTEACH_BUILD_DIR is not set (run through ctest)")
     r = subprocess.run([cmake, "--install", build, "--component", "python", "--prefix", tmp_path],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
