@@ -48,6 +48,7 @@ struct TuneArgs {
   bool force = false;
   bool progress = false;
   std::string threads = "auto";
+  std::string margin = defaults().margin ? "on" : "off";
 };
 
 /// The command as a canonical line (every option spelled out): deterministic provenance.
@@ -60,6 +61,8 @@ std::string command_line(const TuneArgs& a) {
   c += " --val " + format_shortest(a.val) + " --seed " + std::to_string(a.seed) + " --fa-weight " +
        format_shortest(a.fa_weight) + " --starts " + std::to_string(a.starts);
   if (a.zero_offset != "none") c += " --zero-offset " + a.zero_offset;
+  // Spelled out only when it differs from the default, so that older commands read the same.
+  if (a.margin != (defaults().margin ? "on" : "off")) c += " --margin " + a.margin;
   return c;
 }
 
@@ -73,6 +76,10 @@ void run_tune(const TuneArgs& args) {
   options.fa_weight = args.fa_weight;
   options.starts = args.starts;
   options.threads = thread_count(args.threads);
+  if (args.margin != "on" && args.margin != "off") {
+    throw ConfigError("tune --margin: '" + args.margin + "': expected on or off");
+  }
+  options.margin = args.margin == "on";
   options.validate();
   tuning::SearchOptions so;
   if (args.search_kind == "grid") {
@@ -173,6 +180,11 @@ void register_tune(CLI::App& app) {
   add_threads_option(*sub, args->threads,
                      "Threads of the surrogate solves (auto: all hardware threads); the output does "
                      "not depend on it");
+  sub->add_option("--margin", args->margin,
+                  "Safe margin: move each threshold into the interval where the exact training "
+                  "result holds, away from the edge where false activations appear")
+      ->type_name("on|off")
+      ->capture_default_str();
   add_progress_flag(*sub, args->progress);
   add_log_input_options(*sub, args->input);
   add_zero_offset_option(*sub, args->zero_offset);

@@ -123,6 +123,8 @@ void TuneOptions::validate() const {
            "must be < t2_range.lo = " + format_shortest(t2_range.lo) + " (keeps t1 < t2)");
   }
   score.validate();
+  v.in_range("margin_fraction", margin_fraction, above(0.0), below(1.0));
+  if (margin_rounds < 1) v.fail("margin_rounds", std::to_string(margin_rounds), "must be >= 1");
   // Fixes: known names, no contradictions, something left to tune, values inside their range.
   auto shown = [](const std::optional<double>& value) {
     return value ? format_shortest(*value) : std::string("the prior's value");

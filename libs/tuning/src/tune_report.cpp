@@ -38,6 +38,19 @@ std::string metrics_yaml(const Metrics& m) {
          ", duration_s: " + format_shortest(t.duration_s) + "}";
 }
 
+/// "a 0.452: 0.031 below, 0.089 above" (a side without failure in the box: "none down to 0.1").
+std::string margin_text(const ThresholdMargin& m) {
+  const std::string u = m.unit.empty() ? "" : " " + m.unit;
+  auto side = [&](double d, double box, const char* where, const char* to) {
+    return std::isnan(d) ? std::string("none ") + to + " " + format_shortest(box) + u
+                         : scoring::format_number(d) + u + " " + where;
+  };
+  return m.name + " " + scoring::format_number(m.value) + u + ": " +
+         side(m.margin_below(), m.box_below, "below", "down to") + ", " +
+         side(m.margin_above(), m.box_above, "above", "up to") + " (" +
+         (m.permissive_above ? "above" : "below") + " lets more through)";
+}
+
 }  // namespace
 
 std::string metrics_line(const Metrics& m) {
@@ -87,6 +100,15 @@ std::string TuneSummary::full_report() const {
   o << "              " << metrics_line(tuned_val) << "\n";
   o << "exact evaluations (training split): " << exact_evaluations << "; wall time "
     << fixed3(wall_time_s) << " s\n";
+  if (margin_applied) {
+    o << "safe margin (fraction " << format_shortest(options.margin_fraction)
+      << " from the permissive edge, " << margin_evaluations
+      << " exact evaluations): training before " << metrics_line(margin_before) << "\n"
+      << "  distance to the nearest failing value, the others held:\n";
+    for (const ThresholdMargin& m : margins) {
+      o << "  " << margin_text(m) << " (was " << scoring::format_number(m.before) << ")\n";
+    }
+  }
   o << message << "\n" << brief_report() << "\n";
   return o.str();
 }
@@ -97,6 +119,11 @@ std::string calibration_yaml(const TuneSummary& s, const TuneData& data,
       "Recognizer thresholds tuned by `dteach tune` (docs/tuning.md) from labelled logs.\n"
       "The `tuning:` section records the data, split, options and exact metrics; the\n"
       "recognizer parameter loader ignores it.";
+  if (s.margin_applied) {
+    comment += "\nSafe margin: distance to the nearest value at which the exact training result gets"
+               "\nworse, the other thresholds held (docs/tuning.md, \"Safe margin\"):";
+    for (const ThresholdMargin& m : s.margins) comment += "\n  " + margin_text(m);
+  }
   std::ostringstream o;
   o << recognizer::to_yaml(s.tuned, comment);
   o << "tuning:\n";
@@ -144,6 +171,19 @@ std::string calibration_yaml(const TuneSummary& s, const TuneData& data,
   o << "    validation: {before: " << metrics_yaml(s.prior_val)
     << ", after: " << metrics_yaml(s.tuned_val) << "}\n";
   o << "  exact_evaluations: " << s.exact_evaluations << "\n";
+  if (s.margin_applied) {
+    o << "  margin:\n    fraction: " << format_shortest(s.options.margin_fraction)
+      << "\n    rounds: " << s.options.margin_rounds
+      << "\n    exact_evaluations: " << s.margin_evaluations
+      << "\n    train_before: " << metrics_yaml(s.margin_before) << "\n    thresholds:\n";
+    auto num = [](double v) { return std::isnan(v) ? std::string("null") : format_shortest(v); };
+    for (const ThresholdMargin& m : s.margins) {
+      o << "      - {name: " << yaml::quoted(m.name) << ", before: " << format_shortest(m.before)
+        << ", value: " << format_shortest(m.value) << ", fails_below: " << num(m.fails_below)
+        << ", fails_above: " << num(m.fails_above) << ", margin_below: " << num(m.margin_below())
+        << ", margin_above: " << num(m.margin_above()) << "}\n";
+    }
+  }
   o << "  episodes: {total: " << s.episodes << ", double_taps: " << s.positive_episodes
     << ", unreachable_double_taps: " << s.unreachable_double_taps << "}\n";
   return o.str();
@@ -212,6 +252,25 @@ std::string report_json(const TuneSummary& s, const SearchResult* search) {
     dropped.push_back({{"start", d.start}, {"temperature", d.temperature}, {"kept", d.kept}});
   }
   o["dropped_starts"] = std::move(dropped);
+  if (s.margin_applied) {
+    Json th = Json::array();
+    for (const ThresholdMargin& m : s.margins) {
+      th.push_back({{"name", m.name},
+                    {"unit", m.unit},
+                    {"before", m.before},
+                    {"value", m.value},
+                    {"fails_below", num(m.fails_below)},
+                    {"fails_above", num(m.fails_above)},
+                    {"margin_below", num(m.margin_below())},
+                    {"margin_above", num(m.margin_above())},
+                    {"permissive_above", m.permissive_above}});
+    }
+    o["margin"] = {{"fraction", s.options.margin_fraction},
+                   {"rounds", s.options.margin_rounds},
+                   {"exact_evaluations", s.margin_evaluations},
+                   {"train_before", metrics_json(s.margin_before)},
+                   {"thresholds", std::move(th)}};
+  }
   if (search != nullptr) {
     o["search"] = {{"kind", search->kind == SearchKind::grid ? "grid" : "random"},
                    {"evaluations", search->evaluations},

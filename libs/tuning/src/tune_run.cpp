@@ -14,6 +14,7 @@
 #include "dteach/scoring/recognize.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_episodes.hpp"
+#include "tune_margin.hpp"
 #include "tune_parallel.hpp"
 #include "tune_surrogate.hpp"
 
@@ -262,9 +263,25 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
       sum.stages.push_back(std::move(st));
     }
   }
+  sum.status = best == base ? Status::no_improvement : Status::ok;
+  if (options.margin && sum.status == Status::ok) {
+    // Moves the thresholds off the edge of the training optimum (docs/tuning.md, "Safe margin");
+    // exact evaluations on the training split only, in a fixed order on this thread.
+    detail::MarginOptions mo;
+    mo.fraction = options.margin_fraction;
+    mo.rounds = options.margin_rounds;
+    const detail::MarginResult mr = detail::centre_thresholds(
+        space, best, best_m,
+        [&](const recognizer::Params& p) { return evaluate(data, split.train, p, options); }, mo);
+    sum.margin_applied = true;
+    sum.margin_before = best_m;
+    sum.margins = mr.margins;
+    sum.margin_evaluations = mr.evaluations;
+    best = mr.params;
+    best_m = mr.metrics;
+  }
   sum.tuned = best;
   sum.tuned_train = best_m;
-  sum.status = best == base ? Status::no_improvement : Status::ok;
   sum.prior_val = evaluate(data, split.val, base, options);
   sum.tuned_val = evaluate(data, split.val, best, options);
   sum.message = sum.status == Status::ok

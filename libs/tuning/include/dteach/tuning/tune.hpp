@@ -77,6 +77,14 @@ struct TuneOptions {
   Interval e_f_range{0.01, 20.0};  ///< [Nm s]
   /// scoring rules of every exact evaluation
   scoring::ScoreOptions score;
+  /// after the surrogate stages, move every free threshold into the interval over which the
+  /// exact training result does not get worse (docs/tuning.md, "Safe margin")
+  bool margin = true;
+  /// where in that interval: this fraction of its width (log width for c1, a, e_v, e_f) from the
+  /// permissive edge, where false activations appear; in (0, 1), 0.5 = the middle
+  double margin_fraction = 0.75;
+  /// coordinate rounds of the margin stage; >= 1
+  int margin_rounds = 3;
 
   /// ConfigError naming the field, its value and the violated constraint (also: unknown or
   /// contradictory fixes, a fixed value outside its range, nothing left to tune).
@@ -170,6 +178,23 @@ struct DroppedStart {
   friend bool operator==(const DroppedStart&, const DroppedStart&) = default;
 };
 
+/// Where one tuned threshold sits in its acceptable interval (the margin stage's report): the
+/// nearest values below and above at which the exact training result gets worse, the other
+/// thresholds held, bisected to 0.1 % (log coordinates) or 0.1 ms (t1, t2).
+struct ThresholdMargin {
+  std::string name;  ///< "c1[1]", "a", "t1", "t2", "e_v", "e_f"
+  std::string unit;  ///< "Nm", "" (a), "s", "deg", "Nm s"
+  double before = 0.0;  ///< after the surrogate stages, before the margin stage
+  double value = 0.0;   ///< tuned
+  /// first failing value below / above `value`; NaN when the box edge still does not fail
+  double fails_below = 0.0, fails_above = 0.0;
+  double box_below = 0.0, box_above = 0.0;  ///< the search box
+  bool permissive_above = false;  ///< raising it lets more through (t2, e_v, e_f)
+  /// value - fails_below and fails_above - value in the threshold's unit (NaN: none in the box)
+  [[nodiscard]] double margin_below() const noexcept { return value - fails_below; }
+  [[nodiscard]] double margin_above() const noexcept { return fails_above - value; }
+};
+
 /// Result of Tune(), shaped like Ceres' Solver::Summary.
 struct TuneSummary {
   Status status = Status::ok;
@@ -183,6 +208,11 @@ struct TuneSummary {
   long long exact_evaluations = 0;
   std::vector<Stage> stages;  ///< start after start, each in temperature order
   std::vector<DroppedStart> dropped;  ///< in the order they were dropped
+  /// the margin stage ran (options.margin) and its result is `tuned`
+  bool margin_applied = false;
+  Metrics margin_before;  ///< exact training result before the margin stage
+  std::vector<ThresholdMargin> margins;  ///< per free threshold, at `tuned`
+  long long margin_evaluations = 0;      ///< exact evaluations of the margin stage
   /// wall time of Run [s]: terminal reports only, never in the calibration file or report_json()
   double wall_time_s = 0.0;
 
