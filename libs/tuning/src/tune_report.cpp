@@ -42,7 +42,7 @@ std::string metrics_yaml(const Metrics& m) {
 std::string margin_text(const ThresholdMargin& m) {
   const std::string u = m.unit.empty() ? "" : " " + m.unit;
   auto side = [&](double d, double box, const char* where, const char* to) {
-    return std::isnan(d) ? std::string("none ") + to + " " + format_shortest(box) + u
+    return std::isnan(d) ? std::string("none ") + to + " " + scoring::format_number(box) + u
                          : scoring::format_number(d) + u + " " + where;
   };
   return m.name + " " + scoring::format_number(m.value) + u + ": " +
