@@ -16,3 +16,8 @@ set_tests_properties(tuning.tune_cli PROPERTIES LABELS tuning)
 dteach_add_test(tuning tune_margin DEPS dteach::tuning dteach::sim)
 target_compile_options(test_tuning_tune_margin PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 target_include_directories(test_tuning_tune_margin PRIVATE ${PROJECT_SOURCE_DIR}/libs/tuning/src)
+# `dteach synth signals` generalization flags and `dteach tune --margin` (issue #20).
+add_test(NAME tuning.margin_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/margin_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/margin_cli.cmake)
+set_tests_properties(tuning.margin_cli PROPERTIES LABELS tuning)

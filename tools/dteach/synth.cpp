@@ -42,7 +42,26 @@ struct SignalsArgs {
   CLI::Option* duration_opt = nullptr;
   CLI::Option* rate_opt = nullptr;
   CLI::Option* jitter_opt = nullptr;
+  // The generalization options (datasets/signals-generalization.yaml, issue #20): "" = not given.
+  std::string second_ratio, resonance_hz, damping_ratio, fast_interval;
+  double fast_double_taps = 0.0;
+  CLI::Option* fast_opt = nullptr;
+  bool resonance_per_log = false;
 };
+
+/// "LO,HI" of a range flag; ConfigError naming the flag otherwise. Order and bounds are
+/// SignalOptions::validate()'s.
+Range parse_range(const std::string& flag, const std::string& text) {
+  const auto comma = text.find(',');
+  const std::optional<double> lo = parse_finite(text.substr(0, comma));
+  const std::optional<double> hi =
+      comma == std::string::npos ? std::nullopt : parse_finite(text.substr(comma + 1));
+  if (!lo || !hi) {
+    throw ConfigError("synth signals " + flag + ": '" + display_value(text) +
+                      "': expected LO,HI (two finite numbers)");
+  }
+  return {*lo, *hi};
+}
 
 void run_signals(const SignalsArgs& args) {
   sim::SignalOptions o;
@@ -52,6 +71,16 @@ void run_signals(const SignalsArgs& args) {
   if (args.duration_opt->count() > 0) o.duration_s = args.duration_s;
   if (args.rate_opt->count() > 0) o.rate_hz = args.rate_hz;
   if (args.jitter_opt->count() > 0) o.jitter = args.jitter;
+  if (!args.second_ratio.empty()) o.tap.second_ratio = parse_range("--second-ratio", args.second_ratio);
+  if (!args.resonance_hz.empty()) o.tap.resonance_hz = parse_range("--resonance-hz", args.resonance_hz);
+  if (!args.damping_ratio.empty()) {
+    o.tap.damping_ratio = parse_range("--damping-ratio", args.damping_ratio);
+  }
+  if (!args.fast_interval.empty()) {
+    o.tap.fast_interval = parse_range("--fast-interval", args.fast_interval);
+  }
+  if (args.fast_opt->count() > 0) o.events.fast_double_tap = {args.fast_double_taps, -1};
+  if (args.resonance_per_log) o.tap.resonance_per_log = true;
   o.validate();
 
   // Decide and check the output before generating, so a typo costs nothing.
@@ -146,6 +175,25 @@ void register_synth(CLI::App& app) {
                       "Timestamp jitter, fraction of the sample period in [0, 0.9]")
           ->type_name("X")
           ->default_str(format_shortest(d.jitter));
+  auto range = [&](const char* flag, std::string& target, const Range& def, const char* what) {
+    sig->add_option(flag, target, what)
+        ->type_name("LO,HI")
+        ->default_str(format_shortest(def.lo) + "," + format_shortest(def.hi));
+  };
+  range("--second-ratio", args->second_ratio, d.tap.second_ratio,
+        "Second tap peak / first tap peak of a double tap, drawn uniformly [-]");
+  range("--resonance-hz", args->resonance_hz, d.tap.resonance_hz,
+        "Natural frequency of the ringing after each tap [Hz]");
+  range("--damping-ratio", args->damping_ratio, d.tap.damping_ratio, "Damping ratio of that mode [-]");
+  range("--fast-interval", args->fast_interval, d.tap.fast_interval,
+        "Peak-to-peak time of a fast double tap (a negative, under t1) [s]");
+  args->fast_opt =
+      sig->add_option("--fast-double-taps", args->fast_double_taps,
+                      "Fast double taps (two taps closer than t1, labelled pseudo_double_tap) per minute")
+          ->type_name("PER_MIN")
+          ->default_str(format_shortest(d.events.fast_double_tap.per_minute));
+  sig->add_flag("--resonance-per-log", args->resonance_per_log,
+                "Draw the resonance frequency and damping once per log instead of per tap");
   sig->add_option("--config", args->config,
                   "YAML file of generator options (keys as in SignalOptions); flags override it")
       ->type_name("FILE");
