@@ -71,8 +71,10 @@ void run_signals(const SignalsArgs& args) {
   if (args.duration_opt->count() > 0) o.duration_s = args.duration_s;
   if (args.rate_opt->count() > 0) o.rate_hz = args.rate_hz;
   if (args.jitter_opt->count() > 0) o.jitter = args.jitter;
-  if (!args.second_ratio.empty()) o.tap.second_ratio = parse_range("--second-ratio", args.second_ratio);
-  if (!args.resonance_hz.empty()) o.tap.resonance_hz = parse_range("--resonance-hz", args.resonance_hz);
+  if (!args.second_ratio.empty())
+    o.tap.second_ratio = parse_range("--second-ratio", args.second_ratio);
+  if (!args.resonance_hz.empty())
+    o.tap.resonance_hz = parse_range("--resonance-hz", args.resonance_hz);
   if (!args.damping_ratio.empty()) {
     o.tap.damping_ratio = parse_range("--damping-ratio", args.damping_ratio);
   }
@@ -184,12 +186,14 @@ void register_synth(CLI::App& app) {
         "Second tap peak / first tap peak of a double tap, drawn uniformly [-]");
   range("--resonance-hz", args->resonance_hz, d.tap.resonance_hz,
         "Natural frequency of the ringing after each tap [Hz]");
-  range("--damping-ratio", args->damping_ratio, d.tap.damping_ratio, "Damping ratio of that mode [-]");
+  range("--damping-ratio", args->damping_ratio, d.tap.damping_ratio,
+        "Damping ratio of that mode [-]");
   range("--fast-interval", args->fast_interval, d.tap.fast_interval,
         "Peak-to-peak time of a fast double tap (a negative, under t1) [s]");
   args->fast_opt =
-      sig->add_option("--fast-double-taps", args->fast_double_taps,
-                      "Fast double taps (two taps closer than t1, labelled pseudo_double_tap) per minute")
+      sig->add_option(
+             "--fast-double-taps", args->fast_double_taps,
+             "Fast double taps (two taps closer than t1, labelled pseudo_double_tap) per minute")
           ->type_name("PER_MIN")
           ->default_str(format_shortest(d.events.fast_double_tap.per_minute));
   sig->add_flag("--resonance-per-log", args->resonance_per_log,

@@ -6,11 +6,11 @@
 // activations appear than from the one where misses appear.
 #include "tune_margin.hpp"
 
-#include "tune_run.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
+
+#include "tune_run.hpp"
 
 namespace dteach::tuning::detail {
 
@@ -45,8 +45,13 @@ class Line {
  public:
   Line(const Space& space, const recognizer::Params& base, std::vector<double> x, int i,
        const ExactEvaluation& exact, const Metrics& ref, long long& evaluations)
-      : space_(space), base_(base), x_(std::move(x)), i_(static_cast<std::size_t>(i)),
-        exact_(exact), ref_(ref), evaluations_(evaluations) {}
+      : space_(space),
+        base_(base),
+        x_(std::move(x)),
+        i_(static_cast<std::size_t>(i)),
+        exact_(exact),
+        ref_(ref),
+        evaluations_(evaluations) {}
 
   /// Metrics at coordinate value u.
   Metrics at(double u) {

@@ -17,7 +17,7 @@ struct MarginOptions {
   /// position in the acceptable interval, as the fraction of its width (in the coordinate: log
   /// for c1, a, e_v, e_f) from its permissive edge, where false activations appear; in (0, 1)
   double fraction = 0.75;
-  int rounds = 3;  ///< coordinate rounds; >= 1
+  int rounds = 3;                ///< coordinate rounds; >= 1
   double log_tolerance = 1e-3;   ///< edge precision of a log coordinate (0.1 %) [-]
   double time_tolerance = 1e-4;  ///< edge precision of t1, t2 [s]
 };
@@ -35,8 +35,8 @@ struct MarginResult {
 
 /// Moves each free coordinate of `space` (c1_i, a, t1, t2, e_v, e_f in turn, `rounds` times) to
 /// `fraction` of its acceptable interval from the permissive edge, holding the others; a
-/// coordinate with no failing value inside the box on one side (or both) stays. Single-threaded and a function of the numbers only: the same bits for any
-/// thread count of the surrogate.
+/// coordinate with no failing value inside the box on one side (or both) stays. Single-threaded and
+/// a function of the numbers only: the same bits for any thread count of the surrogate.
 [[nodiscard]] MarginResult centre_thresholds(const Space& space, const recognizer::Params& start,
                                              const Metrics& start_metrics,
                                              const ExactEvaluation& exact,

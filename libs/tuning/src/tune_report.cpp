@@ -120,8 +120,9 @@ std::string calibration_yaml(const TuneSummary& s, const TuneData& data,
       "The `tuning:` section records the data, split, options and exact metrics; the\n"
       "recognizer parameter loader ignores it.";
   if (s.margin_applied) {
-    comment += "\nSafe margin: distance to the nearest value at which the exact training result gets"
-               "\nworse, the other thresholds held (docs/tuning.md, \"Safe margin\"):";
+    comment +=
+        "\nSafe margin: distance to the nearest value at which the exact training result gets"
+        "\nworse, the other thresholds held (docs/tuning.md, \"Safe margin\"):";
     for (const ThresholdMargin& m : s.margins) comment += "\n  " + margin_text(m);
   }
   std::ostringstream o;

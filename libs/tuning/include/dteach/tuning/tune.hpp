@@ -182,14 +182,14 @@ struct DroppedStart {
 /// nearest values below and above at which the exact training result gets worse, the other
 /// thresholds held, bisected to 0.1 % (log coordinates) or 0.1 ms (t1, t2).
 struct ThresholdMargin {
-  std::string name;  ///< "c1[1]", "a", "t1", "t2", "e_v", "e_f"
-  std::string unit;  ///< "Nm", "" (a), "s", "deg", "Nm s"
+  std::string name;     ///< "c1[1]", "a", "t1", "t2", "e_v", "e_f"
+  std::string unit;     ///< "Nm", "" (a), "s", "deg", "Nm s"
   double before = 0.0;  ///< after the surrogate stages, before the margin stage
   double value = 0.0;   ///< tuned
   /// first failing value below / above `value`; NaN when the box edge still does not fail
   double fails_below = 0.0, fails_above = 0.0;
   double box_below = 0.0, box_above = 0.0;  ///< the search box
-  bool permissive_above = false;  ///< raising it lets more through (t2, e_v, e_f)
+  bool permissive_above = false;            ///< raising it lets more through (t2, e_v, e_f)
   /// value - fails_below and fails_above - value in the threshold's unit (NaN: none in the box)
   [[nodiscard]] double margin_below() const noexcept { return value - fails_below; }
   [[nodiscard]] double margin_above() const noexcept { return fails_above - value; }
@@ -210,7 +210,7 @@ struct TuneSummary {
   std::vector<DroppedStart> dropped;  ///< in the order they were dropped
   /// the margin stage ran (options.margin) and its result is `tuned`
   bool margin_applied = false;
-  Metrics margin_before;  ///< exact training result before the margin stage
+  Metrics margin_before;                 ///< exact training result before the margin stage
   std::vector<ThresholdMargin> margins;  ///< per free threshold, at `tuned`
   long long margin_evaluations = 0;      ///< exact evaluations of the margin stage
   /// wall time of Run [s]: terminal reports only, never in the calibration file or report_json()
