@@ -184,8 +184,12 @@ TEST(TuneMargin, NeverWorsensTheExactTrainingResult) {
         << seed;
     for (const ThresholdMargin& m : on.margins) {
       // Every reported failing value lies outside the reported value, on its own side.
-      if (!std::isnan(m.fails_below)) EXPECT_GT(m.margin_below(), 0.0) << seed << " " << m.name;
-      if (!std::isnan(m.fails_above)) EXPECT_GT(m.margin_above(), 0.0) << seed << " " << m.name;
+      if (!std::isnan(m.fails_below)) {
+        EXPECT_GT(m.margin_below(), 0.0) << seed << " " << m.name;
+      }
+      if (!std::isnan(m.fails_above)) {
+        EXPECT_GT(m.margin_above(), 0.0) << seed << " " << m.name;
+      }
       moved += m.value != m.before ? 1 : 0;
     }
     EXPECT_GT(on.margin_evaluations, 0) << seed;
