@@ -2,10 +2,15 @@ find_package(ZLIB REQUIRED)  # gzip-compressed CSV logs (.csv.gz), read without 
 
 # libhdf5 through the library files FindHDF5 found, not its imported target: the installed package
 # then needs no FindHDF5 (which requires the C language) in a consumer, only the same files.
+# libdeflate (Debian's libdeflate-dev) decodes the deflate chunks of the reader's direct path
+# (src/hdf5_direct.cpp) about twice as fast as zlib's inflate in HDF5's filter.
+find_path(DTEACH_DEFLATE_INCLUDE libdeflate.h REQUIRED)
+find_library(DTEACH_DEFLATE_LIBRARY deflate REQUIRED)
 add_library(dteach_hdf5 INTERFACE)
 set_target_properties(dteach_hdf5 PROPERTIES EXPORT_NAME hdf5)
-target_link_libraries(dteach_hdf5 INTERFACE ${HDF5_C_LIBRARIES})
-target_include_directories(dteach_hdf5 SYSTEM INTERFACE $<BUILD_INTERFACE:${HDF5_C_INCLUDE_DIRS}>)
+target_link_libraries(dteach_hdf5 INTERFACE ${HDF5_C_LIBRARIES} ${DTEACH_DEFLATE_LIBRARY})
+target_include_directories(dteach_hdf5 SYSTEM INTERFACE $<BUILD_INTERFACE:${HDF5_C_INCLUDE_DIRS}>
+                           $<BUILD_INTERFACE:${DTEACH_DEFLATE_INCLUDE}>)
 target_compile_definitions(dteach_hdf5 INTERFACE $<BUILD_INTERFACE:${HDF5_C_DEFINITIONS}>)
 install(TARGETS dteach_hdf5 EXPORT dteach-log-targets)
 
@@ -37,7 +42,7 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp
 dteach_add_library(log
   SOURCES src/log.cpp src/source.cpp src/inspect.cpp src/convert.cpp
           src/hdf5_common.cpp src/hdf5_labels.cpp src/hdf5_reader.cpp src/hdf5_writer.cpp
-          src/hdf5_chunks.cpp src/hdf5_options.cpp
+          src/hdf5_chunks.cpp src/hdf5_options.cpp src/hdf5_direct.cpp
           src/csv_text.cpp src/csv_header.cpp src/csv_labels.cpp src/csv_reader.cpp src/csv_writer.cpp
           src/columns.cpp src/sanity.cpp ${CMAKE_CURRENT_BINARY_DIR}/presets.cpp
           src/cdr.cpp src/ros_messages.cpp src/mcap_records.cpp src/mcap_reader.cpp

@@ -3,6 +3,8 @@ dteach_add_test(log hdf5_reader DEPS dteach::log hdf5::hdf5)
 dteach_add_test(log hdf5_writer DEPS dteach::log hdf5::hdf5)
 dteach_add_test(log hdf5_labels DEPS dteach::log hdf5::hdf5)
 dteach_add_test(log hdf5_compression DEPS dteach::log hdf5::hdf5)
+dteach_add_test(log hdf5_direct DEPS dteach::log hdf5::hdf5)
+target_include_directories(test_log_hdf5_direct PRIVATE ${PROJECT_SOURCE_DIR}/libs/log/src)
 find_package(ZLIB REQUIRED)  # the CSV reader's tests gzip logs as a user would
 dteach_add_test(log csv_reader DEPS dteach::log ZLIB::ZLIB)
 dteach_add_test(log csv_header DEPS dteach::log)

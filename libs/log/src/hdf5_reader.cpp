@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hdf5_common.hpp"
+#include "hdf5_direct.hpp"
 #include "internal.hpp"
 
 namespace dteach::log {
@@ -72,6 +73,7 @@ class Hdf5LogReader final : public LogReader {
     validate_labels(header_.labels, header_.t_first, header_.t_last, layout.dof, where_);
     read_sidecar();
     validator_.emplace(layout, options);
+    plan_reads();
   }
 
   ~Hdf5LogReader() override {
@@ -132,15 +134,14 @@ class Hdf5LogReader final : public LogReader {
     if (rows == 0) return false;
     // Stays set if anything below throws: a half-read block must not be continued silently.
     failed_ = true;
-    read_rows(t_, H5T_NATIVE_DOUBLE, block.t.data(), pos_, rows, 0, where_);
+    // The same datasets in the same order as plan_reads() planned them.
+    std::size_t n = 0;
+    requests_[n++].buf = block.t.data();
     for (Channel c : kAllChannels) {
-      if (!layout.has_channel(c)) continue;
-      read_rows(*channels_[static_cast<size_t>(c)], H5T_NATIVE_DOUBLE, block[c].data(), pos_, rows,
-                layout.dof, where_);
+      if (layout.has_channel(c)) requests_[n++].buf = block[c].data();
     }
-    if (layout.has_state) {
-      read_rows(*state_, H5T_NATIVE_INT, block.state.data(), pos_, rows, 0, where_);
-    }
+    if (layout.has_state) requests_[n++].buf = block.state.data();
+    chunks_.read(std::span(requests_.data(), n), pos_, rows, where_);
     validator_->check(block, where_, pos_);
     pos_ += rows;
     failed_ = false;
@@ -189,6 +190,27 @@ class Hdf5LogReader final : public LogReader {
       H5Eclear2(H5E_DEFAULT);
     }
     return meta;
+  }
+
+  /// Which datasets the direct chunk path decodes (hdf5_direct.hpp), once per reader.
+  void plan_reads() {
+    const Layout& layout = header_.layout;
+    auto add = [this](Dataset& d, hid_t mem_type, int cols, std::optional<ChunkPlan>& plan) {
+      plan = plan_direct(d, mem_type, cols);
+      RowRequest r;
+      r.d = &d;
+      r.plan = plan ? &*plan : nullptr;
+      r.mem_type = mem_type;
+      r.cols = cols;
+      requests_.push_back(r);
+    };
+    add(t_, H5T_NATIVE_DOUBLE, 0, plans_[0]);
+    for (Channel c : kAllChannels) {
+      if (!layout.has_channel(c)) continue;
+      add(*channels_[static_cast<size_t>(c)], H5T_NATIVE_DOUBLE, layout.dof,
+          plans_[1 + static_cast<size_t>(c)]);
+    }
+    if (layout.has_state) add(*state_, H5T_NATIVE_INT, 0, plans_[1 + kChannelCount]);
   }
 
   void read_datasets(hid_t group) {
@@ -269,6 +291,9 @@ class Hdf5LogReader final : public LogReader {
   std::optional<Dataset> state_;
   std::optional<Dataset> labels_;
   std::optional<SampleValidator> validator_;
+  std::array<std::optional<ChunkPlan>, kChannelCount + 2> plans_;  // t, channels, state
+  std::vector<RowRequest> requests_;
+  ChunkReader chunks_;
   Index pos_ = 0;
   bool failed_ = false;
 };
