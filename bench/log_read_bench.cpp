@@ -25,6 +25,7 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dteach/log/io.hpp"
@@ -82,13 +83,16 @@ class BenchFiles {
     return p;
   }
 
-  /// Path of the file written with `deflate_level` (shuffle on when compressing).
-  const fs::path& file(int deflate_level) {
-    auto it = files_.find(deflate_level);
+  /// Path of the file written with `deflate_level` (shuffle on when compressing) in chunks of
+  /// `chunk_rows` rows.
+  const fs::path& file(int deflate_level, Index chunk_rows) {
+    const auto key = std::pair{deflate_level, chunk_rows};
+    auto it = files_.find(key);
     if (it == files_.end()) {
-      const fs::path p = dir_ / ("bench-deflate" + std::to_string(deflate_level) + ".h5");
-      write(p, deflate_level);
-      it = files_.emplace(deflate_level, p).first;
+      const fs::path p = dir_ / ("bench-deflate" + std::to_string(deflate_level) + "-chunk" +
+                                 std::to_string(chunk_rows) + ".h5");
+      write(p, deflate_level, chunk_rows);
+      it = files_.emplace(key, p).first;
     }
     return it->second;
   }
@@ -158,7 +162,7 @@ class BenchFiles {
 
   /// A 1 kHz recording: smooth joint motion with sensor noise (noise is what limits deflate on
   /// real logs, so pure sinusoids would flatter the compressed case).
-  void write(const fs::path& p, int deflate_level) const {
+  void write(const fs::path& p, int deflate_level, Index chunk_rows) const {
     using namespace dteach::log;
     Metadata meta;
     meta.name = "bench";
@@ -171,6 +175,7 @@ class BenchFiles {
     layout.set_channel(Channel::tau_ext, true);
 
     Hdf5WriteOptions options;
+    options.chunk_rows = chunk_rows;
     options.deflate_level = deflate_level;
     options.shuffle = deflate_level > 0;
     Hdf5Writer writer(p, options);
@@ -204,7 +209,7 @@ class BenchFiles {
   fs::path dir_;
   Index samples_;
   Index csv_samples_;
-  std::map<int, fs::path> files_;
+  std::map<std::pair<int, Index>, fs::path> files_;
   fs::path csv_;
   fs::path csv_gz_;
 };
@@ -230,24 +235,43 @@ void stream_read(benchmark::State& state, const dteach::log::LogRef& ref, Index 
   state.counters["file_MB"] = static_cast<double>(fs::file_size(ref.file)) / 1e6;
 }
 
+/// The reader's chunk path: 1 = its own (H5Dread_chunk, libdeflate, all cores), 0 = HDF5's
+/// H5Dread, as every reader before it (DTEACH_HDF5_DIRECT_CHUNKS=0).
+void set_direct(bool on) {
+  if (on) {
+    ::unsetenv("DTEACH_HDF5_DIRECT_CHUNKS");
+  } else {
+    ::setenv("DTEACH_HDF5_DIRECT_CHUNKS", "0", 1);
+  }
+}
+
 /// range(0): block size [samples]; range(1): deflate level of the file with shuffle (4 = the old
-/// default, 1 = today's, 0 = uncompressed); counter file_MB = the file's size.
+/// default, 1 = today's, 0 = uncompressed); range(2): 1 = the direct chunk path, 0 = H5Dread;
+/// range(3): chunk rows. The old default read as before is {65536, 4, 0, 4096}; today's is
+/// {65536, 1, 1, 4096}. Counter file_MB = the file's size.
 void BM_Hdf5StreamRead(benchmark::State& state) {
   BenchFiles& files = BenchFiles::instance();
-  const fs::path& path = files.file(static_cast<int>(state.range(1)));
+  const fs::path& path =
+      files.file(static_cast<int>(state.range(1)), static_cast<Index>(state.range(3)));
+  set_direct(state.range(2) != 0);
   stream_read(state, {path, "bench", dteach::log::Format::hdf5}, files.samples(),
               static_cast<Index>(state.range(0)));
+  set_direct(true);
 }
 
 BENCHMARK(BM_Hdf5StreamRead)
-    ->ArgNames({"block", "deflate"})
-    ->Args({4096, 4})
-    ->Args({65536, 4})
-    ->Args({4096, 1})
-    ->Args({65536, 1})
-    ->Args({4096, 0})
-    ->Args({65536, 0})
+    ->ArgNames({"block", "deflate", "direct", "chunk"})
+    ->Args({65536, 4, 0, 4096})
+    ->Args({65536, 4, 1, 4096})
+    ->Args({65536, 1, 0, 4096})
+    ->Args({65536, 1, 1, 4096})
+    ->Args({65536, 1, 1, 65536})
+    ->Args({4096, 4, 0, 4096})
+    ->Args({4096, 1, 1, 4096})
+    ->Args({65536, 0, 0, 4096})
+    ->Args({65536, 0, 1, 4096})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()  // the CPU column counts the decoding workers too
     ->UseRealTime();
 
 /// A dataset of many short logs, as `synth dataset` writes: 200 logs of 2001 samples (20 s at
@@ -307,8 +331,10 @@ const fs::path& dataset_file(bool new_default) {
   return p;
 }
 
+/// range(1): the chunk path, as for BM_Hdf5StreamRead.
 void BM_Hdf5DatasetRead(benchmark::State& state) {
   const fs::path& path = dataset_file(state.range(0) != 0);
+  set_direct(state.range(1) != 0);
   const std::vector<fs::path> paths{path};
   dteach::log::SampleBlock b;
   long long samples = 0;
@@ -319,15 +345,18 @@ void BM_Hdf5DatasetRead(benchmark::State& state) {
       while (reader->next(b, 65536)) samples += b.rows();
     }
   }
+  set_direct(true);
   state.SetItemsProcessed(samples);
   state.counters["file_MB"] = static_cast<double>(fs::file_size(path)) / 1e6;
 }
 
 BENCHMARK(BM_Hdf5DatasetRead)
-    ->ArgName("new_default")
-    ->Arg(0)
-    ->Arg(1)
+    ->ArgNames({"new_default", "direct"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({1, 1})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 /// range(0): block size [samples]; range(1): 1 = .csv.gz, 0 = plain .csv.

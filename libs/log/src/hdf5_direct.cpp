@@ -163,7 +163,8 @@ std::optional<ChunkPlan> plan_direct(const Dataset& d, hid_t mem_type, int cols)
 }
 
 /// A fixed set of worker threads that runs one index loop at a time; the caller's thread works
-/// too. Started on the first batch large enough to share.
+/// too. The caller waits only for workers that joined the loop: on a loaded machine a worker
+/// not yet scheduled when the caller has done every index would otherwise stall it.
 class Pool {
  public:
   explicit Pool(unsigned threads) {
@@ -186,14 +187,13 @@ class Pool {
       fn_ = &fn;
       count_ = count;
       next_.store(0);
-      busy_ = workers_.size();
       ++generation_;
     }
     wake_.notify_all();
     drain(fn, count);
     std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return busy_ == 0; });
-    fn_ = nullptr;
+    fn_ = nullptr;  // late workers stay out
+    done_.wait(lock, [this] { return active_ == 0; });
   }
 
  private:
@@ -210,13 +210,15 @@ class Pool {
         wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
         if (stop_) return;
         seen = generation_;
+        if (fn_ == nullptr) continue;
         fn = fn_;
         count = count_;
+        ++active_;
       }
       drain(*fn, count);
       {
         const std::lock_guard<std::mutex> lock(mutex_);
-        --busy_;
+        --active_;
       }
       done_.notify_one();
     }
@@ -228,10 +230,17 @@ class Pool {
   const std::function<void(std::size_t)>* fn_ = nullptr;
   std::size_t count_ = 0;
   std::atomic<std::size_t> next_{0};
-  std::size_t busy_ = 0;
+  std::size_t active_ = 0;
   std::size_t generation_ = 0;
   bool stop_ = false;
 };
+
+/// The calling thread's pool, started on its first batch large enough to share: readers of many
+/// short logs on one thread then share one set of workers.
+Pool& thread_pool() {
+  thread_local Pool pool(std::clamp(std::thread::hardware_concurrency(), 1U, kMaxThreads));
+  return pool;
+}
 
 struct ChunkReader::Impl {
   /// The last partly read chunk of one dataset.
@@ -269,7 +278,6 @@ struct ChunkReader::Impl {
   std::vector<std::vector<unsigned char>> temps;
   std::vector<Job> jobs;
   std::vector<Copy> copies;
-  std::unique_ptr<Pool> pool;
 };
 
 ChunkReader::ChunkReader() : impl_(std::make_unique<Impl>()) {}
@@ -283,6 +291,7 @@ void ChunkReader::read(std::span<const RowRequest> requests, Index first, Index 
   std::vector<bool> fallback(requests.size(), false);
   std::size_t temps = 0;
   std::size_t decoded_bytes = 0;
+  long long plain = 0;  // unfiltered chunks read in place
   const auto f = static_cast<hsize_t>(first);
   const auto end = f + static_cast<hsize_t>(rows);
   for (std::size_t i = 0; i < requests.size(); ++i) {
@@ -320,20 +329,29 @@ void ChunkReader::read(std::span<const RowRequest> requests, Index first, Index 
       }
       std::array<hsize_t, 2> offset = {c0, 0};
       hsize_t stored = 0;
-      std::vector<unsigned char>& raw = m.raw_slot(m.jobs.size());
       std::uint32_t mask = 0;
       // An unallocated chunk (fill value) or one larger than any filter would leave: H5Dread.
-      const bool ok =
-          H5Dget_chunk_storage_size(r.d->ds.get(), offset.data(), &stored) >= 0 && stored > 0 &&
-          stored <= chunk_bytes + chunk_bytes / 64 + 1024 && (raw.resize(stored), true) &&
-          H5Dread_chunk(r.d->ds.get(), H5P_DEFAULT, offset.data(), &mask, raw.data()) >= 0;
+      bool ok = H5Dget_chunk_storage_size(r.d->ds.get(), offset.data(), &stored) >= 0 &&
+                stored > 0 && stored <= chunk_bytes + chunk_bytes / 64 + 1024;
+      if (ok && p.shuffle < 0 && p.deflate < 0) {
+        // Unfiltered: the stored chunk is the rows themselves, read in place.
+        ok = stored == chunk_bytes &&
+             H5Dread_chunk(r.d->ds.get(), H5P_DEFAULT, offset.data(), &mask, target) >= 0;
+        if (ok) ++plain;
+      } else if (ok) {
+        std::vector<unsigned char>& raw = m.raw_slot(m.jobs.size());
+        raw.resize(stored);
+        ok = H5Dread_chunk(r.d->ds.get(), H5P_DEFAULT, offset.data(), &mask, raw.data()) >= 0;
+        if (ok) {
+          m.jobs.push_back({&p, raw.data(), raw.size(), mask, target, i, false});
+          decoded_bytes += chunk_bytes;
+        }
+      }
       if (!ok) {
         H5Eclear2(H5E_DEFAULT);
         fallback[i] = true;
         break;
       }
-      m.jobs.push_back({&p, raw.data(), raw.size(), mask, target, i, false});
-      decoded_bytes += chunk_bytes;
     }
     if (fallback[i]) {
       m.jobs.resize(jobs_before);
@@ -343,18 +361,14 @@ void ChunkReader::read(std::span<const RowRequest> requests, Index first, Index 
 
   auto run = [&m](std::size_t j) { m.jobs[j].ok = decode(m.jobs[j]); };
   if (m.jobs.size() > 1 && decoded_bytes >= kParallelBytes) {
-    if (!m.pool) {
-      m.pool = std::make_unique<Pool>(
-          std::clamp(std::thread::hardware_concurrency(), 1U, kMaxThreads));
-    }
-    m.pool->run(m.jobs.size(), run);
+    thread_pool().run(m.jobs.size(), run);
   } else {
     for (std::size_t j = 0; j < m.jobs.size(); ++j) run(j);
   }
   for (const Job& j : m.jobs) {
     if (!j.ok) fallback[j.request] = true;
   }
-  g_decoded += static_cast<long long>(m.jobs.size());
+  g_decoded += static_cast<long long>(m.jobs.size()) + plain;
   for (const Impl::Copy& c : m.copies) {
     if (!fallback[c.request]) std::memcpy(c.to, c.from, c.bytes);
   }
