@@ -11,3 +11,4 @@ add_test(NAME identification.identify_cli
 set_tests_properties(identification.identify_cli PROPERTIES LABELS identification)
 dteach_add_test(identification base_parameters DEPS dteach::identification)
 dteach_add_test(identification identify_real DEPS dteach::identification dteach::sim)
+dteach_add_test(identification identify_threads DEPS dteach::identification dteach::sim)

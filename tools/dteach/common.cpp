@@ -2,9 +2,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -426,22 +428,22 @@ log::RobotLimits limits_of(const model::RobotModel& m) {
 }  // namespace
 
 void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
-                const LogInputArgs& args, const model::RobotModel* model, bool warn_only) {
+                const LogInputArgs& args, const model::RobotModel* model, bool warn_only,
+                int threads) {
   if (args.no_sanity) return;
-  std::optional<log::RobotLimits> given, panda;
+  std::optional<log::RobotLimits> given;
   if (model) given = limits_of(*model);
-  std::vector<std::string> errors;
-  for (const log::LogRef& ref : refs) {
+  // Built before any worker starts: only logs that say they are a Panda's use it.
+  std::optional<log::RobotLimits> panda;
+  if (!given) panda = limits_of(model::RobotModel::panda());
+  auto check_one = [&](const log::LogRef& ref) {
     const log::RobotLimits* limits = given ? &*given : nullptr;
-    if (!limits) {
-      // Only a log that says it is a Panda's is held to the Panda's limits.
-      const auto reader = log::open_log(ref, read);
-      if (reader->header().meta.robot == "panda") {
-        if (!panda) panda = limits_of(model::RobotModel::panda());
-        limits = &*panda;
-      }
-    }
-    for (const log::SanityFinding& f : log::check_log_sanity(ref, read, limits)) {
+    if (!limits && log::open_log(ref, read)->header().meta.robot == "panda") limits = &*panda;
+    return log::check_log_sanity(ref, read, limits);
+  };
+  std::vector<std::string> errors;
+  auto take = [&](const std::vector<log::SanityFinding>& findings) {
+    for (const log::SanityFinding& f : findings) {
       const bool error = f.severity == log::Severity::error;
       if (error && !warn_only) {
         errors.push_back(f.message);
@@ -449,6 +451,38 @@ void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
         std::fprintf(stderr, "dteach: %s: %s\n", error ? "error" : "warning", f.message.c_str());
       }
     }
+  };
+  if (threads > 1 && refs.size() > 1) {
+    // Logs checked on the workers, taken here in log order: the same messages in the same order
+    // as one thread, and the first unreadable log in order is the one reported.
+    std::vector<std::vector<log::SanityFinding>> found(refs.size());
+    std::vector<std::exception_ptr> failed(refs.size());
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> first_failed{refs.size()};
+    {
+      std::vector<std::jthread> pool;
+      const auto workers = std::min(static_cast<std::size_t>(threads), refs.size());
+      for (std::size_t w = 0; w < workers; ++w) {
+        pool.emplace_back([&] {
+          for (std::size_t i = next.fetch_add(1); i < refs.size() && i < first_failed.load();
+               i = next.fetch_add(1)) {
+            try {
+              found[i] = check_one(refs[i]);
+            } catch (...) {
+              failed[i] = std::current_exception();
+              for (std::size_t f = first_failed.load(); i < f;)
+                if (first_failed.compare_exchange_weak(f, i)) break;
+            }
+          }
+        });
+      }
+    }
+    for (std::size_t i = 0; i < refs.size(); ++i) {
+      if (failed[i]) std::rethrow_exception(failed[i]);
+      take(found[i]);
+    }
+  } else {
+    for (const log::LogRef& ref : refs) take(check_one(ref));
   }
   if (!errors.empty()) {
     // A few more (a unit mistake fails every joint alike); the thrown one says how many in all.

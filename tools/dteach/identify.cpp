@@ -46,11 +46,13 @@ struct IdentifyArgs {
   bool force = false;
   bool full_report = false;
   bool progress = false;
+  std::string threads = "auto";
 };
 
 identification::IdentifyOptions options(const IdentifyArgs& args, const std::string& init_text) {
   namespace id = identification;
   id::IdentifyOptions o;
+  o.threads = thread_count(args.threads);
   o.inertial = o.friction = o.elasticity = false;
   for (const std::string& w : args.what) {
     if (w == "inertial") {
@@ -182,6 +184,9 @@ void register_identify(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--force", args->force, "Overwrite existing outputs");
   add_progress_flag(*sub, args->progress);
+  add_threads_option(*sub, args->threads,
+                     "Threads for the regressor passes (auto: all hardware threads); the results "
+                     "do not depend on it");
   sub->add_flag("--full-report", args->full_report,
                 "Print every parameter with its standard deviation");
   sub->callback([args] { run_identify(*args); });

@@ -70,7 +70,7 @@ void run_score(const ScoreArgs& args) {
   if (!args.keep_going) {
     check_logs(log::list_logs(paths),
                {.allow_nan = args.allow_nan, .columns = options.columns, .bag = options.bag},
-               args.input);
+               args.input, nullptr, false, options.threads);
   }
 
   const scoring::ScoreSummary summary = scoring::score(

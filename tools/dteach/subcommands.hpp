@@ -189,10 +189,11 @@ void add_log_input_options(CLI::App& cmd, LogInputArgs& args);
 /// The sanity checks of every log (unless --no-sanity): warnings to stderr, the first error as
 /// InputError (exit 2). Limits from `model` when given, else from the built-in Panda for logs
 /// that name robot `panda`. `warn_only`: errors are printed as such and the command goes on
-/// (inspect, which is for looking at a log).
+/// (inspect, which is for looking at a log). `threads` > 1 checks logs on that many threads; the
+/// messages and the error are the same as on one.
 void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
                 const LogInputArgs& args, const model::RobotModel* model = nullptr,
-                bool warn_only = false);
+                bool warn_only = false, int threads = 1);
 
 /// Thrown by a subcommand to exit with `code` after printing nothing more.
 struct Exit {

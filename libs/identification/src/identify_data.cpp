@@ -46,6 +46,7 @@ Prepared prepare(const IdentifyOptions& o, int dof, const std::vector<double>& n
                  std::span<const log::JointLog> logs, bool need_motor, bool keep_raw) {
   Prepared p;
   p.dof = dof;
+  p.threads = o.threads;
   p.range = Eigen::VectorXd::Zero(dof);
   p.speed_max = Eigen::VectorXd::Zero(dof);
   Eigen::VectorXd qmin = Eigen::VectorXd::Constant(dof, INFINITY);

@@ -26,6 +26,7 @@ struct Prepared {
   std::vector<std::string> warnings;
   int link_logs = 0;
   int motor_logs = 0;
+  int threads = 1;  // for the regressor passes (IdentifyOptions::threads)
 };
 
 /// need_motor: InputError when a link log has no motor log.

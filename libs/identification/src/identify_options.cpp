@@ -16,6 +16,7 @@ void IdentifyOptions::validate() const {
   detail::check(v, "loss_scale", loss_scale, above(0.0), unbounded(), "[Nm]");
   v.in_range("max_iterations", max_iterations, at_least(1.0), unbounded());
   detail::check(v, "min_range_rad", min_range_rad, above(0.0), unbounded(), "[rad]");
+  v.in_range("threads", threads, at_least(1.0), unbounded());
   detail::check(v, "recognizer_a", recognizer_a, unbounded(), below(1.0),
                 "(<= 0: Table 2's 0.99)");
 }

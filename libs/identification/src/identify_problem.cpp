@@ -5,7 +5,11 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cmath>
+#include <thread>
+#include <vector>
 
 namespace dteach::identification::detail {
 
@@ -360,36 +364,99 @@ void regressor_rows(Regressor& reg, const Prepared& p, Eigen::Index k, const Lin
   }
 }
 
+namespace {
+
+/// Runs fn(worker) on `threads` threads (worker 0 on this one) and waits for all.
+template <class Fn>
+void on_threads(int threads, const Fn& fn) {
+  std::vector<std::jthread> pool;
+  for (int w = 1; w < threads; ++w) pool.emplace_back([&fn, w] { fn(w); });
+  fn(0);
+}
+
+}  // namespace
+
 Normal accumulate(const model::RobotModel& m, const Prepared& p, const LinkFriction* lf,
                   const RowMatrix* weights) {
   const int n = p.dof;
   const Eigen::Index cols = link_columns(n, lf);
-  Regressor reg(m);
   Normal ne;
   ne.ata = Eigen::MatrixXd::Zero(cols, cols);
   ne.atb = Eigen::VectorXd::Zero(cols);
+  // The samples are cut into blocks of kBlock, whatever the thread count; the workers fill a
+  // block's rows (the regressor, 2/3 of the time), and this thread adds the blocks to A^T A in
+  // block order with one rank update each. So the sums are the same bits for any thread count.
   constexpr Eigen::Index kBlock = 64;  // samples per rank update
-  RowMatrix a(kBlock * n, cols), y(n, cols);
-  Eigen::VectorXd b(kBlock * n);
-  Eigen::Index rows = 0;
-  auto flush = [&] {
-    if (rows == 0) return;
-    ne.ata.selfadjointView<Eigen::Lower>().rankUpdate(a.topRows(rows).transpose());
-    ne.atb.noalias() += a.topRows(rows).transpose() * b.head(rows);
-    ne.btb += b.head(rows).squaredNorm();
-    rows = 0;
+  constexpr Eigen::Index kBatch = 32;  // blocks filled while the previous batch is added
+  const Eigen::Index samples = p.q.rows();
+  const Eigen::Index blocks = (samples + kBlock - 1) / kBlock;
+  struct Block {
+    RowMatrix a;
+    Eigen::VectorXd b;
+    Eigen::Index rows = 0;
   };
-  for (Eigen::Index k = 0; k < p.q.rows(); ++k) {
-    regressor_rows(reg, p, k, lf, y);
-    for (int j = 0; j < n; ++j) {
-      const double s = weights ? std::sqrt((*weights)(k, j)) : 1.0;
-      a.row(rows) = s * y.row(j);
-      b(rows) = s * p.tau(k, j);
-      ++rows;
+  /// Rows of block `blk` (samples kBlock * blk on), weighted, into `out`.
+  auto fill = [&](Regressor& reg, RowMatrix& y, Eigen::Index blk, Block& out) {
+    out.a.resize(kBlock * n, cols);
+    out.b.resize(kBlock * n);
+    out.rows = 0;
+    const Eigen::Index end = std::min(samples, (blk + 1) * kBlock);
+    for (Eigen::Index k = blk * kBlock; k < end; ++k) {
+      regressor_rows(reg, p, k, lf, y);
+      for (int j = 0; j < n; ++j) {
+        const double s = weights ? std::sqrt((*weights)(k, j)) : 1.0;
+        out.a.row(out.rows) = s * y.row(j);
+        out.b(out.rows) = s * p.tau(k, j);
+        ++out.rows;
+      }
     }
-    if (rows == a.rows()) flush();
+  };
+  auto add = [&](const Block& blk) {
+    if (blk.rows == 0) return;
+    const auto a = blk.a.topRows(blk.rows);
+    const auto b = blk.b.head(blk.rows);
+    ne.ata.selfadjointView<Eigen::Lower>().rankUpdate(a.transpose());
+    ne.atb.noalias() += a.transpose() * b;
+    ne.btb += b.squaredNorm();
+  };
+  const int threads = static_cast<int>(std::clamp<Eigen::Index>(p.threads, 1, blocks));
+  if (threads <= 1) {
+    Regressor reg(m);
+    RowMatrix y(n, cols);
+    Block one;
+    for (Eigen::Index blk = 0; blk < blocks; ++blk) {
+      fill(reg, y, blk, one);
+      add(one);
+    }
+  } else {
+    // Two batches of blocks: one being filled by the workers while this thread adds the other.
+    std::array<std::vector<Block>, 2> batch;
+    for (auto& v : batch) v.resize(static_cast<std::size_t>(std::min(kBatch, blocks)));
+    std::vector<Regressor> regs(static_cast<std::size_t>(threads), Regressor(m));
+    std::vector<RowMatrix> ys(static_cast<std::size_t>(threads), RowMatrix(n, cols));
+    const Eigen::Index batches = (blocks + kBatch - 1) / kBatch;
+    for (Eigen::Index i = 0; i <= batches; ++i) {
+      // Fill batch i (if any) on the workers while this thread adds batch i - 1, then helps.
+      std::atomic<Eigen::Index> next{0};
+      const Eigen::Index first = i * kBatch;
+      const Eigen::Index count = i < batches ? std::min(kBatch, blocks - first) : 0;
+      auto& filling = batch[static_cast<std::size_t>(i % 2)];
+      auto drain = [&](int w) {
+        for (Eigen::Index b = next.fetch_add(1); b < count; b = next.fetch_add(1)) {
+          fill(regs[static_cast<std::size_t>(w)], ys[static_cast<std::size_t>(w)], first + b,
+               filling[static_cast<std::size_t>(b)]);
+        }
+      };
+      on_threads(threads, [&](int w) {
+        if (w == 0 && i > 0) {
+          const auto& ready = batch[static_cast<std::size_t>((i - 1) % 2)];
+          const Eigen::Index done = std::min(kBatch, blocks - (i - 1) * kBatch);
+          for (Eigen::Index b = 0; b < done; ++b) add(ready[static_cast<std::size_t>(b)]);
+        }
+        drain(w);
+      });
+    }
   }
-  flush();
   ne.ata = ne.ata.selfadjointView<Eigen::Lower>();
   return ne;
 }
@@ -397,13 +464,19 @@ Normal accumulate(const model::RobotModel& m, const Prepared& p, const LinkFrict
 RowMatrix link_residuals(const model::RobotModel& m, const Prepared& p, const LinkFriction* lf,
                          const Eigen::VectorXd& theta) {
   const int n = p.dof;
-  Regressor reg(m);
-  RowMatrix y(n, link_columns(n, lf));
-  RowMatrix r(p.q.rows(), n);
-  for (Eigen::Index k = 0; k < p.q.rows(); ++k) {
-    regressor_rows(reg, p, k, lf, y);
-    r.row(k) = (p.tau.row(k).transpose() - y * theta).transpose();
-  }
+  const Eigen::Index samples = p.q.rows();
+  RowMatrix r(samples, n);
+  // Each row on its own: contiguous ranges of rows per thread, the same bits for any count.
+  const int threads = static_cast<int>(std::clamp<Eigen::Index>(p.threads, 1, std::max<Eigen::Index>(samples / 256, 1)));
+  on_threads(threads, [&](int w) {
+    Regressor reg(m);
+    RowMatrix y(n, link_columns(n, lf));
+    const Eigen::Index from = samples * w / threads, to = samples * (w + 1) / threads;
+    for (Eigen::Index k = from; k < to; ++k) {
+      regressor_rows(reg, p, k, lf, y);
+      r.row(k) = (p.tau.row(k).transpose() - y * theta).transpose();
+    }
+  });
   return r;
 }
 

@@ -62,6 +62,8 @@ struct IdentifyOptions {
   double min_range_rad = 0.02;  ///< a joint whose range is below this "never moves" [rad], > 0
   /// Recognizer `a` to check against the measured attenuation; <= 0: Table 2's 0.99.
   double recognizer_a = 0.0;
+  /// Threads for the regressor passes, >= 1; the results are the same bits for any count.
+  int threads = 1;
   /// ConfigError "identify option <field> = <value>: <constraint>".
   void validate() const;
 };
