@@ -43,12 +43,22 @@ void BM_IdentifyInertialFriction60s(benchmark::State& state) {
   const model::RobotModel panda = model::RobotModel::panda();
   const model::RobotModel init = panda.with_calibration(perturbed());
   identification::IdentifyOptions o;
+  o.threads = static_cast<int>(state.range(0));
   for (auto _ : state) {
     identification::IdentifySummary s = identification::Identify(o, init, logs);
     benchmark::DoNotOptimize(s.samples);
   }
 }
-BENCHMARK(BM_IdentifyInertialFriction60s)->Unit(benchmark::kSecond)->Iterations(1)->Repetitions(3);
+// range(0): IdentifyOptions::threads (the same result bits for either).
+BENCHMARK(BM_IdentifyInertialFriction60s)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_Regressor(benchmark::State& state) {
   const model::RobotModel panda = model::RobotModel::panda();

@@ -183,8 +183,19 @@ class BenchFile {
   std::vector<double> read_s_;
 };
 
+/// The reader's chunk path: 1 = its own (libdeflate on all cores), 0 = HDF5's H5Dread as before.
+void set_direct(bool on) {
+  if (on) {
+    ::unsetenv("DTEACH_HDF5_DIRECT_CHUNKS");
+  } else {
+    ::setenv("DTEACH_HDF5_DIRECT_CHUNKS", "0", 1);
+  }
+}
+
+/// range(0): deflate level of the file (4 = the old default, 1 = today's); range(1): chunk path.
 void BM_ReadAll(benchmark::State& state) {
   BenchFile& file = BenchFile::instance(static_cast<int>(state.range(0)));
+  set_direct(state.range(1) != 0);
   const dteach::log::LogRef ref{file.path(), "bench", dteach::log::Format::hdf5};
   dteach::log::SampleBlock b;
   for (auto _ : state) {
@@ -202,19 +213,21 @@ void BM_ReadAll(benchmark::State& state) {
       break;
     }
   }
+  set_direct(true);
   state.SetItemsProcessed(state.iterations() * file.samples());
   state.counters["file_MB"] = static_cast<double>(fs::file_size(file.path())) / 1e6;
 }
 BENCHMARK(BM_ReadAll)
-    ->ArgName("deflate")
-    ->Arg(4)
-    ->Arg(1)
+    ->ArgNames({"deflate", "direct"})
+    ->Args({4, 0})
+    ->Args({1, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
 
 void BM_Score(benchmark::State& state) {
   BenchFile& file = BenchFile::instance(static_cast<int>(state.range(0)));
+  set_direct(state.range(1) != 0);
   const std::vector<fs::path> paths{file.path()};
   const dteach::recognizer::Params params;  // Table 2
   const dteach::scoring::ScoreOptions options;
@@ -226,6 +239,7 @@ void BM_Score(benchmark::State& state) {
     seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     benchmark::DoNotOptimize(summary.total.tp);
   }
+  set_direct(true);
   state.SetItemsProcessed(state.iterations() * file.samples());
   state.counters["TP"] = static_cast<double>(summary.total.tp);
   state.counters["FP"] = static_cast<double>(summary.total.fp);
@@ -235,9 +249,9 @@ void BM_Score(benchmark::State& state) {
   if (read > 0.0) state.counters["x_read"] = seconds / read;
 }
 BENCHMARK(BM_Score)
-    ->ArgName("deflate")
-    ->Arg(4)
-    ->Arg(1)
+    ->ArgNames({"deflate", "direct"})
+    ->Args({4, 0})
+    ->Args({1, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(1);
