@@ -28,7 +28,7 @@ set(readers_tests core.error core.atomic_file core.interrupt core.random core.sh
     core.validate core.yaml core.number
     log.model log.hdf5_reader log.hdf5_writer log.hdf5_labels log.csv_reader log.csv_header
     log.csv_labels log.csv_writer log.inspect log.csv_memory log.convert log.columns log.csv_mapped
-    log.sanity log.sidecar
+    log.sanity log.sidecar log.hdf5_direct
     recognizer.recognizer recognizer.params recognizer.property recognizer.report
     fuzz.craft_hdf5 fuzz.crafted_hdf5)
 foreach(h IN LISTS DTEACH_FUZZ_HARNESSES)
