@@ -5,6 +5,7 @@ dteach_add_library(identification
   SOURCES src/identify_options.cpp src/identify_problem.cpp src/identify.cpp
           src/identify_report.cpp src/identify_data.cpp src/regressor.cpp src/filter.cpp
           src/excitation.cpp src/base_parameters.cpp src/identify_inertial.cpp
+          src/identify_payload.cpp
   PUBLIC_DEPS dteach::model dteach::log
   PRIVATE_DEPS dteach::estimator dteach::sim dteach::recognizer Ceres::ceres yaml-cpp
                nlohmann_json::nlohmann_json)

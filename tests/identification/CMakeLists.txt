@@ -11,3 +11,9 @@ add_test(NAME identification.identify_cli
 set_tests_properties(identification.identify_cli PROPERTIES LABELS identification)
 dteach_add_test(identification base_parameters DEPS dteach::identification)
 dteach_add_test(identification identify_real DEPS dteach::identification dteach::sim)
+dteach_add_test(identification identify_payload DEPS dteach::identification dteach::sim)
+# identify --payload-only, then estimate with the identified payload file.
+add_test(NAME identification.payload_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/payload_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/payload_cli.cmake)
+set_tests_properties(identification.payload_cli PROPERTIES LABELS identification)

@@ -3,10 +3,14 @@
 //                 [--cutoff HZ] [--friction-model sigmoid|coulomb|stribeck]
 //                 [--friction-side auto|motor|link] [--parameterization physical|base]
 //                 [--loss none|huber|cauchy] [--loss-scale NM] [--force] [--full-report] [--progress]
+// dteach identify PATH... --init CAL.yaml -o PAYLOAD.yaml --payload-only [--payload-inertia]
+//                 [--cutoff HZ] [--urdf ...] [--force] [--full-report]
 //
 // Identifies the dynamic parameters from joint logs (libs/identification identify.hpp,
 // docs/identification.md), writes the calibration with them, and reports the residuals on
-// held-out logs before and after (identify_report.hpp).
+// held-out logs before and after (identify_report.hpp). With --payload-only every arm parameter
+// is held at --init's and only the flange load is fitted (identify_payload.hpp); the output is a
+// payload file for `--payload FILE`.
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -17,6 +21,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/core/text_file.hpp"
 #include "dteach/identification/identify.hpp"
+#include "dteach/identification/identify_payload.hpp"
 #include "dteach/identification/identify_report.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
@@ -46,6 +51,8 @@ struct IdentifyArgs {
   bool force = false;
   bool full_report = false;
   bool progress = false;
+  bool payload_only = false;     ///< --payload-only: fit the flange load, the arm held
+  bool payload_inertia = false;  ///< --payload-inertia: also its inertia (with --payload-only)
 };
 
 identification::IdentifyOptions options(const IdentifyArgs& args, const std::string& init_text) {
@@ -81,7 +88,61 @@ identification::IdentifyOptions options(const IdentifyArgs& args, const std::str
   return o;
 }
 
+model::RobotModel initial_model(const IdentifyArgs& args, const std::string& init_text) {
+  const std::string origin = "file '" + args.init.string() + "'";
+  return args.model.urdf.empty()
+             ? model::RobotModel::panda().with_calibration(
+                   model::parse_calibration(init_text, origin), origin)
+             : model::RobotModel::from_files(args.model.urdf, args.init, args.model.base_link,
+                                             args.model.tip_link);
+}
+
+// --payload-only: the arm held at --init, the load on the flange fitted; writes a payload file.
+void run_identify_payload(const IdentifyArgs& args) {
+  if (!args.holdout.empty() || !args.json.empty()) {
+    throw ConfigError("--payload-only: --holdout and --json are not available (the report is the "
+                      "summary line; --full-report adds the residuals per joint)");
+  }
+  identification::PayloadIdentifyOptions o;
+  o.inertia = args.payload_inertia;
+  o.filter.cutoff_hz = args.cutoff_hz;
+  o.validate();
+  const std::string init_text = read_text_file(args.init, "calibration file");
+  if (lower_extension(args.output) != ".yaml" && lower_extension(args.output) != ".yml") {
+    throw ConfigError("output '" + args.output.string() + "': name a payload YAML file (.yaml)");
+  }
+  OutputRule rule(args.force);
+  rule.add_inputs(log::input_files(args.inputs));
+  rule.add_input(args.init);
+  rule.add_inputs(args.model.files());
+  rule.add_output(args.output, "-o");
+  const model::RobotModel init = initial_model(args, init_text);
+  const log::ReadOptions read{
+      .allow_nan = true, .columns = column_map(args.input), .bag = bag_options(args.input, &init)};
+  check_logs(log::list_logs(args.inputs), read, args.input, &init);
+  const std::vector<log::JointLog> logs = log::read_logs(args.inputs, read);
+  if (logs.empty()) throw InputError("identify: the inputs contain no logs");
+  const identification::PayloadIdentifySummary s = identification::IdentifyPayload(o, init, logs);
+  std::vector<std::string> names;
+  for (const auto& p : args.inputs) names.push_back(p.string());
+  OutputSet outs;
+  write_text_file_atomic(outs.add(args.output),
+                         identification::payload_yaml(s, names, args.init.string()));
+  std::string text = args.full_report ? s.full_report() : s.brief_report();
+  if (!args.full_report) {
+    for (const std::string& w : s.warnings) text += "warning: " + w + "\n";
+  }
+  text += "wrote " + args.output.string() + " (use: --payload " + args.output.string() + ")\n";
+  write_stream(stdout, text);
+  outs.commit();
+}
+
 void run_identify(const IdentifyArgs& args) {
+  if (args.payload_only) {
+    run_identify_payload(args);
+    return;
+  }
+  if (args.payload_inertia) throw ConfigError("--payload-inertia: needs --payload-only");
   const std::string init_text = read_text_file(args.init, "calibration file");
   const identification::IdentifyOptions o = options(args, init_text);
   const bool json_stdout = args.json == "-";
@@ -101,13 +162,7 @@ void run_identify(const IdentifyArgs& args) {
   rule.add_output(args.output, "-o");
   if (!args.json.empty()) rule.add_output(args.json, "--json");
 
-  const std::string origin = "file '" + args.init.string() + "'";
-  const model::RobotModel init =
-      args.model.urdf.empty()
-          ? model::RobotModel::panda().with_calibration(
-                model::parse_calibration(init_text, origin), origin)
-          : model::RobotModel::from_files(args.model.urdf, args.init, args.model.base_link,
-                                          args.model.tip_link);
+  const model::RobotModel init = initial_model(args, init_text);
   const log::ReadOptions read{
       .allow_nan = true, .columns = column_map(args.input), .bag = bag_options(args.input, &init)};
   check_logs(log::list_logs(args.inputs), read, args.input, &init);
@@ -182,6 +237,11 @@ void register_identify(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--force", args->force, "Overwrite existing outputs");
   add_progress_flag(*sub, args->progress);
+  sub->add_flag("--payload-only", args->payload_only,
+                "Hold every arm parameter at --init's and identify the flange load (mass, CoM; "
+                "-o is then a payload file for --payload FILE; docs/identification.md)");
+  sub->add_flag("--payload-inertia", args->payload_inertia,
+                "With --payload-only: also the load's inertia, when the logs determine it");
   sub->add_flag("--full-report", args->full_report,
                 "Print every parameter with its standard deviation");
   sub->callback([args] { run_identify(*args); });
