@@ -161,6 +161,13 @@ std::string format_fixed(double v, int digits) {
 
 std::string mm(double v) { return format_fixed(1e3 * v, 1); }
 
+// A standard error: two significant digits.
+std::string sd2(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2g", v);
+  return buf;
+}
+
 }  // namespace
 
 void PayloadIdentifyOptions::validate() const {
@@ -314,10 +321,10 @@ PayloadIdentifySummary IdentifyPayload(const PayloadIdentifyOptions& o,
 
 std::string PayloadIdentifySummary::brief_report() const {
   const Eigen::Vector3d& c = payload.com;
-  std::string r = "identify payload: " + format_fixed(payload.mass, 4) + " +- " +
-                  format_fixed(mass_sd, 4) + " kg, CoM (" + mm(c(0)) + ", " + mm(c(1)) + ", " +
-                  mm(c(2)) + ") +- (" + mm(com_sd(0)) + ", " + mm(com_sd(1)) + ", " +
-                  mm(com_sd(2)) + ") mm in the flange frame; inertia ";
+  std::string r = "identify payload: " + format_fixed(payload.mass, 4) + " +- " + sd2(mass_sd) +
+                  " kg, CoM (" + mm(c(0)) + ", " + mm(c(1)) + ", " + mm(c(2)) + ") +- (" +
+                  sd2(1e3 * com_sd(0)) + ", " + sd2(1e3 * com_sd(1)) + ", " +
+                  sd2(1e3 * com_sd(2)) + ") mm in the flange frame; inertia ";
   if (inertia_identified) {
     const Eigen::Vector3d d = payload.inertia.diagonal();
     r += "identified (ixx, iyy, izz) (" + num(d(0)) + ", " + num(d(1)) + ", " + num(d(2)) +
@@ -359,8 +366,8 @@ std::string payload_yaml(const PayloadIdentifySummary& s, const std::vector<std:
     << arm_source << "\n# logs:";
   for (const std::string& l : logs) o << " " << l;
   o << "\n# " << std::to_string(s.samples) << " contact-free samples; standard errors: mass "
-    << num(s.mass_sd) << " kg, CoM (" << num(s.com_sd(0)) << ", " << num(s.com_sd(1)) << ", "
-    << num(s.com_sd(2)) << ") m; inertia "
+    << sd2(s.mass_sd) << " kg, CoM (" << sd2(s.com_sd(0)) << ", " << sd2(s.com_sd(1)) << ", "
+    << sd2(s.com_sd(2)) << ") m; inertia "
     << (s.inertia_identified ? "identified" : "held, not identified") << "\n"
     << "# Use: --payload THIS_FILE, or its payload map under a calibration's model.payload.\n";
   o << model::to_yaml(s.payload);
