@@ -30,3 +30,8 @@ add_test(NAME sim.realism_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/realism_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/realism_cli.cmake)
 set_tests_properties(sim.realism_cli PROPERTIES LABELS sim)
+# --realism on synth scenario, teach and closed-loop replay; the FILE lookup.
+add_test(NAME sim.realism_option_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/realism_option_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/realism_option_cli.cmake)
+set_tests_properties(sim.realism_option_cli PROPERTIES LABELS sim)

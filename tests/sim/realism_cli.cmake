@@ -60,7 +60,7 @@ if(NOT realism MATCHES "^profile offsets only, tau_ext offset \\[-?0.500, ")
 endif()
 file(WRITE ${OUT}/bad.yaml "realism:\n  sensor: {offest: 0.5}\n")
 dteach_refused("realism.sensor.offest: unknown key" ${common} --realism ${OUT}/bad.yaml -o ${OUT}/b.h5)
-dteach_refused("does not exist|cannot|realism file" ${common} --realism ${OUT}/missing.yaml -o ${OUT}/b.h5)
+dteach_refused("--realism .[^ ]*missing.yaml.: no such file \\(looked up in the working directory, then in the shipped data" ${common} --realism ${OUT}/missing.yaml -o ${OUT}/b.h5)
 dteach_absent(${OUT}/b.h5)
 
 # The scenario key.

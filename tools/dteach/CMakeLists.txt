@@ -1,6 +1,6 @@
 # One binary, one file per subcommand; every file is thin (parse, call libs/, print).
 add_executable(dteach main.cpp common.cpp output_plan.cpp estimate.cpp inspect.cpp convert.cpp recognize.cpp score.cpp synth.cpp
-  synth_dataset.cpp synth_excitation.cpp teach.cpp replay.cpp tune.cpp identify.cpp report.cpp)
+  synth_dataset.cpp synth_excitation.cpp synth_realism.cpp teach.cpp replay.cpp tune.cpp identify.cpp report.cpp)
 target_link_libraries(dteach PRIVATE dteach::log dteach::estimator dteach::recognizer dteach::scoring dteach::sim
   dteach::behavior dteach::tuning dteach::identification dteach::report
   CLI11::CLI11 nlohmann_json::nlohmann_json)

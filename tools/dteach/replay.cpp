@@ -22,6 +22,7 @@
 #include "dteach/sim/session.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
+#include "synth_realism.hpp"
 
 namespace dteach::cli {
 
@@ -54,6 +55,7 @@ struct ReplayArgs {
   std::string compression;  ///< --compression
   bool quiet = false;
   ModelArgs model;  // closed loop only
+  std::string realism;  // closed loop only: --realism; empty: the scenario's `realism:` key
   LogInputArgs input;  // --log only
 };
 
@@ -64,6 +66,7 @@ void run_closed(const ReplayArgs& a) {
   const behavior::Trajectory traj = behavior::read_trajectory(a.trajectory, a.segment);
   sim::Scenario sc = sim::load_scenario(a.scenario);
   if (a.seed_opt->count() > 0) sc.seed = a.seed;
+  apply_realism(sc, a.realism);
   sim::ReplayOptions o;
   o.playback.recognizer = recognizer_params(a.params_file, a.sets, o.playback.recognizer);
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
@@ -82,7 +85,7 @@ void run_closed(const ReplayArgs& a) {
   OutputPlan plan(a.force);
   plan.hdf5(hdf5_write_options(a.compression));
   plan.input(a.trajectory).input(a.scenario).input(sim::controller_file(sc));
-  plan.inputs(a.model.files()).input(a.params_file);
+  plan.inputs(a.model.files()).inputs(realism_files(a.realism)).input(a.params_file);
   plan_session_outputs(plan, dir, {log_out, tl_out, st_out}, a.timeline);
   const std::optional<model::RobotModel> m = load_model(a.model);
   const sim::ReplaySummary sum = sim::RunReplay(sc, traj, o, model_ptr(m));
@@ -95,7 +98,8 @@ void run_closed(const ReplayArgs& a) {
   plan.stage_text(st_out, sum.stats.json());
   plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) + "trajectory " +
               a.trajectory + " (" + traj.name + ", " + std::to_string(traj.size()) + " points)\n" +
-              sum.brief_report() + model_line(m) + zero_offset_line(o.playback.offset) + "wrote " +
+              sum.brief_report() + model_line(m) + realism_line(sc, a.realism) +
+              zero_offset_line(o.playback.offset) + "wrote " +
               log_out.string() + ", " +
               tl_out.string() + ", " + st_out.string() + "\n");
 }
@@ -103,6 +107,9 @@ void run_closed(const ReplayArgs& a) {
 void run_audit(const ReplayArgs& a) {
   if (!a.scenario.empty())
     throw ConfigError("replay --log: --scenario is for the closed loop; drop one of them");
+  if (!a.realism.empty())
+    throw ConfigError("replay --log: --realism is for the closed loop (a recorded session has "
+                      "its own plant)");
   if (!a.model.calibration.empty())
     throw ConfigError(
         "replay --log: --calibration / --urdf are for the closed loop (the audit "
@@ -225,6 +232,7 @@ void register_replay(CLI::App& app) {
       ->type_name("HZ")
       ->capture_default_str();
   add_model_options(*cmd, args->model);
+  add_realism_option(*cmd, args->realism, "the scenario's realism: key (closed loop only)");
   add_log_input_options(*cmd, args->input);
   add_zero_offset_option(*cmd, args->zero_offset);
   args->teach_force_opt =

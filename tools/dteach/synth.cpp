@@ -19,6 +19,7 @@
 #include "dteach/sim/signals.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
+#include "synth_realism.hpp"
 
 namespace dteach::cli {
 
@@ -95,16 +96,19 @@ struct ScenarioArgs {
   bool force = false;
   std::string compression;  ///< --compression
   bool full_report = false;
+  std::string realism;  ///< --realism; empty: the scenario's `realism:` key
 };
 
 void run_scenario(const ScenarioArgs& args) {
   sim::Scenario sc = sim::load_scenario(args.file);
   sc.seed = args.seed;
+  apply_realism(sc, args.realism);
   const fs::path out(args.output);
   const LogTarget kind = log_target(out, {LogTarget::hdf5, LogTarget::csv});
   OutputPlan plan(args.force);
   plan.hdf5(hdf5_write_options(args.compression));
   plan.input(args.file).input(sim::controller_file(sc)).inputs(args.model.files());
+  plan.inputs(realism_files(args.realism));
   plan.log(out, kind);
   const std::optional<model::RobotModel> m = load_model(args.model);
   const sim::ScenarioSummary summary = sim::Simulate(sc, model_ptr(m));
@@ -114,7 +118,7 @@ void run_scenario(const ScenarioArgs& args) {
   }
   plan.stage_logs(out, std::span(&summary.log, 1));
   plan.commit((args.full_report ? summary.full_report() : summary.brief_report()) + model_line(m) +
-              "wrote " + out.string() + "\n");
+              realism_line(sc, args.realism) + "wrote " + out.string() + "\n");
 }
 
 }  // namespace
@@ -175,6 +179,7 @@ void register_synth(CLI::App& app) {
   add_output_option(*scn, sargs->output, "Output: OUT.h5 / OUT.hdf5, or OUT.csv");
   add_compression_option(*scn, sargs->compression);
   add_model_options(*scn, sargs->model);
+  add_realism_option(*scn, sargs->realism, "the scenario's realism: key");
   scn->add_flag("--force", sargs->force, "Overwrite an existing output file");
   scn->add_flag("--full-report", sargs->full_report,
                 "Print every timeline entry with its drawn parameters and ground truth");

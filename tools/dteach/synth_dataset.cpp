@@ -16,6 +16,7 @@
 #include "dteach/sim/realism.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
+#include "synth_realism.hpp"
 
 namespace dteach::cli {
 
@@ -59,8 +60,7 @@ void run_dataset(const DatasetArgs& a) {
     o.locked.double_tap = o.force_free.double_tap = a.double_tap_weight;
   if (!a.interval.empty()) o.interval.range = range_flag(a.interval, "--interval");
   if (!a.second_ratio.empty()) o.second_ratio = range_flag(a.second_ratio, "--second-ratio");
-  const bool realism_file = a.realism != "none" && a.realism != "panda";
-  o.realism = sim::load_realism(a.realism);
+  o.realism = realism_profile(a.realism);
   o.hdf5 = hdf5_write_options(a.compression);
   o.validate();
 
@@ -69,7 +69,7 @@ void run_dataset(const DatasetArgs& a) {
   OutputPlan plan(a.force);
   plan.hdf5(hdf5_write_options(a.compression));
   std::vector<fs::path> inputs = a.model.files();
-  if (realism_file) inputs.emplace_back(a.realism);
+  for (const fs::path& f : realism_files(a.realism)) inputs.push_back(f);
   plan.inputs(inputs).log(out, kind);
   const std::optional<model::RobotModel> m = load_model(a.model);
 
@@ -78,13 +78,13 @@ void run_dataset(const DatasetArgs& a) {
   const sim::DatasetSummary s = sim::GenerateDataset(o, plan.stage(out), progress, model_ptr(m));
   if (!s.ok())
     throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
-  const std::string realism_line =
+  const std::string realism_note =
       o.realism.enabled() ? "realism: " + o.realism.name +
                                 " (each log's plant, offsets and drift drawn from its seed; "
                                 "metadata sim_realism)\n"
                           : "";
   plan.commit((a.full_report ? s.full_report() : s.brief_report()) + model_line(m) +
-              realism_line + "wrote " + out.string() + "\n");
+              realism_note + "wrote " + out.string() + "\n");
 }
 
 }  // namespace
@@ -131,13 +131,7 @@ void register_synth_dataset(CLI::App& synth) {
   cmd->add_flag(
       "--scoring-channels", a->scoring_channels,
       "Write only t, q, dq, tau_ext, state and labels (no tau_J, tau_ext_true): smaller files");
-  cmd->add_option("--realism", a->realism,
-                  "Realistic simulation: none (the clean simulator), panda (the shipped profile, "
-                  "calibration/realism/panda.yaml: model error, tau_ext offsets and drift, a "
-                  "low-passed estimate, encoder quantization) or a profile FILE "
-                  "(docs/simulator.md)")
-      ->type_name("none|panda|FILE")
-      ->capture_default_str();
+  add_realism_option(*cmd, a->realism, "");
   add_model_options(*cmd, a->model);
   add_progress_flag(*cmd, a->progress);
   cmd->add_flag("--force", a->force, "Overwrite an existing output file");

@@ -20,6 +20,7 @@
 #include "dteach/sim/session.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
+#include "synth_realism.hpp"
 
 namespace dteach::cli {
 
@@ -43,6 +44,7 @@ struct TeachArgs {
   double host_hz = 100.0;
   std::string timeline;
   std::string zero_offset = "none";
+  std::string realism;  ///< --realism; empty: the scenario's `realism:` key
   bool force = false;
   std::string compression;  ///< --compression
   bool quiet = false;
@@ -52,6 +54,7 @@ struct TeachArgs {
 void run(const TeachArgs& a) {
   sim::Scenario sc = sim::load_scenario(a.scenario);
   if (a.seed_opt->count() > 0) sc.seed = a.seed;
+  apply_realism(sc, a.realism);
   sim::TeachOptions o;
   o.teaching.recognizer = recognizer_params(a.params_file, a.sets, o.teaching.recognizer);
   if (a.teach_force_opt->count() > 0) o.teaching.teach_force = a.teach_force;
@@ -67,7 +70,7 @@ void run(const TeachArgs& a) {
   OutputPlan plan(a.force);
   plan.hdf5(hdf5_write_options(a.compression));
   plan.input(a.scenario).input(sim::controller_file(sc)).input(a.params_file);
-  plan.inputs(a.model.files());
+  plan.inputs(a.model.files()).inputs(realism_files(a.realism));
   plan_session_outputs(plan, dir, {log_out, tl_out, traj_out}, a.timeline);
 
   const std::optional<model::RobotModel> m = load_model(a.model);
@@ -93,7 +96,8 @@ void run(const TeachArgs& a) {
     tail += fs::exists(traj_out, ec) ? ", the old one removed)" : ")";
   }
   plan.commit((a.quiet ? std::string() : behavior::format_table(sum.timeline)) +
-              sum.brief_report() + model_line(m) + zero_offset_line(o.teaching.offset) + tail +
+              sum.brief_report() + model_line(m) + realism_line(sc, a.realism) +
+              zero_offset_line(o.teaching.offset) + tail +
               "\n");
 }
 
@@ -133,6 +137,7 @@ void register_teach(CLI::App& app) {
       ->type_name("HZ")
       ->capture_default_str();
   add_model_options(*cmd, args->model);
+  add_realism_option(*cmd, args->realism, "the scenario's realism: key");
   add_zero_offset_option(*cmd, args->zero_offset);
   cmd->add_option("--timeline", args->timeline, "Also write the timeline here (.csv or .json)")
       ->type_name("FILE");
