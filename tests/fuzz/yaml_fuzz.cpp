@@ -1,11 +1,12 @@
 // Every YAML loader on the same text: recognizer params, controller params, calibration (model),
-// scenario, signal generator options. Each must accept it or refuse it with a located dteach
+// payload file, scenario, signal generator options, realism profile. Each must accept it or refuse it with a located dteach
 // error.
 #include <string>
 
 #include "dteach/controller/params_io.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/params_io.hpp"
+#include "dteach/sim/realism.hpp"
 #include "dteach/sim/scenario.hpp"
 #include "dteach/sim/signals.hpp"
 #include "fuzz_common.hpp"
@@ -21,8 +22,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       [&] { static_cast<void>(dteach::controller::parse_params(text, "in.yaml")); });
   expect_documented_errors_only([&] { static_cast<void>(dteach::model::load_calibration(path)); });
   expect_documented_errors_only(
+      [&] { static_cast<void>(dteach::model::parse_payload(text, "file 'in.yaml'")); });
+  expect_documented_errors_only(
       [&] { static_cast<void>(dteach::sim::parse_scenario(text, "in.yaml")); });
   expect_documented_errors_only(
       [&] { static_cast<void>(dteach::sim::options_from_yaml(text, {}, "config 'in.yaml'")); });
+  expect_documented_errors_only(
+      [&] { static_cast<void>(dteach::sim::parse_realism(text, "file 'in.yaml'")); });
   return 0;
 }

@@ -1,5 +1,6 @@
-// Every YAML loader (recognizer, controller, model/calibration, scenario, signal options) on
-// malformed documents (tests/fuzz/corpus/yaml/regression, one file each: non-scalar keys, lists
+// Every YAML loader (recognizer, controller, model/calibration, scenario, signal options, realism
+// profile) on malformed documents (tests/fuzz/corpus/yaml/regression, one file each: non-scalar
+// keys, lists
 // where maps go, maps where scalars go, aliases, merge keys, empty and multiple documents,
 // duplicate keys, control bytes): each is a dteach error naming the file and the line, never a
 // yaml-cpp exception or another exception type (issue 12).
@@ -17,6 +18,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/params_io.hpp"
+#include "dteach/sim/realism.hpp"
 #include "dteach/sim/scenario.hpp"
 #include "dteach/sim/signals.hpp"
 
@@ -51,6 +53,10 @@ const std::vector<Loader>& loaders() {
       {"signals",
        [](const std::string& t, const std::string& f) {
          (void)sim::options_from_yaml(t, {}, "config '" + f + "'");
+       }},
+      {"realism",
+       [](const std::string& t, const std::string& f) {
+         (void)sim::parse_realism(t, "file '" + f + "'");
        }},
   };
   return all;

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
@@ -95,6 +97,8 @@ RealismProfile parse_realism(std::string_view text, const std::string& origin) {
   yaml::only_keys(*top, origin, p0, kSections);
   RealismProfile r;
   r.name = origin;
+  // Each field's node, so that a value validate() refuses is reported at its line.
+  std::vector<std::pair<std::string, YAML::Node>> at;
   for (const auto& [k, n] : yaml::entries(*top, origin, p0)) {
     const std::string p = p0 + "." + k;
     if (k == "name") {
@@ -103,6 +107,7 @@ RealismProfile parse_realism(std::string_view text, const std::string& origin) {
       yaml::only_keys(n, origin, p, kModelKeys);
       for (const auto& [kk, x] : yaml::entries(n, origin, p)) {
         const std::string q = p + "." + kk;
+        at.emplace_back(kk, x);
         if (kk == "link_mass") r.link_mass = yaml::number(x, origin, q);
         if (kk == "link_com") r.link_com = yaml::number(x, origin, q);
         if (kk == "link_inertia") r.link_inertia = yaml::number(x, origin, q);
@@ -114,6 +119,7 @@ RealismProfile parse_realism(std::string_view text, const std::string& origin) {
       yaml::only_keys(n, origin, p, kSensorKeys);
       for (const auto& [kk, x] : yaml::entries(n, origin, p)) {
         const std::string q = p + "." + kk;
+        at.emplace_back(kk, x);
         if (kk == "offset") r.offset = range(x, origin, q);
         if (kk == "drift") r.drift = yaml::number(x, origin, q);
         if (kk == "encoder_resolution") r.encoder_resolution = yaml::number(x, origin, q);
@@ -123,6 +129,7 @@ RealismProfile parse_realism(std::string_view text, const std::string& origin) {
       yaml::only_keys(n, origin, p, kEstimateKeys);
       for (const auto& [kk, x] : yaml::entries(n, origin, p)) {
         const std::string q = p + "." + kk;
+        at.emplace_back(kk, x);
         if (kk == "gain") r.gain = yaml::number(x, origin, q);
         if (kk == "filter_hz") r.filter_hz = yaml::number(x, origin, q);
       }
@@ -131,7 +138,16 @@ RealismProfile parse_realism(std::string_view text, const std::string& origin) {
   try {
     r.validate();
   } catch (const ConfigError& e) {
-    throw InputError(origin + ": " + e.what());
+    // Validator's "realism <name> <field>[ lo|hi] = ...": the field's line when it was given.
+    const std::string msg = e.what();
+    const std::string owner = "realism " + r.name + " ";
+    YAML::Node where = *top;
+    if (msg.starts_with(owner)) {
+      for (const auto& [field, node] : at) {
+        if (msg.compare(owner.size(), field.size() + 1, field + " ") == 0) where = node;
+      }
+    }
+    throw InputError(yaml::where(origin, where) + ": " + msg);
   }
   return r;
 }

@@ -1,0 +1,3 @@
+realism:
+  sensor: {drift: 0.01}
+  sensor: {drift: 0.02}

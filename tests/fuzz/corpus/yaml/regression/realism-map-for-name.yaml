@@ -1,0 +1,2 @@
+realism:
+  name: {a: 1}

@@ -1,0 +1,2 @@
+model:
+  robot: panda

@@ -1,0 +1,3 @@
+realism:
+  estimate:
+    gain: fast

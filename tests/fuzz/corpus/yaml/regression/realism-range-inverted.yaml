@@ -1,0 +1,3 @@
+realism:
+  sensor:
+    offset: [0.9, 0.3]

@@ -1,0 +1,3 @@
+realism:
+  model_error:
+    payload_mass: [0, 9]

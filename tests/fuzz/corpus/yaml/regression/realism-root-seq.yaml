@@ -1,0 +1,2 @@
+- realism:
+    name: x

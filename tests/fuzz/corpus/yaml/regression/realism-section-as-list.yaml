@@ -1,0 +1,3 @@
+realism:
+  - name: x
+  - sensor: {}

@@ -1,0 +1,2 @@
+realism:
+  sensor: 0.5

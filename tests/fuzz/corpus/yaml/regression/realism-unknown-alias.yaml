@@ -1,0 +1,3 @@
+realism:
+  sensor:
+    offset: *nothere

@@ -1,0 +1,2 @@
+realism:
+  sensor: {offest: 0.5}

@@ -1,0 +1,2 @@
+realism:
+  noise: {offset: 0.5}
