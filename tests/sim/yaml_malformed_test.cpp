@@ -1,8 +1,8 @@
 // Every YAML loader (recognizer, controller, model/calibration, scenario, signal options, realism
 // profile) on malformed documents (tests/fuzz/corpus/yaml/regression, one file each: non-scalar
 // keys, lists where maps go, maps where scalars go, aliases, merge keys, empty and multiple
-// documents, duplicate keys, control bytes, out-of-range values): each is a dteach error naming the file and the line, never a
-// yaml-cpp exception or another exception type (issue 12).
+// documents, duplicate keys, control bytes, out-of-range values): each is a dteach error naming
+// the file and the line, never a yaml-cpp exception or another exception type (issue 12).
 #include <gtest/gtest.h>
 
 #include <algorithm>
