@@ -25,3 +25,8 @@ add_test(NAME tools.progress_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach>
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/progress_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/progress_cli.cmake)
 set_tests_properties(tools.progress_cli PROPERTIES LABELS tools)
+# --compression none / deflate:9 / lz4 round trips through convert; zstd without its plugin.
+add_test(NAME tools.compression_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach>
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/compression_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/compression_cli.cmake)
+set_tests_properties(tools.compression_cli PROPERTIES LABELS tools)
