@@ -27,8 +27,8 @@ foreach(f ${csvs})
   dteach_same_files(${OUT}/csv-none/${f} ${OUT}/csv-lz4/${f} "none vs lz4 read back")
 endforeach()
 # Shuffled doubles: deflate at level 9 compresses more than lz4 (a fast byte-oriented LZ coder
-# without entropy coding), which compresses more than nothing; measured 1.5 MB / 0.73 MB /
-# 0.70 MB for 60 s of these logs: each step a margin of several percent.
+# without entropy coding), which compresses more than nothing: measured 743 / 498 / 472 kB for this
+# 40 s log, each step a margin of 5 % or more (the sizes are printed).
 message(STATUS "sizes: none ${size_none}, lz4 ${size_lz4}, deflate:9 ${size_deflate9} bytes")
 if(NOT size_none GREATER size_lz4 OR NOT size_lz4 GREATER size_deflate9)
   message(FATAL_ERROR "sizes not ordered none > lz4 > deflate:9: ${size_none} ${size_lz4} "
