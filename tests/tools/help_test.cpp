@@ -146,7 +146,7 @@ const std::map<std::string, std::string> kMetavar = {
     {"--allow-nan", ""},    {"--full-report", ""},  {"--progress", ""},
     {"--quiet", ""},        {"--columns", "PRESET|FILE"}, {"--no-sanity", ""}, {"--holdout", "PATH"},
     {"--payload", "M,X,Y,Z|PRESET|FILE"}, {"--zero-offset", "none|start|standstill"},
-    {"--teach-force", "NM"},
+    {"--teach-force", "NM"}, {"--realism", "none|panda|FILE"},
     {"--topic", "NAME"},    {"--time", "header|receive"},
     {"--compression", "none|deflate[:LEVEL]|lz4|zstd"},
 };
