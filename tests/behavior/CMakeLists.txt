@@ -1,6 +1,7 @@
 # Behaviour tests (owned with libs/behavior): the Fig. 10 and Fig. 11 state machines on synthetic
 # host samples, the trajectory file and filter, the timeline writers, the open-loop audit.
 dteach_add_test(behavior teaching DEPS dteach::behavior)
+dteach_add_test(behavior teaching_sets DEPS dteach::behavior)
 dteach_add_test(behavior playback DEPS dteach::behavior)
 # GCC 12 reports false -Wmaybe-uninitialized inside std::vector for the PlaybackParams
 # temporaries of this test (the vector is value-initialized by its default member initializer).

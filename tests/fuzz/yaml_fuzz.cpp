@@ -5,6 +5,7 @@
 
 #include "dteach/controller/params_io.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/recognizer/param_sets.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/sim/scenario.hpp"
 #include "dteach/sim/signals.hpp"
@@ -17,6 +18,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto& path = file.write(data, size);
   expect_documented_errors_only(
       [&] { static_cast<void>(dteach::recognizer::parse_params(text, "in.yaml")); });
+  expect_documented_errors_only(
+      [&] { static_cast<void>(dteach::recognizer::parse_param_sets(text, "in.yaml")); });
   expect_documented_errors_only(
       [&] { static_cast<void>(dteach::controller::parse_params(text, "in.yaml")); });
   expect_documented_errors_only([&] { static_cast<void>(dteach::model::load_calibration(path)); });

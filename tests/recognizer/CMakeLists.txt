@@ -1,5 +1,6 @@
 dteach_add_test(recognizer recognizer DEPS dteach::recognizer dteach::scoring)
 dteach_add_test(recognizer params DEPS dteach::recognizer)
+dteach_add_test(recognizer param_sets DEPS dteach::recognizer)
 dteach_add_test(recognizer property DEPS dteach::recognizer dteach::scoring)
 dteach_add_test(recognizer report DEPS dteach::recognizer dteach::scoring nlohmann_json::nlohmann_json)
 add_test(NAME recognizer.advisories_cli

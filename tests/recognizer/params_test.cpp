@@ -148,7 +148,7 @@ TEST(ParamsIo, BadFilesNameTheFileAndKey) {
             std::string::npos);
   EXPECT_EQ(msg("recognizer:\n  b: 1\n"),
             "file 'x.yaml', line 2, column 6: recognizer.b: unknown key (expected c1, a, t1, t2, "
-            "s, e_v, e_f, dip)");
+            "s, e_v, e_f, dip, locked, force_free)");
   EXPECT_EQ(msg("recognizer:\n  c1: []\n"),
             "file 'x.yaml', line 2, column 7: recognizer.c1: expected a list of per-joint "
             "thresholds [Nm], found an empty list");

@@ -7,3 +7,4 @@ set_tests_properties(scoring.keep_going PROPERTIES LABELS scoring)
 add_test(NAME scoring.threads COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads.sh
          $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scoring.threads PROPERTIES LABELS scoring)
+dteach_add_test(scoring score_sets DEPS dteach::scoring nlohmann_json::nlohmann_json)

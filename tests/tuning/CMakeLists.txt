@@ -13,3 +13,5 @@ add_test(NAME tuning.tune_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_cli.cmake)
 set_tests_properties(tuning.tune_cli PROPERTIES LABELS tuning)
+dteach_add_test(tuning tune_states DEPS dteach::tuning)
+target_compile_options(test_tuning_tune_states PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

@@ -16,6 +16,7 @@
 #include "dteach/log/sanity.hpp"
 #include "dteach/model/load.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/recognizer/param_sets.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
@@ -246,6 +247,26 @@ recognizer::Params recognizer_params(const std::string& params_file,
     std::fprintf(stderr, "dteach: warning: %s\n", w.c_str());
   }
   return base;
+}
+
+recognizer::ParamSets recognizer_param_sets(const std::string& params_file,
+                                            const std::vector<std::string>& sets,
+                                            const recognizer::Params& base) {
+  recognizer::ParamSets out =
+      params_file.empty() ? recognizer::same_sets(base) : recognizer::load_param_sets(params_file);
+  for (const auto& s : sets) {
+    recognizer::set_param(out.locked, s);
+    recognizer::set_param(out.force_free, s);
+  }
+  for (const std::string& w : recognizer::advisories(out.locked)) {
+    std::fprintf(stderr, "dteach: warning: %s\n", w.c_str());
+  }
+  if (out.per_state()) {
+    for (const std::string& w : recognizer::advisories(out.force_free)) {
+      std::fprintf(stderr, "dteach: warning: force_free set: %s\n", w.c_str());
+    }
+  }
+  return out;
 }
 
 namespace {

@@ -65,7 +65,9 @@ void run_closed(const ReplayArgs& a) {
   sim::Scenario sc = sim::load_scenario(a.scenario);
   if (a.seed_opt->count() > 0) sc.seed = a.seed;
   sim::ReplayOptions o;
-  o.playback.recognizer = recognizer_params(a.params_file, a.sets, o.playback.recognizer);
+  // Playback never enters force-free: the locked set throughout (docs/behavior.md, T10).
+  o.playback.recognizer =
+      recognizer_param_sets(a.params_file, a.sets, o.playback.recognizer).locked;
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
   if (a.teach_force_opt->count() > 0)
@@ -132,8 +134,10 @@ void run_audit(const ReplayArgs& a) {
   check_logs(std::span<const log::LogRef>(ref, 1), read, a.input);
   const log::JointLog lg = log::read_log(*ref, read);
   behavior::AuditOptions o;
-  o.teaching.recognizer = o.playback.recognizer =
-      recognizer_params(a.params_file, a.sets, o.teaching.recognizer);
+  const recognizer::ParamSets rs =
+      recognizer_param_sets(a.params_file, a.sets, o.teaching.recognizer);
+  o.teaching.recognizer = o.playback.recognizer = rs.locked;
+  if (rs.per_state()) o.teaching.force_free_recognizer = rs.force_free;
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
   o.teaching.offset = o.playback.offset = zero_offset(a.zero_offset);

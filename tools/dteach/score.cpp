@@ -49,9 +49,13 @@ std::string flag_of(std::string key) {
 void run_score(const ScoreArgs& args) {
   const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());
   // Everything that can be refused is checked before the (possibly long) pass over the logs.
-  recognizer::Params params = recognizer_params(args.params_file, args.sets);
+  // Per-state sets (recognizer.locked / force_free): the locked set is the scored params, the
+  // force-free set scores the candidates that began in force_free.
+  const recognizer::ParamSets sets = recognizer_param_sets(args.params_file, args.sets);
+  recognizer::Params params = sets.locked;
   params.validate();
   scoring::ScoreOptions options;
+  if (sets.per_state()) options.force_free = sets.force_free;
   options.tol = args.tol;
   options.allow_nan = args.allow_nan;
   options.columns = column_map(args.input, args.params_file);

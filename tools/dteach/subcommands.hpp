@@ -19,6 +19,7 @@
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
 #include "dteach/recognizer/offset.hpp"
+#include "dteach/recognizer/param_sets.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::cli {
@@ -98,6 +99,12 @@ CLI::Option* add_progress_flag(CLI::App& cmd, bool& flag);
 [[nodiscard]] recognizer::Params recognizer_params(const std::string& params_file,
                                                    const std::vector<std::string>& sets,
                                                    recognizer::Params base = {});
+/// Per-state sets (param_sets.hpp) from `--params FILE`'s `recognizer:` map and its `locked:` /
+/// `force_free:` sections (when not empty, else `base` for both), each `--set` applied to both
+/// sets; advisories as recognizer_params (the force-free set's prefixed, when the sets differ).
+[[nodiscard]] recognizer::ParamSets recognizer_param_sets(const std::string& params_file,
+                                                          const std::vector<std::string>& sets,
+                                                          const recognizer::Params& base = {});
 
 /// The robot-model options (`--urdf`, `--calibration`, `--base-link`, `--tip-link`), with the
 /// meaning `dteach estimate` gives them. None given: the library's embedded Panda.

@@ -53,7 +53,10 @@ void run(const TeachArgs& a) {
   sim::Scenario sc = sim::load_scenario(a.scenario);
   if (a.seed_opt->count() > 0) sc.seed = a.seed;
   sim::TeachOptions o;
-  o.teaching.recognizer = recognizer_params(a.params_file, a.sets, o.teaching.recognizer);
+  const recognizer::ParamSets rs =
+      recognizer_param_sets(a.params_file, a.sets, o.teaching.recognizer);
+  o.teaching.recognizer = rs.locked;
+  if (rs.per_state()) o.teaching.force_free_recognizer = rs.force_free;
   if (a.teach_force_opt->count() > 0) o.teaching.teach_force = a.teach_force;
   if (a.idle_opt->count() > 0) o.teaching.idle_timeout_s = a.idle_timeout;
   if (a.median_opt->count() > 0) o.teaching.median_window = a.median_window;

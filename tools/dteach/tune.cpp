@@ -15,6 +15,8 @@
 #include "dteach/scoring/recognize.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_search.hpp"
+#include "dteach/tuning/tune_states.hpp"
+#include "dteach/recognizer/param_sets.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
 
@@ -48,6 +50,7 @@ struct TuneArgs {
   bool force = false;
   bool progress = false;
   std::string threads = "auto";
+  bool per_state = false;  ///< --per-state
 };
 
 /// The command as a canonical line (every option spelled out): deterministic provenance.
@@ -60,13 +63,23 @@ std::string command_line(const TuneArgs& a) {
   c += " --val " + format_shortest(a.val) + " --seed " + std::to_string(a.seed) + " --fa-weight " +
        format_shortest(a.fa_weight) + " --starts " + std::to_string(a.starts);
   if (a.zero_offset != "none") c += " --zero-offset " + a.zero_offset;
+  if (a.per_state) c += " --per-state";
   return c;
 }
 
 void run_tune(const TuneArgs& args) {
   const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());
   tuning::TuneOptions options;
-  if (!args.prior.empty()) options.prior = recognizer::load_params(args.prior);
+  // --per-state: each state's prior from the prior's per-state sections (none: the base map).
+  recognizer::ParamSets priors;
+  if (args.per_state) {
+    if (args.compare_search)
+      throw ConfigError("tune: --compare-search cannot be combined with --per-state");
+    if (!args.prior.empty()) priors = recognizer::load_param_sets(args.prior);
+    options.prior = priors.locked;
+  } else if (!args.prior.empty()) {
+    options.prior = recognizer::load_params(args.prior);
+  }
   if (!args.fix.empty()) options.fixed = tuning::parse_fixed(args.fix);
   options.val_fraction = args.val;
   options.seed = args.seed;
@@ -105,6 +118,24 @@ void run_tune(const TuneArgs& args) {
                              "' has no labels (none in its file and no '" +
                              log::labels_sidecar_path(e.file).string() +
                              "' beside it): tuning takes every detection in it for a false one\n");
+  }
+  if (args.per_state) {
+    const tuning::TuneData locked =
+        tuning::state_data(data, tuning::TuneState::locked, priors.locked, options.c1_factor);
+    const tuning::TuneData free = tuning::state_data(data, tuning::TuneState::force_free,
+                                                     priors.force_free, options.c1_factor);
+    const tuning::StatesSummary states =
+        tuning::TuneStates(options, priors, data, progress_bar(args.progress, "solves"));
+    plan.stage_text(args.output, tuning::calibration_yaml(states, locked, free,
+                                                          {command_line(args), args.prior}));
+    if (!args.json.empty()) {
+      plan.stage_text(args.json, "{\"locked\": " + tuning::report_json(states.locked, nullptr) +
+                                     ", \"force_free\": " +
+                                     tuning::report_json(states.force_free, nullptr) + "}\n");
+    }
+    plan.commit(states.full_report() + zero_offset_line(offset) + "tune: wrote " + args.output +
+                "\n");
+    return;
   }
   const tuning::TuneSummary summary =
       tuning::Tune(options, data, progress_bar(args.progress, "solves"));
@@ -176,6 +207,9 @@ void register_tune(CLI::App& app) {
   add_progress_flag(*sub, args->progress);
   add_log_input_options(*sub, args->input);
   add_zero_offset_option(*sub, args->zero_offset);
+  sub->add_flag("--per-state", args->per_state,
+                "Tune the locked and the force-free recognizer sets, each on the logs' samples in "
+                "its state, and write both (recognizer.force_free:, docs/tuning.md)");
   sub->callback([args] { run_tune(*args); });
 }
 

@@ -1,6 +1,8 @@
 #include "dteach/behavior/teaching.hpp"
 
 #include <cmath>
+#include <optional>
+#include <utility>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/validate.hpp"
@@ -16,6 +18,7 @@ using detail::norm;
 
 void TeachingParams::validate(int dof) const {
   recognizer.validate(dof);
+  if (force_free_recognizer) force_free_recognizer->validate(dof);
   offset.validate();
   const Validator v("teaching parameter");
   if (!Validator::within(teach_force, above(0.0), unbounded()))
@@ -36,6 +39,10 @@ TeachingMachine::TeachingMachine(TeachingParams params, int dof)
     : params_((params.validate(dof), std::move(params))),
       dof_(dof),
       rec_(params_.recognizer, dof, params_.min_dt_hint),
+      rec_free_(params_.per_state() ? std::optional<recognizer::Recognizer>(std::in_place,
+                                                                          *params_.force_free_recognizer,
+                                                                          dof, params_.min_dt_hint)
+                                    : std::nullopt),
       offset_(params_.offset, params_.recognizer.c1) {
   const auto n = static_cast<std::size_t>(dof);
   state_.q_lock = JointVector::Zero(dof);
@@ -86,7 +93,10 @@ void TeachingMachine::lock(double t, Trigger why, std::span<const double> q,
 const TeachingOutput& TeachingMachine::step(const TeachingInput& in) noexcept {
   if (params_.offset.mode == recognizer::ZeroOffset::none) return advance(in);
   TeachingInput c = in;
-  c.tau_ext = offset_.step(in.t, in.dq, in.tau_ext, rec_.state().phase != recognizer::Phase::idle);
+  // With per-state sets the bias holds while either recognizer has a candidate open.
+  const bool open = rec_.state().phase != recognizer::Phase::idle ||
+                    (rec_free_ && rec_free_->state().phase != recognizer::Phase::idle);
+  c.tau_ext = offset_.step(in.t, in.dq, in.tau_ext, open);
   return advance(c);
 }
 
@@ -113,7 +123,13 @@ const TeachingOutput& TeachingMachine::advance(const TeachingInput& in) noexcept
     state_.t_entered = in.t;
     for (int j = 0; j < dof_; ++j) state_.q_lock[j] = in.q[static_cast<std::size_t>(j)];
   }
-  const std::optional<recognizer::Event> ev = rec_.step({in.t, in.dq, in.tau_ext});
+  // T10: both sets see every sample (each keeps its own window and hold-off across a switch);
+  // the set of the state the arm is in at this sample decides, the other's outcome is dropped.
+  std::optional<recognizer::Event> ev = rec_.step({in.t, in.dq, in.tau_ext});
+  if (rec_free_) {
+    std::optional<recognizer::Event> ev_free = rec_free_->step({in.t, in.dq, in.tau_ext});
+    if (state_.state == BehaviorState::force_free) ev = ev_free;
+  }
   const double f = norm(in.tau_ext);
   if (ev && !ev->recognized) {  // T7: rejected candidates are notices
     Event e;
@@ -156,6 +172,18 @@ const TeachingOutput& TeachingMachine::advance(const TeachingInput& in) noexcept
       state_.seg_n = 0;
       state_.seg_keep = 0;
     }
+  } else if (ev && ev->recognized && ev->t_start < state_.t_entered - 1e-9) {
+    // T10: a double tap whose first excursion began before force-free was entered (the
+    // force-free set's view of the taps that unlocked) does not lock again.
+    Event e;
+    e.t = in.t;
+    e.from = e.to = BehaviorState::force_free;
+    e.trigger = Trigger::tap_rejected;
+    e.joint = ev->joint;
+    e.tap = *ev;
+    e.value = ev->t_start;
+    e.threshold = state_.t_entered;
+    emit(e);
   } else if (ev && ev->recognized) {  // force-free
     Event e;
     e.joint = ev->joint;

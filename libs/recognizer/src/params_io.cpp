@@ -5,14 +5,34 @@
 
 #include <optional>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 #include "dteach/core/text_file.hpp"
 #include "dteach/core/yaml.hpp"
 #include "params_fields.hpp"
+#include "params_map.hpp"
 
 namespace dteach::recognizer {
+
+namespace detail {
+
+void apply_params(const YAML::Node& node, const std::string& origin, const std::string& path,
+                  Params& p) {
+  for (const auto& [key, v] : yaml::entries(node, origin, path)) {
+    if (key == kStateSections[0] || key == kStateSections[1]) continue;
+    const std::string at = path + "." + key;
+    if (key == "c1") {
+      p.c1 = yaml::numbers(v, origin, at, "a list of per-joint thresholds [Nm]");
+    } else {
+      *scalar_field(p, key) = yaml::number(v, origin, at);
+    }
+  }
+}
+
+}  // namespace detail
 
 Params parse_params(const std::string& text, const std::string& origin) {
   const YAML::Node root = yaml::parse(text, origin);
@@ -20,16 +40,12 @@ Params parse_params(const std::string& text, const std::string& origin) {
   const std::optional<YAML::Node> rec = yaml::find(root, "recognizer", origin, "");
   if (!rec) yaml::fail(origin, root, "", "expected a top-level 'recognizer:' map");
   if (!rec->IsMap()) yaml::fail(origin, *rec, "recognizer", "must be a map of parameters");
-  yaml::only_keys(*rec, origin, "recognizer", detail::kKeys);
+  // The per-state sections are read by param_sets.cpp; here they are only allowed.
+  std::vector<std::string_view> known(detail::kKeys.begin(), detail::kKeys.end());
+  known.insert(known.end(), detail::kStateSections.begin(), detail::kStateSections.end());
+  yaml::only_keys(*rec, origin, "recognizer", known);
   Params p;
-  for (const auto& [key, v] : yaml::entries(*rec, origin, "recognizer")) {
-    const std::string path = "recognizer." + key;
-    if (key == "c1") {
-      p.c1 = yaml::numbers(v, origin, path, "a list of per-joint thresholds [Nm]");
-    } else {
-      *detail::scalar_field(p, key) = yaml::number(v, origin, path);
-    }
-  }
+  detail::apply_params(*rec, origin, "recognizer", p);
   try {
     p.validate();
   } catch (const ConfigError& e) {

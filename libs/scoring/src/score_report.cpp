@@ -172,7 +172,14 @@ std::string ScoreSummary::full_report() const {
     out += "skipped (unreadable, --keep-going): " + std::to_string(skipped.size()) + "\n";
     for (const std::string& e : skipped) out += "  " + e + "\n";
   }
-  out += "params: " + params_line(params) + "\n\n";
+  if (per_state()) {
+    // Which set scored which state: the by-state table below is then per set.
+    out += "params (locked and every state but force_free): " + params_line(params) + "\n";
+    out += "params (force_free, candidates that began in it): " +
+           params_line(*options.force_free) + "\n\n";
+  } else {
+    out += "params: " + params_line(params) + "\n\n";
+  }
 
   out += "per log:\n";
   std::vector<std::vector<std::string>> rows;
@@ -237,8 +244,13 @@ std::string ScoreSummary::to_json() const {
   o["options"] = {{"tol_s", options.tol},
                   {"block_rows", static_cast<long long>(options.block_rows)},
                   {"allow_nan", options.allow_nan}};
-  o["params"] = {{"c1", params.c1}, {"a", params.a},     {"t1", params.t1},   {"t2", params.t2},
-                 {"s", params.s},   {"e_v", params.e_v}, {"e_f", params.e_f}, {"dip", params.dip}};
+  const auto params_json = [](const recognizer::Params& p) {
+    return Json{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
+                {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
+  };
+  o["params"] = params_json(params);
+  // Only with per-state sets, so the document of a run without them is unchanged.
+  if (per_state()) o["params_force_free"] = params_json(*options.force_free);
   o["total"] = tally_json(total);
   o["by_state"] = by_state_json(by_state);
   o["logs_without_state"] = logs_without_state;

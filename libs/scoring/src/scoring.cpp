@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iterator>
 #include <limits>
 #include <memory>
@@ -103,6 +104,7 @@ void ScoreOptions::validate() const {
   if (block_rows < 1) v.fail("block_rows", std::to_string(block_rows), "must be >= 1");
   if (threads < 1) v.fail("threads", std::to_string(threads), "must be >= 1");
   offset.validate();
+  if (force_free) force_free->validate();
 }
 
 void Thresholds::validate() const {
@@ -362,16 +364,48 @@ LogScore score_events(std::span<const recognizer::Event> events, std::span<const
 
 namespace {
 
+/// Opens the log being scored once more (the force-free set's pass).
+using Reopen = std::function<std::unique_ptr<log::LogReader>()>;
+
+/// The events of per-state scoring (ScoreOptions::force_free): `locked` where the candidate began
+/// outside force_free, `free` where it began in force_free, in t_decided order (stable: locked
+/// first at equal times).
+std::vector<recognizer::Event> merge_by_state(const std::vector<recognizer::Event>& locked,
+                                              const std::vector<recognizer::Event>& free,
+                                              const StateTimeline& timeline) {
+  const auto in_free = [&](const recognizer::Event& e) {
+    return timeline.at(e.t_start) == log::BehaviorState::force_free;
+  };
+  std::vector<recognizer::Event> out;
+  for (const recognizer::Event& e : locked) {
+    if (!in_free(e)) out.push_back(e);
+  }
+  for (const recognizer::Event& e : free) {
+    if (in_free(e)) out.push_back(e);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const recognizer::Event& x, const recognizer::Event& y) {
+    return x.t_decided < y.t_decided;
+  });
+  return out;
+}
+
 /// score_log on an opened log; `ref` names it in messages and in the score.
 LogScore score_reader(log::LogReader& reader, const log::LogRef& ref,
-                      const recognizer::Params& params, const ScoreOptions& options) {
+                      const recognizer::Params& params, const ScoreOptions& options,
+                      const Reopen& reopen) {
   const log::LogHeader& h = reader.header();
   scoring::require_recognizable(h, params);
 
   StateTimeline timeline;
   TimelineTap tap(reader, timeline);
-  const recognizer::Result run =
-      scoring::recognize(tap, params, options.block_rows, options.offset);
+  recognizer::Result run = scoring::recognize(tap, params, options.block_rows, options.offset);
+  if (options.force_free && !(*options.force_free == params) && h.layout.has_state) {
+    const auto again = reopen();
+    scoring::require_recognizable(again->header(), *options.force_free);
+    const recognizer::Result free =
+        scoring::recognize(*again, *options.force_free, options.block_rows, options.offset);
+    run.events = merge_by_state(run.events, free.events, timeline);
+  }
 
   const double duration = h.samples > 0 ? h.t_last - h.t_first : 0.0;
   LogScore s;
@@ -398,14 +432,16 @@ LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
   read_options.columns = options.columns;
   read_options.bag = options.bag;
   const auto reader = log::open_log(ref, read_options);
-  return score_reader(*reader, ref, params, options);
+  return score_reader(*reader, ref, params, options,
+                      [&] { return log::open_log(ref, read_options); });
 }
 
 LogScore score_log(const log::JointLog& log, const std::string& file,
                    const recognizer::Params& params, const ScoreOptions& options) {
   options.validate();
   const auto reader = log::open_memory_log(log, {.allow_nan = options.allow_nan});
-  return score_reader(*reader, {file, log.meta.name, log::Format::hdf5}, params, options);
+  return score_reader(*reader, {file, log.meta.name, log::Format::hdf5}, params, options,
+                      [&] { return log::open_memory_log(log, {.allow_nan = options.allow_nan}); });
 }
 
 std::vector<std::string> ScoreSummary::warnings() const {

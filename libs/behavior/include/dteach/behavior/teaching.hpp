@@ -5,6 +5,7 @@
 /// teaching force; the recorded segment is then handed over for filtering and saving.
 /// Choices the paper leaves open: docs/behavior.md (T1-T7).
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -17,7 +18,11 @@
 namespace dteach::behavior {
 
 struct TeachingParams {
-  recognizer::Params recognizer;  ///< double-tap recognizer (default: Table 2)
+  /// double-tap recognizer while locked (default: Table 2); also in force-free without the next
+  recognizer::Params recognizer;
+  /// the set used in force-free teaching (paper Section III.B; `recognizer.force_free:` of a
+  /// calibration); empty or equal to `recognizer`: one recognizer for both states (T10)
+  std::optional<recognizer::Params> force_free_recognizer;
   /// standstill offset removal of tau_ext before everything else (default: none)
   recognizer::OffsetParams offset;
   /// effective teaching force: ||tau_ext|| above this counts as the human guiding [Nm], > 0
@@ -34,6 +39,10 @@ struct TeachingParams {
   double min_dt_hint = 1e-3;
   /// ConfigError naming field, value and constraint (recognizer params for `dof` too).
   void validate(int dof) const;
+  /// force_free_recognizer is set and differs from recognizer.
+  [[nodiscard]] bool per_state() const noexcept {
+    return force_free_recognizer && !(*force_free_recognizer == recognizer);
+  }
 };
 
 /// One host sample (dof entries each).
@@ -93,6 +102,7 @@ class TeachingMachine {
   [[nodiscard]] RecordedSegment segment() const noexcept;
   [[nodiscard]] const TeachingState& state() const noexcept { return state_; }
   [[nodiscard]] const TeachingParams& params() const noexcept { return params_; }
+  /// The locked set's recognizer (the only one without per-state sets).
   [[nodiscard]] const recognizer::Recognizer& recognizer() const noexcept { return rec_; }
 
  private:
@@ -103,6 +113,8 @@ class TeachingMachine {
   TeachingParams params_;
   int dof_;
   recognizer::Recognizer rec_;
+  /// the force-free set's recognizer, fed every sample alongside rec_ (T10); per-state only
+  std::optional<recognizer::Recognizer> rec_free_;
   recognizer::OffsetRemover offset_;
   TeachingState state_;
   TeachingOutput out_;

@@ -17,6 +17,9 @@
 ///  - State split: a detection belongs to the behaviour state at t_d, a label to the state at its
 ///    t_start (the state of the last sample at or before that time; the first sample's state for
 ///    earlier times).
+///  - Per-state sets (ScoreOptions::force_free): the events scored are those of the force-free
+///    set's run whose t_start lies in force_free and those of the params' run whose t_start does
+///    not, merged in t_decided order.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -59,6 +62,12 @@ struct ScoreOptions {
   /// score() reads and recognizes this many logs (with keep_going: files) at once; >= 1. The
   /// summary, its order and the error reported do not depend on it.
   int threads = 1;
+  /// Per-state parameter sets (`recognizer.force_free:`, paper Section III.B): the set of the
+  /// force-free state, the scored params being the locked set. A log with a state channel is then
+  /// recognized once per set and each candidate taken from the set of the state at its t_start
+  /// (the state it began in: docs/behavior.md, T10); a log without one uses the locked set.
+  /// Empty or equal to the params: one run, as without per-state sets.
+  std::optional<recognizer::Params> force_free;
 
   /// ConfigError naming the field, its value and the violated constraint.
   void validate() const;
@@ -187,6 +196,11 @@ struct ScoreSummary {
   /// One line per log without any label (every detection then counts as a false positive),
   /// naming the places the labels were looked for.
   [[nodiscard]] std::vector<std::string> warnings() const;
+
+  /// options.force_free is set and differs from params (per-state sets were scored).
+  [[nodiscard]] bool per_state() const noexcept {
+    return options.force_free && !(*options.force_free == params);
+  }
 
   /// One line: "score: 3 logs, 0.833 h: TP 40 FP 2 FN 3, P 0.952 R 0.930 F1 0.941, 2.40 FP/h".
   [[nodiscard]] std::string brief_report() const;

@@ -1,0 +1,3 @@
+recognizer:
+  locked:
+    locked: {a: 1}

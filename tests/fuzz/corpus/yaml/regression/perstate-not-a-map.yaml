@@ -1,0 +1,2 @@
+recognizer:
+  locked: 3
