@@ -15,3 +15,8 @@ add_test(NAME tuning.tune_cli
 set_tests_properties(tuning.tune_cli PROPERTIES LABELS tuning)
 dteach_add_test(tuning tune_states DEPS dteach::tuning)
 target_compile_options(test_tuning_tune_states PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+# `dteach tune --per-state`, then `score` and `teach` with the two sets.
+add_test(NAME tuning.tune_states_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_states_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_states_cli.cmake)
+set_tests_properties(tuning.tune_states_cli PROPERTIES LABELS tuning)
