@@ -38,7 +38,8 @@ Outcome run_session(const TeachingParams& p, const std::map<long, double>& f, lo
     std::vector<double> tau(kDof, 0.0);
     if (auto it = f.find(i); it != f.end()) tau[0] = it->second;
     const TeachingOutput& o = m.step({static_cast<double>(i) * kDt, zero, zero, tau});
-    for (const Event& e : o.events.view()) (e.transition() ? r.transitions : r.notices).push_back(e);
+    for (const Event& e : o.events.view())
+      (e.transition() ? r.transitions : r.notices).push_back(e);
     r.final_state = o.state;
   }
   return r;

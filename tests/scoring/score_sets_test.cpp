@@ -2,11 +2,11 @@
 // it began in. A hand-built 100 Hz log of a 2-joint arm with the same tap pattern once while
 // locked and once in force-free; expected counts reasoned below.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
-#include <unistd.h>
 
 #include "dteach/log/io.hpp"
 #include "dteach/scoring/scoring.hpp"
@@ -45,7 +45,8 @@ log::JointLog two_state_log(bool with_state) {
     for (Channel c : {Channel::q, Channel::dq, Channel::tau_ext}) lg.samples[c].row(i).setZero();
     if (with_state) {
       const bool free = i >= 200 && i < 500;
-      lg.samples.state[i] = static_cast<int>(free ? BehaviorState::force_free : BehaviorState::locked);
+      lg.samples.state[i] =
+          static_cast<int>(free ? BehaviorState::force_free : BehaviorState::locked);
     }
   }
   for (log::Index k : {100, 300}) {

@@ -32,7 +32,8 @@ log::JointLog hand_log() {
     lg.samples.t[i] = 0.01 * static_cast<double>(i);
     for (Channel c : {Channel::q, Channel::dq, Channel::tau_ext}) lg.samples[c].row(i).setZero();
     const bool free = i >= 200 && i < 500;
-    lg.samples.state[i] = static_cast<int>(free ? BehaviorState::force_free : BehaviorState::locked);
+    lg.samples.state[i] =
+        static_cast<int>(free ? BehaviorState::force_free : BehaviorState::locked);
   }
   lg.samples[Channel::tau_ext](99, 0) = 5.0;
   lg.samples[Channel::tau_ext](205, 0) = 5.0;
@@ -115,7 +116,6 @@ TEST(TuneStates, AStateWithoutDataIsANamedError) {
         << e.what();
   }
 }
-
 
 TEST(TuneStates, PerStateEndToEndOnTheCiDataset) {
   // 8 of the shipped simulated logs (locked <-> force-free by double tap, both states labelled),

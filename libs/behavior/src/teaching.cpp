@@ -39,10 +39,10 @@ TeachingMachine::TeachingMachine(TeachingParams params, int dof)
     : params_((params.validate(dof), std::move(params))),
       dof_(dof),
       rec_(params_.recognizer, dof, params_.min_dt_hint),
-      rec_free_(params_.per_state() ? std::optional<recognizer::Recognizer>(std::in_place,
-                                                                          *params_.force_free_recognizer,
-                                                                          dof, params_.min_dt_hint)
-                                    : std::nullopt),
+      rec_free_(params_.per_state()
+                    ? std::optional<recognizer::Recognizer>(
+                          std::in_place, *params_.force_free_recognizer, dof, params_.min_dt_hint)
+                    : std::nullopt),
       offset_(params_.offset, params_.recognizer.c1) {
   const auto n = static_cast<std::size_t>(dof);
   state_.q_lock = JointVector::Zero(dof);

@@ -60,8 +60,7 @@ ParamSets parse_param_sets(const std::string& text, const std::string& origin) {
 }
 
 ParamSets load_param_sets(const std::filesystem::path& file) {
-  return parse_param_sets(read_text_file(file, "calibration file"),
-                          "file '" + file.string() + "'");
+  return parse_param_sets(read_text_file(file, "calibration file"), "file '" + file.string() + "'");
 }
 
 std::string to_yaml(const ParamSets& sets, const std::string& comment) {

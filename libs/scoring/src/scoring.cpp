@@ -383,9 +383,10 @@ std::vector<recognizer::Event> merge_by_state(const std::vector<recognizer::Even
   for (const recognizer::Event& e : free) {
     if (in_free(e)) out.push_back(e);
   }
-  std::stable_sort(out.begin(), out.end(), [](const recognizer::Event& x, const recognizer::Event& y) {
-    return x.t_decided < y.t_decided;
-  });
+  std::stable_sort(out.begin(), out.end(),
+                   [](const recognizer::Event& x, const recognizer::Event& y) {
+                     return x.t_decided < y.t_decided;
+                   });
   return out;
 }
 

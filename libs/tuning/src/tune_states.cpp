@@ -108,9 +108,9 @@ TuneData state_data(const TuneData& data, TuneState state, const recognizer::Par
         for (const log::Label& l : lg.labels) {
           if (l.t_start >= t0 && l.t_start <= t_state_end) cut.labels.push_back(l);
         }
-        out.logs.push_back(entry(std::move(cut), from,
-                                 from.name + "@" + std::string(to_string(state)) +
-                                     std::to_string(++piece)));
+        out.logs.push_back(
+            entry(std::move(cut), from,
+                  from.name + "@" + std::string(to_string(state)) + std::to_string(++piece)));
       }
       i = end + 1;
     }
@@ -154,7 +154,8 @@ std::string calibration_yaml(const StatesSummary& s, const TuneData& locked,
       "and exact metrics; the recognizer parameter loaders ignore them.";
   std::string out = recognizer::to_yaml(s.tuned(), comment);
   out += "tuning:\n" + tuning_body(calibration_yaml(s.locked, locked, provenance));
-  out += "tuning_force_free:\n" + tuning_body(calibration_yaml(s.force_free, force_free, provenance));
+  out +=
+      "tuning_force_free:\n" + tuning_body(calibration_yaml(s.force_free, force_free, provenance));
   return out;
 }
 

@@ -23,7 +23,9 @@ enum class PlaybackMode : std::uint8_t {
 };
 
 struct PlaybackParams {
-  recognizer::Params recognizer;  ///< restart double tap (default: Table 2)
+  /// restart double tap (default: Table 2); with per-state sets the locked one, as playback has
+  /// no force-free state (docs/behavior.md, T10)
+  recognizer::Params recognizer;
   /// standstill offset removal of tau_ext before everything else (default: none)
   recognizer::OffsetParams offset;
   PlaybackMode mode = PlaybackMode::tracking;
