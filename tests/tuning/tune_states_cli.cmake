@@ -1,6 +1,6 @@
 # End to end: `dteach tune --per-state` on the shipped CI dataset writes both sets, `score` then
-# reports the force-free set beside the locked one, `teach` runs with them; the refusals: a bad
-# per-state section, --per-state with --compare-search.
+# reports the force-free set beside the locked one, `teach` and its `replay --log` audit run with
+# them and agree; the refusals: a bad per-state section, --per-state with --compare-search.
 # Inputs: -DDTEACH=<dteach binary> -DSRC=<source dir> -DOUT=<scratch dir>
 file(REMOVE_RECURSE ${OUT})
 file(MAKE_DIRECTORY ${OUT})
@@ -32,6 +32,11 @@ dteach_run(teach ${SRC}/datasets/scenarios/teach-example.yaml --params ${OUT}/P.
            -o ${OUT}/teach)
 if(NOT EXISTS ${OUT}/teach/trajectory.h5)
   message(FATAL_ERROR "teach with per-state sets saved no trajectory:\n${out}")
+endif()
+# The open-loop audit with the same sets decides as the closed loop did, sample for sample.
+dteach_run(replay --log ${OUT}/teach/log.h5 --params ${OUT}/P.yaml -o ${OUT}/audit)
+if(NOT out MATCHES " 0 samples where the recorded state differs")
+  message(FATAL_ERROR "the per-state audit disagrees with the session:\n${out}")
 endif()
 
 file(WRITE ${OUT}/bad.yaml "recognizer:\n  force_free:\n    b: 1\n")
