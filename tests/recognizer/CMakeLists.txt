@@ -8,3 +8,4 @@ add_test(NAME recognizer.advisories_cli
 set_tests_properties(recognizer.advisories_cli PROPERTIES LABELS recognizer)
 dteach_add_test(recognizer offset DEPS dteach::recognizer dteach::log)
 dteach_add_test(recognizer block DEPS dteach::recognizer)
+dteach_add_test(recognizer decay DEPS dteach::recognizer dteach::scoring)

@@ -3,7 +3,7 @@
 // entry in ring order) must be identical. The logs are built to hit every path of the block
 // scan: NaN/Inf and huge values, gaps, repeated and backwards time, dense taps and ringing,
 // samples faster than the window hint (merged window entries), 1 to 16 joints, random params
-// and random block sizes.
+// (both second-threshold rules, c2_mode constant and decay) and random block sizes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -47,6 +47,17 @@ RandomLog make_log(std::uint64_t seed) {
   p.e_v = chance(0.5) ? 0.01 + 2 * u() : 100.0;
   p.e_f = chance(0.5) ? 0.01 + 2 * u() : 100.0;
   p.dip = chance(0.3) ? 1.0 : 0.1 + 0.9 * u();
+  {
+    // The second-threshold rule from a stream of its own, so the logs are those of the constant
+    // rule's draws: half the logs in decay mode, a_min anywhere in (0, a], tau_r 10-210 ms.
+    std::mt19937_64 mode_rng(seed ^ 0xdecaf5eedULL);
+    auto v = [&] { return static_cast<double>(mode_rng() >> 11) * 0x1.0p-53; };
+    if (v() < 0.5) {
+      p.c2_mode = C2Mode::decay;
+      p.a_min = p.a * (0.05 + 0.95 * v());
+      p.tau_r = 0.01 + 0.2 * v();
+    }
+  }
   const double dt = chance(0.2) ? 1e-4 + 1e-3 * u() : 0.001 + 0.02 * u();
   // Sometimes a hint far above the sample spacing: a small window that merges entries.
   g.hint = chance(0.3) ? dt * (1.0 + 20 * u()) : std::min(1e-4, dt / 2);
@@ -109,6 +120,9 @@ void expect_same_state(const Recognizer& a, const Recognizer& b, std::uint64_t s
   EXPECT_EQ(x.skipped, y.skipped);
   EXPECT_TRUE(same_bits(x.t_last_over, y.t_last_over));
   EXPECT_EQ(x.holdoff_needs_quiet, y.holdoff_needs_quiet);
+  EXPECT_TRUE(same_bits(x.best_small_p2, y.best_small_p2));
+  EXPECT_TRUE(same_bits(x.best_small_t, y.best_small_t));
+  EXPECT_TRUE(same_bits(x.best_small_c2, y.best_small_c2));
   ASSERT_EQ(x.count, y.count);
   EXPECT_EQ(x.sum_v, y.sum_v);
   EXPECT_EQ(x.sum_f, y.sum_f);
@@ -138,6 +152,7 @@ TEST(Block, IdenticalToStepOverRandomLogs) {
   std::size_t events = 0;
   std::size_t merged_logs = 0;
   std::size_t reasons[kReasonCount] = {};
+  std::size_t decay_reasons[kReasonCount] = {};  // the same in c2_mode decay logs
   for (std::uint64_t seed = 1; seed <= 3000; ++seed) {
     const RandomLog g = make_log(seed);
     const auto dof = static_cast<std::size_t>(g.dof);
@@ -167,13 +182,19 @@ TEST(Block, IdenticalToStepOverRandomLogs) {
     for (std::size_t i = 0; i < got.size(); ++i) expect_same_event(expected[i], got[i], seed, i);
     if (HasFailure()) return;
     events += got.size();
-    for (const Event& e : got) ++reasons[static_cast<int>(e.reason)];
+    for (const Event& e : got) {
+      ++reasons[static_cast<int>(e.reason)];
+      if (g.params.c2_mode == C2Mode::decay) ++decay_reasons[static_cast<int>(e.reason)];
+    }
     if (by_row.state().window_merges > 0) ++merged_logs;
   }
   // The logs must exercise the recognizer, not just idle through it: every outcome occurs and
   // some logs run faster than their window hint.
   EXPECT_GT(events, 8000u);
   for (int r = 0; r < kReasonCount; ++r) EXPECT_GT(reasons[r], 50u) << to_string(Reason(r));
+  for (int r = 0; r < kReasonCount; ++r) {
+    EXPECT_GT(decay_reasons[r], 20u) << "decay mode: " << to_string(Reason(r));
+  }
   EXPECT_GT(merged_logs, 100u);
 }
 

@@ -105,7 +105,8 @@ TEST(Params, SetParamMessagesNameTheKeyAndTheText) {
   EXPECT_EQ(msg("e_f=nan"), "recognizer parameter e_f: 'nan' is not a finite number");
   EXPECT_EQ(msg("c1=1,,2"), "recognizer parameter c1: '' is not a finite number");
   EXPECT_EQ(msg("b=1"),
-            "unknown recognizer parameter 'b' (expected one of c1, a, t1, t2, s, e_v, e_f, dip)");
+            "unknown recognizer parameter 'b' (expected one of c1, a, t1, t2, s, e_v, e_f, dip, "
+            "c2_mode, a_min, tau_r)");
   EXPECT_EQ(msg("a"),
             "recognizer override 'a': expected key=value, e.g. a=0.8 or c1=8,8,4,4,2,2,1");
   EXPECT_EQ(p, Params{});  // a refused override changes nothing
@@ -148,7 +149,7 @@ TEST(ParamsIo, BadFilesNameTheFileAndKey) {
             std::string::npos);
   EXPECT_EQ(msg("recognizer:\n  b: 1\n"),
             "file 'x.yaml', line 2, column 6: recognizer.b: unknown key (expected c1, a, t1, t2, "
-            "s, e_v, e_f, dip)");
+            "s, e_v, e_f, dip, c2_mode, a_min, tau_r)");
   EXPECT_EQ(msg("recognizer:\n  c1: []\n"),
             "file 'x.yaml', line 2, column 7: recognizer.c1: expected a list of per-joint "
             "thresholds [Nm], found an empty list");

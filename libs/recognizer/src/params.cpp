@@ -1,4 +1,6 @@
 // Params validation and text overrides.
+#include <cmath>
+#include <optional>
 #include <string>
 
 #include "dteach/core/error.hpp"
@@ -39,6 +41,12 @@ void Params::validate() const {
   kCheck.positive("e_v", e_v);
   kCheck.positive("e_f", e_f);
   kCheck.in_range("dip", dip, above(0.0), at_most(1.0));
+  kCheck.positive("a_min", a_min);
+  kCheck.positive("tau_r", tau_r);
+  if (c2_mode == C2Mode::decay && !(a_min <= a)) {
+    kCheck.fail("a_min", a_min,
+                "must be <= a = " + format_shortest(a) + " in c2_mode decay (the floor of a)");
+  }
 }
 
 void Params::validate(int dof) const {
@@ -62,6 +70,17 @@ void set_param(Params& p, std::string_view key, std::string_view value) {
     p.c1 = std::move(c1);
     return;
   }
+  if (key == "c2_mode") {
+    std::string_view text = value;
+    while (!text.empty() && text.front() == ' ') text.remove_prefix(1);
+    while (!text.empty() && text.back() == ' ') text.remove_suffix(1);
+    const std::optional<C2Mode> mode = detail::parse_c2_mode(text);
+    if (!mode) {
+      kCheck.fail("c2_mode", "'" + display_value(text) + "' is not a mode (expected constant or decay)");
+    }
+    p.c2_mode = *mode;
+    return;
+  }
   double* field = detail::scalar_field(p, key);
   if (field == nullptr) {
     std::string known;
@@ -79,6 +98,31 @@ void set_param(Params& p, std::string_view assignment) {
                       "': expected key=value, e.g. a=0.8 or c1=8,8,4,4,2,2,1");
   }
   set_param(p, assignment.substr(0, eq), assignment.substr(eq + 1));
+}
+
+std::string_view to_string(C2Mode m) noexcept {
+  return m == C2Mode::decay ? "decay" : "constant";
+}
+
+double decay_time_constant(double stiffness, double damping, double inertia) {
+  const Validator check("transmission");
+  check.positive("K", stiffness);
+  check.positive("D", damping);
+  check.positive("B", inertia);
+  const double zeta = damping / (2.0 * std::sqrt(stiffness * inertia));
+  if (!(zeta < 1.0)) {
+    check.fail("D", damping,
+               "gives zeta = D / (2 sqrt(K B)) = " + format_shortest(zeta) +
+                   " >= 1: the joint does not ring, no ringing envelope to follow");
+  }
+  return 2.0 * inertia / damping;
+}
+
+double decay_time_constant_from_attenuation(double ratio, double period) {
+  const Validator check("ringing");
+  check.in_range("attenuation", ratio, above(0.0), below(1.0));
+  check.positive("period", period);
+  return -period / std::log(ratio);
 }
 
 std::string_view to_string(Reason r) noexcept {

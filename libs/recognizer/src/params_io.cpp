@@ -26,6 +26,14 @@ Params parse_params(const std::string& text, const std::string& origin) {
     const std::string path = "recognizer." + key;
     if (key == "c1") {
       p.c1 = yaml::numbers(v, origin, path, "a list of per-joint thresholds [Nm]");
+    } else if (key == "c2_mode") {
+      const std::string name = yaml::scalar(v, origin, path, "constant or decay");
+      const std::optional<C2Mode> mode = detail::parse_c2_mode(name);
+      if (!mode) {
+        yaml::fail(origin, v, path,
+                   "'" + display_value(name) + "' is not a mode (expected constant or decay)");
+      }
+      p.c2_mode = *mode;
     } else {
       *detail::scalar_field(p, key) = yaml::number(v, origin, path);
     }
@@ -62,6 +70,16 @@ std::string to_yaml(const Params& p, const std::string& comment) {
     << "  # zero-force threshold, integral of |tau_ext| over s [Nm s]\n";
   o << "  dip: " << format_shortest(p.dip)
     << "  # |f_k| must fall below dip * c1_k between taps [-]\n";
+  // Beyond the paper (docs/recognizer.md): written only when used, so that a constant-mode file
+  // is the paper's keys alone, as before.
+  const Params defaults;
+  if (p.c2_mode != C2Mode::constant || p.a_min != defaults.a_min || p.tau_r != defaults.tau_r) {
+    o << "  c2_mode: " << to_string(p.c2_mode)
+      << "  # second threshold: constant (c2 = a p1, the paper's) or decay\n";
+    o << "  a_min: " << format_shortest(p.a_min)
+      << "  # decay: c2 = p1 max(a_min, a exp(-t_v / tau_r)) [-]\n";
+    o << "  tau_r: " << format_shortest(p.tau_r) << "  # decay: ringing time constant [s]\n";
+  }
   return o.str();
 }
 

@@ -66,6 +66,14 @@ bool Recognizer::quiet() const noexcept {
          static_cast<double>(state_.sum_f) * kWindowQuantum < params_.e_f;
 }
 
+double Recognizer::c2_at(double t_v) const noexcept {
+  const Params& p = params_;
+  if (p.c2_mode == C2Mode::constant) return state_.cand.c2;
+  // Beyond the paper: the scale follows the ringing's envelope down to its floor (one exp per
+  // tested second peak, never per sample).
+  return state_.cand.p1 * std::max(p.a_min, p.a * std::exp(-t_v / p.tau_r));
+}
+
 Reason Recognizer::late_reason() const noexcept {
   return state_.best_small_p2 > 0.0 ? Reason::second_peak_too_small : Reason::timeout;
 }
@@ -81,6 +89,7 @@ const Event* Recognizer::finish(Reason reason, double t) noexcept {
     e.p2 = st.best_small_p2;
     e.t_p2 = st.best_small_t;
     e.t_v = st.best_small_t - e.t_p1;
+    e.c2 = st.best_small_c2;
   }
   st.phase = Phase::holdoff;
   st.holdoff_needs_quiet = e.recognized;  // R8
@@ -236,7 +245,8 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
         const double tv = st.exc_max_t - st.cand.t_p1;
         if (tv >= p.t2 - kTimeEps) {
           out = finish(late_reason(), t);
-        } else if (p2 > st.cand.c2) {
+        } else if (const double c2 = c2_at(tv); p2 > c2) {
+          st.cand.c2 = c2;
           st.cand.p2 = p2;
           st.cand.t_p2 = st.exc_max_t;
           st.cand.t_v = tv;
@@ -244,10 +254,15 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
           // resonance, which decays below a * p1 by the choice of a (paper eq. 1).
           out = finish(tv > p.t1 + kTimeEps ? Reason::none : Reason::too_early, t);
         } else {
-          // R6: a spike below c2 is resonance (or a weak tap); remembered if inside (t1, t2).
-          if (tv > p.t1 + kTimeEps && p2 > st.best_small_p2) {
+          // R6: a spike below c2 is resonance (or a weak tap); remembered if inside (t1, t2): the
+          // largest, or in decay mode the one nearest its own threshold (largest p2 / c2).
+          const bool nearer = p.c2_mode == C2Mode::constant
+                                  ? p2 > st.best_small_p2
+                                  : st.best_small_p2 == 0.0 || p2 * st.best_small_c2 > st.best_small_p2 * c2;
+          if (tv > p.t1 + kTimeEps && nearer) {
             st.best_small_p2 = p2;
             st.best_small_t = st.exc_max_t;
+            st.best_small_c2 = c2;
           }
           st.phase = af[k] < p.dip * c1_[k] ? Phase::wait_second : Phase::wait_dip;
         }

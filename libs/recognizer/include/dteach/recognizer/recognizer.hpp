@@ -15,6 +15,13 @@
 
 namespace dteach::recognizer {
 
+/// How the second threshold c2 follows the first peak (docs/recognizer.md).
+enum class C2Mode : std::uint8_t {
+  constant,  ///< c2 = a p1: the paper's eq. (1)
+  decay,     ///< c2(t) = p1 max(a_min, a exp(-(t - t_p1) / tau_r)): beyond the paper
+};
+[[nodiscard]] std::string_view to_string(C2Mode m) noexcept;
+
 /// Recognizer thresholds (validated, then immutable inside a Recognizer).
 /// Defaults are Table 2 of the paper (the DCRA robot).
 struct Params {
@@ -34,6 +41,13 @@ struct Params {
   double e_f = 0.5;
   /// between the two taps |f_k| must fall below dip * c1_k [-], in (0, 1]: two peaks, not a plateau
   double dip = 1.0;
+  /// second-threshold rule; constant is the paper's (a_min and tau_r are then unused)
+  C2Mode c2_mode = C2Mode::constant;
+  /// decay mode: floor of the second-peak scale, c2 >= a_min * p1 [-]; 0 < a_min <= a
+  double a_min = 0.3;
+  /// decay mode: time constant of the ringing envelope the scale follows [s]; > 0
+  /// (decay_time_constant(): 2 B / D of the Panda's joints 1-4 is 0.078 s)
+  double tau_r = 0.078;
 
   /// ConfigError naming the field, its value and the violated constraint.
   void validate() const;
@@ -42,9 +56,18 @@ struct Params {
   friend bool operator==(const Params&, const Params&) = default;
 };
 
+/// Envelope time constant of a flexible joint's ringing [s]: the motor inertia `inertia` B
+/// [kg m^2] against a locked link through stiffness K [Nm/rad] and damping D [Nm s/rad],
+/// B x'' + D x' + K x = 0, decays as exp(-zeta omega_n t) with zeta omega_n = D / (2 B): 2 B / D.
+/// ConfigError unless B, K, D > 0 and the mode is underdamped (zeta = D / (2 sqrt(K B)) < 1).
+[[nodiscard]] double decay_time_constant(double stiffness, double damping, double inertia);
+/// The same from a measured ratio of successive ringing peaks (`dteach identify`'s attenuation
+/// per period, in (0, 1)) and the ringing's period [s]: -period / ln(ratio). ConfigError otherwise.
+[[nodiscard]] double decay_time_constant_from_attenuation(double ratio, double period);
+
 /// Sets one parameter from text, as `--set key=value` does: keys c1 (comma list), a, t1, t2,
-/// s, e_v, e_f, dip. ConfigError for an unknown key or a value that is not a finite number
-/// (spaces around it allowed). Does not validate().
+/// s, e_v, e_f, dip, c2_mode (constant or decay), a_min, tau_r. ConfigError for an unknown key,
+/// a value that is not a finite number (spaces around it allowed) or an unknown c2_mode. Does not validate().
 void set_param(Params& params, std::string_view key, std::string_view value);
 /// Parses "key=value" and calls set_param.
 void set_param(Params& params, std::string_view assignment);
@@ -71,7 +94,9 @@ struct Event {
   double t_p1 = 0.0;       ///< time of the first peak [s]
   double p1 = 0.0;         ///< first peak |f_k| [Nm]
   double ratio = 0.0;      ///< p1 / c1_k [-]
-  double c2 = 0.0;         ///< a * p1 [Nm]
+  /// second threshold [Nm]: a * p1; in decay mode its value at the deciding second peak's t_v
+  /// (at t_p1, a * p1, when there is none)
+  double c2 = 0.0;
   double t_p2 = 0.0;       ///< time of the second peak [s]; NaN when none
   double p2 = 0.0;         ///< second peak |f_k| [Nm]; NaN when none
   double t_v = 0.0;        ///< t_p2 - t_p1 [s]; NaN when none
@@ -128,6 +153,7 @@ struct State {
   double exc_max_t = 0.0;
   double best_small_p2 = 0.0;  ///< largest sub-c2 second peak inside (t1, t2) [Nm]; 0 = none
   double best_small_t = 0.0;
+  double best_small_c2 = 0.0;  ///< c2 at best_small_t [Nm] (decay mode: nearest its threshold)
   bool holdoff_needs_quiet = false;  ///< after recognition the preconditions must hold again
   double t_last_over = -1e300;       ///< last time any |f_i| exceeded c1_i [s]
   std::uint64_t samples = 0;
@@ -191,6 +217,8 @@ class Recognizer {
   bool quiet() const noexcept;
   bool is_capped(const WindowEntry& e) const noexcept;
   const Event* finish(Reason reason, double t) noexcept;
+  /// c2 [Nm] for a second peak t_v [s] after the candidate's first peak (exp only in decay mode).
+  double c2_at(double t_v) const noexcept;
   /// Outcome when t2 has passed: too small if any sub-c2 second peak was seen, else timeout.
   Reason late_reason() const noexcept;
 
