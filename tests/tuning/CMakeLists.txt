@@ -13,3 +13,11 @@ add_test(NAME tuning.tune_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_cli.cmake)
 set_tests_properties(tuning.tune_cli PROPERTIES LABELS tuning)
+dteach_add_test(tuning tune_decay DEPS dteach::tuning)
+target_include_directories(test_tuning_tune_decay PRIVATE ${PROJECT_SOURCE_DIR}/libs/tuning/src)
+target_compile_options(test_tuning_tune_decay PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+# `dteach tune --c2-mode decay`: tau_r from the transmission, the tuned floor, the refusals.
+add_test(NAME tuning.tune_decay_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_decay_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_decay_cli.cmake)
+set_tests_properties(tuning.tune_decay_cli PROPERTIES LABELS tuning)

@@ -2,6 +2,7 @@
 //
 // Fits the recognizer thresholds to labelled logs (libs/tuning, docs/tuning.md) and writes a
 // calibration that `dteach score --params` reads.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -11,6 +12,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
 #include "dteach/log/io.hpp"
+#include "dteach/model/model.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/scoring/recognize.hpp"
 #include "dteach/tuning/tune.hpp"
@@ -48,7 +50,29 @@ struct TuneArgs {
   bool force = false;
   bool progress = false;
   std::string threads = "auto";
+  std::string c2_mode;       ///< empty: the prior's
+  double tau_r = 0.0;        ///< [s]; 0: from the transmission
+  std::string transmission;  ///< calibration with K, D, B; empty: the embedded Panda's
 };
+
+/// c2_mode decay's tau_r [s]: the slowest ringing envelope of the transmission's joints
+/// (2 B / D, docs/recognizer.md "Beyond the paper: decay-aware c2"), so that the threshold
+/// follows the ringing of whichever joint is the receptor no faster than it decays.
+double transmission_tau_r(const std::string& file) {
+  const model::Calibration cal =
+      file.empty() ? model::RobotModel::panda().calibration() : model::load_calibration(file);
+  double tau = 0.0;
+  for (const model::JointCalibration& j : cal.joints) {
+    try {
+      tau = std::max(tau, recognizer::decay_time_constant(j.stiffness, j.damping, j.motor_inertia));
+    } catch (const ConfigError& e) {
+      throw ConfigError("tune --c2-mode decay: joint '" + j.name + "' of " +
+                        (file.empty() ? std::string("the embedded Panda") : "'" + file + "'") +
+                        ": " + e.what() + " (give --tau-r)");
+    }
+  }
+  return tau;
+}
 
 /// The command as a canonical line (every option spelled out): deterministic provenance.
 std::string command_line(const TuneArgs& a) {
@@ -60,6 +84,9 @@ std::string command_line(const TuneArgs& a) {
   c += " --val " + format_shortest(a.val) + " --seed " + std::to_string(a.seed) + " --fa-weight " +
        format_shortest(a.fa_weight) + " --starts " + std::to_string(a.starts);
   if (a.zero_offset != "none") c += " --zero-offset " + a.zero_offset;
+  if (!a.c2_mode.empty()) c += " --c2-mode " + a.c2_mode;
+  if (a.tau_r > 0.0) c += " --tau-r " + format_shortest(a.tau_r);
+  if (!a.transmission.empty()) c += " --transmission " + a.transmission;
   return c;
 }
 
@@ -67,6 +94,14 @@ void run_tune(const TuneArgs& args) {
   const std::vector<std::filesystem::path> paths(args.inputs.begin(), args.inputs.end());
   tuning::TuneOptions options;
   if (!args.prior.empty()) options.prior = recognizer::load_params(args.prior);
+  if (!args.c2_mode.empty()) recognizer::set_param(options.prior, "c2_mode", args.c2_mode);
+  if (options.prior.c2_mode == recognizer::C2Mode::decay) {
+    options.prior.tau_r = args.tau_r > 0.0 ? args.tau_r : transmission_tau_r(args.transmission);
+    // A constant-mode prior's a_min is only a start: the floor may not exceed a.
+    options.prior.a_min = std::min(options.prior.a_min, options.prior.a);
+  } else if (args.tau_r > 0.0 || !args.transmission.empty()) {
+    throw ConfigError("tune --tau-r / --transmission: only with --c2-mode decay (or a decay prior)");
+  }
   if (!args.fix.empty()) options.fixed = tuning::parse_fixed(args.fix);
   options.val_fraction = args.val;
   options.seed = args.seed;
@@ -87,7 +122,7 @@ void run_tune(const TuneArgs& args) {
   so.seed = args.seed;
   so.validate();
   OutputPlan plan(args.force);
-  plan.logs(paths).input(args.prior).output(args.output, "-o").output(args.json, "--json");
+  plan.logs(paths).input(args.prior).input(args.transmission).output(args.output, "-o").output(args.json, "--json");
 
   for (const auto& f : args.input.files()) plan.input(f);
   const log::ReadOptions read{.allow_nan = false,
@@ -176,6 +211,22 @@ void register_tune(CLI::App& app) {
   add_progress_flag(*sub, args->progress);
   add_log_input_options(*sub, args->input);
   add_zero_offset_option(*sub, args->zero_offset);
+  sub->add_option("--c2-mode", args->c2_mode,
+                  "Second-threshold rule: constant (c2 = a p1, the paper's) or decay (beyond the "
+                  "paper: a_min tuned too, tau_r held; docs/recognizer.md) (default: the prior's)")
+      ->check(CLI::IsMember({"constant", "decay"}))
+      ->type_name("constant|decay");
+  sub->add_option("--tau-r", args->tau_r,
+                  "c2_mode decay: ringing time constant (default: 2 B / D of the slowest joint of "
+                  "--transmission)")
+      ->check(CLI::PositiveNumber)
+      ->type_name("S");
+  sub->add_option("--transmission", args->transmission,
+                  "c2_mode decay: calibration whose model: joints give K, D, B for tau_r (default: "
+                  "the embedded Panda, calibration/panda.yaml)")
+      ->transform(shipped_file("--transmission"))
+      ->check(input_file())
+      ->type_name("FILE");
   sub->callback([args] { run_tune(*args); });
 }
 

@@ -118,6 +118,10 @@ void TuneOptions::validate() const {
   check_interval("t2_range", t2_range, true);
   check_interval("e_v_range", e_v_range, true);
   check_interval("e_f_range", e_f_range, true);
+  check_interval("a_min_ratio_range", a_min_ratio_range, true);
+  if (!(a_min_ratio_range.hi <= 1.0)) {
+    v.fail("a_min_ratio_range.hi", a_min_ratio_range.hi, "must be <= 1 (a_min <= a)");
+  }
   if (!(t1_range.hi < t2_range.lo)) {
     v.fail("t1_range.hi", t1_range.hi,
            "must be < t2_range.lo = " + format_shortest(t2_range.lo) + " (keeps t1 < t2)");
@@ -192,6 +196,7 @@ std::vector<double> Space::to_x(const recognizer::Params& p) const {
   x[d + 2] = p.t2;
   x[d + 3] = std::log(p.e_v);
   x[d + 4] = std::log(p.e_f);
+  if (decay) x[d + 5] = std::log(p.a_min / p.a);
   return x;
 }
 
@@ -207,12 +212,14 @@ recognizer::Params Space::to_params(std::span<const double> x, const recognizer:
   p.t2 = fixed[d + 2] ? base.t2 : get(d + 2);
   p.e_v = fixed[d + 3] ? base.e_v : std::exp(get(d + 3));
   p.e_f = fixed[d + 4] ? base.e_f : std::exp(get(d + 4));
+  // a_min / a <= 1, rounded: the product may land one ulp over a.
+  if (decay) p.a_min = std::min(p.a * std::exp(get(d + 5)), p.a);
   return p;
 }
 
 std::string Space::name(int i) const {
   if (i < dof) return "c1[" + std::to_string(i + 1) + "]";
-  static const char* const kNames[] = {"a", "t1", "t2", "e_v", "e_f"};
+  static const char* const kNames[] = {"a", "t1", "t2", "e_v", "e_f", "a_min/a"};
   return kNames[i - dof];
 }
 
@@ -225,7 +232,8 @@ Space make_space(const TuneOptions& o, int dof) {
   const recognizer::Params p = detail::fixed_prior(o);
   Space s;
   s.dof = dof;
-  const auto n = static_cast<std::size_t>(dof + 5);
+  s.decay = p.c2_mode == recognizer::C2Mode::decay;
+  const auto n = static_cast<std::size_t>(s.size());
   s.lower.resize(n);
   s.upper.resize(n);
   s.fixed.assign(n, false);
@@ -250,6 +258,16 @@ Space make_space(const TuneOptions& o, int dof) {
   s.fixed[d + 2] = is_fixed(o, "t2");
   s.fixed[d + 3] = is_fixed(o, "e_v");
   s.fixed[d + 4] = is_fixed(o, "e_f");
+  if (s.decay) {
+    s.lower[d + 5] = std::log(o.a_min_ratio_range.lo);
+    s.upper[d + 5] = std::log(o.a_min_ratio_range.hi);
+    // The solver's widest Jet is dof 16 + 5 (docs/tuning.md, "Threads").
+    if (s.free_count() > kMaxJoints + 5) {
+      kCheck.fail("fixed", "c2_mode decay on " + std::to_string(dof) + " joints tunes " +
+                               std::to_string(s.free_count()) + " coordinates, at most " +
+                               std::to_string(kMaxJoints + 5) + ": fix one (e.g. --fix t1)");
+    }
+  }
   // A fixed time bounds the other one (validate() made sure something remains).
   if (s.fixed[d + 1] && !s.fixed[d + 2]) s.lower[d + 2] = std::max(s.lower[d + 2], p.t1 + 0.01);
   if (s.fixed[d + 2] && !s.fixed[d + 1]) s.upper[d + 1] = std::min(s.upper[d + 1], p.t2 - 0.01);

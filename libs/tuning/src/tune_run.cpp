@@ -192,6 +192,7 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
       so.prior_weight = options.prior_weight;
       so.shape_weight = options.shape_weight;
       so.dip = options.prior.dip;
+      so.tau_r = options.prior.tau_r;  // held fixed: c2_mode decay follows the prior's ringing
       so.max_iterations = options.max_iterations;
       so.pool = &pool;
       // A start that reaches the point where an earlier one converged at this temperature stops

@@ -32,8 +32,11 @@ namespace {
 constexpr double kTimeScale = 0.05;
 /// Logarithms of integrals and valleys that are exactly 0 (a quiet window) [-].
 constexpr double kLogFloor = -30.0;
-/// Most coordinates a Space can have: c1 per joint and a, t1, t2, e_v, e_f.
+/// Most free coordinates a solve can have (one Jet width each): c1 per joint and a, t1, t2,
+/// e_v, e_f. c2_mode decay's a_min / a shares the table: make_space refuses a 22nd free one.
 constexpr int kMaxCoords = kMaxJoints + 5;
+/// Most coordinates a Space can have, free or fixed: kMaxCoords and decay's log(a_min / a).
+constexpr int kMaxAll = kMaxCoords + 1;
 
 double safe_log(double v) { return v > 0.0 ? std::max(std::log(v), kLogFloor) : kLogFloor; }
 
@@ -96,10 +99,22 @@ Prepared prepare(const Episode& e, int dof, double weight) {
   return p;
 }
 
-/// Acceptance of one episode: see the file comment. x = [log c1 (dof), log a, t1, t2, log e_v,
-/// log e_f].
+/// c2_mode decay's second threshold, log(c2 / p1) = log a + smax(log(a_min / a), -t_v / tau_r)
+/// with the smooth maximum smax(u, v) = max + temp log(1 + exp(-|u - v| / temp)) (within
+/// temp ln 2 of the recognizer's max(a_min, a exp(-t_v / tau_r)), equal as temp -> 0).
 template <class T>
-T accept(const Prepared& e, const T* x, int dof, double temp, double log_dip) {
+T decay_log_scale(const T& log_a, const T& log_ratio, double t_v, double tau_r, double temp) {
+  using std::log;  // hides the namespace dteach::log; Jets find ceres::log by ADL
+  const T v = T(-t_v / tau_r);
+  const T d = log_ratio - v;
+  if (d > T(0.0)) return log_a + log_ratio + T(temp) * log(T(1.0) + exp(-d / temp));
+  return log_a + v + T(temp) * log(T(1.0) + exp(d / temp));
+}
+
+/// Acceptance of one episode: see the file comment. x = [log c1 (dof), log a, t1, t2, log e_v,
+/// log e_f] and, when tau_r > 0 (c2_mode decay), log(a_min / a).
+template <class T>
+T accept(const Prepared& e, const T* x, int dof, double temp, double log_dip, double tau_r) {
   const T& log_a = x[dof];
   const T& t1 = x[dof + 1];
   const T& t2 = x[dof + 2];
@@ -132,7 +147,13 @@ T accept(const Prepared& e, const T* x, int dof, double temp, double log_dip) {
       const Prepared::Spike& s = e.spikes[k];
       const double lp = s.log_peak;
       const T dipped = step((log_dc1 - T(s.log_valley)) / temp);
-      const T over = step((T(lp) - log_c2) / temp) * step((T(lp) - log_dc1) / temp);
+      // The paper's c2 = a p1 as it always was; decay mode's c2 follows the spike's t_v.
+      const T over =
+          tau_r > 0.0
+              ? step((T(lp) - T(log_p1) - decay_log_scale(log_a, x[dof + 5], s.t_v, tau_r, temp)) /
+                     temp) *
+                    step((T(lp) - log_dc1) / temp)
+              : step((T(lp) - log_c2) / temp) * step((T(lp) - log_dc1) / temp);
       const T hit = dipped * over;
       const T in_window = step((T(s.t_v) - t1) / tt) * step((t2 - T(s.t_v)) / tt);
       second += none_yet * hit * in_window;
@@ -144,8 +165,9 @@ T accept(const Prepared& e, const T* x, int dof, double temp, double log_dip) {
 }
 
 template <class T>
-T episode_residual(const Prepared& e, const T* x, int dof, double temp, double log_dip) {
-  const T a = accept(e, x, dof, temp, log_dip);
+T episode_residual(const Prepared& e, const T* x, int dof, double temp, double log_dip,
+                   double tau_r) {
+  const T a = accept(e, x, dof, temp, log_dip, tau_r);
   return e.positive ? T(e.weight) * (T(1.0) - a) : T(e.weight) * a;
 }
 
@@ -157,7 +179,7 @@ struct Layout {
 
   /// All coordinates as T: the fixed ones constant, free slot k the k-th derivative direction.
   template <class T, class In, class Make>
-  void expand(const In* xfree, std::array<T, kMaxCoords>& out, Make make) const {
+  void expand(const In* xfree, std::array<T, kMaxAll>& out, Make make) const {
     for (int c = 0; c < n; ++c)
       out[static_cast<std::size_t>(c)] = T(values[static_cast<std::size_t>(c)]);
     for (std::size_t k = 0; k < free.size(); ++k) {
@@ -174,12 +196,13 @@ template <int N>
 class Batch {
  public:
   Batch(std::vector<Prepared> episodes, const Layout& layout, int dof, double temp, double log_dip,
-        WorkerPool* pool)
+        double tau_r, WorkerPool* pool)
       : episodes_(std::move(episodes)),
         layout_(layout),
         dof_(dof),
         temp_(temp),
         log_dip_(log_dip),
+        tau_r_(tau_r),
         pool_(pool) {
     values_.resize(episodes_.size());
     jac_values_.resize(episodes_.size());
@@ -214,20 +237,20 @@ class Batch {
 
   void compute_values(const double* x) {
     value_x_.assign(x, x + N);
-    std::array<double, kMaxCoords> full{};
+    std::array<double, kMaxAll> full{};
     layout_.expand(x, full, [](double v, int) { return v; });
     run([&](std::size_t e) {
-      values_[e] = episode_residual(episodes_[e], full.data(), dof_, temp_, log_dip_);
+      values_[e] = episode_residual(episodes_[e], full.data(), dof_, temp_, log_dip_, tau_r_);
     });
   }
 
   void compute_jacobians(const double* x) {
     using J = ceres::Jet<double, N>;
     jac_x_.assign(x, x + N);
-    std::array<J, kMaxCoords> full{};
+    std::array<J, kMaxAll> full{};
     layout_.expand(x, full, [](double v, int k) { return J(v, k); });
     run([&](std::size_t e) {
-      const J r = episode_residual(episodes_[e], full.data(), dof_, temp_, log_dip_);
+      const J r = episode_residual(episodes_[e], full.data(), dof_, temp_, log_dip_, tau_r_);
       jac_values_[e] = r.a;
       for (int k = 0; k < N; ++k) jac_[e * N + static_cast<std::size_t>(k)] = r.v[k];
     });
@@ -237,6 +260,7 @@ class Batch {
   const Layout& layout_;
   int dof_;
   double temp_, log_dip_;
+  double tau_r_;  ///< c2_mode decay's ringing time constant [s]; 0 = constant mode
   WorkerPool* pool_;
   std::vector<double> value_x_, jac_x_;
   std::vector<double> values_, jac_values_, jac_;
@@ -272,7 +296,7 @@ struct PriorResidual {
   double shape_scale;  // c1's shape: deviation of log c1_i from their mean, against the prior's
   template <class T>
   bool operator()(const T* xfree, T* residual) const {
-    std::array<T, kMaxCoords> full{};
+    std::array<T, kMaxAll> full{};
     layout->expand(xfree, full, [](const T& v, int) { return v; });
     const T* x = full.data();
     // c1 as one common scale (weak pull) and a shape (strong pull): joints that saw few taps
@@ -349,7 +373,7 @@ SolveResult solve_width(const EpisodeSet& episodes, const Space& space, std::vec
   const std::size_t count = prepared.size();
   // Declared before the problem, which holds pointers into it.
   Batch<N> batch(std::move(prepared), layout, space.dof, options.temperature, log_dip,
-                 options.pool);
+                 space.decay ? options.tau_r : 0.0, options.pool);
   ceres::Problem::Options popt;
   ceres::Problem problem(popt);
   double* x = xfree.data();
@@ -433,8 +457,8 @@ bool near(std::span<const double> x, std::span<const double> y, const Space& spa
 }
 
 double accept_probability(const Episode& e, std::span<const double> x, int dof, double temperature,
-                          double dip) {
-  return accept(prepare(e, dof, 1.0), x.data(), dof, temperature, std::log(dip));
+                          double dip, double tau_r) {
+  return accept(prepare(e, dof, 1.0), x.data(), dof, temperature, std::log(dip), tau_r);
 }
 
 SolveResult solve(const EpisodeSet& episodes, const Space& space, std::vector<double> x0,

@@ -15,6 +15,8 @@ struct SurrogateOptions {
   double prior_weight = 1e-3;
   double shape_weight = 0.1;  ///< pull of c1's shape (log c1_i - mean) towards the prior's
   double dip = 1.0;           ///< the recognizer's dip (held fixed)
+  /// the recognizer's tau_r [s] (held fixed), used when the Space is in c2_mode decay
+  double tau_r = 0.078;
   int max_iterations = 50;
   /// evaluates the episodes of one point (null: the caller's thread); the result does not
   /// depend on its thread count
@@ -39,9 +41,10 @@ struct SolveResult {
 [[nodiscard]] bool near(std::span<const double> x, std::span<const double> y, const Space& space,
                         double temperature, double tolerance);
 
-/// Smooth acceptance probability of episode `e` at coordinates `x` (Space layout).
+/// Smooth acceptance probability of episode `e` at coordinates `x` (Space layout); tau_r > 0 [s]:
+/// c2_mode decay with that time constant (x then holds log(a_min / a) after log e_f).
 [[nodiscard]] double accept_probability(const Episode& e, std::span<const double> x, int dof,
-                                        double temperature, double dip);
+                                        double temperature, double dip, double tau_r = 0.0);
 
 /// Minimises the surrogate from `x0` (inside the box) with Ceres over the free coordinates;
 /// deterministic: the same bits for any pool size.

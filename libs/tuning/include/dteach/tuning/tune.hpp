@@ -75,6 +75,9 @@ struct TuneOptions {
   Interval t2_range{0.21, 1.0};    ///< [s]
   Interval e_v_range{0.01, 20.0};  ///< [deg]
   Interval e_f_range{0.01, 20.0};  ///< [Nm s]
+  /// c2_mode decay (the prior's mode; tau_r held at the prior's): a_min is searched as the
+  /// ratio a_min / a in this range, so a_min <= a always holds [-]
+  Interval a_min_ratio_range{0.05, 1.0};
   /// scoring rules of every exact evaluation
   scoring::ScoreOptions score;
 
@@ -127,13 +130,15 @@ struct Metrics {
 /// Strict order of exact results: lower cost, then higher F1. Ties are not better.
 [[nodiscard]] bool better(const Metrics& x, const Metrics& y) noexcept;
 
-/// The tuned coordinates: x = [log c1_1..log c1_n, log a, t1, t2, log e_v, log e_f].
+/// The tuned coordinates: x = [log c1_1..log c1_n, log a, t1, t2, log e_v, log e_f], and in
+/// c2_mode decay also log(a_min / a).
 struct Space {
   int dof = 0;
+  bool decay = false;  ///< the prior's c2_mode is decay: one more coordinate
   std::vector<double> lower, upper;  ///< bounds per coordinate
   std::vector<bool> fixed;           ///< held coordinates
   std::vector<double> origin;        ///< the prior (with fixed values applied), as coordinates
-  [[nodiscard]] int size() const noexcept { return dof + 5; }
+  [[nodiscard]] int size() const noexcept { return dof + (decay ? 6 : 5); }
   [[nodiscard]] int free_count() const noexcept;
   [[nodiscard]] std::vector<double> to_x(const recognizer::Params& p) const;
   /// Params of coordinates `x` (other fields, s and dip, from `base`).
