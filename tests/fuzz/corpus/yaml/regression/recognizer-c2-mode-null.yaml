@@ -1,0 +1,2 @@
+recognizer:
+  c2_mode: ~
