@@ -10,6 +10,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/recognizer/recognizer.hpp"
+#include "dteach/recognizer/report.hpp"
 #include "dteach/scoring/recognize.hpp"
 #include "signal.hpp"
 
@@ -68,6 +69,13 @@ TEST(Decay, FileRoundTripAndOverrides) {
   EXPECT_EQ(parse_params("recognizer:\n  c2_mode: constant\n", "mem"), Params{});
 }
 
+TEST(Decay, EventListingNamesTheRuleOnlyWhenItIsDecay) {
+  EXPECT_EQ(events_json({}, Params{}).find("c2_mode"), std::string::npos);
+  const std::string j = events_json({}, decay(0.85, 0.31, 0.0779));
+  EXPECT_NE(j.find("\"c2_mode\":\"decay\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"tau_r\":0.0779"), std::string::npos) << j;
+}
+
 TEST(Decay, BadValuesAreLocatedOneLineErrors) {
   auto file = [](const std::string& text) {
     return error_of([&] { (void)parse_params(text, "file 'x.yaml'"); });
@@ -89,6 +97,18 @@ TEST(Decay, BadValuesAreLocatedOneLineErrors) {
   EXPECT_EQ(error_of([&] { set_param(p, "c2_mode=2"); }),
             "recognizer parameter c2_mode: '2' is not a mode (expected constant or decay)");
   EXPECT_EQ(p, Params{});
+}
+
+TEST(Decay, AdvisoryIsAboutTheFloorInDecayMode) {
+  // a = 1.5 decays below p1 after tau_r ln 1.5 = 0.032 s at tau_r = 0.078 s: no warning; the
+  // same a in constant mode, or a floor of 1, keeps c2 at p1 or above: warned.
+  EXPECT_TRUE(advisories(decay(1.5, 0.3, 0.078)).empty());
+  Params constant;
+  constant.a = 1.5;
+  EXPECT_EQ(advisories(constant).size(), 1u);
+  const auto w = advisories(decay(1.5, 1.0, 0.078));
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("a_min = 1 >= 1"), std::string::npos) << w[0];
 }
 
 TEST(Decay, TimeConstantFromTheTransmission) {

@@ -100,7 +100,8 @@ void run_tune(const TuneArgs& args) {
     // A constant-mode prior's a_min is only a start: the floor may not exceed a.
     options.prior.a_min = std::min(options.prior.a_min, options.prior.a);
   } else if (args.tau_r > 0.0 || !args.transmission.empty()) {
-    throw ConfigError("tune --tau-r / --transmission: only with --c2-mode decay (or a decay prior)");
+    throw ConfigError(
+        "tune --tau-r / --transmission: only with --c2-mode decay (or a decay prior)");
   }
   if (!args.fix.empty()) options.fixed = tuning::parse_fixed(args.fix);
   options.val_fraction = args.val;
@@ -122,7 +123,8 @@ void run_tune(const TuneArgs& args) {
   so.seed = args.seed;
   so.validate();
   OutputPlan plan(args.force);
-  plan.logs(paths).input(args.prior).input(args.transmission).output(args.output, "-o").output(args.json, "--json");
+  plan.logs(paths).input(args.prior).input(args.transmission);
+  plan.output(args.output, "-o").output(args.json, "--json");
 
   for (const auto& f : args.input.files()) plan.input(f);
   const log::ReadOptions read{.allow_nan = false,

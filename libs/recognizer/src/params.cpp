@@ -76,7 +76,8 @@ void set_param(Params& p, std::string_view key, std::string_view value) {
     while (!text.empty() && text.back() == ' ') text.remove_suffix(1);
     const std::optional<C2Mode> mode = detail::parse_c2_mode(text);
     if (!mode) {
-      kCheck.fail("c2_mode", "'" + display_value(text) + "' is not a mode (expected constant or decay)");
+      kCheck.fail("c2_mode",
+                  "'" + display_value(text) + "' is not a mode (expected constant or decay)");
     }
     p.c2_mode = *mode;
     return;

@@ -85,7 +85,14 @@ std::string to_yaml(const Params& p, const std::string& comment) {
 
 std::vector<std::string> advisories(const Params& params) {
   std::vector<std::string> out;
-  if (params.a >= 1.0) {
+  if (params.c2_mode == C2Mode::decay) {
+    // a >= 1 is fine here: the scale decays from a; only a floor at or over 1 is the same trap.
+    if (params.a_min >= 1.0) {
+      out.push_back("recognizer a_min = " + format_shortest(params.a_min) +
+                    " >= 1 (c2_mode decay): c2 never falls below the first peak, so only a second "
+                    "tap as hard as the first or harder is recognized");
+    }
+  } else if (params.a >= 1.0) {
     out.push_back("recognizer a = " + format_shortest(params.a) +
                   " >= 1: c2 = a p1 is at least the first peak, so only a double tap whose second "
                   "tap is as hard as the first or harder is recognized (Table 2 has a = 0.99)");

@@ -256,9 +256,10 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
         } else {
           // R6: a spike below c2 is resonance (or a weak tap); remembered if inside (t1, t2): the
           // largest, or in decay mode the one nearest its own threshold (largest p2 / c2).
-          const bool nearer = p.c2_mode == C2Mode::constant
-                                  ? p2 > st.best_small_p2
-                                  : st.best_small_p2 == 0.0 || p2 * st.best_small_c2 > st.best_small_p2 * c2;
+          const bool nearer =
+              p.c2_mode == C2Mode::constant
+                  ? p2 > st.best_small_p2
+                  : st.best_small_p2 == 0.0 || p2 * st.best_small_c2 > st.best_small_p2 * c2;
           if (tv > p.t1 + kTimeEps && nearer) {
             st.best_small_p2 = p2;
             st.best_small_t = st.exc_max_t;

@@ -54,6 +54,11 @@ std::string events_json(const std::vector<LogEvents>& logs, const Params& p) {
   nlohmann::json root;
   root["params"] = {{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
                     {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
+  if (p.c2_mode == C2Mode::decay) {  // beyond the paper: only when used
+    root["params"]["c2_mode"] = "decay";
+    root["params"]["a_min"] = p.a_min;
+    root["params"]["tau_r"] = p.tau_r;
+  }
   root["logs"] = nlohmann::json::array();
   for (const auto& l : logs) {
     nlohmann::json jl = {{"file", l.file},

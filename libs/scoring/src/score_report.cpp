@@ -149,7 +149,11 @@ std::string params_line(const recognizer::Params& p) {
   for (double v : p.c1) c1 += (c1.empty() ? "" : ",") + format_number(v);
   return "c1 " + c1 + " Nm, a " + format_number(p.a) + ", t1 " + format_number(p.t1) + " s, t2 " +
          format_number(p.t2) + " s, s " + format_number(p.s) + " s, e_v " + format_number(p.e_v) +
-         " deg, e_f " + format_number(p.e_f) + " Nm s, dip " + format_number(p.dip);
+         " deg, e_f " + format_number(p.e_f) + " Nm s, dip " + format_number(p.dip) +
+         (p.c2_mode == recognizer::C2Mode::decay
+              ? ", c2_mode decay, a_min " + format_number(p.a_min) + ", tau_r " +
+                    format_number(p.tau_r) + " s"
+              : std::string());
 }
 
 }  // namespace
@@ -239,6 +243,11 @@ std::string ScoreSummary::to_json() const {
                   {"allow_nan", options.allow_nan}};
   o["params"] = {{"c1", params.c1}, {"a", params.a},     {"t1", params.t1},   {"t2", params.t2},
                  {"s", params.s},   {"e_v", params.e_v}, {"e_f", params.e_f}, {"dip", params.dip}};
+  if (params.c2_mode == recognizer::C2Mode::decay) {  // beyond the paper: only when used
+    o["params"]["c2_mode"] = "decay";
+    o["params"]["a_min"] = params.a_min;
+    o["params"]["tau_r"] = params.tau_r;
+  }
   o["total"] = tally_json(total);
   o["by_state"] = by_state_json(by_state);
   o["logs_without_state"] = logs_without_state;

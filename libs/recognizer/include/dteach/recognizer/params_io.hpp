@@ -19,7 +19,8 @@ namespace dteach::recognizer {
 /// YAML text of a calibration file holding `params` (round-trips bit-exactly through load).
 [[nodiscard]] std::string to_yaml(const Params& params, const std::string& comment = "");
 /// Valid settings that are probably mistakes, one line each with the reason (the CLI prints them
-/// as warnings): a >= 1 (the second peak must reach the first: only a harder second tap counts).
+/// as warnings): a >= 1 (the second peak must reach the first: only a harder second tap counts);
+/// in c2_mode decay, a_min >= 1 instead.
 [[nodiscard]] std::vector<std::string> advisories(const Params& params);
 
 }  // namespace dteach::recognizer

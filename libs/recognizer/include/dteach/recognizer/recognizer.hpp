@@ -67,7 +67,8 @@ struct Params {
 
 /// Sets one parameter from text, as `--set key=value` does: keys c1 (comma list), a, t1, t2,
 /// s, e_v, e_f, dip, c2_mode (constant or decay), a_min, tau_r. ConfigError for an unknown key,
-/// a value that is not a finite number (spaces around it allowed) or an unknown c2_mode. Does not validate().
+/// a value that is not a finite number (spaces around it allowed) or an unknown c2_mode. Does
+/// not validate().
 void set_param(Params& params, std::string_view key, std::string_view value);
 /// Parses "key=value" and calls set_param.
 void set_param(Params& params, std::string_view assignment);
