@@ -72,8 +72,8 @@ TEST(Decay, FileRoundTripAndOverrides) {
 TEST(Decay, EventListingNamesTheRuleOnlyWhenItIsDecay) {
   EXPECT_EQ(events_json({}, Params{}).find("c2_mode"), std::string::npos);
   const std::string j = events_json({}, decay(0.85, 0.31, 0.0779));
-  EXPECT_NE(j.find("\"c2_mode\":\"decay\""), std::string::npos) << j;
-  EXPECT_NE(j.find("\"tau_r\":0.0779"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"c2_mode\": \"decay\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"tau_r\": 0.0779"), std::string::npos) << j;
 }
 
 TEST(Decay, BadValuesAreLocatedOneLineErrors) {
