@@ -219,8 +219,8 @@ void register_tune(CLI::App& app) {
       ->check(CLI::IsMember({"constant", "decay"}))
       ->type_name("constant|decay");
   sub->add_option("--tau-r", args->tau_r,
-                  "c2_mode decay: ringing time constant (default: 2 B / D of the slowest joint of "
-                  "--transmission)")
+                  "c2_mode decay: ringing time constant (default: from --transmission, 2 B / D "
+                  "of its slowest joint)")
       ->check(CLI::PositiveNumber)
       ->type_name("S");
   sub->add_option("--transmission", args->transmission,
