@@ -26,6 +26,14 @@ void apply_params(const YAML::Node& node, const std::string& origin, const std::
     const std::string at = path + "." + key;
     if (key == "c1") {
       p.c1 = yaml::numbers(v, origin, at, "a list of per-joint thresholds [Nm]");
+    } else if (key == "c2_mode") {
+      const std::string name = yaml::scalar(v, origin, at, "constant or decay");
+      const std::optional<C2Mode> mode = parse_c2_mode(name);
+      if (!mode) {
+        yaml::fail(origin, v, at,
+                   "'" + display_value(name) + "' is not a mode (expected constant or decay)");
+      }
+      p.c2_mode = *mode;
     } else {
       *scalar_field(p, key) = yaml::number(v, origin, at);
     }
@@ -78,12 +86,29 @@ std::string to_yaml(const Params& p, const std::string& comment) {
     << "  # zero-force threshold, integral of |tau_ext| over s [Nm s]\n";
   o << "  dip: " << format_shortest(p.dip)
     << "  # |f_k| must fall below dip * c1_k between taps [-]\n";
+  // Beyond the paper (docs/recognizer.md): written only when used, so that a constant-mode file
+  // is the paper's keys alone, as before.
+  const Params defaults;
+  if (p.c2_mode != C2Mode::constant || p.a_min != defaults.a_min || p.tau_r != defaults.tau_r) {
+    o << "  c2_mode: " << to_string(p.c2_mode)
+      << "  # second threshold: constant (c2 = a p1, the paper's) or decay\n";
+    o << "  a_min: " << format_shortest(p.a_min)
+      << "  # decay: c2 = p1 max(a_min, a exp(-t_v / tau_r)) [-]\n";
+    o << "  tau_r: " << format_shortest(p.tau_r) << "  # decay: ringing time constant [s]\n";
+  }
   return o.str();
 }
 
 std::vector<std::string> advisories(const Params& params) {
   std::vector<std::string> out;
-  if (params.a >= 1.0) {
+  if (params.c2_mode == C2Mode::decay) {
+    // a >= 1 is fine here: the scale decays from a; only a floor at or over 1 is the same trap.
+    if (params.a_min >= 1.0) {
+      out.push_back("recognizer a_min = " + format_shortest(params.a_min) +
+                    " >= 1 (c2_mode decay): c2 never falls below the first peak, so only a second "
+                    "tap as hard as the first or harder is recognized");
+    }
+  } else if (params.a >= 1.0) {
     out.push_back("recognizer a = " + format_shortest(params.a) +
                   " >= 1: c2 = a p1 is at least the first peak, so only a double tap whose second "
                   "tap is as hard as the first or harder is recognized (Table 2 has a = 0.99)");

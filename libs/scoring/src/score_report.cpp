@@ -149,7 +149,11 @@ std::string params_line(const recognizer::Params& p) {
   for (double v : p.c1) c1 += (c1.empty() ? "" : ",") + format_number(v);
   return "c1 " + c1 + " Nm, a " + format_number(p.a) + ", t1 " + format_number(p.t1) + " s, t2 " +
          format_number(p.t2) + " s, s " + format_number(p.s) + " s, e_v " + format_number(p.e_v) +
-         " deg, e_f " + format_number(p.e_f) + " Nm s, dip " + format_number(p.dip);
+         " deg, e_f " + format_number(p.e_f) + " Nm s, dip " + format_number(p.dip) +
+         (p.c2_mode == recognizer::C2Mode::decay
+              ? ", c2_mode decay, a_min " + format_number(p.a_min) + ", tau_r " +
+                    format_number(p.tau_r) + " s"
+              : std::string());
 }
 
 }  // namespace
@@ -245,8 +249,14 @@ std::string ScoreSummary::to_json() const {
                   {"block_rows", static_cast<long long>(options.block_rows)},
                   {"allow_nan", options.allow_nan}};
   const auto params_json = [](const recognizer::Params& p) {
-    return Json{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
-                {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
+    Json j{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
+           {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
+    if (p.c2_mode == recognizer::C2Mode::decay) {  // beyond the paper: only when used
+      j["c2_mode"] = "decay";
+      j["a_min"] = p.a_min;
+      j["tau_r"] = p.tau_r;
+    }
+    return j;
   };
   o["params"] = params_json(params);
   // Only with per-state sets, so the document of a run without them is unchanged.
