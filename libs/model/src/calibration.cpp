@@ -19,6 +19,7 @@
 #include "dteach/core/yaml.hpp"
 #include "dteach/model/model.hpp"
 #include "inertia_check.hpp"
+#include "inertia_keys.hpp"
 #include "payload_yaml.hpp"
 
 namespace dteach::model {
@@ -187,13 +188,8 @@ constexpr std::array<JointNumber, 4> kLimits{{
     {"dq_max", &JointCalibration::dq_max},
     {"tau_max", &JointCalibration::tau_max},
 }};
-/// Inertia keys and the entry each sets (and its mirror: the matrix is symmetric).
-struct InertiaEntry {
-  std::string_view key;
-  int row, col;
-};
-constexpr std::array<InertiaEntry, 6> kInertia{
-    {{"ixx", 0, 0}, {"ixy", 0, 1}, {"ixz", 0, 2}, {"iyy", 1, 1}, {"iyz", 1, 2}, {"izz", 2, 2}}};
+using detail::InertiaEntry;
+using detail::kInertia;
 
 template <class Table>
 constexpr auto keys_of(const Table& table) {

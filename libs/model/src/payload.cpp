@@ -12,6 +12,7 @@
 #include "dteach/core/yaml.hpp"
 #include "dteach/model/model.hpp"
 #include "inertia_check.hpp"
+#include "inertia_keys.hpp"
 #include "payload_yaml.hpp"
 
 namespace dteach::model {
@@ -20,13 +21,9 @@ namespace {
 
 constexpr std::array<std::string_view, 4> kPayloadKeys{"name", "mass", "com", "inertia"};
 constexpr std::array<std::string_view, 2> kPayloadRequired{"mass", "com"};
-struct InertiaEntry {
-  std::string_view key;
-  int row, col;
-};
-constexpr std::array<InertiaEntry, 6> kInertia{
-    {{"ixx", 0, 0}, {"ixy", 0, 1}, {"ixz", 0, 2}, {"iyy", 1, 1}, {"iyz", 1, 2}, {"izz", 2, 2}}};
-constexpr std::array<std::string_view, 6> kInertiaKeys{"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
+using detail::InertiaEntry;
+using detail::kInertia;
+using detail::kInertiaKeys;
 
 /// The Franka Hand, as franka_description (frankaemika/franka_ros,
 /// franka_description/robots/common/inertial.yaml, entry `hand`) gives it in the panda_hand

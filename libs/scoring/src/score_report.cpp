@@ -7,13 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "dteach/core/units.hpp"
 #include "dteach/scoring/scoring.hpp"
 
 namespace dteach::scoring {
 
 namespace {
 
-constexpr double kSecondsPerHour = 3600.0;
 
 // Insertion-ordered, so documents read top-down (schema, options, totals, then per-log detail).
 using Json = nlohmann::ordered_json;
@@ -157,7 +157,7 @@ std::string params_line(const recognizer::Params& p) {
 std::string ScoreSummary::brief_report() const {
   const Tally& t = total;
   return "score: " + std::to_string(logs.size()) + (logs.size() == 1 ? " log, " : " logs, ") +
-         fixed(t.duration_s / kSecondsPerHour, 3) + " h: TP " + std::to_string(t.tp) + " FP " +
+         fixed(t.duration_s / units::kSecondsPerHour, 3) + " h: TP " + std::to_string(t.tp) + " FP " +
          std::to_string(t.fp) + " FN " + std::to_string(t.fn) + ", P " + fixed(t.precision(), 3) +
          " R " + fixed(t.recall(), 3) + " F1 " + fixed(t.f1(), 3) + ", " +
          fixed(t.fp_per_hour(), 2) + " FP/h" +

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/units.hpp"
 #include "dteach/core/validate.hpp"
 #include "dteach/scoring/recognize.hpp"
 #include "in_order.hpp"
@@ -26,7 +27,6 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kSecondsPerHour = 3600.0;
 
 std::string printf_number(const char* format, double v) {
   std::array<char, 48> buf{};
@@ -207,7 +207,7 @@ double Tally::joint_accuracy() const noexcept {
 double Tally::fp_per_hour() const noexcept {
   if (fp == 0) return 0.0;
   if (!(duration_s > 0.0)) return kInf;
-  return static_cast<double>(fp) / (duration_s / kSecondsPerHour);
+  return static_cast<double>(fp) / (duration_s / units::kSecondsPerHour);
 }
 
 Tally& Tally::operator+=(const Tally& o) {

@@ -20,6 +20,7 @@
 #include "dteach/core/number.hpp"
 #include "dteach/estimator/estimator.hpp"
 #include "dteach/log/io.hpp"
+#include "text.hpp"
 
 namespace dteach::sim {
 
@@ -34,13 +35,6 @@ constexpr std::uint64_t kStreamSensorSeed = 4;
 constexpr double kLabelTail = 0.3;   // [s], Scenario::label_tail_s
 constexpr double kModeDelay = 0.05;  // [s] after a double tap's label: the robot switches
 
-std::string num(double v) { return format_shortest(v); }
-
-std::string fixed(double v, int precision) {
-  std::array<char, 48> buf{};
-  std::snprintf(buf.data(), buf.size(), "%.*f", precision, v);
-  return buf.data();
-}
 
 const model::RobotModel& default_model() {
   static const model::RobotModel panda = model::RobotModel::panda();  // thread-safe init
@@ -425,7 +419,7 @@ Finished simulate(const DatasetOptions& o, int index, const model::RobotModel& m
   meta.extra["synth_seed"] = std::to_string(o.seed);
   meta.extra["synth_log_index"] = std::to_string(index);
   meta.extra["synth_scenario_version"] = std::to_string(kScenarioVersion);
-  meta.extra["sim_torque_noise_scale"] = num(sc.torque_noise_scale);
+  meta.extra["sim_torque_noise_scale"] = format_shortest(sc.torque_noise_scale);
   meta.extra["sim_events"] = f.entry.events;
   f.entry.estimator = meta.extra["tau_ext_estimator"];
   if (!o.all_channels) {
@@ -531,7 +525,7 @@ DatasetSummary run_parallel(const DatasetOptions& o, const std::function<void(Fi
     long long labels = 0;
     for (long long c : out.label_counts) labels += c;
     out.message = "simulated " + std::to_string(o.count) + " scenarios of " +
-                  fixed(o.duration_s, 1) + " s (" + std::to_string(out.steps) + " steps), " +
+                  detail::fmtp(o.duration_s, 1) + " s (" + std::to_string(out.steps) + " steps), " +
                   std::to_string(out.samples) + " samples, " + std::to_string(labels) + " labels";
   }
   return out;
@@ -620,8 +614,8 @@ std::string DatasetSummary::brief_report() const {
       r += " " + std::string(log::to_string(static_cast<log::LabelKind>(k))) + " " +
            std::to_string(c);
   }
-  r += "\n  wall time " + fixed(wall_s, 2) + " s (" +
-       fixed(wall_s > 0.0 ? static_cast<double>(steps) / wall_s : 0.0, 0) + " steps/s)\n";
+  r += "\n  wall time " + detail::fmtp(wall_s, 2) + " s (" +
+       detail::fmtp(wall_s > 0.0 ? static_cast<double>(steps) / wall_s : 0.0, 0) + " steps/s)\n";
   return r;
 }
 

@@ -6,21 +6,20 @@
 #include "dteach/core/number.hpp"
 #include "dteach/core/validate.hpp"
 #include "dteach/sim/dataset.hpp"
+#include "text.hpp"
 
 namespace dteach::sim {
 
 namespace {
 
-std::string num(double v) { return format_shortest(v); }
-
-std::string show(const Range& r) { return "[" + num(r.lo) + ", " + num(r.hi) + "]"; }
+using detail::show;
 
 /// A drawn range: finite, lo <= hi, both within [lo, hi] (the rule of every Range option).
 void check_range(const Validator& v, std::string_view f, const Range& r, double lo, double hi,
                  std::string_view unit) {
   if (!(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo <= r.hi && r.lo >= lo && r.hi <= hi)) {
     v.fail(f, show(r),
-           "must be a range lo <= hi within [" + num(lo) + ", " + num(hi) + "]" +
+           "must be a range lo <= hi within [" + format_shortest(lo) + ", " + format_shortest(hi) + "]" +
                (unit.empty() ? "" : " " + std::string(unit)));
   }
 }
@@ -53,7 +52,7 @@ void DatasetOptions::validate() const {
   const double widest = tap_s.hi * (1.0 + 0.5 * second_duration_jitter);
   if (interval.range.lo < widest) {
     v.fail("interval.range", show(interval.range),
-           "lo must be >= " + num(widest) +
+           "lo must be >= " + format_shortest(widest) +
                " s (tap_s.hi x (1 + second_duration_jitter / 2)): the "
                "taps must not overlap");
   }

@@ -9,7 +9,6 @@
 namespace dteach::sim {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 
 Eigen::Vector3d unit(const Eigen::Vector3d& d) {
   const double n = d.norm();
@@ -35,7 +34,7 @@ TapLaw::TapLaw(std::vector<TapPulse> pulses, const Eigen::Vector3d& direction)
 Eigen::Vector3d TapLaw::force(double t, const Eigen::Vector3d&, const Eigen::Vector3d&) const noexcept {
   double f = 0.0;
   for (const TapPulse& p : pulses_) {
-    if (t > p.t_start && t < p.t_end()) f += p.peak * std::sin(kPi * (t - p.t_start) / p.duration);
+    if (t > p.t_start && t < p.t_end()) f += p.peak * std::sin(std::numbers::pi * (t - p.t_start) / p.duration);
   }
   return f * dir_;
 }
@@ -51,7 +50,7 @@ double PushProfile::value(double t) const noexcept {
   } else if (s > ramp_up + plateau) {
     shape = (ramp_up + plateau + ramp_down - s) / ramp_down;
   }
-  return peak * shape * (1.0 + fluctuation * std::sin(2.0 * kPi * fluctuation_hz * s + phase));
+  return peak * shape * (1.0 + fluctuation * std::sin(2.0 * std::numbers::pi * fluctuation_hz * s + phase));
 }
 
 PushLaw::PushLaw(PushProfile profile, const Eigen::Vector3d& direction)
@@ -128,9 +127,9 @@ void HandLaw::target(double t, Eigen::Vector3d& x, Eigen::Vector3d& v) const noe
     const Reversal& r = plan_.reversals[k];
     const double s = (t - r.t_start) / r.duration;
     if (s <= 0.0 || s >= 1.0) continue;
-    const double b = std::sin(kPi * s);
+    const double b = std::sin(std::numbers::pi * s);
     x -= r.amplitude * b * b * rev_dir_[k];
-    v -= r.amplitude * (2.0 * kPi / r.duration) * b * std::cos(kPi * s) * rev_dir_[k];
+    v -= r.amplitude * (2.0 * std::numbers::pi / r.duration) * b * std::cos(std::numbers::pi * s) * rev_dir_[k];
   }
 }
 

@@ -28,8 +28,6 @@ constexpr std::uint64_t kStreamPayload = 112;
 constexpr std::uint64_t kStreamFriction = 113;
 constexpr std::uint64_t kStreamOffsets = 114;
 
-std::string num(double v) { return format_shortest(v); }
-
 constexpr std::array<std::string_view, 4> kSections = {"name", "model_error", "sensor", "estimate"};
 constexpr std::array<std::string_view, 6> kModelKeys = {"link_mass",    "link_com",
                                                          "link_inertia", "payload_mass",
@@ -46,7 +44,7 @@ Range range(const YAML::Node& n, const std::string& origin, const std::string& p
       yaml::fail(origin, n, path, "expected a number or [lo, hi], found " +
                                       std::to_string(v.size()) + " numbers");
     }
-    if (v[0] > v[1]) yaml::fail(origin, n, path, "range [" + num(v[0]) + ", " + num(v[1]) + "]: lo must be <= hi");
+    if (v[0] > v[1]) yaml::fail(origin, n, path, "range [" + format_shortest(v[0]) + ", " + format_shortest(v[1]) + "]: lo must be <= hi");
     return {v[0], v[1]};
   }
   const double x = yaml::number(n, origin, path);

@@ -7,19 +7,12 @@
 
 #include "dteach/core/number.hpp"
 #include "dteach/sim/scenario.hpp"
+#include "text.hpp"
 
 namespace dteach::sim::detail {
 
-inline std::string num(double v) { return format_shortest(v); }
-
-inline std::string fmtp(double v, int precision = 3) {
-  std::array<char, 48> buf{};
-  std::snprintf(buf.data(), buf.size(), "%.*f", precision, v);
-  return buf.data();
-}
-
 /// A Draw as the YAML writes it: `0.2` or `[0.1, 0.3]`.
-inline std::string show(const Draw& d) {
+inline std::string show_draw(const Draw& d) {
   return d.lo == d.hi ? num(d.lo) : "[" + num(d.lo) + ", " + num(d.hi) + "]";
 }
 

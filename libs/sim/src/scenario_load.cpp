@@ -20,7 +20,7 @@ namespace dteach::sim {
 
 namespace {
 
-using detail::show;
+using detail::show_draw;
 
 // ------------------------------------------------------------------------------- YAML reading
 
@@ -99,7 +99,7 @@ class Node {
     }
     if (!n_.IsSequence() || n_.size() != 2) fail("must be a number or a range [lo, hi]");
     const Draw d{at(0).number(), at(1).number()};
-    if (d.lo > d.hi) fail("range " + show(d) + ": lo must be <= hi");
+    if (d.lo > d.hi) fail("range " + show_draw(d) + ": lo must be <= hi");
     return d;
   }
   [[nodiscard]] Eigen::Vector3d vec3() const {

@@ -13,13 +13,13 @@ namespace dteach::sim {
 namespace {
 
 using detail::num;
-using detail::show;
+using detail::show_draw;
 
 /// A Draw (fixed or drawn range) with both ends finite, lo <= hi and lo > 0 (or >= 0).
 void check_draw(const Validator& v, const std::string& f, const Draw& d, bool allow_zero) {
   if (!(std::isfinite(d.lo) && std::isfinite(d.hi) && (allow_zero ? d.lo >= 0.0 : d.lo > 0.0) &&
         d.lo <= d.hi))
-    v.fail(f, show(d),
+    v.fail(f, show_draw(d),
            allow_zero ? "must be finite, >= 0, lo <= hi" : "must be finite, > 0, lo <= hi");
 }
 
@@ -109,7 +109,7 @@ void Scenario::validate(const model::RobotModel& model) const {
           non_negative(p + "second_duration_s", e.second_tap_s);
           const double d2 = e.second_tap_s.hi > 0.0 ? e.second_tap_s.hi : e.tap_s.hi;
           if (e.interval_s.lo < 0.5 * (e.tap_s.hi + d2))
-            c.fail(p + "interval_s", show(e.interval_s), "must leave the taps apart (>= half their durations)");
+            c.fail(p + "interval_s", show_draw(e.interval_s), "must leave the taps apart (>= half their durations)");
         }
         break;
       case EntryKind::push:

@@ -13,6 +13,7 @@
 
 #include "dteach/core/number.hpp"
 #include "dteach/sim/signals.hpp"
+#include "text.hpp"
 
 namespace dteach::sim::detail {
 
@@ -54,13 +55,7 @@ inline std::string fmt(double v) {
   return format_shortest(v);
 }
 
-inline std::string fmtp(double v, int precision = 3) {
-  std::array<char, 48> buf{};
-  std::snprintf(buf.data(), buf.size(), "%.*f", precision, v);
-  return buf.data();
-}
 
-inline std::string show(const Range& r) { return "[" + fmt(r.lo) + ", " + fmt(r.hi) + "]"; }
 inline std::string show(const std::vector<double>& v) {
   std::string s = "[";
   for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v[i]);

@@ -17,7 +17,7 @@ namespace {
 /// The recognizer's slack on window edges and timestamps (recognizer.cpp, R2/R4) [s].
 constexpr double kTimeEps = 1e-9;
 
-const Validator kCheck("episode option");
+const Validator kEpisodeCheck("episode option");
 
 /// Per-log view: |f| per joint and the precondition prefix sums.
 struct LogView {
@@ -62,11 +62,11 @@ struct LogView {
 }  // namespace
 
 void EpisodeOptions::validate() const {
-  if (c1_floor.empty()) kCheck.fail("c1_floor", "needs one value per joint");
-  kCheck.positive_each("c1_floor", c1_floor);
-  kCheck.positive("horizon_s", horizon_s);
-  kCheck.positive("s", s);
-  kCheck.non_negative("tol", tol);
+  if (c1_floor.empty()) kEpisodeCheck.fail("c1_floor", "needs one value per joint");
+  kEpisodeCheck.positive_each("c1_floor", c1_floor);
+  kEpisodeCheck.positive("horizon_s", horizon_s);
+  kEpisodeCheck.positive("s", s);
+  kEpisodeCheck.non_negative("tol", tol);
 }
 
 EpisodeSet extract_episodes(std::span<const log::JointLog> logs, const EpisodeOptions& options) {
@@ -75,7 +75,7 @@ EpisodeSet extract_episodes(std::span<const log::JointLog> logs, const EpisodeOp
   for (std::size_t li = 0; li < logs.size(); ++li) {
     const log::JointLog& lg = logs[li];
     if (static_cast<int>(options.c1_floor.size()) != lg.dof()) {
-      kCheck.fail("c1_floor", "has " + std::to_string(options.c1_floor.size()) +
+      kEpisodeCheck.fail("c1_floor", "has " + std::to_string(options.c1_floor.size()) +
                                   " values but log '" + display_value(lg.meta.name) + "' has " +
                                   std::to_string(lg.dof()) + " joints");
     }

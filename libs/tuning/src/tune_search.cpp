@@ -13,12 +13,12 @@
 namespace dteach::tuning {
 
 namespace {
-const Validator kCheck("search option");
+const Validator kSearchCheck("search option");
 }  // namespace
 
 void SearchOptions::validate() const {
-  if (levels < 2) kCheck.fail("levels", std::to_string(levels), "must be >= 2");
-  if (samples < 1) kCheck.fail("samples", std::to_string(samples), "must be >= 1");
+  if (levels < 2) kSearchCheck.fail("levels", std::to_string(levels), "must be >= 2");
+  if (samples < 1) kSearchCheck.fail("samples", std::to_string(samples), "must be >= 1");
 }
 
 std::string SearchResult::brief_report() const {
@@ -86,7 +86,7 @@ SearchResult search(const TuneOptions& options, const SearchOptions& so, const T
     }
     const double total = std::pow(static_cast<double>(so.levels), static_cast<double>(groups.size()));
     if (total > 5e6) {
-      kCheck.fail("levels", std::to_string(so.levels),
+      kSearchCheck.fail("levels", std::to_string(so.levels),
                   "must give at most 5e6 evaluations (over " + std::to_string(groups.size()) +
                       " free groups it gives " + format_shortest(total) + ")");
     }

@@ -7,6 +7,8 @@ namespace dteach::units {
 
 inline constexpr double kDegToRad = std::numbers::pi / 180.0;
 inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+/// False activations are counted per hour of log [s/h].
+inline constexpr double kSecondsPerHour = 3600.0;
 
 [[nodiscard]] constexpr double deg_to_rad(double deg) noexcept { return deg * kDegToRad; }
 [[nodiscard]] constexpr double rad_to_deg(double rad) noexcept { return rad * kRadToDeg; }
