@@ -11,6 +11,18 @@ endif()
 
 option(DTEACH_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(DTEACH_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# Build time (scripts/test has a 15-minute budget on 2 cores): each library compiles as a few
+# unity translation units, so their shared headers (Eigen, Ceres, yaml-cpp, HDF5) are parsed once
+# per batch instead of once per file; the test programs share one precompiled header.
+option(DTEACH_UNITY_BUILD "Compile each dteach library as unity batches" ON)
+# ccache cannot reuse a compile that reads a precompiled header unless configured for it, so the
+# PCH is off by default under a ccache launcher (the cache already saves more).
+if(CMAKE_CXX_COMPILER_LAUNCHER MATCHES "ccache")
+  set(_dteach_pch_default OFF)
+else()
+  set(_dteach_pch_default ON)
+endif()
+option(DTEACH_PCH "Precompile the headers the test programs share" ${_dteach_pch_default})
 
 include(GNUInstallDirs)
 include(cmake/dteach.cmake)

@@ -30,7 +30,7 @@ function(dteach_add_library name)
   add_library(${target} ${ARG_SOURCES})
   add_library(dteach::${name} ALIAS ${target})
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME dteach_${name}
-    POSITION_INDEPENDENT_CODE ON)
+    POSITION_INDEPENDENT_CODE ON UNITY_BUILD ${DTEACH_UNITY_BUILD})
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -77,6 +77,25 @@ function(dteach_component_table out)
   set(${out} "${table}" PARENT_SCOPE)
 endfunction()
 
+# The headers most test programs parse (GoogleTest, Eigen, the standard library), compiled once
+# into a precompiled header that every test reuses (dteach_add_test). The owner is an object
+# library compiled with the tests' own flags, since GCC accepts a PCH only under the options it was
+# made with.
+function(dteach_test_pch)
+  if(NOT DTEACH_PCH OR TARGET dteach_test_pch)
+    return()
+  endif()
+  add_library(dteach_test_pch OBJECT ${PROJECT_SOURCE_DIR}/tests/common/pch.cpp)
+  target_link_libraries(dteach_test_pch PRIVATE Eigen3::Eigen GTest::gtest)
+  dteach_warnings(dteach_test_pch)
+  target_compile_definitions(dteach_test_pch PRIVATE DTEACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_features(dteach_test_pch PRIVATE cxx_std_20)
+  target_precompile_headers(dteach_test_pch PRIVATE
+    <gtest/gtest.h> <Eigen/Core>
+    <algorithm> <array> <cmath> <cstdint> <cstdio> <cstdlib> <filesystem> <fstream> <functional>
+    <limits> <map> <numbers> <random> <set> <sstream> <string> <vector>)
+endfunction()
+
 # dteach_add_test(<component> <name> [DEPS ...]): tests/<component>/<name>_test.cpp, one binary each.
 function(dteach_add_test component name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
@@ -85,6 +104,10 @@ function(dteach_add_test component name)
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   dteach_warnings(${target})
   target_compile_definitions(${target} PRIVATE DTEACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(DTEACH_PCH)
+    dteach_test_pch()
+    target_precompile_headers(${target} REUSE_FROM dteach_test_pch)
+  endif()
   add_test(NAME ${component}.${name} COMMAND ${target})
   set_tests_properties(${component}.${name} PROPERTIES LABELS ${component})
 endfunction()
