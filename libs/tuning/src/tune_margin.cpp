@@ -18,7 +18,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-/// Lowering c1, a, t1 or raising t2, e_v, e_f lets more candidates through.
+/// Lowering c1, a, t1, a_min / a or raising t2, e_v, e_f lets more candidates through.
 bool permissive_above(const Space& space, int i) {
   return i == space.dof + 2 || i == space.dof + 3 || i == space.dof + 4;
 }
@@ -30,13 +30,14 @@ double value_of(const Space& space, int i, double u) { return is_log(space, i) ?
 
 double param_value(const recognizer::Params& p, const Space& space, int i) {
   if (i < space.dof) return p.c1[static_cast<std::size_t>(i)];
-  const double v[] = {p.a, p.t1, p.t2, p.e_v, p.e_f};
+  // c2_mode decay's extra coordinate is the floor as a ratio, log(a_min / a) (Space::to_x).
+  const double v[] = {p.a, p.t1, p.t2, p.e_v, p.e_f, p.a_min / p.a};
   return v[i - space.dof];
 }
 
 const char* unit_of(const Space& space, int i) {
   if (i < space.dof) return "Nm";
-  static const char* const kUnits[] = {"", "s", "s", "deg", "Nm s"};
+  static const char* const kUnits[] = {"", "s", "s", "deg", "Nm s", ""};
   return kUnits[i - space.dof];
 }
 
