@@ -31,6 +31,14 @@ function(dteach_add_library name)
   add_library(dteach::${name} ALIAS ${target})
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME dteach_${name}
     POSITION_INDEPENDENT_CODE ON UNITY_BUILD ${DTEACH_UNITY_BUILD})
+  # Generated sources (embedded presets, assets, parameters) stay on their own: they are mostly
+  # string data, and they restate declarations of the files that read them.
+  foreach(src IN LISTS ARG_SOURCES)
+    string(FIND "${src}" "${CMAKE_CURRENT_BINARY_DIR}/" at)
+    if(at EQUAL 0)
+      set_source_files_properties(${src} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+    endif()
+  endforeach()
   target_include_directories(${target} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -87,12 +87,15 @@ TEST(Decay, BadValuesAreLocatedOneLineErrors) {
             "file 'x.yaml', line 2, column 12: recognizer.c2_mode: expected constant or decay, "
             "found a list");
   EXPECT_EQ(file("recognizer:\n  c2_mode: decay\n  a: 0.5\n  a_min: 0.6\n"),
-            "file 'x.yaml': recognizer parameter a_min = 0.6: must be <= a = 0.5 in c2_mode decay "
+            "file 'x.yaml', line 4, column 10: recognizer parameter a_min = 0.6: must be <= a = 0.5 "
+            "in c2_mode decay "
             "(the floor of a)");
   EXPECT_EQ(file("recognizer:\n  c2_mode: decay\n  tau_r: 0\n"),
-            "file 'x.yaml': recognizer parameter tau_r = 0: must be a finite number > 0");
+            "file 'x.yaml', line 3, column 10: recognizer parameter tau_r = 0: must be a finite "
+            "number > 0");
   EXPECT_EQ(file("recognizer:\n  a_min: -1\n"),
-            "file 'x.yaml': recognizer parameter a_min = -1: must be a finite number > 0");
+            "file 'x.yaml', line 2, column 10: recognizer parameter a_min = -1: must be a finite "
+            "number > 0");
   Params p;
   EXPECT_EQ(error_of([&] { set_param(p, "c2_mode=2"); }),
             "recognizer parameter c2_mode: '2' is not a mode (expected constant or decay)");

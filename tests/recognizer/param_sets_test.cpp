@@ -83,7 +83,7 @@ TEST(ParamSets, WriterRoundTripsBothSets) {
 TEST(ParamSets, ErrorsNameTheSectionKeyAndPlace) {
   EXPECT_EQ(error_of("recognizer:\n  force_free:\n    b: 1\n"),
             "file 'x.yaml', line 3, column 8: recognizer.force_free.b: unknown key (expected c1, "
-            "a, t1, t2, s, e_v, e_f, dip)");
+            "a, t1, t2, s, e_v, e_f, dip, c2_mode, a_min, tau_r)");
   EXPECT_EQ(error_of("recognizer:\n  locked:\n    a: zero\n"),
             "file 'x.yaml', line 3, column 8: recognizer.locked.a: 'zero' is not a number");
   EXPECT_EQ(error_of("recognizer:\n  locked: 3\n"),
@@ -106,7 +106,7 @@ TEST(ParamSets, ErrorsNameTheSectionKeyAndPlace) {
   // The base map's unknown-key message now lists the sections too.
   EXPECT_EQ(error_of("recognizer:\n  force_fre: {}\n"),
             "file 'x.yaml', line 2, column 14: recognizer.force_fre: unknown key (expected c1, a, "
-            "t1, t2, s, e_v, e_f, dip, locked, force_free)");
+            "t1, t2, s, e_v, e_f, dip, c2_mode, a_min, tau_r, locked, force_free)");
 }
 
 TEST(ParamSets, ValidateRefusesSetsOfDifferentRobots) {

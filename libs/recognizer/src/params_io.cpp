@@ -57,7 +57,20 @@ Params parse_params(const std::string& text, const std::string& origin) {
   try {
     p.validate();
   } catch (const ConfigError& e) {
-    throw InputError(origin + ": " + e.what());
+    // Validator's "recognizer parameter <field>[...] = ...": the field's line when it was given.
+    const std::string msg = e.what();
+    const std::string owner = "recognizer parameter ";
+    YAML::Node where = *rec;
+    if (msg.starts_with(owner)) {
+      for (const auto& [key, v] : yaml::entries(*rec, origin, "recognizer")) {
+        const std::size_t n = key.size();
+        if (msg.compare(owner.size(), n, key) == 0 && msg.size() > owner.size() + n &&
+            (msg[owner.size() + n] == ' ' || msg[owner.size() + n] == '[')) {
+          where = v;
+        }
+      }
+    }
+    throw InputError(yaml::where(origin, where) + ": " + msg);
   }
   return p;
 }
