@@ -100,6 +100,18 @@ const TeachingOutput& TeachingMachine::step(const TeachingInput& in) noexcept {
   return advance(c);
 }
 
+void TeachingMachine::reject_stale(double t, const recognizer::Event& tap) noexcept {
+  Event e;
+  e.t = t;
+  e.from = e.to = state_.state;
+  e.trigger = Trigger::tap_rejected;
+  e.joint = tap.joint;
+  e.tap = tap;
+  e.value = tap.t_start;  // began before the state was entered ...
+  e.threshold = state_.t_entered;  // ... at this time
+  emit(e);
+}
+
 const TeachingOutput& TeachingMachine::advance(const TeachingInput& in) noexcept {
   out_.events.clear();
   out_.recorded = false;
@@ -144,17 +156,7 @@ const TeachingOutput& TeachingMachine::advance(const TeachingInput& in) noexcept
     // T9: only a double tap that began after the lock frees the arm; one whose first excursion
     // began before (its first tap still in force-free, or before the session) is ignored.
     const bool fresh = ev && ev->recognized && ev->t_start >= state_.t_entered - 1e-9;
-    if (ev && ev->recognized && !fresh) {
-      Event e;
-      e.t = in.t;
-      e.from = e.to = BehaviorState::locked;
-      e.trigger = Trigger::tap_rejected;
-      e.joint = ev->joint;
-      e.tap = *ev;
-      e.value = ev->t_start;
-      e.threshold = state_.t_entered;
-      emit(e);
-    }
+    if (ev && ev->recognized && !fresh) reject_stale(in.t, *ev);
     if (fresh) {
       Event e;
       e.t = in.t;
@@ -175,15 +177,7 @@ const TeachingOutput& TeachingMachine::advance(const TeachingInput& in) noexcept
   } else if (ev && ev->recognized && ev->t_start < state_.t_entered - 1e-9) {
     // T10: a double tap whose first excursion began before force-free was entered (the
     // force-free set's view of the taps that unlocked) does not lock again.
-    Event e;
-    e.t = in.t;
-    e.from = e.to = BehaviorState::force_free;
-    e.trigger = Trigger::tap_rejected;
-    e.joint = ev->joint;
-    e.tap = *ev;
-    e.value = ev->t_start;
-    e.threshold = state_.t_entered;
-    emit(e);
+    reject_stale(in.t, *ev);
   } else if (ev && ev->recognized) {  // force-free
     Event e;
     e.joint = ev->joint;

@@ -108,6 +108,8 @@ class TeachingMachine {
  private:
   void lock(double t, Trigger why, std::span<const double> q, const Event& base) noexcept;
   void emit(const Event& e) noexcept { out_.events.push(e); }
+  /// T9/T10: a recognized double tap that began before the current state was entered.
+  void reject_stale(double t, const recognizer::Event& tap) noexcept;
   const TeachingOutput& advance(const TeachingInput& in) noexcept;
 
   TeachingParams params_;
