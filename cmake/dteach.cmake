@@ -31,6 +31,11 @@ function(dteach_add_library name)
   add_library(dteach::${name} ALIAS ${target})
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME dteach_${name}
     POSITION_INDEPENDENT_CODE ON UNITY_BUILD ${DTEACH_UNITY_BUILD})
+  # In a unity batch a pimpl struct of one file sees another file's anonymous-namespace types:
+  # GCC's -Wsubobject-linkage then warns about what is, file by file, private.
+  if(DTEACH_UNITY_BUILD)
+    target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-subobject-linkage>)
+  endif()
   # Generated sources (embedded presets, assets, parameters) stay on their own: they are mostly
   # string data, and they restate declarations of the files that read them.
   foreach(src IN LISTS ARG_SOURCES)

@@ -10,6 +10,8 @@ pybind11_add_module(_dteach MODULE NO_EXTRAS
 target_link_libraries(_dteach PRIVATE dteach::log dteach::recognizer dteach::scoring
   dteach::estimator dteach::sim dteach::tuning dteach::identification)
 dteach_warnings(_dteach)
+# pybind11's headers dominate each binding file's compile: one parse per unity batch.
+set_target_properties(_dteach PROPERTIES UNITY_BUILD ${DTEACH_UNITY_BUILD})
 # pybind11's headers trip -Wshadow and -Wconversion; they are not ours to fix.
 target_compile_options(_dteach PRIVATE -Wno-shadow -Wno-conversion)
 set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/dteach)

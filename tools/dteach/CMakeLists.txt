@@ -5,6 +5,8 @@ target_link_libraries(dteach PRIVATE dteach::log dteach::estimator dteach::recog
   dteach::behavior dteach::tuning dteach::identification dteach::report
   CLI11::CLI11 nlohmann_json::nlohmann_json)
 dteach_warnings(dteach)
+# CLI11 is a large header every subcommand file parses: unity batches parse it once per batch.
+set_target_properties(dteach PROPERTIES UNITY_BUILD ${DTEACH_UNITY_BUILD})
 # `dteach --version`: the project version, plus `git describe` of the checkout at configure time
 # (absent from a source tarball).
 set(dteach_version ${PROJECT_VERSION})
