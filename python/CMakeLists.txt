@@ -5,7 +5,7 @@
 # NO_EXTRAS: no link-time optimization (the hot loops are in the static libraries, compiled
 # without it like the CLI; LTO only slowed the link down).
 pybind11_add_module(_dteach MODULE NO_EXTRAS
-  src/module.cpp src/common.cpp src/logs.cpp src/recognizer.cpp src/scoring.cpp
+  src/module.cpp src/common.cpp src/logs.cpp src/recognizer.cpp src/param_sets.cpp src/scoring.cpp
   src/estimator.cpp src/sim.cpp src/tuning.cpp)
 target_link_libraries(_dteach PRIVATE dteach::log dteach::recognizer dteach::scoring
   dteach::estimator dteach::sim dteach::tuning dteach::identification)

@@ -4,23 +4,25 @@ estimation, the simulator, tuning and identification, all running dteach's C++ l
 ValueError) with the message the command line prints."""
 import json
 import os
+import warnings
 
 import numpy as np
 
 from . import _dteach
-from ._dteach import (ConfigError, Error, InputError, IoError, Model, Params, check_sanity,
-                      column_preset_text, column_presets, estimate, list_logs, read_log, read_logs,
-                      write_log)
+from ._dteach import (ConfigError, Error, InputError, IoError, Model, Params, ParamSets,
+                      check_sanity, column_preset_text, column_presets, estimate, list_logs,
+                      read_log, read_logs, write_log)
 from ._logs import LABEL_DTYPE, LABEL_KINDS, STATE_NAMES, Label, Log
 from ._results import EVENT_DTYPE, REASONS, Event, ScoreResult, event_of, events_array
 
 __version__ = _dteach.__version__
 
 __all__ = [
-    "ConfigError", "Error", "InputError", "IoError", "Model", "Params", "Log", "Label", "Event",
-    "Recognizer", "ScoreResult", "read_log", "read_logs", "list_logs", "write_log", "check_sanity",
-    "column_presets", "column_preset_text", "recognize", "score", "estimate", "simulate", "tune",
-    "identify", "STATE_NAMES", "LABEL_KINDS", "REASONS", "EVENT_DTYPE", "LABEL_DTYPE",
+    "ConfigError", "Error", "InputError", "IoError", "Model", "Params", "ParamSets", "Log", "Label",
+    "Event", "Recognizer", "ScoreResult", "read_log", "read_logs", "list_logs", "write_log",
+    "check_sanity", "column_presets", "column_preset_text", "recognize", "score", "estimate",
+    "simulate", "tune", "identify", "STATE_NAMES", "LABEL_KINDS", "REASONS", "EVENT_DTYPE",
+    "LABEL_DTYPE",
 ]
 
 
@@ -28,18 +30,30 @@ def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4):
     """Every double-tap candidate's outcome as a structured array (EVENT_DTYPE; joint 1-based).
 
     recognize(log, params) runs over a dteach.Log as `dteach recognize` does (window sized from
-    the log's nominal rate). recognize(t, dq, tau_ext, params) runs over arrays: t (n,) [s], dq
-    (n, dof) [rad/s], tau_ext (n, dof) [Nm]; C-contiguous float64 arrays are read in place (no
-    copy), others are converted once. min_dt_hint [s] sizes the s-window (docs/recognizer.md).
-    The GIL is released while the recognizer runs."""
+    the log's nominal rate); params may be a dteach.ParamSets (a calibration's per-state sets):
+    each candidate is then decided by the set of the state it began in, from the log's state
+    channel (a log without one: the locked set alone, with a UserWarning). recognize(t, dq,
+    tau_ext, params) runs over arrays: t (n,) [s], dq (n, dof) [rad/s], tau_ext (n, dof) [Nm];
+    C-contiguous float64 arrays are read in place (no copy), others are converted once.
+    min_dt_hint [s] sizes the s-window (docs/recognizer.md). The GIL is released while the
+    recognizer runs."""
     if isinstance(t, Log):
-        if dq is not None and params is None and isinstance(dq, Params):
+        if dq is not None and params is None and isinstance(dq, (Params, ParamSets)):
             params = dq
         elif dq is not None or tau_ext is not None:
             raise TypeError("recognize(log, params): a Log carries its own dq and tau_ext")
-        return events_array(_dteach._recognize_log(t, params))
+        cols = _dteach._recognize_log(t, params)
+        if isinstance(params, ParamSets) and params.per_state and not cols["_per_state"]:
+            warnings.warn(f"per-state sets: log '{t.name}' has no state channel; it is recognized "
+                          "with the locked set alone", UserWarning, stacklevel=2)
+        return events_array(cols)
     if dq is None or tau_ext is None:
         raise TypeError("recognize(t, dq, tau_ext, params) or recognize(log, params)")
+    if isinstance(params, ParamSets):
+        if params.per_state:
+            raise TypeError("recognize(t, dq, tau_ext, sets): per-state sets need the log's state "
+                            "channel: recognize(log, sets) with a dteach.Log")
+        params = params.locked
     return events_array(_dteach._recognize_arrays(t, dq, tau_ext, params, min_dt_hint))
 
 
@@ -72,9 +86,11 @@ class Recognizer:
 
 def score(logs, params=None, tol=0.15, columns=None, allow_nan=False, keep_going=False):
     """Runs the recognizer over labelled logs and scores it, with the numbers of `dteach score`:
-    `logs` is a path, a list of paths (files or directories) or Logs in memory; tol [s] how late
-    after a label's end a detection still matches it. Returns a ScoreResult (its `data` is the
-    CLI's JSON). The GIL is released while scoring."""
+    `logs` is a path, a list of paths (files or directories) or Logs in memory; params a
+    dteach.Params or a dteach.ParamSets (per state, as `dteach score --params` with a
+    calibration's locked: / force_free: sections); tol [s] how late after a label's end a
+    detection still matches it. Returns a ScoreResult (its `data` is the CLI's JSON). The GIL is
+    released while scoring."""
     return ScoreResult(_dteach._score(logs, params, tol, columns, allow_nan, keep_going))
 
 

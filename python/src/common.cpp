@@ -32,6 +32,11 @@ recognizer::Params params_of(const py::handle& params) {
   return params.cast<recognizer::Params>();
 }
 
+recognizer::ParamSets sets_of(const py::handle& params) {
+  if (py::isinstance<recognizer::ParamSets>(params)) return params.cast<recognizer::ParamSets>();
+  return recognizer::same_sets(params_of(params));
+}
+
 std::shared_ptr<const model::RobotModel> model_of(const py::handle& model) {
   if (model.is_none()) return nullptr;
   if (py::isinstance<PyModel>(model)) {

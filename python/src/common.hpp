@@ -16,6 +16,7 @@
 #include "dteach/log/io.hpp"
 #include "dteach/log/log.hpp"
 #include "dteach/model/model.hpp"
+#include "dteach/recognizer/param_sets.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::python {
@@ -41,6 +42,8 @@ struct PyModel {
 [[nodiscard]] std::shared_ptr<const log::ColumnMap> columns_of(const py::handle& columns);
 /// None or a dteach.Params -> the Params (None: Table 2).
 [[nodiscard]] recognizer::Params params_of(const py::handle& params);
+/// None, a dteach.Params (both sets equal to it) or a dteach.ParamSets -> the ParamSets.
+[[nodiscard]] recognizer::ParamSets sets_of(const py::handle& params);
 /// None, a dteach.Model, or a calibration file name -> the model (null: the embedded Panda, as
 /// the commands do without --calibration).
 [[nodiscard]] std::shared_ptr<const model::RobotModel> model_of(const py::handle& model);
@@ -54,6 +57,7 @@ struct PyModel {
 
 void bind_logs(py::module_& m);
 void bind_recognizer(py::module_& m);
+void bind_param_sets(py::module_& m);
 void bind_scoring(py::module_& m);
 void bind_estimator(py::module_& m);
 void bind_sim(py::module_& m);

@@ -39,6 +39,7 @@ PYBIND11_MODULE(_dteach, m) {
   m.attr("__version__") = DTEACH_VERSION;
   bind_logs(m);
   bind_recognizer(m);
+  bind_param_sets(m);
   bind_scoring(m);
   bind_estimator(m);
   bind_sim(m);

@@ -1,5 +1,5 @@
 // dteach.Params, recognize() over numpy arrays or a Log, and the streaming Recognizer
-// (libs/recognizer; a Log goes through scoring::recognize, as `dteach recognize` does).
+// (libs/recognizer; a Log goes through scoring::recognize_by_state, as `dteach recognize` does).
 #include <array>
 #include <cstdint>
 
@@ -10,6 +10,7 @@
 #include "dteach/core/number.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/scoring/recognize.hpp"
+#include "dteach/scoring/recognize_sets.hpp"
 
 namespace dteach::python {
 
@@ -103,16 +104,19 @@ py::dict recognize_arrays(const Array& t, const Array& dq, const Array& tau, con
   return event_columns(events);
 }
 
+/// `params`: None, a Params or a ParamSets (each candidate from the set of the state it began in,
+/// when the log has a state channel).
 py::dict recognize_log(const PyLog& l, const py::handle& params) {
-  const Params p = params_of(params);
-  recognizer::Result res;
+  const recognizer::ParamSets sets = sets_of(params);
+  scoring::StateRun run;
   {
     py::gil_scoped_release release;
-    res = scoring::recognize(*l.log, p);
+    run = scoring::recognize_by_state(*l.log, sets);
   }
-  py::dict d = event_columns(res.events);
-  d["_samples"] = res.samples;
-  d["_skipped"] = res.skipped;
+  py::dict d = event_columns(run.result.events);
+  d["_samples"] = run.result.samples;
+  d["_skipped"] = run.result.skipped;
+  d["_per_state"] = run.per_state;
   return d;
 }
 
@@ -139,13 +143,23 @@ Params make_params(const py::kwargs& kw) {
   return p;
 }
 
+/// The decay keys, when to_yaml() writes them too (a non-default value or mode).
+std::string decay_repr(const Params& p) {
+  const Params defaults;
+  if (p.c2_mode == defaults.c2_mode && p.a_min == defaults.a_min && p.tau_r == defaults.tau_r) {
+    return {};
+  }
+  return ", c2_mode='" + std::string(recognizer::to_string(p.c2_mode)) +
+         "', a_min=" + format_shortest(p.a_min) + ", tau_r=" + format_shortest(p.tau_r);
+}
+
 std::string repr(const Params& p) {
   std::string c1;
   for (double v : p.c1) c1 += (c1.empty() ? "" : ", ") + format_shortest(v);
   return "dteach.Params(c1=[" + c1 + "], a=" + format_shortest(p.a) + ", t1=" +
          format_shortest(p.t1) + ", t2=" + format_shortest(p.t2) + ", s=" + format_shortest(p.s) +
          ", e_v=" + format_shortest(p.e_v) + ", e_f=" + format_shortest(p.e_f) + ", dip=" +
-         format_shortest(p.dip) + ")";
+         format_shortest(p.dip) + decay_repr(p) + ")";
 }
 
 /// The streaming recognizer for live use: one sample per step().
@@ -180,6 +194,12 @@ void bind_recognizer(py::module_& m) {
       .def_readwrite("e_v", &Params::e_v)
       .def_readwrite("e_f", &Params::e_f)
       .def_readwrite("dip", &Params::dip)
+      // The mode by name, set through set_param: an unknown name gets the library's message.
+      .def_property(
+          "c2_mode", [](const Params& p) { return std::string(recognizer::to_string(p.c2_mode)); },
+          [](Params& p, const std::string& mode) { recognizer::set_param(p, "c2_mode", mode); })
+      .def_readwrite("a_min", &Params::a_min)
+      .def_readwrite("tau_r", &Params::tau_r)
       .def(py::self == py::self)
       .def("__repr__", &repr)
       .def(py::pickle([](const Params& p) { return recognizer::to_yaml(p); },

@@ -26,8 +26,11 @@ py::dict score(const py::handle& logs, const py::handle& params, double tol,
   o.allow_nan = allow_nan;
   o.columns = columns_of(columns);
   o.keep_going = keep_going;
+  // Per-state sets as `dteach score --params` reads them: the locked set is the scored params.
+  const recognizer::ParamSets sets = sets_of(params);
+  const recognizer::Params& p = sets.locked;
+  if (sets.per_state()) o.force_free = sets.force_free;
   o.validate();
-  const recognizer::Params p = params_of(params);
   p.validate();
   scoring::ScoreSummary s;
   if (all_logs(logs)) {

@@ -8,3 +8,4 @@ add_test(NAME scoring.threads COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads.s
          $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
 set_tests_properties(scoring.threads PROPERTIES LABELS scoring)
 dteach_add_test(scoring score_sets DEPS dteach::scoring nlohmann_json::nlohmann_json)
+dteach_add_test(scoring recognize_sets DEPS dteach::scoring)

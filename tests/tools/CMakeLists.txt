@@ -30,3 +30,7 @@ add_test(NAME tools.compression_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach>
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/compression_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/compression_cli.cmake)
 set_tests_properties(tools.compression_cli PROPERTIES LABELS tools)
+# recognize / report with per-state sets (recognizer.force_free:) against one without them.
+dteach_add_test(tools recognize_sets_cli DEPS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_tools_recognize_sets_cli PRIVATE DTEACH_EXE="$<TARGET_FILE:dteach>")
+add_dependencies(test_tools_recognize_sets_cli dteach)

@@ -2,10 +2,14 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "dteach/log/io.hpp"
+#include "dteach/recognizer/param_sets.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/recognizer/report.hpp"
 #include "dteach/scoring/recognize.hpp"
+#include "dteach/scoring/recognize_sets.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
 
@@ -25,14 +29,31 @@ struct RecognizeArgs {
   bool force = false;
 };
 
+/// The JSON of events_json() plus, with per-state sets, `params_force_free` (the force-free
+/// set, as events_json() writes a set) and each log's `per_state` (whether its candidates were
+/// taken per state: it has a state channel). Without per-state sets exactly events_json().
+std::string events_json_by_state(const std::vector<recognizer::LogEvents>& results,
+                                 const recognizer::ParamSets& sets,
+                                 const std::vector<bool>& per_state) {
+  std::string text = recognizer::events_json(results, sets.locked);
+  if (!sets.per_state()) return text;
+  nlohmann::json doc = nlohmann::json::parse(text);
+  doc["params_force_free"] = nlohmann::json::parse(recognizer::events_json({}, sets.force_free))["params"];
+  for (std::size_t i = 0; i < per_state.size(); ++i) doc["logs"][i]["per_state"] = per_state[i];
+  return doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
 void run_recognize(const RecognizeArgs& args) {
   OutputPlan plan(args.force);
   plan.logs(args.paths).input(args.params_file);
   plan.output(args.json_out, "--json").output(args.csv_out, "--csv");
   for (const auto& f : args.input.files()) plan.input(f);
 
-  recognizer::Params params = recognizer_params(args.params_file, args.sets);
-  params.validate();
+  // Per-state sets (recognizer.locked / force_free): as `dteach score`, each candidate is taken
+  // from the set of the state it began in (scoring::recognize_by_state).
+  const recognizer::ParamSets sets = recognizer_param_sets(args.params_file, args.sets);
+  sets.locked.validate();
+  if (sets.per_state()) sets.validate();
   const recognizer::OffsetParams offset = zero_offset(args.zero_offset);
   const log::ReadOptions read{.allow_nan = args.allow_nan,
                               .columns = column_map(args.input, args.params_file),
@@ -43,19 +64,39 @@ void run_recognize(const RecognizeArgs& args) {
   }
   check_logs(refs, read, args.input);
   std::vector<recognizer::LogEvents> results;
+  std::vector<bool> per_state;
+  std::vector<const log::LogRef*> without_state;
   for (const auto& ref : refs) {
     auto reader = log::open_log(ref, read);
-    results.push_back({ref.file.string(), ref.log, scoring::recognize(*reader, params, 65536, offset)});
+    scoring::StateRun run = scoring::recognize_by_state(
+        *reader, [&] { return log::open_log(ref, read); }, sets, 65536, offset);
+    results.push_back({ref.file.string(), ref.log, std::move(run.result)});
+    per_state.push_back(run.per_state);
+    if (sets.per_state() && !run.per_state) without_state.push_back(&ref);
   }
   if (results.empty())
     throw InputError("no log named '" + args.log_name + "' in the given paths");
+  if (!without_state.empty()) {
+    // One note for the run, not one per log: a dataset of plain logs would repeat it.
+    const log::LogRef& first = *without_state.front();
+    write_stream(stderr, "dteach: note: per-state sets: " + std::to_string(without_state.size()) +
+                             " of " + std::to_string(results.size()) +
+                             " logs have no state channel (first: file '" + first.file.string() +
+                             "', log '" + first.log +
+                             "'); they are recognized with the locked set (the base map with "
+                             "its locked: overrides) alone\n");
+  }
 
-  plan.stage_text(args.json_out, recognizer::events_json(results, params));
+  plan.stage_text(args.json_out, events_json_by_state(results, sets, per_state));
   plan.stage_text(args.csv_out, recognizer::events_csv(results));
   // With an event list on stdout the text list is left out, so stdout stays that one document.
+  const std::string sets_line =
+      sets.per_state() ? "params: per-state sets: candidates that began in force_free decided by "
+                         "the recognizer.force_free set, the others by the locked set\n"
+                       : std::string();
   plan.commit(args.json_out == "-" || args.csv_out == "-"
                   ? std::string()
-                  : recognizer::events_text(results) + zero_offset_line(offset));
+                  : recognizer::events_text(results) + sets_line + zero_offset_line(offset));
 }
 }  // namespace
 

@@ -8,6 +8,7 @@
 
 #include "dteach/behavior/defaults.hpp"
 #include "dteach/log/io.hpp"
+#include "dteach/recognizer/param_sets.hpp"
 #include "dteach/report/report.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
@@ -31,9 +32,18 @@ void run_report(const ReportArgs& args) {
     throw ConfigError("report: built without uPlot: run scripts/setup and reconfigure");
   }
   report::Options o;
-  o.params = recognizer_params(args.params_file, args.sets);
-  o.session_params =
-      recognizer_params(args.params_file, args.sets, behavior::default_recognizer_params());
+  // Per-state sets (recognizer.locked / force_free): as `dteach score`, each candidate of a log
+  // with a state channel is taken from the set of the state it began in.
+  const recognizer::ParamSets sets = recognizer_param_sets(args.params_file, args.sets);
+  o.params = sets.locked;
+  if (sets.per_state()) o.force_free = sets.force_free;
+  if (args.params_file.empty()) {
+    o.session_params = recognizer_params("", args.sets, behavior::default_recognizer_params());
+  } else {
+    // The file is the same for both: its advisories were printed once, above.
+    o.session_params = sets.locked;
+    if (sets.per_state()) o.session_force_free = sets.force_free;
+  }
   o.read = {.allow_nan = args.allow_nan, .columns = column_map(args.input, args.params_file)};
   o.generator = std::string("dteach ") + DTEACH_VERSION;
   o.validate();
@@ -52,6 +62,14 @@ void run_report(const ReportArgs& args) {
   const report::Page page = report::build_page(sources, o);
   plan.stage_text(args.output, page.html);
   const auto& s = page.stats;
+  if (s.locked_only > 0) {
+    // One note for the page, not one per log.
+    write_stream(stderr, "dteach: note: per-state sets: " + std::to_string(s.locked_only) + " of " +
+                             std::to_string(s.logs) + " logs have no state channel (first: " +
+                             s.first_locked_only +
+                             "); they are recognized with the locked set (the base map with its "
+                             "locked: overrides) alone\n");
+  }
   char mb[32];
   std::snprintf(mb, sizeof mb, "%.2f", static_cast<double>(s.bytes) / 1e6);
   plan.commit("report: " + std::to_string(s.logs) + " logs, " + std::to_string(s.samples) +

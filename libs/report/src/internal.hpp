@@ -39,9 +39,10 @@ struct LogPart {
   long long rows = 0;         ///< envelope rows plus full-resolution samples
   long long window_rows = 0;  ///< of which full-resolution samples (in windows)
   long long candidates = 0;
+  bool per_state = false;     ///< recognized per state (per-state sets and a state channel)
 };
-/// Reads, recognizes, scores and decimates one log (log_data.cpp).
-[[nodiscard]] LogPart log_part(const log::LogRef& ref, const recognizer::Params& params,
+/// Reads, recognizes (scoring::recognize_by_state), scores and decimates one log (log_data.cpp).
+[[nodiscard]] LogPart log_part(const log::LogRef& ref, const recognizer::ParamSets& sets,
                                const Options& options, int index);
 
 }  // namespace dteach::report::detail

@@ -6,6 +6,7 @@
 
 #include "dteach/report/decimate.hpp"
 #include "dteach/scoring/recognize.hpp"
+#include "dteach/scoring/recognize_sets.hpp"
 #include "internal.hpp"
 
 namespace dteach::report::detail {
@@ -99,17 +100,23 @@ void append_number_array(std::string& out, const std::vector<double>& v, int dec
 
 }  // namespace
 
-LogPart log_part(const log::LogRef& ref, const recognizer::Params& params, const Options& options,
-                 int index) {
+LogPart log_part(const log::LogRef& ref, const recognizer::ParamSets& sets,
+                 const Options& options, int index) {
   LogPart part;
-  // Pass 1: the recognizer's events (the windows kept at full resolution depend on them).
+  // The locked set sizes the plotted windows and is the one the page lists.
+  const recognizer::Params& params = sets.locked;
+  // Pass 1: the recognizer's events (the windows kept at full resolution depend on them), each
+  // from the set of the state its candidate began in, as `dteach score` takes them.
   std::vector<recognizer::Event> events;
   log::LogHeader header;
   {
     auto reader = log::open_log(ref, options.read);
     header = reader->header();
     scoring::require_recognizable(header, params);
-    events = scoring::recognize(*reader, params).events;
+    scoring::StateRun run = scoring::recognize_by_state(
+        *reader, [&] { return log::open_log(ref, options.read); }, sets);
+    events = std::move(run.result.events);
+    part.per_state = run.per_state;
   }
   const int dof = header.layout.dof;
   std::vector<Window> keep;

@@ -47,6 +47,10 @@ std::string page_data(const std::vector<Source>& sources, const Options& options
   PageStats st;
   scoring::ScoreSummary summary;
   summary.params = options.params;
+  summary.options.force_free = options.force_free;
+  const recognizer::ParamSets log_sets{options.params, options.force_free.value_or(options.params)};
+  const recognizer::ParamSets session_sets{
+      options.session_params, options.session_force_free.value_or(options.session_params)};
   std::string logs_json, sources_json;
   int index = 0;
   for (std::size_t si = 0; si < sources.size(); ++si) {
@@ -54,8 +58,11 @@ std::string page_data(const std::vector<Source>& sources, const Options& options
     const bool session = src.kind != SourceKind::logs;
     std::string ids;
     for (const auto& ref : src.logs) {
-      detail::LogPart part =
-          detail::log_part(ref, session ? options.session_params : options.params, options, index);
+      const recognizer::ParamSets& sets = session ? session_sets : log_sets;
+      detail::LogPart part = detail::log_part(ref, sets, options, index);
+      if (sets.per_state() && !part.per_state && st.locked_only++ == 0) {
+        st.first_locked_only = "file '" + ref.file.string() + "', log '" + ref.log + "'";
+      }
       if (index) logs_json += ',';
       logs_json += part.json;
       if (!ids.empty()) ids += ',';

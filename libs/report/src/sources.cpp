@@ -29,6 +29,8 @@ void Options::validate() const {
   v.non_negative("full_resolution_s", full_resolution_s);
   params.validate();
   session_params.validate();
+  if (force_free) recognizer::ParamSets{params, *force_free}.validate();
+  if (session_force_free) recognizer::ParamSets{session_params, *session_force_free}.validate();
 }
 
 Source classify(const fs::path& path) {

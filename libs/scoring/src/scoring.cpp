@@ -20,6 +20,7 @@
 #include "dteach/core/units.hpp"
 #include "dteach/core/validate.hpp"
 #include "dteach/scoring/recognize.hpp"
+#include "dteach/scoring/recognize_sets.hpp"
 #include "in_order.hpp"
 
 namespace dteach::scoring {
@@ -44,36 +45,6 @@ Where where_of(const log::LogRef& ref) {
   w.log = ref.log;
   return w;
 }
-
-/// Forwards a LogReader and records the state channel of every block that passes through, so the
-/// recognizer and the timeline see the log in one read (reading twice would double the I/O, and
-/// driving the Recognizer here would duplicate recognize()'s choices, e.g. its window sizing).
-class TimelineTap final : public log::LogReader {
- public:
-  TimelineTap(log::LogReader& inner, StateTimeline& timeline)
-      : inner_(inner), timeline_(timeline), where_(where_of(inner.header().ref)) {}
-
-  [[nodiscard]] const log::LogHeader& header() const noexcept override { return inner_.header(); }
-  bool next(log::SampleBlock& block, log::Index max_rows) override {
-    const bool more = inner_.next(block, max_rows);
-    if (more && inner_.header().layout.has_state) {
-      try {
-        timeline_.add(block);
-      } catch (const InputError& e) {
-        throw InputError(context_message(where_, e.what()));
-      }
-    }
-    return more;
-  }
-  [[nodiscard]] long long non_finite_count() const noexcept override {
-    return inner_.non_finite_count();
-  }
-
- private:
-  log::LogReader& inner_;
-  StateTimeline& timeline_;
-  Where where_;
-};
 
 /// Indices 0..n-1 ordered by key(i), equal keys in index order.
 template <class Key>
@@ -364,32 +335,6 @@ LogScore score_events(std::span<const recognizer::Event> events, std::span<const
 
 namespace {
 
-/// Opens the log being scored once more (the force-free set's pass).
-using Reopen = std::function<std::unique_ptr<log::LogReader>()>;
-
-/// The events of per-state scoring (ScoreOptions::force_free): `locked` where the candidate began
-/// outside force_free, `free` where it began in force_free, in t_decided order (stable: locked
-/// first at equal times).
-std::vector<recognizer::Event> merge_by_state(const std::vector<recognizer::Event>& locked,
-                                              const std::vector<recognizer::Event>& free,
-                                              const StateTimeline& timeline) {
-  const auto in_free = [&](const recognizer::Event& e) {
-    return timeline.at(e.t_start) == log::BehaviorState::force_free;
-  };
-  std::vector<recognizer::Event> out;
-  for (const recognizer::Event& e : locked) {
-    if (!in_free(e)) out.push_back(e);
-  }
-  for (const recognizer::Event& e : free) {
-    if (in_free(e)) out.push_back(e);
-  }
-  std::stable_sort(out.begin(), out.end(),
-                   [](const recognizer::Event& x, const recognizer::Event& y) {
-                     return x.t_decided < y.t_decided;
-                   });
-  return out;
-}
-
 /// score_log on an opened log; `ref` names it in messages and in the score.
 LogScore score_reader(log::LogReader& reader, const log::LogRef& ref,
                       const recognizer::Params& params, const ScoreOptions& options,
@@ -397,22 +342,16 @@ LogScore score_reader(log::LogReader& reader, const log::LogRef& ref,
   const log::LogHeader& h = reader.header();
   scoring::require_recognizable(h, params);
 
-  StateTimeline timeline;
-  TimelineTap tap(reader, timeline);
-  recognizer::Result run = scoring::recognize(tap, params, options.block_rows, options.offset);
-  if (options.force_free && !(*options.force_free == params) && h.layout.has_state) {
-    const auto again = reopen();
-    scoring::require_recognizable(again->header(), *options.force_free);
-    const recognizer::Result free =
-        scoring::recognize(*again, *options.force_free, options.block_rows, options.offset);
-    run.events = merge_by_state(run.events, free.events, timeline);
-  }
+  const StateRun run =
+      recognize_by_state(reader, reopen, {params, options.force_free.value_or(params)},
+                         options.block_rows, options.offset);
+  const StateTimeline& timeline = run.timeline;
 
   const double duration = h.samples > 0 ? h.t_last - h.t_first : 0.0;
   LogScore s;
   try {
-    s = score_events(run.events, h.labels, duration, h.layout.has_state ? &timeline : nullptr,
-                     options);
+    s = score_events(run.result.events, h.labels, duration,
+                     h.layout.has_state ? &timeline : nullptr, options);
   } catch (const InputError& e) {
     throw InputError(context_message(where_of(ref), e.what()));
   }

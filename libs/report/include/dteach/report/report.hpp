@@ -4,10 +4,12 @@
 /// its data; it needs no network and no other file to open.
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "dteach/log/io.hpp"
+#include "dteach/recognizer/param_sets.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::report {
@@ -42,6 +44,12 @@ struct Options {
   /// recognizer of session outputs (the tool: --params, else the behaviour's default, which is
   /// what the state machine ran)
   recognizer::Params session_params;
+  /// per-state sets (`recognizer.force_free:`, paper Section III.B): the force-free set of plain
+  /// logs and of session outputs, `params` / `session_params` being the locked sets. A log with a
+  /// state channel then takes each candidate from the set of the state it began in, as `dteach
+  /// score` does; empty or equal to the locked set: one set, as without per-state sets.
+  std::optional<recognizer::Params> force_free;
+  std::optional<recognizer::Params> session_force_free;
   log::ReadOptions read;
   /// pixel columns of the decimation: buckets per log over its whole duration; >= 16
   int columns = 2000;
@@ -62,6 +70,10 @@ struct PageStats {
   long long candidates = 0;  ///< markers (every recognizer candidate)
   long long false_negatives = 0;
   long long bytes = 0;       ///< size of the page
+  /// logs recognized with the locked set alone although per-state sets were given (they have no
+  /// state channel), and the first of them ("file 'F', log 'L'")
+  long long locked_only = 0;
+  std::string first_locked_only;
 };
 
 struct Page {
