@@ -116,7 +116,8 @@ def test_param_sets_from_a_calibration(tmp_path):
     with pytest.raises(dteach.InputError, match=r"recognizer\.force_free\.b: unknown key"):
         dteach.ParamSets.from_yaml("recognizer:\n  force_free:\n    b: 1\n", "c.yaml")
     with pytest.raises(dteach.ConfigError, match="as many joints"):
-        dteach.ParamSets(locked=dteach.Params(c1=[1, 2]), force_free=dteach.Params(c1=[1])).validate()
+        dteach.ParamSets(locked=dteach.Params(c1=[1, 2]),
+                         force_free=dteach.Params(c1=[1])).validate()
 
 
 def test_recognize_per_state_matches_the_cli(cli_json, tmp_path):

@@ -38,7 +38,8 @@ std::string events_json_by_state(const std::vector<recognizer::LogEvents>& resul
   std::string text = recognizer::events_json(results, sets.locked);
   if (!sets.per_state()) return text;
   nlohmann::json doc = nlohmann::json::parse(text);
-  doc["params_force_free"] = nlohmann::json::parse(recognizer::events_json({}, sets.force_free))["params"];
+  doc["params_force_free"] =
+      nlohmann::json::parse(recognizer::events_json({}, sets.force_free))["params"];
   for (std::size_t i = 0; i < per_state.size(); ++i) doc["logs"][i]["per_state"] = per_state[i];
   return doc.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }

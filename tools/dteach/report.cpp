@@ -64,9 +64,9 @@ void run_report(const ReportArgs& args) {
   const auto& s = page.stats;
   if (s.locked_only > 0) {
     // One note for the page, not one per log.
-    write_stream(stderr, "dteach: note: per-state sets: " + std::to_string(s.locked_only) + " of " +
-                             std::to_string(s.logs) + " logs have no state channel (first: " +
-                             s.first_locked_only +
+    write_stream(stderr, "dteach: note: per-state sets: " + std::to_string(s.locked_only) +
+                             " of " + std::to_string(s.logs) +
+                             " logs have no state channel (first: " + s.first_locked_only +
                              "); they are recognized with the locked set (the base map with its "
                              "locked: overrides) alone\n");
   }
