@@ -20,7 +20,7 @@ ParamSets make_sets(const py::handle& base, const py::handle& locked, const py::
   return {locked.is_none() ? b : params_of(locked), free.is_none() ? b : params_of(free)};
 }
 
-std::string repr(const py::object& self) {
+std::string sets_repr(const py::object& self) {
   const auto& s = self.cast<const ParamSets&>();
   const std::string locked = py::repr(self.attr("locked")).cast<std::string>();
   if (!s.per_state()) return "dteach.ParamSets(" + locked + ")";
@@ -48,7 +48,7 @@ void bind_param_sets(py::module_& m) {
            py::arg("comment") = "")
       .def("copy", [](const ParamSets& s) { return s; })
       .def(py::self == py::self)
-      .def("__repr__", &repr)
+      .def("__repr__", &sets_repr)
       .def(py::pickle(
           [](const ParamSets& s) { return recognizer::to_yaml(s); },
           [](const std::string& y) { return recognizer::parse_param_sets(y, "<pickle>"); }));

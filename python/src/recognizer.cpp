@@ -183,7 +183,9 @@ void bind_recognizer(py::module_& m) {
       .def("validate", [](const Params& p, std::optional<int> dof) {
         if (dof) p.validate(*dof); else p.validate();
       }, py::arg("dof") = py::none())
-      .def("to_yaml", &recognizer::to_yaml, py::arg("comment") = "")
+      .def("to_yaml",
+           [](const Params& p, const std::string& comment) { return recognizer::to_yaml(p, comment); },
+           py::arg("comment") = "")
       .def("advisories", &recognizer::advisories)
       .def("copy", [](const Params& p) { return p; })
       .def_readwrite("c1", &Params::c1)

@@ -36,11 +36,12 @@ void write_file(const fs::path& p, const std::string& text) {
   f << text;
 }
 
-/// A 2-joint 100 Hz CSV log of 6 s, at rest, locked but in [2, 5) s force-free (with_state), with
-/// the same double tap on joint 1 at 1 s (locked) and at 3 s (force-free): 5 Nm, then 5 Nm 0.2 s
-/// later, each tap 2.5, 5, 2.5 Nm over three samples. With c1 = 2 Nm and a = 0.99 (c2 = 4.95)
-/// both are recognized; a force-free c1 of 6 Nm leaves the second without any candidate (its
-/// peaks never exceed c1).
+/// A 2-joint 100 Hz CSV log of 6 s at rest (joint 2 alternates +-0.01 Nm: a recorded channel,
+/// far below any threshold), locked but in [2, 5) s force-free (with_state), with the same
+/// double tap on joint 1 at 1 s (locked) and at 3 s (force-free): 5 Nm, then 5 Nm 0.2 s later,
+/// each tap 2.5, 5, 2.5 Nm over three samples. With c1 = 2 Nm and a = 0.99 (c2 = 4.95) both are
+/// recognized; a force-free c1 of 6 Nm leaves the second without any candidate (its peaks never
+/// exceed c1).
 std::string tap_log(bool with_state) {
   std::string s = "# robot: test\n# dof: 2\n# nominal_rate_hz: 100\n";
   s += std::string("t,q1,q2,dq1,dq2,tau_ext1,tau_ext2") + (with_state ? ",state\n" : "\n");
@@ -51,7 +52,7 @@ std::string tap_log(bool with_state) {
       if (i == k - 1 || i == k + 1) f = 2.5;
     }
     char row[128];
-    std::snprintf(row, sizeof row, "%.2f,0,0,0,0,%g,0", 0.01 * i, f);
+    std::snprintf(row, sizeof row, "%.2f,0,0,0,0,%g,%g", 0.01 * i, f, i % 2 ? 0.01 : -0.01);
     s += row;
     if (with_state) s += i >= 200 && i < 500 ? ",force_free" : ",locked";
     s += "\n";
