@@ -213,6 +213,8 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
         } else {
           st.best_small_p2 = 0.0;
           st.phase = af[lead] < p.dip * c1_[lead] ? Phase::wait_second : Phase::wait_dip;
+          st.exc_max = 0.0;
+          st.dip_low = af[lead];
         }
       }
       break;
@@ -223,6 +225,33 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
         out = finish(late_reason(), t);
       } else if (af[k] < p.dip * c1_[k]) {
         st.phase = Phase::wait_second;
+      } else if (st.exc_max > 0.0 || t - st.cand.t_p1 <= p.t1 + kTimeEps) {
+        // R7 without a dip: a peak rising from a low before t1 and as strong as c2 is a too fast
+        // second tap even when |f_k| never fell below dip * c1_k in between (two taps merged by
+        // ringing); it is not taken as a second tap, so only the rejection can follow.
+        if (st.exc_max == 0.0) {
+          if (af[k] < st.dip_low) {
+            st.dip_low = af[k];
+          } else if (af[k] > st.dip_low) {
+            st.exc_max = af[k];
+            st.exc_max_t = t;
+          }
+        } else if (af[k] > st.exc_max) {
+          st.exc_max = af[k];
+          st.exc_max_t = t;
+        } else if (af[k] < st.exc_max) {
+          const double tv = st.exc_max_t - st.cand.t_p1;
+          if (const double c2 = c2_at(tv); tv <= p.t1 + kTimeEps && st.exc_max > c2) {
+            st.cand.c2 = c2;
+            st.cand.p2 = st.exc_max;
+            st.cand.t_p2 = st.exc_max_t;
+            st.cand.t_v = tv;
+            out = finish(Reason::too_early, t);
+          } else {
+            st.exc_max = 0.0;
+            st.dip_low = af[k];
+          }
+        }
       }
       break;
     case Phase::wait_second:
@@ -266,6 +295,8 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
             st.best_small_c2 = c2;
           }
           st.phase = af[k] < p.dip * c1_[k] ? Phase::wait_second : Phase::wait_dip;
+          st.exc_max = 0.0;
+          st.dip_low = af[k];
         }
       }
       if (!out && st.phase == Phase::second_peak && t - st.cand.t_p1 >= p.t2 - kTimeEps) {

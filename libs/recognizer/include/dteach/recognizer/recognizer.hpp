@@ -150,7 +150,9 @@ struct State {
   double excursion_int_f = 0.0;
   // Candidate.
   Event cand;
-  double exc_max = 0.0;  ///< max |f_k| of the current second-peak excursion [Nm]
+  double exc_max = 0.0;  ///< max |f_k| of the current second-peak excursion [Nm]; in wait_dip
+                         ///< the current rise (0: none)
+  double dip_low = 0.0;  ///< wait_dip: lowest |f_k| since the last peak [Nm]
   double exc_max_t = 0.0;
   double best_small_p2 = 0.0;  ///< largest sub-c2 second peak inside (t1, t2) [Nm]; 0 = none
   double best_small_t = 0.0;
