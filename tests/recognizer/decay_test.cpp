@@ -216,5 +216,43 @@ TEST(Decay, SingleTapRingingAtTheMeasuredAttenuationIsRejectedByBoth) {
   }
 }
 
+// Two taps 0.06 s apart merged by the first one's ringing (joint 1 of log signals_006 of
+// `dteach synth signals --config datasets/signals-generalization.yaml --seed 30000`, 75.28-75.47 s,
+// rounded): |f| never falls below c1 = 3 Nm between the ringing spike at +0.02 s and the second
+// tap at +0.06 s, so the second tap is never a second peak; the next spike, +8.2 Nm at +0.12 s,
+// is. Decay, a = 0.712, a_min = 0.214, tau_r = 0.212 s (the 8-log decay fit of docs/tuning.md):
+// the +0.02 s spike, 10.38 Nm, is under c2(0.02 s) = 20 * 0.712 * e^{-0.02 / 0.212} = 12.96 Nm
+// (ringing); the second tap rises from 4.68 Nm to 17.75 Nm > c2(0.06 s) = 10.73 Nm before t1:
+// too early. Before this rule the candidate went on to the +0.12 s spike, 8.20 Nm > c2(0.12 s)
+// = 8.08 Nm, and fired: the false activation of the fresh logs. The constant rule keeps the
+// paper's dip requirement: with a = 0.6 (c2 = 12 Nm) the merged second tap is never a peak, the
+// spikes after the dip at +0.11 s are all under 12 Nm, and the largest inside (t1, t2), 8.20 Nm
+// at +0.12 s, is what the rejection reports.
+TEST(Decay, TapsMergedByRingingAreTooEarlyInDecayModeOnly) {
+  Signal s = Signal::uniform(2.0, 0.01);
+  const double trace[] = {-17.0, -20.0, -0.84, 10.38, -4.68, -6.98, -9.63, -17.75, -12.90, 11.25,
+                          4.96,  -11.42, 1.91, 8.20, -5.67, -3.55, 6.31, -0.36, -4.83, 2.72};
+  const std::size_t i0 = 100;  // t = 1.00 s
+  for (std::size_t i = 0; i < std::size(trace); ++i) s.f[i0 + i][0] = trace[i];
+  Params d = decay(0.712, 0.214, 0.212);
+  d.c1[0] = 3.0;
+  const auto ed = run(s, d);
+  ASSERT_EQ(ed.size(), 1u);
+  EXPECT_EQ(ed[0].reason, Reason::too_early);
+  EXPECT_NEAR(ed[0].p1, 20.0, 1e-12);
+  EXPECT_NEAR(ed[0].t_p1, 1.01, 1e-9);
+  EXPECT_NEAR(ed[0].p2, 17.75, 1e-12);
+  EXPECT_NEAR(ed[0].t_v, 0.06, 1e-9);
+  EXPECT_NEAR(ed[0].c2, 20.0 * 0.712 * std::exp(-0.06 / 0.212), 1e-9);
+  Params c;
+  c.a = 0.6;
+  c.c1[0] = 3.0;
+  const auto ec = run(s, c);
+  ASSERT_EQ(ec.size(), 1u);
+  EXPECT_EQ(ec[0].reason, Reason::second_peak_too_small);
+  EXPECT_NEAR(ec[0].p2, 8.20, 1e-12);
+  EXPECT_NEAR(ec[0].t_v, 0.12, 1e-9);
+}
+
 }  // namespace
 }  // namespace dteach::recognizer

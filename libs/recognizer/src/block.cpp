@@ -107,8 +107,11 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
         if (T[i] - t_p1 >= deadline) break;
         const double a = std::fabs(F[i * dof + k]);
         if (dip ? a < level : a > level) break;
-        // wait_dip watches for a too fast second tap until t1 (and to the end of a rise).
-        if (dip && (st.exc_max > 0.0 || T[i] - t_p1 <= params_.t1 + kTimeEps)) break;
+        // Decay mode: wait_dip watches for a too fast second tap until t1 (and to the end of a
+        // rise), which advance() does row by row.
+        if (dip && params_.c2_mode == C2Mode::decay &&
+            (st.exc_max > 0.0 || T[i] - t_p1 <= params_.t1 + kTimeEps))
+          break;
         if (over(i)) t_over = T[i];
         take(i);
       }

@@ -225,10 +225,13 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
         out = finish(late_reason(), t);
       } else if (af[k] < p.dip * c1_[k]) {
         st.phase = Phase::wait_second;
-      } else if (st.exc_max > 0.0 || t - st.cand.t_p1 <= p.t1 + kTimeEps) {
-        // R7 without a dip: a peak rising from a low before t1 and as strong as c2 is a too fast
-        // second tap even when |f_k| never fell below dip * c1_k in between (two taps merged by
-        // ringing); it is not taken as a second tap, so only the rejection can follow.
+      } else if (p.c2_mode == C2Mode::decay &&
+                 (st.exc_max > 0.0 || t - st.cand.t_p1 <= p.t1 + kTimeEps)) {
+        // R7 without a dip (decay mode only): c2(t) follows the ringing's envelope, so a peak
+        // that rises from a low before t1 above c2 is no ringing but a too fast second tap, even
+        // when |f_k| never fell below dip * c1_k in between (two taps merged by the first one's
+        // ringing). A constant c2 = a p1 is tuned low for weak second taps, and early ringing
+        // peaks pass it: there only a dip tells a tap from ringing (docs/recognizer.md).
         if (st.exc_max == 0.0) {
           if (af[k] < st.dip_low) {
             st.dip_low = af[k];
