@@ -213,6 +213,8 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
         } else {
           st.best_small_p2 = 0.0;
           st.phase = af[lead] < p.dip * c1_[lead] ? Phase::wait_second : Phase::wait_dip;
+          st.exc_max = 0.0;
+          st.dip_low = af[lead];
         }
       }
       break;
@@ -223,6 +225,36 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
         out = finish(late_reason(), t);
       } else if (af[k] < p.dip * c1_[k]) {
         st.phase = Phase::wait_second;
+      } else if (p.c2_mode == C2Mode::decay &&
+                 (st.exc_max > 0.0 || t - st.cand.t_p1 <= p.t1 + kTimeEps)) {
+        // R7 without a dip (decay mode only): c2(t) follows the ringing's envelope, so a peak
+        // that rises from a low before t1 above c2 is no ringing but a too fast second tap, even
+        // when |f_k| never fell below dip * c1_k in between (two taps merged by the first one's
+        // ringing). A constant c2 = a p1 is tuned low for weak second taps, and early ringing
+        // peaks pass it: there only a dip tells a tap from ringing (docs/recognizer.md).
+        if (st.exc_max == 0.0) {
+          if (af[k] < st.dip_low) {
+            st.dip_low = af[k];
+          } else if (af[k] > st.dip_low) {
+            st.exc_max = af[k];
+            st.exc_max_t = t;
+          }
+        } else if (af[k] > st.exc_max) {
+          st.exc_max = af[k];
+          st.exc_max_t = t;
+        } else if (af[k] < st.exc_max) {
+          const double tv = st.exc_max_t - st.cand.t_p1;
+          if (const double c2 = c2_at(tv); tv <= p.t1 + kTimeEps && st.exc_max > c2) {
+            st.cand.c2 = c2;
+            st.cand.p2 = st.exc_max;
+            st.cand.t_p2 = st.exc_max_t;
+            st.cand.t_v = tv;
+            out = finish(Reason::too_early, t);
+          } else {
+            st.exc_max = 0.0;
+            st.dip_low = af[k];
+          }
+        }
       }
       break;
     case Phase::wait_second:
@@ -266,6 +298,8 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
             st.best_small_c2 = c2;
           }
           st.phase = af[k] < p.dip * c1_[k] ? Phase::wait_second : Phase::wait_dip;
+          st.exc_max = 0.0;
+          st.dip_low = af[k];
         }
       }
       if (!out && st.phase == Phase::second_peak && t - st.cand.t_p1 >= p.t2 - kTimeEps) {
