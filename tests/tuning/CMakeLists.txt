@@ -36,3 +36,11 @@ add_test(NAME tuning.tune_decay_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_decay_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_decay_cli.cmake)
 set_tests_properties(tuning.tune_decay_cli PROPERTIES LABELS tuning)
+dteach_add_test(tuning tune_window DEPS dteach::tuning)
+target_include_directories(test_tuning_tune_window PRIVATE ${PROJECT_SOURCE_DIR}/libs/tuning/src)
+target_compile_options(test_tuning_tune_window PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+# `dteach tune --tune-window on`: dip and s within their bounds in every output; the refusals.
+add_test(NAME tuning.tune_window_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_window_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_window_cli.cmake)
+set_tests_properties(tuning.tune_window_cli PROPERTIES LABELS tuning)

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,10 @@ const tuning::TuneOptions& defaults() {
   return d;
 }
 
+std::string range_text(const tuning::Interval& r) {
+  return format_shortest(r.lo) + "," + format_shortest(r.hi);
+}
+
 struct TuneArgs {
   std::vector<std::string> inputs;
   std::string prior;
@@ -57,7 +62,25 @@ struct TuneArgs {
   std::string c2_mode;       ///< empty: the prior's
   double tau_r = 0.0;        ///< [s]; 0: from the transmission
   std::string transmission;  ///< calibration with K, D, B; empty: the embedded Panda's
+  std::string tune_window = defaults().tune_window ? "on" : "off";  ///< dip and s too
+  std::string dip_range = range_text(defaults().dip_range);  ///< "LO,HI"
+  std::string s_range = range_text(defaults().s_range);      ///< "LO,HI" [s]
 };
+
+/// "LO,HI" of --dip-range / --s-range (ConfigError naming the option; the bounds themselves are
+/// checked by TuneOptions::validate()).
+tuning::Interval parse_range(const std::string& option, const std::string& text) {
+  const auto comma = text.find(',');
+  const std::optional<double> lo =
+      comma == std::string::npos ? std::nullopt : parse_finite(text.substr(0, comma));
+  const std::optional<double> hi =
+      comma == std::string::npos ? std::nullopt : parse_finite(text.substr(comma + 1));
+  if (!lo || !hi) {
+    throw ConfigError("tune " + option + ": '" + display_value(text) +
+                      "': expected LO,HI (two finite numbers, e.g. 0.3,1)");
+  }
+  return {*lo, *hi};
+}
 
 /// c2_mode decay's tau_r [s]: the slowest ringing envelope of the transmission's joints
 /// (2 B / D, docs/recognizer.md "Beyond the paper: decay-aware c2"), so that the threshold
@@ -94,6 +117,9 @@ std::string command_line(const TuneArgs& a) {
   if (!a.c2_mode.empty()) c += " --c2-mode " + a.c2_mode;
   if (a.tau_r > 0.0) c += " --tau-r " + format_shortest(a.tau_r);
   if (!a.transmission.empty()) c += " --transmission " + a.transmission;
+  if (a.tune_window != (defaults().tune_window ? "on" : "off")) c += " --tune-window " + a.tune_window;
+  if (a.dip_range != range_text(defaults().dip_range)) c += " --dip-range " + a.dip_range;
+  if (a.s_range != range_text(defaults().s_range)) c += " --s-range " + a.s_range;
   return c;
 }
 
@@ -137,6 +163,18 @@ void run_tune(const TuneArgs& args) {
     throw ConfigError("tune --margin: '" + args.margin + "': expected on or off");
   }
   options.margin = args.margin == "on";
+  if (args.tune_window != "on" && args.tune_window != "off") {
+    throw ConfigError("tune --tune-window: '" + display_value(args.tune_window) +
+                      "': expected on or off");
+  }
+  options.tune_window = args.tune_window == "on";
+  options.dip_range = parse_range("--dip-range", args.dip_range);
+  options.s_range = parse_range("--s-range", args.s_range);
+  if (!options.tune_window && (options.dip_range != defaults().dip_range ||
+                               options.s_range != defaults().s_range)) {
+    throw ConfigError("tune --dip-range / --s-range: only with --tune-window on (dip and s are "
+                      "held otherwise)");
+  }
   options.validate();
   tuning::SearchOptions so;
   if (args.search_kind == "grid") {
@@ -214,7 +252,7 @@ void run_tune(const TuneArgs& args) {
 void register_tune(CLI::App& app) {
   auto args = std::make_shared<TuneArgs>();
   CLI::App* sub = app.add_subcommand(
-      "tune", "Fit the recognizer thresholds (c1, a, t1, t2, e_v, e_f) to labelled logs with Ceres "
+      "tune", "Fit the recognizer thresholds (c1, a, t1, t2, e_v, e_f; dip, s with --tune-window) to labelled logs with Ceres "
               "and write a calibration; exact before/after figures on a split by log");
   sub->add_option("PATH", args->inputs, "Labelled logs (.h5, .hdf5, .csv) or directories")
       ->required()
@@ -226,7 +264,8 @@ void register_tune(CLI::App& app) {
       ->check(input_file())
       ->type_name("FILE");
   add_output_option(*sub, args->output, "Tuned calibration YAML to write");
-  sub->add_option("--fix", args->fix, "Hold parameters, e.g. t1,t2 or t1=0.1,t2=0.3")
+  sub->add_option("--fix", args->fix,
+                  "Hold parameters, e.g. t1,t2 or t1=0.1,t2=0.3 (also a_min, dip, s)")
       ->type_name("LIST");
   sub->add_option("--val", args->val, "Fraction of the logs held out for validation")
       ->type_name("X")
@@ -283,6 +322,18 @@ void register_tune(CLI::App& app) {
       ->transform(shipped_file("--transmission"))
       ->check(input_file())
       ->type_name("FILE");
+  sub->add_option("--tune-window", args->tune_window,
+                  "Also tune the recognizer's dip and s, by an exact grid search after the solves "
+                  "(docs/tuning.md, \"dip and s\")")
+      ->type_name("on|off")
+      ->capture_default_str();
+  sub->add_option("--dip-range", args->dip_range,
+                  "With --tune-window on: bounds of dip, within (0, 1]")
+      ->type_name("LO,HI")
+      ->capture_default_str();
+  sub->add_option("--s-range", args->s_range, "With --tune-window on: bounds of s [s]")
+      ->type_name("LO,HI")
+      ->capture_default_str();
   sub->callback([args] { run_tune(*args); });
 }
 

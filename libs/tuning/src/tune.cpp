@@ -20,7 +20,9 @@ namespace dteach::tuning {
 
 namespace {
 
-const std::set<std::string> kFixable = {"c1", "a", "t1", "t2", "e_v", "e_f"};
+const std::set<std::string> kFixable = {"c1", "a", "t1", "t2", "e_v", "e_f", "a_min", "dip", "s"};
+/// Always tuned (a_min only in c2_mode decay, dip and s only with tune_window).
+const std::vector<std::string> kBase = {"c1", "a", "t1", "t2", "e_v", "e_f"};
 
 const Validator kCheck("tune option");
 
@@ -40,6 +42,9 @@ double& field(recognizer::Params& p, const std::string& name) {
   if (name == "t1") return p.t1;
   if (name == "t2") return p.t2;
   if (name == "e_v") return p.e_v;
+  if (name == "a_min") return p.a_min;
+  if (name == "dip") return p.dip;
+  if (name == "s") return p.s;
   return p.e_f;
 }
 
@@ -71,7 +76,7 @@ std::vector<FixedParam> parse_fixed(std::string_view list) {
     f.name = item.substr(0, eq);
     if (kFixable.count(f.name) == 0) {
       throw ConfigError("tune --fix: '" + display_value(item) +
-                        "': unknown parameter (expected c1, a, t1, t2, e_v or e_f)");
+                        "': unknown parameter (expected c1, a, t1, t2, e_v, e_f, a_min, dip or s)");
     }
     if (eq != std::string::npos) {
       if (f.name == "c1") {
@@ -122,6 +127,12 @@ void TuneOptions::validate() const {
   if (!(a_min_ratio_range.hi <= 1.0)) {
     v.fail("a_min_ratio_range.hi", a_min_ratio_range.hi, "must be <= 1 (a_min <= a)");
   }
+  check_interval("dip_range", dip_range, true);
+  if (!(dip_range.hi <= 1.0)) {
+    v.fail("dip_range.hi", dip_range.hi, "must be <= 1 (dip is in (0, 1])");
+  }
+  check_interval("s_range", s_range, true);
+  v.in_range("dip_step", dip_step, above(0.0), below(1.0));
   if (!(t1_range.hi < t2_range.lo)) {
     v.fail("t1_range.hi", t1_range.hi,
            "must be < t2_range.lo = " + format_shortest(t2_range.lo) + " (keeps t1 < t2)");
@@ -136,7 +147,8 @@ void TuneOptions::validate() const {
   std::map<std::string, std::optional<double>> seen;
   for (const FixedParam& f : fixed) {
     if (kFixable.count(f.name) == 0) {
-      v.fail("fixed", "'" + display_value(f.name) + "'", "must be one of c1, a, t1, t2, e_v, e_f");
+      v.fail("fixed", "'" + display_value(f.name) + "'",
+             "must be one of c1, a, t1, t2, e_v, e_f, a_min, dip, s");
     }
     if (f.name == "c1" && f.value) {
       v.fail("c1 (fixed)", *f.value, "takes no value (held at the prior's values)");
@@ -148,8 +160,13 @@ void TuneOptions::validate() const {
     }
     seen[f.name] = f.value;
   }
-  if (seen.size() == kFixable.size()) {
-    v.fail("fixed", "every parameter (c1, a, t1, t2, e_v, e_f) is fixed: nothing to tune");
+  std::vector<std::string> tuned = kBase;
+  if (prior.c2_mode == recognizer::C2Mode::decay) tuned.emplace_back("a_min");
+  if (tune_window) tuned.insert(tuned.end(), {"dip", "s"});
+  if (std::all_of(tuned.begin(), tuned.end(), [&](const std::string& n) { return seen.count(n); })) {
+    std::string names;
+    for (const std::string& n : tuned) names += (names.empty() ? "" : ", ") + n;
+    v.fail("fixed", "every parameter (" + names + ") is fixed: nothing to tune");
   }
   const recognizer::Params p = detail::fixed_prior(*this);
   try {
@@ -160,17 +177,26 @@ void TuneOptions::validate() const {
   }
   // An explicit value must lie in the box the free parameter would be searched in.
   for (const FixedParam& f : fixed) {
-    if (!f.value) continue;
+    // a_min's box is a ratio to a: the prior's validate() above checks a_min <= a.
+    if (!f.value || f.name == "a_min") continue;
     const Interval& r = f.name == "a"     ? a_range
                         : f.name == "t1"  ? t1_range
                         : f.name == "t2"  ? t2_range
                         : f.name == "e_v" ? e_v_range
+                        : f.name == "dip" ? dip_range
+                        : f.name == "s"   ? s_range
                                           : e_f_range;
     if (!Validator::within(*f.value, at_least(r.lo), at_most(r.hi))) {
       v.fail(f.name + " (fixed)", *f.value,
              "must be in " + f.name + "_range = [" + format_shortest(r.lo) + ", " +
                  format_shortest(r.hi) + "]");
     }
+  }
+  // A fixed floor bounds a free a from below (a_min <= a).
+  if (p.c2_mode == recognizer::C2Mode::decay && is_fixed(*this, "a_min") && !is_fixed(*this, "a") &&
+      !(p.a_min <= a_range.hi)) {
+    v.fail("a_min (fixed)", p.a_min,
+           "must be <= a_range.hi = " + format_shortest(a_range.hi) + " so that an a >= a_min remains");
   }
   // A fixed t1 bounds the free t2 from below and vice versa.
   if (is_fixed(*this, "t1") && !is_fixed(*this, "t2") && !(p.t1 < t2_range.hi)) {
@@ -214,8 +240,14 @@ recognizer::Params Space::to_params(std::span<const double> x, const recognizer:
   p.t2 = fixed[d + 2] ? base.t2 : get(d + 2);
   p.e_v = fixed[d + 3] ? base.e_v : std::exp(get(d + 3));
   p.e_f = fixed[d + 4] ? base.e_f : std::exp(get(d + 4));
-  // a_min / a <= 1, rounded: the product may land one ulp over a.
-  if (decay) p.a_min = std::min(p.a * std::exp(get(d + 5)), p.a);
+  if (decay && fixed[d + 5]) {
+    // A held floor: a's box starts at it, but exp(log(a_min)) may land one ulp under a_min.
+    p.a_min = base.a_min;
+    p.a = std::max(p.a, p.a_min);
+  } else if (decay) {
+    // a_min / a <= 1, rounded: the product may land one ulp over a.
+    p.a_min = std::min(p.a * std::exp(get(d + 5)), p.a);
+  }
   return p;
 }
 
@@ -263,6 +295,9 @@ Space make_space(const TuneOptions& o, int dof) {
   if (s.decay) {
     s.lower[d + 5] = std::log(o.a_min_ratio_range.lo);
     s.upper[d + 5] = std::log(o.a_min_ratio_range.hi);
+    // A held floor is a constant a_min (not a constant ratio), and a free a stays above it.
+    s.fixed[d + 5] = is_fixed(o, "a_min");
+    if (s.fixed[d + 5] && !s.fixed[d]) s.lower[d] = std::max(s.lower[d], std::log(p.a_min));
     // The solver's widest Jet is dof 16 + 5 (docs/tuning.md, "Threads").
     if (s.free_count() > kMaxJoints + 5) {
       kCheck.fail("fixed", "c2_mode decay on " + std::to_string(dof) + " joints tunes " +

@@ -19,12 +19,19 @@ std::string fixed3(double v) {
   return buf;
 }
 
-std::string params_text(const recognizer::Params& p) {
+/// The tuned parameters: a_min in c2_mode decay, s and dip when they are tuned (`window`).
+std::string params_text(const recognizer::Params& p, bool window) {
   std::string c1;
   for (double v : p.c1) c1 += (c1.empty() ? "" : ",") + scoring::format_number(v);
-  return "c1 [" + c1 + "] Nm, a " + scoring::format_number(p.a) + ", t1 " +
-         scoring::format_number(p.t1) + " s, t2 " + scoring::format_number(p.t2) + " s, e_v " +
-         scoring::format_number(p.e_v) + " deg, e_f " + scoring::format_number(p.e_f) + " Nm s";
+  std::string out = "c1 [" + c1 + "] Nm, a " + scoring::format_number(p.a);
+  if (p.c2_mode == recognizer::C2Mode::decay) out += ", a_min " + scoring::format_number(p.a_min);
+  out += ", t1 " + scoring::format_number(p.t1) + " s, t2 " + scoring::format_number(p.t2) +
+         " s, e_v " + scoring::format_number(p.e_v) + " deg, e_f " + scoring::format_number(p.e_f) +
+         " Nm s";
+  if (window) {
+    out += ", s " + scoring::format_number(p.s) + " s, dip " + scoring::format_number(p.dip);
+  }
+  return out;
 }
 
 /// A YAML flow map of the figures of `m` (shortest round-trip numbers: deterministic text).
@@ -80,8 +87,8 @@ std::string TuneSummary::full_report() const {
   o << "\nepisodes (training split): " << episodes << ", of which " << positive_episodes
     << " double taps; " << unreachable_double_taps
     << " double taps have no episode (missed at any threshold)\n";
-  o << "prior: " << params_text(options.prior) << "\n";
-  o << "tuned: " << params_text(tuned) << "\n\n";
+  o << "prior: " << params_text(options.prior, options.tune_window) << "\n";
+  o << "tuned: " << params_text(tuned, options.tune_window) << "\n\n";
   o << "stages (start, temperature, Ceres iterations, surrogate cost, exact training result):\n";
   for (const Stage& s : stages) {
     char buf[96];
@@ -100,6 +107,13 @@ std::string TuneSummary::full_report() const {
   o << "              " << metrics_line(tuned_val) << "\n";
   o << "exact evaluations (training split): " << exact_evaluations << "; wall time "
     << fixed3(wall_time_s) << " s\n";
+  if (window_applied) {
+    o << "dip and s (exact grid search, s in [" << format_shortest(options.s_range.lo) << ", "
+      << format_shortest(options.s_range.hi) << "] s, dip in ["
+      << format_shortest(options.dip_range.lo) << ", " << format_shortest(options.dip_range.hi)
+      << "], " << window_evaluations << " exact evaluations): training before "
+      << metrics_line(window_before) << "\n";
+  }
   if (margin_applied) {
     o << "safe margin (fraction " << format_shortest(options.margin_fraction)
       << " from the permissive edge, " << margin_evaluations
@@ -165,13 +179,26 @@ std::string calibration_yaml(const TuneSummary& s, const TuneData& data,
   for (std::size_t i = 0; i < s.options.temperatures.size(); ++i) {
     o << (i ? ", " : "") << format_shortest(s.options.temperatures[i]);
   }
-  o << "]}\n";
+  o << "]";
+  if (s.options.tune_window) {
+    // Only when on, so that a calibration tuned without it keeps its bytes.
+    o << ", tune_window: true, dip_range: [" << format_shortest(s.options.dip_range.lo) << ", "
+      << format_shortest(s.options.dip_range.hi) << "], dip_step: "
+      << format_shortest(s.options.dip_step) << ", s_range: ["
+      << format_shortest(s.options.s_range.lo) << ", " << format_shortest(s.options.s_range.hi)
+      << "]";
+  }
+  o << "}\n";
   o << "  metrics:\n";
   o << "    train: {before: " << metrics_yaml(s.prior_train) << ", after: " << metrics_yaml(s.tuned_train)
     << "}\n";
   o << "    validation: {before: " << metrics_yaml(s.prior_val)
     << ", after: " << metrics_yaml(s.tuned_val) << "}\n";
   o << "  exact_evaluations: " << s.exact_evaluations << "\n";
+  if (s.window_applied) {
+    o << "  window:\n    exact_evaluations: " << s.window_evaluations
+      << "\n    train_before: " << metrics_yaml(s.window_before) << "\n";
+  }
   if (s.margin_applied) {
     o << "  margin:\n    fraction: " << format_shortest(s.options.margin_fraction)
       << "\n    rounds: " << s.options.margin_rounds
@@ -215,8 +242,14 @@ Json metrics_json(const Metrics& m) {
               {"cost", num(m.cost)}};
 }
 Json params_json(const recognizer::Params& p) {
-  return Json{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
-              {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
+  Json j{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
+         {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
+  if (p.c2_mode == recognizer::C2Mode::decay) {
+    j["c2_mode"] = "decay";
+    j["a_min"] = p.a_min;
+    j["tau_r"] = p.tau_r;
+  }
+  return j;
 }
 }  // namespace
 
@@ -234,6 +267,13 @@ std::string report_json(const TuneSummary& s, const SearchResult* search) {
   o["train"] = {{"before", metrics_json(s.prior_train)}, {"after", metrics_json(s.tuned_train)}};
   o["validation"] = {{"before", metrics_json(s.prior_val)}, {"after", metrics_json(s.tuned_val)}};
   o["exact_evaluations"] = s.exact_evaluations;
+  if (s.window_applied) {
+    o["window"] = {{"dip_range", {s.options.dip_range.lo, s.options.dip_range.hi}},
+                   {"dip_step", s.options.dip_step},
+                   {"s_range", {s.options.s_range.lo, s.options.s_range.hi}},
+                   {"exact_evaluations", s.window_evaluations},
+                   {"train_before", metrics_json(s.window_before)}};
+  }
   o["episodes"] = {{"total", s.episodes},
                    {"double_taps", s.positive_episodes},
                    {"unreachable_double_taps", s.unreachable_double_taps}};

@@ -17,6 +17,7 @@
 #include "tune_margin.hpp"
 #include "tune_parallel.hpp"
 #include "tune_surrogate.hpp"
+#include "tune_window.hpp"
 
 namespace dteach::tuning {
 
@@ -157,7 +158,9 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
                           ? options.threads
                           : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   detail::WorkerPool pool(threads);
-  const auto temps = static_cast<std::int64_t>(options.temperatures.size());
+  // Only dip and s free (everything else fixed): no surrogate solve, the grid stage alone.
+  const std::size_t temperatures = space.free_count() > 0 ? options.temperatures.size() : 0;
+  const auto temps = static_cast<std::int64_t>(temperatures);
   std::int64_t solves = static_cast<std::int64_t>(options.starts) * temps;
   std::int64_t done = 0;
   if (progress) progress(0, solves);
@@ -180,7 +183,7 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
   // The starts go through the temperatures in step, so that after each one the duplicates can
   // be dropped: a start's stages depend only on its own path, so this order gives every stage
   // the bits it had when the starts ran one after the other.
-  for (std::size_t k = 0; k < options.temperatures.size(); ++k) {
+  for (std::size_t k = 0; k < temperatures; ++k) {
     const double temp = options.temperatures[k];
     std::vector<detail::StartState> states;
     std::vector<std::size_t> alive;
@@ -264,6 +267,22 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
       sum.stages.push_back(std::move(st));
     }
   }
+  const detail::ExactEvaluation exact = [&](const recognizer::Params& p) {
+    return evaluate(data, split.train, p, options);
+  };
+  const detail::WindowGrid grid =
+      detail::make_window_grid(options, base, detail::sample_period(train_logs));
+  if (grid.s_free || grid.dip_free) {
+    // dip and s on a grid of exact evaluations from the surrogate's best (docs/tuning.md, "dip
+    // and s"): before the margin stage, which then centres the others at the chosen window.
+    const detail::WindowResult wr =
+        detail::search_window(options, grid, best, best_m, exact, options.margin);
+    sum.window_applied = true;
+    sum.window_before = best_m;
+    sum.window_evaluations = wr.evaluations;
+    best = wr.params;
+    best_m = wr.metrics;
+  }
   sum.status = best == base ? Status::no_improvement : Status::ok;
   if (options.margin && sum.status == Status::ok) {
     // Moves the thresholds off the edge of the training optimum (docs/tuning.md, "Safe margin");
@@ -271,15 +290,21 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
     detail::MarginOptions mo;
     mo.fraction = options.margin_fraction;
     mo.rounds = options.margin_rounds;
-    const detail::MarginResult mr = detail::centre_thresholds(
-        space, best, best_m,
-        [&](const recognizer::Params& p) { return evaluate(data, split.train, p, options); }, mo);
+    const detail::MarginResult mr = detail::centre_thresholds(space, best, best_m, exact, mo);
     sum.margin_applied = true;
     sum.margin_before = best_m;
     sum.margins = mr.margins;
     sum.margin_evaluations = mr.evaluations;
     best = mr.params;
     best_m = mr.metrics;
+    if (sum.window_applied) {
+      // dip and s at the final point, "before" being the prior's (the grid stage moved them).
+      for (ThresholdMargin& m :
+           detail::window_margins(options, grid, best, best_m, exact, sum.margin_evaluations)) {
+        m.before = m.name == "s" ? base.s : base.dip;
+        sum.margins.push_back(std::move(m));
+      }
+    }
   }
   sum.tuned = best;
   sum.tuned_train = best_m;

@@ -176,6 +176,18 @@ struct Layout {
   int n = 0;                   ///< all coordinates
   std::vector<int> free;       ///< coordinate of free slot k
   std::vector<double> values;  ///< all coordinates at the start (the fixed ones stay there)
+  /// c2_mode decay with a held a_min: its coordinate log(a_min / a) follows a (-1: not held)
+  int floor_coord = -1;
+  double log_a_min = 0.0;
+  int a_coord = 0;
+
+  /// A held floor is a constant a_min, so its ratio coordinate is log a_min - log a.
+  template <class T>
+  void held_floor(std::array<T, kMaxAll>& out) const {
+    if (floor_coord < 0) return;
+    out[static_cast<std::size_t>(floor_coord)] =
+        T(log_a_min) - out[static_cast<std::size_t>(a_coord)];
+  }
 
   /// All coordinates as T: the fixed ones constant, free slot k the k-th derivative direction.
   template <class T, class In, class Make>
@@ -239,6 +251,7 @@ class Batch {
     value_x_.assign(x, x + N);
     std::array<double, kMaxAll> full{};
     layout_.expand(x, full, [](double v, int) { return v; });
+    layout_.held_floor(full);
     run([&](std::size_t e) {
       values_[e] = episode_residual(episodes_[e], full.data(), dof_, temp_, log_dip_, tau_r_);
     });
@@ -249,6 +262,7 @@ class Batch {
     jac_x_.assign(x, x + N);
     std::array<J, kMaxAll> full{};
     layout_.expand(x, full, [](double v, int k) { return J(v, k); });
+    layout_.held_floor(full);
     run([&](std::size_t e) {
       const J r = episode_residual(episodes_[e], full.data(), dof_, temp_, log_dip_, tau_r_);
       jac_values_[e] = r.a;
@@ -360,6 +374,13 @@ SolveResult solve_width(const EpisodeSet& episodes, const Space& space, std::vec
   layout.values = x0;
   for (int c = 0; c < n; ++c) {
     if (!space.fixed[static_cast<std::size_t>(c)]) layout.free.push_back(c);
+  }
+  if (space.decay && space.fixed[static_cast<std::size_t>(space.dof + 5)]) {
+    layout.floor_coord = space.dof + 5;
+    layout.a_coord = space.dof;
+    const auto fc = static_cast<std::size_t>(space.dof + 5);
+    const auto ac = static_cast<std::size_t>(space.dof);
+    layout.log_a_min = space.origin[fc] + space.origin[ac];  // log(a_min / a) + log a
   }
   std::vector<double> xfree;
   for (int c : layout.free) xfree.push_back(x0[static_cast<std::size_t>(c)]);

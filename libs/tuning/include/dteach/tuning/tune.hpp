@@ -24,7 +24,8 @@ struct Interval {
   friend bool operator==(const Interval&, const Interval&) = default;
 };
 
-/// One held parameter: `name` (c1, a, t1, t2, e_v, e_f) at the prior's value, or at `value`.
+/// One held parameter: `name` (c1, a, t1, t2, e_v, e_f, a_min, dip, s) at the prior's value, or
+/// at `value`.
 struct FixedParam {
   std::string name;
   std::optional<double> value;  ///< not for c1
@@ -78,6 +79,13 @@ struct TuneOptions {
   /// c2_mode decay (the prior's mode; tau_r held at the prior's): a_min is searched as the
   /// ratio a_min / a in this range, so a_min <= a always holds [-]
   Interval a_min_ratio_range{0.05, 1.0};
+  /// also tune the recognizer's dip and s, by an exact grid search after the surrogate stages
+  /// (docs/tuning.md, "dip and s"); they are held at the prior's otherwise
+  bool tune_window = false;
+  Interval dip_range{0.3, 1.0};  ///< [-]; within (0, 1]
+  Interval s_range{0.05, 0.2};   ///< [s]
+  /// grid step of dip (s steps by the training logs' sample period) [-]; in (0, 1)
+  double dip_step = 0.05;
   /// scoring rules of every exact evaluation
   scoring::ScoreOptions score;
   /// after the surrogate stages, move every free threshold into the interval over which the
@@ -218,6 +226,11 @@ struct TuneSummary {
   Metrics margin_before;                 ///< exact training result before the margin stage
   std::vector<ThresholdMargin> margins;  ///< per free threshold, at `tuned`
   long long margin_evaluations = 0;      ///< exact evaluations of the margin stage
+  /// the dip / s search ran (options.tune_window): its exact evaluations and the training
+  /// result before it (docs/tuning.md, "dip and s")
+  bool window_applied = false;
+  long long window_evaluations = 0;
+  Metrics window_before;
   /// wall time of Run [s]: terminal reports only, never in the calibration file or report_json()
   double wall_time_s = 0.0;
 
