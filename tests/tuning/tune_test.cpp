@@ -110,7 +110,9 @@ TEST(TuneOptions, ParseFixedMessagesNameTheItem) {
   };
   EXPECT_EQ(msg("t1,a=x"), "tune --fix: 'a=x': 'x' is not a finite number");
   EXPECT_EQ(msg("a=inf"), "tune --fix: 'a=inf': 'inf' is not a finite number");
-  EXPECT_EQ(msg("b"), "tune --fix: 'b': unknown parameter (expected c1, a, t1, t2, e_v or e_f)");
+  EXPECT_EQ(msg("b"), "tune --fix: 'b': unknown parameter (expected c1, a, t1, t2, e_v, e_f, "
+                      "a_min, dip or s)");
+  EXPECT_EQ(msg("a_min=0.2,dip=0.5,s=0.08"), "<ok>");
   EXPECT_EQ(msg("c1=3"),
             "tune --fix: 'c1=3': c1 is held at the prior's values; set them in the prior "
             "calibration");

@@ -69,7 +69,7 @@ struct TuneArgs {
 
 /// "LO,HI" of --dip-range / --s-range (ConfigError naming the option; the bounds themselves are
 /// checked by TuneOptions::validate()).
-tuning::Interval parse_range(const std::string& option, const std::string& text) {
+tuning::Interval window_range(const std::string& option, const std::string& text) {
   const auto comma = text.find(',');
   const std::optional<double> lo =
       comma == std::string::npos ? std::nullopt : parse_finite(text.substr(0, comma));
@@ -168,8 +168,8 @@ void run_tune(const TuneArgs& args) {
                       "': expected on or off");
   }
   options.tune_window = args.tune_window == "on";
-  options.dip_range = parse_range("--dip-range", args.dip_range);
-  options.s_range = parse_range("--s-range", args.s_range);
+  options.dip_range = window_range("--dip-range", args.dip_range);
+  options.s_range = window_range("--s-range", args.s_range);
   if (!options.tune_window && (options.dip_range != defaults().dip_range ||
                                options.s_range != defaults().s_range)) {
     throw ConfigError("tune --dip-range / --s-range: only with --tune-window on (dip and s are "
