@@ -89,9 +89,17 @@ TEST(TuneOptions, ContradictoryFixesAreRefused) {
       config_error(o),
       "tune option e_v (fixed) = the prior's value: contradicts the earlier fix of e_v to 0.4");
   o.fixed = parse_fixed("c1,a,t1,t2,e_v,e_f");
+  o.tune_window = false;  // dip and s held too
   EXPECT_EQ(
       config_error(o),
       "tune option fixed: every parameter (c1, a, t1, t2, e_v, e_f) is fixed: nothing to tune");
+  o.tune_window = true;  // the default: dip and s are left
+  EXPECT_EQ(config_error(o), "<valid>");
+  o.fixed = parse_fixed("c1,a,t1,t2,e_v,e_f,dip,s");
+  EXPECT_EQ(config_error(o),
+            "tune option fixed: every parameter (c1, a, t1, t2, e_v, e_f, dip, s) is fixed: "
+            "nothing to tune");
+  o.tune_window = false;
   o.fixed = parse_fixed("a,a");  // the same fix twice is not a contradiction
   EXPECT_EQ(config_error(o), "<valid>");
   EXPECT_THROW((void)parse_fixed("b"), ConfigError);

@@ -140,14 +140,21 @@ TEST(TuneWindow, ShorterSRecoversTheTapThePriorWindowRejects) {
 
   const detail::WindowGrid g = detail::make_window_grid(o, prior, 0.01);
   // Without centring: the perfect value nearest the prior's 0.1.
-  const detail::WindowResult r0 = detail::search_window(o, g, prior, at(0.1), exact, false);
+  const detail::WindowResult r0 = detail::search_window(o, g, prior, at(0.1), exact, false, false);
   EXPECT_EQ(r0.params.s, 0.09);
   EXPECT_EQ(r0.evaluations, 15);  // 16 grid values, the prior's known
   // Centred: 0.75 of the run [0.06, 0.09] (grid indices 1..4) from its permissive (short)
   // end: index 1 + 0.75 * 3 = 3.25 -> 3, s = 0.08.
-  const detail::WindowResult r = detail::search_window(o, g, prior, at(0.1), exact, true);
+  const detail::WindowResult r = detail::search_window(o, g, prior, at(0.1), exact, true, false);
   EXPECT_EQ(r.params.s, 0.08);
   EXPECT_EQ(r.metrics.total.fn, 0);
+
+  // Nothing better than a start at the run's edge (0.09): it stays, unless the margin may centre
+  // it there (the tuner beat the prior), which moves it to the same 0.08.
+  const recognizer::Params edge = detail::with_window(o, prior, 0.09, prior.dip);
+  EXPECT_EQ(detail::search_window(o, g, edge, at(0.09), exact, true, false).params.s, 0.09);
+  EXPECT_EQ(detail::search_window(o, g, edge, at(0.09), exact, true, true).params.s, 0.08);
+  EXPECT_EQ(detail::search_window(o, g, edge, at(0.09), exact, false, true).params.s, 0.09);
 
   // End to end (one log each side of the split): the report shows s and its margin.
   const TuneSummary sum = Tune(o, data);
@@ -188,7 +195,7 @@ TEST(TuneWindow, DipSeparatesTheTapsFromThePush) {
     EXPECT_EQ(at(d).total.fp, 0) << d;
   }
   const detail::WindowGrid g = detail::make_window_grid(o, prior, 0.01);
-  EXPECT_EQ(detail::search_window(o, g, prior, at(1.0), exact, false).params.dip, 0.8);
+  EXPECT_EQ(detail::search_window(o, g, prior, at(1.0), exact, false, false).params.dip, 0.8);
   // Centred: the run [0.55, 0.8] is grid indices 5..10; raising dip lets more through, so 0.75
   // of the way from 10 down: 10 - 3.75 = 6.25 -> 6, dip 0.6.
   const TuneSummary sum = Tune(o, data);

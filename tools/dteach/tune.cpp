@@ -173,7 +173,7 @@ void run_tune(const TuneArgs& args) {
   if (!options.tune_window && (options.dip_range != defaults().dip_range ||
                                options.s_range != defaults().s_range)) {
     throw ConfigError("tune --dip-range / --s-range: only with --tune-window on (dip and s are "
-                      "held otherwise)");
+                      "held with off)");
   }
   options.validate();
   tuning::SearchOptions so;

@@ -276,7 +276,8 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
     // dip and s on a grid of exact evaluations from the surrogate's best (docs/tuning.md, "dip
     // and s"): before the margin stage, which then centres the others at the chosen window.
     const detail::WindowResult wr =
-        detail::search_window(options, grid, best, best_m, exact, options.margin);
+        detail::search_window(options, grid, best, best_m, exact, options.margin,
+                              better(best_m, sum.prior_train));
     sum.window_applied = true;
     sum.window_before = best_m;
     sum.window_evaluations = wr.evaluations;

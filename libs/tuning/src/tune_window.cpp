@@ -120,7 +120,7 @@ recognizer::Params with_window(const TuneOptions& o, const recognizer::Params& s
 
 WindowResult search_window(const TuneOptions& o, const WindowGrid& g,
                            const recognizer::Params& start, const Metrics& start_metrics,
-                           const ExactEvaluation& exact, bool centre) {
+                           const ExactEvaluation& exact, bool centre, bool centre_at_start) {
   WindowResult res;
   res.params = start;
   res.metrics = start_metrics;
@@ -153,18 +153,25 @@ WindowResult search_window(const TuneOptions& o, const WindowGrid& g,
   for (const Metrics& x : m) {
     if (better(x, best)) best = x;
   }
-  if (!better(best, start_metrics)) return res;
   int bi = -1, bj = -1, bdist = 0;
-  for (int i = 0; i < ns; ++i) {
-    for (int j = 0; j < nd; ++j) {
-      if (!same_counts(at(i, j), best)) continue;
-      const int d = std::abs(i - i0) + std::abs(j - j0);
-      if (bi < 0 || d < bdist) {
-        bi = i;
-        bj = j;
-        bdist = d;
+  if (better(best, start_metrics)) {
+    for (int i = 0; i < ns; ++i) {
+      for (int j = 0; j < nd; ++j) {
+        if (!same_counts(at(i, j), best)) continue;
+        const int d = std::abs(i - i0) + std::abs(j - j0);
+        if (bi < 0 || d < bdist) {
+          bi = i;
+          bj = j;
+          bdist = d;
+        }
       }
     }
+  } else {
+    // Nothing better: the start stays, centred like the other thresholds when asked to.
+    bi = index_of(g.s, start.s);
+    bj = index_of(g.dip, start.dip);
+    if (!centre || !centre_at_start || bi < 0 || bj < 0) return res;
+    best = start_metrics;
   }
   if (centre) {
     // Short s (a shorter hold-off, smaller integrals) and a high dip let more through.

@@ -46,11 +46,14 @@ struct WindowResult {
 /// nearest to the start in grid steps, then the first in s-then-dip order) only when it beats
 /// the start. With `centre` (the safe margin), then moves along s and then along dip inside the
 /// run of grid values with the same training result, `fraction` of its width from the
-/// permissive end (short s, high dip), when the run is bounded by failing values on both sides.
+/// permissive end (short s, high dip), when the run is bounded by failing values on both sides;
+/// from the start itself (nothing better) only with `centre_at_start` (the tuner beat the prior,
+/// as the margin stage requires).
 [[nodiscard]] WindowResult search_window(const TuneOptions& options, const WindowGrid& grid,
                                          const recognizer::Params& start,
                                          const Metrics& start_metrics,
-                                         const ExactEvaluation& exact, bool centre);
+                                         const ExactEvaluation& exact, bool centre,
+                                         bool centre_at_start);
 
 /// Margins of dip and s at `params` (on the grid): along each free axis, the nearest grid value
 /// below and above whose exact training result is worse than `metrics`, the other held.

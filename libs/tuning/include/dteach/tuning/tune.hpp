@@ -81,7 +81,7 @@ struct TuneOptions {
   Interval a_min_ratio_range{0.05, 1.0};
   /// also tune the recognizer's dip and s, by an exact grid search after the surrogate stages
   /// (docs/tuning.md, "dip and s"); they are held at the prior's otherwise
-  bool tune_window = false;
+  bool tune_window = true;
   Interval dip_range{0.3, 1.0};  ///< [-]; within (0, 1]
   Interval s_range{0.05, 0.2};   ///< [s]
   /// grid step of dip (s steps by the training logs' sample period) [-]; in (0, 1)
