@@ -328,7 +328,7 @@ void register_tune(CLI::App& app) {
       ->type_name("on|off")
       ->capture_default_str();
   sub->add_option("--dip-range", args->dip_range,
-                  "With --tune-window on: bounds of dip, within (0, 1]")
+                  "With --tune-window on: bounds of dip, at most 1")
       ->type_name("LO,HI")
       ->capture_default_str();
   sub->add_option("--s-range", args->s_range, "With --tune-window on: bounds of s [s]")
