@@ -89,9 +89,17 @@ TEST(TuneOptions, ContradictoryFixesAreRefused) {
       config_error(o),
       "tune option e_v (fixed) = the prior's value: contradicts the earlier fix of e_v to 0.4");
   o.fixed = parse_fixed("c1,a,t1,t2,e_v,e_f");
+  o.tune_window = false;  // dip and s held too
   EXPECT_EQ(
       config_error(o),
       "tune option fixed: every parameter (c1, a, t1, t2, e_v, e_f) is fixed: nothing to tune");
+  o.tune_window = true;  // the default: dip and s are left
+  EXPECT_EQ(config_error(o), "<valid>");
+  o.fixed = parse_fixed("c1,a,t1,t2,e_v,e_f,dip,s");
+  EXPECT_EQ(config_error(o),
+            "tune option fixed: every parameter (c1, a, t1, t2, e_v, e_f, dip, s) is fixed: "
+            "nothing to tune");
+  o.tune_window = false;
   o.fixed = parse_fixed("a,a");  // the same fix twice is not a contradiction
   EXPECT_EQ(config_error(o), "<valid>");
   EXPECT_THROW((void)parse_fixed("b"), ConfigError);
@@ -110,7 +118,9 @@ TEST(TuneOptions, ParseFixedMessagesNameTheItem) {
   };
   EXPECT_EQ(msg("t1,a=x"), "tune --fix: 'a=x': 'x' is not a finite number");
   EXPECT_EQ(msg("a=inf"), "tune --fix: 'a=inf': 'inf' is not a finite number");
-  EXPECT_EQ(msg("b"), "tune --fix: 'b': unknown parameter (expected c1, a, t1, t2, e_v or e_f)");
+  EXPECT_EQ(msg("b"), "tune --fix: 'b': unknown parameter (expected c1, a, t1, t2, e_v, e_f, "
+                      "a_min, dip or s)");
+  EXPECT_EQ(msg("a_min=0.2,dip=0.5,s=0.08"), "<ok>");
   EXPECT_EQ(msg("c1=3"),
             "tune --fix: 'c1=3': c1 is held at the prior's values; set them in the prior "
             "calibration");
