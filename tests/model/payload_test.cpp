@@ -3,6 +3,7 @@
 // fixed, segment at the flange).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <kdl/chain.hpp>
@@ -282,6 +283,41 @@ TEST(PayloadYaml, PayloadFileErrors) {
     ADD_FAILURE();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("file 'p.yaml'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(PayloadYaml, ValidateRefusalsAreAtTheFieldsLine) {
+  // Like every other YAML error: "<file>, line L, column C: ..." at the refused value, counted by
+  // hand from the texts below (1-based, the value's first character).
+  const auto message = [](const std::string& text) {
+    try {
+      (void)parse_payload(text, "file 'p.yaml'");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message("payload:\n  name: grip\n  mass: -1\n  com: [0, 0, 0]\n"),
+            "file 'p.yaml', line 3, column 9: payload 'grip' mass = -1: must be a finite "
+            "number >= 0 [kg]");
+  // Principal moments (0.01, 0.01, 0.1): 0.1 > 0.01 + 0.01, located at the inertia map.
+  EXPECT_EQ(message("payload:\n  mass: 1\n  com: [0, 0, 0]\n"
+                    "  inertia: {ixx: 0.1, ixy: 0, ixz: 0, iyy: 0.01, iyz: 0, izz: 0.01}\n"),
+            "file 'p.yaml', line 4, column 12: payload inertia principal moments = (0.01, 0.01, "
+            "0.1) [kg m^2]: must be >= 0 and each <= the sum of the other two (physical "
+            "consistency)");
+  // The calibration's model.payload section: the same rule; the mass is the third line after
+  // the calibration's own lines.
+  const std::string cal = to_yaml(RobotModel::panda().calibration());
+  const auto line = std::count(cal.begin(), cal.end(), '\n') + 3;
+  try {
+    (void)parse_calibration(cal + "  payload:\n    com: [0, 0, 0]\n    mass: -0.5\n",
+                            "file 'c.yaml'");
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), "file 'c.yaml', line " + std::to_string(line) +
+                                         ", column 11: payload mass = -0.5: must be a finite "
+                                         "number >= 0 [kg]");
   }
 }
 

@@ -1,5 +1,5 @@
-// Every YAML loader (recognizer, controller, model/calibration, scenario, signal options, realism
-// profile) on malformed documents (tests/fuzz/corpus/yaml/regression, one file each: non-scalar
+// Every YAML loader (recognizer, controller, model/calibration, payload file, scenario, signal
+// options, realism profile) on malformed documents (tests/fuzz/corpus/yaml/regression, one file each: non-scalar
 // keys, lists where maps go, maps where scalars go, aliases, merge keys, empty and multiple
 // documents, duplicate keys, control bytes, out-of-range values): each is a dteach error naming
 // the file and the line, never a yaml-cpp exception or another exception type (issue 12).
@@ -47,6 +47,10 @@ const std::vector<Loader>& loaders() {
       {"model",
        [](const std::string& t, const std::string& f) {
          (void)model::parse_calibration(t, "file '" + f + "'");
+       }},
+      {"payload",
+       [](const std::string& t, const std::string& f) {
+         (void)model::parse_payload(t, "file '" + f + "'");
        }},
       {"scenario", [](const std::string& t, const std::string& f) { (void)sim::parse_scenario(t, f); }},
       {"signals",

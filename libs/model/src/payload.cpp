@@ -4,6 +4,8 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
@@ -41,6 +43,12 @@ Payload franka_hand() {
   return p;
 }
 
+/// The Validator owner of payload messages ("payload 'name'"), shared by validate() and the file
+/// reader that locates its refusals.
+std::string owner_of(const Payload& p) {
+  return "payload" + (p.name.empty() ? std::string() : " '" + display_value(p.name) + "'");
+}
+
 std::string vec_text(const Eigen::Vector3d& v) {
   return "(" + format_shortest(v(0)) + ", " + format_shortest(v(1)) + ", " + format_shortest(v(2)) +
          ")";
@@ -49,7 +57,7 @@ std::string vec_text(const Eigen::Vector3d& v) {
 }  // namespace
 
 void Payload::validate() const {
-  const Validator v("payload" + (name.empty() ? std::string() : " '" + display_value(name) + "'"));
+  const Validator v(owner_of(*this));
   if (!Validator::within(mass, at_least(0.0), unbounded())) {
     v.fail("mass", mass, Validator::rule(at_least(0.0), unbounded()) + " [kg]");
   }
@@ -118,7 +126,43 @@ Payload parse_payload_map(const std::string& origin, const YAML::Node& n, const 
       yaml::fail(origin, n, path, "missing '" + std::string(key) + "'");
     }
   }
+  validate_at(p, origin, n);
   return p;
+}
+
+void validate_at(const Payload& p, const std::string& origin, const YAML::Node& n) {
+  try {
+    p.validate();
+  } catch (const ConfigError& e) {
+    // Validator's "payload['name'] <field> = ...": the field's node when it was given (com[k] at
+    // its element, inertia.<key> at its entry, "inertia principal moments" at the inertia map).
+    std::vector<std::pair<std::string, YAML::Node>> at;
+    for (const auto& [k, v] : yaml::entries(n, origin, "")) {
+      if (k == "mass") at.emplace_back("mass", v);
+      if (k == "com" && v.IsSequence()) {
+        for (std::size_t i = 0; i < v.size(); ++i) {
+          at.emplace_back("com[" + std::to_string(i + 1) + "]", v[i]);
+        }
+      }
+      if (k == "inertia" && v.IsMap()) {
+        at.emplace_back("inertia", v);
+        for (const auto& [ek, ev] : yaml::entries(v, origin, "")) at.emplace_back("inertia." + ek, ev);
+      }
+    }
+    const std::string msg = e.what();
+    const std::string owner = owner_of(p) + " ";
+    YAML::Node where = n;
+    if (msg.starts_with(owner)) {
+      for (const auto& [field, node] : at) {
+        const std::size_t end = owner.size() + field.size();
+        if (msg.compare(owner.size(), field.size(), field) == 0 && msg.size() > end &&
+            (msg[end] == ' ' || msg[end] == ':')) {
+          where = node;
+        }
+      }
+    }
+    throw InputError(yaml::where(origin, where) + ": " + msg);
+  }
 }
 
 void write_payload_map(std::ostream& o, const Payload& p, const std::string& indent) {
@@ -141,13 +185,7 @@ Payload parse_payload(const std::string& yaml_text, const std::string& origin) {
   if (!root.IsMap()) yaml::fail(origin, root, "", "expected a top-level 'payload:' map");
   const std::optional<YAML::Node> n = yaml::find(root, "payload", origin, "");
   if (!n) yaml::fail(origin, root, "", "expected a top-level 'payload:' map");
-  Payload p = detail::parse_payload_map(origin, *n, "payload");
-  try {
-    p.validate();
-  } catch (const ConfigError& e) {
-    throw InputError(origin + ": " + e.what());
-  }
-  return p;
+  return detail::parse_payload_map(origin, *n, "payload");
 }
 
 Payload load_payload(const std::filesystem::path& file) {

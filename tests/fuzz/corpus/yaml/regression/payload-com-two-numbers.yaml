@@ -1,0 +1,3 @@
+payload:
+  mass: 1
+  com: [0, 0]
