@@ -53,6 +53,10 @@ Range range(const YAML::Node& n, const std::string& origin, const std::string& p
   return {x, x};
 }
 
+/// The Validator owner of a profile's messages: its name comes from the file, so it is escaped
+/// and shortened as other quoted values are (a newline in it would split the one-line error).
+std::string owner_of(const RealismProfile& r) { return "realism " + display_value(r.name, 120); }
+
 }  // namespace
 
 bool RealismProfile::enabled() const noexcept {
@@ -66,7 +70,7 @@ bool RealismProfile::enabled() const noexcept {
 }
 
 void RealismProfile::validate() const {
-  const Validator v("realism " + name);
+  const Validator v(owner_of(*this));
   v.in_range("link_mass", link_mass, at_least(0.0), at_most(0.5));
   v.in_range("link_com", link_com, at_least(0.0), at_most(0.5));
   v.in_range("link_inertia", link_inertia, at_least(0.0), at_most(0.5));
@@ -138,7 +142,7 @@ RealismProfile parse_realism(std::string_view text, const std::string& origin) {
   } catch (const ConfigError& e) {
     // Validator's "realism <name> <field>[ lo|hi] = ...": the field's line when it was given.
     const std::string msg = e.what();
-    const std::string owner = "realism " + r.name + " ";
+    const std::string owner = owner_of(r) + " ";
     YAML::Node where = *top;
     if (msg.starts_with(owner)) {
       for (const auto& [field, node] : at) {
