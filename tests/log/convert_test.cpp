@@ -241,6 +241,43 @@ TEST_F(ConvertTest, RefusedPlansGiveOneLocatedLineAndWriteNothing) {
   EXPECT_FALSE(fs::exists(file("twins_out")));
 }
 
+// X.h5 -> X.csv beside it: the CSV's sidecar is the HDF5 log's own sidecar (X.labels.csv), which
+// the reader takes into the log and the writer writes back, so it is not refused as an input,
+// with the sidecar or without, with relative or absolute paths; X.csv -> X.h5 -> X.csv keeps the
+// labels byte for byte. Another output on that sidecar is still refused.
+TEST_F(ConvertTest, AnHdf5LogConvertsBesideItselfUnderItsOwnStem) {
+  const std::string labels = slurp(file("in/b.labels.csv"));
+  static_cast<void>(Convert(options("in/b.csv", "in/b.h5")));
+  ConvertOptions back = options("in/b.h5", "in/b.csv");
+  expect_refused<IoError>([&] { static_cast<void>(PlanConvert(back)); },
+                          "output '" + file("in/b.csv").string() +
+                              "' already exists; pass --force to overwrite it");
+  back.force = true;
+  EXPECT_EQ(Convert(back).samples, 2);
+  EXPECT_EQ(slurp(file("in/b.labels.csv")), labels);
+  EXPECT_EQ(open_log(list_logs(std::vector<fs::path>{file("in/b.h5")}).at(0))->header().labels.size(),
+            1u);
+  ConvertOptions onto_sidecar = options("in/b.h5", "in/b.labels.csv");
+  onto_sidecar.force = true;
+  expect_refused<IoError>([&] { static_cast<void>(PlanConvert(onto_sidecar)); },
+                          "output '" + file("in/b.labels.csv").string() + "' is the input file '" +
+                              file("in/b.labels.csv").string() +
+                              "'; refusing to overwrite an input");
+
+  // No sidecar (a has no labels), run from the directory with relative names.
+  fs::create_directory(file("h"));
+  static_cast<void>(Convert(options("in/a.csv", "h/a.h5")));
+  const fs::path cwd = fs::current_path();
+  fs::current_path(file("h"));
+  ConvertOptions relative;
+  relative.input = "a.h5";
+  relative.output = "a.csv";
+  EXPECT_NO_THROW(static_cast<void>(Convert(relative)));
+  fs::current_path(cwd);
+  EXPECT_TRUE(fs::exists(file("h/a.csv")));
+  EXPECT_FALSE(fs::exists(file("h/a.labels.csv")));
+}
+
 // --plain: the header row alone (PlotJuggler, spreadsheets), the same samples, and dteach still
 // reads it; refused for a CSV input, whose output is HDF5.
 TEST_F(ConvertTest, PlainCsvHasOnlyTheHeaderRow) {

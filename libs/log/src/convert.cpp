@@ -53,7 +53,8 @@ std::vector<LogRef> select_logs(const ConvertOptions& options) {
   return refs;
 }
 
-void plan_to_hdf5(ConvertPlan& plan, OutputRule& rule) {
+void plan_to_hdf5(ConvertPlan& plan, OutputRule& rule, const std::vector<fs::path>& inputs) {
+  rule.add_inputs(inputs);
   const fs::path& out = plan.options.output;
   const std::string e = lower_extension(out);
   if (e != ".h5" && e != ".hdf5") {
@@ -68,7 +69,7 @@ void plan_to_hdf5(ConvertPlan& plan, OutputRule& rule) {
   for (auto& item : plan.items) item.target = out;
 }
 
-void plan_to_csv(ConvertPlan& plan, OutputRule& rule) {
+void plan_to_csv(ConvertPlan& plan, OutputRule& rule, const std::vector<fs::path>& inputs) {
   const fs::path& out = plan.options.output;
   std::error_code ec;
   const bool out_is_dir = fs::is_directory(out, ec);
@@ -104,6 +105,19 @@ void plan_to_csv(ConvertPlan& plan, OutputRule& rule) {
                          t.string() + "; convert the files one at a time");
       }
       plan.items[i].target = t;
+    }
+  }
+  // A log's own labels sidecar is where its CSV's sidecar goes when the CSV is written beside it
+  // with the same stem (X.h5 -> X.csv, both X.labels.csv): the reader takes the sidecar's labels
+  // into the log (refusing ones that differ from the log's own) and the writer writes the log's
+  // labels back, so nothing it holds is lost. It is an output like the others (--force, once).
+  for (const fs::path& f : inputs) {
+    const OutputRule::Identity id = file_identity(f);
+    if (std::none_of(plan.items.begin(), plan.items.end(), [&](const ConvertItem& item) {
+          return file_identity(labels_sidecar_path(item.source.file)) == id &&
+                 file_identity(csv_labels_path(item.target)) == id;
+        })) {
+      rule.add_input(f);
     }
   }
   for (const auto& item : plan.items) {
@@ -151,8 +165,7 @@ ConvertPlan PlanConvert(const ConvertOptions& options) {  // NOLINT(readability-
     guard.add_inputs(inputs);
     guard.add_output(out);
   }
-  OutputRule rule(options.force);
-  rule.add_inputs(inputs);
+  OutputRule rule(options.force);  // its inputs: plan_to_hdf5 / plan_to_csv
 
   const std::vector<LogRef> refs = select_logs(options);
   if (refs.empty()) throw InputError("input '" + in.string() + "': contains no logs");
@@ -175,9 +188,9 @@ ConvertPlan PlanConvert(const ConvertOptions& options) {  // NOLINT(readability-
                              "directory)"));
   }
   if (plan.to == Format::hdf5) {
-    plan_to_hdf5(plan, rule);
+    plan_to_hdf5(plan, rule, inputs);
   } else {
-    plan_to_csv(plan, rule);
+    plan_to_csv(plan, rule, inputs);
   }
   return plan;
 }
