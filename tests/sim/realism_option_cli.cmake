@@ -69,6 +69,26 @@ dteach_refused("--realism 'nothere.yaml': no such file \\(looked up in the worki
                synth scenario ${clean} --seed 1 --realism nothere.yaml -o ${OUT}/missing.h5)
 dteach_absent(${OUT}/missing.h5)
 
+# A scenario whose realism: key names a missing file: refused as written; --realism replaces the
+# key without its file being looked up (synth scenario and teach; replay loads the same way).
+file(WRITE ${OUT}/gone-3c.yaml "${scenario}\nrealism: gone-profile.yaml\n")
+dteach_refused("gone-profile.yaml" synth scenario ${OUT}/gone-3c.yaml --seed 1 -o ${OUT}/gone.h5)
+dteach_absent(${OUT}/gone.h5)
+dteach_run(synth scenario ${OUT}/gone-3c.yaml --seed 1 --realism none -o ${OUT}/gone-none.h5)
+realism_of(${OUT}/gone-none.h5 r)
+if(NOT r STREQUAL "")
+  message(FATAL_ERROR "--realism none over a missing key file: sim_realism '${r}'")
+endif()
+dteach_run(synth scenario ${OUT}/gone-3c.yaml --seed 1 --realism panda -o ${OUT}/gone-panda.h5)
+realism_of(${OUT}/gone-panda.h5 r)
+if(NOT r MATCHES "^profile panda, ")
+  message(FATAL_ERROR "--realism panda over a missing key file: sim_realism '${r}'")
+endif()
+file(READ ${SRC}/datasets/scenarios/teach-example.yaml teach_text)
+file(WRITE ${OUT}/gone-teach.yaml "${teach_text}\nrealism: gone-profile.yaml\n")
+dteach_refused("gone-profile.yaml" teach ${OUT}/gone-teach.yaml --quiet -o ${OUT}/gone-teach)
+dteach_run(teach ${OUT}/gone-teach.yaml --realism none --quiet -o ${OUT}/gone-teach)
+
 # teach and closed-loop replay simulate too: the option reaches their plant.
 set(teach_sc ${SRC}/datasets/scenarios/teach-example.yaml)
 dteach_run(teach ${teach_sc} --realism panda --quiet -o ${OUT}/teach)

@@ -20,6 +20,7 @@
 #include "dteach/model/kdl_workspace.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/scoring/recognize.hpp"
+#include "dteach/sim/realism.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 
 namespace dteach::sim {
@@ -474,6 +475,27 @@ TEST(Scenario, ControllerFileIsReadByTheLoaderNotByTheRun) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find((dir / "gone.yaml").string()), std::string::npos) << e.what();
   }
+  std::filesystem::remove_all(dir);
+}
+
+// A profile given in place of the `realism:` key (a command line's --realism) wins without the
+// key's file being looked up; with none given, the missing file is still the error it was.
+TEST(Scenario, AGivenRealismReplacesTheKeyWithoutReadingItsFile) {
+  const auto dir = std::filesystem::temp_directory_path() / ("dteach_scr_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "s.yaml") << "duration_s: 1\nrealism: gone.yaml\n";
+  try {
+    (void)load_scenario(dir / "s.yaml");
+    ADD_FAILURE() << "no error for a missing realism file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "gone.yaml").string()), std::string::npos) << e.what();
+  }
+  const Scenario sc = load_scenario(dir / "s.yaml", "panda", panda_realism());
+  EXPECT_EQ(sc.realism, "panda");
+  ASSERT_TRUE(sc.realism_profile.has_value());
+  EXPECT_EQ(sc.realism_profile->name, panda_realism().name);
+  EXPECT_TRUE(sc.realism_profile->enabled());
+  EXPECT_EQ(sc.duration_s, 1.0);
   std::filesystem::remove_all(dir);
 }
 

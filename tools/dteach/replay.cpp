@@ -64,9 +64,8 @@ void run_closed(const ReplayArgs& a) {
     throw ConfigError("replay " + a.trajectory +
                       ": --scenario FILE is required (or --log REC.h5 for an open-loop audit)");
   const behavior::Trajectory traj = behavior::read_trajectory(a.trajectory, a.segment);
-  sim::Scenario sc = sim::load_scenario(a.scenario);
+  sim::Scenario sc = scenario_with_realism(a.scenario, a.realism);
   if (a.seed_opt->count() > 0) sc.seed = a.seed;
-  apply_realism(sc, a.realism);
   sim::ReplayOptions o;
   // Playback never enters force-free: the locked set throughout (docs/behavior.md, T10).
   o.playback.recognizer =

@@ -131,9 +131,8 @@ struct ScenarioArgs {
 };
 
 void run_scenario(const ScenarioArgs& args) {
-  sim::Scenario sc = sim::load_scenario(args.file);
+  sim::Scenario sc = scenario_with_realism(args.file, args.realism);
   sc.seed = args.seed;
-  apply_realism(sc, args.realism);
   const fs::path out(args.output);
   const LogTarget kind = log_target(out, {LogTarget::hdf5, LogTarget::csv});
   OutputPlan plan(args.force);

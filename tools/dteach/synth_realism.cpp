@@ -46,10 +46,9 @@ std::vector<std::filesystem::path> realism_files(const std::string& value) {
   return {std::filesystem::path(value)};
 }
 
-void apply_realism(sim::Scenario& sc, const std::string& value) {
-  if (value.empty()) return;
-  sc.realism_profile = realism_profile(value);
-  sc.realism = value;
+sim::Scenario scenario_with_realism(const std::filesystem::path& file, const std::string& value) {
+  if (value.empty()) return sim::load_scenario(file);
+  return sim::load_scenario(file, value, realism_profile(value));
 }
 
 std::string realism_line(const sim::Scenario& sc, const std::string& value) {

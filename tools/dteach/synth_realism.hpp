@@ -22,8 +22,10 @@ CLI::Option* add_realism_option(CLI::App& cmd, std::string& value, const std::st
 [[nodiscard]] sim::RealismProfile realism_profile(const std::string& value);
 /// The files `value` reads (none for the built-in names), for the output rule.
 [[nodiscard]] std::vector<std::filesystem::path> realism_files(const std::string& value);
-/// A given --realism (non-empty `value`) replaces the scenario's `realism:`; "" leaves it.
-void apply_realism(sim::Scenario& sc, const std::string& value);
+/// The scenario `file`, a given --realism (non-empty `value`) replacing its `realism:` key: the
+/// key's file is then not looked up (the option wins even when it is missing); "" keeps the key.
+[[nodiscard]] sim::Scenario scenario_with_realism(const std::filesystem::path& file,
+                                                  const std::string& value);
 /// One output line naming a given --realism ("realism: <name> (--realism)\n"), "" when absent.
 [[nodiscard]] std::string realism_line(const sim::Scenario& sc, const std::string& value);
 

@@ -52,9 +52,8 @@ struct TeachArgs {
 };
 
 void run(const TeachArgs& a) {
-  sim::Scenario sc = sim::load_scenario(a.scenario);
+  sim::Scenario sc = scenario_with_realism(a.scenario, a.realism);
   if (a.seed_opt->count() > 0) sc.seed = a.seed;
-  apply_realism(sc, a.realism);
   sim::TeachOptions o;
   const recognizer::ParamSets rs =
       recognizer_param_sets(a.params_file, a.sets, o.teaching.recognizer);

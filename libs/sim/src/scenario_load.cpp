@@ -355,13 +355,9 @@ Scenario parse_scenario(std::string_view yaml_text, std::string_view origin_view
   return s;
 }
 
-void load_references(Scenario& s, const std::filesystem::path& base_dir) {
-  if (s.realism == "none" || s.realism == "panda") {
-    s.realism_profile = load_realism(s.realism);
-  } else {
-    const std::filesystem::path p(s.realism);
-    s.realism_profile = load_realism((p.is_relative() ? base_dir / p : p).string());
-  }
+namespace {
+
+void load_controller(Scenario& s, const std::filesystem::path& base_dir) {
   s.controller_path.clear();
   s.controller_params.reset();
   if (s.controller_calibration.empty()) return;
@@ -370,9 +366,30 @@ void load_references(Scenario& s, const std::filesystem::path& base_dir) {
   s.controller_params = controller::load_params(s.controller_path);
 }
 
+}  // namespace
+
+void load_references(Scenario& s, const std::filesystem::path& base_dir) {
+  if (s.realism == "none" || s.realism == "panda") {
+    s.realism_profile = load_realism(s.realism);
+  } else {
+    const std::filesystem::path p(s.realism);
+    s.realism_profile = load_realism((p.is_relative() ? base_dir / p : p).string());
+  }
+  load_controller(s, base_dir);
+}
+
 Scenario load_scenario(const std::filesystem::path& file) {
   Scenario s = parse_scenario(read_text_file(file, "scenario file"), file.string());
   load_references(s, file.parent_path());
+  return s;
+}
+
+Scenario load_scenario(const std::filesystem::path& file, std::string name,
+                       RealismProfile realism) {
+  Scenario s = parse_scenario(read_text_file(file, "scenario file"), file.string());
+  s.realism = std::move(name);
+  s.realism_profile = std::move(realism);
+  load_controller(s, file.parent_path());
   return s;
 }
 

@@ -147,6 +147,11 @@ void load_references(Scenario& s, const std::filesystem::path& base_dir);
 /// parse_scenario() of a file (IoError if unreadable), then load_references() against the file's
 /// directory.
 [[nodiscard]] Scenario load_scenario(const std::filesystem::path& file);
+/// load_scenario() with its `realism:` key replaced by `realism` (`name` as the key's text), e.g.
+/// a command line's --realism: the file the key names is not looked up, so a scenario whose
+/// profile file is missing still runs with another profile.
+[[nodiscard]] Scenario load_scenario(const std::filesystem::path& file, std::string name,
+                                     RealismProfile realism);
 /// The controller calibration file load_references() read for `s` (an input of the run), or
 /// empty.
 [[nodiscard]] std::filesystem::path controller_file(const Scenario& s);
