@@ -6,16 +6,15 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
-#include <functional>
 #include <limits>
-#include <mutex>
 #include <string_view>
 #include <thread>
 #include <vector>
+
+#include "dteach/core/worker_pool.hpp"
 
 namespace dteach::log::detail::hdf5 {
 
@@ -162,83 +161,13 @@ std::optional<ChunkPlan> plan_direct(const Dataset& d, hid_t mem_type, int cols)
   return plan;
 }
 
-/// A fixed set of worker threads that runs one index loop at a time; the caller's thread works
-/// too. The caller waits only for workers that joined the loop: on a loaded machine a worker
-/// not yet scheduled when the caller has done every index would otherwise stall it.
-class Pool {
- public:
-  explicit Pool(unsigned threads) {
-    for (unsigned i = 1; i < threads; ++i) workers_.emplace_back([this] { work(); });
-  }
-  Pool(const Pool&) = delete;
-  Pool& operator=(const Pool&) = delete;
-  ~Pool() {
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    wake_.notify_all();
-    for (auto& w : workers_) w.join();
-  }
-  /// fn(i) for every i in [0, count); fn must not throw.
-  void run(std::size_t count, const std::function<void(std::size_t)>& fn) {
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      fn_ = &fn;
-      count_ = count;
-      next_.store(0);
-      ++generation_;
-    }
-    wake_.notify_all();
-    drain(fn, count);
-    std::unique_lock<std::mutex> lock(mutex_);
-    fn_ = nullptr;  // late workers stay out
-    done_.wait(lock, [this] { return active_ == 0; });
-  }
-
- private:
-  void drain(const std::function<void(std::size_t)>& fn, std::size_t count) {
-    for (std::size_t i = next_.fetch_add(1); i < count; i = next_.fetch_add(1)) fn(i);
-  }
-  void work() {
-    std::size_t seen = 0;
-    for (;;) {
-      const std::function<void(std::size_t)>* fn = nullptr;
-      std::size_t count = 0;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return stop_ || generation_ != seen; });
-        if (stop_) return;
-        seen = generation_;
-        if (fn_ == nullptr) continue;
-        fn = fn_;
-        count = count_;
-        ++active_;
-      }
-      drain(*fn, count);
-      {
-        const std::lock_guard<std::mutex> lock(mutex_);
-        --active_;
-      }
-      done_.notify_one();
-    }
-  }
-
-  std::vector<std::thread> workers_;
-  std::mutex mutex_;
-  std::condition_variable wake_, done_;
-  const std::function<void(std::size_t)>* fn_ = nullptr;
-  std::size_t count_ = 0;
-  std::atomic<std::size_t> next_{0};
-  std::size_t active_ = 0;
-  std::size_t generation_ = 0;
-  bool stop_ = false;
-};
-
 /// The calling thread's pool, started on its first batch large enough to share: readers of many
-/// short logs on one thread then share one set of workers.
-Pool& thread_pool() {
-  thread_local Pool pool(std::clamp(std::thread::hardware_concurrency(), 1U, kMaxThreads));
+/// short logs on one thread then share one set of workers. A batch waits only for the workers
+/// that joined it: these batches are many and short (WorkerPool::Wait::joined_workers).
+WorkerPool& thread_pool() {
+  thread_local WorkerPool pool(
+      static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1U, kMaxThreads)),
+      WorkerPool::Wait::joined_workers);
   return pool;
 }
 
