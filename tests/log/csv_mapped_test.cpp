@@ -72,7 +72,13 @@ std::string libfranka_csv(bool old_spelling) {
   for (int ms : {3600000, 3600001, 3600003}) {  // 3600002 dropped
     std::string row = std::to_string(ms) + ",1";
     const auto seven = [&](double scale) {
-      for (int j = 0; j < 7; ++j) row += "," + std::to_string(scale * j);
+      // Two appends, not "," + std::to_string(...): under the test PCH GCC 12 inlines that
+      // operator+ (an insert at 0 of the temporary) and warns -Wstringop-overflow on a memcpy
+      // length it cannot bound, a false positive of its std::string insert.
+      for (int j = 0; j < 7; ++j) {
+        row += ',';
+        row += std::to_string(scale * j);
+      }
     };
     seven(0.1);   // q
     seven(0.1);   // q_d
