@@ -152,6 +152,90 @@ bool Recognizer::merge_free(const Pending& pend) const noexcept {
          static_cast<double>(state_.window.size());
 }
 
+bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
+                              std::size_t end) const noexcept {
+  // R8's quiet test on the window row `end` would see, bounded from above instead of rebuilt:
+  // each entry is at most 1 + ||dq|| dt / quantum <= 1 + ||dq||_1 max_dt / quantum (likewise
+  // tau_ext), the entries from before the pending rows sum to at most st.sum_v. When the bound
+  // is under the thresholds (with margins far above the rounding of these sums) quiet() is true;
+  // otherwise undecided. Needs the exact set of surviving rows, so only without skipped rows or
+  // merges.
+  const State& st = state_;
+  if (pend.invalid || st.capped != 0 || end <= pend.begin || !merge_free(pend)) return false;
+  const auto dof = static_cast<std::size_t>(dof_);
+  const double* T = rows.t.data();
+  const double t_e = st.t_prev;  // the time row `end` evicts at: T[end - 1]
+  const double span = params_.s + kTimeEps;
+  const auto start = [&](std::size_t r) { return r == pend.begin ? pend.t_prev : T[r - 1]; };
+  // Rows [lo, end) have entries evict() keeps (the same comparison as evict()).
+  std::size_t lo = end;
+  while (lo > pend.begin && (lo - 1 > pend.begin || pend.have_prev) &&
+         !(t_e - start(lo - 1) > span)) {
+    --lo;
+  }
+  double max_dt = 0.0;
+  for (std::size_t r = lo; r < end; ++r) max_dt = std::max(max_dt, T[r] - start(r));
+  // Sums of |value| in any order (a bound): four accumulators so the loop vectorizes.
+  const auto abs_sum = [&](const double* x) {
+    double a[4] = {};
+    std::size_t q = lo * dof;
+    for (; q + 4 <= end * dof; q += 4)
+      for (std::size_t k = 0; k < 4; ++k) a[k] += std::fabs(x[q + k]);
+    for (; q < end * dof; ++q) a[0] += std::fabs(x[q]);
+    return (a[0] + a[1]) + (a[2] + a[3]);
+  };
+  constexpr double kMargin = 1.0 + 1e-6;  // rounding of sqrt, sums and products: < 1e-9
+  const auto entries = static_cast<double>(end - lo);
+  const double bound_v = static_cast<double>(st.sum_v) + entries +
+                         abs_sum(rows.dq.data()) * max_dt * kMargin / kWindowQuantum;
+  const double bound_f = static_cast<double>(st.sum_f) + entries +
+                         abs_sum(rows.tau_ext.data()) * max_dt * kMargin / kWindowQuantum;
+  // No entry can reach the cap (so none is counted in `capped`) and both sums are under their
+  // thresholds; NaN or Inf anywhere fails these tests.
+  const double cap = 0.5 * static_cast<double>(entry_limit_);
+  return bound_v < cap && bound_f < cap && bound_v * kWindowQuantum * kMargin < e_v_rad_ &&
+         bound_f * kWindowQuantum * kMargin < params_.e_f;
+}
+
+void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end,
+                                double tp) noexcept {
+  // push_window's no-merge branch for rows [r, end) with the ring position and the sums in
+  // registers: the caller guarantees room for every entry.
+  State& st = state_;
+  const auto dof = static_cast<std::size_t>(dof_);
+  const double* T = rows.t.data();
+  const double* V = rows.dq.data();
+  const double* F = rows.tau_ext.data();
+  const std::int64_t limit = entry_limit_;
+  const std::size_t cap = window_cap_;
+  WindowEntry* w = st.window.data();
+  std::size_t at = st.head + st.count;
+  if (at >= cap) at -= cap;
+  std::int64_t sum_v = st.sum_v;
+  std::int64_t sum_f = st.sum_f;
+  std::size_t capped = st.capped;
+  st.count += end - r;
+  for (; r < end; ++r) {
+    double v2 = 0.0;
+    double f2 = 0.0;
+    detail::square_sums(V + r * dof, F + r * dof, dof, v2, f2);
+    double cv_real = 0.0;
+    double cf_real = 0.0;
+    detail::window_terms(v2, f2, T[r] - tp, cv_real, cf_real);
+    const std::int64_t cv = detail::quantize(cv_real, limit);
+    const std::int64_t cf = detail::quantize(cf_real, limit);
+    w[at] = WindowEntry{tp, cv, cf};
+    sum_v += cv;
+    sum_f += cf;
+    capped += static_cast<std::size_t>((cv >= limit) | (cf >= limit));
+    if (++at == cap) at = 0;
+    tp = T[r];
+  }
+  st.sum_v = sum_v;
+  st.sum_f = sum_f;
+  st.capped = capped;
+}
+
 void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size_t end) noexcept {
   State& st = state_;
   const auto dof = static_cast<std::size_t>(dof_);
@@ -176,18 +260,11 @@ void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size
     }
     // No push merges and every row is accepted: append the entries, then evict once at t_e.
     // Evicting earlier removes a prefix of the same sorted entries, so the result is the same.
-    if (hp) {
-      for (; r < end; ++r) {
-        double v2 = 0.0;
-        double f2 = 0.0;
-        detail::square_sums(V + r * dof, F + r * dof, dof, v2, f2);
-        const double dt = T[r] - tp;
-        push_window(tp, std::sqrt(v2) * dt, std::sqrt(f2) * dt);
-        tp = T[r];
-      }
+    if (hp && st.count + (end - r) < window_cap_) {
+      append_entries(rows, r, end, tp);
       st.t_prev = t_e;
       evict();
-      st.t_prev = tp;
+      st.t_prev = T[end - 1];
       st.have_prev = true;
       return;
     }
@@ -205,7 +282,10 @@ void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size
     if (st.have_prev) {
       evict();
       const double dt = t - st.t_prev;
-      push_window(st.t_prev, std::sqrt(v2) * dt, std::sqrt(f2) * dt);
+      double cv = 0.0;
+        double cf = 0.0;
+        detail::window_terms(v2, f2, dt, cv, cf);
+        push_window(st.t_prev, cv, cf);
     }
     st.t_prev = t;
     st.have_prev = true;
@@ -228,7 +308,14 @@ void Recognizer::step_block(const Rows& rows, std::vector<Event>& events) {
     const double* v = rows.dq.data() + i * dof;
     const double* f = rows.tau_ext.data() + i * dof;
     const Event* e = nullptr;
-    if (st.phase == Phase::idle || (st.phase == Phase::holdoff && st.holdoff_needs_quiet)) {
+    // Rows that read the window: an idle row (it may start a candidate) and a holdoff row after a
+    // recognition, unless the window is surely quiet without rebuilding it.
+    bool proven = false;
+    const bool reads =
+        st.phase == Phase::idle ||
+        (st.phase == Phase::holdoff && st.holdoff_needs_quiet &&
+         !(pend.active && (proven = surely_quiet(rows, pend, i))));
+    if (reads) {
       // This row may read the window: bring it up to date first.
       if (pend.active) rebuild_window(rows, pend, i);
       pend.active = false;
@@ -238,7 +325,9 @@ void Recognizer::step_block(const Rows& rows, std::vector<Event>& events) {
       const double tp = st.t_prev;
       const bool hp = st.have_prev;
       const auto skipped = st.skipped;
+      quiet_proven_ = proven;
       e = step_impl<false>(T[i], v, f);
+      quiet_proven_ = false;
       if (st.skipped != skipped) {
         pend.invalid = true;
       } else if (hp) {

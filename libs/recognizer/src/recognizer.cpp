@@ -61,6 +61,7 @@ void Recognizer::reset() noexcept {
 
 bool Recognizer::quiet() const noexcept {
   // A capped entry stands for more than any threshold the cap allows to be compared with.
+  if (quiet_proven_) return true;
   return state_.capped == 0 &&
          static_cast<double>(state_.sum_v) * kWindowQuantum < e_v_rad_ &&
          static_cast<double>(state_.sum_f) * kWindowQuantum < params_.e_f;
@@ -140,7 +141,10 @@ const Event* Recognizer::step_impl(double t, const double* dq, const double* tau
   if constexpr (kLive) {
     if (st.have_prev) {
       const double dt = t - st.t_prev;
-      push_window(st.t_prev, std::sqrt(v2) * dt, std::sqrt(f2) * dt);
+      double cv = 0.0;
+      double cf = 0.0;
+      detail::window_terms(v2, f2, dt, cv, cf);
+      push_window(st.t_prev, cv, cf);
     }
   }
   st.t_prev = t;

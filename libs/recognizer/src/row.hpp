@@ -27,6 +27,30 @@ inline void square_sums(const double* dq, const double* f, std::size_t dof, doub
   }
 }
 
+#if defined(__SSE2__)
+inline constexpr bool kSse2 = true;
+#else
+inline constexpr bool kSse2 = false;
+#endif
+
+/// The s-window terms of one interval: sqrt(v2) * dt and sqrt(f2) * dt, v2 and f2 finite and
+/// >= 0. Both roots in one packed instruction (half the square-root throughput of two scalar
+/// ones, no errno check); IEEE rounds sqrt and * the same in either form, so kSimd only changes
+/// the speed (tests/recognizer/row_test.cpp compares them).
+template <bool kSimd = kSse2>
+inline void window_terms(double v2, double f2, double dt, double& cv, double& cf) noexcept {
+#if defined(__SSE2__)
+  if constexpr (kSimd) {
+    const __m128d r = _mm_mul_pd(_mm_sqrt_pd(_mm_set_pd(f2, v2)), _mm_set1_pd(dt));
+    cv = _mm_cvtsd_f64(r);
+    cf = _mm_cvtsd_f64(_mm_unpackhi_pd(r, r));
+    return;
+  }
+#endif
+  cv = std::sqrt(v2) * dt;
+  cf = std::sqrt(f2) * dt;
+}
+
 /// |dq[q]| <= kFastLimit and |f[q]| <= limit[q] for every q < m (m even); false on NaN.
 /// Branch-free over the whole run: the idle scan's test of kScanRows rows at once.
 inline bool all_within(const double* dq, const double* f, const double* limit,

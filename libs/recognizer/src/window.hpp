@@ -8,23 +8,26 @@
 
 namespace dteach::recognizer {
 
+namespace detail {
+/// x [rad or Nm s] in units of kWindowQuantum, at most `limit`: x >= 0 (a norm times dt > 0).
+/// Rounds half away from zero, as llround, without the libm call: the truncation is exact below
+/// 2^63 and so is q - trunc(q). Branch-free: the fraction is noise, a branch on it mispredicts.
+inline std::int64_t quantize(double x, std::int64_t limit) noexcept {
+  const double q = x / kWindowQuantum;
+  if (!(q < static_cast<double>(limit))) return limit;
+  const auto i = static_cast<std::int64_t>(q);
+  return i + static_cast<std::int64_t>(q - static_cast<double>(i) >= 0.5);
+}
+}  // namespace detail
+
 // R2: the window holds the intervals (t_begin, t] of the samples before the current one whose
 // start lies within s of the newest; integrals are rectangle sums |x_j| (t_j - t_{j-1}).
 inline void Recognizer::push_window(double t_begin, double cv_real, double cf_real) noexcept {
   State& st = state_;
   // Every entry stays within entry_limit_, so no sum of a window's entries can overflow.
   const std::int64_t limit = entry_limit_;
-  // Round half away from zero, as llround, without the libm call: x >= 0 (a norm times dt > 0),
-  // the truncation is exact below 2^63 and so is q - trunc(q).
-  const auto quantize = [limit](double x) {
-    const double q = x / kWindowQuantum;
-    if (!(q < static_cast<double>(limit))) return limit;
-    auto i = static_cast<std::int64_t>(q);
-    if (q - static_cast<double>(i) >= 0.5) ++i;
-    return i;
-  };
-  const std::int64_t cv = quantize(cv_real);
-  const std::int64_t cf = quantize(cf_real);
+  const std::int64_t cv = detail::quantize(cv_real, limit);
+  const std::int64_t cf = detail::quantize(cf_real, limit);
   const std::size_t cap = window_cap_;
   std::size_t at = st.head + st.count;  // one past the newest entry, unwrapped
   if (at >= cap) at -= cap;

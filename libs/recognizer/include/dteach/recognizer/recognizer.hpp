@@ -212,6 +212,14 @@ class Recognizer {
   struct Pending;
   std::size_t scan(const Rows& rows, std::size_t i, Pending& pend) noexcept;
   void rebuild_window(const Rows& rows, const Pending& pend, std::size_t end) noexcept;
+  /// push_window for rows [r, end), all accepted, with room for each entry (no merge).
+  void append_entries(const Rows& rows, std::size_t r, std::size_t end, double tp) noexcept;
+  /// True when the window before row `end` is surely quiet() by a bound on its sums that
+  /// needs no square roots (false: undecided, rebuild the window).
+  bool surely_quiet(const Rows& rows, const Pending& pend, std::size_t end) const noexcept;
+  /// Private helpers of the block path that need no declaration here.
+  struct BlockOps;
+  friend struct BlockOps;
   bool merge_free(const Pending& pend) const noexcept;
   void evict() noexcept;
   void push_window(double t_begin, double cv, double cf) noexcept;
@@ -236,6 +244,8 @@ class Recognizer {
   /// min(c1_i, kFastLimit) repeated for kScanRows rows: the idle scan's bound on |tau_ext|.
   std::array<double, kMaxJoints * kScanRows> scan_limit_{};
   State state_;
+  /// Set by step_block around a step_impl whose quiet() it has proven by surely_quiet().
+  bool quiet_proven_ = false;
   Event decided_;  ///< the event step_impl returns a pointer to
 };
 
