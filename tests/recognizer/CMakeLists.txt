@@ -10,3 +10,6 @@ set_tests_properties(recognizer.advisories_cli PROPERTIES LABELS recognizer)
 dteach_add_test(recognizer offset DEPS dteach::recognizer dteach::log)
 dteach_add_test(recognizer block DEPS dteach::recognizer)
 dteach_add_test(recognizer decay DEPS dteach::recognizer dteach::scoring)
+# The per-row kernels (private headers): SSE2 forms against their portable fallbacks.
+dteach_add_test(recognizer row DEPS dteach::recognizer)
+target_include_directories(test_recognizer_row PRIVATE ${PROJECT_SOURCE_DIR}/libs/recognizer/src)

@@ -63,8 +63,9 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
     tp = T[r];
   };
   // kScanRows rows at a time, one branch-free pass over their values: all under c1 (which also
-  // rules out NaN) and under kFastLimit, time finite and increasing; `last_ok` adds the phase's
-  // test, on the chunk's last time only as those tests are monotone in t.
+  // rules out NaN), dq's squares summing finite (detail::all_within), time finite and
+  // increasing; `also` adds the phase's test, on the chunk's last time only as those tests are
+  // monotone in t.
   const std::size_t m = dof * kScanRows;
   const auto chunks = [&](const auto& also) {
     for (; i + kScanRows <= n; i += kScanRows) {
@@ -215,7 +216,19 @@ void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end
   std::int64_t sum_f = st.sum_f;
   std::size_t capped = st.capped;
   st.count += end - r;
+  // The replay computes on rows in cache while memory would idle: ask for the rows the scan reads
+  // next, one line of dq and of tau_ext per replayed row (spread out, so the requests never pile
+  // up beyond what the memory system keeps in flight).
+  const std::size_t left = (rows.t.size() - end) * dof * sizeof(double);  // bytes after `end`
+  const std::size_t first = r;
   for (; r < end; ++r) {
+#if defined(__GNUC__)
+    if (const std::size_t k = 64 * (r - first); k < left) {
+      __builtin_prefetch(reinterpret_cast<const char*>(V + end * dof) + k);
+      __builtin_prefetch(reinterpret_cast<const char*>(F + end * dof) + k);
+      __builtin_prefetch(T + end + k / (sizeof(double) * dof));
+    }
+#endif
     double v2 = 0.0;
     double f2 = 0.0;
     detail::square_sums(V + r * dof, F + r * dof, dof, v2, f2);

@@ -51,27 +51,46 @@ inline void window_terms(double v2, double f2, double dt, double& cv, double& cf
   cf = std::sqrt(f2) * dt;
 }
 
-/// |dq[q]| <= kFastLimit and |f[q]| <= limit[q] for every q < m (m even); false on NaN.
-/// Branch-free over the whole run: the idle scan's test of kScanRows rows at once.
+/// Largest sum of squared dq over a chunk that all_within() accepts: every square in it, and so
+/// every row's ||dq||^2 (at most kMaxJoints squares), is then finite [(rad/s)^2].
+inline constexpr double kFastSquares = 1e300;
+
+/// The idle scan's test of kScanRows rows at once, m values each of dq and f (m a multiple of 4):
+/// every |f[q]| <= limit[q] and the squares of dq sum below kFastSquares; false on NaN or Inf.
+/// Branch-free; `limit` 16-byte aligned. The SSE2 form uses 7 instructions per two columns where
+/// the auto-vectorizer leaves this NaN-aware all-of reduction scalar; both forms give the same
+/// answer except when a chunk's squares sum within rounding of kFastSquares (a bound with
+/// margin either way: a row then simply goes through step()).
+template <bool kSimd = kSse2>
 inline bool all_within(const double* dq, const double* f, const double* limit,
                        std::size_t m) noexcept {
 #if defined(__SSE2__)
-  // Two lanes at a time: the auto-vectorizer leaves this NaN-aware all-of reduction scalar.
-  const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
-  const __m128d big = _mm_set1_pd(kFastLimit);
-  __m128d ok = _mm_castsi128_pd(_mm_set1_epi64x(-1));
-  for (std::size_t q = 0; q + 2 <= m; q += 2) {
-    const __m128d a = _mm_and_pd(_mm_loadu_pd(dq + q), abs_mask);
-    const __m128d b = _mm_and_pd(_mm_loadu_pd(f + q), abs_mask);
-    ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmple_pd(a, big), _mm_cmple_pd(b, _mm_loadu_pd(limit + q))));
+  if constexpr (kSimd) {
+    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+    __m128d ok = _mm_castsi128_pd(_mm_set1_epi64x(-1));
+    __m128d s0 = _mm_setzero_pd();
+    __m128d s1 = _mm_setzero_pd();
+    for (std::size_t q = 0; q + 4 <= m; q += 4) {
+      const __m128d a0 = _mm_loadu_pd(dq + q);
+      const __m128d a1 = _mm_loadu_pd(dq + q + 2);
+      s0 = _mm_add_pd(s0, _mm_mul_pd(a0, a0));
+      s1 = _mm_add_pd(s1, _mm_mul_pd(a1, a1));
+      const __m128d b0 = _mm_and_pd(_mm_loadu_pd(f + q), abs_mask);
+      const __m128d b1 = _mm_and_pd(_mm_loadu_pd(f + q + 2), abs_mask);
+      ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmple_pd(b0, _mm_load_pd(limit + q)),
+                                     _mm_cmple_pd(b1, _mm_load_pd(limit + q + 2))));
+    }
+    ok = _mm_and_pd(ok, _mm_cmplt_pd(_mm_add_pd(s0, s1), _mm_set1_pd(kFastSquares)));
+    return _mm_movemask_pd(ok) == 3;
   }
-  return _mm_movemask_pd(ok) == 3;
-#else
-  bool ok = true;
-  for (std::size_t q = 0; q < m; ++q)
-    ok &= (std::fabs(dq[q]) <= kFastLimit) & (std::fabs(f[q]) <= limit[q]);
-  return ok;
 #endif
+  bool ok = true;
+  double s = 0.0;
+  for (std::size_t q = 0; q < m; ++q) {
+    s += dq[q] * dq[q];
+    ok &= std::fabs(f[q]) <= limit[q];
+  }
+  return ok & (s < kFastSquares);
 }
 
 }  // namespace dteach::recognizer::detail

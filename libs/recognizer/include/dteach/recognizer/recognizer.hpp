@@ -241,8 +241,9 @@ class Recognizer {
   std::size_t window_cap_ = 0;  ///< state_.window.size()
   /// Rows per vector test of step_block's idle scan.
   static constexpr std::size_t kScanRows = 8;
-  /// min(c1_i, kFastLimit) repeated for kScanRows rows: the idle scan's bound on |tau_ext|.
-  std::array<double, kMaxJoints * kScanRows> scan_limit_{};
+  /// min(c1_i, kFastLimit) repeated for kScanRows rows: the idle scan's bound on |tau_ext|
+  /// (aligned for the packed compares).
+  alignas(16) std::array<double, kMaxJoints * kScanRows> scan_limit_{};
   State state_;
   /// Set by step_block around a step_impl whose quiet() it has proven by surely_quiet().
   bool quiet_proven_ = false;

@@ -1,0 +1,127 @@
+// The per-row kernels of libs/recognizer/src/row.hpp and window.hpp: the SSE2 forms against
+// their portable fallbacks (both are compiled here whatever the target), and the branch-free
+// rounding against llround.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "row.hpp"
+#include "window.hpp"
+
+namespace dteach::recognizer {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(Row, WindowTermsPackedEqualsScalar) {
+  std::mt19937_64 rng(5);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  // Squared norms from 0 through subnormals to near DBL_MAX, dt from 1 us to hours.
+  const double specials[] = {0.0, 4.9e-324, 1e-310, 1.0, 2.0, 1e300, 1.7e308};
+  for (int k = 0; k < 20000; ++k) {
+    const double v2 = k < 7 ? specials[k] : std::ldexp(u(), static_cast<int>(rng() % 2000) - 1000);
+    const double f2 = std::ldexp(u(), static_cast<int>(rng() % 200) - 100);
+    const double dt = std::ldexp(1.0 + u(), -static_cast<int>(rng() % 30));
+    double cv_simd = -1.0;
+    double cf_simd = -1.0;
+    double cv_scalar = -2.0;
+    double cf_scalar = -2.0;
+    detail::window_terms<true>(v2, f2, dt, cv_simd, cf_simd);
+    detail::window_terms<false>(v2, f2, dt, cv_scalar, cf_scalar);
+    // Independently: IEEE sqrt and product, one rounding each.
+    ASSERT_TRUE(same_bits(cv_scalar, std::sqrt(v2) * dt)) << v2;
+    ASSERT_TRUE(same_bits(cv_simd, cv_scalar)) << v2 << " " << dt;
+    ASSERT_TRUE(same_bits(cf_simd, cf_scalar)) << f2 << " " << dt;
+  }
+}
+
+// Chunks of 8 rows x dof columns whose answer is unambiguous: dq either <= 1e140 everywhere
+// (squares summing far under kFastSquares) or with one value whose square is Inf or NaN; f either
+// within its limit (exactly at it included) or one value just above, NaN or Inf.
+TEST(Row, AllWithinBothFormsAgreeWithTheDefinition) {
+  std::mt19937_64 rng(11);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::size_t accepted = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const std::size_t dof = 1 + rng() % 16;
+    const std::size_t m = dof * 8;
+    alignas(16) double limit[16 * 8];
+    std::vector<double> dq(m);
+    std::vector<double> f(m);
+    for (std::size_t q = 0; q < m; ++q) {
+      limit[q] = q < dof ? 0.5 + 10 * u() : limit[q % dof];
+      dq[q] = (u() - 0.5) * (rng() % 8 == 0 ? 1e140 : 1.0);
+      const double x = limit[q] * u();
+      f[q] = rng() % 2 == 0 ? x : -x;
+      if (rng() % 50 == 0) f[q] = rng() % 2 == 0 ? limit[q] : -limit[q];  // at the limit: within
+    }
+    bool expected = true;
+    switch (rng() % 6) {
+      case 0: {
+        const std::size_t q = rng() % m;
+        const double above = std::nextafter(limit[q], kInf);
+        f[q] = rng() % 2 == 0 ? above : -above;
+        expected = false;
+        break;
+      }
+      case 1:
+        f[rng() % m] = rng() % 2 == 0 ? kNaN : -kInf;
+        expected = false;
+        break;
+      case 2: {
+        const double bad[] = {kNaN, kInf, -kInf, 1e160, -1e200};
+        dq[rng() % m] = bad[rng() % 5];
+        expected = false;
+        break;
+      }
+      default:
+        break;
+    }
+    const bool simd = detail::all_within<true>(dq.data(), f.data(), limit, m);
+    const bool scalar = detail::all_within<false>(dq.data(), f.data(), limit, m);
+    ASSERT_EQ(simd, expected) << "chunk " << k << ", dof " << dof;
+    ASSERT_EQ(scalar, expected) << "chunk " << k << ", dof " << dof;
+    accepted += expected ? 1 : 0;
+  }
+  EXPECT_GT(accepted, 8000u);
+  EXPECT_LT(accepted, 12000u);
+}
+
+TEST(Row, QuantizeRoundsAsLlround) {
+  std::mt19937_64 rng(17);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const std::int64_t limit = std::int64_t{1} << 60;
+  for (int k = 0; k < 100000; ++k) {
+    double x = 0.0;
+    switch (k % 4) {
+      case 0:  // exactly halfway between two quanta: away from zero
+        x = (static_cast<double>(rng() % 1000000) + 0.5) * kWindowQuantum;
+        break;
+      case 1:  // a quantum or two
+        x = 3 * u() * kWindowQuantum;
+        break;
+      default:
+        x = std::ldexp(u(), static_cast<int>(rng() % 60) - 40);
+        break;
+    }
+    const double q = x / kWindowQuantum;
+    const std::int64_t expected = q < static_cast<double>(limit) ? std::llround(q) : limit;
+    ASSERT_EQ(detail::quantize(x, limit), expected) << x;
+  }
+  // At and beyond the cap, NaN included (the cap stands for "larger than any threshold").
+  EXPECT_EQ(detail::quantize(static_cast<double>(limit) * kWindowQuantum, limit), limit);
+  EXPECT_EQ(detail::quantize(kInf, limit), limit);
+  EXPECT_EQ(detail::quantize(kNaN, limit), limit);
+  EXPECT_EQ(detail::quantize(0.0, limit), 0);
+}
+
+}  // namespace
+}  // namespace dteach::recognizer
