@@ -198,6 +198,124 @@ TEST(Block, IdenticalToStepOverRandomLogs) {
   EXPECT_GT(merged_logs, 100u);
 }
 
+// step() row by row and step_block() over blocks of `block` rows: identical events and state
+// after every block.
+void expect_block_equals_step(const RandomLog& g, std::size_t block, std::uint64_t tag) {
+  const auto dof = static_cast<std::size_t>(g.dof);
+  Recognizer by_row(g.params, g.dof, g.hint);
+  Recognizer by_block(g.params, g.dof, g.hint);
+  std::vector<Event> expected, got;
+  const std::size_t n = g.t.size();
+  for (std::size_t b = 0; b < n; b += block) {
+    const std::size_t rows = std::min(block, n - b);
+    for (std::size_t i = b; i < b + rows; ++i) {
+      const Sample s{g.t[i], std::span<const double>(&g.dq[i * dof], dof),
+                     std::span<const double>(&g.f[i * dof], dof)};
+      if (auto e = by_row.step(s)) expected.push_back(*e);
+    }
+    by_block.step_block({std::span<const double>(&g.t[b], rows),
+                         std::span<const double>(&g.dq[b * dof], rows * dof),
+                         std::span<const double>(&g.f[b * dof], rows * dof)},
+                        got);
+    expect_same_state(by_row, by_block, tag, b + rows);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  ASSERT_EQ(expected.size(), got.size()) << "tag " << tag << " block " << block;
+  for (std::size_t i = 0; i < got.size(); ++i) expect_same_event(expected[i], got[i], tag, i);
+}
+
+// A 1 kHz log, 7 joints, noise on tau_ext, with a double tap (recognized), a single tap (a
+// timeout) and ringing, cut into every block size from 1 to 40 rows: the block edges fall at
+// every position relative to the scan's 8-row chunks, in each phase; both second-threshold
+// rules and a dip below 1.
+TEST(Block, EveryBlockSizeAroundTheChunkWidth) {
+  RandomLog g;
+  g.dof = 7;
+  const std::size_t n = 2000;
+  std::mt19937_64 rng(23);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = 0.001 * static_cast<double>(i);
+    g.t.push_back(t);
+    double tap = 0.0;
+    for (double c : {0.2, 0.4, 0.9}) {
+      const double x = (t - c + 0.015) / 0.03;
+      if (x > 0 && x < 1) tap += 10.0 * std::sin(M_PI * x);
+    }
+    if (t > 1.2) tap += 6.0 * std::exp(-8 * (t - 1.2)) * std::sin(2 * M_PI * 15 * (t - 1.2));
+    for (std::size_t j = 0; j < 7; ++j) {
+      g.dq.push_back(0.001 * (u() - 0.5));
+      g.f.push_back(0.1 * (u() - 0.5) + (j == 3 ? tap : 0.2 * tap));
+    }
+  }
+  std::size_t recognized = 0;
+  for (int mode = 0; mode < 3; ++mode) {
+    g.params = Params{};
+    if (mode == 1) {
+      g.params.c2_mode = C2Mode::decay;
+      g.params.a_min = 0.4;
+    }
+    if (mode == 2) g.params.dip = 0.5;
+    for (std::size_t block = 1; block <= 40; ++block) {
+      expect_block_equals_step(g, block, static_cast<std::uint64_t>(mode * 100 + block));
+      if (HasFatalFailure()) return;
+    }
+    Recognizer r(g.params, 7);
+    std::vector<Event> ev;
+    r.step_block({g.t, g.dq, g.f}, ev);
+    for (const Event& e : ev) recognized += e.recognized ? 1 : 0;
+    EXPECT_GE(ev.size(), 3u) << "mode " << mode;
+  }
+  EXPECT_GE(recognized, 3u);
+}
+
+// After a recognition the holdoff waits for quiet(); step_block first tries a bound that needs
+// no square roots (||x||_1 >= ||x||_2). Here the noise after the taps puts the zero-force
+// integral near e_f: with the bound under e_f (decided without the window), between the exact
+// value and the bound (undecided: the window is rebuilt, quiet), and above the exact value (not
+// quiet: the holdoff goes on). Each must match step() and the three must differ in outcome.
+TEST(Block, HoldoffQuietBoundAtTheThreshold) {
+  const std::size_t n = 1200;
+  // Exact integral of ||f|| over s = 0.1 s of 1 kHz rows with |f_j| = level on every joint:
+  // 100 intervals of sqrt(7) level 1 ms = 0.1 sqrt(7) level [Nm s]; the L1 bound is 0.7 level
+  // plus the entries from before the pending rows (~0.12 level here).
+  std::vector<std::size_t> second_candidates;
+  for (const double e_f_over_level : {1.0, 0.1 * std::sqrt(7.0) * 1.3, 0.1 * std::sqrt(7.0) * 0.9}) {
+    RandomLog g;
+    g.dof = 7;
+    const double level = 0.5;
+    g.params.e_f = e_f_over_level * level;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double t = 0.001 * static_cast<double>(i);
+      g.t.push_back(t);
+      double tap = 0.0;
+      for (double c : {0.2, 0.4, 0.8}) {
+        const double x = (t - c + 0.015) / 0.03;
+        if (x > 0 && x < 1) tap += 10.0 * std::sin(M_PI * x);
+      }
+      for (std::size_t j = 0; j < 7; ++j) {
+        g.dq.push_back(0.0);
+        // Quiet before the first tap (so it is not "loaded"), the level afterwards.
+        g.f.push_back((t < 0.15 ? 0.0 : ((i + j) % 2 == 0 ? level : -level)) + (j == 3 ? tap : 0.0));
+      }
+    }
+    for (std::size_t block : {std::size_t{64}, n}) {
+      expect_block_equals_step(g, block, static_cast<std::uint64_t>(e_f_over_level * 1000));
+      if (HasFailure()) return;
+    }
+    Recognizer r(g.params, 7);
+    std::vector<Event> ev;
+    r.step_block({g.t, g.dq, g.f}, ev);
+    ASSERT_GE(ev.size(), 1u);
+    EXPECT_TRUE(ev[0].recognized);
+    second_candidates.push_back(ev.size());
+  }
+  // Quiet by the bound and by the exact sums: the tap at 0.8 s is a candidate; not quiet: none.
+  EXPECT_EQ(second_candidates[0], 2u);
+  EXPECT_EQ(second_candidates[1], 2u);
+  EXPECT_EQ(second_candidates[2], 1u);
+}
+
 TEST(Block, EmptyAndShortBlocks) {
   Recognizer r(Params{}, 7);
   std::vector<Event> ev;
