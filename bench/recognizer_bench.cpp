@@ -103,8 +103,38 @@ void BM_RecognizerBlock(benchmark::State& state) {
 }
 BENCHMARK(BM_RecognizerBlock)->Unit(benchmark::kMillisecond);
 
+// The same log with every |tau_ext| folded under 0.9 Nm (below every c1): the block path's idle
+// scan alone, with no candidate, replay or state machine row.
+void BM_RecognizerBlockIdle(benchmark::State& state) {
+  static const Data d = [] {
+    Data x = data();
+    for (double& v : x.f) v = std::fmod(v, 0.9);
+    return x;
+  }();
+  Recognizer r(Params{}, kDof);
+  std::vector<dteach::recognizer::Event> events;
+  constexpr size_t kBlock = 65536;
+  for (auto _ : state) {
+    r.reset();
+    for (size_t b = 0; b < d.n; b += kBlock) {
+      const size_t rows = std::min(kBlock, d.n - b);
+      r.step_block({std::span<const double>(&d.t[b], rows),
+                    std::span<const double>(&d.dq[b * kDof], rows * kDof),
+                    std::span<const double>(&d.f[b * kDof], rows * kDof)},
+                   events);
+    }
+    benchmark::DoNotOptimize(events.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(d.n));
+  state.counters["events_per_pass"] = static_cast<double>(events.size());
+}
+BENCHMARK(BM_RecognizerBlockIdle)->Unit(benchmark::kMillisecond);
+
 // The memory bound: one pass summing t, dq and tau_ext (independent accumulators so the adds
-// vectorize and overlap; nothing else is computed).
+// vectorize and overlap; nothing else is computed). It reads exactly the bytes the block path
+// must read, 8 + 2 * 7 * 8 = 120 B per sample: the block path reads every t, dq and tau_ext value
+// once in its scan (dq for the finiteness of ||dq||^2, which decides whether step() would skip
+// the row), plus, from cache, the last s seconds again when it rebuilds the window.
 double sum(const std::vector<double>& x) {
   double a[8] = {};
   size_t i = 0;
@@ -124,48 +154,4 @@ void BM_MemoryBound(benchmark::State& state) {
 }
 BENCHMARK(BM_MemoryBound)->Unit(benchmark::kMillisecond);
 
-}  // namespace
-
-namespace {
-// SCRATCH: three streams interleaved.
-void BM_Scratch3Stream(benchmark::State& state) {
-  const Data& d = data();
-  for (auto _ : state) {
-    double a[8] = {}, b[8] = {}, c[8] = {};
-    for (size_t i = 0; i + 8 <= d.n; i += 8) {
-      for (size_t k = 0; k < 8; ++k) a[k] += d.t[i + k];
-      for (size_t k = 0; k < 56; k += 8)
-        for (size_t q = 0; q < 8; ++q) { b[q] += d.dq[i * 7 + k + q]; c[q] += d.f[i * 7 + k + q]; }
-    }
-    double s = 0;
-    for (int k = 0; k < 8; ++k) s += a[k] + b[k] + c[k];
-    benchmark::DoNotOptimize(s);
-  }
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(d.n));
-}
-BENCHMARK(BM_Scratch3Stream)->Unit(benchmark::kMillisecond);
-
-void BM_ScratchIdleBlock(benchmark::State& state) {
-  const Data& d0 = data();
-  static Data d = d0;
-  static bool once = [] { for (auto& x : d.f) x = std::fmod(x, 0.9); return true; }();
-  (void)once;
-  Recognizer r(Params{}, kDof);
-  std::vector<dteach::recognizer::Event> events;
-  constexpr size_t kBlock = 65536;
-  for (auto _ : state) {
-    r.reset();
-    events.clear();
-    for (size_t b = 0; b < d.n; b += kBlock) {
-      const size_t rows = std::min(kBlock, d.n - b);
-      r.step_block({std::span<const double>(&d.t[b], rows),
-                    std::span<const double>(&d.dq[b * kDof], rows * kDof),
-                    std::span<const double>(&d.f[b * kDof], rows * kDof)},
-                   events);
-    }
-    benchmark::DoNotOptimize(events.data());
-  }
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(d.n));
-}
-BENCHMARK(BM_ScratchIdleBlock)->Unit(benchmark::kMillisecond);
 }  // namespace
