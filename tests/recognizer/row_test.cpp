@@ -123,5 +123,48 @@ TEST(Row, QuantizeRoundsAsLlround) {
   EXPECT_EQ(detail::quantize(0.0, limit), 0);
 }
 
+// The packed rounding against the scalar one (itself checked against llround above), over the
+// whole range: ties, the 2^52 edge of the packed form, the cap, NaN and Inf, small caps.
+TEST(Row, Quantize2PackedEqualsScalar) {
+  std::mt19937_64 rng(29);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const std::int64_t limits[] = {2, 1000, std::int64_t{1} << 41, static_cast<std::int64_t>(1e6 / kWindowQuantum)};
+  std::size_t packed = 0;
+  for (const std::int64_t limit : limits) {
+    const double packed_max = detail::packed_quanta_max(limit);
+    const auto draw = [&]() -> double {
+      switch (rng() % 6) {
+        case 0:
+          return (static_cast<double>(rng() % 100000) + 0.5) * kWindowQuantum;
+        case 1:
+          return std::ldexp(1.0 + u(), 52 - static_cast<int>(rng() % 3)) * kWindowQuantum;
+        case 2:
+          return static_cast<double>(limit) * (0.999 + 0.002 * u()) * kWindowQuantum;
+        case 3: {
+          const double odd[] = {kNaN, kInf, 0.0, 4.9e-324};
+          return odd[rng() % 4];
+        }
+        default:
+          return std::ldexp(u(), static_cast<int>(rng() % 70) - 50);
+      }
+    };
+    for (int k = 0; k < 50000; ++k) {
+      const double x = draw();
+      const double y = draw();
+      std::int64_t px = -1;
+      std::int64_t py = -1;
+      std::int64_t sx = -2;
+      std::int64_t sy = -2;
+      detail::quantize2<true>(x, y, limit, packed_max, px, py);
+      detail::quantize2<false>(x, y, limit, packed_max, sx, sy);
+      ASSERT_EQ(sx, detail::quantize(x, limit));
+      ASSERT_EQ(px, sx) << x << " limit " << limit;
+      ASSERT_EQ(py, sy) << y << " limit " << limit;
+      packed += (x / kWindowQuantum < packed_max && y / kWindowQuantum < packed_max) ? 1 : 0;
+    }
+  }
+  EXPECT_GT(packed, 20000u);  // the packed form did run (about a fifth of the pairs)
+}
+
 }  // namespace
 }  // namespace dteach::recognizer

@@ -226,7 +226,8 @@ void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end
     if (const std::size_t k = 64 * (r - first); k < left) {
       __builtin_prefetch(reinterpret_cast<const char*>(V + end * dof) + k);
       __builtin_prefetch(reinterpret_cast<const char*>(F + end * dof) + k);
-      __builtin_prefetch(T + end + k / (sizeof(double) * dof));
+      // One row of t per replayed row: behind dq's line per row, but no division.
+      __builtin_prefetch(T + end + (r - first));
     }
 #endif
     double v2 = 0.0;
@@ -235,8 +236,9 @@ void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end
     double cv_real = 0.0;
     double cf_real = 0.0;
     detail::window_terms(v2, f2, T[r] - tp, cv_real, cf_real);
-    const std::int64_t cv = detail::quantize(cv_real, limit);
-    const std::int64_t cf = detail::quantize(cf_real, limit);
+    std::int64_t cv = 0;
+    std::int64_t cf = 0;
+    detail::quantize2(cv_real, cf_real, limit, packed_max_, cv, cf);
     w[at] = WindowEntry{tp, cv, cf};
     sum_v += cv;
     sum_f += cf;

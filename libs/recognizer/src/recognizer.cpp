@@ -50,6 +50,7 @@ Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
   const auto by_window =
       std::numeric_limits<std::int64_t>::max() / static_cast<std::int64_t>(state_.window.size());
   entry_limit_ = std::min(static_cast<std::int64_t>(1e6 / kWindowQuantum), by_window);
+  packed_max_ = detail::packed_quanta_max(entry_limit_);
   reset();
 }
 
@@ -125,19 +126,20 @@ const Event* Recognizer::step_impl(double t, const double* dq, const double* tau
     ++st.skipped;
     return nullptr;
   }
-  std::array<double, kMaxJoints> af;  // |f_i| [Nm]
-  bool over = false;                  // any |f_i| > c1_i
-  for (size_t i = 0; i < dof; ++i) {
-    af[i] = std::fabs(tau[i]);
-    over |= af[i] > c1_[i];
-  }
+  bool over = false;  // any |f_i| > c1_i
+  for (size_t i = 0; i < dof; ++i) over |= std::fabs(tau[i]) > c1_[i];
   ++st.samples;
   if (over) st.t_last_over = t;
   if constexpr (kLive) {
     if (st.have_prev) evict();
   }
   // Idle and under every threshold: nothing but the window moves.
-  const Event* out = st.phase == Phase::idle && !over ? nullptr : advance(t, af, over);
+  const Event* out = nullptr;
+  if (st.phase != Phase::idle || over) {
+    std::array<double, kMaxJoints> af;  // |f_i| [Nm]
+    for (size_t i = 0; i < dof; ++i) af[i] = std::fabs(tau[i]);
+    out = advance(t, af, over);
+  }
   if constexpr (kLive) {
     if (st.have_prev) {
       const double dt = t - st.t_prev;

@@ -18,6 +18,42 @@ inline std::int64_t quantize(double x, std::int64_t limit) noexcept {
   const auto i = static_cast<std::int64_t>(q);
   return i + static_cast<std::int64_t>(q - static_cast<double>(i) >= 0.5);
 }
+
+/// Largest x / kWindowQuantum that quantize2's packed form takes: below 2^52 its rounding is
+/// exact, and an entry rounded from below limit - 2 cannot reach the cap.
+inline double packed_quanta_max(std::int64_t limit) noexcept {
+  return std::min(0x1.0p52, static_cast<double>(limit) - 2.0);
+}
+
+/// quantize() of x and y at once. The SSE2 form rounds both lanes with the 2^52 trick (round to
+/// nearest even, then ties moved up: half away from zero, as llround) and converts them by their
+/// bits: a third of the instructions and no int/double round trips. It needs the default
+/// round-to-nearest mode and quanta below `packed_max` (packed_quanta_max(limit)); otherwise,
+/// NaN included, both go through quantize(). tests/recognizer/row_test.cpp compares the forms.
+template <bool kSimd = kSse2>
+inline void quantize2(double x, double y, std::int64_t limit, double packed_max, std::int64_t& qx,
+                      std::int64_t& qy) noexcept {
+#if defined(__SSE2__) && defined(__x86_64__)
+  if constexpr (kSimd) {
+    // x / 2^-40 and x * 2^40 are the same exact scaling.
+    const __m128d q = _mm_mul_pd(_mm_set_pd(y, x), _mm_set1_pd(1.0 / kWindowQuantum));
+    if (_mm_movemask_pd(_mm_cmplt_pd(q, _mm_set1_pd(packed_max))) == 3) {
+      const __m128d m = _mm_set1_pd(0x1.0p52);
+      const __m128d r = _mm_sub_pd(_mm_add_pd(q, m), m);
+      const __m128d tie = _mm_cmpeq_pd(_mm_sub_pd(q, r), _mm_set1_pd(0.5));
+      const __m128d up = _mm_add_pd(r, _mm_and_pd(tie, _mm_set1_pd(1.0)));
+      const __m128i bits = _mm_sub_epi64(_mm_castpd_si128(_mm_add_pd(up, m)), _mm_castpd_si128(m));
+      qx = _mm_cvtsi128_si64(bits);
+      qy = _mm_cvtsi128_si64(_mm_unpackhi_epi64(bits, bits));
+      return;
+    }
+  }
+#else
+  (void)packed_max;
+#endif
+  qx = quantize(x, limit);
+  qy = quantize(y, limit);
+}
 }  // namespace detail
 
 // R2: the window holds the intervals (t_begin, t] of the samples before the current one whose
@@ -26,8 +62,9 @@ inline void Recognizer::push_window(double t_begin, double cv_real, double cf_re
   State& st = state_;
   // Every entry stays within entry_limit_, so no sum of a window's entries can overflow.
   const std::int64_t limit = entry_limit_;
-  const std::int64_t cv = detail::quantize(cv_real, limit);
-  const std::int64_t cf = detail::quantize(cf_real, limit);
+  std::int64_t cv = 0;
+  std::int64_t cf = 0;
+  detail::quantize2(cv_real, cf_real, limit, packed_max_, cv, cf);
   const std::size_t cap = window_cap_;
   std::size_t at = st.head + st.count;  // one past the newest entry, unwrapped
   if (at >= cap) at -= cap;

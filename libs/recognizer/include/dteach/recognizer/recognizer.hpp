@@ -238,6 +238,8 @@ class Recognizer {
   /// Largest contribution of one window entry [kWindowQuantum]: a full window of them still sums
   /// within int64, whatever the input.
   std::int64_t entry_limit_ = 0;
+  /// detail::packed_quanta_max(entry_limit_): the fast rounding's range [kWindowQuantum]
+  double packed_max_ = 0.0;
   std::size_t window_cap_ = 0;  ///< state_.window.size()
   /// Rows per vector test of step_block's idle scan.
   static constexpr std::size_t kScanRows = 8;
