@@ -90,7 +90,8 @@ RandomLog make_log(std::uint64_t seed) {
       double v = 0.0;
       if (kind == 0 && std::fabs(x) < width / 2) v = amp * std::cos(M_PI * x / width);
       if (kind == 1 && std::fabs(x) < width / 2) v = amp * std::cos(M_PI * x / width);
-      if (kind == 1 && std::fabs(x - 0.15) < width / 2) v = amp * std::cos(M_PI * (x - 0.15) / width);
+      if (kind == 1 && std::fabs(x - 0.15) < width / 2)
+        v = amp * std::cos(M_PI * (x - 0.15) / width);
       if (kind == 2 && x > 0 && x < 0.5) v = amp * std::exp(-8 * x) * std::sin(2 * M_PI * hz * x);
       g.f[i * dof + j] += v;
     }
@@ -141,8 +142,8 @@ void expect_same_event(const Event& a, const Event& b, std::uint64_t seed, size_
   EXPECT_EQ(a.recognized, b.recognized);
   EXPECT_EQ(a.reason, b.reason);
   EXPECT_EQ(a.joint, b.joint);
-  const double Event::*fields[] = {&Event::t_start, &Event::t_p1, &Event::p1,  &Event::ratio,
-                                   &Event::c2,      &Event::t_p2, &Event::p2,  &Event::t_v,
+  const double Event::*fields[] = {&Event::t_start,   &Event::t_p1,  &Event::p1,   &Event::ratio,
+                                   &Event::c2,        &Event::t_p2,  &Event::p2,   &Event::t_v,
                                    &Event::t_decided, &Event::int_v, &Event::int_f};
   for (auto m : fields) EXPECT_TRUE(same_bits(a.*m, b.*m)) << a.*m << " vs " << b.*m;
   EXPECT_EQ(describe(a), describe(b));
@@ -280,7 +281,8 @@ TEST(Block, HoldoffQuietBoundAtTheThreshold) {
   // 100 intervals of sqrt(7) level 1 ms = 0.1 sqrt(7) level [Nm s]; the L1 bound is 0.7 level
   // plus the entries from before the pending rows (~0.12 level here).
   std::vector<std::size_t> second_candidates;
-  for (const double e_f_over_level : {1.0, 0.1 * std::sqrt(7.0) * 1.3, 0.1 * std::sqrt(7.0) * 0.9}) {
+  for (const double e_f_over_level :
+       {1.0, 0.1 * std::sqrt(7.0) * 1.3, 0.1 * std::sqrt(7.0) * 0.9}) {
     RandomLog g;
     g.dof = 7;
     const double level = 0.5;
@@ -296,7 +298,8 @@ TEST(Block, HoldoffQuietBoundAtTheThreshold) {
       for (std::size_t j = 0; j < 7; ++j) {
         g.dq.push_back(0.0);
         // Quiet before the first tap (so it is not "loaded"), the level afterwards.
-        g.f.push_back((t < 0.15 ? 0.0 : ((i + j) % 2 == 0 ? level : -level)) + (j == 3 ? tap : 0.0));
+        g.f.push_back((t < 0.15 ? 0.0 : ((i + j) % 2 == 0 ? level : -level)) +
+                      (j == 3 ? tap : 0.0));
       }
     }
     for (std::size_t block : {std::size_t{64}, n}) {

@@ -1,6 +1,8 @@
 // The per-row kernels of libs/recognizer/src/row.hpp and window.hpp: the SSE2 forms against
 // their portable fallbacks (both are compiled here whatever the target), and the branch-free
 // rounding against llround.
+#include "row.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,7 +12,6 @@
 #include <random>
 #include <vector>
 
-#include "row.hpp"
 #include "window.hpp"
 
 namespace dteach::recognizer {
@@ -128,7 +129,8 @@ TEST(Row, QuantizeRoundsAsLlround) {
 TEST(Row, Quantize2PackedEqualsScalar) {
   std::mt19937_64 rng(29);
   auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
-  const std::int64_t limits[] = {2, 1000, std::int64_t{1} << 41, static_cast<std::int64_t>(1e6 / kWindowQuantum)};
+  const std::int64_t limits[] = {2, 1000, std::int64_t{1} << 41,
+                                 static_cast<std::int64_t>(1e6 / kWindowQuantum)};
   std::size_t packed = 0;
   for (const std::int64_t limit : limits) {
     const double packed_max = detail::packed_quanta_max(limit);

@@ -100,7 +100,8 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
         // No row over c1 (so t_last_over stays), none of |f_k| above dip * c1_k, deadline ahead.
         chunks([&](std::size_t c) {
           bool under = true;
-          for (std::size_t r = 0; r < kScanRows; ++r) under &= !(std::fabs(F[(c + r) * dof + k]) > level);
+          for (std::size_t r = 0; r < kScanRows; ++r)
+            under &= !(std::fabs(F[(c + r) * dof + k]) > level);
           return under && !(T[c + kScanRows - 1] - t_p1 >= deadline);
         });
       }
@@ -169,10 +170,17 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
   const double span = params_.s + kTimeEps;
   const auto start = [&](std::size_t r) { return r == pend.begin ? pend.t_prev : T[r - 1]; };
   // Rows [lo, end) have entries evict() keeps (the same comparison as evict()).
-  std::size_t lo = end;
-  while (lo > pend.begin && (lo - 1 > pend.begin || pend.have_prev) &&
-         !(t_e - start(lo - 1) > span)) {
-    --lo;
+  // Times increase, so the evicted rows are a prefix: binary search (row r's entry starts at
+  // T[r - 1], row pend.begin's at pend.t_prev and only if pend.have_prev).
+  std::size_t lo = pend.have_prev ? pend.begin : pend.begin + 1;
+  std::size_t hi = end;
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (t_e - start(mid) > span) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
   }
   double max_dt = 0.0;
   for (std::size_t r = lo; r < end; ++r) max_dt = std::max(max_dt, T[r] - start(r));
@@ -266,8 +274,19 @@ void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size
     // replay from the oldest row whose entry survives.
     const double t_e = T[end - 2];
     const double span = params_.s + kTimeEps;
-    std::size_t j = end - 1;
-    while (j > pend.begin + 1 && !(t_e - T[j - 2] > span)) --j;
+    // Times increase, so the evicted rows are a prefix: binary search for the first survivor k
+    // (row k + 1's entry starts at T[k]); j = k + 1 is the oldest row replayed.
+    std::size_t lo = pend.begin;
+    std::size_t hi = end - 2;
+    while (lo < hi) {
+      const std::size_t mid = lo + (hi - lo) / 2;
+      if (t_e - T[mid] > span) {
+        lo = mid + 1;
+      } else {
+        hi = mid;
+      }
+    }
+    const std::size_t j = lo + 1;
     if (j > pend.begin + 1) {
       r = j;
       tp = T[j - 1];
@@ -298,9 +317,9 @@ void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size
       evict();
       const double dt = t - st.t_prev;
       double cv = 0.0;
-        double cf = 0.0;
-        detail::window_terms(v2, f2, dt, cv, cf);
-        push_window(st.t_prev, cv, cf);
+      double cf = 0.0;
+      detail::window_terms(v2, f2, dt, cv, cf);
+      push_window(st.t_prev, cv, cf);
     }
     st.t_prev = t;
     st.have_prev = true;
@@ -327,9 +346,8 @@ void Recognizer::step_block(const Rows& rows, std::vector<Event>& events) {
     // recognition, unless the window is surely quiet without rebuilding it.
     bool proven = false;
     const bool reads =
-        st.phase == Phase::idle ||
-        (st.phase == Phase::holdoff && st.holdoff_needs_quiet &&
-         !(pend.active && (proven = surely_quiet(rows, pend, i))));
+        st.phase == Phase::idle || (st.phase == Phase::holdoff && st.holdoff_needs_quiet &&
+                                    !(pend.active && (proven = surely_quiet(rows, pend, i))));
     if (reads) {
       // This row may read the window: bring it up to date first.
       if (pend.active) rebuild_window(rows, pend, i);

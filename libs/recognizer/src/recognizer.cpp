@@ -63,8 +63,7 @@ void Recognizer::reset() noexcept {
 bool Recognizer::quiet() const noexcept {
   // A capped entry stands for more than any threshold the cap allows to be compared with.
   if (quiet_proven_) return true;
-  return state_.capped == 0 &&
-         static_cast<double>(state_.sum_v) * kWindowQuantum < e_v_rad_ &&
+  return state_.capped == 0 && static_cast<double>(state_.sum_v) * kWindowQuantum < e_v_rad_ &&
          static_cast<double>(state_.sum_f) * kWindowQuantum < params_.e_f;
 }
 
@@ -106,7 +105,8 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
     return std::nullopt;
   }
   // An idle sample only sets the optional's flag: the Event is copied only when one is decided.
-  if (const Event* e = step_impl<true>(sample.t, sample.dq.data(), sample.tau_ext.data())) return *e;
+  if (const Event* e = step_impl<true>(sample.t, sample.dq.data(), sample.tau_ext.data()))
+    return *e;
   return std::nullopt;
 }
 
