@@ -62,9 +62,10 @@ inline void Recognizer::push_window(double t_begin, double cv_real, double cf_re
   State& st = state_;
   // Every entry stays within entry_limit_, so no sum of a window's entries can overflow.
   const std::int64_t limit = entry_limit_;
-  std::int64_t cv = 0;
-  std::int64_t cf = 0;
-  detail::quantize2(cv_real, cf_real, limit, packed_max_, cv, cf);
+  // Scalar here: in step() the packed form's longer dependency chain measured slower (the
+  // block path's replay, with many entries in flight, uses quantize2).
+  const std::int64_t cv = detail::quantize(cv_real, limit);
+  const std::int64_t cf = detail::quantize(cf_real, limit);
   const std::size_t cap = window_cap_;
   std::size_t at = st.head + st.count;  // one past the newest entry, unwrapped
   if (at >= cap) at -= cap;
