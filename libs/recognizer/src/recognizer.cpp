@@ -50,6 +50,7 @@ Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
   const auto by_window =
       std::numeric_limits<std::int64_t>::max() / static_cast<std::int64_t>(state_.window.size());
   entry_limit_ = std::min(static_cast<std::int64_t>(1e6 / kWindowQuantum), by_window);
+  packed_max_ = detail::packed_quanta_max(entry_limit_);
   reset();
 }
 
@@ -61,8 +62,8 @@ void Recognizer::reset() noexcept {
 
 bool Recognizer::quiet() const noexcept {
   // A capped entry stands for more than any threshold the cap allows to be compared with.
-  return state_.capped == 0 &&
-         static_cast<double>(state_.sum_v) * kWindowQuantum < e_v_rad_ &&
+  if (quiet_proven_) return true;
+  return state_.capped == 0 && static_cast<double>(state_.sum_v) * kWindowQuantum < e_v_rad_ &&
          static_cast<double>(state_.sum_f) * kWindowQuantum < params_.e_f;
 }
 
@@ -104,7 +105,8 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
     return std::nullopt;
   }
   // An idle sample only sets the optional's flag: the Event is copied only when one is decided.
-  if (const Event* e = step_impl<true>(sample.t, sample.dq.data(), sample.tau_ext.data())) return *e;
+  if (const Event* e = step_impl<true>(sample.t, sample.dq.data(), sample.tau_ext.data()))
+    return *e;
   return std::nullopt;
 }
 
@@ -124,23 +126,27 @@ const Event* Recognizer::step_impl(double t, const double* dq, const double* tau
     ++st.skipped;
     return nullptr;
   }
-  std::array<double, kMaxJoints> af;  // |f_i| [Nm]
-  bool over = false;                  // any |f_i| > c1_i
-  for (size_t i = 0; i < dof; ++i) {
-    af[i] = std::fabs(tau[i]);
-    over |= af[i] > c1_[i];
-  }
+  bool over = false;  // any |f_i| > c1_i
+  for (size_t i = 0; i < dof; ++i) over |= std::fabs(tau[i]) > c1_[i];
   ++st.samples;
   if (over) st.t_last_over = t;
   if constexpr (kLive) {
     if (st.have_prev) evict();
   }
   // Idle and under every threshold: nothing but the window moves.
-  const Event* out = st.phase == Phase::idle && !over ? nullptr : advance(t, af, over);
+  const Event* out = nullptr;
+  if (st.phase != Phase::idle || over) {
+    std::array<double, kMaxJoints> af;  // |f_i| [Nm]
+    for (size_t i = 0; i < dof; ++i) af[i] = std::fabs(tau[i]);
+    out = advance(t, af, over);
+  }
   if constexpr (kLive) {
     if (st.have_prev) {
       const double dt = t - st.t_prev;
-      push_window(st.t_prev, std::sqrt(v2) * dt, std::sqrt(f2) * dt);
+      double cv = 0.0;
+      double cf = 0.0;
+      detail::window_terms(v2, f2, dt, cv, cf);
+      push_window(st.t_prev, cv, cf);
     }
   }
   st.t_prev = t;
