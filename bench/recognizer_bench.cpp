@@ -77,23 +77,28 @@ void BM_RecognizerStep(benchmark::State& state) {
 BENCHMARK(BM_RecognizerStep)->Unit(benchmark::kMillisecond);
 
 // The block path over 65536-row blocks, as scoring::recognize reads logs.
+/// One pass over the log, handed to step_block in blocks of 65536 rows.
+void run_blocks(Recognizer& r, const Data& d, std::vector<dteach::recognizer::Event>& events) {
+  constexpr size_t kBlock = 65536;
+  for (size_t b = 0; b < d.n; b += kBlock) {
+    const size_t rows = std::min(kBlock, d.n - b);
+    r.step_block({std::span<const double>(&d.t[b], rows),
+                  std::span<const double>(&d.dq[b * kDof], rows * kDof),
+                  std::span<const double>(&d.f[b * kDof], rows * kDof)},
+                 events);
+  }
+}
+
 void BM_RecognizerBlock(benchmark::State& state) {
   const Data& d = data();
   Recognizer r(Params{}, kDof);
   std::vector<dteach::recognizer::Event> events;
   events.reserve(4096);
-  constexpr size_t kBlock = 65536;
   size_t total = 0;
   for (auto _ : state) {
     r.reset();  // the timestamps start over each pass
     events.clear();
-    for (size_t b = 0; b < d.n; b += kBlock) {
-      const size_t rows = std::min(kBlock, d.n - b);
-      r.step_block({std::span<const double>(&d.t[b], rows),
-                    std::span<const double>(&d.dq[b * kDof], rows * kDof),
-                    std::span<const double>(&d.f[b * kDof], rows * kDof)},
-                   events);
-    }
+    run_blocks(r, d, events);
     total += events.size();
     benchmark::DoNotOptimize(events.data());
   }
@@ -113,16 +118,9 @@ void BM_RecognizerBlockIdle(benchmark::State& state) {
   }();
   Recognizer r(Params{}, kDof);
   std::vector<dteach::recognizer::Event> events;
-  constexpr size_t kBlock = 65536;
   for (auto _ : state) {
     r.reset();
-    for (size_t b = 0; b < d.n; b += kBlock) {
-      const size_t rows = std::min(kBlock, d.n - b);
-      r.step_block({std::span<const double>(&d.t[b], rows),
-                    std::span<const double>(&d.dq[b * kDof], rows * kDof),
-                    std::span<const double>(&d.f[b * kDof], rows * kDof)},
-                   events);
-    }
+    run_blocks(r, d, events);
     benchmark::DoNotOptimize(events.data());
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(d.n));
