@@ -49,6 +49,17 @@ baselines:
     f1: 0.904        # P = 33/33, R = 33/40 (0.90411)
     fp_per_hour: 0
     fp: 0
+# Issue #20's target, decay mode (docs/tuning.md): calibration/tuned-signals-decay.yaml was tuned
+# on 8 logs of the same profile, never on these, by
+#   dteach synth signals --config datasets/signals-generalization.yaml --seed 1 --logs 8 -o /tmp/rd/train8.h5
+#   dteach tune /tmp/rd/train8.h5 --prior calibration/paper-dcra.yaml --fix t1,t2 --seed 1 \
+#     --c2-mode decay -o calibration/tuned-signals-decay.yaml
+# and scored 2026-12-17: TP 39 FP 0 FN 1, P 1.000 R 0.975 F1 0.987, 0.00 FP/h.
+  - calibration: calibration/tuned-signals-decay.yaml
+    dataset: datasets/signals-heldout/
+    f1: 0.987        # P = 39/39, R = 39/40 (0.98734)
+    fp_per_hour: 0
+    fp: 0
 
 # The realistic CI dataset, datasets/ci-real/sim.h5 (dteach-sim-dataset v1 on scenario v3 with
 # `--realism panda`; command in datasets/README.md): the same generator with the shipped realism

@@ -44,3 +44,10 @@ add_test(NAME tuning.tune_window_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_window_cli -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_window_cli.cmake)
 set_tests_properties(tuning.tune_window_cli PROPERTIES LABELS tuning)
+# The README's generalization lines: 8 generated logs tuned in decay mode, the held-out set at
+# #20's target (0 FP, F1 >= 0.98).
+add_test(NAME tuning.tune_generalization_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_generalization_cli
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_generalization_cli.cmake)
+set_tests_properties(tuning.tune_generalization_cli PROPERTIES LABELS tuning)
