@@ -49,12 +49,12 @@ double& field(recognizer::Params& p, const std::string& name) {
 }
 
 
-bool is_fixed(const TuneOptions& o, const std::string& name) {
+}  // namespace
+
+bool detail::is_fixed(const TuneOptions& o, const std::string& name) {
   return std::any_of(o.fixed.begin(), o.fixed.end(),
                      [&](const FixedParam& f) { return f.name == name; });
 }
-
-}  // namespace
 
 recognizer::Params detail::fixed_prior(const TuneOptions& o) {
   recognizer::Params p = o.prior;
@@ -193,18 +193,19 @@ void TuneOptions::validate() const {
     }
   }
   // A fixed floor bounds a free a from below (a_min <= a).
-  if (p.c2_mode == recognizer::C2Mode::decay && is_fixed(*this, "a_min") && !is_fixed(*this, "a") &&
-      !(p.a_min <= a_range.hi)) {
+  if (p.c2_mode == recognizer::C2Mode::decay && detail::is_fixed(*this, "a_min") &&
+      !detail::is_fixed(*this, "a") && !(p.a_min <= a_range.hi)) {
     v.fail("a_min (fixed)", p.a_min,
-           "must be <= a_range.hi = " + format_shortest(a_range.hi) + " so that an a >= a_min remains");
+           "must be <= a_range.hi = " + format_shortest(a_range.hi) +
+               " so that an a >= a_min remains");
   }
   // A fixed t1 bounds the free t2 from below and vice versa.
-  if (is_fixed(*this, "t1") && !is_fixed(*this, "t2") && !(p.t1 < t2_range.hi)) {
+  if (detail::is_fixed(*this, "t1") && !detail::is_fixed(*this, "t2") && !(p.t1 < t2_range.hi)) {
     v.fail(
         "t1 (fixed)", p.t1,
         "must be < t2_range.hi = " + format_shortest(t2_range.hi) + " so that a t2 > t1 remains");
   }
-  if (is_fixed(*this, "t2") && !is_fixed(*this, "t1") && !(p.t2 > t1_range.lo)) {
+  if (detail::is_fixed(*this, "t2") && !detail::is_fixed(*this, "t1") && !(p.t2 > t1_range.lo)) {
     v.fail(
         "t2 (fixed)", p.t2,
         "must be > t1_range.lo = " + format_shortest(t1_range.lo) + " so that a t1 < t2 remains");
@@ -275,7 +276,7 @@ Space make_space(const TuneOptions& o, int dof) {
   for (std::size_t i = 0; i < d; ++i) {
     s.lower[i] = std::log(p.c1[i] / o.c1_factor);
     s.upper[i] = std::log(p.c1[i] * o.c1_factor);
-    s.fixed[i] = is_fixed(o, "c1");
+    s.fixed[i] = detail::is_fixed(o, "c1");
   }
   s.lower[d] = std::log(o.a_range.lo);
   s.upper[d] = std::log(o.a_range.hi);
@@ -287,16 +288,16 @@ Space make_space(const TuneOptions& o, int dof) {
   s.upper[d + 3] = std::log(o.e_v_range.hi);
   s.lower[d + 4] = std::log(o.e_f_range.lo);
   s.upper[d + 4] = std::log(o.e_f_range.hi);
-  s.fixed[d] = is_fixed(o, "a");
-  s.fixed[d + 1] = is_fixed(o, "t1");
-  s.fixed[d + 2] = is_fixed(o, "t2");
-  s.fixed[d + 3] = is_fixed(o, "e_v");
-  s.fixed[d + 4] = is_fixed(o, "e_f");
+  s.fixed[d] = detail::is_fixed(o, "a");
+  s.fixed[d + 1] = detail::is_fixed(o, "t1");
+  s.fixed[d + 2] = detail::is_fixed(o, "t2");
+  s.fixed[d + 3] = detail::is_fixed(o, "e_v");
+  s.fixed[d + 4] = detail::is_fixed(o, "e_f");
   if (s.decay) {
     s.lower[d + 5] = std::log(o.a_min_ratio_range.lo);
     s.upper[d + 5] = std::log(o.a_min_ratio_range.hi);
     // A held floor is a constant a_min (not a constant ratio), and a free a stays above it.
-    s.fixed[d + 5] = is_fixed(o, "a_min");
+    s.fixed[d + 5] = detail::is_fixed(o, "a_min");
     if (s.fixed[d + 5] && !s.fixed[d]) s.lower[d] = std::max(s.lower[d], std::log(p.a_min));
     // The solver's widest Jet is dof 16 + 5 (docs/tuning.md, "Threads").
     if (s.free_count() > kMaxJoints + 5) {

@@ -2,11 +2,15 @@
 // Pieces of Tune() shared with tune.cpp and the tests: the prior with the fixes applied, and the
 // rule that drops duplicate starts (docs/tuning.md, "Duplicate starts").
 #include <span>
+#include <string>
 #include <vector>
 
 #include "dteach/tuning/tune.hpp"
 
 namespace dteach::tuning::detail {
+
+/// Whether `--fix` (TuneOptions::fixed) holds the parameter `name`.
+[[nodiscard]] bool is_fixed(const TuneOptions& o, const std::string& name);
 
 /// The prior with the fixed values applied.
 [[nodiscard]] recognizer::Params fixed_prior(const TuneOptions& o);

@@ -16,11 +16,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Most s values of the grid: 16 is every sample of [0.05, 0.2] s at 100 Hz.
 constexpr int kMaxS = 16;
 
-bool held(const TuneOptions& o, const char* name) {
-  return std::any_of(o.fixed.begin(), o.fixed.end(),
-                     [&](const FixedParam& f) { return f.name == name; });
-}
-
 /// To 1e-6 of the unit: grid values print as the decimals they stand for (0.07, not
 /// 0.07000000000000001).
 double micro(double v) { return std::round(v * 1e6) / 1e6; }
@@ -82,8 +77,8 @@ double sample_period(std::span<const log::JointLog> logs) {
 
 WindowGrid make_window_grid(const TuneOptions& o, const recognizer::Params& start, double dt) {
   WindowGrid g;
-  g.s_free = o.tune_window && !held(o, "s");
-  g.dip_free = o.tune_window && !held(o, "dip");
+  g.s_free = o.tune_window && !is_fixed(o, "s");
+  g.dip_free = o.tune_window && !is_fixed(o, "dip");
   if (g.s_free) {
     const double width = o.s_range.hi - o.s_range.lo;
     const double step = dt * std::max(1.0, std::ceil(width / (kMaxS - 1) / dt - 1e-9));
@@ -112,8 +107,8 @@ recognizer::Params with_window(const TuneOptions& o, const recognizer::Params& s
   p.dip = dip;
   if (s != start.s) {
     const double k = s / start.s;
-    if (!held(o, "e_v")) p.e_v = std::clamp(start.e_v * k, o.e_v_range.lo, o.e_v_range.hi);
-    if (!held(o, "e_f")) p.e_f = std::clamp(start.e_f * k, o.e_f_range.lo, o.e_f_range.hi);
+    if (!is_fixed(o, "e_v")) p.e_v = std::clamp(start.e_v * k, o.e_v_range.lo, o.e_v_range.hi);
+    if (!is_fixed(o, "e_f")) p.e_f = std::clamp(start.e_f * k, o.e_f_range.lo, o.e_f_range.hi);
   }
   return p;
 }
