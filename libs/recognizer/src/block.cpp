@@ -105,15 +105,15 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
           return under && !(T[c + kScanRows - 1] - t_p1 >= deadline);
         });
       }
-      for (; i < n && accepted(i); ++i) {
+      // Decay mode: until t1 (and to the end of a rise) wait_dip watches for a too fast second
+      // tap, which advance() does row by row. Tested once: the scan changes no exc_max, and the
+      // time of accepted rows only grows.
+      const bool watching = dip && params_.c2_mode == C2Mode::decay && i < n &&
+                            (st.exc_max > 0.0 || T[i] - t_p1 <= params_.t1 + kTimeEps);
+      for (; !watching && i < n && accepted(i); ++i) {
         if (T[i] - t_p1 >= deadline) break;
         const double a = std::fabs(F[i * dof + k]);
         if (dip ? a < level : a > level) break;
-        // Decay mode: wait_dip watches for a too fast second tap until t1 (and to the end of a
-        // rise), which advance() does row by row.
-        if (dip && params_.c2_mode == C2Mode::decay &&
-            (st.exc_max > 0.0 || T[i] - t_p1 <= params_.t1 + kTimeEps))
-          break;
         if (over(i)) t_over = T[i];
         take(i);
       }

@@ -163,6 +163,13 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
   const Event* out = nullptr;
   const Params& p = params_;
   const auto k = static_cast<size_t>(std::max(st.cand.joint, 0));
+  // Between the taps: wait for the dip, or for a second peak when |f_j| is under dip * c1_j
+  // already; a rise in wait_dip is measured from this sample.
+  const auto enter_gap = [&](size_t j) {
+    st.phase = af[j] < p.dip * c1_[j] ? Phase::wait_second : Phase::wait_dip;
+    st.exc_max = 0.0;
+    st.dip_low = af[j];
+  };
   switch (st.phase) {
     case Phase::idle: {
       if (over) {
@@ -218,9 +225,7 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
           out = finish(Reason::loaded, t);
         } else {
           st.best_small_p2 = 0.0;
-          st.phase = af[lead] < p.dip * c1_[lead] ? Phase::wait_second : Phase::wait_dip;
-          st.exc_max = 0.0;
-          st.dip_low = af[lead];
+          enter_gap(lead);
         }
       }
       break;
@@ -303,9 +308,7 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
             st.best_small_t = st.exc_max_t;
             st.best_small_c2 = c2;
           }
-          st.phase = af[k] < p.dip * c1_[k] ? Phase::wait_second : Phase::wait_dip;
-          st.exc_max = 0.0;
-          st.dip_low = af[k];
+          enter_gap(k);
         }
       }
       if (!out && st.phase == Phase::second_peak && t - st.cand.t_p1 >= p.t2 - kTimeEps) {
