@@ -251,6 +251,13 @@ recognizer::Params recognizer_params(const std::string& params_file,
   return base;
 }
 
+void note_locked_only(std::size_t count, std::size_t total, const std::string& first) {
+  write_stream(stderr, "dteach: note: per-state sets: " + std::to_string(count) + " of " +
+                           std::to_string(total) + " logs have no state channel (first: " + first +
+                           "); they are recognized with the locked set (the base map with its "
+                           "locked: overrides) alone\n");
+}
+
 recognizer::ParamSets recognizer_param_sets(const std::string& params_file,
                                             const std::vector<std::string>& sets,
                                             const recognizer::Params& base) {

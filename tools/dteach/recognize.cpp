@@ -80,12 +80,8 @@ void run_recognize(const RecognizeArgs& args) {
   if (!without_state.empty()) {
     // One note for the run, not one per log: a dataset of plain logs would repeat it.
     const log::LogRef& first = *without_state.front();
-    write_stream(stderr, "dteach: note: per-state sets: " + std::to_string(without_state.size()) +
-                             " of " + std::to_string(results.size()) +
-                             " logs have no state channel (first: file '" + first.file.string() +
-                             "', log '" + first.log +
-                             "'); they are recognized with the locked set (the base map with "
-                             "its locked: overrides) alone\n");
+    note_locked_only(without_state.size(), results.size(),
+                     "file '" + first.file.string() + "', log '" + first.log + "'");
   }
 
   plan.stage_text(args.json_out, events_json_by_state(results, sets, per_state));

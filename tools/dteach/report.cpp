@@ -64,11 +64,7 @@ void run_report(const ReportArgs& args) {
   const auto& s = page.stats;
   if (s.locked_only > 0) {
     // One note for the page, not one per log.
-    write_stream(stderr, "dteach: note: per-state sets: " + std::to_string(s.locked_only) +
-                             " of " + std::to_string(s.logs) +
-                             " logs have no state channel (first: " + s.first_locked_only +
-                             "); they are recognized with the locked set (the base map with its "
-                             "locked: overrides) alone\n");
+    note_locked_only(s.locked_only, s.logs, s.first_locked_only);
   }
   char mb[32];
   std::snprintf(mb, sizeof mb, "%.2f", static_cast<double>(s.bytes) / 1e6);

@@ -105,6 +105,9 @@ CLI::Option* add_progress_flag(CLI::App& cmd, bool& flag);
 [[nodiscard]] recognizer::ParamSets recognizer_param_sets(const std::string& params_file,
                                                           const std::vector<std::string>& sets,
                                                           const recognizer::Params& base = {});
+/// The one stderr note of a run with per-state sets over logs without a state channel: `count`
+/// of `total` logs, `first` naming the first of them.
+void note_locked_only(std::size_t count, std::size_t total, const std::string& first);
 
 /// The robot-model options (`--urdf`, `--calibration`, `--base-link`, `--tip-link`), with the
 /// meaning `dteach estimate` gives them. None given: the library's embedded Panda.
