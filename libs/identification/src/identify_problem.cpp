@@ -419,7 +419,7 @@ Normal accumulate(const model::RobotModel& m, const Prepared& p, const LinkFrict
     ne.atb.noalias() += a.transpose() * b;
     ne.btb += b.squaredNorm();
   };
-  const int threads = static_cast<int>(std::clamp<Eigen::Index>(p.threads, 1, blocks));
+  const int threads = static_cast<int>(std::clamp<Eigen::Index>(p.threads, 1, std::max<Eigen::Index>(blocks, 1)));
   if (threads <= 1) {
     Regressor reg(m);
     RowMatrix y(n, cols);

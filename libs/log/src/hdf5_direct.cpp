@@ -119,6 +119,9 @@ bool decode(const Job& job) noexcept {
 
 long long direct_chunks_decoded() noexcept { return g_decoded.load(); }
 
+/// Largest chunk decoded directly [bytes]; the writer's default, 4096 rows, is a few hundred kB.
+constexpr std::size_t kMaxDirectChunkBytes = std::size_t{64} << 20;
+
 std::optional<ChunkPlan> plan_direct(const Dataset& d, hid_t mem_type, int cols) {
   if (!direct_enabled()) return std::nullopt;
   const std::size_t rank = cols > 0 ? 2 : 1;
@@ -137,6 +140,9 @@ std::optional<ChunkPlan> plan_direct(const Dataset& d, hid_t mem_type, int cols)
   plan.elem = H5Tget_size(d.type.get());
   plan.row_bytes = plan.elem * (rank == 2 ? static_cast<std::size_t>(cols) : 1);
   if (plan.elem == 0) return std::nullopt;
+  // The decode buffer holds one whole chunk: a chunk far larger than any dteach writer makes (a
+  // crafted file may claim up to HDF5's 4 GiB) is left to H5Dread rather than allocated here.
+  if (plan.chunk_bytes() > kMaxDirectChunkBytes) return std::nullopt;
   // Only shuffle then deflate (either, both or none): the pipeline the chunks are decoded by.
   const int filters = H5Pget_nfilters(dcpl.get());
   if (filters < 0 || filters > 2) return std::nullopt;
