@@ -29,6 +29,6 @@ for f in huge big ctrl cell; do
   all=$(wc -c <"$work/err")
   clean=$(LC_ALL=C tr -d '\000-\011\013-\037\177' <"$work/err" | wc -c)
   [ "$all" -eq "$clean" ] || fail "$f: $((all - clean)) control bytes in the message: $raw"
-  printf '%s' "$raw" | grep -q "$f.csv" || fail "$f: the file is not named: $raw"
+  grep -q "$f.csv" <<<"$raw" || fail "$f: the file is not named: $raw"
   echo "ok $f: $raw"
 done

@@ -54,8 +54,10 @@ echo "identical events and scores from $n inputs"
 "$dteach" convert "$s/bag_db3" -o "$tmp/js.csv" --topic /joint_states --time receive
 grep -q '^# ros_topic: /joint_states$' "$tmp/js.csv" || fail "convert --topic: $(head -12 "$tmp/js.csv")"
 grep -q '^# ros_time: receive time$' "$tmp/js.csv" || fail "convert --time receive"
-head -20 "$tmp/js.csv" | grep -q '^t,q1,.*,tau_J7$' || fail "a JointState log has q, dq and tau_J"
-"$dteach" inspect "$s/bag_zstd" --json - | grep -q '"format": "rosbag"' || fail "inspect format"
+# Not `head | grep -q`: under pipefail, head dies of SIGPIPE once grep has its match.
+grep -q '^t,q1,.*,tau_J7$' <(head -20 "$tmp/js.csv") || fail "a JointState log has q, dq and tau_J"
+inspected=$("$dteach" inspect "$s/bag_zstd" --json -) || fail "inspect $s/bag_zstd"
+grep -q '"format": "rosbag"' <<<"$inspected" || fail "inspect format"
 
 # Malformed bags: exit 2 and one line naming the file and the place.
 expect_error() {  # expect_error INPUT SUBSTRING [ARGS...]

@@ -37,8 +37,8 @@ skipped=$(grep -c '^dteach: skipped: ' "$work/err")
 for f in b-cut.csv c-cut.h5 d-empty.csv; do
   grep -q "$f" "$work/err" || fail "--keep-going: $f not reported"
 done
-printf '%s' "$out" | grep -q "dteach score: 2 logs" || fail "--keep-going: expected 2 logs scored: $out"
-printf '%s' "$out" | grep -q "skipped (unreadable, --keep-going): 3" || fail "--keep-going: report lacks the skipped count"
+grep -q "dteach score: 2 logs" <<<"$out" || fail "--keep-going: expected 2 logs scored: $out"
+grep -q "skipped (unreadable, --keep-going): 3" <<<"$out" || fail "--keep-going: report lacks the skipped count"
 n=$(python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(len(d['skipped']), len(d['logs']))" "$work/s.json") \
   || fail "JSON unreadable"
 [ "$n" = "3 2" ] || fail "JSON: skipped/logs = $n, expected 3 2"

@@ -29,7 +29,7 @@ check() {
   err=$("$dteach" "$@" 2>&1 >/dev/null)
   rc=$?
   lines=$(printf '%s\n' "$err" | grep -c .)
-  if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] || ! printf '%s' "$err" | grep -q "^dteach: error: .*No space left on device"; then
+  if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] || ! grep -q "^dteach: error: .*No space left on device" <<<"$err"; then
     echo "FAIL $name: expected exit 2 and one 'No space left on device' line, got exit $rc: $err"
     bad=1
   fi
