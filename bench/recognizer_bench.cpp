@@ -132,24 +132,39 @@ BENCHMARK(BM_RecognizerBlockIdle)->Unit(benchmark::kMillisecond);
 // vectorize and overlap; nothing else is computed). It reads exactly the bytes the block path
 // must read, 8 + 2 * 7 * 8 = 120 B per sample: the block path reads every t, dq and tau_ext value
 // once in its scan (dq for the finiteness of ||dq||^2, which decides whether step() would skip
-// the row), plus, from cache, the last s seconds again when it rebuilds the window.
+// the row), plus, from cache, the last s seconds again when it rebuilds the window. Each array is
+// summed on its own, with a software prefetch kAhead values ahead as the block path's scan has:
+// without it the hardware prefetcher alone kept the plain sum below what the scan reached.
+template <bool kPrefetch>
 double sum(const std::vector<double>& x) {
+  constexpr size_t kAhead = 1024;  // [values]: 8 KiB
   double a[8] = {};
   size_t i = 0;
-  for (; i + 8 <= x.size(); i += 8)
+  for (; i + 8 <= x.size(); i += 8) {
+    if constexpr (kPrefetch) {
+      if (i + kAhead < x.size()) __builtin_prefetch(&x[i + kAhead]);
+    }
     for (size_t k = 0; k < 8; ++k) a[k] += x[i + k];
+  }
   for (; i < x.size(); ++i) a[0] += x[i];
   return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
 }
 
-void BM_MemoryBound(benchmark::State& state) {
+template <bool kPrefetch>
+void memory_bound(benchmark::State& state) {
   const Data& d = data();
   for (auto _ : state) {
-    double s = sum(d.t) + sum(d.dq) + sum(d.f);
+    double s = sum<kPrefetch>(d.t) + sum<kPrefetch>(d.dq) + sum<kPrefetch>(d.f);
     benchmark::DoNotOptimize(s);
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(d.n));
 }
+
+/// The bound the block path is held to (issue 19: >= 85 %): the prefetching sum.
+void BM_MemoryBound(benchmark::State& state) { memory_bound<true>(state); }
 BENCHMARK(BM_MemoryBound)->Unit(benchmark::kMillisecond);
+/// The same sum left to the hardware prefetcher (the bound as first defined).
+void BM_MemoryBoundPlain(benchmark::State& state) { memory_bound<false>(state); }
+BENCHMARK(BM_MemoryBoundPlain)->Unit(benchmark::kMillisecond);
 
 }  // namespace

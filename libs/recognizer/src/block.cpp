@@ -21,6 +21,9 @@ using detail::kTimeEps;
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMax = std::numeric_limits<double>::max();
+/// How far ahead of its row the scan asks for rows [rows]: three interleaved streams, restarted
+/// after every candidate, leave the hardware prefetcher behind (bench_recognizer).
+constexpr std::size_t kAheadRows = 128;
 }  // namespace
 
 /// Rows [begin, ...) of the current block whose s-window updates are not applied yet.
@@ -69,6 +72,18 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
   const std::size_t m = dof * kScanRows;
   const auto chunks = [&](const auto& also) {
     for (; i + kScanRows <= n; i += kScanRows) {
+#if defined(__GNUC__)
+      // The chunk kAheadRows ahead: one request per cache line of each array.
+      if (i + kAheadRows + kScanRows <= n) {
+        const char* v = reinterpret_cast<const char*>(V + (i + kAheadRows) * dof);
+        const char* f = reinterpret_cast<const char*>(F + (i + kAheadRows) * dof);
+        for (std::size_t b = 0; b < m * sizeof(double); b += 64) {
+          __builtin_prefetch(v + b);
+          __builtin_prefetch(f + b);
+        }
+        __builtin_prefetch(T + i + kAheadRows);
+      }
+#endif
       if (!detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m)) return;
       double dt = T[i] - tp;
       bool finite = std::fabs(T[i]) <= kMax;

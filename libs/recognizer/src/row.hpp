@@ -55,32 +55,39 @@ inline void window_terms(double v2, double f2, double dt, double& cv, double& cf
 /// every row's ||dq||^2 (at most kMaxJoints squares), is then finite [(rad/s)^2].
 inline constexpr double kFastSquares = 1e300;
 
-/// The idle scan's test of kScanRows rows at once, m values each of dq and f (m a multiple of 4):
+/// The idle scan's test of kScanRows rows at once, m values each of dq and f (m a multiple of 8):
 /// every |f[q]| <= limit[q] and the squares of dq sum below kFastSquares; false on NaN or Inf.
 /// Branch-free; `limit` 16-byte aligned. The SSE2 form uses 7 instructions per two columns where
-/// the auto-vectorizer leaves this NaN-aware all-of reduction scalar; both forms give the same
-/// answer except when a chunk's squares sum within rounding of kFastSquares (a bound with
-/// margin either way: a row then simply goes through step()).
+/// the auto-vectorizer leaves this NaN-aware all-of reduction scalar, and four sums so that the
+/// adds' latency stays under the time the values take to arrive from memory; both forms give the
+/// same answer except when a chunk's squares sum within rounding of kFastSquares (a bound with
+/// margin either way: a row then simply goes through step()). Always inlined: as a call, the
+/// scan spent a third of its time on it.
 template <bool kSimd = kSse2>
-inline bool all_within(const double* dq, const double* f, const double* limit,
+[[gnu::always_inline]] inline bool all_within(const double* dq, const double* f, const double* limit,
                        std::size_t m) noexcept {
 #if defined(__SSE2__)
   if constexpr (kSimd) {
     const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
-    __m128d ok = _mm_castsi128_pd(_mm_set1_epi64x(-1));
-    __m128d s0 = _mm_setzero_pd();
-    __m128d s1 = _mm_setzero_pd();
-    for (std::size_t q = 0; q + 4 <= m; q += 4) {
-      const __m128d a0 = _mm_loadu_pd(dq + q);
-      const __m128d a1 = _mm_loadu_pd(dq + q + 2);
-      s0 = _mm_add_pd(s0, _mm_mul_pd(a0, a0));
-      s1 = _mm_add_pd(s1, _mm_mul_pd(a1, a1));
+    __m128d ok0 = _mm_castsi128_pd(_mm_set1_epi64x(-1));
+    __m128d ok1 = ok0;
+    __m128d s[4] = {_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd()};
+    for (std::size_t q = 0; q + 8 <= m; q += 8) {
+      for (std::size_t k = 0; k < 4; ++k) {
+        const __m128d a = _mm_loadu_pd(dq + q + 2 * k);
+        s[k] = _mm_add_pd(s[k], _mm_mul_pd(a, a));
+      }
       const __m128d b0 = _mm_and_pd(_mm_loadu_pd(f + q), abs_mask);
       const __m128d b1 = _mm_and_pd(_mm_loadu_pd(f + q + 2), abs_mask);
-      ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmple_pd(b0, _mm_load_pd(limit + q)),
-                                     _mm_cmple_pd(b1, _mm_load_pd(limit + q + 2))));
+      const __m128d b2 = _mm_and_pd(_mm_loadu_pd(f + q + 4), abs_mask);
+      const __m128d b3 = _mm_and_pd(_mm_loadu_pd(f + q + 6), abs_mask);
+      ok0 = _mm_and_pd(ok0, _mm_and_pd(_mm_cmple_pd(b0, _mm_load_pd(limit + q)),
+                                       _mm_cmple_pd(b1, _mm_load_pd(limit + q + 2))));
+      ok1 = _mm_and_pd(ok1, _mm_and_pd(_mm_cmple_pd(b2, _mm_load_pd(limit + q + 4)),
+                                       _mm_cmple_pd(b3, _mm_load_pd(limit + q + 6))));
     }
-    ok = _mm_and_pd(ok, _mm_cmplt_pd(_mm_add_pd(s0, s1), _mm_set1_pd(kFastSquares)));
+    const __m128d sum = _mm_add_pd(_mm_add_pd(s[0], s[1]), _mm_add_pd(s[2], s[3]));
+    const __m128d ok = _mm_and_pd(_mm_and_pd(ok0, ok1), _mm_cmplt_pd(sum, _mm_set1_pd(kFastSquares)));
     return _mm_movemask_pd(ok) == 3;
   }
 #endif
