@@ -54,7 +54,7 @@ def python_rate(n, repeats):
 def cxx_rate(exe):
     """Best rates of Google Benchmark's repetitions [samples/s]: items_per_second (CPU time, as
     Google Benchmark counts it) and items over the iterations' real time."""
-    out = subprocess.run([exe, "--benchmark_filter=BM_RecognizerStep", "--benchmark_format=json",
+    out = subprocess.run([exe, "--benchmark_filter=BM_RecognizerBlock$", "--benchmark_format=json",
                           "--benchmark_repetitions=3"], capture_output=True, text=True, check=True)
     runs = [b for b in json.loads(out.stdout)["benchmarks"] if b.get("run_type") == "iteration"]
     cpu = max(b["items_per_second"] for b in runs)
@@ -75,9 +75,9 @@ def main():
         return 1
     cxx_cpu, cxx_wall = cxx_rate(args.cxx)
     py_cpu, py_wall, events = python_rate(args.samples, args.repeats)
-    print(f"python dteach.recognize: {py_cpu / 1e6:.1f} M samples/s CPU, {py_wall / 1e6:.1f} M/s wall "
+    print(f"python dteach.recognize:    {py_cpu / 1e6:.1f} M samples/s CPU, {py_wall / 1e6:.1f} M/s wall "
           f"({args.samples:.0e} samples, {events} events, best of {args.repeats})")
-    print(f"C++ Recognizer::step:    {cxx_cpu / 1e6:.1f} M samples/s CPU, {cxx_wall / 1e6:.1f} M/s wall "
+    print(f"C++ Recognizer::step_block: {cxx_cpu / 1e6:.1f} M samples/s CPU, {cxx_wall / 1e6:.1f} M/s wall "
           "(bench_recognizer, best of 3)")
     # CPU time is the figure that does not depend on what else the machine runs.
     print(f"ratio C++ / Python: {cxx_cpu / py_cpu:.3f} by CPU time, {cxx_wall / py_wall:.3f} by wall "

@@ -75,17 +75,15 @@ int check_shapes(const Array& t, const Array& dq, const Array& tau) {
   return static_cast<int>(dq.shape(1));
 }
 
-/// Streams rows [0, n) through `r`; called without the GIL.
+/// Rows [0, n) through `r` by its block path (the events step() would give, row for row);
+/// called without the GIL.
 void run(recognizer::Recognizer& r, const double* t, const double* dq, const double* tau,
          py::ssize_t n, std::vector<Event>& out) {
-  const auto dof = static_cast<std::size_t>(r.dof());
-  for (py::ssize_t i = 0; i < n; ++i) {
-    const auto row = static_cast<std::size_t>(i) * dof;
-    if (auto e = r.step({t[i], std::span<const double>(dq + row, dof),
-                         std::span<const double>(tau + row, dof)})) {
-      out.push_back(*e);
-    }
-  }
+  const auto rows = static_cast<std::size_t>(n);
+  const auto values = rows * static_cast<std::size_t>(r.dof());
+  r.step_block({std::span<const double>(t, rows), std::span<const double>(dq, values),
+                std::span<const double>(tau, values)},
+               out);
 }
 
 py::dict recognize_arrays(const Array& t, const Array& dq, const Array& tau, const py::handle& params,

@@ -89,6 +89,14 @@ def test_streaming_equals_batch():
     r.reset()
     parts = [r.feed(lg.t[i:i + 777], lg.dq[i:i + 777], lg.tau_ext[i:i + 777]) for i in range(0, len(lg), 777)]
     assert events_equal(np.concatenate(parts), batch)
+    # feed() runs the block path and step() the per-sample one; they continue each other's state.
+    r.reset()
+    h = len(lg) // 2
+    fed = r.feed(lg.t[:h], lg.dq[:h], lg.tau_ext[:h])
+    rest = [e for i in range(h, len(lg)) if (e := r.step(lg.t[i], lg.dq[i], lg.tau_ext[i])) is not None]
+    assert r.samples == len(lg) and len(fed) + len(rest) == len(batch) and len(fed) > 0 and rest
+    assert [e.t_decided for e in rest] == list(batch["t_decided"][len(fed):])
+    assert [e.int_v for e in rest] == list(batch["int_v"][len(fed):])
 
 
 def test_params():
