@@ -152,6 +152,36 @@ TEST_F(AtomicFileTest, AdoptedTemporaryIsRenamedAtCommit) {
   EXPECT_EQ(entries(dir_), 1u);
 }
 
+// A file a writer may create beside its temporary (a CSV log's labels sidecar) is in the set
+// before it exists: renamed when written, the old target removed when not, gone on failure.
+TEST_F(AtomicFileTest, TemporaryAdoptedBeforeItIsWritten) {
+  write_text_file_atomic(dir_ / "side.txt", "old");
+  {
+    OutputSet outs;
+    outs.adopt_if_written(dir_ / "side.tmp", dir_ / "side.txt");
+    write_text_file_atomic(dir_ / "side.tmp", "new");
+    outs.commit();
+  }
+  EXPECT_EQ(slurp(dir_ / "side.txt"), "new");
+  EXPECT_EQ(entries(dir_), 1u);
+  {
+    OutputSet outs;  // not committed: what the writer made goes
+    outs.adopt_if_written(dir_ / "side.tmp", dir_ / "side.txt");
+    write_text_file_atomic(dir_ / "side.tmp", "lost");
+  }
+  EXPECT_EQ(slurp(dir_ / "side.txt"), "new");
+  EXPECT_EQ(entries(dir_), 1u);
+  {
+    OutputSet outs;  // never written: the old target describes another run and goes at commit
+    outs.adopt_if_written(dir_ / "side.tmp", dir_ / "side.txt");
+    write_text_file_atomic(outs.add(dir_ / "main.txt"), "m");
+    outs.commit();
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "side.txt"));
+  EXPECT_EQ(slurp(dir_ / "main.txt"), "m");
+  EXPECT_EQ(entries(dir_), 1u);
+}
+
 }  // namespace
 }  // namespace dteach
 

@@ -146,10 +146,14 @@ OutputSet::OutputSet(std::filesystem::path dir) : dir_(std::move(dir)) {
       throw IoError("output '" + dir_.string() + "' exists and is not a directory");
     return;
   }
-  std::filesystem::create_directories(dir_, ec);
-  if (ec) throw IoError("cannot create directory '" + dir_.string() + "': " + ec.message());
-  created_dir_ = true;
+  // Registered first: a signal just after the directory appears must remove it too.
   signal_slot_ = detail::register_temporary(dir_);
+  std::filesystem::create_directories(dir_, ec);
+  if (ec) {
+    detail::unregister_temporary(std::exchange(signal_slot_, -1));
+    throw IoError("cannot create directory '" + dir_.string() + "': " + ec.message());
+  }
+  created_dir_ = true;
 }
 
 OutputSet::~OutputSet() {
@@ -163,23 +167,39 @@ OutputSet::~OutputSet() {
 
 const std::filesystem::path& OutputSet::add(const std::filesystem::path& target) {
   outs_.push_back(std::make_unique<AtomicOutput>(target));
+  optional_.push_back(false);
   return outs_.back()->temp_path();
 }
 
 void OutputSet::adopt(const std::filesystem::path& temp, const std::filesystem::path& target) {
   outs_.push_back(std::make_unique<AtomicOutput>(target, temp));
+  optional_.push_back(false);
+}
+
+void OutputSet::adopt_if_written(const std::filesystem::path& temp,
+                                 const std::filesystem::path& target) {
+  outs_.push_back(std::make_unique<AtomicOutput>(target, temp));
+  optional_.push_back(true);
 }
 
 void OutputSet::remove_stale(const std::filesystem::path& target) { stale_.push_back(target); }
 
 void OutputSet::commit() {
   const detail::SignalBlock whole;  // a signal cannot cut the renames short (interrupt.hpp)
-  for (auto& o : outs_) {
+  std::vector<bool> written(outs_.size());
+  for (std::size_t i = 0; i < outs_.size(); ++i) {
     std::error_code ec;
-    if (!std::filesystem::exists(o->temp_path(), ec))
-      throw IoError("output '" + o->target().string() + "' was not written");
+    written[i] = std::filesystem::exists(outs_[i]->temp_path(), ec);
+    if (!written[i] && !optional_[i])
+      throw IoError("output '" + outs_[i]->target().string() + "' was not written");
   }
-  for (auto& o : outs_) o->commit();
+  for (std::size_t i = 0; i < outs_.size(); ++i) {
+    if (written[i]) {
+      outs_[i]->commit();
+    } else {
+      stale_.push_back(outs_[i]->target());
+    }
+  }
   committed_ = true;
   detail::unregister_temporary(std::exchange(signal_slot_, -1));
   for (const std::filesystem::path& p : stale_) {

@@ -137,37 +137,29 @@ std::vector<fs::path> input_files(std::span<const fs::path> paths) {
 }
 
 namespace {
-/// After a CSV was written at `temp` (a temporary of `outs` for `target`): its sidecar joins the
-/// set, or an old sidecar of `target` is removed at commit.
-void stage_sidecar(OutputSet& outs, const fs::path& target, const fs::path& temp) {
-  const fs::path temp_labels = csv_labels_path(temp);
-  std::error_code ec;
-  if (fs::exists(temp_labels, ec)) {
-    outs.adopt(temp_labels, csv_labels_path(target));
-  } else {
-    // An old sidecar would give the new log labels it does not have.
-    outs.remove_stale(csv_labels_path(target));
-  }
+/// A temporary of `outs` for the CSV log `target`, with the labels sidecar its writer derives
+/// from it already in the set: a signal or an error while writing removes it too, and an old
+/// sidecar of `target` goes at commit when the new log has none (it would give the log labels it
+/// does not have).
+fs::path add_csv(OutputSet& outs, const fs::path& target) {
+  const fs::path temp = outs.add(target);
+  outs.adopt_if_written(csv_labels_path(temp), csv_labels_path(target));
+  return temp;
 }
 }  // namespace
 
 void stage_csv(OutputSet& outs, const fs::path& target, const JointLog& log) {
-  const fs::path temp = outs.add(target);
-  write_csv(temp, log);
-  stage_sidecar(outs, target, temp);
+  write_csv(add_csv(outs, target), log);
 }
 
 void stage_csv(OutputSet& outs, const fs::path& target, LogReader& reader, Index block_rows,
                CsvWriteOptions options) {
-  const fs::path temp = outs.add(target);
-  {
-    const LogHeader& h = reader.header();
-    CsvWriter writer(temp, h.meta, h.layout, options);
-    SampleBlock block;
-    while (reader.next(block, block_rows)) writer.append(block);
-    writer.commit(h.labels);
-  }
-  stage_sidecar(outs, target, temp);
+  const fs::path temp = add_csv(outs, target);
+  const LogHeader& h = reader.header();
+  CsvWriter writer(temp, h.meta, h.layout, options);
+  SampleBlock block;
+  while (reader.next(block, block_rows)) writer.append(block);
+  writer.commit(h.labels);
 }
 
 std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options) {

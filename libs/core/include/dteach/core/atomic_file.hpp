@@ -95,6 +95,11 @@ class OutputSet {
   [[nodiscard]] const std::filesystem::path& add(const std::filesystem::path& target);
   /// `temp` (already written) becomes `target` at commit().
   void adopt(const std::filesystem::path& temp, const std::filesystem::path& target);
+  /// `temp`, which a writer may create (a CSV log's labels sidecar beside its temporary), is
+  /// removed from now on if the set fails or a signal ends the run; at commit() it becomes
+  /// `target` if it was written, else an existing `target` is removed (it would describe another
+  /// run). Called before the writer starts, so no moment leaves it unregistered.
+  void adopt_if_written(const std::filesystem::path& temp, const std::filesystem::path& target);
   /// `target` is not produced by this run: an existing file there is removed at commit().
   void remove_stale(const std::filesystem::path& target);
   /// Renames every temporary onto its target, then removes the stale targets (IoError).
@@ -106,6 +111,7 @@ class OutputSet {
   int signal_slot_ = -1;  ///< the created directory, for removal on a signal (interrupt.hpp)
   bool committed_ = false;
   std::vector<std::unique_ptr<AtomicOutput>> outs_;
+  std::vector<bool> optional_;  ///< per outs_ entry: from adopt_if_written()
   std::vector<std::filesystem::path> stale_;
 };
 
