@@ -72,6 +72,17 @@ string(JSON realism GET "${out}" 0 metadata sim_realism)
 if(NOT realism MATCHES "^profile panda, ")
   message(FATAL_ERROR "synth scenario with realism: panda does not record it: '${realism}'")
 endif()
+# The key's profile file is an input of the run: -o cannot replace it, not even with --force (a
+# symlink named like a log output is still the profile).
+file(WRITE ${OUT}/file-3c.yaml "${scenario}\nrealism: offsets.yaml\n")
+file(CREATE_LINK ${OUT}/offsets.yaml ${OUT}/offsets-link.h5 SYMBOLIC)
+dteach_refused("offsets-link\\.h5.*refusing to overwrite an input" synth scenario ${OUT}/file-3c.yaml
+               --seed 1 -o ${OUT}/offsets-link.h5 --force)
+dteach_run(synth scenario ${OUT}/file-3c.yaml --seed 1 -o ${OUT}/sc3.h5)
+file(READ ${OUT}/offsets.yaml profile_after)
+if(NOT profile_after MATCHES "^realism:\n  name: offsets only")
+  message(FATAL_ERROR "the realism profile file was replaced: ${profile_after}")
+endif()
 file(WRITE ${OUT}/bad-3c.yaml "${scenario}\nrealism: nothere.yaml\n")
 dteach_refused("nothere.yaml" synth scenario ${OUT}/bad-3c.yaml --seed 1 -o ${OUT}/sc2.h5)
 dteach_absent(${OUT}/sc2.h5)

@@ -68,6 +68,12 @@ TEST(Realism, BadFilesAreOneLineErrors) {
             std::string::npos)
       << message_of("realism:\n  model_error: {link_mass: 0.8}\n");
   EXPECT_NE(message_of("other: 1\n").find("expected a top-level 'realism:' map"), std::string::npos);
+  // The name is recorded in every log's one-line metadata: a line break in it is refused at its
+  // key, shown escaped.
+  const std::string m = message_of("realism:\n  name: \"two\\nlines\"\n");
+  EXPECT_NE(m.find("realism.name: 'two\\nlines': expected one line of text"), std::string::npos) << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  EXPECT_NE(message_of("realism:\n  name: \" padded\"\n").find("realism.name"), std::string::npos);
 }
 
 TEST(Realism, DrawsAreDeterministicPerSeedAndWithinTheProfile) {

@@ -86,7 +86,7 @@ void run_closed(const ReplayArgs& a) {
   OutputPlan plan(a.force);
   plan.hdf5(hdf5_write_options(a.compression));
   plan.input(a.trajectory).input(a.scenario).input(sim::controller_file(sc));
-  plan.inputs(a.model.files()).inputs(realism_files(a.realism)).input(a.params_file);
+  plan.inputs(a.model.files()).inputs(realism_files(sc, a.realism)).input(a.params_file);
   plan_session_outputs(plan, dir, {log_out, tl_out, st_out}, a.timeline);
   const std::optional<model::RobotModel> m = load_model(a.model);
   const sim::ReplaySummary sum = sim::RunReplay(sc, traj, o, model_ptr(m));

@@ -50,18 +50,10 @@ struct SignalsArgs {
   bool resonance_per_log = false;
 };
 
-/// "LO,HI" of a range flag; ConfigError naming the flag otherwise. Order and bounds are
-/// SignalOptions::validate()'s.
-Range parse_range(const std::string& flag, const std::string& text) {
-  const auto comma = text.find(',');
-  const std::optional<double> lo = parse_finite(text.substr(0, comma));
-  const std::optional<double> hi =
-      comma == std::string::npos ? std::nullopt : parse_finite(text.substr(comma + 1));
-  if (!lo || !hi) {
-    throw ConfigError("synth signals " + flag + ": '" + display_value(text) +
-                      "': expected LO,HI (two finite numbers)");
-  }
-  return {*lo, *hi};
+/// "LO,HI" of a range flag (order and bounds are SignalOptions::validate()'s).
+Range parse_range(const std::string& flag, const std::string& text, const std::string& example) {
+  const auto [lo, hi] = parse_lo_hi("synth signals", flag, text, example);
+  return {lo, hi};
 }
 
 void run_signals(const SignalsArgs& args) {
@@ -73,14 +65,14 @@ void run_signals(const SignalsArgs& args) {
   if (args.rate_opt->count() > 0) o.rate_hz = args.rate_hz;
   if (args.jitter_opt->count() > 0) o.jitter = args.jitter;
   if (!args.second_ratio.empty())
-    o.tap.second_ratio = parse_range("--second-ratio", args.second_ratio);
+    o.tap.second_ratio = parse_range("--second-ratio", args.second_ratio, "0.4,1.1");
   if (!args.resonance_hz.empty())
-    o.tap.resonance_hz = parse_range("--resonance-hz", args.resonance_hz);
+    o.tap.resonance_hz = parse_range("--resonance-hz", args.resonance_hz, "30,45");
   if (!args.damping_ratio.empty()) {
-    o.tap.damping_ratio = parse_range("--damping-ratio", args.damping_ratio);
+    o.tap.damping_ratio = parse_range("--damping-ratio", args.damping_ratio, "0.05,0.1");
   }
   if (!args.fast_interval.empty()) {
-    o.tap.fast_interval = parse_range("--fast-interval", args.fast_interval);
+    o.tap.fast_interval = parse_range("--fast-interval", args.fast_interval, "0.04,0.08");
   }
   if (args.fast_opt->count() > 0) o.events.fast_double_tap = {args.fast_double_taps, -1};
   if (args.resonance_per_log) o.tap.resonance_per_log = true;
@@ -138,7 +130,7 @@ void run_scenario(const ScenarioArgs& args) {
   OutputPlan plan(args.force);
   plan.hdf5(hdf5_write_options(args.compression));
   plan.input(args.file).input(sim::controller_file(sc)).inputs(args.model.files());
-  plan.inputs(realism_files(args.realism));
+  plan.inputs(realism_files(sc, args.realism));
   plan.log(out, kind);
   const std::optional<model::RobotModel> m = load_model(args.model);
   const sim::ScenarioSummary summary = sim::Simulate(sc, model_ptr(m));

@@ -46,6 +46,12 @@ std::vector<std::filesystem::path> realism_files(const std::string& value) {
   return {std::filesystem::path(value)};
 }
 
+std::vector<std::filesystem::path> realism_files(const sim::Scenario& sc, const std::string& value) {
+  if (!value.empty()) return realism_files(value);
+  if (sc.realism_path.empty()) return {};
+  return {sc.realism_path};
+}
+
 sim::Scenario scenario_with_realism(const std::filesystem::path& file, const std::string& value) {
   if (value.empty()) return sim::load_scenario(file);
   return sim::load_scenario(file, value, realism_profile(value));

@@ -22,6 +22,10 @@ CLI::Option* add_realism_option(CLI::App& cmd, std::string& value, const std::st
 [[nodiscard]] sim::RealismProfile realism_profile(const std::string& value);
 /// The files `value` reads (none for the built-in names), for the output rule.
 [[nodiscard]] std::vector<std::filesystem::path> realism_files(const std::string& value);
+/// The realism files a run of scenario `sc` reads: the given --realism's (non-empty `value`),
+/// else the profile file its `realism:` key named.
+[[nodiscard]] std::vector<std::filesystem::path> realism_files(const sim::Scenario& sc,
+                                                               const std::string& value);
 /// The scenario `file`, a given --realism (non-empty `value`) replacing its `realism:` key: the
 /// key's file is then not looked up (the option wins even when it is missing); "" keeps the key.
 [[nodiscard]] sim::Scenario scenario_with_realism(const std::filesystem::path& file,

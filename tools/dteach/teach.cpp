@@ -72,7 +72,7 @@ void run(const TeachArgs& a) {
   OutputPlan plan(a.force);
   plan.hdf5(hdf5_write_options(a.compression));
   plan.input(a.scenario).input(sim::controller_file(sc)).input(a.params_file);
-  plan.inputs(a.model.files()).inputs(realism_files(a.realism));
+  plan.inputs(a.model.files()).inputs(realism_files(sc, a.realism));
   plan_session_outputs(plan, dir, {log_out, tl_out, traj_out}, a.timeline);
 
   const std::optional<model::RobotModel> m = load_model(a.model);

@@ -2,6 +2,7 @@
 // its YAML, the per-run draw of the plant and the sensor, and the estimator's per-period view.
 #include "dteach/sim/realism.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -105,6 +106,16 @@ RealismProfile parse_realism(std::string_view text, const std::string& origin) {
     const std::string p = p0 + "." + k;
     if (k == "name") {
       r.name = yaml::scalar(n, origin, p, "a string");
+      // It goes into every log's metadata (sim_realism), which is one line of text.
+      const auto bad = std::find_if(r.name.begin(), r.name.end(), [](char c) {
+        return static_cast<unsigned char>(c) < 0x20 || c == '\x7f';
+      });
+      if (bad != r.name.end() || r.name.empty() || r.name.front() == ' ' || r.name.back() == ' ') {
+        yaml::fail(origin, n, p,
+                   "'" + display_value(r.name, 60) +
+                       "': expected one line of text without control characters or leading / "
+                       "trailing spaces (it is recorded in each log's metadata)");
+      }
     } else if (k == "model_error") {
       yaml::only_keys(n, origin, p, kModelKeys);
       for (const auto& [kk, x] : yaml::entries(n, origin, p)) {

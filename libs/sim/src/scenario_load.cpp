@@ -369,11 +369,13 @@ void load_controller(Scenario& s, const std::filesystem::path& base_dir) {
 }  // namespace
 
 void load_references(Scenario& s, const std::filesystem::path& base_dir) {
+  s.realism_path.clear();
   if (s.realism == "none" || s.realism == "panda") {
     s.realism_profile = load_realism(s.realism);
   } else {
     const std::filesystem::path p(s.realism);
-    s.realism_profile = load_realism((p.is_relative() ? base_dir / p : p).string());
+    s.realism_path = p.is_relative() ? base_dir / p : p;
+    s.realism_profile = load_realism(s.realism_path.string());
   }
   load_controller(s, base_dir);
 }
@@ -389,6 +391,7 @@ Scenario load_scenario(const std::filesystem::path& file, std::string name,
   Scenario s = parse_scenario(read_text_file(file, "scenario file"), file.string());
   s.realism = std::move(name);
   s.realism_profile = std::move(realism);
+  s.realism_path.clear();
   load_controller(s, file.parent_path());
   return s;
 }

@@ -125,6 +125,9 @@ struct Scenario {
   /// The profile load_references() resolved (parse_scenario for none / panda); Simulate() draws
   /// this run's plant and offsets from it and the seed. Absent or disabled: the clean simulation.
   std::optional<RealismProfile> realism_profile;
+  /// The profile file load_references() read for `realism` (an input of the run); empty for
+  /// none / panda and when a command line's --realism replaced the key.
+  std::filesystem::path realism_path;
   /// Per-joint scale for the label's receptor joint: argmax_j max_t |tau_true_j| / scale_j over
   /// the interaction (the recognizer's c1 of Table 2 by default).
   std::vector<double> receptor_scale = {8, 8, 4, 4, 2, 2, 1};
