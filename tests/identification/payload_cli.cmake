@@ -66,9 +66,13 @@ max_abs_tau_ext(${OUT}/cal.h5 via_cal)
 if(NOT via_cal EQUAL with)
   message(FATAL_ERROR "model.payload from the file: ${via_cal} Nm, --payload FILE: ${with} Nm")
 endif()
-# Refusals: --payload-inertia alone, --json with --payload-only.
+# Refusals: --payload-inertia alone, --json with --payload-only, the arm fit's options.
 dteach_refused("--payload-inertia: needs --payload-only" identify ${OUT}/exc.h5
                --init ${SRC}/calibration/panda.yaml -o ${OUT}/x.yaml --payload-inertia)
 dteach_refused("--payload-only: --holdout and --json" identify ${OUT}/exc.h5
                --init ${SRC}/calibration/panda.yaml -o ${OUT}/x.yaml --payload-only --json -)
+# The arm fit's options are refused, not silently ignored.
+dteach_refused("--payload-only: --what, --loss, --threads not used by the payload fit" identify
+               ${OUT}/exc.h5 --init ${SRC}/calibration/panda.yaml -o ${OUT}/x.yaml --payload-only
+               --what inertial --loss huber --threads 2)
 dteach_absent(${OUT}/x.yaml)

@@ -11,6 +11,7 @@
 // held-out logs before and after (identify_report.hpp). With --payload-only every arm parameter
 // is held at --init's and only the flange load is fitted (identify_payload.hpp); the output is a
 // payload file for `--payload FILE`.
+#include <algorithm>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -54,6 +55,7 @@ struct IdentifyArgs {
   std::string threads = "auto";
   bool payload_only = false;     ///< --payload-only: fit the flange load, the arm held
   bool payload_inertia = false;  ///< --payload-inertia: also its inertia (with --payload-only)
+  std::vector<std::string> given;  ///< the options given on the command line (their long names)
 };
 
 identification::IdentifyOptions options(const IdentifyArgs& args, const std::string& init_text) {
@@ -104,6 +106,19 @@ void run_identify_payload(const IdentifyArgs& args) {
   if (!args.holdout.empty() || !args.json.empty()) {
     throw ConfigError("--payload-only: --holdout and --json are not available (the report is the "
                       "summary line; --full-report adds the residuals per joint)");
+  }
+  // The load fit is one small linear least-squares problem on one thread: the arm fit's options
+  // would be silently ignored.
+  std::string ignored;
+  for (const char* name : {"--what", "--friction-model", "--friction-side", "--parameterization",
+                           "--loss", "--loss-scale", "--threads", "--progress"}) {
+    if (std::find(args.given.begin(), args.given.end(), name) != args.given.end())
+      ignored += (ignored.empty() ? "" : ", ") + std::string(name);
+  }
+  if (!ignored.empty()) {
+    throw ConfigError("--payload-only: " + ignored +
+                      " not used by the payload fit (it holds every arm parameter at --init's); "
+                      "drop them or drop --payload-only");
   }
   identification::PayloadIdentifyOptions o;
   o.inertia = args.payload_inertia;
@@ -249,7 +264,11 @@ void register_identify(CLI::App& app) {
                 "With --payload-only: also the load's inertia, when the logs determine it");
   sub->add_flag("--full-report", args->full_report,
                 "Print every parameter with its standard deviation");
-  sub->callback([args] { run_identify(*args); });
+  sub->callback([args, sub] {
+    for (const CLI::Option* o : sub->get_options())
+      if (o->count() > 0 && !o->get_lnames().empty()) args->given.push_back("--" + o->get_lnames()[0]);
+    run_identify(*args);
+  });
 }
 
 }  // namespace dteach::cli
