@@ -9,6 +9,7 @@
 #include <exception>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "dteach/core/error.hpp"
@@ -153,6 +154,20 @@ CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::str
           ""))
       ->type_name("N|auto")
       ->capture_default_str();
+}
+
+std::pair<double, double> parse_lo_hi(const std::string& command, const std::string& option,
+                                      const std::string& text, const std::string& example) {
+  const auto comma = text.find(',');
+  const std::optional<double> lo =
+      comma == std::string::npos ? std::nullopt : parse_finite(text.substr(0, comma));
+  const std::optional<double> hi =
+      comma == std::string::npos ? std::nullopt : parse_finite(text.substr(comma + 1));
+  if (!lo || !hi) {
+    throw ConfigError(command + " " + option + ": '" + display_value(text) +
+                      "': expected LO,HI (two finite numbers, e.g. " + example + ")");
+  }
+  return {*lo, *hi};
 }
 
 int thread_count(const std::string& text) {

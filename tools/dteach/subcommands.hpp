@@ -11,6 +11,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "dteach/behavior/events.hpp"
@@ -85,6 +86,13 @@ CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::str
 /// The count `--threads` names: `auto` = the machine's hardware threads, else N >= 1 (checked
 /// by the option's validator; ConfigError otherwise).
 [[nodiscard]] int thread_count(const std::string& text);
+/// "LO,HI" of a range option: two finite numbers (their order and bounds are for the options'
+/// validate()). ConfigError "<command> <option>: '<text>': expected LO,HI (two finite numbers,
+/// e.g. <example>)" otherwise.
+[[nodiscard]] std::pair<double, double> parse_lo_hi(const std::string& command,
+                                                    const std::string& option,
+                                                    const std::string& text,
+                                                    const std::string& example);
 
 /// A progress callback for a long job (libs' dteach::Progress): a one-line bar with the
 /// percentage, the elapsed time and an ETA, redrawn in place on stderr, when stderr is a terminal

@@ -70,16 +70,8 @@ struct TuneArgs {
 /// "LO,HI" of --dip-range / --s-range (ConfigError naming the option; the bounds themselves are
 /// checked by TuneOptions::validate()).
 tuning::Interval window_range(const std::string& option, const std::string& text) {
-  const auto comma = text.find(',');
-  const std::optional<double> lo =
-      comma == std::string::npos ? std::nullopt : parse_finite(text.substr(0, comma));
-  const std::optional<double> hi =
-      comma == std::string::npos ? std::nullopt : parse_finite(text.substr(comma + 1));
-  if (!lo || !hi) {
-    throw ConfigError("tune " + option + ": '" + display_value(text) +
-                      "': expected LO,HI (two finite numbers, e.g. 0.3,1)");
-  }
-  return {*lo, *hi};
+  const auto [lo, hi] = parse_lo_hi("tune", option, text, "0.3,1");
+  return {lo, hi};
 }
 
 /// c2_mode decay's tau_r [s]: the slowest ringing envelope of the transmission's joints
