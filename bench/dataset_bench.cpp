@@ -3,6 +3,8 @@
 // through scenario indices so every event kind is in the mix. Target: 1000 such scenarios in
 // under a minute on 2 cores, i.e. <= 120 ms of CPU per scenario. Run with
 // --benchmark_repetitions=5 --benchmark_report_aggregates_only=true for the median.
+// Limit: the idle-core scaling: BM_DatasetFile/threads:2 at best half of threads:1's wall time
+//   (target <= 1/1.6).
 //
 // BM_DatasetFile/threads:N: GenerateDataset of 8 such scenarios into an HDF5 file (default
 // compression) with N workers, wall time: the workers simulate and compress, the calling thread

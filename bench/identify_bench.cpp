@@ -1,5 +1,6 @@
 // Identification cost: inertial + friction parameters from 60 s of 1 kHz 7-dof data (the issue's
 // target: under 30 s on this machine). The logs are simulated once, outside the timing.
+// Limit: threads:2 at best half of threads:1's wall time.
 #include <benchmark/benchmark.h>
 
 #include "dteach/model/model.hpp"

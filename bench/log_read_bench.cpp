@@ -1,4 +1,6 @@
 // Streaming read throughput of HDF5 format v1 and CSV logs (LogReader::next), by block size.
+// Limit: the uncompressed read (deflate:0 rows) for HDF5, BM_CsvFromCharsLimit for CSV; target: the
+//   default (deflate:1, direct:1) >= 2x the old (deflate:4, direct:0) on the long log.
 //
 // Writes one 7-joint log (t, q, dq, tau_ext) of DTEACH_BENCH_SAMPLES samples (default 10^7,
 // 1.76 GB of doubles) once per compression setting into a temporary directory, streaming so the

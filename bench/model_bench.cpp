@@ -1,6 +1,8 @@
 // Robot model on the Panda (RobotModel::panda()): cost per call of the Workspace dynamics.
 // Run with --benchmark_repetitions=10 --benchmark_report_aggregates_only=true for medians.
 // Reference (../shared/notes/kdl.md): JntToMass ~1.5 us, one RNE pass ~1.24 us on this machine.
+// Limit: the KDL solvers (BM_Gravity .. BM_Position, through KDL) against the recursive ones
+//   (BM_Recursive*).
 #include <benchmark/benchmark.h>
 
 #include <random>

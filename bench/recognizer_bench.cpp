@@ -1,6 +1,8 @@
 // Recognizer alone, in memory, 7 joints: samples per second through Recognizer::step() (target,
 // issue 19: >= 35 M/s) and Recognizer::step_block() (>= 100 M/s and >= 85 % of BM_MemoryBound,
 // which only sums the same 120 B/sample arrays: the most any pass over them can do here).
+// Limit: BM_MemoryBound (prefetching sum of the same arrays; BM_MemoryBoundPlain without the
+//   prefetch): block path >= 85 % of it.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>

@@ -1,4 +1,5 @@
 // Scoring pipeline cost relative to just reading the log (target: score within 2x of read).
+// Limit: BM_ReadAll, reading the same file (counter x_read of BM_Score: <= 2).
 //
 // Writes once per setting, into a temporary directory removed at exit, one HDF5 file (range(0) =
 // the deflate level with shuffle: 4 = the old default, 1 = today's default) holding one 7-joint log of DTEACH_BENCH_SAMPLES

@@ -1,6 +1,7 @@
 // Closed-loop simulation throughput: steps/s of the 7-dof Panda with the cascade controller and
 // the momentum observer in the loop (target >= 200,000 steps/s on one core), and the parts.
 // Run with --benchmark_repetitions=9 --benchmark_report_aggregates_only=true for the median.
+// Limit: target >= 200,000 steps/s on one core.
 #include <benchmark/benchmark.h>
 
 #include "dteach/model/model.hpp"

@@ -4,6 +4,8 @@
 // with every start through every temperature on one thread (the old schedule), with duplicate
 // starts dropped on one thread, and dropped on all threads. Wall time is the figure (UseRealTime);
 // `cpu_s` is the process CPU time of one run, all threads together.
+// Limit: BM_TuneCi on all threads at best half of dedup:1 on one thread (2 cores); target <= 0.3x
+//   of threads:1/dedup:0.
 #include <benchmark/benchmark.h>
 
 #include <ctime>

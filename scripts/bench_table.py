@@ -4,7 +4,8 @@
 usage: bench_table.py OUT.md JSON...
 
 Each bench/<name>_bench.cpp says what it measures in its opening comment paragraph, and may name
-the limit its figure is compared with in a line starting "// Limit:". The table quotes medians of
+the limit its figure is compared with in a line starting "// Limit:" (continued on the following
+lines of that paragraph). The table quotes medians of
 the repetitions when there are any (single-iteration benchmarks: their one run), with the counters
 the benchmark reports, and the machine the figures come from: figures from another machine, or
 from another run, are not comparable with these.
@@ -18,21 +19,23 @@ import sys
 
 def describe(cpp):
     """The opening comment paragraph, and the Limit: line if any, of a benchmark source."""
-    what, limit = [], ""
+    what, limit = [], []
+    in_limit = False
     with open(cpp, encoding="utf-8") as f:
         for line in f:
             if not line.startswith("//"):
                 break
             text = line[2:].strip()
             if text.startswith("Limit:"):
-                limit = text[len("Limit:"):].strip()
-                continue
+                in_limit = True
+                text = text[len("Limit:"):].strip()
             if not text:
-                if what:
+                if what or limit:
                     break
                 continue
-            what.append(text)
-    return " ".join(what), limit
+            # The Limit: line and its continuation lines end the paragraph.
+            (limit if in_limit else what).append(text)
+    return " ".join(what), " ".join(limit)
 
 
 def cpu_model():
