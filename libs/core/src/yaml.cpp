@@ -105,6 +105,22 @@ void fail(const std::string& origin, const YAML::Node& node, const std::string& 
                    (path.empty() ? "" : display_value(path, 120) + ": ") + what);
 }
 
+void fail_at_field(const std::string& origin, const std::string& message, const std::string& owner,
+                   std::span<const std::pair<std::string, YAML::Node>> fields,
+                   const YAML::Node& fallback) {
+  YAML::Node at = fallback;
+  if (message.starts_with(owner)) {
+    for (const auto& [field, node] : fields) {
+      const std::size_t end = owner.size() + field.size();
+      if (message.compare(owner.size(), field.size(), field) == 0 && message.size() > end &&
+          (message[end] == ' ' || message[end] == '[' || message[end] == ':')) {
+        at = node;
+      }
+    }
+  }
+  throw InputError(where(origin, at) + ": " + message);
+}
+
 std::vector<std::pair<std::string, YAML::Node>> entries(const YAML::Node& node,
                                                         const std::string& origin,
                                                         const std::string& path) {

@@ -149,19 +149,7 @@ void validate_at(const Payload& p, const std::string& origin, const YAML::Node& 
         for (const auto& [ek, ev] : yaml::entries(v, origin, "")) at.emplace_back("inertia." + ek, ev);
       }
     }
-    const std::string msg = e.what();
-    const std::string owner = owner_of(p) + " ";
-    YAML::Node where = n;
-    if (msg.starts_with(owner)) {
-      for (const auto& [field, node] : at) {
-        const std::size_t end = owner.size() + field.size();
-        if (msg.compare(owner.size(), field.size(), field) == 0 && msg.size() > end &&
-            (msg[end] == ' ' || msg[end] == ':')) {
-          where = node;
-        }
-      }
-    }
-    throw InputError(yaml::where(origin, where) + ": " + msg);
+    yaml::fail_at_field(origin, e.what(), owner_of(p) + " ", at, n);
   }
 }
 

@@ -58,19 +58,8 @@ Params parse_params(const std::string& text, const std::string& origin) {
     p.validate();
   } catch (const ConfigError& e) {
     // Validator's "recognizer parameter <field>[...] = ...": the field's line when it was given.
-    const std::string msg = e.what();
-    const std::string owner = "recognizer parameter ";
-    YAML::Node where = *rec;
-    if (msg.starts_with(owner)) {
-      for (const auto& [key, v] : yaml::entries(*rec, origin, "recognizer")) {
-        const std::size_t n = key.size();
-        if (msg.compare(owner.size(), n, key) == 0 && msg.size() > owner.size() + n &&
-            (msg[owner.size() + n] == ' ' || msg[owner.size() + n] == '[')) {
-          where = v;
-        }
-      }
-    }
-    throw InputError(yaml::where(origin, where) + ": " + msg);
+    yaml::fail_at_field(origin, e.what(), "recognizer parameter ",
+                        yaml::entries(*rec, origin, "recognizer"), *rec);
   }
   return p;
 }

@@ -152,15 +152,7 @@ RealismProfile parse_realism(std::string_view text, const std::string& origin) {
     r.validate();
   } catch (const ConfigError& e) {
     // Validator's "realism <name> <field>[ lo|hi] = ...": the field's line when it was given.
-    const std::string msg = e.what();
-    const std::string owner = owner_of(r) + " ";
-    YAML::Node where = *top;
-    if (msg.starts_with(owner)) {
-      for (const auto& [field, node] : at) {
-        if (msg.compare(owner.size(), field.size() + 1, field + " ") == 0) where = node;
-      }
-    }
-    throw InputError(yaml::where(origin, where) + ": " + msg);
+    yaml::fail_at_field(origin, e.what(), owner_of(r) + " ", at, *top);
   }
   return r;
 }

@@ -28,6 +28,15 @@ namespace dteach::yaml {
 [[noreturn]] void fail(const std::string& origin, const YAML::Node& node, const std::string& path,
                        const std::string& what);
 
+/// A validate() refusal `message` ("<owner><field>... = ...", as dteach::Validator words it)
+/// thrown as InputError "<where>: <message>", located at the node of the field it names: the
+/// last of `fields` whose name follows `owner` and is followed by ' ', '[' or ':'; `fallback`
+/// (the section) when none is.
+[[noreturn]] void fail_at_field(const std::string& origin, const std::string& message,
+                                const std::string& owner,
+                                std::span<const std::pair<std::string, YAML::Node>> fields,
+                                const YAML::Node& fallback);
+
 /// The entries of the map `node` in document order. Refuses a node that is not a map, a key that
 /// is not a plain scalar (a list or map as a key), a merge key `<<` (dteach files do not use
 /// them; silently ignoring one would drop its values) and a key given twice.
