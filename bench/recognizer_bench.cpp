@@ -1,8 +1,8 @@
 // Recognizer alone, in memory, 7 joints: samples per second through Recognizer::step() (target,
-// issue 19: >= 35 M/s) and Recognizer::step_block() (>= 100 M/s and >= 85 % of BM_MemoryBound,
-// which only sums the same 120 B/sample arrays: the most any pass over them can do here).
-// Limit: BM_MemoryBound (prefetching sum of the same arrays; BM_MemoryBoundPlain without the
-//   prefetch): block path >= 85 % of it.
+// issue 19: >= 35 M/s) and Recognizer::step_block() (>= 100 M/s and >= 85 % of the memory bound,
+// a pass that only sums the same 120 B/sample arrays: the most any pass over them can do here).
+// Limit: the faster of BM_MemoryBound (a prefetching sum of the same arrays) and
+//   BM_MemoryBoundPlain (the same without prefetch): block path >= 85 % of it.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -135,8 +135,8 @@ BENCHMARK(BM_RecognizerBlockIdle)->Unit(benchmark::kMillisecond);
 // must read, 8 + 2 * 7 * 8 = 120 B per sample: the block path reads every t, dq and tau_ext value
 // once in its scan (dq for the finiteness of ||dq||^2, which decides whether step() would skip
 // the row), plus, from cache, the last s seconds again when it rebuilds the window. Each array is
-// summed on its own, with a software prefetch kAhead values ahead as the block path's scan has:
-// without it the hardware prefetcher alone kept the plain sum below what the scan reached.
+// summed on its own, with and without a software prefetch kAhead values ahead as the block
+// path's scan has (with it, the scan passed the plain sum on some runs).
 template <bool kPrefetch>
 double sum(const std::vector<double>& x) {
   constexpr size_t kAhead = 1024;  // [values]: 8 KiB
@@ -162,7 +162,8 @@ void memory_bound(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(d.n));
 }
 
-/// The bound the block path is held to (issue 19: >= 85 %): the prefetching sum.
+/// The prefetching sum; the bound the block path is held to (issue 19: >= 85 %) is the faster
+/// of this one and the plain one (neither wins on every run).
 void BM_MemoryBound(benchmark::State& state) { memory_bound<true>(state); }
 BENCHMARK(BM_MemoryBound)->Unit(benchmark::kMillisecond);
 /// The same sum left to the hardware prefetcher (the bound as first defined).

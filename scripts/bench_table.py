@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Write bench/README.md from Google Benchmark JSON outputs (called by `scripts/bench --table`).
 
-usage: bench_table.py OUT.md JSON...
+usage: bench_table.py OUT.md JSON...   (scripts/bench --table; or by hand on the build-bench/bench/*.json
+                                       of several runs, each program's section naming its own run)
 
 Each bench/<name>_bench.cpp says what it measures in its opening comment paragraph, and may name
 the limit its figure is compared with in a line starting "// Limit:" (continued on the following
@@ -87,7 +88,8 @@ def main():
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     lines = ["# Benchmarks", "",
              "Written by `scripts/bench --table` (do not edit by hand). Figures are medians of the",
-             "repetitions on the machine below; compare ratios within one table, not across machines.", ""]
+             "repetitions on the machine below; compare ratios within one program's section (one run),",
+             "not across runs or machines: this machine's speed varied by more than 2x between runs.", ""]
     context = None
     sections = []
     for path in files:
@@ -100,6 +102,11 @@ def main():
         sec = [f"## {prog}", "", what, ""]
         if limit:
             sec += [f"Limit: {limit}", ""]
+        # Programs may come from separate runs (scripts/bench NAME... then this script on all the
+        # JSON files): each says when it ran and how loaded the machine was.
+        ctx = doc.get("context", {})
+        sec += [f"Run {ctx.get('date', '?')}, load average at start "
+                f"{', '.join(f'{x:.2f}' for x in ctx.get('load_avg', [])) or '?'}.", ""]
         sec += ["| benchmark | real time | CPU time | counters |", "|---|---|---|---|"]
         for bname, real, cpu, unit, counters in rows_of(doc):
             if real is None:
@@ -112,9 +119,7 @@ def main():
     if context:
         caches = ", ".join(f"L{c['level']} {c['size'] // 1024} KiB" for c in context.get("caches", [])
                            if c.get("type") in ("Data", "Unified")) or "not reported"
-        lines += [f"Machine: {context.get('num_cpus')} x {cpu_model()}, caches {caches}; "
-                  f"load average at start {', '.join(f'{x:.2f}' for x in context.get('load_avg', []))}; "
-                  f"run {context.get('date', '')}.", ""]
+        lines += [f"Machine: {context.get('num_cpus')} x {cpu_model()}, caches {caches}.", ""]
     text = "\n".join(lines + sections).rstrip() + "\n"
     tmp = out + ".tmp-bench"
     with open(tmp, "w", encoding="utf-8") as f:
