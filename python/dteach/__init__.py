@@ -113,18 +113,85 @@ def simulate(scenario, seed=None, model=None):
     return log
 
 
+_TUNE = _dteach._tune_defaults()  # the library's defaults, which are the CLI's
+
+
+def _tune_flag(name, value):
+    if not isinstance(value, (bool, np.bool_)):
+        raise ConfigError(f"tune {name} = {value!r}: expected True or False")
+    return bool(value)
+
+
+def _tune_range(name, value):
+    try:
+        if isinstance(value, (str, bytes)):
+            raise TypeError
+        lo, hi = (float(x) for x in value)
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            raise ValueError
+    except (TypeError, ValueError):
+        raise ConfigError(f"tune {name} = {value!r}: expected (LO, HI), two finite numbers") from None
+    return lo, hi
+
+
+def _tune_threads(value):
+    if isinstance(value, str) and value == "auto":
+        return 0  # the library's "all hardware threads", what the CLI's auto counts
+    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)) \
+            and 1 <= value <= 9999:
+        return int(value)
+    raise ConfigError(f"tune threads = {value!r}: expected a thread count >= 1 or 'auto'")
+
+
 def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, starts=4,
-         columns=None):
+         columns=None, *, margin=_TUNE["margin"], per_state=False, c2_mode=None, tau_r=None,
+         transmission=None, tune_window=_TUNE["tune_window"], dip_range=_TUNE["dip_range"],
+         s_range=_TUNE["s_range"], threads="auto"):
     """Tunes the recognizer's thresholds on labelled logs (paths or Logs), as `dteach tune`:
-    returns a dict with "params" (the tuned dteach.Params), "calibration" (the calibration file's
-    YAML text, with its tuning: provenance), "report" (the `--json` report as a dict), "brief"
-    and "full" (the text reports). prior: Params or a calibration file; fix: "t1,t2" or a list.
+    returns a dict with "params" (the tuned dteach.Params; with per_state a dteach.ParamSets),
+    "calibration" (the calibration file's YAML text, with its tuning: provenance), "report" (the
+    `--json` report as a dict; with per_state {"locked": ..., "force_free": ...}), "brief" and
+    "full" (the text reports). prior: Params, ParamSets (per_state) or a calibration file; fix:
+    "t1,t2" or a list. The keywords are the CLI's options, with its defaults:
+    margin (--margin on|off: the safe-margin stage), per_state (--per-state: the locked and the
+    force-free sets tuned each on its state's samples; a file prior's locked: / force_free:
+    sections are their priors), c2_mode (--c2-mode "constant" or "decay"; None: the prior's),
+    tau_r (--tau-r [s], decay only; None: 2 B / D of the slowest joint of transmission, a
+    calibration file, None: the embedded Panda's), tune_window (--tune-window on|off: dip and s
+    too), dip_range and s_range ((lo, hi) bounds of dip and s [s], with tune_window only),
+    threads (--threads: a count or "auto"; the result does not depend on it).
     The GIL is released while tuning."""
     if fix is not None and not isinstance(fix, str):
         fix = ",".join(fix)
-    command = f"dteach.tune(seed={seed}, val_fraction={val_fraction!r}, fa_weight={fa_weight!r}, starts={starts})"
+    margin = _tune_flag("margin", margin)
+    per_state = _tune_flag("per_state", per_state)
+    tune_window = _tune_flag("tune_window", tune_window)
+    dip_range = _tune_range("dip_range", dip_range)
+    s_range = _tune_range("s_range", s_range)
+    if c2_mode is not None and c2_mode not in ("constant", "decay"):
+        raise ConfigError(f"tune c2_mode = {c2_mode!r}: expected constant or decay")
+    if tau_r is not None:
+        if not isinstance(tau_r, (int, float, np.number)) or isinstance(tau_r, (bool, np.bool_)):
+            raise ConfigError(f"tune tau_r = {tau_r!r}: must be a finite number > 0")
+        tau_r = float(tau_r)
+    if transmission is not None:
+        transmission = os.fspath(transmission)
+    n_threads = _tune_threads(threads)
+    command = f"dteach.tune(seed={seed}, val_fraction={val_fraction!r}, fa_weight={fa_weight!r}, starts={starts}"
+    # As on the CLI's command line, the newer options only when they differ from the default, so
+    # that older calls record the same provenance.
+    for name, value, default in (("margin", margin, _TUNE["margin"]), ("per_state", per_state, False),
+                                 ("c2_mode", c2_mode, None), ("tau_r", tau_r, None),
+                                 ("transmission", transmission, None),
+                                 ("tune_window", tune_window, _TUNE["tune_window"]),
+                                 ("dip_range", dip_range, _TUNE["dip_range"]),
+                                 ("s_range", s_range, _TUNE["s_range"])):
+        if value != default:
+            command += f", {name}={value!r}"
+    command += ")"
     return _dteach._tune(logs, prior, fix or "", val_fraction, seed, fa_weight, starts, columns,
-                         command)
+                         command, margin, per_state, c2_mode or "", tau_r, transmission,
+                         tune_window, dip_range, s_range, n_threads)
 
 
 def identify(logs, init, what=("inertial", "friction"), holdout=None, cutoff_hz=15.0,

@@ -1,13 +1,17 @@
-// dteach.tune (tuning::Tune) and dteach.identify (identification::Identify), with the files the
-// commands write: the calibration YAML and the JSON report (as a dict).
+// dteach.tune (tuning::Tune; tuning::TuneStates with per_state) and dteach.identify
+// (identification::Identify), with the files the commands write: the calibration YAML and the
+// JSON report (as a dict).
 #include "common.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/core/text_file.hpp"
+#include "dteach/core/validate.hpp"
 #include "dteach/identification/identify.hpp"
 #include "dteach/identification/identify_report.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/tuning/tune.hpp"
+#include "dteach/tuning/tune_prior.hpp"
 #include "dteach/tuning/tune_search.hpp"
+#include "dteach/tuning/tune_states.hpp"
 
 namespace dteach::python {
 
@@ -31,45 +35,166 @@ std::optional<std::vector<log::JointLog>> logs_in_memory(const py::handle& logs)
   return out;
 }
 
-py::dict tune(const py::handle& logs, const py::handle& prior, const std::string& fixed,
-              double val_fraction, std::uint64_t seed, double fa_weight, int starts,
-              const py::handle& columns, const std::string& command) {
-  tuning::TuneOptions o;
-  std::string prior_file;
-  if (py::isinstance<recognizer::Params>(prior)) {
-    o.prior = prior.cast<recognizer::Params>();
+/// The library's defaults, read once (a TuneOptions temporary per field trips GCC 12's
+/// -Wmaybe-uninitialized on its vectors).
+const tuning::TuneOptions& tune_defaults() {
+  static const tuning::TuneOptions d;
+  return d;
+}
+
+/// dteach.tune's prior: a Params (both sets), a ParamSets, a calibration file (with per_state its
+/// locked: / force_free: sections, as `dteach tune --per-state --prior`) or None (Table 2).
+struct TunePrior {
+  recognizer::ParamSets sets;
+  std::string file;  ///< "" unless given as a file
+};
+
+TunePrior tune_prior(const py::handle& prior, bool per_state) {
+  TunePrior p;
+  if (py::isinstance<recognizer::ParamSets>(prior)) {
+    p.sets = prior.cast<recognizer::ParamSets>();
+    if (!per_state && p.sets.per_state()) {
+      throw ConfigError("tune prior: per-state sets (locked and force_free differ) need "
+                        "per_state=True");
+    }
+  } else if (py::isinstance<recognizer::Params>(prior)) {
+    p.sets = recognizer::same_sets(prior.cast<recognizer::Params>());
   } else if (!prior.is_none()) {
-    prior_file = prior.cast<fs::path>().string();
-    o.prior = recognizer::load_params(prior_file);
+    p.file = prior.cast<fs::path>().string();
+    p.sets = per_state ? recognizer::load_param_sets(p.file)
+                       : recognizer::same_sets(recognizer::load_params(p.file));
   }
-  if (!fixed.empty()) o.fixed = tuning::parse_fixed(fixed);
-  o.val_fraction = val_fraction;
-  o.seed = seed;
-  o.fa_weight = fa_weight;
-  o.starts = starts;
+  return p;
+}
+
+/// c2_mode decay's tau_r [s] from a calibration's transmission (None: the embedded Panda's), as
+/// `dteach tune --transmission`.
+double transmission_tau_r(const std::optional<fs::path>& file) {
+  const model::Calibration cal =
+      file ? model::load_calibration(*file) : model::RobotModel::panda().calibration();
+  std::vector<tuning::Transmission> joints;
+  for (const model::JointCalibration& j : cal.joints) {
+    joints.push_back({j.name, j.stiffness, j.damping, j.motor_inertia});
+  }
+  try {
+    return tuning::transmission_tau_r(
+        joints, file ? "'" + file->string() + "'" : std::string("the embedded Panda"));
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("tune c2_mode decay: ") + e.what() + " (give tau_r)");
+  }
+}
+
+/// Everything of dteach.tune but the data, converted by dteach/__init__.py (bools, ranges,
+/// threads; c2_mode "" = the prior's) and checked here as `dteach tune` checks its options.
+struct TuneCall {
+  std::string fixed;
+  double val_fraction = 0.0;
+  std::uint64_t seed = 0;
+  double fa_weight = 0.0;
+  int starts = 0;
+  std::string command;
+  bool margin = true;
+  bool per_state = false;
+  std::string c2_mode;
+  std::optional<double> tau_r;  ///< [s]; none: from the transmission
+  std::optional<fs::path> transmission;
+  bool tune_window = true;
+  std::pair<double, double> dip_range;
+  std::pair<double, double> s_range;  ///< [s]
+  int threads = 0;  ///< 0: all hardware threads (the CLI's auto)
+};
+
+/// The options and the prior(s) of `c` (ConfigError as the CLI's).
+tuning::TuneOptions tune_options(const TuneCall& c, TunePrior& p) {
+  if (c.tau_r) Validator("tune").positive("tau_r", *c.tau_r);
+  // c2_mode and tau_r apply to every prior tuned (both sets with per_state).
+  const auto second_threshold = [&](recognizer::Params& prior) {
+    const bool decay = tuning::set_second_threshold(
+        prior, c.c2_mode, [&] { return c.tau_r ? *c.tau_r : transmission_tau_r(c.transmission); });
+    if (!decay && (c.tau_r || c.transmission)) {
+      throw ConfigError("tune tau_r / transmission: only with c2_mode='decay' (or a decay prior)");
+    }
+  };
+  second_threshold(p.sets.locked);
+  if (c.per_state) second_threshold(p.sets.force_free);
+  tuning::TuneOptions o;
+  o.prior = p.sets.locked;
+  if (!c.fixed.empty()) o.fixed = tuning::parse_fixed(c.fixed);
+  o.val_fraction = c.val_fraction;
+  o.seed = c.seed;
+  o.fa_weight = c.fa_weight;
+  o.starts = c.starts;
+  o.threads = c.threads;
+  o.margin = c.margin;
+  o.tune_window = c.tune_window;
+  o.dip_range = {c.dip_range.first, c.dip_range.second};
+  o.s_range = {c.s_range.first, c.s_range.second};
+  if (!o.tune_window &&
+      (o.dip_range != tune_defaults().dip_range || o.s_range != tune_defaults().s_range)) {
+    throw ConfigError("tune dip_range / s_range: only with tune_window=True (dip and s are held "
+                      "with False)");
+  }
   o.validate();
+  return o;
+}
+
+py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle& columns,
+              const TuneCall& c) {
+  TunePrior p = tune_prior(prior, c.per_state);
+  const tuning::TuneOptions o = tune_options(c, p);
   std::optional<std::vector<log::JointLog>> mem = logs_in_memory(logs);
   const log::ReadOptions read{.allow_nan = false, .columns = columns_of(columns)};
   std::vector<fs::path> paths;
   if (!mem) paths = paths_of(logs);
   py::dict d;
   std::string report, calibration, brief, full;
-  recognizer::Params tuned;
+  recognizer::ParamSets tuned;
   {
     py::gil_scoped_release release;
     const tuning::TuneData data = mem ? tuning::make_data(std::move(*mem)) : tuning::load_data(paths, read);
-    const tuning::TuneSummary s = tuning::Tune(o, data);
-    report = tuning::report_json(s, nullptr);
-    calibration = tuning::calibration_yaml(s, data, {command, prior_file});
-    brief = s.brief_report();
-    full = s.full_report();
-    tuned = s.tuned;
+    const tuning::Provenance from{c.command, p.file};
+    if (c.per_state) {
+      // As `dteach tune --per-state`: both sets, the provenance of each state's pieces.
+      const tuning::TuneData locked =
+          tuning::state_data(data, tuning::TuneState::locked, p.sets.locked, o.c1_factor);
+      const tuning::TuneData free =
+          tuning::state_data(data, tuning::TuneState::force_free, p.sets.force_free, o.c1_factor);
+      const tuning::StatesSummary s = tuning::TuneStates(o, p.sets, data);
+      report = "{\"locked\": " + tuning::report_json(s.locked, nullptr) +
+               ", \"force_free\": " + tuning::report_json(s.force_free, nullptr) + "}\n";
+      calibration = tuning::calibration_yaml(s, locked, free, from);
+      brief = s.brief_report();
+      full = s.full_report();
+      tuned = s.tuned();
+    } else {
+      const tuning::TuneSummary s = tuning::Tune(o, data);
+      report = tuning::report_json(s, nullptr);
+      calibration = tuning::calibration_yaml(s, data, from);
+      brief = s.brief_report();
+      full = s.full_report();
+      tuned = recognizer::same_sets(s.tuned);
+    }
   }
-  d["params"] = tuned;
+  if (c.per_state) {
+    d["params"] = tuned;
+  } else {
+    d["params"] = tuned.locked;
+  }
   d["calibration"] = calibration;
   d["report"] = json_loads(report);
   d["brief"] = brief;
   d["full"] = full;
+  return d;
+}
+
+/// The defaults of dteach.tune's window and margin arguments: the library's, as the CLI's.
+py::dict tune_defaults_dict() {
+  const tuning::TuneOptions& o = tune_defaults();
+  py::dict d;
+  d["margin"] = o.margin;
+  d["tune_window"] = o.tune_window;
+  d["dip_range"] = py::make_tuple(o.dip_range.lo, o.dip_range.hi);
+  d["s_range"] = py::make_tuple(o.s_range.lo, o.s_range.hi);
   return d;
 }
 
@@ -169,9 +294,25 @@ py::dict identify(const py::handle& logs, const fs::path& init, const std::vecto
 }  // namespace
 
 void bind_tuning(py::module_& m) {
-  m.def("_tune", &tune, py::arg("logs"), py::arg("prior"), py::arg("fixed"),
-        py::arg("val_fraction"), py::arg("seed"), py::arg("fa_weight"), py::arg("starts"),
-        py::arg("columns"), py::arg("command"));
+  m.def(
+      "_tune",
+      [](const py::handle& logs, const py::handle& prior, const std::string& fixed,
+         double val_fraction, std::uint64_t seed, double fa_weight, int starts,
+         const py::handle& columns, const std::string& command, bool margin, bool per_state,
+         const std::string& c2_mode, std::optional<double> tau_r,
+         std::optional<fs::path> transmission, bool tune_window,
+         std::pair<double, double> dip_range, std::pair<double, double> s_range, int threads) {
+        return tune(logs, prior, columns,
+                    {fixed, val_fraction, seed, fa_weight, starts, command, margin, per_state,
+                     c2_mode, tau_r, std::move(transmission), tune_window, dip_range, s_range,
+                     threads});
+      },
+      py::arg("logs"), py::arg("prior"), py::arg("fixed"), py::arg("val_fraction"),
+      py::arg("seed"), py::arg("fa_weight"), py::arg("starts"), py::arg("columns"),
+      py::arg("command"), py::arg("margin"), py::arg("per_state"), py::arg("c2_mode"),
+      py::arg("tau_r"), py::arg("transmission"), py::arg("tune_window"), py::arg("dip_range"),
+      py::arg("s_range"), py::arg("threads"));
+  m.def("_tune_defaults", &tune_defaults_dict);
   m.def("_identify", &identify, py::arg("logs"), py::arg("init"), py::arg("what"),
         py::arg("holdout"), py::arg("cutoff_hz"), py::arg("friction_model"),
         py::arg("friction_side"), py::arg("parameterization"), py::arg("loss"),

@@ -17,6 +17,7 @@
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/scoring/recognize.hpp"
 #include "dteach/tuning/tune.hpp"
+#include "dteach/tuning/tune_prior.hpp"
 #include "dteach/tuning/tune_search.hpp"
 #include "dteach/tuning/tune_states.hpp"
 #include "dteach/recognizer/param_sets.hpp"
@@ -74,23 +75,20 @@ tuning::Interval window_range(const std::string& option, const std::string& text
   return {lo, hi};
 }
 
-/// c2_mode decay's tau_r [s]: the slowest ringing envelope of the transmission's joints
-/// (2 B / D, docs/recognizer.md "Beyond the paper: decay-aware c2"), so that the threshold
-/// follows the ringing of whichever joint is the receptor no faster than it decays.
+/// c2_mode decay's tau_r [s] of the transmission's joints (tuning::transmission_tau_r()).
 double transmission_tau_r(const std::string& file) {
   const model::Calibration cal =
       file.empty() ? model::RobotModel::panda().calibration() : model::load_calibration(file);
-  double tau = 0.0;
+  std::vector<tuning::Transmission> joints;
   for (const model::JointCalibration& j : cal.joints) {
-    try {
-      tau = std::max(tau, recognizer::decay_time_constant(j.stiffness, j.damping, j.motor_inertia));
-    } catch (const ConfigError& e) {
-      throw ConfigError("tune --c2-mode decay: joint '" + j.name + "' of " +
-                        (file.empty() ? std::string("the embedded Panda") : "'" + file + "'") +
-                        ": " + e.what() + " (give --tau-r)");
-    }
+    joints.push_back({j.name, j.stiffness, j.damping, j.motor_inertia});
   }
-  return tau;
+  try {
+    return tuning::transmission_tau_r(
+        joints, file.empty() ? std::string("the embedded Panda") : "'" + file + "'");
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string("tune --c2-mode decay: ") + e.what() + " (give --tau-r)");
+  }
 }
 
 /// The command as a canonical line (every option spelled out): deterministic provenance.
@@ -130,12 +128,10 @@ void run_tune(const TuneArgs& args) {
   }
   // --c2-mode and tau_r apply to every prior tuned (both sets with --per-state).
   const auto second_threshold = [&](recognizer::Params& prior) {
-    if (!args.c2_mode.empty()) recognizer::set_param(prior, "c2_mode", args.c2_mode);
-    if (prior.c2_mode == recognizer::C2Mode::decay) {
-      prior.tau_r = args.tau_r > 0.0 ? args.tau_r : transmission_tau_r(args.transmission);
-      // A constant-mode prior's a_min is only a start: the floor may not exceed a.
-      prior.a_min = std::min(prior.a_min, prior.a);
-    } else if (args.tau_r > 0.0 || !args.transmission.empty()) {
+    const bool decay = tuning::set_second_threshold(prior, args.c2_mode, [&] {
+      return args.tau_r > 0.0 ? args.tau_r : transmission_tau_r(args.transmission);
+    });
+    if (!decay && (args.tau_r > 0.0 || !args.transmission.empty())) {
       throw ConfigError(
           "tune --tau-r / --transmission: only with --c2-mode decay (or a decay prior)");
     }
