@@ -29,7 +29,7 @@ def without_command(text):
 
 def run_cli(cli, tmp_path, data, *options):
     """`dteach tune` with the shared options and `options`: (calibration text, JSON report)."""
-    cli("tune", data, *CLI, *options, "-o", tmp_path / "T.yaml", "--json", tmp_path / "R.json")
+    cli("tune", data, *CLI, *options, "-o", tmp_path / "T.yaml", "--json", tmp_path / "R.json", "--force")
     return (tmp_path / "T.yaml").read_text(), json.loads((tmp_path / "R.json").read_text())
 
 
@@ -59,15 +59,18 @@ def test_tune_window_off(cli, tmp_path, data, default):
     same_as_cli(out, run_cli(cli, tmp_path, data, "--tune-window", "off"))
     prior = dteach.Params.load(PRIOR)
     assert (out["params"].dip, out["params"].s) == (prior.dip, prior.s)
-    assert "tune_window" not in out["calibration"] and "\n  window:\n" not in out["calibration"]
+    assert "tune_window: true" not in out["calibration"] and "\n  window:\n" not in out["calibration"]
+    assert "dip and s" not in out["full"]
     assert "starts=1, tune_window=False)\"" in out["calibration"]
 
 
 def test_dip_and_s_ranges(cli, tmp_path, data):
     out = dteach.tune(data, **PY, dip_range=(0.4, 0.8), s_range=[0.06, 0.15])
     same_as_cli(out, run_cli(cli, tmp_path, data, "--dip-range", "0.4,0.8", "--s-range", "0.06,0.15"))
-    p = out["params"]
-    assert 0.4 <= p.dip <= 0.8 and 0.06 <= p.s <= 0.15
+    # The grid: dip 0.8, 0.75, ..., 0.4 (9 values) by s 0.06, 0.07, ..., 0.15 (10 values at the
+    # logs' 100 Hz); the prior's dip 1 is outside it, so no point is the incumbent's.
+    assert "s in [0.06, 0.15] s, dip in [0.4, 0.8], 90 exact evaluations)" in out["full"]
+    assert "\n  window:\n    exact_evaluations: 90\n" in out["calibration"]
     assert "dip_range: [0.4, 0.8], dip_step: 0.05, s_range: [0.06, 0.15]" in out["calibration"]
     assert "dip_range=(0.4, 0.8), s_range=(0.06, 0.15))\"" in out["calibration"]
 
