@@ -31,6 +31,7 @@ set_tests_properties(tuning.tune_states_cli PROPERTIES LABELS tuning)
 dteach_add_test(tuning tune_decay DEPS dteach::tuning)
 target_include_directories(test_tuning_tune_decay PRIVATE ${PROJECT_SOURCE_DIR}/libs/tuning/src)
 target_compile_options(test_tuning_tune_decay PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+dteach_add_test(tuning tune_prior DEPS dteach::tuning)
 # `dteach tune --c2-mode decay`: tau_r from the transmission, the tuned floor, the refusals.
 add_test(NAME tuning.tune_decay_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
