@@ -8,8 +8,9 @@
 #include <array>
 #include <atomic>
 #include <cmath>
-#include <thread>
 #include <vector>
+
+#include "dteach/core/worker_pool.hpp"
 
 namespace dteach::identification::detail {
 
@@ -364,18 +365,6 @@ void regressor_rows(Regressor& reg, const Prepared& p, Eigen::Index k, const Lin
   }
 }
 
-namespace {
-
-/// Runs fn(worker) on `threads` threads (worker 0 on this one) and waits for all.
-template <class Fn>
-void on_threads(int threads, const Fn& fn) {
-  std::vector<std::jthread> pool;
-  for (int w = 1; w < threads; ++w) pool.emplace_back([&fn, w] { fn(w); });
-  fn(0);
-}
-
-}  // namespace
-
 Normal accumulate(const model::RobotModel& m, const Prepared& p, const LinkFriction* lf,
                   const RowMatrix* weights) {
   const int n = p.dof;
@@ -383,9 +372,10 @@ Normal accumulate(const model::RobotModel& m, const Prepared& p, const LinkFrict
   Normal ne;
   ne.ata = Eigen::MatrixXd::Zero(cols, cols);
   ne.atb = Eigen::VectorXd::Zero(cols);
-  // The samples are cut into blocks of kBlock, whatever the thread count; the workers fill a
-  // block's rows (the regressor, 2/3 of the time), and this thread adds the blocks to A^T A in
-  // block order with one rank update each. So the sums are the same bits for any thread count.
+  // The samples are cut into blocks of kBlock, whatever the thread count; the threads fill a
+  // block's rows (the regressor, 2/3 of the time), and the blocks are added to A^T A one after
+  // another in block order, one rank update each. So the sums are the same bits for any thread
+  // count.
   constexpr Eigen::Index kBlock = 64;  // samples per rank update
   constexpr Eigen::Index kBatch = 32;  // blocks filled while the previous batch is added
   const Eigen::Index samples = p.q.rows();
@@ -429,31 +419,29 @@ Normal accumulate(const model::RobotModel& m, const Prepared& p, const LinkFrict
       add(one);
     }
   } else {
-    // Two batches of blocks: one being filled by the workers while this thread adds the other.
+    // Two batches of blocks: one being filled while the other is added. The pool's loop over
+    // `threads` lanes is one batch; lane w fills blocks with scratch w (a lane runs on one thread
+    // at a time), lane 0 first adds the previous batch in block order. Whichever thread runs a
+    // lane, every block's rows and the order of the adds are the same.
+    WorkerPool pool(threads, WorkerPool::Wait::joined_workers);
     std::array<std::vector<Block>, 2> batch;
     for (auto& v : batch) v.resize(static_cast<std::size_t>(std::min(kBatch, blocks)));
     std::vector<Regressor> regs(static_cast<std::size_t>(threads), Regressor(m));
     std::vector<RowMatrix> ys(static_cast<std::size_t>(threads), RowMatrix(n, cols));
     const Eigen::Index batches = (blocks + kBatch - 1) / kBatch;
     for (Eigen::Index i = 0; i <= batches; ++i) {
-      // Fill batch i (if any) on the workers while this thread adds batch i - 1, then helps.
       std::atomic<Eigen::Index> next{0};
       const Eigen::Index first = i * kBatch;
       const Eigen::Index count = i < batches ? std::min(kBatch, blocks - first) : 0;
       auto& filling = batch[static_cast<std::size_t>(i % 2)];
-      auto drain = [&](int w) {
-        for (Eigen::Index b = next.fetch_add(1); b < count; b = next.fetch_add(1)) {
-          fill(regs[static_cast<std::size_t>(w)], ys[static_cast<std::size_t>(w)], first + b,
-               filling[static_cast<std::size_t>(b)]);
-        }
-      };
-      on_threads(threads, [&](int w) {
+      pool.run(static_cast<std::size_t>(threads), [&](std::size_t w) {
         if (w == 0 && i > 0) {
           const auto& ready = batch[static_cast<std::size_t>((i - 1) % 2)];
           const Eigen::Index done = std::min(kBatch, blocks - (i - 1) * kBatch);
           for (Eigen::Index b = 0; b < done; ++b) add(ready[static_cast<std::size_t>(b)]);
         }
-        drain(w);
+        for (Eigen::Index b = next.fetch_add(1); b < count; b = next.fetch_add(1))
+          fill(regs[w], ys[w], first + b, filling[static_cast<std::size_t>(b)]);
       });
     }
   }
@@ -468,10 +456,12 @@ RowMatrix link_residuals(const model::RobotModel& m, const Prepared& p, const Li
   RowMatrix r(samples, n);
   // Each row on its own: contiguous ranges of rows per thread, the same bits for any count.
   const int threads = static_cast<int>(std::clamp<Eigen::Index>(p.threads, 1, std::max<Eigen::Index>(samples / 256, 1)));
-  on_threads(threads, [&](int w) {
+  WorkerPool pool(threads);  // one loop of `threads` ranges: its threads start once either way
+  pool.run(static_cast<std::size_t>(threads), [&](std::size_t w) {
     Regressor reg(m);
     RowMatrix y(n, link_columns(n, lf));
-    const Eigen::Index from = samples * w / threads, to = samples * (w + 1) / threads;
+    const auto lane = static_cast<Eigen::Index>(w);
+    const Eigen::Index from = samples * lane / threads, to = samples * (lane + 1) / threads;
     for (Eigen::Index k = from; k < to; ++k) {
       regressor_rows(reg, p, k, lf, y);
       r.row(k) = (p.tau.row(k).transpose() - y * theta).transpose();
