@@ -1,11 +1,16 @@
 // The reader's direct chunk path (libs/log/src/hdf5_direct.hpp): files of every codec read bit
 // for bit the same through it and through H5Dread (DTEACH_HDF5_DIRECT_CHUNKS=0), and the storage
 // it does not decode (contiguous, other filters, other file types, unallocated chunks, a chunk
-// that does not inflate) falls back to H5Dread with HDF5's values and messages.
+// that does not inflate) falls back to H5Dread with HDF5's values and messages; readers on
+// several threads at once share one set of decoding workers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <iterator>
+#include <latch>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "hdf5_direct.hpp"
@@ -225,6 +230,50 @@ TEST_F(Hdf5Test, DirectPathReportsACorruptChunkAsHdf5Does) {
   const std::string hdf5 = message(false);
   expect_has(hdf5, {"dataset 'dq'", "rows 700..1399", "cannot read"});
   EXPECT_EQ(message(true), hdf5);
+}
+
+/// Threads of this process now.
+long threads_now() {
+  return static_cast<long>(std::distance(fs::directory_iterator("/proc/self/task"), {}));
+}
+
+TEST_F(Hdf5Test, ReadersOnSeveralThreadsShareOneSetOfDecodingWorkers) {
+  // Each reader's batches are MBs of 4096-row deflate chunks: well above the size at which the
+  // direct path decodes on workers. The readers stay alive (a latch) while the threads are
+  // counted, so a pool per reader thread would still be there: that gave readers x (cores - 1)
+  // workers, here at most one pool of min(cores, 8) - 1 beside the readers.
+  Spec s;
+  s.n = 40000;
+  const JointLog log = make_log("run", s);
+  const fs::path f = file("big.h5");
+  write_one(f, log);
+  constexpr int kReaders = 4;
+  const long before = threads_now();
+  const long long decoded_before = direct_chunks_decoded();
+  std::vector<JointLog> got(kReaders);
+  std::latch read(kReaders), counted(1);
+  long during = 0;
+  {
+    std::vector<std::jthread> readers;
+    for (int r = 0; r < kReaders; ++r) {
+      readers.emplace_back([&, r] {
+        got[static_cast<std::size_t>(r)] = read_log(ref_of(f, "run"));
+        read.count_down();
+        counted.wait();
+      });
+    }
+    read.wait();
+    during = threads_now();
+    counted.count_down();
+  }
+  const long cores = static_cast<long>(std::thread::hardware_concurrency());
+  const long workers = std::clamp(cores, 1L, 8L) - 1;
+  EXPECT_LE(during, before + kReaders + workers)
+      << before << " threads before, " << kReaders << " readers";
+  EXPECT_GE(during, before + kReaders);
+  // q, dq, tau_J and tau_ext alone are 10 chunks each, for every reader.
+  EXPECT_GE(direct_chunks_decoded() - decoded_before, kReaders * 40);
+  for (const JointLog& l : got) expect_same_log(log, l);
 }
 
 }  // namespace

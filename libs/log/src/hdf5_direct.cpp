@@ -9,7 +9,9 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <limits>
+#include <mutex>
 #include <string_view>
 #include <thread>
 #include <vector>
@@ -167,15 +169,38 @@ std::optional<ChunkPlan> plan_direct(const Dataset& d, hid_t mem_type, int cols)
   return plan;
 }
 
-/// The calling thread's pool, started on its first batch large enough to share: readers of many
-/// short logs on one thread then share one set of workers. A batch waits only for the workers
-/// that joined it: these batches are many and short (WorkerPool::Wait::joined_workers).
-WorkerPool& thread_pool() {
-  thread_local WorkerPool pool(
+namespace {
+
+/// One pool for the process, started on the first batch large enough to share. A batch waits
+/// only for the workers that joined it: these batches are many and short
+/// (WorkerPool::Wait::joined_workers). WorkerPool runs one loop at a time, so a reader takes the
+/// pool only when no other reader holds it and decodes on its own thread otherwise: readers on
+/// several threads (check_logs, scoring's log readers) then add at most one pool of workers to
+/// their own threads, instead of one pool each.
+struct SharedPool {
+  std::mutex busy;
+  WorkerPool pool{
       static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1U, kMaxThreads)),
-      WorkerPool::Wait::joined_workers);
-  return pool;
+      WorkerPool::Wait::joined_workers};
+};
+
+SharedPool& shared_pool() {
+  static SharedPool shared;
+  return shared;
 }
+
+/// fn(j) for every j in [0, count): on the shared pool when it is free, else on this thread.
+void decode_all(std::size_t count, const std::function<void(std::size_t)>& fn) {
+  SharedPool& shared = shared_pool();
+  const std::unique_lock<std::mutex> lock(shared.busy, std::try_to_lock);
+  if (lock.owns_lock()) {
+    shared.pool.run(count, fn);
+  } else {
+    for (std::size_t j = 0; j < count; ++j) fn(j);
+  }
+}
+
+}  // namespace
 
 struct ChunkReader::Impl {
   /// The last partly read chunk of one dataset.
@@ -296,7 +321,7 @@ void ChunkReader::read(std::span<const RowRequest> requests, Index first, Index 
 
   auto run = [&m](std::size_t j) { m.jobs[j].ok = decode(m.jobs[j]); };
   if (m.jobs.size() > 1 && decoded_bytes >= kParallelBytes) {
-    thread_pool().run(m.jobs.size(), run);
+    decode_all(m.jobs.size(), run);
   } else {
     for (std::size_t j = 0; j < m.jobs.size(); ++j) run(j);
   }

@@ -3,7 +3,8 @@
 /// dteach's writer (and h5py, and the old default) store them - chunks of whole rows, filtered by
 /// shuffle and/or deflate or not at all, of the type the reader asks for - the raw chunks are
 /// fetched with H5Dread_chunk on the reader's thread and decoded (libdeflate, then unshuffle) on
-/// all cores. zlib's inflate was the cost of a compressed read; libdeflate decodes the same zlib
+/// all cores, by one pool of workers for the process (a reader finding it taken by another
+/// reader's batch decodes on its own thread). zlib's inflate was the cost of a compressed read; libdeflate decodes the same zlib
 /// streams about twice as fast, and chunks decode independently into disjoint rows, so the result
 /// is the same bits whichever thread decoded which chunk.
 ///
