@@ -278,6 +278,37 @@ TEST_F(ConvertTest, AnHdf5LogConvertsBesideItselfUnderItsOwnStem) {
   EXPECT_FALSE(fs::exists(file("h/a.labels.csv")));
 }
 
+// A directory of HDF5 logs converted into itself: each log's own sidecar (same file read and
+// written by that one log) is not refused, for every log of the plan. A sidecar one log reads and
+// another log writes is refused: m/p.h5 holds log q, which reads m/p.labels.csv, and m/r.h5 holds
+// log p, whose CSV's sidecar is m/p.labels.csv, so writing it would change q's labels.
+TEST_F(ConvertTest, EachLogOfADirectoryKeepsItsOwnSidecarButNotAnotherLogs) {
+  const std::string labels = slurp(file("in/b.labels.csv"));
+  fs::create_directory(file("n"));
+  static_cast<void>(Convert(options("in/a.csv", "n/a.h5")));
+  static_cast<void>(Convert(options("in/b.csv", "n/b.h5")));
+  fs::copy_file(file("in/b.labels.csv"), file("n/b.labels.csv"));  // b's own labels
+  ConvertOptions same_dir = options("n", "n");
+  same_dir.force = true;  // n/b.labels.csv exists: an output like the others
+  EXPECT_EQ(Convert(same_dir).samples, 5);
+  EXPECT_EQ(slurp(file("n/b.labels.csv")), labels);
+  EXPECT_TRUE(fs::exists(file("n/a.csv")));
+  EXPECT_FALSE(fs::exists(file("n/a.labels.csv")));  // a has no labels
+
+  fs::create_directories(file("src"));
+  fs::copy_file(file("in/a.csv"), file("src/q.csv"));
+  fs::copy_file(file("in/b.csv"), file("src/p.csv"));
+  fs::create_directory(file("m"));
+  static_cast<void>(Convert(options("src/q.csv", "m/p.h5")));  // log q in p.h5
+  static_cast<void>(Convert(options("src/p.csv", "m/r.h5")));  // log p in r.h5
+  ConvertOptions crossed = options("m", "m");
+  crossed.force = true;
+  expect_refused<IoError>([&] { static_cast<void>(PlanConvert(crossed)); },
+                          "output '" + file("m/p.labels.csv").string() + "' is the input file '" +
+                              file("m/p.labels.csv").string() +
+                              "'; refusing to overwrite an input");
+}
+
 // --plain: the header row alone (PlotJuggler, spreadsheets), the same samples, and dteach still
 // reads it; refused for a CSV input, whose output is HDF5.
 TEST_F(ConvertTest, PlainCsvHasOnlyTheHeaderRow) {
