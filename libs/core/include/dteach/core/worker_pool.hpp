@@ -1,8 +1,8 @@
 #pragma once
 /// A fixed set of worker threads that runs one index loop at a time, the caller's thread working
-/// too (the tuner's candidate evaluations, the HDF5 reader's chunk decoding). Each index must
-/// write only its own outputs, so which thread ran which index never shows in a result: both give
-/// the same bits for any thread count.
+/// too (the tuner's candidate evaluations, the HDF5 reader's chunk decoding, identification's
+/// regressor blocks). Each index must write only its own outputs, so which thread ran which index
+/// never shows in a result: both give the same bits for any thread count.
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
