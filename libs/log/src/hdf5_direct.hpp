@@ -4,9 +4,9 @@
 /// shuffle and/or deflate or not at all, of the type the reader asks for - the raw chunks are
 /// fetched with H5Dread_chunk on the reader's thread and decoded (libdeflate, then unshuffle) on
 /// all cores, by one pool of workers for the process (a reader finding it taken by another
-/// reader's batch decodes on its own thread). zlib's inflate was the cost of a compressed read; libdeflate decodes the same zlib
-/// streams about twice as fast, and chunks decode independently into disjoint rows, so the result
-/// is the same bits whichever thread decoded which chunk.
+/// reader's batch decodes on its own thread). zlib's inflate was the cost of a compressed read;
+/// libdeflate decodes the same zlib streams about twice as fast, and chunks decode independently
+/// into disjoint rows, so the result is the same bits whichever thread decoded which chunk.
 ///
 /// Anything else - contiguous or compact layout, other filters, another file type, an
 /// unallocated chunk (fill values), a chunk the decoder refuses - goes through H5Dread as before,
