@@ -245,6 +245,8 @@ class Recognizer {
   std::size_t window_cap_ = 0;  ///< state_.window.size()
   /// Rows per vector test of step_block's idle scan.
   static constexpr std::size_t kScanRows = 8;
+  // detail::all_within reads dof * kScanRows values eight at a time.
+  static_assert(kScanRows % 8 == 0);
   /// min(c1_i, kFastLimit) repeated for kScanRows rows: the idle scan's bound on |tau_ext|
   /// (aligned for the packed compares).
   alignas(16) std::array<double, kMaxJoints * kScanRows> scan_limit_{};
