@@ -30,6 +30,8 @@ def describe(cpp):
             if text.startswith("Limit:"):
                 in_limit = True
                 text = text[len("Limit:"):].strip()
+                if not text:
+                    continue  # its text on the next lines
             if not text:
                 if what or limit:
                     break
