@@ -6,11 +6,16 @@
 
 #include <gtest/gtest.h>
 
+#include <pthread.h>
+
 #include <atomic>
+#include <csignal>
 #include <chrono>
 #include <cstddef>
 #include <mutex>
 #include <set>
+#include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -72,6 +77,63 @@ TEST(WorkerPool, LoopsRunOnSeveralThreads) {
     }
   });
   EXPECT_GE(seen.size(), 2u);
+}
+
+// Both the caller's and a worker's exception: run() waits for every thread that joined, stops
+// handing out indices, rethrows the first one, and the next loop runs normally.
+TEST(WorkerPool, AnExceptionOnAnyThreadIsRethrownByRun) {
+  for (const Wait wait : {Wait::every_worker, Wait::joined_workers}) {
+    WorkerPool pool(3, wait);
+    const auto caller = std::this_thread::get_id();
+    for (const bool on_caller : {true, false}) {
+      std::atomic<int> started{0};
+      try {
+        pool.run(1000, [&](std::size_t i) {
+          ++started;
+          const bool mine = (std::this_thread::get_id() == caller) == on_caller;
+          // Without a worker taking part (joined_workers on a busy machine) the caller throws.
+          if (i >= 10 && (mine || i == 500)) throw std::runtime_error("index " + std::to_string(i));
+          std::this_thread::sleep_for(std::chrono::microseconds(50));
+        });
+        ADD_FAILURE() << "run() returned without the exception";
+      } catch (const std::runtime_error& e) {
+        EXPECT_EQ(std::string(e.what()).rfind("index ", 0), 0u);
+      }
+      EXPECT_LT(started.load(), 1000);  // the rest were not started
+      std::atomic<std::size_t> sum{0};
+      pool.run(100, [&](std::size_t i) { sum += i; });
+      EXPECT_EQ(sum.load(), 4950u);  // 0 + 1 + ... + 99
+    }
+  }
+}
+
+// The workers hold SIGINT, SIGTERM and SIGHUP back, so a process-directed signal is taken by a
+// thread that can hold it during an output set's commit (interrupt.hpp).
+TEST(WorkerPool, WorkersHoldTheInterruptSignals) {
+  WorkerPool pool(3, Wait::every_worker);
+  const auto caller = std::this_thread::get_id();
+  std::atomic<int> checked{0};
+  std::atomic<int> open{0};
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  pool.run(64, [&](std::size_t) {
+    if (std::this_thread::get_id() == caller) {
+      while (checked.load() == 0 && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      return;
+    }
+    sigset_t set;
+    sigemptyset(&set);
+    pthread_sigmask(SIG_BLOCK, nullptr, &set);
+    for (const int sig : {SIGINT, SIGTERM, SIGHUP}) open += sigismember(&set, sig) ? 0 : 1;
+    ++checked;
+  });
+  EXPECT_GT(checked.load(), 0);
+  EXPECT_EQ(open.load(), 0);
+  // The caller's own mask is left as it was.
+  sigset_t mine;
+  sigemptyset(&mine);
+  pthread_sigmask(SIG_BLOCK, nullptr, &mine);
+  EXPECT_FALSE(sigismember(&mine, SIGINT));
 }
 
 }  // namespace

@@ -193,12 +193,24 @@ void OutputSet::commit() {
     if (!written[i] && !optional_[i])
       throw IoError("output '" + outs_[i]->target().string() + "' was not written");
   }
+  // The files adopt_if_written() named (a CSV log's labels sidecar) change first, as CsvWriter
+  // does: should a later rename fail, the old log meets labels meant for the new one, which
+  // validation at open usually refuses, rather than the new log silently meeting old labels.
   for (std::size_t i = 0; i < outs_.size(); ++i) {
+    if (!optional_[i]) continue;
     if (written[i]) {
       outs_[i]->commit();
-    } else {
-      stale_.push_back(outs_[i]->target());
+      continue;
     }
+    std::error_code ec;
+    std::filesystem::remove(outs_[i]->target(), ec);
+    if (ec) {
+      throw IoError("cannot remove the stale output '" + outs_[i]->target().string() +
+                    "': " + ec.message());
+    }
+  }
+  for (std::size_t i = 0; i < outs_.size(); ++i) {
+    if (!optional_[i]) outs_[i]->commit();
   }
   committed_ = true;
   detail::unregister_temporary(std::exchange(signal_slot_, -1));

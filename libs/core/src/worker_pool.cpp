@@ -1,8 +1,14 @@
 #include "dteach/core/worker_pool.hpp"
 
+#include <utility>
+
+#include "dteach/core/interrupt.hpp"
+
 namespace dteach {
 
 WorkerPool::WorkerPool(int threads, Wait wait) : wait_(wait) {
+  // A thread starts with its creator's signal mask.
+  const detail::SignalBlock held;
   for (int i = 1; i < threads; ++i) workers_.emplace_back([this] { work(); });
 }
 
@@ -34,10 +40,19 @@ void WorkerPool::run(std::size_t count, const std::function<void(std::size_t)>& 
   if (wait_ == Wait::joined_workers) fn_ = nullptr;  // late workers stay out
   done_.wait(lock, [this] { return busy_ == 0; });
   fn_ = nullptr;
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
 }
 
 void WorkerPool::drain(const std::function<void(std::size_t)>& fn, std::size_t count) {
-  for (std::size_t i = next_.fetch_add(1); i < count; i = next_.fetch_add(1)) fn(i);
+  for (std::size_t i = next_.fetch_add(1); i < count; i = next_.fetch_add(1)) {
+    try {
+      fn(i);
+    } catch (...) {
+      next_.store(count);  // no thread starts another index
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (!error_) error_ = std::current_exception();
+    }
+  }
 }
 
 void WorkerPool::work() {

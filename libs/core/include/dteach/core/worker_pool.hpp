@@ -2,10 +2,14 @@
 /// A fixed set of worker threads that runs one index loop at a time, the caller's thread working
 /// too (the tuner's candidate evaluations, the HDF5 reader's chunk decoding, identification's
 /// regressor blocks). Each index must write only its own outputs, so which thread ran which index
-/// never shows in a result: both give the same bits for any thread count.
+/// never shows in a result: both give the same bits for any thread count. The workers hold
+/// SIGINT, SIGTERM and SIGHUP back (they live on, e.g. the HDF5 reader's pool): those signals go
+/// to a thread that can be told to hold them, so an output set's commit is never cut short by a
+/// signal taken on a worker (interrupt.hpp).
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -34,7 +38,9 @@ class WorkerPool {
   [[nodiscard]] int threads() const noexcept { return static_cast<int>(workers_.size()) + 1; }
 
   /// Calls fn(i) once for every i in [0, count), spread over the threads; returns when all are
-  /// done. Fewer than two indices, or no workers: all on the caller's thread. fn must not throw.
+  /// done. Fewer than two indices, or no workers: all on the caller's thread. When fn throws (on
+  /// any thread), no further index is started and the first exception is rethrown here once no
+  /// thread runs fn any more; the pool stays usable.
   void run(std::size_t count, const std::function<void(std::size_t)>& fn);
 
  private:
@@ -51,6 +57,7 @@ class WorkerPool {
   std::size_t busy_ = 0;  ///< workers run() still waits for
   std::size_t generation_ = 0;
   bool stop_ = false;
+  std::exception_ptr error_;  ///< the first exception of the current loop
 };
 
 }  // namespace dteach
