@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/yaml.hpp"
 #include "dteach/recognizer/param_sets.hpp"
 #include "dteach/recognizer/params_io.hpp"
 
@@ -153,12 +154,22 @@ TEST(TuneStates, PerStateEndToEndOnTheCiDataset) {
   EXPECT_FALSE(better(s.locked.prior_train, s.locked.tuned_train));
   EXPECT_FALSE(better(s.force_free.prior_train, s.force_free.tuned_train));
   // The file holds both sets: the base map is the locked one, the section the force-free one.
-  const TuneData locked = state_data(data, TuneState::locked, priors.locked, o.c1_factor);
-  const std::string y = calibration_yaml(s, locked, free, {"dteach tune x --per-state", ""});
+  const std::string y = calibration_yaml(s, data, {"dteach tune x --per-state", ""});
   EXPECT_EQ(recognizer::parse_param_sets(y, "tuned"), s.tuned());
   EXPECT_EQ(recognizer::parse_params(y, "tuned"), s.locked.tuned);
   EXPECT_NE(y.find("\ntuning:\n  schema: dteach.tune/1\n"), std::string::npos);
   EXPECT_NE(y.find("\ntuning_force_free:\n  schema: dteach.tune/1\n"), std::string::npos);
+  // Each section's data: is the input file with its hash (the pieces keep the input's files).
+  ASSERT_EQ(data.files.size(), 1U);
+  const std::string file_line = "\n    - {file: " + yaml::quoted(data.files[0].first) +
+                                ", sha256: " + data.files[0].second + "}\n";
+  const std::size_t first = y.find(file_line);
+  ASSERT_NE(first, std::string::npos) << y;
+  const std::size_t second = y.find(file_line, first + 1);
+  ASSERT_NE(second, std::string::npos) << y;
+  const std::size_t free_section = y.find("\ntuning_force_free:\n");
+  EXPECT_LT(first, free_section);
+  EXPECT_GT(second, free_section);
 }
 
 }  // namespace

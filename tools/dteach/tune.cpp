@@ -202,14 +202,10 @@ void run_tune(const TuneArgs& args) {
                              "' beside it): tuning takes every detection in it for a false one\n");
   }
   if (args.per_state) {
-    const tuning::TuneData locked =
-        tuning::state_data(data, tuning::TuneState::locked, priors.locked, options.c1_factor);
-    const tuning::TuneData free = tuning::state_data(data, tuning::TuneState::force_free,
-                                                     priors.force_free, options.c1_factor);
     const tuning::StatesSummary states =
         tuning::TuneStates(options, priors, data, progress_bar(args.progress, "solves"));
-    plan.stage_text(args.output, tuning::calibration_yaml(states, locked, free,
-                                                          {command_line(args), args.prior}));
+    plan.stage_text(args.output,
+                    tuning::calibration_yaml(states, data, {command_line(args), args.prior}));
     if (!args.json.empty()) {
       plan.stage_text(args.json, "{\"locked\": " + tuning::report_json(states.locked, nullptr) +
                                      ", \"force_free\": " +

@@ -46,9 +46,10 @@ struct StatesSummary {
 
 /// Calibration YAML of both sets (recognizer::to_yaml(ParamSets)): the locked set's `tuning:`
 /// provenance, then the force-free one's as `tuning_force_free:` (both ignored by the loaders).
-/// Deterministic as calibration_yaml().
-[[nodiscard]] std::string calibration_yaml(const StatesSummary& summary, const TuneData& locked,
-                                           const TuneData& force_free,
+/// `data` is what TuneStates() was given: its input files (the pieces keep them) are each
+/// section's `data:`, so the logs need not be cut again here. Deterministic as
+/// calibration_yaml().
+[[nodiscard]] std::string calibration_yaml(const StatesSummary& summary, const TuneData& data,
                                            const Provenance& provenance);
 
 }  // namespace dteach::tuning
