@@ -138,6 +138,42 @@ TEST(TuneMargin, AnIntervalOpenOnOneSideLeavesTheThresholdWhereItIs) {
   EXPECT_NEAR(r.margins[0].fails_above, 0.8, 0.8 * 1.5e-3);
 }
 
+/// When a round moves nothing, the final margins are that round's measurements: the stage
+/// evaluates each free coordinate's line once, not again for the report. Counted on the open
+/// interval above (a from 0.3005, log coordinate, box [0.1, 1.5], first step 0.01 doubling,
+/// bisection to 1e-3): downwards log(0.3005) - 0.01 ... - 0.64 and then the box edge, 8 results
+/// that hold; upwards + 0.01 ... + 0.64 hold and + 1.28 (a = 1.08 > 0.8) fails, 8; bisecting that
+/// 0.64 step to 1e-3 takes 10 (0.64 / 2^10 = 6.25e-4). Nothing bounded on both sides moves, so
+/// the stage ends after its first round: 26 evaluations (52 with a repeated sweep).
+TEST(TuneMargin, AFinalSweepAfterARoundWithoutMovesRepeatsNoEvaluation) {
+  log::JointLog l = hand_log();
+  l.samples[log::Channel::tau_ext].setZero();
+  tap(l, 100, 6.0);
+  tap(l, 120, 4.8);
+  l.labels.pop_back();
+  const TuneData data = make_data({l});
+  const TuneOptions o = only_a();
+  const std::vector<std::size_t> all = {0};
+  long long calls = 0;
+  const detail::ExactEvaluation exact = [&](const recognizer::Params& p) {
+    ++calls;
+    return evaluate(data, all, p, o);
+  };
+  recognizer::Params start = detail::fixed_prior(o);
+  start.a = 0.3005;
+  const Metrics m0 = exact(start);
+  calls = 0;
+  detail::MarginOptions mo;
+  mo.rounds = 3;
+  const detail::MarginResult r = detail::centre_thresholds(make_space(o, 2), start, m0, exact, mo);
+  EXPECT_EQ(r.params.a, 0.3005);  // premise: nothing moved
+  EXPECT_EQ(calls, 26);
+  EXPECT_EQ(r.evaluations, calls);
+  ASSERT_EQ(r.margins.size(), 1U);  // the reused measurement is still reported
+  EXPECT_TRUE(std::isnan(r.margins[0].fails_below));
+  EXPECT_NEAR(r.margins[0].fails_above, 0.8, 0.8 * 1.5e-3);
+}
+
 /// Generated logs of one seed (two 40 s logs).
 TuneData generated(std::uint64_t seed) {
   sim::SignalOptions so;

@@ -127,6 +127,12 @@ MarginResult centre_thresholds(const Space& space, const recognizer::Params& sta
   res.params = start;
   res.metrics = start_metrics;
   std::vector<double> x = space.to_x(start);
+  // A measurement is a function of (x, res.metrics), which change together and only when a
+  // coordinate moves: each coordinate's last one, with the number of moves before it, is reused
+  // by the final sweep when no move came after it (the whole last round when nothing moved).
+  int moves = 0;
+  std::vector<Interval1> measured(static_cast<std::size_t>(space.size()));
+  std::vector<int> measured_after(static_cast<std::size_t>(space.size()), -1);
   for (int round = 0; round < options.rounds; ++round) {
     bool moved = false;
     for (int i = 0; i < space.size(); ++i) {
@@ -134,6 +140,8 @@ MarginResult centre_thresholds(const Space& space, const recognizer::Params& sta
       if (space.fixed[ui]) continue;
       Line line(space, start, x, i, exact, res.metrics, res.evaluations);
       const Interval1 iv = measure(line, space, i, options);
+      measured[ui] = iv;
+      measured_after[ui] = moves;
       // The box edge is not data: a side without a failing value inside it says nothing of
       // where the nearest negative (or positive) lies, so only an interval the training data
       // bounds on both sides is centred (moving towards an open permissive side let teaching
@@ -153,7 +161,8 @@ MarginResult centre_thresholds(const Space& space, const recognizer::Params& sta
         ++res.evaluations;
         const Metrics m = exact(p);
         if (not_worse(m, res.metrics)) {
-          moved = moved || target != x[ui];
+          moved = true;  // target != x[ui] (the loop's condition)
+          ++moves;
           x = std::move(y);
           res.params = p;
           res.metrics = m;
@@ -168,8 +177,11 @@ MarginResult centre_thresholds(const Space& space, const recognizer::Params& sta
   for (int i = 0; i < space.size(); ++i) {
     const auto ui = static_cast<std::size_t>(i);
     if (space.fixed[ui]) continue;
-    Line line(space, start, x, i, exact, res.metrics, res.evaluations);
-    const Interval1 iv = measure(line, space, i, options);
+    Interval1 iv = measured[ui];
+    if (measured_after[ui] != moves) {
+      Line line(space, start, x, i, exact, res.metrics, res.evaluations);
+      iv = measure(line, space, i, options);
+    }
     ThresholdMargin tm;
     tm.name = space.name(i);
     tm.unit = unit_of(space, i);
