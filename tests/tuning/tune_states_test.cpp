@@ -170,6 +170,9 @@ TEST(TuneStates, PerStateEndToEndOnTheCiDataset) {
   const std::size_t free_section = y.find("\ntuning_force_free:\n");
   EXPECT_LT(first, free_section);
   EXPECT_GT(second, free_section);
+  // The overload from the pieces writes the same bytes.
+  const TuneData locked = state_data(data, TuneState::locked, priors.locked, o.c1_factor);
+  EXPECT_EQ(calibration_yaml(s, locked, free, {"dteach tune x --per-state", ""}), y);
 }
 
 }  // namespace
