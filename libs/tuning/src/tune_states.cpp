@@ -145,6 +145,12 @@ std::string StatesSummary::full_report() const {
          "\n== force_free set ==\n" + force_free.full_report();
 }
 
+std::string calibration_yaml(const StatesSummary& s, const TuneData& data,
+                             const Provenance& provenance) {
+  // Of the data only the input files are written, and state_data() copies them unchanged.
+  return calibration_yaml(s, data, data, provenance);
+}
+
 std::string calibration_yaml(const StatesSummary& s, const TuneData& locked,
                              const TuneData& force_free, const Provenance& provenance) {
   const std::string comment =

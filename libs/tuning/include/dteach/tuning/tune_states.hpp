@@ -46,7 +46,14 @@ struct StatesSummary {
 
 /// Calibration YAML of both sets (recognizer::to_yaml(ParamSets)): the locked set's `tuning:`
 /// provenance, then the force-free one's as `tuning_force_free:` (both ignored by the loaders).
-/// Deterministic as calibration_yaml().
+/// `data` is what TuneStates() was given: its input files (the pieces keep them) are each
+/// section's `data:`, so the logs need not be cut again here. Deterministic as
+/// calibration_yaml().
+[[nodiscard]] std::string calibration_yaml(const StatesSummary& summary, const TuneData& data,
+                                           const Provenance& provenance);
+/// The same from the pieces each set was tuned on (state_data()), of which only the files are
+/// written: the same bytes as the overload above given the data they were cut from. Kept for
+/// callers that cut the pieces themselves; the overload above needs no second cut.
 [[nodiscard]] std::string calibration_yaml(const StatesSummary& summary, const TuneData& locked,
                                            const TuneData& force_free,
                                            const Provenance& provenance);
