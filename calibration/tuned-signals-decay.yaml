@@ -52,7 +52,7 @@ tuning:
   margin:
     fraction: 0.75
     rounds: 3
-    exact_evaluations: 902
+    exact_evaluations: 683
     train_before: {tp: 60, fp: 0, fn: 0, precision: 1, recall: 1, f1: 1, fp_per_hour: 0, fa_locked: 0, duration_s: 720}
     thresholds:
       - {name: "c1[1]", before: 2.8367328142173576, value: 2.8367328142173576, fails_below: null, fails_above: null, margin_below: null, margin_above: null}

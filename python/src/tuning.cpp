@@ -107,6 +107,10 @@ struct TuneCall {
 /// The options and the prior(s) of `c` (ConfigError as the CLI's).
 tuning::TuneOptions tune_options(const TuneCall& c, TunePrior& p) {
   if (c.tau_r) Validator("tune").positive("tau_r", *c.tau_r);
+  if (c.tau_r && c.transmission) {
+    throw ConfigError("tune tau_r and transmission: give one (transmission only computes tau_r, "
+                      "which tau_r gives)");
+  }
   // c2_mode and tau_r apply to every prior tuned (both sets with per_state).
   const auto second_threshold = [&](recognizer::Params& prior) {
     const bool decay = tuning::set_second_threshold(
@@ -155,14 +159,10 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
     const tuning::Provenance from{c.command, p.file};
     if (c.per_state) {
       // As `dteach tune --per-state`: both sets, the provenance of each state's pieces.
-      const tuning::TuneData locked =
-          tuning::state_data(data, tuning::TuneState::locked, p.sets.locked, o.c1_factor);
-      const tuning::TuneData free =
-          tuning::state_data(data, tuning::TuneState::force_free, p.sets.force_free, o.c1_factor);
       const tuning::StatesSummary s = tuning::TuneStates(o, p.sets, data);
       report = "{\"locked\": " + tuning::report_json(s.locked, nullptr) +
                ", \"force_free\": " + tuning::report_json(s.force_free, nullptr) + "}\n";
-      calibration = tuning::calibration_yaml(s, locked, free, from);
+      calibration = tuning::calibration_yaml(s, data, from);
       brief = s.brief_report();
       full = s.full_report();
       tuned = s.tuned();

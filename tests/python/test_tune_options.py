@@ -156,6 +156,8 @@ def test_a_transmission_that_does_not_ring(cli, tmp_path, data):
     (dict(c2_mode="decaying"), r"tune c2_mode = 'decaying': expected constant or decay"),
     (dict(tau_r=0.05), r"tune tau_r / transmission: only with c2_mode='decay' \(or a decay prior\)"),
     (dict(transmission="calibration/panda.yaml"), r"tune tau_r / transmission: only with c2_mode='decay'"),
+    (dict(c2_mode="decay", tau_r=0.05, transmission="missing.yaml"),
+     r"tune tau_r and transmission: give one \(transmission only computes tau_r, which tau_r gives\)"),
     (dict(c2_mode="decay", tau_r=-1), r"tune tau_r = -1: must be a finite number > 0"),
     (dict(c2_mode="decay", tau_r="0.1"), r"tune tau_r = '0\.1': must be a finite number > 0"),
     (dict(threads=0), r"tune threads = 0: expected a thread count >= 1 or 'auto'"),

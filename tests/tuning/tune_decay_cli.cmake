@@ -32,4 +32,7 @@ if(NOT yaml2 MATCHES "\n  tau_r: 0\\.05  #")
   message(FATAL_ERROR "--tau-r 0.05 not used:\n${yaml2}")
 endif()
 dteach_refused("only with --c2-mode decay" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml --tau-r 0.05)
+# --transmission only computes tau_r: with --tau-r it would be ignored.
+dteach_refused("tune --tau-r and --transmission: give one" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml
+               --c2-mode decay --tau-r 0.05 --transmission ${SRC}/calibration/panda.yaml)
 dteach_refused("--c2-mode: decaying not in" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml --c2-mode decaying)

@@ -126,6 +126,10 @@ void run_tune(const TuneArgs& args) {
   } else if (!args.prior.empty()) {
     options.prior = recognizer::load_params(args.prior);
   }
+  if (args.tau_r > 0.0 && !args.transmission.empty()) {
+    throw ConfigError("tune --tau-r and --transmission: give one (--transmission only computes "
+                      "tau_r, which --tau-r gives)");
+  }
   // --c2-mode and tau_r apply to every prior tuned (both sets with --per-state).
   const auto second_threshold = [&](recognizer::Params& prior) {
     const bool decay = tuning::set_second_threshold(prior, args.c2_mode, [&] {
