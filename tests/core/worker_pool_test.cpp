@@ -110,11 +110,15 @@ TEST(WorkerPool, AnExceptionOnAnyThreadIsRethrownByRun) {
 // The workers hold SIGINT, SIGTERM and SIGHUP back, so a process-directed signal is taken by a
 // thread that can hold it during an output set's commit (interrupt.hpp).
 TEST(WorkerPool, WorkersHoldTheInterruptSignals) {
+  sigset_t before;
+  sigemptyset(&before);
+  pthread_sigmask(SIG_BLOCK, nullptr, &before);
   WorkerPool pool(3, Wait::every_worker);
   const auto caller = std::this_thread::get_id();
   std::atomic<int> checked{0};
   std::atomic<int> open{0};
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  // Generous: on a loaded machine (or under a sanitizer) a worker may start late.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   pool.run(64, [&](std::size_t) {
     if (std::this_thread::get_id() == caller) {
       while (checked.load() == 0 && std::chrono::steady_clock::now() < deadline)
@@ -130,10 +134,11 @@ TEST(WorkerPool, WorkersHoldTheInterruptSignals) {
   EXPECT_GT(checked.load(), 0);
   EXPECT_EQ(open.load(), 0);
   // The caller's own mask is left as it was.
-  sigset_t mine;
-  sigemptyset(&mine);
-  pthread_sigmask(SIG_BLOCK, nullptr, &mine);
-  EXPECT_FALSE(sigismember(&mine, SIGINT));
+  sigset_t after;
+  sigemptyset(&after);
+  pthread_sigmask(SIG_BLOCK, nullptr, &after);
+  for (const int sig : {SIGINT, SIGTERM, SIGHUP})
+    EXPECT_EQ(sigismember(&after, sig), sigismember(&before, sig)) << sig;
 }
 
 }  // namespace

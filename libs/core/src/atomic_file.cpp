@@ -193,14 +193,14 @@ void OutputSet::commit() {
     if (!written[i] && !optional_[i])
       throw IoError("output '" + outs_[i]->target().string() + "' was not written");
   }
-  // The files adopt_if_written() named (a CSV log's labels sidecar) change first, as CsvWriter
-  // does: should a later rename fail, the old log meets labels meant for the new one, which
-  // validation at open usually refuses, rather than the new log silently meeting old labels.
-  for (std::size_t i = 0; i < outs_.size(); ++i) {
-    if (!optional_[i]) continue;
+  // A file adopt_if_written() named (a CSV log's labels sidecar, added right after its log)
+  // changes just before that log, as CsvWriter does: should the log's rename then fail, the old
+  // log meets labels meant for the new one (which validation at open usually refuses) or, when
+  // the new log has none, has lost its old ones; never does a new log silently meet old labels.
+  const auto commit_optional = [&](std::size_t i) {
     if (written[i]) {
       outs_[i]->commit();
-      continue;
+      return;
     }
     std::error_code ec;
     std::filesystem::remove(outs_[i]->target(), ec);
@@ -208,9 +208,16 @@ void OutputSet::commit() {
       throw IoError("cannot remove the stale output '" + outs_[i]->target().string() +
                     "': " + ec.message());
     }
-  }
-  for (std::size_t i = 0; i < outs_.size(); ++i) {
-    if (!optional_[i]) outs_[i]->commit();
+  };
+  for (std::size_t i = 0; i < outs_.size();) {
+    std::size_t next = i + 1;
+    for (; next < outs_.size() && optional_[next]; ++next) commit_optional(next);
+    if (optional_[i]) {
+      commit_optional(i);
+    } else {
+      outs_[i]->commit();
+    }
+    i = next;
   }
   committed_ = true;
   detail::unregister_temporary(std::exchange(signal_slot_, -1));

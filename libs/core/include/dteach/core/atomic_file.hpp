@@ -98,12 +98,13 @@ class OutputSet {
   /// `temp`, which a writer may create (a CSV log's labels sidecar beside its temporary), is
   /// removed from now on if the set fails or a signal ends the run; at commit() it becomes
   /// `target` if it was written, else an existing `target` is removed (it would describe another
-  /// run), before the other outputs are renamed. Called before the writer starts, so no moment
-  /// leaves it unregistered.
+  /// run), just before the output added before it (its log) is renamed. Called before the
+  /// writer starts, so no moment leaves it unregistered.
   void adopt_if_written(const std::filesystem::path& temp, const std::filesystem::path& target);
   /// `target` is not produced by this run: an existing file there is removed at commit().
   void remove_stale(const std::filesystem::path& target);
-  /// Renames every temporary onto its target, then removes the stale targets (IoError).
+  /// Renames every temporary onto its target (each adopt_if_written() file just before the
+  /// output added before it), then removes the stale targets (IoError).
   void commit();
 
  private:

@@ -39,8 +39,8 @@ class WorkerPool {
 
   /// Calls fn(i) once for every i in [0, count), spread over the threads; returns when all are
   /// done. Fewer than two indices, or no workers: all on the caller's thread. When fn throws (on
-  /// any thread), no further index is started and the first exception is rethrown here once no
-  /// thread runs fn any more; the pool stays usable.
+  /// any thread), the other threads start at most the one index each had already taken, and the
+  /// first exception is rethrown here once no thread runs fn any more; the pool stays usable.
   void run(std::size_t count, const std::function<void(std::size_t)>& fn);
 
  private:
