@@ -135,6 +135,12 @@ RobotModel::RobotModel(RobotModel&&) noexcept = default;
 RobotModel& RobotModel::operator=(RobotModel&&) noexcept = default;
 RobotModel::~RobotModel() = default;
 
+RobotModel RobotModel::clone() const {
+  RobotModel copy;
+  *copy.impl_ = *impl_;
+  return copy;
+}
+
 namespace {
 
 struct Built {

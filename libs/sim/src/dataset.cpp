@@ -453,6 +453,10 @@ DatasetSummary run_parallel(const DatasetOptions& o, const std::function<void(Fi
   std::map<int, Finished> done;
 
   auto worker = [&] {
+    // Its own copy of the model: KDL's joints cache their last pose in mutable members, so a
+    // chain shared by the workers gave a log that depended on the scheduling (about 2 % of the
+    // runs of sim.dataset's thread-count test).
+    const model::RobotModel mine = m.clone();
     for (;;) {
       int i = 0;
       {
@@ -462,7 +466,7 @@ DatasetSummary run_parallel(const DatasetOptions& o, const std::function<void(Fi
         i = next++;
       }
       try {
-        Finished f = simulate(o, i, m);
+        Finished f = simulate(o, i, mine);
         if (encode && !f.unstable) f.encoded = log::encode_hdf5_log(std::move(f.log), o.hdf5);
         std::lock_guard lock(mu);
         done.emplace(i, std::move(f));

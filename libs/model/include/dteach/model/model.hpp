@@ -155,6 +155,10 @@ class RobotModel {
   RobotModel(RobotModel&&) noexcept;
   RobotModel& operator=(RobotModel&&) noexcept;
   ~RobotModel();
+  /// An identical, independent model. KDL's Joint::pose() caches its last pose in mutable
+  /// members, so one model's chain must not be used by two threads at once: each thread that
+  /// computes with a shared model takes its own clone.
+  [[nodiscard]] RobotModel clone() const;
 
   [[nodiscard]] int dof() const noexcept;
   [[nodiscard]] const Calibration& calibration() const noexcept;
