@@ -110,14 +110,20 @@ void BM_RecognizerBlock(benchmark::State& state) {
 }
 BENCHMARK(BM_RecognizerBlock)->Unit(benchmark::kMillisecond);
 
-// The same log with every |tau_ext| folded under 0.9 Nm (below every c1): the block path's idle
-// scan alone, with no candidate, replay or state machine row.
-void BM_RecognizerBlockIdle(benchmark::State& state) {
+/// The log folded under every c1, as BM_RecognizerBlockIdle reads it.
+const Data& idle_data() {
   static const Data d = [] {
     Data x = data();
     for (double& v : x.f) v = std::fmod(v, 0.9);
     return x;
   }();
+  return d;
+}
+
+// The same log with every |tau_ext| folded under 0.9 Nm (below every c1): the block path's idle
+// scan alone, with no candidate, replay or state machine row.
+void BM_RecognizerBlockIdle(benchmark::State& state) {
+  const Data& d = idle_data();
   Recognizer r(Params{}, kDof);
   std::vector<dteach::recognizer::Event> events;
   for (auto _ : state) {
@@ -129,6 +135,30 @@ void BM_RecognizerBlockIdle(benchmark::State& state) {
   state.counters["events_per_pass"] = static_cast<double>(events.size());
 }
 BENCHMARK(BM_RecognizerBlockIdle)->Unit(benchmark::kMillisecond);
+
+// The candidates' own cost, out of memory's way: the first 2^15 rows of the log (32 s, 33
+// candidates, 3.8 MB: in the last-level cache) passed over again and again, with the taps
+// (state.range(0) = 1) and folded idle (0). The difference over the candidates is what each one
+// costs on top of the scan: ns_per_event of the first minus the second, times 33 / events.
+void BM_RecognizerBlockInCache(benchmark::State& state) {
+  constexpr size_t kRows = 1 << 15;
+  const Data& d = state.range(0) == 1 ? data() : idle_data();
+  Recognizer r(Params{}, kDof);
+  std::vector<dteach::recognizer::Event> events;
+  events.reserve(4096);
+  for (auto _ : state) {
+    r.reset();
+    events.clear();
+    r.step_block({std::span<const double>(d.t.data(), kRows),
+                  std::span<const double>(d.dq.data(), kRows * kDof),
+                  std::span<const double>(d.f.data(), kRows * kDof)},
+                 events);
+    benchmark::DoNotOptimize(events.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(kRows));
+  state.counters["events_per_pass"] = static_cast<double>(events.size());
+}
+BENCHMARK(BM_RecognizerBlockInCache)->ArgName("taps")->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 // The memory bound: one pass summing t, dq and tau_ext (independent accumulators so the adds
 // vectorize and overlap; nothing else is computed). It reads exactly the bytes the block path

@@ -311,6 +311,15 @@ void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size
       r = j;
       tp = T[j - 1];
       hp = true;
+      // Row pend.begin + 1's entry (from T[pend.begin]) is evicted at t_e, and every entry the
+      // window holds started at or before pend.t_prev < T[pend.begin]: all of them go too
+      // (t_e - t only grows as t falls, rounding included). Emptying the ring is that eviction
+      // without walking it (the walk was a sixth of a candidate's cost).
+      st.head = 0;
+      st.count = 0;
+      st.sum_v = 0;
+      st.sum_f = 0;
+      st.capped = 0;
     }
     // No push merges and every row is accepted: append the entries, then evict once at t_e.
     // Evicting earlier removes a prefix of the same sorted entries, so the result is the same.
