@@ -168,5 +168,98 @@ TEST(Row, Quantize2PackedEqualsScalar) {
   EXPECT_GT(packed, 20000u);  // the packed form did run (about a fifth of the pairs)
 }
 
+
+// Two rows' squared norms at once against square_sums() on each row, bit for bit: values from
+// subnormal to 1e150, signs, zeros and the odd NaN or Inf, 1 to 16 joints.
+#if defined(__SSE2__)
+TEST(Row, SquareSums2EqualsSquareSumsPerRow) {
+  std::mt19937_64 rng(41);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const double odd[] = {0.0, -0.0, 4.9e-324, kNaN, kInf, -kInf, 1e150};
+  for (int k = 0; k < 20000; ++k) {
+    const std::size_t dof = 1 + rng() % 16;
+    std::vector<double> x(4 * dof);
+    for (double& v : x) {
+      v = rng() % 40 == 0 ? odd[rng() % 7] : (u() - 0.5) * std::ldexp(1.0, static_cast<int>(rng() % 80) - 40);
+    }
+    const double* a = x.data();
+    const double* b = x.data() + dof;
+    const double* fa = x.data() + 2 * dof;
+    const double* fb = x.data() + 3 * dof;
+    __m128d v2;
+    __m128d f2;
+    detail::square_sums2(a, b, fa, fb, dof, v2, f2);
+    double lanes_v[2];
+    double lanes_f[2];
+    _mm_storeu_pd(lanes_v, v2);
+    _mm_storeu_pd(lanes_f, f2);
+    double va = -1.0;
+    double fa2 = -1.0;
+    double vb = -1.0;
+    double fb2 = -1.0;
+    detail::square_sums(a, fa, dof, va, fa2);
+    detail::square_sums(b, fb, dof, vb, fb2);
+    ASSERT_TRUE(same_bits(lanes_v[0], va) || (std::isnan(lanes_v[0]) && std::isnan(va))) << k;
+    ASSERT_TRUE(same_bits(lanes_v[1], vb) || (std::isnan(lanes_v[1]) && std::isnan(vb))) << k;
+    ASSERT_TRUE(same_bits(lanes_f[0], fa2) || (std::isnan(lanes_f[0]) && std::isnan(fa2))) << k;
+    ASSERT_TRUE(same_bits(lanes_f[1], fb2) || (std::isnan(lanes_f[1]) && std::isnan(fb2))) << k;
+  }
+}
+#endif  // square_sums2 exists only in SSE2 builds
+
+// One row's flags, both forms, against the definition evaluated here: within = every |value| <=
+// 1e150 (NaN fails), over = some |f_i| > c1_i; values at the limits and just past them.
+TEST(Row, RowFlagsBothFormsAgreeWithTheDefinition) {
+  std::mt19937_64 rng(43);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::size_t over_rows = 0;
+  std::size_t outside_rows = 0;
+  for (int k = 0; k < 50000; ++k) {
+    const std::size_t dof = 1 + rng() % 16;
+    std::vector<double> c1(dof);
+    std::vector<double> dq(dof);
+    std::vector<double> f(dof);
+    for (std::size_t j = 0; j < dof; ++j) {
+      c1[j] = 0.5 + 10 * u();
+      dq[j] = (u() - 0.5) * 2;
+      f[j] = (u() - 0.5) * 2.1 * c1[j];  // one joint in 21 over c1
+    }
+    const std::size_t j = rng() % dof;
+    switch (rng() % 8) {
+      case 0:
+        f[j] = rng() % 2 == 0 ? c1[j] : -std::nextafter(c1[j], kInf);  // at c1: not over
+        break;
+      case 1:
+        dq[j] = rng() % 2 == 0 ? 1e150 : -std::nextafter(1e150, kInf);
+        break;
+      case 2: {
+        const double bad[] = {kNaN, kInf, -kInf, 1e200};
+        (rng() % 2 == 0 ? dq : f)[j] = bad[rng() % 4];
+        break;
+      }
+      default:
+        break;
+    }
+    bool within = true;
+    bool over = false;
+    for (std::size_t q = 0; q < dof; ++q) {
+      within = within && std::fabs(dq[q]) <= 1e150 && std::fabs(f[q]) <= 1e150;
+      over = over || std::fabs(f[q]) > c1[q];
+    }
+    const detail::RowFlags simd = detail::row_flags<true>(dq.data(), f.data(), c1.data(), dof);
+    const detail::RowFlags scalar = detail::row_flags<false>(dq.data(), f.data(), c1.data(), dof);
+    ASSERT_EQ(simd.within, within) << "row " << k << ", dof " << dof;
+    ASSERT_EQ(simd.over, over) << "row " << k << ", dof " << dof;
+    ASSERT_EQ(scalar.within, within) << "row " << k << ", dof " << dof;
+    ASSERT_EQ(scalar.over, over) << "row " << k << ", dof " << dof;
+    over_rows += over ? 1 : 0;
+    outside_rows += within ? 0 : 1;
+  }
+  EXPECT_GT(over_rows, 10000u);  // both answers of each flag occur often
+  EXPECT_LT(over_rows, 40000u);
+  EXPECT_GT(outside_rows, 4000u);
+  EXPECT_LT(outside_rows, 20000u);
+}
+
 }  // namespace
 }  // namespace dteach::recognizer

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "dteach/core/error.hpp"
 #include "dteach/recognizer/recognizer.hpp"
@@ -39,6 +40,8 @@ struct Recognizer::Pending {
 
 std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noexcept {
   State& st = state_;
+  // Every row moves a running maximum: straight back to step_impl.
+  if (st.phase == Phase::first_peak || st.phase == Phase::second_peak) return i;
   const std::size_t n = rows.t.size();
   const auto dof = static_cast<std::size_t>(dof_);
   const double* T = rows.t.data();
@@ -48,18 +51,13 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
   double tp = st.have_prev ? st.t_prev : -kInf;
   double min_dt = pend.active ? pend.min_dt : kInf;
   double t_over = st.t_last_over;
-  // Rows step() surely accepts: finite increasing time and values whose squares cannot overflow.
-  const auto accepted = [&](std::size_t r) {
-    if (!(std::fabs(T[r]) <= kMax) || !(T[r] > tp)) return false;
-    bool ok = true;
-    for (std::size_t j = 0; j < dof; ++j)
-      ok &= (std::fabs(V[r * dof + j]) <= kFastLimit) & (std::fabs(F[r * dof + j]) <= kFastLimit);
-    return ok;
+  // A row step() surely accepts: finite increasing time and values whose squares cannot
+  // overflow (`fl.within`).
+  const auto accepted = [&](std::size_t r, const detail::RowFlags& fl) {
+    return fl.within & (std::fabs(T[r]) <= kMax) & (T[r] > tp);
   };
-  const auto over = [&](std::size_t r) {
-    bool o = false;
-    for (std::size_t j = 0; j < dof; ++j) o |= std::fabs(F[r * dof + j]) > c1_[j];
-    return o;
+  const auto flags = [&](std::size_t r) {
+    return detail::row_flags(V + r * dof, F + r * dof, c1_.data(), dof);
   };
   const auto take = [&](std::size_t r) {
     min_dt = std::min(min_dt, T[r] - tp);
@@ -99,7 +97,11 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
   switch (st.phase) {
     case Phase::idle: {
       chunks([](std::size_t) { return true; });
-      for (; i < n && accepted(i) && !over(i); ++i) take(i);
+      for (; i < n; ++i) {
+        const detail::RowFlags fl = flags(i);
+        if (!accepted(i, fl) || fl.over) break;
+        take(i);
+      }
       break;
     }
     case Phase::wait_dip:
@@ -113,23 +115,29 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
       const bool dip = st.phase == Phase::wait_dip;
       if (!dip) {
         // No row over c1 (so t_last_over stays), none of |f_k| above dip * c1_k, deadline ahead.
-        chunks([&](std::size_t c) {
-          bool under = true;
-          for (std::size_t r = 0; r < kScanRows; ++r)
-            under &= !(std::fabs(F[(c + r) * dof + k]) > level);
-          return under && !(T[c + kScanRows - 1] - t_p1 >= deadline);
-        });
+        // With level >= c1_k (dip = 1, the default) the chunk's |f_k| <= c1_k already says so.
+        if (!(c1_[k] > level)) {
+          chunks([&](std::size_t c) { return !(T[c + kScanRows - 1] - t_p1 >= deadline); });
+        } else {
+          chunks([&](std::size_t c) {
+            bool under = true;
+            for (std::size_t r = 0; r < kScanRows; ++r)
+              under &= !(std::fabs(F[(c + r) * dof + k]) > level);
+            return under && !(T[c + kScanRows - 1] - t_p1 >= deadline);
+          });
+        }
       }
       // Decay mode: until t1 (and to the end of a rise) wait_dip watches for a too fast second
       // tap, which advance() does row by row. Tested once: the scan changes no exc_max, and the
       // time of accepted rows only grows.
       const bool watching = dip && params_.c2_mode == C2Mode::decay && i < n &&
                             (st.exc_max > 0.0 || T[i] - t_p1 <= params_.t1 + kTimeEps);
-      for (; !watching && i < n && accepted(i); ++i) {
-        if (T[i] - t_p1 >= deadline) break;
+      for (; !watching && i < n; ++i) {
+        const detail::RowFlags fl = flags(i);
+        if (!accepted(i, fl) || T[i] - t_p1 >= deadline) break;
         const double a = std::fabs(F[i * dof + k]);
         if (dip ? a < level : a > level) break;
-        if (over(i)) t_over = T[i];
+        if (fl.over) t_over = T[i];
         take(i);
       }
       break;
@@ -139,8 +147,10 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
       const double quiet_after = params_.s - kTimeEps;
       // No row over c1 and the last still less than s after the last one that was.
       chunks([&](std::size_t c) { return !(T[c + kScanRows - 1] - t_over >= quiet_after); });
-      for (; i < n && accepted(i); ++i) {
-        if (over(i)) {
+      for (; i < n; ++i) {
+        const detail::RowFlags fl = flags(i);
+        if (!accepted(i, fl)) break;
+        if (fl.over) {
           t_over = T[i];
         } else if (T[i] - t_over >= quiet_after) {
           break;
@@ -228,10 +238,26 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
 
 void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end,
                                 double tp) noexcept {
+  // The arm sizes of the robots dteach models get their own instance, with the joint loops
+  // unrolled (a third of the instructions per row); any other dof runs the same code with a
+  // run-time count.
+  switch (dof_) {
+    case 6:
+      return append_rows(rows, r, end, tp, std::integral_constant<std::size_t, 6>{});
+    case 7:
+      return append_rows(rows, r, end, tp, std::integral_constant<std::size_t, 7>{});
+    default:
+      return append_rows(rows, r, end, tp, static_cast<std::size_t>(dof_));
+  }
+}
+
+template <typename Dof>
+void Recognizer::append_rows(const Rows& rows, std::size_t r, std::size_t end, double tp,
+                             Dof dof_value) noexcept {
   // push_window's no-merge branch for rows [r, end) with the ring position and the sums in
   // registers: the caller guarantees room for every entry.
   State& st = state_;
-  const auto dof = static_cast<std::size_t>(dof_);
+  const std::size_t dof = dof_value;
   const double* T = rows.t.data();
   const double* V = rows.dq.data();
   const double* F = rows.tau_ext.data();
@@ -244,20 +270,48 @@ void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end
   std::int64_t sum_f = st.sum_f;
   std::size_t capped = st.capped;
   st.count += end - r;
-  // The replay computes on rows in cache while memory would idle: ask for the rows the scan reads
-  // next, one line of dq and of tau_ext per replayed row (spread out, so the requests never pile
-  // up beyond what the memory system keeps in flight).
-  const std::size_t left = (rows.t.size() - end) * dof * sizeof(double);  // bytes after `end`
-  const std::size_t first = r;
-  for (; r < end; ++r) {
-#if defined(__GNUC__)
-    if (const std::size_t k = 64 * (r - first); k < left) {
-      __builtin_prefetch(reinterpret_cast<const char*>(V + end * dof) + k);
-      __builtin_prefetch(reinterpret_cast<const char*>(F + end * dof) + k);
-      // One row of t per replayed row: behind dq's line per row, but no division.
-      __builtin_prefetch(T + end + (r - first));
+  const auto put = [&](double t_begin, std::int64_t cv, std::int64_t cf) {
+    w[at] = WindowEntry{t_begin, cv, cf};
+    sum_v += cv;
+    sum_f += cf;
+    capped += static_cast<std::size_t>((cv >= limit) | (cf >= limit));
+    if (++at == cap) at = 0;
+  };
+#if defined(__SSE2__) && defined(__x86_64__)
+  // Two rows at a time, one per lane: the same operations in the same order as the scalar form
+  // below (square_sums2, a packed sqrt and product, quantize_pd), so the same entries.
+  for (; r + 2 <= end; r += 2) {
+    __m128d v2;
+    __m128d f2;
+    detail::square_sums2(V + r * dof, V + (r + 1) * dof, F + r * dof, F + (r + 1) * dof, dof, v2,
+                         f2);
+    const __m128d dt = _mm_sub_pd(_mm_loadu_pd(T + r), _mm_set_pd(T[r], tp));
+    const __m128d cv_real = _mm_mul_pd(_mm_sqrt_pd(v2), dt);
+    const __m128d cf_real = _mm_mul_pd(_mm_sqrt_pd(f2), dt);
+    std::int64_t cv[2];
+    std::int64_t cf[2];
+    if (__m128i qv, qf; detail::quantize_pd(cv_real, packed_max_, qv) &&
+                        detail::quantize_pd(cf_real, packed_max_, qf)) {
+      cv[0] = _mm_cvtsi128_si64(qv);
+      cv[1] = _mm_cvtsi128_si64(_mm_unpackhi_epi64(qv, qv));
+      cf[0] = _mm_cvtsi128_si64(qf);
+      cf[1] = _mm_cvtsi128_si64(_mm_unpackhi_epi64(qf, qf));
+    } else {
+      double x[2];
+      double y[2];
+      _mm_storeu_pd(x, cv_real);
+      _mm_storeu_pd(y, cf_real);
+      for (int k = 0; k < 2; ++k) {
+        cv[k] = detail::quantize(x[k], limit);
+        cf[k] = detail::quantize(y[k], limit);
+      }
     }
+    put(tp, cv[0], cf[0]);
+    put(T[r], cv[1], cf[1]);
+    tp = T[r + 1];
+  }
 #endif
+  for (; r < end; ++r) {
     double v2 = 0.0;
     double f2 = 0.0;
     detail::square_sums(V + r * dof, F + r * dof, dof, v2, f2);
@@ -267,11 +321,7 @@ void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end
     std::int64_t cv = 0;
     std::int64_t cf = 0;
     detail::quantize2(cv_real, cf_real, limit, packed_max_, cv, cf);
-    w[at] = WindowEntry{tp, cv, cf};
-    sum_v += cv;
-    sum_f += cf;
-    capped += static_cast<std::size_t>((cv >= limit) | (cf >= limit));
-    if (++at == cap) at = 0;
+    put(tp, cv, cf);
     tp = T[r];
   }
   st.sum_v = sum_v;

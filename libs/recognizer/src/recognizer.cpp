@@ -121,13 +121,23 @@ const Event* Recognizer::step_impl(double t, const double* dq, const double* tau
   const auto dof = static_cast<size_t>(dof_);
   double v2 = 0.0;
   double f2 = 0.0;
-  detail::square_sums(dq, tau, dof, v2, f2);
-  if (!std::isfinite(v2) || !std::isfinite(f2)) {
-    ++st.skipped;
-    return nullptr;
+  std::array<double, kMaxJoints> af;  // |f_i| [Nm]
+  bool over = false;                  // any |f_i| > c1_i
+  // Without the window only the sums' finiteness matters, and values within kFastLimit have
+  // finite squares: the sums are formed only for a row with a larger value, NaN or Inf.
+  bool small = true;
+  for (size_t i = 0; i < dof; ++i) {
+    af[i] = std::fabs(tau[i]);
+    over |= af[i] > c1_[i];
+    if constexpr (!kLive) small &= (af[i] <= detail::kFastLimit) & (std::fabs(dq[i]) <= detail::kFastLimit);
   }
-  bool over = false;  // any |f_i| > c1_i
-  for (size_t i = 0; i < dof; ++i) over |= std::fabs(tau[i]) > c1_[i];
+  if (kLive || !small) {
+    detail::square_sums(dq, tau, dof, v2, f2);
+    if (!std::isfinite(v2) || !std::isfinite(f2)) {
+      ++st.skipped;
+      return nullptr;
+    }
+  }
   ++st.samples;
   if (over) st.t_last_over = t;
   if constexpr (kLive) {
@@ -135,11 +145,7 @@ const Event* Recognizer::step_impl(double t, const double* dq, const double* tau
   }
   // Idle and under every threshold: nothing but the window moves.
   const Event* out = nullptr;
-  if (st.phase != Phase::idle || over) {
-    std::array<double, kMaxJoints> af;  // |f_i| [Nm]
-    for (size_t i = 0; i < dof; ++i) af[i] = std::fabs(tau[i]);
-    out = advance(t, af, over);
-  }
+  if (st.phase != Phase::idle || over) out = advance(t, af, over);
   if constexpr (kLive) {
     if (st.have_prev) {
       const double dt = t - st.t_prev;
@@ -200,11 +206,22 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
           st.run_max_t[u] = t;
         }
       }
+      // The quotients first (two per packed division: the same IEEE quotients), then the
+      // scalar argmax over them.
+      std::array<double, kMaxJoints> ratio{};
+      size_t u0 = 0;
+#if defined(__SSE2__)
+      for (; u0 + 2 <= static_cast<size_t>(dof_); u0 += 2) {
+        _mm_storeu_pd(ratio.data() + u0, _mm_div_pd(_mm_loadu_pd(st.run_max.data() + u0),
+                                                   _mm_loadu_pd(c1_.data() + u0)));
+      }
+#endif
+      for (; u0 < static_cast<size_t>(dof_); ++u0) ratio[u0] = st.run_max[u0] / c1_[u0];
       size_t lead = 0;
-      double best = st.run_max[0] / c1_[0];
+      double best = ratio[0];
       for (int i = 1; i < dof_; ++i) {
         const auto u = static_cast<size_t>(i);
-        const double r = st.run_max[u] / c1_[u];
+        const double r = ratio[u];
         if (r > best) {
           best = r;
           lead = u;

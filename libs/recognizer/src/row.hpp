@@ -28,6 +28,23 @@ inline void square_sums(const double* dq, const double* f, std::size_t dof, doub
 }
 
 #if defined(__SSE2__)
+/// square_sums() of two rows at once, row a in lane 0 and row b in lane 1: each lane adds its
+/// squares in joint order from 0, as square_sums() does, so the sums are the same bit for bit.
+inline void square_sums2(const double* dq_a, const double* dq_b, const double* f_a,
+                         const double* f_b, std::size_t dof, __m128d& v2, __m128d& f2) noexcept {
+  v2 = _mm_setzero_pd();
+  f2 = _mm_setzero_pd();
+#pragma GCC unroll 16
+  for (std::size_t i = 0; i < dof; ++i) {
+    const __m128d v = _mm_loadh_pd(_mm_load_sd(dq_a + i), dq_b + i);
+    const __m128d f = _mm_loadh_pd(_mm_load_sd(f_a + i), f_b + i);
+    v2 = _mm_add_pd(v2, _mm_mul_pd(v, v));
+    f2 = _mm_add_pd(f2, _mm_mul_pd(f, f));
+  }
+}
+#endif
+
+#if defined(__SSE2__)
 inline constexpr bool kSse2 = true;
 #else
 inline constexpr bool kSse2 = false;
@@ -49,6 +66,45 @@ inline void window_terms(double v2, double f2, double dt, double& cv, double& cf
 #endif
   cv = std::sqrt(v2) * dt;
   cf = std::sqrt(f2) * dt;
+}
+
+/// One row's tests for the block scan's row-by-row loops.
+struct RowFlags {
+  bool within = false;  ///< every |dq_i| and |f_i| <= kFastLimit (false on NaN)
+  bool over = false;    ///< some |f_i| > c1_i
+};
+
+/// RowFlags of one row of dof values each of dq and f against c1 (dof values). Two joints per
+/// instruction in the SSE2 form, both forms give the same flags (row_test.cpp).
+template <bool kSimd = kSse2>
+[[gnu::always_inline]] inline RowFlags row_flags(const double* dq, const double* f,
+                                                 const double* c1, std::size_t dof) noexcept {
+#if defined(__SSE2__)
+  if constexpr (kSimd) {
+    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+    const __m128d lim = _mm_set1_pd(kFastLimit);
+    __m128d ok = _mm_castsi128_pd(_mm_set1_epi64x(-1));
+    __m128d over = _mm_setzero_pd();
+    const auto test = [&](__m128d v, __m128d a, __m128d c) {
+      v = _mm_and_pd(v, abs_mask);
+      a = _mm_and_pd(a, abs_mask);
+      ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmple_pd(v, lim), _mm_cmple_pd(a, lim)));
+      over = _mm_or_pd(over, _mm_cmpgt_pd(a, c));
+    };
+    std::size_t j = 0;
+    for (; j + 2 <= dof; j += 2) test(_mm_loadu_pd(dq + j), _mm_loadu_pd(f + j), _mm_loadu_pd(c1 + j));
+    // The last joint of an odd dof in the low lane; the high lane holds zeros, which pass.
+    if (j < dof) test(_mm_load_sd(dq + j), _mm_load_sd(f + j), _mm_load_sd(c1 + j));
+    return {_mm_movemask_pd(ok) == 3, _mm_movemask_pd(over) != 0};
+  }
+#endif
+  RowFlags r{true, false};
+  for (std::size_t j = 0; j < dof; ++j) {
+    const double a = std::fabs(f[j]);
+    r.within &= (std::fabs(dq[j]) <= kFastLimit) & (a <= kFastLimit);
+    r.over |= a > c1[j];
+  }
+  return r;
 }
 
 /// Largest sum of squared dq over a chunk that all_within() accepts: every square in it, and so

@@ -30,19 +30,28 @@ inline double packed_quanta_max(std::int64_t limit) noexcept {
 /// bits: a third of the instructions and no int/double round trips. It needs the default
 /// round-to-nearest mode and quanta below `packed_max` (packed_quanta_max(limit)); otherwise,
 /// NaN included, both go through quantize(). tests/recognizer/row_test.cpp compares the forms.
+#if defined(__SSE2__) && defined(__x86_64__)
+/// The packed rounding of quantize2 on two lanes of x [rad or Nm s]: true with both quanta in
+/// `out` when both are under `packed_max`; false (out unset) otherwise, NaN included.
+inline bool quantize_pd(__m128d x, double packed_max, __m128i& out) noexcept {
+  // x / 2^-40 and x * 2^40 are the same exact scaling.
+  const __m128d q = _mm_mul_pd(x, _mm_set1_pd(1.0 / kWindowQuantum));
+  if (_mm_movemask_pd(_mm_cmplt_pd(q, _mm_set1_pd(packed_max))) != 3) return false;
+  const __m128d m = _mm_set1_pd(0x1.0p52);
+  const __m128d r = _mm_sub_pd(_mm_add_pd(q, m), m);
+  const __m128d tie = _mm_cmpeq_pd(_mm_sub_pd(q, r), _mm_set1_pd(0.5));
+  const __m128d up = _mm_add_pd(r, _mm_and_pd(tie, _mm_set1_pd(1.0)));
+  out = _mm_sub_epi64(_mm_castpd_si128(_mm_add_pd(up, m)), _mm_castpd_si128(m));
+  return true;
+}
+#endif
+
 template <bool kSimd = kSse2>
 inline void quantize2(double x, double y, std::int64_t limit, double packed_max, std::int64_t& qx,
                       std::int64_t& qy) noexcept {
 #if defined(__SSE2__) && defined(__x86_64__)
   if constexpr (kSimd) {
-    // x / 2^-40 and x * 2^40 are the same exact scaling.
-    const __m128d q = _mm_mul_pd(_mm_set_pd(y, x), _mm_set1_pd(1.0 / kWindowQuantum));
-    if (_mm_movemask_pd(_mm_cmplt_pd(q, _mm_set1_pd(packed_max))) == 3) {
-      const __m128d m = _mm_set1_pd(0x1.0p52);
-      const __m128d r = _mm_sub_pd(_mm_add_pd(q, m), m);
-      const __m128d tie = _mm_cmpeq_pd(_mm_sub_pd(q, r), _mm_set1_pd(0.5));
-      const __m128d up = _mm_add_pd(r, _mm_and_pd(tie, _mm_set1_pd(1.0)));
-      const __m128i bits = _mm_sub_epi64(_mm_castpd_si128(_mm_add_pd(up, m)), _mm_castpd_si128(m));
+    if (__m128i bits; quantize_pd(_mm_set_pd(y, x), packed_max, bits)) {
       qx = _mm_cvtsi128_si64(bits);
       qy = _mm_cvtsi128_si64(_mm_unpackhi_epi64(bits, bits));
       return;

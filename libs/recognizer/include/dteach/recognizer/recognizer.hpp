@@ -216,6 +216,9 @@ class Recognizer {
   void rebuild_window(const Rows& rows, const Pending& pend, std::size_t end) noexcept;
   /// push_window for rows [r, end), all accepted, with room for each entry (no merge).
   void append_entries(const Rows& rows, std::size_t r, std::size_t end, double tp) noexcept;
+  /// append_entries for `dof` joints: a std::integral_constant or a run-time std::size_t.
+  template <typename Dof>
+  void append_rows(const Rows& rows, std::size_t r, std::size_t end, double tp, Dof dof) noexcept;
   /// True when the window before row `end` is surely quiet() by a bound on its sums that
   /// needs no square roots (false: undecided, rebuild the window).
   bool surely_quiet(const Rows& rows, const Pending& pend, std::size_t end) const noexcept;
