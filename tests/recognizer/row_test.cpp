@@ -22,6 +22,20 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// all_within as the block scan's AVX2 build runs it: inlined into a function compiled for AVX2.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+[[gnu::target("avx2")]] bool all_within_avx2(const double* dq, const double* f, const double* limit,
+                                            std::size_t m) {
+  return detail::all_within<true>(dq, f, limit, m);
+}
+bool have_avx2() { return __builtin_cpu_supports("avx2") != 0; }
+#else
+bool all_within_avx2(const double* dq, const double* f, const double* limit, std::size_t m) {
+  return detail::all_within<true>(dq, f, limit, m);
+}
+bool have_avx2() { return true; }
+#endif
+
 TEST(Row, WindowTermsPackedEqualsScalar) {
   std::mt19937_64 rng(5);
   auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
@@ -90,6 +104,11 @@ TEST(Row, AllWithinBothFormsAgreeWithTheDefinition) {
     const bool scalar = detail::all_within<false>(dq.data(), f.data(), limit, m);
     ASSERT_EQ(simd, expected) << "chunk " << k << ", dof " << dof;
     ASSERT_EQ(scalar, expected) << "chunk " << k << ", dof " << dof;
+    // The AVX2 build where this CPU has AVX2 (the scan runs it there); elsewhere the scan never
+    // takes that build.
+    if (have_avx2()) {
+      ASSERT_EQ(all_within_avx2(dq.data(), f.data(), limit, m), expected) << "chunk " << k;
+    }
     accepted += expected ? 1 : 0;
   }
   EXPECT_GT(accepted, 8000u);
@@ -246,8 +265,21 @@ TEST(Row, RowFlagsBothFormsAgreeWithTheDefinition) {
       within = within && std::fabs(dq[q]) <= 1e150 && std::fabs(f[q]) <= 1e150;
       over = over || std::fabs(f[q]) > c1[q];
     }
-    const detail::RowFlags simd = detail::row_flags<true>(dq.data(), f.data(), c1.data(), dof);
-    const detail::RowFlags scalar = detail::row_flags<false>(dq.data(), f.data(), c1.data(), dof);
+    std::vector<double> af_simd(dof, -1.0);
+    std::vector<double> af_scalar(dof, -2.0);
+    const detail::RowFlags simd =
+        detail::row_flags<true>(dq.data(), f.data(), c1.data(), dof, af_simd.data());
+    const detail::RowFlags scalar =
+        detail::row_flags<false>(dq.data(), f.data(), c1.data(), dof, af_scalar.data());
+    for (std::size_t q = 0; q < dof; ++q) {
+      const double a = std::fabs(f[q]);
+      ASSERT_TRUE(same_bits(af_simd[q], a) || (std::isnan(a) && std::isnan(af_simd[q]))) << k;
+      ASSERT_TRUE(same_bits(af_scalar[q], a) || (std::isnan(a) && std::isnan(af_scalar[q]))) << k;
+    }
+    // Without af the same flags.
+    const detail::RowFlags bare = detail::row_flags<true>(dq.data(), f.data(), c1.data(), dof);
+    ASSERT_EQ(bare.within, simd.within);
+    ASSERT_EQ(bare.over, simd.over);
     ASSERT_EQ(simd.within, within) << "row " << k << ", dof " << dof;
     ASSERT_EQ(simd.over, over) << "row " << k << ", dof " << dof;
     ASSERT_EQ(scalar.within, within) << "row " << k << ", dof " << dof;
@@ -259,6 +291,59 @@ TEST(Row, RowFlagsBothFormsAgreeWithTheDefinition) {
   EXPECT_LT(over_rows, 40000u);
   EXPECT_GT(outside_rows, 4000u);
   EXPECT_LT(outside_rows, 20000u);
+}
+
+
+// The chunk time test, both forms, against the definition: increasing finite times (equal or
+// decreasing neighbours, NaN, Inf, DBL_MAX and a time before t_before mixed in), and when true
+// the same smallest interval as computed here.
+TEST(Row, TimesIncrease8BothFormsAgreeWithTheDefinition) {
+  std::mt19937_64 rng(47);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::size_t increasing = 0;
+  for (int k = 0; k < 50000; ++k) {
+    double t[8];
+    const double t_before = (u() - 0.5) * 1e3;
+    double x = t_before;
+    for (double& v : t) {
+      x += rng() % 4 == 0 ? std::ldexp(u(), -30) : 1e-3 * (0.5 + u());
+      v = x;
+    }
+    const std::size_t r = rng() % 8;
+    switch (rng() % 8) {
+      case 0:
+        t[r] = r == 0 ? t_before : t[r - 1];  // a repeated time
+        break;
+      case 1: {
+        const double bad[] = {kNaN, kInf, -kInf, -1e308, 1.7976931348623157e308};
+        t[r] = bad[rng() % 5];
+        break;
+      }
+      case 2:
+        t[r] -= 1.0;  // backwards
+        break;
+      default:
+        break;
+    }
+    bool expected = true;
+    double expected_dt = kInf;
+    for (std::size_t q = 0; q < 8; ++q) {
+      const double prev = q == 0 ? t_before : t[q - 1];
+      expected = expected && std::fabs(t[q]) <= 1.7976931348623157e308 && t[q] > prev;
+      expected_dt = std::min(expected_dt, t[q] - prev);
+    }
+    double dt_simd = -1.0;
+    double dt_scalar = -2.0;
+    ASSERT_EQ(detail::times_increase8<true>(t, t_before, dt_simd), expected) << "chunk " << k;
+    ASSERT_EQ(detail::times_increase8<false>(t, t_before, dt_scalar), expected) << "chunk " << k;
+    if (expected) {
+      ASSERT_TRUE(same_bits(dt_simd, expected_dt)) << "chunk " << k;
+      ASSERT_TRUE(same_bits(dt_scalar, expected_dt)) << "chunk " << k;
+      ++increasing;
+    }
+  }
+  EXPECT_GT(increasing, 25000u);
+  EXPECT_LT(increasing, 45000u);
 }
 
 }  // namespace

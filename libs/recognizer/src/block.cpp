@@ -19,11 +19,20 @@ namespace dteach::recognizer {
 using detail::kFastLimit;
 using detail::kTimeEps;
 
+// The scan's lambdas are inlined into each of its builds (target_clones below), so the AVX2
+// build really runs their vector code with AVX2.
+#if defined(__GNUC__)
+#define DTEACH_INLINE __attribute__((always_inline))
+#else
+#define DTEACH_INLINE
+#endif
+
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMax = std::numeric_limits<double>::max();
 /// How far ahead of its row the scan asks for rows [rows]: three interleaved streams, restarted
-/// after every candidate, leave the hardware prefetcher behind (bench_recognizer).
+/// after every candidate, leave the hardware prefetcher behind (bench_recognizer). Asking for
+/// rows further ahead while a candidate computes (up to 2048 rows) measured slower, not faster.
 constexpr std::size_t kAheadRows = 128;
 }  // namespace
 
@@ -38,6 +47,12 @@ struct Recognizer::Pending {
   double min_dt = kInf;   ///< smallest interval between consecutive accepted rows [s]
 };
 
+// Two builds of the scan, chosen once at load time (GCC's target_clones): the chunk test
+// (detail::all_within) is written in generic vectors, so AVX2 halves its instructions on a CPU
+// that has it. The answers are the same either way; only the speed differs.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noexcept {
   State& st = state_;
   // Every row moves a running maximum: straight back to step_impl.
@@ -53,13 +68,13 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
   double t_over = st.t_last_over;
   // A row step() surely accepts: finite increasing time and values whose squares cannot
   // overflow (`fl.within`).
-  const auto accepted = [&](std::size_t r, const detail::RowFlags& fl) {
+  const auto accepted = [&](std::size_t r, const detail::RowFlags& fl) DTEACH_INLINE {
     return fl.within & (std::fabs(T[r]) <= kMax) & (T[r] > tp);
   };
-  const auto flags = [&](std::size_t r) {
+  const auto flags = [&](std::size_t r) DTEACH_INLINE {
     return detail::row_flags(V + r * dof, F + r * dof, c1_.data(), dof);
   };
-  const auto take = [&](std::size_t r) {
+  const auto take = [&](std::size_t r) DTEACH_INLINE {
     min_dt = std::min(min_dt, T[r] - tp);
     tp = T[r];
   };
@@ -68,35 +83,21 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
   // increasing; `also` adds the phase's test, on the chunk's last time only as those tests are
   // monotone in t.
   const std::size_t m = dof * kScanRows;
-  const auto chunks = [&](const auto& also) {
+  static_assert(kScanRows == 8, "detail::times_increase8 tests a chunk's times");
+  const auto chunks = [&](const auto& also) DTEACH_INLINE {
     for (; i + kScanRows <= n; i += kScanRows) {
-#if defined(__GNUC__)
-      // The chunk kAheadRows ahead: one request per cache line of each array.
-      if (i + kAheadRows + kScanRows <= n) {
-        const char* v = reinterpret_cast<const char*>(V + (i + kAheadRows) * dof);
-        const char* f = reinterpret_cast<const char*>(F + (i + kAheadRows) * dof);
-        for (std::size_t b = 0; b < m * sizeof(double); b += 64) {
-          __builtin_prefetch(v + b);
-          __builtin_prefetch(f + b);
-        }
-        __builtin_prefetch(T + i + kAheadRows);
-      }
-#endif
+      // The chunk kAheadRows ahead.
+      request_ahead(rows, i);
       if (!detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m)) return;
-      double dt = T[i] - tp;
-      bool finite = std::fabs(T[i]) <= kMax;
-      for (std::size_t r = 1; r < kScanRows; ++r) {
-        dt = std::min(dt, T[i + r] - T[i + r - 1]);
-        finite &= std::fabs(T[i + r]) <= kMax;
-      }
-      if (!(finite && dt > 0.0) || !also(i)) return;
+      double dt = 0.0;
+      if (!detail::times_increase8(T + i, tp, dt) || !also(i)) return;
       min_dt = std::min(min_dt, dt);
       tp = T[i + kScanRows - 1];
     }
   };
   switch (st.phase) {
     case Phase::idle: {
-      chunks([](std::size_t) { return true; });
+      chunks([](std::size_t) DTEACH_INLINE { return true; });
       for (; i < n; ++i) {
         const detail::RowFlags fl = flags(i);
         if (!accepted(i, fl) || fl.over) break;
@@ -117,9 +118,9 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
         // No row over c1 (so t_last_over stays), none of |f_k| above dip * c1_k, deadline ahead.
         // With level >= c1_k (dip = 1, the default) the chunk's |f_k| <= c1_k already says so.
         if (!(c1_[k] > level)) {
-          chunks([&](std::size_t c) { return !(T[c + kScanRows - 1] - t_p1 >= deadline); });
+          chunks([&](std::size_t c) DTEACH_INLINE { return !(T[c + kScanRows - 1] - t_p1 >= deadline); });
         } else {
-          chunks([&](std::size_t c) {
+          chunks([&](std::size_t c) DTEACH_INLINE {
             bool under = true;
             for (std::size_t r = 0; r < kScanRows; ++r)
               under &= !(std::fabs(F[(c + r) * dof + k]) > level);
@@ -146,7 +147,9 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
       // Fast while a joint is over c1 or the last one was less than s ago.
       const double quiet_after = params_.s - kTimeEps;
       // No row over c1 and the last still less than s after the last one that was.
-      chunks([&](std::size_t c) { return !(T[c + kScanRows - 1] - t_over >= quiet_after); });
+      chunks([&](std::size_t c) DTEACH_INLINE {
+        return !(T[c + kScanRows - 1] - t_over >= quiet_after);
+      });
       for (; i < n; ++i) {
         const detail::RowFlags fl = flags(i);
         if (!accepted(i, fl)) break;
@@ -172,6 +175,25 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
     st.t_last_over = t_over;
   }
   return i;
+}
+
+inline void Recognizer::request_ahead(const Rows& rows, std::size_t row) const noexcept {
+#if defined(__GNUC__)
+  const std::size_t at = row + kAheadRows;
+  if (at + kScanRows > rows.t.size()) return;
+  const auto dof = static_cast<std::size_t>(dof_);
+  // One request per cache line of each array.
+  const char* v = reinterpret_cast<const char*>(rows.dq.data() + at * dof);
+  const char* f = reinterpret_cast<const char*>(rows.tau_ext.data() + at * dof);
+  for (std::size_t b = 0; b < dof * kScanRows * sizeof(double); b += 64) {
+    __builtin_prefetch(v + b);
+    __builtin_prefetch(f + b);
+  }
+  __builtin_prefetch(rows.t.data() + at);
+#else
+  (void)rows;
+  (void)row;
+#endif
 }
 
 bool Recognizer::merge_free(const Pending& pend) const noexcept {

@@ -122,16 +122,11 @@ const Event* Recognizer::step_impl(double t, const double* dq, const double* tau
   double v2 = 0.0;
   double f2 = 0.0;
   std::array<double, kMaxJoints> af;  // |f_i| [Nm]
-  bool over = false;                  // any |f_i| > c1_i
+  const detail::RowFlags flags = detail::row_flags(dq, tau, c1_.data(), dof, af.data());
+  const bool over = flags.over;  // any |f_i| > c1_i
   // Without the window only the sums' finiteness matters, and values within kFastLimit have
   // finite squares: the sums are formed only for a row with a larger value, NaN or Inf.
-  bool small = true;
-  for (size_t i = 0; i < dof; ++i) {
-    af[i] = std::fabs(tau[i]);
-    over |= af[i] > c1_[i];
-    if constexpr (!kLive) small &= (af[i] <= detail::kFastLimit) & (std::fabs(dq[i]) <= detail::kFastLimit);
-  }
-  if (kLive || !small) {
+  if (kLive || !flags.within) {
     detail::square_sums(dq, tau, dof, v2, f2);
     if (!std::isfinite(v2) || !std::isfinite(f2)) {
       ++st.skipped;

@@ -1,6 +1,10 @@
 #pragma once
 // Per-row arithmetic shared by step() and the block path, so both round identically.
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <cstddef>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -68,17 +72,62 @@ inline void window_terms(double v2, double f2, double dt, double& cv, double& cf
   cf = std::sqrt(f2) * dt;
 }
 
+/// The block scan's time test of 8 rows: every t[r] finite (|t| <= DBL_MAX) and increasing from
+/// `t_before` on. True with the smallest interval (t[0] - t_before included) in `min_dt` [s];
+/// false otherwise (min_dt then unspecified). Both forms give the same answer and, when true,
+/// the same min_dt (the minimum of the same differences; row_test.cpp).
+template <bool kSimd = kSse2>
+[[gnu::always_inline]] inline bool times_increase8(const double* t, double t_before,
+                                                   double& min_dt) noexcept {
+  constexpr double kMax = 1.7976931348623157e308;
+#if defined(__SSE2__)
+  if constexpr (kSimd) {
+    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+    const __m128d t0 = _mm_loadu_pd(t);
+    const __m128d t2 = _mm_loadu_pd(t + 2);
+    const __m128d t4 = _mm_loadu_pd(t + 4);
+    const __m128d t6 = _mm_loadu_pd(t + 6);
+    // (t0 - t_before, t1 - t0), (t2 - t1, t3 - t2), ...
+    const __m128d d0 = _mm_sub_pd(t0, _mm_set_pd(t[0], t_before));
+    const __m128d d1 = _mm_sub_pd(t2, _mm_loadu_pd(t + 1));
+    const __m128d d2 = _mm_sub_pd(t4, _mm_loadu_pd(t + 3));
+    const __m128d d3 = _mm_sub_pd(t6, _mm_loadu_pd(t + 5));
+    const __m128d lim = _mm_set1_pd(kMax);
+    const __m128d finite =
+        _mm_and_pd(_mm_and_pd(_mm_cmple_pd(_mm_and_pd(t0, abs_mask), lim),
+                              _mm_cmple_pd(_mm_and_pd(t2, abs_mask), lim)),
+                   _mm_and_pd(_mm_cmple_pd(_mm_and_pd(t4, abs_mask), lim),
+                              _mm_cmple_pd(_mm_and_pd(t6, abs_mask), lim)));
+    // With every time finite no difference is NaN, so minpd is the exact minimum.
+    const __m128d m = _mm_min_pd(_mm_min_pd(d0, d1), _mm_min_pd(d2, d3));
+    const __m128d m1 = _mm_min_sd(m, _mm_unpackhi_pd(m, m));
+    min_dt = _mm_cvtsd_f64(m1);
+    return (_mm_movemask_pd(finite) == 3) & (min_dt > 0.0);
+  }
+#endif
+  double dt = t[0] - t_before;
+  bool ok = std::fabs(t[0]) <= kMax;
+  for (std::size_t r = 1; r < 8; ++r) {
+    dt = std::min(dt, t[r] - t[r - 1]);
+    ok &= std::fabs(t[r]) <= kMax;
+  }
+  min_dt = dt;
+  return ok && dt > 0.0;
+}
+
 /// One row's tests for the block scan's row-by-row loops.
 struct RowFlags {
   bool within = false;  ///< every |dq_i| and |f_i| <= kFastLimit (false on NaN)
   bool over = false;    ///< some |f_i| > c1_i
 };
 
-/// RowFlags of one row of dof values each of dq and f against c1 (dof values). Two joints per
-/// instruction in the SSE2 form, both forms give the same flags (row_test.cpp).
+/// RowFlags of one row of dof values each of dq and f against c1 (dof values); with `af`, also
+/// af[i] = |f_i| (dof values). Two joints per instruction in the SSE2 form, both forms give the
+/// same flags (row_test.cpp).
 template <bool kSimd = kSse2>
 [[gnu::always_inline]] inline RowFlags row_flags(const double* dq, const double* f,
-                                                 const double* c1, std::size_t dof) noexcept {
+                                                 const double* c1, std::size_t dof,
+                                                 double* af = nullptr) noexcept {
 #if defined(__SSE2__)
   if constexpr (kSimd) {
     const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
@@ -90,22 +139,47 @@ template <bool kSimd = kSse2>
       a = _mm_and_pd(a, abs_mask);
       ok = _mm_and_pd(ok, _mm_and_pd(_mm_cmple_pd(v, lim), _mm_cmple_pd(a, lim)));
       over = _mm_or_pd(over, _mm_cmpgt_pd(a, c));
+      return a;
     };
     std::size_t j = 0;
-    for (; j + 2 <= dof; j += 2) test(_mm_loadu_pd(dq + j), _mm_loadu_pd(f + j), _mm_loadu_pd(c1 + j));
+    for (; j + 2 <= dof; j += 2) {
+      const __m128d a = test(_mm_loadu_pd(dq + j), _mm_loadu_pd(f + j), _mm_loadu_pd(c1 + j));
+      if (af != nullptr) _mm_storeu_pd(af + j, a);
+    }
     // The last joint of an odd dof in the low lane; the high lane holds zeros, which pass.
-    if (j < dof) test(_mm_load_sd(dq + j), _mm_load_sd(f + j), _mm_load_sd(c1 + j));
+    if (j < dof) {
+      const __m128d a = test(_mm_load_sd(dq + j), _mm_load_sd(f + j), _mm_load_sd(c1 + j));
+      if (af != nullptr) _mm_store_sd(af + j, a);
+    }
     return {_mm_movemask_pd(ok) == 3, _mm_movemask_pd(over) != 0};
   }
 #endif
   RowFlags r{true, false};
   for (std::size_t j = 0; j < dof; ++j) {
     const double a = std::fabs(f[j]);
+    if (af != nullptr) af[j] = a;
     r.within &= (std::fabs(dq[j]) <= kFastLimit) & (a <= kFastLimit);
     r.over |= a > c1[j];
   }
   return r;
 }
+
+#if defined(__GNUC__)
+namespace vec {
+/// Four doubles / four int64 as GCC generic vectors: compiled to the instruction set of the
+/// function they are inlined into.
+using d4 = double __attribute__((vector_size(32)));
+using i4 = std::int64_t __attribute__((vector_size(32)));
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // always inlined: no call passes a vector
+[[gnu::always_inline]] inline d4 load4(const double* p) noexcept {
+  d4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+#pragma GCC diagnostic pop
+}  // namespace vec
+#endif
 
 /// Largest sum of squared dq over a chunk that all_within() accepts: every square in it, and so
 /// every row's ||dq||^2 (at most kMaxJoints squares), is then finite [(rad/s)^2].
@@ -113,38 +187,39 @@ inline constexpr double kFastSquares = 1e300;
 
 /// The idle scan's test of kScanRows rows at once, m values each of dq and f (m a multiple of 8):
 /// every |f[q]| <= limit[q] and the squares of dq sum below kFastSquares; false on NaN or Inf.
-/// Branch-free; `limit` 16-byte aligned. The SSE2 form uses 7 instructions per two columns where
-/// the auto-vectorizer leaves this NaN-aware all-of reduction scalar, and four sums so that the
-/// adds' latency stays under the time the values take to arrive from memory; both forms give the
-/// same answer except when a chunk's squares sum within rounding of kFastSquares (a bound with
-/// margin either way: a row then simply goes through step()). Always inlined: as a call, the
-/// scan spent a third of its time on it.
+/// Branch-free. The vector form is written in four-wide generic vectors (the auto-vectorizer
+/// leaves this NaN-aware all-of reduction scalar), with eight partial sums so that the adds'
+/// latency stays under the time the values take to arrive from memory; both forms give the same
+/// answer except when a chunk's squares sum within rounding of kFastSquares (a bound with margin
+/// either way: a row then simply goes through step()). Always inlined: as a call, the scan spent
+/// a third of its time on it, and inlined it takes the instruction set of its caller.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // generic vectors only in registers, never passed
 template <bool kSimd = kSse2>
 [[gnu::always_inline]] inline bool all_within(const double* dq, const double* f, const double* limit,
-                       std::size_t m) noexcept {
-#if defined(__SSE2__)
+                                              std::size_t m) noexcept {
+#if defined(__GNUC__) && (defined(__SSE2__) || defined(__ARM_NEON))
   if constexpr (kSimd) {
-    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
-    __m128d ok0 = _mm_castsi128_pd(_mm_set1_epi64x(-1));
-    __m128d ok1 = ok0;
-    __m128d s[4] = {_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd()};
+    // Four-wide generic vectors: a function compiled for AVX2 (the block scan's AVX2 clone)
+    // makes each operation one instruction, one compiled for SSE2 two.
+    const vec::i4 abs_mask = vec::i4{} + 0x7fffffffffffffff;
+    vec::i4 ok0 = vec::i4{} - 1;
+    vec::i4 ok1 = ok0;
+    vec::d4 s0 = {};
+    vec::d4 s1 = {};
     for (std::size_t q = 0; q + 8 <= m; q += 8) {
-      for (std::size_t k = 0; k < 4; ++k) {
-        const __m128d a = _mm_loadu_pd(dq + q + 2 * k);
-        s[k] = _mm_add_pd(s[k], _mm_mul_pd(a, a));
-      }
-      const __m128d b0 = _mm_and_pd(_mm_loadu_pd(f + q), abs_mask);
-      const __m128d b1 = _mm_and_pd(_mm_loadu_pd(f + q + 2), abs_mask);
-      const __m128d b2 = _mm_and_pd(_mm_loadu_pd(f + q + 4), abs_mask);
-      const __m128d b3 = _mm_and_pd(_mm_loadu_pd(f + q + 6), abs_mask);
-      ok0 = _mm_and_pd(ok0, _mm_and_pd(_mm_cmple_pd(b0, _mm_load_pd(limit + q)),
-                                       _mm_cmple_pd(b1, _mm_load_pd(limit + q + 2))));
-      ok1 = _mm_and_pd(ok1, _mm_and_pd(_mm_cmple_pd(b2, _mm_load_pd(limit + q + 4)),
-                                       _mm_cmple_pd(b3, _mm_load_pd(limit + q + 6))));
+      const vec::d4 a0 = vec::load4(dq + q);
+      const vec::d4 a1 = vec::load4(dq + q + 4);
+      s0 += a0 * a0;
+      s1 += a1 * a1;
+      const vec::d4 b0 = std::bit_cast<vec::d4>(std::bit_cast<vec::i4>(vec::load4(f + q)) & abs_mask);
+      const vec::d4 b1 =
+          std::bit_cast<vec::d4>(std::bit_cast<vec::i4>(vec::load4(f + q + 4)) & abs_mask);
+      ok0 &= b0 <= vec::load4(limit + q);
+      ok1 &= b1 <= vec::load4(limit + q + 4);
     }
-    const __m128d sum = _mm_add_pd(_mm_add_pd(s[0], s[1]), _mm_add_pd(s[2], s[3]));
-    const __m128d ok = _mm_and_pd(_mm_and_pd(ok0, ok1), _mm_cmplt_pd(sum, _mm_set1_pd(kFastSquares)));
-    return _mm_movemask_pd(ok) == 3;
+    const vec::i4 ok = ok0 & ok1 & (s0 + s1 < kFastSquares);
+    return (ok[0] & ok[1] & ok[2] & ok[3]) == -1;
   }
 #endif
   bool ok = true;
@@ -155,5 +230,6 @@ template <bool kSimd = kSse2>
   }
   return ok & (s < kFastSquares);
 }
+#pragma GCC diagnostic pop
 
 }  // namespace dteach::recognizer::detail
