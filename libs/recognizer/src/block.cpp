@@ -4,6 +4,7 @@
 // row starts a candidate or a holdoff after a recognition waits for quiet, so the window's
 // updates for such rows are replayed (the same evict/push sequence) just before those reads.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -206,6 +207,9 @@ bool Recognizer::merge_free(const Pending& pend) const noexcept {
          static_cast<double>(state_.window.size());
 }
 
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
 bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
                               std::size_t end) const noexcept {
   // R8's quiet test on the window row `end` would see, bounded from above instead of rebuilt:
@@ -220,7 +224,9 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
   const double* T = rows.t.data();
   const double t_e = st.t_prev;  // the time row `end` evicts at: T[end - 1]
   const double span = params_.s + kTimeEps;
-  const auto start = [&](std::size_t r) { return r == pend.begin ? pend.t_prev : T[r - 1]; };
+  const auto start = [&](std::size_t r) DTEACH_INLINE {
+    return r == pend.begin ? pend.t_prev : T[r - 1];
+  };
   // Rows [lo, end) have entries evict() keeps (the same comparison as evict()).
   // Times increase, so the evicted rows are a prefix: binary search (row r's entry starts at
   // T[r - 1], row pend.begin's at pend.t_prev and only if pend.have_prev).
@@ -234,16 +240,43 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
       hi = mid;
     }
   }
+  // Every pending row was accepted (no skipped row, see above): times are finite and
+  // increasing, so the intervals' maximum needs no NaN care and takes any order.
   double max_dt = 0.0;
-  for (std::size_t r = lo; r < end; ++r) max_dt = std::max(max_dt, T[r] - start(r));
-  // Sums of |value| in any order (a bound): four accumulators so the loop vectorizes.
-  const auto abs_sum = [&](const double* x) {
-    double a[4] = {};
+  std::size_t r = lo;
+  if (r < end && r == pend.begin) {
+    max_dt = T[r] - pend.t_prev;
+    ++r;
+  }
+#if defined(__GNUC__)
+  detail::vec::d4 m4 = {};
+  for (; r + 4 <= end; r += 4) {
+    const detail::vec::d4 d = detail::vec::load4(T + r) - detail::vec::load4(T + r - 1);
+    m4 = d > m4 ? d : m4;
+  }
+  max_dt = std::max({max_dt, m4[0], m4[1], m4[2], m4[3]});
+#endif
+  for (; r < end; ++r) max_dt = std::max(max_dt, T[r] - T[r - 1]);
+  // Sums of |value| in a fixed order (a bound): eight accumulators, four-wide vectors.
+  const auto abs_sum = [&](const double* x) DTEACH_INLINE {
+    double total = 0.0;
     std::size_t q = lo * dof;
-    for (; q + 4 <= end * dof; q += 4)
-      for (std::size_t k = 0; k < 4; ++k) a[k] += std::fabs(x[q + k]);
-    for (; q < end * dof; ++q) a[0] += std::fabs(x[q]);
-    return (a[0] + a[1]) + (a[2] + a[3]);
+#if defined(__GNUC__)
+    const detail::vec::i4 abs_mask = detail::vec::i4{} + 0x7fffffffffffffff;
+    const auto abs4 = [&](const double* p) DTEACH_INLINE {
+      return std::bit_cast<detail::vec::d4>(std::bit_cast<detail::vec::i4>(detail::vec::load4(p)) & abs_mask);
+    };
+    detail::vec::d4 a0 = {};
+    detail::vec::d4 a1 = {};
+    for (; q + 8 <= end * dof; q += 8) {
+      a0 += abs4(x + q);
+      a1 += abs4(x + q + 4);
+    }
+    const detail::vec::d4 a = a0 + a1;
+    total = (a[0] + a[1]) + (a[2] + a[3]);
+#endif
+    for (; q < end * dof; ++q) total += std::fabs(x[q]);
+    return total;
   };
   constexpr double kMargin = 1.0 + 1e-6;  // rounding of sqrt, sums and products: < 1e-9
   const auto entries = static_cast<double>(end - lo);
