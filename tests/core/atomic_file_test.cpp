@@ -133,11 +133,13 @@ TEST_F(AtomicFileTest, TemporaryKeepsTheExtensionLast) {
   EXPECT_NE(out.temp_path().filename(), "run.csv");
 }
 
-TEST_F(AtomicFileTest, AdoptedTemporaryIsRenamedAtCommit) {
+// Whether the temporary was written is decided at commit(), so one already there when it is
+// adopted is renamed too, and removed with the set when that fails.
+TEST_F(AtomicFileTest, TemporaryWrittenBeforeItIsAdopted) {
   {
     OutputSet outs;
     write_text_file_atomic(dir_ / "written.tmp", "w");
-    outs.adopt(dir_ / "written.tmp", dir_ / "final.txt");
+    outs.adopt_if_written(dir_ / "written.tmp", dir_ / "final.txt");
     EXPECT_FALSE(fs::exists(dir_ / "final.txt"));
     outs.commit();
   }
@@ -146,7 +148,7 @@ TEST_F(AtomicFileTest, AdoptedTemporaryIsRenamedAtCommit) {
   {
     OutputSet outs;  // not committed: the adopted temporary goes too
     write_text_file_atomic(dir_ / "again.tmp", "a");
-    outs.adopt(dir_ / "again.tmp", dir_ / "final.txt");
+    outs.adopt_if_written(dir_ / "again.tmp", dir_ / "final.txt");
   }
   EXPECT_EQ(slurp(dir_ / "final.txt"), "w");
   EXPECT_EQ(entries(dir_), 1u);
@@ -160,6 +162,7 @@ TEST_F(AtomicFileTest, TemporaryAdoptedBeforeItIsWritten) {
     OutputSet outs;
     outs.adopt_if_written(dir_ / "side.tmp", dir_ / "side.txt");
     write_text_file_atomic(dir_ / "side.tmp", "new");
+    EXPECT_EQ(slurp(dir_ / "side.txt"), "old");  // not before commit
     outs.commit();
   }
   EXPECT_EQ(slurp(dir_ / "side.txt"), "new");

@@ -51,6 +51,9 @@ TEST(Interrupt, SignalRemovesTemporariesAndTheNewDirectoryOfAnOutputSet) {
       auto* outs = new OutputSet(dir);
       std::ofstream(outs->add(dir / "log.h5")) << "partial";
       std::ofstream(outs->add(dir / "timeline.csv")) << "partial";
+      // A labels sidecar its writer made beside the log's temporary.
+      outs->adopt_if_written(dir / ".side.tmp.csv", dir / "side.csv");
+      std::ofstream(dir / ".side.tmp.csv") << "partial";
       auto* single = new AtomicOutput(root / "single.csv");
       std::ofstream(single->temp_path()) << "partial";
     });

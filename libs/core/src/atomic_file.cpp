@@ -171,11 +171,6 @@ const std::filesystem::path& OutputSet::add(const std::filesystem::path& target)
   return outs_.back()->temp_path();
 }
 
-void OutputSet::adopt(const std::filesystem::path& temp, const std::filesystem::path& target) {
-  outs_.push_back(std::make_unique<AtomicOutput>(target, temp));
-  optional_.push_back(false);
-}
-
 void OutputSet::adopt_if_written(const std::filesystem::path& temp,
                                  const std::filesystem::path& target) {
   outs_.push_back(std::make_unique<AtomicOutput>(target, temp));

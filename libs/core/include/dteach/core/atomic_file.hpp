@@ -58,7 +58,7 @@ class OutputRule {
 class AtomicOutput {
  public:
   explicit AtomicOutput(std::filesystem::path target);
-  /// Adopts `temp`, already written by someone else (e.g. a CSV log's labels sidecar).
+  /// Adopts `temp`, written (or not yet) by someone else (e.g. a CSV log's labels sidecar).
   AtomicOutput(std::filesystem::path target, std::filesystem::path temp);
   AtomicOutput(const AtomicOutput&) = delete;
   AtomicOutput& operator=(const AtomicOutput&) = delete;
@@ -93,8 +93,6 @@ class OutputSet {
   ~OutputSet();
   /// Where to write `target`'s content (a temporary until commit()).
   [[nodiscard]] const std::filesystem::path& add(const std::filesystem::path& target);
-  /// `temp` (already written) becomes `target` at commit().
-  void adopt(const std::filesystem::path& temp, const std::filesystem::path& target);
   /// `temp`, which a writer may create (a CSV log's labels sidecar beside its temporary), is
   /// removed from now on if the set fails or a signal ends the run; at commit() it becomes
   /// `target` if it was written, else an existing `target` is removed (it would describe another
