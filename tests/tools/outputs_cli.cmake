@@ -114,4 +114,16 @@ foreach(t -3 0 two)
   dteach_refused("--threads: '${t}': expected a thread count >= 1 or 'auto'"
                  synth dataset --count 1 --seed 1 --threads ${t} -o ${OUT}/neg.h5)
 endforeach()
+# Range options: LO,HI read by one parser, refused naming the command, the option and the value,
+# with the default as the example; order and bounds are the options' validate().
+foreach(v 0.2 0.1,0.2,0.3 a,0.3 0.1,inf 0.1,)
+  dteach_refused("synth dataset --interval: '${v}': expected LO,HI \\(two finite numbers, e\\.g\\. 0\\.1,0\\.3\\)\n"
+                 synth dataset --count 1 --seed 1 --interval ${v} -o ${OUT}/neg.h5)
+  dteach_refused("synth dataset --second-ratio: '${v}': expected LO,HI \\(two finite numbers, e\\.g\\. 0\\.85,1\\.1\\)\n"
+                 synth dataset --count 1 --seed 1 --second-ratio ${v} -o ${OUT}/neg.h5)
+endforeach()
+dteach_refused("dataset option interval.range = \\[0\\.3, 0\\.1\\]: must be a range lo <= hi"
+               synth dataset --count 1 --seed 1 --interval 0.3,0.1 -o ${OUT}/neg.h5)
+dteach_refused("dataset option second_ratio = \\[1, 6\\]: must be a range lo <= hi within \\[0, 5\\]"
+               synth dataset --count 1 --seed 1 --second-ratio 1,6 -o ${OUT}/neg.h5)
 dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)

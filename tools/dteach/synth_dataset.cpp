@@ -29,8 +29,11 @@ struct DatasetArgs {
   std::uint64_t seed = 0;
   double duration_s = 20.0;
   std::string threads = "auto";
-  std::vector<double> interval;
-  std::vector<double> second_ratio;
+  std::string interval;      ///< "LO,HI" [s]
+  std::string second_ratio;  ///< "LO,HI" [-]
+  // Given or not (an empty value is a bad value, not the default).
+  CLI::Option* interval_opt = nullptr;
+  CLI::Option* second_ratio_opt = nullptr;
   std::string name = "sim";
   std::string output;
   double double_tap_weight = -1.0;  // < 0: the default mix
@@ -43,9 +46,13 @@ struct DatasetArgs {
   ModelArgs model;
 };
 
-Range range_flag(const std::vector<double>& v, const char* flag) {
-  if (v.size() != 2) throw ConfigError(std::string(flag) + ": expected LO,HI");
-  return {v[0], v[1]};
+/// "LO,HI" of a range option, the default as the example (order and bounds are
+/// DatasetOptions::validate()'s).
+Range range_flag(const std::string& option, const std::string& text, Range example) {
+  const auto [lo, hi] =
+      parse_lo_hi("synth dataset", option, text,
+                  format_shortest(example.lo) + "," + format_shortest(example.hi));
+  return {lo, hi};
 }
 
 void run_dataset(const DatasetArgs& a) {
@@ -58,8 +65,10 @@ void run_dataset(const DatasetArgs& a) {
   o.all_channels = !a.scoring_channels;
   if (a.double_tap_weight >= 0.0)
     o.locked.double_tap = o.force_free.double_tap = a.double_tap_weight;
-  if (!a.interval.empty()) o.interval.range = range_flag(a.interval, "--interval");
-  if (!a.second_ratio.empty()) o.second_ratio = range_flag(a.second_ratio, "--second-ratio");
+  if (a.interval_opt->count() > 0)
+    o.interval.range = range_flag("--interval", a.interval, o.interval.range);
+  if (a.second_ratio_opt->count() > 0)
+    o.second_ratio = range_flag("--second-ratio", a.second_ratio, o.second_ratio);
   o.realism = realism_profile(a.realism);
   o.hdf5 = hdf5_write_options(a.compression);
   o.validate();
@@ -96,8 +105,9 @@ void register_synth_dataset(CLI::App& synth) {
       "Randomized closed-loop scenarios (flexible-joint Panda, cascade controller, estimator; "
       "double taps, single taps, pushes, squeezes, collisions, teaching with quick reversals, "
       "grip releases, sensor and model realism) into one labelled HDF5 file (libs/sim)");
-  // Placeholders (an empty range, a negative weight) show the library's defaults. A pair is
-  // shown as it is typed (LO,HI=0.1,0.3), not as CLI11's "FLOAT x 2".
+  // Options not given (a range, a negative weight) keep the library's defaults, shown from them.
+  // A pair is shown as it is typed (LO,HI=0.1,0.3) and read by parse_lo_hi(), so a bad one is
+  // refused naming the command and the option, as `synth signals` does.
   const sim::DatasetOptions d;
   const auto pair = [](Range r) { return format_shortest(r.lo) + "," + format_shortest(r.hi); };
   cmd->add_option("--count", a->count, "Number of scenarios (= logs)")->required()->type_name("N");
@@ -109,14 +119,16 @@ void register_synth_dataset(CLI::App& synth) {
   add_threads_option(*cmd, a->threads,
                      "Worker threads (auto: all hardware threads); the output does not depend on "
                      "it");
-  cmd->add_option("--interval", a->interval, "Double-tap interval range LO,HI [s]")
-      ->delimiter(',')
-      ->expected(2)
-      ->option_text("LO,HI=" + pair(d.interval.range));
-  cmd->add_option("--second-ratio", a->second_ratio, "Second tap's peak / first's, range LO,HI")
-      ->delimiter(',')
-      ->expected(2)
-      ->option_text("LO,HI=" + pair(d.second_ratio));
+  a->interval_opt =
+      cmd->add_option("--interval", a->interval,
+                      "Double-tap peak-to-peak interval, drawn uniformly from LO,HI [s]")
+          ->type_name("LO,HI")
+          ->default_str(pair(d.interval.range));
+  a->second_ratio_opt =
+      cmd->add_option("--second-ratio", a->second_ratio,
+                      "Second tap's peak / first's of a double tap, drawn uniformly from LO,HI [-]")
+          ->type_name("LO,HI")
+          ->default_str(pair(d.second_ratio));
   cmd->add_option("--double-tap-weight", a->double_tap_weight,
                   "Relative weight of double taps in both stretches (the other events' weights: "
                   "locked single tap 2, push 1.5, squeeze 0.5, collision 1; force-free single tap "
