@@ -74,6 +74,8 @@ TEST(Realism, BadFilesAreOneLineErrors) {
   EXPECT_NE(m.find("realism.name: 'two\\nlines': expected one line of text"), std::string::npos) << m;
   EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   EXPECT_NE(message_of("realism:\n  name: \" padded\"\n").find("realism.name"), std::string::npos);
+  EXPECT_NE(message_of("realism:\n  name: \"padded \"\n").find("realism.name: 'padded ': expected"),
+            std::string::npos);
 }
 
 TEST(Realism, DrawsAreDeterministicPerSeedAndWithinTheProfile) {
