@@ -170,9 +170,16 @@ TEST(TuneStates, PerStateEndToEndOnTheCiDataset) {
   const std::size_t free_section = y.find("\ntuning_force_free:\n");
   EXPECT_LT(first, free_section);
   EXPECT_GT(second, free_section);
-  // The overload from the pieces writes the same bytes.
+  // Each section is the one-set file's, from the pieces its set was tuned on (of which only the
+  // files are written): the log need not be cut again to write it.
   const TuneData locked = state_data(data, TuneState::locked, priors.locked, o.c1_factor);
-  EXPECT_EQ(calibration_yaml(s, locked, free, {"dteach tune x --per-state", ""}), y);
+  const auto section = [&](const TuneSummary& set, const TuneData& pieces) {
+    const std::string one = calibration_yaml(set, pieces, {"dteach tune x --per-state", ""});
+    return one.substr(one.find("\ntuning:\n") + std::string("\ntuning:\n").size());
+  };
+  EXPECT_EQ(y.substr(y.find("\ntuning:\n")),
+            "\ntuning:\n" + section(s.locked, locked) + "tuning_force_free:\n" +
+                section(s.force_free, free));
 }
 
 }  // namespace

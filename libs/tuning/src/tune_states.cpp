@@ -147,21 +147,16 @@ std::string StatesSummary::full_report() const {
 
 std::string calibration_yaml(const StatesSummary& s, const TuneData& data,
                              const Provenance& provenance) {
-  // Of the data only the input files are written, and state_data() copies them unchanged.
-  return calibration_yaml(s, data, data, provenance);
-}
-
-std::string calibration_yaml(const StatesSummary& s, const TuneData& locked,
-                             const TuneData& force_free, const Provenance& provenance) {
   const std::string comment =
       "Per-state recognizer sets tuned by `dteach tune --per-state` (docs/formats.md) from\n"
       "labelled logs: the base map is the locked set, `force_free:` the force-free one.\n"
       "The `tuning:` / `tuning_force_free:` sections record each set's data, split, options\n"
       "and exact metrics; the recognizer parameter loaders ignore them.";
   std::string out = recognizer::to_yaml(s.tuned(), comment);
-  out += "tuning:\n" + tuning_body(calibration_yaml(s.locked, locked, provenance));
-  out +=
-      "tuning_force_free:\n" + tuning_body(calibration_yaml(s.force_free, force_free, provenance));
+  // Of the data only the input files are written, and state_data() copies them unchanged: each
+  // set's section is the same from `data` as from the pieces it was tuned on.
+  out += "tuning:\n" + tuning_body(calibration_yaml(s.locked, data, provenance));
+  out += "tuning_force_free:\n" + tuning_body(calibration_yaml(s.force_free, data, provenance));
   return out;
 }
 

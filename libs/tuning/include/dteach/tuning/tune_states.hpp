@@ -51,11 +51,5 @@ struct StatesSummary {
 /// calibration_yaml().
 [[nodiscard]] std::string calibration_yaml(const StatesSummary& summary, const TuneData& data,
                                            const Provenance& provenance);
-/// The same from the pieces each set was tuned on (state_data()), of which only the files are
-/// written: the same bytes as the overload above given the data they were cut from. Kept for
-/// callers that cut the pieces themselves; the overload above needs no second cut.
-[[nodiscard]] std::string calibration_yaml(const StatesSummary& summary, const TuneData& locked,
-                                           const TuneData& force_free,
-                                           const Provenance& provenance);
 
 }  // namespace dteach::tuning
