@@ -17,6 +17,7 @@
 #include <new>
 #include <unistd.h>
 #include <numbers>
+#include <thread>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
@@ -113,6 +114,33 @@ TEST(ModelProvenance, EmptyForThePandaElseTheSourceOnOneLine) {
   c.source.clear();
   EXPECT_EQ(model_provenance(panda.with_calibration(c)),
             "calibration of robot '" + c.robot + "' without a source");
+}
+
+// Dataset workers ask this of their own clones at once. The embedded Panda it compares with is
+// one shared object, whose chain's Segment::pose() caches in mutable members: it must be read
+// only once, at its (thread-safe) initialisation. Four threads, each with its own clone of the
+// Panda and of a changed model, must all get the single-thread answers (with the shared chain
+// read by pose() from every thread, a torn cached frame made the Panda look changed).
+TEST(ModelProvenance, SameAnswerFromManyThreadsAtOnce) {
+  const model::RobotModel panda = model::RobotModel::panda();
+  model::Calibration c = panda.calibration();
+  c.joints[2].damping *= 1.2;
+  c.source = "changed";
+  const model::RobotModel changed = panda.with_calibration(c);
+  std::atomic<int> wrong{0};
+  std::vector<std::thread> threads;
+  for (int k = 0; k < 4; ++k) {
+    threads.emplace_back([&] {
+      const model::RobotModel mine = panda.clone();
+      const model::RobotModel other = changed.clone();
+      for (int i = 0; i < 300; ++i) {
+        if (!model_provenance(mine).empty()) ++wrong;
+        if (model_provenance(other) != "changed") ++wrong;
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(wrong.load(), 0);
 }
 
 TEST(ClosedLoopOptions, ValidateNamesFieldValueAndConstraint) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <kdl/chain.hpp>
 #include <string>
+#include <vector>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/number.hpp"
@@ -49,16 +50,35 @@ bool same_frame(const KDL::Frame& a, const KDL::Frame& b) {
 bool is_embedded_panda(const model::RobotModel& m) {
   static const model::RobotModel panda = model::RobotModel::panda();  // thread-safe init
   static const std::string panda_yaml = model::to_yaml(panda.calibration());
+  // The embedded chain's joint names and segment frames, read once in the (thread-safe) static
+  // initialisation: KDL's Segment::pose() caches its last pose in mutable members, so dataset
+  // workers calling it on this one shared chain would race (docs/model.md).
+  struct Segments {
+    std::vector<std::string> joints;
+    std::vector<KDL::Frame> at0;
+    std::vector<KDL::Frame> at1;
+  };
+  static const Segments panda_segments = [] {
+    Segments out;
+    const KDL::Chain& b = panda.chain();
+    for (unsigned int s = 0; s < b.getNrOfSegments(); ++s) {
+      const KDL::Segment& y = b.getSegment(s);
+      out.joints.push_back(y.getJoint().getName());
+      out.at0.push_back(y.pose(0.0));
+      out.at1.push_back(y.pose(1.0));
+    }
+    return out;
+  }();
   if (&m == &panda) return true;
   if (m.dof() != panda.dof() || m.link_names() != panda.link_names()) return false;
+  // `m` is the caller's own model (each dataset worker simulates with its own clone).
   const KDL::Chain& a = m.chain();
-  const KDL::Chain& b = panda.chain();
-  if (a.getNrOfSegments() != b.getNrOfSegments()) return false;
+  if (a.getNrOfSegments() != panda_segments.joints.size()) return false;
   for (unsigned int s = 0; s < a.getNrOfSegments(); ++s) {
     const KDL::Segment& x = a.getSegment(s);
-    const KDL::Segment& y = b.getSegment(s);
-    if (x.getJoint().getName() != y.getJoint().getName() || !same_frame(x.pose(0.0), y.pose(0.0)) ||
-        !same_frame(x.pose(1.0), y.pose(1.0))) {
+    if (x.getJoint().getName() != panda_segments.joints[s] ||
+        !same_frame(x.pose(0.0), panda_segments.at0[s]) ||
+        !same_frame(x.pose(1.0), panda_segments.at1[s])) {
       return false;
     }
   }
