@@ -89,7 +89,15 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
     for (; i + kScanRows <= n; i += kScanRows) {
       // The chunk kAheadRows ahead.
       request_ahead(rows, i);
+      // wide_: this is the AVX2 build (target_clones picks it on exactly the CPUs with AVX2).
+#if defined(__GNUC__)
+      if (!(wide_ ? detail::all_within_wide(V + i * dof, F + i * dof, scan_limit_.data(), m)
+                  : detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m))) {
+        return;
+      }
+#else
       if (!detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m)) return;
+#endif
       double dt = 0.0;
       if (!detail::times_increase8(T + i, tp, dt) || !also(i)) return;
       min_dt = std::min(min_dt, dt);
@@ -249,34 +257,45 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
     ++r;
   }
 #if defined(__GNUC__)
-  detail::vec::d4 m4 = {};
-  for (; r + 4 <= end; r += 4) {
-    const detail::vec::d4 d = detail::vec::load4(T + r) - detail::vec::load4(T + r - 1);
-    m4 = d > m4 ? d : m4;
+  if (wide_) {  // the AVX2 build (see scan)
+    detail::vec::d4 m4 = {};
+    for (; r + 4 <= end; r += 4) {
+      const detail::vec::d4 d = detail::vec::load4(T + r) - detail::vec::load4(T + r - 1);
+      m4 = d > m4 ? d : m4;
+    }
+    max_dt = std::max({max_dt, m4[0], m4[1], m4[2], m4[3]});
   }
-  max_dt = std::max({max_dt, m4[0], m4[1], m4[2], m4[3]});
 #endif
   for (; r < end; ++r) max_dt = std::max(max_dt, T[r] - T[r - 1]);
   // Sums of |value| in a fixed order (a bound): eight accumulators, four-wide vectors.
+  // The two builds sum in different orders; either sum is within the margin of the bound.
   const auto abs_sum = [&](const double* x) DTEACH_INLINE {
-    double total = 0.0;
+    double a[8] = {};
     std::size_t q = lo * dof;
 #if defined(__GNUC__)
-    const detail::vec::i4 abs_mask = detail::vec::i4{} + 0x7fffffffffffffff;
-    const auto abs4 = [&](const double* p) DTEACH_INLINE {
-      return std::bit_cast<detail::vec::d4>(std::bit_cast<detail::vec::i4>(detail::vec::load4(p)) & abs_mask);
-    };
-    detail::vec::d4 a0 = {};
-    detail::vec::d4 a1 = {};
-    for (; q + 8 <= end * dof; q += 8) {
-      a0 += abs4(x + q);
-      a1 += abs4(x + q + 4);
+    if (wide_) {  // the AVX2 build (see scan)
+      const detail::vec::i4 abs_mask = detail::vec::i4{} + 0x7fffffffffffffff;
+      const auto abs4 = [&](const double* p) DTEACH_INLINE {
+        return std::bit_cast<detail::vec::d4>(
+            std::bit_cast<detail::vec::i4>(detail::vec::load4(p)) & abs_mask);
+      };
+      detail::vec::d4 a0 = {};
+      detail::vec::d4 a1 = {};
+      for (; q + 8 <= end * dof; q += 8) {
+        a0 += abs4(x + q);
+        a1 += abs4(x + q + 4);
+      }
+      for (int k = 0; k < 4; ++k) {
+        a[k] = a0[k];
+        a[k + 4] = a1[k];
+      }
     }
-    const detail::vec::d4 a = a0 + a1;
-    total = (a[0] + a[1]) + (a[2] + a[3]);
 #endif
-    for (; q < end * dof; ++q) total += std::fabs(x[q]);
-    return total;
+    // Four accumulators: the SSE2 build vectorizes this.
+    for (; q + 4 <= end * dof; q += 4)
+      for (std::size_t k = 0; k < 4; ++k) a[k] += std::fabs(x[q + k]);
+    for (; q < end * dof; ++q) a[0] += std::fabs(x[q]);
+    return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
   };
   constexpr double kMargin = 1.0 + 1e-6;  // rounding of sqrt, sums and products: < 1e-9
   const auto entries = static_cast<double>(end - lo);

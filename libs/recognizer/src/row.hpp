@@ -187,39 +187,39 @@ inline constexpr double kFastSquares = 1e300;
 
 /// The idle scan's test of kScanRows rows at once, m values each of dq and f (m a multiple of 8):
 /// every |f[q]| <= limit[q] and the squares of dq sum below kFastSquares; false on NaN or Inf.
-/// Branch-free. The vector form is written in four-wide generic vectors (the auto-vectorizer
-/// leaves this NaN-aware all-of reduction scalar), with eight partial sums so that the adds'
-/// latency stays under the time the values take to arrive from memory; both forms give the same
-/// answer except when a chunk's squares sum within rounding of kFastSquares (a bound with margin
-/// either way: a row then simply goes through step()). Always inlined: as a call, the scan spent
-/// a third of its time on it, and inlined it takes the instruction set of its caller.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"  // generic vectors only in registers, never passed
+/// Branch-free; `limit` 16-byte aligned. The SSE2 form uses 7 instructions per two columns where
+/// the auto-vectorizer leaves this NaN-aware all-of reduction scalar, and four sums so that the
+/// adds' latency stays under the time the values take to arrive from memory; all forms (this one's
+/// two and all_within_wide) give the same answer except when a chunk's squares sum within rounding
+/// of kFastSquares (a bound with margin either way: a row then simply goes through step()).
+/// Always inlined: as a call, the scan spent a third of its time on it.
 template <bool kSimd = kSse2>
 [[gnu::always_inline]] inline bool all_within(const double* dq, const double* f, const double* limit,
                                               std::size_t m) noexcept {
-#if defined(__GNUC__) && (defined(__SSE2__) || defined(__ARM_NEON))
+#if defined(__SSE2__)
   if constexpr (kSimd) {
-    // Four-wide generic vectors: a function compiled for AVX2 (the block scan's AVX2 clone)
-    // makes each operation one instruction, one compiled for SSE2 two.
-    const vec::i4 abs_mask = vec::i4{} + 0x7fffffffffffffff;
-    vec::i4 ok0 = vec::i4{} - 1;
-    vec::i4 ok1 = ok0;
-    vec::d4 s0 = {};
-    vec::d4 s1 = {};
+    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+    __m128d ok0 = _mm_castsi128_pd(_mm_set1_epi64x(-1));
+    __m128d ok1 = ok0;
+    __m128d s[4] = {_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd()};
     for (std::size_t q = 0; q + 8 <= m; q += 8) {
-      const vec::d4 a0 = vec::load4(dq + q);
-      const vec::d4 a1 = vec::load4(dq + q + 4);
-      s0 += a0 * a0;
-      s1 += a1 * a1;
-      const vec::d4 b0 = std::bit_cast<vec::d4>(std::bit_cast<vec::i4>(vec::load4(f + q)) & abs_mask);
-      const vec::d4 b1 =
-          std::bit_cast<vec::d4>(std::bit_cast<vec::i4>(vec::load4(f + q + 4)) & abs_mask);
-      ok0 &= b0 <= vec::load4(limit + q);
-      ok1 &= b1 <= vec::load4(limit + q + 4);
+      for (std::size_t k = 0; k < 4; ++k) {
+        const __m128d a = _mm_loadu_pd(dq + q + 2 * k);
+        s[k] = _mm_add_pd(s[k], _mm_mul_pd(a, a));
+      }
+      const __m128d b0 = _mm_and_pd(_mm_loadu_pd(f + q), abs_mask);
+      const __m128d b1 = _mm_and_pd(_mm_loadu_pd(f + q + 2), abs_mask);
+      const __m128d b2 = _mm_and_pd(_mm_loadu_pd(f + q + 4), abs_mask);
+      const __m128d b3 = _mm_and_pd(_mm_loadu_pd(f + q + 6), abs_mask);
+      ok0 = _mm_and_pd(ok0, _mm_and_pd(_mm_cmple_pd(b0, _mm_load_pd(limit + q)),
+                                       _mm_cmple_pd(b1, _mm_load_pd(limit + q + 2))));
+      ok1 = _mm_and_pd(ok1, _mm_and_pd(_mm_cmple_pd(b2, _mm_load_pd(limit + q + 4)),
+                                       _mm_cmple_pd(b3, _mm_load_pd(limit + q + 6))));
     }
-    const vec::i4 ok = ok0 & ok1 & (s0 + s1 < kFastSquares);
-    return (ok[0] & ok[1] & ok[2] & ok[3]) == -1;
+    const __m128d sum = _mm_add_pd(_mm_add_pd(s[0], s[1]), _mm_add_pd(s[2], s[3]));
+    const __m128d ok =
+        _mm_and_pd(_mm_and_pd(ok0, ok1), _mm_cmplt_pd(sum, _mm_set1_pd(kFastSquares)));
+    return _mm_movemask_pd(ok) == 3;
   }
 #endif
   bool ok = true;
@@ -230,6 +230,45 @@ template <bool kSimd = kSse2>
   }
   return ok & (s < kFastSquares);
 }
+
+#if defined(__GNUC__)
+/// all_within in four-wide generic vectors, for code compiled for AVX2 (the block scan's AVX2
+/// build), where each operation is one instruction: half of the SSE2 form's. Compiled for SSE2
+/// alone GCC makes slow code of it (five times slower, bench_recognizer), so only callers built
+/// for AVX2 use it.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"  // generic vectors only in registers, never passed
+[[gnu::always_inline]] inline bool all_within_wide(const double* dq, const double* f,
+                                                   const double* limit, std::size_t m) noexcept {
+  const vec::i4 abs_mask = vec::i4{} + 0x7fffffffffffffff;
+  vec::i4 ok0 = vec::i4{} - 1;
+  vec::i4 ok1 = ok0;
+  vec::d4 s0 = {};
+  vec::d4 s1 = {};
+  for (std::size_t q = 0; q + 8 <= m; q += 8) {
+    const vec::d4 a0 = vec::load4(dq + q);
+    const vec::d4 a1 = vec::load4(dq + q + 4);
+    s0 += a0 * a0;
+    s1 += a1 * a1;
+    const vec::d4 b0 = std::bit_cast<vec::d4>(std::bit_cast<vec::i4>(vec::load4(f + q)) & abs_mask);
+    const vec::d4 b1 =
+        std::bit_cast<vec::d4>(std::bit_cast<vec::i4>(vec::load4(f + q + 4)) & abs_mask);
+    ok0 &= b0 <= vec::load4(limit + q);
+    ok1 &= b1 <= vec::load4(limit + q + 4);
+  }
+  const vec::i4 ok = ok0 & ok1 & (s0 + s1 < kFastSquares);
+  return (ok[0] & ok[1] & ok[2] & ok[3]) == -1;
+}
 #pragma GCC diagnostic pop
+#endif
+
+/// True when this CPU runs the block path's AVX2 build (the one target_clones picks there).
+inline bool cpu_has_avx2() noexcept {
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+  return __builtin_cpu_supports("avx2") != 0;
+#else
+  return false;
+#endif
+}
 
 }  // namespace dteach::recognizer::detail
