@@ -13,5 +13,3 @@ dteach_add_test(recognizer decay DEPS dteach::recognizer dteach::scoring)
 # The per-row kernels (private headers): SSE2 forms against their portable fallbacks.
 dteach_add_test(recognizer row DEPS dteach::recognizer)
 target_include_directories(test_recognizer_row PRIVATE ${PROJECT_SOURCE_DIR}/libs/recognizer/src)
-# The test calls the generic-vector kernels from an AVX2 function too (see libs/recognizer).
-target_compile_options(test_recognizer_row PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-psabi>)

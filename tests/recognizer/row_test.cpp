@@ -22,14 +22,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-// all_within_wide as the block scan's AVX2 build runs it: inlined into a function compiled for
-// AVX2 (where the CPU has AVX2), and as plain code compiled for the target.
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-[[gnu::target("avx2")]] bool all_within_avx2(const double* dq, const double* f, const double* limit,
-                                            std::size_t m) {
-  return detail::all_within_wide(dq, f, limit, m);
-}
-#endif
 
 TEST(Row, WindowTermsPackedEqualsScalar) {
   std::mt19937_64 rng(5);
@@ -99,16 +91,6 @@ TEST(Row, AllWithinBothFormsAgreeWithTheDefinition) {
     const bool scalar = detail::all_within<false>(dq.data(), f.data(), limit, m);
     ASSERT_EQ(simd, expected) << "chunk " << k << ", dof " << dof;
     ASSERT_EQ(scalar, expected) << "chunk " << k << ", dof " << dof;
-#if defined(__GNUC__)
-    ASSERT_EQ(detail::all_within_wide(dq.data(), f.data(), limit, m), expected) << "chunk " << k;
-#endif
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-    // The AVX2 build where this CPU has AVX2 (the scan runs it there); elsewhere the scan never
-    // takes that build.
-    if (detail::cpu_has_avx2()) {
-      ASSERT_EQ(all_within_avx2(dq.data(), f.data(), limit, m), expected) << "chunk " << k;
-    }
-#endif
     accepted += expected ? 1 : 0;
   }
   EXPECT_GT(accepted, 8000u);

@@ -4,7 +4,6 @@
 // row starts a candidate or a holdoff after a recognition waits for quiet, so the window's
 // updates for such rows are replayed (the same evict/push sequence) just before those reads.
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -19,14 +18,6 @@ namespace dteach::recognizer {
 
 using detail::kFastLimit;
 using detail::kTimeEps;
-
-// The scan's lambdas are inlined into each of its builds (target_clones below), so the AVX2
-// build really runs their vector code with AVX2.
-#if defined(__GNUC__)
-#define DTEACH_INLINE __attribute__((always_inline))
-#else
-#define DTEACH_INLINE
-#endif
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -48,12 +39,6 @@ struct Recognizer::Pending {
   double min_dt = kInf;   ///< smallest interval between consecutive accepted rows [s]
 };
 
-// Two builds of the scan, chosen once at load time (GCC's target_clones): the chunk test
-// (detail::all_within) is written in generic vectors, so AVX2 halves its instructions on a CPU
-// that has it. The answers are the same either way; only the speed differs.
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
-#endif
 std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noexcept {
   State& st = state_;
   // Every row moves a running maximum: straight back to step_impl.
@@ -69,13 +54,13 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
   double t_over = st.t_last_over;
   // A row step() surely accepts: finite increasing time and values whose squares cannot
   // overflow (`fl.within`).
-  const auto accepted = [&](std::size_t r, const detail::RowFlags& fl) DTEACH_INLINE {
+  const auto accepted = [&](std::size_t r, const detail::RowFlags& fl) {
     return fl.within & (std::fabs(T[r]) <= kMax) & (T[r] > tp);
   };
-  const auto flags = [&](std::size_t r) DTEACH_INLINE {
+  const auto flags = [&](std::size_t r) {
     return detail::row_flags(V + r * dof, F + r * dof, c1_.data(), dof);
   };
-  const auto take = [&](std::size_t r) DTEACH_INLINE {
+  const auto take = [&](std::size_t r) {
     min_dt = std::min(min_dt, T[r] - tp);
     tp = T[r];
   };
@@ -85,19 +70,11 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
   // monotone in t.
   const std::size_t m = dof * kScanRows;
   static_assert(kScanRows == 8, "detail::times_increase8 tests a chunk's times");
-  const auto chunks = [&](const auto& also) DTEACH_INLINE {
+  const auto chunks = [&](const auto& also) {
     for (; i + kScanRows <= n; i += kScanRows) {
       // The chunk kAheadRows ahead.
       request_ahead(rows, i);
-      // wide_: this is the AVX2 build (target_clones picks it on exactly the CPUs with AVX2).
-#if defined(__GNUC__)
-      if (!(wide_ ? detail::all_within_wide(V + i * dof, F + i * dof, scan_limit_.data(), m)
-                  : detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m))) {
-        return;
-      }
-#else
       if (!detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m)) return;
-#endif
       double dt = 0.0;
       if (!detail::times_increase8(T + i, tp, dt) || !also(i)) return;
       min_dt = std::min(min_dt, dt);
@@ -106,7 +83,7 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
   };
   switch (st.phase) {
     case Phase::idle: {
-      chunks([](std::size_t) DTEACH_INLINE { return true; });
+      chunks([](std::size_t) { return true; });
       for (; i < n; ++i) {
         const detail::RowFlags fl = flags(i);
         if (!accepted(i, fl) || fl.over) break;
@@ -127,9 +104,9 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
         // No row over c1 (so t_last_over stays), none of |f_k| above dip * c1_k, deadline ahead.
         // With level >= c1_k (dip = 1, the default) the chunk's |f_k| <= c1_k already says so.
         if (!(c1_[k] > level)) {
-          chunks([&](std::size_t c) DTEACH_INLINE { return !(T[c + kScanRows - 1] - t_p1 >= deadline); });
+          chunks([&](std::size_t c) { return !(T[c + kScanRows - 1] - t_p1 >= deadline); });
         } else {
-          chunks([&](std::size_t c) DTEACH_INLINE {
+          chunks([&](std::size_t c) {
             bool under = true;
             for (std::size_t r = 0; r < kScanRows; ++r)
               under &= !(std::fabs(F[(c + r) * dof + k]) > level);
@@ -156,7 +133,7 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
       // Fast while a joint is over c1 or the last one was less than s ago.
       const double quiet_after = params_.s - kTimeEps;
       // No row over c1 and the last still less than s after the last one that was.
-      chunks([&](std::size_t c) DTEACH_INLINE {
+      chunks([&](std::size_t c) {
         return !(T[c + kScanRows - 1] - t_over >= quiet_after);
       });
       for (; i < n; ++i) {
@@ -215,9 +192,6 @@ bool Recognizer::merge_free(const Pending& pend) const noexcept {
          static_cast<double>(state_.window.size());
 }
 
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-__attribute__((target_clones("avx2", "default")))
-#endif
 bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
                               std::size_t end) const noexcept {
   // R8's quiet test on the window row `end` would see, bounded from above instead of rebuilt:
@@ -232,7 +206,7 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
   const double* T = rows.t.data();
   const double t_e = st.t_prev;  // the time row `end` evicts at: T[end - 1]
   const double span = params_.s + kTimeEps;
-  const auto start = [&](std::size_t r) DTEACH_INLINE {
+  const auto start = [&](std::size_t r) {
     return r == pend.begin ? pend.t_prev : T[r - 1];
   };
   // Rows [lo, end) have entries evict() keeps (the same comparison as evict()).
@@ -256,46 +230,15 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
     max_dt = T[r] - pend.t_prev;
     ++r;
   }
-#if defined(__GNUC__)
-  if (wide_) {  // the AVX2 build (see scan)
-    detail::vec::d4 m4 = {};
-    for (; r + 4 <= end; r += 4) {
-      const detail::vec::d4 d = detail::vec::load4(T + r) - detail::vec::load4(T + r - 1);
-      m4 = d > m4 ? d : m4;
-    }
-    max_dt = std::max({max_dt, m4[0], m4[1], m4[2], m4[3]});
-  }
-#endif
   for (; r < end; ++r) max_dt = std::max(max_dt, T[r] - T[r - 1]);
-  // Sums of |value| in a fixed order (a bound): eight accumulators, four-wide vectors.
-  // The two builds sum in different orders; either sum is within the margin of the bound.
-  const auto abs_sum = [&](const double* x) DTEACH_INLINE {
-    double a[8] = {};
+  // Sums of |value| in any order (a bound): four accumulators so the loop vectorizes.
+  const auto abs_sum = [&](const double* x) {
+    double a[4] = {};
     std::size_t q = lo * dof;
-#if defined(__GNUC__)
-    if (wide_) {  // the AVX2 build (see scan)
-      const detail::vec::i4 abs_mask = detail::vec::i4{} + 0x7fffffffffffffff;
-      const auto abs4 = [&](const double* p) DTEACH_INLINE {
-        return std::bit_cast<detail::vec::d4>(
-            std::bit_cast<detail::vec::i4>(detail::vec::load4(p)) & abs_mask);
-      };
-      detail::vec::d4 a0 = {};
-      detail::vec::d4 a1 = {};
-      for (; q + 8 <= end * dof; q += 8) {
-        a0 += abs4(x + q);
-        a1 += abs4(x + q + 4);
-      }
-      for (int k = 0; k < 4; ++k) {
-        a[k] = a0[k];
-        a[k + 4] = a1[k];
-      }
-    }
-#endif
-    // Four accumulators: the SSE2 build vectorizes this.
     for (; q + 4 <= end * dof; q += 4)
       for (std::size_t k = 0; k < 4; ++k) a[k] += std::fabs(x[q + k]);
     for (; q < end * dof; ++q) a[0] += std::fabs(x[q]);
-    return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+    return (a[0] + a[1]) + (a[2] + a[3]);
   };
   constexpr double kMargin = 1.0 + 1e-6;  // rounding of sqrt, sums and products: < 1e-9
   const auto entries = static_cast<double>(end - lo);

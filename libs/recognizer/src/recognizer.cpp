@@ -51,7 +51,6 @@ Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
       std::numeric_limits<std::int64_t>::max() / static_cast<std::int64_t>(state_.window.size());
   entry_limit_ = std::min(static_cast<std::int64_t>(1e6 / kWindowQuantum), by_window);
   packed_max_ = detail::packed_quanta_max(entry_limit_);
-  wide_ = detail::cpu_has_avx2();
   reset();
 }
 

@@ -1,10 +1,8 @@
 #pragma once
 // Per-row arithmetic shared by step() and the block path, so both round identically.
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <cstddef>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -164,23 +162,6 @@ template <bool kSimd = kSse2>
   return r;
 }
 
-#if defined(__GNUC__)
-namespace vec {
-/// Four doubles / four int64 as GCC generic vectors: compiled to the instruction set of the
-/// function they are inlined into.
-using d4 = double __attribute__((vector_size(32)));
-using i4 = std::int64_t __attribute__((vector_size(32)));
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"  // always inlined: no call passes a vector
-[[gnu::always_inline]] inline d4 load4(const double* p) noexcept {
-  d4 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-#pragma GCC diagnostic pop
-}  // namespace vec
-#endif
-
 /// Largest sum of squared dq over a chunk that all_within() accepts: every square in it, and so
 /// every row's ||dq||^2 (at most kMaxJoints squares), is then finite [(rad/s)^2].
 inline constexpr double kFastSquares = 1e300;
@@ -189,10 +170,12 @@ inline constexpr double kFastSquares = 1e300;
 /// every |f[q]| <= limit[q] and the squares of dq sum below kFastSquares; false on NaN or Inf.
 /// Branch-free; `limit` 16-byte aligned. The SSE2 form uses 7 instructions per two columns where
 /// the auto-vectorizer leaves this NaN-aware all-of reduction scalar, and four sums so that the
-/// adds' latency stays under the time the values take to arrive from memory; all forms (this one's
-/// two and all_within_wide) give the same answer except when a chunk's squares sum within rounding
-/// of kFastSquares (a bound with margin either way: a row then simply goes through step()).
-/// Always inlined: as a call, the scan spent a third of its time on it.
+/// adds' latency stays under the time the values take to arrive from memory; both forms give the
+/// same answer except when a chunk's squares sum within rounding of kFastSquares (a bound with
+/// margin either way: a row then simply goes through step()). Always inlined: as a call, the
+/// scan spent a third of its time on it. (A four-wide AVX2 build of the scan, with GCC's
+/// target_clones, halved the instructions per idle row but read memory slower: bench_recognizer's
+/// idle scan at 50-90 % of the bound against 90-100 % for this form.)
 template <bool kSimd = kSse2>
 [[gnu::always_inline]] inline bool all_within(const double* dq, const double* f, const double* limit,
                                               std::size_t m) noexcept {
@@ -231,44 +214,5 @@ template <bool kSimd = kSse2>
   return ok & (s < kFastSquares);
 }
 
-#if defined(__GNUC__)
-/// all_within in four-wide generic vectors, for code compiled for AVX2 (the block scan's AVX2
-/// build), where each operation is one instruction: half of the SSE2 form's. Compiled for SSE2
-/// alone GCC makes slow code of it (five times slower, bench_recognizer), so only callers built
-/// for AVX2 use it.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"  // generic vectors only in registers, never passed
-[[gnu::always_inline]] inline bool all_within_wide(const double* dq, const double* f,
-                                                   const double* limit, std::size_t m) noexcept {
-  const vec::i4 abs_mask = vec::i4{} + 0x7fffffffffffffff;
-  vec::i4 ok0 = vec::i4{} - 1;
-  vec::i4 ok1 = ok0;
-  vec::d4 s0 = {};
-  vec::d4 s1 = {};
-  for (std::size_t q = 0; q + 8 <= m; q += 8) {
-    const vec::d4 a0 = vec::load4(dq + q);
-    const vec::d4 a1 = vec::load4(dq + q + 4);
-    s0 += a0 * a0;
-    s1 += a1 * a1;
-    const vec::d4 b0 = std::bit_cast<vec::d4>(std::bit_cast<vec::i4>(vec::load4(f + q)) & abs_mask);
-    const vec::d4 b1 =
-        std::bit_cast<vec::d4>(std::bit_cast<vec::i4>(vec::load4(f + q + 4)) & abs_mask);
-    ok0 &= b0 <= vec::load4(limit + q);
-    ok1 &= b1 <= vec::load4(limit + q + 4);
-  }
-  const vec::i4 ok = ok0 & ok1 & (s0 + s1 < kFastSquares);
-  return (ok[0] & ok[1] & ok[2] & ok[3]) == -1;
-}
-#pragma GCC diagnostic pop
-#endif
-
-/// True when this CPU runs the block path's AVX2 build (the one target_clones picks there).
-inline bool cpu_has_avx2() noexcept {
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
-  return __builtin_cpu_supports("avx2") != 0;
-#else
-  return false;
-#endif
-}
 
 }  // namespace dteach::recognizer::detail

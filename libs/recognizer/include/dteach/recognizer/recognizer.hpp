@@ -258,8 +258,6 @@ class Recognizer {
   State state_;
   /// Set by step_block around a step_impl whose quiet() it has proven by surely_quiet().
   bool quiet_proven_ = false;
-  /// The CPU has AVX2, so step_block runs its AVX2 build, which uses the four-wide kernels.
-  bool wide_ = false;
   Event decided_;  ///< the event step_impl returns a pointer to
 };
 
