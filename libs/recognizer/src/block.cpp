@@ -72,8 +72,20 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
   static_assert(kScanRows == 8, "detail::times_increase8 tests a chunk's times");
   const auto chunks = [&](const auto& also) {
     for (; i + kScanRows <= n; i += kScanRows) {
-      // The chunk kAheadRows ahead.
-      request_ahead(rows, i);
+#if defined(__GNUC__)
+      // The chunk kAheadRows ahead: one request per cache line of each array (written out here:
+      // as a member function the same requests left the idle scan at three quarters of the
+      // bound).
+      if (i + kAheadRows + kScanRows <= n) {
+        const char* v = reinterpret_cast<const char*>(V + (i + kAheadRows) * dof);
+        const char* f = reinterpret_cast<const char*>(F + (i + kAheadRows) * dof);
+        for (std::size_t b = 0; b < m * sizeof(double); b += 64) {
+          __builtin_prefetch(v + b);
+          __builtin_prefetch(f + b);
+        }
+        __builtin_prefetch(T + i + kAheadRows);
+      }
+#endif
       if (!detail::all_within(V + i * dof, F + i * dof, scan_limit_.data(), m)) return;
       double dt = 0.0;
       if (!detail::times_increase8(T + i, tp, dt) || !also(i)) return;
@@ -161,25 +173,6 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
     st.t_last_over = t_over;
   }
   return i;
-}
-
-inline void Recognizer::request_ahead(const Rows& rows, std::size_t row) const noexcept {
-#if defined(__GNUC__)
-  const std::size_t at = row + kAheadRows;
-  if (at + kScanRows > rows.t.size()) return;
-  const auto dof = static_cast<std::size_t>(dof_);
-  // One request per cache line of each array.
-  const char* v = reinterpret_cast<const char*>(rows.dq.data() + at * dof);
-  const char* f = reinterpret_cast<const char*>(rows.tau_ext.data() + at * dof);
-  for (std::size_t b = 0; b < dof * kScanRows * sizeof(double); b += 64) {
-    __builtin_prefetch(v + b);
-    __builtin_prefetch(f + b);
-  }
-  __builtin_prefetch(rows.t.data() + at);
-#else
-  (void)rows;
-  (void)row;
-#endif
 }
 
 bool Recognizer::merge_free(const Pending& pend) const noexcept {

@@ -222,8 +222,6 @@ class Recognizer {
   /// True when the window before row `end` is surely quiet() by a bound on its sums that
   /// needs no square roots (false: undecided, rebuild the window).
   bool surely_quiet(const Rows& rows, const Pending& pend, std::size_t end) const noexcept;
-  /// Asks for the kScanRows rows a scan distance past `row` (one request per cache line).
-  void request_ahead(const Rows& rows, std::size_t row) const noexcept;
   /// Private helpers of the block path that need no declaration here.
   struct BlockOps;
   friend struct BlockOps;
