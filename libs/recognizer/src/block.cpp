@@ -162,7 +162,7 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
     }
     case Phase::first_peak:
     case Phase::second_peak:
-      break;  // every row moves a running maximum
+      break;  // returned at the top: every row moves a running maximum
   }
   if (i > first) {
     if (!pend.active) pend = Pending{true, first, st.t_prev, st.have_prev, st.count, false, kInf};

@@ -2,7 +2,6 @@
 // Per-row arithmetic shared by step() and the block path, so both round identically.
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <cstddef>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -213,6 +212,5 @@ template <bool kSimd = kSse2>
   }
   return ok & (s < kFastSquares);
 }
-
 
 }  // namespace dteach::recognizer::detail

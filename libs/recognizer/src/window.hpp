@@ -25,11 +25,6 @@ inline double packed_quanta_max(std::int64_t limit) noexcept {
   return std::min(0x1.0p52, static_cast<double>(limit) - 2.0);
 }
 
-/// quantize() of x and y at once. The SSE2 form rounds both lanes with the 2^52 trick (round to
-/// nearest even, then ties moved up: half away from zero, as llround) and converts them by their
-/// bits: a third of the instructions and no int/double round trips. It needs the default
-/// round-to-nearest mode and quanta below `packed_max` (packed_quanta_max(limit)); otherwise,
-/// NaN included, both go through quantize(). tests/recognizer/row_test.cpp compares the forms.
 #if defined(__SSE2__) && defined(__x86_64__)
 /// The packed rounding of quantize2 on two lanes of x [rad or Nm s]: true with both quanta in
 /// `out` when both are under `packed_max`; false (out unset) otherwise, NaN included.
@@ -46,6 +41,11 @@ inline bool quantize_pd(__m128d x, double packed_max, __m128i& out) noexcept {
 }
 #endif
 
+/// quantize() of x and y at once. The SSE2 form rounds both lanes with the 2^52 trick (round to
+/// nearest even, then ties moved up: half away from zero, as llround) and converts them by their
+/// bits: a third of the instructions and no int/double round trips. It needs the default
+/// round-to-nearest mode and quanta below `packed_max` (packed_quanta_max(limit)); otherwise,
+/// NaN included, both go through quantize(). tests/recognizer/row_test.cpp compares the forms.
 template <bool kSimd = kSse2>
 inline void quantize2(double x, double y, std::int64_t limit, double packed_max, std::int64_t& qx,
                       std::int64_t& qy) noexcept {
