@@ -301,12 +301,12 @@ void register_tune(CLI::App& app) {
       ->type_name("constant|decay");
   sub->add_option("--tau-r", args->tau_r,
                   "c2_mode decay: ringing time constant (default: from --transmission, 2 B / D "
-                  "of its slowest joint)")
+                  "of its slowest joint; not with --transmission)")
       ->check(CLI::PositiveNumber)
       ->type_name("S");
   sub->add_option("--transmission", args->transmission,
                   "c2_mode decay: calibration whose model: joints give K, D, B for tau_r (default: "
-                  "the embedded Panda, calibration/panda.yaml)")
+                  "the embedded Panda, calibration/panda.yaml; not with --tau-r)")
       ->transform(shipped_file("--transmission"))
       ->check(input_file())
       ->type_name("FILE");

@@ -456,9 +456,12 @@ RowMatrix link_residuals(const model::RobotModel& m, const Prepared& p, const Li
   RowMatrix r(samples, n);
   // Each row on its own: contiguous ranges of rows per thread, the same bits for any count.
   const int threads = static_cast<int>(std::clamp<Eigen::Index>(p.threads, 1, std::max<Eigen::Index>(samples / 256, 1)));
+  // Built here, on one thread, and copied per lane: building reads the shared model's chain,
+  // whose KDL joints cache their last pose in mutable members (docs/model.md).
+  const Regressor proto(m);
   WorkerPool pool(threads);  // one loop of `threads` ranges: its threads start once either way
   pool.run(static_cast<std::size_t>(threads), [&](std::size_t w) {
-    Regressor reg(m);
+    Regressor reg = proto;
     RowMatrix y(n, link_columns(n, lf));
     const auto lane = static_cast<Eigen::Index>(w);
     const Eigen::Index from = samples * lane / threads, to = samples * (lane + 1) / threads;

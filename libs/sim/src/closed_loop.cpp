@@ -69,7 +69,6 @@ bool is_embedded_panda(const model::RobotModel& m) {
     }
     return out;
   }();
-  if (&m == &panda) return true;
   if (m.dof() != panda.dof() || m.link_names() != panda.link_names()) return false;
   // `m` is the caller's own model (each dataset worker simulates with its own clone).
   const KDL::Chain& a = m.chain();

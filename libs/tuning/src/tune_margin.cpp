@@ -134,7 +134,7 @@ MarginResult centre_thresholds(const Space& space, const recognizer::Params& sta
   std::vector<Interval1> measured(static_cast<std::size_t>(space.size()));
   std::vector<int> measured_after(static_cast<std::size_t>(space.size()), -1);
   for (int round = 0; round < options.rounds; ++round) {
-    bool moved = false;
+    const int moves_before = moves;
     for (int i = 0; i < space.size(); ++i) {
       const auto ui = static_cast<std::size_t>(i);
       if (space.fixed[ui]) continue;
@@ -161,8 +161,7 @@ MarginResult centre_thresholds(const Space& space, const recognizer::Params& sta
         ++res.evaluations;
         const Metrics m = exact(p);
         if (not_worse(m, res.metrics)) {
-          moved = true;  // target != x[ui] (the loop's condition)
-          ++moves;
+          ++moves;  // target != x[ui] (the loop's condition): a real move
           x = std::move(y);
           res.params = p;
           res.metrics = m;
@@ -171,7 +170,7 @@ MarginResult centre_thresholds(const Space& space, const recognizer::Params& sta
         target = 0.5 * (target + x[ui]);
       }
     }
-    if (!moved) break;
+    if (moves == moves_before) break;
   }
   // The margins at the final point, each coordinate with the others held there.
   for (int i = 0; i < space.size(); ++i) {
