@@ -9,7 +9,6 @@
 #include <set>
 #include <string>
 #include <system_error>
-#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -22,12 +21,6 @@ namespace dteach::log {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// OutputRule::Identity, ordered: every field, so equal keys are exactly equal identities.
-using IdentityKey = std::tuple<bool, unsigned long long, unsigned long long, std::string>;
-IdentityKey key_of(OutputRule::Identity id) {
-  return {id.exists, id.device, id.inode, std::move(id.path)};
-}
 
 bool path_exists(const fs::path& p) {
   std::error_code ec;
@@ -122,13 +115,13 @@ void plan_to_csv(ConvertPlan& plan, OutputRule& rule, const std::vector<fs::path
   // labels back, so nothing it holds is lost. It is an output like the others (--force, once).
   // An input is exempt when one item's two sidecars are both it, so the items whose two are one
   // file give the exempt identities: each file is looked at once, not once per input.
-  std::set<IdentityKey> own;
+  std::set<OutputRule::Identity> own;
   for (const ConvertItem& item : plan.items) {
     OutputRule::Identity read = file_identity(labels_sidecar_path(item.source.file));
-    if (read == file_identity(csv_labels_path(item.target))) own.insert(key_of(std::move(read)));
+    if (read == file_identity(csv_labels_path(item.target))) own.insert(std::move(read));
   }
   for (const fs::path& f : inputs) {
-    if (!own.contains(key_of(file_identity(f)))) rule.add_input(f);
+    if (!own.contains(file_identity(f))) rule.add_input(f);
   }
   for (const auto& item : plan.items) {
     rule.add_output(item.target);

@@ -1,5 +1,6 @@
 #pragma once
 /// Whole-or-nothing output files: write to a temporary sibling, then rename over the target.
+#include <compare>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -35,6 +36,8 @@ class OutputRule {
     unsigned long long inode = 0;
     std::string path;
     friend bool operator==(const Identity&, const Identity&) = default;
+    /// Every field in order, so identities can key a std::set.
+    friend auto operator<=>(const Identity&, const Identity&) = default;
   };
 
  private:
