@@ -93,14 +93,27 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
       tp = T[i + kScanRows - 1];
     }
   };
+  // Chunks while they pass; the chunk that fails row by row (`row` false: stop there), then
+  // chunks again: one row over c1 (a ringing tail in holdoff, another joint between the taps)
+  // costs its chunk, not the rest of the phase.
+  const auto run = [&](const auto& also, const auto& row) {
+    for (;;) {
+      chunks(also);
+      for (const std::size_t stop = std::min(n, i + kScanRows); i < stop; ++i) {
+        if (!row(i)) return;
+      }
+      if (i >= n) return;
+    }
+  };
   switch (st.phase) {
     case Phase::idle: {
-      chunks([](std::size_t) { return true; });
-      for (; i < n; ++i) {
-        const detail::RowFlags fl = flags(i);
-        if (!accepted(i, fl) || fl.over) break;
-        take(i);
-      }
+      run([](std::size_t) { return true; },
+          [&](std::size_t r) {
+            const detail::RowFlags fl = flags(r);
+            if (!accepted(r, fl) || fl.over) return false;
+            take(r);
+            return true;
+          });
       break;
     }
     case Phase::wait_dip:
@@ -112,32 +125,39 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
       const double t_p1 = st.cand.t_p1;
       const double deadline = params_.t2 - kTimeEps;
       const bool dip = st.phase == Phase::wait_dip;
-      if (!dip) {
-        // No row over c1 (so t_last_over stays), none of |f_k| above dip * c1_k, deadline ahead.
-        // With level >= c1_k (dip = 1, the default) the chunk's |f_k| <= c1_k already says so.
-        if (!(c1_[k] > level)) {
-          chunks([&](std::size_t c) { return !(T[c + kScanRows - 1] - t_p1 >= deadline); });
-        } else {
-          chunks([&](std::size_t c) {
-            bool under = true;
-            for (std::size_t r = 0; r < kScanRows; ++r)
-              under &= !(std::fabs(F[(c + r) * dof + k]) > level);
-            return under && !(T[c + kScanRows - 1] - t_p1 >= deadline);
-          });
+      const auto row = [&](std::size_t r) {
+        const detail::RowFlags fl = flags(r);
+        if (!accepted(r, fl) || T[r] - t_p1 >= deadline) return false;
+        const double a = std::fabs(F[r * dof + k]);
+        if (dip ? a < level : a > level) return false;
+        if (fl.over) t_over = T[r];
+        take(r);
+        return true;
+      };
+      if (dip) {
+        // Decay mode: until t1 (and to the end of a rise) wait_dip watches for a too fast
+        // second tap, which advance() does row by row. Tested once: the scan changes no
+        // exc_max, and the time of accepted rows only grows.
+        const bool watching = params_.c2_mode == C2Mode::decay && i < n &&
+                              (st.exc_max > 0.0 || T[i] - t_p1 <= params_.t1 + kTimeEps);
+        // wait_dip lasts while |f_k| stays at or above dip * c1_k, a few rows as a tap falls:
+        // row by row.
+        for (; !watching && i < n && row(i); ++i) {
         }
-      }
-      // Decay mode: until t1 (and to the end of a rise) wait_dip watches for a too fast second
-      // tap, which advance() does row by row. Tested once: the scan changes no exc_max, and the
-      // time of accepted rows only grows.
-      const bool watching = dip && params_.c2_mode == C2Mode::decay && i < n &&
-                            (st.exc_max > 0.0 || T[i] - t_p1 <= params_.t1 + kTimeEps);
-      for (; !watching && i < n; ++i) {
-        const detail::RowFlags fl = flags(i);
-        if (!accepted(i, fl) || T[i] - t_p1 >= deadline) break;
-        const double a = std::fabs(F[i * dof + k]);
-        if (dip ? a < level : a > level) break;
-        if (fl.over) t_over = T[i];
-        take(i);
+      } else if (!(c1_[k] > level)) {
+        // No row over c1 (so t_last_over stays), none of |f_k| above dip * c1_k, deadline
+        // ahead. With level >= c1_k (dip = 1, the default) the chunk's |f_k| <= c1_k already
+        // says so.
+        run([&](std::size_t c) { return !(T[c + kScanRows - 1] - t_p1 >= deadline); }, row);
+      } else {
+        run(
+            [&](std::size_t c) {
+              bool under = true;
+              for (std::size_t r = 0; r < kScanRows; ++r)
+                under &= !(std::fabs(F[(c + r) * dof + k]) > level);
+              return under && !(T[c + kScanRows - 1] - t_p1 >= deadline);
+            },
+            row);
       }
       break;
     }
@@ -145,19 +165,18 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
       // Fast while a joint is over c1 or the last one was less than s ago.
       const double quiet_after = params_.s - kTimeEps;
       // No row over c1 and the last still less than s after the last one that was.
-      chunks([&](std::size_t c) {
-        return !(T[c + kScanRows - 1] - t_over >= quiet_after);
-      });
-      for (; i < n; ++i) {
-        const detail::RowFlags fl = flags(i);
-        if (!accepted(i, fl)) break;
-        if (fl.over) {
-          t_over = T[i];
-        } else if (T[i] - t_over >= quiet_after) {
-          break;
-        }
-        take(i);
-      }
+      run([&](std::size_t c) { return !(T[c + kScanRows - 1] - t_over >= quiet_after); },
+          [&](std::size_t r) {
+            const detail::RowFlags fl = flags(r);
+            if (!accepted(r, fl)) return false;
+            if (fl.over) {
+              t_over = T[r];
+            } else if (T[r] - t_over >= quiet_after) {
+              return false;
+            }
+            take(r);
+            return true;
+          });
       break;
     }
     case Phase::first_peak:
@@ -224,14 +243,9 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
     ++r;
   }
   for (; r < end; ++r) max_dt = std::max(max_dt, T[r] - T[r - 1]);
-  // Sums of |value| in any order (a bound): four accumulators so the loop vectorizes.
+  // Sums of |value| over the surviving rows, in any order (a bound).
   const auto abs_sum = [&](const double* x) {
-    double a[4] = {};
-    std::size_t q = lo * dof;
-    for (; q + 4 <= end * dof; q += 4)
-      for (std::size_t k = 0; k < 4; ++k) a[k] += std::fabs(x[q + k]);
-    for (; q < end * dof; ++q) a[0] += std::fabs(x[q]);
-    return (a[0] + a[1]) + (a[2] + a[3]);
+    return detail::abs_sum(x + lo * dof, (end - lo) * dof);
   };
   constexpr double kMargin = 1.0 + 1e-6;  // rounding of sqrt, sums and products: < 1e-9
   const auto entries = static_cast<double>(end - lo);

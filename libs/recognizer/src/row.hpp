@@ -161,6 +161,29 @@ template <bool kSimd = kSse2>
   return r;
 }
 
+/// The sum of |x[q]| over n values, in an order of its own (a bound, not a value step() forms):
+/// within n * 2^-53 of the exact sum, relative (row_test.cpp). Eight sums at once in the SSE2
+/// form, where GCC leaves the loop scalar.
+template <bool kSimd = kSse2>
+inline double abs_sum(const double* x, std::size_t n) noexcept {
+  std::size_t q = 0;
+  double s = 0.0;
+#if defined(__SSE2__)
+  if constexpr (kSimd) {
+    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+    __m128d a[4] = {_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd()};
+    for (; q + 8 <= n; q += 8) {
+      for (std::size_t k = 0; k < 4; ++k)
+        a[k] = _mm_add_pd(a[k], _mm_and_pd(_mm_loadu_pd(x + q + 2 * k), abs_mask));
+    }
+    const __m128d t = _mm_add_pd(_mm_add_pd(a[0], a[1]), _mm_add_pd(a[2], a[3]));
+    s = _mm_cvtsd_f64(t) + _mm_cvtsd_f64(_mm_unpackhi_pd(t, t));
+  }
+#endif
+  for (; q < n; ++q) s += std::fabs(x[q]);
+  return s;
+}
+
 /// Largest sum of squared dq over a chunk that all_within() accepts: every square in it, and so
 /// every row's ||dq||^2 (at most kMaxJoints squares), is then finite [(rad/s)^2].
 inline constexpr double kFastSquares = 1e300;
