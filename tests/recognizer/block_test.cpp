@@ -319,6 +319,50 @@ TEST(Block, HoldoffQuietBoundAtTheThreshold) {
   EXPECT_EQ(second_candidates[2], 1u);
 }
 
+// Idle rows whose window entries leave the packed rounding's range (||dq|| dt beyond 2^12 rad)
+// or reach the entry cap, among ordinary ones, before taps: the replay then rounds such rows
+// entry by entry and counts the capped ones, and must still give step()'s window and events.
+TEST(Block, ReplayOfEntriesBeyondThePackedRange) {
+  RandomLog g;
+  g.dof = 7;
+  const std::size_t n = 3000;
+  std::mt19937_64 rng(29);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = 0.001 * static_cast<double>(i);
+    g.t.push_back(t);
+    double tap = 0.0;
+    for (double c : {0.3, 0.5, 1.3, 1.5, 2.3, 2.5}) {
+      const double x = (t - c + 0.015) / 0.03;
+      if (x > 0 && x < 1) tap += 10.0 * std::sin(M_PI * x);
+    }
+    // Before the first pair of taps a burst of huge speeds (1e5 to 1e12 rad/s: entries of
+    // 2^16 to 2^40 quanta beyond the packed range, the largest at the cap); before the
+    // second a few; the third pair's window is quiet again.
+    const bool burst = (t > 0.2 && t < 0.28 && i % 3 == 0) || (t > 1.21 && t < 1.23);
+    for (std::size_t j = 0; j < 7; ++j) {
+      g.dq.push_back(burst && j == i % 7 ? std::pow(10.0, 5.0 + 7.0 * u()) : 0.001 * (u() - 0.5));
+      g.f.push_back(0.1 * (u() - 0.5) + (j == 3 ? tap : 0.2 * tap));
+    }
+  }
+  for (std::size_t block : {std::size_t{1}, std::size_t{7}, std::size_t{64}, n}) {
+    expect_block_equals_step(g, block, block);
+    if (HasFatalFailure()) return;
+  }
+  Recognizer r(g.params, 7);
+  std::vector<Event> ev;
+  r.step_block({g.t, g.dq, g.f}, ev);
+  std::size_t moving = 0;
+  std::size_t recognized = 0;
+  for (const Event& e : ev) {
+    moving += e.reason == Reason::moving ? 1 : 0;
+    recognized += e.recognized ? 1 : 0;
+  }
+  // The bursts veto the first two pairs' first taps (moving); the third pair is recognized.
+  EXPECT_GE(moving, 2u);
+  EXPECT_GE(recognized, 1u);
+}
+
 TEST(Block, EmptyAndShortBlocks) {
   Recognizer r(Params{}, 7);
   std::vector<Event> ev;

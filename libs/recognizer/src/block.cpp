@@ -5,6 +5,7 @@
 // updates for such rows are replayed (the same evict/push sequence) just before those reads.
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <string>
 #include <type_traits>
@@ -302,6 +303,10 @@ void Recognizer::append_rows(const Rows& rows, std::size_t r, std::size_t end, d
     if (++at == cap) at = 0;
   };
 #if defined(__SSE2__) && defined(__x86_64__)
+  static_assert(offsetof(WindowEntry, cf) == offsetof(WindowEntry, cv) + sizeof(std::int64_t),
+                "the packed stores write cv and cf together");
+  __m128i packed_v = _mm_setzero_si128();
+  __m128i packed_f = _mm_setzero_si128();
   // Two rows at a time, one per lane: the same operations in the same order as the scalar form
   // below (square_sums2, a packed sqrt and product, quantize_pd), so the same entries.
   for (; r + 2 <= end; r += 2) {
@@ -312,15 +317,24 @@ void Recognizer::append_rows(const Rows& rows, std::size_t r, std::size_t end, d
     const __m128d dt = _mm_sub_pd(_mm_loadu_pd(T + r), _mm_set_pd(T[r], tp));
     const __m128d cv_real = _mm_mul_pd(_mm_sqrt_pd(v2), dt);
     const __m128d cf_real = _mm_mul_pd(_mm_sqrt_pd(f2), dt);
+    if (__m128i qv, qf; detail::quantize_pd(cv_real, packed_max_, qv) &&
+                        detail::quantize_pd(cf_real, packed_max_, qf) && at + 2 <= cap) {
+      // Quanta under packed_max_ stay under the cap (`capped` keeps its count): each entry's
+      // (cv, cf) in one 16-byte store, the sums added packed (integers: any order is exact).
+      w[at].t = tp;
+      w[at + 1].t = T[r];
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[at].cv), _mm_unpacklo_epi64(qv, qf));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[at + 1].cv), _mm_unpackhi_epi64(qv, qf));
+      packed_v = _mm_add_epi64(packed_v, qv);
+      packed_f = _mm_add_epi64(packed_f, qf);
+      if ((at += 2) == cap) at = 0;
+      tp = T[r + 1];
+      continue;
+    }
+    // Beyond the packed range, or the pair straddles the ring's end: entry by entry.
     std::int64_t cv[2];
     std::int64_t cf[2];
-    if (__m128i qv, qf; detail::quantize_pd(cv_real, packed_max_, qv) &&
-                        detail::quantize_pd(cf_real, packed_max_, qf)) {
-      cv[0] = _mm_cvtsi128_si64(qv);
-      cv[1] = _mm_cvtsi128_si64(_mm_unpackhi_epi64(qv, qv));
-      cf[0] = _mm_cvtsi128_si64(qf);
-      cf[1] = _mm_cvtsi128_si64(_mm_unpackhi_epi64(qf, qf));
-    } else {
+    {
       double x[2];
       double y[2];
       _mm_storeu_pd(x, cv_real);
@@ -334,6 +348,8 @@ void Recognizer::append_rows(const Rows& rows, std::size_t r, std::size_t end, d
     put(T[r], cv[1], cf[1]);
     tp = T[r + 1];
   }
+  sum_v += _mm_cvtsi128_si64(packed_v) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(packed_v, packed_v));
+  sum_f += _mm_cvtsi128_si64(packed_f) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(packed_f, packed_f));
 #endif
   for (; r < end; ++r) {
     double v2 = 0.0;
