@@ -107,20 +107,12 @@ struct TuneCall {
 /// The options and the prior(s) of `c` (ConfigError as the CLI's).
 tuning::TuneOptions tune_options(const TuneCall& c, TunePrior& p) {
   if (c.tau_r) Validator("tune").positive("tau_r", *c.tau_r);
-  if (c.tau_r && c.transmission) {
-    throw ConfigError("tune tau_r and transmission: give one (transmission only computes tau_r, "
-                      "which tau_r gives)");
-  }
   // c2_mode and tau_r apply to every prior tuned (both sets with per_state).
-  const auto second_threshold = [&](recognizer::Params& prior) {
-    const bool decay = tuning::set_second_threshold(
-        prior, c.c2_mode, [&] { return c.tau_r ? *c.tau_r : transmission_tau_r(c.transmission); });
-    if (!decay && (c.tau_r || c.transmission)) {
-      throw ConfigError("tune tau_r / transmission: only with c2_mode='decay' (or a decay prior)");
-    }
-  };
-  second_threshold(p.sets.locked);
-  if (c.per_state) second_threshold(p.sets.force_free);
+  std::vector<recognizer::Params*> priors{&p.sets.locked};
+  if (c.per_state) priors.push_back(&p.sets.force_free);
+  tuning::set_second_thresholds(priors, {c.c2_mode, c.tau_r, c.transmission.has_value()},
+                                {"tau_r", "transmission", "c2_mode='decay'"},
+                                [&] { return transmission_tau_r(c.transmission); });
   tuning::TuneOptions o;
   o.prior = p.sets.locked;
   if (!c.fixed.empty()) o.fixed = tuning::parse_fixed(c.fixed);

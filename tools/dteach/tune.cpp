@@ -126,25 +126,16 @@ void run_tune(const TuneArgs& args) {
   } else if (!args.prior.empty()) {
     options.prior = recognizer::load_params(args.prior);
   }
-  if (args.tau_r > 0.0 && !args.transmission.empty()) {
-    throw ConfigError("tune --tau-r and --transmission: give one (--transmission only computes "
-                      "tau_r, which --tau-r gives)");
-  }
   // --c2-mode and tau_r apply to every prior tuned (both sets with --per-state).
-  const auto second_threshold = [&](recognizer::Params& prior) {
-    const bool decay = tuning::set_second_threshold(prior, args.c2_mode, [&] {
-      return args.tau_r > 0.0 ? args.tau_r : transmission_tau_r(args.transmission);
-    });
-    if (!decay && (args.tau_r > 0.0 || !args.transmission.empty())) {
-      throw ConfigError(
-          "tune --tau-r / --transmission: only with --c2-mode decay (or a decay prior)");
-    }
-  };
-  second_threshold(options.prior);
-  if (args.per_state) {
-    priors.locked = options.prior;
-    second_threshold(priors.force_free);
-  }
+  std::vector<recognizer::Params*> tuned_priors{&options.prior};
+  if (args.per_state) tuned_priors.push_back(&priors.force_free);
+  tuning::set_second_thresholds(
+      tuned_priors,
+      {args.c2_mode, args.tau_r > 0.0 ? std::optional<double>(args.tau_r) : std::nullopt,
+       !args.transmission.empty()},
+      {"--tau-r", "--transmission", "--c2-mode decay"},
+      [&] { return transmission_tau_r(args.transmission); });
+  if (args.per_state) priors.locked = options.prior;
   if (!args.fix.empty()) options.fixed = tuning::parse_fixed(args.fix);
   options.val_fraction = args.val;
   options.seed = args.seed;
