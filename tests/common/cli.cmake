@@ -23,6 +23,19 @@ function(dteach_refused pattern)
   endif()
 endfunction()
 
+# dteach_refused_empty(PATTERN OPTION ARGS...): as dteach_refused for `dteach ARGS... OPTION ''`,
+# an option given an empty value (an empty element of ARGS would be dropped before dteach).
+function(dteach_refused_empty pattern option)
+  execute_process(COMMAND ${DTEACH} ${ARGN} ${option} "" RESULT_VARIABLE rc OUTPUT_QUIET
+                  ERROR_VARIABLE e)
+  string(REGEX MATCHALL "\n" lines "${e}")
+  list(LENGTH lines n)
+  if(NOT rc EQUAL 2 OR NOT n EQUAL 1 OR NOT e MATCHES "^dteach: error: .*${pattern}")
+    message(FATAL_ERROR "dteach ${ARGN} ${option} '': expected exit 2 and one line matching "
+                        "'${pattern}', got ${rc} and ${n} lines: ${e}")
+  endif()
+endfunction()
+
 # dteach_same_files(A B WHAT) / dteach_different_files(A B WHAT): fail the test, naming WHAT and
 # both files, unless both exist and are byte-identical / differ.
 function(dteach_compare_files a b result)

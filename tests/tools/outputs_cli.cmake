@@ -122,6 +122,19 @@ foreach(v 0.2 0.1,0.2,0.3 a,0.3 0.1,inf 0.1,)
   dteach_refused("synth dataset --second-ratio: '${v}': expected LO,HI \\(two finite numbers, e\\.g\\. 0\\.85,1\\.1\\)\n"
                  synth dataset --count 1 --seed 1 --second-ratio ${v} -o ${OUT}/neg.h5)
 endforeach()
+# An option given with an empty value is a mistake, refused as any bad value (not taken for "not
+# given", which keeps the default).
+foreach(o "--second-ratio;0\\.4,1\\.1" "--resonance-hz;30,45" "--damping-ratio;0\\.05,0\\.1"
+          "--fast-interval;0\\.04,0\\.08")
+  list(GET o 0 option)
+  list(GET o 1 example)
+  dteach_refused_empty("synth signals ${option}: '': expected LO,HI \\(two finite numbers, e\\.g\\. ${example}\\)\n$"
+                       ${option} synth signals --seed 1 -o ${OUT}/neg.h5)
+endforeach()
+foreach(option --interval --second-ratio)
+  dteach_refused_empty("synth dataset ${option}: '': expected LO,HI"
+                       ${option} synth dataset --count 1 --seed 1 -o ${OUT}/neg.h5)
+endforeach()
 dteach_refused("dataset option interval.range = \\[0\\.3, 0\\.1\\]: must be a range lo <= hi"
                synth dataset --count 1 --seed 1 --interval 0.3,0.1 -o ${OUT}/neg.h5)
 dteach_refused("dataset option second_ratio = \\[1, 6\\]: must be a range lo <= hi within \\[0, 5\\]"

@@ -170,6 +170,13 @@ std::pair<double, double> parse_lo_hi(const std::string& command, const std::str
   return {*lo, *hi};
 }
 
+std::optional<Range> given_range(const std::string& command, const CLI::Option& option,
+                                 const std::string& text, const std::string& example) {
+  if (option.count() == 0) return std::nullopt;
+  const auto [lo, hi] = parse_lo_hi(command, option.get_name(), text, example);
+  return Range{lo, hi};
+}
+
 int thread_count(const std::string& text) {
   if (text.empty() || text == "auto") {
     return static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));

@@ -16,6 +16,7 @@
 
 #include "dteach/behavior/events.hpp"
 #include "dteach/core/progress.hpp"
+#include "dteach/core/random.hpp"
 #include "dteach/log/columns.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/model/model.hpp"
@@ -93,6 +94,13 @@ CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::str
                                                     const std::string& option,
                                                     const std::string& text,
                                                     const std::string& example);
+/// A range option's "LO,HI" (parse_lo_hi()) when `option` was given, nullopt when not (the
+/// caller keeps its default). A value given empty (`--x=` or `--x ''`) is refused as any other
+/// bad one, naming the option and `example`: an empty value is a mistake, not "the default".
+[[nodiscard]] std::optional<Range> given_range(const std::string& command,
+                                               const CLI::Option& option,
+                                               const std::string& text,
+                                               const std::string& example);
 
 /// A progress callback for a long job (libs' dteach::Progress): a one-line bar with the
 /// percentage, the elapsed time and an ETA, redrawn in place on stderr, when stderr is a terminal

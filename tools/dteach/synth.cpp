@@ -43,18 +43,16 @@ struct SignalsArgs {
   CLI::Option* duration_opt = nullptr;
   CLI::Option* rate_opt = nullptr;
   CLI::Option* jitter_opt = nullptr;
-  // The generalization options (datasets/signals-generalization.yaml, issue #20): "" = not given.
+  // The generalization options (datasets/signals-generalization.yaml, issue #20), "LO,HI".
   std::string second_ratio, resonance_hz, damping_ratio, fast_interval;
+  CLI::Option* second_ratio_opt = nullptr;
+  CLI::Option* resonance_hz_opt = nullptr;
+  CLI::Option* damping_ratio_opt = nullptr;
+  CLI::Option* fast_interval_opt = nullptr;
   double fast_double_taps = 0.0;
   CLI::Option* fast_opt = nullptr;
   bool resonance_per_log = false;
 };
-
-/// "LO,HI" of a range flag (order and bounds are SignalOptions::validate()'s).
-Range parse_range(const std::string& flag, const std::string& text, const std::string& example) {
-  const auto [lo, hi] = parse_lo_hi("synth signals", flag, text, example);
-  return {lo, hi};
-}
 
 void run_signals(const SignalsArgs& args) {
   sim::SignalOptions o;
@@ -64,16 +62,15 @@ void run_signals(const SignalsArgs& args) {
   if (args.duration_opt->count() > 0) o.duration_s = args.duration_s;
   if (args.rate_opt->count() > 0) o.rate_hz = args.rate_hz;
   if (args.jitter_opt->count() > 0) o.jitter = args.jitter;
-  if (!args.second_ratio.empty())
-    o.tap.second_ratio = parse_range("--second-ratio", args.second_ratio, "0.4,1.1");
-  if (!args.resonance_hz.empty())
-    o.tap.resonance_hz = parse_range("--resonance-hz", args.resonance_hz, "30,45");
-  if (!args.damping_ratio.empty()) {
-    o.tap.damping_ratio = parse_range("--damping-ratio", args.damping_ratio, "0.05,0.1");
-  }
-  if (!args.fast_interval.empty()) {
-    o.tap.fast_interval = parse_range("--fast-interval", args.fast_interval, "0.04,0.08");
-  }
+  // Each range given overrides the config file's.
+  const auto range = [](const CLI::Option* opt, const std::string& text, const char* example,
+                        Range& target) {
+    if (const std::optional<Range> r = given_range("synth signals", *opt, text, example)) target = *r;
+  };
+  range(args.second_ratio_opt, args.second_ratio, "0.4,1.1", o.tap.second_ratio);
+  range(args.resonance_hz_opt, args.resonance_hz, "30,45", o.tap.resonance_hz);
+  range(args.damping_ratio_opt, args.damping_ratio, "0.05,0.1", o.tap.damping_ratio);
+  range(args.fast_interval_opt, args.fast_interval, "0.04,0.08", o.tap.fast_interval);
   if (args.fast_opt->count() > 0) o.events.fast_double_tap = {args.fast_double_taps, -1};
   if (args.resonance_per_log) o.tap.resonance_per_log = true;
   o.validate();
@@ -173,18 +170,20 @@ void register_synth(CLI::App& app) {
           ->type_name("X")
           ->default_str(format_shortest(d.jitter));
   auto range = [&](const char* flag, std::string& target, const Range& def, const char* what) {
-    sig->add_option(flag, target, what)
+    return sig->add_option(flag, target, what)
         ->type_name("LO,HI")
         ->default_str(format_shortest(def.lo) + "," + format_shortest(def.hi));
   };
-  range("--second-ratio", args->second_ratio, d.tap.second_ratio,
-        "Second tap peak / first tap peak of a double tap, drawn uniformly [-]");
-  range("--resonance-hz", args->resonance_hz, d.tap.resonance_hz,
-        "Natural frequency of the ringing after each tap [Hz]");
-  range("--damping-ratio", args->damping_ratio, d.tap.damping_ratio,
-        "Damping ratio of that mode [-]");
-  range("--fast-interval", args->fast_interval, d.tap.fast_interval,
-        "Peak-to-peak time of a fast double tap (a negative, under t1) [s]");
+  args->second_ratio_opt =
+      range("--second-ratio", args->second_ratio, d.tap.second_ratio,
+            "Second tap peak / first tap peak of a double tap, drawn uniformly [-]");
+  args->resonance_hz_opt = range("--resonance-hz", args->resonance_hz, d.tap.resonance_hz,
+                                 "Natural frequency of the ringing after each tap [Hz]");
+  args->damping_ratio_opt = range("--damping-ratio", args->damping_ratio, d.tap.damping_ratio,
+                                  "Damping ratio of that mode [-]");
+  args->fast_interval_opt =
+      range("--fast-interval", args->fast_interval, d.tap.fast_interval,
+            "Peak-to-peak time of a fast double tap (a negative, under t1) [s]");
   args->fast_opt =
       sig->add_option(
              "--fast-double-taps", args->fast_double_taps,

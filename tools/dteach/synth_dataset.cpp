@@ -46,15 +46,6 @@ struct DatasetArgs {
   ModelArgs model;
 };
 
-/// "LO,HI" of a range option, the default as the example (order and bounds are
-/// DatasetOptions::validate()'s).
-Range range_flag(const std::string& option, const std::string& text, Range example) {
-  const auto [lo, hi] =
-      parse_lo_hi("synth dataset", option, text,
-                  format_shortest(example.lo) + "," + format_shortest(example.hi));
-  return {lo, hi};
-}
-
 void run_dataset(const DatasetArgs& a) {
   sim::DatasetOptions o;
   o.count = a.count;
@@ -65,10 +56,13 @@ void run_dataset(const DatasetArgs& a) {
   o.all_channels = !a.scoring_channels;
   if (a.double_tap_weight >= 0.0)
     o.locked.double_tap = o.force_free.double_tap = a.double_tap_weight;
-  if (a.interval_opt->count() > 0)
-    o.interval.range = range_flag("--interval", a.interval, o.interval.range);
-  if (a.second_ratio_opt->count() > 0)
-    o.second_ratio = range_flag("--second-ratio", a.second_ratio, o.second_ratio);
+  // The default is the example (order and bounds are DatasetOptions::validate()'s).
+  const auto range = [](const CLI::Option* opt, const std::string& text, Range& target) {
+    const std::string example = format_shortest(target.lo) + "," + format_shortest(target.hi);
+    if (const std::optional<Range> r = given_range("synth dataset", *opt, text, example)) target = *r;
+  };
+  range(a.interval_opt, a.interval, o.interval.range);
+  range(a.second_ratio_opt, a.second_ratio, o.second_ratio);
   o.realism = realism_profile(a.realism);
   o.hdf5 = hdf5_write_options(a.compression);
   o.validate();
@@ -106,8 +100,8 @@ void register_synth_dataset(CLI::App& synth) {
       "double taps, single taps, pushes, squeezes, collisions, teaching with quick reversals, "
       "grip releases, sensor and model realism) into one labelled HDF5 file (libs/sim)");
   // Options not given (a range, a negative weight) keep the library's defaults, shown from them.
-  // A pair is shown as it is typed (LO,HI=0.1,0.3) and read by parse_lo_hi(), so a bad one is
-  // refused naming the command and the option, as `synth signals` does.
+  // A pair is shown as it is typed (LO,HI=0.1,0.3) and read by given_range(), so a bad one (an
+  // empty one too) is refused naming the command and the option, as `synth signals` does.
   const sim::DatasetOptions d;
   const auto pair = [](Range r) { return format_shortest(r.lo) + "," + format_shortest(r.hi); };
   cmd->add_option("--count", a->count, "Number of scenarios (= logs)")->required()->type_name("N");
