@@ -3,9 +3,11 @@ dteach_add_test(tools cli DEPS dteach::log dteach::model nlohmann_json::nlohmann
 target_compile_definitions(test_tools_cli PRIVATE DTEACH_EXE="$<TARGET_FILE:dteach>")
 # The test runs the binary, so `ctest` after building the test must find it current.
 add_dependencies(test_tools_cli dteach)
-# `dteach <sub> --help` of every subcommand: shared options share their metavar; one default style.
+# `dteach <sub> --help` of every subcommand: shared options share their metavar; one default style;
+# README's command table names only options --help lists, and every range option.
 dteach_add_test(tools help)
-target_compile_definitions(test_tools_help PRIVATE DTEACH_EXE="$<TARGET_FILE:dteach>")
+target_compile_definitions(test_tools_help PRIVATE DTEACH_EXE="$<TARGET_FILE:dteach>"
+                                                   DTEACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_tools_help dteach)
 # Full disk: mounts a 2 MiB tmpfs (skipped, exit 77, where the test cannot mount one).
 add_test(NAME tools.disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh

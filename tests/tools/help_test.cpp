@@ -1,11 +1,13 @@
 // `dteach <sub> --help` for every subcommand: an option several subcommands share has the same
 // metavar in all of them (the table below), and defaults are shown one way (CLI11's `=VALUE`
 // after the metavar, never "(default 20)" in the text). The subcommands are discovered from
-// `dteach --help`, so a new one is checked without editing this file.
+// `dteach --help`, so a new one is checked without editing this file. README.md's command table
+// names only options the --help lists, and every range option (LO,HI) of each row's command.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <regex>
 #include <set>
@@ -217,6 +219,50 @@ TEST(Help, DefaultsAreShownOneWay) {
   EXPECT_EQ(all.at("replay").at("--collision-threshold").type, "NM=8,8,4,4,2,2,1");
   EXPECT_EQ(all.at("estimate").at("--gain").type, "K=50");
   EXPECT_EQ(all.at("score").at("--tol").type, "S=0.15");
+}
+
+/// README.md's command table: the subcommand of each row ("synth dataset") -> the long options
+/// its usage column names (both usages where a row has two).
+std::map<std::string, std::set<std::string>> readme_rows(
+    const std::map<std::string, std::map<std::string, Opt>>& subs) {
+  std::ifstream in(std::string(DTEACH_SOURCE_DIR) + "/README.md");
+  EXPECT_TRUE(in) << "cannot read README.md";
+  std::map<std::string, std::set<std::string>> rows;
+  const std::regex option(R"(--[a-z0-9][-a-z0-9]*)");
+  for (std::string l; std::getline(in, l);) {
+    if (l.rfind("| `dteach ", 0) != 0) continue;
+    const std::string usage = l.substr(2, l.find(" | ") - 2);
+    // The longest subcommand the usage starts with ("synth dataset", not "synth").
+    std::string sub;
+    for (const auto& [name, opts] : subs) {
+      if (usage.rfind("`dteach " + name + " ", 0) == 0 && name.size() > sub.size()) sub = name;
+    }
+    EXPECT_FALSE(sub.empty()) << "README row names no subcommand: " << usage;
+    std::set<std::string>& names = rows[sub];
+    for (std::sregex_iterator m(usage.begin(), usage.end(), option), end; m != end; ++m) {
+      names.insert(m->str());
+    }
+  }
+  return rows;
+}
+
+TEST(Help, ReadmeTableAgreesWithHelp) {
+  const auto all = every_subcommand();
+  const auto rows = readme_rows(all);
+  EXPECT_GE(rows.size(), 13U) << "README's command table was not found";
+  for (const auto& [sub, names] : rows) {
+    const auto& opts = all.at(sub);
+    for (const std::string& n : names) {
+      EXPECT_TRUE(opts.count(n)) << "README's `dteach " << sub << "` row names " << n
+                                 << ", which `dteach " << sub << " --help` does not list";
+    }
+    // A range option is what a reader of the table looks for to vary a dataset or a tuning.
+    for (const auto& [n, o] : opts) {
+      if (!o.shows("LO,HI")) continue;
+      EXPECT_TRUE(names.count(n)) << "README's `dteach " << sub << "` row lacks " << n << " "
+                                  << o.type << " (listed by its --help)";
+    }
+  }
 }
 
 }  // namespace
