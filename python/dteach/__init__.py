@@ -146,7 +146,9 @@ def _tune_threads(value):
 def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, starts=4,
          columns=None, *, margin=_TUNE["margin"], per_state=False, c2_mode=None, tau_r=None,
          transmission=None, tune_window=_TUNE["tune_window"], dip_range=_TUNE["dip_range"],
-         s_range=_TUNE["s_range"], threads="auto"):
+         s_range=_TUNE["s_range"], threads="auto", zero_offset="none", compare_search=False,
+         search="grid", search_levels=_TUNE["search_levels"],
+         search_samples=_TUNE["search_samples"]):
     """Tunes the recognizer's thresholds on labelled logs (paths or Logs), as `dteach tune`:
     returns a dict with "params" (the tuned dteach.Params; with per_state a dteach.ParamSets),
     "calibration" (the calibration file's YAML text, with its tuning: provenance), "report" (the
@@ -159,7 +161,12 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
     tau_r (--tau-r [s], decay only; None: 2 B / D of the slowest joint of transmission, a
     calibration file, None: the embedded Panda's), tune_window (--tune-window on|off: dip and s
     too), dip_range and s_range ((lo, hi) bounds of dip and s [s], with tune_window only),
-    threads (--threads: a count or "auto"; the result does not depend on it).
+    threads (--threads: a count or "auto"; the result does not depend on it), zero_offset
+    (--zero-offset "none", "start" or "standstill": tau_ext's standstill offset removed before
+    tuning, as the recognizer with that option sees it), compare_search (--compare-search: also
+    a search on the same split, its result in report["search"] and in "full"; not with
+    per_state) with search (--search "grid" or "random"), search_levels (--search-levels: grid
+    values per free group) and search_samples (--search-samples: random draws).
     The GIL is released while tuning."""
     if fix is not None and not isinstance(fix, str):
         fix = ",".join(fix)
@@ -177,10 +184,20 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
     if transmission is not None:
         transmission = os.fspath(transmission)
     n_threads = _tune_threads(threads)
+    if zero_offset not in ("none", "start", "standstill"):
+        raise ConfigError(f"tune zero_offset = {zero_offset!r}: expected none, start or standstill")
+    compare_search = _tune_flag("compare_search", compare_search)
+    if search not in ("grid", "random"):
+        raise ConfigError(f"tune search = {search!r}: expected grid or random")
+    for name, value in (("search_levels", search_levels), ("search_samples", search_samples)):
+        if not isinstance(value, (int, np.integer)) or isinstance(value, (bool, np.bool_)):
+            raise ConfigError(f"tune {name} = {value!r}: expected a whole number")
     command = f"dteach.tune(seed={seed}, val_fraction={val_fraction!r}, fa_weight={fa_weight!r}, starts={starts}"
     # As on the CLI's command line, the newer options only when they differ from the default, so
-    # that older calls record the same provenance.
-    for name, value, default in (("margin", margin, _TUNE["margin"]), ("per_state", per_state, False),
+    # that older calls record the same provenance; the search, which leaves the calibration as
+    # it is, never (nor does the CLI record --compare-search).
+    for name, value, default in (("zero_offset", zero_offset, "none"),
+                                 ("margin", margin, _TUNE["margin"]), ("per_state", per_state, False),
                                  ("c2_mode", c2_mode, None), ("tau_r", tau_r, None),
                                  ("transmission", transmission, None),
                                  ("tune_window", tune_window, _TUNE["tune_window"]),
@@ -191,7 +208,8 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
     command += ")"
     return _dteach._tune(logs, prior, fix or "", val_fraction, seed, fa_weight, starts, columns,
                          command, margin, per_state, c2_mode or "", tau_r, transmission,
-                         tune_window, dip_range, s_range, n_threads)
+                         tune_window, dip_range, s_range, n_threads, zero_offset, compare_search,
+                         search, int(search_levels), int(search_samples))
 
 
 def identify(logs, init, what=("inertial", "friction"), holdout=None, cutoff_hz=15.0,

@@ -7,7 +7,9 @@
 #include "dteach/core/validate.hpp"
 #include "dteach/identification/identify.hpp"
 #include "dteach/identification/identify_report.hpp"
+#include "dteach/recognizer/offset.hpp"
 #include "dteach/recognizer/params_io.hpp"
+#include "dteach/scoring/recognize.hpp"
 #include "dteach/tuning/tune.hpp"
 #include "dteach/tuning/tune_prior.hpp"
 #include "dteach/tuning/tune_search.hpp"
@@ -102,10 +104,18 @@ struct TuneCall {
   std::pair<double, double> dip_range;
   std::pair<double, double> s_range;  ///< [s]
   int threads = 0;  ///< 0: all hardware threads (the CLI's auto)
+  std::string zero_offset = "none";  ///< none, start or standstill (checked by dteach/__init__.py)
+  bool compare_search = false;
+  std::string search = "grid";  ///< grid or random (checked by dteach/__init__.py)
+  int search_levels = 0;
+  int search_samples = 0;
 };
 
 /// The options and the prior(s) of `c` (ConfigError as the CLI's).
 tuning::TuneOptions tune_options(const TuneCall& c, TunePrior& p) {
+  if (c.compare_search && c.per_state) {
+    throw ConfigError("tune: compare_search cannot be combined with per_state");
+  }
   if (c.tau_r) Validator("tune").positive("tau_r", *c.tau_r);
   // c2_mode and tau_r apply to every prior tuned (both sets with per_state).
   std::vector<recognizer::Params*> priors{&p.sets.locked};
@@ -138,6 +148,14 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
               const TuneCall& c) {
   TunePrior p = tune_prior(prior, c.per_state);
   const tuning::TuneOptions o = tune_options(c, p);
+  recognizer::OffsetParams offset;
+  offset.mode = recognizer::parse_zero_offset(c.zero_offset, "tune zero_offset");
+  tuning::SearchOptions so;
+  so.kind = c.search == "random" ? tuning::SearchKind::random : tuning::SearchKind::grid;
+  so.levels = c.search_levels;
+  so.samples = c.search_samples;
+  so.seed = c.seed;
+  so.validate();
   std::optional<std::vector<log::JointLog>> mem = logs_in_memory(logs);
   const log::ReadOptions read{.allow_nan = false, .columns = columns_of(columns)};
   std::vector<fs::path> paths;
@@ -147,7 +165,10 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
   recognizer::ParamSets tuned;
   {
     py::gil_scoped_release release;
-    const tuning::TuneData data = mem ? tuning::make_data(std::move(*mem)) : tuning::load_data(paths, read);
+    tuning::TuneData data = mem ? tuning::make_data(std::move(*mem)) : tuning::load_data(paths, read);
+    // As `dteach tune --zero-offset`: fitted to what the recognizer will see, tau_ext corrected
+    // once, the remover gated by the prior's recognizer.
+    for (auto& e : data.logs) scoring::remove_offsets(e.log, o.prior, offset);
     const tuning::Provenance from{c.command, p.file};
     if (c.per_state) {
       // As `dteach tune --per-state`: both sets, the provenance of each state's pieces.
@@ -160,10 +181,18 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
       tuned = s.tuned();
     } else {
       const tuning::TuneSummary s = tuning::Tune(o, data);
-      report = tuning::report_json(s, nullptr);
+      std::optional<tuning::SearchResult> search;
+      if (c.compare_search) {
+        // As `dteach tune --compare-search`: the same split, the tuned F1s as the targets.
+        so.target_train_f1 = s.tuned_train.total.f1();
+        so.target_val_f1 = s.tuned_val.total.f1();
+        search = tuning::search(o, so, data, tuning::make_split(data.logs.size(), o.val_fraction, o.seed));
+      }
+      report = tuning::report_json(s, search ? &*search : nullptr);
       calibration = tuning::calibration_yaml(s, data, from);
       brief = s.brief_report();
       full = s.full_report();
+      if (search) full += search->brief_report() + "\n";
       tuned = recognizer::same_sets(s.tuned);
     }
   }
@@ -179,7 +208,8 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
   return d;
 }
 
-/// The defaults of dteach.tune's window and margin arguments: the library's, as the CLI's.
+/// The defaults of dteach.tune's window, margin and search arguments: the library's, as the
+/// CLI's.
 py::dict tune_defaults_dict() {
   const tuning::TuneOptions& o = tune_defaults();
   py::dict d;
@@ -187,6 +217,9 @@ py::dict tune_defaults_dict() {
   d["tune_window"] = o.tune_window;
   d["dip_range"] = py::make_tuple(o.dip_range.lo, o.dip_range.hi);
   d["s_range"] = py::make_tuple(o.s_range.lo, o.s_range.hi);
+  const tuning::SearchOptions so;
+  d["search_levels"] = so.levels;
+  d["search_samples"] = so.samples;
   return d;
 }
 
@@ -293,17 +326,21 @@ void bind_tuning(py::module_& m) {
          const py::handle& columns, const std::string& command, bool margin, bool per_state,
          const std::string& c2_mode, std::optional<double> tau_r,
          std::optional<fs::path> transmission, bool tune_window,
-         std::pair<double, double> dip_range, std::pair<double, double> s_range, int threads) {
+         std::pair<double, double> dip_range, std::pair<double, double> s_range, int threads,
+         const std::string& zero_offset, bool compare_search, const std::string& search,
+         int search_levels, int search_samples) {
         return tune(logs, prior, columns,
                     {fixed, val_fraction, seed, fa_weight, starts, command, margin, per_state,
                      c2_mode, tau_r, std::move(transmission), tune_window, dip_range, s_range,
-                     threads});
+                     threads, zero_offset, compare_search, search, search_levels,
+                     search_samples});
       },
       py::arg("logs"), py::arg("prior"), py::arg("fixed"), py::arg("val_fraction"),
       py::arg("seed"), py::arg("fa_weight"), py::arg("starts"), py::arg("columns"),
       py::arg("command"), py::arg("margin"), py::arg("per_state"), py::arg("c2_mode"),
       py::arg("tau_r"), py::arg("transmission"), py::arg("tune_window"), py::arg("dip_range"),
-      py::arg("s_range"), py::arg("threads"));
+      py::arg("s_range"), py::arg("threads"), py::arg("zero_offset"), py::arg("compare_search"),
+      py::arg("search"), py::arg("search_levels"), py::arg("search_samples"));
   m.def("_tune_defaults", &tune_defaults_dict);
   m.def("_identify", &identify, py::arg("logs"), py::arg("init"), py::arg("what"),
         py::arg("holdout"), py::arg("cutoff_hz"), py::arg("friction_model"),

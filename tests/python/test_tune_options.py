@@ -127,6 +127,32 @@ def test_decay_tau_r_from_the_transmission(cli, tmp_path, data):
     assert out["params"].tau_r == 0.05 and "c2_mode='decay', tau_r=0.05)" in out["calibration"]
 
 
+def test_zero_offset(cli, tmp_path, data, default):
+    out = dteach.tune(data, **PY, zero_offset="standstill")
+    same_as_cli(out, run_cli(cli, tmp_path, data, "--zero-offset", "standstill"))
+    assert "starts=1, zero_offset='standstill')\"" in out["calibration"]
+    # Tuned on the corrected tau_ext, not on the logs as they are.
+    assert out["report"] != default["report"]
+
+
+@pytest.mark.parametrize("kw, options", [
+    (dict(search_levels=3), ("--search-levels", 3)),
+    (dict(search="random", search_samples=25), ("--search", "random", "--search-samples", 25)),
+])
+def test_compare_search(cli, tmp_path, data, default, kw, options):
+    out = dteach.tune(data, **PY, compare_search=True, **kw)
+    same_as_cli(out, run_cli(cli, tmp_path, data, "--compare-search", *options))
+    search = out["report"]["search"]
+    assert "search" not in default["report"]
+    assert search["kind"] == kw.get("search", "grid")
+    # Every draw, or every grid point: 3 values of each of the 4 free groups (the c1 scale, a,
+    # e_v, e_f; t1 and t2 held).
+    assert search["evaluations"] == (25 if kw.get("search") == "random" else 3 ** 4)
+    assert f"search ({search['kind']}): {search['evaluations']} exact evaluations" in out["full"]
+    # The search leaves the tuning and its provenance as they are.
+    assert out["calibration"] == default["calibration"]
+
+
 def test_constant_mode_over_a_decay_prior(data):
     decay = dteach.Params.load(PRIOR).set(c2_mode="decay", a_min=0.3, tau_r=0.07)
     out = dteach.tune(data, prior=decay, seed=1, starts=1, fix="t1,t2", c2_mode="constant")
@@ -162,6 +188,13 @@ def test_a_transmission_that_does_not_ring(cli, tmp_path, data):
     (dict(c2_mode="decay", tau_r="0.1"), r"tune tau_r = '0\.1': must be a finite number > 0"),
     (dict(threads=0), r"tune threads = 0: expected a thread count >= 1 or 'auto'"),
     (dict(threads="all"), r"tune threads = 'all': expected a thread count >= 1 or 'auto'"),
+    (dict(zero_offset="begin"), r"tune zero_offset = 'begin': expected none, start or standstill$"),
+    (dict(zero_offset=None), r"tune zero_offset = None: expected none, start or standstill$"),
+    (dict(compare_search="yes"), r"tune compare_search = 'yes': expected True or False$"),
+    (dict(compare_search=True, search="exhaustive"), r"tune search = 'exhaustive': expected grid or random$"),
+    (dict(compare_search=True, search_levels=1), r"search option levels = 1: must be >= 2$"),
+    (dict(compare_search=True, search_samples=2.5), r"tune search_samples = 2\.5: expected a whole number$"),
+    (dict(compare_search=True, per_state=True), r"tune: compare_search cannot be combined with per_state$"),
 ])
 def test_bad_values(data, kw, message):
     with pytest.raises(dteach.ConfigError, match="^" + message):
