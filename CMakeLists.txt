@@ -25,6 +25,22 @@ endif()
 option(DTEACH_PCH "Precompile the headers the test programs share" ${_dteach_pch_default})
 
 include(GNUInstallDirs)
+# Linking the ~70 test programs against Ceres, HDF5 and KDL took 60 CPU-s of a clean build with
+# GNU ld; mold (scripts/setup installs it) or else lld does the same links in a fraction of it.
+# Only the linker changes, never code generation. A machine with neither keeps the default linker.
+set(DTEACH_LINKER "auto" CACHE STRING "Linker for -fuse-ld: auto (mold, else lld, else the default), default, or a name")
+if(DTEACH_LINKER STREQUAL "auto")
+  include(CheckLinkerFlag)
+  foreach(ld mold lld)
+    check_linker_flag(CXX "-fuse-ld=${ld}" DTEACH_HAVE_LD_${ld})
+    if(DTEACH_HAVE_LD_${ld})
+      add_link_options(-fuse-ld=${ld})
+      break()
+    endif()
+  endforeach()
+elseif(NOT DTEACH_LINKER STREQUAL "default")
+  add_link_options(-fuse-ld=${DTEACH_LINKER})
+endif()
 include(cmake/dteach.cmake)
 
 # Sanitizers apply to every target of the build (libraries, tools, tests), unlike warnings: a
