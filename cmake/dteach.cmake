@@ -101,12 +101,26 @@ function(dteach_test_pch)
   add_library(dteach_test_pch OBJECT ${PROJECT_SOURCE_DIR}/tests/common/pch.cpp)
   target_link_libraries(dteach_test_pch PRIVATE Eigen3::Eigen GTest::gtest)
   dteach_warnings(dteach_test_pch)
+  dteach_test_opt(dteach_test_pch)
   target_compile_definitions(dteach_test_pch PRIVATE DTEACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_features(dteach_test_pch PRIVATE cxx_std_20)
   target_precompile_headers(dteach_test_pch PRIVATE
     <gtest/gtest.h> <Eigen/Core>
     <algorithm> <array> <cmath> <cstdint> <cstdio> <cstdlib> <filesystem> <fstream> <functional>
     <limits> <map> <numbers> <random> <set> <sstream> <string> <vector>)
+endfunction()
+
+# The test programs' own code (GoogleTest's macro expansions, fixtures, reference computations)
+# compiles at -O1 in Release: -O3 spent a third of a test file's compile time on optimising code
+# that runs once. The libraries keep their -O3; on x86-64 (SSE2, no FMA contraction under
+# -std=c++20) the optimisation level does not change floating-point results, so an inline library
+# function instantiated in a test computes the same bits either way. The PCH is made with the same
+# option, since GCC accepts a PCH only under the options it was made with.
+set(DTEACH_TEST_OPT "-O1" CACHE STRING "Optimisation option of the test programs' own code in Release (empty: the build type's)")
+function(dteach_test_opt target)
+  if(DTEACH_TEST_OPT)
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:${DTEACH_TEST_OPT}>)
+  endif()
 endfunction()
 
 # dteach_add_test(<component> <name> [DEPS ...]): tests/<component>/<name>_test.cpp, one binary each.
@@ -116,6 +130,7 @@ function(dteach_add_test component name)
   add_executable(${target} ${name}_test.cpp)
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   dteach_warnings(${target})
+  dteach_test_opt(${target})
   target_compile_definitions(${target} PRIVATE DTEACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(DTEACH_PCH)
     dteach_test_pch()
