@@ -11,16 +11,22 @@ function(dteach_run)
   set(err "${e}" PARENT_SCOPE)
 endfunction()
 
+# _dteach_expect_refusal(RC ERR PATTERN WHAT): fails the test, naming WHAT, unless RC is 2 and ERR
+# is exactly one line `dteach: error: ...` matching the regular expression PATTERN.
+function(_dteach_expect_refusal rc e pattern what)
+  string(REGEX MATCHALL "\n" lines "${e}")
+  list(LENGTH lines n)
+  if(NOT rc EQUAL 2 OR NOT n EQUAL 1 OR NOT e MATCHES "^dteach: error: .*${pattern}")
+    message(FATAL_ERROR "${what}: expected exit 2 and one line matching '${pattern}', got "
+                        "${rc} and ${n} lines: ${e}")
+  endif()
+endfunction()
+
 # dteach_refused(PATTERN ARGS...): `dteach ARGS...` must be a refusal: exit 2 and exactly one
 # stderr line `dteach: error: ...` matching the regular expression PATTERN.
 function(dteach_refused pattern)
   execute_process(COMMAND ${DTEACH} ${ARGN} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE e)
-  string(REGEX MATCHALL "\n" lines "${e}")
-  list(LENGTH lines n)
-  if(NOT rc EQUAL 2 OR NOT n EQUAL 1 OR NOT e MATCHES "^dteach: error: .*${pattern}")
-    message(FATAL_ERROR "dteach ${ARGN}: expected exit 2 and one line matching '${pattern}', got "
-                        "${rc} and ${n} lines: ${e}")
-  endif()
+  _dteach_expect_refusal("${rc}" "${e}" "${pattern}" "dteach ${ARGN}")
 endfunction()
 
 # dteach_refused_empty(PATTERN OPTION ARGS...): as dteach_refused for `dteach ARGS... OPTION ''`,
@@ -28,12 +34,7 @@ endfunction()
 function(dteach_refused_empty pattern option)
   execute_process(COMMAND ${DTEACH} ${ARGN} ${option} "" RESULT_VARIABLE rc OUTPUT_QUIET
                   ERROR_VARIABLE e)
-  string(REGEX MATCHALL "\n" lines "${e}")
-  list(LENGTH lines n)
-  if(NOT rc EQUAL 2 OR NOT n EQUAL 1 OR NOT e MATCHES "^dteach: error: .*${pattern}")
-    message(FATAL_ERROR "dteach ${ARGN} ${option} '': expected exit 2 and one line matching "
-                        "'${pattern}', got ${rc} and ${n} lines: ${e}")
-  endif()
+  _dteach_expect_refusal("${rc}" "${e}" "${pattern}" "dteach ${ARGN} ${option} ''")
 endfunction()
 
 # dteach_same_files(A B WHAT) / dteach_different_files(A B WHAT): fail the test, naming WHAT and
