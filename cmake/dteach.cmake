@@ -119,7 +119,11 @@ endfunction()
 set(DTEACH_TEST_OPT "-O1" CACHE STRING "Optimisation option of the test programs' own code in Release (empty: the build type's)")
 function(dteach_test_opt target)
   if(DTEACH_TEST_OPT)
-    target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:${DTEACH_TEST_OPT}>)
+    # "-O1 -g" is two options, not one.
+    separate_arguments(opts UNIX_COMMAND "${DTEACH_TEST_OPT}")
+    foreach(opt IN LISTS opts)
+      target_compile_options(${target} PRIVATE $<$<CONFIG:Release>:${opt}>)
+    endforeach()
   endif()
 endfunction()
 

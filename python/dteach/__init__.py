@@ -192,6 +192,8 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
     for name, value in (("search_levels", search_levels), ("search_samples", search_samples)):
         if not isinstance(value, (int, np.integer)) or isinstance(value, (bool, np.bool_)):
             raise ConfigError(f"tune {name} = {value!r}: expected a whole number")
+        if not -2**31 <= int(value) < 2**31:  # the library's int; its own checks then apply
+            raise ConfigError(f"tune {name} = {value!r}: expected a whole number below 2^31")
     command = f"dteach.tune(seed={seed}, val_fraction={val_fraction!r}, fa_weight={fa_weight!r}, starts={starts}"
     # As on the CLI's command line, the newer options only when they differ from the default, so
     # that older calls record the same provenance; the search, which leaves the calibration as

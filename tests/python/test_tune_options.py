@@ -194,6 +194,7 @@ def test_a_transmission_that_does_not_ring(cli, tmp_path, data):
     (dict(compare_search=True, search="exhaustive"), r"tune search = 'exhaustive': expected grid or random$"),
     (dict(compare_search=True, search_levels=1), r"search option levels = 1: must be >= 2$"),
     (dict(compare_search=True, search_samples=2.5), r"tune search_samples = 2\.5: expected a whole number$"),
+    (dict(compare_search=True, search_samples=2**40), r"tune search_samples = 1099511627776: expected a whole number below 2\^31$"),
     (dict(compare_search=True, per_state=True), r"tune: compare_search cannot be combined with per_state$"),
 ])
 def test_bad_values(data, kw, message):

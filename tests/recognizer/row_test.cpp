@@ -328,7 +328,6 @@ TEST(Row, TimesIncrease8BothFormsAgreeWithTheDefinition) {
   EXPECT_LT(increasing, 45000u);
 }
 
-}  // namespace
 TEST(Row, AbsSumBothFormsBoundTheExactSum) {
   // Integers below 2^40 sum exactly in any order (every partial sum stays below 2^53): both
   // forms must give the exact sum; on random values they must lie within n * 2^-53 of a long
@@ -369,4 +368,5 @@ TEST(Row, AbsSumBothFormsBoundTheExactSum) {
   }
 }
 
+}  // namespace
 }  // namespace dteach::recognizer

@@ -6,8 +6,7 @@ add_dependencies(test_tools_cli dteach)
 # `dteach <sub> --help` of every subcommand: shared options share their metavar; one default style;
 # README's command table names only options --help lists, and every range option.
 dteach_add_test(tools help)
-target_compile_definitions(test_tools_help PRIVATE DTEACH_EXE="$<TARGET_FILE:dteach>"
-                                                   DTEACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_tools_help PRIVATE DTEACH_EXE="$<TARGET_FILE:dteach>")
 add_dependencies(test_tools_help dteach)
 # Full disk: mounts a 2 MiB tmpfs (skipped, exit 77, where the test cannot mount one).
 add_test(NAME tools.disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh

@@ -237,7 +237,10 @@ std::map<std::string, std::set<std::string>> readme_rows(
     for (const auto& [name, opts] : subs) {
       if (usage.rfind("`dteach " + name + " ", 0) == 0 && name.size() > sub.size()) sub = name;
     }
-    EXPECT_FALSE(sub.empty()) << "README row names no subcommand: " << usage;
+    if (sub.empty()) {
+      ADD_FAILURE() << "README row names no subcommand: " << usage;
+      continue;
+    }
     std::set<std::string>& names = rows[sub];
     for (std::sregex_iterator m(usage.begin(), usage.end(), option), end; m != end; ++m) {
       names.insert(m->str());
