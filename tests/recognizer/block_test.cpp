@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <limits>
 #include <random>
 #include <vector>
@@ -199,6 +200,16 @@ TEST(Block, IdenticalToStepOverRandomLogs) {
   EXPECT_GT(merged_logs, 100u);
 }
 
+/// |tau_ext| of 10 Nm half-sine taps 30 ms wide centred on each of `centres` [s], at time t [Nm].
+double taps(double t, std::initializer_list<double> centres) {
+  double tap = 0.0;
+  for (const double c : centres) {
+    const double x = (t - c + 0.015) / 0.03;
+    if (x > 0 && x < 1) tap += 10.0 * std::sin(M_PI * x);
+  }
+  return tap;
+}
+
 // step() row by row and step_block() over blocks of `block` rows: identical events and state
 // after every block.
 void expect_block_equals_step(const RandomLog& g, std::size_t block, std::uint64_t tag) {
@@ -238,11 +249,7 @@ TEST(Block, EveryBlockSizeAroundTheChunkWidth) {
   for (std::size_t i = 0; i < n; ++i) {
     const double t = 0.001 * static_cast<double>(i);
     g.t.push_back(t);
-    double tap = 0.0;
-    for (double c : {0.2, 0.4, 0.9}) {
-      const double x = (t - c + 0.015) / 0.03;
-      if (x > 0 && x < 1) tap += 10.0 * std::sin(M_PI * x);
-    }
+    double tap = taps(t, {0.2, 0.4, 0.9});
     if (t > 1.2) tap += 6.0 * std::exp(-8 * (t - 1.2)) * std::sin(2 * M_PI * 15 * (t - 1.2));
     for (std::size_t j = 0; j < 7; ++j) {
       g.dq.push_back(0.001 * (u() - 0.5));
@@ -290,11 +297,7 @@ TEST(Block, HoldoffQuietBoundAtTheThreshold) {
     for (std::size_t i = 0; i < n; ++i) {
       const double t = 0.001 * static_cast<double>(i);
       g.t.push_back(t);
-      double tap = 0.0;
-      for (double c : {0.2, 0.4, 0.8}) {
-        const double x = (t - c + 0.015) / 0.03;
-        if (x > 0 && x < 1) tap += 10.0 * std::sin(M_PI * x);
-      }
+      const double tap = taps(t, {0.2, 0.4, 0.8});
       for (std::size_t j = 0; j < 7; ++j) {
         g.dq.push_back(0.0);
         // Quiet before the first tap (so it is not "loaded"), the level afterwards.
@@ -331,11 +334,7 @@ TEST(Block, ReplayOfEntriesBeyondThePackedRange) {
   for (std::size_t i = 0; i < n; ++i) {
     const double t = 0.001 * static_cast<double>(i);
     g.t.push_back(t);
-    double tap = 0.0;
-    for (double c : {0.3, 0.5, 1.3, 1.5, 2.3, 2.5}) {
-      const double x = (t - c + 0.015) / 0.03;
-      if (x > 0 && x < 1) tap += 10.0 * std::sin(M_PI * x);
-    }
+    const double tap = taps(t, {0.3, 0.5, 1.3, 1.5, 2.3, 2.5});
     // Before the first pair of taps a burst of huge speeds (1e5 to 1e12 rad/s: entries of
     // 2^16 to 2^40 quanta beyond the packed range, the largest at the cap); before the
     // second a few; the third pair's window is quiet again.
