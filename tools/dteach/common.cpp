@@ -170,11 +170,18 @@ std::pair<double, double> parse_lo_hi(const std::string& command, const std::str
   return {*lo, *hi};
 }
 
-std::optional<Range> given_range(const std::string& command, const CLI::Option& option,
-                                 const std::string& text, const std::string& example) {
-  if (option.count() == 0) return std::nullopt;
-  const auto [lo, hi] = parse_lo_hi(command, option.get_name(), text, example);
-  return Range{lo, hi};
+void RangeOption::apply(const std::string& command, const std::string& example,
+                        Range& target) const {
+  if (option->count() == 0) return;
+  const auto [lo, hi] = parse_lo_hi(command, option->get_name(), text, example);
+  target = {lo, hi};
+}
+
+CLI::Option* add_range_option(CLI::App& cmd, const std::string& flag, RangeOption& into,
+                              const Range& def, const std::string& what) {
+  into.option =
+      cmd.add_option(flag, into.text, what)->type_name("LO,HI")->default_str(format_range(def));
+  return into.option;
 }
 
 int thread_count(const std::string& text) {

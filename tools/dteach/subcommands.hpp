@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "dteach/behavior/events.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/core/progress.hpp"
 #include "dteach/core/random.hpp"
 #include "dteach/log/columns.hpp"
@@ -94,13 +95,23 @@ CLI::Option* add_threads_option(CLI::App& cmd, std::string& text, const std::str
                                                     const std::string& option,
                                                     const std::string& text,
                                                     const std::string& example);
-/// A range option's "LO,HI" (parse_lo_hi()) when `option` was given, nullopt when not (the
-/// caller keeps its default). A value given empty (`--x=` or `--x ''`) is refused as any other
-/// bad one, naming the option and `example`: an empty value is a mistake, not "the default".
-[[nodiscard]] std::optional<Range> given_range(const std::string& command,
-                                               const CLI::Option& option,
-                                               const std::string& text,
-                                               const std::string& example);
+/// A "LO,HI" range option (add_range_option()): the text typed and whether it was given.
+struct RangeOption {
+  std::string text;
+  CLI::Option* option = nullptr;
+  /// When the option was given, `target` = its range (parse_lo_hi()): a bad value, an empty one
+  /// too (`--x=` or `--x ''`: a mistake, not "the default"), is refused naming `command`, the
+  /// option and `example`. When not given, `target` keeps its default.
+  void apply(const std::string& command, const std::string& example, Range& target) const;
+};
+/// Adds `flag` to `cmd` read into `into`, shown as `LO,HI` with `def` as its default.
+CLI::Option* add_range_option(CLI::App& cmd, const std::string& flag, RangeOption& into,
+                              const Range& def, const std::string& what);
+/// "LO,HI" of a range (anything with lo and hi), as the range options show and take it.
+template <typename R>
+[[nodiscard]] std::string format_range(const R& r) {
+  return format_shortest(r.lo) + "," + format_shortest(r.hi);
+}
 
 /// A progress callback for a long job (libs' dteach::Progress): a one-line bar with the
 /// percentage, the elapsed time and an ETA, redrawn in place on stderr, when stderr is a terminal

@@ -44,11 +44,7 @@ struct SignalsArgs {
   CLI::Option* rate_opt = nullptr;
   CLI::Option* jitter_opt = nullptr;
   // The generalization options (datasets/signals-generalization.yaml, issue #20), "LO,HI".
-  std::string second_ratio, resonance_hz, damping_ratio, fast_interval;
-  CLI::Option* second_ratio_opt = nullptr;
-  CLI::Option* resonance_hz_opt = nullptr;
-  CLI::Option* damping_ratio_opt = nullptr;
-  CLI::Option* fast_interval_opt = nullptr;
+  RangeOption second_ratio, resonance_hz, damping_ratio, fast_interval;
   double fast_double_taps = 0.0;
   CLI::Option* fast_opt = nullptr;
   bool resonance_per_log = false;
@@ -63,14 +59,10 @@ void run_signals(const SignalsArgs& args) {
   if (args.rate_opt->count() > 0) o.rate_hz = args.rate_hz;
   if (args.jitter_opt->count() > 0) o.jitter = args.jitter;
   // Each range given overrides the config file's.
-  const auto range = [](const CLI::Option* opt, const std::string& text, const char* example,
-                        Range& target) {
-    if (const std::optional<Range> r = given_range("synth signals", *opt, text, example)) target = *r;
-  };
-  range(args.second_ratio_opt, args.second_ratio, "0.4,1.1", o.tap.second_ratio);
-  range(args.resonance_hz_opt, args.resonance_hz, "30,45", o.tap.resonance_hz);
-  range(args.damping_ratio_opt, args.damping_ratio, "0.05,0.1", o.tap.damping_ratio);
-  range(args.fast_interval_opt, args.fast_interval, "0.04,0.08", o.tap.fast_interval);
+  args.second_ratio.apply("synth signals", "0.4,1.1", o.tap.second_ratio);
+  args.resonance_hz.apply("synth signals", "30,45", o.tap.resonance_hz);
+  args.damping_ratio.apply("synth signals", "0.05,0.1", o.tap.damping_ratio);
+  args.fast_interval.apply("synth signals", "0.04,0.08", o.tap.fast_interval);
   if (args.fast_opt->count() > 0) o.events.fast_double_tap = {args.fast_double_taps, -1};
   if (args.resonance_per_log) o.tap.resonance_per_log = true;
   o.validate();
@@ -169,21 +161,14 @@ void register_synth(CLI::App& app) {
                       "Timestamp jitter, fraction of the sample period in [0, 0.9]")
           ->type_name("X")
           ->default_str(format_shortest(d.jitter));
-  auto range = [&](const char* flag, std::string& target, const Range& def, const char* what) {
-    return sig->add_option(flag, target, what)
-        ->type_name("LO,HI")
-        ->default_str(format_shortest(def.lo) + "," + format_shortest(def.hi));
-  };
-  args->second_ratio_opt =
-      range("--second-ratio", args->second_ratio, d.tap.second_ratio,
-            "Second tap peak / first tap peak of a double tap, drawn uniformly [-]");
-  args->resonance_hz_opt = range("--resonance-hz", args->resonance_hz, d.tap.resonance_hz,
-                                 "Natural frequency of the ringing after each tap [Hz]");
-  args->damping_ratio_opt = range("--damping-ratio", args->damping_ratio, d.tap.damping_ratio,
-                                  "Damping ratio of that mode [-]");
-  args->fast_interval_opt =
-      range("--fast-interval", args->fast_interval, d.tap.fast_interval,
-            "Peak-to-peak time of a fast double tap (a negative, under t1) [s]");
+  add_range_option(*sig, "--second-ratio", args->second_ratio, d.tap.second_ratio,
+                   "Second tap peak / first tap peak of a double tap, drawn uniformly [-]");
+  add_range_option(*sig, "--resonance-hz", args->resonance_hz, d.tap.resonance_hz,
+                   "Natural frequency of the ringing after each tap [Hz]");
+  add_range_option(*sig, "--damping-ratio", args->damping_ratio, d.tap.damping_ratio,
+                   "Damping ratio of that mode [-]");
+  add_range_option(*sig, "--fast-interval", args->fast_interval, d.tap.fast_interval,
+                   "Peak-to-peak time of a fast double tap (a negative, under t1) [s]");
   args->fast_opt =
       sig->add_option(
              "--fast-double-taps", args->fast_double_taps,

@@ -29,11 +29,8 @@ struct DatasetArgs {
   std::uint64_t seed = 0;
   double duration_s = 20.0;
   std::string threads = "auto";
-  std::string interval;      ///< "LO,HI" [s]
-  std::string second_ratio;  ///< "LO,HI" [-]
-  // Given or not (an empty value is a bad value, not the default).
-  CLI::Option* interval_opt = nullptr;
-  CLI::Option* second_ratio_opt = nullptr;
+  RangeOption interval;      ///< [s]
+  RangeOption second_ratio;  ///< [-]
   std::string name = "sim";
   std::string output;
   double double_tap_weight = -1.0;  // < 0: the default mix
@@ -57,12 +54,8 @@ void run_dataset(const DatasetArgs& a) {
   if (a.double_tap_weight >= 0.0)
     o.locked.double_tap = o.force_free.double_tap = a.double_tap_weight;
   // The default is the example (order and bounds are DatasetOptions::validate()'s).
-  const auto range = [](const CLI::Option* opt, const std::string& text, Range& target) {
-    const std::string example = format_shortest(target.lo) + "," + format_shortest(target.hi);
-    if (const std::optional<Range> r = given_range("synth dataset", *opt, text, example)) target = *r;
-  };
-  range(a.interval_opt, a.interval, o.interval.range);
-  range(a.second_ratio_opt, a.second_ratio, o.second_ratio);
+  a.interval.apply("synth dataset", format_range(o.interval.range), o.interval.range);
+  a.second_ratio.apply("synth dataset", format_range(o.second_ratio), o.second_ratio);
   o.realism = realism_profile(a.realism);
   o.hdf5 = hdf5_write_options(a.compression);
   o.validate();
@@ -100,10 +93,9 @@ void register_synth_dataset(CLI::App& synth) {
       "double taps, single taps, pushes, squeezes, collisions, teaching with quick reversals, "
       "grip releases, sensor and model realism) into one labelled HDF5 file (libs/sim)");
   // Options not given (a range, a negative weight) keep the library's defaults, shown from them.
-  // A pair is shown as it is typed (LO,HI=0.1,0.3) and read by given_range(), so a bad one (an
+  // A pair is shown as it is typed (LO,HI=0.1,0.3) and read by RangeOption, so a bad one (an
   // empty one too) is refused naming the command and the option, as `synth signals` does.
   const sim::DatasetOptions d;
-  const auto pair = [](Range r) { return format_shortest(r.lo) + "," + format_shortest(r.hi); };
   cmd->add_option("--count", a->count, "Number of scenarios (= logs)")->required()->type_name("N");
   add_seed_option(*cmd, a->seed, "Random seed; the same seed gives the same samples and labels")
       ->required();
@@ -113,16 +105,10 @@ void register_synth_dataset(CLI::App& synth) {
   add_threads_option(*cmd, a->threads,
                      "Worker threads (auto: all hardware threads); the output does not depend on "
                      "it");
-  a->interval_opt =
-      cmd->add_option("--interval", a->interval,
-                      "Double-tap peak-to-peak interval, drawn uniformly from LO,HI [s]")
-          ->type_name("LO,HI")
-          ->default_str(pair(d.interval.range));
-  a->second_ratio_opt =
-      cmd->add_option("--second-ratio", a->second_ratio,
-                      "Second tap's peak / first's of a double tap, drawn uniformly from LO,HI [-]")
-          ->type_name("LO,HI")
-          ->default_str(pair(d.second_ratio));
+  add_range_option(*cmd, "--interval", a->interval, d.interval.range,
+                   "Double-tap peak-to-peak interval, drawn uniformly from LO,HI [s]");
+  add_range_option(*cmd, "--second-ratio", a->second_ratio, d.second_ratio,
+                   "Second tap's peak / first's of a double tap, drawn uniformly from LO,HI [-]");
   cmd->add_option("--double-tap-weight", a->double_tap_weight,
                   "Relative weight of double taps in both stretches (the other events' weights: "
                   "locked single tap 2, push 1.5, squeeze 0.5, collision 1; force-free single tap "

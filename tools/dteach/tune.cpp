@@ -35,10 +35,6 @@ const tuning::TuneOptions& defaults() {
   return d;
 }
 
-std::string range_text(const tuning::Interval& r) {
-  return format_shortest(r.lo) + "," + format_shortest(r.hi);
-}
-
 struct TuneArgs {
   std::vector<std::string> inputs;
   std::string prior;
@@ -64,8 +60,8 @@ struct TuneArgs {
   double tau_r = 0.0;        ///< [s]; 0: from the transmission
   std::string transmission;  ///< calibration with K, D, B; empty: the embedded Panda's
   std::string tune_window = defaults().tune_window ? "on" : "off";  ///< dip and s too
-  std::string dip_range = range_text(defaults().dip_range);  ///< "LO,HI"
-  std::string s_range = range_text(defaults().s_range);      ///< "LO,HI" [s]
+  std::string dip_range = format_range(defaults().dip_range);  ///< "LO,HI"
+  std::string s_range = format_range(defaults().s_range);      ///< "LO,HI" [s]
 };
 
 /// "LO,HI" of --dip-range / --s-range (ConfigError naming the option; the bounds themselves are
@@ -108,8 +104,8 @@ std::string command_line(const TuneArgs& a) {
   if (a.tau_r > 0.0) c += " --tau-r " + format_shortest(a.tau_r);
   if (!a.transmission.empty()) c += " --transmission " + a.transmission;
   if (a.tune_window != (defaults().tune_window ? "on" : "off")) c += " --tune-window " + a.tune_window;
-  if (a.dip_range != range_text(defaults().dip_range)) c += " --dip-range " + a.dip_range;
-  if (a.s_range != range_text(defaults().s_range)) c += " --s-range " + a.s_range;
+  if (a.dip_range != format_range(defaults().dip_range)) c += " --dip-range " + a.dip_range;
+  if (a.s_range != format_range(defaults().s_range)) c += " --s-range " + a.s_range;
   return c;
 }
 
