@@ -143,7 +143,8 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noe
                               (st.exc_max > 0.0 || T[i] - t_p1 <= params_.t1 + kTimeEps);
         // wait_dip lasts while |f_k| stays at or above dip * c1_k, a few rows as a tap falls:
         // row by row.
-        for (; !watching && i < n && row(i); ++i) {
+        if (!watching) {
+          while (i < n && row(i)) ++i;
         }
       } else if (!(c1_[k] > level)) {
         // No row over c1 (so t_last_over stays), none of |f_k| above dip * c1_k, deadline
@@ -348,8 +349,8 @@ void Recognizer::append_rows(const Rows& rows, std::size_t r, std::size_t end, d
     put(T[r], cv[1], cf[1]);
     tp = T[r + 1];
   }
-  sum_v += _mm_cvtsi128_si64(packed_v) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(packed_v, packed_v));
-  sum_f += _mm_cvtsi128_si64(packed_f) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(packed_f, packed_f));
+  sum_v += detail::lane_sum(packed_v);
+  sum_f += detail::lane_sum(packed_f);
 #endif
   for (; r < end; ++r) {
     double v2 = 0.0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -46,6 +47,20 @@ inline void square_sums2(const double* dq_a, const double* dq_b, const double* f
 #endif
 
 #if defined(__SSE2__)
+/// Both lanes' sign bits clear, the rest set: x & abs_mask_pd() is |x|, NaN and Inf kept.
+[[gnu::always_inline]] inline __m128d abs_mask_pd() noexcept {
+  return _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+}
+#endif
+
+#if defined(__SSE2__) && defined(__x86_64__)
+/// The sum of both int64 lanes.
+[[gnu::always_inline]] inline std::int64_t lane_sum(__m128i x) noexcept {
+  return _mm_cvtsi128_si64(x) + _mm_cvtsi128_si64(_mm_unpackhi_epi64(x, x));
+}
+#endif
+
+#if defined(__SSE2__)
 inline constexpr bool kSse2 = true;
 #else
 inline constexpr bool kSse2 = false;
@@ -79,7 +94,7 @@ template <bool kSimd = kSse2>
   constexpr double kMax = 1.7976931348623157e308;
 #if defined(__SSE2__)
   if constexpr (kSimd) {
-    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+    const __m128d abs_mask = abs_mask_pd();
     const __m128d t0 = _mm_loadu_pd(t);
     const __m128d t2 = _mm_loadu_pd(t + 2);
     const __m128d t4 = _mm_loadu_pd(t + 4);
@@ -127,7 +142,7 @@ template <bool kSimd = kSse2>
                                                  double* af = nullptr) noexcept {
 #if defined(__SSE2__)
   if constexpr (kSimd) {
-    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+    const __m128d abs_mask = abs_mask_pd();
     const __m128d lim = _mm_set1_pd(kFastLimit);
     __m128d ok = _mm_castsi128_pd(_mm_set1_epi64x(-1));
     __m128d over = _mm_setzero_pd();
@@ -170,7 +185,7 @@ inline double abs_sum(const double* x, std::size_t n) noexcept {
   double s = 0.0;
 #if defined(__SSE2__)
   if constexpr (kSimd) {
-    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+    const __m128d abs_mask = abs_mask_pd();
     __m128d a[4] = {_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd()};
     for (; q + 8 <= n; q += 8) {
       for (std::size_t k = 0; k < 4; ++k)
@@ -203,7 +218,7 @@ template <bool kSimd = kSse2>
                                               std::size_t m) noexcept {
 #if defined(__SSE2__)
   if constexpr (kSimd) {
-    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffff));
+    const __m128d abs_mask = abs_mask_pd();
     __m128d ok0 = _mm_castsi128_pd(_mm_set1_epi64x(-1));
     __m128d ok1 = ok0;
     __m128d s[4] = {_mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd(), _mm_setzero_pd()};

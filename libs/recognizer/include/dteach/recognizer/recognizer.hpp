@@ -222,9 +222,6 @@ class Recognizer {
   /// True when the window before row `end` is surely quiet() by a bound on its sums that
   /// needs no square roots (false: undecided, rebuild the window).
   bool surely_quiet(const Rows& rows, const Pending& pend, std::size_t end) const noexcept;
-  /// Private helpers of the block path that need no declaration here.
-  struct BlockOps;
-  friend struct BlockOps;
   bool merge_free(const Pending& pend) const noexcept;
   void evict() noexcept;
   void push_window(double t_begin, double cv, double cf) noexcept;
