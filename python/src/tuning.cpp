@@ -183,10 +183,7 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
       const tuning::TuneSummary s = tuning::Tune(o, data);
       std::optional<tuning::SearchResult> search;
       if (c.compare_search) {
-        // As `dteach tune --compare-search`: the same split, the tuned F1s as the targets.
-        so.target_train_f1 = s.tuned_train.total.f1();
-        so.target_val_f1 = s.tuned_val.total.f1();
-        search = tuning::search(o, so, data, tuning::make_split(data.logs.size(), o.val_fraction, o.seed));
+        search = tuning::compare_search(o, so, data, s);  // as `dteach tune --compare-search`
       }
       report = tuning::report_json(s, search ? &*search : nullptr);
       calibration = tuning::calibration_yaml(s, data, from);

@@ -169,6 +169,16 @@ TEST(Tune, FromABadPriorMatchesTheBestGridSearchOnValidation) {
   so.target_val_f1 = sum.tuned_val.total.f1();
   const SearchResult grid = search(o, so, sim_data(), split);
   std::cout << sum.full_report() << grid.brief_report() << "\n";
+  // compare_search() (tune --compare-search, dteach.tune) is this search: Tune()'s split, the
+  // tuned F1s as its targets.
+  const SearchResult compared = compare_search(o, SearchOptions{.levels = 4}, sim_data(), sum);
+  EXPECT_EQ(compared.best, grid.best);
+  EXPECT_EQ(compared.evaluations, grid.evaluations);
+  EXPECT_EQ(compared.evaluations_to_train_target, grid.evaluations_to_train_target);
+  EXPECT_EQ(compared.evaluations_to_val_target, grid.evaluations_to_val_target);
+  // The targets are in play: without them (0, reached at once) the count differs.
+  EXPECT_NE(compared.evaluations_to_train_target,
+            search(o, SearchOptions{.levels = 4}, sim_data(), split).evaluations_to_train_target);
   EXPECT_EQ(sum.status, Status::ok);
   EXPECT_GE(sum.tuned_val.total.f1(), grid.val.total.f1() - 0.01);
   // The bad prior sees few double taps at all (c1 x 3) and takes none of those (a = 0.99).

@@ -208,10 +208,8 @@ void run_tune(const TuneArgs& args) {
 
   std::unique_ptr<tuning::SearchResult> search;
   if (args.compare_search) {
-    so.target_train_f1 = summary.tuned_train.total.f1();
-    so.target_val_f1 = summary.tuned_val.total.f1();
-    const tuning::Split split = tuning::make_split(data.logs.size(), options.val_fraction, options.seed);
-    search = std::make_unique<tuning::SearchResult>(tuning::search(options, so, data, split));
+    search = std::make_unique<tuning::SearchResult>(
+        tuning::compare_search(options, so, data, summary));
     text += search->brief_report() + "\n";
   }
   plan.stage_text(args.output,

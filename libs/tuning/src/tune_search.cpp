@@ -128,4 +128,12 @@ SearchResult search(const TuneOptions& options, const SearchOptions& so, const T
   return res;
 }
 
+SearchResult compare_search(const TuneOptions& options, SearchOptions so, const TuneData& data,
+                            const TuneSummary& tuned) {
+  so.target_train_f1 = tuned.tuned_train.total.f1();
+  so.target_val_f1 = tuned.tuned_val.total.f1();
+  const Split split = make_split(data.logs.size(), options.val_fraction, options.seed);
+  return search(options, so, data, split);
+}
+
 }  // namespace dteach::tuning

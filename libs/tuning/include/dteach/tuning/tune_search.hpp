@@ -43,6 +43,11 @@ struct SearchResult {
 /// Searches with the box, fixes and split of `options` / `split`.
 [[nodiscard]] SearchResult search(const TuneOptions& options, const SearchOptions& search_options,
                                   const TuneData& data, const Split& split);
+/// The baseline of `dteach tune --compare-search` / dteach.tune(compare_search=True): search()
+/// on the split Tune() made for `tuned` (make_split of the options' val_fraction and seed),
+/// with the tuned train / validation F1 as its targets.
+[[nodiscard]] SearchResult compare_search(const TuneOptions& options, SearchOptions search_options,
+                                          const TuneData& data, const TuneSummary& tuned);
 
 }  // namespace dteach::tuning
 
