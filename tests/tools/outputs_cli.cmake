@@ -139,4 +139,13 @@ dteach_refused("dataset option interval.range = \\[0\\.3, 0\\.1\\]: must be a ra
                synth dataset --count 1 --seed 1 --interval 0.3,0.1 -o ${OUT}/neg.h5)
 dteach_refused("dataset option second_ratio = \\[1, 6\\]: must be a range lo <= hi within \\[0, 5\\]"
                synth dataset --count 1 --seed 1 --second-ratio 1,6 -o ${OUT}/neg.h5)
+# Given ranges take effect, and giving the defaults is the same as giving nothing.
+set(ds synth dataset --count 2 --seed 1 --duration 5 --threads 1)
+dteach_run(${ds} -o ${OUT}/ds_default.h5)
+dteach_run(${ds} --interval 0.1,0.3 --second-ratio 0.85,1.1 -o ${OUT}/ds_given_default.h5)
+dteach_run(${ds} --interval 0.2,0.25 --second-ratio 0.5,0.6 -o ${OUT}/ds_ranges.h5)
+dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_given_default.h5
+                  "synth dataset with the default ranges given")
+dteach_different_files(${OUT}/ds_default.h5 ${OUT}/ds_ranges.h5
+                       "synth dataset with --interval and --second-ratio")
 dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)
