@@ -10,9 +10,11 @@
 #include <string>
 #include <type_traits>
 
+#include "avx2.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 #include "row.hpp"
+#include "simd.hpp"
 #include "window.hpp"
 
 namespace dteach::recognizer {
@@ -244,9 +246,23 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
     max_dt = T[r] - pend.t_prev;
     ++r;
   }
+#if defined(__SSE2__)
+  if (r + 2 <= end) {
+    // Two intervals per instruction (the maximum of the same differences, exact in any order).
+    __m128d m = _mm_set1_pd(max_dt);
+    for (; r + 2 <= end; r += 2) {
+      m = _mm_max_pd(m, _mm_sub_pd(_mm_loadu_pd(T + r), _mm_loadu_pd(T + r - 1)));
+    }
+    max_dt = std::max(_mm_cvtsd_f64(m), _mm_cvtsd_f64(_mm_unpackhi_pd(m, m)));
+  }
+#endif
   for (; r < end; ++r) max_dt = std::max(max_dt, T[r] - T[r - 1]);
   // Sums of |value| over the surviving rows, in any order (a bound).
+  [[maybe_unused]] const bool avx2 = detail::use_avx2();
   const auto abs_sum = [&](const double* x) {
+#if defined(DTEACH_HAVE_AVX2_KERNELS)
+    if (avx2) return detail::abs_sum4(x + lo * dof, (end - lo) * dof);
+#endif
     return detail::abs_sum(x + lo * dof, (end - lo) * dof);
   };
   constexpr double kMargin = 1.0 + 1e-6;  // rounding of sqrt, sums and products: < 1e-9
@@ -277,6 +293,99 @@ void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end
   }
 }
 
+namespace {
+/// The ring position and the sums append_rows keeps in registers, and push_window's no-merge
+/// branch on them: the caller guarantees room for every entry.
+struct Appender {
+  WindowEntry* w;
+  std::size_t at;  ///< one past the newest entry
+  std::size_t cap;
+  std::int64_t limit;
+  double packed_max;
+  std::int64_t sum_v;
+  std::int64_t sum_f;
+  std::size_t capped;
+  void put(double t_begin, std::int64_t cv, std::int64_t cf) noexcept {
+    w[at] = WindowEntry{t_begin, cv, cf};
+    sum_v += cv;
+    sum_f += cf;
+    capped += static_cast<std::size_t>((cv >= limit) | (cf >= limit));
+    if (++at == cap) at = 0;
+  }
+  /// One row's entry in the one-row form (quantize2 rounds as quantize does).
+  void put_row(const double* dq, const double* f, std::size_t dof, double t, double tp) noexcept {
+    double v2 = 0.0;
+    double f2 = 0.0;
+    detail::square_sums(dq, f, dof, v2, f2);
+    double cv_real = 0.0;
+    double cf_real = 0.0;
+    detail::window_terms(v2, f2, t - tp, cv_real, cf_real);
+    std::int64_t cv = 0;
+    std::int64_t cf = 0;
+    detail::quantize2(cv_real, cf_real, limit, packed_max, cv, cf);
+    put(tp, cv, cf);
+  }
+};
+
+#if defined(DTEACH_HAVE_AVX2_KERNELS)
+/// Rows [r, end) four at a time with the AVX2 kernels, while four are left; returns the first
+/// row not appended, `tp` its interval's start. A group beyond the packed rounding's range or
+/// straddling the ring's end goes row by row.
+template <typename Dof>
+[[gnu::target("avx2")]] std::size_t append_rows4(Appender& app, const double* T, const double* V,
+                                                 const double* F, std::size_t r, std::size_t end,
+                                                 double& tp, Dof dof_value) noexcept {
+  const std::size_t dof = dof_value;
+  Appender a = app;
+  double t_before = tp;  // a local: stores into the window cannot alias it
+  // Lanes (sum_v, sum_f, sum_v, sum_f): the stores' unpacked pairs added up, one register.
+  __m256i packed = _mm256_setzero_si256();
+  for (; r + 4 <= end; r += 4) {
+    __m256d v2;
+    __m256d f2;
+    detail::square_sums4(V + r * dof, F + r * dof, dof_value, v2, f2);
+    __m256d cv_real;
+    __m256d cf_real;
+    detail::window_terms4(v2, f2, T + r, t_before, cv_real, cf_real);
+    __m256i qv;
+    __m256i qf;
+    const int valid =
+        detail::quantize4(cv_real, a.packed_max, qv) & detail::quantize4(cf_real, a.packed_max, qf);
+    if (valid == 0xf && a.at + 4 <= a.cap) {
+      // Quanta under packed_max stay under the cap (`capped` keeps its count): each entry's
+      // (cv, cf) in one 16-byte store, the sums added packed (integers: any order is exact).
+      WindowEntry* w = a.w + a.at;
+      w[0].t = t_before;
+      w[1].t = T[r];
+      w[2].t = T[r + 1];
+      w[3].t = T[r + 2];
+      const __m256i lo = _mm256_unpacklo_epi64(qv, qf);  // (cv, cf) of rows 0 and 2
+      const __m256i hi = _mm256_unpackhi_epi64(qv, qf);  // rows 1 and 3
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[0].cv), _mm256_castsi256_si128(lo));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[1].cv), _mm256_castsi256_si128(hi));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[2].cv), _mm256_extracti128_si256(lo, 1));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[3].cv), _mm256_extracti128_si256(hi, 1));
+      packed = _mm256_add_epi64(packed, _mm256_add_epi64(lo, hi));
+      if ((a.at += 4) == a.cap) a.at = 0;
+    } else {
+      for (std::size_t k = r; k < r + 4; ++k) {
+        a.put_row(V + k * dof, F + k * dof, dof, T[k], t_before);
+        t_before = T[k];
+      }
+    }
+    t_before = T[r + 3];
+  }
+  const __m128i sums =
+      _mm_add_epi64(_mm256_castsi256_si128(packed), _mm256_extracti128_si256(packed, 1));
+  a.sum_v += _mm_cvtsi128_si64(sums);
+  a.sum_f += _mm_cvtsi128_si64(_mm_unpackhi_epi64(sums, sums));
+  app = a;
+  tp = t_before;
+  return r;
+}
+#endif
+}  // namespace
+
 template <typename Dof>
 void Recognizer::append_rows(const Rows& rows, std::size_t r, std::size_t end, double tp,
                              Dof dof_value) noexcept {
@@ -287,29 +396,20 @@ void Recognizer::append_rows(const Rows& rows, std::size_t r, std::size_t end, d
   const double* T = rows.t.data();
   const double* V = rows.dq.data();
   const double* F = rows.tau_ext.data();
-  const std::int64_t limit = entry_limit_;
-  const std::size_t cap = window_cap_;
-  WindowEntry* w = st.window.data();
-  std::size_t at = st.head + st.count;
-  if (at >= cap) at -= cap;
-  std::int64_t sum_v = st.sum_v;
-  std::int64_t sum_f = st.sum_f;
-  std::size_t capped = st.capped;
+  Appender a{st.window.data(), st.head + st.count, window_cap_, entry_limit_,
+             packed_max_,      st.sum_v,           st.sum_f,    st.capped};
+  if (a.at >= a.cap) a.at -= a.cap;
   st.count += end - r;
-  const auto put = [&](double t_begin, std::int64_t cv, std::int64_t cf) {
-    w[at] = WindowEntry{t_begin, cv, cf};
-    sum_v += cv;
-    sum_f += cf;
-    capped += static_cast<std::size_t>((cv >= limit) | (cf >= limit));
-    if (++at == cap) at = 0;
-  };
+#if defined(DTEACH_HAVE_AVX2_KERNELS)
+  if (detail::use_avx2()) r = append_rows4(a, T, V, F, r, end, tp, dof_value);
+#endif
 #if defined(__SSE2__) && defined(__x86_64__)
   static_assert(offsetof(WindowEntry, cf) == offsetof(WindowEntry, cv) + sizeof(std::int64_t),
                 "the packed stores write cv and cf together");
   __m128i packed_v = _mm_setzero_si128();
   __m128i packed_f = _mm_setzero_si128();
-  // Two rows at a time, one per lane: the same operations in the same order as the scalar form
-  // below (square_sums2, a packed sqrt and product, quantize_pd), so the same entries.
+  // Two rows at a time, one per lane: the same operations in the same order as the one-row form
+  // (square_sums2, a packed sqrt and product, quantize_pd), so the same entries.
   for (; r + 2 <= end; r += 2) {
     __m128d v2;
     __m128d f2;
@@ -318,56 +418,33 @@ void Recognizer::append_rows(const Rows& rows, std::size_t r, std::size_t end, d
     const __m128d dt = _mm_sub_pd(_mm_loadu_pd(T + r), _mm_set_pd(T[r], tp));
     const __m128d cv_real = _mm_mul_pd(_mm_sqrt_pd(v2), dt);
     const __m128d cf_real = _mm_mul_pd(_mm_sqrt_pd(f2), dt);
-    if (__m128i qv, qf; detail::quantize_pd(cv_real, packed_max_, qv) &&
-                        detail::quantize_pd(cf_real, packed_max_, qf) && at + 2 <= cap) {
-      // Quanta under packed_max_ stay under the cap (`capped` keeps its count): each entry's
-      // (cv, cf) in one 16-byte store, the sums added packed (integers: any order is exact).
-      w[at].t = tp;
-      w[at + 1].t = T[r];
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[at].cv), _mm_unpacklo_epi64(qv, qf));
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[at + 1].cv), _mm_unpackhi_epi64(qv, qf));
+    if (__m128i qv, qf; detail::quantize_pd(cv_real, a.packed_max, qv) &&
+                        detail::quantize_pd(cf_real, a.packed_max, qf) && a.at + 2 <= a.cap) {
+      WindowEntry* w = a.w + a.at;
+      w[0].t = tp;
+      w[1].t = T[r];
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[0].cv), _mm_unpacklo_epi64(qv, qf));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(&w[1].cv), _mm_unpackhi_epi64(qv, qf));
       packed_v = _mm_add_epi64(packed_v, qv);
       packed_f = _mm_add_epi64(packed_f, qf);
-      if ((at += 2) == cap) at = 0;
-      tp = T[r + 1];
-      continue;
+      if ((a.at += 2) == a.cap) a.at = 0;
+    } else {
+      // Beyond the packed range, or the pair straddles the ring's end: entry by entry.
+      a.put_row(V + r * dof, F + r * dof, dof, T[r], tp);
+      a.put_row(V + (r + 1) * dof, F + (r + 1) * dof, dof, T[r + 1], T[r]);
     }
-    // Beyond the packed range, or the pair straddles the ring's end: entry by entry.
-    std::int64_t cv[2];
-    std::int64_t cf[2];
-    {
-      double x[2];
-      double y[2];
-      _mm_storeu_pd(x, cv_real);
-      _mm_storeu_pd(y, cf_real);
-      for (int k = 0; k < 2; ++k) {
-        cv[k] = detail::quantize(x[k], limit);
-        cf[k] = detail::quantize(y[k], limit);
-      }
-    }
-    put(tp, cv[0], cf[0]);
-    put(T[r], cv[1], cf[1]);
     tp = T[r + 1];
   }
-  sum_v += detail::lane_sum(packed_v);
-  sum_f += detail::lane_sum(packed_f);
+  a.sum_v += detail::lane_sum(packed_v);
+  a.sum_f += detail::lane_sum(packed_f);
 #endif
   for (; r < end; ++r) {
-    double v2 = 0.0;
-    double f2 = 0.0;
-    detail::square_sums(V + r * dof, F + r * dof, dof, v2, f2);
-    double cv_real = 0.0;
-    double cf_real = 0.0;
-    detail::window_terms(v2, f2, T[r] - tp, cv_real, cf_real);
-    std::int64_t cv = 0;
-    std::int64_t cf = 0;
-    detail::quantize2(cv_real, cf_real, limit, packed_max_, cv, cf);
-    put(tp, cv, cf);
+    a.put_row(V + r * dof, F + r * dof, dof, T[r], tp);
     tp = T[r];
   }
-  st.sum_v = sum_v;
-  st.sum_f = sum_f;
-  st.capped = capped;
+  st.sum_v = a.sum_v;
+  st.sum_f = a.sum_f;
+  st.capped = a.capped;
 }
 
 void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size_t end) noexcept {

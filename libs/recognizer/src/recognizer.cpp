@@ -12,6 +12,7 @@
 #include "dteach/core/units.hpp"
 #include "dteach/core/validate.hpp"
 #include "row.hpp"
+#include "simd.hpp"
 #include "window.hpp"
 
 namespace dteach::recognizer {
@@ -28,6 +29,7 @@ double Recognizer::window_entries(double s, double min_dt_hint) noexcept {
 Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
     : params_(std::move(params)), dof_(dof) {
   params_.validate(dof);
+  detail::check_simd_setting();
   Validator("recognizer").positive("min_dt_hint", min_dt_hint);
   const double entries = window_entries(params_.s, min_dt_hint);
   if (entries > kMaxWindowEntries) {
