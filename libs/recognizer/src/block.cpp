@@ -42,12 +42,14 @@ struct Recognizer::Pending {
   double min_dt = kInf;   ///< smallest interval between consecutive accepted rows [s]
 };
 
-std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend) noexcept {
+template <typename Dof>
+std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend,
+                             Dof dof_value) noexcept {
   State& st = state_;
   // Every row moves a running maximum: straight back to step_impl.
   if (st.phase == Phase::first_peak || st.phase == Phase::second_peak) return i;
   const std::size_t n = rows.t.size();
-  const auto dof = static_cast<std::size_t>(dof_);
+  const std::size_t dof = dof_value;
   const double* T = rows.t.data();
   const double* V = rows.dq.data();
   const double* F = rows.tau_ext.data();
@@ -280,17 +282,7 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
 
 void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end,
                                 double tp) noexcept {
-  // The arm sizes of the robots dteach models get their own instance, with the joint loops
-  // unrolled (a third of the instructions per row); any other dof runs the same code with a
-  // run-time count.
-  switch (dof_) {
-    case 6:
-      return append_rows(rows, r, end, tp, std::integral_constant<std::size_t, 6>{});
-    case 7:
-      return append_rows(rows, r, end, tp, std::integral_constant<std::size_t, 7>{});
-    default:
-      return append_rows(rows, r, end, tp, static_cast<std::size_t>(dof_));
-  }
+  with_dof([&](auto d) { append_rows(rows, r, end, tp, d); });
 }
 
 namespace {
@@ -532,10 +524,18 @@ void Recognizer::step_block(const Rows& rows, std::vector<Event>& events) {
                       " dq and tau_ext values, got " + std::to_string(rows.dq.size()) + " and " +
                       std::to_string(rows.tau_ext.size()));
   }
+  with_dof([&](auto d) { step_rows(rows, events, d); });
+}
+
+template <typename Dof>
+void Recognizer::step_rows(const Rows& rows, std::vector<Event>& events, Dof dof_value) {
   State& st = state_;
+  const std::size_t n = rows.t.size();
+  const std::size_t dof = dof_value;
   const double* T = rows.t.data();
   Pending pend;
-  for (std::size_t i = scan(rows, 0, pend); i < n; i = scan(rows, i + 1, pend)) {
+  for (std::size_t i = scan(rows, 0, pend, dof_value); i < n;
+       i = scan(rows, i + 1, pend, dof_value)) {
     const double* v = rows.dq.data() + i * dof;
     const double* f = rows.tau_ext.data() + i * dof;
     const Event* e = nullptr;
@@ -549,14 +549,14 @@ void Recognizer::step_block(const Rows& rows, std::vector<Event>& events) {
       // This row may read the window: bring it up to date first.
       if (pend.active) rebuild_window(rows, pend, i);
       pend.active = false;
-      e = step_impl<true>(T[i], v, f);
+      e = step_impl<true>(T[i], v, f, dof_value);
     } else {
       if (!pend.active) pend = Pending{true, i, st.t_prev, st.have_prev, st.count, false, kInf};
       const double tp = st.t_prev;
       const bool hp = st.have_prev;
       const auto skipped = st.skipped;
       quiet_proven_ = proven;
-      e = step_impl<false>(T[i], v, f);
+      e = step_impl<false>(T[i], v, f, dof_value);
       quiet_proven_ = false;
       if (st.skipped != skipped) {
         pend.invalid = true;

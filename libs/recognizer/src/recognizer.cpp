@@ -107,20 +107,23 @@ std::optional<Event> Recognizer::step(const Sample& sample) noexcept {
     return std::nullopt;
   }
   // An idle sample only sets the optional's flag: the Event is copied only when one is decided.
-  if (const Event* e = step_impl<true>(sample.t, sample.dq.data(), sample.tau_ext.data()))
+  if (const Event* e = with_dof([&](auto dof) {
+        return step_impl<true>(sample.t, sample.dq.data(), sample.tau_ext.data(), dof);
+      }))
     return *e;
   return std::nullopt;
 }
 
-template <bool kLive>
-const Event* Recognizer::step_impl(double t, const double* dq, const double* tau) noexcept {
+template <bool kLive, typename Dof>
+const Event* Recognizer::step_impl(double t, const double* dq, const double* tau,
+                                   Dof dof_value) noexcept {
   State& st = state_;
   // Inputs are validated by the readers; a caller feeding bad samples gets them skipped (R10).
   if (!std::isfinite(t) || (st.have_prev && !(t > st.t_prev))) {
     ++st.skipped;
     return nullptr;
   }
-  const auto dof = static_cast<size_t>(dof_);
+  const std::size_t dof = dof_value;
   double v2 = 0.0;
   double f2 = 0.0;
   std::array<double, kMaxJoints> af;  // |f_i| [Nm]
@@ -142,7 +145,7 @@ const Event* Recognizer::step_impl(double t, const double* dq, const double* tau
   }
   // Idle and under every threshold: nothing but the window moves.
   const Event* out = nullptr;
-  if (st.phase != Phase::idle || over) out = advance(t, af, over);
+  if (st.phase != Phase::idle || over) out = advance(t, af, over, dof_value);
   if constexpr (kLive) {
     if (st.have_prev) {
       const double dt = t - st.t_prev;
@@ -157,12 +160,25 @@ const Event* Recognizer::step_impl(double t, const double* dq, const double* tau
   return out;
 }
 
-template const Event* Recognizer::step_impl<true>(double, const double*, const double*) noexcept;
-template const Event* Recognizer::step_impl<false>(double, const double*, const double*) noexcept;
+// Both forms for each joint-count type with_dof() hands out (block.cpp calls them too).
+template const Event* Recognizer::step_impl<true>(double, const double*, const double*,
+                                                  Dof6) noexcept;
+template const Event* Recognizer::step_impl<false>(double, const double*, const double*,
+                                                   Dof6) noexcept;
+template const Event* Recognizer::step_impl<true>(double, const double*, const double*,
+                                                  Dof7) noexcept;
+template const Event* Recognizer::step_impl<false>(double, const double*, const double*,
+                                                   Dof7) noexcept;
+template const Event* Recognizer::step_impl<true>(double, const double*, const double*,
+                                                  std::size_t) noexcept;
+template const Event* Recognizer::step_impl<false>(double, const double*, const double*,
+                                                   std::size_t) noexcept;
 
-const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>& af,
-                                 bool over) noexcept {
+template <typename Dof>
+const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>& af, bool over,
+                                 Dof dof_value) noexcept {
   State& st = state_;
+  const std::size_t dof = dof_value;
   const Event* out = nullptr;
   const Params& p = params_;
   const auto k = static_cast<size_t>(std::max(st.cand.joint, 0));
@@ -185,9 +201,9 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
         st.cand.t_p2 = kNaN;
         st.cand.p2 = kNaN;
         st.cand.t_v = kNaN;
-        for (int i = 0; i < dof_; ++i) {
-          st.run_max[static_cast<size_t>(i)] = af[static_cast<size_t>(i)];
-          st.run_max_t[static_cast<size_t>(i)] = t;
+        for (std::size_t u = 0; u < dof; ++u) {
+          st.run_max[u] = af[u];
+          st.run_max_t[u] = t;
         }
         st.phase = Phase::first_peak;
       }
@@ -196,8 +212,7 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
     case Phase::first_peak: {
       // R1: a peak is a local maximum confirmed by the first lower sample. The receptor joint is
       // the one with the largest running p_i / c1_i (ties: lowest joint).
-      for (int i = 0; i < dof_; ++i) {
-        const auto u = static_cast<size_t>(i);
+      for (std::size_t u = 0; u < dof; ++u) {
         if (af[u] > st.run_max[u]) {
           st.run_max[u] = af[u];
           st.run_max_t[u] = t;
@@ -208,16 +223,15 @@ const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>&
       std::array<double, kMaxJoints> ratio{};
       size_t u0 = 0;
 #if defined(__SSE2__)
-      for (; u0 + 2 <= static_cast<size_t>(dof_); u0 += 2) {
+      for (; u0 + 2 <= dof; u0 += 2) {
         _mm_storeu_pd(ratio.data() + u0, _mm_div_pd(_mm_loadu_pd(st.run_max.data() + u0),
                                                    _mm_loadu_pd(c1_.data() + u0)));
       }
 #endif
-      for (; u0 < static_cast<size_t>(dof_); ++u0) ratio[u0] = st.run_max[u0] / c1_[u0];
+      for (; u0 < dof; ++u0) ratio[u0] = st.run_max[u0] / c1_[u0];
       size_t lead = 0;
       double best = ratio[0];
-      for (int i = 1; i < dof_; ++i) {
-        const auto u = static_cast<size_t>(i);
+      for (std::size_t u = 1; u < dof; ++u) {
         const double r = ratio[u];
         if (r > best) {
           best = r;

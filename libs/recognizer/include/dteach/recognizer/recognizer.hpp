@@ -9,6 +9,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "dteach/core/types.hpp"
@@ -204,15 +205,38 @@ class Recognizer {
   [[nodiscard]] int dof() const noexcept { return dof_; }
 
  private:
-  /// step() on row values (dof each); with kLive false the s-window is left alone (step_block
-  /// rebuilds it before anything reads it). Returns the decided event or nullptr.
-  template <bool kLive>
-  const Event* step_impl(double t, const double* dq, const double* tau_ext) noexcept;
+  /// The joint counts with their own instance of the per-row code, loops unrolled (the arm sizes
+  /// dteach models); any other count runs the same code with a run-time count.
+  using Dof6 = std::integral_constant<std::size_t, 6>;
+  using Dof7 = std::integral_constant<std::size_t, 7>;
+  /// f(dof) with dof_ as a Dof6, a Dof7 or else a std::size_t.
+  template <typename F>
+  decltype(auto) with_dof(F&& f) const {
+    switch (dof_) {
+      case 6:
+        return f(Dof6{});
+      case 7:
+        return f(Dof7{});
+      default:
+        return f(static_cast<std::size_t>(dof_));
+    }
+  }
+  /// step() on row values (`dof` each: a with_dof() type); with kLive false the s-window is left
+  /// alone (step_block rebuilds it before anything reads it). Returns the decided event or
+  /// nullptr.
+  template <bool kLive, typename Dof>
+  const Event* step_impl(double t, const double* dq, const double* tau_ext, Dof dof) noexcept;
   /// The phase logic of step() for a valid sample; reads the window only in idle when over and
   /// in holdoff after a recognition.
-  const Event* advance(double t, const std::array<double, kMaxJoints>& af, bool over) noexcept;
+  template <typename Dof>
+  const Event* advance(double t, const std::array<double, kMaxJoints>& af, bool over,
+                       Dof dof) noexcept;
   struct Pending;
-  std::size_t scan(const Rows& rows, std::size_t i, Pending& pend) noexcept;
+  /// step_block's work for `dof` joints (a with_dof() type).
+  template <typename Dof>
+  void step_rows(const Rows& rows, std::vector<Event>& events, Dof dof);
+  template <typename Dof>
+  std::size_t scan(const Rows& rows, std::size_t i, Pending& pend, Dof dof) noexcept;
   void rebuild_window(const Rows& rows, const Pending& pend, std::size_t end) noexcept;
   /// push_window for rows [r, end), all accepted, with room for each entry (no merge).
   void append_entries(const Rows& rows, std::size_t r, std::size_t end, double tp) noexcept;
