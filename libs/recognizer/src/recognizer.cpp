@@ -175,8 +175,8 @@ template const Event* Recognizer::step_impl<false>(double, const double*, const 
                                                    std::size_t) noexcept;
 
 template <typename Dof>
-const Event* Recognizer::advance(double t, const std::array<double, kMaxJoints>& af, bool over,
-                                 Dof dof_value) noexcept {
+[[gnu::always_inline]] inline const Event* Recognizer::advance(
+    double t, const std::array<double, kMaxJoints>& af, bool over, Dof dof_value) noexcept {
   State& st = state_;
   const std::size_t dof = dof_value;
   const Event* out = nullptr;
