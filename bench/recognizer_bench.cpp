@@ -2,10 +2,12 @@
 // issue 19: >= 35 M/s) and Recognizer::step_block() (>= 100 M/s and >= 85 % of the memory bound,
 // a pass that only sums the same 120 B/sample arrays: the most any pass over them can do here).
 // Limit: the faster of BM_MemoryBound (a prefetching sum of the same arrays) and
-//   BM_MemoryBoundPlain (the same without prefetch): block path >= 85 % of it.
+//   BM_MemoryBoundPlain (the same without prefetch): block path >= 85 % of it
+//   (BM_RecognizerBlockToBound's ratio_median, measured pass by pass).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -199,5 +201,45 @@ BENCHMARK(BM_MemoryBound)->Unit(benchmark::kMillisecond);
 /// The same sum left to the hardware prefetcher (the bound as first defined).
 void BM_MemoryBoundPlain(benchmark::State& state) { memory_bound<false>(state); }
 BENCHMARK(BM_MemoryBoundPlain)->Unit(benchmark::kMillisecond);
+
+
+// Issue 19's criterion as one figure: the block path against the bound pass by pass. Each
+// iteration runs the prefetching sum, the plain sum and the block path over the log in turn; the
+// block path's rate over the faster sum's is that turn's ratio, and the median over 30 turns is
+// reported (ratio_median, with the quartiles), so that the machine's drift between the benchmarks
+// above cancels. Where the arrays lie in memory still moves it from one process to the next
+// (bench/README.md).
+void BM_RecognizerBlockToBound(benchmark::State& state) {
+  const Data& d = data();
+  Recognizer r(Params{}, kDof);
+  std::vector<dteach::recognizer::Event> events;
+  events.reserve(4096);
+  std::vector<double> ratios;
+  double sink = 0.0;
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    sink += sum<true>(d.t) + sum<true>(d.dq) + sum<true>(d.f);
+    const auto t1 = Clock::now();
+    sink += sum<false>(d.t) + sum<false>(d.dq) + sum<false>(d.f);
+    const auto t2 = Clock::now();
+    r.reset();
+    events.clear();
+    run_blocks(r, d, events);
+    const auto t3 = Clock::now();
+    benchmark::DoNotOptimize(events.data());
+    ratios.push_back(std::min(seconds(t0, t1), seconds(t1, t2)) / seconds(t2, t3));
+  }
+  benchmark::DoNotOptimize(sink);
+  std::sort(ratios.begin(), ratios.end());
+  const std::size_t m = ratios.size();
+  state.counters["ratio_median"] = ratios[m / 2];
+  state.counters["ratio_q1"] = ratios[m / 4];
+  state.counters["ratio_q3"] = ratios[(3 * m) / 4];
+}
+BENCHMARK(BM_RecognizerBlockToBound)->Iterations(30)->Unit(benchmark::kMillisecond);
 
 }  // namespace
