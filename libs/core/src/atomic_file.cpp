@@ -188,39 +188,33 @@ void OutputSet::commit() {
     if (!written[i] && !optional_[i])
       throw IoError("output '" + outs_[i]->target().string() + "' was not written");
   }
-  // A file adopt_if_written() named (a CSV log's labels sidecar, added right after its log)
-  // changes just before that log, as CsvWriter does: should the log's rename then fail, the old
-  // log meets labels meant for the new one (which validation at open usually refuses) or, when
-  // the new log has none, has lost its old ones; never does a new log silently meet old labels.
-  const auto commit_optional = [&](std::size_t i) {
-    if (written[i]) {
-      outs_[i]->commit();
-      return;
-    }
-    std::error_code ec;
-    std::filesystem::remove(outs_[i]->target(), ec);
-    if (ec) {
-      throw IoError("cannot remove the stale output '" + outs_[i]->target().string() +
-                    "': " + ec.message());
-    }
-  };
-  for (std::size_t i = 0; i < outs_.size();) {
-    std::size_t next = i + 1;
-    for (; next < outs_.size() && optional_[next]; ++next) commit_optional(next);
-    if (optional_[i]) {
-      commit_optional(i);
-    } else {
-      outs_[i]->commit();
-    }
-    i = next;
-  }
-  committed_ = true;
-  detail::unregister_temporary(std::exchange(signal_slot_, -1));
-  for (const std::filesystem::path& p : stale_) {
+  const auto remove_file = [](const std::filesystem::path& p) {
     std::error_code ec;
     std::filesystem::remove(p, ec);
     if (ec) throw IoError("cannot remove the stale output '" + p.string() + "': " + ec.message());
+  };
+  // An optional output not written leaves no old file behind under its name.
+  const auto commit_or_remove = [&](std::size_t i) {
+    if (written[i]) {
+      outs_[i]->commit();
+    } else {
+      remove_file(outs_[i]->target());
+    }
+  };
+  // Each output with the files adopt_if_written() named right after it (a CSV log's labels
+  // sidecar): those change first, as CsvWriter does. Should the log's rename then fail, the old
+  // log meets labels meant for the new one (which validation at open usually refuses) or, when
+  // the new log has none, has lost its old ones; never does a new log silently meet old labels.
+  for (std::size_t i = 0; i < outs_.size();) {
+    std::size_t end = i + 1;
+    while (end < outs_.size() && optional_[end]) ++end;
+    for (std::size_t k = i + 1; k < end; ++k) commit_or_remove(k);
+    commit_or_remove(i);
+    i = end;
   }
+  committed_ = true;
+  detail::unregister_temporary(std::exchange(signal_slot_, -1));
+  for (const std::filesystem::path& p : stale_) remove_file(p);
 }
 
 }  // namespace dteach
