@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dteach/core/number.hpp"
+#include "dteach/recognizer/params_io.hpp"
 
 namespace dteach::recognizer {
 
@@ -50,15 +51,25 @@ std::string events_csv(const std::vector<LogEvents>& logs) {
   return out;
 }
 
+namespace {
+/// In the order written (the tune and score reports keep it; events_json's map sorts it).
+nlohmann::ordered_json params_object(const Params& p) {
+  nlohmann::ordered_json j{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
+                           {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
+  if (p.c2_mode == C2Mode::decay) {  // beyond the paper: only when used
+    j["c2_mode"] = "decay";
+    j["a_min"] = p.a_min;
+    j["tau_r"] = p.tau_r;
+  }
+  return j;
+}
+}  // namespace
+
+std::string to_json(const Params& params) { return params_object(params).dump(); }
+
 std::string events_json(const std::vector<LogEvents>& logs, const Params& p) {
   nlohmann::json root;
-  root["params"] = {{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
-                    {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
-  if (p.c2_mode == C2Mode::decay) {  // beyond the paper: only when used
-    root["params"]["c2_mode"] = "decay";
-    root["params"]["a_min"] = p.a_min;
-    root["params"]["tau_r"] = p.tau_r;
-  }
+  root["params"] = nlohmann::json::parse(to_json(p));
   root["logs"] = nlohmann::json::array();
   for (const auto& l : logs) {
     nlohmann::json jl = {{"file", l.file},

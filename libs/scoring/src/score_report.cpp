@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dteach/core/units.hpp"
+#include "dteach/recognizer/params_io.hpp"
 #include "dteach/scoring/scoring.hpp"
 
 namespace dteach::scoring {
@@ -249,14 +250,7 @@ std::string ScoreSummary::to_json() const {
                   {"block_rows", static_cast<long long>(options.block_rows)},
                   {"allow_nan", options.allow_nan}};
   const auto params_json = [](const recognizer::Params& p) {
-    Json j{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
-           {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
-    if (p.c2_mode == recognizer::C2Mode::decay) {  // beyond the paper: only when used
-      j["c2_mode"] = "decay";
-      j["a_min"] = p.a_min;
-      j["tau_r"] = p.tau_r;
-    }
-    return j;
+    return Json::parse(recognizer::to_json(p));
   };
   o["params"] = params_json(params);
   // Only with per-state sets, so the document of a run without them is unchanged.

@@ -241,16 +241,7 @@ Json metrics_json(const Metrics& m) {
               {"duration_s", num(t.duration_s)},
               {"cost", num(m.cost)}};
 }
-Json params_json(const recognizer::Params& p) {
-  Json j{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
-         {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
-  if (p.c2_mode == recognizer::C2Mode::decay) {
-    j["c2_mode"] = "decay";
-    j["a_min"] = p.a_min;
-    j["tau_r"] = p.tau_r;
-  }
-  return j;
-}
+Json params_json(const recognizer::Params& p) { return Json::parse(recognizer::to_json(p)); }
 }  // namespace
 
 std::string report_json(const TuneSummary& s, const SearchResult* search) {

@@ -18,6 +18,10 @@ namespace dteach::recognizer {
 [[nodiscard]] Params parse_params(const std::string& yaml_text, const std::string& origin);
 /// YAML text of a calibration file holding `params` (round-trips bit-exactly through load).
 [[nodiscard]] std::string to_yaml(const Params& params, const std::string& comment = "");
+/// The JSON object the reports (`dteach recognize`, `score`, `tune`) write for `params`, as text:
+/// c1, a, t1, t2, s, e_v (degrees), e_f, dip, and in c2_mode decay also c2_mode, a_min and
+/// tau_r (beyond the paper: only when used). Numbers round-trip exactly.
+[[nodiscard]] std::string to_json(const Params& params);
 /// Valid settings that are probably mistakes, one line each with the reason (the CLI prints them
 /// as warnings): a >= 1 (the second peak must reach the first: only a harder second tap counts);
 /// in c2_mode decay, a_min >= 1 instead.
