@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
+#include "dteach/recognizer/params_io.hpp"
 #include "dteach/scoring/recognize.hpp"
 #include "signal.hpp"
 
@@ -37,6 +40,27 @@ TEST(Report, JsonCarriesParamsAndEvents) {
   EXPECT_EQ(ev[0]["joint"], 4);
   EXPECT_EQ(ev[1]["reason"], "timeout");
   EXPECT_TRUE(ev[1]["p2"].is_null());
+}
+
+// The params object every report writes: the paper's parameters in the order written, numbers
+// that round-trip bit for bit, the decay rule's three only when it is used.
+TEST(Report, ParamsJsonKeepsOrderAndNumbers) {
+  Params p;
+  p.a = 0.1 + 0.2;  // 0.30000000000000004: needs all 17 digits
+  p.c1 = {8, 8, 4, 4, 2, 2, 1.0 / 3.0};
+  const auto j = nlohmann::ordered_json::parse(to_json(p));
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : j.items()) keys.push_back(k);
+  EXPECT_EQ(keys, (std::vector<std::string>{"c1", "a", "t1", "t2", "s", "e_v", "e_f", "dip"}));
+  EXPECT_EQ(j["a"].get<double>(), 0.1 + 0.2);
+  EXPECT_EQ(j["c1"][6].get<double>(), 1.0 / 3.0);
+  EXPECT_EQ(j["e_v"].get<double>(), p.e_v);  // degrees, as in Params
+  p.c2_mode = C2Mode::decay;
+  const auto d = nlohmann::ordered_json::parse(to_json(p));
+  EXPECT_EQ(d.size(), 11u);
+  EXPECT_EQ(d["c2_mode"], "decay");
+  EXPECT_EQ(d["a_min"].get<double>(), p.a_min);
+  EXPECT_EQ(d["tau_r"].get<double>(), p.tau_r);
 }
 
 TEST(Report, TextCountsOutcomes) {
