@@ -135,6 +135,17 @@ foreach(option --interval --second-ratio)
   dteach_refused_empty("synth dataset ${option}: '': expected LO,HI"
                        ${option} synth dataset --count 1 --seed 1 -o ${OUT}/neg.h5)
 endforeach()
+# "--name=" is the option with an empty value, not the option taking the next argument as its
+# value (CLI11's own reading: the next option's name was then the value, and the error named
+# another option); an empty number is refused, not read as 0.
+dteach_refused("synth dataset --second-ratio: '': expected LO,HI"
+               synth dataset --count 1 --seed 1 --second-ratio= -o ${OUT}/neg.h5)
+dteach_refused("--count: an empty value is not a number"
+               synth dataset --count= --seed 1 -o ${OUT}/neg.h5)
+dteach_refused_empty("--duration: an empty value is not a number"
+                     --duration synth dataset --count 1 --seed 1 -o ${OUT}/neg.h5)
+dteach_refused_empty("--rate: an empty value is not a number"
+                     --rate synth signals --seed 1 -o ${OUT}/neg.h5)
 dteach_refused("dataset option interval.range = \\[0\\.3, 0\\.1\\]: must be a range lo <= hi"
                synth dataset --count 1 --seed 1 --interval 0.3,0.1 -o ${OUT}/neg.h5)
 dteach_refused("dataset option second_ratio = \\[1, 6\\]: must be a range lo <= hi within \\[0, 5\\]"
@@ -146,6 +157,8 @@ dteach_run(${ds} --interval 0.1,0.3 --second-ratio 0.85,1.1 -o ${OUT}/ds_given_d
 dteach_run(${ds} --interval 0.2,0.25 --second-ratio 0.5,0.6 -o ${OUT}/ds_ranges.h5)
 dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_given_default.h5
                   "synth dataset with the default ranges given")
+dteach_run(synth dataset --count=2 --seed=1 --duration=5 --threads=1 --output=${OUT}/ds_equals.h5)
+dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_equals.h5 "synth dataset with --name=value")
 dteach_different_files(${OUT}/ds_default.h5 ${OUT}/ds_ranges.h5
                        "synth dataset with --interval and --second-ratio")
 dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)

@@ -50,6 +50,21 @@ CLI::Validator unsigned_integer() {
       "");
 }
 
+void refuse_empty_numbers(CLI::App& app) {
+  // The type names dteach gives number options, and CLI11's own for those given none.
+  static const std::set<std::string> kNumbers = {"N",   "X",    "S",     "HZ",     "NM",     "K",
+                                                 "INT", "UINT", "FLOAT", "NUMBER", "PER_MIN"};
+  for (CLI::Option* opt : app.get_options()) {
+    if (kNumbers.count(opt->get_type_name()) == 0) continue;
+    opt->check(CLI::Validator(
+        [](std::string& s) -> std::string {
+          return s.empty() ? "an empty value is not a number" : std::string();
+        },
+        ""));
+  }
+  for (CLI::App* sub : app.get_subcommands({})) refuse_empty_numbers(*sub);
+}
+
 CLI::Validator input_file() {
   CLI::Validator v = CLI::ExistingFile;
   v.description("");

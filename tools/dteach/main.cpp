@@ -2,10 +2,44 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "dteach/core/error.hpp"
 #include "dteach/core/interrupt.hpp"
 #include "subcommands.hpp"
+
+namespace {
+/// The arguments as CLI11 should read them. CLI11 2.1 takes "--name=" (an equals sign with
+/// nothing after it) for a bare "--name" and then swallows the next argument as its value, so a
+/// mistyped empty value surfaced as another option's error; "--name" "" hands the option its
+/// empty value, which it then refuses (or takes) in its own words. After "--" nothing is an
+/// option, and a name no subcommand knows is left for CLI11 to refuse as it is.
+bool known_option(const CLI::App& app, const std::string& name) {
+  if (app.get_option_no_throw(name) != nullptr) return true;
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    if (known_option(*sub, name)) return true;
+  }
+  return false;
+}
+
+std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** argv) {
+  std::vector<std::string> args;
+  bool options = true;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--") options = false;
+    if (options && i > 0 && a.size() > 3 && a.rfind("--", 0) == 0 && a.find('=') == a.size() - 1 &&
+        known_option(app, a.substr(0, a.size() - 1))) {
+      a.pop_back();
+      args.push_back(std::move(a));
+      args.emplace_back();
+      continue;
+    }
+    args.push_back(std::move(a));
+  }
+  return args;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   // Ctrl-C or a kill mid-run must not leave a partial output or a stray temporary behind.
@@ -25,17 +59,21 @@ int main(int argc, char** argv) {
   dteach::cli::register_tune(app);
   dteach::cli::register_identify(app);
   dteach::cli::register_report(app);
+  dteach::cli::refuse_empty_numbers(app);
+  std::vector<std::string> args = cli_arguments(app, argc, argv);
+  std::vector<char*> cargs;
+  for (std::string& a : args) cargs.push_back(a.data());
   try {
-    app.parse(argc, argv);
+    app.parse(static_cast<int>(cargs.size()), cargs.data());
   } catch (const CLI::ParseError& e) {
     // --help / --version print and exit 0; a usage error is one line and exit 2 like every
     // other bad input (CLI11's own codes, 101-127, would make scripts special-case them).
     if (e.get_exit_code() == 0) return app.exit(e);
-    if (app.get_subcommands().empty() && argc > 1 && argv[1][0] != '-') {
+    if (app.get_subcommands().empty() && args.size() > 1 && args[1].rfind('-', 0) != 0) {
       std::string known;
       for (const CLI::App* sub : app.get_subcommands({})) known += (known.empty() ? "" : ", ") + sub->get_name();
-      std::fprintf(stderr, "dteach: error: unknown subcommand '%s' (expected one of: %s)\n", argv[1],
-                   known.c_str());
+      std::fprintf(stderr, "dteach: error: unknown subcommand '%s' (expected one of: %s)\n",
+                   args[1].c_str(), known.c_str());
       return 2;
     }
     std::fprintf(stderr, "dteach: error: %s (run with --help for usage)\n", e.what());

@@ -45,6 +45,10 @@ void write_stream(std::FILE* stream, std::string_view text);
 /// Check of an unsigned option (seeds): refuses a sign, which CLI11 2.1 would wrap (-1 became
 /// 18446744073709551615). Its message names the option and the value.
 [[nodiscard]] CLI::Validator unsigned_integer();
+/// Refuses an empty value ("--count ''" or "--count=") of every number option of `app` and its
+/// subcommands (those whose type name is a number's: N, X, S, HZ, ...), which CLI11 would read
+/// as 0. Call once every subcommand is registered.
+void refuse_empty_numbers(CLI::App& app);
 /// Check that a file to read exists ("File does not exist: X"), without CLI11's ":FILE" on the
 /// metavar.
 [[nodiscard]] CLI::Validator input_file();
