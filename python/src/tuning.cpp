@@ -150,6 +150,8 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
   const tuning::TuneOptions o = tune_options(c, p);
   recognizer::OffsetParams offset;
   offset.mode = recognizer::parse_zero_offset(c.zero_offset, "tune zero_offset");
+  const std::string described = recognizer::describe(offset);
+  const std::string offset_line = described.empty() ? described : described + "\n";
   tuning::SearchOptions so;
   so.kind = c.search == "random" ? tuning::SearchKind::random : tuning::SearchKind::grid;
   so.levels = c.search_levels;
@@ -177,7 +179,7 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
                ", \"force_free\": " + tuning::report_json(s.force_free, nullptr) + "}\n";
       calibration = tuning::calibration_yaml(s, data, from);
       brief = s.brief_report();
-      full = s.full_report();
+      full = s.full_report() + offset_line;
       tuned = s.tuned();
     } else {
       const tuning::TuneSummary s = tuning::Tune(o, data);
@@ -188,7 +190,7 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
       report = tuning::report_json(s, search ? &*search : nullptr);
       calibration = tuning::calibration_yaml(s, data, from);
       brief = s.brief_report();
-      full = s.full_report();
+      full = s.full_report() + offset_line;  // the CLI's text, in its order
       if (search) full += search->brief_report() + "\n";
       tuned = recognizer::same_sets(s.tuned);
     }

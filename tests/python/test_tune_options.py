@@ -133,6 +133,12 @@ def test_zero_offset(cli, tmp_path, data, default):
     assert "starts=1, zero_offset='standstill')\"" in out["calibration"]
     # Tuned on the corrected tau_ext, not on the logs as they are.
     assert out["report"] != default["report"]
+    # The full report names the removal in the CLI's words, where the CLI prints it.
+    printed = cli("tune", data, *CLI, "--zero-offset", "standstill", "-o", tmp_path / "T.yaml",
+                  "--force").stdout
+    line = next(l for l in printed.splitlines() if l.startswith("offset removal: "))
+    assert line == "offset removal: standstill (still 0.5 s; tracking tau 2 s, <= 0.2 Nm/s)"
+    assert line + "\n" in out["full"] and "offset removal" not in default["full"]
 
 
 @pytest.mark.parametrize("kw, options", [

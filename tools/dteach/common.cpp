@@ -382,10 +382,8 @@ recognizer::OffsetParams zero_offset(const std::string& mode) {
 }
 
 std::string zero_offset_line(const recognizer::OffsetParams& p) {
-  if (p.mode == recognizer::ZeroOffset::none) return {};
-  return "offset removal: " + std::string(recognizer::to_string(p.mode)) + " (still " +
-         format_shortest(p.still_window) + " s; tracking tau " + format_shortest(p.time_constant) +
-         " s, <= " + format_shortest(p.max_rate) + " Nm/s)\n";
+  const std::string line = recognizer::describe(p);
+  return line.empty() ? line : line + "\n";
 }
 
 void add_urdf_options(CLI::App& cmd, ModelArgs& args) {

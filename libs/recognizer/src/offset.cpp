@@ -6,6 +6,7 @@
 #include <string>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/core/validate.hpp"
 
 namespace dteach::recognizer {
@@ -38,6 +39,13 @@ void OffsetParams::validate() const {
   v.positive("time_constant", time_constant);
   v.positive("max_rate", max_rate);
   v.in_range("gate", gate, above(0.0), at_most(1.0));
+}
+
+std::string describe(const OffsetParams& p) {
+  if (p.mode == ZeroOffset::none) return {};
+  return "offset removal: " + std::string(to_string(p.mode)) + " (still " +
+         format_shortest(p.still_window) + " s; tracking tau " + format_shortest(p.time_constant) +
+         " s, <= " + format_shortest(p.max_rate) + " Nm/s)";
 }
 
 OffsetRemover::OffsetRemover(OffsetParams params, std::span<const double> c1)

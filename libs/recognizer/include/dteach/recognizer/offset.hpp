@@ -17,6 +17,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "dteach/core/types.hpp"
@@ -54,6 +55,10 @@ struct OffsetParams {
   void validate() const;
   friend bool operator==(const OffsetParams&, const OffsetParams&) = default;
 };
+
+/// One line naming the removal and its settings, as the reports print it: "offset removal:
+/// standstill (still 0.5 s; tracking tau 2 s, <= 0.2 Nm/s)"; empty for none.
+[[nodiscard]] std::string describe(const OffsetParams& params);
 
 /// Plain state of an OffsetRemover.
 struct OffsetState {
