@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "abs_sum_cases.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/recognizer/recognizer.hpp"
 #include "row.hpp"
@@ -250,38 +251,11 @@ TEST(Avx2, Quantize4EqualsQuantizeOnValidLanes) {
   EXPECT_LT(valid_lanes, lanes_seen);
 }
 
-// As AbsSumBothFormsBoundTheExactSum (row_test.cpp): integers below 2^40 sum exactly, random
-// values within n * 2^-53 of a long double sum, NaN and Inf come through.
+// abs_sum_cases.hpp's cases (row_test.cpp runs them on the other forms).
 TEST(Avx2, AbsSum4BoundsTheExactSum) {
   if (!cpu_has_avx2()) return;
-  std::mt19937_64 rng(73);
-  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
-  for (int k = 0; k < 2000; ++k) {
-    const std::size_t n = rng() % 300;
-    std::vector<double> x(n);
-    std::int64_t exact = 0;
-    for (double& v : x) {
-      const auto m = static_cast<std::int64_t>(rng() >> 24);  // < 2^40
-      exact += m;
-      v = rng() % 2 == 0 ? static_cast<double>(m) : -static_cast<double>(m);
-    }
-    ASSERT_EQ(detail::abs_sum4(x.data(), n), static_cast<double>(exact)) << "case " << k;
-    long double ref = 0.0L;
-    for (double& v : x) {
-      v = (u() - 0.5) * std::ldexp(1.0, static_cast<int>(rng() % 40) - 20);
-      ref += std::fabs(static_cast<long double>(v));
-    }
-    const double tol = static_cast<double>(ref) * static_cast<double>(n) * 0x1.0p-53;
-    EXPECT_NEAR(detail::abs_sum4(x.data(), n), static_cast<double>(ref), tol) << k;
-  }
-  std::vector<double> y(37, 1.0);
-  for (const double bad : {kNaN, kInf, -kInf}) {
-    for (const std::size_t at : {std::size_t{0}, std::size_t{17}, std::size_t{36}}) {
-      std::vector<double> z = y;
-      z[at] = bad;
-      EXPECT_FALSE(detail::abs_sum4(z.data(), z.size()) < 1e300) << "bad value at " << at;
-    }
-  }
+  test::expect_abs_sum_bounds([](const double* x, std::size_t n) { return detail::abs_sum4(x, n); },
+                              73);
 }
 
 #endif  // DTEACH_HAVE_AVX2_KERNELS

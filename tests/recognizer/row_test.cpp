@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "abs_sum_cases.hpp"
 #include "window.hpp"
 
 namespace dteach::recognizer {
@@ -328,44 +329,12 @@ TEST(Row, TimesIncrease8BothFormsAgreeWithTheDefinition) {
   EXPECT_LT(increasing, 45000u);
 }
 
+// abs_sum_cases.hpp's cases for both forms.
 TEST(Row, AbsSumBothFormsBoundTheExactSum) {
-  // Integers below 2^40 sum exactly in any order (every partial sum stays below 2^53): both
-  // forms must give the exact sum; on random values they must lie within n * 2^-53 of a long
-  // double sum (the bound surely_quiet's margin of 1e-6 covers many times over). NaN and Inf
-  // must come through, as surely_quiet relies on them failing its tests.
-  std::mt19937_64 rng(53);
-  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
-  for (int k = 0; k < 2000; ++k) {
-    const std::size_t n = rng() % 300;
-    std::vector<double> x(n);
-    std::int64_t exact = 0;
-    for (double& v : x) {
-      const auto m = static_cast<std::int64_t>(rng() >> 24);  // < 2^40
-      exact += m;
-      v = rng() % 2 == 0 ? static_cast<double>(m) : -static_cast<double>(m);
-    }
-    ASSERT_EQ(detail::abs_sum<true>(x.data(), n), static_cast<double>(exact)) << "case " << k;
-    ASSERT_EQ(detail::abs_sum<false>(x.data(), n), static_cast<double>(exact)) << "case " << k;
-    long double ref = 0.0L;
-    for (double& v : x) {
-      v = (u() - 0.5) * std::ldexp(1.0, static_cast<int>(rng() % 40) - 20);
-      ref += std::fabs(static_cast<long double>(v));
-    }
-    const double tol = static_cast<double>(ref) * static_cast<double>(n) * 0x1.0p-53;
-    EXPECT_NEAR(detail::abs_sum<true>(x.data(), n), static_cast<double>(ref), tol) << k;
-    EXPECT_NEAR(detail::abs_sum<false>(x.data(), n), static_cast<double>(ref), tol) << k;
-  }
-  std::vector<double> y(37, 1.0);
-  for (const double bad : {kNaN, kInf, -kInf}) {
-    for (const std::size_t at : {std::size_t{0}, std::size_t{9}, std::size_t{36}}) {
-      std::vector<double> z = y;
-      z[at] = bad;
-      const double simd = detail::abs_sum<true>(z.data(), z.size());
-      const double scalar = detail::abs_sum<false>(z.data(), z.size());
-      EXPECT_FALSE(simd < 1e300) << "bad value at " << at;
-      EXPECT_FALSE(scalar < 1e300) << "bad value at " << at;
-    }
-  }
+  test::expect_abs_sum_bounds(
+      [](const double* x, std::size_t n) { return detail::abs_sum<true>(x, n); }, 53);
+  test::expect_abs_sum_bounds(
+      [](const double* x, std::size_t n) { return detail::abs_sum<false>(x, n); }, 54);
 }
 
 }  // namespace
