@@ -33,14 +33,7 @@ bool same_or_both_nan(double a, double b) {
   return same_bits(a, b) || (std::isnan(a) && std::isnan(b));
 }
 
-bool cpu_has_avx2() {
-#if defined(__x86_64__) && defined(__GNUC__)
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2") != 0;
-#else
-  return false;
-#endif
-}
+using detail::cpu_has_avx2;
 
 /// Sets DTEACH_SIMD for one scope, restoring what was there.
 class SimdEnv {
@@ -92,7 +85,14 @@ TEST(Simd, SettingIsCheckedWhereARecognizerIsMade) {
                                             : "environment variable DTEACH_SIMD: avx2 asked for, "
                                               "but this CPU has no AVX2");
   const SimdEnv env("AVX2");  // the names are lower case
-  EXPECT_THROW(Recognizer(Params{}, 7), ConfigError);
+  try {
+    const Recognizer r(Params{}, 7);
+    ADD_FAILURE() << "DTEACH_SIMD=AVX2 was taken";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "environment variable DTEACH_SIMD: 'AVX2' is not one of sse2, avx2 (unset or "
+              "empty: the best this CPU has)");
+  }
 }
 
 TEST(Simd, TheChoiceFollowsTheCpuAndTheSetting) {

@@ -159,6 +159,10 @@ dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_given_default.h5
                   "synth dataset with the default ranges given")
 dteach_run(synth dataset --count=2 --seed=1 --duration=5 --threads=1 --output=${OUT}/ds_equals.h5)
 dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_equals.h5 "synth dataset with --name=value")
+# A flag given "--force=" stays the flag (it takes no value to be empty).
+dteach_run(synth dataset --count=2 --seed=1 --duration=5 --threads=1 --output=${OUT}/ds_equals.h5
+           --force=)
+dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_equals.h5 "synth dataset with --force=")
 dteach_different_files(${OUT}/ds_default.h5 ${OUT}/ds_ranges.h5
                        "synth dataset with --interval and --second-ratio")
 dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)

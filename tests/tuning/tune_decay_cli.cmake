@@ -32,6 +32,12 @@ if(NOT yaml2 MATCHES "\n  tau_r: 0\\.05  #")
   message(FATAL_ERROR "--tau-r 0.05 not used:\n${yaml2}")
 endif()
 dteach_refused("only with --c2-mode decay" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml --tau-r 0.05)
+foreach(v -1 0 abc 1e400 0.05x)
+  dteach_refused("--tau-r: '${v}' is not a positive number \\(run with" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml
+                 --c2-mode decay --tau-r ${v})
+endforeach()
+dteach_refused("--tau-r: '' is not a positive number" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml
+               --c2-mode decay --tau-r=)
 # --transmission only computes tau_r: with --tau-r it would be ignored.
 dteach_refused("tune --tau-r and --transmission: give one" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml
                --c2-mode decay --tau-r 0.05 --transmission ${SRC}/calibration/panda.yaml)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -55,7 +56,9 @@ void refuse_empty_numbers(CLI::App& app) {
   static const std::set<std::string> kNumbers = {"N",   "X",    "S",     "HZ",     "NM",     "K",
                                                  "INT", "UINT", "FLOAT", "NUMBER", "PER_MIN"};
   for (CLI::Option* opt : app.get_options()) {
-    if (kNumbers.count(opt->get_type_name()) == 0) continue;
+    // The type name as --help shows it, before the validators' descriptions ("S:POSITIVE").
+    const std::string type = opt->get_type_name();
+    if (kNumbers.count(type.substr(0, type.find(':'))) == 0) continue;
     opt->check(CLI::Validator(
         [](std::string& s) -> std::string {
           return s.empty() ? "an empty value is not a number" : std::string();
@@ -63,6 +66,19 @@ void refuse_empty_numbers(CLI::App& app) {
         ""));
   }
   for (CLI::App* sub : app.get_subcommands({})) refuse_empty_numbers(*sub);
+}
+
+CLI::Validator positive_number() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        double v = 0.0;
+        const char* end = s.data() + s.size();
+        const auto [ptr, ec] = std::from_chars(s.data(), end, v);
+        if (s.empty() || ec != std::errc() || ptr != end || !std::isfinite(v) || !(v > 0.0))
+          return "'" + s + "' is not a positive number";
+        return {};
+      },
+      "");
 }
 
 CLI::Validator input_file() {

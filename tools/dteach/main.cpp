@@ -13,27 +13,32 @@ namespace {
 /// nothing after it) for a bare "--name" and then swallows the next argument as its value, so a
 /// mistyped empty value surfaced as another option's error; "--name" "" hands the option its
 /// empty value, which it then refuses (or takes) in its own words. After "--" nothing is an
-/// option, and a name no subcommand knows is left for CLI11 to refuse as it is.
-bool known_option(const CLI::App& app, const std::string& name) {
-  if (app.get_option_no_throw(name) != nullptr) return true;
-  for (const CLI::App* sub : app.get_subcommands({})) {
-    if (known_option(*sub, name)) return true;
-  }
-  return false;
-}
-
+/// option. Only an option of the subcommand being read that takes a value is split: a flag given
+/// "--force=" is the flag (CLI11's reading), and a name the subcommand does not know is left for
+/// CLI11 to refuse as it is.
 std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** argv) {
   std::vector<std::string> args;
+  const CLI::App* sub = &app;
   bool options = true;
   for (int i = 0; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--") options = false;
-    if (options && i > 0 && a.size() > 3 && a.rfind("--", 0) == 0 && a.find('=') == a.size() - 1 &&
-        known_option(app, a.substr(0, a.size() - 1))) {
-      a.pop_back();
-      args.push_back(std::move(a));
-      args.emplace_back();
-      continue;
+    if (i > 0 && options && a.rfind('-', 0) != 0) {
+      for (const CLI::App* next : sub->get_subcommands({})) {
+        if (next->check_name(a)) {
+          sub = next;
+          break;
+        }
+      }
+    }
+    if (options && i > 0 && a.size() > 3 && a.rfind("--", 0) == 0 && a.find('=') == a.size() - 1) {
+      const CLI::Option* opt = sub->get_option_no_throw(a.substr(0, a.size() - 1));
+      if (opt != nullptr && opt->get_items_expected_min() > 0) {
+        a.pop_back();
+        args.push_back(std::move(a));
+        args.emplace_back();
+        continue;
+      }
     }
     args.push_back(std::move(a));
   }

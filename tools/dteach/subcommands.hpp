@@ -45,6 +45,8 @@ void write_stream(std::FILE* stream, std::string_view text);
 /// Check of an unsigned option (seeds): refuses a sign, which CLI11 2.1 would wrap (-1 became
 /// 18446744073709551615). Its message names the option and the value.
 [[nodiscard]] CLI::Validator unsigned_integer();
+/// A finite number > 0 (CLI::PositiveNumber's message prints DBL_MAX in full).
+[[nodiscard]] CLI::Validator positive_number();
 /// Refuses an empty value ("--count ''" or "--count=") of every number option of `app` and its
 /// subcommands (those whose type name is a number's: N, X, S, HZ, ...), which CLI11 would read
 /// as 0. Call once every subcommand is registered.

@@ -287,7 +287,7 @@ void register_tune(CLI::App& app) {
   sub->add_option("--tau-r", args->tau_r,
                   "c2_mode decay: ringing time constant (default: from --transmission, 2 B / D "
                   "of its slowest joint; not with --transmission)")
-      ->check(CLI::PositiveNumber)
+      ->check(positive_number())
       ->type_name("S");
   sub->add_option("--transmission", args->transmission,
                   "c2_mode decay: calibration whose model: joints give K, D, B for tau_r (default: "

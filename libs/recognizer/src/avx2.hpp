@@ -2,8 +2,9 @@
 // Four-row AVX2 forms of the block path's per-row arithmetic (row.hpp, window.hpp), run only
 // where the CPU has AVX2 (simd.hpp decides). Each lane does the operations the one-row forms do,
 // in the same order, so the results are the same bit for bit: the target enables AVX2 alone, not
-// FMA, so no a * b + c is contracted into one rounding (tests/recognizer/row_test.cpp compares
-// the forms, block_test runs the block path both ways).
+// FMA, and the recognizer compiles with -ffp-contract=off, so no a * b + c is contracted into one
+// rounding (tests/recognizer/avx2_test.cpp compares the forms, block_test runs the block path
+// both ways).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>

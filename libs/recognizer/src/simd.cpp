@@ -3,7 +3,6 @@
 
 #include <cstdlib>
 #include <string>
-#include <string_view>
 
 #include "dteach/core/error.hpp"
 
@@ -12,40 +11,45 @@ namespace dteach::recognizer::detail {
 namespace {
 enum class Setting { best, sse2, avx2, unknown };
 
-Setting setting() noexcept {
+/// DTEACH_SIMD's value ("" when unset) and what it asks for.
+Setting setting(std::string& value) {
   const char* v = std::getenv("DTEACH_SIMD");
-  const std::string_view s = v == nullptr ? std::string_view{} : std::string_view{v};
-  if (s.empty()) return Setting::best;
-  if (s == "sse2") return Setting::sse2;
-  if (s == "avx2") return Setting::avx2;
+  value = v == nullptr ? std::string() : std::string(v);
+  if (value.empty()) return Setting::best;
+  if (value == "sse2") return Setting::sse2;
+  if (value == "avx2") return Setting::avx2;
   return Setting::unknown;
 }
+}  // namespace
 
 bool cpu_has_avx2() noexcept {
+  static const bool has = [] {
 #if defined(__x86_64__) && defined(__GNUC__)
-  __builtin_cpu_init();  // may run before libgcc's own initialisation (a static initializer)
-  return __builtin_cpu_supports("avx2") != 0;
+    __builtin_cpu_init();  // may run before libgcc's own initialisation (a static initializer)
+    return __builtin_cpu_supports("avx2") != 0;
 #else
-  return false;
+    return false;
 #endif
+  }();
+  return has;
 }
-}  // namespace
 
 bool use_avx2() noexcept {
   // An unknown setting is refused when a Recognizer is made (check_simd_setting); here it keeps
   // the baseline.
   static const bool avx2 = [] {
-    const Setting s = setting();
+    std::string value;
+    const Setting s = setting(value);
     return (s == Setting::best || s == Setting::avx2) && cpu_has_avx2();
   }();
   return avx2;
 }
 
 void check_simd_setting() {
-  const Setting s = setting();
+  std::string value;
+  const Setting s = setting(value);
   if (s == Setting::unknown) {
-    throw ConfigError("environment variable DTEACH_SIMD: '" +
-                      std::string(std::getenv("DTEACH_SIMD")) +
+    throw ConfigError("environment variable DTEACH_SIMD: '" + value +
                       "' is not one of sse2, avx2 (unset or empty: the best this CPU has)");
   }
   if (s == Setting::avx2 && !cpu_has_avx2()) {

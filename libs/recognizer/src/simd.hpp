@@ -5,6 +5,9 @@
 // ways), DTEACH_SIMD=avx2 insists on AVX2, unset or empty takes the best the CPU has.
 namespace dteach::recognizer::detail {
 
+/// True when this CPU (and its OS) runs AVX2 code (read once per process).
+[[nodiscard]] bool cpu_has_avx2() noexcept;
+
 /// True when the AVX2 kernels run (decided once per process).
 [[nodiscard]] bool use_avx2() noexcept;
 

@@ -184,7 +184,9 @@ struct Rows {
 class Recognizer {
  public:
   /// Validates `params` for `dof` (ConfigError). `min_dt_hint` [s] sizes the s-window buffer
-  /// (samples closer than that are merged, never lost: see docs/recognizer.md).
+  /// (samples closer than that are merged, never lost: see docs/recognizer.md). ConfigError too
+  /// for a DTEACH_SIMD environment variable that is not sse2, avx2 or empty (docs/recognizer.md,
+  /// "Block path").
   Recognizer(Params params, int dof, double min_dt_hint = 1e-4);
 
   /// Entries of the s-window buffer for samples at least `min_dt_hint` [s] apart.
@@ -229,8 +231,8 @@ class Recognizer {
   /// The phase logic of step() for a valid sample; reads the window only in idle when over and
   /// in holdoff after a recognition.
   template <typename Dof>
-  const Event* advance(double t, const std::array<double, kMaxJoints>& af, bool over,
-                       Dof dof) noexcept;
+  inline const Event* advance(double t, const std::array<double, kMaxJoints>& af, bool over,
+                              Dof dof) noexcept;
   struct Pending;
   /// step_block's work for `dof` joints (a with_dof() type).
   template <typename Dof>
