@@ -202,13 +202,12 @@ BENCHMARK(BM_MemoryBound)->Unit(benchmark::kMillisecond);
 void BM_MemoryBoundPlain(benchmark::State& state) { memory_bound<false>(state); }
 BENCHMARK(BM_MemoryBoundPlain)->Unit(benchmark::kMillisecond);
 
-
 // Issue 19's criterion as one figure: the block path against the bound pass by pass. Each
 // iteration runs the prefetching sum, the plain sum and the block path over the log in turn; the
 // block path's rate over the faster sum's is that turn's ratio, and the median over 30 turns is
 // reported (ratio_median, with the quartiles), so that the machine's drift between the benchmarks
-// above cancels. Where the arrays lie in memory still moves it from one process to the next
-// (bench/README.md).
+// above cancels; the time column is the block passes' alone. Where the arrays lie in memory
+// still moves the ratio from one process to the next (docs/recognizer.md, "Cost").
 void BM_RecognizerBlockToBound(benchmark::State& state) {
   const Data& d = data();
   Recognizer r(Params{}, kDof);
@@ -232,6 +231,7 @@ void BM_RecognizerBlockToBound(benchmark::State& state) {
     const auto t3 = Clock::now();
     benchmark::DoNotOptimize(events.data());
     ratios.push_back(std::min(seconds(t0, t1), seconds(t1, t2)) / seconds(t2, t3));
+    state.SetIterationTime(seconds(t2, t3));
   }
   benchmark::DoNotOptimize(sink);
   std::sort(ratios.begin(), ratios.end());
@@ -240,6 +240,9 @@ void BM_RecognizerBlockToBound(benchmark::State& state) {
   state.counters["ratio_q1"] = ratios[m / 4];
   state.counters["ratio_q3"] = ratios[(3 * m) / 4];
 }
-BENCHMARK(BM_RecognizerBlockToBound)->Iterations(30)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecognizerBlockToBound)
+    ->Iterations(30)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
