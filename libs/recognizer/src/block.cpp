@@ -280,11 +280,6 @@ bool Recognizer::surely_quiet(const Rows& rows, const Pending& pend,
          bound_f * kWindowQuantum * kMargin < params_.e_f;
 }
 
-void Recognizer::append_entries(const Rows& rows, std::size_t r, std::size_t end,
-                                double tp) noexcept {
-  with_dof([&](auto d) { append_rows(rows, r, end, tp, d); });
-}
-
 namespace {
 /// The ring position and the sums append_rows keeps in registers, and push_window's no-merge
 /// branch on them: the caller guarantees room for every entry.
@@ -439,9 +434,11 @@ void Recognizer::append_rows(const Rows& rows, std::size_t r, std::size_t end, d
   st.capped = a.capped;
 }
 
-void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size_t end) noexcept {
+template <typename Dof>
+void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size_t end,
+                                Dof dof_value) noexcept {
   State& st = state_;
-  const auto dof = static_cast<std::size_t>(dof_);
+  const std::size_t dof = dof_value;
   const double* T = rows.t.data();
   const double* V = rows.dq.data();
   const double* F = rows.tau_ext.data();
@@ -484,7 +481,7 @@ void Recognizer::rebuild_window(const Rows& rows, const Pending& pend, std::size
     // No push merges and every row is accepted: append the entries, then evict once at t_e.
     // Evicting earlier removes a prefix of the same sorted entries, so the result is the same.
     if (hp && st.count + (end - r) < window_cap_) {
-      append_entries(rows, r, end, tp);
+      append_rows(rows, r, end, tp, dof_value);
       st.t_prev = t_e;
       evict();
       st.t_prev = T[end - 1];
@@ -547,7 +544,7 @@ void Recognizer::step_rows(const Rows& rows, std::vector<Event>& events, Dof dof
                                     !(pend.active && (proven = surely_quiet(rows, pend, i))));
     if (reads) {
       // This row may read the window: bring it up to date first.
-      if (pend.active) rebuild_window(rows, pend, i);
+      if (pend.active) rebuild_window(rows, pend, i, dof_value);
       pend.active = false;
       e = step_impl<true>(T[i], v, f, dof_value);
     } else {
@@ -566,7 +563,7 @@ void Recognizer::step_rows(const Rows& rows, std::vector<Event>& events, Dof dof
     }
     if (e != nullptr) events.push_back(*e);
   }
-  if (pend.active) rebuild_window(rows, pend, n);
+  if (pend.active) rebuild_window(rows, pend, n, dof_value);
 }
 
 }  // namespace dteach::recognizer

@@ -239,10 +239,11 @@ class Recognizer {
   void step_rows(const Rows& rows, std::vector<Event>& events, Dof dof);
   template <typename Dof>
   std::size_t scan(const Rows& rows, std::size_t i, Pending& pend, Dof dof) noexcept;
-  void rebuild_window(const Rows& rows, const Pending& pend, std::size_t end) noexcept;
-  /// push_window for rows [r, end), all accepted, with room for each entry (no merge).
-  void append_entries(const Rows& rows, std::size_t r, std::size_t end, double tp) noexcept;
-  /// append_entries for `dof` joints: a std::integral_constant or a run-time std::size_t.
+  /// The pending rows' s-window updates before row `end` (`dof`: a with_dof() type).
+  template <typename Dof>
+  void rebuild_window(const Rows& rows, const Pending& pend, std::size_t end, Dof dof) noexcept;
+  /// push_window for rows [r, end), all accepted, with room for each entry (no merge), for `dof`
+  /// joints (a with_dof() type).
   template <typename Dof>
   void append_rows(const Rows& rows, std::size_t r, std::size_t end, double tp, Dof dof) noexcept;
   /// True when the window before row `end` is surely quiet() by a bound on its sums that
