@@ -52,10 +52,12 @@ std::string events_csv(const std::vector<LogEvents>& logs) {
 }
 
 namespace {
-/// In the order written (the tune and score reports keep it; events_json's map sorts it).
-nlohmann::ordered_json params_object(const Params& p) {
-  nlohmann::ordered_json j{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
-                           {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
+/// Json: nlohmann::ordered_json keeps the order written (the tune and score reports keep it),
+/// nlohmann::json sorts the keys (events_json's document).
+template <typename Json>
+Json params_object(const Params& p) {
+  Json j{{"c1", p.c1}, {"a", p.a},     {"t1", p.t1},   {"t2", p.t2},
+         {"s", p.s},   {"e_v", p.e_v}, {"e_f", p.e_f}, {"dip", p.dip}};
   if (p.c2_mode == C2Mode::decay) {  // beyond the paper: only when used
     j["c2_mode"] = "decay";
     j["a_min"] = p.a_min;
@@ -65,11 +67,13 @@ nlohmann::ordered_json params_object(const Params& p) {
 }
 }  // namespace
 
-std::string to_json(const Params& params) { return params_object(params).dump(); }
+std::string to_json(const Params& params) {
+  return params_object<nlohmann::ordered_json>(params).dump();
+}
 
 std::string events_json(const std::vector<LogEvents>& logs, const Params& p) {
   nlohmann::json root;
-  root["params"] = nlohmann::json::parse(to_json(p));
+  root["params"] = params_object<nlohmann::json>(p);
   root["logs"] = nlohmann::json::array();
   for (const auto& l : logs) {
     nlohmann::json jl = {{"file", l.file},
