@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dteach/core/error.hpp"
@@ -17,31 +18,28 @@ namespace {
 /// "--force=" is the flag (CLI11's reading), and a name the subcommand does not know is left for
 /// CLI11 to refuse as it is.
 std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** argv) {
-  std::vector<std::string> args;
+  std::vector<std::string> args{argv[0]};
   const CLI::App* sub = &app;
-  bool options = true;
-  for (int i = 0; i < argc; ++i) {
+  int i = 1;
+  for (; i < argc && std::string_view(argv[i]) != "--"; ++i) {
     std::string a = argv[i];
-    if (a == "--") options = false;
-    if (i > 0 && options && a.rfind('-', 0) != 0) {
+    if (a.rfind('-', 0) != 0) {
       for (const CLI::App* next : sub->get_subcommands({})) {
-        if (next->check_name(a)) {
-          sub = next;
-          break;
-        }
+        if (next->check_name(a)) sub = next;
       }
-    }
-    if (options && i > 0 && a.size() > 3 && a.rfind("--", 0) == 0 && a.find('=') == a.size() - 1) {
-      const CLI::Option* opt = sub->get_option_no_throw(a.substr(0, a.size() - 1));
+    } else if (a.size() > 3 && a.rfind("--", 0) == 0 && a.find('=') == a.size() - 1) {
+      a.pop_back();
+      const CLI::Option* opt = sub->get_option_no_throw(a);
       if (opt != nullptr && opt->get_items_expected_min() > 0) {
-        a.pop_back();
         args.push_back(std::move(a));
         args.emplace_back();
         continue;
       }
+      a.push_back('=');
     }
     args.push_back(std::move(a));
   }
+  args.insert(args.end(), argv + i, argv + argc);
   return args;
 }
 }  // namespace
