@@ -166,3 +166,19 @@ dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_equals.h5 "synth dataset with -
 dteach_different_files(${OUT}/ds_default.h5 ${OUT}/ds_ranges.h5
                        "synth dataset with --interval and --second-ratio")
 dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)
+
+# DTEACH_SIMD picks the block recognizer's kernels, never its results: the score report of
+# datasets/ci is the same bytes with the SSE2 forms as with the CPU's best; a value it does not
+# know is a one-line refusal.
+dteach_run(score ${SRC}/datasets/ci --json ${OUT}/score-best.json)
+execute_process(COMMAND ${CMAKE_COMMAND} -E env DTEACH_SIMD=sse2
+                        ${DTEACH} score ${SRC}/datasets/ci --json ${OUT}/score-sse2.json
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE e)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "DTEACH_SIMD=sse2 dteach score failed (${rc}): ${e}")
+endif()
+dteach_same_files(${OUT}/score-best.json ${OUT}/score-sse2.json "score with DTEACH_SIMD=sse2")
+execute_process(COMMAND ${CMAKE_COMMAND} -E env DTEACH_SIMD=bogus ${DTEACH} score ${SRC}/datasets/ci
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE e)
+_dteach_expect_refusal("${rc}" "${e}" "environment variable DTEACH_SIMD: 'bogus' is not one of sse2, avx2"
+                       "DTEACH_SIMD=bogus dteach score")
