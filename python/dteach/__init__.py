@@ -84,14 +84,16 @@ class Recognizer:
     skipped = property(lambda self: self._r.skipped, doc="non-finite or non-increasing samples ignored")
 
 
-def score(logs, params=None, tol=0.15, columns=None, allow_nan=False, keep_going=False):
+def score(logs, params=None, tol=0.15, columns=None, allow_nan=False, keep_going=False, *,
+          progress=None):
     """Runs the recognizer over labelled logs and scores it, with the numbers of `dteach score`:
     `logs` is a path, a list of paths (files or directories) or Logs in memory; params a
     dteach.Params or a dteach.ParamSets (per state, as `dteach score --params` with a
     calibration's locked: / force_free: sections); tol [s] how late after a label's end a
     detection still matches it. Returns a ScoreResult (its `data` is the CLI's JSON). The GIL is
-    released while scoring."""
-    return ScoreResult(_dteach._score(logs, params, tol, columns, allow_nan, keep_going))
+    released while scoring. progress: None or callable(done, total), called after each log
+    (units: logs), see tune."""
+    return ScoreResult(_dteach._score(logs, params, tol, columns, allow_nan, keep_going, progress))
 
 
 def simulate(scenario, seed=None, model=None):
@@ -148,7 +150,7 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
          transmission=None, tune_window=_TUNE["tune_window"], dip_range=_TUNE["dip_range"],
          s_range=_TUNE["s_range"], threads="auto", zero_offset="none", compare_search=False,
          search="grid", search_levels=_TUNE["search_levels"],
-         search_samples=_TUNE["search_samples"]):
+         search_samples=_TUNE["search_samples"], progress=None):
     """Tunes the recognizer's thresholds on labelled logs (paths or Logs), as `dteach tune`:
     returns a dict with "params" (the tuned dteach.Params; with per_state a dteach.ParamSets),
     "calibration" (the calibration file's YAML text, with its tuning: provenance), "report" (the
@@ -167,7 +169,10 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
     a search on the same split, its result in report["search"] and in "full"; not with
     per_state) with search (--search "grid" or "random"), search_levels (--search-levels: grid
     values per free group) and search_samples (--search-samples: random draws).
-    The GIL is released while tuning."""
+    The GIL is released while tuning. progress: None or callable(done, total), called on this
+    thread at the start and after each surrogate solve (the units of the CLI's --progress bar;
+    total shrinks when a duplicate start is dropped). An exception it raises stops the job and
+    propagates; so does Ctrl-C (KeyboardInterrupt), at the next unit, with or without progress."""
     if fix is not None and not isinstance(fix, str):
         fix = ",".join(fix)
     margin = _tune_flag("margin", margin)
@@ -211,19 +216,21 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
     return _dteach._tune(logs, prior, fix or "", val_fraction, seed, fa_weight, starts, columns,
                          command, margin, per_state, c2_mode or "", tau_r, transmission,
                          tune_window, dip_range, s_range, n_threads, zero_offset, compare_search,
-                         search, int(search_levels), int(search_samples))
+                         search, int(search_levels), int(search_samples), progress)
 
 
 def identify(logs, init, what=("inertial", "friction"), holdout=None, cutoff_hz=15.0,
              friction_model="sigmoid", friction_side="auto", parameterization="physical",
              loss="none", loss_scale=0.1, urdf=None, base_link="panda_link0",
-             tip_link="panda_link8", columns=None):
+             tip_link="panda_link8", columns=None, *, progress=None):
     """Identifies the robot's dynamic parameters from excitation logs (paths or Logs, link logs
     with their motor logs), as `dteach identify`: returns a dict with "calibration" (the
     identified calibration file's YAML text), "report" (the `--json` report as a dict) and
-    "text" (the terminal report). init: the initial calibration file. The GIL is released."""
+    "text" (the terminal report). init: the initial calibration file. The GIL is released.
+    progress: None or callable(done, total), called after each Ceres solve (units: solves), see
+    tune."""
     if isinstance(what, str):
         what = what.split(",")
     return _dteach._identify(logs, os.fspath(init), list(what), holdout, cutoff_hz, friction_model,
                              friction_side, parameterization, loss, loss_scale, urdf, base_link,
-                             tip_link, columns)
+                             tip_link, columns, progress)

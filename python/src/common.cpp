@@ -48,6 +48,22 @@ std::shared_ptr<const model::RobotModel> model_of(const py::handle& model) {
   return loaded.cast<const PyModel&>().model;
 }
 
+Progress progress_of(const py::handle& callback, const char* function) {
+  if (!callback.is_none() && PyCallable_Check(callback.ptr()) == 0) {
+    throw py::type_error(
+        std::string(function) + " progress: expected a callable(done, total) or None, got " +
+        py::str(py::type::handle_of(callback).attr("__name__")).cast<std::string>());
+  }
+  // Held through a shared_ptr: copies of the Progress made without the GIL then never touch a
+  // Python reference count. The binding's own copy, destroyed with the GIL held, is the last.
+  auto fn = std::make_shared<py::object>(py::reinterpret_borrow<py::object>(callback));
+  return [fn](std::int64_t done, std::int64_t total) {
+    const py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    if (!fn->is_none()) (*fn)(done, total);
+  };
+}
+
 py::object json_loads(const std::string& text) {
   return py::module_::import("json").attr("loads")(py::str(text));
 }

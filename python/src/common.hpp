@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "dteach/core/progress.hpp"
 #include "dteach/log/columns.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/log/log.hpp"
@@ -47,6 +48,11 @@ struct PyModel {
 /// None, a dteach.Model, or a calibration file name -> the model (null: the embedded Panda, as
 /// the commands do without --calibration).
 [[nodiscard]] std::shared_ptr<const model::RobotModel> model_of(const py::handle& model);
+/// The Progress a job gets while it runs without the GIL. At every tick it takes the GIL, raises
+/// a pending KeyboardInterrupt (Ctrl-C: Python only sees the signal when asked) and then calls
+/// `callback(done, total)` unless it is None. Either one's exception unwinds the job and reaches
+/// the caller as it was raised. TypeError when `callback` is neither None nor callable.
+[[nodiscard]] Progress progress_of(const py::handle& callback, const char* function);
 /// json.loads(text).
 [[nodiscard]] py::object json_loads(const std::string& text);
 

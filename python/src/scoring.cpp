@@ -20,7 +20,8 @@ bool all_logs(const py::handle& logs) {
 }
 
 py::dict score(const py::handle& logs, const py::handle& params, double tol,
-               const py::handle& columns, bool allow_nan, bool keep_going) {
+               const py::handle& columns, bool allow_nan, bool keep_going,
+               const py::handle& progress_callback) {
   scoring::ScoreOptions o;
   o.tol = tol;
   o.allow_nan = allow_nan;
@@ -32,6 +33,7 @@ py::dict score(const py::handle& logs, const py::handle& params, double tol,
   if (sets.per_state()) o.force_free = sets.force_free;
   o.validate();
   p.validate();
+  const Progress progress = progress_of(progress_callback, "score");
   scoring::ScoreSummary s;
   if (all_logs(logs)) {
     std::vector<PyLog> in;
@@ -43,11 +45,18 @@ py::dict score(const py::handle& logs, const py::handle& params, double tol,
     py::gil_scoped_release release;
     s.params = p;
     s.options = o;
-    for (const PyLog& l : in) scoring::accumulate(s, scoring::score_log(*l.log, l.file, p, o));
+    // Logs, as scoring::score counts them.
+    const auto total = static_cast<std::int64_t>(in.size());
+    progress(0, total);
+    for (std::int64_t k = 0; k < total; ++k) {
+      const PyLog& l = in[static_cast<std::size_t>(k)];
+      scoring::accumulate(s, scoring::score_log(*l.log, l.file, p, o));
+      progress(k + 1, total);
+    }
   } else {
     const std::vector<std::filesystem::path> paths = paths_of(logs);
     py::gil_scoped_release release;
-    s = scoring::score(paths, p, o);
+    s = scoring::score(paths, p, o, progress);
   }
   py::dict d;
   d["json"] = json_loads(s.to_json());
@@ -63,7 +72,8 @@ py::dict score(const py::handle& logs, const py::handle& params, double tol,
 void bind_scoring(py::module_& m) {
   m.def("_score", &score, py::arg("logs"), py::arg("params") = py::none(),
         py::arg("tol") = scoring::ScoreOptions{}.tol, py::arg("columns") = py::none(),
-        py::arg("allow_nan") = false, py::arg("keep_going") = false);
+        py::arg("allow_nan") = false, py::arg("keep_going") = false,
+        py::arg("progress") = py::none());
 }
 
 }  // namespace dteach::python

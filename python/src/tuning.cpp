@@ -145,7 +145,7 @@ tuning::TuneOptions tune_options(const TuneCall& c, TunePrior& p) {
 }
 
 py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle& columns,
-              const TuneCall& c) {
+              const TuneCall& c, const py::handle& progress_callback) {
   TunePrior p = tune_prior(prior, c.per_state);
   const tuning::TuneOptions o = tune_options(c, p);
   recognizer::OffsetParams offset;
@@ -158,6 +158,7 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
   so.samples = c.search_samples;
   so.seed = c.seed;
   so.validate();
+  const Progress progress = progress_of(progress_callback, "tune");  // units: surrogate solves
   std::optional<std::vector<log::JointLog>> mem = logs_in_memory(logs);
   const log::ReadOptions read{.allow_nan = false, .columns = columns_of(columns)};
   std::vector<fs::path> paths;
@@ -174,7 +175,7 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
     const tuning::Provenance from{c.command, p.file};
     if (c.per_state) {
       // As `dteach tune --per-state`: both sets, the provenance of each state's pieces.
-      const tuning::StatesSummary s = tuning::TuneStates(o, p.sets, data);
+      const tuning::StatesSummary s = tuning::TuneStates(o, p.sets, data, progress);
       report = "{\"locked\": " + tuning::report_json(s.locked, nullptr) +
                ", \"force_free\": " + tuning::report_json(s.force_free, nullptr) + "}\n";
       calibration = tuning::calibration_yaml(s, data, from);
@@ -182,7 +183,7 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
       full = s.full_report() + offset_line;
       tuned = s.tuned();
     } else {
-      const tuning::TuneSummary s = tuning::Tune(o, data);
+      const tuning::TuneSummary s = tuning::Tune(o, data, progress);
       std::optional<tuning::SearchResult> search;
       if (c.compare_search) {
         search = tuning::compare_search(o, so, data, s);  // as `dteach tune --compare-search`
@@ -261,12 +262,12 @@ identification::IdentifyOptions identify_options(const std::vector<std::string>&
   return o;
 }
 
-py::dict identify(const py::handle& logs, const fs::path& init, const std::vector<std::string>& what,
-                  const py::handle& holdout, double cutoff_hz, const std::string& friction_model,
-                  const std::string& friction_side, const std::string& parameterization,
-                  const std::string& loss, double loss_scale, const py::handle& urdf,
-                  const std::string& base_link, const std::string& tip_link,
-                  const py::handle& columns) {
+py::dict identify(const py::handle& logs, const fs::path& init,
+                  const std::vector<std::string>& what, const py::handle& holdout, double cutoff_hz,
+                  const std::string& friction_model, const std::string& friction_side,
+                  const std::string& parameterization, const std::string& loss, double loss_scale,
+                  const py::handle& urdf, const std::string& base_link, const std::string& tip_link,
+                  const py::handle& columns, const py::handle& progress_callback) {
   const std::string init_text = read_text_file(init, "calibration file");
   identification::IdentifyOptions o = identify_options(what, cutoff_hz, friction_model,
                                                        friction_side, parameterization, loss, loss_scale);
@@ -293,12 +294,13 @@ py::dict identify(const py::handle& logs, const fs::path& init, const std::vecto
     hold = logs_in_memory(holdout);
     if (!hold) hold_paths = paths_of(holdout);
   }
+  const Progress progress = progress_of(progress_callback, "identify");  // units: Ceres solves
   std::string report, calibration, text;
   {
     py::gil_scoped_release release;
     if (!train) train = log::read_logs(train_paths, read);
     if (train->empty()) throw InputError("identify: the inputs contain no logs");
-    const identification::IdentifySummary s = identification::Identify(o, m, *train);
+    const identification::IdentifySummary s = identification::Identify(o, m, *train, progress);
     std::optional<identification::HoldoutReport> h;
     if (!holdout.is_none()) {
       if (!hold) hold = log::read_logs(hold_paths, read);
@@ -327,25 +329,42 @@ void bind_tuning(py::module_& m) {
          std::optional<fs::path> transmission, bool tune_window,
          std::pair<double, double> dip_range, std::pair<double, double> s_range, int threads,
          const std::string& zero_offset, bool compare_search, const std::string& search,
-         int search_levels, int search_samples) {
+         int search_levels, int search_samples, const py::handle& progress) {
         return tune(logs, prior, columns,
-                    {fixed, val_fraction, seed, fa_weight, starts, command, margin, per_state,
-                     c2_mode, tau_r, std::move(transmission), tune_window, dip_range, s_range,
-                     threads, zero_offset, compare_search, search, search_levels,
-                     search_samples});
+                    {fixed,
+                     val_fraction,
+                     seed,
+                     fa_weight,
+                     starts,
+                     command,
+                     margin,
+                     per_state,
+                     c2_mode,
+                     tau_r,
+                     std::move(transmission),
+                     tune_window,
+                     dip_range,
+                     s_range,
+                     threads,
+                     zero_offset,
+                     compare_search,
+                     search,
+                     search_levels,
+                     search_samples},
+                    progress);
       },
-      py::arg("logs"), py::arg("prior"), py::arg("fixed"), py::arg("val_fraction"),
-      py::arg("seed"), py::arg("fa_weight"), py::arg("starts"), py::arg("columns"),
-      py::arg("command"), py::arg("margin"), py::arg("per_state"), py::arg("c2_mode"),
-      py::arg("tau_r"), py::arg("transmission"), py::arg("tune_window"), py::arg("dip_range"),
-      py::arg("s_range"), py::arg("threads"), py::arg("zero_offset"), py::arg("compare_search"),
-      py::arg("search"), py::arg("search_levels"), py::arg("search_samples"));
+      py::arg("logs"), py::arg("prior"), py::arg("fixed"), py::arg("val_fraction"), py::arg("seed"),
+      py::arg("fa_weight"), py::arg("starts"), py::arg("columns"), py::arg("command"),
+      py::arg("margin"), py::arg("per_state"), py::arg("c2_mode"), py::arg("tau_r"),
+      py::arg("transmission"), py::arg("tune_window"), py::arg("dip_range"), py::arg("s_range"),
+      py::arg("threads"), py::arg("zero_offset"), py::arg("compare_search"), py::arg("search"),
+      py::arg("search_levels"), py::arg("search_samples"), py::arg("progress"));
   m.def("_tune_defaults", &tune_defaults_dict);
   m.def("_identify", &identify, py::arg("logs"), py::arg("init"), py::arg("what"),
         py::arg("holdout"), py::arg("cutoff_hz"), py::arg("friction_model"),
         py::arg("friction_side"), py::arg("parameterization"), py::arg("loss"),
         py::arg("loss_scale"), py::arg("urdf"), py::arg("base_link"), py::arg("tip_link"),
-        py::arg("columns"));
+        py::arg("columns"), py::arg("progress"));
 }
 
 }  // namespace dteach::python

@@ -122,12 +122,29 @@ StatesSummary TuneStates(const TuneOptions& options, const recognizer::ParamSets
                          const TuneData& data, const Progress& progress) {
   priors.validate();
   StatesSummary out;
+  // One job for the caller: the force_free set's solves continue the locked set's count, so
+  // that done never goes back. While the locked set runs, the force_free set's share of the
+  // total is the locked set's plan (the same options, so the same starts and temperatures).
+  std::int64_t before = 0;  // solves of the set already tuned
+  std::int64_t ahead = -1;  // the force_free set's planned solves, once known
+  std::int64_t done = 0;    // solves of the set being tuned
   for (TuneState state : {TuneState::locked, TuneState::force_free}) {
     TuneOptions o = options;
     o.prior = state == TuneState::locked ? priors.locked : priors.force_free;
     const TuneData pieces = state_data(data, state, o.prior, o.c1_factor);
+    const bool last = state == TuneState::force_free;
+    Progress sub;
+    if (progress) {
+      sub = [&, last](std::int64_t d, std::int64_t t) {
+        if (ahead < 0) ahead = t;
+        done = d;
+        progress(before + d, before + t + (last ? 0 : ahead));
+      };
+    }
     try {
-      (state == TuneState::locked ? out.locked : out.force_free) = Tune(o, pieces, progress);
+      (last ? out.force_free : out.locked) = Tune(o, pieces, sub);
+      before += done;
+      done = 0;
     } catch (const InputError& e) {
       throw InputError("tune --per-state: " + std::string(to_string(state)) + " state (" +
                        std::to_string(pieces.logs.size()) + " pieces of the logs): " + e.what());

@@ -40,6 +40,8 @@ struct StatesSummary {
 /// Tunes each set on state_data() of its state, with `options` and the state's prior
 /// (options.prior is replaced by priors.locked / priors.force_free). InputError naming the state
 /// when a state's pieces cannot be tuned (fewer than two, no double-tap label in training, ...).
+/// `progress` counts the solves of both sets as one job: the force_free set's continue the
+/// locked set's, whose total includes the force_free set's plan.
 [[nodiscard]] StatesSummary TuneStates(  // NOLINT(readability-identifier-naming)
     const TuneOptions& options, const recognizer::ParamSets& priors, const TuneData& data,
     const Progress& progress = {});
