@@ -109,6 +109,7 @@ struct TuneCall {
   std::string search = "grid";  ///< grid or random (checked by dteach/__init__.py)
   int search_levels = 0;
   int search_samples = 0;
+  py::handle progress;  ///< None or callable(done, total)
 };
 
 /// The options and the prior(s) of `c` (ConfigError as the CLI's).
@@ -145,7 +146,7 @@ tuning::TuneOptions tune_options(const TuneCall& c, TunePrior& p) {
 }
 
 py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle& columns,
-              const TuneCall& c, const py::handle& progress_callback) {
+              const TuneCall& c) {
   TunePrior p = tune_prior(prior, c.per_state);
   const tuning::TuneOptions o = tune_options(c, p);
   recognizer::OffsetParams offset;
@@ -158,7 +159,7 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
   so.samples = c.search_samples;
   so.seed = c.seed;
   so.validate();
-  const Progress progress = progress_of(progress_callback, "tune");  // units: surrogate solves
+  const Progress progress = progress_of(c.progress, "tune");  // units: surrogate solves
   std::optional<std::vector<log::JointLog>> mem = logs_in_memory(logs);
   const log::ReadOptions read{.allow_nan = false, .columns = columns_of(columns)};
   std::vector<fs::path> paths;
@@ -331,27 +332,10 @@ void bind_tuning(py::module_& m) {
          const std::string& zero_offset, bool compare_search, const std::string& search,
          int search_levels, int search_samples, const py::handle& progress) {
         return tune(logs, prior, columns,
-                    {fixed,
-                     val_fraction,
-                     seed,
-                     fa_weight,
-                     starts,
-                     command,
-                     margin,
-                     per_state,
-                     c2_mode,
-                     tau_r,
-                     std::move(transmission),
-                     tune_window,
-                     dip_range,
-                     s_range,
-                     threads,
-                     zero_offset,
-                     compare_search,
-                     search,
-                     search_levels,
-                     search_samples},
-                    progress);
+                    {fixed, val_fraction, seed, fa_weight, starts, command, margin, per_state,
+                     c2_mode, tau_r, std::move(transmission), tune_window, dip_range, s_range,
+                     threads, zero_offset, compare_search, search, search_levels, search_samples,
+                     progress});
       },
       py::arg("logs"), py::arg("prior"), py::arg("fixed"), py::arg("val_fraction"), py::arg("seed"),
       py::arg("fa_weight"), py::arg("starts"), py::arg("columns"), py::arg("command"),
