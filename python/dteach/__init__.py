@@ -92,7 +92,7 @@ def score(logs, params=None, tol=0.15, columns=None, allow_nan=False, keep_going
     calibration's locked: / force_free: sections); tol [s] how late after a label's end a
     detection still matches it. Returns a ScoreResult (its `data` is the CLI's JSON). The GIL is
     released while scoring. progress: None or callable(done, total), called after each log
-    (units: logs), see tune."""
+    (units: logs; files with keep_going), see tune."""
     return ScoreResult(_dteach._score(logs, params, tol, columns, allow_nan, keep_going, progress))
 
 
