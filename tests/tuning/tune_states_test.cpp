@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dteach/core/error.hpp"
@@ -132,7 +134,23 @@ TEST(TuneStates, PerStateEndToEndOnTheCiDataset) {
   o.max_iterations = 20;
   o.threads = 1;
   o.seed = 1;
-  const StatesSummary s = TuneStates(o, priors, data);
+  std::vector<std::pair<std::int64_t, std::int64_t>> ticks;
+  const StatesSummary s = TuneStates(o, priors, data, [&](std::int64_t done, std::int64_t total) {
+    ticks.emplace_back(done, total);
+  });
+  // One job (progress.hpp): from 0 to its end, done never back nor past total. Planned at the
+  // first tick: 1 start x 2 temperatures for each set; at the last, one solve per stage.
+  ASSERT_FALSE(ticks.empty());
+  EXPECT_EQ(ticks.front(), std::make_pair(std::int64_t{0}, std::int64_t{4}));
+  for (std::size_t k = 0; k < ticks.size(); ++k) {
+    EXPECT_LE(ticks[k].first, ticks[k].second) << "tick " << k;
+    if (k > 0) {
+      EXPECT_GE(ticks[k].first, ticks[k - 1].first) << "tick " << k;
+    }
+  }
+  const auto solves =
+      static_cast<std::int64_t>(s.locked.stages.size() + s.force_free.stages.size());
+  EXPECT_EQ(ticks.back(), std::make_pair(solves, solves));
   EXPECT_EQ(s.locked.options.prior, priors.locked);
   EXPECT_EQ(s.force_free.options.prior, priors.force_free);
   // Each state was tuned on its own pieces only.
