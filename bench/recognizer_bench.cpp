@@ -3,7 +3,8 @@
 // a pass that only sums the same 120 B/sample arrays: the most any pass over them can do here).
 // Limit: the faster of BM_MemoryBound (a prefetching sum of the same arrays) and
 //   BM_MemoryBoundPlain (the same without prefetch): block path >= 85 % of it
-//   (BM_RecognizerBlockToBound's ratio_median, measured pass by pass).
+//   (BM_RecognizerBlockToBound/period_s:2's ratio_median, measured pass by pass; period_s:10 is
+//   the same log with one candidate in 5 s instead of one a second).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -29,31 +30,36 @@ struct Data {
   size_t n = 0;
 };
 
-const Data& data() {
-  static const Data d = [] {
-    Data x;
-    x.n = 1 << 20;
-    x.t.resize(x.n);
-    x.dq.resize(x.n * kDof);
-    x.f.resize(x.n * kDof);
-    std::mt19937_64 rng(1);
-    auto noise = [&] { return (static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5) * 0.1; };
-    for (size_t i = 0; i < x.n; ++i) {
-      const double t = 0.001 * static_cast<double>(i);
-      x.t[i] = t;
-      const double ph = std::fmod(t, 2.0);
-      double tap = 0.0;
-      for (double c : {0.5, 0.7, 1.5}) {
-        const double u = (ph - c + 0.015) / 0.03;
-        if (u > 0 && u < 1) tap += 10.0 * std::sin(std::numbers::pi * u);
-      }
-      for (int j = 0; j < kDof; ++j) {
-        x.dq[i * kDof + static_cast<size_t>(j)] = 0.01 * noise();
-        x.f[i * kDof + static_cast<size_t>(j)] = noise() + (j == 3 ? tap : 0.2 * tap);
-      }
+/// The log with its taps repeated every `period` seconds [s] (the double tap at 0.5 and 0.7 s,
+/// the single one at 1.5 s of each period): two candidates per period.
+Data make_data(double period) {
+  Data x;
+  x.n = 1 << 20;
+  x.t.resize(x.n);
+  x.dq.resize(x.n * kDof);
+  x.f.resize(x.n * kDof);
+  std::mt19937_64 rng(1);
+  auto noise = [&] { return (static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5) * 0.1; };
+  for (size_t i = 0; i < x.n; ++i) {
+    const double t = 0.001 * static_cast<double>(i);
+    x.t[i] = t;
+    const double ph = std::fmod(t, period);
+    double tap = 0.0;
+    for (double c : {0.5, 0.7, 1.5}) {
+      const double u = (ph - c + 0.015) / 0.03;
+      if (u > 0 && u < 1) tap += 10.0 * std::sin(std::numbers::pi * u);
     }
-    return x;
-  }();
+    for (int j = 0; j < kDof; ++j) {
+      x.dq[i * kDof + static_cast<size_t>(j)] = 0.01 * noise();
+      x.f[i * kDof + static_cast<size_t>(j)] = noise() + (j == 3 ? tap : 0.2 * tap);
+    }
+  }
+  return x;
+}
+
+/// One candidate a second: every benchmark's log but BlockToBound/period_s:10.
+const Data& data() {
+  static const Data d = make_data(2.0);
   return d;
 }
 
@@ -209,7 +215,11 @@ BENCHMARK(BM_MemoryBoundPlain)->Unit(benchmark::kMillisecond);
 // above cancels; the time column is the block passes' alone. Where the arrays lie in memory
 // still moves the ratio from one process to the next (docs/recognizer.md, "Cost").
 void BM_RecognizerBlockToBound(benchmark::State& state) {
-  const Data& d = data();
+  // period_s:10 is the same log with its taps five times rarer (one candidate in 5 s), so that
+  // the table shows what the candidates' density does to the ratio; issue 19's figure is
+  // period_s:2's.
+  static const Data sparse = make_data(10.0);
+  const Data& d = state.range(0) == 10 ? sparse : data();
   Recognizer r(Params{}, kDof);
   std::vector<dteach::recognizer::Event> events;
   events.reserve(4096);
@@ -241,6 +251,9 @@ void BM_RecognizerBlockToBound(benchmark::State& state) {
   state.counters["ratio_q3"] = ratios[(3 * m) / 4];
 }
 BENCHMARK(BM_RecognizerBlockToBound)
+    ->ArgName("period_s")
+    ->Arg(2)
+    ->Arg(10)
     ->Iterations(30)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);

@@ -92,7 +92,7 @@ def score(logs, params=None, tol=0.15, columns=None, allow_nan=False, keep_going
     calibration's locked: / force_free: sections); tol [s] how late after a label's end a
     detection still matches it. Returns a ScoreResult (its `data` is the CLI's JSON). The GIL is
     released while scoring. progress: None or callable(done, total), called after each log
-    (units: logs; files with keep_going), see tune."""
+    (units: logs; files for paths with keep_going), see tune."""
     return ScoreResult(_dteach._score(logs, params, tol, columns, allow_nan, keep_going, progress))
 
 
@@ -170,9 +170,11 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
     per_state) with search (--search "grid" or "random"), search_levels (--search-levels: grid
     values per free group) and search_samples (--search-samples: random draws).
     The GIL is released while tuning. progress: None or callable(done, total), called on this
-    thread at the start and after each surrogate solve (the units of the CLI's --progress bar;
-    total shrinks when a duplicate start is dropped). An exception it raises stops the job and
-    propagates; so does Ctrl-C (KeyboardInterrupt), at the next unit, with or without progress."""
+    thread at the start, after each surrogate solve and at the end (the units of the CLI's
+    --progress bar; total shrinks when a duplicate start is dropped; a tick may repeat). An
+    exception it raises stops the job and propagates; so does Ctrl-C (KeyboardInterrupt), with or
+    without progress, at the next tick (the work before the first and after the last tick runs to
+    its end: docs/python.md)."""
     if fix is not None and not isinstance(fix, str):
         fix = ",".join(fix)
     margin = _tune_flag("margin", margin)

@@ -12,7 +12,13 @@ from conftest import CI
 
 def recorder():
     ticks = []
-    return ticks, lambda done, total: ticks.append((done, total))
+    caller = threading.get_ident()
+
+    def record(done, total):
+        assert threading.get_ident() == caller  # on the calling thread, as progress.hpp says
+        ticks.append((done, total))
+
+    return ticks, record
 
 
 def check_ticks(ticks):
@@ -53,6 +59,8 @@ def test_identify_ticks_end_at_its_solves(cli, tmp_path):
     out = dteach.identify(ex, "calibration/panda-perturbed.yaml", progress=cb)
     check_ticks(ticks)
     assert out["report"] == dteach.identify(ex, "calibration/panda-perturbed.yaml")["report"]
+    with pytest.raises(TypeError, match=r"identify progress: expected a callable"):
+        dteach.identify(ex, "calibration/panda-perturbed.yaml", progress=1)
 
 
 def test_an_exception_in_progress_stops_the_job():
@@ -67,7 +75,7 @@ def test_an_exception_in_progress_stops_the_job():
         dteach.tune(CI, progress=stop_at_two)
     assert seen == [0, 1, 2]  # no solve after the one that raised
     seen.clear()
-    # score reads and recognizes on worker threads; the ticks come on this one.
+    # score unwinds from its loop over the logs (Python scores them on the calling thread).
     with pytest.raises(RuntimeError, match="stop at two"):
         dteach.score(CI, progress=stop_at_two)
     assert seen == [0, 1, 2]
@@ -96,8 +104,15 @@ def test_ctrl_c_stops_tune_without_a_callback():
 
 
 def test_per_state_tune_counts_both_sets_as_one_job():
+    # Four starts, so that each set drops duplicates (its total shrinks while it runs).
     ticks, cb = recorder()
-    out = dteach.tune(CI, seed=1, starts=1, per_state=True, progress=cb)
+    out = dteach.tune(CI, seed=1, starts=4, per_state=True, progress=cb)
     check_ticks(ticks)  # the force_free set's solves continue the locked set's count
-    solves = len(out["report"]["locked"]["stages"]) + len(out["report"]["force_free"]["stages"])
-    assert ticks[-1] == (solves, solves)
+    locked = len(out["report"]["locked"]["stages"])
+    free = len(out["report"]["force_free"]["stages"])
+    assert len(out["report"]["locked"]["dropped_starts"]) > 0
+    assert len(out["report"]["force_free"]["dropped_starts"]) > 0
+    assert ticks[-1] == (locked + free, locked + free)
+    # When the locked set is done, the force_free set is still ahead in the total.
+    at_switch = [t for d, t in ticks if d == locked]
+    assert at_switch and min(at_switch) > locked
