@@ -124,7 +124,8 @@ StatesSummary TuneStates(const TuneOptions& options, const recognizer::ParamSets
   StatesSummary out;
   // One job for the caller: the force_free set's solves continue the locked set's count, so
   // that done never goes back. While the locked set runs, the force_free set's share of the
-  // total is the locked set's plan (the same options, so the same starts and temperatures).
+  // total is the locked set's plan: the same options, so the same starts and temperatures (its
+  // own total replaces it when it starts, should its prior free other parameters).
   std::int64_t before = 0;  // solves of the set already tuned
   std::int64_t ahead = -1;  // the force_free set's planned solves, once known
   std::int64_t done = 0;    // solves of the set being tuned
