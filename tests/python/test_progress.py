@@ -52,15 +52,41 @@ def test_score_ticks_are_its_logs():
         assert result.data == dteach.score(logs).data
 
 
+def interrupted(call, whole):
+    """Runs call() with Ctrl-C (as Python's SIGINT handler sees it) arriving at 5 % of `whole`,
+    the call's uninterrupted time [s]: it must raise KeyboardInterrupt well before its end.
+    Without the check at each tick, KeyboardInterrupt would come only once the call returned."""
+    timer = threading.Timer(0.05 * whole, _thread.interrupt_main)
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+    finally:
+        timer.cancel()
+    assert time.monotonic() - start < 0.6 * whole
+
+
 def test_identify_ticks_end_at_its_solves(cli, tmp_path):
     ex = tmp_path / "ex.h5"
     cli("synth", "excitation", "--seed", 1, "--duration", 8, "--taps", 0, "-o", ex)
+    init = "calibration/panda-perturbed.yaml"
     ticks, cb = recorder()
-    out = dteach.identify(ex, "calibration/panda-perturbed.yaml", progress=cb)
+    start = time.monotonic()
+    out = dteach.identify(ex, init, progress=cb)
+    whole = time.monotonic() - start
     check_ticks(ticks)
-    assert out["report"] == dteach.identify(ex, "calibration/panda-perturbed.yaml")["report"]
+    assert out["report"] == dteach.identify(ex, init)["report"]
     with pytest.raises(TypeError, match=r"identify progress: expected a callable"):
-        dteach.identify(ex, "calibration/panda-perturbed.yaml", progress=1)
+        dteach.identify(ex, init, progress=1)
+
+    def stop_at_one(done, total):
+        if done == 1:
+            raise RuntimeError("identify stopped")
+
+    with pytest.raises(RuntimeError, match="identify stopped"):
+        dteach.identify(ex, init, progress=stop_at_one)
+    interrupted(lambda: dteach.identify(ex, init), whole)
 
 
 def test_an_exception_in_progress_stops_the_job():
@@ -87,20 +113,12 @@ def test_progress_must_be_callable():
             call()
 
 
-def test_ctrl_c_stops_tune_without_a_callback():
-    # Without the check at each tick, KeyboardInterrupt would come only once tune returned.
-    start = time.monotonic()
-    dteach.tune(CI)
-    whole = time.monotonic() - start
-    timer = threading.Timer(0.05 * whole, _thread.interrupt_main)
-    start = time.monotonic()
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            dteach.tune(CI)
-    finally:
-        timer.cancel()
-    assert time.monotonic() - start < 0.6 * whole
+def test_ctrl_c_stops_tune_and_score_without_a_callback():
+    logs = dteach.read_logs(CI) * 20  # 440 logs: a second or so of scoring
+    for call in (lambda: dteach.tune(CI), lambda: dteach.score(logs)):
+        start = time.monotonic()
+        call()
+        interrupted(call, time.monotonic() - start)
 
 
 def test_per_state_tune_counts_both_sets_as_one_job():
