@@ -12,7 +12,7 @@ recognizer:
   dip: 1  # |f_k| must fall below dip * c1_k between taps [-]
 tuning:
   schema: dteach.tune/1
-  command: "dteach tune datasets/ci-real --prior calibration/paper-dcra.yaml -o calibration/tuned-real.yaml --fix t1,t2 --val 0.3 --seed 1 --fa-weight 3 --starts 4 --zero-offset standstill"
+  command: "dteach tune datasets/ci-real --prior calibration/paper-dcra.yaml -o calibration/tuned-real.yaml --fix t1,t2 --val 0.3 --seed 1 --fa-weight 3 --starts 4 --zero-offset standstill --margin off --tune-window off"
   prior: "calibration/paper-dcra.yaml"
   status: ok
   data:

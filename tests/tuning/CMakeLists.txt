@@ -52,3 +52,9 @@ add_test(NAME tuning.tune_generalization_cli
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/tune_generalization_cli
           -P ${CMAKE_CURRENT_SOURCE_DIR}/tune_generalization_cli.cmake)
 set_tests_properties(tuning.tune_generalization_cli PROPERTIES LABELS tuning)
+# The shipped calibrations reproduce from the commands they record.
+add_test(NAME tuning.calibrations_cli
+  COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/calibrations_cli
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/calibrations_cli.cmake)
+set_tests_properties(tuning.calibrations_cli PROPERTIES LABELS tuning)
