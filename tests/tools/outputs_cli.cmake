@@ -163,6 +163,11 @@ dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_equals.h5 "synth dataset with -
 dteach_run(synth dataset --count=2 --seed=1 --duration=5 --threads=1 --output=${OUT}/ds_equals.h5
            --force=)
 dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_equals.h5 "synth dataset with --force=")
+# "-o=x" is refused in one line before anything runs: CLI11 (and getopt) read its value as "=x",
+# so the output was a file named "=x".
+dteach_refused("-o=${OUT}/eq\\.h5: a short option takes its value after a space \\(-o ${OUT}/eq\\.h5\\) or as --output=${OUT}/eq\\.h5; a value that really starts with '=' goes after a space"
+               synth signals --seed 1 -o=${OUT}/eq.h5)
+dteach_absent(${OUT}/eq.h5)
 dteach_different_files(${OUT}/ds_default.h5 ${OUT}/ds_ranges.h5
                        "synth dataset with --interval and --second-ratio")
 dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)

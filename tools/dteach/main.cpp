@@ -16,8 +16,10 @@ namespace {
 /// empty value, which it then refuses (or takes) in its own words. After "--" nothing is an
 /// option. Only an option of the subcommand being read that takes a value is split: a flag given
 /// "--force=" is the flag (CLI11's reading), and a name the subcommand does not know is left for
-/// CLI11 to refuse as it is.
-std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** argv) {
+/// CLI11 to refuse as it is. A short option written "-o=x" is refused (`refusal` set): CLI11 and
+/// getopt read its value as "=x", so the output would be a file named "=x".
+std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** argv,
+                                       std::string& refusal) {
   std::vector<std::string> args{argv[0]};
   const CLI::App* sub = &app;
   int i = 1;
@@ -36,6 +38,20 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
         continue;
       }
       a.push_back('=');
+    } else if (a.size() >= 3 && a[1] != '-' && a[2] == '=') {
+      const CLI::Option* opt = sub->get_option_no_throw(a.substr(0, 2));
+      if (opt != nullptr && opt->get_items_expected_min() > 0) {
+        const std::string value = a.substr(3);
+        const std::vector<std::string>& long_names = opt->get_lnames();
+        const std::string flag = a.substr(0, 2);
+        refusal = a + ": a short option takes its value after a space (" + flag + " " + value +
+                  ")" +
+                  (long_names.empty() ? std::string()
+                                      : " or as --" + long_names.front() + "=" + value) +
+                  "; a value that really starts with '=' goes after a space (" + flag + " =" +
+                  value + ")";
+        return args;
+      }
     }
     args.push_back(std::move(a));
   }
@@ -63,7 +79,12 @@ int main(int argc, char** argv) {
   dteach::cli::register_identify(app);
   dteach::cli::register_report(app);
   dteach::cli::refuse_empty_numbers(app);
-  std::vector<std::string> args = cli_arguments(app, argc, argv);
+  std::string refusal;
+  std::vector<std::string> args = cli_arguments(app, argc, argv, refusal);
+  if (!refusal.empty()) {
+    std::fprintf(stderr, "dteach: error: %s\n", refusal.c_str());
+    return 2;
+  }
   std::vector<char*> cargs;
   for (std::string& a : args) cargs.push_back(a.data());
   try {
