@@ -167,6 +167,8 @@ dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_equals.h5 "synth dataset with -
 # so the output was a file named "=x".
 dteach_refused("-o=${OUT}/eq\\.h5: a short option takes its value after a space \\(-o ${OUT}/eq\\.h5\\) or as --output=${OUT}/eq\\.h5; a value that really starts with '=' goes after a space"
                synth signals --seed 1 -o=${OUT}/eq.h5)
+dteach_refused("-o=: a short option takes its value after a space \\(-o FILE\\)\n$"
+               synth dataset --count 1 --seed 1 -o=)
 dteach_absent(${OUT}/eq.h5)
 dteach_different_files(${OUT}/ds_default.h5 ${OUT}/ds_ranges.h5
                        "synth dataset with --interval and --second-ratio")

@@ -44,12 +44,13 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
         const std::string value = a.substr(3);
         const std::vector<std::string>& long_names = opt->get_lnames();
         const std::string flag = a.substr(0, 2);
-        refusal = a + ": a short option takes its value after a space (" + flag + " " + value +
-                  ")" +
-                  (long_names.empty() ? std::string()
-                                      : " or as --" + long_names.front() + "=" + value) +
-                  "; a value that really starts with '=' goes after a space (" + flag + " =" +
-                  value + ")";
+        refusal = a + ": a short option takes its value after a space (" + flag + " " +
+                  (value.empty() ? opt->get_type_name() : value) + ")";
+        if (!value.empty()) {
+          if (!long_names.empty()) refusal += " or as --" + long_names.front() + "=" + value;
+          refusal += "; a value that really starts with '=' goes after a space (" + flag + " =" +
+                     value + ")";
+        }
         return args;
       }
     }
