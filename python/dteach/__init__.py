@@ -85,15 +85,19 @@ class Recognizer:
 
 
 def score(logs, params=None, tol=0.15, columns=None, allow_nan=False, keep_going=False, *,
-          progress=None):
+          progress=None, threads="auto"):
     """Runs the recognizer over labelled logs and scores it, with the numbers of `dteach score`:
     `logs` is a path, a list of paths (files or directories) or Logs in memory; params a
     dteach.Params or a dteach.ParamSets (per state, as `dteach score --params` with a
     calibration's locked: / force_free: sections); tol [s] how late after a label's end a
     detection still matches it. Returns a ScoreResult (its `data` is the CLI's JSON). The GIL is
     released while scoring. progress: None or callable(done, total), called after each log
-    (units: logs; files for paths with keep_going), see tune."""
-    return ScoreResult(_dteach._score(logs, params, tol, columns, allow_nan, keep_going, progress))
+    (units: logs; files for paths with keep_going), see tune. threads (--threads: a count or
+    "auto", all hardware threads): logs read and recognized at once; the result does not depend
+    on it. keep_going: a file or log that cannot be read or scored is listed in the result's
+    `skipped` and the rest scored."""
+    return ScoreResult(_dteach._score(logs, params, tol, columns, allow_nan, keep_going, progress,
+                                      _threads("score", threads)))
 
 
 def simulate(scenario, seed=None, model=None):
@@ -136,13 +140,13 @@ def _tune_range(name, value):
     return lo, hi
 
 
-def _tune_threads(value):
+def _threads(job, value):
     if isinstance(value, str) and value == "auto":
-        return 0  # the library's "all hardware threads", what the CLI's auto counts
+        return 0  # all hardware threads, what the CLI's auto counts
     if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)) \
             and 1 <= value <= 9999:
         return int(value)
-    raise ConfigError(f"tune threads = {value!r}: expected a thread count >= 1 or 'auto'")
+    raise ConfigError(f"{job} threads = {value!r}: expected a thread count >= 1 or 'auto'")
 
 
 def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, starts=4,
@@ -190,7 +194,7 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
         tau_r = float(tau_r)
     if transmission is not None:
         transmission = os.fspath(transmission)
-    n_threads = _tune_threads(threads)
+    n_threads = _threads("tune", threads)
     if zero_offset not in ("none", "start", "standstill"):
         raise ConfigError(f"tune zero_offset = {zero_offset!r}: expected none, start or standstill")
     compare_search = _tune_flag("compare_search", compare_search)

@@ -1,8 +1,12 @@
 // dteach.score: libs/scoring over files (scoring::score, as `dteach score`) or Logs in memory
-// (scoring::score_log on each); the summary goes to Python as its JSON document (schema
+// (scoring::score over MemoryLogs); the summary goes to Python as its JSON document (schema
 // dteach.score/1, the CLI's `--json`) plus the text reports.
-#include "common.hpp"
 #include "dteach/scoring/scoring.hpp"
+
+#include <algorithm>
+#include <thread>
+
+#include "common.hpp"
 
 namespace dteach::python {
 
@@ -21,8 +25,11 @@ bool all_logs(const py::handle& logs) {
 
 py::dict score(const py::handle& logs, const py::handle& params, double tol,
                const py::handle& columns, bool allow_nan, bool keep_going,
-               const py::handle& progress_callback) {
+               const py::handle& progress_callback, int threads) {
   scoring::ScoreOptions o;
+  // 0: all hardware threads, as the CLI's --threads auto.
+  o.threads =
+      threads > 0 ? threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   o.tol = tol;
   o.allow_nan = allow_nan;
   o.columns = columns_of(columns);
@@ -42,17 +49,11 @@ py::dict score(const py::handle& logs, const py::handle& params, double tol,
     } else {
       for (const py::handle& l : logs) in.push_back(l.cast<PyLog>());
     }
+    // `in` holds the logs' shared pointers while the workers read them.
+    std::vector<scoring::MemoryLog> memory;
+    for (const PyLog& l : in) memory.push_back({l.log.get(), l.file});
     py::gil_scoped_release release;
-    s.params = p;
-    s.options = o;
-    // Logs, as scoring::score counts them.
-    const auto total = static_cast<std::int64_t>(in.size());
-    progress(0, total);
-    for (std::int64_t k = 0; k < total; ++k) {
-      const PyLog& l = in[static_cast<std::size_t>(k)];
-      scoring::accumulate(s, scoring::score_log(*l.log, l.file, p, o));
-      progress(k + 1, total);
-    }
+    s = scoring::score(memory, p, o, progress);
   } else {
     const std::vector<std::filesystem::path> paths = paths_of(logs);
     py::gil_scoped_release release;
@@ -73,7 +74,7 @@ void bind_scoring(py::module_& m) {
   m.def("_score", &score, py::arg("logs"), py::arg("params") = py::none(),
         py::arg("tol") = scoring::ScoreOptions{}.tol, py::arg("columns") = py::none(),
         py::arg("allow_nan") = false, py::arg("keep_going") = false,
-        py::arg("progress") = py::none());
+        py::arg("progress") = py::none(), py::arg("threads") = 0);
 }
 
 }  // namespace dteach::python

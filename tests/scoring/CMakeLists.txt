@@ -9,3 +9,4 @@ add_test(NAME scoring.threads COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threads.s
 set_tests_properties(scoring.threads PROPERTIES LABELS scoring)
 dteach_add_test(scoring score_sets DEPS dteach::scoring nlohmann_json::nlohmann_json)
 dteach_add_test(scoring recognize_sets DEPS dteach::scoring)
+dteach_add_test(scoring memory_score DEPS dteach::scoring)

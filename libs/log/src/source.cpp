@@ -174,10 +174,13 @@ std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& option
 namespace {
 class MemoryLogReader final : public LogReader {
  public:
-  MemoryLogReader(const JointLog& log, const ReadOptions& options) : log_(log) {
+  MemoryLogReader(const JointLog& log, const ReadOptions& options, const fs::path& file)
+      : log_(log) {
     Where w;
+    w.file = file.string();
     w.log = log.meta.name;
     validate(log, options, w);
+    header_.ref.file = file;
     header_.ref.log = log.meta.name;
     header_.meta = log.meta;
     header_.layout = log.layout;
@@ -214,8 +217,9 @@ class MemoryLogReader final : public LogReader {
 };
 }  // namespace
 
-std::unique_ptr<LogReader> open_memory_log(const JointLog& log, const ReadOptions& options) {
-  return std::make_unique<MemoryLogReader>(log, options);
+std::unique_ptr<LogReader> open_memory_log(const JointLog& log, const ReadOptions& options,
+                                           const fs::path& file) {
+  return std::make_unique<MemoryLogReader>(log, options, file);
 }
 
 JointLog read_log(const LogRef& ref, const ReadOptions& options) {

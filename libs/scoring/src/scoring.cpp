@@ -379,9 +379,10 @@ LogScore score_log(const log::LogRef& ref, const recognizer::Params& params,
 LogScore score_log(const log::JointLog& log, const std::string& file,
                    const recognizer::Params& params, const ScoreOptions& options) {
   options.validate();
-  const auto reader = log::open_memory_log(log, {.allow_nan = options.allow_nan});
-  return score_reader(*reader, {file, log.meta.name, log::Format::hdf5}, params, options,
-                      [&] { return log::open_memory_log(log, {.allow_nan = options.allow_nan}); });
+  const auto reader = log::open_memory_log(log, {.allow_nan = options.allow_nan}, file);
+  return score_reader(*reader, {file, log.meta.name, log::Format::hdf5}, params, options, [&] {
+    return log::open_memory_log(log, {.allow_nan = options.allow_nan}, file);
+  });
 }
 
 std::vector<std::string> ScoreSummary::warnings() const {
@@ -491,6 +492,53 @@ ScoreSummary score(std::span<const std::filesystem::path> paths, const recognize
     }
   }
   if (summary.logs.empty()) {
+    throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +
+                     " skipped, the first: " + summary.skipped.front());
+  }
+  return summary;
+}
+
+ScoreSummary score(std::span<const MemoryLog> logs, const recognizer::Params& params,
+                   const ScoreOptions& options, const Progress& progress) {
+  options.validate();
+  params.validate();
+  for (std::size_t i = 0; i < logs.size(); ++i) {
+    if (logs[i].log == nullptr) {
+      throw ConfigError("score: log " + std::to_string(i) + " of " + std::to_string(logs.size()) +
+                        " is null");
+    }
+  }
+  ScoreSummary summary;
+  summary.params = params;
+  summary.options = options;
+  const auto report = [&](std::size_t done) {
+    if (progress) progress(static_cast<std::int64_t>(done), static_cast<std::int64_t>(logs.size()));
+  };
+  // A log's score, or with keep_going the one-line reason it was skipped.
+  using Item = std::variant<LogScore, std::string>;
+  const auto one = [&](std::size_t i) -> Item {
+    if (!options.keep_going) return score_log(*logs[i].log, logs[i].file, params, options);
+    try {
+      return score_log(*logs[i].log, logs[i].file, params, options);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+  };
+  const auto take = [&](std::size_t i, Item&& item) {
+    if (auto* skipped = std::get_if<std::string>(&item)) {
+      summary.skipped.push_back(std::move(*skipped));
+    } else {
+      accumulate(summary, std::move(std::get<LogScore>(item)));
+    }
+    report(i + 1);
+  };
+  report(0);
+  if (options.threads > 1 && logs.size() > 1) {
+    detail::run_in_order<Item>(logs.size(), options.threads, one, take);
+  } else {
+    for (std::size_t i = 0; i < logs.size(); ++i) take(i, one(i));
+  }
+  if (summary.logs.empty() && !summary.skipped.empty()) {
     throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +
                      " skipped, the first: " + summary.skipped.front());
   }

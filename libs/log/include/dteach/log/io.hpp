@@ -74,9 +74,11 @@ class LogReader {
 [[nodiscard]] std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options = {});
 
 /// Streams a log held in memory (which must outlive the reader), e.g. to run streaming code on
-/// generated data. The log is validated first (InputError).
+/// generated data. The log is validated first (InputError). `file`: the file it was read from,
+/// which its messages and header name (empty: none).
 [[nodiscard]] std::unique_ptr<LogReader> open_memory_log(const JointLog& log,
-                                                         const ReadOptions& options = {});
+                                                         const ReadOptions& options = {},
+                                                         const std::filesystem::path& file = {});
 
 /// Loads a whole log into memory (for small logs), validated.
 [[nodiscard]] JointLog read_log(const LogRef& ref, const ReadOptions& options = {});
