@@ -68,3 +68,10 @@ def test_keep_going_over_logs_in_memory_skips_a_log_that_cannot_be_scored():
         assert r.data["total"] == dteach.score([logs[0], logs[1]]).data["total"]
     with pytest.raises(dteach.InputError, match=r"no log could be scored: 1 skipped"):
         dteach.score([no_tau], keep_going=True)
+
+
+def test_nothing_to_score_is_an_error():
+    # Empty totals would read as precision, recall and F1 1 (and keep_going crashed).
+    for keep_going in (False, True):
+        with pytest.raises(dteach.InputError, match=r"^score: no file or directory given$"):
+            dteach.score([], keep_going=keep_going)

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -46,12 +47,17 @@ TEST(MemoryScore, EqualsScoreOfTheFilesForAnyThreadCount) {
   const std::vector<fs::path> paths{kCi};
   const std::string from_files = dteach::scoring::score(paths, params, o).to_json();
   const std::vector<MemoryLog> memory = memory_of(logs);
+  const std::thread::id caller = std::this_thread::get_id();
   for (const int threads : {1, 2, 3, 7}) {
     o.threads = threads;
     std::vector<std::pair<std::int64_t, std::int64_t>> ticks;
-    const auto s = dteach::scoring::score(
-        memory, params, o,
-        [&](std::int64_t done, std::int64_t total) { ticks.emplace_back(done, total); });
+    bool elsewhere = false;
+    const auto s =
+        dteach::scoring::score(memory, params, o, [&](std::int64_t done, std::int64_t total) {
+          ticks.emplace_back(done, total);
+          elsewhere |= std::this_thread::get_id() != caller;
+        });
+    EXPECT_FALSE(elsewhere) << threads << " threads: a tick came from a worker";
     // The options are recorded in the summary; the thread count is not in the JSON.
     EXPECT_EQ(s.to_json(), from_files) << threads << " threads";
     ASSERT_EQ(s.logs.size(), logs.size());
@@ -113,6 +119,19 @@ TEST(MemoryScore, KeepGoingSkipsALogThatFailsAndTheFirstFailureEndsTheRunOtherwi
     // Nothing left to score is an error, not an empty summary.
     const std::vector<MemoryLog> none = {{&bad1, "bad1.h5"}, {&bad3, "bad3.h5"}};
     EXPECT_THROW((void)dteach::scoring::score(none, params, o), dteach::InputError);
+  }
+}
+
+/// No log is no score (empty totals read as F1 1), for logs in memory and for paths alike.
+TEST(MemoryScore, NothingToScoreIsAnInputError) {
+  ScoreOptions o;
+  for (const bool keep_going : {false, true}) {
+    o.keep_going = keep_going;
+    const dteach::recognizer::Params params;
+    EXPECT_THROW((void)dteach::scoring::score(std::span<const MemoryLog>{}, params, o),
+                 dteach::InputError);
+    EXPECT_THROW((void)dteach::scoring::score(std::span<const fs::path>{}, params, o),
+                 dteach::InputError);
   }
 }
 

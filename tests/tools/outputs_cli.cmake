@@ -164,12 +164,14 @@ dteach_run(synth dataset --count=2 --seed=1 --duration=5 --threads=1 --output=${
            --force=)
 dteach_same_files(${OUT}/ds_default.h5 ${OUT}/ds_equals.h5 "synth dataset with --force=")
 # "-o=x" is refused in one line before anything runs: CLI11 (and getopt) read its value as "=x",
-# so the output was a file named "=x".
-dteach_refused("-o=${OUT}/eq\\.h5: a short option takes its value after a space \\(-o ${OUT}/eq\\.h5\\) or as --output=${OUT}/eq\\.h5; a value that really starts with '=' goes after a space"
-               synth signals --seed 1 -o=${OUT}/eq.h5)
+# so the output was a file named "=x" (run in ${OUT}: neither name may appear there).
+execute_process(COMMAND ${DTEACH} synth signals --seed 1 -o=eq.h5 WORKING_DIRECTORY ${OUT}
+                RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE e)
+_dteach_expect_refusal("${rc}" "${e}" "-o=eq\\.h5: a short option takes its value after a space \\(-o eq\\.h5\\) or as --output=eq\\.h5; a value that really starts with '=' goes after a space \\(-o =eq\\.h5\\)\n$"
+                       "synth signals -o=eq.h5")
+dteach_absent(${OUT}/=eq.h5 ${OUT}/eq.h5)
 dteach_refused("-o=: a short option takes its value after a space \\(-o FILE\\)\n$"
                synth dataset --count 1 --seed 1 -o=)
-dteach_absent(${OUT}/eq.h5)
 dteach_different_files(${OUT}/ds_default.h5 ${OUT}/ds_ranges.h5
                        "synth dataset with --interval and --second-ratio")
 dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)

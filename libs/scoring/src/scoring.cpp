@@ -410,6 +410,8 @@ ScoreSummary score(std::span<const std::filesystem::path> paths, const recognize
                    const ScoreOptions& options, const Progress& progress) {
   options.validate();
   params.validate();
+  // Nothing scored is no score: the empty totals would read as a perfect F1.
+  if (paths.empty()) throw InputError("score: no file or directory given");
   ScoreSummary summary;
   summary.params = params;
   summary.options = options;
@@ -492,6 +494,7 @@ ScoreSummary score(std::span<const std::filesystem::path> paths, const recognize
     }
   }
   if (summary.logs.empty()) {
+    if (summary.skipped.empty()) throw InputError("score: the given paths hold no log");
     throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +
                      " skipped, the first: " + summary.skipped.front());
   }
@@ -502,6 +505,7 @@ ScoreSummary score(std::span<const MemoryLog> logs, const recognizer::Params& pa
                    const ScoreOptions& options, const Progress& progress) {
   options.validate();
   params.validate();
+  if (logs.empty()) throw InputError("score: no log given");
   for (std::size_t i = 0; i < logs.size(); ++i) {
     if (logs[i].log == nullptr) {
       throw ConfigError("score: log " + std::to_string(i) + " of " + std::to_string(logs.size()) +
@@ -538,7 +542,7 @@ ScoreSummary score(std::span<const MemoryLog> logs, const recognizer::Params& pa
   } else {
     for (std::size_t i = 0; i < logs.size(); ++i) take(i, one(i));
   }
-  if (summary.logs.empty() && !summary.skipped.empty()) {
+  if (summary.logs.empty()) {
     throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +
                      " skipped, the first: " + summary.skipped.front());
   }

@@ -225,7 +225,8 @@ void accumulate(ScoreSummary& summary, LogScore log);
 
 /// Scores every log of the given files and directories (log::list_logs order). `progress` is
 /// called with the logs scored so far and their count (with options.keep_going: the files read
-/// so far and their count, as a file's logs are known only once it is opened).
+/// so far and their count, as a file's logs are known only once it is opened). InputError when
+/// no path is given or they hold no log.
 [[nodiscard]] ScoreSummary score(std::span<const std::filesystem::path> paths,
                                  const recognizer::Params& params, const ScoreOptions& options,
                                  const Progress& progress = {});
@@ -240,7 +241,8 @@ struct MemoryLog {
 /// options.threads at once, the summary in the given order and the same for any thread count.
 /// `progress` counts logs. With options.keep_going a log whose scoring fails with an InputError
 /// is reported in ScoreSummary::skipped and the rest scored (an InputError when none is left);
-/// without it the first failure in log order ends the run. ConfigError for a null log.
+/// without it the first failure in log order ends the run. InputError for no logs (empty totals
+/// would read as F1 1), ConfigError for a null log.
 [[nodiscard]] ScoreSummary score(std::span<const MemoryLog> logs, const recognizer::Params& params,
                                  const ScoreOptions& options, const Progress& progress = {});
 
