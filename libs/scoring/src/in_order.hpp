@@ -16,9 +16,14 @@ namespace dteach::scoring::detail {
 
 /// Runs job(i) for i in [0, n) on min(threads, n) workers and calls take(i, result) for
 /// i = 0, 1, ... on this thread as soon as result i is there. A job's exception is rethrown
-/// here when its turn comes (later jobs are abandoned); so is take's.
+/// here when its turn comes (later jobs are abandoned); so is take's. One thread or one job: all
+/// on this thread, no worker started.
 template <class Result, class Job, class Take>
 void run_in_order(std::size_t n, int threads, const Job& job, const Take& take) {
+  if (threads <= 1 || n <= 1) {
+    for (std::size_t i = 0; i < n; ++i) take(i, job(i));
+    return;
+  }
   std::vector<std::optional<Result>> results(n);
   std::vector<std::exception_ptr> errors(n);
   std::vector<char> done(n, 0);

@@ -406,105 +406,97 @@ void accumulate(ScoreSummary& summary, LogScore log) {
   summary.logs.push_back(std::move(log));
 }
 
-ScoreSummary score(std::span<const std::filesystem::path> paths, const recognizer::Params& params,
-                   const ScoreOptions& options, const Progress& progress) {
+namespace {
+/// A log's score or, where a log may be skipped (keep_going), the one-line reason it was not.
+using Scored = std::variant<LogScore, std::string>;
+
+/// score_log(args...), or with keep_going its InputError's message.
+template <class... Args>
+Scored score_or_skip(bool keep_going, const Args&... args) {
+  if (!keep_going) return score_log(args...);
+  try {
+    return score_log(args...);
+  } catch (const InputError& e) {
+    return std::string(e.what());
+  }
+}
+
+void add(ScoreSummary& summary, Scored&& item) {
+  if (auto* skipped = std::get_if<std::string>(&item)) {
+    summary.skipped.push_back(std::move(*skipped));
+  } else {
+    accumulate(summary, std::move(std::get<LogScore>(item)));
+  }
+}
+
+/// Nothing scored is no score: empty totals would read as a perfect F1.
+void require_scored(const ScoreSummary& summary, const char* none) {
+  if (!summary.logs.empty()) return;
+  if (summary.skipped.empty()) throw InputError(std::string("score: ") + none);
+  throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +
+                   " skipped, the first: " + summary.skipped.front());
+}
+
+ScoreSummary empty_summary(const recognizer::Params& params, const ScoreOptions& options) {
   options.validate();
   params.validate();
-  // Nothing scored is no score: the empty totals would read as a perfect F1.
-  if (paths.empty()) throw InputError("score: no file or directory given");
   ScoreSummary summary;
   summary.params = params;
   summary.options = options;
+  return summary;
+}
+}  // namespace
+
+ScoreSummary score(std::span<const std::filesystem::path> paths, const recognizer::Params& params,
+                   const ScoreOptions& options, const Progress& progress) {
+  ScoreSummary summary = empty_summary(params, options);
+  if (paths.empty()) throw InputError("score: no file or directory given");
   const auto report = [&](std::size_t done, std::size_t total) {
     if (progress) progress(static_cast<std::int64_t>(done), static_cast<std::int64_t>(total));
   };
   if (!options.keep_going) {
     const std::vector<log::LogRef> refs = log::list_logs(paths);
     report(0, refs.size());
-    if (options.threads > 1 && refs.size() > 1) {
-      detail::run_in_order<LogScore>(
-          refs.size(), options.threads,
-          [&](std::size_t i) { return score_log(refs[i], params, options); },
-          [&](std::size_t i, LogScore&& s) {
-            accumulate(summary, std::move(s));
-            report(i + 1, refs.size());
-          });
-      return summary;
-    }
-    for (std::size_t i = 0; i < refs.size(); ++i) {
-      accumulate(summary, score_log(refs[i], params, options));
-      report(i + 1, refs.size());
-    }
-    return summary;
-  }
-  // File by file, so a corrupt file in a directory costs only its own logs. Only input errors
-  // are skipped: a bad parameter or an I/O failure would fail every log alike.
-  const std::vector<std::filesystem::path> files = log::list_log_files(paths);
-  report(0, files.size());
-  if (options.threads > 1 && files.size() > 1) {
-    // A file's logs in order, each scored or the one-line reason it was skipped.
-    using FileResult = std::vector<std::variant<LogScore, std::string>>;
-    detail::run_in_order<FileResult>(
+    detail::run_in_order<LogScore>(
+        refs.size(), options.threads,
+        [&](std::size_t i) { return score_log(refs[i], params, options); },
+        [&](std::size_t i, LogScore&& s) {
+          accumulate(summary, std::move(s));
+          report(i + 1, refs.size());
+        });
+  } else {
+    // File by file, so a corrupt file in a directory costs only its own logs. Only input errors
+    // are skipped: a bad parameter or an I/O failure would fail every log alike.
+    const std::vector<std::filesystem::path> files = log::list_log_files(paths);
+    report(0, files.size());
+    // A file's logs in order, each scored or the reason it was skipped.
+    detail::run_in_order<std::vector<Scored>>(
         files.size(), options.threads,
         [&](std::size_t f) {
-          FileResult out;
-          std::vector<log::LogRef> refs;
+          std::vector<Scored> out;
+          std::vector<log::LogRef> refs;  // stays empty when the file cannot be listed
           try {
             const std::filesystem::path one[] = {files[f]};
             refs = log::list_logs(one);
           } catch (const InputError& e) {
             out.emplace_back(std::string(e.what()));
           }
-          for (const log::LogRef& ref : refs) {
-            try {
-              out.emplace_back(score_log(ref, params, options));
-            } catch (const InputError& e) {
-              out.emplace_back(std::string(e.what()));
-            }
-          }
+          for (const log::LogRef& ref : refs)
+            out.push_back(score_or_skip(true, ref, params, options));
           return out;
         },
-        [&](std::size_t f, FileResult&& items) {
-          for (auto& item : items) {
-            if (auto* skipped = std::get_if<std::string>(&item)) {
-              summary.skipped.push_back(std::move(*skipped));
-            } else {
-              accumulate(summary, std::move(std::get<LogScore>(item)));
-            }
-          }
+        [&](std::size_t f, std::vector<Scored>&& items) {
+          for (Scored& item : items) add(summary, std::move(item));
           report(f + 1, files.size());
         });
-  } else {
-    for (std::size_t f = 0; f < files.size(); ++f) {
-      std::vector<log::LogRef> refs;  // stays empty when the file cannot be listed
-      try {
-        const std::filesystem::path one[] = {files[f]};
-        refs = log::list_logs(one);
-      } catch (const InputError& e) {
-        summary.skipped.emplace_back(e.what());
-      }
-      for (const log::LogRef& ref : refs) {
-        try {
-          accumulate(summary, score_log(ref, params, options));
-        } catch (const InputError& e) {
-          summary.skipped.emplace_back(e.what());
-        }
-      }
-      report(f + 1, files.size());
-    }
   }
-  if (summary.logs.empty()) {
-    if (summary.skipped.empty()) throw InputError("score: the given paths hold no log");
-    throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +
-                     " skipped, the first: " + summary.skipped.front());
-  }
+  require_scored(summary, "the given paths hold no log");
   return summary;
 }
 
 ScoreSummary score(std::span<const MemoryLog> logs, const recognizer::Params& params,
                    const ScoreOptions& options, const Progress& progress) {
-  options.validate();
-  params.validate();
+  ScoreSummary summary = empty_summary(params, options);
   if (logs.empty()) throw InputError("score: no log given");
   for (std::size_t i = 0; i < logs.size(); ++i) {
     if (logs[i].log == nullptr) {
@@ -512,40 +504,20 @@ ScoreSummary score(std::span<const MemoryLog> logs, const recognizer::Params& pa
                         " is null");
     }
   }
-  ScoreSummary summary;
-  summary.params = params;
-  summary.options = options;
   const auto report = [&](std::size_t done) {
     if (progress) progress(static_cast<std::int64_t>(done), static_cast<std::int64_t>(logs.size()));
   };
-  // A log's score, or with keep_going the one-line reason it was skipped.
-  using Item = std::variant<LogScore, std::string>;
-  const auto one = [&](std::size_t i) -> Item {
-    if (!options.keep_going) return score_log(*logs[i].log, logs[i].file, params, options);
-    try {
-      return score_log(*logs[i].log, logs[i].file, params, options);
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-  };
-  const auto take = [&](std::size_t i, Item&& item) {
-    if (auto* skipped = std::get_if<std::string>(&item)) {
-      summary.skipped.push_back(std::move(*skipped));
-    } else {
-      accumulate(summary, std::move(std::get<LogScore>(item)));
-    }
-    report(i + 1);
-  };
   report(0);
-  if (options.threads > 1 && logs.size() > 1) {
-    detail::run_in_order<Item>(logs.size(), options.threads, one, take);
-  } else {
-    for (std::size_t i = 0; i < logs.size(); ++i) take(i, one(i));
-  }
-  if (summary.logs.empty()) {
-    throw InputError("no log could be scored: " + std::to_string(summary.skipped.size()) +
-                     " skipped, the first: " + summary.skipped.front());
-  }
+  detail::run_in_order<Scored>(
+      logs.size(), options.threads,
+      [&](std::size_t i) {
+        return score_or_skip(options.keep_going, *logs[i].log, logs[i].file, params, options);
+      },
+      [&](std::size_t i, Scored&& item) {
+        add(summary, std::move(item));
+        report(i + 1);
+      });
+  require_scored(summary, "no log given");
   return summary;
 }
 
