@@ -10,9 +10,10 @@ include(${CMAKE_CURRENT_LIST_DIR}/../common/cli.cmake)
 
 # The generated training data of tuned-signals-decay.yaml: the README's 8 logs, which the file
 # records at the path they were made at.
+set(made_at /tmp/rd/train8.h5)
+set(made ${OUT}/train8.h5)
 dteach_run(synth signals --config ${SRC}/datasets/signals-generalization.yaml --seed 1 --logs 8
-           -o ${OUT}/train8.h5)
-set(made_/tmp/rd/train8.h5 ${OUT}/train8.h5)
+           -o ${made})
 
 set(checked)
 foreach(name tuned tuned-real tuned-signals-decay)
@@ -28,14 +29,12 @@ foreach(name tuned tuned-real tuned-signals-decay)
     message(FATAL_ERROR "${shipped}: its command does not write -o calibration/${name}.yaml")
   endif()
   set(expected "${text}")
-  foreach(path /tmp/rd/train8.h5)
-    string(FIND " ${recorded} " " ${path} " at)
-    if(NOT at EQUAL -1)
-      string(REPLACE "${path}" "${made_${path}}" rerun "${rerun}")
-      # The data's path, where the calibration names it: its `file:` and its split's `path:log`.
-      string(REPLACE "\"${path}" "\"${made_${path}}" expected "${expected}")
-    endif()
-  endforeach()
+  string(FIND " ${recorded} " " ${made_at} " at)
+  if(NOT at EQUAL -1)
+    string(REPLACE "${made_at}" "${made}" rerun "${rerun}")
+    # The data's path, where the calibration names it: its `file:` and its split's `path:log`.
+    string(REPLACE "\"${made_at}" "\"${made}" expected "${expected}")
+  endif()
   string(REPLACE "command: \"dteach tune ${recorded}\"" "command: \"dteach tune ${rerun}\""
          expected "${expected}")
   separate_arguments(args UNIX_COMMAND "${rerun}")
