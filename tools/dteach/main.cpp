@@ -22,6 +22,11 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
                                        std::string& refusal) {
   std::vector<std::string> args{argv[0]};
   const CLI::App* sub = &app;
+  // The subcommand's option of that name if it takes a value, else null.
+  const auto value_option = [&](const std::string& name) -> const CLI::Option* {
+    const CLI::Option* opt = sub->get_option_no_throw(name);
+    return opt != nullptr && opt->get_items_expected_min() > 0 ? opt : nullptr;
+  };
   int i = 1;
   for (; i < argc && std::string_view(argv[i]) != "--"; ++i) {
     std::string a = argv[i];
@@ -31,19 +36,17 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
       }
     } else if (a.size() > 3 && a.rfind("--", 0) == 0 && a.find('=') == a.size() - 1) {
       a.pop_back();
-      const CLI::Option* opt = sub->get_option_no_throw(a);
-      if (opt != nullptr && opt->get_items_expected_min() > 0) {
+      if (value_option(a) != nullptr) {
         args.push_back(std::move(a));
         args.emplace_back();
         continue;
       }
       a.push_back('=');
     } else if (a.size() >= 3 && a[1] != '-' && a[2] == '=') {
-      const CLI::Option* opt = sub->get_option_no_throw(a.substr(0, 2));
-      if (opt != nullptr && opt->get_items_expected_min() > 0) {
+      const std::string flag = a.substr(0, 2);
+      if (const CLI::Option* opt = value_option(flag)) {
         const std::string value = a.substr(3);
         const std::vector<std::string>& long_names = opt->get_lnames();
-        const std::string flag = a.substr(0, 2);
         refusal = a + ": a short option takes its value after a space (" + flag + " " +
                   (value.empty() ? opt->get_type_name() : value) + ")";
         if (!value.empty()) {
