@@ -18,6 +18,7 @@
 #include "abs_sum_cases.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/recognizer/recognizer.hpp"
+#include "peak_cases.hpp"
 #include "row.hpp"
 #include "simd.hpp"
 #include "window.hpp"
@@ -259,6 +260,24 @@ TEST(Avx2, AbsSum4BoundsTheExactSum) {
 }
 
 #endif  // DTEACH_HAVE_AVX2_KERNELS
+
+[[gnu::target("avx2")]] bool peak4(const double* dq, const double* f, const double* c1, double* rm,
+                                   double* rmt, double t, std::size_t dof, bool& over) {
+  if (dof == 7) {
+    return detail::peak_row4(dq, f, c1, rm, rmt, t, std::integral_constant<std::size_t, 7>{}, over);
+  }
+  return detail::peak_row4(dq, f, c1, rm, rmt, t, dof, over);
+}
+
+// first_peak's four-joint kernel against advance()'s step (peak_cases.hpp): the same answer,
+// maxima and times, padding lanes written back as they were, nothing read beyond the row.
+TEST(Avx2, PeakRow4FollowsAdvance) {
+  if (!cpu_has_avx2()) {
+    EXPECT_FALSE(detail::use_avx2());
+    return;
+  }
+  test::expect_peak_row_follows_advance(peak4, 73);
+}
 
 }  // namespace
 }  // namespace dteach::recognizer

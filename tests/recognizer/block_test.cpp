@@ -111,6 +111,8 @@ RandomLog make_log(std::uint64_t seed) {
   return g;
 }
 
+void expect_same_event(const Event& a, const Event& b, std::uint64_t seed, size_t i);
+
 void expect_same_state(const Recognizer& a, const Recognizer& b, std::uint64_t seed, size_t row) {
   const State& x = a.state();
   const State& y = b.state();
@@ -125,6 +127,16 @@ void expect_same_state(const Recognizer& a, const Recognizer& b, std::uint64_t s
   EXPECT_TRUE(same_bits(x.best_small_p2, y.best_small_p2));
   EXPECT_TRUE(same_bits(x.best_small_t, y.best_small_t));
   EXPECT_TRUE(same_bits(x.best_small_c2, y.best_small_c2));
+  // What the first- and second-peak scans write: the running maxima, the excursion, the candidate.
+  for (int u = 0; u < a.dof(); ++u) {
+    const auto k = static_cast<std::size_t>(u);
+    EXPECT_TRUE(same_bits(x.run_max[k], y.run_max[k])) << "run_max joint " << u;
+    EXPECT_TRUE(same_bits(x.run_max_t[k], y.run_max_t[k])) << "run_max_t joint " << u;
+  }
+  EXPECT_TRUE(same_bits(x.exc_max, y.exc_max));
+  EXPECT_TRUE(same_bits(x.exc_max_t, y.exc_max_t));
+  EXPECT_TRUE(same_bits(x.dip_low, y.dip_low));
+  expect_same_event(x.cand, y.cand, seed, row);
   ASSERT_EQ(x.count, y.count);
   EXPECT_EQ(x.sum_v, y.sum_v);
   EXPECT_EQ(x.sum_f, y.sum_f);

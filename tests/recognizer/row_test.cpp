@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "abs_sum_cases.hpp"
+#include "peak_cases.hpp"
 #include "window.hpp"
 
 namespace dteach::recognizer {
@@ -335,6 +336,28 @@ TEST(Row, AbsSumBothFormsBoundTheExactSum) {
       [](const double* x, std::size_t n) { return detail::abs_sum<true>(x, n); }, 53);
   test::expect_abs_sum_bounds(
       [](const double* x, std::size_t n) { return detail::abs_sum<false>(x, n); }, 54);
+}
+
+// first_peak's row kernel against advance()'s step (peak_cases.hpp), for a compile-time and a
+// run-time joint count.
+TEST(Row, PeakRowFollowsAdvance) {
+  test::expect_peak_row_follows_advance(
+      [](const double* dq, const double* f, const double* c1, double* rm, double* rmt, double t,
+         std::size_t dof,
+         bool& over) { return detail::peak_row(dq, f, c1, rm, rmt, t, dof, over); },
+      71);
+  // A fixed count takes the unrolled instance the recognizer uses for 7 joints.
+  std::size_t sevens = 0;
+  test::expect_peak_row_follows_advance(
+      [&](const double* dq, const double* f, const double* c1, double* rm, double* rmt, double t,
+          std::size_t dof, bool& over) {
+        if (dof != 7) return detail::peak_row(dq, f, c1, rm, rmt, t, dof, over);
+        ++sevens;
+        return detail::peak_row(dq, f, c1, rm, rmt, t, std::integral_constant<std::size_t, 7>{},
+                                over);
+      },
+      72);
+  EXPECT_GT(sevens, 1000u);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // FMA, and the recognizer compiles with -ffp-contract=off, so no a * b + c is contracted into one
 // rounding (tests/recognizer/avx2_test.cpp compares the forms, block_test runs the block path
 // both ways).
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +15,7 @@
 #define DTEACH_HAVE_AVX2_KERNELS 1
 
 #include "dteach/recognizer/recognizer.hpp"
+#include "row.hpp"
 
 namespace dteach::recognizer::detail {
 
@@ -121,6 +123,105 @@ template <typename Dof>
   double s = _mm_cvtsd_f64(h) + _mm_cvtsd_f64(_mm_unpackhi_pd(h, h));
   for (; q < n; ++q) s += std::fabs(x[q]);
   return s;
+}
+
+/// peak_row() four joints per register: the same answer, maxima, times and `over` (the same
+/// comparisons, maxpd picks as advance()'s `>` does, divpd gives the same IEEE quotients, and
+/// the leader is the lowest joint whose quotient equals the largest). `c1` holds kMaxJoints
+/// values, +inf beyond dof (their lanes then compare as no joint over and divide to 0, below or
+/// level with every real quotient, and a tie goes to the lower joint); rm and rmt hold
+/// kMaxJoints values, and lanes beyond dof are written back unchanged. dq and f are read only
+/// within the row's dof values (masked loads).
+template <typename Dof>
+[[gnu::target("avx2"), gnu::always_inline]] inline bool peak_row4(const double* dq, const double* f,
+                                                                  const double* c1, double* rm,
+                                                                  double* rmt, double t,
+                                                                  Dof dof_value,
+                                                                  bool& over) noexcept {
+  const std::size_t dof = dof_value;
+  constexpr std::size_t kGroups = kMaxJoints / 4;
+  const std::size_t groups = (dof + 3) / 4;
+  const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffff));
+  const __m256d lim = _mm256_set1_pd(kFastLimit);
+  const __m256d tv = _mm256_set1_pd(t);
+  __m256d ok = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  __m256d ov = _mm256_setzero_pd();
+  __m256d a[kGroups] = {};
+  __m256d m[kGroups] = {};
+  __m256d mt[kGroups] = {};
+  __m256d q[kGroups] = {};
+  __m256d best = _mm256_setzero_pd();
+#pragma GCC unroll 4
+  for (std::size_t g = 0; g < groups; ++g) {
+    const std::size_t j = 4 * g;
+    __m256d v;
+    __m256d x;
+    if (j + 4 <= dof) {
+      v = _mm256_loadu_pd(dq + j);
+      x = _mm256_loadu_pd(f + j);
+    } else {
+      // Lanes below dof - j: a lane's mask is its sign bit.
+      const __m256i lane = _mm256_set_epi64x(3, 2, 1, 0);
+      const __m256i mask =
+          _mm256_cmpgt_epi64(_mm256_set1_epi64x(static_cast<long long>(dof - j)), lane);
+      v = _mm256_maskload_pd(dq + j, mask);
+      x = _mm256_maskload_pd(f + j, mask);
+    }
+    const __m256d c = _mm256_loadu_pd(c1 + j);
+    a[g] = _mm256_and_pd(x, abs_mask);
+    ok = _mm256_and_pd(ok, _mm256_and_pd(_mm256_cmp_pd(_mm256_and_pd(v, abs_mask), lim, _CMP_LE_OQ),
+                                         _mm256_cmp_pd(a[g], lim, _CMP_LE_OQ)));
+    ov = _mm256_or_pd(ov, _mm256_cmp_pd(a[g], c, _CMP_GT_OQ));
+    const __m256d r = _mm256_loadu_pd(rm + j);
+    const __m256d rises = _mm256_cmp_pd(a[g], r, _CMP_GT_OQ);
+    m[g] = _mm256_blendv_pd(r, a[g], rises);
+    mt[g] = _mm256_blendv_pd(_mm256_loadu_pd(rmt + j), tv, rises);
+    q[g] = _mm256_div_pd(m[g], c);
+    best = _mm256_max_pd(best, q[g]);
+  }
+  if (_mm256_movemask_pd(ok) != 0xf) return false;
+  // Every value within kFastLimit: quotients are >= 0 and not NaN, so max is exact in any order.
+  best = _mm256_max_pd(best, _mm256_permute2f128_pd(best, best, 1));
+  best = _mm256_max_pd(best, _mm256_permute_pd(best, 0b0101));
+  unsigned leaders = 0;
+  unsigned below = 0;
+#pragma GCC unroll 4
+  for (std::size_t g = 0; g < groups; ++g) {
+    leaders |= static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(q[g], best, _CMP_EQ_OQ)))
+               << (4 * g);
+    below |= static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(a[g], m[g], _CMP_LT_OQ)))
+             << (4 * g);
+  }
+  const unsigned lead = static_cast<unsigned>(__builtin_ctz(leaders));
+  if ((below >> lead) & 1u) return false;
+#pragma GCC unroll 4
+  for (std::size_t g = 0; g < groups; ++g) {
+    _mm256_storeu_pd(rm + 4 * g, m[g]);
+    _mm256_storeu_pd(rmt + 4 * g, mt[g]);
+  }
+  over = _mm256_movemask_pd(ov) != 0;
+  return true;
+}
+
+/// peak_rows() with peak_row4(): the same rows taken, the same state after them.
+template <typename Dof>
+[[gnu::target("avx2")]] inline std::size_t peak_rows4(const double* T, const double* V,
+                                                      const double* F, const double* c1, double* rm,
+                                                      double* rmt, std::size_t i, std::size_t n,
+                                                      double& tp, double& min_dt, double& t_over,
+                                                      Dof dof_value) noexcept {
+  const std::size_t dof = dof_value;
+  for (; i < n; ++i) {
+    const double t = T[i];
+    bool over = false;
+    if (!((std::fabs(t) <= 1.7976931348623157e308) & (t > tp)) ||
+        !peak_row4(V + i * dof, F + i * dof, c1, rm, rmt, t, dof_value, over))
+      break;
+    if (over) t_over = t;
+    min_dt = std::min(min_dt, t - tp);
+    tp = t;
+  }
+  return i;
 }
 
 }  // namespace dteach::recognizer::detail

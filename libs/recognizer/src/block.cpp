@@ -1,6 +1,7 @@
 // Recognizer::step_block: step() over rows in memory at the memory bound. Why it is exact is in
 // docs/recognizer.md, "Block path"; in short, a row that cannot change the phase changes only
-// the counters, t_prev, t_last_over and the s-window, and the window is read only when an idle
+// the counters, t_prev, t_last_over and the s-window (in the peak phases also a running
+// maximum), and the window is read only when an idle
 // row starts a candidate or a holdoff after a recognition waits for quiet, so the window's
 // updates for such rows are replayed (the same evict/push sequence) just before those reads.
 #include <algorithm>
@@ -46,8 +47,9 @@ template <typename Dof>
 std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend,
                              Dof dof_value) noexcept {
   State& st = state_;
-  // Every row moves a running maximum: straight back to step_impl.
-  if (st.phase == Phase::first_peak || st.phase == Phase::second_peak) return i;
+  if (st.phase == Phase::first_peak || st.phase == Phase::second_peak) {
+    return scan_peak(rows, i, pend, dof_value);
+  }
   const std::size_t n = rows.t.size();
   const std::size_t dof = dof_value;
   const double* T = rows.t.data();
@@ -187,16 +189,74 @@ std::size_t Recognizer::scan(const Rows& rows, std::size_t i, Pending& pend,
     }
     case Phase::first_peak:
     case Phase::second_peak:
-      break;  // returned at the top: every row moves a running maximum
+      break;  // returned at the top: scan_peak
   }
-  if (i > first) {
-    if (!pend.active) pend = Pending{true, first, st.t_prev, st.have_prev, st.count, false, kInf};
-    pend.min_dt = min_dt;
-    st.samples += i - first;
-    st.t_prev = tp;
-    st.have_prev = true;
-    st.t_last_over = t_over;
+  scanned(pend, first, i, tp, min_dt, t_over);
+  return i;
+}
+
+void Recognizer::scanned(Pending& pend, std::size_t first, std::size_t end, double t_prev,
+                         double min_dt, double t_last_over) noexcept {
+  if (end == first) return;
+  State& st = state_;
+  if (!pend.active) pend = Pending{true, first, st.t_prev, st.have_prev, st.count, false, kInf};
+  pend.min_dt = min_dt;
+  st.samples += end - first;
+  st.t_prev = t_prev;
+  st.have_prev = true;
+  st.t_last_over = t_last_over;
+}
+
+template <typename Dof>
+[[gnu::noinline]] std::size_t Recognizer::scan_peak(const Rows& rows, std::size_t i, Pending& pend,
+                                                    Dof dof_value) noexcept {
+  // Apart from scan() so that the idle scan's loop keeps its registers (with these loops in
+  // the same function GCC reloaded its constants in every chunk).
+  State& st = state_;
+  const std::size_t n = rows.t.size();
+  const std::size_t dof = dof_value;
+  const double* T = rows.t.data();
+  const double* V = rows.dq.data();
+  const double* F = rows.tau_ext.data();
+  const std::size_t first = i;
+  double tp = st.have_prev ? st.t_prev : -kInf;
+  double min_dt = pend.active ? pend.min_dt : kInf;
+  double t_over = st.t_last_over;
+  if (st.phase == Phase::first_peak) {
+    // Rows that only raise the running maxima, until the one that confirms the first peak
+    // (detail::peak_row): that row, and a row step() would skip or check, go to step_impl.
+    double* rm = st.run_max.data();
+    double* rmt = st.run_max_t.data();
+#if defined(DTEACH_HAVE_AVX2_KERNELS)
+    if (detail::use_avx2()) {
+      i = detail::peak_rows4(T, V, F, c1_pad_.data(), rm, rmt, i, n, tp, min_dt, t_over, dof_value);
+    } else
+#endif
+    {
+      i = detail::peak_rows(T, V, F, c1_pad_.data(), rm, rmt, i, n, tp, min_dt, t_over, dof_value);
+    }
+  } else {
+    // second_peak: rows while |f_k| does not fall (a fall decides the peak) and t2 is ahead;
+    // they raise exc_max, as advance() does, and nothing else.
+    const auto k = static_cast<std::size_t>(st.cand.joint);
+    const double t_p1 = st.cand.t_p1;
+    const double deadline = params_.t2 - kTimeEps;
+    for (; i < n; ++i) {
+      const double t = T[i];
+      const detail::RowFlags fl = detail::row_flags(V + i * dof, F + i * dof, c1_.data(), dof);
+      if (!(fl.within & (std::fabs(t) <= kMax) & (t > tp)) || t - t_p1 >= deadline) break;
+      const double a = std::fabs(F[i * dof + k]);
+      if (a < st.exc_max) break;
+      if (a > st.exc_max) {
+        st.exc_max = a;
+        st.exc_max_t = t;
+      }
+      if (fl.over) t_over = t;
+      min_dt = std::min(min_dt, t - tp);
+      tp = t;
+    }
   }
+  scanned(pend, first, i, tp, min_dt, t_over);
   return i;
 }
 

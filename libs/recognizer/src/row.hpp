@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+
+#include "dteach/core/types.hpp"
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -249,6 +251,63 @@ template <bool kSimd = kSse2>
     ok &= std::fabs(f[q]) <= limit[q];
   }
   return ok & (s < kFastSquares);
+}
+
+/// first_peak's work on one row (advance() with row_flags() before it), tentatively: with the
+/// row's |f_i| the running maxima rm (times rmt) would rise to max(rm_i, |f_i|), and the
+/// leader is the joint of the largest max_i / c1_i (ties: the lowest). When every value is
+/// within kFastLimit and the leader's |f| is not below its maximum (no peak confirmed), rm and
+/// rmt take this row, `over` says whether some |f_i| > c1_i, and the answer is true; otherwise
+/// nothing is written and the row is left to step() (false). The same comparisons and IEEE
+/// quotients as advance(), so the same maxima, times and leader.
+template <typename Dof>
+[[gnu::always_inline]] inline bool peak_row(const double* dq, const double* f, const double* c1,
+                                            double* rm, double* rmt, double t, Dof dof_value,
+                                            bool& over) noexcept {
+  const std::size_t dof = dof_value;
+  double af[kMaxJoints];
+  const RowFlags fl = row_flags(dq, f, c1, dof, af);
+  if (!fl.within) return false;
+  std::size_t lead = 0;
+  double best = 0.0;
+  for (std::size_t u = 0; u < dof; ++u) {
+    const double r = (af[u] > rm[u] ? af[u] : rm[u]) / c1[u];
+    if (u == 0 || r > best) {
+      best = r;
+      lead = u;
+    }
+  }
+  if (af[lead] < (af[lead] > rm[lead] ? af[lead] : rm[lead])) return false;
+  for (std::size_t u = 0; u < dof; ++u) {
+    if (af[u] > rm[u]) {
+      rm[u] = af[u];
+      rmt[u] = t;
+    }
+  }
+  over = fl.over;
+  return true;
+}
+
+/// first_peak's rows [i, n) through peak_row() while it takes them and their times are finite and
+/// increasing from tp (rows the block scan's `accepted` test passes): returns the first row not
+/// taken, with tp, min_dt (smallest interval) and t_over (last row over c1) following the rows
+/// taken, as the scan's `take` does.
+template <typename Dof>
+inline std::size_t peak_rows(const double* T, const double* V, const double* F, const double* c1,
+                             double* rm, double* rmt, std::size_t i, std::size_t n, double& tp,
+                             double& min_dt, double& t_over, Dof dof_value) noexcept {
+  const std::size_t dof = dof_value;
+  for (; i < n; ++i) {
+    const double t = T[i];
+    bool over = false;
+    if (!((std::fabs(t) <= 1.7976931348623157e308) & (t > tp)) ||
+        !peak_row(V + i * dof, F + i * dof, c1, rm, rmt, t, dof_value, over))
+      break;
+    if (over) t_over = t;
+    min_dt = std::min(min_dt, t - tp);
+    tp = t;
+  }
+  return i;
 }
 
 }  // namespace dteach::recognizer::detail

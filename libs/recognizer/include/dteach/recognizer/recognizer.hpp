@@ -239,6 +239,13 @@ class Recognizer {
   void step_rows(const Rows& rows, std::vector<Event>& events, Dof dof);
   template <typename Dof>
   std::size_t scan(const Rows& rows, std::size_t i, Pending& pend, Dof dof) noexcept;
+  /// scan() in first_peak and second_peak.
+  template <typename Dof>
+  std::size_t scan_peak(const Rows& rows, std::size_t i, Pending& pend, Dof dof) noexcept;
+  /// Rows [first, end) scanned: the counters, t_prev and t_last_over they leave, and the
+  /// pending window updates they add.
+  void scanned(Pending& pend, std::size_t first, std::size_t end, double t_prev, double min_dt,
+               double t_last_over) noexcept;
   /// The pending rows' s-window updates before row `end` (`dof`: a with_dof() type).
   template <typename Dof>
   void rebuild_window(const Rows& rows, const Pending& pend, std::size_t end, Dof dof) noexcept;
@@ -263,6 +270,8 @@ class Recognizer {
   Params params_;
   int dof_;
   std::array<double, kMaxJoints> c1_{};
+  /// c1_ with +inf beyond dof: the first-peak kernels' lanes past the last joint [Nm]
+  std::array<double, kMaxJoints> c1_pad_{};
   double e_v_rad_;
   /// Largest contribution of one window entry [kWindowQuantum]: a full window of them still sums
   /// within int64, whatever the input.
