@@ -170,6 +170,16 @@ execute_process(COMMAND ${DTEACH} synth signals --seed 1 -o=eq.h5 WORKING_DIRECT
 _dteach_expect_refusal("${rc}" "${e}" "-o=eq\\.h5: a short option takes its value after a space \\(-o eq\\.h5\\) or as --output=eq\\.h5; a value that really starts with '=' goes after a space \\(-o =eq\\.h5\\)\n$"
                        "synth signals -o=eq.h5")
 dteach_absent(${OUT}/=eq.h5 ${OUT}/eq.h5)
+# A request for help wins over that refusal, before or after it, as over CLI11's own errors: the
+# subcommand's help, exit 0, nothing written.
+foreach(order "-o=eq.h5;--help" "-h;-o=eq.h5")
+  execute_process(COMMAND ${DTEACH} synth signals --seed 1 ${order} WORKING_DIRECTORY ${OUT}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE o ERROR_VARIABLE e)
+  if(NOT rc EQUAL 0 OR NOT o MATCHES "-o,--output" OR NOT e STREQUAL "")
+    message(FATAL_ERROR "synth signals ${order}: want its help and exit 0, got exit ${rc}\n${o}${e}")
+  endif()
+  dteach_absent(${OUT}/=eq.h5 ${OUT}/eq.h5)
+endforeach()
 dteach_refused("-o=: a short option takes its value after a space \\(-o FILE\\)\n$"
                synth dataset --count 1 --seed 1 -o=)
 dteach_different_files(${OUT}/ds_default.h5 ${OUT}/ds_ranges.h5

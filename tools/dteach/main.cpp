@@ -17,10 +17,13 @@ namespace {
 /// option. Only an option of the subcommand being read that takes a value is split: a flag given
 /// "--force=" is the flag (CLI11's reading), and a name the subcommand does not know is left for
 /// CLI11 to refuse as it is. A short option written "-o=x" is refused (`refusal` set): CLI11 and
-/// getopt read its value as "=x", so the output would be a file named "=x".
+/// getopt read its value as "=x", so the output would be a file named "=x". A request for help
+/// (-h, --help) anywhere before "--" wins over that refusal, as it does over CLI11's own errors:
+/// help runs nothing.
 std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** argv,
                                        std::string& refusal) {
   std::vector<std::string> args{argv[0]};
+  bool help = false;
   const CLI::App* sub = &app;
   // The subcommand's option of that name if it takes a value, else null.
   const auto value_option = [&](const std::string& name) -> const CLI::Option* {
@@ -30,6 +33,7 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
   int i = 1;
   for (; i < argc && std::string_view(argv[i]) != "--"; ++i) {
     std::string a = argv[i];
+    help = help || a == "-h" || a == "--help";
     if (a.rfind('-', 0) != 0) {
       for (const CLI::App* next : sub->get_subcommands({})) {
         if (next->check_name(a)) sub = next;
@@ -42,7 +46,7 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
         continue;
       }
       a.push_back('=');
-    } else if (a.size() >= 3 && a[1] != '-' && a[2] == '=') {
+    } else if (a.size() >= 3 && a[1] != '-' && a[2] == '=' && refusal.empty()) {
       const std::string flag = a.substr(0, 2);
       if (const CLI::Option* opt = value_option(flag)) {
         const std::string value = a.substr(3);
@@ -54,11 +58,11 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
           refusal += "; a value that really starts with '=' goes after a space (" + flag + " =" +
                      value + ")";
         }
-        return args;
       }
     }
     args.push_back(std::move(a));
   }
+  if (help) refusal.clear();
   args.insert(args.end(), argv + i, argv + argc);
   return args;
 }
