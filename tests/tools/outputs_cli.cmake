@@ -137,9 +137,20 @@ foreach(option --interval --second-ratio)
 endforeach()
 # "--name=" is the option with an empty value, not the option taking the next argument as its
 # value (CLI11's own reading: the next option's name was then the value, and the error named
-# another option); an empty number is refused, not read as 0.
+# another option); an empty number is refused, not read as 0, and so is any other empty value,
+# never taken as the option not given: an empty --payload ran without one, --log= recognized
+# every log, --json= wrote no JSON.
 dteach_refused("synth dataset --second-ratio: '': expected LO,HI"
                synth dataset --count 1 --seed 1 --second-ratio= -o ${OUT}/neg.h5)
+dteach_refused("--payload: an empty value; expected M,X,Y,Z\\|PRESET\\|FILE \\(run with"
+               synth dataset --count 1 --seed 1 --payload= -o ${OUT}/neg.h5)
+dteach_refused("--log: an empty value; expected NAME \\(run with"
+               recognize ${SRC}/datasets/ci --log=)
+dteach_refused_empty("--json: an empty value; expected FILE\\|- \\(run with" --json
+                     score ${SRC}/datasets/ci)
+dteach_refused("--zero-offset: an empty value; expected none\\|start\\|standstill \\(run with"
+               recognize ${SRC}/datasets/ci --zero-offset=)
+dteach_refused_empty("PATH: an empty value \\(run with" "" recognize)
 dteach_refused("--count: an empty value is not a number"
                synth dataset --count= --seed 1 -o ${OUT}/neg.h5)
 dteach_refused_empty("--duration: an empty value is not a number"

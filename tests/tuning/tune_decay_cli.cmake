@@ -36,7 +36,7 @@ foreach(v -1 0 abc 1e400 0.05x)
   dteach_refused("--tau-r: '${v}' is not a positive number \\(run with" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml
                  --c2-mode decay --tau-r ${v})
 endforeach()
-dteach_refused("--tau-r: '' is not a positive number" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml
+dteach_refused("--tau-r: an empty value is not a number" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml
                --c2-mode decay --tau-r=)
 # --transmission only computes tau_r: with --tau-r it would be ignored.
 dteach_refused("tune --tau-r and --transmission: give one" tune ${OUT}/X.h5 -o ${OUT}/bad.yaml

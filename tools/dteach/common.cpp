@@ -51,21 +51,28 @@ CLI::Validator unsigned_integer() {
       "");
 }
 
-void refuse_empty_numbers(CLI::App& app) {
-  // The type names dteach gives number options, and CLI11's own for those given none.
+void refuse_empty_values(CLI::App& app) {
+  // The type names dteach gives number options, and CLI11's own for those given none: CLI11 reads
+  // an empty one as 0, so its refusal says what was expected.
   static const std::set<std::string> kNumbers = {"N",   "X",    "S",     "HZ",     "NM",     "K",
                                                  "INT", "UINT", "FLOAT", "NUMBER", "PER_MIN"};
   for (CLI::Option* opt : app.get_options()) {
+    if (opt->get_items_expected_min() == 0) continue;  // a flag: "--force=" is the flag
     // The type name as --help shows it, before the validators' descriptions ("S:POSITIVE").
     const std::string type = opt->get_type_name();
-    if (kNumbers.count(type.substr(0, type.find(':'))) == 0) continue;
-    opt->check(CLI::Validator(
-        [](std::string& s) -> std::string {
-          return s.empty() ? "an empty value is not a number" : std::string();
-        },
-        ""));
+    const std::string head = type.substr(0, type.find(':'));
+    // A range's own reading refuses "" in its words, with an example (parse_lo_hi; tune's
+    // --dip-range and --s-range).
+    if (head == "LO,HI") continue;
+    const std::string why = kNumbers.count(head) != 0
+                                ? "an empty value is not a number"
+                                : "an empty value" + (head.empty() ? "" : "; expected " + head);
+    // Ahead of the option's own checks and transforms, which would read "" as a file name or a
+    // mode and say so in their words (or take it as "none").
+    opt->transform(
+        CLI::Validator([why](std::string& s) { return s.empty() ? why : std::string(); }, ""));
   }
-  for (CLI::App* sub : app.get_subcommands({})) refuse_empty_numbers(*sub);
+  for (CLI::App* sub : app.get_subcommands({})) refuse_empty_values(*sub);
 }
 
 CLI::Validator positive_number() {

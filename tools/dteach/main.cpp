@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   dteach::cli::register_tune(app);
   dteach::cli::register_identify(app);
   dteach::cli::register_report(app);
-  dteach::cli::refuse_empty_numbers(app);
+  dteach::cli::refuse_empty_values(app);
   std::string refusal;
   std::vector<std::string> args = cli_arguments(app, argc, argv, refusal);
   if (!refusal.empty()) {

@@ -47,10 +47,10 @@ void write_stream(std::FILE* stream, std::string_view text);
 [[nodiscard]] CLI::Validator unsigned_integer();
 /// A finite number > 0 (CLI::PositiveNumber's message prints DBL_MAX in full).
 [[nodiscard]] CLI::Validator positive_number();
-/// Refuses an empty value ("--count ''" or "--count=") of every number option of `app` and its
-/// subcommands (those whose type name is a number's: N, X, S, HZ, ...), which CLI11 would read
-/// as 0. Call once every subcommand is registered.
-void refuse_empty_numbers(CLI::App& app);
+/// Refuses an empty value ("--count ''" or "--count=") of every option of `app` and its
+/// subcommands that takes one: CLI11 would read a number's as 0 and take an empty file name,
+/// log name or payload as none given. Call once every subcommand is registered.
+void refuse_empty_values(CLI::App& app);
 /// Check that a file to read exists ("File does not exist: X"), without CLI11's ":FILE" on the
 /// metavar.
 [[nodiscard]] CLI::Validator input_file();
