@@ -519,6 +519,15 @@ TEST_F(Cli, UsageErrorsAreOneLineAndExitTwo) {
   expect_error("inspect --no-such-flag x.csv", "--no-such-flag");
   expect_error("synth signals -o " + quote(file("x.h5")), "--seed");
   expect_error("no-such-subcommand", "no-such-subcommand");
+  // An option before the subcommand's name: CLI11 said "--seed is required" of the very option
+  // given; now the error names it and where it goes. Help still wins there.
+  expect_error("--seed 1 synth signals -o " + quote(file("x.h5")),
+               "--seed: an option goes after the subcommand it belongs to");
+  expect_error("-o=" + quote(file("x.h5")) + " synth signals --seed 1",
+               "an option goes after the subcommand");
+  const Outcome early_help = dteach("--seed 1 --help");
+  EXPECT_EQ(early_help.code, 0) << early_help.err;
+  EXPECT_NE(early_help.out.find("Subcommands:"), std::string::npos) << early_help.out;
   const Outcome help = dteach("score --help");
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("--params"), std::string::npos) << help.out;

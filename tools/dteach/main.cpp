@@ -17,7 +17,8 @@ namespace {
 /// option. Only an option of the subcommand being read that takes a value is split: a flag given
 /// "--force=" is the flag (CLI11's reading), and a name the subcommand does not know is left for
 /// CLI11 to refuse as it is. A short option written "-o=x" is refused (`refusal` set): CLI11 and
-/// getopt read its value as "=x", so the output would be a file named "=x". A request for help
+/// getopt read its value as "=x", so the output would be a file named "=x". An option before the
+/// subcommand's name is refused too (`refusal`), naming it. A request for help
 /// (-h, --help) anywhere before "--" wins over that refusal, as it does over CLI11's own errors:
 /// help runs nothing.
 std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** argv,
@@ -34,7 +35,13 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
   for (; i < argc && std::string_view(argv[i]) != "--"; ++i) {
     std::string a = argv[i];
     help = help || a == "-h" || a == "--help";
-    if (a.rfind('-', 0) != 0) {
+    if (sub == &app && a.rfind('-', 0) == 0 && a.size() > 1 && refusal.empty() &&
+        app.get_option_no_throw(a.substr(0, a.find('='))) == nullptr) {
+      // Before the subcommand CLI11 set the option aside and then said the subcommand's own
+      // "--seed" was "required", naming the very option given.
+      refusal = a + ": an option goes after the subcommand it belongs to (dteach SUBCOMMAND " + a +
+                " ...); before it only --help and --version";
+    } else if (a.rfind('-', 0) != 0) {
       for (const CLI::App* next : sub->get_subcommands({})) {
         if (next->check_name(a)) sub = next;
       }
