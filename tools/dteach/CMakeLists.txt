@@ -7,23 +7,26 @@ target_link_libraries(dteach PRIVATE dteach::log dteach::estimator dteach::recog
 dteach_warnings(dteach)
 # CLI11 is a large header every subcommand file parses: unity batches parse it once per batch.
 set_target_properties(dteach PROPERTIES UNITY_BUILD ${DTEACH_UNITY_BUILD})
-# `dteach --version`: the project version, plus `git describe` of the checkout at configure time
-# (absent from a source tarball).
-set(dteach_version ${PROJECT_VERSION})
+# `dteach --version`: the project version, plus `git describe` of the checkout as it is at build
+# time (version.cmake runs at every build and rewrites version.cpp only when the text changes).
 find_package(Git QUIET)
-if(Git_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
-                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE describe
-                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE describe_failed)
-  if(NOT describe_failed AND describe)
-    string(APPEND dteach_version " (${describe})")
-  endif()
-endif()
+set(dteach_version_cpp ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+add_custom_target(dteach_version
+  COMMAND ${CMAKE_COMMAND} -DVERSION=${PROJECT_VERSION} -DSRC=${PROJECT_SOURCE_DIR}
+          -DGIT=${GIT_EXECUTABLE} -DOUT=${dteach_version_cpp}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  BYPRODUCTS ${dteach_version_cpp}
+  COMMENT "dteach --version from git describe" VERBATIM)
+target_sources(dteach PRIVATE ${dteach_version_cpp})
+target_include_directories(dteach PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Its own small object: a new describe recompiles this file alone, not a unity batch.
+set_source_files_properties(${dteach_version_cpp} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+add_dependencies(dteach dteach_version)
 # The shipped data (calibration/, datasets/scenarios/; installed by the top-level CMakeLists.txt):
 # found relative to the executable once installed, so the prefix can move; the source tree is
 # the fallback of a binary run from its build tree.
 file(RELATIVE_PATH dteach_data_from_bindir ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_DATADIR}/dteach)
-target_compile_definitions(dteach PRIVATE DTEACH_VERSION="${dteach_version}"
+target_compile_definitions(dteach PRIVATE
   DTEACH_DATA_FROM_BINDIR="${dteach_data_from_bindir}" DTEACH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(TARGETS dteach RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

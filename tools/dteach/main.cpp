@@ -8,6 +8,7 @@
 #include "dteach/core/error.hpp"
 #include "dteach/core/interrupt.hpp"
 #include "subcommands.hpp"
+#include "version.hpp"
 
 namespace {
 /// The arguments as CLI11 should read them. CLI11 2.1 takes "--name=" (an equals sign with
@@ -80,7 +81,7 @@ int main(int argc, char** argv) {
   dteach::remove_temporaries_on_signal();
   CLI::App app{"dteach: direct-teaching toolkit (double-tap recognition, scoring, simulation)"};
   // The project version, and the commit it was built from when the sources are a git checkout.
-  app.set_version_flag("--version", std::string("dteach ") + DTEACH_VERSION);
+  app.set_version_flag("--version", std::string(dteach::cli::version()));
   app.require_subcommand(1);
   dteach::cli::register_inspect(app);
   dteach::cli::register_convert(app);

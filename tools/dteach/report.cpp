@@ -12,6 +12,7 @@
 #include "dteach/report/report.hpp"
 #include "output_plan.hpp"
 #include "subcommands.hpp"
+#include "version.hpp"
 
 namespace dteach::cli {
 
@@ -45,7 +46,7 @@ void run_report(const ReportArgs& args) {
     if (sets.per_state()) o.session_force_free = sets.force_free;
   }
   o.read = {.allow_nan = args.allow_nan, .columns = column_map(args.input, args.params_file)};
-  o.generator = std::string("dteach ") + DTEACH_VERSION;
+  o.generator = cli::version();
   o.validate();
   std::vector<report::Source> sources;
   std::vector<log::LogRef> refs;

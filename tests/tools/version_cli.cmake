@@ -1,0 +1,24 @@
+# `dteach --version` names the tree the binary was built from: the project version and, in a git
+# checkout, `git describe --always --dirty --tags` of it now (ctest runs after the build; before,
+# the describe was taken when CMake configured, so every later commit kept the old one). Without
+# a checkout, the project version alone.
+execute_process(COMMAND ${DTEACH} --version RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 0 OR NOT err STREQUAL "")
+  message(FATAL_ERROR "dteach --version: exit ${rc}, stderr '${err}'")
+endif()
+set(want "dteach ${VERSION}")
+find_package(Git QUIET)
+if(Git_FOUND AND EXISTS ${SRC}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
+                  WORKING_DIRECTORY ${SRC} OUTPUT_VARIABLE describe
+                  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE failed)
+  if(failed OR NOT describe)
+    message(FATAL_ERROR "git describe in ${SRC} failed (${failed})")
+  endif()
+  string(APPEND want " (${describe})")
+endif()
+if(NOT out STREQUAL "${want}\n")
+  message(FATAL_ERROR "dteach --version printed '${out}', want '${want}' (rebuild after a commit "
+                      "or an edit: the describe is taken at build time)")
+endif()
