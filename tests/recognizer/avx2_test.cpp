@@ -259,8 +259,6 @@ TEST(Avx2, AbsSum4BoundsTheExactSum) {
                               73);
 }
 
-#endif  // DTEACH_HAVE_AVX2_KERNELS
-
 [[gnu::target("avx2")]] bool peak4(const double* dq, const double* f, const double* c1, double* rm,
                                    double* rmt, double t, std::size_t dof, bool& over) {
   if (dof == 7) {
@@ -278,6 +276,8 @@ TEST(Avx2, PeakRow4FollowsAdvance) {
   }
   test::expect_peak_row_follows_advance(peak4, 73);
 }
+
+#endif  // DTEACH_HAVE_AVX2_KERNELS
 
 }  // namespace
 }  // namespace dteach::recognizer

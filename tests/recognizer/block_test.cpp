@@ -289,6 +289,57 @@ TEST(Block, EveryBlockSizeAroundTheChunkWidth) {
   EXPECT_GE(recognized, 3u);
 }
 
+// The peak scans (first_peak, second_peak) on what random values never give: |f| level with its
+// running maximum (tau_ext quantized to 0.25 Nm, so each tap's top is a plateau of equal
+// values: the peak's time is the plateau's first row; a scan that moved it on a level row fails
+// here), and rows far denser than the window hint inside the taps (every 50 us against a hint of
+// 250 us, so step()'s window merges while candidates run). The scans also pass their rows'
+// intervals to the replay's no-merge proof (merge_free); a peak row is over some c1, and every
+// read of the window comes s after the last such row, so no log has been found where a wrong
+// interval there would show.
+TEST(Block, PeakPlateausAndDenseRowsInThePeakPhases) {
+  RandomLog g;
+  g.dof = 7;
+  g.hint = 2.5e-4;
+  std::mt19937_64 rng(29);
+  auto u = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const std::initializer_list<double> centres = {0.3, 0.5, 1.1, 1.9, 2.12};
+  double t = 0.0;
+  while (t < 2.6) {
+    g.t.push_back(t);
+    const double tap = taps(t, centres);
+    for (std::size_t j = 0; j < 7; ++j) {
+      g.dq.push_back(0.001 * (u() - 0.5));
+      const double f = 0.05 * (u() - 0.5) + (j == 3 ? tap : 0.3 * tap);
+      g.f.push_back(0.25 * std::round(4.0 * f));
+    }
+    t += tap > 0.0 ? 5e-5 : 1e-3;
+  }
+  std::size_t recognized = 0;
+  std::size_t events = 0;
+  for (int mode = 0; mode < 2; ++mode) {
+    g.params = Params{};
+    if (mode == 1) {
+      g.params.c2_mode = C2Mode::decay;
+      g.params.a_min = 0.4;
+    }
+    for (const std::size_t block :
+         {std::size_t{1}, std::size_t{7}, std::size_t{64}, std::size_t{4096}, g.t.size()}) {
+      expect_block_equals_step(g, block, static_cast<std::uint64_t>(mode * 10000 + block));
+      if (HasFatalFailure()) return;
+    }
+    Recognizer r(g.params, 7, g.hint);
+    std::vector<Event> ev;
+    r.step_block({g.t, g.dq, g.f}, ev);
+    events += ev.size();
+    for (const Event& e : ev) recognized += e.recognized ? 1 : 0;
+    // The log does what the test is for: step()'s window merged rows.
+    EXPECT_GT(r.state().window_merges, 0u) << "mode " << mode;
+  }
+  EXPECT_GE(events, 6u);
+  EXPECT_GE(recognized, 2u);
+}
+
 // After a recognition the holdoff waits for quiet(); step_block first tries a bound that needs
 // no square roots (||x||_1 >= ||x||_2). Here the noise after the taps puts the zero-force
 // integral near e_f: with the bound under e_f (decided without the window), between the exact

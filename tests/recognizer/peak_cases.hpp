@@ -9,6 +9,7 @@
 // from 1 to 16; the row's values are followed by NaN, so a form that reads beyond them is caught.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -77,7 +78,9 @@ void expect_peak_row_follows_advance(Peak&& peak, std::uint64_t seed) {
         break;
       }
       case 1:
-        dq[j] = rng() % 2 == 0 ? 1e150 : -std::nextafter(1e150, kInf);
+        // At the fast limit (within) or just past it (not), on dq or on f.
+        (rng() % 2 == 0 ? dq : f)[j] =
+            (rng() % 2 == 0 ? 1 : -1) * (rng() % 2 == 0 ? 1e150 : std::nextafter(1e150, kInf));
         break;
       default:
         break;

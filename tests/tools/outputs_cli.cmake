@@ -151,6 +151,10 @@ dteach_refused_empty("--json: an empty value; expected FILE\\|- \\(run with" --j
 dteach_refused("--zero-offset: an empty value; expected none\\|start\\|standstill \\(run with"
                recognize ${SRC}/datasets/ci --zero-offset=)
 dteach_refused_empty("PATH: an empty value \\(run with" "" recognize)
+# The whole type name, colon and all; an option with CLI11's default name keeps its own words.
+dteach_refused("--compression: an empty value; expected none\\|deflate\\[:LEVEL\\]\\|lz4\\|zstd \\(run"
+               synth signals --seed 1 --compression= -o ${OUT}/neg.h5)
+dteach_refused("--loss:  ?not in \\{none,huber,cauchy\\}" identify ${SRC}/datasets/ci --loss=)
 dteach_refused("--count: an empty value is not a number"
                synth dataset --count= --seed 1 -o ${OUT}/neg.h5)
 dteach_refused_empty("--duration: an empty value is not a number"
@@ -189,6 +193,15 @@ foreach(order "-o=eq.h5;--help" "-h;-o=eq.h5")
   if(NOT rc EQUAL 0 OR NOT o MATCHES "-o,--output" OR NOT e STREQUAL "")
     message(FATAL_ERROR "synth signals ${order}: want its help and exit 0, got exit ${rc}\n${o}${e}")
   endif()
+  dteach_absent(${OUT}/=eq.h5 ${OUT}/eq.h5)
+endforeach()
+# But a "-h" that is an option's value (CLI11 takes it as the value, whatever it looks like) asks
+# for no help: the refusal stands (it was cleared, and "=eq.h5" written with logs named "-h_...").
+foreach(help -h --help)
+  execute_process(COMMAND ${DTEACH} synth dataset --count 1 --seed 1 --name ${help} -o=eq.h5
+                  WORKING_DIRECTORY ${OUT} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE e)
+  _dteach_expect_refusal("${rc}" "${e}" "-o=eq\\.h5: a short option takes its value after a space"
+                         "synth dataset --name ${help} -o=eq.h5")
   dteach_absent(${OUT}/=eq.h5 ${OUT}/eq.h5)
 endforeach()
 dteach_refused("-o=: a short option takes its value after a space \\(-o FILE\\)\n$"

@@ -58,19 +58,37 @@ void refuse_empty_values(CLI::App& app) {
                                                  "INT", "UINT", "FLOAT", "NUMBER", "PER_MIN"};
   for (CLI::Option* opt : app.get_options()) {
     if (opt->get_items_expected_min() == 0) continue;  // a flag: "--force=" is the flag
-    // The type name as --help shows it, before the validators' descriptions ("S:POSITIVE").
-    const std::string type = opt->get_type_name();
-    const std::string head = type.substr(0, type.find(':'));
+    // The type name as --help shows it, less the validators' descriptions CLI11 appends after a
+    // colon ("S:POSITIVE"; a colon inside a name, "deflate[:LEVEL]", stays).
+    std::string type = opt->get_type_name();
+    for (std::size_t c = type.rfind(':'); c != std::string::npos; c = type.rfind(':')) {
+      const std::string tail = type.substr(c + 1);
+      if (tail.empty() ||
+          tail.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ_") != std::string::npos)
+        break;
+      type.erase(c);
+    }
+    // What kind of value: the name before any colon ("TEXT:{none,huber}" is CLI11's TEXT).
+    const std::string kind = type.substr(0, type.find(':'));
     // A range's own reading refuses "" in its words, with an example (parse_lo_hi; tune's
     // --dip-range and --s-range).
-    if (head == "LO,HI") continue;
-    const std::string why = kNumbers.count(head) != 0
-                                ? "an empty value is not a number"
-                                : "an empty value" + (head.empty() ? "" : "; expected " + head);
-    // Ahead of the option's own checks and transforms, which would read "" as a file name or a
-    // mode and say so in their words (or take it as "none").
-    opt->transform(
-        CLI::Validator([why](std::string& s) { return s.empty() ? why : std::string(); }, ""));
+    if (kind == "LO,HI") continue;
+    std::string why = "an empty value";
+    if (kNumbers.count(kind) != 0) {
+      why += " is not a number";
+    } else if (!kind.empty() && kind != "TEXT") {
+      why += "; expected " + type;
+    }
+    CLI::Validator refuse([why](std::string& s) { return s.empty() ? why : std::string(); }, "");
+    if (kind == "TEXT") {
+      // CLI11's name for an option dteach gave none: its own checks (a list of choices) speak
+      // first, and say more than "an empty value".
+      opt->check(refuse);
+    } else {
+      // Ahead of the option's own checks and transforms, which would read "" as a file name or a
+      // mode and say so in their words (or take it as "none").
+      opt->transform(refuse);
+    }
   }
   for (CLI::App* sub : app.get_subcommands({})) refuse_empty_values(*sub);
 }

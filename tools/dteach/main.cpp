@@ -1,4 +1,5 @@
 // dteach: one binary, subcommands registered from one file each.
+#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -19,9 +20,10 @@ namespace {
 /// "--force=" is the flag (CLI11's reading), and a name the subcommand does not know is left for
 /// CLI11 to refuse as it is. A short option written "-o=x" is refused (`refusal` set): CLI11 and
 /// getopt read its value as "=x", so the output would be a file named "=x". An option before the
-/// subcommand's name is refused too (`refusal`), naming it. A request for help
-/// (-h, --help) anywhere before "--" wins over that refusal, as it does over CLI11's own errors:
-/// help runs nothing.
+/// subcommand's name is refused too (`refusal`), naming it. A request for help (-h, --help, not
+/// an option's value) anywhere before "--" wins over these refusals, as it does over a missing or
+/// unknown option: help runs nothing. (CLI11 checks values before help, so a bad value still is
+/// an error.)
 std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** argv,
                                        std::string& refusal) {
   std::vector<std::string> args{argv[0]};
@@ -32,10 +34,25 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
     const CLI::Option* opt = sub->get_option_no_throw(name);
     return opt != nullptr && opt->get_items_expected_min() > 0 ? opt : nullptr;
   };
+  // Values CLI11 still owes the last option read: it takes them whatever they look like, so a
+  // "-h" there is that option's value, not a request for help.
+  std::size_t owed = 0;
   int i = 1;
   for (; i < argc && std::string_view(argv[i]) != "--"; ++i) {
     std::string a = argv[i];
+    if (owed > 0) {
+      --owed;
+      args.push_back(std::move(a));
+      continue;
+    }
     help = help || a == "-h" || a == "--help";
+    // An option written alone ("--name", "-n") owes its values; "--name=v" and "-nv" carry one.
+    if (a.size() >= 2 && a[0] == '-' && a.find('=') == std::string::npos &&
+        (a[1] == '-' || a.size() == 2)) {
+      const CLI::Option* opt = sub->get_option_no_throw(a);
+      owed =
+          opt == nullptr ? 0 : static_cast<std::size_t>(std::max(0, opt->get_items_expected_min()));
+    }
     if (sub == &app && a.rfind('-', 0) == 0 && a.size() > 1 && refusal.empty() &&
         app.get_option_no_throw(a.substr(0, a.find('='))) == nullptr) {
       // Before the subcommand CLI11 set the option aside and then said the subcommand's own
