@@ -35,7 +35,9 @@ set_tests_properties(tools.compression_cli PROPERTIES LABELS tools)
 dteach_add_test(tools recognize_sets_cli DEPS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_tools_recognize_sets_cli PRIVATE DTEACH_EXE="$<TARGET_FILE:dteach>")
 add_dependencies(test_tools_recognize_sets_cli dteach)
+find_package(Git QUIET)
 add_test(NAME tools.version_cli
   COMMAND ${CMAKE_COMMAND} -DDTEACH=$<TARGET_FILE:dteach> -DSRC=${PROJECT_SOURCE_DIR}
-          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/version_cli.cmake)
+          -DVERSION=${PROJECT_VERSION} -DGIT=${GIT_EXECUTABLE}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/version_cli.cmake)
 set_tests_properties(tools.version_cli PROPERTIES LABELS tools)

@@ -525,6 +525,15 @@ TEST_F(Cli, UsageErrorsAreOneLineAndExitTwo) {
                "--seed: an option goes after the subcommand it belongs to");
   expect_error("-o=" + quote(file("x.h5")) + " synth signals --seed 1",
                "an option goes after the subcommand");
+  // One level down the same, naming the subcommands read so far.
+  expect_error("synth --seed 1 signals -o " + quote(file("x.h5")),
+               "--seed: an option goes after the subcommand it belongs to (dteach synth "
+               "SUBCOMMAND --seed ...); before it only --help");
+  // A misspelt subcommand is named as such, whatever follows it.
+  expect_error("recognise " + quote(file("x.h5")) + " --log x", "unknown subcommand 'recognise'");
+  const Outcome early_version = dteach("--seed 1 --version");
+  EXPECT_EQ(early_version.code, 0) << early_version.err;
+  EXPECT_EQ(early_version.out.rfind("dteach ", 0), 0u) << early_version.out;
   const Outcome early_help = dteach("--seed 1 --help");
   EXPECT_EQ(early_help.code, 0) << early_help.err;
   EXPECT_NE(early_help.out.find("Subcommands:"), std::string::npos) << early_help.out;

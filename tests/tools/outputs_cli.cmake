@@ -151,10 +151,13 @@ dteach_refused_empty("--json: an empty value; expected FILE\\|- \\(run with" --j
 dteach_refused("--zero-offset: an empty value; expected none\\|start\\|standstill \\(run with"
                recognize ${SRC}/datasets/ci --zero-offset=)
 dteach_refused_empty("PATH: an empty value \\(run with" "" recognize)
-# The whole type name, colon and all; an option with CLI11's default name keeps its own words.
+# The whole type name, colon and all; for an option with CLI11's default name, its choices.
 dteach_refused("--compression: an empty value; expected none\\|deflate\\[:LEVEL\\]\\|lz4\\|zstd \\(run"
                synth signals --seed 1 --compression= -o ${OUT}/neg.h5)
-dteach_refused("--loss:  ?not in \\{none,huber,cauchy\\}" identify ${SRC}/datasets/ci --loss=)
+dteach_refused("--loss: an empty value; expected one of \\{none,huber,cauchy\\} \\(run"
+               identify ${SRC}/datasets/ci --loss=)
+dteach_refused("--c2-mode: an empty value; expected constant\\|decay \\(run"
+               tune ${SRC}/datasets/ci --c2-mode= -o ${OUT}/neg.yaml)
 dteach_refused("--count: an empty value is not a number"
                synth dataset --count= --seed 1 -o ${OUT}/neg.h5)
 dteach_refused_empty("--duration: an empty value is not a number"
@@ -197,7 +200,8 @@ foreach(order "-o=eq.h5;--help" "-h;-o=eq.h5")
 endforeach()
 # But a "-h" that is an option's value (CLI11 takes it as the value, whatever it looks like) asks
 # for no help: the refusal stands (it was cleared, and "=eq.h5" written with logs named "-h_...").
-foreach(help -h --help)
+# Nor is a "--" there the end of the options (CLI11 reads -o=eq.h5 after it all the same).
+foreach(help -h --help --)
   execute_process(COMMAND ${DTEACH} synth dataset --count 1 --seed 1 --name ${help} -o=eq.h5
                   WORKING_DIRECTORY ${OUT} RESULT_VARIABLE rc OUTPUT_QUIET ERROR_VARIABLE e)
   _dteach_expect_refusal("${rc}" "${e}" "-o=eq\\.h5: a short option takes its value after a space"

@@ -8,15 +8,16 @@ if(NOT rc EQUAL 0 OR NOT err STREQUAL "")
   message(FATAL_ERROR "dteach --version: exit ${rc}, stderr '${err}'")
 endif()
 set(want "dteach ${VERSION}")
-find_package(Git QUIET)
-if(Git_FOUND AND EXISTS ${SRC}/.git)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
+# The git the build used (GIT, from CMake's cache), the way version.cmake asks it; one that
+# refuses the checkout gives no describe there either.
+if(GIT AND EXISTS ${SRC}/.git)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env GIT_OPTIONAL_LOCKS=0
+                          ${GIT} describe --always --dirty --tags
                   WORKING_DIRECTORY ${SRC} OUTPUT_VARIABLE describe
-                  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE failed)
-  if(failed OR NOT describe)
-    message(FATAL_ERROR "git describe in ${SRC} failed (${failed})")
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE failed)
+  if(NOT failed AND describe)
+    string(APPEND want " (${describe})")
   endif()
-  string(APPEND want " (${describe})")
 endif()
 if(NOT out STREQUAL "${want}\n")
   message(FATAL_ERROR "dteach --version printed '${out}', want '${want}' (rebuild after a commit "

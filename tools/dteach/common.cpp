@@ -59,36 +59,34 @@ void refuse_empty_values(CLI::App& app) {
   for (CLI::Option* opt : app.get_options()) {
     if (opt->get_items_expected_min() == 0) continue;  // a flag: "--force=" is the flag
     // The type name as --help shows it, less the validators' descriptions CLI11 appends after a
-    // colon ("S:POSITIVE"; a colon inside a name, "deflate[:LEVEL]", stays).
+    // colon: a name ("S:POSITIVE") or a set of choices ("TEXT:{none,huber}", kept in `choices`).
+    // A colon inside a name ("deflate[:LEVEL]") stays.
     std::string type = opt->get_type_name();
+    std::string choices;
     for (std::size_t c = type.rfind(':'); c != std::string::npos; c = type.rfind(':')) {
       const std::string tail = type.substr(c + 1);
-      if (tail.empty() ||
-          tail.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ_") != std::string::npos)
+      const bool set = tail.size() >= 2 && tail.front() == '{' && tail.back() == '}';
+      if (!set && (tail.empty() ||
+                   tail.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ_") != std::string::npos))
         break;
+      if (set) choices = tail;
       type.erase(c);
     }
-    // What kind of value: the name before any colon ("TEXT:{none,huber}" is CLI11's TEXT).
-    const std::string kind = type.substr(0, type.find(':'));
     // A range's own reading refuses "" in its words, with an example (parse_lo_hi; tune's
     // --dip-range and --s-range).
-    if (kind == "LO,HI") continue;
+    if (type == "LO,HI") continue;
     std::string why = "an empty value";
-    if (kNumbers.count(kind) != 0) {
+    if (kNumbers.count(type) != 0) {
       why += " is not a number";
-    } else if (!kind.empty() && kind != "TEXT") {
+    } else if (!type.empty() && type != "TEXT") {
       why += "; expected " + type;
+    } else if (!choices.empty()) {
+      why += "; expected one of " + choices;
     }
-    CLI::Validator refuse([why](std::string& s) { return s.empty() ? why : std::string(); }, "");
-    if (kind == "TEXT") {
-      // CLI11's name for an option dteach gave none: its own checks (a list of choices) speak
-      // first, and say more than "an empty value".
-      opt->check(refuse);
-    } else {
-      // Ahead of the option's own checks and transforms, which would read "" as a file name or a
-      // mode and say so in their words (or take it as "none").
-      opt->transform(refuse);
-    }
+    // Ahead of the option's own checks and transforms, which would read "" as a file name or a
+    // mode and say so in their words (or take it as "none").
+    opt->transform(
+        CLI::Validator([why](std::string& s) { return s.empty() ? why : std::string(); }, ""));
   }
   for (CLI::App* sub : app.get_subcommands({})) refuse_empty_values(*sub);
 }

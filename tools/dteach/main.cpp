@@ -12,6 +12,27 @@
 #include "version.hpp"
 
 namespace {
+/// True when a subcommand of `app`, at any depth, has an option called `name` ("--seed", "-o").
+bool option_below(const CLI::App& app, const std::string& name) {
+  for (const CLI::App* sub : app.get_subcommands({})) {
+    if (sub->get_option_no_throw(name) != nullptr || option_below(*sub, name)) return true;
+  }
+  return false;
+}
+
+/// `app`'s own options as they are written: "--help and --version".
+std::string own_options(const CLI::App& app) {
+  std::string names;
+  const std::vector<const CLI::Option*> opts = app.get_options();
+  for (std::size_t k = 0; k < opts.size(); ++k) {
+    const CLI::Option* o = opts[k];
+    const std::string n =
+        o->get_lnames().empty() ? "-" + o->get_snames().front() : "--" + o->get_lnames().front();
+    names += (k == 0 ? "" : (k + 1 == opts.size() ? " and " : ", ")) + n;
+  }
+  return names;
+}
+
 /// The arguments as CLI11 should read them. CLI11 2.1 takes "--name=" (an equals sign with
 /// nothing after it) for a bare "--name" and then swallows the next argument as its value, so a
 /// mistyped empty value surfaced as another option's error; "--name" "" hands the option its
@@ -29,40 +50,54 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
   std::vector<std::string> args{argv[0]};
   bool help = false;
   const CLI::App* sub = &app;
+  std::string path = "dteach";  // the subcommands read so far
+  // A word that names no subcommand where one is expected: CLI11's "unknown subcommand" follows,
+  // and an option after it is not "misplaced".
+  bool stray = false;
   // The subcommand's option of that name if it takes a value, else null.
   const auto value_option = [&](const std::string& name) -> const CLI::Option* {
     const CLI::Option* opt = sub->get_option_no_throw(name);
     return opt != nullptr && opt->get_items_expected_min() > 0 ? opt : nullptr;
   };
-  // Values CLI11 still owes the last option read: it takes them whatever they look like, so a
-  // "-h" there is that option's value, not a request for help.
+  // Values CLI11 still owes the last option read: it takes them whatever they look like ("-h",
+  // "--"), so such a word is that option's value, not a request for help or the end of options.
   std::size_t owed = 0;
   int i = 1;
-  for (; i < argc && std::string_view(argv[i]) != "--"; ++i) {
+  for (; i < argc; ++i) {
     std::string a = argv[i];
     if (owed > 0) {
       --owed;
       args.push_back(std::move(a));
       continue;
     }
-    help = help || a == "-h" || a == "--help";
+    if (a == "--") break;
+    help = help || a == "-h" || a == "--help" || (sub == &app && a == "--version");
+    const std::string name = a.substr(0, a.find('='));
     // An option written alone ("--name", "-n") owes its values; "--name=v" and "-nv" carry one.
-    if (a.size() >= 2 && a[0] == '-' && a.find('=') == std::string::npos &&
-        (a[1] == '-' || a.size() == 2)) {
+    if (a.size() >= 2 && a[0] == '-' && name.size() == a.size() && (a[1] == '-' || a.size() == 2)) {
       const CLI::Option* opt = sub->get_option_no_throw(a);
-      owed =
-          opt == nullptr ? 0 : static_cast<std::size_t>(std::max(0, opt->get_items_expected_min()));
+      owed = opt == nullptr
+                 ? 0
+                 : static_cast<std::size_t>(std::max(
+                       0, std::min(opt->get_type_size_min(), opt->get_items_expected_min())));
     }
-    if (sub == &app && a.rfind('-', 0) == 0 && a.size() > 1 && refusal.empty() &&
-        app.get_option_no_throw(a.substr(0, a.find('='))) == nullptr) {
-      // Before the subcommand CLI11 set the option aside and then said the subcommand's own
-      // "--seed" was "required", naming the very option given.
-      refusal = a + ": an option goes after the subcommand it belongs to (dteach SUBCOMMAND " + a +
-                " ...); before it only --help and --version";
+    if (a.size() > 1 && a[0] == '-' && refusal.empty() && !stray &&
+        !sub->get_subcommands({}).empty() && sub->get_option_no_throw(name) == nullptr &&
+        option_below(*sub, name)) {
+      // An option of a subcommand given before that subcommand's name: CLI11 set it aside and
+      // then said the subcommand's own "--seed" was "required", naming the very option given.
+      refusal = a + ": an option goes after the subcommand it belongs to (" + path +
+                " SUBCOMMAND " + a + " ...); before it only " + own_options(*sub);
     } else if (a.rfind('-', 0) != 0) {
+      bool named = false;
       for (const CLI::App* next : sub->get_subcommands({})) {
-        if (next->check_name(a)) sub = next;
+        if (next->check_name(a)) {
+          sub = next;
+          path += " " + next->get_name();
+          named = true;
+        }
       }
+      stray = stray || (!named && !sub->get_subcommands({}).empty());
     } else if (a.size() > 3 && a.rfind("--", 0) == 0 && a.find('=') == a.size() - 1) {
       a.pop_back();
       if (value_option(a) != nullptr) {
