@@ -229,11 +229,11 @@ template <typename Dof>
     double* rmt = st.run_max_t.data();
 #if defined(DTEACH_HAVE_AVX2_KERNELS)
     if (detail::use_avx2()) {
-      i = detail::peak_rows4(T, V, F, c1_pad_.data(), rm, rmt, i, n, tp, min_dt, t_over, dof_value);
+      i = detail::peak_rows4(T, V, F, c1_.data(), rm, rmt, i, n, tp, min_dt, t_over, dof_value);
     } else
 #endif
     {
-      i = detail::peak_rows(T, V, F, c1_pad_.data(), rm, rmt, i, n, tp, min_dt, t_over, dof_value);
+      i = detail::peak_rows(T, V, F, c1_.data(), rm, rmt, i, n, tp, min_dt, t_over, dof_value);
     }
   } else {
     // second_peak: rows while |f_k| does not fall (a fall decides the peak) and t2 is ahead;

@@ -39,9 +39,8 @@ Recognizer::Recognizer(Params params, int dof, double min_dt_hint)
                   " s needs a window of " + format_shortest(entries) + " entries, more than " +
                   format_shortest(kMaxWindowEntries) + "; shorten s or raise min_dt_hint");
   }
+  c1_.fill(std::numeric_limits<double>::infinity());
   for (int i = 0; i < dof_; ++i) c1_[static_cast<size_t>(i)] = params_.c1[static_cast<size_t>(i)];
-  c1_pad_.fill(std::numeric_limits<double>::infinity());
-  std::copy_n(c1_.begin(), dof_, c1_pad_.begin());
   const auto joints = static_cast<size_t>(dof_);
   for (size_t m = 0; m < joints * kScanRows; ++m)
     scan_limit_[m] = std::min(c1_[m % joints], detail::kFastLimit);

@@ -269,9 +269,8 @@ class Recognizer {
 
   Params params_;
   int dof_;
+  /// params_.c1, then +inf beyond dof (the first-peak kernels' lanes past the last joint) [Nm]
   std::array<double, kMaxJoints> c1_{};
-  /// c1_ with +inf beyond dof: the first-peak kernels' lanes past the last joint [Nm]
-  std::array<double, kMaxJoints> c1_pad_{};
   double e_v_rad_;
   /// Largest contribution of one window entry [kWindowQuantum]: a full window of them still sums
   /// within int64, whatever the input.
