@@ -71,7 +71,11 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
       continue;
     }
     if (a == "--") break;
-    help = help || a == "-h" || a == "--help" || (sub == &app && a == "--version");
+    // The help and version flags of the (sub)command being read, by CLI11's own names for them.
+    for (const CLI::Option* flag :
+         {sub->get_help_ptr(), sub->get_help_all_ptr(), sub->get_version_ptr()}) {
+      help = help || (flag != nullptr && flag->check_name(a));
+    }
     const std::string name = a.substr(0, a.find('='));
     // An option written alone ("--name", "-n") owes its values; "--name=v" and "-nv" carry one.
     if (a.size() >= 2 && a[0] == '-' && name.size() == a.size() && (a[1] == '-' || a.size() == 2)) {
