@@ -64,7 +64,7 @@ expect_error() {  # expect_error INPUT SUBSTRING [ARGS...]
   local input=$1 want=$2
   shift 2
   set +e
-  "$dteach" inspect "$input" "$@" > /dev/null 2> "$tmp/err"
+  timeout 60 "$dteach" inspect "$input" "$@" > /dev/null 2> "$tmp/err"  # a hang fails (rc 124)
   local rc=$?
   set -e
   [[ $rc == 2 ]] || fail "inspect $input: exit $rc, expected 2: $(cat "$tmp/err")"
@@ -77,6 +77,33 @@ expect_error "$b/compression.mcap" "chunk: unknown chunk compression 'brotli' (e
 expect_error "$b/schema.mcap" "does not match the declared type sensor_msgs/msg/JointState: field 3 is 'float32[] position', expected 'float64[] position'"
 expect_error "$b/nostorage" "bag '$b/nostorage': storage file '$b/nostorage/nostorage_0.mcap' named by metadata.yaml (relative_file_paths) does not exist"
 expect_error "$b/missingjoint.mcap" "JointState names lack the robot's joint panda_joint4"
+expect_error "$b/doublejoint.mcap" "JointState names give the robot's joint panda_joint2 twice (entries 0 and "
+# A receive time that is not INTEGER nanoseconds: sqlite converts it without a word (a REAL 1e30
+# became INT64_MAX, a log of 7.5e9 s; text that is not a number became 0).
+for value in 1e30 "'12 ns'"; do
+  rm -rf "$tmp/typed_db3" && cp -r "$s/bag_db3" "$tmp/typed_db3"
+  id=$($py - "$tmp/typed_db3/bag_db3_0.db3" "$value" <<'PY'
+import sqlite3, sys
+con = sqlite3.connect(sys.argv[1])
+(row,) = con.execute("SELECT m.id FROM messages m JOIN topics t ON m.topic_id = t.id "
+                     "WHERE t.name = '/joint_states' ORDER BY m.id LIMIT 1 OFFSET 5").fetchone()
+con.execute(f"UPDATE messages SET timestamp = {sys.argv[2]} WHERE id = ?", (row,))
+con.commit()
+print(row)
+PY
+)
+  kind=$([[ $value == 1e30 ]] && echo "a REAL" || echo "TEXT")
+  expect_error "$tmp/typed_db3" "messages row id $id: timestamp is $kind, expected INTEGER nanoseconds" --topic /joint_states --time receive
+done
+# A FIFO where a bag's metadata.yaml or storage file should be is refused, not opened (opening
+# it waited for a writer: the run hung).
+mkdir -p "$tmp/fifo_meta" "$tmp/fifo_store"
+cp "$s/bag_zstd/"*.mcap "$tmp/fifo_meta/"
+mkfifo "$tmp/fifo_meta/metadata.yaml"
+expect_error "$tmp/fifo_meta" "file '$tmp/fifo_meta/metadata.yaml': not a regular file"
+cp "$s/bag_zstd/metadata.yaml" "$tmp/fifo_store/"
+for f in "$s/bag_zstd/"*.mcap; do mkfifo "$tmp/fifo_store/$(basename "$f")"; done
+expect_error "$tmp/fifo_store" "named by metadata.yaml (relative_file_paths) is not a regular file"
 expect_error "$b/twotopics.mcap" "2 sensor_msgs/msg/JointState topics; choose one with --topic (candidates: '/joint_states'"
 expect_error "$s/bag_zstd" "no topic '/tf' in the bag (topics: '/franka_robot_state_broadcaster/robot_state' (franka_msgs/msg/FrankaState, 4001 messages)" --topic /tf
 

@@ -531,6 +531,14 @@ TEST_F(Cli, UsageErrorsAreOneLineAndExitTwo) {
                "SUBCOMMAND --seed ...); before it only --help");
   // A misspelt subcommand is named as such, whatever follows it.
   expect_error("recognise " + quote(file("x.h5")) + " --log x", "unknown subcommand 'recognise'");
+  // One level down too (it was "A subcommand is required", naming neither), and a command left
+  // without its subcommand lists them.
+  expect_error("synth signalz --seed 1",
+               "unknown subcommand 'signalz' of 'dteach synth' (expected one of: signals, "
+               "scenario, dataset, excitation)");
+  expect_error("synth",
+               "'dteach synth' needs a subcommand (one of: signals, scenario, dataset, "
+               "excitation)");
   const Outcome early_version = dteach("--seed 1 --version");
   EXPECT_EQ(early_version.code, 0) << early_version.err;
   EXPECT_EQ(early_version.out.rfind("dteach ", 0), 0u) << early_version.out;
@@ -540,6 +548,25 @@ TEST_F(Cli, UsageErrorsAreOneLineAndExitTwo) {
   const Outcome help = dteach("score --help");
   EXPECT_EQ(help.code, 0);
   EXPECT_NE(help.out.find("--params"), std::string::npos) << help.out;
+}
+
+TEST_F(Cli, WriterErrorsNameTheOutputNotItsTemporary) {
+  // CSV metadata cannot hold a line break: the CSV writer refuses it, on the temporary it
+  // writes; the message names the output the user asked for (it named ".nl.tmp-PID-N.csv").
+  JointLog log = make_log("run", 30);
+  log.meta.extra["operator"] = "two\nlines";
+  const fs::path h5 = file("nl.h5");
+  const std::vector<JointLog> logs{log};
+  write_hdf5(h5, logs);
+  const fs::path out = file("nl.csv");
+  expect_error("convert " + quote(h5) + " -o " + quote(out),
+               "file '" + out.string() + "', log 'run': metadata 'operator'");
+  const Outcome r = dteach("convert " + quote(h5) + " -o " + quote(out));
+  EXPECT_EQ(r.err.find(".tmp-"), std::string::npos) << r.err;
+  // estimate reads its logs into memory first; a log without tau_J is named with its file.
+  const fs::path a = csv(make_log("arm", 30));
+  expect_error("estimate " + quote(a) + " -o " + quote(file("e.h5")),
+               "file '" + a.string() + "', log 'arm': has no tau_J channel");
 }
 
 TEST_F(Cli, ConvertNeverOverwritesItsInput) {

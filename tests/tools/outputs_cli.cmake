@@ -110,6 +110,42 @@ dteach_refused("--seed: '-1' is not an unsigned integer" synth dataset --count 1
 dteach_refused("--seed: '-1' is not an unsigned integer" teach ${scenario} --seed -1 -o ${OUT}/neg)
 dteach_refused("--seed: '-1' is not an unsigned integer" tune ${OUT}/logs --seed -1 -o ${OUT}/neg.yaml)
 dteach_refused("--seed: '1e3' is not an unsigned integer" synth signals --seed 1e3 -o ${OUT}/neg.h5)
+# Whole numbers are decimal: CLI11 2.1 read "010" as octal 8 (a different seed, 8 logs for
+# 010), "0x10" as 16, and clamped a seed past 2^64 - 1 to it. Leading zeros are the decimal value.
+dteach_refused("--seed: '18446744073709551616' is out of range \\(0 to 18446744073709551615\\)"
+               synth signals --seed 18446744073709551616 -o ${OUT}/neg.h5)
+dteach_refused("--seed: '0x10' is not an unsigned integer \\(decimal digits, 0 or more\\)"
+               synth signals --seed 0x10 -o ${OUT}/neg.h5)
+dteach_refused("--logs: '0x2' is not an integer \\(decimal digits, a '-' before them allowed\\)"
+               synth signals --seed 1 --logs 0x2 -o ${OUT}/neg.h5)
+dteach_refused("--count: '99999999999' is out of range \\(-2147483648 to 2147483647\\)"
+               synth dataset --count 99999999999 --seed 1 -o ${OUT}/neg.h5)
+dteach_refused("--starts: '2\\.5' is not an integer" tune ${OUT}/logs --starts 2.5 -o ${OUT}/neg.yaml)
+set(sig synth signals --duration 60)
+dteach_run(${sig} --seed 10 --logs 2 -o ${OUT}/seed10.h5)
+dteach_run(${sig} --seed 010 --logs 02 -o ${OUT}/seed010.h5)
+dteach_run(${sig} --seed 8 --logs 2 -o ${OUT}/seed8.h5)
+dteach_same_files(${OUT}/seed10.h5 ${OUT}/seed010.h5 "synth signals --seed 010 --logs 02")
+dteach_different_files(${OUT}/seed8.h5 ${OUT}/seed010.h5 "synth signals --seed 010 against --seed 8")
+# A number option given text says so in dteach's words (CLI11's "Could not convert: ..." named no
+# expected form); a list option says it is one.
+dteach_refused("--duration: '1\\.5x' is not a number \\(run with"
+               synth signals --seed 1 --duration 1.5x -o ${OUT}/neg.h5)
+dteach_refused("--gain: '1,abc' is not a list of numbers separated by ',' \\(run with"
+               estimate ${log} --gain 1,abc -o ${OUT}/neg.h5)
+# A value given is checked, whatever it is: a negative or NaN double-tap weight was taken for the
+# option not given (its old sentinel), and the default mix generated.
+foreach(w -1 nan)
+  dteach_refused("dataset option locked\\.double_tap = ${w}: must be a finite number >= 0"
+                 synth dataset --count 1 --seed 1 --double-tap-weight ${w} -o ${OUT}/neg.h5)
+endforeach()
+# An option that does nothing in the run asked for is refused, not silently ignored.
+dteach_refused("replay --log: --seed is for the closed loop" replay --log ${log} -o ${OUT}/neg --seed 3)
+dteach_refused("--compression is for HDF5 outputs; this run writes CSV"
+               convert ${OUT}/seed10.h5 -o ${OUT}/neg.csv --log signals_000 --compression none)
+dteach_refused("--loss-scale applies to --loss huber or cauchy"
+               identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/neg.yaml --loss-scale 0.5)
+dteach_absent(${OUT}/neg.csv)
 foreach(t -3 0 two)
   dteach_refused("--threads: '${t}': expected a thread count >= 1 or 'auto'"
                  synth dataset --count 1 --seed 1 --threads ${t} -o ${OUT}/neg.h5)
@@ -213,6 +249,30 @@ dteach_refused("-o=: a short option takes its value after a space \\(-o FILE\\)\
 dteach_different_files(${OUT}/ds_default.h5 ${OUT}/ds_ranges.h5
                        "synth dataset with --interval and --second-ratio")
 dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)
+
+# A log file given twice (twice by name, by another spelling, through a link, or in a directory
+# given too) is refused, naming both: its logs were scored (or tuned on) twice, counted as more.
+dteach_refused("file '[^']*log\\.csv': given twice, by '[^']*log\\.csv' and by '[^']*log\\.csv': its logs would count twice"
+               score ${log} ${log})
+dteach_refused("file '[^']*logs/log\\.csv': given twice, by '[^']*logs' \\(directory\\) and by '[^']*logs/log\\.csv'"
+               score ${OUT}/logs ${OUT}/logs/log.csv)
+file(CREATE_LINK ${log} ${OUT}/log-link.csv SYMBOLIC)
+dteach_refused("given twice, by '[^']*log\\.csv' and by '[^']*log-link\\.csv'"
+               recognize ${log} ${OUT}/log-link.csv)
+dteach_refused("given twice" tune ${log} ${OUT}/logs/../log.csv -o ${OUT}/neg.yaml)
+# An output in a directory that does not exist is refused before any work, naming the option and
+# the directory (the write failed at the end, naming its temporary file twice over).
+dteach_refused("--json output '[^']*nodir/x\\.json': directory '[^']*nodir' does not exist\n$"
+               recognize ${log} --json ${OUT}/nodir/x.json)
+dteach_refused("--csv output '[^']*log\\.csv/x\\.csv': '[^']*log\\.csv' is not a directory\n$"
+               recognize ${log} --csv ${log}/x.csv)
+dteach_refused("output '[^']*nodir/x\\.h5': directory '[^']*nodir' does not exist\n$"
+               synth signals --seed 1 -o ${OUT}/nodir/x.h5)
+dteach_absent(${OUT}/nodir)
+# A writer's error names the output asked for, not its temporary (".x.tmp-PID-N.h5"; CSV and
+# estimate: cli_test.cpp, WriterErrorsNameTheOutputNotItsTemporary).
+dteach_refused("file '[^']*/neg\\.h5', log 'a/b': HDF5 writer: log name is not a valid HDF5 group name"
+               synth excitation --seed 1 --duration 5 --name a/b -o ${OUT}/neg.h5)
 
 # DTEACH_SIMD picks the block recognizer's kernels, never its results: the score report of
 # datasets/ci is the same bytes with the SSE2 forms as with the CPU's best; a value it does not

@@ -42,11 +42,28 @@ bool all_digits(const std::string& s) {
 }
 }  // namespace
 
-CLI::Validator unsigned_integer() {
+CLI::Validator whole_number(std::int64_t min, std::uint64_t max) {
   return CLI::Validator(
-      [](std::string& s) -> std::string {
-        if (all_digits(s)) return {};
-        return "'" + s + "' is not an unsigned integer (digits only, 0 or more)";
+      [min, max](std::string& s) -> std::string {
+        const bool negative = !s.empty() && s[0] == '-';
+        const std::string digits = s.substr(negative ? 1 : 0);
+        if (!all_digits(digits) || (negative && min >= 0)) {
+          return "'" + s + "' is not " +
+                 (min >= 0 ? std::string("an unsigned integer (decimal digits, 0 or more)")
+                           : std::string("an integer (decimal digits, a '-' before them allowed)"));
+        }
+        // The magnitude, saturating: anything past 2^64 - 1 is out of every range.
+        std::uint64_t mag = 0;
+        const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), mag);
+        const bool big = ec != std::errc() || ptr != digits.data() + digits.size();
+        const auto lowest = static_cast<std::uint64_t>(-(min + 1)) + 1;  // |min|, without overflow
+        if (big || (negative ? (min >= 0 || mag > lowest) : mag > max)) {
+          return "'" + s + "' is out of range (" + (min >= 0 ? "0" : std::to_string(min)) + " to " +
+                 std::to_string(max) + ")";
+        }
+        // Decimal with no leading zero, as CLI11 reads it (it takes "010" as octal 8).
+        s = (negative && mag != 0 ? "-" : "") + std::to_string(mag);
+        return {};
       },
       "");
 }
@@ -170,7 +187,9 @@ void add_params_options(CLI::App& cmd, std::string& file, std::vector<std::strin
 }
 
 CLI::Option* add_seed_option(CLI::App& cmd, std::uint64_t& seed, const std::string& help) {
-  return cmd.add_option("--seed", seed, help)->check(unsigned_integer())->type_name("N");
+  return cmd.add_option("--seed", seed, help)
+      ->transform(whole_number<std::uint64_t>())
+      ->type_name("N");
 }
 
 CLI::Option* add_compression_option(CLI::App& cmd, std::string& text) {

@@ -22,6 +22,7 @@ struct ConvertArgs {
   LogInputArgs log_input;
   bool force = false;
   std::string compression;  ///< --compression
+  const CLI::Option* compression_opt = nullptr;
   bool plain = false;
 };
 
@@ -37,6 +38,10 @@ void run_convert(const ConvertArgs& args) {
   options.plain = args.plain;
   options.hdf5 = hdf5_write_options(args.compression);
   const log::ConvertPlan plan = log::PlanConvert(options);
+  if (plan.to == log::Format::csv && args.compression_opt->count() > 0) {
+    throw ConfigError("--compression is for HDF5 outputs; this run writes CSV ('" + args.output +
+                      "'): drop it");
+  }
   std::vector<log::LogRef> refs;
   for (const auto& item : plan.items) refs.push_back(item.source);
   check_logs(refs, {.allow_nan = args.allow_nan, .columns = options.columns, .bag = options.bag},
@@ -55,7 +60,7 @@ void register_convert(CLI::App& app) {
       ->check(input_path());
   add_output_option(*sub, args->output,
                     "Output: *.h5 for CSV input; *.csv or a directory for HDF5 input", "FILE|DIR/");
-  add_compression_option(*sub, args->compression);
+  args->compression_opt = add_compression_option(*sub, args->compression);
   sub->add_option("--log", args->log, "Convert only the log with this name")->type_name("NAME");
   sub->add_flag("--allow-nan", args->allow_nan, "Accept NaN/Inf samples (kept as they are)");
   add_log_input_options(*sub, args->log_input);

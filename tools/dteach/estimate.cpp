@@ -88,7 +88,9 @@ void run_estimate(const EstimateArgs& args) {
                               .bag = bag_options(args.log_input, &m)};
   check_logs(log::list_logs(paths), read, args.log_input, &m);
   std::vector<log::JointLog> logs = log::read_logs(paths, read);
-  const estimator::LogsSummary s = estimator::estimate_logs(m, options, logs);
+  std::vector<std::string> files;  // read_logs reads list_logs' logs, in its order
+  for (const log::LogRef& r : refs) files.push_back(r.file.string());
+  const estimator::LogsSummary s = estimator::estimate_logs(m, options, logs, files);
   plan.stage_logs(args.output, logs);
   plan.commit("estimate: " + s.brief_report() + " -> " + args.output.string() + "\n" +
               model_note);

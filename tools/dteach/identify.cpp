@@ -87,6 +87,13 @@ identification::IdentifyOptions options(const IdentifyArgs& args, const std::str
            : args.loss == "cauchy" ? id::RobustLoss::cauchy
                                    : id::RobustLoss::none;
   o.loss_scale = args.loss_scale;
+  // The scale of no robust loss means nothing: given alone it would be silently ignored.
+  if (o.loss == id::RobustLoss::none &&
+      std::find(args.given.begin(), args.given.end(), "--loss-scale") != args.given.end()) {
+    throw ConfigError(
+        "--loss-scale applies to --loss huber or cauchy; with --loss none (the "
+        "default) there is no scale: give --loss too, or drop --loss-scale");
+  }
   o.recognizer_a = id::recognizer_a_of(init_text, "file '" + args.init.string() + "'");
   o.validate();
   return o;

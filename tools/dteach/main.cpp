@@ -130,6 +130,32 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
   args.insert(args.end(), argv + i, argv + argc);
   return args;
 }
+/// CLI11's "Could not convert: --tol = abc" (a number option given text: whole-number options
+/// have their own check) in dteach's words, naming the option and the value; any other message
+/// as it is.
+std::string conversion_message(const CLI::App& app, const CLI::ParseError& e) {
+  const std::string what = e.what();
+  const std::string prefix = "Could not convert: ";
+  const std::size_t eq = what.find(" = ");
+  if (dynamic_cast<const CLI::ConversionError*>(&e) == nullptr || what.rfind(prefix, 0) != 0 ||
+      eq == std::string::npos)
+    return what;
+  const std::string name = what.substr(prefix.size(), eq - prefix.size());
+  const std::string value = what.substr(eq + 3);
+  // A list option (--gain 1,2,...) says so.
+  bool list = false;
+  std::vector<const CLI::App*> apps = {&app};
+  while (!apps.empty()) {
+    const CLI::App* a = apps.back();
+    apps.pop_back();
+    if (const CLI::Option* opt = a->get_option_no_throw(name); opt != nullptr)
+      list = list || opt->get_items_expected_max() > 1;
+    for (const CLI::App* sub : a->get_subcommands({})) apps.push_back(sub);
+  }
+  return name + ": '" + value + "' is not " +
+         (list ? "a list of numbers separated by ','" : "a number");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -165,14 +191,35 @@ int main(int argc, char** argv) {
     // --help / --version print and exit 0; a usage error is one line and exit 2 like every
     // other bad input (CLI11's own codes, 101-127, would make scripts special-case them).
     if (e.get_exit_code() == 0) return app.exit(e);
-    if (app.get_subcommands().empty() && args.size() > 1 && args[1].rfind('-', 0) != 0) {
-      std::string known;
-      for (const CLI::App* sub : app.get_subcommands({})) known += (known.empty() ? "" : ", ") + sub->get_name();
-      std::fprintf(stderr, "dteach: error: unknown subcommand '%s' (expected one of: %s)\n",
-                   args[1].c_str(), known.c_str());
-      return 2;
+    // The command that wanted a subcommand: the last one named (`dteach synth bogus`), and
+    // the word after it, when that is not an option, is the misspelt one.
+    const CLI::App* cur = &app;
+    std::size_t at = 1;
+    std::string path = "dteach";
+    while (!cur->get_subcommands().empty() && at < args.size() &&
+           args[at] == cur->get_subcommands().front()->get_name()) {
+      cur = cur->get_subcommands().front();
+      path += " " + cur->get_name();
+      ++at;
     }
-    std::fprintf(stderr, "dteach: error: %s (run with --help for usage)\n", e.what());
+    if (cur->get_subcommands().empty() && !cur->get_subcommands({}).empty()) {
+      std::string known;
+      for (const CLI::App* sub : cur->get_subcommands({}))
+        known += (known.empty() ? "" : ", ") + sub->get_name();
+      if (at >= args.size()) {
+        std::fprintf(stderr, "dteach: error: '%s' needs a subcommand (one of: %s)\n", path.c_str(),
+                     known.c_str());
+        return 2;
+      }
+      if (args[at].rfind('-', 0) != 0) {
+        std::fprintf(stderr, "dteach: error: unknown subcommand '%s'%s (expected one of: %s)\n",
+                     args[at].c_str(), cur == &app ? "" : (" of '" + path + "'").c_str(),
+                     known.c_str());
+        return 2;
+      }
+    }
+    std::fprintf(stderr, "dteach: error: %s (run with --help for usage)\n",
+                 conversion_message(app, e).c_str());
     return 2;
   } catch (const dteach::cli::Exit& e) {
     return e.code;

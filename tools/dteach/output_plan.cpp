@@ -2,6 +2,7 @@
 #include "output_plan.hpp"
 
 #include <algorithm>
+#include <fstream>
 #include <utility>
 
 #include "dteach/core/error.hpp"
@@ -66,7 +67,22 @@ OutputPlan& OutputPlan::logs(std::span<const fs::path> paths) {
 }
 
 OutputPlan& OutputPlan::output(const fs::path& target, const std::string& option) {
-  if (!target.empty()) rule_.add_output(target, option);
+  if (target.empty()) return *this;
+  // Before any work, and naming the option: the write itself would fail only at the end, naming
+  // its temporary. The run's output directory (directory()) is created before the writes.
+  const fs::path parent = target.parent_path();
+  std::error_code ec;
+  const auto same_dir = [](const fs::path& a, const fs::path& b) {
+    return (a / "").lexically_normal() == (b / "").lexically_normal();
+  };
+  if (target != "-" && !parent.empty() && !fs::is_directory(parent, ec) &&
+      (dir_.empty() || !same_dir(parent, dir_))) {
+    throw IoError((option.empty() ? std::string() : option + " ") + "output '" + target.string() +
+                  "': " +
+                  (fs::exists(parent, ec) ? "'" + parent.string() + "' is not a directory"
+                                          : "directory '" + parent.string() + "' does not exist"));
+  }
+  rule_.add_output(target, option);
   return *this;
 }
 
@@ -113,7 +129,12 @@ void OutputPlan::stage_text(const fs::path& target, std::string text) {
   if (target == "-") {
     stdout_doc_ = std::move(text);
   } else {
-    write_text_file_atomic(stage(target), text);
+    // The set's temporary is the atomic step: written in place, renamed at commit().
+    const fs::path& temp = stage(target);
+    std::ofstream f(temp, std::ios::binary | std::ios::trunc);
+    f << text;
+    f.flush();
+    if (!f) throw IoError("cannot write '" + target.string() + "'");
   }
 }
 
@@ -125,7 +146,12 @@ void OutputPlan::stage_logs(const fs::path& target, std::span<const log::JointLo
     }
     log::stage_csv(set(), target, logs.front());
   } else {
-    log::write_hdf5(stage(target), logs, hdf5_);
+    const fs::path& temp = stage(target);
+    try {
+      log::write_hdf5(temp, logs, hdf5_);
+    } catch (const Error& e) {
+      rethrow_for_target(e, temp, target);
+    }
   }
 }
 

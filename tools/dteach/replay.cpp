@@ -111,6 +111,10 @@ void run_audit(const ReplayArgs& a) {
   if (!a.realism.empty())
     throw ConfigError("replay --log: --realism is for the closed loop (a recorded session has "
                       "its own plant)");
+  if (a.seed_opt->count() > 0)
+    throw ConfigError(
+        "replay --log: --seed is for the closed loop (it replaces the scenario's "
+        "seed; a recorded session draws nothing); drop it");
   if (!a.model.calibration.empty())
     throw ConfigError(
         "replay --log: --calibration / --urdf are for the closed loop (the audit "
@@ -217,6 +221,7 @@ void register_replay(CLI::App& app) {
   cmd->add_option("--via-points", args->via_points,
                   "Via-point mode: use this many points (2: start and end, the paper's "
                   "single-point positioning; 0: all)")
+      ->transform(whole_number<int>())
       ->type_name("N")
       ->capture_default_str();
   cmd->add_flag("--start-at-end", args->start_at_end,

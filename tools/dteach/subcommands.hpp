@@ -3,9 +3,11 @@
 /// A callback reports failures by throwing dteach::Error (printed by main as one line, exit 2)
 /// or by calling exit_with(code) for a deliberate non-zero exit (e.g. a failed score threshold).
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <initializer_list>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -42,9 +44,17 @@ void write_stream(std::FILE* stream, std::string_view text);
 // where the variable is a placeholder); a description says "default: ..." only for what an absent
 // option means when that is not a value ("default: the paper's Table 2").
 
-/// Check of an unsigned option (seeds): refuses a sign, which CLI11 2.1 would wrap (-1 became
-/// 18446744073709551615). Its message names the option and the value.
-[[nodiscard]] CLI::Validator unsigned_integer();
+/// Check of a whole-number option into [min, max]: decimal digits, a '-' before them only when
+/// min < 0, and rewritten without leading zeros. CLI11 2.1 reads integers with strtoll base 0:
+/// "010" became 8 and "0x10" 16, a seed past 2^64 - 1 was clamped to it and -1 wrapped to it.
+/// Its message names the value and what was expected; CLI11 adds the option.
+[[nodiscard]] CLI::Validator whole_number(std::int64_t min, std::uint64_t max);
+/// whole_number() over the range of T.
+template <class T>
+[[nodiscard]] CLI::Validator whole_number() {
+  return whole_number(static_cast<std::int64_t>(std::numeric_limits<T>::min()),
+                      static_cast<std::uint64_t>(std::numeric_limits<T>::max()));
+}
 /// A finite number > 0 (CLI::PositiveNumber's message prints DBL_MAX in full).
 [[nodiscard]] CLI::Validator positive_number();
 /// Refuses an empty value ("--count ''" or "--count=") of every option of `app` and its
@@ -79,7 +89,7 @@ CLI::Option* add_json_option(CLI::App& cmd, std::string& target, const std::stri
 /// KEY=VALUE` (overrides, in order), as recognizer_params() reads them.
 void add_params_options(CLI::App& cmd, std::string& file, std::vector<std::string>& sets,
                         const std::string& defaults);
-/// `--seed N`: checked by unsigned_integer().
+/// `--seed N`: checked by whole_number().
 CLI::Option* add_seed_option(CLI::App& cmd, std::uint64_t& seed, const std::string& help);
 
 /// Adds `--compression none|deflate[:LEVEL]|lz4|zstd` (how HDF5 outputs are compressed) to `cmd`

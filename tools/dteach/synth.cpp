@@ -148,6 +148,7 @@ void register_synth(CLI::App& app) {
   // The defaults shown are the generator's; the flags override a --config file only when given.
   const sim::SignalOptions d;
   args->logs_opt = sig->add_option("--logs", args->logs, "Number of logs")
+                       ->transform(whole_number<int>())
                        ->type_name("N")
                        ->default_str(std::to_string(d.logs));
   args->duration_opt = sig->add_option("--duration", args->duration_s, "Length of each log [s]")

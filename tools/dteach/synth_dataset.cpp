@@ -33,7 +33,8 @@ struct DatasetArgs {
   RangeOption second_ratio;  ///< [-]
   std::string name = "sim";
   std::string output;
-  double double_tap_weight = -1.0;  // < 0: the default mix
+  double double_tap_weight = 0.0;
+  const CLI::Option* double_tap_weight_opt = nullptr;  ///< not given: the default mix
   bool scoring_channels = false;
   bool progress = false;
   bool force = false;
@@ -51,7 +52,8 @@ void run_dataset(const DatasetArgs& a) {
   o.threads = thread_count(a.threads);
   o.name = a.name;
   o.all_channels = !a.scoring_channels;
-  if (a.double_tap_weight >= 0.0)
+  // Any value given, checked by DatasetOptions::validate() (no sentinel a value could hit).
+  if (a.double_tap_weight_opt->count() > 0)
     o.locked.double_tap = o.force_free.double_tap = a.double_tap_weight;
   // The default is the example (order and bounds are DatasetOptions::validate()'s).
   a.interval.apply("synth dataset", format_range(o.interval.range), o.interval.range);
@@ -96,7 +98,10 @@ void register_synth_dataset(CLI::App& synth) {
   // A pair is shown as it is typed (LO,HI=0.1,0.3) and read by RangeOption, so a bad one (an
   // empty one too) is refused naming the command and the option, as `synth signals` does.
   const sim::DatasetOptions d;
-  cmd->add_option("--count", a->count, "Number of scenarios (= logs)")->required()->type_name("N");
+  cmd->add_option("--count", a->count, "Number of scenarios (= logs)")
+      ->transform(whole_number<int>())
+      ->required()
+      ->type_name("N");
   add_seed_option(*cmd, a->seed, "Random seed; the same seed gives the same samples and labels")
       ->required();
   cmd->add_option("--duration", a->duration_s, "Length of each scenario [s]")
@@ -109,12 +114,14 @@ void register_synth_dataset(CLI::App& synth) {
                    "Double-tap peak-to-peak interval, drawn uniformly from LO,HI [s]");
   add_range_option(*cmd, "--second-ratio", a->second_ratio, d.second_ratio,
                    "Second tap's peak / first's of a double tap, drawn uniformly from LO,HI [-]");
-  cmd->add_option("--double-tap-weight", a->double_tap_weight,
-                  "Relative weight of double taps in both stretches (the other events' weights: "
-                  "locked single tap 2, push 1.5, squeeze 0.5, collision 1; force-free single tap "
-                  "1, teaching 3.5, release 1)")
-      ->type_name("X")
-      ->default_str(format_shortest(d.locked.double_tap));
+  a->double_tap_weight_opt =
+      cmd->add_option(
+             "--double-tap-weight", a->double_tap_weight,
+             "Relative weight of double taps in both stretches (the other events' weights: "
+             "locked single tap 2, push 1.5, squeeze 0.5, collision 1; force-free single tap "
+             "1, teaching 3.5, release 1)")
+          ->type_name("X")
+          ->default_str(format_shortest(d.locked.double_tap));
   cmd->add_option("--name", a->name, "Log name prefix: <name>_000000, ...")
       ->type_name("NAME")
       ->capture_default_str();

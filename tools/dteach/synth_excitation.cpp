@@ -68,12 +68,14 @@ void register_synth_excitation(CLI::App& synth) {
       ->type_name("HZ")
       ->capture_default_str();
   sub->add_option("--harmonics", o.harmonics, "Harmonics per joint")
+      ->transform(whole_number<int>())
       ->type_name("N")
       ->capture_default_str();
   sub->add_option("--rate", o.log_rate_hz, "Log rate [Hz] (divides 1000)")
       ->type_name("HZ")
       ->capture_default_str();
   sub->add_option("--taps", o.taps, "Taps on the held arm after the motion (elasticity)")
+      ->transform(whole_number<int>())
       ->type_name("N")
       ->capture_default_str();
   sub->add_option("--noise-scale", o.noise_scale, "Torque-sensor noise x the calibration's")

@@ -131,10 +131,11 @@ void register_teach(CLI::App& app) {
                                    "Lock after this long without teaching force [s] (0 = off)")
                        ->type_name("S")
                        ->default_str(format_shortest(d.idle_timeout_s));
-  args->median_opt = cmd->add_option("--median-window", args->median_window,
-                                     "Median filter window [samples, odd]")
-                         ->type_name("N")
-                         ->default_str(std::to_string(d.median_window));
+  args->median_opt =
+      cmd->add_option("--median-window", args->median_window, "Median filter window [samples, odd]")
+          ->transform(whole_number<int>())
+          ->type_name("N")
+          ->default_str(std::to_string(d.median_window));
   cmd->add_option("--host-hz", args->host_hz, "Host (behaviour) rate [Hz] (the paper's link)")
       ->type_name("HZ")
       ->capture_default_str();

@@ -250,6 +250,7 @@ void register_tune(CLI::App& app) {
       ->type_name("X")
       ->capture_default_str();
   sub->add_option("--starts", args->starts, "Optimisation starts (the prior, then random)")
+      ->transform(whole_number<int>())
       ->type_name("N")
       ->capture_default_str();
   sub->add_flag("--compare-search", args->compare_search,
@@ -258,9 +259,11 @@ void register_tune(CLI::App& app) {
       ->type_name("grid|random")
       ->capture_default_str();
   sub->add_option("--search-levels", args->search_levels, "Grid values per free group")
+      ->transform(whole_number<int>())
       ->type_name("N")
       ->capture_default_str();
   sub->add_option("--search-samples", args->search_samples, "Random search draws")
+      ->transform(whole_number<int>())
       ->type_name("N")
       ->capture_default_str();
   sub->add_flag("--force", args->force,

@@ -130,12 +130,29 @@ void write_text_file_atomic(const fs::path& target, const std::string& text) {
   AtomicOutput out(target);
   {
     std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
-    if (!f) throw IoError("cannot open '" + out.temp_path().string() + "' for writing");
+    if (!f) {
+      throw IoError("cannot write '" + target.string() + "' (cannot create its temporary '" +
+                    out.temp_path().filename().string() + "' beside it)");
+    }
     f << text;
     f.flush();
     if (!f) throw IoError("cannot write '" + target.string() + "'");
   }
   out.commit();
+}
+
+void rethrow_for_target(const Error& e, const fs::path& temp, const fs::path& target) {
+  std::string m = e.what();
+  const std::string from = temp.string();
+  const std::string to = target.string();
+  for (std::size_t at = m.find(from); !from.empty() && at != std::string::npos;
+       at = m.find(from, at + to.size())) {
+    m.replace(at, from.size(), to);
+  }
+  if (dynamic_cast<const InputError*>(&e) != nullptr) throw InputError(m);
+  if (dynamic_cast<const ConfigError*>(&e) != nullptr) throw ConfigError(m);
+  if (dynamic_cast<const IoError*>(&e) != nullptr) throw IoError(m);
+  throw Error(m);
 }
 
 OutputSet::OutputSet(std::filesystem::path dir) : dir_(std::move(dir)) {

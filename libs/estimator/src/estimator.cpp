@@ -325,8 +325,9 @@ const JointVector& MidpointMomentumObserver::step(double t, const JointVector& d
 
 // ---------------------------------------------------------------- logs
 
-void estimate_log(const model::RobotModel& m, const Options& options, log::JointLog& lg) {
-  const Where where{.file = "", .log = lg.meta.name, .row = -1, .column = ""};
+void estimate_log(const model::RobotModel& m, const Options& options, log::JointLog& lg,
+                  const std::string& file) {
+  const Where where{.file = file, .log = lg.meta.name, .row = -1, .column = ""};
   if (!lg.layout.has_channel(log::Channel::tau_J)) {
     throw InputError(context_message(
         where, "has no tau_J channel; estimating tau_ext needs measured joint torques"));
@@ -383,14 +384,19 @@ std::string LogsSummary::brief_report() const {
 }
 
 LogsSummary estimate_logs(const model::RobotModel& m, const Options& options,
-                          std::vector<log::JointLog>& logs) {
+                          std::vector<log::JointLog>& logs, std::span<const std::string> files) {
+  if (!files.empty() && files.size() != logs.size()) {
+    throw ConfigError("estimate_logs: " + std::to_string(files.size()) + " file names for " +
+                      std::to_string(logs.size()) + " logs");
+  }
   LogsSummary s;
-  for (log::JointLog& lg : logs) {
+  for (std::size_t k = 0; k < logs.size(); ++k) {
+    log::JointLog& lg = logs[k];
     if (log::is_motor_log(lg.meta)) {
       s.copied.push_back(lg.meta.name);
       continue;
     }
-    estimate_log(m, options, lg);
+    estimate_log(m, options, lg, files.empty() ? std::string() : files[k]);
     s.estimated.push_back(lg.meta.name);
     s.samples += lg.size();
     if (s.estimator.empty()) s.estimator = lg.meta.extra.at("tau_ext_estimator");

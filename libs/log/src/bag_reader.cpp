@@ -36,6 +36,10 @@ struct BagFiles {
 };
 
 std::string read_text(const fs::path& p) {
+  // Checked first: opening a FIFO waits for a writer (the run hung).
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec))
+    throw InputError("file '" + p.string() + "': not a regular file");
   std::FILE* f = std::fopen(p.c_str(), "rb");
   if (!f) throw InputError("file '" + p.string() + "': cannot be opened");
   std::string s;
@@ -108,6 +112,10 @@ BagFiles bag_files(const fs::path& bag) {
     if (!fs::exists(p, ec)) {
       throw InputError("bag '" + bag.string() + "': storage file '" + p.string() +
                        "' named by metadata.yaml (relative_file_paths) does not exist");
+    }
+    if (!fs::is_regular_file(p, ec)) {
+      throw InputError("bag '" + bag.string() + "': storage file '" + p.string() +
+                       "' named by metadata.yaml (relative_file_paths) is not a regular file");
     }
     out.files.push_back(p);
   }

@@ -183,6 +183,13 @@ void Decoder::map_names(const std::vector<std::string_view>& names) {
       continue;
     }
     index_[j] = static_cast<std::size_t>(it - names.begin());
+    // A name given twice has two values: taking the first would be a guess.
+    if (const auto again = std::find(it + 1, names.end(), joints_[j]); again != names.end()) {
+      throw Mismatch("JointState names give the robot's joint " + joints_[j] + " twice (entries " +
+                     std::to_string(index_[j]) + " and " +
+                     std::to_string(static_cast<std::size_t>(again - names.begin())) +
+                     ", 0-based)");
+    }
   }
   if (n_missing > 0) {
     std::string have;

@@ -62,9 +62,7 @@ class SqliteSource final : public Source {
     }
     if (r != SQLITE_ROW) fail(std::string("reading the messages table: ") + sqlite3_errmsg(db_.get()));
     row_id_ = sqlite3_column_int64(stmt_.get(), 0);
-    const sqlite3_int64 ts = sqlite3_column_int64(stmt_.get(), 1);
-    if (ts < 0) fail("messages row id " + std::to_string(row_id_) + ": timestamp " + std::to_string(ts) + " is negative");
-    m.log_time = static_cast<std::uint64_t>(ts);
+    m.log_time = timestamp(stmt_.get(), 1, row_id_);
     const void* blob = sqlite3_column_blob(stmt_.get(), 2);
     const int n = sqlite3_column_bytes(stmt_.get(), 2);
     m.data = {static_cast<const std::uint8_t*>(blob), static_cast<std::size_t>(n)};
@@ -82,19 +80,39 @@ class SqliteSource final : public Source {
       const int r = sqlite3_step(st.get());
       if (r == SQLITE_DONE) return false;
       if (r != SQLITE_ROW) fail(std::string("reading the messages table: ") + sqlite3_errmsg(db_.get()));
-      time = static_cast<std::uint64_t>(sqlite3_column_int64(st.get(), 0));
+      time = timestamp(st.get(), 0, sqlite3_column_int64(st.get(), 2));
       const auto* b = static_cast<const std::uint8_t*>(sqlite3_column_blob(st.get(), 1));
       data.assign(b, b + sqlite3_column_bytes(st.get(), 1));
       return true;
     };
-    return one("SELECT timestamp, data FROM messages WHERE topic_id = ?1 ORDER BY timestamp, id LIMIT 1",
+    return one("SELECT timestamp, data, id FROM messages WHERE topic_id = ?1 ORDER BY timestamp, "
+               "id "
+               "LIMIT 1",
                first, first_time) &&
-           one("SELECT timestamp, data FROM messages WHERE topic_id = ?1 "
+           one("SELECT timestamp, data, id FROM messages WHERE topic_id = ?1 "
                "ORDER BY timestamp DESC, id DESC LIMIT 1",
                last, last_time);
   }
 
  private:
+  /// Column `col` of the row: rosbag2's receive time, INTEGER nanoseconds >= 0. sqlite converts
+  /// any other type without a word (a REAL 1e30 became INT64_MAX, text 0), so it is refused.
+  [[nodiscard]] std::uint64_t timestamp(sqlite3_stmt* st, int col, sqlite3_int64 id) const {
+    const std::string row = "messages row id " + std::to_string(id) + ": timestamp ";
+    const int type = sqlite3_column_type(st, col);
+    if (type != SQLITE_INTEGER) {
+      fail(row + "is " +
+           (type == SQLITE_FLOAT  ? std::string("a REAL")
+            : type == SQLITE_TEXT ? std::string("TEXT")
+            : type == SQLITE_NULL ? std::string("NULL")
+                                  : std::string("a BLOB")) +
+           ", expected INTEGER nanoseconds");
+    }
+    const sqlite3_int64 ts = sqlite3_column_int64(st, col);
+    if (ts < 0) fail(row + std::to_string(ts) + " is negative");
+    return static_cast<std::uint64_t>(ts);
+  }
+
   struct CloseDb {
     void operator()(sqlite3* db) const noexcept { sqlite3_close(db); }
   };

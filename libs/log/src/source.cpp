@@ -1,6 +1,7 @@
 // Format-independent entry points: format detection, dataset listing, whole-log loading.
 #include <algorithm>
 #include <fstream>
+#include <map>
 
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/log/io.hpp"
@@ -58,7 +59,9 @@ Format detect_format(const fs::path& file) {
 
 std::vector<fs::path> list_log_files(std::span<const fs::path> paths) {
   std::vector<fs::path> out;
-  for (const auto& given : paths) {
+  std::vector<std::size_t> from;  // out[k] came from paths[from[k]]
+  for (std::size_t g = 0; g < paths.size(); from.resize(out.size(), g), ++g) {
+    const fs::path& given = paths[g];
     const fs::path p = without_trailing_separator(given);
     std::error_code ec;
     if (detail::is_bag_directory(p)) {
@@ -86,6 +89,24 @@ std::vector<fs::path> list_log_files(std::span<const fs::path> paths) {
       out.insert(out.end(), files.begin(), files.end());
     } else {
       out.push_back(p);
+    }
+  }
+  // A file given twice (or given and in a directory given, or through a link) would have its logs
+  // read, scored or tuned on twice, each counted as another log.
+  const auto as_given = [&](std::size_t k) {
+    const fs::path& g = paths[from[k]];
+    return g == out[k] ? "'" + g.string() + "'" : "'" + g.string() + "' (directory)";
+  };
+  std::map<fs::path, std::size_t> seen;
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    std::error_code ec;
+    fs::path id = fs::weakly_canonical(out[k], ec);
+    if (ec) id = fs::absolute(out[k], ec).lexically_normal();
+    const auto [it, fresh] = seen.emplace(id, k);
+    if (!fresh) {
+      throw InputError("file '" + out[k].string() + "': given twice, by " + as_given(it->second) +
+                       " and by " + as_given(k) +
+                       ": its logs would count twice; give each file or directory once");
     }
   }
   return out;
@@ -149,17 +170,26 @@ fs::path add_csv(OutputSet& outs, const fs::path& target) {
 }  // namespace
 
 void stage_csv(OutputSet& outs, const fs::path& target, const JointLog& log) {
-  write_csv(add_csv(outs, target), log);
+  const fs::path temp = add_csv(outs, target);
+  try {
+    write_csv(temp, log);
+  } catch (const Error& e) {
+    rethrow_for_target(e, temp, target);
+  }
 }
 
 void stage_csv(OutputSet& outs, const fs::path& target, LogReader& reader, Index block_rows,
                CsvWriteOptions options) {
   const fs::path temp = add_csv(outs, target);
-  const LogHeader& h = reader.header();
-  CsvWriter writer(temp, h.meta, h.layout, options);
-  SampleBlock block;
-  while (reader.next(block, block_rows)) writer.append(block);
-  writer.commit(h.labels);
+  try {
+    const LogHeader& h = reader.header();
+    CsvWriter writer(temp, h.meta, h.layout, options);
+    SampleBlock block;
+    while (reader.next(block, block_rows)) writer.append(block);
+    writer.commit(h.labels);
+  } catch (const Error& e) {
+    rethrow_for_target(e, temp, target);
+  }
 }
 
 std::unique_ptr<LogReader> open_log(const LogRef& ref, const ReadOptions& options) {

@@ -378,6 +378,21 @@ async function bad(out, count = 120, chunkSize = 16 * 1024) {
   await writeMcap(path.join(out, "missingjoint.mcap"), lacking,
                   { ...small, schemas: { [JOINT_TOPIC]: schemas[JOINT_TOPIC] } });
 
+  // JointState naming panda_joint2 twice (a first entry with other values): which is the joint's
+  // is a guess, so the bag is refused.
+  const doubled = ["panda_joint2", ...JOINT_NAMES];
+  const twice = rows.map((r, k) => ({ topic: JOINT_TOPIC, receive: times[k].receive,
+    data: (() => {
+      const w = new CdrWriter({ kind: EncapsulationKind.CDR_LE });
+      header(w, times[k].stamp);
+      w.sequenceLength(doubled.length);
+      for (const n of doubled) w.string(n);
+      for (let a = 0; a < 3; ++a) w.float64Array(doubled.map((_, i) => 9 + i), true);
+      return w.data;
+    })() }));
+  await writeMcap(path.join(out, "doublejoint.mcap"), twice,
+                  { ...small, schemas: { [JOINT_TOPIC]: schemas[JOINT_TOPIC] } });
+
   // Two JointState topics and no FrankaState: the choice is the user's.
   const two = msgs.filter((m) => m.topic === JOINT_TOPIC);
   await writeMcap(path.join(out, "twotopics.mcap"),

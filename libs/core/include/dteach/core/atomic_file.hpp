@@ -8,6 +8,8 @@
 
 namespace dteach {
 
+class Error;  // error.hpp
+
 /// Extension of `p` in lower case, with its dot (".h5"); empty when there is none.
 [[nodiscard]] std::string lower_extension(const std::filesystem::path& p);
 
@@ -120,5 +122,11 @@ class OutputSet {
 
 /// Writes `text` to `target` atomically (IoError naming it when the write fails).
 void write_text_file_atomic(const std::filesystem::path& target, const std::string& text);
+
+/// Rethrows `e` with its own type (InputError, ConfigError, IoError or Error), every mention of
+/// `temp` in its message replaced by `target`: a writer knows only the temporary it writes
+/// (".x.tmp-PID-N.h5"), the user only the output they asked for.
+[[noreturn]] void rethrow_for_target(const Error& e, const std::filesystem::path& temp,
+                                     const std::filesystem::path& target);
 
 }  // namespace dteach

@@ -161,9 +161,10 @@ void coriolis_transpose_times_dq(model::RecursiveDynamics& rd, const JointVector
                                  const JointVector& dq, JointVector& out);
 
 /// Fills tau_ext of a log from its q, dq, tau_J and records the method in the metadata extra key
-/// `tau_ext_estimator`. InputError if it has no tau_J or its dof differs from the model's;
-/// ConfigError for invalid options.
-void estimate_log(const model::RobotModel& m, const Options& options, log::JointLog& log);
+/// `tau_ext_estimator`. InputError if it has no tau_J or its dof differs from the model's (naming
+/// `file` when given: the file the log was read from); ConfigError for invalid options.
+void estimate_log(const model::RobotModel& m, const Options& options, log::JointLog& log,
+                  const std::string& file = "");
 
 /// What estimate_logs did.
 struct LogsSummary {
@@ -178,8 +179,10 @@ struct LogsSummary {
 
 /// estimate_log on every log of `logs` except the motor logs (log::is_motor_log: theta, dtheta
 /// and tau_m in q / dq / tau_J, from which a tau_ext means nothing), which are left exactly as
-/// they are. Throws as estimate_log does, naming the log.
+/// they are. Throws as estimate_log does, naming the log and, when `files` is given (one per
+/// log, e.g. log::list_logs' files), its file.
 LogsSummary estimate_logs(const model::RobotModel& m, const Options& options,
-                          std::vector<log::JointLog>& logs);
+                          std::vector<log::JointLog>& logs,
+                          std::span<const std::string> files = {});
 
 }  // namespace dteach::estimator
