@@ -3,6 +3,7 @@ estimation, the simulator, tuning and identification, all running dteach's C++ l
 (docs/python.md). Errors are dteach.InputError / ConfigError / IoError (all dteach.Error, a
 ValueError) with the message the command line prints."""
 import json
+import numbers
 import os
 import warnings
 
@@ -26,7 +27,7 @@ __all__ = [
 ]
 
 
-def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4):
+def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4, allow_nan=False):
     """Every double-tap candidate's outcome as a structured array (EVENT_DTYPE; joint 1-based).
 
     recognize(log, params) runs over a dteach.Log as `dteach recognize` does (window sized from
@@ -35,8 +36,10 @@ def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4):
     channel (a log without one: the locked set alone, with a UserWarning). recognize(t, dq,
     tau_ext, params) runs over arrays: t (n,) [s], dq (n, dof) [rad/s], tau_ext (n, dof) [Nm];
     C-contiguous float64 arrays are read in place (no copy), others are converted once.
-    min_dt_hint [s] sizes the s-window (docs/recognizer.md). The GIL is released while the
-    recognizer runs."""
+    min_dt_hint [s] sizes the s-window (docs/recognizer.md). Arrays are held to the readers'
+    rules: times finite and strictly increasing, and no NaN/Inf in dq or tau_ext unless
+    allow_nan=True (such samples are then skipped, as `--allow-nan` does); a dteach.InputError
+    names the first offending element otherwise. The GIL is released while the recognizer runs."""
     if isinstance(t, Log):
         if dq is not None and params is None and isinstance(dq, (Params, ParamSets)):
             params = dq
@@ -54,7 +57,7 @@ def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4):
             raise TypeError("recognize(t, dq, tau_ext, sets): per-state sets need the log's state "
                             "channel: recognize(log, sets) with a dteach.Log")
         params = params.locked
-    return events_array(_dteach._recognize_arrays(t, dq, tau_ext, params, min_dt_hint))
+    return events_array(_dteach._recognize_arrays(t, dq, tau_ext, params, min_dt_hint, allow_nan))
 
 
 class Recognizer:
@@ -62,7 +65,16 @@ class Recognizer:
     Identical input gives identical events whatever the block sizes."""
 
     def __init__(self, params=None, dof=7, min_dt_hint=1e-4):
-        self._r = _dteach._Recognizer(params if params is not None else Params(), dof, min_dt_hint)
+        # Checked here: a float or an int past C's range would get pybind11's "incompatible
+        # function arguments", which names neither the argument nor the value.
+        if isinstance(dof, bool) or not isinstance(dof, numbers.Integral):
+            raise TypeError(f"Recognizer dof = {dof!r}: expected a whole number of joints")
+        if not 1 <= dof <= 16:
+            raise ConfigError(f"Recognizer dof = {dof}: expected 1 to 16 joints")
+        if isinstance(min_dt_hint, bool) or not isinstance(min_dt_hint, numbers.Real):
+            raise TypeError(f"Recognizer min_dt_hint = {min_dt_hint!r}: expected a number [s]")
+        self._r = _dteach._Recognizer(params if params is not None else Params(), int(dof),
+                                      float(min_dt_hint))
 
     def step(self, t, dq, tau_ext):
         """One sample: t [s], dq [rad/s] and tau_ext [Nm] with dof values each. Returns the Event

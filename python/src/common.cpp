@@ -29,11 +29,22 @@ std::shared_ptr<const log::ColumnMap> columns_of(const py::handle& columns) {
 
 recognizer::Params params_of(const py::handle& params) {
   if (params.is_none()) return {};
+  if (!py::isinstance<recognizer::Params>(params)) {
+    throw py::type_error("params: expected a dteach.Params (or None: the defaults), got " +
+                         py::str(py::type::handle_of(params).attr("__name__")).cast<std::string>() +
+                         " " + py::repr(params).cast<std::string>());
+  }
   return params.cast<recognizer::Params>();
 }
 
 recognizer::ParamSets sets_of(const py::handle& params) {
   if (py::isinstance<recognizer::ParamSets>(params)) return params.cast<recognizer::ParamSets>();
+  if (!params.is_none() && !py::isinstance<recognizer::Params>(params)) {
+    throw py::type_error(
+        "params: expected a dteach.Params or a dteach.ParamSets (or None: the defaults), got " +
+        py::str(py::type::handle_of(params).attr("__name__")).cast<std::string>() + " " +
+        py::repr(params).cast<std::string>());
+  }
   return recognizer::same_sets(params_of(params));
 }
 

@@ -86,18 +86,57 @@ void run(recognizer::Recognizer& r, const double* t, const double* dq, const dou
                out);
 }
 
-py::dict recognize_arrays(const Array& t, const Array& dq, const Array& tau, const py::handle& params,
-                          double min_dt_hint) {
+/// The first input the readers refuse (log::SampleValidator's rules: times finite and strictly
+/// increasing; no NaN/Inf in dq or tau_ext unless allow_nan), as a one-line message naming the
+/// array and its index; empty when there is none. Only looked for when the recognizer skipped a
+/// row, which every such input makes it do: a clean input costs nothing.
+std::string first_refused(const Array& t, const Array& dq, const Array& tau, bool allow_nan) {
+  const auto n = static_cast<std::size_t>(t.shape(0));
+  const auto dof = static_cast<std::size_t>(dq.shape(1));
+  const double* T = t.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(T[i])) {
+      return "recognize: t[" + std::to_string(i) + "] = " + format_shortest(T[i]) +
+             ": timestamps must be finite";
+    }
+    if (i > 0 && !(T[i] > T[i - 1])) {
+      return "recognize: t[" + std::to_string(i) + "] = " + format_shortest(T[i]) +
+             " s is not after t[" + std::to_string(i - 1) + "] = " + format_shortest(T[i - 1]) +
+             " s; timestamps must be strictly increasing";
+    }
+  }
+  if (allow_nan) return {};
+  for (const auto& [a, name] : {std::pair{&dq, "dq"}, std::pair{&tau, "tau_ext"}}) {
+    const double* x = a->data();
+    for (std::size_t q = 0; q < n * dof; ++q) {
+      if (!std::isfinite(x[q])) {
+        return std::string("recognize: ") + name + "[" + std::to_string(q / dof) + ", " +
+               std::to_string(q % dof) + "] = " + format_shortest(x[q]) +
+               " (NaN/Inf refused; pass allow_nan=True to skip such samples, as --allow-nan)";
+      }
+    }
+  }
+  return {};
+}
+
+py::dict recognize_arrays(const Array& t, const Array& dq, const Array& tau,
+                          const py::handle& params, double min_dt_hint, bool allow_nan) {
   const int dof = check_shapes(t, dq, tau);
   const Params p = params_of(params);
   g_last_inputs = {reinterpret_cast<std::uintptr_t>(t.data()),
                    reinterpret_cast<std::uintptr_t>(dq.data()),
                    reinterpret_cast<std::uintptr_t>(tau.data())};
   std::vector<Event> events;
+  std::uint64_t skipped = 0;
   {
     py::gil_scoped_release release;
     recognizer::Recognizer r(p, dof, min_dt_hint);
     run(r, t.data(), dq.data(), tau.data(), t.shape(0), events);
+    skipped = r.state().skipped;
+  }
+  if (skipped > 0) {
+    if (const std::string why = first_refused(t, dq, tau, allow_nan); !why.empty())
+      throw InputError(why);
   }
   return event_columns(events);
 }
@@ -125,12 +164,22 @@ Params make_params(const py::kwargs& kw);
 /// shortest round-trip form: bit-exact.
 void set_one(Params& p, const std::string& key, const py::handle& value) {
   std::string text;
-  if (py::isinstance<py::str>(value)) {
-    text = value.cast<std::string>();
-  } else if (py::isinstance<py::sequence>(value) || py::isinstance<py::array>(value)) {
-    for (const py::handle& v : value) text += (text.empty() ? "" : ",") + format_shortest(v.cast<double>());
-  } else {
-    text = format_shortest(value.cast<double>());
+  const bool many = !py::isinstance<py::str>(value) &&
+                    (py::isinstance<py::sequence>(value) || py::isinstance<py::array>(value));
+  try {
+    if (py::isinstance<py::str>(value)) {
+      text = value.cast<std::string>();
+    } else if (many) {
+      for (const py::handle& v : value)
+        text += (text.empty() ? "" : ",") + format_shortest(v.cast<double>());
+    } else {
+      text = format_shortest(value.cast<double>());
+    }
+  } catch (const py::cast_error&) {
+    // pybind11's own message names neither the key nor the value.
+    throw py::type_error("Params " + key + " = " + py::repr(value).cast<std::string>() +
+                         (many ? ": expected a sequence of numbers" : ": expected a number") +
+                         " (or its text, as --set takes it)");
   }
   recognizer::set_param(p, key, text);
 }
@@ -206,7 +255,8 @@ void bind_recognizer(py::module_& m) {
                       [](const std::string& y) { return recognizer::parse_params(y, "<pickle>"); }));
 
   m.def("_recognize_arrays", &recognize_arrays, py::arg("t"), py::arg("dq"), py::arg("tau_ext"),
-        py::arg("params") = py::none(), py::arg("min_dt_hint") = 1e-4);
+        py::arg("params") = py::none(), py::arg("min_dt_hint") = 1e-4,
+        py::arg("allow_nan") = false);
   m.def("_recognize_log", &recognize_log, py::arg("log"), py::arg("params") = py::none());
   m.def("_last_input_addresses", [] { return g_last_inputs; });
   m.attr("REASONS") = [] {

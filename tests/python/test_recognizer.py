@@ -74,6 +74,63 @@ def test_no_copy_of_c_contiguous_float64():
     assert dteach._dteach._last_input_addresses()[2] != addr(tau_32)
 
 
+def test_arrays_are_held_to_the_readers_rules():
+    """recognize() over arrays refuses what reading a log refuses (it skipped such samples without
+    a word, and a NaN row's double tap was still "recognized"): a time not after the one before,
+    a non-finite time, NaN/Inf in dq or tau_ext; with allow_nan=True, the NaN/Inf samples are
+    skipped as `--allow-nan` does, and the events are those of the log without them."""
+    lg = dteach.read_log(DEMO)
+    t, dq, tau = (np.array(x) for x in (lg.t, lg.dq, lg.tau_ext))
+    clean = dteach.recognize(t, dq, tau)
+    assert len(clean) > 0
+    back = t.copy()
+    back[110] = back[108]
+    with pytest.raises(dteach.InputError, match=r"^recognize: t\[110\] = .* s is not after t\[109\] = .* "
+                                                r"s; timestamps must be strictly increasing$"):
+        dteach.recognize(back, dq, tau)
+    nan_t = t.copy()
+    nan_t[5] = np.nan
+    with pytest.raises(dteach.InputError, match=r"^recognize: t\[5\] = nan: timestamps must be finite$"):
+        dteach.recognize(nan_t, dq, tau, allow_nan=True)  # times are never optional
+    bad = tau.copy()
+    bad[101, 3] = np.nan
+    with pytest.raises(dteach.InputError, match=r"^recognize: tau_ext\[101, 3\] = nan \(NaN/Inf refused; "
+                                                r"pass allow_nan=True"):
+        dteach.recognize(t, dq, bad)
+    inf_dq = dq.copy()
+    inf_dq[7, 0] = np.inf
+    with pytest.raises(dteach.InputError, match=r"^recognize: dq\[7, 0\] = inf "):
+        dteach.recognize(t, inf_dq, tau)
+    # allow_nan: the sample is skipped, the same events as the arrays without that row.
+    keep = np.arange(len(t)) != 101
+    assert events_equal(dteach.recognize(t, dq, bad, allow_nan=True),
+                        dteach.recognize(t[keep], dq[keep], tau[keep]))
+    assert events_equal(dteach.recognize(t, dq, tau, allow_nan=True), clean)
+
+
+def test_bad_arguments_are_named():
+    """Wrong types are a TypeError naming the argument and the value (pybind11's own said "Unable
+    to cast Python instance to C++ type" or listed the private function's signature)."""
+    t, z = np.arange(3.0), np.zeros((3, 7))
+    cases = [
+        (lambda: dteach.Params(a=None), TypeError, r"^Params a = None: expected a number"),
+        (lambda: dteach.Params(c1=[[1] * 7]), TypeError,
+         r"^Params c1 = \[\[1, 1, 1, 1, 1, 1, 1\]\]: expected a sequence of numbers"),
+        (lambda: dteach.Recognizer("a=1", 7), TypeError,
+         r"^params: expected a dteach\.Params \(or None: the defaults\), got str 'a=1'$"),
+        (lambda: dteach.recognize(t, z, z, params=5), TypeError, r"^params: expected a dteach\.Params.* got int 5$"),
+        (lambda: dteach.score(DEMO, params="x"), TypeError,
+         r"^params: expected a dteach\.Params or a dteach\.ParamSets .* got str 'x'$"),
+        (lambda: dteach.Recognizer(dteach.Params(), 2**62), dteach.ConfigError,
+         r"^Recognizer dof = 4611686018427387904: expected 1 to 16 joints$"),
+        (lambda: dteach.Recognizer(dteach.Params(), 7.5), TypeError,
+         r"^Recognizer dof = 7\.5: expected a whole number of joints$"),
+    ]
+    for call, kind, pattern in cases:
+        with pytest.raises(kind, match=pattern):
+            call()
+
+
 def test_streaming_equals_batch():
     lg = dteach.read_log(DEMO)
     batch = dteach.recognize(lg.t, lg.dq, lg.tau_ext)
