@@ -58,10 +58,12 @@ expect_error() {  # pattern command...
   set +e; msg=$("$@" 2>&1); rc=$?; set -e
   [ $rc -eq 2 ] || fail "$*: exit $rc, expected 2 ($msg)"
   grep -q -- "$pattern" <<<"$msg" || fail "$*: no '$pattern' in: $msg"
-  [ "$(grep -c . <<<"$msg")" -le 4 ] || fail "$*: more than 4 lines: $msg"
+  # One line, as every error: the first finding, how many more, and where they are listed.
+  [ "$(grep -c . <<<"$msg")" -eq 1 ] || fail "$*: not one line: $msg"
 }
 expect_error "the timestamps look like ms, not s" "$D" recognize out/ms_as_s.csv
 expect_error "the angles look like degrees" "$D" score out/degrees.csv
+expect_error "(and [0-9]* more: \`dteach inspect\` lists them; --no-sanity skips the checks)$" "$D" score out/degrees.csv
 expect_error "the timestamps look like ms" "$D" convert out/ms_as_s.csv -o bad.h5
 [ ! -e bad.h5 ] || fail "convert wrote an output despite the error"
 # --no-sanity lets it through; inspect shows the finding and goes on

@@ -613,13 +613,13 @@ void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
     for (const log::LogRef& ref : refs) take(check_one(ref));
   }
   if (!errors.empty()) {
-    // A few more (a unit mistake fails every joint alike); the thrown one says how many in all.
-    for (std::size_t i = 1; i < std::min<std::size_t>(errors.size(), 4); ++i) {
-      std::fprintf(stderr, "dteach: error: %s\n", errors[i].c_str());
-    }
-    throw InputError(errors.front() + (errors.size() > 1 ? " (and " + std::to_string(errors.size() - 1) +
-                                                               " more; --no-sanity skips the checks)"
-                                                         : " (--no-sanity skips the checks)"));
+    // One line, as every error: the first finding and how many more (a unit mistake fails every
+    // joint alike); `dteach inspect` lists them all.
+    throw InputError(errors.front() + (errors.size() > 1
+                                           ? " (and " + std::to_string(errors.size() - 1) +
+                                                 " more: `dteach inspect` lists them; --no-sanity "
+                                                 "skips the checks)"
+                                           : " (--no-sanity skips the checks)"));
   }
 }
 
