@@ -308,6 +308,18 @@ TEST_F(CsvTest, LineWithoutBreakBeyondTheLimitIsRefused) {
   expect_read_error(p, {"row 2", "longer than 1 MiB"});
 }
 
+TEST_F(CsvTest, LineLimitIsOneMebibyteWhereverTheLineEnds) {
+  // A line with its break found within one read (the buffer holds a chunk and a line: 2 MiB)
+  // is held to the same limit: 1.5 MiB lines were taken, as the limit said 1 MiB. A cell of
+  // exactly the limit's length, less the other cells, is still read (as a number too large).
+  const std::string head = "t,q1,dq1,tau_J1\n0,1,2,3\n";
+  expect_read_error(write("long.csv", head + "1,2,3," + std::string(3u << 19, '7') + "\n"),
+                    {"row 3", "longer than 1 MiB"});
+  const std::string cell(size_t{1} << 20, '7');
+  expect_read_error(write("at.csv", head + cell.substr(0, cell.size() - 6) + ",2,3,4\n"),
+                    {"row 3", "column 't'", "outside the range of a double"});
+}
+
 // --------------------------------------------------------- malformed data rows
 
 TEST_F(CsvTest, NonNumericCell) {

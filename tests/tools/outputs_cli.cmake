@@ -268,6 +268,12 @@ dteach_refused("--csv output '[^']*log\\.csv/x\\.csv': '[^']*log\\.csv' is not a
                recognize ${log} --csv ${log}/x.csv)
 dteach_refused("output '[^']*nodir/x\\.h5': directory '[^']*nodir' does not exist\n$"
                synth signals --seed 1 -o ${OUT}/nodir/x.h5)
+# convert too (it created the missing directories of a CSV file, silently); a directory output
+# named with a trailing '/' is still created.
+dteach_refused("output '[^']*nodir/x\\.csv': directory '[^']*nodir' does not exist\n$"
+               convert ${OUT}/seed10.h5 -o ${OUT}/nodir/x.csv --log signals_000)
+dteach_refused("output '[^']*nodir/x\\.h5': directory '[^']*nodir' does not exist\n$"
+               convert ${log} -o ${OUT}/nodir/x.h5)
 dteach_absent(${OUT}/nodir)
 # A writer's error names the output asked for, not its temporary (".x.tmp-PID-N.h5"; CSV and
 # estimate: cli_test.cpp, WriterErrorsNameTheOutputNotItsTemporary).

@@ -294,7 +294,7 @@ class BagLogReader final : public LogReader {
       if (!diff.empty()) {
         fail_topic("the schema (" + t.schema_where + " in '" +
                    (bf.files.empty() ? std::string() : bf.files.front().string()) +
-                   ") does not match the declared type " + t.type + ": " + diff);
+                   "') does not match the declared type " + t.type + ": " + diff);
       }
     }
   }

@@ -20,6 +20,16 @@ namespace dteach::log {
 
 namespace {
 
+/// IoError unless the directory `out` goes in exists (before any work, as OutputPlan checks).
+void require_directory_of(const fs::path& out) {
+  const fs::path dir = out.parent_path();
+  std::error_code ec;
+  if (dir.empty() || fs::is_directory(dir, ec)) return;
+  throw IoError("output '" + out.string() + "': " +
+                (fs::exists(dir, ec) ? "'" + dir.string() + "' is not a directory"
+                                     : "directory '" + dir.string() + "' does not exist"));
+}
+
 namespace fs = std::filesystem;
 
 bool path_exists(const fs::path& p) {
@@ -66,6 +76,7 @@ void plan_to_hdf5(ConvertPlan& plan, OutputRule& rule, const std::vector<fs::pat
                              "*.hdf5 or *.csv"
                            : "': converting CSV writes HDF5; name the output *.h5 or *.hdf5"));
   }
+  require_directory_of(out);
   rule.add_output(out);
   plan.outputs.push_back(out);
   for (auto& item : plan.items) item.target = out;
@@ -130,6 +141,9 @@ void plan_to_csv(ConvertPlan& plan, OutputRule& rule, const std::vector<fs::path
     plan.outputs.push_back(item.target);
     plan.outputs.push_back(csv_labels_path(item.target));
   }
+  // A directory named for the logs is created; a file's directory must be there already, as for
+  // every other output (it was created silently).
+  if (!plan.into_directory) require_directory_of(out);
   plan.directory = plan.into_directory         ? out
                    : out.parent_path().empty() ? fs::path(".")
                                                : out.parent_path();

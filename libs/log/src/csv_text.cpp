@@ -22,10 +22,9 @@ namespace {
 
 constexpr std::string_view kBom = "\xEF\xBB\xBF";
 // Reading holds one chunk of this size plus at most one line: the bound on a reader's text
-// buffer whatever the file size. Lines beyond kMaxLineBytes are refused (a 16-joint row of every
-// channel in shortest round-trip form is under 2 KiB; a longer "line" is not a CSV log).
+// buffer whatever the file size. Lines beyond LineReader::kMaxLineBytes are refused.
 constexpr size_t kReadChunk = size_t{1} << 20;
-constexpr size_t kMaxLineBytes = size_t{1} << 20;
+constexpr size_t kMaxLineBytes = LineReader::kMaxLineBytes;
 constexpr size_t kBufferBytes = kReadChunk + kMaxLineBytes;
 constexpr unsigned kGzBufferBytes = 256u << 10;
 
@@ -120,15 +119,16 @@ LineReader::LineReader(ByteSource& src, const Where& where)
   if (std::string_view(buf_.get(), end_).substr(0, kBom.size()) == kBom) begin_ = kBom.size();
 }
 
+void LineReader::refuse_long_line(long long row) const {
+  Where w = where_;
+  w.row = row;
+  throw InputError(context_message(w, "line is longer than " + std::to_string(kMaxLineBytes >> 20) +
+                                          " MiB; expected CSV rows of at most that length"));
+}
+
 void LineReader::refill() {
   const size_t pending = end_ - begin_;
-  if (pending >= kMaxLineBytes) {
-    Where w = where_;
-    w.row = number_ + 1;
-    throw InputError(context_message(
-        w, "line is longer than " + std::to_string(kMaxLineBytes >> 20) +
-               " MiB without a line break; expected CSV rows of at most that length"));
-  }
+  if (pending > kMaxLineBytes) refuse_long_line(number_ + 1);
   std::memmove(buf_.get(), buf_.get() + begin_, pending);
   begin_ = 0;
   end_ = pending;

@@ -72,6 +72,10 @@ class ByteSource {
 /// lines. Holds one read chunk plus at most one line, so memory does not grow with the file.
 class LineReader {
  public:
+  /// Longest line taken [bytes, without its line break]: a 16-joint row of every channel in
+  /// shortest round-trip form is under 2 KiB; a longer "line" is not a CSV log.
+  static constexpr size_t kMaxLineBytes = size_t{1} << 20;
+
   LineReader(ByteSource& src, const Where& where);
 
   /// The next line, without its line break; valid until the next call.
@@ -84,6 +88,9 @@ class LineReader {
         if (nl == nullptr && begin_ == end_) return false;
         line = std::string_view(base + begin_, stop - begin_);
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        // A line found whole in a buffer that holds more than the limit (a refill stops only at
+        // a line already past it).
+        if (line.size() > kMaxLineBytes) refuse_long_line(number_ + 1);
         terminated_ = nl != nullptr;
         begin_ = nl != nullptr ? stop + 1 : end_;
         ++number_;
@@ -101,6 +108,7 @@ class LineReader {
 
  private:
   void refill();
+  [[noreturn]] void refuse_long_line(long long row) const;
 
   ByteSource& src_;
   Where where_;
