@@ -4,11 +4,49 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
 
 namespace dteach::log::detail::csv {
+
+namespace {
+/// Offset of the first byte of `s` that is not part of well-formed UTF-8 (RFC 3629: no overlong
+/// forms, no surrogates, nothing past U+10FFFF), or npos.
+std::size_t invalid_utf8(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    std::size_t len = 0;
+    unsigned lo = 0x80;
+    unsigned hi = 0xBF;  // the second byte's range
+    if (b < 0x80) {
+      ++i;
+      continue;
+    } else if (b >= 0xC2 && b <= 0xDF) {
+      len = 2;
+    } else if (b >= 0xE0 && b <= 0xEF) {
+      len = 3;
+      if (b == 0xE0) lo = 0xA0;  // overlong
+      if (b == 0xED) hi = 0x9F;  // surrogates
+    } else if (b >= 0xF0 && b <= 0xF4) {
+      len = 4;
+      if (b == 0xF0) lo = 0x90;  // overlong
+      if (b == 0xF4) hi = 0x8F;  // past U+10FFFF
+    } else {
+      return i;
+    }
+    if (i + len > s.size()) return i;
+    for (std::size_t k = 1; k < len; ++k) {
+      const auto c = static_cast<unsigned char>(s[i + k]);
+      if (c < (k == 1 ? lo : 0x80) || c > (k == 1 ? hi : 0xBF)) return i;
+    }
+    i += len;
+  }
+  return std::string_view::npos;
+}
+}  // namespace
 
 void MetadataParser::line(std::string_view comment, long long row) {
   const std::string_view body = trim(comment.substr(1));
@@ -23,6 +61,15 @@ void MetadataParser::line(std::string_view comment, long long row) {
     throw InputError(context_message(w, "metadata key '" + std::string(key) +
                                             "' given twice (first on row " +
                                             std::to_string(it->second) + ")"));
+  }
+  // CSV logs are UTF-8 (docs/formats.md); the HDF5 writer tags strings UTF-8, so a byte of another
+  // encoding would be carried into files that say otherwise.
+  if (const std::size_t bad = invalid_utf8(value); bad != std::string_view::npos) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(value[bad]));
+    throw InputError(context_message(w, "metadata '" + std::string(key) + "': byte " + hex +
+                                            " at character " + std::to_string(bad + 1) +
+                                            " of the value is not UTF-8; CSV logs are UTF-8"));
   }
   if (key == "robot") {
     meta_.robot = std::string(value);
