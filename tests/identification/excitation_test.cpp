@@ -42,7 +42,8 @@ TEST(Excitation, DefaultsAreValidAndViolationsAreNamed) {
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_STREQ(e.what(),
-                 "excitation option ramp_s = 30: must be in [0, 30) [s] (below duration_s / 2)");
+                 "excitation option ramp_s = 30: must be in [0, 30) [s] (below duration_s / 2, "
+                 "as the motion ramps up and down: this ramp needs duration_s > 60 s, it is 60 s)");
   }
   o = ExcitationOptions{};
   o.harmonics = 21;

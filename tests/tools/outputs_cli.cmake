@@ -146,6 +146,11 @@ dteach_refused("--compression is for HDF5 outputs; this run writes CSV"
 dteach_refused("--loss-scale applies to --loss huber or cauchy"
                identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/neg.yaml --loss-scale 0.5)
 dteach_absent(${OUT}/neg.csv)
+# identify and estimate work on logs in memory; a log without tau_J is named with its file.
+dteach_refused("file '[^']*log\\.csv', log 'log': no tau_J column \\(identification needs the joint torques\\)\n$"
+               identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/neg.yaml --no-sanity)
+dteach_refused("file '[^']*log\\.csv', log 'log': no tau_J column \\(the payload fit needs"
+               identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/neg.yaml --payload-only --no-sanity)
 foreach(t -3 0 two)
   dteach_refused("--threads: '${t}': expected a thread count >= 1 or 'auto'"
                  synth dataset --count 1 --seed 1 --threads ${t} -o ${OUT}/neg.h5)

@@ -555,6 +555,16 @@ log::RobotLimits limits_of(const model::RobotModel& m) {
 }
 }  // namespace
 
+void require_channel(std::span<const log::LogRef> refs, const log::ReadOptions& read,
+                     log::Channel channel, const std::string& why) {
+  for (const log::LogRef& ref : refs) {
+    if (!log::open_log(ref, read)->header().layout.has_channel(channel)) {
+      throw InputError("file '" + ref.file.string() + "', log '" + ref.log + "': no " +
+                       std::string(log::channel_name(channel)) + " column (" + why + ")");
+    }
+  }
+}
+
 void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
                 const LogInputArgs& args, const model::RobotModel* model, bool warn_only,
                 int threads) {

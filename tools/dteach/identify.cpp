@@ -143,7 +143,9 @@ void run_identify_payload(const IdentifyArgs& args) {
   const model::RobotModel init = initial_model(args, init_text);
   const log::ReadOptions read{
       .allow_nan = true, .columns = column_map(args.input), .bag = bag_options(args.input, &init)};
-  check_logs(log::list_logs(args.inputs), read, args.input, &init);
+  const std::vector<log::LogRef> refs = log::list_logs(args.inputs);
+  check_logs(refs, read, args.input, &init);
+  require_channel(refs, read, log::Channel::tau_J, "the payload fit needs the joint torques");
   const std::vector<log::JointLog> logs = log::read_logs(args.inputs, read);
   if (logs.empty()) throw InputError("identify: the inputs contain no logs");
   const identification::PayloadIdentifySummary s = identification::IdentifyPayload(o, init, logs);
@@ -189,13 +191,17 @@ void run_identify(const IdentifyArgs& args) {
   const model::RobotModel init = initial_model(args, init_text);
   const log::ReadOptions read{
       .allow_nan = true, .columns = column_map(args.input), .bag = bag_options(args.input, &init)};
-  check_logs(log::list_logs(args.inputs), read, args.input, &init);
+  const std::vector<log::LogRef> refs = log::list_logs(args.inputs);
+  check_logs(refs, read, args.input, &init);
+  require_channel(refs, read, log::Channel::tau_J, "identification needs the joint torques");
   const std::vector<log::JointLog> logs = log::read_logs(args.inputs, read);
   if (logs.empty()) throw InputError("identify: the inputs contain no logs");
   const identification::IdentifySummary s = identification::Identify(o, init, logs, progress_bar(args.progress, "solves"));
 
   std::optional<identification::HoldoutReport> holdout;
   if (!args.holdout.empty()) {
+    require_channel(log::list_logs(args.holdout), read, log::Channel::tau_J,
+                    "held-out residuals need the joint torques");
     const std::vector<log::JointLog> hold = log::read_logs(args.holdout, read);
     holdout = identification::evaluate_holdout(o, init, s, hold);
   }

@@ -244,6 +244,10 @@ void add_log_input_options(CLI::App& cmd, LogInputArgs& args);
 /// that name robot `panda`. `warn_only`: errors are printed as such and the command goes on
 /// (inspect, which is for looking at a log). `threads` > 1 checks logs on that many threads; the
 /// messages and the error are the same as on one.
+/// InputError naming the file and the log of the first of `refs` without `channel`: checked on
+/// the files, before a library that works on logs in memory (and knows no file) finds it.
+void require_channel(std::span<const log::LogRef> refs, const log::ReadOptions& read,
+                     log::Channel channel, const std::string& why);
 void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
                 const LogInputArgs& args, const model::RobotModel* model = nullptr,
                 bool warn_only = false, int threads = 1);

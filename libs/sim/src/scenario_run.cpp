@@ -231,9 +231,12 @@ ScenarioSummary Simulate(const Scenario& scenario, const model::RobotModel* mode
   for (const Active& a : act) total_points += a.points.size();
   if (total_points > static_cast<std::size_t>(o.arm.max_contacts)) {
     // More simultaneous points than the arm's list holds: enlarge it (rebuild the loop).
-    throw ConfigError("scenario " + s.name + ": " + std::to_string(total_points) +
+    throw ConfigError("scenario " + s.name + " (" + num(s.duration_s) +
+                      " s): " + std::to_string(total_points) +
                       " interaction points exceed the arm's contact capacity " +
-                      std::to_string(o.arm.max_contacts));
+                      std::to_string(o.arm.max_contacts) +
+                      " (every interaction keeps its points for the whole run): a shorter "
+                      "scenario has fewer (synth dataset: a shorter --duration)");
   }
 
   // Run.
