@@ -364,34 +364,24 @@ async function bad(out, count = 120, chunkSize = 16 * 1024) {
   fs.writeFileSync(path.join(out, "nostorage", "metadata.yaml"),
                    metadataYaml("mcap", ["nostorage_0.mcap"], msgs, schemas));
 
-  // JointState without panda_joint4: the robot's joint is missing.
-  const names = JOINT_NAMES.filter((n) => n !== "panda_joint4");
-  const lacking = rows.map((r, k) => ({ topic: JOINT_TOPIC, receive: times[k].receive,
+  // JointState messages with the given names, values first + 0, 1, ... in every array.
+  const named = (names, first) => rows.map((r, k) => ({ topic: JOINT_TOPIC, receive: times[k].receive,
     data: (() => {
       const w = new CdrWriter({ kind: EncapsulationKind.CDR_LE });
       header(w, times[k].stamp);
       w.sequenceLength(names.length);
       for (const n of names) w.string(n);
-      for (let a = 0; a < 3; ++a) w.float64Array(names.map((_, i) => i), true);
+      for (let a = 0; a < 3; ++a) w.float64Array(names.map((_, i) => first + i), true);
       return w.data;
     })() }));
-  await writeMcap(path.join(out, "missingjoint.mcap"), lacking,
-                  { ...small, schemas: { [JOINT_TOPIC]: schemas[JOINT_TOPIC] } });
-
+  const jointOnly = { ...small, schemas: { [JOINT_TOPIC]: schemas[JOINT_TOPIC] } };
+  // JointState without panda_joint4: the robot's joint is missing.
+  await writeMcap(path.join(out, "missingjoint.mcap"),
+                  named(JOINT_NAMES.filter((n) => n !== "panda_joint4"), 0), jointOnly);
   // JointState naming panda_joint2 twice (a first entry with other values): which is the joint's
   // is a guess, so the bag is refused.
-  const doubled = ["panda_joint2", ...JOINT_NAMES];
-  const twice = rows.map((r, k) => ({ topic: JOINT_TOPIC, receive: times[k].receive,
-    data: (() => {
-      const w = new CdrWriter({ kind: EncapsulationKind.CDR_LE });
-      header(w, times[k].stamp);
-      w.sequenceLength(doubled.length);
-      for (const n of doubled) w.string(n);
-      for (let a = 0; a < 3; ++a) w.float64Array(doubled.map((_, i) => 9 + i), true);
-      return w.data;
-    })() }));
-  await writeMcap(path.join(out, "doublejoint.mcap"), twice,
-                  { ...small, schemas: { [JOINT_TOPIC]: schemas[JOINT_TOPIC] } });
+  await writeMcap(path.join(out, "doublejoint.mcap"), named(["panda_joint2", ...JOINT_NAMES], 9),
+                  jointOnly);
 
   // Two JointState topics and no FrankaState: the choice is the user's.
   const two = msgs.filter((m) => m.topic === JOINT_TOPIC);
