@@ -41,6 +41,9 @@ def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4, allow_nan
     allow_nan=True (such samples are then skipped, as `--allow-nan` does); a dteach.InputError
     names the first offending element otherwise. The GIL is released while the recognizer runs."""
     if isinstance(t, Log):
+        if allow_nan:
+            raise TypeError("recognize(log, params): allow_nan is the reader's "
+                            "(read_log(path, allow_nan=True)); a Log holds what it accepted")
         if dq is not None and params is None and isinstance(dq, (Params, ParamSets)):
             params = dq
         elif dq is not None or tau_ext is not None:

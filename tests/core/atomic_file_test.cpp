@@ -237,5 +237,42 @@ TEST(OutputSet, AllOrNothingAndStaleTargetsRemoved) {
   fs::remove_all(dir.parent_path());
 }
 
+// The message of `rethrow_for_target(Error of type E with text m, temp, target)` and its type.
+template <class E>
+std::string rethrown(const std::string& m, const fs::path& temp, const fs::path& target) {
+  try {
+    rethrow_for_target(E(m), temp, target);
+  } catch (const E& e) {
+    return e.what();
+  } catch (...) {
+    ADD_FAILURE() << "rethrown with another type";
+  }
+  return {};
+}
+
+TEST(RethrowForTarget, NamesTheOutputForEveryTemporaryAWriterMakes) {
+  // The names AtomicOutput gives (".<stem>.tmp-PID-N<ext>"): an OutputSet's temporary of
+  // out/run.h5, and the writer's own temporary beside that one (a temporary of the temporary).
+  const fs::path target = "out/run.h5";
+  const fs::path temp = "out/.run.tmp-12-345.h5";
+  EXPECT_EQ(rethrown<IoError>("file 'out/.run.tmp-12-345.h5': disk full", temp, target),
+            "file 'out/run.h5': disk full");
+  EXPECT_EQ(
+      rethrown<InputError>("in 'out/..run.tmp-12-345.tmp-12-678.h5' and 'out/.run.tmp-12-345.h5'",
+                           temp, target),
+      "in 'out/run.h5' and 'out/run.h5'");
+  // A writer given the target itself makes its own temporary beside it.
+  EXPECT_EQ(rethrown<ConfigError>("cannot write 'out/.run.tmp-9-1.h5'", target, target),
+            "cannot write 'out/run.h5'");
+  // A CSV log's labels sidecar, derived from the temporary's name, names the target's sidecar.
+  EXPECT_EQ(rethrown<Error>("'d/..log.tmp-1-2.tmp-3-4.labels.csv' and 'd/.log.tmp-1-2.labels.csv'",
+                            "d/.log.tmp-1-2.csv", "d/log.csv"),
+            "'d/log.labels.csv' and 'd/log.labels.csv'");
+  // What only looks like one stays: another stem, another extension, no digits after "tmp-"
+  // (the run's own ".x.tmp-..." naming, which a user's own file would need to copy exactly).
+  const std::string other = "'out/.runs.tmp-1-2.h5', 'out/.run.tmp-1-2.csv', 'out/.run.tmp-x.h5'";
+  EXPECT_EQ(rethrown<IoError>(other, temp, target), other);
+}
+
 }  // namespace
 }  // namespace dteach

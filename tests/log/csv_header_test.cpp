@@ -84,17 +84,16 @@ TEST_F(CsvTest, MetadataIsUtf8) {
   // cut at the end: each refused at its byte (the HDF5 writer would tag them UTF-8).
   const std::string row = "0,1,2,3,4,5,6\n";
   expect_error("l.csv", "# operator: M\xFCller\n" + kHeader + row,
-               {"row 1", "metadata 'operator'", "byte 0xFC at character 2", "not UTF-8"});
+               {"row 1", "metadata 'operator'", "byte 0xFC at byte 2", "not UTF-8"});
   expect_error("c.csv",
                "# robot: panda\n# site: a\x80"
                "b\n" +
                    kHeader + row,
-               {"row 2", "'site'", "byte 0x80 at character 2"});
+               {"row 2", "'site'", "byte 0x80 at byte 2"});
   expect_error("o.csv", "# source: \xC0\xAF\n" + kHeader + row,
-               {"'source'", "byte 0xC0 at character 1"});
+               {"'source'", "byte 0xC0 at byte 1"});
   expect_error("s.csv", "# note: \xED\xA0\x80\n" + kHeader + row, {"'note'", "byte 0xED"});
-  expect_error("e.csv", "# note: ab\xE2\x82\n" + kHeader + row,
-               {"'note'", "byte 0xE2 at character 3"});
+  expect_error("e.csv", "# note: ab\xE2\x82\n" + kHeader + row, {"'note'", "byte 0xE2 at byte 3"});
   // Well-formed UTF-8 of every length is taken as it is.
   const fs::path p =
       write("u.csv", "# operator: M\xC3\xBCller \xE2\x82\xAC \xF0\x9F\xA4\x96\n" + kHeader + row);

@@ -308,6 +308,20 @@ TEST_F(CsvTest, LineWithoutBreakBeyondTheLimitIsRefused) {
   expect_read_error(p, {"row 2", "longer than 1 MiB"});
 }
 
+TEST_F(CsvTest, LineOfTheLimitWithCrlfAtTheBufferEndIsRead) {
+  // The first read fills 2 MiB; a 1 MiB line starting at 1 MiB - 1 has its '\r' as the buffer's
+  // last byte and its '\n' beyond. The limit counts the line without its break: read (and its
+  // huge number refused as such), not "longer than 1 MiB".
+  const std::size_t mib = std::size_t{1} << 20;
+  const std::string header = "t,q1,dq1,tau_J1\n";
+  const std::string meta = "# note: " + std::string(mib - 1 - header.size() - 9, 'a') + "\n";
+  ASSERT_EQ(meta.size() + header.size(), mib - 1);
+  const std::string line = std::string(mib - 6, '7') + ",2,3,4";
+  ASSERT_EQ(line.size(), mib);
+  expect_read_error(write("crlf.csv", meta + header + line + "\r\n"),
+                    {"row 3", "column 't'", "outside the range of a double"});
+}
+
 TEST_F(CsvTest, LineLimitIsOneMebibyteWhereverTheLineEnds) {
   // A line with its break found within one read (the buffer holds a chunk and a line: 2 MiB)
   // is held to the same limit: 1.5 MiB lines were taken, as the limit said 1 MiB. A cell of

@@ -63,7 +63,7 @@ expect_error() {  # pattern command...
 }
 expect_error "the timestamps look like ms, not s" "$D" recognize out/ms_as_s.csv
 expect_error "the angles look like degrees" "$D" score out/degrees.csv
-expect_error "(and [0-9]* more: \`dteach inspect\` lists them; --no-sanity skips the checks)$" "$D" score out/degrees.csv
+expect_error "(and [0-9]* more findings; --no-sanity skips the checks)$" "$D" score out/degrees.csv
 expect_error "the timestamps look like ms" "$D" convert out/ms_as_s.csv -o bad.h5
 [ ! -e bad.h5 ] || fail "convert wrote an output despite the error"
 # --no-sanity lets it through; inspect shows the finding and goes on

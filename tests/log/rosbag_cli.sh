@@ -95,6 +95,8 @@ PY
   kind=$([[ $value == 1e30 ]] && echo "a REAL" || echo "TEXT")
   expect_error "$tmp/typed_db3" "messages row id $id: timestamp is $kind, expected INTEGER nanoseconds" --topic /joint_states --time receive
 done
+# A bag directory and its own storage file are the same data, given twice.
+expect_error "$s/bag_zstd" "file '$s/bag_zstd/bag_zstd_0.mcap' is also given as '$s/bag_zstd'" "$s/bag_zstd/bag_zstd_0.mcap"
 # A FIFO where a bag's metadata.yaml or storage file should be is refused, not opened (opening
 # it waited for a writer: the run hung).
 mkdir -p "$tmp/fifo_meta" "$tmp/fifo_store"

@@ -106,6 +106,9 @@ def test_arrays_are_held_to_the_readers_rules():
     assert events_equal(dteach.recognize(t, dq, bad, allow_nan=True),
                         dteach.recognize(t[keep], dq[keep], tau[keep]))
     assert events_equal(dteach.recognize(t, dq, tau, allow_nan=True), clean)
+    # A Log was checked when it was read: allow_nan there is the reader's option.
+    with pytest.raises(TypeError, match=r"allow_nan is the reader's"):
+        dteach.recognize(lg, allow_nan=True)
 
 
 def test_bad_arguments_are_named():

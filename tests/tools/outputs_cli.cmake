@@ -146,6 +146,20 @@ dteach_refused("--compression is for HDF5 outputs; this run writes CSV"
 dteach_refused("--loss-scale applies to --loss huber or cauchy"
                identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/neg.yaml --loss-scale 0.5)
 dteach_absent(${OUT}/neg.csv)
+# A flag given a value that is not true / false says so (not "is not a number").
+dteach_refused("--force: 'abc': a flag takes no value \\(or true / false\\)"
+               synth signals --seed 1 -o ${OUT}/neg.h5 --force=abc)
+# identify's training and held-out logs are two lists: one file in both counts once in each (it
+# was refused as "given twice"); the run goes on to what it really lacks.
+dteach_refused("file '[^']*log\\.csv', log 'log': no tau_J column \\(identification needs"
+               identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/neg.yaml --holdout ${log} --no-sanity)
+# An output inside the run's output directory, spelled otherwise, or in a parent created with
+# it, is not refused for its directory being missing yet.
+dteach_run(teach ${scenario} -o ${OUT}/tnew --timeline ${OUT}/./tnew/t.json)
+dteach_run(teach ${scenario} -o ${OUT}/tpar/sub --timeline ${OUT}/tpar/t.json)
+if(NOT EXISTS ${OUT}/tnew/t.json OR NOT EXISTS ${OUT}/tpar/t.json)
+  message(FATAL_ERROR "teach --timeline inside the new output directory was not written")
+endif()
 # identify and estimate work on logs in memory; a log without tau_J is named with its file.
 dteach_refused("file '[^']*log\\.csv', log 'log': no tau_J column \\(identification needs the joint torques\\)\n$"
                identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/neg.yaml --no-sanity)
@@ -257,14 +271,14 @@ dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)
 
 # A log file given twice (twice by name, by another spelling, through a link, or in a directory
 # given too) is refused, naming both: its logs were scored (or tuned on) twice, counted as more.
-dteach_refused("file '[^']*log\\.csv': given twice, by '[^']*log\\.csv' and by '[^']*log\\.csv': its logs would count twice"
+dteach_refused("file '[^']*log\\.csv' is also given as '[^']*log\\.csv': its logs would count twice"
                score ${log} ${log})
-dteach_refused("file '[^']*logs/log\\.csv': given twice, by '[^']*logs' \\(directory\\) and by '[^']*logs/log\\.csv'"
+dteach_refused("file '[^']*logs/log\\.csv' is also given as '[^']*logs/log\\.csv' \\(in directory '[^']*logs'\\)"
                score ${OUT}/logs ${OUT}/logs/log.csv)
 file(CREATE_LINK ${log} ${OUT}/log-link.csv SYMBOLIC)
-dteach_refused("given twice, by '[^']*log\\.csv' and by '[^']*log-link\\.csv'"
+dteach_refused("file '[^']*log-link\\.csv' is also given as '[^']*/log\\.csv'"
                recognize ${log} ${OUT}/log-link.csv)
-dteach_refused("given twice" tune ${log} ${OUT}/logs/../log.csv -o ${OUT}/neg.yaml)
+dteach_refused("is also given as" tune ${log} ${OUT}/logs/../log.csv -o ${OUT}/neg.yaml)
 # An output in a directory that does not exist is refused before any work, naming the option and
 # the directory (the write failed at the end, naming its temporary file twice over).
 dteach_refused("--json output '[^']*nodir/x\\.json': directory '[^']*nodir' does not exist\n$"

@@ -624,11 +624,10 @@ void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
   }
   if (!errors.empty()) {
     // One line, as every error: the first finding and how many more (a unit mistake fails every
-    // joint alike); `dteach inspect` lists them all.
+    // joint alike).
     throw InputError(errors.front() + (errors.size() > 1
                                            ? " (and " + std::to_string(errors.size() - 1) +
-                                                 " more: `dteach inspect` lists them; --no-sanity "
-                                                 "skips the checks)"
+                                                 " more findings; --no-sanity skips the checks)"
                                            : " (--no-sanity skips the checks)"));
   }
 }

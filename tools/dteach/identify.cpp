@@ -179,10 +179,10 @@ void run_identify(const IdentifyArgs& args) {
     throw ConfigError("output '" + args.output.string() +
                       "': name a calibration YAML file (.yaml)");
   }
-  std::vector<fs::path> logs_in = args.inputs;
-  logs_in.insert(logs_in.end(), args.holdout.begin(), args.holdout.end());
+  // The training and held-out logs are two lists (a file may be in both: nothing counts twice).
   OutputRule rule(args.force);
-  rule.add_inputs(log::input_files(logs_in));
+  rule.add_inputs(log::input_files(args.inputs));
+  rule.add_inputs(log::input_files(args.holdout));
   rule.add_input(args.init);
   rule.add_inputs(args.model.files());
   rule.add_output(args.output, "-o");
@@ -194,14 +194,17 @@ void run_identify(const IdentifyArgs& args) {
   const std::vector<log::LogRef> refs = log::list_logs(args.inputs);
   check_logs(refs, read, args.input, &init);
   require_channel(refs, read, log::Channel::tau_J, "identification needs the joint torques");
+  // Before the fit, which may take minutes.
+  if (!args.holdout.empty()) {
+    require_channel(log::list_logs(args.holdout), read, log::Channel::tau_J,
+                    "held-out residuals need the joint torques");
+  }
   const std::vector<log::JointLog> logs = log::read_logs(args.inputs, read);
   if (logs.empty()) throw InputError("identify: the inputs contain no logs");
   const identification::IdentifySummary s = identification::Identify(o, init, logs, progress_bar(args.progress, "solves"));
 
   std::optional<identification::HoldoutReport> holdout;
   if (!args.holdout.empty()) {
-    require_channel(log::list_logs(args.holdout), read, log::Channel::tau_J,
-                    "held-out residuals need the joint torques");
     const std::vector<log::JointLog> hold = log::read_logs(args.holdout, read);
     holdout = identification::evaluate_holdout(o, init, s, hold);
   }

@@ -142,16 +142,20 @@ std::string conversion_message(const CLI::App& app, const CLI::ParseError& e) {
     return what;
   const std::string name = what.substr(prefix.size(), eq - prefix.size());
   const std::string value = what.substr(eq + 3);
-  // A list option (--gain 1,2,...) says so.
+  // A list option (--gain 1,2,...) says so; a flag given a value (--force=abc) is not a number.
   bool list = false;
+  bool flag = false;
   std::vector<const CLI::App*> apps = {&app};
   while (!apps.empty()) {
     const CLI::App* a = apps.back();
     apps.pop_back();
-    if (const CLI::Option* opt = a->get_option_no_throw(name); opt != nullptr)
+    if (const CLI::Option* opt = a->get_option_no_throw(name); opt != nullptr) {
       list = list || opt->get_items_expected_max() > 1;
+      flag = flag || opt->get_items_expected_max() == 0;
+    }
     for (const CLI::App* sub : a->get_subcommands({})) apps.push_back(sub);
   }
+  if (flag) return name + ": '" + value + "': a flag takes no value (or true / false)";
   return name + ": '" + value + "' is not " +
          (list ? "a list of numbers separated by ','" : "a number");
 }
@@ -211,12 +215,17 @@ int main(int argc, char** argv) {
                      known.c_str());
         return 2;
       }
-      if (args[at].rfind('-', 0) != 0) {
-        std::fprintf(stderr, "dteach: error: unknown subcommand '%s'%s (expected one of: %s)\n",
-                     args[at].c_str(), cur == &app ? "" : (" of '" + path + "'").c_str(),
-                     known.c_str());
+      if (args[at].rfind('-', 0) == 0) {
+        // An option where the subcommand's name goes (`dteach synth --seed 1`).
+        std::fprintf(stderr,
+                     "dteach: error: '%s' needs a subcommand before its options (one of: %s)\n",
+                     path.c_str(), known.c_str());
         return 2;
       }
+      std::fprintf(stderr, "dteach: error: unknown subcommand '%s'%s (expected one of: %s)\n",
+                   args[at].c_str(), cur == &app ? "" : (" of '" + path + "'").c_str(),
+                   known.c_str());
+      return 2;
     }
     std::fprintf(stderr, "dteach: error: %s (run with --help for usage)\n",
                  conversion_message(app, e).c_str());

@@ -72,11 +72,20 @@ OutputPlan& OutputPlan::output(const fs::path& target, const std::string& option
   // its temporary. The run's output directory (directory()) is created before the writes.
   const fs::path parent = target.parent_path();
   std::error_code ec;
-  const auto same_dir = [](const fs::path& a, const fs::path& b) {
-    return (a / "").lexically_normal() == (b / "").lexically_normal();
+  // Inside the run's output directory, or in one of the parents it is created with.
+  const auto within = [](const fs::path& dir, const fs::path& up) {
+    const auto norm = [](const fs::path& x) {
+      std::error_code e;
+      std::string t = fs::weakly_canonical(fs::absolute(x, e), e).lexically_normal().string();
+      while (t.size() > 1 && t.back() == '/') t.pop_back();
+      return t;
+    };
+    const std::string d = norm(dir);
+    const std::string u = norm(up);
+    return d == u || d.starts_with(u == "/" ? u : u + "/");  // `up` is dir or an ancestor
   };
   if (target != "-" && !parent.empty() && !fs::is_directory(parent, ec) &&
-      (dir_.empty() || !same_dir(parent, dir_))) {
+      (dir_.empty() || !within(dir_, parent))) {
     throw IoError((option.empty() ? std::string() : option + " ") + "output '" + target.string() +
                   "': " +
                   (fs::exists(parent, ec) ? "'" + parent.string() + "' is not a directory"
@@ -146,12 +155,7 @@ void OutputPlan::stage_logs(const fs::path& target, std::span<const log::JointLo
     }
     log::stage_csv(set(), target, logs.front());
   } else {
-    const fs::path& temp = stage(target);
-    try {
-      log::write_hdf5(temp, logs, hdf5_);
-    } catch (const Error& e) {
-      rethrow_for_target(e, temp, target);
-    }
+    stage_with(target, [&](const fs::path& temp) { log::write_hdf5(temp, logs, hdf5_); });
   }
 }
 

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dteach/core/atomic_file.hpp"
+#include "dteach/core/error.hpp"
 #include "dteach/log/io.hpp"
 #include "dteach/log/log.hpp"
 
@@ -65,6 +66,17 @@ class OutputPlan {
 
   /// Where to write `target`'s content: a temporary until commit().
   [[nodiscard]] const std::filesystem::path& stage(const std::filesystem::path& target);
+  /// `write(temp)` into target's temporary; an Error it throws names `target`, not the
+  /// temporaries (rethrow_for_target). For writers of their own (trajectories, datasets).
+  template <class Write>
+  void stage_with(const std::filesystem::path& target, Write&& write) {
+    const std::filesystem::path& temp = stage(target);
+    try {
+      write(temp);
+    } catch (const Error& e) {
+      rethrow_for_target(e, temp, target);
+    }
+  }
   /// `text` as the file `target`; "-": standard output, after the report; empty: nothing.
   void stage_text(const std::filesystem::path& target, std::string text);
   /// How stage_logs writes HDF5 (`--compression`, hdf5_write_options).

@@ -176,8 +176,9 @@ void run_audit(const ReplayArgs& a) {
   stage_timelines(plan, tl_out, a.timeline, sum.timeline);
   std::string tail = "wrote " + dec_out.string() + ", " + tl_out.string();
   if (!sum.trajectories.empty()) {
-    behavior::write_trajectories(plan.stage(tr_out), sum.trajectories,
-                                 hdf5_write_options(a.compression));
+    plan.stage_with(tr_out, [&](const fs::path& temp) {
+      behavior::write_trajectories(temp, sum.trajectories, hdf5_write_options(a.compression));
+    });
     tail += ", " + tr_out.string();
   } else {
     plan.remove_stale(tr_out);  // an old one would not belong to the new decisions

@@ -73,9 +73,14 @@ void run_dataset(const DatasetArgs& a) {
 
   sim::DatasetProgress progress;
   if (Progress bar = progress_bar(a.progress, "logs")) progress = std::move(bar);
-  const sim::DatasetSummary s = sim::GenerateDataset(o, plan.stage(out), progress, model_ptr(m));
-  if (!s.ok())
-    throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
+  const fs::path& temp = plan.stage(out);
+  const sim::DatasetSummary s = sim::GenerateDataset(o, temp, progress, model_ptr(m));
+  if (!s.ok()) {
+    // The generator writes the set's temporary: its message names the output asked for.
+    rethrow_for_target(
+        Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message), temp,
+        out);
+  }
   const std::string realism_note =
       o.realism.enabled() ? "realism: " + o.realism.name +
                                 " (each log's plant, offsets and drift drawn from its seed; "

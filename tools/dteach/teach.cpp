@@ -88,8 +88,9 @@ void run(const TeachArgs& a) {
   stage_timelines(plan, tl_out, a.timeline, sum.timeline);
   std::string tail = "wrote " + log_out.string() + ", " + tl_out.string();
   if (!sum.trajectories.empty()) {
-    behavior::write_trajectories(plan.stage(traj_out), sum.trajectories,
-                                 hdf5_write_options(a.compression));
+    plan.stage_with(traj_out, [&](const fs::path& temp) {
+      behavior::write_trajectories(temp, sum.trajectories, hdf5_write_options(a.compression));
+    });
     tail += ", " + traj_out.string();
   } else {
     plan.remove_stale(traj_out);

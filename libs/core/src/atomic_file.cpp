@@ -141,14 +141,46 @@ void write_text_file_atomic(const fs::path& target, const std::string& text) {
   out.commit();
 }
 
-void rethrow_for_target(const Error& e, const fs::path& temp, const fs::path& target) {
-  std::string m = e.what();
-  const std::string from = temp.string();
-  const std::string to = target.string();
-  for (std::size_t at = m.find(from); !from.empty() && at != std::string::npos;
+namespace {
+/// `m` with every `from` replaced by `to`.
+void replace_all(std::string& m, const std::string& from, const std::string& to) {
+  for (std::size_t at = from.empty() ? std::string::npos : m.find(from); at != std::string::npos;
        at = m.find(from, at + to.size())) {
     m.replace(at, from.size(), to);
   }
+}
+
+/// `m` with every AtomicOutput temporary of `written` (".<stem>.tmp-PID-N<ext>" beside it) and
+/// of its CSV labels sidecar (".<stem>.tmp-PID-N.labels<ext>") replaced by `target` and the
+/// target's sidecar.
+void replace_temporaries(std::string& m, const fs::path& written, const fs::path& target) {
+  const std::string stem = written.stem().string();
+  const std::string ext = written.extension().string();
+  const std::string head = (written.parent_path() / ("." + stem + ".tmp-")).string();
+  const std::string labels =
+      (target.parent_path() / (target.stem().string() + ".labels" + ext)).string();
+  for (std::size_t at = m.find(head); at != std::string::npos;) {
+    std::size_t end = at + head.size();
+    while (end < m.size() && ((m[end] >= '0' && m[end] <= '9') || m[end] == '-')) ++end;
+    std::size_t next = at + 1;  // past what was replaced, so a replacement is never read again
+    if (m.compare(end, ext.size() + 7, ".labels" + ext) == 0) {
+      m.replace(at, end + 7 + ext.size() - at, labels);
+      next = at + labels.size();
+    } else if (m.compare(end, ext.size(), ext) == 0) {
+      m.replace(at, end + ext.size() - at, target.string());
+      next = at + target.string().size();
+    }
+    at = m.find(head, next);
+  }
+}
+}  // namespace
+
+void rethrow_for_target(const Error& e, const fs::path& temp, const fs::path& target) {
+  std::string m = e.what();
+  // A writer given `temp` may write its own temporary beside it (a temporary of the temporary).
+  replace_temporaries(m, temp, target);
+  replace_temporaries(m, target, target);
+  replace_all(m, temp.string(), target.string());
   if (dynamic_cast<const InputError*>(&e) != nullptr) throw InputError(m);
   if (dynamic_cast<const ConfigError*>(&e) != nullptr) throw ConfigError(m);
   if (dynamic_cast<const IoError*>(&e) != nullptr) throw IoError(m);

@@ -190,9 +190,11 @@ void ExcitationOptions::validate() const {
   check(v, "base_frequency_hz", base_frequency_hz, above(0.0), at_most(5.0), "[Hz]");
   v.in_range("harmonics", harmonics, at_least(1.0), at_most(20.0));
   check(v, "ramp_s", ramp_s, at_least(0.0), below(0.5 * duration_s),
-        "[s] (below duration_s / 2, as the motion ramps up and down: this ramp needs "
-        "duration_s > " +
-            format_shortest(2.0 * ramp_s) + " s, it is " + format_shortest(duration_s) + " s)");
+        ramp_s >= 0.0
+            ? "[s] (below duration_s / 2, as the motion ramps up and down: this ramp "
+              "needs duration_s > " +
+                  format_shortest(2.0 * ramp_s) + " s, it is " + format_shortest(duration_s) + " s)"
+            : std::string("[s] (below duration_s / 2)"));
   v.in_range("margin", margin, above(0.0), at_most(1.0));
   v.in_range("candidates", candidates, at_least(1.0), unbounded());
   v.in_range("refinements", refinements, at_least(0.0), unbounded());

@@ -219,20 +219,25 @@ ConvertSummary Convert(const ConvertPlan& plan) {  // NOLINT(readability-identif
   const ReadOptions read{.allow_nan = o.allow_nan, .columns = o.columns, .bag = o.bag};
   if (plan.to == Format::hdf5) {
     // The writer publishes the file only on commit(): a bad log anywhere leaves no output.
-    Hdf5Writer writer(o.output, o.hdf5);
-    SampleBlock block;
-    for (const auto& item : plan.items) {
-      auto reader = open_log(item.source, read);
-      const LogHeader& h = reader->header();
-      Metadata meta = h.meta;
-      meta.name = item.source.log;  // the group is named after the CSV file, as list_logs names it
-      writer.begin_log(meta, h.layout, h.samples);
-      while (reader->next(block, o.block_rows)) writer.append(block);
-      writer.end_log(h.labels);
-      summary.samples += h.samples;
-      summary.non_finite += reader->non_finite_count();
+    try {
+      Hdf5Writer writer(o.output, o.hdf5);
+      SampleBlock block;
+      for (const auto& item : plan.items) {
+        auto reader = open_log(item.source, read);
+        const LogHeader& h = reader->header();
+        Metadata meta = h.meta;
+        meta.name =
+            item.source.log;  // the group is named after the CSV file, as list_logs names it
+        writer.begin_log(meta, h.layout, h.samples);
+        while (reader->next(block, o.block_rows)) writer.append(block);
+        writer.end_log(h.labels);
+        summary.samples += h.samples;
+        summary.non_finite += reader->non_finite_count();
+      }
+      writer.commit();
+    } catch (const Error& e) {
+      rethrow_for_target(e, o.output, o.output);  // the writer's temporary, named as the output
     }
-    writer.commit();
   } else {
     // The CSVs (and sidecars) are one output set: a bad log found while writing the third, a
     // full disk or an interruption leaves none of them, and no directory this run created.

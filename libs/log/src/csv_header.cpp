@@ -68,7 +68,7 @@ void MetadataParser::line(std::string_view comment, long long row) {
     char hex[8];
     std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned char>(value[bad]));
     throw InputError(context_message(w, "metadata '" + std::string(key) + "': byte " + hex +
-                                            " at character " + std::to_string(bad + 1) +
+                                            " at byte " + std::to_string(bad + 1) +
                                             " of the value is not UTF-8; CSV logs are UTF-8"));
   }
   if (key == "robot") {

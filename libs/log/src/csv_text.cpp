@@ -128,7 +128,8 @@ void LineReader::refuse_long_line(long long row) const {
 
 void LineReader::refill() {
   const size_t pending = end_ - begin_;
-  if (pending > kMaxLineBytes) refuse_long_line(number_ + 1);
+  // A line of the limit's length may still have its '\r' here (CRLF): next() checks it exactly.
+  if (pending > kMaxLineBytes + 1) refuse_long_line(number_ + 1);
   std::memmove(buf_.get(), buf_.get() + begin_, pending);
   begin_ = 0;
   end_ = pending;

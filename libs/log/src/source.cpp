@@ -93,20 +93,29 @@ std::vector<fs::path> list_log_files(std::span<const fs::path> paths) {
   }
   // A file given twice (or given and in a directory given, or through a link) would have its logs
   // read, scored or tuned on twice, each counted as another log.
+  // A bag directory counts with its storage files (a bag and its .mcap are the same data).
   const auto as_given = [&](std::size_t k) {
     const fs::path& g = paths[from[k]];
-    return g == out[k] ? "'" + g.string() + "'" : "'" + g.string() + "' (directory)";
+    return "'" + out[k].string() + "'" +
+           (g == out[k] ? std::string() : " (in directory '" + g.string() + "')");
+  };
+  const auto identity = [](const fs::path& p) {
+    std::error_code ec;
+    fs::path id = fs::weakly_canonical(p, ec);
+    return ec ? fs::absolute(p, ec).lexically_normal() : id;
   };
   std::map<fs::path, std::size_t> seen;
   for (std::size_t k = 0; k < out.size(); ++k) {
-    std::error_code ec;
-    fs::path id = fs::weakly_canonical(out[k], ec);
-    if (ec) id = fs::absolute(out[k], ec).lexically_normal();
-    const auto [it, fresh] = seen.emplace(id, k);
-    if (!fresh) {
-      throw InputError("file '" + out[k].string() + "': given twice, by " + as_given(it->second) +
-                       " and by " + as_given(k) +
-                       ": its logs would count twice; give each file or directory once");
+    std::vector<fs::path> ids{identity(out[k])};
+    for (const fs::path& f : detail::bag_files_read(out[k])) {
+      if (f.filename() != "metadata.yaml") ids.push_back(identity(f));
+    }
+    for (const fs::path& id : ids) {
+      const auto [it, fresh] = seen.emplace(id, k);
+      if (!fresh && it->second != k) {
+        throw InputError("file " + as_given(k) + " is also given as " + as_given(it->second) +
+                         ": its logs would count twice; give each file or directory once");
+      }
     }
   }
   return out;
