@@ -12,6 +12,10 @@ add_dependencies(test_tools_help dteach)
 add_test(NAME tools.disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh
          $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
 set_tests_properties(tools.disk_full PROPERTIES SKIP_RETURN_CODE 77 LABELS tools RUN_SERIAL TRUE)
+# A file size limit (ulimit -f): one line naming the output, no crash, nothing left.
+add_test(NAME tools.size_limit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/size_limit.sh
+         $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools.size_limit PROPERTIES LABELS tools)
 # SIGINT / SIGTERM mid-run: no output, no temporary left.
 add_test(NAME tools.interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh
          $<TARGET_FILE:dteach> ${PROJECT_SOURCE_DIR})

@@ -2,7 +2,9 @@
 #include "output_plan.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <fstream>
+#include <system_error>
 #include <utility>
 
 #include "dteach/core/error.hpp"
@@ -140,10 +142,15 @@ void OutputPlan::stage_text(const fs::path& target, std::string text) {
   } else {
     // The set's temporary is the atomic step: written in place, renamed at commit().
     const fs::path& temp = stage(target);
+    errno = 0;
     std::ofstream f(temp, std::ios::binary | std::ios::trunc);
     f << text;
     f.flush();
-    if (!f) throw IoError("cannot write '" + target.string() + "'");
+    if (!f) {
+      const int err = errno;  // the system's reason, when the stream left one
+      throw IoError("cannot write '" + target.string() + "'" +
+                    (err != 0 ? " (" + std::generic_category().message(err) + ")" : std::string()));
+    }
   }
 }
 

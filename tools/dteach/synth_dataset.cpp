@@ -73,14 +73,13 @@ void run_dataset(const DatasetArgs& a) {
 
   sim::DatasetProgress progress;
   if (Progress bar = progress_bar(a.progress, "logs")) progress = std::move(bar);
-  const fs::path& temp = plan.stage(out);
-  const sim::DatasetSummary s = sim::GenerateDataset(o, temp, progress, model_ptr(m));
-  if (!s.ok()) {
-    // The generator writes the set's temporary: its message names the output asked for.
-    rethrow_for_target(
-        Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message), temp,
-        out);
-  }
+  // The generator writes the set's temporary: what it throws or reports names the output.
+  sim::DatasetSummary s;
+  plan.stage_with(out, [&](const fs::path& temp) {
+    s = sim::GenerateDataset(o, temp, progress, model_ptr(m));
+    if (!s.ok())
+      throw Error("synth dataset: " + std::string(sim::to_string(s.status)) + ": " + s.message);
+  });
   const std::string realism_note =
       o.realism.enabled() ? "realism: " + o.realism.name +
                                 " (each log's plant, offsets and drift drawn from its seed; "

@@ -79,15 +79,23 @@ class ChunkedFile {
   }
   void close() {
     flush();
+    errno = 0;
     f_.close();
-    if (!f_) throw IoError("cannot write '" + path_.string() + "'");
+    if (!f_) fail();
   }
 
  private:
   void flush() {
+    errno = 0;
     f_.write(buf_.data(), static_cast<std::streamsize>(buf_.size()));
-    if (!f_) throw IoError("cannot write '" + path_.string() + "'");
+    if (!f_) fail();
     buf_.clear();
+  }
+  /// The stream's failure with the system's reason when it left one (a full disk, a size limit).
+  [[noreturn]] void fail() const {
+    const int err = errno;
+    throw IoError("cannot write '" + path_.string() + "'" +
+                  (err != 0 ? " (" + std::generic_category().message(err) + ")" : std::string()));
   }
   fs::path path_;
   std::ofstream f_;

@@ -1,6 +1,7 @@
 // HDF5 back-end: the streaming writer (Hdf5Writer), which publishes its file only on commit()
 // and reserves disk space ahead of HDF5 so that a full disk is our error, never HDF5's.
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -286,6 +287,18 @@ struct Hdf5Writer::Impl {
     struct stat st {};
     if (::fstat(space_fd, &st) != 0) return;
     const auto want = static_cast<off_t>(static_cast<std::uint64_t>(st.st_size) + ahead);
+    // A file size limit (ulimit -f) fails HDF5's write with EFBIG just as a full disk does, and
+    // fallocate(KEEP_SIZE) does not meet it: compared here.
+    if (struct rlimit rl{}; ::getrlimit(RLIMIT_FSIZE, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY &&
+                            static_cast<std::uint64_t>(want) > rl.rlim_cur) {
+      broken = true;
+      throw IoError(context_message(where(), "cannot reserve " + std::to_string(ahead >> 10) +
+                                                 " KiB for the next writes in '" +
+                                                 out.temp_path().string() +
+                                                 "': the file would pass the process's file size "
+                                                 "limit (ulimit -f) of " +
+                                                 std::to_string(rl.rlim_cur >> 10) + " KiB"));
+    }
     if (::fallocate(space_fd, FALLOC_FL_KEEP_SIZE, 0, want) == 0) return;
     const int err = errno;
     if (err == EOPNOTSUPP || err == ENOSYS || err == EINVAL) {
