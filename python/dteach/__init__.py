@@ -44,6 +44,9 @@ def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4, allow_nan
         if allow_nan:
             raise TypeError("recognize(log, params): allow_nan is the reader's "
                             "(read_log(path, allow_nan=True)); a Log holds what it accepted")
+        if min_dt_hint != 1e-4:
+            raise TypeError("recognize(log, params): the window is sized from the log's nominal "
+                            "rate; min_dt_hint is for arrays")
         if dq is not None and params is None and isinstance(dq, (Params, ParamSets)):
             params = dq
         elif dq is not None or tau_ext is not None:

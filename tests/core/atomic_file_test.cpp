@@ -239,9 +239,10 @@ TEST(OutputSet, AllOrNothingAndStaleTargetsRemoved) {
 
 // The message of `rethrow_for_target(Error of type E with text m, temp, target)` and its type.
 template <class E>
-std::string rethrown(const std::string& m, const fs::path& temp, const fs::path& target) {
+std::string rethrown(const std::string& m, const fs::path& temp, const fs::path& target,
+                     std::span<const std::pair<fs::path, fs::path>> also = {}) {
   try {
-    rethrow_for_target(E(m), temp, target);
+    rethrow_for_target(E(m), temp, target, also);
   } catch (const E& e) {
     return e.what();
   } catch (...) {
@@ -264,9 +265,11 @@ TEST(RethrowForTarget, NamesTheOutputForEveryTemporaryAWriterMakes) {
   // A writer given the target itself makes its own temporary beside it.
   EXPECT_EQ(rethrown<ConfigError>("cannot write 'out/.run.tmp-9-1.h5'", target, target),
             "cannot write 'out/run.h5'");
-  // A CSV log's labels sidecar, derived from the temporary's name, names the target's sidecar.
-  EXPECT_EQ(rethrown<Error>("'d/..log.tmp-1-2.tmp-3-4.labels.csv' and 'd/.log.tmp-1-2.labels.csv'",
-                            "d/.log.tmp-1-2.csv", "d/log.csv"),
+  // A CSV log's labels sidecar, written by its own AtomicOutput beside the sidecar of the
+  // temporary (the names CsvWriter makes, as a pair of `also`), names the target's sidecar.
+  const std::pair<fs::path, fs::path> sidecar{"d/.log.tmp-1-2.labels.csv", "d/log.labels.csv"};
+  EXPECT_EQ(rethrown<Error>("'d/..log.tmp-1-2.labels.tmp-3-4.csv' and 'd/.log.tmp-1-2.labels.csv'",
+                            "d/.log.tmp-1-2.csv", "d/log.csv", std::span(&sidecar, 1)),
             "'d/log.labels.csv' and 'd/log.labels.csv'");
   // What only looks like one stays: another stem, another extension, no digits after "tmp-"
   // (the run's own ".x.tmp-..." naming, which a user's own file would need to copy exactly).

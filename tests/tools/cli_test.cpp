@@ -540,8 +540,8 @@ TEST_F(Cli, UsageErrorsAreOneLineAndExitTwo) {
                "'dteach synth' needs a subcommand (one of: signals, scenario, dataset, "
                "excitation)");
   expect_error("synth --bogus",
-               "'dteach synth' needs a subcommand before its options (one of: "
-               "signals, scenario, dataset, excitation)");
+               "'dteach synth' needs a subcommand before its options, not "
+               "'--bogus' (one of: signals, scenario, dataset, excitation)");
   const Outcome early_version = dteach("--seed 1 --version");
   EXPECT_EQ(early_version.code, 0) << early_version.err;
   EXPECT_EQ(early_version.out.rfind("dteach ", 0), 0u) << early_version.out;

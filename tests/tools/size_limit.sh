@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Every kind of output under a file size limit (ulimit -f, with SIGXFSZ ignored so that the
-# write fails with EFBIG instead of killing the process): exit 2 with one line naming the output
-# asked for (never a temporary's name) and why, no crash (HDF5 1.10 crashed at exit after its
-# write failed, as on a full disk: the writer's reservation now compares the limit), nothing
-# left behind. Runs anywhere: no mount, no privilege.
+# Every kind of output under a file size limit (ulimit -f, SIGXFSZ as the shell leaves it: dteach
+# ignores it so that the write fails with EFBIG; it ended the run, temporaries left): exit 2 with
+# one line naming the output asked for (never a temporary's name) and why, no crash (HDF5 1.10
+# crashed at exit after its write failed, as on a full disk: the writer's reservation compares
+# the limit), nothing left behind. Runs anywhere: no mount, no privilege.
 # usage: size_limit.sh DTEACH SOURCE_DIR
 set -uo pipefail
 dteach=$1
@@ -12,11 +12,12 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 cd "$dir" || exit 1
 fail=0
+kib=20
 check() {  # check NAME OUTPUT WHY -- COMMAND...
   local name=$1 out=$2 why=$3
   shift 4
   local err rc
-  err=$(trap '' XFSZ; ulimit -f 20; "$dteach" "$@" 2>&1 >/dev/null)
+  err=$(trap - XFSZ; ulimit -f "$kib"; "$dteach" "$@" 2>&1 >/dev/null)
   rc=$?
   local bad=0
   if [ "$rc" -ne 2 ] || [ "$(grep -c . <<<"$err")" -ne 1 ]; then
@@ -40,4 +41,8 @@ check "convert to HDF5" c.h5 "$limit" -- convert "$src/datasets/demo/demo.csv" -
 check teach t/log.h5 "$limit" -- teach "$src/datasets/scenarios/teach-example.yaml" -o t
 check "synth signals to CSV" sd/signals_000.csv "File too large" -- synth signals --seed 1 --duration 120 -o sd/
 check "recognize --json" r.json "File too large" -- recognize "$src/datasets/ci" --json r.json
+# No room at all: HDF5's own create met the limit (two extra lines from the library).
+kib=0
+check "synth signals, limit 0" s.h5 "file size limit (ulimit -f) of 0 KiB" -- synth signals --seed 1 -o s.h5
+check "convert to CSV, limit 0" d/sim_000000.csv "File too large" -- convert "$src/datasets/ci/sim.h5" -o d/
 exit $fail

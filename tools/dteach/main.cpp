@@ -1,5 +1,6 @@
 // dteach: one binary, subcommands registered from one file each.
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -165,6 +166,9 @@ std::string conversion_message(const CLI::App& app, const CLI::ParseError& e) {
 int main(int argc, char** argv) {
   // Ctrl-C or a kill mid-run must not leave a partial output or a stray temporary behind.
   dteach::remove_temporaries_on_signal();
+  // Past a file size limit (ulimit -f) a write then fails with EFBIG, reported as any failed
+  // write, instead of SIGXFSZ ending the run with its temporaries left behind (as Python does).
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"dteach: direct-teaching toolkit (double-tap recognition, scoring, simulation)"};
   // The project version, and the commit it was built from when the sources are a git checkout.
   app.set_version_flag("--version", std::string(dteach::cli::version()));
@@ -218,8 +222,9 @@ int main(int argc, char** argv) {
       if (args[at].rfind('-', 0) == 0) {
         // An option where the subcommand's name goes (`dteach synth --seed 1`).
         std::fprintf(stderr,
-                     "dteach: error: '%s' needs a subcommand before its options (one of: %s)\n",
-                     path.c_str(), known.c_str());
+                     "dteach: error: '%s' needs a subcommand before its options, not '%s' (one "
+                     "of: %s)\n",
+                     path.c_str(), args[at].c_str(), known.c_str());
         return 2;
       }
       std::fprintf(stderr, "dteach: error: unknown subcommand '%s'%s (expected one of: %s)\n",

@@ -84,6 +84,7 @@ OutputPlan& OutputPlan::output(const fs::path& target, const std::string& option
     };
     const std::string d = norm(dir);
     const std::string u = norm(up);
+    if (d.empty() || u.empty()) return false;  // unresolvable (e.g. a name too long): checked
     return d == u || d.starts_with(u == "/" ? u : u + "/");  // `up` is dir or an ancestor
   };
   if (target != "-" && !parent.empty() && !fs::is_directory(parent, ec) &&

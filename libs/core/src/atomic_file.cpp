@@ -150,37 +150,38 @@ void replace_all(std::string& m, const std::string& from, const std::string& to)
   }
 }
 
-/// `m` with every AtomicOutput temporary of `written` (".<stem>.tmp-PID-N<ext>" beside it) and
-/// of its CSV labels sidecar (".<stem>.tmp-PID-N.labels<ext>") replaced by `target` and the
-/// target's sidecar.
+/// `m` with every AtomicOutput temporary of `written` (".<stem>.tmp-PID-N<ext>" beside it)
+/// replaced by `target`.
 void replace_temporaries(std::string& m, const fs::path& written, const fs::path& target) {
-  const std::string stem = written.stem().string();
   const std::string ext = written.extension().string();
-  const std::string head = (written.parent_path() / ("." + stem + ".tmp-")).string();
-  const std::string labels =
-      (target.parent_path() / (target.stem().string() + ".labels" + ext)).string();
+  const std::string head =
+      (written.parent_path() / ("." + written.stem().string() + ".tmp-")).string();
+  const std::string to = target.string();
   for (std::size_t at = m.find(head); at != std::string::npos;) {
     std::size_t end = at + head.size();
     while (end < m.size() && ((m[end] >= '0' && m[end] <= '9') || m[end] == '-')) ++end;
     std::size_t next = at + 1;  // past what was replaced, so a replacement is never read again
-    if (m.compare(end, ext.size() + 7, ".labels" + ext) == 0) {
-      m.replace(at, end + 7 + ext.size() - at, labels);
-      next = at + labels.size();
-    } else if (m.compare(end, ext.size(), ext) == 0) {
-      m.replace(at, end + ext.size() - at, target.string());
-      next = at + target.string().size();
+    if (m.compare(end, ext.size(), ext) == 0) {
+      m.replace(at, end + ext.size() - at, to);
+      next = at + to.size();
     }
     at = m.find(head, next);
   }
 }
 }  // namespace
 
-void rethrow_for_target(const Error& e, const fs::path& temp, const fs::path& target) {
+void rethrow_for_target(const Error& e, const fs::path& temp, const fs::path& target,
+                        std::span<const std::pair<fs::path, fs::path>> also) {
   std::string m = e.what();
-  // A writer given `temp` may write its own temporary beside it (a temporary of the temporary).
-  replace_temporaries(m, temp, target);
-  replace_temporaries(m, target, target);
-  replace_all(m, temp.string(), target.string());
+  const auto rename = [&m](const fs::path& written, const fs::path& to) {
+    // A writer given `written` may write its own temporary beside it (a temporary of the
+    // temporary); one given the target itself, beside that.
+    replace_temporaries(m, written, to);
+    replace_temporaries(m, to, to);
+    replace_all(m, written.string(), to.string());
+  };
+  rename(temp, target);
+  for (const auto& [written, to] : also) rename(written, to);
   if (dynamic_cast<const InputError*>(&e) != nullptr) throw InputError(m);
   if (dynamic_cast<const ConfigError*>(&e) != nullptr) throw ConfigError(m);
   if (dynamic_cast<const IoError*>(&e) != nullptr) throw IoError(m);

@@ -282,23 +282,28 @@ struct Hdf5Writer::Impl {
   /// ENOSPC is ours, reported before HDF5 has failed anything, and what HDF5 still has to write
   /// when the writer is closed fits in the space reserved before. Filesystems without fallocate
   /// (some network ones) are written without reservation.
+  /// A file size limit (ulimit -f) fails HDF5's write with EFBIG just as a full disk does, and
+  /// fallocate(KEEP_SIZE) does not meet it: `size` [bytes], the file's size after the next
+  /// writes at most, is compared with it first, whether or not the disk space can be reserved.
+  void check_size_limit(std::uint64_t size, std::uint64_t ahead) {
+    struct rlimit rl {};
+    if (::getrlimit(RLIMIT_FSIZE, &rl) != 0 || rl.rlim_cur == RLIM_INFINITY || size <= rl.rlim_cur)
+      return;
+    broken = true;
+    throw IoError(context_message(
+        where(), "cannot reserve " + std::to_string(ahead >> 10) +
+                     " KiB for the next writes: the "
+                     "file could pass the process's file size limit (ulimit -f) of " +
+                     std::to_string(rl.rlim_cur >> 10) +
+                     " KiB (the reservation bounds them uncompressed)"));
+  }
   void reserve(std::uint64_t ahead) {
-    if (space_fd < 0) return;
     struct stat st {};
-    if (::fstat(space_fd, &st) != 0) return;
-    const auto want = static_cast<off_t>(static_cast<std::uint64_t>(st.st_size) + ahead);
-    // A file size limit (ulimit -f) fails HDF5's write with EFBIG just as a full disk does, and
-    // fallocate(KEEP_SIZE) does not meet it: compared here.
-    if (struct rlimit rl{}; ::getrlimit(RLIMIT_FSIZE, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY &&
-                            static_cast<std::uint64_t>(want) > rl.rlim_cur) {
-      broken = true;
-      throw IoError(context_message(where(), "cannot reserve " + std::to_string(ahead >> 10) +
-                                                 " KiB for the next writes in '" +
-                                                 out.temp_path().string() +
-                                                 "': the file would pass the process's file size "
-                                                 "limit (ulimit -f) of " +
-                                                 std::to_string(rl.rlim_cur >> 10) + " KiB"));
-    }
+    const std::uint64_t have =
+        ::stat(out.temp_path().c_str(), &st) == 0 ? static_cast<std::uint64_t>(st.st_size) : 0;
+    check_size_limit(have + ahead, ahead);
+    if (space_fd < 0) return;
+    const auto want = static_cast<off_t>(have + ahead);
     if (::fallocate(space_fd, FALLOC_FL_KEEP_SIZE, 0, want) == 0) return;
     const int err = errno;
     if (err == EOPNOTSUPP || err == ENOSYS || err == EINVAL) {
@@ -369,6 +374,8 @@ Hdf5Writer::Hdf5Writer(fs::path target, Hdf5WriteOptions options) {
   if (!fapl.valid() || H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG) < 0) {
     m.io_fail("cannot prepare file access properties");
   }
+  // Before HDF5 creates anything: a create that meets the limit fails inside the library too.
+  m.check_size_limit(kMetadataReserve, kMetadataReserve);
   m.file = Handle(H5Fcreate(m.out.temp_path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
                   H5Fclose);
   if (!m.file.valid()) {

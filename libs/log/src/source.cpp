@@ -171,6 +171,13 @@ namespace {
 /// from it already in the set: a signal or an error while writing removes it too, and an old
 /// sidecar of `target` goes at commit when the new log has none (it would give the log labels it
 /// does not have).
+/// rethrow_for_target for a CSV log written to `temp`, its labels sidecar beside it too.
+[[noreturn]] void rethrow_csv_for_target(const Error& e, const fs::path& temp,
+                                         const fs::path& target) {
+  const std::pair<fs::path, fs::path> sidecar{csv_labels_path(temp), csv_labels_path(target)};
+  rethrow_for_target(e, temp, target, std::span(&sidecar, 1));
+}
+
 fs::path add_csv(OutputSet& outs, const fs::path& target) {
   const fs::path temp = outs.add(target);
   outs.adopt_if_written(csv_labels_path(temp), csv_labels_path(target));
@@ -183,7 +190,7 @@ void stage_csv(OutputSet& outs, const fs::path& target, const JointLog& log) {
   try {
     write_csv(temp, log);
   } catch (const Error& e) {
-    rethrow_for_target(e, temp, target);
+    rethrow_csv_for_target(e, temp, target);
   }
 }
 
@@ -197,7 +204,7 @@ void stage_csv(OutputSet& outs, const fs::path& target, LogReader& reader, Index
     while (reader.next(block, block_rows)) writer.append(block);
     writer.commit(h.labels);
   } catch (const Error& e) {
-    rethrow_for_target(e, temp, target);
+    rethrow_csv_for_target(e, temp, target);
   }
 }
 

@@ -3,7 +3,9 @@
 #include <compare>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dteach {
@@ -124,11 +126,12 @@ class OutputSet {
 void write_text_file_atomic(const std::filesystem::path& target, const std::string& text);
 
 /// Rethrows `e` with its own type (InputError, ConfigError, IoError or Error), every mention of
-/// `temp`, of an AtomicOutput temporary beside `temp` or `target`, and of such a temporary's CSV
-/// labels sidecar, replaced by `target` (or its sidecar): a writer knows only the temporary it
-/// writes (".x.tmp-PID-N.h5"), the user only the output they asked for. `temp` may be `target`
-/// (a writer that makes its own temporary).
-[[noreturn]] void rethrow_for_target(const Error& e, const std::filesystem::path& temp,
-                                     const std::filesystem::path& target);
+/// `temp`, and of an AtomicOutput temporary beside `temp` or `target`, replaced by `target`: a
+/// writer knows only the temporary it writes (".x.tmp-PID-N.h5"), the user only the output they
+/// asked for. `temp` may be `target` (a writer that makes its own temporary). `also`: more such
+/// (written, target) pairs, e.g. a CSV log's labels sidecar written beside its temporary.
+[[noreturn]] void rethrow_for_target(
+    const Error& e, const std::filesystem::path& temp, const std::filesystem::path& target,
+    std::span<const std::pair<std::filesystem::path, std::filesystem::path>> also = {});
 
 }  // namespace dteach
