@@ -143,22 +143,19 @@ std::string conversion_message(const CLI::App& app, const CLI::ParseError& e) {
     return what;
   const std::string name = what.substr(prefix.size(), eq - prefix.size());
   const std::string value = what.substr(eq + 3);
-  // A list option (--gain 1,2,...) says so; a flag given a value (--force=abc) is not a number.
-  bool list = false;
-  bool flag = false;
-  std::vector<const CLI::App*> apps = {&app};
-  while (!apps.empty()) {
-    const CLI::App* a = apps.back();
-    apps.pop_back();
-    if (const CLI::Option* opt = a->get_option_no_throw(name); opt != nullptr) {
-      list = list || opt->get_items_expected_max() > 1;
-      flag = flag || opt->get_items_expected_max() == 0;
-    }
-    for (const CLI::App* sub : a->get_subcommands({})) apps.push_back(sub);
+  // The option, in the subcommand read or a command above it: a list option (--gain 1,2,...)
+  // says so; a flag given a value (--force=abc) is not a number.
+  const CLI::App* cmd = &app;
+  while (!cmd->get_subcommands().empty()) cmd = cmd->get_subcommands().front();
+  const CLI::Option* opt = nullptr;
+  for (; cmd != nullptr && opt == nullptr; cmd = cmd->get_parent()) {
+    opt = cmd->get_option_no_throw(name);
   }
-  if (flag) return name + ": '" + value + "': a flag takes no value (or true / false)";
+  if (opt != nullptr && opt->get_items_expected_max() == 0)
+    return name + ": '" + value + "': a flag takes no value (or true / false)";
   return name + ": '" + value + "' is not " +
-         (list ? "a list of numbers separated by ','" : "a number");
+         (opt != nullptr && opt->get_items_expected_max() > 1 ? "a list of numbers separated by ','"
+                                                              : "a number");
 }
 
 }  // namespace

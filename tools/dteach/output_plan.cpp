@@ -2,9 +2,6 @@
 #include "output_plan.hpp"
 
 #include <algorithm>
-#include <cerrno>
-#include <fstream>
-#include <system_error>
 #include <utility>
 
 #include "dteach/core/error.hpp"
@@ -70,11 +67,8 @@ OutputPlan& OutputPlan::logs(std::span<const fs::path> paths) {
 
 OutputPlan& OutputPlan::output(const fs::path& target, const std::string& option) {
   if (target.empty()) return *this;
-  // Before any work, and naming the option: the write itself would fail only at the end, naming
-  // its temporary. The run's output directory (directory()) is created before the writes.
-  const fs::path parent = target.parent_path();
-  std::error_code ec;
-  // Inside the run's output directory, or in one of the parents it is created with.
+  // The run's output directory (directory()) is created before the writes: an output in it, or
+  // in one of the parents it is created with, is not checked for its directory.
   const auto within = [](const fs::path& dir, const fs::path& up) {
     const auto norm = [](const fs::path& x) {
       std::error_code e;
@@ -87,13 +81,7 @@ OutputPlan& OutputPlan::output(const fs::path& target, const std::string& option
     if (d.empty() || u.empty()) return false;  // unresolvable (e.g. a name too long): checked
     return d == u || d.starts_with(u == "/" ? u : u + "/");  // `up` is dir or an ancestor
   };
-  if (target != "-" && !parent.empty() && !fs::is_directory(parent, ec) &&
-      (dir_.empty() || !within(dir_, parent))) {
-    throw IoError((option.empty() ? std::string() : option + " ") + "output '" + target.string() +
-                  "': " +
-                  (fs::exists(parent, ec) ? "'" + parent.string() + "' is not a directory"
-                                          : "directory '" + parent.string() + "' does not exist"));
-  }
+  if (dir_.empty() || !within(dir_, target.parent_path())) check_output_directory(target, option);
   rule_.add_output(target, option);
   return *this;
 }
@@ -142,16 +130,7 @@ void OutputPlan::stage_text(const fs::path& target, std::string text) {
     stdout_doc_ = std::move(text);
   } else {
     // The set's temporary is the atomic step: written in place, renamed at commit().
-    const fs::path& temp = stage(target);
-    errno = 0;
-    std::ofstream f(temp, std::ios::binary | std::ios::trunc);
-    f << text;
-    f.flush();
-    if (!f) {
-      const int err = errno;  // the system's reason, when the stream left one
-      throw IoError("cannot write '" + target.string() + "'" +
-                    (err != 0 ? " (" + std::generic_category().message(err) + ")" : std::string()));
-    }
+    write_text_file(stage(target), text, target);
   }
 }
 

@@ -239,15 +239,15 @@ void add_log_input_options(CLI::App& cmd, LogInputArgs& args);
 /// when given, else the Panda's (docs/formats.md "ROS 2 bags").
 [[nodiscard]] log::BagOptions bag_options(const LogInputArgs& args,
                                           const model::RobotModel* model = nullptr);
+/// InputError naming the file and the log of the first of `refs` without `channel`: checked on
+/// the files, before a library that works on logs in memory (and knows no file) finds it.
+void require_channel(std::span<const log::LogRef> refs, const log::ReadOptions& read,
+                     log::Channel channel, const std::string& why);
 /// The sanity checks of every log (unless --no-sanity): warnings to stderr, the first error as
 /// InputError (exit 2). Limits from `model` when given, else from the built-in Panda for logs
 /// that name robot `panda`. `warn_only`: errors are printed as such and the command goes on
 /// (inspect, which is for looking at a log). `threads` > 1 checks logs on that many threads; the
 /// messages and the error are the same as on one.
-/// InputError naming the file and the log of the first of `refs` without `channel`: checked on
-/// the files, before a library that works on logs in memory (and knows no file) finds it.
-void require_channel(std::span<const log::LogRef> refs, const log::ReadOptions& read,
-                     log::Channel channel, const std::string& why);
 void check_logs(std::span<const log::LogRef> refs, const log::ReadOptions& read,
                 const LogInputArgs& args, const model::RobotModel* model = nullptr,
                 bool warn_only = false, int threads = 1);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstdint>
 #include <fstream>
 #include <system_error>
@@ -126,19 +127,32 @@ void AtomicOutput::commit() {
   detail::unregister_temporary(std::exchange(signal_slot_, -1));
 }
 
+void write_text_file(const fs::path& file, const std::string& text, const fs::path& shown) {
+  errno = 0;
+  std::ofstream f(file, std::ios::binary | std::ios::trunc);
+  f << text;
+  f.flush();
+  if (!f) {
+    const int err = errno;  // the system's reason, when the stream left one
+    throw IoError("cannot write '" + shown.string() + "'" +
+                  (err != 0 ? " (" + std::generic_category().message(err) + ")" : std::string()));
+  }
+}
+
 void write_text_file_atomic(const fs::path& target, const std::string& text) {
   AtomicOutput out(target);
-  {
-    std::ofstream f(out.temp_path(), std::ios::binary | std::ios::trunc);
-    if (!f) {
-      throw IoError("cannot write '" + target.string() + "' (cannot create its temporary '" +
-                    out.temp_path().filename().string() + "' beside it)");
-    }
-    f << text;
-    f.flush();
-    if (!f) throw IoError("cannot write '" + target.string() + "'");
-  }
+  write_text_file(out.temp_path(), text, target);
   out.commit();
+}
+
+void check_output_directory(const fs::path& target, const std::string& option) {
+  const fs::path dir = target.parent_path();
+  std::error_code ec;
+  if (target == "-" || dir.empty() || fs::is_directory(dir, ec)) return;
+  throw IoError((option.empty() ? std::string() : option + " ") + "output '" + target.string() +
+                "': " +
+                (fs::exists(dir, ec) ? "'" + dir.string() + "' is not a directory"
+                                     : "directory '" + dir.string() + "' does not exist"));
 }
 
 namespace {

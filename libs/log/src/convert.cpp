@@ -20,16 +20,6 @@ namespace dteach::log {
 
 namespace {
 
-/// IoError unless the directory `out` goes in exists (before any work, as OutputPlan checks).
-void require_directory_of(const fs::path& out) {
-  const fs::path dir = out.parent_path();
-  std::error_code ec;
-  if (dir.empty() || fs::is_directory(dir, ec)) return;
-  throw IoError("output '" + out.string() + "': " +
-                (fs::exists(dir, ec) ? "'" + dir.string() + "' is not a directory"
-                                     : "directory '" + dir.string() + "' does not exist"));
-}
-
 namespace fs = std::filesystem;
 
 bool path_exists(const fs::path& p) {
@@ -76,7 +66,7 @@ void plan_to_hdf5(ConvertPlan& plan, OutputRule& rule, const std::vector<fs::pat
                              "*.hdf5 or *.csv"
                            : "': converting CSV writes HDF5; name the output *.h5 or *.hdf5"));
   }
-  require_directory_of(out);
+  check_output_directory(out);
   rule.add_output(out);
   plan.outputs.push_back(out);
   for (auto& item : plan.items) item.target = out;
@@ -143,7 +133,7 @@ void plan_to_csv(ConvertPlan& plan, OutputRule& rule, const std::vector<fs::path
   }
   // A directory named for the logs is created; a file's directory must be there already, as for
   // every other output (it was created silently).
-  if (!plan.into_directory) require_directory_of(out);
+  if (!plan.into_directory) check_output_directory(out);
   plan.directory = plan.into_directory         ? out
                    : out.parent_path().empty() ? fs::path(".")
                                                : out.parent_path();
@@ -226,8 +216,8 @@ ConvertSummary Convert(const ConvertPlan& plan) {  // NOLINT(readability-identif
         auto reader = open_log(item.source, read);
         const LogHeader& h = reader->header();
         Metadata meta = h.meta;
-        meta.name =
-            item.source.log;  // the group is named after the CSV file, as list_logs names it
+        // The group is named after the CSV file, as list_logs names it.
+        meta.name = item.source.log;
         writer.begin_log(meta, h.layout, h.samples);
         while (reader->next(block, o.block_rows)) writer.append(block);
         writer.end_log(h.labels);

@@ -274,14 +274,6 @@ struct Hdf5Writer::Impl {
     }
   }
 
-  /// Makes sure the disk holds `ahead` bytes past the temporary's end, and blocks for every hole
-  /// below it, before HDF5 writes: HDF5 must never meet a full disk itself. A write or flush that
-  /// fails inside HDF5 1.10 can leave a half-destroyed file whose close at exit
-  /// (H5_term_library -> H5F__close_cb) crashes the process after the error was printed; freeing
-  /// space afterwards does not help (measured: the close then fails instead). Reserved here, the
-  /// ENOSPC is ours, reported before HDF5 has failed anything, and what HDF5 still has to write
-  /// when the writer is closed fits in the space reserved before. Filesystems without fallocate
-  /// (some network ones) are written without reservation.
   /// A file size limit (ulimit -f) fails HDF5's write with EFBIG just as a full disk does, and
   /// fallocate(KEEP_SIZE) does not meet it: `size` [bytes], the file's size after the next
   /// writes at most, is compared with it first, whether or not the disk space can be reserved.
@@ -292,11 +284,19 @@ struct Hdf5Writer::Impl {
     broken = true;
     throw IoError(context_message(
         where(), "cannot reserve " + std::to_string(ahead >> 10) +
-                     " KiB for the next writes: the "
-                     "file could pass the process's file size limit (ulimit -f) of " +
+                     " KiB for the next writes: the file could pass the process's file size "
+                     "limit (ulimit -f) of " +
                      std::to_string(rl.rlim_cur >> 10) +
                      " KiB (the reservation bounds them uncompressed)"));
   }
+  /// Makes sure the disk holds `ahead` bytes past the temporary's end, and blocks for every hole
+  /// below it, before HDF5 writes: HDF5 must never meet a full disk itself. A write or flush that
+  /// fails inside HDF5 1.10 can leave a half-destroyed file whose close at exit
+  /// (H5_term_library -> H5F__close_cb) crashes the process after the error was printed; freeing
+  /// space afterwards does not help (measured: the close then fails instead). Reserved here, the
+  /// ENOSPC is ours, reported before HDF5 has failed anything, and what HDF5 still has to write
+  /// when the writer is closed fits in the space reserved before. Filesystems without fallocate
+  /// (some network ones) are written without reservation.
   void reserve(std::uint64_t ahead) {
     struct stat st {};
     const std::uint64_t have =

@@ -167,10 +167,6 @@ std::vector<fs::path> input_files(std::span<const fs::path> paths) {
 }
 
 namespace {
-/// A temporary of `outs` for the CSV log `target`, with the labels sidecar its writer derives
-/// from it already in the set: a signal or an error while writing removes it too, and an old
-/// sidecar of `target` goes at commit when the new log has none (it would give the log labels it
-/// does not have).
 /// rethrow_for_target for a CSV log written to `temp`, its labels sidecar beside it too.
 [[noreturn]] void rethrow_csv_for_target(const Error& e, const fs::path& temp,
                                          const fs::path& target) {
@@ -178,6 +174,10 @@ namespace {
   rethrow_for_target(e, temp, target, std::span(&sidecar, 1));
 }
 
+/// A temporary of `outs` for the CSV log `target`, with the labels sidecar its writer derives
+/// from it already in the set: a signal or an error while writing removes it too, and an old
+/// sidecar of `target` goes at commit when the new log has none (it would give the log labels it
+/// does not have).
 fs::path add_csv(OutputSet& outs, const fs::path& target) {
   const fs::path temp = outs.add(target);
   outs.adopt_if_written(csv_labels_path(temp), csv_labels_path(target));

@@ -124,6 +124,13 @@ class OutputSet {
 
 /// Writes `text` to `target` atomically (IoError naming it when the write fails).
 void write_text_file_atomic(const std::filesystem::path& target, const std::string& text);
+/// Writes `text` to `file` in place (a temporary of someone's: OutputSet, AtomicOutput); an
+/// IoError names `shown` (the output the user asked for) and the system's reason.
+void write_text_file(const std::filesystem::path& file, const std::string& text,
+                     const std::filesystem::path& shown);
+/// IoError unless the directory `target` goes in exists, naming `option` ("--json") when given:
+/// checked before any work, as the write would fail only at the end.
+void check_output_directory(const std::filesystem::path& target, const std::string& option = "");
 
 /// Rethrows `e` with its own type (InputError, ConfigError, IoError or Error), every mention of
 /// `temp`, and of an AtomicOutput temporary beside `temp` or `target`, replaced by `target`: a
