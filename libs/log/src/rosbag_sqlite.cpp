@@ -85,9 +85,8 @@ class SqliteSource final : public Source {
       data.assign(b, b + sqlite3_column_bytes(st.get(), 1));
       return true;
     };
-    return one("SELECT timestamp, data, id FROM messages WHERE topic_id = ?1 ORDER BY timestamp, "
-               "id "
-               "LIMIT 1",
+    return one("SELECT timestamp, data, id FROM messages WHERE topic_id = ?1 "
+               "ORDER BY timestamp, id LIMIT 1",
                first, first_time) &&
            one("SELECT timestamp, data, id FROM messages WHERE topic_id = ?1 "
                "ORDER BY timestamp DESC, id DESC LIMIT 1",
