@@ -274,10 +274,17 @@ void bind_recognizer(py::module_& m) {
            py::arg("params"), py::arg("dof"), py::arg("min_dt_hint") = 1e-4)
       .def("step", [](PyRecognizer& self, double t, const Array& dq, const Array& tau) -> py::object {
         const auto dof = static_cast<py::ssize_t>(self.r.dof());
-        if (dq.size() != dof || tau.size() != dof) {
-          throw InputError("Recognizer.step: dq and tau_ext need " + std::to_string(dof) +
-                           " values each, got " + std::to_string(dq.size()) + " and " +
-                           std::to_string(tau.size()));
+        // A (dof, 1) or (1, dof) array is a mistake about what one sample is, not one sample.
+        if (dq.ndim() != 1 || tau.ndim() != 1 || dq.size() != dof || tau.size() != dof) {
+          const auto shape = [](const Array& a) {
+            std::string s = "(";
+            for (py::ssize_t k = 0; k < a.ndim(); ++k) {
+              s += (k == 0 ? "" : ", ") + std::to_string(a.shape(k));
+            }
+            return s + (a.ndim() == 1 ? ",)" : ")");
+          };
+          throw InputError("Recognizer.step: dq and tau_ext need shape (" + std::to_string(dof) +
+                           ",) each (one sample), got " + shape(dq) + " and " + shape(tau));
         }
         const auto n = static_cast<std::size_t>(dof);
         if (auto e = self.r.step({t, std::span<const double>(dq.data(), n),

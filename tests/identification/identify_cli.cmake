@@ -48,6 +48,17 @@ if(NOT text MATCHES "^identify: converged" OR NOT text MATCHES "recognizer a = 0
    OR NOT text MATCHES "wrote [^\n]*kept\\.yaml\n$")
   message(FATAL_ERROR "identify --json -: unexpected report on stderr:\n${text}")
 endif()
+# A training file also held out is allowed but said: its "held-out" residuals are in-sample.
+dteach_run(identify ${OUT}/train.h5 --init ${SRC}/calibration/panda-perturbed.yaml
+           -o ${OUT}/same.yaml --what friction --holdout ${OUT}/./train.h5)
+if(NOT err MATCHES "^dteach: warning: held-out log 'excitation' in '[^']*train\\.h5' is also a training log")
+  message(FATAL_ERROR "no warning for a held-out log that is also trained on:\n${err}")
+endif()
+dteach_run(identify ${OUT}/train.h5 --init ${SRC}/calibration/panda-perturbed.yaml
+           -o ${OUT}/other.yaml --what friction --holdout ${OUT}/hold.h5)
+if(err MATCHES "warning: held-out")
+  message(FATAL_ERROR "a warning for held-out logs that are not trained on:\n${err}")
+endif()
 dteach_run(recognize ${OUT}/hold.h5 --log excitation --params ${OUT}/kept.yaml --json -)
 string(JSON a GET "${out}" params a)
 string(JSON c1 GET "${out}" params c1 2)

@@ -128,6 +128,12 @@ def test_bad_arguments_are_named():
          r"^Recognizer dof = 4611686018427387904: expected 1 to 16 joints$"),
         (lambda: dteach.Recognizer(dteach.Params(), 7.5), TypeError,
          r"^Recognizer dof = 7\.5: expected a whole number of joints$"),
+        # One sample is a 1-D array: a (7, 1) column has seven values but is not one sample.
+        (lambda: dteach.Recognizer(dteach.Params(), 7).step(0.0, np.zeros((7, 1)), np.zeros(7)),
+         dteach.InputError,
+         r"^Recognizer\.step: dq and tau_ext need shape \(7,\) each \(one sample\), got \(7, 1\) and \(7,\)$"),
+        (lambda: dteach.Recognizer(dteach.Params(), 7).step(0.0, np.zeros(7), np.zeros((1, 7))),
+         dteach.InputError, r"got \(7,\) and \(1, 7\)$"),
     ]
     for call, kind, pattern in cases:
         with pytest.raises(kind, match=pattern):

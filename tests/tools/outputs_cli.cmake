@@ -133,6 +133,15 @@ dteach_refused("--duration: '1\\.5x' is not a number \\(run with"
                synth signals --seed 1 --duration 1.5x -o ${OUT}/neg.h5)
 dteach_refused("--gain: '1,abc' is not a list of numbers separated by ',' \\(run with"
                estimate ${log} --gain 1,abc -o ${OUT}/neg.h5)
+# An empty entry of a list is refused: CLI11 dropped it, so "--gain 1,,2,..." shifted the gains
+# onto the wrong joints, and "--what inertial,,friction" read as "inertial,friction".
+dteach_refused("--gain: '1,,2,3,4,5,6,7' has an empty entry \\(entries are separated by one ','"
+               estimate ${log} --gain 1,,2,3,4,5,6,7 -o ${OUT}/neg.h5)
+dteach_refused("--collision-threshold: '5,5,5,5,5,5,5,' has an empty entry"
+               replay ${SRC}/datasets/scenarios/teach-example.yaml -o ${OUT}/neg --collision-threshold=5,5,5,5,5,5,5,)
+dteach_refused("--what: ',friction' has an empty entry"
+               identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/neg.yaml --what ,friction)
+dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)
 # A value given is checked, whatever it is: a negative or NaN double-tap weight was taken for the
 # option not given (its old sentinel), and the default mix generated.
 foreach(w -1 nan)
@@ -279,6 +288,10 @@ file(CREATE_LINK ${log} ${OUT}/log-link.csv SYMBOLIC)
 dteach_refused("file '[^']*log-link\\.csv' is also given as '[^']*/log\\.csv'"
                recognize ${log} ${OUT}/log-link.csv)
 dteach_refused("is also given as" tune ${log} ${OUT}/logs/../log.csv -o ${OUT}/neg.yaml)
+# A hard link is the same file under another name: its path differs, its inode does not.
+file(CREATE_LINK ${log} ${OUT}/log-hard.csv)
+dteach_refused("file '[^']*log-hard\\.csv' is also given as '[^']*/log\\.csv'"
+               score ${log} ${OUT}/log-hard.csv)
 # An output in a directory that does not exist is refused before any work, naming the option and
 # the directory (the write failed at the end, naming its temporary file twice over).
 dteach_refused("--json output '[^']*nodir/x\\.json': directory '[^']*nodir' does not exist\n$"

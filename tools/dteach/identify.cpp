@@ -11,7 +11,10 @@
 // held-out logs before and after (identify_report.hpp). With --payload-only every arm parameter
 // is held at --init's and only the flange load is fitted (identify_payload.hpp); the output is a
 // payload file for `--payload FILE`.
+#include "dteach/identification/identify.hpp"
+
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -21,7 +24,6 @@
 #include "dteach/core/atomic_file.hpp"
 #include "dteach/core/error.hpp"
 #include "dteach/core/text_file.hpp"
-#include "dteach/identification/identify.hpp"
 #include "dteach/identification/identify_payload.hpp"
 #include "dteach/identification/identify_report.hpp"
 #include "dteach/log/io.hpp"
@@ -196,8 +198,22 @@ void run_identify(const IdentifyArgs& args) {
   require_channel(refs, read, log::Channel::tau_J, "identification needs the joint torques");
   // Before the fit, which may take minutes.
   if (!args.holdout.empty()) {
-    require_channel(log::list_logs(args.holdout), read, log::Channel::tau_J,
+    const std::vector<log::LogRef> hold_refs = log::list_logs(args.holdout);
+    require_channel(hold_refs, read, log::Channel::tau_J,
                     "held-out residuals need the joint torques");
+    // Allowed (one file may be all a user has), but its "held-out" residuals are in-sample.
+    for (const log::LogRef& h : hold_refs) {
+      for (const log::LogRef& r : refs) {
+        std::error_code ec;
+        if (h.log == r.log && fs::equivalent(h.file, r.file, ec)) {
+          std::fprintf(stderr,
+                       "dteach: warning: held-out log '%s' in '%s' is also a training log: its "
+                       "held-out residuals are not independent of the fit\n",
+                       h.log.c_str(), h.file.string().c_str());
+          break;
+        }
+      }
+    }
   }
   const std::vector<log::JointLog> logs = log::read_logs(args.inputs, read);
   if (logs.empty()) throw InputError("identify: the inputs contain no logs");

@@ -63,11 +63,26 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
   // Values CLI11 still owes the last option read: it takes them whatever they look like ("-h",
   // "--"), so such a word is that option's value, not a request for help or the end of options.
   std::size_t owed = 0;
+  // CLI11 drops the empty entries of a comma-separated list, so "--gain 1,,2" became two gains
+  // and a list one value short could still have the expected length: an empty entry is refused.
+  std::string list_option;  // the list option whose value is owed, if any
+  const auto check_list = [&](const std::string& option, const std::string& value) {
+    const CLI::Option* opt = sub->get_option_no_throw(option);
+    if (opt == nullptr || opt->get_delimiter() == '\0' || !refusal.empty() || value.empty()) return;
+    const char d = opt->get_delimiter();
+    if (value.front() == d || value.back() == d ||
+        value.find(std::string(2, d)) != std::string::npos) {
+      refusal = option + ": '" + value + "' has an empty entry (entries are separated by one '" +
+                std::string(1, d) + "' each)";
+    }
+  };
   int i = 1;
   for (; i < argc; ++i) {
     std::string a = argv[i];
     if (owed > 0) {
       --owed;
+      if (!list_option.empty()) check_list(list_option, a);
+      list_option.clear();
       args.push_back(std::move(a));
       continue;
     }
@@ -85,6 +100,9 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
                  ? 0
                  : static_cast<std::size_t>(std::max(
                        0, std::min(opt->get_type_size_min(), opt->get_items_expected_min())));
+      if (owed > 0) list_option = a;
+    } else if (a.rfind("--", 0) == 0 && name.size() < a.size()) {
+      check_list(name, a.substr(name.size() + 1));
     }
     if (a.size() > 1 && a[0] == '-' && refusal.empty() && !stray &&
         !sub->get_subcommands({}).empty() && sub->get_option_no_throw(name) == nullptr &&
