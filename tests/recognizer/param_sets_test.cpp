@@ -80,6 +80,32 @@ TEST(ParamSets, WriterRoundTripsBothSets) {
   EXPECT_NE(y.find("\n    a: 0.30000000000000004"), std::string::npos);
 }
 
+TEST(ParamSets, WriterRoundTripsDecayKeysOfEitherSet) {
+  // The force-free section overrides the base map (the locked set): where the locked set uses the
+  // decay keys and the force-free one keeps their defaults, the section must still state them
+  // (left out, the force-free set read back in decay mode, or was refused for a_min > a).
+  ParamSets s;
+  s.locked.c1 = {3, 2};
+  s.force_free = s.locked;
+  s.locked.c2_mode = C2Mode::decay;
+  s.locked.a_min = 0.2;
+  s.locked.tau_r = 0.05;
+  EXPECT_EQ(parse_param_sets(to_yaml(s), "mem"), s);
+  // Only a_min non-default in the locked set, force-free a below the locked a_min.
+  ParamSets t;
+  t.locked.c1 = {3, 2};
+  t.force_free = t.locked;
+  t.locked.a_min = 0.33;
+  t.force_free.a = 0.26;
+  EXPECT_EQ(parse_param_sets(to_yaml(t), "mem"), t);
+  // The other way round: the force-free set in decay mode, the locked one constant.
+  ParamSets u;
+  u.locked.c1 = {3, 2};
+  u.force_free = u.locked;
+  u.force_free.c2_mode = C2Mode::decay;
+  EXPECT_EQ(parse_param_sets(to_yaml(u), "mem"), u);
+}
+
 TEST(ParamSets, ErrorsNameTheSectionKeyAndPlace) {
   EXPECT_EQ(error_of("recognizer:\n  force_free:\n    b: 1\n"),
             "file 'x.yaml', line 3, column 8: recognizer.force_free.b: unknown key (expected c1, "

@@ -67,8 +67,11 @@ std::string to_yaml(const ParamSets& sets, const std::string& comment) {
   std::string out = to_yaml(sets.locked, comment);
   if (!sets.per_state()) return out;
   // The force-free set in full, from the one writer of a set (every field it writes, with its
-  // comment), indented one level under `recognizer:`.
-  const std::string body = to_yaml(sets.force_free);
+  // comment), indented one level under `recognizer:`. Its decay keys are written whenever either
+  // set uses them: left out, the section would inherit the locked set's from the base map.
+  const std::string body = detail::params_yaml(
+      sets.force_free, "",
+      detail::uses_decay_keys(sets.force_free) || detail::uses_decay_keys(sets.locked));
   out += "  force_free:  # the set used in force-free teaching (the base map: every other state)\n";
   std::istringstream lines(body.substr(body.find("recognizer:\n") + 12));
   for (std::string line; std::getline(lines, line);) out += "  " + line + "\n";

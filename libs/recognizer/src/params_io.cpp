@@ -68,7 +68,16 @@ Params load_params(const std::filesystem::path& file) {
   return parse_params(read_text_file(file, "calibration file"), "file '" + file.string() + "'");
 }
 
+bool detail::uses_decay_keys(const Params& p) {
+  const Params defaults;
+  return p.c2_mode != C2Mode::constant || p.a_min != defaults.a_min || p.tau_r != defaults.tau_r;
+}
+
 std::string to_yaml(const Params& p, const std::string& comment) {
+  return detail::params_yaml(p, comment, detail::uses_decay_keys(p));
+}
+
+std::string detail::params_yaml(const Params& p, const std::string& comment, bool decay_keys) {
   std::ostringstream o;
   if (!comment.empty()) {
     std::istringstream lines(comment);
@@ -90,8 +99,7 @@ std::string to_yaml(const Params& p, const std::string& comment) {
     << "  # |f_k| must fall below dip * c1_k between taps [-]\n";
   // Beyond the paper (docs/recognizer.md): written only when used, so that a constant-mode file
   // is the paper's keys alone, as before.
-  const Params defaults;
-  if (p.c2_mode != C2Mode::constant || p.a_min != defaults.a_min || p.tau_r != defaults.tau_r) {
+  if (decay_keys) {
     o << "  c2_mode: " << to_string(p.c2_mode)
       << "  # second threshold: constant (c2 = a p1, the paper's) or decay\n";
     o << "  a_min: " << format_shortest(p.a_min)

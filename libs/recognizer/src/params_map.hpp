@@ -21,4 +21,12 @@ inline constexpr std::array<std::string_view, 2> kStateSections{"locked", "force
 void apply_params(const YAML::Node& node, const std::string& origin, const std::string& path,
                   Params& p);
 
+/// True when `p`'s decay keys are not all at their defaults (to_yaml then writes them).
+[[nodiscard]] bool uses_decay_keys(const Params& p);
+
+/// to_yaml(p, comment), with the decay keys (c2_mode, a_min, tau_r) written even at their
+/// defaults when `decay_keys`: a per-state section must state them whenever the base map it
+/// overrides does not have the defaults, or the section inherits the base map's.
+[[nodiscard]] std::string params_yaml(const Params& p, const std::string& comment, bool decay_keys);
+
 }  // namespace dteach::recognizer::detail
