@@ -83,6 +83,29 @@ foreach(cmd "recognize;--json" "recognize;--csv" "score;--json" "inspect;--json"
   endif()
 endforeach()
 
+# --- With a document on standard output the text report moves to standard error -----------------
+# (recognize and inspect dropped it; inspect --json FILE printed no text at all.)
+dteach_run(recognize ${log})
+set(recognize_text "${out}")
+dteach_run(inspect ${log})
+set(inspect_text "${out}")
+foreach(case "recognize;--json;-;recognize_text;{" "recognize;--csv;-;recognize_text;file,"
+             "inspect;--json;-;inspect_text;[")
+  list(GET case 0 cmd)
+  list(GET case 1 opt)
+  list(GET case 3 want)
+  list(GET case 4 starts)
+  dteach_run(${cmd} ${log} ${opt} -)
+  string(FIND "${out}" "${starts}" at)
+  if(NOT err STREQUAL "${${want}}" OR NOT at EQUAL 0)
+    message(FATAL_ERROR "${cmd} ${opt} -: stdout should be the document, stderr the text report "
+                        "(the same as without it), got stdout:\n${out}\nstderr:\n${err}")
+  endif()
+endforeach()
+dteach_run(inspect ${log} --json ${OUT}/inspect.json)
+if(NOT out STREQUAL "${inspect_text}" OR NOT EXISTS ${OUT}/inspect.json)
+  message(FATAL_ERROR "inspect --json FILE: the text report should stay on stdout, got:\n${out}")
+endif()
 # --- A failed standard output fails the run, and no file output appears ------------------------
 dteach_stdout_full(recognize ${log})
 dteach_stdout_full(recognize ${log} --json -)

@@ -45,12 +45,10 @@ void run_inspect(const InspectArgs& args) {
     reports.push_back(log::inspect(*reader));
   }
 
+  // As every command: the text report on stdout, or on stderr when stdout carries the JSON.
   std::string text;
-  if (args.json.empty()) {
-    for (const auto& r : reports) text += (text.empty() ? "" : "\n") + log::to_text(r);
-  } else {
-    plan.stage_text(args.json, log::to_json(reports));
-  }
+  for (const auto& r : reports) text += (text.empty() ? "" : "\n") + log::to_text(r);
+  if (!args.json.empty()) plan.stage_text(args.json, log::to_json(reports));
   plan.commit(text);
 }
 

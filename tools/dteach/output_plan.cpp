@@ -149,8 +149,10 @@ void OutputPlan::stage_logs(const fs::path& target, std::span<const log::JointLo
 void OutputPlan::remove_stale(const fs::path& target) { set().remove_stale(target); }
 
 void OutputPlan::commit(std::string_view report) {
-  write_stream(stdout_doc_ ? stderr : stdout, report);
+  // The document first: when standard output fails, the run's one line says so, and no report
+  // that reads like a success precedes it.
   if (stdout_doc_) write_stdout(*stdout_doc_);
+  write_stream(stdout_doc_ ? stderr : stdout, report);
   if (set_) set_->commit();
 }
 

@@ -88,9 +88,9 @@ class OutputPlan {
   void stage_logs(const std::filesystem::path& target, std::span<const log::JointLog> logs);
   /// `target` is not produced by this run: an existing file there is removed at commit().
   void remove_stale(const std::filesystem::path& target);
-  /// Writes `report` (to standard error when a staged document takes standard output, so that
-  /// stdout stays that one document), then that document, then renames every staged output
-  /// into place. IoError when a write fails; then no output appears.
+  /// Writes the staged document that takes standard output, if any, then `report` (to standard
+  /// error when there is such a document, so that stdout stays that one document), then renames
+  /// every staged output into place. IoError when a write fails; then no output appears.
   void commit(std::string_view report);
 
  private:

@@ -86,14 +86,13 @@ void run_recognize(const RecognizeArgs& args) {
 
   plan.stage_text(args.json_out, events_json_by_state(results, sets, per_state));
   plan.stage_text(args.csv_out, recognizer::events_csv(results));
-  // With an event list on stdout the text list is left out, so stdout stays that one document.
+  // With an event list on stdout the text list goes to stderr (OutputPlan::commit), as every
+  // command's report does, so stdout stays that one document.
   const std::string sets_line =
       sets.per_state() ? "params: per-state sets: candidates that began in force_free decided by "
                          "the recognizer.force_free set, the others by the locked set\n"
                        : std::string();
-  plan.commit(args.json_out == "-" || args.csv_out == "-"
-                  ? std::string()
-                  : recognizer::events_text(results) + sets_line + zero_offset_line(offset));
+  plan.commit(recognizer::events_text(results) + sets_line + zero_offset_line(offset));
 }
 }  // namespace
 
