@@ -198,5 +198,14 @@ check(bool(z) and z.get("windows", 0) >= 1 and z.get("rows") == expect == 1000,
       "sig zoomed onto [%s, %s] s: %s rows drawn in view, the log has %d samples there "
       "(the envelope alone: %d rows)" % (t0, t1, z and z.get("rows"), expect, envelope))
 
+# 4. A log whose name holds "<!--" and then "<script": in the data block that left the block's end
+# tag unrecognized, so the page's own scripts became data and it stayed blank without an error.
+odd = os.path.join(OUT, "odd")
+os.makedirs(odd, exist_ok=True)
+odd_csv = os.path.join(odd, "<!--<script>x.csv")
+shutil.copyfile(csv, odd_csv)
+data = page("odd-name", [odd_csv], 1)
+check(data["logs"][0]["log"] == "<!--<script>x", "odd-name: the log's name is kept as it is")
+
 print("%d failure(s)" % len(failures))
 sys.exit(1 if failures else 0)

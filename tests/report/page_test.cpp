@@ -1,13 +1,13 @@
 // The page's data block and the recognition of teach / replay directories.
 #include <gtest/gtest.h>
 #include <unistd.h>
-
 #include <zlib.h>
 
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <string_view>
@@ -33,7 +33,9 @@ log::JointLog example() {
   g.meta.name = "page";
   g.meta.dof = 7;
   g.meta.nominal_rate_hz = 1000.0;
-  g.meta.source = "made by </script> a test";  // must not end the page's data block
+  // Neither may end the page's data block: "</script" directly, "<!--" then "<script" by leaving
+  // the block's own end tag unrecognized (the page stayed blank).
+  g.meta.source = "made by </script> a <!-- <script> test";
   g.layout.dof = 7;
   g.layout.set_channel(Channel::tau_ext, true);
   g.layout.has_state = true;
@@ -120,12 +122,12 @@ TEST_F(PageTest, DataBlockHoldsEveryCandidateScoredAndTheDecimatedSignals) {
   Options o;
   PageStats st;
   const std::string data = page_data({classify(file_)}, o, &st);
-  EXPECT_EQ(data.find("</"), std::string::npos) << "the block would end its <script>";
+  EXPECT_EQ(data.find('<'), std::string::npos) << "a '<' in the data can end its <script>";
   const auto j = nlohmann::json::parse(data);
   EXPECT_EQ(j["schema"], "dteach.report/2");
   ASSERT_EQ(j["logs"].size(), 1U);
   const auto& L = j["logs"][0];
-  EXPECT_EQ(L["source"], "made by </script> a test");  // "<\/" is the same JSON string
+  EXPECT_EQ(L["source"], "made by </script> a <!-- <script> test");  // "\u003c" is '<' in JSON
   EXPECT_EQ(L["dof"], 7);
   EXPECT_TRUE(L["scored"]);
   // Candidates, in time order, with the outcome scoring gives them.
@@ -289,6 +291,81 @@ TEST_F(PageTest, SessionDirectoriesAreRecognizedByTheirFiles) {
     EXPECT_NE(std::string(e.what()).find("timeline.csv' row 2: 3 cells, expected 2"),
               std::string::npos)
         << e.what();
+  }
+  // A byte that is not UTF-8 (Latin-1 "caf\xe9") ended the run as an internal error (exit 3).
+  std::ofstream(d / "timeline.csv") << "t,from\n1,caf\xe9\n";
+  try {
+    static_cast<void>(page_data({classify(d)}, Options{}));
+    ADD_FAILURE() << "a timeline that is not UTF-8 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("timeline.csv': not UTF-8 text"), std::string::npos)
+        << e.what();
+  }
+}
+
+/// The full-resolution rows of every window of a page's log `L`: times and the 11 columns.
+void window_rows(const nlohmann::json& L, std::vector<double>& t,
+                 std::vector<std::vector<double>>& y) {
+  const auto& sig = L["sig"];
+  const double tick = std::pow(10.0, -sig["t_decimals"].get<int>());
+  y.assign(sig["y"].size(), {});
+  for (const auto& w : sig["windows"]) {
+    const auto n = w["n"].get<std::size_t>();
+    const auto bytes = unpack_bytes(w["z"].get<std::string>());
+    std::size_t pos = 0;
+    for (double x : read_column(bytes, pos, n, tick)) t.push_back(sig["t0"].get<double>() + x);
+    for (std::size_t k = 0; k < y.size(); ++k) {
+      const auto col = read_column(bytes, pos, n, std::pow(10.0, -sig["y_decimals"][k].get<int>()));
+      y[k].insert(y[k].end(), col.begin(), col.end());
+    }
+  }
+}
+
+TEST_F(PageTest, PlottedIntegralsAreTheOnesTheCandidatesReport) {
+  // 100 Hz, a constant 2 Nm on joint 1 (each 10 ms interval adds 0.02 Nm s, ~10 in the 0.1 s
+  // window: one interval more or less is 10 plotted steps of 0.001), a 20 Nm single tap every 2 s,
+  // and one Inf sample at 5.005 s. The window at the sample before a candidate's start is what the
+  // candidate reports as int_f: the page dropped an interval where t - s fell on a sample time
+  // (no slack), and after the Inf its integral was NaN to the end of the log.
+  log::JointLog g;
+  g.meta.name = "flat";
+  g.meta.dof = 7;
+  g.meta.nominal_rate_hz = 100.0;
+  g.layout.dof = 7;
+  g.layout.set_channel(Channel::tau_ext, true);
+  const log::Index n = 3001;
+  g.samples.resize(g.layout, n);
+  for (log::Index i = 0; i < n; ++i) {
+    const double t = 0.01 * static_cast<double>(i);
+    g.samples.t[i] = t;
+    for (Channel c : {Channel::q, Channel::dq, Channel::tau_ext}) g.samples[c].row(i).setZero();
+    const double ph = std::fmod(t, 2.0);
+    g.samples[Channel::tau_ext](i, 0) =
+        2.0 +
+        ((ph > 1.0 && ph < 1.035) ? 20.0 * std::sin(std::numbers::pi * (ph - 1.0) / 0.035) : 0);
+  }
+  g.samples[Channel::tau_ext](500, 3) = std::numeric_limits<double>::infinity();
+  const fs::path file = dir_ / "flat.h5";
+  log::write_hdf5(file, std::span<const log::JointLog>(&g, 1));
+  Options o;
+  o.read.allow_nan = true;
+  const auto j = nlohmann::json::parse(page_data({classify(file)}, o));
+  const auto& L = j["logs"][0];
+  std::vector<double> t;
+  std::vector<std::vector<double>> y;
+  window_rows(L, t, y);
+  const double step = std::pow(10.0, -L["sig"]["y_decimals"][3].get<int>());
+  ASSERT_LE(step, 0.001);
+  ASSERT_GE(L["events"].size(), 14U);
+  for (const auto& e : L["events"]) {
+    const double t_start = e["t_start"].get<double>();
+    // The last row before t_start.
+    std::size_t at = t.size();
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (t[i] < t_start - 1e-6) at = i;
+    }
+    ASSERT_LT(at, t.size()) << "no row before the candidate at " << t_start;
+    EXPECT_NEAR(y[3][at], e["int_f"].get<double>(), step) << "candidate at " << t_start;
   }
 }
 

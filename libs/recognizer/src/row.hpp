@@ -6,15 +6,15 @@
 #include <cstdint>
 
 #include "dteach/core/types.hpp"
+#include "dteach/recognizer/recognizer.hpp"
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 namespace dteach::recognizer::detail {
 
-/// Timestamps are rounded decimals (0.01 * k): window edges and the open interval (t1, t2) get
-/// this slack [s], so a nominal t_v of exactly t1 or t2 is outside whatever the rounding (R2, R4).
-inline constexpr double kTimeEps = 1e-9;
+/// recognizer.hpp's kTimeSlack [s], by its short name here.
+inline constexpr double kTimeEps = kTimeSlack;
 
 /// A row with any |value| above this [rad/s or Nm] goes through step(): squares of up to
 /// kMaxJoints such values sum far below DBL_MAX, so such a row's sums are surely finite.

@@ -47,15 +47,21 @@ void append_delta_array(std::string& out, const std::vector<double>& v, int deci
 /// The integral of a norm over the s-window before each sample, summed as the recognizer sums
 /// it: each sample interval contributes the norm at its end times its length, and the window
 /// holds the intervals that begin at most s before the current sample.
+/// The recognizer's s-window integral of one norm, in doubles: the interval ending at a sample
+/// contributes the norm there times its length, and the window at sample t holds the intervals
+/// that begin at most s (plus the recognizer's slack) before t, so the value plotted at the sample
+/// before a candidate's start is the one the candidate reports. A sample the recognizer skips
+/// (time not finite or not increasing, a norm not finite) adds nothing and keeps the sum.
 class WindowSum {
  public:
   explicit WindowSum(double s) : s_(s) {}
-  double add(double t, double value) {
+  double add(double t, double value, bool usable) {
+    if (!usable) return std::max(sum_, 0.0);
     if (have_prev_) {
       entries_.push_back({t_prev_, value * (t - t_prev_)});
       sum_ += entries_.back().second;
     }
-    while (head_ < entries_.size() && entries_[head_].first < t - s_) {
+    while (head_ < entries_.size() && t - entries_[head_].first > s_ + recognizer::kTimeSlack) {
       sum_ -= entries_[head_].second;
       ++head_;
     }
@@ -68,6 +74,10 @@ class WindowSum {
     have_prev_ = true;
     t_prev_ = t;
     return std::max(sum_, 0.0);
+  }
+  /// Whether the recognizer takes a sample at t after the ones taken so far.
+  [[nodiscard]] bool takes(double t) const {
+    return std::isfinite(t) && (!have_prev_ || t > t_prev_);
   }
 
  private:
@@ -171,9 +181,10 @@ LogPart log_part(const log::LogRef& ref, const recognizer::ParamSets& sets,
           row[4 + static_cast<std::size_t>(j)] = f;
         }
         row[0] = std::sqrt(v2);
-        row[1] = int_v.add(t, row[0]) * 180.0 / std::numbers::pi;  // [deg], as e_v
         row[2] = std::sqrt(f2);
-        row[3] = int_f.add(t, row[2]);
+        const bool usable = int_v.takes(t) && std::isfinite(v2) && std::isfinite(f2);
+        row[1] = int_v.add(t, row[0], usable) * 180.0 / std::numbers::pi;  // [deg], as e_v
+        row[3] = int_f.add(t, row[2], usable);
         dec.add(t, row);
         if (t > t_prev) min_dt = std::min(min_dt, t - t_prev);
         t_prev = t;

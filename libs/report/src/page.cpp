@@ -15,13 +15,19 @@ std::string uplot_version() { return std::string(detail::assets().uplot_version)
 
 namespace {
 
-/// "</" inside the data would end its <script> element; "<\/" is the same JSON text.
+/// Every '<' of the data as "\u003c" (JSON has '<' only inside strings, where that escape is the
+/// same text): "</script" would end the data block, and "<!--" followed later by "<script" puts
+/// the HTML parser into a state where the block's own end tag no longer ends it, so the page's
+/// scripts were swallowed and it stayed blank.
 std::string script_safe(std::string s) {
   std::string out;
   out.reserve(s.size());
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    out += s[i];
-    if (s[i] == '<' && i + 1 < s.size() && s[i + 1] == '/') out += '\\';
+  for (const char c : s) {
+    if (c == '<') {
+      out += "\\u003c";
+    } else {
+      out += c;
+    }
   }
   return out;
 }
@@ -84,7 +90,14 @@ std::string page_data(const std::vector<Source>& sources, const Options& options
     sources_json += "\",\"logs\":[" + ids + "]";
     if (!src.timeline.empty()) {
       const detail::Table t = detail::read_timeline(src.timeline);
-      sources_json += ",\"timeline\":" + nlohmann::json{{"header", t.header}, {"rows", t.rows}}.dump();
+      try {
+        sources_json +=
+            ",\"timeline\":" + nlohmann::json{{"header", t.header}, {"rows", t.rows}}.dump();
+      } catch (const nlohmann::json::type_error&) {
+        // dump() refuses text that is not UTF-8 (every timeline dteach writes is).
+        throw InputError("file '" + src.timeline.string() +
+                         "': not UTF-8 text (a timeline written by dteach teach or replay is)");
+      }
     }
     if (!src.stats.empty()) {
       nlohmann::json j;

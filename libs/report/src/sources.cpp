@@ -142,9 +142,8 @@ void append_json_string(std::string& out, const std::string& s) {
       case '\\': out += "\\\\"; break;
       case '\n': out += "\\n"; break;
       case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      case '/':
-        out += (i > 0 && s[i - 1] == '<') ? "\\/" : "/";
+      case '\t':
+        out += "\\t";
         break;
       default:
         if (c < 0x20) {

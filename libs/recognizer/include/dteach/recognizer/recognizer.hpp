@@ -120,6 +120,12 @@ enum class Phase : std::uint8_t {
   holdoff,      ///< outcome given; waiting for the signal (and, after recognition, preconditions)
 };
 
+/// Slack of the recognizer's time comparisons [s]: timestamps are rounded decimals (0.01 * k), so
+/// window edges and the open interval (t1, t2) get it, and a nominal t_v of exactly t1 or t2 is
+/// outside whatever the rounding (R2, R4). An interval stays in the s-window while the sample
+/// before the current one is at most s + kTimeSlack after the interval's start.
+inline constexpr double kTimeSlack = 1e-9;
+
 /// Window integrals are kept in fixed point (units of 2^-40) so that adding and evicting a
 /// sample cancel exactly: no drift over arbitrarily long logs, and a quiet window is exactly 0.
 inline constexpr double kWindowQuantum = 0x1.0p-40;
