@@ -50,6 +50,13 @@ for input in "$tmp/reference.h5" "$tmp/session.h5" "$s/bag_none" "$s/bag_lz4" "$
 done
 echo "identical events and scores from $n inputs"
 
+# tune records what it read by hash: for a bag directory its metadata.yaml and storage file (it
+# tried to hash the directory and failed with "error reading file ... to hash it").
+"$dteach" tune "$s/bag_zstd" "$s/bag_none" --fix t1,t2 --starts 1 --val 0.5 -o "$tmp/tuned.yaml" --no-sanity \
+  > /dev/null 2> "$tmp/err" || fail "tune a bag directory: $(cat "$tmp/err")"
+grep -q 'bag_zstd/metadata.yaml' "$tmp/tuned.yaml" || fail "tune: the bag's metadata.yaml is not in the provenance"
+grep -q 'bag_zstd/bag_zstd_0.mcap' "$tmp/tuned.yaml" || fail "tune: the bag's storage file is not in the provenance"
+
 # A bag converts to CSV too, and --topic / --time reach the reader.
 "$dteach" convert "$s/bag_db3" -o "$tmp/js.csv" --topic /joint_states --time receive
 grep -q '^# ros_topic: /joint_states$' "$tmp/js.csv" || fail "convert --topic: $(head -12 "$tmp/js.csv")"

@@ -324,8 +324,20 @@ TuneData load_data(std::span<const std::filesystem::path> paths, const log::Read
     e.file = ref.file.string();
     e.name = ref.log;
     data.logs.push_back(std::move(e));
-    if (hashed.insert(ref.file.string()).second) {
-      data.files.emplace_back(ref.file.string(), sha256_file(ref.file));
+    // A rosbag2 directory is recorded by the files in it that were read (its metadata.yaml and
+    // storage files): a directory has no bytes to hash.
+    std::vector<std::filesystem::path> read_from{ref.file};
+    if (ref.format == log::Format::rosbag && std::filesystem::is_directory(ref.file)) {
+      read_from.clear();
+      for (const auto& f : log::files_read(std::span(&ref, 1))) {
+        if (f != ref.file && f != log::labels_sidecar_path(ref.file) &&
+            std::filesystem::is_regular_file(f)) {
+          read_from.push_back(f);
+        }
+      }
+    }
+    for (const auto& f : read_from) {
+      if (hashed.insert(f.string()).second) data.files.emplace_back(f.string(), sha256_file(f));
     }
   }
   for (auto& e : data.logs) {
