@@ -1,6 +1,7 @@
 #include "dteach/core/atomic_file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <fstream>
 #include <sstream>
@@ -124,6 +125,31 @@ TEST_F(AtomicFileTest, RuleRefusesAnExistingOutputUnlessForced) {
   // A directory is never a file output.
   EXPECT_NE(refusal([&] { OutputRule(true).add_output(dir_); }).find("directory"),
             std::string::npos);
+}
+
+TEST_F(AtomicFileTest, RuleRefusesLinksAndSpecialFilesEvenWhenForced) {
+  // The rename at commit would replace the link or the FIFO itself with a regular file (and
+  // `-o /dev/null --force`, run as root, /dev/null).
+  const auto real = dir_ / "real.h5";
+  write_text_file_atomic(real, "x");
+  fs::create_symlink(real, dir_ / "link.h5");
+  EXPECT_NE(refusal([&] { OutputRule(true).add_output(dir_ / "link.h5", "-o"); })
+                .find("-o output '" + (dir_ / "link.h5").string() + "' is a symbolic link to '" +
+                      real.string() + "'"),
+            std::string::npos);
+  fs::create_symlink(dir_ / "nowhere.h5", dir_ / "dangling.h5");
+  EXPECT_NE(
+      refusal([&] { OutputRule(true).add_output(dir_ / "dangling.h5"); }).find("symbolic link"),
+      std::string::npos);
+  ASSERT_EQ(::mkfifo((dir_ / "fifo.h5").c_str(), 0600), 0);
+  EXPECT_NE(refusal([&] {
+              OutputRule(true).add_output(dir_ / "fifo.h5");
+            }).find("is not a regular file (a device, FIFO or socket)"),
+            std::string::npos);
+  EXPECT_NE(refusal([&] { OutputRule(true).add_output("/dev/null"); }).find("not a regular file"),
+            std::string::npos);
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.h5"));
+  EXPECT_EQ(slurp(real), "x");
 }
 
 TEST_F(AtomicFileTest, TemporaryKeepsTheExtensionLast) {

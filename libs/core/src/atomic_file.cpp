@@ -86,6 +86,19 @@ void OutputRule::add_output(const fs::path& target, const std::string& option) {
                     " of this command; give each output its own file");
     }
   }
+  // The output is renamed into place: over a symbolic link it would replace the link, not write
+  // the file it points to, and over a device or FIFO (`-o /dev/null --force`, as root) it would
+  // put a regular file where the device was.
+  if (fs::is_symlink(target, ec)) {
+    const fs::path to = fs::read_symlink(target, ec);
+    throw IoError(named(target, option) + " is a symbolic link" +
+                  (ec ? std::string() : " to '" + to.string() + "'") +
+                  "; give the file it points to, or another path");
+  }
+  if (fs::exists(target, ec) && !fs::is_regular_file(target, ec)) {
+    throw IoError(named(target, option) +
+                  " is not a regular file (a device, FIFO or socket); expected a file path");
+  }
   if (!force_ && id.exists) {
     throw IoError(named(target, option) + " already exists; pass --force to overwrite it");
   }
