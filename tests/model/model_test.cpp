@@ -243,6 +243,16 @@ TEST(UrdfErrors, InconsistentInertia) {
       neg, "file 'arm.urdf': link 'link1' <inertial> mass = -3: must be a finite number >= 0 [kg]");
 }
 
+TEST(UrdfErrors, AnInertialUrdfdomCannotReadIsRefused) {
+  // urdfdom logs the error and keeps the link without its <inertial>: the link was massless, the
+  // model built, and every torque from it silently wrong.
+  for (const char* mass : {"abc", "3.58kg", "nan", "1e400"}) {
+    const std::string e = urdf_error(replace(TwoLink{}.urdf(), "<mass value=\"3\"",
+                                             std::string("<mass value=\"") + mass + "\""));
+    EXPECT_EQ(e.rfind("file 'arm.urdf': not a valid URDF: ", 0), 0u) << mass << ": " << e;
+  }
+}
+
 TEST(UrdfErrors, CalibrationMustNameTheMovableJointsInOrder) {
   EXPECT_EQ(urdf_error(TwoLink{}.urdf(), "world", "tool", valid_calibration({"j2", "j1"})),
             "file 'arm.urdf': calibration joint 1 is 'j2' but movable joint 1 of the chain 'world' "

@@ -61,7 +61,9 @@ urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::stri
     }
     console_bridge::restorePreviousOutputHandler();
   }
-  if (!model) {
+  // urdfdom also returns a model after an error it logged: a link whose <inertial> it could not
+  // read (mass="abc", "3.58kg", "1e400") is kept without it, i.e. massless, so any error refuses.
+  if (!model || !capture.messages.empty()) {
     throw InputError(origin + ": not a valid URDF" +
                      (capture.messages.empty() ? std::string() : ": " + capture.messages));
   }
