@@ -53,6 +53,9 @@ TEST(DatasetOptions, DefaultsAreValidAndBadOptionsNameTheField) {
   EXPECT_NE(config_error(o).find("the taps must not overlap"), std::string::npos)
       << config_error(o);
   o = {};
+  o.second_ratio = {0.0, 0.0};  // a single tap, labelled a double tap
+  EXPECT_EQ(config_error(o), "dataset option second_ratio = [0, 0]: must be > 0");
+  o = {};
   o.locked.push = -1.0;
   EXPECT_EQ(config_error(o), "dataset option locked.push = -1: must be a finite number >= 0");
   o = {};

@@ -184,6 +184,28 @@ TEST(Scenario, ErrorsNameFileFieldAndProblem) {
   EXPECT_THROW((void)load_scenario(kRoot / "no-such.yaml"), InputError);
 }
 
+TEST(Scenario, TapsTheLogCannotHoldAreRefused) {
+  // Each was simulated and labelled: a double tap at 5 s of a 1.5 s scenario as double_tap
+  // [1.5, 1.5], one whose second tap fell after the end as a double tap, a tap of no force or a
+  // second tap of none as a tap.
+  const std::string head = "duration_s: 1.5\ntimeline:\n  - ";
+  const std::string dt = "double_tap: {link: panda_link5, duration_s: 0.04, interval_s: 0.2";
+  EXPECT_EQ(error_of(head + "{at: 5, " + dt + "}}"),
+            "scenario t: timeline[0].at = 5: must be before the scenario's end (duration_s = 1.5)");
+  EXPECT_EQ(error_of(head + "{at: 1.3, " + dt + "}}"),
+            "scenario t: timeline[0].double_tap.at = 1.3: lets the double_tap end at up to 1.54 s, "
+            "after the scenario's end (duration_s = 1.5): its label would cover force the log does "
+            "not have");
+  EXPECT_EQ(error_of(head + "{at: 0.5, " + dt + ", peak_n: 0}}"),
+            "scenario t: timeline[0].double_tap.peak_n = 0: must be finite, > 0, lo <= hi");
+  EXPECT_EQ(error_of(head + "{at: 0.5, " + dt + ", second_ratio: 0}}"),
+            "scenario t: timeline[0].double_tap.second_ratio = 0: must be finite, > 0, lo <= hi");
+  EXPECT_EQ(error_of(head + "{at: 1.47, tap: {link: panda_link5, duration_s: 0.04}}"),
+            "scenario t: timeline[0].tap.at = 1.47: lets the tap end at up to 1.51 s, after the "
+            "scenario's end (duration_s = 1.5): its label would cover force the log does not have");
+  EXPECT_EQ(error_of(head + "{at: 0.5, " + dt + "}}"), "");
+}
+
 // ------------------------------------------------------------------ the paper's experiment
 
 struct Outcome {
@@ -404,6 +426,7 @@ std::string file_bytes(const std::filesystem::path& p) {
 TEST(Scenario, SameSeedSameBytes) {
   Scenario sc = load_scenario(kRoot / "datasets/scenarios/paper-section3c.yaml");
   sc.duration_s = 8.0;
+  std::erase_if(sc.timeline, [](const Entry& e) { return e.at.hi >= 8.0; });  // refused otherwise
   for (Entry& e : sc.timeline) {
     if (e.kind == EntryKind::double_tap) e.interval_s = {0.12, 0.28};  // exercise the draws too
   }

@@ -257,7 +257,9 @@ TEST_F(Cli, InspectJsonToFileIsTheSameAndNeverReplacesAnInput) {
   const fs::path report = file("report.json");
   const Outcome to_file = dteach("inspect " + quote(p) + " --json " + quote(report));
   ASSERT_EQ(to_file.code, 0) << to_file.err;
-  EXPECT_EQ(to_file.out, "");
+  // The text report: on stdout beside a JSON file, on stderr when stdout has the JSON.
+  EXPECT_EQ(to_file.out, dteach("inspect " + quote(p)).out);
+  EXPECT_EQ(to_stdout.err, to_file.out);
   EXPECT_EQ(read_file(report), to_stdout.out);
   EXPECT_EQ(listing(), (std::set<std::string>{"arm.csv", "arm.labels.csv", "report.json"}));
 

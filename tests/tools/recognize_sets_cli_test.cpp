@@ -117,7 +117,8 @@ TEST_F(RecognizeSetsCli, TheForceFreeSetDropsExactlyTheForceFreeTap) {
 
   const Outcome r = dteach("recognize log.csv --params sets.yaml --json -");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(r.err, "");  // the log has a state channel: no note
+  // The log has a state channel: no note; stderr has the text report, as without --json -.
+  EXPECT_EQ(r.err, dteach("recognize log.csv --params sets.yaml").out);
   const json sets = json::parse(r.out);
   const json& se = sets.at("logs").at(0).at("events");
   ASSERT_EQ(se.size(), 1u);
@@ -147,10 +148,12 @@ TEST_F(RecognizeSetsCli, WithoutAStateChannelTheLockedSetAndOneNote) {
     EXPECT_EQ(l.at("events").size(), 2u);
     EXPECT_EQ(l.at("per_state"), false);
   }
+  // The note, then the text report (on stderr: stdout has the JSON).
   EXPECT_EQ(r.err,
             "dteach: note: per-state sets: 2 of 2 logs have no state channel (first: file "
             "'plain/a.csv', log 'a'); they are recognized with the locked set (the base map with "
-            "its locked: overrides) alone\n");
+            "its locked: overrides) alone\n" +
+                dteach("recognize plain --params sets.yaml").out);
   // Without per-state sets nothing is said.
   EXPECT_EQ(dteach("recognize plain --params base.yaml").err, "");
 }

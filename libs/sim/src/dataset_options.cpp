@@ -63,6 +63,8 @@ void DatasetOptions::validate() const {
              "must be inside interval.range " + show(interval.range));
   }
   range("second_ratio", second_ratio, 0.0, 5.0);
+  // A second tap of no force leaves a single tap labelled a double tap.
+  if (second_ratio.lo <= 0.0) v.fail("second_ratio", show(second_ratio), "must be > 0");
   range("push_peak_n", push_peak_n, 0.0, 500.0, "N");
   range("push_ramp_s", push_ramp_s, 0.0, 10.0, "s");
   range("push_plateau_s", push_plateau_s, 0.0, 60.0, "s");
