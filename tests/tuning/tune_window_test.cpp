@@ -179,6 +179,37 @@ TEST(TuneWindow, ShorterSRecoversTheTapThePriorWindowRejects) {
       << report;
 }
 
+TEST(TuneWindow, TheResultLiesInTheRangeSearched) {
+  // A prior s outside --s-range stayed the result when no grid value beat it, and a range with
+  // no multiple of the sample period searched nothing: either way s was outside the range asked.
+  const TuneData data = make_data({s_log("a"), s_log("b")});
+  TuneOptions o = window_only("dip");
+  o.s_range = {0.12, 0.2};
+  const std::vector<std::size_t> all = {0};
+  const detail::ExactEvaluation exact = [&](const recognizer::Params& p) {
+    return evaluate(data, all, p, o);
+  };
+  const recognizer::Params prior = detail::fixed_prior(o);
+  ASSERT_EQ(prior.s, 0.1);
+  const detail::WindowGrid g = detail::make_window_grid(o, prior, 0.01);
+  ASSERT_EQ(g.s.front(), 0.12);
+  const Metrics start = exact(prior);
+  for (bool centre : {false, true}) {
+    const detail::WindowResult r = detail::search_window(o, g, prior, start, exact, centre, false);
+    EXPECT_GE(r.params.s, 0.12) << centre;
+    EXPECT_LE(r.params.s, 0.2) << centre;
+  }
+  o.s_range = {0.001, 0.002};
+  try {
+    (void)detail::make_window_grid(o, prior, 0.01);
+    ADD_FAILURE() << "a range without a multiple of the sample period was searched";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "tune option s_range = [0.001, 0.002] s: holds no multiple of the logs' sample "
+              "period (0.01 s), so no window s can be searched");
+  }
+}
+
 TEST(TuneWindow, DipSeparatesTheTapsFromThePush) {
   const TuneData data = make_data({dip_log("a"), dip_log("b")});
   const TuneOptions o = window_only("s");

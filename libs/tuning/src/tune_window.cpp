@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <limits>
 
+#include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "tune_run.hpp"
 
 namespace dteach::tuning::detail {
@@ -94,6 +96,14 @@ WindowGrid make_window_grid(const TuneOptions& o, const recognizer::Params& star
     }
   }
   if (!g.s_free || (start.s >= o.s_range.lo && start.s <= o.s_range.hi)) add_sorted(g.s, start.s);
+  if (g.s.empty()) {
+    // A range narrower than the sample period: no window to search, and the start outside it.
+    throw ConfigError("tune option s_range = [" + format_shortest(o.s_range.lo) + ", " +
+                      format_shortest(o.s_range.hi) +
+                      "] s: holds no multiple of the logs' sample "
+                      "period (" +
+                      format_shortest(dt) + " s), so no window s can be searched");
+  }
   if (!g.dip_free || (start.dip >= o.dip_range.lo && start.dip <= o.dip_range.hi)) {
     add_sorted(g.dip, start.dip);
   }
@@ -144,12 +154,15 @@ WindowResult search_window(const TuneOptions& o, const WindowGrid& g,
   };
   const int i0 = nearest(g.s, start.s);
   const int j0 = nearest(g.dip, start.dip);
-  Metrics best = start_metrics;
+  // A start outside a searched range is not a result: the best of the grid is, even when the
+  // start scored better (the range is what was asked for).
+  const bool start_on_grid = index_of(g.s, start.s) >= 0 && index_of(g.dip, start.dip) >= 0;
+  Metrics best = start_on_grid ? start_metrics : m.front();
   for (const Metrics& x : m) {
     if (better(x, best)) best = x;
   }
   int bi = -1, bj = -1, bdist = 0;
-  if (better(best, start_metrics)) {
+  if (!start_on_grid || better(best, start_metrics)) {
     for (int i = 0; i < ns; ++i) {
       for (int j = 0; j < nd; ++j) {
         if (!same_counts(at(i, j), best)) continue;
