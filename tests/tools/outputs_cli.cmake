@@ -156,6 +156,17 @@ dteach_refused("--duration: '1\\.5x' is not a number \\(run with"
                synth signals --seed 1 --duration 1.5x -o ${OUT}/neg.h5)
 dteach_refused("--gain: '1,abc' is not a list of numbers separated by ',' \\(run with"
                estimate ${log} --gain 1,abc -o ${OUT}/neg.h5)
+# Options that only shape another option's work are refused without it (they did nothing), and a
+# parameter set twice is refused as a key twice in a file is (the last one won).
+dteach_refused("tune: --search-samples sets the baseline search of --compare-search"
+               tune ${log} -o ${OUT}/neg.yaml --search-samples 10)
+dteach_refused("tune: --search sets the baseline search" tune ${log} -o ${OUT}/neg.yaml --search random)
+dteach_refused("--set a given twice \\('a=0\\.4', 'a=0\\.6'\\): give each parameter once"
+               recognize ${log} --set a=0.4 --set a=0.6)
+dteach_refused("--set c1 given twice" score ${log} --set c1=8,8 --set " c1 =9,9")
+dteach_refused("replay: --via-points picks the points of via-point mode"
+               replay ${SRC}/datasets/scenarios/teach-example.yaml -o ${OUT}/neg --via-points 3)
+dteach_absent(${OUT}/neg.yaml ${OUT}/neg)
 # An empty entry of a list is refused: CLI11 dropped it, so "--gain 1,,2,..." shifted the gains
 # onto the wrong joints, and "--what inertial,,friction" read as "inertial,friction".
 dteach_refused("--gain: '1,,2,3,4,5,6,7' has an empty entry \\(entries are separated by one ','"

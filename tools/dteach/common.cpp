@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -342,9 +343,28 @@ CLI::Option* add_progress_flag(CLI::App& cmd, bool& flag) {
                       "Progress bar with an ETA on stderr, also when it is not a terminal");
 }
 
+namespace {
+/// A parameter set twice on the command line is refused, as a key given twice in a file is: the
+/// last one won, unremarked.
+void check_distinct_sets(const std::vector<std::string>& sets) {
+  std::map<std::string, std::string> seen;
+  for (const std::string& s : sets) {
+    std::string key = s.substr(0, s.find('='));
+    key.erase(0, key.find_first_not_of(" \t"));
+    key.erase(key.find_last_not_of(" \t") + 1);
+    const auto [it, fresh] = seen.emplace(key, s);
+    if (!fresh) {
+      throw ConfigError("--set " + key + " given twice ('" + it->second + "', '" + s +
+                        "'): give each parameter once");
+    }
+  }
+}
+}  // namespace
+
 recognizer::Params recognizer_params(const std::string& params_file,
                                      const std::vector<std::string>& sets,
                                      recognizer::Params base) {
+  check_distinct_sets(sets);
   if (!params_file.empty()) base = recognizer::load_params(params_file);
   for (const auto& s : sets) recognizer::set_param(base, s);
   for (const std::string& w : recognizer::advisories(base)) {
@@ -363,6 +383,7 @@ void note_locked_only(std::size_t count, std::size_t total, const std::string& f
 recognizer::ParamSets recognizer_param_sets(const std::string& params_file,
                                             const std::vector<std::string>& sets,
                                             const recognizer::Params& base) {
+  check_distinct_sets(sets);
   recognizer::ParamSets out =
       params_file.empty() ? recognizer::same_sets(base) : recognizer::load_param_sets(params_file);
   for (const auto& s : sets) {

@@ -42,6 +42,7 @@ struct ReplayArgs {
   CLI::Option* seed_opt = nullptr;
   bool via = false;
   int via_points = 2;
+  const CLI::Option* via_points_opt = nullptr;
   bool start_at_end = false;
   std::string params_file;
   std::vector<std::string> sets;
@@ -59,7 +60,17 @@ struct ReplayArgs {
   LogInputArgs input;  // --log only
 };
 
+/// --via-points picks the points of via-point mode: without --via-point it did nothing.
+void check_via_points(const ReplayArgs& a) {
+  if (a.via_points_opt->count() > 0 && !a.via) {
+    throw ConfigError(
+        "replay: --via-points picks the points of via-point mode; give --via-point "
+        "too, or leave it out");
+  }
+}
+
 void run_closed(const ReplayArgs& a) {
+  check_via_points(a);
   if (a.scenario.empty())
     throw ConfigError("replay " + a.trajectory +
                       ": --scenario FILE is required (or --log REC.h5 for an open-loop audit)");
@@ -106,6 +117,7 @@ void run_closed(const ReplayArgs& a) {
 }
 
 void run_audit(const ReplayArgs& a) {
+  check_via_points(a);
   if (!a.scenario.empty())
     throw ConfigError("replay --log: --scenario is for the closed loop; drop one of them");
   if (!a.realism.empty())
@@ -151,6 +163,11 @@ void run_audit(const ReplayArgs& a) {
   if (!a.collision.empty()) o.playback.collision_threshold = a.collision;
   if (a.via) o.playback.mode = behavior::PlaybackMode::via_point;
   o.teaching.offset = o.playback.offset = zero_offset(a.zero_offset);
+  if (a.via && a.trajectory_opt.empty()) {
+    throw ConfigError(
+        "replay --log: --via-point is for the playback audit (--trajectory); the "
+        "teaching audit plays nothing back");
+  }
   if (a.teach_force_opt->count() > 0) {
     if (!a.trajectory_opt.empty())
       throw ConfigError(
@@ -219,12 +236,13 @@ void register_replay(CLI::App& app) {
   args->seed_opt = add_seed_option(*cmd, args->seed, "Replaces the scenario's seed");
   cmd->add_flag("--via-point", args->via,
                 "Via-point mode: spline through the points instead of tracking");
-  cmd->add_option("--via-points", args->via_points,
-                  "Via-point mode: use this many points (2: start and end, the paper's "
-                  "single-point positioning; 0: all)")
-      ->transform(whole_number<int>())
-      ->type_name("N")
-      ->capture_default_str();
+  args->via_points_opt =
+      cmd->add_option("--via-points", args->via_points,
+                      "Via-point mode: use this many points (2: start and end, the paper's "
+                      "single-point positioning; 0: all)")
+          ->transform(whole_number<int>())
+          ->type_name("N")
+          ->capture_default_str();
   cmd->add_flag("--start-at-end", args->start_at_end,
                 "Start at the trajectory's last point (as the paper's replay)");
   add_params_options(*cmd, args->params_file, args->sets, "calibration/panda-sim.yaml, built in");

@@ -51,6 +51,7 @@ struct TuneArgs {
   std::string zero_offset = "none";
   int search_levels = tuning::SearchOptions{}.levels;
   int search_samples = tuning::SearchOptions{}.samples;
+  std::vector<const CLI::Option*> search_opts;  ///< --search, --search-levels, --search-samples
   bool force = false;
   bool progress = false;
   std::string threads = "auto";
@@ -114,6 +115,16 @@ void run_tune(const TuneArgs& args) {
   tuning::TuneOptions options;
   // --per-state: each state's prior from the prior's per-state sections (none: the base map).
   recognizer::ParamSets priors;
+  if (!args.compare_search) {
+    // They shape the baseline search only: without it they did nothing, unremarked.
+    for (const CLI::Option* o : args.search_opts) {
+      if (o->count() > 0) {
+        throw ConfigError("tune: --" + o->get_lnames().front() +
+                          " sets the baseline search of --compare-search; give --compare-search "
+                          "too, or leave it out");
+      }
+    }
+  }
   if (args.per_state) {
     if (args.compare_search)
       throw ConfigError("tune: --compare-search cannot be combined with --per-state");
@@ -257,17 +268,20 @@ void register_tune(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--compare-search", args->compare_search,
                 "Also run a grid/random search on the same split and report its F1 and evaluations");
-  sub->add_option("--search", args->search_kind, "Baseline kind of --compare-search")
-      ->type_name("grid|random")
-      ->capture_default_str();
-  sub->add_option("--search-levels", args->search_levels, "Grid values per free group")
-      ->transform(whole_number<int>())
-      ->type_name("N")
-      ->capture_default_str();
-  sub->add_option("--search-samples", args->search_samples, "Random search draws")
-      ->transform(whole_number<int>())
-      ->type_name("N")
-      ->capture_default_str();
+  args->search_opts.push_back(
+      sub->add_option("--search", args->search_kind, "Baseline kind of --compare-search")
+          ->type_name("grid|random")
+          ->capture_default_str());
+  args->search_opts.push_back(
+      sub->add_option("--search-levels", args->search_levels, "Grid values per free group")
+          ->transform(whole_number<int>())
+          ->type_name("N")
+          ->capture_default_str());
+  args->search_opts.push_back(
+      sub->add_option("--search-samples", args->search_samples, "Random search draws")
+          ->transform(whole_number<int>())
+          ->type_name("N")
+          ->capture_default_str());
   sub->add_flag("--force", args->force,
                 "Overwrite an existing output calibration or --json report");
   add_threads_option(*sub, args->threads,
