@@ -24,6 +24,24 @@ std::string message_of(auto&& f) {
 
 const std::string kOrigin = "file 'c.yaml'";
 
+TEST(Yaml, SizeIsBoundedAndKeysAreCheckedInLinearTime) {
+  // A 40 MB list took 8 GB before any check could refuse it: past 1 MiB the text is refused.
+  std::string big = "c1: [";
+  while (big.size() <= (std::size_t{1} << 20)) big += "1, ";
+  big += "1]\n";
+  EXPECT_EQ(message_of([&] { (void)yaml::parse(big, kOrigin); }),
+            "file 'c.yaml': 1.0 MiB of YAML; a configuration file is at most 1 MiB");
+  // 40 000 distinct keys (under 1 MiB): accepted (the duplicate scan was quadratic: 100 000 keys
+  // took 40 s), and a repeated one still named.
+  std::string many;
+  for (int k = 0; k < 40000; ++k) many += "k" + std::to_string(k) + ": 1\n";
+  const YAML::Node root = yaml::parse(many, kOrigin);
+  EXPECT_EQ(yaml::entries(root, kOrigin, "").size(), 40000U);
+  EXPECT_EQ(
+      message_of([&] { (void)yaml::entries(yaml::parse(many + "k7: 2\n", kOrigin), kOrigin, ""); }),
+      "file 'c.yaml', line 40001, column 1: k7: given twice");
+}
+
 TEST(Yaml, NumbersReadsAListAndNamesTheBadEntry) {
   const YAML::Node root = yaml::parse("c1: [1, 2.5, -3e-1]\n", kOrigin);
   const std::vector<double> v = yaml::numbers(root["c1"], kOrigin, "c1");

@@ -4,7 +4,9 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
+#include <unordered_set>
 #include <vector>
 
 #include "dteach/core/error.hpp"
@@ -68,6 +70,14 @@ auto yaml_call(const std::string& origin, F&& f) {
 }  // namespace
 
 YAML::Node parse(std::string_view text, const std::string& origin) {
+  // yaml-cpp builds the whole tree first, at ~300 bytes of memory per byte of text (a 40 MB c1
+  // list took 8 GB): every configuration dteach reads is a few kB.
+  constexpr std::size_t kMaxBytes = std::size_t{1} << 20;
+  if (text.size() > kMaxBytes) {
+    char size[32];
+    std::snprintf(size, sizeof size, "%.1f", static_cast<double>(text.size()) / (1 << 20));
+    throw InputError(origin + ": " + size + " MiB of YAML; a configuration file is at most 1 MiB");
+  }
   const std::string copy(text);
   const std::vector<YAML::Mark> starts = yaml_call(origin, [&] {
     std::istringstream in(copy);
@@ -126,6 +136,7 @@ std::vector<std::pair<std::string, YAML::Node>> entries(const YAML::Node& node,
                                                         const std::string& path) {
   if (!node.IsMap()) fail(origin, node, path, std::string("expected a map, found ") + kind(node));
   std::vector<std::pair<std::string, YAML::Node>> out;
+  std::unordered_set<std::string> keys;  // a linear scan per key was quadratic in the map's size
   for (const auto& kv : node) {
     const YAML::Node key = kv.first;
     if (!key.IsScalar()) {
@@ -136,9 +147,7 @@ std::vector<std::pair<std::string, YAML::Node>> entries(const YAML::Node& node,
     if (k == "<<" && key.Tag() != "!") {
       fail(origin, key, kp, "merge keys are not supported; write the keys out");
     }
-    for (const auto& [seen, v] : out) {
-      if (seen == k) fail(origin, key, kp, "given twice");
-    }
+    if (!keys.insert(k).second) fail(origin, key, kp, "given twice");
     out.emplace_back(k, kv.second);
   }
   return out;
