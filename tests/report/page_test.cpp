@@ -369,6 +369,41 @@ TEST_F(PageTest, PlottedIntegralsAreTheOnesTheCandidatesReport) {
   }
 }
 
+TEST_F(PageTest, HugeAndTinyValuesKeepTheirDigits) {
+  // The plotted integers are v 10^d with d from the panel's largest value: d was clamped to
+  // [-6, 9], so 1e300 overflowed llround (drawn as -9.2e24) and 1e-12 became 0.
+  for (const double x : {1e300, -2e25, 1e-12}) {
+    log::JointLog g;
+    g.meta.name = "scale";
+    g.meta.dof = 2;
+    g.meta.nominal_rate_hz = 100.0;
+    g.layout.dof = 2;
+    g.layout.set_channel(Channel::tau_ext, true);
+    const log::Index n = 201;
+    g.samples.resize(g.layout, n);
+    for (log::Index i = 0; i < n; ++i) {
+      g.samples.t[i] = 0.01 * static_cast<double>(i);
+      for (Channel c : {Channel::q, Channel::dq, Channel::tau_ext}) g.samples[c].row(i).setZero();
+      g.samples[Channel::tau_ext](i, 1) = i == 100 ? x : 0.0;
+    }
+    const fs::path file = dir_ / "scale.h5";
+    log::write_hdf5(file, std::span<const log::JointLog>(&g, 1));
+    Options o;
+    o.params.c1 = {1e308, 1e308};  // no candidate: the envelope alone
+    const auto j = nlohmann::json::parse(page_data({classify(file)}, o));
+    const auto& sig = j["logs"][0]["sig"];
+    // Column 5 is tau_ext2 (||dq||, its integral, ||tau_ext||, its integral, tau_ext1, tau_ext2).
+    const int d = sig["y_decimals"][5].get<int>();
+    double q = 0, peak = 0;
+    for (const auto& v : sig["y"][5]) {
+      q += v.get<double>();
+      const double value = q * std::pow(10.0, -d);
+      if (std::abs(value) > std::abs(peak)) peak = value;
+    }
+    EXPECT_NEAR(peak / x, 1.0, 1e-3) << x << " drawn as " << peak;
+  }
+}
+
 TEST(Options, AreValidated) {
   Options o;
   o.columns = 3;

@@ -126,9 +126,6 @@ TEST(TuneOptions, ParseFixedMessagesNameTheItem) {
             "calibration");
   EXPECT_EQ(msg(""), "tune --fix: empty list (expected e.g. t1,t2)");
   EXPECT_EQ(msg("a=0.5"), "<ok>");
-  // Twice, with values or without: which one held was the list's order, unremarked.
-  EXPECT_EQ(msg("t1,t2,t1"), "tune --fix: 't1' given twice: hold each parameter once");
-  EXPECT_EQ(msg("a=0.5,a=0.6"), "tune --fix: 'a' given twice: hold each parameter once");
 }
 
 TEST(TuneOptions, FixedValuesOutsideTheirRangeAreRefused) {

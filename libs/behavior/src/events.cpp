@@ -49,9 +49,7 @@ namespace {
 
 std::string fixed(double v, int digits) {
   if (!std::isfinite(v)) return "-";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
+  return format_fixed(v, digits);
 }
 
 std::string tap_numbers(const recognizer::Event& e) {

@@ -153,12 +153,6 @@ Fit fit_all(const Mat10& g, const LinkParams& gv, double bb, double var_scale) {
   return f;
 }
 
-std::string format_fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
 std::string mm(double v) { return format_fixed(1e3 * v, 1); }
 
 // A standard error: two significant digits.

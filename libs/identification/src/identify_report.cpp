@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "dteach/core/number.hpp"
 #include "dteach/core/yaml.hpp"
 #include "dteach/recognizer/params_io.hpp"
 
@@ -35,11 +36,7 @@ double overall(const Eigen::VectorXd& v) {
   return v.size() ? std::sqrt(v.squaredNorm() / static_cast<double>(v.size())) : 0.0;
 }
 
-std::string fixed(double v, int digits = 4) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
+std::string fixed(double v, int digits = 4) { return format_fixed(v, digits); }
 
 }  // namespace
 

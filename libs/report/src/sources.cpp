@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "dteach/core/error.hpp"
+#include "dteach/core/number.hpp"
 #include "dteach/core/text_file.hpp"
 #include "dteach/core/validate.hpp"
 #include "internal.hpp"
@@ -122,9 +123,10 @@ void append_fixed(std::string& out, double v, int decimals) {
     out += "null";
     return;
   }
-  char buf[64];
-  const int n = std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string_view s(buf, static_cast<std::size_t>(n));
+  // A fixed-point double can have 309 digits before the point (c1 = 1e308): a 64-byte buffer was
+  // read past its end, putting stack bytes in the page.
+  const std::string text = format_fixed(v, decimals);
+  std::string_view s(text);
   if (s.find('.') != std::string_view::npos) {
     while (s.back() == '0') s.remove_suffix(1);
     if (s.back() == '.') s.remove_suffix(1);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dteach/core/number.hpp"
 #include "dteach/core/units.hpp"
 #include "dteach/recognizer/params_io.hpp"
 #include "dteach/scoring/scoring.hpp"
@@ -23,9 +24,7 @@ using Json = nlohmann::ordered_json;
 std::string fixed(double v, int decimals) {
   if (std::isnan(v)) return "n/a";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  std::array<char, 48> buf{};
-  std::snprintf(buf.data(), buf.size(), "%.*f", decimals, v);
-  return buf.data();
+  return format_fixed(v, decimals);
 }
 
 Json json_number(double v) {

@@ -37,9 +37,7 @@ void check_host(double host_hz, double control_hz) {
 
 std::string fixed(double v, int digits) {
   if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
+  return format_fixed(v, digits);
 }
 
 /// The host: runs a machine every `decimation` control periods (H1) and holds its command in

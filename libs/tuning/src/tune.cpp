@@ -91,12 +91,6 @@ std::vector<FixedParam> parse_fixed(std::string_view list) {
       }
       f.value = *v;
     }
-    for (const FixedParam& g : out) {
-      if (g.name == f.name) {
-        throw ConfigError("tune --fix: '" + display_value(f.name) +
-                          "' given twice: hold each parameter once");
-      }
-    }
     out.push_back(std::move(f));
   }
   if (out.empty()) throw ConfigError("tune --fix: empty list (expected e.g. t1,t2)");

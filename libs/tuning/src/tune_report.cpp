@@ -14,9 +14,7 @@ namespace {
 
 std::string fixed3(double v) {
   if (std::isnan(v)) return "n/a";
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.3f", v);
-  return buf;
+  return format_fixed(v, 3);
 }
 
 /// The tuned parameters: a_min in c2_mode decay, s and dip when they are tuned (`window`).

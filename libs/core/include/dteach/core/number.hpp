@@ -4,6 +4,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -17,6 +18,15 @@ namespace dteach {
   std::array<char, 32> buf{};
   const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
   return {buf.data(), res.ptr};
+}
+
+/// `v` with `digits` decimals ("%.*f"), however long: a fixed-size buffer cut 1e60 to its first
+/// digits, which read as a smaller number.
+[[nodiscard]] inline std::string format_fixed(double v, int digits) {
+  const int n = std::snprintf(nullptr, 0, "%.*f", digits, v);
+  std::string text(static_cast<std::size_t>(n > 0 ? n : 0), '\0');
+  std::snprintf(text.data(), text.size() + 1, "%.*f", digits, v);
+  return text;
 }
 
 /// The double spelled by all of `text`, read as std::from_chars reads it: exact and locale-free,
