@@ -35,7 +35,8 @@ def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4, allow_nan
     each candidate is then decided by the set of the state it began in, from the log's state
     channel (a log without one: the locked set alone, with a UserWarning). recognize(t, dq,
     tau_ext, params) runs over arrays: t (n,) [s], dq (n, dof) [rad/s], tau_ext (n, dof) [Nm];
-    C-contiguous float64 arrays are read in place (no copy), others are converted once.
+    C-contiguous float64 arrays are read in place (no copy), others of real numbers are converted
+    once (datetime64, timedelta64, complex and bool arrays are a TypeError: give seconds).
     min_dt_hint [s] sizes the s-window (docs/recognizer.md). Arrays are held to the readers'
     rules: times finite and strictly increasing, and no NaN/Inf in dq or tau_ext unless
     allow_nan=True (such samples are then skipped, as `--allow-nan` does); a dteach.InputError
@@ -68,7 +69,8 @@ def recognize(t, dq=None, tau_ext=None, params=None, min_dt_hint=1e-4, allow_nan
 
 class Recognizer:
     """The streaming recognizer for live use: step() one sample at a time, feed() a block.
-    Identical input gives identical events whatever the block sizes."""
+    Identical input gives identical events whatever the block sizes. One object may be shared by
+    threads: each call (step, feed, reset, the counts) is whole, one at a time."""
 
     def __init__(self, params=None, dof=7, min_dt_hint=1e-4):
         # Checked here: a float or an int past C's range would get pybind11's "incompatible
@@ -121,20 +123,34 @@ def score(logs, params=None, tol=0.15, columns=None, allow_nan=False, keep_going
 def simulate(scenario, seed=None, model=None):
     """Runs a scenario (docs/simulator.md) in the flexible-joint simulator into a labelled Log, as
     `dteach synth scenario` does: `scenario` is a file name, YAML text, or a dict of the same
-    keys; seed replaces the scenario's; model a dteach.Model or a calibration file (default: the
+    keys (a one-line string without "key: value" that ends in .yaml / .yml or has a path
+    separator is a file name, a dteach.IoError when there is no such file); seed replaces the scenario's; model a dteach.Model or a calibration file (default: the
     embedded Panda). A scenario given as text or dict resolves the files it names against the
     working directory."""
     if isinstance(scenario, dict):
         text, is_file = json.dumps(scenario), False  # JSON is YAML
     elif isinstance(scenario, os.PathLike) or (isinstance(scenario, str) and "\n" not in scenario
-                                               and os.path.isfile(scenario)):
-        text, is_file = os.fspath(scenario), True
+                                               and (os.path.isfile(scenario)
+                                                    or _names_a_file(scenario))):
+        path = os.fsdecode(os.fspath(scenario))
+        # As the log readers say it: the scenario reader's "cannot open" does not say why.
+        if not os.path.exists(path):
+            raise IoError(f"file '{path}': does not exist")
+        text, is_file = path, True
     elif isinstance(scenario, str):
         text, is_file = scenario, False
     else:
         raise TypeError("simulate: scenario is a file name, YAML text or a dict")
     log, _ = _dteach._simulate(text, is_file, seed, model, os.getcwd())
     return log
+
+
+def _names_a_file(text):
+    """Whether a scenario string is meant as a file name, whether or not the file exists: one line
+    without YAML's "key: value" that ends in .yaml / .yml or has a path separator."""
+    if "\n" in text or ": " in text:
+        return False
+    return text.lower().endswith((".yaml", ".yml")) or "/" in text or os.sep in text
 
 
 _TUNE = _dteach._tune_defaults()  # the library's defaults, which are the CLI's
@@ -250,7 +266,8 @@ def identify(logs, init, what=("inertial", "friction"), holdout=None, cutoff_hz=
     """Identifies the robot's dynamic parameters from excitation logs (paths or Logs, link logs
     with their motor logs), as `dteach identify`: returns a dict with "calibration" (the
     identified calibration file's YAML text), "report" (the `--json` report as a dict) and
-    "text" (the terminal report). init: the initial calibration file. The GIL is released.
+    "text" (the terminal report). init: the initial calibration file. holdout: None, or held-out
+    logs (paths or Logs; an empty list is refused before the fit). The GIL is released.
     progress: None or callable(done, total), called after each Ceres solve (units: solves), see
     tune."""
     if isinstance(what, str):

@@ -68,9 +68,10 @@ def _repr(self):
 def _init(self, t, q, dq, tau_J=None, tau_ext=None, tau_ext_true=None, state=None, labels=None,
           meta=None, allow_nan=False):
     """A log from arrays: t (n,) [s]; q, dq and the torques (n, dof) [rad, rad/s, Nm]; state as
-    codes or names (n,); labels as Label tuples, (kind, t_start, t_end, joint) tuples or a
-    structured array like Log.labels; meta: name, robot, nominal_rate_hz, source and any other
-    key (kept as text). Validated like a file (dteach.ConfigError / InputError)."""
+    codes (integers, or floats that are whole, 0..len(STATE_NAMES)-1) or names (n,); labels as
+    Label tuples, (kind, t_start, t_end, joint) tuples or a structured array like Log.labels;
+    meta: name, robot, nominal_rate_hz (finite, >= 0; 0 = unknown), source and any other key
+    (kept as text). Validated like a file (dteach.ConfigError / InputError)."""
     if state is not None:
         state = np.asarray(state)
         if state.dtype.kind in "UO":

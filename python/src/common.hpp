@@ -37,8 +37,14 @@ struct PyModel {
   bool is_default = true;  ///< the embedded Panda as shipped: the commands' default model
 };
 
-/// `paths`: one str / os.PathLike, or a sequence of them.
-[[nodiscard]] std::vector<std::filesystem::path> paths_of(const py::handle& paths);
+/// `paths`: one str / os.PathLike, or a sequence of them. TypeError naming `what` (the function
+/// and argument, e.g. "read_logs paths") and the offending item otherwise.
+[[nodiscard]] std::vector<std::filesystem::path> paths_of(const py::handle& paths,
+                                                          const std::string& what);
+/// One str / os.PathLike; TypeError naming `what` otherwise.
+[[nodiscard]] std::filesystem::path path_of(const py::handle& path, const std::string& what);
+/// `repr(value)`, shortened for a one-line message.
+[[nodiscard]] std::string repr_of(const py::handle& value);
 /// `columns`: None (dteach's own layout), a preset name or a column-map YAML file.
 [[nodiscard]] std::shared_ptr<const log::ColumnMap> columns_of(const py::handle& columns);
 /// None or a dteach.Params -> the Params (None: Table 2).
@@ -53,8 +59,29 @@ struct PyModel {
 /// `callback(done, total)` unless it is None. Either one's exception unwinds the job and reaches
 /// the caller as it was raised. TypeError when `callback` is neither None nor callable.
 [[nodiscard]] Progress progress_of(const py::handle& callback, const char* function);
+/// C-contiguous float64: how every binding reads an array of numbers.
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+/// `src` as a DoubleArray: in place when it is one already, else converted once. Only real
+/// numbers are converted: TypeError naming `what` for datetime64 / timedelta64 (numpy's cast
+/// gives the count of its unit, e.g. ns, not seconds), complex (the cast drops the imaginary
+/// part), bool, strings, and what numpy cannot make an array of numbers.
+[[nodiscard]] DoubleArray numbers_of(const py::handle& src, const std::string& what);
+/// One real number (a Python int or float, a numpy scalar or 0-d array of numbers, or an object
+/// with __float__); TypeError naming `what` for bool, bytes, str, complex, datetime64 and
+/// arrays. An int too large for a double is +-inf, for the caller's finiteness check.
+[[nodiscard]] double number_of(const py::handle& value, const std::string& what);
+/// Whether `value` is a Python or numpy bool (refused where a number is expected: True is not 1).
+[[nodiscard]] bool is_bool(const py::handle& value);
+/// Whether `value` is a numpy scalar (numpy.generic) or a 0-d array.
+[[nodiscard]] bool is_numpy_scalar(const py::handle& value);
 /// json.loads(text).
 [[nodiscard]] py::object json_loads(const std::string& text);
+
+/// Params as a tuple of its fields (c1 as a tuple, c2_mode by name), and back: the pickled
+/// state. Unvalidated both ways, so that a copy is the object as it was (attribute assignment
+/// does not validate either; every use does).
+[[nodiscard]] py::tuple params_state(const recognizer::Params& p);
+[[nodiscard]] recognizer::Params params_from_state(const py::handle& state);
 
 /// Read-only numpy view of `rows` x `cols` doubles (row-major) at `data`, owned by `base`;
 /// a 1-D view when `cols` < 0.

@@ -41,10 +41,16 @@ PyLog estimate(const PyLog& in, const py::handle& model, const std::string& meth
       throw ConfigError("estimate gain: applies to method momentum only");
     }
     std::vector<double> g;
-    if (py::isinstance<py::sequence>(gain) || py::isinstance<py::array>(gain)) {
-      g = gain.cast<std::vector<double>>();
+    if (!is_numpy_scalar(gain) && !py::isinstance<py::str>(gain) &&
+        (py::isinstance<py::sequence>(gain) || py::isinstance<py::array>(gain))) {
+      const DoubleArray a = numbers_of(gain, "estimate gain");
+      if (a.ndim() != 1) {
+        throw ConfigError("estimate gain: expected one number or one per joint (" +
+                          std::to_string(m->dof()) + ")");
+      }
+      g.assign(a.data(), a.data() + a.size());
     } else {
-      g.assign(static_cast<std::size_t>(m->dof()), gain.cast<double>());
+      g.assign(static_cast<std::size_t>(m->dof()), number_of(gain, "estimate gain"));
     }
     o.gain = Eigen::Map<const JointVector>(g.data(), static_cast<Eigen::Index>(g.size()));
   }

@@ -14,8 +14,6 @@ namespace dteach::python {
 namespace {
 
 namespace fs = std::filesystem;
-using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using IntArray = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>;
 using log::Index;
 
 std::string shape_text(const py::array& a) {
@@ -26,8 +24,7 @@ std::string shape_text(const py::array& a) {
 
 /// Copies a (rows, dof) array into a channel; ConfigError naming the argument otherwise.
 void fill_channel(SampleMatrix& dst, const py::handle& src, const char* name, Index rows, int& dof) {
-  const DoubleArray a = DoubleArray::ensure(src);
-  if (!a) throw ConfigError(std::string("Log ") + name + ": expected an array of numbers");
+  const DoubleArray a = numbers_of(src, std::string("Log ") + name);
   if (a.ndim() != 2 || a.shape(0) != rows || (dof > 0 && a.shape(1) != dof)) {
     throw ConfigError(std::string("Log ") + name + " = array of shape " + shape_text(a) +
                       ": expected (" + std::to_string(rows) + ", " +
@@ -50,13 +47,22 @@ log::Metadata metadata_of(const py::dict& meta, int dof) {
     } else if (key == "source") {
       m.source = py::str(v).cast<std::string>();
     } else if (key == "nominal_rate_hz") {
-      m.nominal_rate_hz = v.cast<double>();
+      // The readers' rule (CSV header, HDF5 attribute) and the writers': a Log that breaks it
+      // would be recognized and scored, then refused by write_log.
+      m.nominal_rate_hz = number_of(v, "Log meta nominal_rate_hz");
+      if (!std::isfinite(m.nominal_rate_hz) || m.nominal_rate_hz < 0.0) {
+        throw ConfigError("Log meta nominal_rate_hz = " + format_shortest(m.nominal_rate_hz) +
+                          ": expected a finite rate >= 0 Hz (0 = unknown)");
+      }
     } else if (key == "dof" || key == "schema_version") {
       // Facts of the data and of the format, not settings: checked against them.
-      if (v.cast<int>() != (key == "dof" ? dof : log::kSchemaVersion)) {
+      const int expected = key == "dof" ? dof : log::kSchemaVersion;
+      if (number_of(v, "Log meta " + key) != expected) {
         throw ConfigError("Log meta " + key + " = " + py::str(v).cast<std::string>() +
-                          ": expected " + std::to_string(key == "dof" ? dof : log::kSchemaVersion));
+                          ": expected " + std::to_string(expected));
       }
+    } else if (key.empty()) {
+      throw ConfigError("Log meta: a key is empty; expected a name (no file format has a key '')");
     } else {
       m.extra[key] = py::str(v).cast<std::string>();
     }
@@ -71,11 +77,76 @@ log::LabelKind label_kind_of(const py::handle& kind) {
     throw ConfigError("Log label kind = '" + name + "': not a label kind (double_tap, single_tap, "
                       "pseudo_double_tap, push, collision, teaching, release, noise)");
   }
-  const auto code = kind.cast<std::int64_t>();
-  if (!log::is_label_kind_code(code)) {
-    throw ConfigError("Log label kind = " + std::to_string(code) + ": not a label kind code (0..7)");
+  const double code = number_of(kind, "Log label kind");
+  if (!(code == std::floor(code)) || !log::is_label_kind_code(static_cast<std::int64_t>(code))) {
+    throw ConfigError("Log label kind = " + format_shortest(code) + ": not a label kind code (0.." +
+                      std::to_string(log::kLabelKindCount - 1) + ")");
   }
-  return static_cast<log::LabelKind>(code);
+  return static_cast<log::LabelKind>(static_cast<int>(code));
+}
+
+/// State codes read exactly: numpy's cast to int32 would make 2**32 + 1 and 1.7 both 1. Each
+/// kind is read as its widest type, which holds every value of the kind.
+Eigen::VectorXi state_codes(const py::handle& state, Index rows) {
+  const py::array raw = py::array::ensure(state);
+  const char kind = raw ? raw.dtype().kind() : 'O';
+  if (kind != 'i' && kind != 'u' && kind != 'f') {
+    throw py::type_error(
+        "Log state: expected BehaviorState codes (integers) or names, got " +
+        (raw ? "an array of " + py::str(raw.dtype()).cast<std::string>() : repr_of(state)));
+  }
+  if (raw.ndim() != 1 || raw.shape(0) != rows) {
+    throw ConfigError("Log state: expected a 1-D array of " + std::to_string(rows) +
+                      " BehaviorState codes");
+  }
+  const auto refuse = [](Index i, const std::string& value, const std::string& why) {
+    throw ConfigError("Log state[" + std::to_string(i) + "] = " + value + ": " + why +
+                      "; expected a BehaviorState code 0.." +
+                      std::to_string(log::kBehaviorStateCount - 1) + " (dteach.STATE_NAMES)");
+  };
+  constexpr int kCount = log::kBehaviorStateCount;
+  Eigen::VectorXi out(rows);
+  if (kind == 'f') {
+    const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(raw);
+    for (Index i = 0; i < rows; ++i) {
+      const double v = a.data()[i];
+      if (!(v == std::floor(v))) refuse(i, format_shortest(v), "not a whole number");
+      if (!(v >= 0 && v < kCount)) refuse(i, format_shortest(v), "out of range");
+      out[i] = static_cast<int>(v);
+    }
+  } else if (kind == 'u') {
+    const auto a =
+        py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(raw);
+    for (Index i = 0; i < rows; ++i) {
+      const std::uint64_t v = a.data()[i];
+      if (v >= kCount) refuse(i, std::to_string(v), "out of range");
+      out[i] = static_cast<int>(v);
+    }
+  } else {
+    const auto a =
+        py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(raw);
+    for (Index i = 0; i < rows; ++i) {
+      const std::int64_t v = a.data()[i];
+      if (v < 0 || v >= kCount) refuse(i, std::to_string(v), "out of range");
+      out[i] = static_cast<int>(v);
+    }
+  }
+  return out;
+}
+
+log::Label label_of(const py::handle& l, std::size_t index) {
+  const std::string at = "Log labels[" + std::to_string(index) + "]";
+  if (py::isinstance<py::str>(l) || !py::isinstance<py::sequence>(l) || py::len(l) != 4) {
+    throw ConfigError(at + " = " + repr_of(l) + ": expected (kind, t_start, t_end, joint)");
+  }
+  const auto item = l.cast<py::sequence>();
+  const double joint = number_of(item[3], at + " joint");
+  if (!(joint == std::floor(joint)) || !(std::abs(joint) < 1e9)) {
+    throw ConfigError(at + " joint = " + format_shortest(joint) +
+                      ": expected a joint number (1-based; 0: none)");
+  }
+  return {label_kind_of(item[0]), number_of(item[1], at + " t_start"),
+          number_of(item[2], at + " t_end"), static_cast<int>(joint)};
 }
 
 PyLog make_log(const py::handle& t, const py::handle& q, const py::handle& dq,
@@ -84,8 +155,8 @@ PyLog make_log(const py::handle& t, const py::handle& q, const py::handle& dq,
                bool allow_nan) {
   PyLog out;
   log::JointLog& lg = *out.log;
-  const DoubleArray ta = DoubleArray::ensure(t);
-  if (!ta || ta.ndim() != 1) throw ConfigError("Log t: expected a 1-D array of times [s]");
+  const DoubleArray ta = numbers_of(t, "Log t");
+  if (ta.ndim() != 1) throw ConfigError("Log t: expected a 1-D array of times [s]");
   const Index rows = ta.shape(0);
   lg.samples.t = Eigen::Map<const Eigen::VectorXd>(ta.data(), rows);
   int dof = 0;
@@ -100,23 +171,13 @@ PyLog make_log(const py::handle& t, const py::handle& q, const py::handle& dq,
   }
   lg.layout.dof = dof;
   if (!state.is_none()) {
-    const IntArray s = IntArray::ensure(state);
-    if (!s || s.ndim() != 1 || s.shape(0) != rows) {
-      throw ConfigError("Log state: expected a 1-D array of " + std::to_string(rows) +
-                        " BehaviorState codes");
-    }
+    lg.samples.state = state_codes(state, rows);
     lg.layout.has_state = true;
-    lg.samples.state = Eigen::Map<const Eigen::VectorXi>(s.data(), rows);
   }
   lg.meta = metadata_of(meta, dof);
   if (lg.meta.name.empty()) lg.meta.name = "log";
   if (!labels.is_none()) {
-    for (const py::handle& l : labels) {
-      const auto item = l.cast<py::sequence>();
-      if (item.size() != 4) throw ConfigError("Log labels: each label is (kind, t_start, t_end, joint)");
-      lg.labels.push_back({label_kind_of(item[0]), item[1].cast<double>(), item[2].cast<double>(),
-                           item[3].cast<int>()});
-    }
+    for (const py::handle& l : labels) lg.labels.push_back(label_of(l, lg.labels.size()));
   }
   const Where where{"", lg.meta.name, -1, ""};
   log::validate_layout(lg.layout, lg.meta, where);
@@ -146,7 +207,7 @@ py::object channel(const py::object& self, log::Channel c) {
 std::vector<PyLog> read_all(const py::handle& paths, const py::handle& columns, bool allow_nan,
                             const std::string& only) {
   const log::ReadOptions read{.allow_nan = allow_nan, .columns = columns_of(columns)};
-  const std::vector<fs::path> p = paths_of(paths);
+  const std::vector<fs::path> p = paths_of(paths, "read_logs paths");
   std::vector<PyLog> out;
   py::gil_scoped_release release;
   for (const log::LogRef& ref : log::list_logs(p)) {
@@ -159,43 +220,125 @@ std::vector<PyLog> read_all(const py::handle& paths, const py::handle& columns, 
   return out;
 }
 
-PyLog read_one(const py::handle& path, const py::handle& columns, bool allow_nan,
-               const std::string& name) {
-  std::vector<PyLog> logs = read_all(path, columns, allow_nan, name);
-  const std::string file = paths_of(path).front().string();
-  if (logs.empty()) {
-    throw InputError("file '" + file + "': " +
-                     (name.empty() ? std::string("contains no logs") : "no log named '" + name + "'"));
+/// "file 'a.h5'", "directory 'd'", or several of them.
+std::string describe(const std::vector<fs::path>& paths) {
+  std::string out;
+  for (const fs::path& p : paths) {
+    std::error_code ec;
+    out += (out.empty() ? "" : ", ") +
+           std::string(fs::is_directory(p, ec) ? "directory '" : "file '") + p.string() + "'";
   }
-  if (logs.size() > 1) {
-    std::string names;
-    for (const PyLog& l : logs) names += (names.empty() ? "" : ", ") + l.log->meta.name;
-    throw InputError("file '" + file + "': holds " + std::to_string(logs.size()) + " logs (" +
-                     names + "); name one with log=NAME, or use read_logs()");
-  }
-  return std::move(logs.front());
+  return out;
 }
 
-void write(const py::handle& logs, const fs::path& target) {
+/// "N logs (a, b, ...)" with at most a few names: a dataset may hold thousands.
+std::string some_names(const std::vector<const log::LogRef*>& refs) {
+  constexpr std::size_t kShown = 10;
+  std::string names;
+  for (std::size_t i = 0; i < refs.size() && i < kShown; ++i) {
+    names += (i ? ", " : "") + refs[i]->log;
+  }
+  if (refs.size() > kShown) names += ", ... (" + std::to_string(refs.size() - kShown) + " more)";
+  return std::to_string(refs.size()) + (refs.size() == 1 ? " log (" : " logs (") + names + ")";
+}
+
+PyLog read_one(const py::handle& path, const py::handle& columns, bool allow_nan,
+               const std::string& name) {
+  const log::ReadOptions read{.allow_nan = allow_nan, .columns = columns_of(columns)};
+  const std::vector<fs::path> p = paths_of(path, "read_log path");
+  if (p.empty()) {
+    throw InputError(
+        "read_log path: an empty sequence; expected a log file (str or os.PathLike), "
+        "or a list of files and directories holding one log");
+  }
+  std::vector<log::LogRef> refs;
+  {
+    py::gil_scoped_release release;
+    for (log::LogRef& ref : log::list_logs(p)) {
+      if (name.empty() || ref.log == name) refs.push_back(std::move(ref));
+    }
+  }
+  if (refs.empty()) {
+    throw InputError(
+        describe(p) + ": " +
+        (name.empty() ? std::string("contains no logs") : "no log named '" + name + "'"));
+  }
+  if (refs.size() > 1) {
+    // Grouped by the file that holds them: the paths may be several files and directories.
+    std::vector<std::pair<fs::path, std::vector<const log::LogRef*>>> files;
+    for (const log::LogRef& r : refs) {
+      if (files.empty() || files.back().first != r.file) files.push_back({r.file, {}});
+      files.back().second.push_back(&r);
+    }
+    const std::string hint = "; name one with log=NAME, or use read_logs()";
+    if (files.size() == 1) {
+      throw InputError("file '" + files.front().first.string() + "': holds " +
+                       some_names(files.front().second) + hint);
+    }
+    std::string each;
+    for (const auto& [file, in] : files) {
+      each += (each.empty() ? "" : "; ") + ("file '" + file.string() + "': " + some_names(in));
+    }
+    throw InputError("read_log: the paths hold " + std::to_string(refs.size()) +
+                     " logs in total (" + each + ")" + hint);
+  }
+  PyLog out;
+  {
+    py::gil_scoped_release release;
+    *out.log = log::read_log(refs.front(), read);
+  }
+  out.file = refs.front().file.string();
+  return out;
+}
+
+void write(const py::handle& logs, const py::handle& path) {
+  const fs::path target = path_of(path, "write_log path");
   std::vector<log::JointLog> all;
   if (py::isinstance<PyLog>(logs)) {
     all.push_back(*logs.cast<const PyLog&>().log);
   } else {
-    for (const py::handle& l : logs) all.push_back(*l.cast<const PyLog&>().log);
+    const std::string expected = ": expected a dteach.Log or a list of them";
+    if (py::isinstance<py::str>(logs) || py::hasattr(logs, "__fspath__") ||
+        !py::isinstance<py::sequence>(logs)) {
+      throw py::type_error("write_log log = " + repr_of(logs) + expected +
+                           (py::isinstance<py::str>(logs) || py::hasattr(logs, "__fspath__")
+                                ? " (read_log() reads a file; dteach convert copies one)"
+                                : ""));
+    }
+    for (const py::handle& l : logs) {
+      if (!py::isinstance<PyLog>(l)) {
+        throw py::type_error("write_log log[" + std::to_string(all.size()) + "] = " + repr_of(l) +
+                             expected);
+      }
+      all.push_back(*l.cast<const PyLog&>().log);
+    }
   }
   const std::string e = lower_extension(target);
-  py::gil_scoped_release release;
-  if (e == ".h5" || e == ".hdf5") {
-    log::write_hdf5(target, all);
-  } else if (e == ".csv") {
-    if (all.size() != 1) {
-      throw ConfigError("write_log '" + target.string() + "': a CSV file holds one log, got " +
-                        std::to_string(all.size()) + "; write an HDF5 file (.h5) instead");
-    }
-    log::write_csv(target, all.front());
-  } else {
+  if (e == ".csv" && all.size() != 1) {
+    throw ConfigError("write_log '" + target.string() + "': a CSV file holds one log, got " +
+                      std::to_string(all.size()) + "; write an HDF5 file (.h5) instead");
+  }
+  if (e != ".csv" && e != ".h5" && e != ".hdf5") {
     throw ConfigError("write_log '" + target.string() +
                       "': name an HDF5 file (.h5, .hdf5) or a CSV file (.csv)");
+  }
+  py::gil_scoped_release release;
+  try {
+    if (e == ".csv") {
+      log::write_csv(target, all.front());
+    } else {
+      log::write_hdf5(target, all);
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const IoError&) {
+    throw;
+  } catch (const Error& err) {
+    // The HDF5 writer's own refusals (a log's name or metadata, a name given twice) are plain
+    // dteach::Error, the CSV writer's like them InputError: both are about the logs given.
+    throw InputError(err.what());
   }
 }
 
@@ -216,7 +359,7 @@ log::RobotLimits limits_of(const model::RobotModel& m) {
 py::list sanity(const py::handle& paths, const py::handle& columns, const py::handle& model) {
   const log::ReadOptions read{.allow_nan = false, .columns = columns_of(columns)};
   const std::shared_ptr<const model::RobotModel> m = model_of(model);
-  const std::vector<fs::path> p = paths_of(paths);
+  const std::vector<fs::path> p = paths_of(paths, "check_sanity paths");
   std::vector<std::pair<bool, std::string>> found;
   {
     py::gil_scoped_release release;
@@ -290,7 +433,7 @@ void bind_logs(py::module_& m) {
         py::arg("allow_nan") = false, py::arg("log") = "");
   m.def("list_logs", [](const py::handle& paths) {
     py::list out;
-    for (const log::LogRef& r : log::list_logs(paths_of(paths))) {
+    for (const log::LogRef& r : log::list_logs(paths_of(paths, "list_logs paths"))) {
       out.append(py::make_tuple(r.file.string(), r.log));
     }
     return out;

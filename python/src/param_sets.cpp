@@ -41,17 +41,32 @@ void bind_param_sets(py::module_& m) {
       .def_readwrite("force_free", &ParamSets::force_free)
       .def_property_readonly("per_state", &ParamSets::per_state)
       .def("validate", &ParamSets::validate)
-      .def("to_yaml",
-           [](const ParamSets& s, const std::string& comment) {
-             return recognizer::to_yaml(s, comment);
-           },
-           py::arg("comment") = "")
+      .def(
+          "to_yaml",
+          [](const ParamSets& s, const std::string& comment) {
+            return recognizer::to_yaml(s, comment);
+          },
+          py::arg("comment") = "")
       .def("copy", [](const ParamSets& s) { return s; })
       .def(py::self == py::self)
       .def("__repr__", &sets_repr)
+      // Each set as Params pickles it: a copy is the object as it was, validated or not.
       .def(py::pickle(
-          [](const ParamSets& s) { return recognizer::to_yaml(s); },
-          [](const std::string& y) { return recognizer::parse_param_sets(y, "<pickle>"); }));
+          [](const ParamSets& s) -> py::object {
+            return py::make_tuple(params_state(s.locked), params_state(s.force_free));
+          },
+          [](const py::object& state) {
+            // Pickles made before the tuple state hold the YAML text.
+            if (py::isinstance<py::str>(state)) {
+              return recognizer::parse_param_sets(state.cast<std::string>(), "<pickle>");
+            }
+            const auto t = state.cast<py::tuple>();
+            if (t.size() != 2) {
+              throw py::type_error("ParamSets pickle: expected 2 sets, got " +
+                                   std::to_string(t.size()));
+            }
+            return ParamSets{params_from_state(t[0]), params_from_state(t[1])};
+          }));
 }
 
 }  // namespace dteach::python

@@ -55,7 +55,7 @@ py::dict score(const py::handle& logs, const py::handle& params, double tol,
     py::gil_scoped_release release;
     s = scoring::score(memory, p, o, progress);
   } else {
-    const std::vector<std::filesystem::path> paths = paths_of(logs);
+    const std::vector<std::filesystem::path> paths = paths_of(logs, "score logs");
     py::gil_scoped_release release;
     s = scoring::score(paths, p, o, progress);
   }

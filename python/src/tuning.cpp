@@ -62,7 +62,12 @@ TunePrior tune_prior(const py::handle& prior, bool per_state) {
   } else if (py::isinstance<recognizer::Params>(prior)) {
     p.sets = recognizer::same_sets(prior.cast<recognizer::Params>());
   } else if (!prior.is_none()) {
-    p.file = prior.cast<fs::path>().string();
+    if (!py::isinstance<py::str>(prior) && !py::hasattr(prior, "__fspath__")) {
+      throw py::type_error("tune prior = " + repr_of(prior) +
+                           ": expected a dteach.Params, a dteach.ParamSets, a calibration file or "
+                           "None (Table 2)");
+    }
+    p.file = path_of(prior, "tune prior").string();
     p.sets = per_state ? recognizer::load_param_sets(p.file)
                        : recognizer::same_sets(recognizer::load_params(p.file));
   }
@@ -163,7 +168,7 @@ py::dict tune(const py::handle& logs, const py::handle& prior, const py::handle&
   std::optional<std::vector<log::JointLog>> mem = logs_in_memory(logs);
   const log::ReadOptions read{.allow_nan = false, .columns = columns_of(columns)};
   std::vector<fs::path> paths;
-  if (!mem) paths = paths_of(logs);
+  if (!mem) paths = paths_of(logs, "tune logs");
   py::dict d;
   std::string report, calibration, brief, full;
   recognizer::ParamSets tuned;
@@ -284,7 +289,7 @@ py::dict identify(const py::handle& logs, const fs::path& init,
   std::vector<fs::path> train_paths;
   identification::CalibrationProvenance from{{}, init.string(), init_text};
   if (!train) {
-    train_paths = paths_of(logs);
+    train_paths = paths_of(logs, "identify logs");
     for (const auto& p : train_paths) from.logs.push_back(p.string());
   } else {
     for (const auto& l : *train) from.logs.push_back(l.meta.name);
@@ -293,12 +298,24 @@ py::dict identify(const py::handle& logs, const fs::path& init,
   std::vector<fs::path> hold_paths;
   if (!holdout.is_none()) {
     hold = logs_in_memory(holdout);
-    if (!hold) hold_paths = paths_of(holdout);
+    if (!hold) hold_paths = paths_of(holdout, "identify holdout");
+    // Refused before the fit, which may take minutes, rather than by the holdout after it.
+    if (!hold && hold_paths.empty()) {
+      throw InputError(
+          "identify holdout: an empty list; give the held-out logs (paths or "
+          "dteach.Log objects), or None for no holdout");
+    }
   }
   const Progress progress = progress_of(progress_callback, "identify");  // units: Ceres solves
   std::string report, calibration, text;
   {
     py::gil_scoped_release release;
+    // As `dteach identify --holdout`: a held-out path that is missing or holds no log is
+    // refused before the fit.
+    if (!hold_paths.empty() && log::list_logs(hold_paths).empty()) {
+      throw InputError("identify holdout: " + std::to_string(hold_paths.size()) +
+                       " path(s) but no log in them");
+    }
     if (!train) train = log::read_logs(train_paths, read);
     if (train->empty()) throw InputError("identify: the inputs contain no logs");
     const identification::IdentifySummary s = identification::Identify(o, m, *train, progress);

@@ -1,5 +1,7 @@
 """Logs: the readers' arrays and metadata, pandas, write_log against `dteach convert`, errors."""
 import filecmp
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -122,3 +124,136 @@ def test_column_maps_and_sanity(tmp_path):
     except dteach.InputError as e:  # the preset may want more columns: say which
         pytest.fail(f"libfranka preset refused a minimal file: {e}")
     assert mapped.t[1] == pytest.approx(0.001) and mapped.dof == 7
+
+
+def test_read_log_of_no_path_is_an_input_error():
+    """read_log([]) took the first of no paths and killed the interpreter (a segfault): run in a
+    child process, so that the old crash fails this test instead of ending the run."""
+    code = ("import numpy as np, dteach\n"
+            "for empty in ([], (), np.array([], dtype=str)):\n"
+            "    try:\n"
+            "        dteach.read_log(empty)\n"
+            "    except dteach.InputError as e:\n"
+            "        print(e)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, (r.returncode, r.stderr)
+    lines = r.stdout.splitlines()
+    assert len(lines) == 3 and all(l.startswith("read_log path: an empty sequence; expected a log file")
+                                   for l in lines), r.stdout
+
+
+def test_read_log_of_several_files_says_which_holds_what(tmp_path):
+    """read_log([one, three]) said "file 'one.h5': holds 4 logs" though three of them are in the
+    other file."""
+    logs = dteach.read_logs(CI)[:4]
+    one, three = tmp_path / "one.h5", tmp_path / "three.h5"
+    dteach.write_log(logs[0], one)
+    dteach.write_log(logs[1:], three)
+    names = [lg.name for lg in logs]
+    with pytest.raises(dteach.InputError) as e:
+        dteach.read_log([one, three])
+    assert str(e.value) == (
+        f"read_log: the paths hold 4 logs in total (file '{one}': 1 log ({names[0]}); "
+        f"file '{three}': 3 logs ({', '.join(names[1:])})); name one with log=NAME, or use read_logs()")
+    with pytest.raises(dteach.InputError, match=rf"^file '{three}': holds 3 logs \({names[1]}, "):
+        dteach.read_log(three)
+    assert dteach.read_log([one, three], log=names[2]).file == str(three)
+    with pytest.raises(dteach.InputError, match=rf"^file '{one}', file '{three}': no log named 'x'$"):
+        dteach.read_log([one, three], log="x")
+
+
+def test_state_codes_are_read_exactly():
+    """numpy's cast to int32 made 2**32 + 1, 1.7 and uint64 2**63 + 1 all state 1 (locked)."""
+    n = 6
+    t = np.arange(n) * 0.01
+    z = np.zeros((n, 1))
+    make = lambda state: dteach.Log(t, z, z, tau_ext=z, state=state)
+    for state, pattern in [
+        (np.full(n, 2**32 + 1), r"^Log state\[0\] = 4294967297: out of range; expected a BehaviorState code 0\.\.8"),
+        (np.full(n, 2**63 + 1, dtype=np.uint64), r"^Log state\[0\] = 9223372036854775809: out of range"),
+        (np.full(n, 1.7), r"^Log state\[0\] = 1\.7: not a whole number; expected a BehaviorState code"),
+        (np.array([1, 1, 2, 9, 1, 1]), r"^Log state\[3\] = 9: out of range"),
+        (np.array([1, 1, -1, 1, 1, 1], dtype=np.int8), r"^Log state\[2\] = -1: out of range"),
+        (np.array([1.0, np.nan, 1, 1, 1, 1]), r"^Log state\[1\] = nan: not a whole number"),
+    ]:
+        with pytest.raises(dteach.ConfigError, match=pattern):
+            make(state)
+    for state in (np.full(n, True), np.zeros(n, complex), np.zeros(n, "datetime64[s]")):
+        with pytest.raises(TypeError, match=r"^Log state: expected BehaviorState codes \(integers\) or names"):
+            make(state)
+    # Whole numbers of any integer or float type are the codes they are.
+    for state in (np.full(n, 2, dtype=np.uint8), np.full(n, 2, dtype=np.int64), np.full(n, 2.0), [2] * n):
+        lg = make(state)
+        assert lg.state.dtype == np.int32 and (lg.state == 2).all()
+
+
+def test_meta_is_validated_as_a_file_is(tmp_path):
+    """meta={"nominal_rate_hz": -5} (or NaN) made a Log that was recognized and scored and then
+    refused by write_log, as a plain dteach.Error."""
+    n = 10
+    t = np.arange(n) * 0.01
+    z = np.zeros((n, 1))
+    for bad in (-5, float("nan"), float("inf")):
+        with pytest.raises(dteach.ConfigError, match=r"^Log meta nominal_rate_hz = (-5|nan|inf): expected a "
+                                                     r"finite rate >= 0 Hz \(0 = unknown\)$"):
+            dteach.Log(t, z, z, tau_ext=z, meta={"nominal_rate_hz": bad})
+    with pytest.raises(TypeError, match=r"^Log meta nominal_rate_hz = True: expected a number, not a bool"):
+        dteach.Log(t, z, z, tau_ext=z, meta={"nominal_rate_hz": True})
+    with pytest.raises(dteach.ConfigError, match=r"^Log meta: a key is empty"):
+        dteach.Log(t, z, z, tau_ext=z, meta={"": "x"})
+    lg = dteach.Log(t, z, z, tau_ext=z, meta={"nominal_rate_hz": 100, "name": "r"})
+    dteach.write_log(lg, tmp_path / "ok.h5")
+    assert dteach.read_log(tmp_path / "ok.h5").meta["nominal_rate_hz"] == 100.0
+    # The HDF5 writer's refusals are about the logs given: an InputError, as the CSV writer's.
+    with pytest.raises(dteach.InputError, match=r"HDF5 writer: a log of this name was already written"):
+        dteach.write_log([lg, lg], tmp_path / "twice.h5")
+    with pytest.raises(dteach.InputError, match=r"HDF5 writer: log name is not a valid HDF5 group name"):
+        dteach.write_log(dteach.Log(t, z, z, tau_ext=z, meta={"name": "a/b"}), tmp_path / "slash.h5")
+
+
+def test_arguments_of_the_wrong_type_are_named(tmp_path):
+    """pybind11's "Unable to cast Python instance to C++ type" named neither the argument nor
+    what was expected."""
+    lg = dteach.read_log(DEMO)
+    cases = [
+        (lambda: dteach.read_log(DEMO.encode()), r"^read_log path = b'datasets/demo/demo\.csv': expected a "
+                                                 r"path \(str or os\.PathLike\) or a sequence of them, not bytes"),
+        (lambda: dteach.read_logs([CI, 3]), r"^read_logs paths\[1\] = 3: expected a path \(str or os\.PathLike\)$"),
+        (lambda: dteach.list_logs(3), r"^list_logs paths = 3: expected a path"),
+        (lambda: dteach.score([lg, "x.h5"]), r"^score logs\[0\] = <dteach\.Log 'demo'.*: expected a path; a list "
+                                             r"of logs is all paths or all dteach\.Log objects, not a mix$"),
+        (lambda: dteach.write_log(DEMO, tmp_path / "x.h5"), r"^write_log log = 'datasets/demo/demo\.csv': "
+                                                            r"expected a dteach\.Log or a list of them"),
+        (lambda: dteach.write_log([lg, "x"], tmp_path / "x.h5"), r"^write_log log\[1\] = 'x': expected a dteach\.Log"),
+        (lambda: dteach.write_log(lg, 3), r"^write_log path = 3: expected a path \(str or os\.PathLike\)$"),
+        (lambda: dteach.tune(CI, prior=3), r"^tune prior = 3: expected a dteach\.Params, a dteach\.ParamSets, a "
+                                           r"calibration file or None"),
+    ]
+    for call, pattern in cases:
+        with pytest.raises(TypeError, match=pattern):
+            call()
+
+
+def test_a_file_that_cannot_be_opened_is_an_io_error(tmp_path):
+    """docs/python.md: a file the system refuses is a dteach.IoError (an OSError); a missing one
+    was an InputError. Bad content, a directory, stay InputError."""
+    missing = tmp_path / "missing"
+    for call, name in [(lambda: dteach.read_log("/nonexistent/x.csv"), "/nonexistent/x.csv"),
+                       (lambda: dteach.read_log(missing / "x.h5"), missing / "x.h5"),
+                       (lambda: dteach.read_logs([DEMO, missing / "y.csv"]), missing / "y.csv"),
+                       (lambda: dteach.check_sanity(missing / "z.csv"), missing / "z.csv"),
+                       (lambda: dteach.Params.load("/nonexistent.yaml"), "/nonexistent.yaml"),
+                       (lambda: dteach.ParamSets.load(missing / "c.yaml"), missing / "c.yaml"),
+                       (lambda: dteach.Model.load(missing / "m.yaml"), missing / "m.yaml")]:
+        with pytest.raises(dteach.IoError, match=rf"^file '{name}': (does not exist|cannot open)") as e:
+            call()
+        assert isinstance(e.value, OSError) and isinstance(e.value, dteach.Error)
+        assert not isinstance(e.value, dteach.InputError)
+    with pytest.raises(dteach.InputError, match="is a directory") as e:
+        dteach.Params.load(tmp_path)
+    assert not isinstance(e.value, dteach.IoError)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("recognizer: {a: x}\n")
+    with pytest.raises(dteach.InputError) as e:
+        dteach.Params.load(bad)
+    assert not isinstance(e.value, dteach.IoError)

@@ -98,3 +98,31 @@ def test_identify_equals_the_cli(cli, tmp_path):
     assert out["report"]["status"] == "converged"
     with pytest.raises(dteach.ConfigError, match="inertial, friction, elasticity"):
         dteach.identify(ex, init, what="mass")
+
+
+def test_simulate_a_missing_scenario_file(tmp_path):
+    """simulate("nope.yaml") read the name as YAML text: "scenario text, line 1, column 1: top
+    level: must be a map"."""
+    for name in ("nope.yaml", "scenarios/Nope.YML", str(tmp_path / "nope"), tmp_path / "nope.yaml"):
+        with pytest.raises(dteach.IoError, match=rf"^file '{name}': does not exist$"):
+            dteach.simulate(name)
+    # One-line YAML text is still text, path separator or not.
+    assert dteach.simulate("{name: tiny/one, duration_s: 0.5}").name == "tiny/one"
+    assert dteach.simulate("{name: x.yaml, duration_s: 0.5}").name == "x.yaml"
+
+
+def test_identify_refuses_an_empty_holdout_before_the_fit(cli, tmp_path):
+    """holdout=[] ran the whole fit, then said "no link log among the inputs (only motor logs)"."""
+    ex = tmp_path / "ex.h5"
+    cli("synth", "excitation", "--seed", 1, "--duration", 8, "--taps", 0, "-o", ex)
+    ticks = []
+    for empty in ([], ()):
+        with pytest.raises(dteach.InputError, match=r"^identify holdout: an empty list; give the held-out "
+                                                    r"logs .*, or None for no holdout$"):
+            dteach.identify(ex, "calibration/panda-perturbed.yaml", holdout=empty,
+                            progress=lambda done, total: ticks.append(done))
+    assert ticks == []  # not one Ceres solve
+    with pytest.raises(dteach.IoError, match=r"does not exist"):
+        dteach.identify(ex, "calibration/panda-perturbed.yaml", holdout=[tmp_path / "none.h5"],
+                        progress=lambda done, total: ticks.append(done))
+    assert ticks == []

@@ -52,7 +52,7 @@ def test_params_decay_fields():
     with pytest.raises(dteach.ConfigError, match="c2_mode"):
         p.c2_mode = "linear"
     with pytest.raises(dteach.ConfigError, match="a_min"):
-        dteach.Params(c2_mode="decay", a_min=0.995).validate()  # above a = 0.99
+        dteach.Params(c2_mode="decay", a_min=0.995)  # above a = 0.99
 
 
 def one_joint_taps(p1, p2, i2):
@@ -100,7 +100,7 @@ def test_param_sets_from_a_calibration(tmp_path):
     sets = dteach.ParamSets.load(cal)
     base = dteach.Params.load(cal)  # the base map, what every other reader sees
     assert sets.per_state and sets.locked == base  # no locked: section
-    assert sets.force_free.a == 0.5 and sets.force_free.c1 == [2, 2]  # c1 from the base map
+    assert sets.force_free.a == 0.5 and sets.force_free.c1 == (2, 2)  # c1 from the base map
     assert sets == dteach.ParamSets(base, force_free=dteach.Params(c1=[2, 2], a=0.5))
     assert dteach.ParamSets.from_yaml(sets.to_yaml()) == sets
     assert pickle.loads(pickle.dumps(sets)) == sets
