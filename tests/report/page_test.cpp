@@ -321,6 +321,29 @@ void window_rows(const nlohmann::json& L, std::vector<double>& t,
   }
 }
 
+TEST_F(PageTest, EachCandidateNamesTheSetThatDecidedIt) {
+  // Per-state sets: the candidates begun in force_free (the example's 8 s and 12 s taps) are
+  // decided by the force-free set, and the page draws their (t1, t2) window with its t1 and t2:
+  // it drew every window with the locked set's.
+  Options o;
+  recognizer::Params free = o.params;
+  free.t1 = 0.05;
+  free.t2 = 0.5;
+  o.force_free = free;
+  const auto j = nlohmann::json::parse(page_data({classify(file_)}, o));
+  const auto& L = j["logs"][0];
+  EXPECT_EQ(L["params"]["t2"], 0.3);
+  EXPECT_EQ(L["params_force_free"]["t2"], 0.5);
+  ASSERT_EQ(L["events"].size(), 3U);
+  EXPECT_FALSE(L["events"][0].contains("set"));  // 1 s: locked
+  EXPECT_EQ(L["events"][1]["set"], "force_free");
+  EXPECT_EQ(L["events"][2]["set"], "force_free");
+  // One set: neither field.
+  const auto one = nlohmann::json::parse(page_data({classify(file_)}, Options{}));
+  EXPECT_FALSE(one["logs"][0].contains("params_force_free"));
+  EXPECT_FALSE(one["logs"][0]["events"][1].contains("set"));
+}
+
 TEST_F(PageTest, PlottedIntegralsAreTheOnesTheCandidatesReport) {
   // 100 Hz, a constant 2 Nm on joint 1 (each 10 ms interval adds 0.02 Nm s, ~10 in the 0.1 s
   // window: one interval more or less is 10 plotted steps of 0.001), a 20 Nm single tap every 2 s,

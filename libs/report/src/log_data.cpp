@@ -121,6 +121,7 @@ LogPart log_part(const log::LogRef& ref, const recognizer::ParamSets& sets,
   // Pass 1: the recognizer's events (the windows kept at full resolution depend on them), each
   // from the set of the state its candidate began in, as `dteach score` takes them.
   std::vector<recognizer::Event> events;
+  std::vector<bool> from_force_free;  // per event: decided by the force-free set
   log::LogHeader header;
   {
     auto reader = log::open_log(ref, options.read);
@@ -130,6 +131,11 @@ LogPart log_part(const log::LogRef& ref, const recognizer::ParamSets& sets,
         *reader, [&] { return log::open_log(ref, options.read); }, sets);
     events = std::move(run.result.events);
     part.per_state = run.per_state;
+    // Which set decided each candidate: the page draws its (t1, t2) window with that set's.
+    for (const auto& e : events) {
+      from_force_free.push_back(run.per_state &&
+                                run.timeline.at(e.t_start) == log::BehaviorState::force_free);
+    }
   }
   const int dof = header.layout.dof;
   std::vector<Window> keep;
@@ -247,20 +253,31 @@ LogPart log_part(const log::LogRef& ref, const recognizer::ParamSets& sets,
   append_fixed(s, header.t_last, 6);
   s += ",\"scored\":";
   s += scored ? "true" : "false";
-  s += ",\"params\":{\"c1\":";
-  append_number_array(s, params.c1, 9);
-  for (const auto& [key, v] : {std::pair{"a", params.a}, {"t1", params.t1}, {"t2", params.t2},
-                               {"s", params.s}, {"e_v", params.e_v}, {"e_f", params.e_f}}) {
+  const auto append_params = [&](const char* name, const recognizer::Params& p) {
     s += ",\"";
-    s += key;
-    s += "\":";
-    append_fixed(s, v, 9);
-  }
+    s += name;
+    s += "\":{\"c1\":";
+    append_number_array(s, p.c1, 9);
+    for (const auto& [key, v] : {std::pair{"a", p.a},
+                                 {"t1", p.t1},
+                                 {"t2", p.t2},
+                                 {"s", p.s},
+                                 {"e_v", p.e_v},
+                                 {"e_f", p.e_f}}) {
+      s += ",\"";
+      s += key;
+      s += "\":";
+      append_fixed(s, v, 9);
+    }
+    s += '}';
+  };
+  append_params("params", params);
+  if (part.per_state) append_params("params_force_free", sets.force_free);
   // Time as integer ticks of 10^-d s (d from the smallest sample spacing), delta-coded: a few
   // characters per row.
   const int td = std::clamp(static_cast<int>(std::ceil(-std::log10(min_dt))) + 1, 3, 9);
   const double tick = std::pow(10.0, -td);
-  s += "},\"sig\":{\"t_decimals\":" + std::to_string(td) + ",\"t0\":";
+  s += ",\"sig\":{\"t_decimals\":" + std::to_string(td) + ",\"t0\":";
   const double t0 = sig.t.empty() ? 0.0 : sig.t.front();
   append_fixed(s, t0, td);
   s += ",\"dt\":[";
@@ -343,6 +360,7 @@ LogPart log_part(const log::LogRef& ref, const recognizer::ParamSets& sets,
       s += "\":";
       append_fixed(s, v, 6);
     }
+    if (from_force_free[i]) s += ",\"set\":\"force_free\"";
     s += ",\"text\":";
     append_json_string(s, recognizer::describe(e));
     s += '}';

@@ -171,8 +171,11 @@
         if (!inX(u, x)) return;
         count++;
         const col = OUTCOME[e.outcome], s = e.sign1;
-        // The (t1, t2) window after p1 in which a second peak >= c2 must come, and c2.
-        const wx0 = Math.max(b.left, xpx(u, e.t_p1 + p.t1)), wx1 = Math.min(b.left + b.width, xpx(u, e.t_p1 + p.t2));
+        // The (t1, t2) window after p1 in which a second peak >= c2 must come, and c2: of the set
+        // that decided the candidate (per-state sets: the force-free one for those begun there).
+        const q = e.set === 'force_free' && L.params_force_free ? L.params_force_free : p;
+        const wx0 = Math.max(b.left, xpx(u, e.t_p1 + q.t1)),
+              wx1 = Math.min(b.left + b.width, xpx(u, e.t_p1 + q.t2));
         const y0 = u.valToPos(0, 'y', true), yc2 = u.valToPos(s * e.c2, 'y', true);
         c.save();
         if (wx1 > wx0) {
