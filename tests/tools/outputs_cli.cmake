@@ -167,6 +167,10 @@ dteach_refused("--set c1 given twice" score ${log} --set c1=8,8 --set " c1 =9,9"
 dteach_refused("replay: --via-points picks the points of via-point mode"
                replay ${SRC}/datasets/scenarios/teach-example.yaml -o ${OUT}/neg --via-points 3)
 dteach_absent(${OUT}/neg.yaml ${OUT}/neg)
+# A window s under one sample period holds no sample: R2/R3 never rejected (log.csv is 100 Hz).
+dteach_refused("log 'log': the recognizer's s = 0\\.005 s is shorter than the log's sample period \\(0\\.01 s"
+               recognize ${log} --set s=0.005)
+dteach_run(recognize ${log} --set s=0.01)
 # An empty entry of a list is refused: CLI11 dropped it, so "--gain 1,,2,..." shifted the gains
 # onto the wrong joints, and "--what inertial,,friction" read as "inertial,friction".
 dteach_refused("--gain: '1,,2,3,4,5,6,7' has an empty entry \\(entries are separated by one ','"

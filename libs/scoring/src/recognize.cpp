@@ -31,6 +31,18 @@ void require_recognizable(const log::LogHeader& h, const recognizer::Params& par
         w, "the recognizer parameters have " + std::to_string(params.c1.size()) +
                " c1 thresholds but the log has " + std::to_string(h.layout.dof) + " joints"));
   }
+  // A window shorter than one sample interval holds none (each interval starts a period before
+  // the sample that ends it): int_v = int_f = 0 for every candidate, R2/R3 silently off.
+  const double rate = h.meta.nominal_rate_hz;
+  if (rate > 0.0 && std::isfinite(rate) && params.s * rate < 1.0 - 1e-9) {
+    throw ConfigError(context_message(
+        w, "the recognizer's s = " + format_shortest(params.s) +
+               " s is shorter than the log's sample period (" + format_shortest(1.0 / rate) +
+               " s, metadata nominal_rate_hz = " + format_shortest(rate) +
+               " Hz): its zero-speed and zero-force windows would hold no sample, so R2/R3 "
+               "could never reject; give s >= " +
+               format_shortest(1.0 / rate) + " s"));
+  }
   // The window buffer is sized from the log's metadata: name the field, not the internals.
   const double entries = recognizer::Recognizer::window_entries(params.s, window_dt_hint(h));
   if (entries > recognizer::kMaxWindowEntries) {
