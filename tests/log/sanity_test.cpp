@@ -62,6 +62,22 @@ TEST(Sanity, MillisecondsReadAsSecondsAreRefused) {
   EXPECT_NE(check(g)[0].message.find("look like ns"), std::string::npos);
 }
 
+TEST(Sanity, TheUnitHintUndoesTheUnitAColumnMapApplied) {
+  // ns timestamps of a 1 kHz log read as ms (a map's `unit: ms`): a median step of 1000 s. The hint
+  // named the unit relative to the applied one ("look like us"), and under `unit: us` "ms".
+  JointLog g = make_log();
+  g.samples.t *= 1e9 * 1e-3;  // in ns (1e6 a step), times the 1e-3 s per ms the map applied
+  const auto reader = open_memory_log(g);
+  SanityOptions o;
+  o.time_unit = TimeUnit::ms;
+  const auto f = check_sanity(*reader, nullptr, o);
+  ASSERT_FALSE(f.empty());
+  EXPECT_NE(f[0].message.find("the timestamps look like ns, not ms; give the time unit in a column "
+                              "map (time: {unit: ns})"),
+            std::string::npos)
+      << f[0].message;
+}
+
 TEST(Sanity, DegreesReadAsRadiansAreRefused) {
   JointLog g = make_log();
   g.samples[Channel::q] *= 180.0 / std::numbers::pi;  // q now up to 28.6 "rad"

@@ -22,9 +22,11 @@ std::string num(double v) {
 }
 
 /// The unit a median step in seconds suggests the timestamps really have.
-std::string unit_guess(double step) {
-  if (step >= 1e5) return "ns";
-  if (step >= 1e2) return "us";
+/// The unit of a time column whose median step is `raw` in its own numbers (the thresholds take a
+/// robot's log at 1 Hz to 10 kHz).
+std::string unit_guess(double raw) {
+  if (raw >= 1e5) return "ns";
+  if (raw >= 1e2) return "us";
   return "ms";
 }
 
@@ -101,11 +103,13 @@ std::vector<SanityFinding> check_sanity(LogReader& reader, const RobotLimits* li
     std::nth_element(steps.begin(), mid, steps.end());
     const double step = *mid;
     if (step >= kMaxPlausibleStep) {
+      // In the file's own numbers: the unit a column map applied is undone before guessing.
+      const std::string applied(to_string(options.time_unit));
+      const std::string guess = unit_guess(step / seconds_per(options.time_unit));
       add(Severity::error, "t",
           "median time step " + num(step) + " s (" + num(1.0 / step) +
-              " Hz): the timestamps look like " + unit_guess(step) +
-              ", not s; give the time unit in a column map (time: {unit: " + unit_guess(step) +
-              "})");
+              " Hz): the timestamps look like " + guess + ", not " + applied +
+              "; give the time unit in a column map (time: {unit: " + guess + "})");
     } else if (step < kMinPlausibleStep) {
       add(Severity::error, "t",
           "median time step " + num(step) + " s (" + num(1.0 / step) +
@@ -195,7 +199,9 @@ std::vector<SanityFinding> check_sanity(LogReader& reader, const RobotLimits* li
 std::vector<SanityFinding> check_log_sanity(const LogRef& ref, const ReadOptions& read,
                                             const RobotLimits* limits, const SanityOptions& options) {
   const auto reader = open_log(ref, read);
-  return check_sanity(*reader, limits, options);
+  SanityOptions o = options;
+  if (read.columns) o.time_unit = read.columns->time_unit;
+  return check_sanity(*reader, limits, o);
 }
 
 }  // namespace dteach::log

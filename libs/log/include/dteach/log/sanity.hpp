@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "dteach/log/columns.hpp"
 #include "dteach/log/io.hpp"
 
 namespace dteach::log {
@@ -28,6 +29,9 @@ struct SanityOptions {
   double q_range_tolerance = 0.1;
   /// |dq| above this multiple of dq_max, |tau| above this multiple of tau_max are refused.
   double limit_factor = 3.0;
+  /// The unit a column map read the time column in: a unit hint names the unit to give in its
+  /// place (it named one relative to the applied unit: "ms" on ns data suggested "us").
+  TimeUnit time_unit = TimeUnit::s;
   void validate() const;  ///< ConfigError naming the field
 };
 
