@@ -206,6 +206,19 @@ TEST(Scenario, TapsTheLogCannotHoldAreRefused) {
   EXPECT_EQ(error_of(head + "{at: 0.5, " + dt + "}}"), "");
 }
 
+TEST(Scenario, AnglesInDegreesAreRefused) {
+  // 135 in initial_q ran as an "unstable" simulation; a move target in degrees drove the arm at
+  // 10 rad/s into its stops, and both ended "ok" or with a message about contact gains.
+  EXPECT_EQ(
+      error_of("initial_q: [0, -45, 0, -135, 0, 90, 45]"),
+      "scenario t: initial_q[1] = -45: is more than a turn (2 pi rad) from zero: angles are in "
+      "rad (degrees? -45 deg = -0.7853981633974483 rad)");
+  EXPECT_NE(error_of("timeline:\n  - {at: 1, move: {q: [0, 0, 0, -90, 0, 1.5, 0.8]}}")
+                .find("timeline[0].move.q[3] = -90: is more than a turn"),
+            std::string::npos);
+  EXPECT_EQ(error_of("timeline:\n  - {at: 1, move: {q: [0, 0, 0, -3.1, 0, 1.5, 0.8]}}"), "");
+}
+
 // ------------------------------------------------------------------ the paper's experiment
 
 struct Outcome {

@@ -1,6 +1,7 @@
 // Scripted closed-loop scenarios, checking a Scenario against the robot model (scenario.hpp).
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "dteach/core/error.hpp"
@@ -52,6 +53,19 @@ void Scenario::validate(const model::RobotModel& model) const {
     c.fail("duration_s", duration_s, "must be in (0, 3600] s");
   c.size("initial_q", initial_q.size(), dof);
   c.in_range_each("initial_q", initial_q, unbounded(), unbounded());
+  // No joint of an arm turns more than a turn from zero: such an angle is one given in degrees
+  // (it ran as an "unstable" simulation, or ran at 10 rad/s into the stops). Targets just past a
+  // limit stay allowed: the stops are simulated.
+  const auto radians = [&c](const std::string& f, const std::vector<double>& q) {
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      if (std::abs(q[j]) > 2.0 * std::numbers::pi) {
+        c.fail(f + "[" + std::to_string(j) + "]", q[j],
+               "is more than a turn (2 pi rad) from zero: angles are in rad (degrees? " +
+                   num(q[j]) + " deg = " + num(q[j] * std::numbers::pi / 180.0) + " rad)");
+      }
+    }
+  };
+  radians("initial_q", initial_q);
   c.positive("rates.physics_hz", physics_hz);
   c.positive("rates.control_hz", control_hz);
   c.positive("rates.log_hz", log_hz);
@@ -99,6 +113,7 @@ void Scenario::validate(const model::RobotModel& model) const {
         break;
       case EntryKind::move:
         c.size(p + "q", e.q.size(), dof);
+        radians(p + "q", e.q);
         positive(p + "duration_s", e.move_s);
         break;
       case EntryKind::tap:
