@@ -187,8 +187,7 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
          columns=None, *, margin=_TUNE["margin"], per_state=False, c2_mode=None, tau_r=None,
          transmission=None, tune_window=_TUNE["tune_window"], dip_range=_TUNE["dip_range"],
          s_range=_TUNE["s_range"], threads="auto", zero_offset="none", compare_search=False,
-         search="grid", search_levels=_TUNE["search_levels"],
-         search_samples=_TUNE["search_samples"], progress=None):
+         search=None, search_levels=None, search_samples=None, progress=None):
     """Tunes the recognizer's thresholds on labelled logs (paths or Logs), as `dteach tune`:
     returns a dict with "params" (the tuned dteach.Params; with per_state a dteach.ParamSets),
     "calibration" (the calibration file's YAML text, with its tuning: provenance), "report" (the
@@ -232,6 +231,15 @@ def tune(logs, prior=None, fix=None, val_fraction=0.3, seed=0, fa_weight=3.0, st
     if zero_offset not in ("none", "start", "standstill"):
         raise ConfigError(f"tune zero_offset = {zero_offset!r}: expected none, start or standstill")
     compare_search = _tune_flag("compare_search", compare_search)
+    # They shape the baseline search only: without it they would do nothing (as --search etc.).
+    for name, value in (("search", search), ("search_levels", search_levels),
+                        ("search_samples", search_samples)):
+        if value is not None and not compare_search:
+            raise ConfigError(f"tune: {name} sets the baseline search of compare_search; give "
+                              f"compare_search=True too, or leave it out")
+    search = "grid" if search is None else search
+    search_levels = _TUNE["search_levels"] if search_levels is None else search_levels
+    search_samples = _TUNE["search_samples"] if search_samples is None else search_samples
     if search not in ("grid", "random"):
         raise ConfigError(f"tune search = {search!r}: expected grid or random")
     for name, value in (("search_levels", search_levels), ("search_samples", search_samples)):

@@ -24,15 +24,15 @@ std::string message_of(auto&& f) {
 
 const std::string kOrigin = "file 'c.yaml'";
 
-TEST(Yaml, SizeIsBoundedAndKeysAreCheckedInLinearTime) {
-  // A 40 MB list took 8 GB before any check could refuse it: past 1 MiB the text is refused.
-  std::string big = "c1: [";
-  while (big.size() <= (std::size_t{1} << 20)) big += "1, ";
-  big += "1]\n";
+TEST(Yaml, SizeIsBoundedAndManyKeysAreRead) {
+  // A 40 MB list took 8 GB before any check could refuse it: past 16 MiB the text is refused
+  // before yaml-cpp sees it.
+  const std::string big = "c1: [" + std::string((std::size_t{16} << 20) + 1, ' ') + "1]\n";
   EXPECT_EQ(message_of([&] { (void)yaml::parse(big, kOrigin); }),
-            "file 'c.yaml': 1.0 MiB of YAML; a configuration file is at most 1 MiB");
-  // 40 000 distinct keys (under 1 MiB): accepted (the duplicate scan was quadratic: 100 000 keys
-  // took 40 s), and a repeated one still named.
+            "file 'c.yaml': " + std::to_string(big.size()) +
+                " bytes of YAML; a configuration file is at most 16777216 bytes (16 MiB)");
+  // 40 000 distinct keys: accepted (the duplicate scan, quadratic, took 40 s for 100 000; its
+  // speed is not asserted here), and a repeated one still named.
   std::string many;
   for (int k = 0; k < 40000; ++k) many += "k" + std::to_string(k) + ": 1\n";
   const YAML::Node root = yaml::parse(many, kOrigin);

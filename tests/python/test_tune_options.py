@@ -202,6 +202,9 @@ def test_a_transmission_that_does_not_ring(cli, tmp_path, data):
     (dict(compare_search=True, search_samples=2.5), r"tune search_samples = 2\.5: expected a whole number$"),
     (dict(compare_search=True, search_samples=2**40), r"tune search_samples = 1099511627776: expected a whole number below 2\^31$"),
     (dict(compare_search=True, per_state=True), r"tune: compare_search cannot be combined with per_state$"),
+    # Without compare_search they did nothing (as --search-levels without --compare-search).
+    (dict(search_levels=3), r"^tune: search_levels sets the baseline search of compare_search; give compare_search=True too"),
+    (dict(search="random"), r"^tune: search sets the baseline search of compare_search"),
 ])
 def test_bad_values(data, kw, message):
     with pytest.raises(dteach.ConfigError, match="^" + message):

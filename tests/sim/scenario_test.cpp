@@ -193,7 +193,7 @@ TEST(Scenario, TapsTheLogCannotHoldAreRefused) {
   EXPECT_EQ(error_of(head + "{at: 5, " + dt + "}}"),
             "scenario t: timeline[0].at = 5: must be before the scenario's end (duration_s = 1.5)");
   EXPECT_EQ(error_of(head + "{at: 1.3, " + dt + "}}"),
-            "scenario t: timeline[0].double_tap.at = 1.3: lets the double_tap end at up to 1.54 s, "
+            "scenario t: timeline[0].at = 1.3: lets the double_tap end at up to 1.54 s, "
             "after the scenario's end (duration_s = 1.5): its label would cover force the log does "
             "not have");
   EXPECT_EQ(error_of(head + "{at: 0.5, " + dt + ", peak_n: 0}}"),
@@ -201,7 +201,7 @@ TEST(Scenario, TapsTheLogCannotHoldAreRefused) {
   EXPECT_EQ(error_of(head + "{at: 0.5, " + dt + ", second_ratio: 0}}"),
             "scenario t: timeline[0].double_tap.second_ratio = 0: must be finite, > 0, lo <= hi");
   EXPECT_EQ(error_of(head + "{at: 1.47, tap: {link: panda_link5, duration_s: 0.04}}"),
-            "scenario t: timeline[0].tap.at = 1.47: lets the tap end at up to 1.51 s, after the "
+            "scenario t: timeline[0].at = 1.47: lets the tap end at up to 1.51 s, after the "
             "scenario's end (duration_s = 1.5): its label would cover force the log does not have");
   EXPECT_EQ(error_of(head + "{at: 0.5, " + dt + "}}"), "");
 }

@@ -106,6 +106,15 @@ dteach_run(inspect ${log} --json ${OUT}/inspect.json)
 if(NOT out STREQUAL "${inspect_text}" OR NOT EXISTS ${OUT}/inspect.json)
   message(FATAL_ERROR "inspect --json FILE: the text report should stay on stdout, got:\n${out}")
 endif()
+# The report beside a document on stdout only informs: a full standard error fails nothing, and
+# the run's file outputs are there (it failed with exit 2 after writing the whole document).
+execute_process(COMMAND ${DTEACH} recognize ${log} --json - --csv ${OUT}/stderr-full.csv
+                RESULT_VARIABLE rc OUTPUT_VARIABLE o ERROR_FILE /dev/full)
+string(FIND "${o}" "{" at)
+if(NOT rc EQUAL 0 OR NOT at EQUAL 0 OR NOT EXISTS ${OUT}/stderr-full.csv)
+  message(FATAL_ERROR "recognize --json - 2>/dev/full: exit ${rc}, the CSV output "
+                      "${OUT}/stderr-full.csv missing or stdout not the document")
+endif()
 # --- A failed standard output fails the run, and no file output appears ------------------------
 dteach_stdout_full(recognize ${log})
 dteach_stdout_full(recognize ${log} --json -)
@@ -177,6 +186,9 @@ dteach_refused("--gain: '1,,2,3,4,5,6,7' has an empty entry \\(entries are separ
                estimate ${log} --gain 1,,2,3,4,5,6,7 -o ${OUT}/neg.h5)
 dteach_refused("--collision-threshold: '5,5,5,5,5,5,5,' has an empty entry"
                replay ${SRC}/datasets/scenarios/teach-example.yaml -o ${OUT}/neg --collision-threshold=5,5,5,5,5,5,5,)
+# Every word of an option taking several is checked, not only the first.
+dteach_refused("--collision-threshold: '5,,5,5,5' has an empty entry"
+               replay --log ${log} -o ${OUT}/neg --collision-threshold 5,5,5 5,,5,5,5)
 dteach_refused("--what: ',friction' has an empty entry"
                identify ${log} --init ${SRC}/calibration/panda.yaml -o ${OUT}/neg.yaml --what ,friction)
 dteach_absent(${OUT}/neg.h5 ${OUT}/neg ${OUT}/neg.yaml)

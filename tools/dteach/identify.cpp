@@ -246,7 +246,8 @@ void register_identify(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "identify", "Identify inertial, friction and elasticity parameters from joint logs (Ceres)");
   sub->add_option("PATH", args->inputs,
-                  "Excitation logs: HDF5 files, CSV logs or directories (with their motor logs)")
+                  "Excitation logs (.h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bags) or "
+                  "directories (with their motor logs)")
       ->required()
       ->check(input_path());
   sub->add_option("--init", args->init, "Initial calibration YAML (model: section)")

@@ -82,10 +82,21 @@ std::vector<std::string> cli_arguments(const CLI::App& app, int argc, char** arg
     if (owed > 0) {
       --owed;
       if (!list_option.empty()) check_list(list_option, a);
-      list_option.clear();
+      if (owed == 0 && !list_option.empty()) {
+        // An option taking several words (--what a b,c) gets the following ones too, up to the
+        // next option: check those as well.
+        const CLI::Option* opt = sub->get_option_no_throw(list_option);
+        if (opt == nullptr || opt->get_items_expected_max() <= 1) list_option.clear();
+      }
       args.push_back(std::move(a));
       continue;
     }
+    if (!list_option.empty() && !a.starts_with('-')) {
+      check_list(list_option, a);
+      args.push_back(std::move(a));
+      continue;
+    }
+    list_option.clear();
     if (a == "--") break;
     // The help and version flags of the (sub)command being read, by CLI11's own names for them.
     for (const CLI::Option* flag :

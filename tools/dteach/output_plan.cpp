@@ -149,11 +149,21 @@ void OutputPlan::stage_logs(const fs::path& target, std::span<const log::JointLo
 void OutputPlan::remove_stale(const fs::path& target) { set().remove_stale(target); }
 
 void OutputPlan::commit(std::string_view report) {
-  // The document first: when standard output fails, the run's one line says so, and no report
-  // that reads like a success precedes it.
-  if (stdout_doc_) write_stdout(*stdout_doc_);
-  write_stream(stdout_doc_ ? stderr : stdout, report);
+  if (!stdout_doc_) {
+    write_stream(stdout, report);  // the report is the result: a failed write fails the run
+    if (set_) set_->commit();
+    return;
+  }
+  // The document first, then the files: when standard output fails, the run's one line says so
+  // and no report that reads like a success precedes it. The report, on standard error beside
+  // the document, comes last and only informs: a closed or full stderr (`2>&-`) costs nothing
+  // the run delivered.
+  write_stdout(*stdout_doc_);
   if (set_) set_->commit();
+  try {
+    write_stream(stderr, report);
+  } catch (const IoError&) {
+  }
 }
 
 }  // namespace dteach::cli

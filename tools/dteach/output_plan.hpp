@@ -88,9 +88,10 @@ class OutputPlan {
   void stage_logs(const std::filesystem::path& target, std::span<const log::JointLog> logs);
   /// `target` is not produced by this run: an existing file there is removed at commit().
   void remove_stale(const std::filesystem::path& target);
-  /// Writes the staged document that takes standard output, if any, then `report` (to standard
-  /// error when there is such a document, so that stdout stays that one document), then renames
-  /// every staged output into place. IoError when a write fails; then no output appears.
+  /// Without a staged document on standard output: writes `report` there, then renames every
+  /// staged output into place (IoError when the write fails; then no output appears). With one:
+  /// writes the document, renames the outputs into place, then writes `report` to standard error,
+  /// where a failed write is ignored (the report only informs; the run has delivered).
   void commit(std::string_view report);
 
  private:

@@ -93,7 +93,7 @@ void OutputRule::add_output(const fs::path& target, const std::string& option) {
     const fs::path to = fs::read_symlink(target, ec);
     throw IoError(named(target, option) + " is a symbolic link" +
                   (ec ? std::string() : " to '" + to.string() + "'") +
-                  "; give the file it points to, or another path");
+                  "; give the file it points to, or another path ('-' for standard output)");
   }
   if (fs::exists(target, ec) && !fs::is_regular_file(target, ec)) {
     throw IoError(named(target, option) +

@@ -4,7 +4,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <sstream>
 #include <unordered_set>
 #include <vector>
@@ -70,13 +69,15 @@ auto yaml_call(const std::string& origin, F&& f) {
 }  // namespace
 
 YAML::Node parse(std::string_view text, const std::string& origin) {
-  // yaml-cpp builds the whole tree first, at ~300 bytes of memory per byte of text (a 40 MB c1
-  // list took 8 GB): every configuration dteach reads is a few kB.
-  constexpr std::size_t kMaxBytes = std::size_t{1} << 20;
+  // yaml-cpp builds the whole tree first, at ~200-300 bytes of memory per byte of text (a 40 MB
+  // c1 list took 8 GB). A configuration is a few kB; the largest dteach writes are tuned
+  // calibrations, whose provenance lists every log (~50 B each: 16 MiB holds 300 000), and a
+  // split bag's metadata.yaml (~240 B a file).
+  constexpr std::size_t kMaxBytes = std::size_t{16} << 20;
   if (text.size() > kMaxBytes) {
-    char size[32];
-    std::snprintf(size, sizeof size, "%.1f", static_cast<double>(text.size()) / (1 << 20));
-    throw InputError(origin + ": " + size + " MiB of YAML; a configuration file is at most 1 MiB");
+    throw InputError(origin + ": " + std::to_string(text.size()) +
+                     " bytes of YAML; a configuration file is at most " +
+                     std::to_string(kMaxBytes) + " bytes (16 MiB)");
   }
   const std::string copy(text);
   const std::vector<YAML::Mark> starts = yaml_call(origin, [&] {

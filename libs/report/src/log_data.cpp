@@ -24,8 +24,8 @@ int decimals_for(double max_abs) {
   const int d = kDigits - 1 - static_cast<int>(std::floor(std::log10(max_abs)));
   // Wide enough for any finite double's 3 digits (1e300 and 1e-12 are values too): a narrower
   // clamp left |v| 10^d past 2^63, where llround overflowed (1e300 was drawn as -9.2e24), or
-  // under 0.5 (1e-12 drawn as 0); 10^±300 is still a finite double.
-  return std::clamp(d, -300, 300);
+  // under 0.5 (1e-12 drawn as 0); 10^±308 is still a finite double (only subnormals plot as 0).
+  return std::clamp(d, -308, 308);
 }
 
 /// Appends `v` as integers of 10^-decimals, each the difference from the previous finite one

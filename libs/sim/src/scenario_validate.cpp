@@ -137,7 +137,7 @@ void Scenario::validate(const model::RobotModel& model) const {
                                  ? e.at.hi + 0.5 * e.tap_s.hi + e.interval_s.hi + 0.5 * d2
                                  : e.at.hi + e.tap_s.hi;
           if (end > duration_s) {
-            c.fail(p + "at", show_draw(e.at),
+            c.fail("timeline[" + std::to_string(i) + "].at", show_draw(e.at),
                    "lets the " + std::string(to_string(e.kind)) + " end at up to " + num(end) +
                        " s, after the scenario's end (duration_s = " + num(duration_s) +
                        "): its label would cover force the log does not have");

@@ -90,7 +90,11 @@ TuneSummary Tune(const TuneOptions& options, const TuneData& data, const Progres
     h.ref.log = e.name;
     h.meta = e.log.meta;
     h.layout = e.log.layout;
-    scoring::require_recognizable(h, options.prior);
+    // A prior s the window search replaces (it searches s_range) is not what recognizes: the
+    // widest window searched is checked in its place.
+    recognizer::Params checked = options.prior;
+    if (options.tune_window && !detail::is_fixed(options, "s")) checked.s = options.s_range.hi;
+    scoring::require_recognizable(h, checked);
   }
   long long taps = 0;
   for (const auto& e : data.logs) {
