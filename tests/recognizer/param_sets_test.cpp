@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <string>
 
 #include "dteach/core/error.hpp"
@@ -84,26 +85,26 @@ TEST(ParamSets, WriterRoundTripsDecayKeysOfEitherSet) {
   // The force-free section overrides the base map (the locked set): where the locked set uses the
   // decay keys and the force-free one keeps their defaults, the section must still state them
   // (left out, the force-free set read back in decay mode, or was refused for a_min > a).
-  ParamSets s;
-  s.locked.c1 = {3, 2};
-  s.force_free = s.locked;
-  s.locked.c2_mode = C2Mode::decay;
-  s.locked.a_min = 0.2;
-  s.locked.tau_r = 0.05;
-  EXPECT_EQ(parse_param_sets(to_yaml(s), "mem"), s);
+  // Two sets of two joints, the same until `change` makes them differ; read back as written.
+  const auto round_trips = [](const std::function<void(ParamSets&)>& change) {
+    ParamSets s;
+    s.locked.c1 = {3, 2};
+    s.force_free = s.locked;
+    change(s);
+    EXPECT_EQ(parse_param_sets(to_yaml(s), "mem"), s) << to_yaml(s);
+  };
+  round_trips([](ParamSets& s) {
+    s.locked.c2_mode = C2Mode::decay;
+    s.locked.a_min = 0.2;
+    s.locked.tau_r = 0.05;
+  });
   // Only a_min non-default in the locked set, force-free a below the locked a_min.
-  ParamSets t;
-  t.locked.c1 = {3, 2};
-  t.force_free = t.locked;
-  t.locked.a_min = 0.33;
-  t.force_free.a = 0.26;
-  EXPECT_EQ(parse_param_sets(to_yaml(t), "mem"), t);
+  round_trips([](ParamSets& s) {
+    s.locked.a_min = 0.33;
+    s.force_free.a = 0.26;
+  });
   // The other way round: the force-free set in decay mode, the locked one constant.
-  ParamSets u;
-  u.locked.c1 = {3, 2};
-  u.force_free = u.locked;
-  u.force_free.c2_mode = C2Mode::decay;
-  EXPECT_EQ(parse_param_sets(to_yaml(u), "mem"), u);
+  round_trips([](ParamSets& s) { s.force_free.c2_mode = C2Mode::decay; });
 }
 
 TEST(ParamSets, ErrorsNameTheSectionKeyAndPlace) {

@@ -344,25 +344,31 @@ TEST_F(PageTest, EachCandidateNamesTheSetThatDecidedIt) {
   EXPECT_FALSE(one["logs"][0]["events"][1].contains("set"));
 }
 
+/// `n` rows at 100 Hz of `dof` joints, every channel 0 (tau_ext the one recorded besides q, dq).
+log::JointLog flat_log(const std::string& name, int dof, log::Index n) {
+  log::JointLog g;
+  g.meta.name = name;
+  g.meta.dof = dof;
+  g.meta.nominal_rate_hz = 100.0;
+  g.layout.dof = dof;
+  g.layout.set_channel(Channel::tau_ext, true);
+  g.samples.resize(g.layout, n);
+  for (log::Index i = 0; i < n; ++i) {
+    g.samples.t[i] = 0.01 * static_cast<double>(i);
+    for (Channel c : {Channel::q, Channel::dq, Channel::tau_ext}) g.samples[c].row(i).setZero();
+  }
+  return g;
+}
+
 TEST_F(PageTest, PlottedIntegralsAreTheOnesTheCandidatesReport) {
   // 100 Hz, a constant 2 Nm on joint 1 (each 10 ms interval adds 0.02 Nm s, ~10 in the 0.1 s
   // window: one interval more or less is 10 plotted steps of 0.001), a 20 Nm single tap every 2 s,
   // and one Inf sample at 5.005 s. The window at the sample before a candidate's start is what the
   // candidate reports as int_f: the page dropped an interval where t - s fell on a sample time
   // (no slack), and after the Inf its integral was NaN to the end of the log.
-  log::JointLog g;
-  g.meta.name = "flat";
-  g.meta.dof = 7;
-  g.meta.nominal_rate_hz = 100.0;
-  g.layout.dof = 7;
-  g.layout.set_channel(Channel::tau_ext, true);
-  const log::Index n = 3001;
-  g.samples.resize(g.layout, n);
-  for (log::Index i = 0; i < n; ++i) {
-    const double t = 0.01 * static_cast<double>(i);
-    g.samples.t[i] = t;
-    for (Channel c : {Channel::q, Channel::dq, Channel::tau_ext}) g.samples[c].row(i).setZero();
-    const double ph = std::fmod(t, 2.0);
+  log::JointLog g = flat_log("flat", 7, 3001);
+  for (log::Index i = 0; i < g.samples.t.size(); ++i) {
+    const double ph = std::fmod(g.samples.t[i], 2.0);
     g.samples[Channel::tau_ext](i, 0) =
         2.0 +
         ((ph > 1.0 && ph < 1.035) ? 20.0 * std::sin(std::numbers::pi * (ph - 1.0) / 0.035) : 0);
@@ -396,19 +402,8 @@ TEST_F(PageTest, HugeAndTinyValuesKeepTheirDigits) {
   // The plotted integers are v 10^d with d from the panel's largest value: d was clamped to
   // [-6, 9], so 1e300 overflowed llround (drawn as -9.2e24) and 1e-12 became 0.
   for (const double x : {1e300, -2e25, 1e-12}) {
-    log::JointLog g;
-    g.meta.name = "scale";
-    g.meta.dof = 2;
-    g.meta.nominal_rate_hz = 100.0;
-    g.layout.dof = 2;
-    g.layout.set_channel(Channel::tau_ext, true);
-    const log::Index n = 201;
-    g.samples.resize(g.layout, n);
-    for (log::Index i = 0; i < n; ++i) {
-      g.samples.t[i] = 0.01 * static_cast<double>(i);
-      for (Channel c : {Channel::q, Channel::dq, Channel::tau_ext}) g.samples[c].row(i).setZero();
-      g.samples[Channel::tau_ext](i, 1) = i == 100 ? x : 0.0;
-    }
+    log::JointLog g = flat_log("scale", 2, 201);
+    g.samples[Channel::tau_ext](100, 1) = x;
     const fs::path file = dir_ / "scale.h5";
     log::write_hdf5(file, std::span<const log::JointLog>(&g, 1));
     Options o;
