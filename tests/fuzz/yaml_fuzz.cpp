@@ -1,5 +1,5 @@
 // Every YAML loader on the same text: recognizer params, controller params, calibration (model),
-// payload file, scenario, signal generator options, realism profile. Each must accept it or refuse it with a located dteach
+// payload file, scenario (and its check against the Panda), signal generator options, realism profile. Each must accept it or refuse it with a located dteach
 // error.
 #include <string>
 
@@ -26,8 +26,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   expect_documented_errors_only([&] { static_cast<void>(dteach::model::load_calibration(path)); });
   expect_documented_errors_only(
       [&] { static_cast<void>(dteach::model::parse_payload(text, "file 'in.yaml'")); });
-  expect_documented_errors_only(
-      [&] { static_cast<void>(dteach::sim::parse_scenario(text, "in.yaml")); });
+  // A scenario that parses is checked against the Panda too (the refusals of taps past the end,
+  // of no force, of angles in degrees live there).
+  expect_documented_errors_only([&] {
+    static const dteach::model::RobotModel panda = dteach::model::RobotModel::panda();
+    dteach::sim::parse_scenario(text, "in.yaml").validate(panda);
+  });
   expect_documented_errors_only(
       [&] { static_cast<void>(dteach::sim::options_from_yaml(text, {}, "config 'in.yaml'")); });
   expect_documented_errors_only(
