@@ -55,9 +55,8 @@ void register_convert(CLI::App& app) {
   auto args = std::make_shared<ConvertArgs>();
   CLI::App* sub = app.add_subcommand(
       "convert", "Convert CSV logs to one HDF5 file, or HDF5 logs to CSV (lossless)");
-  sub->add_option(
-         "input", args->input,
-         "A log file (.h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bag) or a directory of logs")
+  sub->add_option("input", args->input,
+                  "A log file (" + std::string(kLogFormats) + ") or a directory of logs")
       ->required()
       ->check(input_path());
   add_output_option(*sub, args->output,

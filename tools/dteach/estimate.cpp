@@ -102,9 +102,8 @@ void register_estimate(CLI::App& app) {
   auto args = std::make_shared<EstimateArgs>();
   CLI::App* sub = app.add_subcommand(
       "estimate", "Estimate the contact torques tau_ext of logs from their measured tau_J");
-  sub->add_option(
-         "LOG", args->input,
-         "A log file (.h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bag) or a directory of logs")
+  sub->add_option("LOG", args->input,
+                  "A log file (" + std::string(kLogFormats) + ") or a directory of logs")
       ->required()
       ->check(input_path())
       ->type_name("");

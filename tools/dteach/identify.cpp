@@ -246,8 +246,9 @@ void register_identify(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "identify", "Identify inertial, friction and elasticity parameters from joint logs (Ceres)");
   sub->add_option("PATH", args->inputs,
-                  "Excitation logs (.h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bags) or "
-                  "directories (with their motor logs)")
+                  "Excitation logs (" + std::string(kLogFormats) +
+                      ") or "
+                      "directories (with their motor logs)")
       ->required()
       ->check(input_path());
   sub->add_option("--init", args->init, "Initial calibration YAML (model: section)")

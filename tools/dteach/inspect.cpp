@@ -59,9 +59,8 @@ void register_inspect(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "inspect",
       "Summarise logs: duration, rate and jitter, gaps, NaN/Inf, per-joint ranges, labels");
-  sub->add_option(
-         "PATH", args->inputs,
-         "Log files (.h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bags) or directories of them")
+  sub->add_option("PATH", args->inputs,
+                  "Log files (" + std::string(kLogFormats) + ") or directories of them")
       ->required()
       ->type_name("");
   add_json_option(*sub, args->json, "Write a JSON array of reports to FILE ('-' = stdout)");

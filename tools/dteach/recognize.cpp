@@ -101,9 +101,8 @@ void register_recognize(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "recognize",
       "Run the double-tap recognizer on logs; list detections and rejections with reasons");
-  cmd->add_option(
-         "PATH", args->paths,
-         "Log files (.h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bags) or directories of them")
+  cmd->add_option("PATH", args->paths,
+                  "Log files (" + std::string(kLogFormats) + ") or directories of them")
       ->required()
       ->check(input_path())
       ->type_name("");

@@ -219,9 +219,8 @@ void register_replay(CLI::App& app) {
                   "Scenario YAML with the disturbances (closed loop)")
       ->transform(shipped_file("--scenario"))
       ->type_name("FILE");
-  cmd->add_option(
-         "--log", args->rec_log,
-         "Recorded log to audit open loop (.h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bag)")
+  cmd->add_option("--log", args->rec_log,
+                  "Recorded log to audit open loop (" + std::string(kLogFormats) + ")")
       ->type_name("FILE");
   cmd->add_option("--log-name", args->log_name, "Which log of the --log file")->type_name("NAME");
   cmd->add_option("--trajectory", args->trajectory_opt,

@@ -107,9 +107,8 @@ void register_score(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "score", "Run the recognizer over labelled logs and score it: precision, recall, F1, "
                "latency, false activations per hour, errors by kind, reason and state");
-  sub->add_option(
-         "PATH", args->inputs,
-         "Log files (.h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bags) or directories of them")
+  sub->add_option("PATH", args->inputs,
+                  "Log files (" + std::string(kLogFormats) + ") or directories of them")
       ->required()
       ->type_name("");
   add_params_options(*sub, args->params_file, args->sets, "the paper's Table 2");

@@ -29,6 +29,10 @@
 
 namespace dteach::cli {
 
+/// The log formats every command that reads logs takes, as their help names them.
+inline constexpr std::string_view kLogFormats =
+    ".h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bags";
+
 /// Writes `text` to standard output and flushes; IoError when that fails (a closed pipe, a
 /// full disk), so a report is never silently lost. Commands write it before they commit their
 /// file outputs (OutputSet), so a failed report leaves no file behind either.

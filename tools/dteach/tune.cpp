@@ -238,9 +238,8 @@ void register_tune(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "tune", "Fit the recognizer thresholds (c1, a, t1, t2, e_v, e_f; dip, s with --tune-window) to labelled logs with Ceres "
               "and write a calibration; exact before/after figures on a split by log");
-  sub->add_option(
-         "PATH", args->inputs,
-         "Labelled logs (.h5, .hdf5, .csv, .csv.gz, .mcap, .db3, rosbag2 bags) or directories")
+  sub->add_option("PATH", args->inputs,
+                  "Labelled logs (" + std::string(kLogFormats) + ") or directories")
       ->required()
       ->type_name("");
   sub->add_option("--prior", args->prior,

@@ -97,10 +97,11 @@ class SqliteSource final : public Source {
   /// Column `col` of the row: rosbag2's receive time, INTEGER nanoseconds >= 0. sqlite converts
   /// any other type without a word (a REAL 1e30 became INT64_MAX, text 0), so it is refused.
   [[nodiscard]] std::uint64_t timestamp(sqlite3_stmt* st, int col, sqlite3_int64 id) const {
-    const std::string row = "messages row id " + std::to_string(id) + ": timestamp ";
+    // Called per message: the row's name is formed only for a refusal.
+    const auto row = [id] { return "messages row id " + std::to_string(id) + ": timestamp "; };
     const int type = sqlite3_column_type(st, col);
     if (type != SQLITE_INTEGER) {
-      fail(row + "is " +
+      fail(row() + "is " +
            (type == SQLITE_FLOAT  ? std::string("a REAL")
             : type == SQLITE_TEXT ? std::string("TEXT")
             : type == SQLITE_NULL ? std::string("NULL")
@@ -108,7 +109,7 @@ class SqliteSource final : public Source {
            ", expected INTEGER nanoseconds");
     }
     const sqlite3_int64 ts = sqlite3_column_int64(st, col);
-    if (ts < 0) fail(row + std::to_string(ts) + " is negative");
+    if (ts < 0) fail(row() + std::to_string(ts) + " is negative");
     return static_cast<std::uint64_t>(ts);
   }
 

@@ -1,6 +1,4 @@
 // Format-independent entry points: format detection, dataset listing, whole-log loading.
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <fstream>
 #include <map>
@@ -102,30 +100,19 @@ std::vector<fs::path> list_log_files(std::span<const fs::path> paths) {
     return "'" + out[k].string() + "'" +
            (g == out[k] ? std::string() : " (in directory '" + g.string() + "')");
   };
-  const auto identity = [](const fs::path& p) {
-    std::error_code ec;
-    fs::path id = fs::weakly_canonical(p, ec);
-    return ec ? fs::absolute(p, ec).lexically_normal() : id;
-  };
-  // Paths name most repeats; the file's device and inode also catch a hard link.
-  std::map<fs::path, std::size_t> seen;
-  std::map<std::pair<dev_t, ino_t>, std::size_t> seen_inode;
-  const auto refuse_if_seen = [&](std::size_t k, std::size_t first) {
-    if (first != k) {
-      throw InputError("file " + as_given(k) + " is also given as " + as_given(first) +
-                       ": its logs would count twice; give each file or directory once");
-    }
-  };
+  // Compared as outputs are (device and inode, else the canonical path): spellings, symbolic
+  // and hard links alike.
+  std::map<OutputRule::Identity, std::size_t> seen;
   for (std::size_t k = 0; k < out.size(); ++k) {
-    std::vector<fs::path> ids{identity(out[k])};
+    std::vector<fs::path> files{out[k]};
     for (const fs::path& f : detail::bag_files_read(out[k])) {
-      if (f.filename() != "metadata.yaml") ids.push_back(identity(f));
+      if (f.filename() != "metadata.yaml") files.push_back(f);
     }
-    for (const fs::path& id : ids) {
-      refuse_if_seen(k, seen.emplace(id, k).first->second);
-      struct stat st {};
-      if (::stat(id.c_str(), &st) == 0 && S_ISREG(st.st_mode)) {
-        refuse_if_seen(k, seen_inode.emplace(std::pair{st.st_dev, st.st_ino}, k).first->second);
+    for (const fs::path& f : files) {
+      const std::size_t first = seen.emplace(file_identity(f), k).first->second;
+      if (first != k) {
+        throw InputError("file " + as_given(k) + " is also given as " + as_given(first) +
+                         ": its logs would count twice; give each file or directory once");
       }
     }
   }

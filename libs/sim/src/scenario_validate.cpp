@@ -117,33 +117,32 @@ void Scenario::validate(const model::RobotModel& model) const {
         positive(p + "duration_s", e.move_s);
         break;
       case EntryKind::tap:
-      case EntryKind::double_tap:
+      case EntryKind::double_tap: {
         check_link(p + "link", e.where.link);
         if (!(e.direction.norm() > 0.0)) c.fail(p + "direction", "[0, 0, 0]", "must be non-zero");
         positive(p + "duration_s", e.tap_s);
         // A tap of no force is labelled a tap the log does not have.
         positive(p + "peak_n", e.peak_n);
+        // The longest second tap [s]: its own draw, or the first's.
+        const double d2 = e.second_tap_s.hi > 0.0 ? e.second_tap_s.hi : e.tap_s.hi;
         if (e.kind == EntryKind::double_tap) {
           positive(p + "interval_s", e.interval_s);
           positive(p + "second_ratio", e.second_ratio);
           non_negative(p + "second_duration_s", e.second_tap_s);
-          const double d2 = e.second_tap_s.hi > 0.0 ? e.second_tap_s.hi : e.tap_s.hi;
           if (e.interval_s.lo < 0.5 * (e.tap_s.hi + d2))
             c.fail(p + "interval_s", show_draw(e.interval_s), "must leave the taps apart (>= half their durations)");
         }
-        {
-          const double d2 = e.second_tap_s.hi > 0.0 ? e.second_tap_s.hi : e.tap_s.hi;
-          const double end = e.kind == EntryKind::double_tap
-                                 ? e.at.hi + 0.5 * e.tap_s.hi + e.interval_s.hi + 0.5 * d2
-                                 : e.at.hi + e.tap_s.hi;
-          if (end > duration_s) {
-            c.fail("timeline[" + std::to_string(i) + "].at", show_draw(e.at),
-                   "lets the " + std::string(to_string(e.kind)) + " end at up to " + num(end) +
-                       " s, after the scenario's end (duration_s = " + num(duration_s) +
-                       "): its label would cover force the log does not have");
-          }
+        const double end = e.kind == EntryKind::double_tap
+                               ? e.at.hi + 0.5 * e.tap_s.hi + e.interval_s.hi + 0.5 * d2
+                               : e.at.hi + e.tap_s.hi;
+        if (end > duration_s) {
+          c.fail("timeline[" + std::to_string(i) + "].at", show_draw(e.at),
+                 "lets the " + std::string(to_string(e.kind)) + " end at up to " + num(end) +
+                     " s, after the scenario's end (duration_s = " + num(duration_s) +
+                     "): its label would cover force the log does not have");
         }
         break;
+      }
       case EntryKind::push:
         check_link(p + "link", e.where.link);
         if (!(e.direction.norm() > 0.0)) c.fail(p + "direction", "[0, 0, 0]", "must be non-zero");

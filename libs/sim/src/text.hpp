@@ -1,8 +1,6 @@
 #pragma once
 // Private to libs/sim: number text in the messages and reports of the scenario, signal and
 // dataset files.
-#include <array>
-#include <cstdio>
 #include <string>
 
 #include "dteach/core/number.hpp"
@@ -14,11 +12,7 @@ namespace dteach::sim::detail {
 inline std::string num(double v) { return format_shortest(v); }
 
 /// Fixed decimals, for reports.
-inline std::string fmtp(double v, int precision = 3) {
-  std::array<char, 48> buf{};
-  std::snprintf(buf.data(), buf.size(), "%.*f", precision, v);
-  return buf.data();
-}
+inline std::string fmtp(double v, int precision = 3) { return format_fixed(v, precision); }
 
 /// A range as options and messages spell it: `[lo, hi]`.
 inline std::string show(const Range& r) { return "[" + num(r.lo) + ", " + num(r.hi) + "]"; }
