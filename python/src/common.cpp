@@ -6,8 +6,6 @@
 
 namespace dteach::python {
 
-namespace {
-
 bool is_path(const py::handle& p) {
   return py::isinstance<py::str>(p) || py::hasattr(p, "__fspath__");
 }
@@ -21,6 +19,8 @@ std::string shape_of(const py::array& a) {
   for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
   return s + (a.ndim() == 1 ? ",)" : ")");
 }
+
+namespace {
 
 /// Why numpy's cast of dtype kind `kind` to float64 would not give the numbers meant; empty when
 /// it would. Objects are left to the cast (floats, Decimals; the rest fail it).

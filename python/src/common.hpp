@@ -72,6 +72,12 @@ using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecas
 [[nodiscard]] double number_of(const py::handle& value, const std::string& what);
 /// Whether `value` is a Python or numpy bool (refused where a number is expected: True is not 1).
 [[nodiscard]] bool is_bool(const py::handle& value);
+/// A str or an os.PathLike: what the functions take as one path.
+[[nodiscard]] bool is_path(const py::handle& value);
+/// bytes or bytearray (refused as paths and numbers: they would convert to something not meant).
+[[nodiscard]] bool is_bytes(const py::handle& value);
+/// An array's shape as Python prints it: "(7,)", "(7, 1)".
+[[nodiscard]] std::string shape_of(const py::array& a);
 /// Whether `value` is a numpy scalar (numpy.generic) or a 0-d array.
 [[nodiscard]] bool is_numpy_scalar(const py::handle& value);
 /// json.loads(text).

@@ -16,17 +16,11 @@ namespace {
 namespace fs = std::filesystem;
 using log::Index;
 
-std::string shape_text(const py::array& a) {
-  std::string s = "(";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) s += (i ? ", " : "") + std::to_string(a.shape(i));
-  return s + (a.ndim() == 1 ? ",)" : ")");
-}
-
 /// Copies a (rows, dof) array into a channel; ConfigError naming the argument otherwise.
 void fill_channel(SampleMatrix& dst, const py::handle& src, const char* name, Index rows, int& dof) {
   const DoubleArray a = numbers_of(src, std::string("Log ") + name);
   if (a.ndim() != 2 || a.shape(0) != rows || (dof > 0 && a.shape(1) != dof)) {
-    throw ConfigError(std::string("Log ") + name + " = array of shape " + shape_text(a) +
+    throw ConfigError(std::string("Log ") + name + " = array of shape " + shape_of(a) +
                       ": expected (" + std::to_string(rows) + ", " +
                       (dof > 0 ? std::to_string(dof) : std::string("dof")) +
                       "), one row per sample of t");
@@ -298,12 +292,10 @@ void write(const py::handle& logs, const py::handle& path) {
     all.push_back(*logs.cast<const PyLog&>().log);
   } else {
     const std::string expected = ": expected a dteach.Log or a list of them";
-    if (py::isinstance<py::str>(logs) || py::hasattr(logs, "__fspath__") ||
-        !py::isinstance<py::sequence>(logs)) {
-      throw py::type_error("write_log log = " + repr_of(logs) + expected +
-                           (py::isinstance<py::str>(logs) || py::hasattr(logs, "__fspath__")
-                                ? " (read_log() reads a file; dteach convert copies one)"
-                                : ""));
+    if (is_path(logs) || !py::isinstance<py::sequence>(logs)) {
+      throw py::type_error(
+          "write_log log = " + repr_of(logs) + expected +
+          (is_path(logs) ? " (read_log() reads a file; dteach convert copies one)" : ""));
     }
     for (const py::handle& l : logs) {
       if (!py::isinstance<PyLog>(l)) {

@@ -170,7 +170,7 @@ void set_one(Params& p, const std::string& key, const py::handle& value) {
   const std::string or_text = " (or its text, as --set takes it)";
   // Both would convert without a word to something not meant: b'12' is the numbers 49 and 50
   // (b'0.9' those of its bytes), True is 1.
-  if (is_bool(value) || PyBytes_Check(value.ptr()) != 0 || PyByteArray_Check(value.ptr()) != 0) {
+  if (is_bool(value) || is_bytes(value)) {
     throw py::type_error(at + " = " + repr_of(value) + ": expected " + expected + ", not " +
                          (is_bool(value) ? "a bool" : "bytes") + or_text);
   }
@@ -363,16 +363,9 @@ void bind_recognizer(py::module_& m) {
              const auto dof = static_cast<py::ssize_t>(self.r.dof());
              // A (dof, 1) or (1, dof) array is a mistake about what one sample is, not one sample.
              if (dq.ndim() != 1 || tau.ndim() != 1 || dq.size() != dof || tau.size() != dof) {
-               const auto shape = [](const Array& a) {
-                 std::string s = "(";
-                 for (py::ssize_t k = 0; k < a.ndim(); ++k) {
-                   s += (k == 0 ? "" : ", ") + std::to_string(a.shape(k));
-                 }
-                 return s + (a.ndim() == 1 ? ",)" : ")");
-               };
                throw InputError("Recognizer.step: dq and tau_ext need shape (" +
-                                std::to_string(dof) + ",) each (one sample), got " + shape(dq) +
-                                " and " + shape(tau));
+                                std::to_string(dof) + ",) each (one sample), got " + shape_of(dq) +
+                                " and " + shape_of(tau));
              }
              const auto n = static_cast<std::size_t>(dof);
              const std::unique_lock<std::mutex> lock = lock_with_gil(self);

@@ -62,7 +62,7 @@ TunePrior tune_prior(const py::handle& prior, bool per_state) {
   } else if (py::isinstance<recognizer::Params>(prior)) {
     p.sets = recognizer::same_sets(prior.cast<recognizer::Params>());
   } else if (!prior.is_none()) {
-    if (!py::isinstance<py::str>(prior) && !py::hasattr(prior, "__fspath__")) {
+    if (!is_path(prior)) {
       throw py::type_error("tune prior = " + repr_of(prior) +
                            ": expected a dteach.Params, a dteach.ParamSets, a calibration file or "
                            "None (Table 2)");
